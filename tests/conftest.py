@@ -1,0 +1,61 @@
+"""Shared fixtures and system generators for the tests."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.linalg import block_diag
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER_DESIGN = ROOT / "designs" / "dual_spin_1979.toml"
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(0)
+
+
+def random_spd(rng, n, condition=10.0):
+    """Random symmetric positive definite matrix with a given condition."""
+    q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    eigenvalues = np.geomspace(1.0, condition, n)
+    return (q * eigenvalues) @ q.T
+
+
+def random_skew(rng, n, scale=1.0):
+    c = rng.standard_normal((n, n))
+    return scale * (c - c.T) / np.sqrt(2 * n)
+
+
+def random_gyroscopic(rng, n, gyroscopic_scale=1.0, condition=10.0):
+    """(m, g, k) with m, k SPD and a skew g of comparable size."""
+    return (
+        random_spd(rng, n, condition),
+        random_skew(rng, n, gyroscopic_scale),
+        random_spd(rng, n, condition),
+    )
+
+
+def rotor_block(inertia, momentum, stiffness):
+    """2-DOF isotropic spinning rotor: m = J I, g = h i, k = kappa I."""
+    return (
+        inertia * np.eye(2),
+        momentum * np.array([[0.0, 1.0], [-1.0, 0.0]]),
+        stiffness * np.eye(2),
+    )
+
+
+def rotor_frequencies(inertia, momentum, stiffness):
+    """Closed form: J w^2 -+ h w - kappa = 0, the two positive roots."""
+    root = np.sqrt(momentum**2 + 4.0 * inertia * stiffness)
+    return np.array([(root - abs(momentum)) / (2 * inertia), (root + abs(momentum)) / (2 * inertia)])
+
+
+def block_diagonal(blocks):
+    """Assemble (m, g, k) triples into one block-diagonal triple."""
+    return tuple(block_diag(*[b[i] for b in blocks]) for i in range(3))
+
+
+def congruence(matrices, transform):
+    """(T^T m T, T^T g T, T^T k T): the same system in coordinates q = T q'."""
+    return tuple(transform.T @ a @ transform for a in matrices)

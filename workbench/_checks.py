@@ -1,0 +1,170 @@
+"""Shared checkers for arguments at the public boundary.
+
+Each checker converts what it can, and raises a workbench error whose
+message names the argument, what was expected and what came.
+"""
+
+import numpy as np
+import scipy.linalg
+
+from .errors import (
+    DimensionError,
+    NonFiniteError,
+    NotPositiveDefiniteError,
+    NotSymmetricError,
+    SingularStiffnessError,
+)
+
+#: Relative asymmetry ``||a - a.T||_F / ||a||_F`` below which a matrix is
+#: taken as symmetric (and symmetrized); above it, it is rejected.
+SYMMETRY_RTOL = 1e-8
+
+#: A positive definite matrix whose smallest eigenvalue is below
+#: ``SINGULARITY_RTOL * n * eps * largest eigenvalue`` is singular to
+#: working precision.
+SINGULARITY_RTOL = 100.0
+
+
+def as_real_array(value, name, ndim):
+    """Return `value` as a new float array with `ndim` dimensions."""
+    if np.iscomplexobj(value):
+        raise TypeError(f"{name} must be real; got a complex array")
+    try:
+        array = np.array(value, dtype=float, copy=True)
+    except (TypeError, ValueError):
+        kind = type(value).__name__
+        raise TypeError(
+            f"{name} must be an array of real numbers; got {kind} {value!r:.60}"
+        ) from None
+    if array.ndim != ndim:
+        expected = {1: "a 1-D vector", 2: "a 2-D matrix"}.get(ndim, f"{ndim}-D")
+        raise DimensionError(
+            f"{name} has {array.ndim} dimension(s) (shape {array.shape}); "
+            f"expected {expected}"
+        )
+    if not np.all(np.isfinite(array)):
+        index = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
+        raise NonFiniteError(
+            f"{name} contains non-finite entries ({array[index]} at {list(index)})"
+        )
+    return array
+
+
+def as_square_matrix(value, name, size=None, size_from=None):
+    """Return `value` as a finite, square float matrix (a new array).
+
+    Parameters
+    ----------
+    value : array_like
+    name : str
+        Argument name used in error messages.
+    size : int, optional
+        Required size n of an (n, n) matrix.
+    size_from : str, optional
+        Name of the argument that fixed `size`, for the message.
+    """
+    matrix = as_real_array(value, name, ndim=2)
+    rows, cols = matrix.shape
+    if rows != cols:
+        raise DimensionError(
+            f"{name} has shape {matrix.shape}; expected a square (n, n) matrix"
+        )
+    if size is not None and rows != size:
+        origin = f" to match {size_from}" if size_from else ""
+        raise DimensionError(
+            f"{name} has shape {matrix.shape}; expected ({size}, {size}){origin}"
+        )
+    if rows == 0:
+        raise DimensionError(f"{name} is empty; expected at least a (1, 1) matrix")
+    return matrix
+
+
+def as_vector(value, name, length=None):
+    """Return `value` as a finite 1-D float array, optionally of `length`."""
+    vector = as_real_array(value, name, ndim=1)
+    if length is not None and vector.shape != (length,):
+        raise DimensionError(
+            f"{name} has length {vector.shape[0]}; expected {length}"
+        )
+    return vector
+
+
+def symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
+    """Return the (skew-)symmetric part of `matrix`, rejecting far-off input.
+
+    The relative asymmetry ``||a -+ a.T||_F / (2 ||a||_F)`` must not
+    exceed `rtol`; within it, the input is symmetrized.
+    """
+    partner = -matrix.T if skew else matrix.T
+    if np.array_equal(matrix, partner):
+        return matrix
+    scale = np.linalg.norm(matrix)
+    if scale == 0.0:
+        return matrix
+    defect = np.linalg.norm(matrix - partner) / (2.0 * scale)
+    if defect > rtol:
+        kind = "skew-symmetric" if skew else "symmetric"
+        raise NotSymmetricError(
+            f"{name} is not {kind} (relative defect {defect:.1e}; "
+            f"tolerance {rtol:.0e})"
+        )
+    return 0.5 * (matrix + partner)
+
+
+def cholesky_factor(matrix, name, stiffness=False):
+    """Lower Cholesky factor of a symmetric positive definite `matrix`.
+
+    Parameters
+    ----------
+    matrix : ndarray
+        Symmetric matrix.
+    name : str
+        Argument name for the messages.
+    stiffness : bool
+        If true, a singular matrix raises `SingularStiffnessError` with a
+        message on rigid-body modes.
+
+    Raises
+    ------
+    NotPositiveDefiniteError
+        If the matrix has a negative eigenvalue, or is singular to working
+        precision.
+    """
+    n = matrix.shape[0]
+    # matrix.T is Fortran-ordered and, the matrix being symmetric, equal to it
+    factor, info = scipy.linalg.lapack.dpotrf(matrix.T, lower=1, clean=1)
+    if info == 0:
+        anorm = np.abs(matrix).sum(axis=0).max()
+        rcond, info = scipy.linalg.lapack.dpocon(factor, anorm, uplo="L")
+        if info == 0 and rcond > SINGULARITY_RTOL * n * np.finfo(float).eps:
+            return factor
+    eigenvalues = scipy.linalg.eigvalsh(matrix, check_finite=False)
+    smallest, largest = eigenvalues[0], eigenvalues[-1]
+    threshold = SINGULARITY_RTOL * n * np.finfo(float).eps * max(abs(largest), 1e-300)
+    if smallest < -threshold or largest <= 0.0:
+        note = (
+            "; the undamped gyroscopic modal analysis needs k positive definite"
+            if stiffness
+            else ""
+        )
+        raise NotPositiveDefiniteError(
+            f"{name} is not positive definite (smallest eigenvalue {smallest:.1e}){note}"
+        )
+    if stiffness:
+        raise SingularStiffnessError(
+            f"{name} is singular (smallest eigenvalue {smallest:.1e}, largest "
+            f"{largest:.1e}): the system has rigid-body, zero-frequency modes, and "
+            "the undamped gyroscopic modal analysis needs k positive definite; "
+            "remove the rigid-body coordinates (constrain them or eliminate "
+            "ignorable ones) first"
+        )
+    raise NotPositiveDefiniteError(
+        f"{name} is singular (smallest eigenvalue {smallest:.1e}, largest "
+        f"{largest:.1e}); expected positive definite"
+    )
+
+
+def read_only(array):
+    """Mark `array` read-only and return it."""
+    array.setflags(write=False)
+    return array

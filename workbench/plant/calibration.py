@@ -1,0 +1,213 @@
+"""Fit scalar model parameters to reported natural frequencies."""
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+import scipy.optimize
+
+from .._checks import as_vector, read_only
+from ..errors import CalibrationError
+from .modal import modal_analysis
+
+__all__ = ["CalibrationResult", "calibrate"]
+
+#: A fit whose scaled Jacobian has a condition number above this does not
+#: determine its parameters separately.
+IDENTIFIABILITY_LIMIT = 1e8
+
+
+@dataclass(frozen=True, eq=False)
+class CalibrationResult:
+    """Outcome of `calibrate`.
+
+    Attributes
+    ----------
+    parameters : dict
+        Fitted value of each parameter, by name.
+    model : object
+        The model with the fitted parameters.
+    targets, frequencies : ndarray
+        Reported frequencies and the fitted model's lowest ones [rad/s].
+    residuals : ndarray
+        Relative residuals ``(frequencies - targets) / targets``.
+    jacobian_condition : float
+        Condition number of the Jacobian of the residuals with respect to
+        relative parameter changes, at the fit.
+    evaluations : int
+        Number of model evaluations (modal analyses).
+    """
+
+    parameters: dict
+    model: object = field(repr=False)
+    targets: np.ndarray = field(repr=False)
+    frequencies: np.ndarray = field(repr=False)
+    residuals: np.ndarray = field(repr=False)
+    jacobian_condition: float
+    evaluations: int
+
+    @property
+    def max_relative_residual(self):
+        """Largest ``|residual|``."""
+        return float(np.max(np.abs(self.residuals)))
+
+    def to_pandas(self):
+        """Table of targets, fitted frequencies and relative residuals."""
+        return pd.DataFrame(
+            {
+                "target [rad/s]": self.targets,
+                "model [rad/s]": self.frequencies,
+                "relative residual": self.residuals,
+            },
+            index=pd.RangeIndex(1, self.targets.size + 1, name="mode"),
+        )
+
+    def __repr__(self):
+        values = ", ".join(f"{k}={v:.10g}" for k, v in self.parameters.items())
+        return (
+            f"CalibrationResult({values}, max_relative_residual="
+            f"{self.max_relative_residual:.2e}, evaluations={self.evaluations})"
+        )
+
+
+def _starting_points(initial, bounds, names, grid):
+    """The current values, then a grid inside the bounds (if all are set)."""
+    yield initial
+    if grid < 2 or not all(name in bounds for name in names):
+        return
+    axes = [np.linspace(*bounds[name], grid + 2)[1:-1] for name in names]
+    yield from (np.array(point) for point in itertools.product(*axes))
+
+
+def calibrate(model, targets, parameters, *, bounds=None, grid=24):
+    """Fit scalar parameters of `model` to reported natural frequencies.
+
+    Minimizes the relative residuals ``(w_r(p) - target_r) / target_r``
+    of the lowest ``len(targets)`` natural frequencies by
+    `scipy.optimize.least_squares`, each evaluation a `modal_analysis` of
+    ``model.replace(**p).system()``. With bounds on every parameter the
+    fit starts from the best point of a coarse grid as well as from the
+    model's current values, so that it does not lock onto a wrong mode
+    ordering.
+
+    Parameters
+    ----------
+    model : object
+        A frozen parameter set with ``replace(**changes)`` and
+        ``system() -> GyroscopicSystem`` (e.g. `DualSpinSpacecraft`).
+    targets : array_like
+        Reported natural frequencies [rad/s], ascending, matched to the
+        model's lowest ones.
+    parameters : str or sequence of str
+        Names of scalar attributes of `model` to fit.
+    bounds : dict, optional
+        ``{name: (low, high)}``.
+    grid : int
+        Grid points per parameter for the coarse search (bounded fits).
+
+    Returns
+    -------
+    CalibrationResult
+
+    Raises
+    ------
+    CalibrationError
+        If there are more parameters than targets, the targets do not
+        determine the parameters separately (rank-deficient Jacobian), or
+        the fit fails.
+
+    Examples
+    --------
+    >>> from workbench import DualSpinSpacecraft, calibrate, modal_analysis
+    >>> truth = DualSpinSpacecraft.paper_1979()
+    >>> reported = modal_analysis(truth.system()).frequencies[:3]
+    >>> fit = calibrate(truth.replace(spin_rate=3.0), reported, "spin_rate",
+    ...                 bounds={"spin_rate": (1.0, 12.0)})
+    >>> abs(fit.parameters["spin_rate"] / truth.spin_rate - 1) < 1e-9
+    True
+    """
+    names = (parameters,) if isinstance(parameters, str) else tuple(parameters)
+    if not names:
+        raise CalibrationError("parameters is empty; name at least one parameter to fit")
+    targets = as_vector(targets, "targets")
+    if np.any(targets <= 0) or np.any(np.diff(targets) < 0):
+        raise ValueError("targets must be positive and ascending [rad/s]")
+    if len(names) > targets.size:
+        raise CalibrationError(
+            f"{len(names)} parameters ({', '.join(names)}) cannot be fitted to "
+            f"{targets.size} target frequencies: the fit is ill-posed"
+        )
+    initial = []
+    for name in names:
+        value = getattr(model, name, None)
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            raise TypeError(f"parameter {name!r} is not a scalar attribute of the model")
+        initial.append(float(value))
+    initial = np.array(initial)
+    bounds = dict(bounds or {})
+    unknown = sorted(set(bounds) - set(names))
+    if unknown:
+        raise ValueError(f"bounds name parameters not being fitted: {', '.join(unknown)}")
+    for name, (low, high) in bounds.items():
+        if not low < high:
+            raise ValueError(f"bounds for {name!r} must have low < high; got ({low}, {high})")
+    count = {"evaluations": 0}
+
+    def frequencies(values):
+        count["evaluations"] += 1
+        candidate = model.replace(**dict(zip(names, map(float, values))))
+        computed = modal_analysis(candidate.system()).frequencies
+        if computed.size < targets.size:
+            raise CalibrationError(
+                f"{targets.size} targets but the model has {computed.size} frequencies"
+            )
+        return computed[: targets.size]
+
+    def residuals(values):
+        try:
+            return frequencies(values) / targets - 1.0
+        except CalibrationError:
+            raise
+        except ValueError:  # parameters outside the model's valid range
+            return np.full(targets.size, 1e3)
+
+    lower = np.array([bounds.get(n, (-np.inf, np.inf))[0] for n in names])
+    upper = np.array([bounds.get(n, (-np.inf, np.inf))[1] for n in names])
+    starts = list(_starting_points(initial, bounds, names, grid))
+    starts = [s for s in starts if np.all(s >= lower) and np.all(s <= upper)]
+    if not starts:
+        raise ValueError("the model's current parameter values lie outside the bounds")
+    best_start = min(starts, key=lambda s: float(np.sum(residuals(s) ** 2)))
+    scale = np.where(best_start != 0, np.abs(best_start), 1.0)
+    solution = scipy.optimize.least_squares(
+        residuals,
+        best_start,
+        bounds=(lower, upper),
+        x_scale=scale,
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
+    )
+    if not solution.success:
+        raise CalibrationError(f"the fit did not converge: {solution.message}")
+    fitted = solution.x
+    singular = np.linalg.svd(solution.jac * scale, compute_uv=False)
+    condition = math.inf if singular[-1] == 0 else float(singular[0] / singular[-1])
+    if condition > IDENTIFIABILITY_LIMIT:
+        raise CalibrationError(
+            f"the targets do not determine {', '.join(names)} separately: the "
+            f"Jacobian of the residuals is rank deficient (condition {condition:.1e})"
+        )
+    fitted_model = model.replace(**dict(zip(names, map(float, fitted))))
+    computed = frequencies(fitted)
+    return CalibrationResult(
+        parameters=dict(zip(names, map(float, fitted))),
+        model=fitted_model,
+        targets=read_only(targets),
+        frequencies=read_only(computed),
+        residuals=read_only(computed / targets - 1.0),
+        jacobian_condition=condition,
+        evaluations=count["evaluations"],
+    )

@@ -1,0 +1,215 @@
+"""The linear gyroscopic plant ``m q'' + g q' + k q = Q`` of Eq. (1)."""
+
+import re
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import scipy.linalg
+
+from .._checks import as_square_matrix, cholesky_factor, read_only, symmetrized
+from ..errors import DimensionError
+
+__all__ = ["GyroscopicSystem"]
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _coordinate_names(coordinates, n):
+    if coordinates is None:
+        return tuple(f"q{i + 1}" for i in range(n))
+    if isinstance(coordinates, str):
+        raise TypeError(
+            f"coordinates must be a sequence of {n} names; got the string {coordinates!r}"
+        )
+    names = tuple(coordinates)
+    if len(names) != n:
+        raise DimensionError(f"coordinates has {len(names)} names; expected {n}")
+    for name in names:
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise ValueError(
+                "coordinates must be identifiers (letters, digits, '_'; not "
+                f"starting with a digit); got {name!r}"
+            )
+    duplicates = sorted({name for name in names if names.count(name) > 1})
+    if duplicates:
+        raise ValueError(f"coordinates must be unique; repeated: {', '.join(duplicates)}")
+    return names
+
+
+@dataclass(frozen=True, eq=False)
+class GyroscopicSystem:
+    r"""Undamped linear gyroscopic system, Eq. (1).
+
+    .. math:: m \ddot q + g \dot q + k q = Q
+
+    with `m` and `k` symmetric positive definite (mass and stiffness, the
+    latter including centrifugal effects) and `g` skew-symmetric (Coriolis
+    effects). In the state ``x = [q'; q]`` (2n) it reads Eq. (2),
+    ``M x' + G x = X`` with ``X = [Q; 0]`` and, Eq. (3),
+
+    .. math:: M = \begin{bmatrix} m & 0 \\ 0 & k \end{bmatrix}, \qquad
+              G = \begin{bmatrix} g & k \\ -k & 0 \end{bmatrix}.
+
+    Parameters
+    ----------
+    m, g, k : array_like, shape (n, n)
+        Mass, gyroscopic and stiffness matrices. They are copied; entries
+        within a relative defect of 1e-8 of (skew-)symmetry are
+        symmetrized, larger defects are rejected.
+    coordinates : sequence of str, optional
+        Names of the n generalized coordinates (identifiers); default
+        ``q1 .. qn``.
+
+    Raises
+    ------
+    TypeError
+        If a matrix is not real numeric data.
+    DimensionError
+        If a matrix is not square or the sizes disagree.
+    NonFiniteError
+        If a matrix has NaN or infinite entries.
+    NotSymmetricError
+        If `m` or `k` is not symmetric, or `g` not skew-symmetric.
+    NotPositiveDefiniteError
+        If `m` or `k` is not positive definite; `SingularStiffnessError`
+        (a subclass) if `k` is singular (rigid-body modes).
+
+    Examples
+    --------
+    A spinning symmetric rotor on isotropic springs:
+
+    >>> import numpy as np
+    >>> from workbench import GyroscopicSystem
+    >>> system = GyroscopicSystem(np.eye(2), [[0, 1], [-1, 0]], 4 * np.eye(2))
+    >>> system.n, system.coordinates
+    (2, ('q1', 'q2'))
+    >>> system.G.shape
+    (4, 4)
+    """
+
+    m: np.ndarray
+    g: np.ndarray
+    k: np.ndarray
+    coordinates: tuple = field(default=None, kw_only=True)
+    _m_factor: np.ndarray = field(init=False, repr=False)
+    _k_factor: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        m = as_square_matrix(self.m, "m")
+        n = m.shape[0]
+        g = as_square_matrix(self.g, "g", size=n, size_from="m")
+        k = as_square_matrix(self.k, "k", size=n, size_from="m")
+        m = symmetrized(m, "m")
+        k = symmetrized(k, "k")
+        g = symmetrized(g, "g", skew=True)
+        m_factor = cholesky_factor(m, "m")
+        k_factor = cholesky_factor(k, "k", stiffness=True)
+        values = {
+            "m": m,
+            "g": g,
+            "k": k,
+            "coordinates": _coordinate_names(self.coordinates, n),
+            "_m_factor": m_factor,
+            "_k_factor": k_factor,
+        }
+        for name, value in values.items():
+            if isinstance(value, np.ndarray):
+                read_only(value)
+            object.__setattr__(self, name, value)
+
+    @property
+    def n(self):
+        """Number of generalized coordinates."""
+        return self.m.shape[0]
+
+    @property
+    def is_gyroscopic(self):
+        """True unless the gyroscopic matrix `g` is exactly zero."""
+        return bool(np.any(self.g))
+
+    @property
+    def M(self):
+        """The 2n x 2n symmetric positive definite matrix of Eq. (3)."""
+        return read_only(scipy.linalg.block_diag(self.m, self.k))
+
+    @property
+    def G(self):
+        """The 2n x 2n skew-symmetric matrix of Eq. (3)."""
+        zero = np.zeros_like(self.k)
+        return read_only(np.block([[self.g, self.k], [-self.k, zero]]))
+
+    @property
+    def state_names(self):
+        """Names of the state ``x = [q'; q]``: ``<q>_dot`` then ``<q>``."""
+        return tuple(f"{c}_dot" for c in self.coordinates) + self.coordinates
+
+    @property
+    def force_names(self):
+        """Names of the generalized forces Q, ``Q_<q>``."""
+        return tuple(f"Q_{c}" for c in self.coordinates)
+
+    @property
+    def generalized_input_names(self):
+        """Names of the 2n generalized input U of Eq. (14), ``U_<state>``."""
+        return tuple(f"U_{s}" for s in self.state_names)
+
+    def state_matrices(self, inputs="Q"):
+        """State-space matrices ``(A, B)`` of ``x' = A x + B u``.
+
+        ``A = -M^{-1} G = [[-m^{-1} g, -m^{-1} k], [I, 0]]``; for
+        ``inputs="Q"`` ``B = [m^{-1}; 0]`` (n columns), for ``inputs="U"``
+        ``B = M^{-1}`` (2n columns, Eq. 14).
+        """
+        n = self.n
+        m_inv_g, m_inv_k, m_inv = np.hsplit(
+            scipy.linalg.cho_solve(
+                (self._m_factor, True), np.hstack([self.g, self.k, np.eye(n)])
+            ),
+            3,
+        )
+        a = np.block([[-m_inv_g, -m_inv_k], [np.eye(n), np.zeros((n, n))]])
+        if inputs == "Q":
+            b = np.vstack([m_inv, np.zeros((n, n))])
+        elif inputs == "U":
+            k_inv = scipy.linalg.cho_solve((self._k_factor, True), np.eye(n))
+            b = scipy.linalg.block_diag(m_inv, k_inv)
+        else:
+            raise ValueError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
+        return a, b
+
+    def to_statespace(self, inputs="Q", name="plant"):
+        """The plant as a `control.StateSpace` in the state ``x = [q'; q]``.
+
+        Parameters
+        ----------
+        inputs : {'Q', 'U'}
+            ``'Q'``: the n generalized forces of Eq. (1), named ``Q_<q>``;
+            ``'U'``: the full 2n generalized input of Eq. (14), named
+            ``U_<state>`` (its first n entries are the generalized forces).
+        name : str
+            System name for `control.interconnect`.
+
+        Returns
+        -------
+        control.StateSpace
+            States and outputs ``x``, named ``<q>_dot`` and ``<q>``.
+        """
+        a, b = self.state_matrices(inputs)
+        input_names = self.force_names if inputs == "Q" else self.generalized_input_names
+        states = list(self.state_names)
+        return control.ss(
+            a,
+            b,
+            np.eye(2 * self.n),
+            np.zeros((2 * self.n, b.shape[1])),
+            states=states,
+            inputs=list(input_names),
+            outputs=states,
+            name=name,
+        )
+
+    def __repr__(self):
+        kind = "gyroscopic" if self.is_gyroscopic else "nongyroscopic"
+        names = ", ".join(self.coordinates[:4]) + (", ..." if self.n > 4 else "")
+        return f"GyroscopicSystem(n={self.n}, {kind}, coordinates=({names}))"

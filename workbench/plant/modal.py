@@ -1,0 +1,577 @@
+r"""Meirovitch's real-symmetric modal analysis of gyroscopic systems, Sec. II.
+
+The 2n state equations ``M x' + G x = X`` (Eq. 2) are decoupled by the
+M-orthonormal modal matrix ``P = [y1 z1 ... yn zn]`` (Eq. 8):
+``P^T M P = I`` and ``P^T G P = -A`` (Eq. 10) with
+``A = blockdiag(w_r [[0, 1], [-1, 0]])`` (Eq. 11), so that ``x = P w``
+(Eq. 9), ``w = P^T M x`` (Eq. 13) and ``w' = A w + P^T X`` (Eq. 12).
+
+How it is computed (see docs/theory.md). With the Cholesky factors
+``m = L_m L_m^T``, ``k = L_k L_k^T`` and ``L = blockdiag(L_m, L_k)``, the
+substitution ``v = L^T x`` turns Eq. (2) into ``v' = -S v`` with the real
+skew-symmetric
+
+.. math:: S = L^{-1} G L^{-T}
+          = \begin{bmatrix} S_g & B \\ -B^T & 0 \end{bmatrix}, \quad
+          S_g = L_m^{-1} g L_m^{-T}, \quad B = L_m^{-1} L_k .
+
+``S^T S`` is Meirovitch's real symmetric matrix (``G^T M^{-1} G`` against
+``M``) in standard form: its eigenvalues are the ``w_r^2``, each twice,
+and every eigenvector ``y`` gives its partner ``z = S y / w``. The
+eigenvalues are grouped into clusters separated by relative gaps above
+`CLUSTER_RTOL`; a cluster that is a single pair is oriented with one
+Rayleigh quotient of ``S`` (which also gives ``w_r`` from ``S``, not
+from its square); a larger cluster (repeated or close frequencies) is
+resolved by the Hermitian eigenproblem of ``i S`` projected on it. For
+``g = 0`` the singular value decomposition of ``B`` (n x n) gives
+everything: ``w_r = sigma_r``, ``y_r = [0; L_k^{-T} w_r]``,
+``z_r = [L_m^{-T} u_r; 0]``.
+"""
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.linalg
+
+from .._checks import as_real_array, read_only
+from ..errors import DimensionError
+from .gyroscopic import GyroscopicSystem
+
+__all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]
+
+#: Eigenvalues ``w^2`` of ``S^T S`` closer than this fraction of the
+#: largest are resolved together (a cluster), by a projected Hermitian
+#: eigenproblem; pairs farther apart are accurate to ``eps / CLUSTER_RTOL``.
+CLUSTER_RTOL = 1e-5
+
+#: Isolated pairs with ``w^2`` below this fraction of the largest take the
+#: frequency from a Rayleigh quotient of ``S`` instead of the eigenvalue.
+_RAYLEIGH_RTOL = 1e-2
+
+#: Relative anisotropy of a pair's potential energy below which the
+#: ``"displacement"`` convention falls back on the largest component.
+_CIRCULAR_RTOL = 1e-8
+
+#: Names of the phase conventions for the rotation of each pair.
+PHASE_CONVENTIONS = ("displacement",)
+
+
+def _lower_inverse(factor):
+    """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``)."""
+    inverse, info = scipy.linalg.lapack.dtrtri(factor, lower=1)
+    if info != 0:  # cannot happen for a factor that passed the checks
+        raise np.linalg.LinAlgError(f"triangular inverse failed (info={info})")
+    return inverse
+
+
+def _lower_times(lower, matrix, transpose=False, right=False):
+    """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``."""
+    return scipy.linalg.blas.dtrmm(
+        1.0, lower, matrix, side=int(right), lower=1, trans_a=int(transpose)
+    )
+
+
+def _skew_blocks(m_inverse, k_factor, g):
+    """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k``."""
+    s_g = _lower_times(m_inverse, _lower_times(m_inverse, g), transpose=True, right=True)
+    s_g = 0.5 * (s_g - s_g.T)
+    return s_g, _lower_times(m_inverse, k_factor)
+
+
+class _StructuredSkew:
+    """``S = [[S_g, B], [-B^T, 0]]`` applied through its blocks."""
+
+    def __init__(self, s_g, b):
+        self.s_g, self.b = s_g, b
+
+    def __matmul__(self, vectors):
+        n = self.b.shape[0]
+        top, bottom = vectors[:n], vectors[n:]
+        return np.vstack([self.s_g @ top + self.b @ bottom, -(self.b.T @ top)])
+
+    def columns(self, index):
+        """``S[:, index]``."""
+        n = self.b.shape[0]
+        upper = index < n
+        result = np.zeros((2 * n, index.size))
+        first, second = np.flatnonzero(upper), np.flatnonzero(~upper)
+        result[:n, first] = self.s_g[:, index[first]]
+        result[n:, first] = -self.b[index[first]].T
+        result[:n, second] = self.b[:, index[second] - n]
+        return result
+
+
+class _DenseSkew:
+    """A dense skew matrix with the interface of `_StructuredSkew`."""
+
+    def __init__(self, matrix):
+        self.matrix = 0.5 * (matrix - matrix.T)
+
+    def __matmul__(self, vectors):
+        return self.matrix @ vectors
+
+    def columns(self, index):
+        return self.matrix[:, index]
+
+
+def _clusters(eigenvalues):
+    """Index ranges of clusters of the doubled eigenvalues ``w^2``."""
+    tolerance = CLUSTER_RTOL * max(eigenvalues[-1], np.finfo(float).tiny)
+    cuts = np.flatnonzero(np.diff(eigenvalues) > tolerance) + 1
+    bounds = [0, *cuts.tolist(), eigenvalues.size]
+    ranges, start = [], 0
+    for stop in bounds[1:]:
+        if (stop - start) % 2 == 0:  # an odd count is merged with the next
+            ranges.append((start, stop))
+            start = stop
+    if start != eigenvalues.size:
+        ranges.append((start, eigenvalues.size))
+    return ranges
+
+
+def _orient_pairs(eigenvalues, vectors, pairs, skew):
+    """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
+
+    For a pair ``(y, z)`` of eigenvectors of ``K^T K``, ``K y = +-w z``.
+    Pairs with ``w^2`` at least `_RAYLEIGH_RTOL` of the largest take ``w``
+    from the eigenvalue and the sign from one row of ``K y`` (where ``z``
+    is largest); lower pairs, whose ``w`` the squared problem resolves
+    only to ``eps w_max^2 / w``, take ``w`` and the sign from the full
+    Rayleigh quotient ``z^T K y``.
+    """
+    frequencies = np.sqrt(np.maximum(eigenvalues[pairs + 1], 0.0))
+    low = eigenvalues[pairs + 1] < _RAYLEIGH_RTOL * eigenvalues[-1]
+    signs = np.ones(pairs.size)
+    if np.any(low):
+        first = pairs[low]
+        kappa = np.einsum("ij,ij->j", vectors[:, first + 1], skew @ vectors[:, first])
+        signs[low] = np.sign(kappa + (kappa == 0))
+        frequencies[low] = np.abs(kappa)
+    high = np.flatnonzero(~low)
+    if high.size:
+        first = pairs[high]
+        rows = np.argmax(np.abs(vectors[:, first + 1]), axis=0)
+        # (K y)_i = e_i^T K y = -(K e_i)^T y for skew K
+        component = -np.einsum("ij,ij->j", skew.columns(rows), vectors[:, first])
+        signs[high] = np.sign(component * vectors[rows, first + 1])
+    flip = pairs[signs < 0] + 1
+    if flip.size:
+        vectors[:, flip] = -vectors[:, flip]
+    return frequencies
+
+
+def _pairs_from_squared(eigenvalues, vectors, skew):
+    """Modal pairs of a skew matrix ``K`` from the eigenpairs of ``K^T K``.
+
+    Parameters
+    ----------
+    eigenvalues, vectors : ndarray
+        Ascending eigenvalues (each ``w^2`` twice) and orthonormal
+        eigenvectors of ``K^T K``.
+    skew : _StructuredSkew or _DenseSkew
+        The matrix ``K``.
+
+    Returns
+    -------
+    frequencies : ndarray
+        The ``w_r``, from Rayleigh quotients of ``K`` (not of its square).
+    modal : ndarray
+        Columns ``y_1, z_1, ...`` with ``K y_r = w_r z_r``.
+    """
+    size = eigenvalues.size
+    ranges = _clusters(eigenvalues)
+    if len(ranges) == 1 and size > 2:
+        return _hermitian_pairs(skew @ vectors, vectors)
+    pairs = np.array([start for start, stop in ranges if stop - start == 2], dtype=int)
+    frequencies = np.empty(size // 2)
+    modal = vectors  # oriented in place
+    if pairs.size:
+        frequencies[pairs // 2] = _orient_pairs(eigenvalues, vectors, pairs, skew)
+    for start, stop in ranges:
+        if stop - start == 2:
+            continue
+        basis = vectors[:, start:stop]
+        inner_frequencies, inner_modal = _skew_modes(basis.T @ (skew @ basis))
+        modal[:, start:stop] = basis @ inner_modal
+        frequencies[start // 2 : stop // 2] = inner_frequencies
+    return frequencies, modal
+
+
+def _skew_modes(skew):
+    """Modal pairs of a small dense skew matrix (a projected cluster)."""
+    skew = _DenseSkew(skew)
+    eigenvalues, vectors = scipy.linalg.eigh(
+        skew.matrix.T @ skew.matrix, overwrite_a=True, check_finite=False, driver="evd"
+    )
+    return _pairs_from_squared(eigenvalues, vectors, skew)
+
+
+def _hermitian_pairs(images, basis):
+    """Pairs of one cluster from the Hermitian eigenproblem of ``i K``.
+
+    ``images = K @ basis``. An eigenvector ``a + i b`` of ``i K`` for
+    ``w > 0`` has ``K a = w b``, ``K b = -w a`` and ``|a| = |b| = 1/sqrt 2``.
+    """
+    projected = basis.T @ images
+    projected = 0.5 * (projected - projected.T)
+    values, vectors = scipy.linalg.eigh(1j * projected, check_finite=False)
+    half = values.size // 2
+    positive = vectors[:, half:] * np.sqrt(2.0)
+    modal = np.empty((basis.shape[0], 2 * half))
+    modal[:, 0::2] = basis @ positive.real
+    modal[:, 1::2] = basis @ positive.imag
+    return values[half:], modal
+
+
+def _gyroscopic_modes(m_inverse, k_factor, g):
+    """Frequencies and modal vectors ``V`` in ``v = L^T x`` (``g != 0``)."""
+    n = g.shape[0]
+    s_g, b = _skew_blocks(m_inverse, k_factor, g)
+    syrk = scipy.linalg.blas.dsyrk
+    h = np.empty((2 * n, 2 * n), order="F")  # S^T S, lower triangle only
+    h[:n, :n] = syrk(1.0, s_g, trans=1, beta=1.0, c=syrk(1.0, b, lower=1), lower=1)
+    h[n:, :n] = b.T @ s_g
+    h[n:, n:] = syrk(1.0, b, trans=1, lower=1)
+    eigenvalues, vectors = scipy.linalg.eigh(
+        h, lower=True, overwrite_a=True, check_finite=False, driver="evd"
+    )
+    del h
+    return _pairs_from_squared(eigenvalues, vectors, _StructuredSkew(s_g, b))
+
+
+def _nongyroscopic_modes(m_inverse, k_factor):
+    """The ``g = 0`` route: singular values of ``B = L_m^{-1} L_k``."""
+    n = m_inverse.shape[0]
+    b = _lower_times(m_inverse, k_factor)
+    u, sigma, wt = scipy.linalg.svd(b, check_finite=False, lapack_driver="gesdd")
+    order = np.argsort(sigma, kind="stable")
+    modal = np.zeros((2 * n, 2 * n))
+    modal[n:, 0::2] = wt[order].T  # y_r = [0; w_r]
+    modal[:n, 1::2] = u[:, order]  # z_r = [u_r; 0]
+    return sigma[order], modal
+
+
+def _rotate_pairs(p, angles, signs):
+    """Rotate each pair ``(y_r, z_r)``: ``c' = sign exp(-i angle) c``."""
+    cos, sin = signs * np.cos(angles), signs * np.sin(angles)
+    y, z = p[:, 0::2], p[:, 1::2]
+    new_y = y * cos
+    new_y += z * sin
+    z *= cos
+    z -= y * sin
+    y[...] = new_y
+    return p
+
+
+def _displacement_phase(p, modal, k_diagonal):
+    """Angles of the ``"displacement"`` convention (see `modal_analysis`)."""
+    n = k_diagonal.size
+    y_energy, z_energy = modal[n:, 0::2], modal[n:, 1::2]
+    w11 = np.einsum("ij,ij->j", y_energy, y_energy)
+    w22 = np.einsum("ij,ij->j", z_energy, z_energy)
+    w12 = np.einsum("ij,ij->j", y_energy, z_energy)
+    angles = 0.5 * np.arctan2(2.0 * w12, w11 - w22)
+    scale = np.sqrt(k_diagonal)[:, None]
+    y_displacement, z_displacement = p[n:, 0::2] * scale, p[n:, 1::2] * scale
+    columns = np.arange(y_displacement.shape[1])
+    circular = np.flatnonzero(
+        np.hypot(w11 - w22, 2.0 * w12) <= _CIRCULAR_RTOL * (w11 + w22)
+    )
+    if circular.size:  # make the largest complex displacement real, positive
+        modulus = np.hypot(y_displacement[:, circular], z_displacement[:, circular])
+        rows = np.argmax(modulus, axis=0)
+        angles[circular] = np.arctan2(
+            z_displacement[rows, circular], y_displacement[rows, circular]
+        )
+    rotated = y_displacement * np.cos(angles) + z_displacement * np.sin(angles)
+    top = rotated[np.argmax(np.abs(rotated), axis=0), columns]
+    return angles, np.where(top < 0, -1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class ModalResiduals:
+    """Residuals of the orthonormality relations, Eq. (10).
+
+    Attributes
+    ----------
+    orthonormality : float
+        ``max |P^T M P - I|``.
+    decoupling : float
+        ``max |P^T G P + A| / max(w_r)``.
+    orthonormality_componentwise, decoupling_componentwise : float
+        The same residuals entry by entry relative to what rounding alone
+        leaves in evaluating them, ``|P|^T |M| |P|`` and ``|P|^T |G| |P|``:
+        scale-free, and the right measure when M is ill-conditioned (the
+        plain residuals cannot fall below about ``eps cond(M)`` there).
+    """
+
+    orthonormality: float
+    decoupling: float
+    orthonormality_componentwise: float
+    decoupling_componentwise: float
+
+    @property
+    def worst(self):
+        """The larger of the two plain residuals."""
+        return max(self.orthonormality, self.decoupling)
+
+
+@dataclass(frozen=True, eq=False)
+class ModalBasis:
+    r"""Gyroscopic modal basis of a `GyroscopicSystem`, Eqs. (7)-(13).
+
+    Returned by `modal_analysis`; not meant to be built by hand.
+
+    Attributes
+    ----------
+    system : GyroscopicSystem
+        The analysed system.
+    frequencies : ndarray, shape (n,)
+        Natural frequencies ``w_r`` [rad/s], ascending.
+    P : ndarray, shape (2n, 2n)
+        Modal matrix ``[y1 z1 ... yn zn]`` (Eq. 8), M-orthonormal.
+    phase : str
+        The phase convention fixing the rotation of each pair.
+    route : str
+        ``"gyroscopic"`` (2n symmetric eigenproblem) or
+        ``"nongyroscopic"`` (n x n singular value decomposition).
+    """
+
+    system: GyroscopicSystem
+    frequencies: np.ndarray
+    P: np.ndarray
+    phase: str = "displacement"
+    route: str = "gyroscopic"
+
+    @property
+    def n(self):
+        """Number of mode pairs (degrees of freedom)."""
+        return self.frequencies.size
+
+    @property
+    def A(self):
+        """Block-diagonal ``blockdiag(w_r [[0, 1], [-1, 0]])``, Eq. (11)."""
+        a = np.zeros((2 * self.n, 2 * self.n))
+        index = np.arange(self.n)
+        a[2 * index, 2 * index + 1] = self.frequencies
+        a[2 * index + 1, 2 * index] = -self.frequencies
+        return read_only(a)
+
+    @property
+    def state_names(self):
+        """Names of the modal state ``w = [xi1, eta1, ...]``, Eq. (7)."""
+        return tuple(
+            name for r in range(1, self.n + 1) for name in (f"xi{r}", f"eta{r}")
+        )
+
+    def _as_states(self, value, name):
+        array = as_real_array(value, name, ndim=np.ndim(value))
+        if array.ndim not in (1, 2) or array.shape[0] != 2 * self.n:
+            raise DimensionError(
+                f"{name} has shape {array.shape}; expected ({2 * self.n},) or "
+                f"({2 * self.n}, N)"
+            )
+        return array
+
+    def to_modal(self, x):
+        """Modal coordinates ``w = P^T M x`` of physical states, Eq. (13).
+
+        Parameters
+        ----------
+        x : array_like, shape (2n,) or (2n, N)
+            States ``[q'; q]``, one column per time point.
+        """
+        x = self._as_states(x, "x")
+        n = self.n
+        mx = np.concatenate([self.system.m @ x[:n], self.system.k @ x[n:]])
+        return self.P.T @ mx
+
+    def to_physical(self, w):
+        """Physical states ``x = P w`` of modal coordinates, Eq. (9).
+
+        Parameters
+        ----------
+        w : array_like, shape (2n,) or (2n, N)
+        """
+        return self.P @ self._as_states(w, "w")
+
+    def residuals(self):
+        """Residuals of ``P^T M P = I`` and ``P^T G P = -A``, Eq. (10)."""
+        system, n = self.system, self.n
+        top, bottom = self.P[:n], self.P[n:]
+        abs_top, abs_bottom = np.abs(top), np.abs(bottom)
+        abs_m, abs_g, abs_k = np.abs(system.m), np.abs(system.g), np.abs(system.k)
+        k_bottom = system.k @ bottom
+        gram = top.T @ (system.m @ top) + bottom.T @ k_bottom
+        gyro = top.T @ (system.g @ top + k_bottom) - k_bottom.T @ top
+        abs_k_bottom = abs_k @ abs_bottom
+        gram_scale = abs_top.T @ (abs_m @ abs_top) + abs_bottom.T @ abs_k_bottom
+        gyro_scale = abs_top.T @ (abs_g @ abs_top + abs_k_bottom) + abs_k_bottom.T @ abs_top
+        gram_error = np.abs(gram - np.eye(2 * n))
+        gyro_error = np.abs(gyro + self.A)
+        tiny = np.finfo(float).tiny
+        return ModalResiduals(
+            orthonormality=float(gram_error.max()),
+            decoupling=float(gyro_error.max() / max(self.frequencies.max(), tiny)),
+            orthonormality_componentwise=float((gram_error / np.maximum(gram_scale, tiny)).max()),
+            decoupling_componentwise=float((gyro_error / np.maximum(gyro_scale, tiny)).max()),
+        )
+
+    def to_statespace(self, inputs="Q", outputs="x", name="modal_plant"):
+        """The decoupled plant ``w' = A w + P^T X`` (Eq. 12) as StateSpace.
+
+        Parameters
+        ----------
+        inputs : {'Q', 'U'}
+            ``'Q'``: generalized forces (``X = [Q; 0]``, input matrix the
+            first n rows of P, transposed); ``'U'``: the 2n generalized
+            input of Eq. (14) (input matrix ``P^T``).
+        outputs : {'x', 'w'}
+            ``'x'``: physical states ``x = P w`` named like the plant's;
+            ``'w'``: the modal state itself.
+        name : str
+            System name for `control.interconnect`.
+        """
+        n, system = self.n, self.system
+        if inputs == "Q":
+            b, input_names = self.P[:n].T, system.force_names
+        elif inputs == "U":
+            b, input_names = self.P.T, system.generalized_input_names
+        else:
+            raise ValueError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
+        if outputs == "x":
+            c, output_names = self.P, system.state_names
+        elif outputs == "w":
+            c, output_names = np.eye(2 * n), self.state_names
+        else:
+            raise ValueError(f"outputs must be 'x' or 'w'; got {outputs!r}")
+        return control.ss(
+            self.A,
+            b,
+            c,
+            np.zeros((c.shape[0], b.shape[1])),
+            states=list(self.state_names),
+            inputs=list(input_names),
+            outputs=list(output_names),
+            name=name,
+        )
+
+    def energy_shares(self):
+        """Share of each coordinate in each mode's energy, shape (n, n).
+
+        Entry ``[j, r]`` is ``(m_jj |v_j|^2 + k_jj |q_j|^2) / sum`` for the
+        complex mode ``y_r + i z_r = [v; q]``; columns sum to one.
+        """
+        n, system = self.n, self.system
+        complex_modes = self.P[:, 0::2] + 1j * self.P[:, 1::2]
+        energy = (
+            np.diag(system.m)[:, None] * np.abs(complex_modes[:n]) ** 2
+            + np.diag(system.k)[:, None] * np.abs(complex_modes[n:]) ** 2
+        )
+        return energy / energy.sum(axis=0)
+
+    def to_pandas(self):
+        """Table of the modes: frequencies and dominant coordinate."""
+        shares = self.energy_shares()
+        dominant = np.argmax(shares, axis=0)
+        return pd.DataFrame(
+            {
+                "frequency [rad/s]": self.frequencies,
+                "frequency [Hz]": self.frequencies / (2.0 * np.pi),
+                "period [s]": 2.0 * np.pi / self.frequencies,
+                "dominant coordinate": [self.system.coordinates[j] for j in dominant],
+                "energy share": shares[dominant, np.arange(self.n)],
+            },
+            index=pd.RangeIndex(1, self.n + 1, name="mode"),
+        )
+
+    def _repr_html_(self):
+        return self.to_pandas().to_html(float_format=lambda v: f"{v:.6g}")
+
+    def __repr__(self):
+        shown = ", ".join(f"{w:.6g}" for w in self.frequencies[:8])
+        more = ", ..." if self.n > 8 else ""
+        return (
+            f"ModalBasis(n={self.n}, route={self.route!r}, phase={self.phase!r}, "
+            f"frequencies=[{shown}{more}] rad/s)"
+        )
+
+
+def modal_analysis(system, *, phase="displacement"):
+    """Meirovitch's gyroscopic modal analysis of `system`, Sec. II.
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        The plant; `m` and `k` positive definite (checked at its
+        construction).
+    phase : {'displacement'}
+        Convention for the rotation of each pair ``(y_r, z_r)`` in its own
+        plane, which leaves ``P`` M-orthonormal and ``A`` unchanged.
+        ``'displacement'``: the rotation that makes the displacement part
+        of ``y_r`` carry the largest potential energy (the mode "as real as
+        possible"; for ``g = 0``, ``y_r = [0; phi_r]`` and
+        ``z_r = [w_r phi_r; 0]``), then the sign that makes the largest
+        stiffness-scaled displacement of ``y_r`` positive. Where the
+        potential energy does not depend on the rotation (circular modes),
+        the largest complex displacement is made real and positive.
+
+    Returns
+    -------
+    ModalBasis
+        Frequencies (ascending), ``P`` (Eq. 8) and ``A`` (Eq. 11), with
+        ``P^T M P = I`` and ``P^T G P = -A`` (Eq. 10).
+
+    Notes
+    -----
+    For ``g != 0`` the cost is one symmetric eigendecomposition of order
+    2n plus a few n x n matrix products; for ``g = 0``, one n x n singular
+    value decomposition. See the module docstring and docs/theory.md.
+
+    Examples
+    --------
+    Two uncoupled oscillators with frequencies 1 and 2 rad/s:
+
+    >>> import numpy as np
+    >>> from workbench import GyroscopicSystem, modal_analysis
+    >>> modes = modal_analysis(GyroscopicSystem(np.eye(2), np.zeros((2, 2)),
+    ...                                         np.diag([4.0, 1.0])))
+    >>> modes.frequencies
+    array([1., 2.])
+    >>> modes.residuals().worst < 1e-14
+    True
+    """
+    if not isinstance(system, GyroscopicSystem):
+        raise TypeError(
+            f"system must be a GyroscopicSystem; got {type(system).__name__}"
+        )
+    if phase not in PHASE_CONVENTIONS:
+        raise ValueError(
+            f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; got {phase!r}"
+        )
+    n = system.n
+    m_inverse = _lower_inverse(system._m_factor)
+    if system.is_gyroscopic:
+        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, system.g)
+        route = "gyroscopic"
+    else:
+        frequencies, modal = _nongyroscopic_modes(m_inverse, system._k_factor)
+        route = "nongyroscopic"
+    order = np.argsort(frequencies, kind="stable")
+    if np.any(order != np.arange(n)):
+        columns = np.column_stack([2 * order, 2 * order + 1]).ravel()
+        frequencies, modal = frequencies[order], modal[:, columns]
+    p = np.empty_like(modal)
+    p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)
+    p[n:] = _lower_times(_lower_inverse(system._k_factor), modal[n:], transpose=True)
+    angles, signs = _displacement_phase(p, modal, np.diag(system.k))
+    _rotate_pairs(p, angles, signs)
+    return ModalBasis(
+        system=system,
+        frequencies=read_only(frequencies),
+        P=read_only(p),
+        phase=phase,
+        route=route,
+    )

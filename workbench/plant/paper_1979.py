@@ -1,0 +1,157 @@
+"""The paper's printed data (Sec. VII, Table 1) and what they imply.
+
+The paper prints the inputs of Eqs. (62)-(67) only in part and rounded:
+the panel frequencies ``Lambda_i`` to five decimals, the mass matrix of
+Table 1 to six, and not the spin rate at all. This module keeps the
+printed numbers as printed and derives the model's parameters from them
+(docs/theory.md, "The paper's spacecraft"):
+
+1. Stiffness normalization. "The appendage eigenvalue problem was
+   normalized with respect to the stiffness matrix" (each panel's modes
+   ``phi^T K phi = 1``) and "the appendage motion was assumed to be
+   antisymmetric" (two panels move alike, so every integral over
+   ``m_E`` in Eq. 62 is twice a panel's). Hence
+   ``m_i Lambda_i^2 = 2`` and ``k_zeta_zeta = 2 I`` (Eq. 67c).
+2. ``a2`` and ``a5``. Table 1 prints only the combinations
+   ``m2 - a2^2 / C``, ``m5 - a5^2 / C`` and ``-a2 a5 / C``; with
+   ``m2 = 2 / Lambda_2^2`` they give ``a2`` and ``a5``. The sign of the
+   (2, 5) entry is not legible; it is taken negative (``a2, a5 > 0``),
+   which changes no frequency (it is the sign of ``zeta5``).
+3. Rounding. ``m_i = 2 / Lambda_i^2`` from the printed ``Lambda_1`` and
+   ``Lambda_3`` does not round to Table 1 (0.497917 against 0.497918,
+   0.064994 against 0.064995): the printed frequencies are themselves
+   rounded. Each ``Lambda_i`` is taken as the midpoint of the values that
+   round both to the printed ``Lambda_i`` and, through
+   ``2 / Lambda_i^2``, to the printed ``m_i``.
+4. Spin rate. Fitted to the eight printed spacecraft frequencies by
+   `workbench.calibrate` (the target is in designs/dual_spin_1979.toml);
+   the fitted value is recorded here as `SPIN_RATE`, and a test refits it.
+"""
+
+import math
+
+import numpy as np
+
+from ..errors import CalibrationError
+
+__all__ = [
+    "ROTOR_TRANSVERSE_INERTIA",
+    "ROTOR_AXIAL_INERTIA",
+    "INERTIA",
+    "PRINTED_APPENDAGE_FREQUENCIES",
+    "TABLE_1",
+    "STIFFNESS_NORMALIZATION",
+    "SPIN_RATE",
+    "parameters",
+    "reconciled_frequencies",
+]
+
+#: Sec. VII: A_R, C_R [kg cm^2].
+ROTOR_TRANSVERSE_INERTIA = 400.0
+ROTOR_AXIAL_INERTIA = 2000.0
+#: Sec. VII: A, B, C [kg cm^2].
+INERTIA = (2500.0, 8000.0, 12000.0)
+
+#: Sec. VII: Lambda_1..Lambda_6 [rad/s], printed to five decimals.
+PRINTED_APPENDAGE_FREQUENCIES = (2.00418, 3.28803, 5.54724, 14.27581, 14.38874, 19.16829)
+APPENDAGE_DECIMALS = 5
+
+#: Table 1, the nonzero upper-triangle entries of m, (row, column) 1-based
+#: over q = [theta1, theta2, zeta1..zeta6]. Printed to six decimals except
+#: (4, 7), printed to twelve with an illegible sign.
+TABLE_1 = {
+    (1, 1): 2500.0,
+    (1, 5): 5.290291,
+    (1, 8): -0.634023,
+    (2, 2): 8000.0,
+    (2, 3): -54.714107,
+    (2, 6): 1.313164,
+    (3, 3): 0.497918,
+    (4, 4): 0.182460,
+    (4, 7): -0.000000000088,
+    (5, 5): 0.064995,
+    (6, 6): 0.009814,
+    (7, 7): 0.009660,
+    (8, 8): 0.005443,
+}
+TABLE_1_DECIMALS = {(4, 7): 12}
+TABLE_1_DEFAULT_DECIMALS = 6
+
+#: m_i Lambda_i^2: each panel's modes normalized to unit modal stiffness,
+#: two panels in antisymmetric motion.
+STIFFNESS_NORMALIZATION = 2.0
+
+#: Rotor spin rate [rad/s] fitted to the paper's eight frequencies by
+#: ``workbench calibrate designs/dual_spin_1979.toml`` (not printed in the
+#: paper; 6.28 = 2 pi to three figures fits as well).
+SPIN_RATE = 6.279995832
+
+
+def table_1_decimals(entry):
+    """Number of decimals to which Table 1 prints `entry`."""
+    return TABLE_1_DECIMALS.get(entry, TABLE_1_DEFAULT_DECIMALS)
+
+
+def _in_plane_coefficients(lambda_2):
+    """``a2, a5`` from Table 1's (4, 4) and (4, 7) entries."""
+    big_c = INERTIA[2]
+    m_2 = STIFFNESS_NORMALIZATION / lambda_2**2
+    a_2 = math.sqrt(big_c * (m_2 - TABLE_1[(4, 4)]))
+    a_5 = -TABLE_1[(4, 7)] * big_c / a_2
+    return a_2, a_5
+
+
+def reconciled_frequencies():
+    """Panel frequencies consistent with both the print and Table 1.
+
+    For each ``Lambda_i`` whose modal mass Table 1 prints (diagonal
+    entries (3, 3), (5, 5)-(8, 8); the (7, 7) entry is ``m5 - a5^2 / C``),
+    the interval of values that round to the printed ``Lambda_i`` is
+    intersected with the interval whose ``2 / Lambda_i^2`` rounds to the
+    printed entry; the midpoint is returned. ``Lambda_2`` (Table 1 prints
+    only ``m2 - a2^2 / C``) stays as printed.
+
+    Raises
+    ------
+    CalibrationError
+        If an intersection is empty (the prints would contradict the
+        stiffness normalization).
+    """
+    printed = np.array(PRINTED_APPENDAGE_FREQUENCIES)
+    half_print = 0.5 * 10.0**-APPENDAGE_DECIMALS
+    _, a_5 = _in_plane_coefficients(printed[1])
+    diagonal = {0: (3, 3), 2: (5, 5), 3: (6, 6), 4: (7, 7), 5: (8, 8)}
+    result = printed.copy()
+    for index, entry in diagonal.items():
+        correction = a_5**2 / INERTIA[2] if index == 4 else 0.0
+        half_table = 0.5 * 10.0 ** -table_1_decimals(entry)
+        mass = TABLE_1[entry] + correction
+        low = max(printed[index] - half_print,
+                  math.sqrt(STIFFNESS_NORMALIZATION / (mass + half_table)))
+        high = min(printed[index] + half_print,
+                   math.sqrt(STIFFNESS_NORMALIZATION / (mass - half_table)))
+        if low > high:
+            raise CalibrationError(
+                f"Lambda_{index + 1} = {printed[index]} and Table 1 entry {entry} = "
+                f"{TABLE_1[entry]} contradict m_i Lambda_i^2 = {STIFFNESS_NORMALIZATION}"
+            )
+        result[index] = 0.5 * (low + high)
+    return result
+
+
+def parameters(spin_rate=SPIN_RATE):
+    """Keyword arguments of `DualSpinSpacecraft` for the paper's case."""
+    frequencies = reconciled_frequencies()
+    a_2, a_5 = _in_plane_coefficients(frequencies[1])
+    a = np.array([-TABLE_1[(2, 3)], a_2, 0.0, -TABLE_1[(2, 6)], a_5, 0.0])
+    b = np.array([0.0, 0.0, TABLE_1[(1, 5)], 0.0, 0.0, TABLE_1[(1, 8)]])
+    return {
+        "rotor_transverse_inertia": ROTOR_TRANSVERSE_INERTIA,
+        "rotor_axial_inertia": ROTOR_AXIAL_INERTIA,
+        "inertia": INERTIA,
+        "spin_rate": spin_rate,
+        "appendage_frequencies": frequencies,
+        "modal_masses": STIFFNESS_NORMALIZATION / frequencies**2,
+        "a": a,
+        "b": b,
+    }

@@ -1,0 +1,183 @@
+"""The dual-spin spacecraft with flexible despun panels, Sec. VI."""
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from .._checks import as_vector, read_only
+from . import paper_1979
+from .gyroscopic import GyroscopicSystem
+
+__all__ = ["DualSpinSpacecraft", "COORDINATES"]
+
+#: Configuration vector of Eq. (65).
+COORDINATES = ("theta1", "theta2", "zeta1", "zeta2", "zeta3", "zeta4", "zeta5", "zeta6")
+
+#: Coefficients of Eq. (62) that vanish for the panel modes of Eq. (61):
+#: ``a3 = a6 = b1 = b2 = b4 = b5 = 0`` (0-based indices).
+_ZERO_A, _ZERO_B = (2, 5), (0, 1, 3, 4)
+
+#: Modes of Eq. (61) with in-plane displacement ``u_y`` (zeta2, zeta5).
+_IN_PLANE = (1, 4)
+
+
+def _positive(value, name):
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise TypeError(f"{name} must be a real number; got {type(value).__name__}")
+    if not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be positive and finite; got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True, eq=False)
+class DualSpinSpacecraft:
+    r"""Dual-spin spacecraft: rigid rotor, rigid platform, flexible panels.
+
+    The rotor spins at `spin_rate` about the platform's z axis; the
+    platform nutates by ``theta1, theta2`` about x and y, and the panels
+    deform in six modes ``zeta1..zeta6`` (Eq. 61: out-of-plane bending
+    1 and 4, in-plane bending 2 and 5, torsion 3 and 6). The ignorable
+    spin-axis rotation ``theta3`` is eliminated by Eq. (59). Eqs. (62)-(67)
+    give ``m q'' + g q' + k q = 0`` with ``q`` of Eq. (65).
+
+    Parameters
+    ----------
+    rotor_transverse_inertia, rotor_axial_inertia : float
+        ``A_R`` and ``C_R`` [kg cm^2]; ``C_R > A_R`` so that the
+        centrifugal stiffness ``Omega^2 (C_R - A_R)`` is positive.
+    inertia : sequence of 3 float
+        ``A, B, C`` [kg cm^2], the whole spacecraft's principal inertias.
+    spin_rate : float
+        Rotor spin rate ``Omega`` [rad/s], nonzero.
+    appendage_frequencies : sequence of 6 float
+        Panel natural frequencies ``Lambda_i`` [rad/s].
+    modal_masses : sequence of 6 float
+        ``m_i = int phi_i^2 dm_E`` of Eq. (62) [kg].
+    a, b : sequence of 6 float
+        ``a_i = int (R + x) phi_i dm_E`` and ``b_i = int y phi_i dm_E`` of
+        Eq. (62) [kg cm]; ``a3 = a6 = b1 = b2 = b4 = b5 = 0``.
+
+    Examples
+    --------
+    >>> from workbench import DualSpinSpacecraft
+    >>> craft = DualSpinSpacecraft.paper_1979()
+    >>> craft.system().coordinates[:3]
+    ('theta1', 'theta2', 'zeta1')
+    """
+
+    rotor_transverse_inertia: float
+    rotor_axial_inertia: float
+    inertia: tuple
+    spin_rate: float
+    appendage_frequencies: np.ndarray = field(repr=False)
+    modal_masses: np.ndarray = field(repr=False)
+    a: np.ndarray = field(repr=False)
+    b: np.ndarray = field(repr=False)
+
+    def __post_init__(self):
+        a_r = _positive(self.rotor_transverse_inertia, "rotor_transverse_inertia")
+        c_r = _positive(self.rotor_axial_inertia, "rotor_axial_inertia")
+        if c_r <= a_r:
+            raise ValueError(
+                f"rotor_axial_inertia (C_R = {c_r:g}) must exceed "
+                f"rotor_transverse_inertia (A_R = {a_r:g}): the centrifugal "
+                "stiffness Omega^2 (C_R - A_R) of Eq. (67c) must be positive"
+            )
+        inertia = as_vector(self.inertia, "inertia", length=3)
+        for label, value in zip("ABC", inertia):
+            _positive(float(value), f"inertia ({label})")
+        spin_rate = self.spin_rate
+        if not isinstance(spin_rate, (int, float)) or isinstance(spin_rate, bool):
+            raise TypeError(f"spin_rate must be a real number; got {type(spin_rate).__name__}")
+        if not math.isfinite(spin_rate) or spin_rate == 0:
+            raise ValueError(
+                f"spin_rate must be nonzero and finite; got {spin_rate!r} (without "
+                "spin the nutation angles have no stiffness)"
+            )
+        vectors = {}
+        for name in ("appendage_frequencies", "modal_masses", "a", "b"):
+            vectors[name] = as_vector(getattr(self, name), name, length=6)
+        for name in ("appendage_frequencies", "modal_masses"):
+            bad = np.flatnonzero(vectors[name] <= 0)
+            if bad.size:
+                raise ValueError(
+                    f"{name} must be positive; entry {bad[0] + 1} is {vectors[name][bad[0]]!r}"
+                )
+        for name, zeros in (("a", _ZERO_A), ("b", _ZERO_B)):
+            for index in zeros:
+                if vectors[name][index] != 0:
+                    raise ValueError(
+                        f"{name}{index + 1} must be 0 for the panel modes of Eq. (61) "
+                        f"(Eq. 62: a3 = a6 = b1 = b2 = b4 = b5 = 0); got "
+                        f"{vectors[name][index]!r}"
+                    )
+        object.__setattr__(self, "rotor_transverse_inertia", a_r)
+        object.__setattr__(self, "rotor_axial_inertia", c_r)
+        object.__setattr__(self, "inertia", tuple(float(v) for v in inertia))
+        object.__setattr__(self, "spin_rate", float(spin_rate))
+        for name, value in vectors.items():
+            object.__setattr__(self, name, read_only(value))
+
+    def mass_matrix(self):
+        """The mass matrix m of Eqs. (66)-(67a)."""
+        big_a, big_b, big_c = self.inertia
+        a, b, masses = self.a, self.b, self.modal_masses
+        m = np.zeros((8, 8))
+        m[0, 0], m[1, 1] = big_a, big_b
+        m[0, 2:] = b  # theta1 - zeta: b3, b6
+        m[1, 2:] = np.where(np.isin(np.arange(6), _IN_PLANE), 0.0, -a)  # -a1, -a4
+        m[2:, :2] = m[:2, 2:].T
+        elastic = np.diag(masses)
+        in_plane = np.array(_IN_PLANE)
+        elastic[np.ix_(in_plane, in_plane)] -= np.outer(a[in_plane], a[in_plane]) / big_c
+        m[2:, 2:] = elastic
+        return m
+
+    def gyroscopic_matrix(self):
+        """The gyroscopic matrix g of Eq. (67b)."""
+        g = np.zeros((8, 8))
+        coefficient = self.spin_rate * (
+            self.rotor_axial_inertia - 2.0 * self.rotor_transverse_inertia
+        )
+        g[0, 1], g[1, 0] = coefficient, -coefficient
+        return g
+
+    def stiffness_matrix(self):
+        """The stiffness matrix k of Eq. (67c)."""
+        k = np.zeros((8, 8))
+        centrifugal = self.spin_rate**2 * (
+            self.rotor_axial_inertia - self.rotor_transverse_inertia
+        )
+        k[0, 0] = k[1, 1] = centrifugal
+        k[2:, 2:] = np.diag(self.modal_masses * self.appendage_frequencies**2)
+        return k
+
+    def system(self):
+        """The plant as a `GyroscopicSystem`, Eqs. (62)-(67)."""
+        return GyroscopicSystem(
+            self.mass_matrix(),
+            self.gyroscopic_matrix(),
+            self.stiffness_matrix(),
+            coordinates=COORDINATES,
+        )
+
+    def replace(self, **changes):
+        """A copy with some parameters changed (``dataclasses.replace``)."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        unknown = sorted(set(changes) - set(values))
+        if unknown:
+            raise TypeError(f"unknown parameter(s): {', '.join(unknown)}")
+        values.update(changes)
+        return type(self)(**values)
+
+    @classmethod
+    def paper_1979(cls):
+        """The paper's spacecraft (Sec. VII), spin rate as calibrated.
+
+        Built from the printed data by `workbench.plant.paper_1979`, which
+        documents each derivation: modal masses from the stiffness
+        normalization ``m_i Lambda_i^2 = 2``, ``a2`` and ``a5`` from
+        Table 1, and the spin rate fitted to the printed frequencies.
+        """
+        return cls(**paper_1979.parameters())
