@@ -1,0 +1,20 @@
+"""The Examples in the docstrings run and print what they say."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = [
+    "workbench.plant.gyroscopic",
+    "workbench.plant.modal",
+    "workbench.plant.spacecraft",
+    "workbench.plant.calibration",
+    "workbench.designs",
+]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
