@@ -27,25 +27,22 @@ def state_frequencies(system):
 def assert_modal_relations(modes, tol=RESIDUAL_TOL, plain=True):
     """Eq. (10) by the definitions, and A exactly block diagonal (Eq. 11).
 
-    With ``plain=False`` only the componentwise residuals are held to
-    `tol` (for ill-conditioned M, where evaluating ``P^T M P`` in floating
-    point alone leaves about ``eps cond(M)``).
+    With ``plain=False`` the orthonormality is measured scaled by the
+    rounding in evaluating ``P^T M P`` (for ill-conditioned M, where the
+    evaluation alone leaves about ``eps cond(M)``).
     """
     system, p = modes.system, modes.P
     n = system.n
     scale = modes.frequencies.max()
     gram, gyro = p.T @ system.M @ p, p.T @ system.G @ p
-    tiny = np.finfo(float).tiny  # where the scale is 0, so is the error
-    gram_scale = np.maximum(np.abs(p).T @ np.abs(system.M) @ np.abs(p), tiny)
-    gyro_scale = np.maximum(np.abs(p).T @ np.abs(system.G) @ np.abs(p), tiny)
-    assert np.max(np.abs(gram - np.eye(2 * n)) / gram_scale) <= tol
-    assert np.max(np.abs(gyro + modes.A) / gyro_scale) <= tol
+    gram_scale = np.sqrt(np.diag(np.abs(p).T @ np.abs(system.M) @ np.abs(p)))
+    assert np.max(np.abs(gram - np.eye(2 * n)) / np.outer(gram_scale, gram_scale)) <= tol
     residuals = modes.residuals()
-    assert residuals.orthonormality_componentwise <= tol
-    assert residuals.decoupling_componentwise <= tol
+    assert residuals.orthonormality_scaled <= tol
+    np.testing.assert_allclose(gyro, -modes.A, rtol=0, atol=tol * scale)
+    assert residuals.decoupling <= tol
     if plain:
         np.testing.assert_allclose(gram, np.eye(2 * n), rtol=0, atol=tol)
-        np.testing.assert_allclose(gyro, -modes.A, rtol=0, atol=tol * scale)
         assert residuals.worst <= tol
     a = modes.A
     blocks = scipy.linalg.block_diag(*[a[2 * r : 2 * r + 2, 2 * r : 2 * r + 2] for r in range(n)])

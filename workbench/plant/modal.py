@@ -290,6 +290,12 @@ def _displacement_phase(p, modal, k_diagonal):
     return angles, np.where(top < 0, -1.0, 1.0)
 
 
+def _scaled_max(error, diagonal_scale):
+    """``max |E_rs| / sqrt(d_r d_s)``."""
+    root = np.sqrt(np.maximum(diagonal_scale, np.finfo(float).tiny))
+    return float((error / root[:, None] / root[None, :]).max())
+
+
 @dataclass(frozen=True)
 class ModalResiduals:
     """Residuals of the orthonormality relations, Eq. (10).
@@ -300,17 +306,17 @@ class ModalResiduals:
         ``max |P^T M P - I|``.
     decoupling : float
         ``max |P^T G P + A| / max(w_r)``.
-    orthonormality_componentwise, decoupling_componentwise : float
-        The same residuals entry by entry relative to what rounding alone
-        leaves in evaluating them, ``|P|^T |M| |P|`` and ``|P|^T |G| |P|``:
-        scale-free, and the right measure when M is ill-conditioned (the
-        plain residuals cannot fall below about ``eps cond(M)`` there).
+    orthonormality_scaled : float
+        ``max |P^T M P - I|_rs / sqrt(d_r d_s)`` with
+        ``d = diag(|P|^T |M| |P|)``, the scale of the rounding errors in
+        evaluating ``P^T M P``: the measure to use when M is
+        ill-conditioned, where the plain residual cannot fall below about
+        ``eps cond(M)`` whatever P is.
     """
 
     orthonormality: float
     decoupling: float
-    orthonormality_componentwise: float
-    decoupling_componentwise: float
+    orthonormality_scaled: float
 
     @property
     def worst(self):
@@ -401,22 +407,21 @@ class ModalBasis:
         """Residuals of ``P^T M P = I`` and ``P^T G P = -A``, Eq. (10)."""
         system, n = self.system, self.n
         top, bottom = self.P[:n], self.P[n:]
-        abs_top, abs_bottom = np.abs(top), np.abs(bottom)
-        abs_m, abs_g, abs_k = np.abs(system.m), np.abs(system.g), np.abs(system.k)
         k_bottom = system.k @ bottom
         gram = top.T @ (system.m @ top) + bottom.T @ k_bottom
         gyro = top.T @ (system.g @ top + k_bottom) - k_bottom.T @ top
-        abs_k_bottom = abs_k @ abs_bottom
-        gram_scale = abs_top.T @ (abs_m @ abs_top) + abs_bottom.T @ abs_k_bottom
-        gyro_scale = abs_top.T @ (abs_g @ abs_top + abs_k_bottom) + abs_k_bottom.T @ abs_top
+        abs_top, abs_bottom = np.abs(top), np.abs(bottom)
+        abs_k_bottom = np.abs(system.k) @ abs_bottom
+        gram_scale = np.einsum("ij,ij->j", abs_top, np.abs(system.m) @ abs_top) + np.einsum(
+            "ij,ij->j", abs_bottom, abs_k_bottom
+        )
         gram_error = np.abs(gram - np.eye(2 * n))
         gyro_error = np.abs(gyro + self.A)
         tiny = np.finfo(float).tiny
         return ModalResiduals(
             orthonormality=float(gram_error.max()),
             decoupling=float(gyro_error.max() / max(self.frequencies.max(), tiny)),
-            orthonormality_componentwise=float((gram_error / np.maximum(gram_scale, tiny)).max()),
-            decoupling_componentwise=float((gyro_error / np.maximum(gyro_scale, tiny)).max()),
+            orthonormality_scaled=_scaled_max(gram_error, gram_scale),
         )
 
     def to_statespace(self, inputs="Q", outputs="x", name="modal_plant"):
