@@ -17,7 +17,8 @@ and prints the times, the ratios to the floor, and the residuals of
 ``P^T M P = I`` and ``P^T G P = -A`` with the largest relative frequency
 difference to ``scipy.linalg.eig``. Each time is the best of a few
 repeats taken in interleaved rounds, so that a slow spell of the machine
-touches all columns alike.
+touches all columns alike; ``paired`` is the median over the rounds of
+the workbench's time over the floor's in the same round.
 
 Run:  python benchmarks/modal_analysis.py [--sizes 100 250 500 1000]
 """
@@ -71,10 +72,15 @@ def measure(n, repeats, slow_repeats):
         "textbook": textbook,
         "scipy eig": lambda: scipy.linalg.eig(state_matrix, right=True),
     }
-    times = {name: np.inf for name in fast}
+    rounds = {name: [] for name in fast}
     for _ in range(repeats):
         for name, function in fast.items():
-            times[name] = min(times[name], best_time(function, 1))
+            rounds[name].append(best_time(function, 1))
+    times = {name: min(values) for name, values in rounds.items()}
+    # the same round's floor is the fairest baseline on a machine whose speed drifts
+    times["paired ratio"] = float(
+        np.median(np.array(rounds["workbench"]) / np.array(rounds["floor"]))
+    )
     times["modal_form"] = best_time(lambda: control.modal_form(plant), slow_repeats)
 
     modes = modal_analysis(system)
@@ -88,14 +94,17 @@ def measure(n, repeats, slow_repeats):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 250, 500, 1000])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
     header = (
-        f"{'n':>5} {'workbench':>10} {'floor':>8} {'ratio':>6} {'textbook':>9} "
+        f"{'n':>5} {'workbench':>10} {'floor':>8} {'ratio':>6} {'paired':>7} {'textbook':>9} "
         f"{'ratio':>6} {'scipy eig':>10} {'ratio':>6} {'modal_form':>11} "
         f"{'speedup':>8} {'P^T M P - I':>12} {'P^T G P + A':>12} {'freq diff':>10}"
     )
-    print("times [s] best of repeats; ratio = time / floor; speedup = modal_form / workbench")
+    print(
+        "times [s] best of repeats; ratio = time / floor; paired = median over rounds of "
+        "workbench / floor of the same round; speedup = modal_form / workbench"
+    )
     print(header)
     for n in args.sizes:
         slow_repeats = args.repeats if n <= 250 else 1
@@ -103,7 +112,8 @@ def main(argv=None):
         floor = times["floor"]
         print(
             f"{n:>5} {times['workbench']:>10.3f} {floor:>8.3f} "
-            f"{times['workbench'] / floor:>6.2f} {times['textbook']:>9.3f} "
+            f"{times['workbench'] / floor:>6.2f} {times['paired ratio']:>7.2f} "
+            f"{times['textbook']:>9.3f} "
             f"{times['textbook'] / floor:>6.2f} {times['scipy eig']:>10.3f} "
             f"{times['scipy eig'] / floor:>6.2f} {times['modal_form']:>11.3f} "
             f"{times['modal_form'] / times['workbench']:>8.1f} "

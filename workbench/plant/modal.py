@@ -253,15 +253,21 @@ def _nongyroscopic_modes(m_inverse, k_factor):
     return sigma[order], modal
 
 
-def _rotate_pairs(p, angles, signs):
-    """Rotate each pair ``(y_r, z_r)``: ``c' = sign exp(-i angle) c``."""
+def _rotate_pairs(p, angles, signs, chunk=64):
+    """Rotate each pair ``(y_r, z_r)``: ``c' = sign exp(-i angle) c``.
+
+    In place, a block of pairs at a time so that temporaries stay small.
+    """
     cos, sin = signs * np.cos(angles), signs * np.sin(angles)
-    y, z = p[:, 0::2], p[:, 1::2]
-    new_y = y * cos
-    new_y += z * sin
-    z *= cos
-    z -= y * sin
-    y[...] = new_y
+    for start in range(0, angles.size, chunk):
+        pairs = slice(start, start + chunk)
+        y = p[:, 2 * start : 2 * (start + chunk) : 2]
+        z = p[:, 2 * start + 1 : 2 * (start + chunk) : 2]
+        new_y = y * cos[pairs]
+        new_y += z * sin[pairs]
+        z *= cos[pairs]
+        z -= y * sin[pairs]
+        y[...] = new_y
     return p
 
 
