@@ -19,10 +19,11 @@ skew-symmetric
 ``M``) in standard form: its eigenvalues are the ``w_r^2``, each twice,
 and every eigenvector ``y`` gives its partner ``z = S y / w``. The
 eigenvalues are grouped into clusters separated by relative gaps above
-`CLUSTER_RTOL`; a cluster that is a single pair is oriented with one
-Rayleigh quotient of ``S`` (which also gives ``w_r`` from ``S``, not
-from its square); a larger cluster (repeated or close frequencies) is
-resolved by the Hermitian eigenproblem of ``i S`` projected on it. For
+`CLUSTER_RTOL`. A cluster that is a single pair is oriented by one row
+of ``S y`` (low pairs by the Rayleigh quotient ``z^T S y``, which gives
+``w_r`` from ``S`` rather than from its square); a larger cluster
+(repeated or close frequencies) is resolved recursively on ``S``
+projected on it, down to the Hermitian eigenproblem of ``i S``. For
 ``g = 0`` the singular value decomposition of ``B`` (n x n) gives
 everything: ``w_r = sigma_r``, ``y_r = [0; L_k^{-T} w_r]``,
 ``z_r = [L_m^{-T} u_r; 0]``.
