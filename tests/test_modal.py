@@ -261,7 +261,7 @@ def test_bad_arguments_are_rejected(rng):
     with pytest.raises(TypeError, match="system must be a GyroscopicSystem; got ndarray"):
         modal_analysis(np.eye(2))
     system = GyroscopicSystem(*random_gyroscopic(rng, 2))
-    with pytest.raises(ValueError, match="phase must be one of 'displacement'; got 'random'"):
+    with pytest.raises(ValueError, match="phase must be one of 'realizable', 'largest'; got 'random'"):
         modal_analysis(system, phase="random")
 
 
@@ -269,7 +269,7 @@ def test_repr_table_and_html(rng):
     system = GyroscopicSystem(*random_gyroscopic(rng, 3), coordinates=("u", "v", "w"))
     modes = modal_analysis(system)
     assert isinstance(modes, ModalBasis)
-    assert repr(modes).startswith("ModalBasis(n=3, route='gyroscopic', phase='displacement'")
+    assert repr(modes).startswith("ModalBasis(n=3, route='gyroscopic', phase='realizable'")
     table = modes.to_pandas()
     assert list(table.index) == [1, 2, 3]
     np.testing.assert_array_equal(table["frequency [rad/s]"], modes.frequencies)

@@ -16,6 +16,9 @@ from .errors import (
     SingularStiffnessError,
     WorkbenchError,
 )
+from .laws import ModalDamping, RelayControl
+from .laws.realizability import realizability_residual, unrealizable_share
+from .loops import ClosedLoop, closed_loop
 from .plant import (
     CalibrationResult,
     DualSpinSpacecraft,
@@ -25,25 +28,34 @@ from .plant import (
     calibrate,
     modal_analysis,
 )
+from .simulation import SimulationResult, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
     "CalibrationError",
     "CalibrationResult",
+    "ClosedLoop",
     "Design",
     "DesignFileError",
     "DimensionError",
     "DualSpinSpacecraft",
     "GyroscopicSystem",
     "ModalBasis",
+    "ModalDamping",
     "ModalResiduals",
     "NonFiniteError",
     "NotPositiveDefiniteError",
     "NotSymmetricError",
+    "RelayControl",
+    "SimulationResult",
     "SingularStiffnessError",
     "WorkbenchError",
     "calibrate",
+    "closed_loop",
     "load_design",
     "modal_analysis",
+    "realizability_residual",
+    "simulate",
+    "unrealizable_share",
 ]

@@ -6,6 +6,11 @@
 ``workbench calibrate DESIGN [--json]``
     Run the design's ``[calibration]`` and print the fitted parameters
     and the residuals against the reported frequencies.
+``workbench simulate DESIGN --law NAME [--method M] [--out DIR] [--json]``
+    Simulate the design's law from its initial state and print the
+    per-mode metrics; ``--out`` writes the paper's figures (responses of
+    theta2_dot and zeta1 against the uncontrolled plant, and for a relay
+    the phase plane of mode 3) with the metrics and events as CSV.
 
 A design file that cannot be used gives a one-line error on stderr and
 exit status 2.
@@ -13,14 +18,20 @@ exit status 2.
 
 import argparse
 import json
+import math
+import os
 import sys
+import tempfile
+from pathlib import Path
 
 import pandas as pd
 
 from . import __version__
+from .analysis import phase_plane_figure, response_figure
 from .designs import load_design
-from .errors import WorkbenchError
+from .errors import DesignFileError, WorkbenchError
 from .plant import modal_analysis
+from .simulation import METHODS, simulate
 
 __all__ = ["main"]
 
@@ -73,6 +84,87 @@ def _calibrate(args):
     print(result.to_pandas().to_string(float_format=lambda v: f"{v:.6g}"))
 
 
+#: Signals of the paper's Figs. 3-4 and the pair of its Fig. 5.
+FIGURE_SIGNALS = ("theta2_dot", "zeta1")
+PHASE_PLANE_MODE = 3
+
+
+def _finite(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def _simulation_record(result):
+    metrics = result.metrics.reset_index()
+    modes = [
+        {key.split(" [")[0].replace(" ", "_"): _finite(value) for key, value in row.items()}
+        for row in metrics.to_dict(orient="records")
+    ]
+    return {
+        "law": result.law,
+        "method": result.method,
+        "t_final": float(result.time[-1]),
+        "w_initial": result.w[:, 0].tolist(),
+        "w_final": result.w[:, -1].tolist(),
+        "x_final": result.x[:, -1].tolist(),
+        "realizability": result.realizability,
+        "modes": modes,
+        "sliding": result.sliding.to_dict(orient="records"),
+        "events": len(result.events),
+    }
+
+
+def _write_atomically(path, write):
+    """Write through a temporary file in the same folder, then rename."""
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(handle)
+    try:
+        write(temporary)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def _simulate(args):
+    design = load_design(args.design)
+    if design.simulation is None:
+        raise DesignFileError(f"{design.path}: the design has no [simulation] table")
+    spec = design.simulation
+    modes = design.modes()
+    loop = design.closed_loop(args.law, modes=modes)
+    result = simulate(loop, spec.initial_state, spec.timepts(), method=args.method,
+                      band=None if loop.law is not None and loop.law.name == "relay" else spec.band)
+    if args.out is not None:
+        out = Path(args.out)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise DesignFileError(f"{out}: cannot create the output folder: {error}") from None
+        free = simulate(design.closed_loop(None, modes=modes), spec.initial_state,
+                        spec.timepts(), band=spec.band)
+        figures = {f"{result.law}_{signal}.png": response_figure([free, result], signal)
+                   for signal in FIGURE_SIGNALS}
+        if result.law == "relay":
+            figures[f"relay_phase_plane_{PHASE_PLANE_MODE}.png"] = phase_plane_figure(
+                result, PHASE_PLANE_MODE)
+        for name, figure in figures.items():
+            _write_atomically(out / name, lambda path, f=figure: f.savefig(path, dpi=120, format="png"))
+        for name, table in ((f"{result.law}_metrics.csv", result.metrics),
+                            (f"{result.law}_events.csv", result.events)):
+            _write_atomically(out / name, lambda path, t=table: t.to_csv(path))
+    if args.json:
+        print(json.dumps(_simulation_record(result), indent=2))
+        return
+    print(f"{design.name}: {result.law} law, {result.method} route, "
+          f"{result.time[0]:g}-{result.time[-1]:g} s, {len(result.events)} relay events, "
+          f"realizability residual {result.realizability:.3f}")
+    with pd.option_context("display.width", 140):
+        print(result.metrics.to_string(float_format=lambda v: f"{v:.4g}"))
+    if len(result.sliding):
+        print("sliding intervals:")
+        print(result.sliding.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="workbench",
@@ -88,6 +180,14 @@ def _parser():
         command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
         command.add_argument("--json", action="store_true", help="print JSON")
         command.set_defaults(run=function)
+    command = commands.add_parser("simulate", help="simulate a law of the design",
+                                  description="simulate a law of the design")
+    command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
+    command.add_argument("--law", required=True, help="a law of the design's [laws]")
+    command.add_argument("--method", choices=METHODS, default="exact")
+    command.add_argument("--out", metavar="DIR", help="write the figures and tables here")
+    command.add_argument("--json", action="store_true", help="print JSON")
+    command.set_defaults(run=_simulate)
     return parser
 
 

@@ -13,9 +13,12 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DesignFileError
-from .plant import DualSpinSpacecraft, GyroscopicSystem, calibrate
+from .laws import ModalDamping, RelayControl
+from .loops import PLANTS, closed_loop
+from .plant import DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
+from .plant.modal import PHASE_CONVENTIONS
 
-__all__ = ["CalibrationSpec", "Design", "load_design"]
+__all__ = ["CalibrationSpec", "Design", "LawSpec", "SimulationSpec", "load_design"]
 
 _DUAL_SPIN_NUMBERS = ("rotor_transverse_inertia", "rotor_axial_inertia", "spin_rate")
 _DUAL_SPIN_VECTORS = {"inertia": 3, "appendage_frequencies": 6, "a": 6, "b": 6}
@@ -41,6 +44,64 @@ class CalibrationSpec:
 
 
 @dataclass(frozen=True, eq=False)
+class LawSpec:
+    """A modal law as the design file gives it (``[laws.<name>]``).
+
+    Attributes
+    ----------
+    kind : {'modal_damping', 'relay'}
+    values : dict
+        ``rates`` for modal damping; ``gains`` or ``gain_coefficients``
+        (``k_r = c_r w_r^2``) and ``deadbands`` for the relay; numbers or
+        one per mode.
+    """
+
+    kind: str
+    values: dict
+
+    def build(self, frequencies):
+        """The law for a plant with these natural frequencies."""
+        if self.kind == "modal_damping":
+            return ModalDamping(self.values["rates"])
+        if "gains" in self.values:
+            return RelayControl(self.values["gains"], self.values["deadbands"])
+        return RelayControl.from_frequency_squared(
+            self.values["gain_coefficients"], self.values["deadbands"], frequencies
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationSpec:
+    """Simulation settings (``[simulation]``).
+
+    Attributes
+    ----------
+    initial_state : ndarray
+        ``x(0) = [q'(0); q(0)]``.
+    duration, time_step : float
+        Horizon and output spacing [s].
+    band : float
+        Tolerance band on each mode's amplitude for linear laws.
+    phase : str
+        Phase convention of the modal analysis.
+    plant : {'modal', 'coupled'}
+        Where the loops are closed.
+    """
+
+    initial_state: np.ndarray
+    duration: float
+    time_step: float
+    band: float
+    phase: str = "realizable"
+    plant: str = "modal"
+
+    def timepts(self):
+        """``0, dt, ..., duration``."""
+        count = int(round(self.duration / self.time_step))
+        return np.linspace(0.0, count * self.time_step, count + 1)
+
+
+@dataclass(frozen=True, eq=False)
 class Design:
     """A design read from a file by `load_design`.
 
@@ -59,6 +120,8 @@ class Design:
     description: str
     plant: object
     calibration: CalibrationSpec = None
+    laws: dict = field(default_factory=dict)
+    simulation: SimulationSpec = None
     path: Path = None
 
     def system(self):
@@ -71,6 +134,27 @@ class Design:
     def spin_rate(self):
         """The rotor spin rate [rad/s], or None for a matrices plant."""
         return getattr(self.plant, "spin_rate", None)
+
+    def modes(self):
+        """The plant's `ModalBasis`, with the design's phase convention."""
+        phase = self.simulation.phase if self.simulation else "realizable"
+        return modal_analysis(self.system(), phase=phase)
+
+    def law(self, name, modes=None):
+        """The law ``[laws.<name>]`` for this plant."""
+        if name not in self.laws:
+            known = ", ".join(self.laws) or "none"
+            raise DesignFileError(f"{self.path}: no law {name!r} in [laws] (known: {known})")
+        modes = self.modes() if modes is None else modes
+        return self.laws[name].build(modes.frequencies)
+
+    def closed_loop(self, name, plant=None, modes=None):
+        """`closed_loop` of the law ``name`` (None: uncontrolled)."""
+        modes = self.modes() if modes is None else modes
+        law = None if name is None else self.law(name, modes)
+        if plant is None:
+            plant = self.simulation.plant if self.simulation else "modal"
+        return closed_loop(modes, law, plant=plant)
 
     def calibrate(self):
         """Run the design's ``[calibration]``: a `CalibrationResult`."""
@@ -232,6 +316,70 @@ def _calibration(reader, table, plant):
     return CalibrationSpec(parameters=parameters, targets=targets, bounds=bounds)
 
 
+def _scalar_or_numbers(reader, value, key):
+    if isinstance(value, list):
+        return reader.numbers(value, key)
+    return reader.number(value, key)
+
+
+def _nonnegative_values(reader, value, key):
+    values = _scalar_or_numbers(reader, value, key)
+    if np.any(np.asarray(values) < 0):
+        raise reader.error(key, f"expected nonnegative values; got {value}")
+    return values
+
+
+def _laws(reader, table, n):
+    reader.table(table, "laws", optional=tuple(table) if isinstance(table, dict) else ())
+    laws = {}
+    for name, spec in table.items():
+        key = f"laws.{name}"
+        reader.table(spec, key, required=("kind",),
+                     optional=("rates", "gains", "gain_coefficients", "deadbands"))
+        kind = reader.string(spec["kind"], f"{key}.kind")
+        if kind == "modal_damping":
+            reader.table(spec, key, required=("kind", "rates"))
+            values = {"rates": _nonnegative_values(reader, spec["rates"], f"{key}.rates")}
+        elif kind == "relay":
+            given = [g for g in ("gains", "gain_coefficients") if g in spec]
+            if len(given) != 1:
+                raise reader.error(key, "give exactly one of gains and gain_coefficients")
+            reader.table(spec, key, required=("kind", given[0], "deadbands"))
+            values = {
+                given[0]: _nonnegative_values(reader, spec[given[0]], f"{key}.{given[0]}"),
+                "deadbands": _nonnegative_values(reader, spec["deadbands"], f"{key}.deadbands"),
+            }
+        else:
+            raise reader.error(f"{key}.kind",
+                               f"unknown kind {kind!r} (known: modal_damping, relay)")
+        for label, value in values.items():
+            if np.ndim(value) == 1 and np.size(value) != n:
+                raise reader.error(f"{key}.{label}",
+                                   f"expected one number or {n} (one per mode); got {np.size(value)}")
+        laws[name] = LawSpec(kind=kind, values=values)
+    return laws
+
+
+def _simulation(reader, table, n):
+    reader.table(table, "simulation", required=("initial_state", "duration", "time_step"),
+                 optional=("band", "phase", "plant"))
+    state = reader.numbers(table["initial_state"], "simulation.initial_state", length=2 * n)
+    duration = reader.number(table["duration"], "simulation.duration", positive=True)
+    step = reader.number(table["time_step"], "simulation.time_step", positive=True)
+    if step > duration:
+        raise reader.error("simulation.time_step", f"expected at most the duration {duration:g}")
+    band = reader.number(table.get("band", 1e-3), "simulation.band", positive=True)
+    phase = reader.string(table.get("phase", "realizable"), "simulation.phase")
+    if phase not in PHASE_CONVENTIONS:
+        raise reader.error("simulation.phase",
+                           f"unknown phase convention {phase!r} (known: {', '.join(PHASE_CONVENTIONS)})")
+    plant = reader.string(table.get("plant", "modal"), "simulation.plant")
+    if plant not in PLANTS:
+        raise reader.error("simulation.plant", f"expected one of {', '.join(PLANTS)}; got {plant!r}")
+    return SimulationSpec(initial_state=state, duration=duration, time_step=step, band=band,
+                          phase=phase, plant=plant)
+
+
 def load_design(path):
     """Read and check a design file.
 
@@ -281,7 +429,8 @@ def load_design(path):
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise reader.error(None, f"not valid TOML: {error}") from None
-    reader.table(data, None, required=("name", "plant"), optional=("description", "calibration"))
+    reader.table(data, None, required=("name", "plant"),
+                 optional=("description", "calibration", "laws", "simulation"))
     name = reader.string(data["name"], "name")
     description = reader.string(data.get("description", ""), "description")
     plant_table = reader.table(data["plant"], "plant", required=("model",),
@@ -294,5 +443,8 @@ def load_design(path):
     calibration = None
     if "calibration" in data:
         calibration = _calibration(reader, data["calibration"], plant)
-    return Design(name=name, description=description, plant=plant,
-                  calibration=calibration, path=path)
+    n = plant.n if isinstance(plant, GyroscopicSystem) else plant.system().n
+    laws = _laws(reader, data["laws"], n) if "laws" in data else {}
+    simulation = _simulation(reader, data["simulation"], n) if "simulation" in data else None
+    return Design(name=name, description=description, plant=plant, calibration=calibration,
+                  laws=laws, simulation=simulation, path=path)

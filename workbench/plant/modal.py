@@ -52,11 +52,11 @@ CLUSTER_RTOL = 1e-5
 _RAYLEIGH_RTOL = 1e-2
 
 #: Relative anisotropy of a pair's potential energy below which the
-#: ``"displacement"`` convention falls back on the largest component.
+#: ``"realizable"`` convention falls back on the largest component.
 _CIRCULAR_RTOL = 1e-8
 
 #: Names of the phase conventions for the rotation of each pair.
-PHASE_CONVENTIONS = ("displacement",)
+PHASE_CONVENTIONS = ("realizable", "largest")
 
 
 def _lower_inverse(factor):
@@ -272,25 +272,29 @@ def _rotate_pairs(p, angles, signs, chunk=64):
     return p
 
 
-def _displacement_phase(p, modal, k_diagonal):
-    """Angles of the ``"displacement"`` convention (see `modal_analysis`)."""
+def _phase(p, modal, k_diagonal, convention):
+    """Angles and signs of a phase convention (see `modal_analysis`)."""
     n = k_diagonal.size
-    y_energy, z_energy = modal[n:, 0::2], modal[n:, 1::2]
-    w11 = np.einsum("ij,ij->j", y_energy, y_energy)
-    w22 = np.einsum("ij,ij->j", z_energy, z_energy)
-    w12 = np.einsum("ij,ij->j", y_energy, z_energy)
-    angles = 0.5 * np.arctan2(2.0 * w12, w11 - w22)
     scale = np.sqrt(k_diagonal)[:, None]
     y_displacement, z_displacement = p[n:, 0::2] * scale, p[n:, 1::2] * scale
     columns = np.arange(y_displacement.shape[1])
-    circular = np.flatnonzero(
-        np.hypot(w11 - w22, 2.0 * w12) <= _CIRCULAR_RTOL * (w11 + w22)
-    )
-    if circular.size:  # make the largest complex displacement real, positive
-        modulus = np.hypot(y_displacement[:, circular], z_displacement[:, circular])
+    if convention == "realizable":
+        y_energy, z_energy = modal[n:, 0::2], modal[n:, 1::2]  # L_k^T q: energy norm
+        w11 = np.einsum("ij,ij->j", y_energy, y_energy)
+        w22 = np.einsum("ij,ij->j", z_energy, z_energy)
+        w12 = np.einsum("ij,ij->j", y_energy, z_energy)
+        angles = 0.5 * np.arctan2(2.0 * w12, w11 - w22)
+        largest = np.flatnonzero(
+            np.hypot(w11 - w22, 2.0 * w12) <= _CIRCULAR_RTOL * (w11 + w22)
+        )
+    else:
+        angles = np.zeros(columns.size)
+        largest = columns
+    if largest.size:  # make the largest complex displacement real, positive
+        modulus = np.hypot(y_displacement[:, largest], z_displacement[:, largest])
         rows = np.argmax(modulus, axis=0)
-        angles[circular] = np.arctan2(
-            z_displacement[rows, circular], y_displacement[rows, circular]
+        angles[largest] = np.arctan2(
+            z_displacement[rows, largest], y_displacement[rows, largest]
         )
     rotated = y_displacement * np.cos(angles) + z_displacement * np.sin(angles)
     top = rotated[np.argmax(np.abs(rotated), axis=0), columns]
@@ -355,7 +359,7 @@ class ModalBasis:
     system: GyroscopicSystem
     frequencies: np.ndarray
     P: np.ndarray
-    phase: str = "displacement"
+    phase: str = "realizable"
     route: str = "gyroscopic"
 
     @property
@@ -511,7 +515,7 @@ class ModalBasis:
         )
 
 
-def modal_analysis(system, *, phase="displacement"):
+def modal_analysis(system, *, phase="realizable"):
     """Meirovitch's gyroscopic modal analysis of `system`, Sec. II.
 
     Parameters
@@ -519,16 +523,27 @@ def modal_analysis(system, *, phase="displacement"):
     system : GyroscopicSystem
         The plant; `m` and `k` positive definite (checked at its
         construction).
-    phase : {'displacement'}
+    phase : {'realizable', 'largest'}
         Convention for the rotation of each pair ``(y_r, z_r)`` in its own
-        plane, which leaves ``P`` M-orthonormal and ``A`` unchanged.
-        ``'displacement'``: the rotation that makes the displacement part
-        of ``y_r`` carry the largest potential energy (the mode "as real as
-        possible"; for ``g = 0``, ``y_r = [0; phi_r]`` and
-        ``z_r = [w_r phi_r; 0]``), then the sign that makes the largest
-        stiffness-scaled displacement of ``y_r`` positive. Where the
-        potential energy does not depend on the rotation (circular modes),
-        the largest complex displacement is made real and positive.
+        plane, which leaves ``P`` M-orthonormal and ``A`` unchanged
+        (docs/theory.md, "The phase of each pair").
+
+        ``'realizable'``: the rotation that minimizes the potential energy
+        ``z_q^T k z_q`` of the displacement part of ``z_r`` (equivalently,
+        maximizes that of ``y_r``: the mode "as real as possible"). A modal
+        force ``Z_r`` along ``z_r`` needs the generalized input
+        ``U = M z_r Z_r`` of Eq. (14), whose distance from the realizable
+        form ``[Q; 0]`` in the norm ``U^T M^{-1} U`` is exactly
+        ``|Z_r| sqrt(z_q^T k z_q)``: this convention makes the paper's laws
+        (``Y_r = 0``) as realizable as a rotation can. For ``g = 0`` it
+        gives ``y_r = [0; phi_r]``, ``z_r = [w_r phi_r; 0]``, fully
+        realizable. Sign: the largest stiffness-scaled displacement of
+        ``y_r`` is positive. Where the energy does not depend on the
+        rotation (circular modes), as ``'largest'``.
+
+        ``'largest'``: the rotation that makes the largest stiffness-scaled
+        complex displacement ``sqrt(k_jj) (y_q + i z_q)_j`` real and
+        positive (the usual normalization of complex eigenvectors).
 
     Returns
     -------
@@ -554,6 +569,8 @@ def modal_analysis(system, *, phase="displacement"):
     array([1., 2.])
     >>> modes.residuals().worst < 1e-14
     True
+    >>> modes.P[2:, 0]  # y_1 = [0; phi_1] for g = 0
+    array([0., 1.])
     """
     if not isinstance(system, GyroscopicSystem):
         raise TypeError(
@@ -578,7 +595,7 @@ def modal_analysis(system, *, phase="displacement"):
     p = np.empty_like(modal)
     p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)
     p[n:] = _lower_times(_lower_inverse(system._k_factor), modal[n:], transpose=True)
-    angles, signs = _displacement_phase(p, modal, np.diag(system.k))
+    angles, signs = _phase(p, modal, np.diag(system.k), phase)
     _rotate_pairs(p, angles, signs)
     return ModalBasis(
         system=system,

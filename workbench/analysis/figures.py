@@ -1,0 +1,118 @@
+"""Figures like the paper's: time responses (Figs. 3-4) and phase planes (Fig. 5).
+
+Each function returns a `matplotlib.figure.Figure` built without pyplot,
+so it works in scripts, notebooks and headless runs alike; the data of
+every line are the arrays of the `SimulationResult` it was given.
+"""
+
+import numpy as np
+from matplotlib.figure import Figure
+
+__all__ = ["phase_plane_figure", "response_figure", "signal_label"]
+
+_STYLES = {"uncontrolled": "--"}
+
+
+def signal_label(name):
+    """Axis label with units for a signal name (``theta2_dot`` -> rad/s).
+
+    Angles ``theta`` are in rad; the panel coordinates ``zeta`` are modal
+    amplitudes of the stiffness-normalized panel modes (no unit); modal
+    coordinates ``xi, eta`` are in the energy norm, ``sqrt(kg) cm/s``
+    for the paper's units (shown as ``[energy norm]``).
+    """
+    rate = name.endswith("_dot")
+    base = name[:-4] if rate else name
+    if base.startswith("theta"):
+        symbol, unit = f"θ{base[5:]}", "rad/s" if rate else "rad"
+    elif base.startswith("zeta"):
+        symbol, unit = f"ζ{base[4:]}", "1/s" if rate else "-"
+    elif base.startswith(("xi", "eta")):
+        greek = "ξ" if base.startswith("xi") else "η"
+        return f"{greek}{base.lstrip('xieta')} [energy norm]"
+    else:
+        symbol, unit = base, "-"
+    return f"{'d' + symbol + '/dt' if rate else symbol} [{unit}]"
+
+
+def response_figure(results, signal, *, title=None):
+    """Time response of one signal for several results, Figs. 3-4 and 6.
+
+    Parameters
+    ----------
+    results : sequence of SimulationResult
+        Plotted in order; the uncontrolled one dashed, the others solid.
+    signal : str
+        A signal name (``theta2_dot``, ``zeta1``, ``eta3``, ...).
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    figure = Figure(figsize=(7.0, 3.6), layout="constrained")
+    axes = figure.subplots()
+    for result in results:
+        axes.plot(
+            result.time,
+            result.signal(signal),
+            _STYLES.get(result.law, "-"),
+            label=f"{result.law} ({result.method})",
+            linewidth=1.2,
+        )
+    axes.set_xlabel("time [s]")
+    axes.set_ylabel(signal_label(signal))
+    axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: response")
+    axes.grid(True, alpha=0.3)
+    axes.legend(loc="upper right")
+    return figure
+
+
+def phase_plane_figure(result, mode, *, title=None):
+    """Phase plane ``eta_r`` against ``xi_r`` (Fig. 5) with the deadband.
+
+    The deadband edges ``eta = +-d_r`` are dashed, the relay switchings
+    marked (``on`` as triangles, ``off`` as circles) and the Filippov
+    slides drawn thick along the edge.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    mode : int
+        Mode number r, from 1.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    n = result.w.shape[0] // 2
+    if not 1 <= mode <= n:
+        raise ValueError(f"mode must be between 1 and {n}; got {mode}")
+    xi, eta = result.w[2 * mode - 2], result.w[2 * mode - 1]
+    figure = Figure(figsize=(5.6, 5.0), layout="constrained")
+    axes = figure.subplots()
+    axes.plot(xi, eta, "-", linewidth=1.0, label=f"trajectory ({result.law})")
+    axes.plot(xi[:1], eta[:1], "ks", label="start")
+    law = result.loop.law
+    if hasattr(law, "deadbands_for"):
+        deadband = law.deadbands_for(n)[mode - 1]
+        for edge in (deadband, -deadband):
+            axes.axhline(edge, color="gray", linestyle="--", linewidth=0.9)
+        axes.plot([], [], color="gray", linestyle="--", label=f"deadband ±{deadband:g}")
+    events = result.events[result.events["mode"] == mode]
+    for kind, marker in (("on", "^"), ("off", "o")):
+        chosen = events[events["event"] == kind]
+        if len(chosen):
+            at = np.interp(chosen["time"], result.time, xi)
+            axes.plot(at, chosen["eta"], marker, linestyle="none", label=f"switch {kind}")
+    slides = result.sliding[result.sliding["mode"] == mode]
+    for number, (_, slide) in enumerate(slides.iterrows()):
+        inside = (result.time >= slide["start"]) & (result.time <= slide["stop"])
+        axes.plot(xi[inside], eta[inside], color="C3", linewidth=3.0,
+                  label="sliding" if number == 0 else None)
+    axes.set_xlabel(f"ξ{mode} [energy norm]")
+    axes.set_ylabel(f"η{mode} [energy norm]")
+    axes.set_title(title or f"Phase plane of mode {mode}: ξ{mode}-η{mode}")
+    axes.grid(True, alpha=0.3)
+    axes.legend(loc="best", fontsize="small")
+    return figure

@@ -1,0 +1,5 @@
+"""Control laws in modal coordinates, Sec. III."""
+
+from .modal import ModalDamping, RelayControl
+
+__all__ = ["ModalDamping", "RelayControl"]

@@ -1,0 +1,70 @@
+r"""How far the paper's modal forces are from physical generalized forces.
+
+A modal force vector ``Qhat = [Y1, Z1, ...]`` is produced by the 2n
+generalized input ``U = M P Qhat`` of Eq. (14) (``P^T U = Qhat`` because
+``P^T M P = I``). Physical generalized forces have the form ``U = [Q; 0]``.
+In the norm ``|U|^2 = U^T M^{-1} U`` (which equals ``|Qhat|^2``, the
+energy norm of the modal forces) the distance of U from that form is the
+norm of its lower half ``k P_q Qhat`` in ``k^{-1}``:
+
+.. math:: \rho(\hat Q)^2 = \frac{(P_q \hat Q)^T k (P_q \hat Q)}{\hat Q^T \hat Q}
+
+with ``P_q`` the displacement rows of P. ``rho = 0`` means the law needs
+only generalized forces; for ``g = 0`` and ``Y_r = 0`` it is exactly 0.
+"""
+
+import numpy as np
+
+from ..plant import ModalBasis
+
+__all__ = ["unrealizable_share", "realizability_residual"]
+
+
+def unrealizable_share(modes):
+    """``rho`` of a unit force ``Z_r`` on each mode alone: ``sqrt(z_q^T k z_q)``.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Between 0 (realizable by generalized forces) and 1.
+    """
+    if not isinstance(modes, ModalBasis):
+        raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+    n = modes.n
+    z_q = modes.P[n:, 1::2]
+    return np.sqrt(np.einsum("ij,ij->j", z_q, modes.system.k @ z_q))
+
+
+def realizability_residual(modes, forces, time=None):
+    """``rho`` of a modal force history, aggregated over time.
+
+    ``sqrt(int |k-part|^2 dt / int |Qhat|^2 dt)`` (trapezoidal rule), or
+    the instantaneous ratio for a single force vector.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+    forces : array_like, shape (2n,) or (2n, N)
+        Modal forces ``[Y1, Z1, ...]``, one column per time point.
+    time : array_like, shape (N,), optional
+        Time points (needed for a history).
+
+    Returns
+    -------
+    float
+        0 when the forces vanish.
+    """
+    forces = np.asarray(forces, dtype=float)
+    n = modes.n
+    lower = modes.P[n:] @ forces  # P_q Qhat
+    unrealizable = np.einsum("i...,i...->...", lower, modes.system.k @ lower)
+    total = np.einsum("i...,i...->...", forces, forces)
+    if forces.ndim == 2:
+        if time is None:
+            raise ValueError("time is needed for a force history")
+        unrealizable, total = np.trapezoid(unrealizable, time), np.trapezoid(total, time)
+    return float(np.sqrt(unrealizable / total)) if total > 0 else 0.0

@@ -1,0 +1,263 @@
+r"""Closed-form modal solutions: Eq. (17) and Eqs. (20a)-(20c), event by event.
+
+Kernels on plain floats and arrays. Every pair ``(xi, eta)`` of a closed
+loop under the modal laws evolves alone:
+
+- proportional damping (and no control, ``c = 0``): the 2 x 2 exponential
+  of ``[[0, w], [-w, -c]]`` (Eq. 17, all damping ratios);
+- relay with deadband: between switchings the pair turns clockwise at ``w``
+  about the centre ``(u / w^2, 0)`` of its relay level ``u`` (Eqs.
+  20a-20c), so each switching instant solves ``R sin(theta0 - w t) = +-d``
+  in closed form; where the relay would chatter on an edge of the
+  deadband, the Filippov solution slides along it (``eta = +-d``,
+  ``xi' = +-w d``, equivalent level ``u = w^2 xi``) until ``xi = 0``.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "Segment",
+    "damped_response",
+    "relay_segments",
+    "evaluate_segments",
+    "segment_metrics",
+    "MAX_SEGMENTS",
+]
+
+#: Guard against a runaway event loop (never reached by a valid pair: each
+#: excursion outside the band lasts a finite time and leaves the pair on
+#: a smaller circle, and a slide ends it inside the band for good).
+MAX_SEGMENTS = 1_000_000
+
+#: A pair inside the band on a circle of radius up to d (1 + this) never
+#: leaves it (the circle after a slide touches the edges tangentially).
+_TANGENT_RTOL = 1e-12
+
+INSIDE, ABOVE, BELOW, SLIDE_UPPER, SLIDE_LOWER = "inside", "above", "below", "slide+", "slide-"
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One piece of a relay solution: a regime from `start` to `stop`.
+
+    Attributes
+    ----------
+    start, stop : float
+        Time interval [s].
+    regime : str
+        ``"inside"`` (``u = 0``), ``"above"`` (``u = -k``), ``"below"``
+        (``u = +k``), ``"slide+"`` / ``"slide-"`` (Filippov sliding on
+        ``eta = +d`` / ``-d``).
+    xi, eta : float
+        The pair's state at `start`.
+    """
+
+    start: float
+    stop: float
+    regime: str
+    xi: float
+    eta: float
+
+
+def damped_response(frequencies, rates, w0, times):
+    r"""Eq. (17): ``w(t)`` of ``xi' = w eta``, ``eta' = -w xi - c eta``.
+
+    With ``a = c / 2`` and ``b^2 = w^2 - a^2``,
+    ``exp(A t) = exp(-a t) [cos(b t) I + (sin(b t) / b) (A + a I)]`` (cosh
+    and sinh for ``b^2 < 0``, ``1`` and ``t`` for ``b = 0``); for
+    ``c = 2 zeta w`` with ``zeta < 1`` this is Eq. (17) with the damped
+    frequency ``w_d = w sqrt(1 - zeta^2)``.
+
+    Parameters
+    ----------
+    frequencies, rates : ndarray, shape (n,)
+        ``w_r`` [rad/s] and ``c_r = 2 zeta_r w_r`` [1/s].
+    w0 : ndarray, shape (2n,)
+    times : ndarray, shape (N,)
+
+    Returns
+    -------
+    ndarray, shape (2n, N)
+    """
+    w, c = frequencies[:, None], rates[:, None]
+    t = np.asarray(times, dtype=float)[None, :]
+    xi0, eta0 = w0[0::2, None], w0[1::2, None]
+    a = 0.5 * c
+    b_squared = w**2 - a**2
+    b = np.sqrt(np.abs(b_squared))
+    bt = b * t
+    oscillating = b_squared > 0
+    with np.errstate(over="ignore", invalid="ignore"):
+        cosine = np.where(oscillating, np.cos(bt), np.cosh(bt))
+        sine_over_b = np.where(
+            b * np.max(np.abs(t), initial=0.0) < 1e-8,
+            t,  # b t tiny: sin(bt)/b = t to machine precision
+            np.where(oscillating, np.sin(bt), np.sinh(bt)) / np.where(b > 0, b, 1.0),
+        )
+    decay = np.exp(-a * t)
+    result = np.empty((w0.size, t.shape[1]))
+    result[0::2] = decay * (cosine * xi0 + sine_over_b * (a * xi0 + w * eta0))
+    result[1::2] = decay * (cosine * eta0 - sine_over_b * (w * xi0 + a * eta0))
+    return result
+
+
+def relay_segments(frequency, gain, deadband, xi0, eta0, duration):
+    """The exact relay solution of one pair over ``[0, duration]``.
+
+    Parameters
+    ----------
+    frequency, gain, deadband : float
+        ``w_r > 0``, ``k_r >= 0``, ``d_r >= 0``.
+    xi0, eta0 : float
+        Initial state.
+    duration : float
+        Final time [s].
+
+    Returns
+    -------
+    list of Segment
+        Consecutive pieces covering ``[0, duration]``.
+    """
+    w, k, d = float(frequency), float(gain), float(deadband)
+    if k == 0.0:  # an uncontrolled pair: one rotation about the origin
+        return [Segment(0.0, duration, INSIDE, float(xi0), float(eta0))]
+    offset = k / w**2  # centre of the rotation outside the band
+    segments = []
+    t, xi, eta = 0.0, float(xi0), float(eta0)
+    regime = _initial_regime(xi, eta, d, offset)
+    while t < duration:
+        if len(segments) >= MAX_SEGMENTS:
+            raise RuntimeError(f"more than {MAX_SEGMENTS} relay segments before t = {t}")
+        tau, xi_end, eta_end, following = _next_event(regime, xi, eta, w, d, offset)
+        stop = min(t + tau, duration)
+        if stop > t or not segments:
+            segments.append(Segment(t, stop, regime, xi, eta))
+        if t + tau >= duration:
+            break
+        t, xi, eta, regime = t + tau, xi_end, eta_end, following
+    return segments
+
+
+def _initial_regime(xi, eta, d, offset):
+    if eta > d:
+        return ABOVE
+    if eta < -d:
+        return BELOW
+    if eta == d and -offset < xi < 0.0:
+        return SLIDE_UPPER
+    if eta == -d and 0.0 < xi < offset:
+        return SLIDE_LOWER
+    return INSIDE
+
+
+def _next_event(regime, xi, eta, w, d, offset):
+    """Time to the next switching, the state there, and the next regime."""
+    if regime == SLIDE_UPPER:  # xi' = w d until xi = 0
+        tau = math.inf if d == 0.0 else -xi / (w * d)
+        return tau, 0.0, d, INSIDE
+    if regime == SLIDE_LOWER:
+        tau = math.inf if d == 0.0 else xi / (w * d)
+        return tau, 0.0, -d, INSIDE
+    if regime == INSIDE:
+        radius = math.hypot(xi, eta)
+        if radius <= d * (1.0 + _TANGENT_RTOL):
+            return math.inf, xi, eta, INSIDE
+        a = math.asin(min(d / radius, 1.0))
+        theta = math.atan2(eta, xi)
+        if xi >= 0.0:  # right arc, theta in [-a, a]: leaves through eta = -d
+            tau = (_clamp(theta, -a, a) + a) / w
+            xi_end = radius * math.cos(a)
+            following = SLIDE_LOWER if xi_end < offset else BELOW
+            return tau, xi_end, -d, following
+        # left arc, theta in [pi - a, pi + a]: leaves through eta = +d
+        theta = _clamp(theta % (2.0 * math.pi), math.pi - a, math.pi + a)
+        tau = (theta - (math.pi - a)) / w
+        xi_end = -radius * math.cos(a)
+        following = SLIDE_UPPER if xi_end > -offset else ABOVE
+        return tau, xi_end, d, following
+    if regime == ABOVE:  # turns about (-offset, 0) until eta = +d, downwards
+        radius = math.hypot(xi + offset, eta)
+        a = math.asin(min(d / radius, 1.0))
+        theta = _clamp(math.atan2(eta, xi + offset), a, math.pi - a)
+        tau = (theta - a) / w
+        xi_end = -offset + radius * math.cos(a)
+        return tau, xi_end, d, (SLIDE_UPPER if xi_end < 0.0 else INSIDE)
+    # BELOW: turns about (+offset, 0) until eta = -d, upwards
+    radius = math.hypot(xi - offset, eta)
+    a = math.asin(min(d / radius, 1.0))
+    theta = _clamp(math.atan2(eta, xi - offset), -math.pi + a, -a)
+    tau = (theta - (-math.pi + a)) / w
+    xi_end = offset - radius * math.cos(a)
+    return tau, xi_end, -d, (SLIDE_LOWER if xi_end > 0.0 else INSIDE)
+
+
+def _clamp(value, low, high):
+    return min(max(value, low), high)
+
+
+_CENTRE_SIGN = {INSIDE: 0.0, ABOVE: -1.0, BELOW: 1.0}
+
+
+def evaluate_segments(frequency, gain, deadband, segments, times):
+    """State and relay level of one pair at `times`.
+
+    Returns
+    -------
+    xi, eta, level : ndarray
+        ``level`` is ``u_r`` of Eq. (19), or the Filippov equivalent
+        ``w^2 xi`` while sliding; the modal force is ``Z_r = level / w``.
+    """
+    w, offset = float(frequency), float(gain) / float(frequency) ** 2
+    times = np.asarray(times, dtype=float)
+    starts = np.array([s.start for s in segments])
+    index = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, len(segments) - 1)
+    xi, eta, level = np.empty_like(times), np.empty_like(times), np.empty_like(times)
+    for number in np.unique(index):
+        segment = segments[number]
+        chosen = index == number
+        tau = times[chosen] - segment.start
+        if segment.regime in _CENTRE_SIGN:
+            centre = _CENTRE_SIGN[segment.regime] * offset
+            cos, sin = np.cos(w * tau), np.sin(w * tau)
+            xi[chosen] = centre + (segment.xi - centre) * cos + segment.eta * sin
+            eta[chosen] = -(segment.xi - centre) * sin + segment.eta * cos
+            level[chosen] = centre * w**2
+        else:
+            direction = 1.0 if segment.regime == SLIDE_UPPER else -1.0
+            edge = direction * float(deadband)
+            xi[chosen] = segment.xi + w * edge * tau
+            eta[chosen] = edge
+            level[chosen] = w**2 * xi[chosen]
+    return xi, eta, level
+
+
+def segment_metrics(frequency, gain, segments):
+    """Exact ``int |Z| dt``, ``int Z^2 dt`` and ``max |Z|`` of one pair.
+
+    ``Z = level / w`` is constant on a rotation and linear in time on a
+    slide (where it keeps one sign), so the integrals are exact.
+    """
+    w, offset = float(frequency), float(gain) / float(frequency) ** 2
+    fuel = energy = peak = 0.0
+    for segment in segments:
+        span = segment.stop - segment.start
+        if segment.regime in _CENTRE_SIGN:
+            force = abs(_CENTRE_SIGN[segment.regime] * offset * w)
+            fuel += force * span
+            energy += force**2 * span
+            peak = max(peak, force if span > 0 else 0.0)
+        else:
+            direction = 1.0 if segment.regime == SLIDE_UPPER else -1.0
+            first = w * segment.xi
+            last = w * (segment.xi + w * direction * _edge(segment) * span)
+            fuel += 0.5 * abs(first + last) * span
+            energy += (first**2 + first * last + last**2) / 3.0 * span
+            peak = max(peak, abs(first), abs(last))
+    return fuel, energy, peak
+
+
+def _edge(segment):
+    return abs(segment.eta)
