@@ -62,3 +62,27 @@ def test_console_entry_point_as_a_subprocess(tmp_path):
                             capture_output=True, text=True, check=False)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert result.stderr.strip().startswith("workbench: error:")
+
+
+def test_simulate_writes_the_figures_and_prints_json(capsys, tmp_path):
+    status, out, err = run(capsys, "simulate", PAPER_DESIGN, "--law", "relay", "--out", tmp_path,
+                           "--json")
+    assert status == 0, err
+    record = json.loads(out)
+    assert record["law"] == "relay" and record["t_final"] == 30.0
+    assert len(record["w_initial"]) == 16 and len(record["w_final"]) == 16
+    assert [m["mode"] for m in record["modes"]] == list(range(1, 9))
+    assert all(m["time_in_band"] < 3.0 for m in record["modes"][:5])
+    assert record["modes"][0]["switches"] >= 1 and 0 < record["realizability"] < 1
+    written = sorted(p.name for p in tmp_path.iterdir())
+    assert written == ["relay_events.csv", "relay_metrics.csv", "relay_phase_plane_3.png",
+                       "relay_theta2_dot.png", "relay_zeta1.png"]
+    assert all((tmp_path / name).stat().st_size > 1000 for name in written if name.endswith(".png"))
+    status, out, _ = run(capsys, "simulate", PAPER_DESIGN, "--law", "proportional")
+    assert status == 0 and "proportional law, exact route" in out
+
+
+def test_simulate_unknown_law_is_an_error(capsys):
+    status, out, err = run(capsys, "simulate", PAPER_DESIGN, "--law", "bang")
+    assert status == 2 and out == ""
+    assert "no law 'bang' in [laws] (known: proportional, relay)" in err

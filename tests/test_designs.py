@@ -90,6 +90,17 @@ def test_matrices_model(tmp_path):
          r"plant: k is not positive definite \(smallest eigenvalue -1.0e\+00\)"),
         ("name = 'x'\n[plant]\nmodel = 'matrices'\nm = [[1.0, 0], [0]]\ng = [[0.0]]\nk = [[1.0]]\n",
          r"plant.m: rows have different lengths"),
+        (edited("rates = 0.4", "rates = -0.4"), r"laws.proportional.rates: expected nonnegative values"),
+        (edited("rates = 0.4", "rates = [0.4, 0.4]"), r"laws.proportional.rates: expected one number or 8"),
+        (edited('kind = "relay"', 'kind = "bang-bang"'), r"laws.relay.kind: unknown kind 'bang-bang'"),
+        (edited("deadbands = 0.001", "deadbands = 0.001\ngains = 1.0"),
+         r"laws.relay: give exactly one of gains and gain_coefficients"),
+        (edited("deadbands = 0.001", "deadband = 0.001"), r"laws.relay: unknown key\(s\): deadband"),
+        (edited("initial_state = [1e-4, 1e-4,", "initial_state = [1e-4,"),
+         r"simulation.initial_state: expected 16 numbers; got 15"),
+        (edited("duration = 30.0", "duration = -30.0"), r"simulation.duration: expected a positive number"),
+        (edited('phase = "realizable"', 'phase = "random"'), r"simulation.phase: unknown phase convention 'random'"),
+        (edited('plant = "modal"', 'plant = "hybrid"'), r"simulation.plant: expected one of modal, coupled"),
     ],
 )
 def test_bad_design_files_name_the_file_and_the_key(tmp_path, text, message):

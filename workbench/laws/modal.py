@@ -37,7 +37,7 @@ def _nonnegative(value, name):
     if negative.size:
         where = "" if array.ndim == 0 else f" (mode {negative[0] + 1})"
         raise ValueError(
-            f"{name} must be nonnegative; got {array.ravel()[negative[0]]!r}{where}"
+            f"{name} must be nonnegative; got {float(array.ravel()[negative[0]])!r}{where}"
         )
     return read_only(array)
 

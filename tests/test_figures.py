@@ -1,0 +1,60 @@
+"""The paper's figures: their data, labels and legends."""
+
+import numpy as np
+import pytest
+
+from conftest import PAPER_DESIGN
+from workbench import load_design, simulate
+from workbench.analysis import phase_plane_figure, response_figure, signal_label
+
+
+@pytest.fixture(scope="module")
+def runs():
+    design = load_design(PAPER_DESIGN)
+    spec, modes = design.simulation, design.modes()
+    timepts = np.linspace(0, 10, 1001)
+    free = simulate(design.closed_loop(None, modes=modes), spec.initial_state, timepts, band=1e-3)
+    relay = simulate(design.closed_loop("relay", modes=modes), spec.initial_state, timepts)
+    return free, relay
+
+
+def test_response_figure_plots_the_results(runs):
+    free, relay = runs
+    figure = response_figure([free, relay], "theta2_dot")
+    axes = figure.axes[0]
+    lines = axes.get_lines()
+    assert len(lines) == 2
+    np.testing.assert_array_equal(lines[0].get_xdata(), free.time)
+    np.testing.assert_array_equal(lines[0].get_ydata(), free.signal("theta2_dot"))
+    np.testing.assert_array_equal(lines[1].get_ydata(), relay.signal("theta2_dot"))
+    assert lines[0].get_linestyle() == "--" and lines[1].get_linestyle() == "-"
+    assert axes.get_xlabel() == "time [s]" and axes.get_ylabel() == "dθ2/dt [rad/s]"
+    labels = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert labels == ["uncontrolled (exact)", "relay (exact)"]
+
+
+def test_phase_plane_marks_deadband_switches_and_slides(runs):
+    _, relay = runs
+    figure = phase_plane_figure(relay, 3)
+    axes = figure.axes[0]
+    lines = axes.get_lines()
+    np.testing.assert_array_equal(lines[0].get_xdata(), relay.w[4])
+    np.testing.assert_array_equal(lines[0].get_ydata(), relay.w[5])
+    edges = sorted(line.get_ydata()[0] for line in lines if line.get_linestyle() == "--"
+                   and len(line.get_ydata()) == 2)
+    assert edges == [-1e-3, 1e-3]
+    events = relay.events[(relay.events["mode"] == 3) & relay.events["event"].isin(["on", "off"])]
+    markers = [line for line in lines if line.get_marker() in ("^", "o")]
+    assert sum(len(line.get_xdata()) for line in markers) == len(events)
+    labels = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert "sliding" in labels and "deadband ±0.001" in labels
+    assert axes.get_xlabel().startswith("ξ3 [") and axes.get_ylabel().startswith("η3 [")
+    with pytest.raises(ValueError, match="mode must be between 1 and 8; got 9"):
+        phase_plane_figure(relay, 9)
+
+
+def test_signal_labels_carry_units():
+    assert signal_label("theta1") == "θ1 [rad]"
+    assert signal_label("zeta1") == "ζ1 [-]"
+    assert signal_label("zeta3_dot") == "dζ3/dt [1/s]"
+    assert signal_label("eta3") == "η3 [energy norm]"
