@@ -11,6 +11,9 @@ MODULES = [
     "workbench.plant.spacecraft",
     "workbench.plant.calibration",
     "workbench.designs",
+    "workbench.laws.modal",
+    "workbench.loops",
+    "workbench.simulation.simulate",
 ]
 
 

@@ -278,3 +278,16 @@ def test_repr_table_and_html(rng):
     html = modes._repr_html_()
     assert html.startswith("<table") and "frequency [rad/s]" in html
     assert not modes.P.flags.writeable and not modes.frequencies.flags.writeable
+
+
+def test_rotated_basis_keeps_eq10_and_turns_each_pair(rng):
+    system = GyroscopicSystem(*random_gyroscopic(rng, 5))
+    modes = modal_analysis(system)
+    quarter = modes.rotated(np.pi / 2)
+    assert quarter.phase == "rotated"
+    assert_modal_relations(quarter)
+    np.testing.assert_allclose(quarter.P[:, 0::2], modes.P[:, 1::2], atol=1e-15)  # y' = z
+    np.testing.assert_allclose(quarter.P[:, 1::2], -modes.P[:, 0::2], atol=1e-15)  # z' = -y
+    np.testing.assert_array_equal(modes.rotated(0.0).P, modes.P)
+    with pytest.raises(ValueError, match="angles must be finite"):
+        modes.rotated(np.nan)

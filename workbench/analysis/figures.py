@@ -62,7 +62,8 @@ def response_figure(results, signal, *, title=None):
         )
     axes.set_xlabel("time [s]")
     axes.set_ylabel(signal_label(signal))
-    axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: response")
+    laws = " and ".join(dict.fromkeys(result.law for result in results))
+    axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: {laws}")
     axes.grid(True, alpha=0.3)
     axes.legend(loc="upper right")
     return figure

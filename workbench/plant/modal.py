@@ -474,6 +474,20 @@ class ModalBasis:
             name=name,
         )
 
+    def rotated(self, angles):
+        """The basis with each pair turned in its plane by ``angles`` [rad].
+
+        ``y' = cos a y + sin a z``, ``z' = -sin a y + cos a z`` (the complex
+        mode times ``exp(-i a)``): ``P`` stays M-orthonormal and ``A``
+        unchanged. A scalar turns every pair alike.
+        """
+        angles = np.broadcast_to(np.asarray(angles, dtype=float), (self.n,))
+        if not np.all(np.isfinite(angles)):
+            raise ValueError("angles must be finite")
+        p = _rotate_pairs(np.array(self.P), angles.copy(), np.ones(self.n))
+        return ModalBasis(system=self.system, frequencies=self.frequencies,
+                          P=read_only(p), phase="rotated", route=self.route)
+
     def energy_shares(self):
         """Share of each coordinate in each mode's energy, shape (n, n).
 
