@@ -196,6 +196,9 @@ def main(argv=None):
     args = _parser().parse_args(argv)
     try:
         args.run(args)
+    except BrokenPipeError:  # the reader (head, less) stopped early: not an error
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the final flush
+        return 0
     except WorkbenchError as error:
         message = " ".join(str(error).split())
         print(f"workbench: error: {message}", file=sys.stderr)
