@@ -252,12 +252,9 @@ def segment_metrics(frequency, gain, segments):
         else:
             direction = 1.0 if segment.regime == SLIDE_UPPER else -1.0
             first = w * segment.xi
-            last = w * (segment.xi + w * direction * _edge(segment) * span)
+            last = w * (segment.xi + w * direction * abs(segment.eta) * span)
             fuel += 0.5 * abs(first + last) * span
             energy += (first**2 + first * last + last**2) / 3.0 * span
             peak = max(peak, abs(first), abs(last))
     return fuel, energy, peak
 
-
-def _edge(segment):
-    return abs(segment.eta)

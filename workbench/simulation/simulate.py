@@ -161,12 +161,13 @@ def _exact(loop, w0, times):
     return w, None, forces, events, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), integrals
 
 
-def _level(regime, segment, frequency, gain, at_start):
-    if regime == exact.ABOVE:
+def _level(segment, frequency, gain, at_start):
+    """Relay level ``u_r`` at the start (or end) of a segment."""
+    if segment.regime == exact.ABOVE:
         return -gain
-    if regime == exact.BELOW:
+    if segment.regime == exact.BELOW:
         return gain
-    if regime == exact.INSIDE:
+    if segment.regime == exact.INSIDE:
         return 0.0
     return frequency**2 * segment.xi if at_start else 0.0  # slide: w^2 xi -> 0
 
@@ -175,8 +176,8 @@ def _segment_events(r, frequency, gain, segments, start):
     events = []
     for before, after in zip(segments, segments[1:]):
         time = start + after.start
-        level_before = _level(before.regime, before, frequency, gain, False)
-        level_after = _level(after.regime, after, frequency, gain, True)
+        level_before = _level(before, frequency, gain, at_start=False)
+        level_after = _level(after, frequency, gain, at_start=True)
         if after.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER):
             kind = "slide_start"
         elif before.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER):
