@@ -168,6 +168,17 @@ def test_relay_corner_cases_terminate(xi0, eta0, gain, deadband):
     assert all(a.stop == b.start for a, b in zip(segments, segments[1:]))
 
 
+def test_simulate_a_design_by_law_name(paper):
+    design, modes = paper
+    by_name = simulate(design, law="relay")
+    by_loop = simulate(design.closed_loop("relay", modes=modes), design.simulation.initial_state,
+                       design.simulation.timepts())
+    np.testing.assert_array_equal(by_name.w, by_loop.w)
+    free = simulate(design, law=None, timepts=np.linspace(0, 1, 3))
+    assert free.law == "uncontrolled" and free.time.size == 3
+    assert free.band.tolist() == [design.simulation.band] * 8
+
+
 def test_result_tables_and_signals(paper):
     design, modes = paper
     spec = design.simulation
@@ -201,6 +212,8 @@ def test_bad_simulation_inputs(paper):
         simulate(loop, x0, timepts, band=-1.0)
     with pytest.raises(ValueError, match="band is needed for a linear law"):
         simulate(closed_loop(modes, ModalDamping(0.4)), x0, timepts)
-    with pytest.raises(TypeError, match="loop must be a ClosedLoop"):
+    with pytest.raises(TypeError, match="loop must be a ClosedLoop or a Design"):
         simulate(modes, x0, timepts)
+    with pytest.raises(TypeError, match="law names a design's law"):
+        simulate(loop, x0, timepts, law="relay")
     assert RelayControl(0.1, 0.001).name == "relay"

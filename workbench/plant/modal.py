@@ -77,8 +77,7 @@ def _lower_times(lower, matrix, transpose=False, right=False):
 def _skew_blocks(m_inverse, k_factor, g):
     """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k``."""
     s_g = _lower_times(m_inverse, _lower_times(m_inverse, g), transpose=True, right=True)
-    s_g = 0.5 * (s_g - s_g.T)
-    return s_g, _lower_times(m_inverse, k_factor)
+    return s_g, _lower_times(m_inverse, k_factor)  # s_g is skew to rounding; H uses syrk
 
 
 class _StructuredSkew:

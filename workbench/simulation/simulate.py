@@ -276,17 +276,23 @@ def _metrics(loop, times, w, forces, events, integrals, band):
     )
 
 
-def simulate(loop, x0, timepts, *, method="exact", band=None, solver=None):
+def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None,
+             solver=None):
     """Simulate a closed loop from the physical initial state `x0`.
 
     Parameters
     ----------
-    loop : ClosedLoop
-        From `closed_loop` (or `Design.closed_loop`).
+    loop : ClosedLoop or Design
+        From `closed_loop` (or `Design.closed_loop`), or a design whose
+        law `law` is closed around its plant (None: uncontrolled), with
+        the design's ``[simulation]`` initial state, times and band as
+        defaults.
     x0 : array_like, shape (2n,)
         Initial physical state ``[q'(0); q(0)]`` at ``timepts[0]``.
     timepts : array_like
         Strictly increasing output times [s].
+    law : str, optional
+        With a design: the name of one of its ``[laws]``.
     method : {'exact', 'python-control'}
         ``'exact'``: the closed-form modal solutions, Eq. (17) for linear
         laws and Eqs. (20a)-(20c) event by event, with Filippov sliding,
@@ -317,8 +323,20 @@ def simulate(loop, x0, timepts, *, method="exact", band=None, solver=None):
     >>> bool(np.abs(result.w[:, -1]).max() < 1e-4)
     True
     """
+    if hasattr(loop, "closed_loop") and hasattr(loop, "simulation"):  # a Design
+        design, spec = loop, loop.simulation
+        loop = design.closed_loop(law)
+        if spec is not None:
+            x0 = spec.initial_state if x0 is None else x0
+            timepts = spec.timepts() if timepts is None else timepts
+            if band is None and not isinstance(loop.law, RelayControl):
+                band = spec.band
+    elif law is not None:
+        raise TypeError("law names a design's law; pass a Design, or a ClosedLoop without law")
     if not isinstance(loop, ClosedLoop):
-        raise TypeError(f"loop must be a ClosedLoop; got {type(loop).__name__}")
+        raise TypeError(f"loop must be a ClosedLoop or a Design; got {type(loop).__name__}")
+    if x0 is None or timepts is None:
+        raise TypeError("x0 and timepts are required (a design without [simulation] has none)")
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}")
     modes = loop.modes
