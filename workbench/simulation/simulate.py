@@ -8,7 +8,7 @@ import pandas as pd
 
 from .._checks import as_vector, read_only
 from ..errors import DimensionError
-from ..laws import ModalDamping, RelayControl
+from ..laws import RelayControl
 from ..laws.realizability import realizability_residual, unrealizable_share
 from ..loops import ClosedLoop
 from . import exact
