@@ -12,6 +12,7 @@ MODULES = [
     "workbench.plant.calibration",
     "workbench.designs",
     "workbench.laws.modal",
+    "workbench.laws.observer",
     "workbench.loops",
     "workbench.simulation.simulate",
 ]

@@ -16,7 +16,7 @@ from .errors import (
     SingularStiffnessError,
     WorkbenchError,
 )
-from .laws import ModalDamping, RelayControl
+from .laws import ModalDamping, ObserverDesign, RelayControl, UnobservableError, design_observer
 from .laws.realizability import realizability_residual, unrealizable_share
 from .loops import ClosedLoop, closed_loop
 from .plant import (
@@ -44,15 +44,18 @@ __all__ = [
     "ModalBasis",
     "ModalDamping",
     "ModalResiduals",
+    "ObserverDesign",
     "NonFiniteError",
     "NotPositiveDefiniteError",
     "NotSymmetricError",
     "RelayControl",
     "SimulationResult",
     "SingularStiffnessError",
+    "UnobservableError",
     "WorkbenchError",
     "calibrate",
     "closed_loop",
+    "design_observer",
     "load_design",
     "modal_analysis",
     "realizability_residual",

@@ -6,6 +6,9 @@
 ``workbench calibrate DESIGN [--json]``
     Run the design's ``[calibration]`` and print the fitted parameters
     and the residuals against the reported frequencies.
+``workbench observe DESIGN [--json]``
+    Design the ``[observer]`` by pole placement and print the table of
+    requested and achieved poles.
 ``workbench simulate DESIGN --law NAME [--method M] [--out DIR] [--json]``
     Simulate the design's law from its initial state and print the
     per-mode metrics; ``--out`` writes the paper's figures (responses of
@@ -165,6 +168,32 @@ def _simulate(args):
         print(result.sliding.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
 
 
+def _observe(args):
+    design = load_design(args.design)
+    observer = design.design_observer()
+    if args.json:
+        pairs = lambda values: [[float(v.real), float(v.imag)] for v in values]  # noqa: E731
+        record = {
+            "design": design.name,
+            "sensors": list(observer.sensors),
+            "dt": design.observer.dt,
+            "requested": pairs(observer.requested),
+            "achieved": pairs(observer.achieved),
+            "max_error": observer.max_pole_error,
+        }
+        print(json.dumps(record, indent=2))
+        return
+    dt = design.observer.dt
+    sampled = "continuous" if dt is None else f"sampled every {dt:g} s"
+    print(f"{design.name}: observer on {len(observer.sensors)} velocity sensors "
+          f"({', '.join(observer.sensors)}), {sampled}")
+    print(f"largest |achieved - requested| = {observer.max_pole_error:.1e}")
+    table = observer.pole_table()
+    for column in ("requested", "achieved"):
+        table[column] = [f"{v.real:+.4f} {v.imag:+.4f}j" for v in table[column]]
+    print(table.to_string(float_format=lambda v: f"{v:.4g}"))
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="workbench",
@@ -175,6 +204,7 @@ def _parser():
     for name, function, help_text in (
         ("modes", _modes, "natural frequencies of a design's plant"),
         ("calibrate", _calibrate, "fit the design's [calibration] parameters"),
+        ("observe", _observe, "design the [observer] and print its poles"),
     ):
         command = commands.add_parser(name, help=help_text, description=help_text)
         command.add_argument("design", metavar="DESIGN", help="design file (TOML)")

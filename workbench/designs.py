@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 
 from .errors import DesignFileError
-from .laws import ModalDamping, RelayControl
+from .laws import ModalDamping, RelayControl, design_observer
 from .loops import PLANTS, closed_loop
 from .plant import DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
 from .plant.modal import PHASE_CONVENTIONS
 
-__all__ = ["CalibrationSpec", "Design", "LawSpec", "SimulationSpec", "load_design"]
+__all__ = ["CalibrationSpec", "Design", "LawSpec", "ObserverSpec", "SimulationSpec", "load_design"]
 
 _DUAL_SPIN_NUMBERS = ("rotor_transverse_inertia", "rotor_axial_inertia", "spin_rate")
 _DUAL_SPIN_VECTORS = {"inertia": 3, "appendage_frequencies": 6, "a": 6, "b": 6}
@@ -102,6 +102,26 @@ class SimulationSpec:
 
 
 @dataclass(frozen=True, eq=False)
+class ObserverSpec:
+    """The observer of a design (``[observer]``).
+
+    Attributes
+    ----------
+    sensors : tuple of str
+        Coordinates whose velocities are measured.
+    poles : ndarray of complex, shape (2n,)
+        Requested eigenvalues of ``A0`` (each ``[re, im]`` entry with
+        ``im != 0`` of the file stands for the pair ``re +- i im``).
+    dt : float or None
+        Sampling interval of the discrete observer [s].
+    """
+
+    sensors: tuple
+    poles: np.ndarray
+    dt: float = None
+
+
+@dataclass(frozen=True, eq=False)
 class Design:
     """A design read from a file by `load_design`.
 
@@ -122,6 +142,7 @@ class Design:
     calibration: CalibrationSpec = None
     laws: dict = field(default_factory=dict)
     simulation: SimulationSpec = None
+    observer: ObserverSpec = None
     path: Path = None
 
     def system(self):
@@ -155,6 +176,13 @@ class Design:
         if plant is None:
             plant = self.simulation.plant if self.simulation else "modal"
         return closed_loop(modes, law, plant=plant)
+
+    def design_observer(self, modes=None):
+        """The design's ``[observer]``: an `ObserverDesign`."""
+        if self.observer is None:
+            raise DesignFileError(f"{self.path}: the design has no [observer] table")
+        modes = self.modes() if modes is None else modes
+        return design_observer(modes, self.observer.sensors, self.observer.poles)
 
     def calibrate(self):
         """Run the design's ``[calibration]``: a `CalibrationResult`."""
@@ -380,6 +408,30 @@ def _simulation(reader, table, n):
                           phase=phase, plant=plant)
 
 
+def _observer(reader, table, coordinates):
+    reader.table(table, "observer", required=("sensors", "poles"), optional=("dt",))
+    sensors = reader.strings(table["sensors"], "observer.sensors")
+    unknown = [name for name in sensors if name not in coordinates]
+    if unknown or not sensors or len(set(sensors)) != len(sensors):
+        raise reader.error("observer.sensors",
+                           f"expected distinct coordinates among {', '.join(coordinates)}; "
+                           f"got {list(sensors)}")
+    if not isinstance(table["poles"], list):
+        raise reader.error("observer.poles", "expected an array of [re, im] pairs")
+    poles = []
+    for index, entry in enumerate(table["poles"]):
+        real, imaginary = reader.numbers(entry, f"observer.poles[{index}]", length=2)
+        poles += [complex(real, abs(imaginary)), complex(real, -abs(imaginary))] if imaginary \
+            else [complex(real, 0.0)]
+    if len(poles) != 2 * len(coordinates):
+        raise reader.error("observer.poles",
+                           f"expected {2 * len(coordinates)} poles (a pair counts two); got {len(poles)}")
+    dt = None
+    if "dt" in table:
+        dt = reader.number(table["dt"], "observer.dt", positive=True)
+    return ObserverSpec(sensors=sensors, poles=np.array(poles), dt=dt)
+
+
 def load_design(path):
     """Read and check a design file.
 
@@ -430,7 +482,7 @@ def load_design(path):
     except tomllib.TOMLDecodeError as error:
         raise reader.error(None, f"not valid TOML: {error}") from None
     reader.table(data, None, required=("name", "plant"),
-                 optional=("description", "calibration", "laws", "simulation"))
+                 optional=("description", "calibration", "laws", "simulation", "observer"))
     name = reader.string(data["name"], "name")
     description = reader.string(data.get("description", ""), "description")
     plant_table = reader.table(data["plant"], "plant", required=("model",),
@@ -446,5 +498,9 @@ def load_design(path):
     n = plant.n if isinstance(plant, GyroscopicSystem) else plant.system().n
     laws = _laws(reader, data["laws"], n) if "laws" in data else {}
     simulation = _simulation(reader, data["simulation"], n) if "simulation" in data else None
+    observer = None
+    if "observer" in data:
+        coordinates = (plant if isinstance(plant, GyroscopicSystem) else plant.system()).coordinates
+        observer = _observer(reader, data["observer"], coordinates)
     return Design(name=name, description=description, plant=plant, calibration=calibration,
-                  laws=laws, simulation=simulation, path=path)
+                  laws=laws, simulation=simulation, observer=observer, path=path)

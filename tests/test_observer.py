@@ -1,0 +1,153 @@
+"""The decoupled observer: the paper's poles, infeasible requests, Eq. (28)."""
+
+import json
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg
+
+from conftest import PAPER_DESIGN
+from workbench import (
+    DimensionError,
+    UnobservableError,
+    design_observer,
+    load_design,
+)
+from workbench.cli import main
+
+# Sec. VII.C: the printed eigenvalues of A0, each -1.0 -+ i w.
+PAPER_OBSERVER_POLES = [1.8145, 3.4585, 4.1234, 6.2511, 8.8378, 14.4324, 15.2690, 19.6128]
+
+
+def by_imag(values):
+    values = np.asarray(values)
+    return values[np.argsort(values.imag)]
+
+
+@pytest.fixture(scope="module")
+def paper():
+    design = load_design(PAPER_DESIGN)
+    modes = design.modes()
+    return design, modes, design.design_observer(modes)
+
+
+def test_paper_observer_poles_from_the_design_file(paper):
+    _, _, observer = paper
+    printed = np.array([complex(-1.0, s * w) for w in PAPER_OBSERVER_POLES for s in (1, -1)])
+    np.testing.assert_allclose(by_imag(observer.requested), by_imag(printed),
+                               rtol=0, atol=1e-15)
+    assert observer.max_pole_error <= 1e-8
+    # the achieved poles are those of A0 itself, and A0 = (I - B0 C) A = A - B0 (C A)
+    eigenvalues = np.linalg.eigvals(observer.A0)
+    assert np.abs(by_imag(eigenvalues) - by_imag(printed)).max() <= 1e-8
+    a = observer.modes.A
+    np.testing.assert_allclose(observer.A0, a - observer.B0 @ (observer.C @ a), atol=1e-12)
+    np.testing.assert_allclose(observer.N0, np.eye(16) - observer.B0 @ observer.C, atol=1e-15)
+    table = observer.pole_table()
+    assert list(table.columns) == ["requested", "achieved", "|error|",
+                                   "natural frequency [rad/s]", "damping ratio"]
+    assert table["|error|"].max() <= 1e-8
+    np.testing.assert_allclose(table["damping ratio"] * table["natural frequency [rad/s]"], 1.0,
+                               rtol=1e-10)
+
+
+def test_paper_sensors_are_the_velocities(paper):
+    _, modes, observer = paper
+    np.testing.assert_array_equal(observer.C, modes.P[8:])  # C = [0 | I] P
+    x = np.random.default_rng(0).standard_normal(16)
+    w = modes.to_modal(x)
+    # z = C w = q, so z' = q'
+    np.testing.assert_allclose(observer.C @ w, x[8:], atol=1e-12)
+
+
+def test_estimation_error_obeys_eq28(paper):
+    """Plant and observer simulated by python-control: e(t) = expm(A0 t) e(0)."""
+    _, modes, observer = paper
+    plant = modes.to_statespace(inputs="Q")  # outputs x, inputs Q (zero here)
+    estimator = observer.to_statespace()
+    assert estimator.input_labels[:2] == ["theta1_dot", "theta2_dot"]
+    assert estimator.output_labels[0] == "xi1_hat" and "theta2_dot_hat" in estimator.output_labels
+    states = list(modes.system.state_names)
+    loop = control.interconnect(
+        [plant, estimator], inplist=[], outlist=states + [f"{s}_hat" for s in states],
+        check_unused=False,  # no control: the forces stay at zero
+    )
+    # the estimator's force inputs Y, Z are left at zero: no control here
+    x0 = np.random.default_rng(1).standard_normal(16) * 1e-3
+    w0 = modes.to_modal(x0)
+    timepts = np.linspace(0, 6, 61)
+    state0 = np.concatenate([w0, np.zeros(16)])
+    response = control.input_output_response(loop, timepts, 0.0, state0,
+                                             solve_ivp_method="DOP853",
+                                             solve_ivp_kwargs={"rtol": 1e-11, "atol": 1e-16})
+    error = response.outputs[:16] - response.outputs[16:]  # x - x_hat = P e
+    expected = np.column_stack([modes.P @ scipy.linalg.expm(observer.A0 * t) @ w0
+                                for t in timepts])
+    np.testing.assert_allclose(error, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    # and it decays at the rate of the poles: |e(t)| <= cond(V) exp(-t) |e(0)|
+    eigenvalues, vectors = np.linalg.eig(observer.A0)
+    modal_error = np.linalg.lstsq(modes.P, error, rcond=None)[0]
+    bound = np.linalg.cond(vectors) * np.exp(-timepts) * np.linalg.norm(w0)
+    assert np.all(np.linalg.norm(modal_error, axis=0) <= bound * (1 + 1e-9))
+    assert np.linalg.norm(modal_error[:, -1]) < 1e-2 * np.linalg.norm(w0)
+
+
+def test_discrete_observer_is_the_exact_zero_order_hold(paper):
+    _, _, observer = paper
+    sampled = observer.to_statespace(dt=0.001)
+    assert sampled.dt == 0.001
+    np.testing.assert_allclose(sampled.A, scipy.linalg.expm(observer.A0 * 0.001), rtol=1e-12,
+                               atol=1e-15)
+    b = np.hstack([observer.B0, observer.N0])
+    block = np.zeros((16 + b.shape[1], 16 + b.shape[1]))
+    block[:16, :16], block[:16, 16:] = observer.A0 * 0.001, b * 0.001
+    np.testing.assert_allclose(sampled.B, scipy.linalg.expm(block)[:16, 16:], rtol=1e-10,
+                               atol=1e-15)
+    with pytest.raises(ValueError, match="dt must be a positive sampling interval"):
+        observer.to_statespace(dt=-1.0)
+
+
+def poles_for(modes, real=-1.0):
+    return [complex(real, s * w) for w in modes.frequencies for s in (1, -1)]
+
+
+def test_infeasible_requests(paper):
+    _, modes, _ = paper
+    sensors = modes.system.coordinates
+    poles = poles_for(modes)
+    with pytest.raises(ValueError, match="conjugate pairs"):
+        design_observer(modes, sensors, poles[:-1] + [complex(-1.0, 7.0)])
+    with pytest.raises(DimensionError, match="poles has 15 entries; expected 2n = 16"):
+        design_observer(modes, sensors, poles[:-1])
+    with pytest.raises(ValueError, match=r"pole -2 is requested 16 times; 8 sensor\(s\) allow"):
+        design_observer(modes, sensors, [-2.0] * 16)
+    with pytest.raises(ValueError, match=r"requested 3 times; 2 sensor\(s\)"):
+        design_observer(modes, ["theta1", "theta2"], [-2.0] * 3 + [-3.0 - k for k in range(13)])
+    with pytest.raises(UnobservableError,
+                       match=r"leave unobservable: mode 2 \(3.31079 rad/s\); mode 6 \(14.3887"):
+        design_observer(modes, ["theta1", "theta2", "zeta1"], poles)
+    with pytest.raises(ValueError, match="unknown coordinate"):
+        design_observer(modes, ["theta3"], poles)
+    with pytest.raises(ValueError, match="repeated: zeta1"):
+        design_observer(modes, ["zeta1", "zeta1"], poles)
+    with pytest.raises(ValueError, match="poles must be finite"):
+        design_observer(modes, sensors, [np.nan] * 16)
+
+
+def test_fewer_sensors_still_place_every_pole(paper):
+    """Four sensors see every mode but the in-plane ones need zeta2, zeta5."""
+    _, modes, _ = paper
+    observer = design_observer(modes, ["theta1", "theta2", "zeta2", "zeta5"], poles_for(modes, -0.5))
+    assert observer.max_pole_error <= 1e-8
+
+
+def test_observe_cli(capsys):
+    assert main(["observe", str(PAPER_DESIGN), "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["dt"] == 0.001 and len(record["achieved"]) == 16
+    achieved = np.array([complex(*pair) for pair in record["achieved"]])
+    printed = np.array([complex(-1.0, s * w) for w in PAPER_OBSERVER_POLES for s in (1, -1)])
+    assert np.abs(by_imag(achieved) - by_imag(printed)).max() <= 1e-8
+    assert main(["observe", str(PAPER_DESIGN)]) == 0
+    assert "largest |achieved - requested|" in capsys.readouterr().out
