@@ -6,13 +6,17 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
+import scipy.optimize
 
 from conftest import PAPER_DESIGN
 from workbench import (
     DimensionError,
+    ModalDamping,
     UnobservableError,
+    closed_loop,
     design_observer,
     load_design,
+    simulate,
 )
 from workbench.cli import main
 
@@ -64,33 +68,39 @@ def test_paper_sensors_are_the_velocities(paper):
 def test_estimation_error_obeys_eq28(paper):
     """Plant and observer simulated by python-control: e(t) = expm(A0 t) e(0)."""
     _, modes, observer = paper
-    plant = modes.to_statespace(inputs="Q")  # outputs x, inputs Q (zero here)
     estimator = observer.to_statespace()
-    assert estimator.input_labels[:2] == ["theta1_dot", "theta2_dot"]
+    assert estimator.input_labels[:2] == ["zdot_theta1", "zdot_theta2"]
     assert estimator.output_labels[0] == "xi1_hat" and "theta2_dot_hat" in estimator.output_labels
-    states = list(modes.system.state_names)
-    loop = control.interconnect(
-        [plant, estimator], inplist=[], outlist=states + [f"{s}_hat" for s in states],
-        check_unused=False,  # no control: the forces stay at zero
-    )
-    # the estimator's force inputs Y, Z are left at zero: no control here
+    loop = closed_loop(modes, None, observer=observer)  # no control: the forces are zero
     x0 = np.random.default_rng(1).standard_normal(16) * 1e-3
     w0 = modes.to_modal(x0)
     timepts = np.linspace(0, 6, 61)
-    state0 = np.concatenate([w0, np.zeros(16)])
-    response = control.input_output_response(loop, timepts, 0.0, state0,
-                                             solve_ivp_method="DOP853",
-                                             solve_ivp_kwargs={"rtol": 1e-11, "atol": 1e-16})
-    error = response.outputs[:16] - response.outputs[16:]  # x - x_hat = P e
-    expected = np.column_stack([modes.P @ scipy.linalg.expm(observer.A0 * t) @ w0
-                                for t in timepts])
+    result = simulate(loop, x0, timepts, method="python-control", band=1e-3,
+                      solver={"method": "DOP853", "rtol": 1e-11, "atol": 1e-16})
+    error = result.w - result.estimate[:16]  # the estimate starts at 0
+    expected = np.column_stack([scipy.linalg.expm(observer.A0 * t) @ w0 for t in timepts])
     np.testing.assert_allclose(error, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    np.testing.assert_allclose(result.x - result.estimate[16:], modes.P @ error, atol=1e-12)
     # and it decays at the rate of the poles: |e(t)| <= cond(V) exp(-t) |e(0)|
-    eigenvalues, vectors = np.linalg.eig(observer.A0)
-    modal_error = np.linalg.lstsq(modes.P, error, rcond=None)[0]
+    _, vectors = np.linalg.eig(observer.A0)
     bound = np.linalg.cond(vectors) * np.exp(-timepts) * np.linalg.norm(w0)
-    assert np.all(np.linalg.norm(modal_error, axis=0) <= bound * (1 + 1e-9))
-    assert np.linalg.norm(modal_error[:, -1]) < 1e-2 * np.linalg.norm(w0)
+    assert np.all(np.linalg.norm(error, axis=0) <= bound * (1 + 1e-9))
+    assert np.linalg.norm(error[:, -1]) < 1e-2 * np.linalg.norm(w0)
+
+
+@pytest.mark.parametrize("plant", ["modal", "coupled"])
+def test_separation_principle(paper, plant):
+    """Proportional damping through the observer: poles = law's and A0's."""
+    _, modes, observer = paper
+    law = ModalDamping([0.4, 0.3, 0.5, 0.2, 0.4, 0.6, 0.1, 0.3])
+    through = closed_loop(modes, law, observer=observer, plant=plant)
+    assert isinstance(through.system, control.StateSpace)
+    expected = np.concatenate([closed_loop(modes, law).system.poles(),
+                               np.linalg.eigvals(observer.A0)])
+    poles = through.system.poles()
+    cost = np.abs(poles[:, None] - expected[None, :])
+    rows, columns = scipy.optimize.linear_sum_assignment(cost)
+    assert cost[rows, columns].max() <= 1e-8
 
 
 def test_discrete_observer_is_the_exact_zero_order_hold(paper):

@@ -63,7 +63,7 @@ def test_uncontrolled_response_is_the_sum_of_modal_oscillations(paper):
     assert result.law == "uncontrolled" and len(result.events) == 0
 
 
-@pytest.mark.parametrize("rate", [0.0, 0.3, 4.0, 8.0, 20.0])
+@pytest.mark.parametrize("rate", [0.0, 0.3, 4.0, 8.0 * (1 + 1e-13), 8.0, 20.0])
 def test_damped_pair_for_every_damping_ratio(rate):
     """Underdamped, critically damped (c = 2 w) and overdamped pairs."""
     frequency = np.array([4.0])
@@ -73,6 +73,14 @@ def test_damped_pair_for_every_damping_ratio(rate):
     a = np.array([[0.0, 4.0], [-4.0, -rate]])
     expected = np.column_stack([scipy.linalg.expm(a * t) @ w0 for t in timepts])
     np.testing.assert_allclose(solution, expected, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("rate, time", [(10.0, 150.0), (1000.0, 2.0)])
+def test_heavily_damped_pairs_do_not_overflow(rate, time):
+    solution = exact.damped_response(np.array([1.0]), np.array([rate]), np.array([1.0, 0.0]),
+                                     np.array([time]))
+    expected = scipy.linalg.expm(np.array([[0.0, 1.0], [-1.0, -rate]]) * time) @ [1.0, 0.0]
+    np.testing.assert_allclose(solution[:, 0], expected, rtol=1e-9)
 
 
 def test_relay_settles_the_first_five_modes_in_their_deadbands(paper):
@@ -141,15 +149,25 @@ def test_relay_exact_against_python_control(paper):
 
 
 def test_relay_metrics_are_exact_integrals(paper):
+    """Fuel of the Filippov force; energy of the chattering relay on slides."""
     design, modes = paper
     spec = design.simulation
     loop = design.closed_loop("relay", modes=modes)
     dense = simulate(loop, spec.initial_state, np.linspace(0, 5, 200001))
     z = dense.forces[1::2]
+    level = loop.law.gains_for(8) / modes.frequencies  # k / w
+    sliding = np.zeros_like(z, dtype=bool)
+    for _, slide in dense.sliding.iterrows():
+        r = int(slide["mode"]) - 1
+        sliding[r] |= (dense.time >= slide["start"]) & (dense.time <= slide["stop"])
     np.testing.assert_allclose(dense.metrics["fuel"], np.trapezoid(np.abs(z), dense.time, axis=1),
                                rtol=1e-4, atol=1e-12)
-    np.testing.assert_allclose(dense.metrics["energy"], np.trapezoid(z**2, dense.time, axis=1),
-                               rtol=1e-4, atol=1e-14)
+    chattering = np.where(sliding, level[:, None] * np.abs(z), z**2)
+    np.testing.assert_allclose(dense.metrics["energy"],
+                               np.trapezoid(chattering, dense.time, axis=1), rtol=1e-4, atol=1e-14)
+    fired = [0, 2, 3, 4]  # mode 2 starts at rest and never switches
+    np.testing.assert_allclose(dense.metrics["peak"].iloc[fired], level[fired], rtol=1e-12)
+    assert dense.metrics["peak"].iloc[1] == 0.0
 
 
 @pytest.mark.parametrize(
@@ -160,6 +178,8 @@ def test_relay_metrics_are_exact_integrals(paper):
         (0.3, -0.4, 0.5, 0.0),  # no deadband: ends in a Filippov equilibrium
         (0.5, 0.5, 1e-6, 0.001),  # weak relay: many excursions
         (0.0005, 0.0, 0.5, 0.001),  # inside for good
+        (0.25, 0.0, 1.0, 0.0),  # d = 0 and on the relay centre k / w^2: an equilibrium
+        (-0.25, 0.5, 1.0, 0.0),  # d = 0, reaching that equilibrium from above the band
     ],
 )
 def test_relay_corner_cases_terminate(xi0, eta0, gain, deadband):

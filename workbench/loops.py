@@ -18,7 +18,7 @@ import control
 import numpy as np
 
 from ._checks import as_vector
-from .laws import ModalDamping, RelayControl
+from .laws import ModalDamping, ObserverDesign, RelayControl
 from .laws.modal import modal_force_names
 from .plant import ModalBasis
 
@@ -43,12 +43,16 @@ class ClosedLoop:
         The interconnection: a `control.LinearICSystem` (a StateSpace) for
         linear laws, a nonlinear `control.InterconnectedSystem` for the
         relay.
+    observer : ObserverDesign or None
+        The (continuous) observer the law acts through, if any; its state
+        ``w_hat`` follows the plant's in the loop state.
     """
 
     modes: ModalBasis
     law: object
     plant: str
     system: object
+    observer: ObserverDesign = None
 
     @property
     def name(self):
@@ -59,10 +63,18 @@ class ClosedLoop:
     def is_linear(self):
         return not isinstance(self.law, RelayControl)
 
-    def initial_state(self, x0):
-        """The loop's state vector for the physical initial state `x0`."""
+    def initial_state(self, x0, estimate=None):
+        """The loop's state vector for the physical initial state `x0`.
+
+        With an observer, `estimate` is its initial ``w_hat`` (default 0).
+        """
         x0 = as_vector(x0, "x0", length=2 * self.modes.n)
-        return self.modes.to_modal(x0) if self.plant == "modal" else x0
+        state = self.modes.to_modal(x0) if self.plant == "modal" else x0
+        if self.observer is None:
+            return state
+        estimate = np.zeros(2 * self.modes.n) if estimate is None else as_vector(
+            estimate, "estimate", length=2 * self.modes.n)
+        return np.concatenate([state, estimate])
 
     def __repr__(self):
         return f"ClosedLoop({self.name}, plant={self.plant!r}, n={self.modes.n})"
@@ -87,7 +99,25 @@ def _static(gain, inputs, outputs, name):
     return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name)
 
 
-def closed_loop(modes, law, *, plant="modal"):
+def _rate_sensors(modes, observer, plant):
+    """``z' = C w'`` of Eq. (23), from the plant's state and input.
+
+    Modal plant: ``C (A w + [Y; Z])``; coupled: ``w' = P^T M x'`` with
+    ``x' = -M^{-1} G x + M^{-1} U``, so ``C P^T (-G x + U)``. This is the
+    paper's measurement; velocity sensors read ``[I | 0] x`` instead, which
+    equals it only while the modal forces are realizable (docs/observer.md).
+    """
+    c, system = observer.C, modes.system
+    if plant == "modal":
+        gain = np.hstack([c @ modes.A, c])
+        inputs = [*modes.state_names, *modal_force_names(modes.n)]
+    else:
+        gain = np.hstack([-(c @ modes.P.T @ system.G), c @ modes.P.T])
+        inputs = [*system.state_names, *system.generalized_input_names]
+    return _static(gain, inputs, observer.rate_names, "rate_sensors")
+
+
+def closed_loop(modes, law, *, plant="modal", observer=None):
     """Close `law` around the plant of `modes` with `control.interconnect`.
 
     Parameters
@@ -101,6 +131,10 @@ def closed_loop(modes, law, *, plant="modal"):
         ``'coupled'``: `GyroscopicSystem.to_statespace` with the
         generalized input U, state ``x``, the law seeing ``w = P^T M x``
         and acting through ``U = M P [Y; Z]``.
+    observer : ObserverDesign, optional
+        Close the law through this continuous observer (Sec. VII.D): the
+        measured rates ``z' = C w'`` (Eq. 23) and the modal forces drive it
+        (Eq. 24), and the law acts on its estimate ``xi<r>_hat, eta<r>_hat``.
 
     Returns
     -------
@@ -122,14 +156,20 @@ def closed_loop(modes, law, *, plant="modal"):
         )
     if plant not in PLANTS:
         raise ValueError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
+    if observer is not None and not isinstance(observer, ObserverDesign):
+        raise TypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
+    if observer is not None and observer.modes is not modes:
+        raise ValueError("observer was designed for another ModalBasis than modes")
     n, system = modes.n, modes.system
     forces = modal_force_names(n)
+    suffix = "" if observer is None else "_hat"
     if law is None:
-        law_system = _static(np.zeros((2 * n, 2 * n)), modes.state_names, forces, "law")
+        law_system = _static(np.zeros((2 * n, 2 * n)),
+                             [f"{s}{suffix}" for s in modes.state_names], forces, "law")
     elif isinstance(law, ModalDamping):
-        law_system = law.to_system(n)
+        law_system = law.to_system(n, suffix=suffix)
     else:
-        law_system = law.to_system(modes.frequencies)
+        law_system = law.to_system(modes.frequencies, suffix=suffix)
     if plant == "modal":
         blocks = [_modal_plant(modes), law_system]
     else:
@@ -141,7 +181,13 @@ def closed_loop(modes, law, *, plant="modal"):
             _static(big_m_p, forces, system.generalized_input_names, "actuator"),
         ]
     outputs = [*modes.state_names, *system.state_names, *forces]
+    if observer is not None:
+        blocks.append(_rate_sensors(modes, observer, plant))
+        blocks.append(observer.to_statespace())
+        outputs += [f"{s}_hat" for s in modes.state_names]
+        outputs += [f"{s}_hat" for s in system.state_names]
     interconnection = control.interconnect(
         blocks, inplist=[], outlist=outputs, outputs=outputs, name=f"{law_system.name}_loop"
     )
-    return ClosedLoop(modes=modes, law=law, plant=plant, system=interconnection)
+    return ClosedLoop(modes=modes, law=law, plant=plant, system=interconnection,
+                      observer=observer)

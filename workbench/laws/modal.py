@@ -97,11 +97,15 @@ class ModalDamping:
         frequencies = np.asarray(frequencies, dtype=float)
         return self.rates_for(frequencies.size) / (2.0 * frequencies)
 
-    def to_system(self, n, name="law"):
-        """The law as a static `control.StateSpace` ``w -> [Y; Z]``."""
+    def to_system(self, n, name="law", suffix=""):
+        """The law as a static `control.StateSpace` ``w -> [Y; Z]``.
+
+        `suffix` is appended to the input names (``"_hat"``: the law acts on
+        an observer's estimate ``xi<r>_hat, eta<r>_hat``).
+        """
         return control.ss(
             [], [], [], self.gain(n),
-            inputs=list(_modal_state_names(n)),
+            inputs=[f"{name_}{suffix}" for name_ in _modal_state_names(n)],
             outputs=list(modal_force_names(n)),
             name=name,
         )
@@ -182,8 +186,11 @@ class RelayControl:
         result[1::2] = levels / frequencies.reshape((n,) + (1,) * (w.ndim - 1))
         return result
 
-    def to_system(self, frequencies, name="law"):
-        """The law as a static `control.NonlinearIOSystem` ``w -> [Y; Z]``."""
+    def to_system(self, frequencies, name="law", suffix=""):
+        """The law as a static `control.NonlinearIOSystem` ``w -> [Y; Z]``.
+
+        `suffix` is appended to the input names, as for `ModalDamping`.
+        """
         frequencies = np.array(frequencies, dtype=float)
         n = frequencies.size
         self.gains_for(n), self.deadbands_for(n)  # check the sizes now
@@ -193,7 +200,7 @@ class RelayControl:
 
         return control.nlsys(
             None, output,
-            inputs=list(_modal_state_names(n)),
+            inputs=[f"{name_}{suffix}" for name_ in _modal_state_names(n)],
             outputs=list(modal_force_names(n)),
             name=name,
         )

@@ -153,6 +153,11 @@ class ObserverDesign:
     achieved: np.ndarray = field(repr=False)
 
     @property
+    def rate_names(self):
+        """Names of the measured rates, ``zdot_<q>``."""
+        return tuple(f"zdot_{name}" for name in self.sensors)
+
+    @property
     def max_pole_error(self):
         """``max |achieved - requested|``."""
         return float(np.abs(self.achieved - self.requested).max())
@@ -175,8 +180,8 @@ class ObserverDesign:
     def to_statespace(self, dt=None, name="observer"):
         """The observer of Eq. (24) as a `control.StateSpace`.
 
-        Inputs: the measured rates, named like the plant's velocities
-        (``<q>_dot``), then the modal forces ``Y1, Z1, ...`` (``P^T U``);
+        Inputs: the measured rates ``z' = C w'`` (Eq. 23), named
+        ``zdot_<q>``, then the modal forces ``Y1, Z1, ...`` (``P^T U``);
         states ``xi<r>_hat, eta<r>_hat``; outputs ``w_hat`` and
         ``x_hat = P w_hat`` (Eq. 38, ``<state>_hat``).
 
@@ -191,7 +196,7 @@ class ObserverDesign:
         n = modes.n
         b = np.hstack([self.B0, self.N0])
         c = np.vstack([np.eye(2 * n), modes.P])
-        inputs = [f"{name}_dot" for name in self.sensors] + [
+        inputs = list(self.rate_names) + [
             f"{kind}{r}" for r in range(1, n + 1) for kind in ("Y", "Z")
         ]
         states = [f"{s}_hat" for s in modes.state_names]

@@ -27,9 +27,11 @@ __all__ = [
     "MAX_SEGMENTS",
 ]
 
-#: Guard against a runaway event loop (never reached by a valid pair: each
-#: excursion outside the band lasts a finite time and leaves the pair on
-#: a smaller circle, and a slide ends it inside the band for good).
+#: Guard against a runaway event loop. Each excursion outside the band
+#: lasts a finite time and a slide ends a pair's excursions for good, but a
+#: relay far too weak for its pair (k / w^2 tiny against the amplitude)
+#: needs about amplitude / (k / w^2) excursions: past this many pieces the
+#: solution raises instead of running on.
 MAX_SEGMENTS = 1_000_000
 
 #: A pair inside the band on a circle of radius up to d (1 + this) never
@@ -89,18 +91,26 @@ def damped_response(frequencies, rates, w0, times):
     b_squared = w**2 - a**2
     b = np.sqrt(np.abs(b_squared))
     bt = b * t
-    oscillating = b_squared > 0
-    with np.errstate(over="ignore", invalid="ignore"):
-        cosine = np.where(oscillating, np.cos(bt), np.cosh(bt))
-        sine_over_b = np.where(
-            b * np.max(np.abs(t), initial=0.0) < 1e-8,
-            t,  # b t tiny: sin(bt)/b = t to machine precision
-            np.where(oscillating, np.sin(bt), np.sinh(bt)) / np.where(b > 0, b, 1.0),
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        decay = np.exp(-a * t)
+        safe_b = np.where(b > 0, b, 1.0)
+        small = bt < 1e-8  # sin(bt)/b = sinh(bt)/b = t to machine precision
+        oscillating = b_squared > 0
+        cosine = decay * np.where(oscillating, np.cos(bt), np.cosh(np.minimum(bt, 1.0)))
+        sine_over_b = decay * np.where(
+            small, t, np.where(oscillating, np.sin(bt), np.sinh(np.minimum(bt, 1.0))) / safe_b
         )
-    decay = np.exp(-a * t)
+        # strongly overdamped (b t > 1): exp(-a t) cosh(b t) and exp(-a t) sinh(b t) / b
+        # as two real decays, exp(-(a - b) t) with a - b = w^2 / (a + b), exp(-(a + b) t),
+        # which neither overflow nor cancel
+        slow = np.exp(-(w**2 / (a + b)) * t)
+        fast = np.exp(-(a + b) * t)
+        strong = ~oscillating & (bt > 1.0)
+        cosine = np.where(strong, 0.5 * (slow + fast), cosine)
+        sine_over_b = np.where(strong, (slow - fast) / (2.0 * safe_b), sine_over_b)
     result = np.empty((w0.size, t.shape[1]))
-    result[0::2] = decay * (cosine * xi0 + sine_over_b * (a * xi0 + w * eta0))
-    result[1::2] = decay * (cosine * eta0 - sine_over_b * (w * xi0 + a * eta0))
+    result[0::2] = cosine * xi0 + sine_over_b * (a * xi0 + w * eta0)
+    result[1::2] = cosine * eta0 - sine_over_b * (w * xi0 + a * eta0)
     return result
 
 
@@ -130,7 +140,10 @@ def relay_segments(frequency, gain, deadband, xi0, eta0, duration):
     regime = _initial_regime(xi, eta, d, offset)
     while t < duration:
         if len(segments) >= MAX_SEGMENTS:
-            raise RuntimeError(f"more than {MAX_SEGMENTS} relay segments before t = {t}")
+            raise RuntimeError(
+                f"more than {MAX_SEGMENTS} relay segments before t = {t:g} s (gain {k:g} is "
+                f"very weak for this pair: k / w^2 = {offset:.3g})"
+            )
         tau, xi_end, eta_end, following = _next_event(regime, xi, eta, w, d, offset)
         stop = min(t + tau, duration)
         if stop > t or not segments:
@@ -180,6 +193,8 @@ def _next_event(regime, xi, eta, w, d, offset):
         return tau, xi_end, d, following
     if regime == ABOVE:  # turns about (-offset, 0) until eta = +d, downwards
         radius = math.hypot(xi + offset, eta)
+        if radius == 0.0:  # at the centre (only possible for d = 0): an equilibrium
+            return math.inf, xi, eta, ABOVE
         a = math.asin(min(d / radius, 1.0))
         theta = _clamp(math.atan2(eta, xi + offset), a, math.pi - a)
         tau = (theta - a) / w
@@ -187,6 +202,8 @@ def _next_event(regime, xi, eta, w, d, offset):
         return tau, xi_end, d, (SLIDE_UPPER if xi_end < 0.0 else INSIDE)
     # BELOW: turns about (+offset, 0) until eta = -d, upwards
     radius = math.hypot(xi - offset, eta)
+    if radius == 0.0:
+        return math.inf, xi, eta, BELOW
     a = math.asin(min(d / radius, 1.0))
     theta = _clamp(math.atan2(eta, xi - offset), -math.pi + a, -a)
     tau = (theta - (-math.pi + a)) / w
@@ -234,27 +251,38 @@ def evaluate_segments(frequency, gain, deadband, segments, times):
     return xi, eta, level
 
 
-def segment_metrics(frequency, gain, segments):
+def segment_metrics(frequency, gain, deadband, segments):
     """Exact ``int |Z| dt``, ``int Z^2 dt`` and ``max |Z|`` of one pair.
 
-    ``Z = level / w`` is constant on a rotation and linear in time on a
-    slide (where it keeps one sign), so the integrals are exact.
+    ``Z = u / w`` is constant on a rotation. On a slide the relay chatters
+    between its levels so fast that the pair follows the Filippov solution,
+    whose equivalent force ``Z_eq = w xi`` is the average of the chattering
+    one: the relay fires at full level ``k / w`` for the fraction
+    ``|Z_eq| / (k / w)`` of the time (deadband ``d > 0``: between ``0`` and
+    ``-+k``), so ``int |Z| = int |Z_eq|`` and ``int Z^2 = (k / w) int |Z_eq|``
+    (exact, ``xi`` being linear on a slide); with ``d = 0`` it chatters
+    between ``-k`` and ``+k``, ``|Z| = k / w`` throughout.
     """
     w, offset = float(frequency), float(gain) / float(frequency) ** 2
+    level = offset * w  # k / w
     fuel = energy = peak = 0.0
     for segment in segments:
         span = segment.stop - segment.start
         if segment.regime in _CENTRE_SIGN:
-            force = abs(_CENTRE_SIGN[segment.regime] * offset * w)
+            force = abs(_CENTRE_SIGN[segment.regime]) * level
             fuel += force * span
             energy += force**2 * span
             peak = max(peak, force if span > 0 else 0.0)
+        elif float(deadband) == 0.0:
+            fuel += level * span
+            energy += level**2 * span
+            peak = max(peak, level)
         else:
             direction = 1.0 if segment.regime == SLIDE_UPPER else -1.0
             first = w * segment.xi
             last = w * (segment.xi + w * direction * abs(segment.eta) * span)
-            fuel += 0.5 * abs(first + last) * span
-            energy += (first**2 + first * last + last**2) / 3.0 * span
-            peak = max(peak, abs(first), abs(last))
+            average = 0.5 * abs(first + last) * span  # int |Z_eq| dt, Z_eq linear
+            fuel += average
+            energy += level * average
+            peak = max(peak, level)
     return fuel, energy, peak
-

@@ -78,25 +78,31 @@ class SimulationResult:
     band: np.ndarray = field(repr=False)
     realizability: float
     loop: ClosedLoop = field(repr=False)
+    estimate: np.ndarray = field(default=None, repr=False)
 
     @property
     def signal_names(self):
-        """Names of the rows of ``w``, ``x`` and ``forces``, in that order."""
+        """Names of the rows of `w`, `x`, `forces` (and the estimate)."""
         return tuple(self.loop.system.output_labels)
 
+    def _rows(self):
+        blocks = [self.w, self.x, self.forces]
+        if self.estimate is not None:
+            blocks.append(self.estimate)
+        return np.vstack(blocks)
+
     def to_pandas(self):
-        """Time series: one row per time point, columns w, x and forces."""
-        data = np.vstack([self.w, self.x, self.forces]).T
+        """Time series: one row per time point, a column per signal."""
         return pd.DataFrame(
-            data, columns=list(self.signal_names), index=pd.Index(self.time, name="time")
+            self._rows().T, columns=list(self.signal_names), index=pd.Index(self.time, name="time")
         )
 
     def signal(self, name):
-        """One named signal (``theta2_dot``, ``eta3``, ``Z1``, ...)."""
+        """One named signal (``theta2_dot``, ``eta3``, ``Z1``, ``zeta1_hat``, ...)."""
         names = self.signal_names
         if name not in names:
             raise KeyError(f"no signal {name!r}; known: {', '.join(names)}")
-        return np.vstack([self.w, self.x, self.forces])[names.index(name)]
+        return self._rows()[names.index(name)]
 
     def __repr__(self):
         return (
@@ -135,7 +141,7 @@ def _exact(loop, w0, times):
         w = exact.damped_response(frequencies, rates, w0, tau)
         forces = np.zeros_like(w)
         forces[1::2] = -rates[:, None] * w[1::2]
-        return w, None, forces, _no_events(), _no_slides(), None
+        return w, None, forces, _no_events(), _no_slides(), None, None
     gains, deadbands = law.gains_for(n), law.deadbands_for(n)
     w, forces = np.empty((2 * n, tau.size)), np.zeros((2 * n, tau.size))
     events, slides, integrals = [], [], []
@@ -148,7 +154,7 @@ def _exact(loop, w0, times):
         )
         w[2 * r], w[2 * r + 1] = xi, eta
         forces[2 * r + 1] = level / frequencies[r]
-        integrals.append(exact.segment_metrics(frequencies[r], gains[r], segments))
+        integrals.append(exact.segment_metrics(frequencies[r], gains[r], deadbands[r], segments))
         events += _segment_events(r, frequencies[r], gains[r], segments, times[0])
         slides += [
             (r + 1, 1 if s.regime == exact.SLIDE_UPPER else -1, times[0] + s.start,
@@ -158,7 +164,7 @@ def _exact(loop, w0, times):
         ]
     events = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
     events = events.reset_index(drop=True)
-    return w, None, forces, events, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), integrals
+    return w, None, forces, events, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), integrals, None
 
 
 def _level(segment, frequency, gain, at_start):
@@ -207,9 +213,9 @@ def _python_control(loop, state0, times, solver):
     )
     n2 = 2 * loop.modes.n
     outputs = np.atleast_2d(response.outputs)
-    w, x, forces = outputs[:n2], outputs[n2 : 2 * n2], outputs[2 * n2 :]
+    w, x, forces = outputs[:n2], outputs[n2 : 2 * n2], outputs[2 * n2 : 3 * n2]
     events = _detected_events(loop, times, w, forces)
-    return w, x, forces, events, _no_slides(), None
+    return w, x, forces, events, _no_slides(), None, (outputs[3 * n2 :] if loop.observer else None)
 
 
 def _detected_events(loop, times, w, forces):
@@ -349,10 +355,15 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
     band = _band(loop, band)
     w0 = modes.to_modal(x0)
     if method == "exact":
-        w, x, forces, events, slides, integrals = _exact(loop, w0, times)
+        if loop.observer is not None:
+            raise NotImplementedError(
+                "the exact route of loops through an observer (sampled-data) is not built "
+                "yet; use method='python-control'"
+            )
+        w, x, forces, events, slides, integrals, estimate = _exact(loop, w0, times)
         x = modes.to_physical(w)  # Eq. (9)
     else:
-        w, x, forces, events, slides, integrals = _python_control(
+        w, x, forces, events, slides, integrals, estimate = _python_control(
             loop, loop.initial_state(x0), times, solver
         )
     metrics = _metrics(loop, times, w, forces, events, integrals, band)
@@ -369,4 +380,5 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
         band=read_only(band),
         realizability=realizability_residual(modes, forces, times),
         loop=loop,
+        estimate=None if estimate is None else read_only(np.array(estimate)),
     )
