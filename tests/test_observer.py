@@ -18,6 +18,7 @@ from workbench import (
     load_design,
     simulate,
 )
+from workbench.analysis import observer_figure
 from workbench.cli import main
 
 # Sec. VII.C: the printed eigenvalues of A0, each -1.0 -+ i w.
@@ -145,6 +146,14 @@ def test_infeasible_requests(paper):
         design_observer(modes, sensors, [np.nan] * 16)
 
 
+def test_sylvester_placement_matches(paper):
+    _, modes, observer = paper
+    other = design_observer(modes, observer.sensors, observer.requested, method="sylvester")
+    assert other.max_pole_error <= 1e-8
+    with pytest.raises(ValueError, match="method must be one of 'place', 'sylvester'"):
+        design_observer(modes, observer.sensors, observer.requested, method="ackermann")
+
+
 def test_fewer_sensors_still_place_every_pole(paper):
     """Four sensors see every mode but the in-plane ones need zeta2, zeta5."""
     _, modes, _ = paper
@@ -161,3 +170,63 @@ def test_observe_cli(capsys):
     assert np.abs(by_imag(achieved) - by_imag(printed)).max() <= 1e-8
     assert main(["observe", str(PAPER_DESIGN)]) == 0
     assert "largest |achieved - requested|" in capsys.readouterr().out
+
+
+@pytest.fixture(scope="module")
+def sampled(paper):
+    design, modes, observer = paper
+    loop = closed_loop(modes, design.law("relay", modes), observer=observer, dt=0.001)
+    return design, loop
+
+
+def test_sampled_relay_loop_two_routes_agree(sampled):
+    design, loop = sampled
+    assert loop.system.dt == 0.001 and loop.dt == 0.001
+    timepts = np.arange(1501) * 0.001
+    exact = simulate(loop, design.simulation.initial_state, timepts)
+    numeric = simulate(loop, design.simulation.initial_state, timepts, method="python-control")
+    assert np.abs(numeric.w - exact.w).max() <= 1e-12 * np.abs(exact.w).max()
+    assert np.abs(numeric.estimate - exact.estimate).max() <= 1e-12 * np.abs(exact.estimate).max()
+    assert len(exact.events) == len(numeric.events) > 0
+    np.testing.assert_allclose(exact.events["time"], numeric.events["time"], atol=1e-12)
+
+
+def test_relay_through_the_observer_reaches_the_deadbands(sampled):
+    """Sec. VII.D: the first five modes end inside their deadbands."""
+    design, loop = sampled
+    result = simulate(loop, design.simulation.initial_state, np.arange(30001) * 0.001)
+    amplitude = np.hypot(result.w[0::2, -1], result.w[1::2, -1])
+    assert np.all(amplitude[:5] <= 1e-3)
+    assert np.all(result.metrics["time_in_band [s]"].iloc[:5] < 5.0)
+    # the estimate has converged onto the plant by then
+    assert np.abs(result.w[:, -1] - result.estimate[:16, -1]).max() < 1e-3 * np.abs(result.w).max()
+
+
+def test_sampled_loop_arguments(paper, sampled):
+    design, modes, observer = paper
+    _, loop = sampled
+    with pytest.raises(ValueError, match="timepts of a sampled loop must step by its dt"):
+        simulate(loop, design.simulation.initial_state, np.linspace(0, 1, 11))
+    with pytest.raises(ValueError, match="dt makes a sampled-data loop: it needs an observer"):
+        closed_loop(modes, ModalDamping(0.4), dt=0.001)
+    with pytest.raises(ValueError, match="dt must be a positive sampling interval"):
+        closed_loop(modes, ModalDamping(0.4), observer=observer, dt=0.0)
+
+
+def test_observer_figures_and_cli(sampled, tmp_path, capsys):
+    design, loop = sampled
+    result = simulate(loop, design.simulation.initial_state, np.arange(1001) * 0.001)
+    axes = observer_figure(result, "zeta1").axes[0]
+    plant, estimate = axes.get_lines()
+    np.testing.assert_array_equal(plant.get_ydata(), result.signal("zeta1"))
+    np.testing.assert_array_equal(estimate.get_ydata(), result.signal("zeta1_hat"))
+    assert estimate.get_linestyle() == "--" and axes.get_xlabel() == "time [s]"
+    assert [t.get_text() for t in axes.get_legend().get_texts()] == ["plant", "observer"]
+    status = main(["simulate", str(PAPER_DESIGN), "--law", "relay", "--observer", "--out",
+                   str(tmp_path), "--json"])
+    record = json.loads(capsys.readouterr().out)
+    assert status == 0 and record["t_final"] == pytest.approx(30.0)
+    assert all(m["time_in_band"] < 5.0 for m in record["modes"][:5])
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "relay_observer_events.csv", "relay_observer_metrics.csv",
+        "relay_observer_theta2_dot.png", "relay_observer_zeta1.png"]

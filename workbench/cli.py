@@ -27,12 +27,14 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from . import __version__
-from .analysis import phase_plane_figure, response_figure
+from .analysis import observer_figure, phase_plane_figure, response_figure
 from .designs import load_design
 from .errors import DesignFileError, WorkbenchError
+from .loops import closed_loop
 from .plant import modal_analysis
 from .simulation import METHODS, simulate
 
@@ -134,26 +136,39 @@ def _simulate(args):
         raise DesignFileError(f"{design.path}: the design has no [simulation] table")
     spec = design.simulation
     modes = design.modes()
-    loop = design.closed_loop(args.law, modes=modes)
-    result = simulate(loop, spec.initial_state, spec.timepts(), method=args.method,
-                      band=None if loop.law is not None and loop.law.name == "relay" else spec.band)
+    band = None if args.law in design.laws and design.laws[args.law].kind == "relay" else spec.band
+    if args.observer:
+        observer = design.design_observer(modes)
+        dt = design.observer.dt
+        from_design = design.closed_loop(args.law, modes=modes)
+        loop = closed_loop(modes, from_design.law, observer=observer, dt=dt)
+        timepts = spec.timepts() if dt is None else np.arange(int(round(spec.duration / dt)) + 1) * dt
+    else:
+        loop = design.closed_loop(args.law, modes=modes)
+        timepts = spec.timepts()
+    result = simulate(loop, spec.initial_state, timepts, method=args.method, band=band)
     if args.out is not None:
         out = Path(args.out)
         try:
             out.mkdir(parents=True, exist_ok=True)
         except OSError as error:
             raise DesignFileError(f"{out}: cannot create the output folder: {error}") from None
-        free = simulate(design.closed_loop(None, modes=modes), spec.initial_state,
-                        spec.timepts(), band=spec.band)
-        figures = {f"{result.law}_{signal}.png": response_figure([free, result], signal)
-                   for signal in FIGURE_SIGNALS}
-        if result.law == "relay":
+        prefix = f"{result.law}_observer" if args.observer else result.law
+        if args.observer:
+            figures = {f"{prefix}_{signal}.png": observer_figure(result, signal)
+                       for signal in FIGURE_SIGNALS}
+        else:
+            free = simulate(design.closed_loop(None, modes=modes), spec.initial_state,
+                            spec.timepts(), band=spec.band)
+            figures = {f"{prefix}_{signal}.png": response_figure([free, result], signal)
+                       for signal in FIGURE_SIGNALS}
+        if result.law == "relay" and not args.observer:
             figures[f"relay_phase_plane_{PHASE_PLANE_MODE}.png"] = phase_plane_figure(
                 result, PHASE_PLANE_MODE)
         for name, figure in figures.items():
             _write_atomically(out / name, lambda path, f=figure: f.savefig(path, dpi=120, format="png"))
-        for name, table in ((f"{result.law}_metrics.csv", result.metrics),
-                            (f"{result.law}_events.csv", result.events)):
+        for name, table in ((f"{prefix}_metrics.csv", result.metrics),
+                            (f"{prefix}_events.csv", result.events)):
             _write_atomically(out / name, lambda path, t=table: t.to_csv(path))
     if args.json:
         print(json.dumps(_simulation_record(result), indent=2))
@@ -215,6 +230,8 @@ def _parser():
     command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
     command.add_argument("--law", required=True, help="a law of the design's [laws]")
     command.add_argument("--method", choices=METHODS, default="exact")
+    command.add_argument("--observer", action="store_true",
+                         help="close the law through the design's [observer] (sampled at its dt)")
     command.add_argument("--out", metavar="DIR", help="write the figures and tables here")
     command.add_argument("--json", action="store_true", help="print JSON")
     command.set_defaults(run=_simulate)

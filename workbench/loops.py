@@ -44,8 +44,10 @@ class ClosedLoop:
         linear laws, a nonlinear `control.InterconnectedSystem` for the
         relay.
     observer : ObserverDesign or None
-        The (continuous) observer the law acts through, if any; its state
-        ``w_hat`` follows the plant's in the loop state.
+        The observer the law acts through, if any; its state ``w_hat``
+        follows the plant's in the loop state.
+    dt : float or None
+        Sampling interval of a sampled-data loop (None: continuous).
     """
 
     modes: ModalBasis
@@ -53,6 +55,7 @@ class ClosedLoop:
     plant: str
     system: object
     observer: ObserverDesign = None
+    dt: float = None
 
     @property
     def name(self):
@@ -80,23 +83,28 @@ class ClosedLoop:
         return f"ClosedLoop({self.name}, plant={self.plant!r}, n={self.modes.n})"
 
 
-def _modal_plant(modes):
-    """``w' = A w + [Y; Z]`` with outputs ``w`` and ``x = P w``."""
+def _modal_plant(modes, dt=None):
+    """``w' = A w + [Y; Z]`` with outputs ``w`` and ``x = P w``.
+
+    With `dt`, python-control's zero-order-hold sampling of it (exact under
+    forces held over each step).
+    """
     n = modes.n
-    return control.ss(
-        modes.A,
-        np.eye(2 * n),
-        np.vstack([np.eye(2 * n), modes.P]),
-        np.zeros((4 * n, 2 * n)),
-        states=list(modes.state_names),
-        inputs=list(modal_force_names(n)),
-        outputs=list(modes.state_names) + list(modes.system.state_names),
-        name="plant",
-    )
+    names = {
+        "states": list(modes.state_names),
+        "inputs": list(modal_force_names(n)),
+        "outputs": list(modes.state_names) + list(modes.system.state_names),
+        "name": "plant",
+    }
+    plant = control.ss(modes.A, np.eye(2 * n), np.vstack([np.eye(2 * n), modes.P]),
+                       np.zeros((4 * n, 2 * n)), **names)
+    return plant if dt is None else control.c2d(plant, dt, method="zoh", **names)
 
 
 def _static(gain, inputs, outputs, name):
-    return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name)
+    """A static gain, of no fixed timebase (it joins continuous and sampled loops)."""
+    return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name,
+                      dt=None)
 
 
 def _rate_sensors(modes, observer, plant):
@@ -117,7 +125,7 @@ def _rate_sensors(modes, observer, plant):
     return _static(gain, inputs, observer.rate_names, "rate_sensors")
 
 
-def closed_loop(modes, law, *, plant="modal", observer=None):
+def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     """Close `law` around the plant of `modes` with `control.interconnect`.
 
     Parameters
@@ -135,6 +143,13 @@ def closed_loop(modes, law, *, plant="modal", observer=None):
         Close the law through this continuous observer (Sec. VII.D): the
         measured rates ``z' = C w'`` (Eq. 23) and the modal forces drive it
         (Eq. 24), and the law acts on its estimate ``xi<r>_hat, eta<r>_hat``.
+    dt : float, optional
+        With an observer: the sampling interval [s] of a sampled-data loop
+        (Sec. VII.C-D, ``Delta T``). The observer is its exact
+        zero-order-hold discretization, the measured rates and the law's
+        forces are sampled and held, and the (modal) plant is sampled
+        exactly under the held forces, so the discrete loop is exact at the
+        sampling instants.
 
     Returns
     -------
@@ -160,6 +175,11 @@ def closed_loop(modes, law, *, plant="modal", observer=None):
         raise TypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
     if observer is not None and observer.modes is not modes:
         raise ValueError("observer was designed for another ModalBasis than modes")
+    if dt is not None:
+        if observer is None or plant != "modal":
+            raise ValueError("dt makes a sampled-data loop: it needs an observer and plant='modal'")
+        if not np.isfinite(dt) or dt <= 0:
+            raise ValueError(f"dt must be a positive sampling interval [s]; got {dt!r}")
     n, system = modes.n, modes.system
     forces = modal_force_names(n)
     suffix = "" if observer is None else "_hat"
@@ -171,7 +191,7 @@ def closed_loop(modes, law, *, plant="modal", observer=None):
     else:
         law_system = law.to_system(modes.frequencies, suffix=suffix)
     if plant == "modal":
-        blocks = [_modal_plant(modes), law_system]
+        blocks = [_modal_plant(modes, dt), law_system]
     else:
         big_m_p = system.M @ modes.P
         blocks = [
@@ -183,11 +203,11 @@ def closed_loop(modes, law, *, plant="modal", observer=None):
     outputs = [*modes.state_names, *system.state_names, *forces]
     if observer is not None:
         blocks.append(_rate_sensors(modes, observer, plant))
-        blocks.append(observer.to_statespace())
+        blocks.append(observer.to_statespace(dt=dt))
         outputs += [f"{s}_hat" for s in modes.state_names]
         outputs += [f"{s}_hat" for s in system.state_names]
     interconnection = control.interconnect(
         blocks, inplist=[], outlist=outputs, outputs=outputs, name=f"{law_system.name}_loop"
     )
     return ClosedLoop(modes=modes, law=law, plant=plant, system=interconnection,
-                      observer=observer)
+                      observer=observer, dt=dt)

@@ -8,7 +8,7 @@ every line are the arrays of the `SimulationResult` it was given.
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["phase_plane_figure", "response_figure", "signal_label"]
+__all__ = ["observer_figure", "phase_plane_figure", "response_figure", "signal_label"]
 
 _STYLES = {"uncontrolled": "--"}
 
@@ -64,6 +64,31 @@ def response_figure(results, signal, *, title=None):
     axes.set_ylabel(signal_label(signal))
     laws = " and ".join(dict.fromkeys(result.law for result in results))
     axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: {laws}")
+    axes.grid(True, alpha=0.3)
+    axes.legend(loc="upper right")
+    return figure
+
+
+def observer_figure(result, signal, *, title=None):
+    """A plant signal and its observer estimate, Fig. 6a-b.
+
+    The plant solid, the observer's estimate (``<signal>_hat``) dashed.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Of a loop through an observer.
+    signal : str
+    """
+    if result.estimate is None:
+        raise ValueError("the result has no observer estimate (simulate a loop with an observer)")
+    figure = Figure(figsize=(7.0, 3.6), layout="constrained")
+    axes = figure.subplots()
+    axes.plot(result.time, result.signal(signal), "-", linewidth=1.2, label="plant")
+    axes.plot(result.time, result.signal(f"{signal}_hat"), "--", linewidth=1.2, label="observer")
+    axes.set_xlabel("time [s]")
+    axes.set_ylabel(signal_label(signal))
+    axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: {result.law} through the observer")
     axes.grid(True, alpha=0.3)
     axes.legend(loc="upper right")
     return figure

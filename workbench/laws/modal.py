@@ -108,6 +108,7 @@ class ModalDamping:
             inputs=[f"{name_}{suffix}" for name_ in _modal_state_names(n)],
             outputs=list(modal_force_names(n)),
             name=name,
+            dt=None,  # static: fits continuous and sampled loops alike
         )
 
     def __repr__(self):
@@ -202,6 +203,7 @@ class RelayControl:
             None, output,
             inputs=[f"{name_}{suffix}" for name_ in _modal_state_names(n)],
             outputs=list(modal_force_names(n)),
+            dt=None,  # static: fits continuous and sampled loops alike
             name=name,
         )
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 import pandas as pd
+import scipy.linalg
 import scipy.optimize
 
 from .._checks import read_only
@@ -116,6 +117,28 @@ def _check_poles(poles, n, sensors):
     return poles
 
 
+def _sylvester_gain(a, r, poles):
+    """``K`` with ``eig(A - K R) = poles`` through a Sylvester equation.
+
+    With ``F`` real block diagonal carrying the poles and a fixed (seeded)
+    ``G``, ``X`` solves ``A^T X - X F = R^T G`` and ``K = (G X^{-1})^T``:
+    then ``(A^T - R^T K^T) X = X F``. O(n^3), where `control.place` (the
+    YT method) grows far faster with the order.
+    """
+    size = a.shape[0]
+    blocks, index = np.zeros((size, size)), 0
+    for pole in poles[poles.imag > 0]:
+        blocks[index : index + 2, index : index + 2] = [[pole.real, pole.imag],
+                                                      [-pole.imag, pole.real]]
+        index += 2
+    for pole in poles[poles.imag == 0]:
+        blocks[index, index] = pole.real
+        index += 1
+    g = np.random.default_rng(0).standard_normal((r.shape[0], size))
+    x = scipy.linalg.solve_sylvester(a.T, -blocks, r.T @ g)
+    return np.linalg.solve(x.T, g.T)
+
+
 def _matched(requested, achieved):
     """`achieved` reordered to pair with `requested` (least total distance)."""
     cost = np.abs(requested[:, None] - achieved[None, :])
@@ -211,7 +234,10 @@ class ObserverDesign:
                            outputs=outputs, states=states)
 
 
-def design_observer(modes, sensors, poles):
+PLACEMENT_METHODS = ("place", "sylvester")
+
+
+def design_observer(modes, sensors, poles, *, method="place"):
     """Place the eigenvalues of ``A0 = (I - B0 C) A``, Eqs. (24)-(28).
 
     Parameters
@@ -221,6 +247,12 @@ def design_observer(modes, sensors, poles):
         Coordinates whose velocities are measured (Eq. 23).
     poles : array_like of complex, shape (2n,)
         Requested observer eigenvalues, in conjugate pairs.
+    method : {'place', 'sylvester'}
+        ``'place'``: `control.place` on ``(A^T, (C A)^T)`` (the YT method,
+        robust but slow beyond a few dozen modes: 150 s for 50 modes on
+        our machine); ``'sylvester'``: a Sylvester-equation placement,
+        O(n^3) (0.2 s for 200 modes), whose accuracy follows the condition
+        of its eigenvector matrix (check ``max_pole_error``).
 
     Returns
     -------
@@ -258,9 +290,14 @@ def design_observer(modes, sensors, poles):
         raise UnobservableError(
             f"the sensors {', '.join(sensors)} leave unobservable: {listed}"
         )
+    if method not in PLACEMENT_METHODS:
+        raise ValueError(f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; "
+                         f"got {method!r}")
     a = modes.A
-    gain = control.place(a.T, (c @ a).T, requested)
-    b0 = np.asarray(gain).T
+    if method == "place":
+        b0 = np.asarray(control.place(a.T, (c @ a).T, requested)).T
+    else:
+        b0 = _sylvester_gain(a, c @ a, requested)
     n0 = np.eye(2 * n) - b0 @ c
     a0 = n0 @ a
     achieved = _matched(requested, np.linalg.eigvals(a0))

@@ -20,6 +20,8 @@ import numpy as np
 
 __all__ = [
     "Segment",
+    "held_pair_step",
+    "sampled_observer_loop",
     "damped_response",
     "relay_segments",
     "evaluate_segments",
@@ -112,6 +114,52 @@ def damped_response(frequencies, rates, w0, times):
     result[0::2] = cosine * xi0 + sine_over_b * (a * xi0 + w * eta0)
     result[1::2] = cosine * eta0 - sine_over_b * (w * xi0 + a * eta0)
     return result
+
+
+def held_pair_step(frequencies, dt):
+    """Exact step of ``w' = A w + f`` over ``dt`` with ``f`` held.
+
+    Per pair, ``e^{A dt}`` is the rotation ``[[c, s], [-s, c]]`` and
+    ``int_0^dt e^{A t} dt`` is ``(1 / w) [[s, 1 - c], [c - 1, s]]``, with
+    ``c, s = cos(w dt), sin(w dt)``. Returns ``(c, s, (1 - c) / w, s / w)``.
+    """
+    angle = frequencies * dt
+    cos, sin = np.cos(angle), np.sin(angle)
+    return cos, sin, (1.0 - cos) / frequencies, sin / frequencies
+
+
+def sampled_observer_loop(frequencies, force_law, c, a, observer_step, w0, estimate0, steps, dt):
+    """The sampled-data loop: exact plant between samples, discrete observer.
+
+    At each sample ``t_k``: the law's forces ``f_k = force_law(w_hat_k)``
+    are held over the step; the measured rate is
+    ``z'_k = C (A w_k + f_k)`` (Eq. 23); the plant advances exactly
+    (`held_pair_step`); the observer by its zero-order-hold matrices,
+    ``w_hat_{k+1} = Phi0 w_hat_k + Gamma0 [z'_k; f_k]``.
+
+    Returns
+    -------
+    w, estimate, forces : ndarray, shape (2n, steps + 1)
+        At the samples; the force at the last sample is the law's there.
+    """
+    phi0, gamma0 = observer_step
+    cos, sin, one_minus_cos, sin_over = held_pair_step(frequencies, dt)
+    size = w0.size
+    w, estimate, forces = (np.empty((size, steps + 1)) for _ in range(3))
+    w[:, 0], estimate[:, 0] = w0, estimate0
+    ca = c @ a
+    for k in range(steps + 1):
+        state, guess = w[:, k], estimate[:, k]
+        force = force_law(guess)
+        forces[:, k] = force
+        if k == steps:
+            break
+        rate = ca @ state + c @ force
+        xi, eta, f_xi, f_eta = state[0::2], state[1::2], force[0::2], force[1::2]
+        w[0::2, k + 1] = cos * xi + sin * eta + sin_over * f_xi + one_minus_cos * f_eta
+        w[1::2, k + 1] = -sin * xi + cos * eta - one_minus_cos * f_xi + sin_over * f_eta
+        estimate[:, k + 1] = phi0 @ guess + gamma0 @ np.concatenate([rate, force])
+    return w, estimate, forces
 
 
 def relay_segments(frequency, gain, deadband, xi0, eta0, duration):

@@ -194,6 +194,41 @@ def _segment_events(r, frequency, gain, segments, start):
     return events
 
 
+def _force_law(loop):
+    """``w_hat -> [Y; Z]`` of the loop's law, on plain arrays."""
+    modes, law = loop.modes, loop.law
+    if law is None:
+        return lambda w: np.zeros_like(w)
+    if isinstance(law, RelayControl):
+        return lambda w: law.forces(modes.frequencies, w)
+    gain = law.gain(modes.n)
+    return lambda w: gain @ w
+
+
+def _sampled_exact(loop, w0, steps):
+    sampled = loop.observer.to_statespace(dt=loop.dt)
+    n2 = 2 * loop.modes.n
+    return exact.sampled_observer_loop(
+        loop.modes.frequencies, _force_law(loop), loop.observer.C, loop.modes.A,
+        (np.asarray(sampled.A), np.asarray(sampled.B)), w0, np.zeros(n2), steps, loop.dt,
+    )
+
+
+def _sampled_events(loop, times, forces):
+    """Relay level changes at the samples of a sampled loop."""
+    if loop.is_linear:
+        return _no_events()
+    rows = []
+    frequencies = loop.modes.frequencies
+    for r in range(loop.modes.n):
+        level = forces[2 * r + 1] * frequencies[r]
+        for i in np.flatnonzero(np.diff(level) != 0):
+            kind = "on" if level[i + 1] != 0 else "off"
+            rows.append((times[i + 1], r + 1, kind, np.nan, np.nan, level[i], level[i + 1]))
+    events = pd.DataFrame(rows, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
+    return events.reset_index(drop=True)
+
+
 def _no_events():
     return pd.DataFrame(columns=_EVENT_COLUMNS)
 
@@ -214,6 +249,9 @@ def _python_control(loop, state0, times, solver):
     n2 = 2 * loop.modes.n
     outputs = np.atleast_2d(response.outputs)
     w, x, forces = outputs[:n2], outputs[n2 : 2 * n2], outputs[2 * n2 : 3 * n2]
+    if loop.dt is not None:
+        events = _sampled_events(loop, times, forces)
+        return w, x, forces, events, _no_slides(), None, outputs[3 * n2 :]
     events = _detected_events(loop, times, w, forces)
     return w, x, forces, events, _no_slides(), None, (outputs[3 * n2 :] if loop.observer else None)
 
@@ -256,7 +294,12 @@ def _metrics(loop, times, w, forces, events, integrals, band):
         else:
             settle[r] = times[index[-1] + 1]
     z = forces[1::2]
-    if integrals is None:
+    if loop.dt is not None:  # forces held over each step
+        held = z[:, :-1]
+        fuel = np.abs(held).sum(axis=1) * loop.dt
+        energy = (held**2).sum(axis=1) * loop.dt
+        peak = np.abs(z).max(axis=1)
+    elif integrals is None:
         fuel = np.trapezoid(np.abs(z), times, axis=1)
         energy = np.trapezoid(z**2, times, axis=1)
         peak = np.abs(z).max(axis=1)
@@ -354,11 +397,22 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
     times = _check_times(timepts)
     band = _band(loop, band)
     w0 = modes.to_modal(x0)
-    if method == "exact":
+    if loop.dt is not None:
+        steps = times.size - 1
+        if not np.allclose(np.diff(times), loop.dt, rtol=1e-9, atol=0):
+            raise ValueError(
+                f"timepts of a sampled loop must step by its dt = {loop.dt:g} s"
+            )
+    if method == "exact" and loop.dt is not None:
+        w, estimate, forces = _sampled_exact(loop, w0, steps)
+        x = modes.to_physical(w)
+        estimate = np.vstack([estimate, modes.to_physical(estimate)])
+        events, slides, integrals = _sampled_events(loop, times, forces), _no_slides(), None
+    elif method == "exact":
         if loop.observer is not None:
             raise NotImplementedError(
-                "the exact route of loops through an observer (sampled-data) is not built "
-                "yet; use method='python-control'"
+                "the exact route of a continuous loop through an observer is not built; "
+                "use method='python-control', or a sampled loop (dt)"
             )
         w, x, forces, events, slides, integrals, estimate = _exact(loop, w0, times)
         x = modes.to_physical(w)  # Eq. (9)
