@@ -50,8 +50,9 @@ def test_paper_observer_poles_from_the_design_file(paper):
     np.testing.assert_allclose(observer.A0, a - observer.B0 @ (observer.C @ a), atol=1e-12)
     np.testing.assert_allclose(observer.N0, np.eye(16) - observer.B0 @ observer.C, atol=1e-15)
     table = observer.pole_table()
-    assert list(table.columns) == ["requested", "achieved", "|error|",
-                                   "natural frequency [rad/s]", "damping ratio"]
+    assert list(table.columns) == ["requested re", "requested im", "achieved re", "achieved im",
+                                   "|error|", "natural frequency [rad/s]", "damping ratio"]
+    np.testing.assert_allclose(table["achieved re"] + 1j * table["achieved im"], observer.achieved)
     assert table["|error|"].max() <= 1e-8
     np.testing.assert_allclose(table["damping ratio"] * table["natural frequency [rad/s]"], 1.0,
                                rtol=1e-10)
@@ -230,3 +231,22 @@ def test_observer_figures_and_cli(sampled, tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "relay_observer_events.csv", "relay_observer_metrics.csv",
         "relay_observer_theta2_dot.png", "relay_observer_zeta1.png"]
+
+
+def test_pole_table_as_markdown(paper):
+    _, _, observer = paper
+    text = observer.pole_table().to_markdown()
+    assert text.splitlines()[0].startswith("|   pole |") and "natural frequency" in text
+    assert len(text.splitlines()) == 18  # header, rule, 16 poles
+
+
+def test_relay_through_the_continuous_observer(paper):
+    """Sec. VII.D with the continuous observer: python-control's route."""
+    design, modes, observer = paper
+    loop = closed_loop(modes, design.law("relay", modes), observer=observer)
+    assert isinstance(loop.system, control.InterconnectedSystem) and loop.dt is None
+    result = simulate(loop, design.simulation.initial_state, np.linspace(0, 3, 301),
+                      method="python-control")
+    assert result.estimate.shape == (32, 301)
+    with pytest.raises(NotImplementedError, match="continuous loop through an observer"):
+        simulate(loop, design.simulation.initial_state, np.linspace(0, 3, 301))

@@ -203,10 +203,7 @@ def _observe(args):
     print(f"{design.name}: observer on {len(observer.sensors)} velocity sensors "
           f"({', '.join(observer.sensors)}), {sampled}")
     print(f"largest |achieved - requested| = {observer.max_pole_error:.1e}")
-    table = observer.pole_table()
-    for column in ("requested", "achieved"):
-        table[column] = [f"{v.real:+.4f} {v.imag:+.4f}j" for v in table[column]]
-    print(table.to_string(float_format=lambda v: f"{v:.4g}"))
+    print(observer.pole_table().to_string(float_format=lambda v: f"{v:.6g}"))
 
 
 def _parser():

@@ -186,13 +186,19 @@ class ObserverDesign:
         return float(np.abs(self.achieved - self.requested).max())
 
     def pole_table(self):
-        """Requested and achieved poles, error, natural frequency, damping."""
+        """Requested and achieved poles, error, natural frequency, damping.
+
+        Real and imaginary parts in columns of their own, so that the table
+        renders as Markdown (``.to_markdown()``), HTML or CSV unchanged.
+        """
         achieved = self.achieved
         magnitude = np.abs(achieved)
         return pd.DataFrame(
             {
-                "requested": self.requested,
-                "achieved": achieved,
+                "requested re": self.requested.real,
+                "requested im": self.requested.imag,
+                "achieved re": achieved.real,
+                "achieved im": achieved.imag,
                 "|error|": np.abs(achieved - self.requested),
                 "natural frequency [rad/s]": magnitude,
                 "damping ratio": -achieved.real / np.where(magnitude > 0, magnitude, 1.0),
