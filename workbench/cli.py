@@ -27,14 +27,12 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from . import __version__
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .designs import load_design
 from .errors import DesignFileError, WorkbenchError
-from .loops import closed_loop
 from .plant import modal_analysis
 from .simulation import METHODS, simulate
 
@@ -137,15 +135,8 @@ def _simulate(args):
     spec = design.simulation
     modes = design.modes()
     band = None if args.law in design.laws and design.laws[args.law].kind == "relay" else spec.band
-    if args.observer:
-        observer = design.design_observer(modes)
-        dt = design.observer.dt
-        from_design = design.closed_loop(args.law, modes=modes)
-        loop = closed_loop(modes, from_design.law, observer=observer, dt=dt)
-        timepts = spec.timepts() if dt is None else np.arange(int(round(spec.duration / dt)) + 1) * dt
-    else:
-        loop = design.closed_loop(args.law, modes=modes)
-        timepts = spec.timepts()
+    loop = design.closed_loop(args.law, modes=modes, observer=args.observer)
+    timepts = spec.timepts(loop.dt)
     result = simulate(loop, spec.initial_state, timepts, method=args.method, band=band)
     if args.out is not None:
         out = Path(args.out)

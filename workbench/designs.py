@@ -95,10 +95,11 @@ class SimulationSpec:
     phase: str = "realizable"
     plant: str = "modal"
 
-    def timepts(self):
-        """``0, dt, ..., duration``."""
-        count = int(round(self.duration / self.time_step))
-        return np.linspace(0.0, count * self.time_step, count + 1)
+    def timepts(self, step=None):
+        """``0, h, ..., duration`` with ``h`` the time step (or `step`)."""
+        step = self.time_step if step is None else step
+        count = int(round(self.duration / step))
+        return np.arange(count + 1) * step
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,13 +170,20 @@ class Design:
         modes = self.modes() if modes is None else modes
         return self.laws[name].build(modes.frequencies)
 
-    def closed_loop(self, name, plant=None, modes=None):
-        """`closed_loop` of the law ``name`` (None: uncontrolled)."""
+    def closed_loop(self, name, plant=None, modes=None, observer=False):
+        """`closed_loop` of the law ``name`` (None: uncontrolled).
+
+        With ``observer=True`` the law acts through the design's
+        ``[observer]``, sampled at its ``dt`` if it has one.
+        """
         modes = self.modes() if modes is None else modes
         law = None if name is None else self.law(name, modes)
         if plant is None:
             plant = self.simulation.plant if self.simulation else "modal"
-        return closed_loop(modes, law, plant=plant)
+        if not observer:
+            return closed_loop(modes, law, plant=plant)
+        return closed_loop(modes, law, plant=plant, observer=self.design_observer(modes),
+                           dt=self.observer.dt)
 
     def design_observer(self, modes=None):
         """The design's ``[observer]``: an `ObserverDesign`."""
