@@ -29,6 +29,8 @@ def test_modal_damping_values():
     assert ModalDamping(0.4).rates_for(3).tolist() == [0.4, 0.4, 0.4]
     assert ModalDamping([0.1, 0.0]).rates_for(2).tolist() == [0.1, 0.0]
     np.testing.assert_allclose(ModalDamping(0.4).damping_ratios([2.0, 4.0]), [0.1, 0.05])
+    law, w = ModalDamping([0.1, 0.3]), np.arange(8.0).reshape(4, 2)
+    np.testing.assert_array_equal(law.forces([1.0, 2.0], w), law.gain(2) @ w)  # Eq. (16)
 
 
 @pytest.mark.parametrize(

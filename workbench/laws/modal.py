@@ -92,6 +92,17 @@ class ModalDamping:
         gain[index, index] = -self.rates_for(n)
         return gain
 
+    def forces(self, frequencies, w):
+        """Modal forces ``[Y1, Z1, ...]`` for the modal state ``w`` (Eq. 16).
+
+        ``w`` is (2n,) or (2n, N), one column per time point.
+        """
+        w = np.asarray(w, dtype=float)
+        n = np.size(frequencies)
+        result = np.zeros_like(w)
+        result[1::2] = -self.rates_for(n).reshape((n,) + (1,) * (w.ndim - 1)) * w[1::2]
+        return result
+
     def damping_ratios(self, frequencies):
         """``zeta_r = rate_r / (2 w_r)``."""
         frequencies = np.asarray(frequencies, dtype=float)

@@ -139,8 +139,7 @@ def _exact(loop, w0, times):
     if not isinstance(law, RelayControl):
         rates = np.zeros(n) if law is None else law.rates_for(n)
         w = exact.damped_response(frequencies, rates, w0, tau)
-        forces = np.zeros_like(w)
-        forces[1::2] = -rates[:, None] * w[1::2]
+        forces = _force_law(loop)(w)
         return w, None, forces, _no_events(), _no_slides(), None, None
     gains, deadbands = law.gains_for(n), law.deadbands_for(n)
     w, forces = np.empty((2 * n, tau.size)), np.zeros((2 * n, tau.size))
@@ -195,14 +194,11 @@ def _segment_events(r, frequency, gain, segments, start):
 
 
 def _force_law(loop):
-    """``w_hat -> [Y; Z]`` of the loop's law, on plain arrays."""
-    modes, law = loop.modes, loop.law
-    if law is None:
-        return lambda w: np.zeros_like(w)
-    if isinstance(law, RelayControl):
-        return lambda w: law.forces(modes.frequencies, w)
-    gain = law.gain(modes.n)
-    return lambda w: gain @ w
+    """``w -> [Y; Z]`` of the loop's law, on plain arrays."""
+    if loop.law is None:
+        return np.zeros_like
+    frequencies = loop.modes.frequencies
+    return lambda w: loop.law.forces(frequencies, w)
 
 
 def _sampled_exact(loop, w0, steps):
@@ -212,21 +208,6 @@ def _sampled_exact(loop, w0, steps):
         loop.modes.frequencies, _force_law(loop), loop.observer.C, loop.modes.A,
         (np.asarray(sampled.A), np.asarray(sampled.B)), w0, np.zeros(n2), steps, loop.dt,
     )
-
-
-def _sampled_events(loop, times, forces):
-    """Relay level changes at the samples of a sampled loop."""
-    if loop.is_linear:
-        return _no_events()
-    rows = []
-    frequencies = loop.modes.frequencies
-    for r in range(loop.modes.n):
-        level = forces[2 * r + 1] * frequencies[r]
-        for i in np.flatnonzero(np.diff(level) != 0):
-            kind = "on" if level[i + 1] != 0 else "off"
-            rows.append((times[i + 1], r + 1, kind, np.nan, np.nan, level[i], level[i + 1]))
-    events = pd.DataFrame(rows, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
-    return events.reset_index(drop=True)
 
 
 def _no_events():
@@ -249,31 +230,36 @@ def _python_control(loop, state0, times, solver):
     n2 = 2 * loop.modes.n
     outputs = np.atleast_2d(response.outputs)
     w, x, forces = outputs[:n2], outputs[n2 : 2 * n2], outputs[2 * n2 : 3 * n2]
-    if loop.dt is not None:
-        events = _sampled_events(loop, times, forces)
-        return w, x, forces, events, _no_slides(), None, outputs[3 * n2 :]
+    estimate = outputs[3 * n2 :] if loop.observer is not None else None
     events = _detected_events(loop, times, w, forces)
-    return w, x, forces, events, _no_slides(), None, (outputs[3 * n2 :] if loop.observer else None)
+    return w, x, forces, events, _no_slides(), None, estimate
 
 
 def _detected_events(loop, times, w, forces):
-    """Switchings seen in sampled relay levels, at interpolated crossings."""
+    """Relay switchings read off sampled levels.
+
+    Continuous loops: at the crossing of ``eta = +-d`` interpolated within
+    the sample interval. Sampled loops (the relay acts on ``eta_hat`` at
+    the samples): at the sample where the new level starts.
+    """
     if loop.is_linear:
         return _no_events()
     modes, law = loop.modes, loop.law
-    n = modes.n
-    deadbands = law.deadbands_for(n)
+    deadbands = law.deadbands_for(modes.n)
     rows = []
-    for r in range(n):
+    for r in range(modes.n):
         level = forces[2 * r + 1] * modes.frequencies[r]
         eta = w[2 * r + 1]
         for i in np.flatnonzero(np.diff(level) != 0):
             before, after = level[i], level[i + 1]
+            kind = "on" if after != 0 else "off"
+            if loop.dt is not None:
+                rows.append((times[i + 1], r + 1, kind, np.nan, np.nan, before, after))
+                continue
             edge = deadbands[r] * np.sign(eta[i] if after == 0 else eta[i + 1])
             span = eta[i + 1] - eta[i]
             fraction = 0.5 if span == 0 else np.clip((edge - eta[i]) / span, 0.0, 1.0)
             time = times[i] + fraction * (times[i + 1] - times[i])
-            kind = "on" if after != 0 else "off"
             rows.append((time, r + 1, kind, np.nan, edge, before, after))
     events = pd.DataFrame(rows, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
     return events.reset_index(drop=True)
@@ -407,7 +393,7 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
         w, estimate, forces = _sampled_exact(loop, w0, steps)
         x = modes.to_physical(w)
         estimate = np.vstack([estimate, modes.to_physical(estimate)])
-        events, slides, integrals = _sampled_events(loop, times, forces), _no_slides(), None
+        events, slides, integrals = _detected_events(loop, times, w, forces), _no_slides(), None
     elif method == "exact":
         if loop.observer is not None:
             raise NotImplementedError(
