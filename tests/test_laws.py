@@ -136,6 +136,18 @@ def test_realizability_by_its_definition(paper):
         assert realizability_residual(modes, unit) == pytest.approx(single[r], rel=1e-10, abs=1e-14)
 
 
+def test_realizability_rejects_bad_forces(paper):
+    _, modes = paper
+    with pytest.raises(DimensionError, match=r"forces has shape \(15,\); expected \(16,\) or \(16, N\)"):
+        realizability_residual(modes, np.zeros(15))
+    with pytest.raises(ValueError, match="forces contains non-finite"):
+        realizability_residual(modes, np.full(16, np.nan))
+    with pytest.raises(DimensionError, match="time has length 3; expected 4"):
+        realizability_residual(modes, np.zeros((16, 4)), [0.0, 1.0, 2.0])
+    with pytest.raises(ValueError, match="time is needed"):
+        realizability_residual(modes, np.ones((16, 4)))
+
+
 def test_nongyroscopic_modal_forces_are_realizable(rng):
     system = GyroscopicSystem(random_spd(rng, 5), np.zeros((5, 5)), random_spd(rng, 5))
     np.testing.assert_allclose(unrealizable_share(modal_analysis(system)), 0.0, atol=1e-15)

@@ -289,5 +289,7 @@ def test_rotated_basis_keeps_eq10_and_turns_each_pair(rng):
     np.testing.assert_allclose(quarter.P[:, 0::2], modes.P[:, 1::2], atol=1e-15)  # y' = z
     np.testing.assert_allclose(quarter.P[:, 1::2], -modes.P[:, 0::2], atol=1e-15)  # z' = -y
     np.testing.assert_array_equal(modes.rotated(0.0).P, modes.P)
-    with pytest.raises(ValueError, match="angles must be finite"):
+    with pytest.raises(ValueError, match="angles contains non-finite"):
         modes.rotated(np.nan)
+    with pytest.raises(ValueError, match=r"angles has shape \(3,\); expected a scalar or \(5,\)"):
+        modes.rotated([0.1, 0.2, 0.3])

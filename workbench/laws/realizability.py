@@ -15,6 +15,8 @@ only generalized forces; for ``g = 0`` and ``Y_r = 0`` it is exactly 0.
 
 import numpy as np
 
+from .._checks import as_real_array, as_vector
+from ..errors import DimensionError
 from ..plant import ModalBasis
 
 __all__ = ["unrealizable_share", "realizability_residual"]
@@ -58,8 +60,16 @@ def realizability_residual(modes, forces, time=None):
     float
         0 when the forces vanish.
     """
-    forces = np.asarray(forces, dtype=float)
+    if not isinstance(modes, ModalBasis):
+        raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     n = modes.n
+    forces = as_real_array(forces, "forces", ndim=np.ndim(forces))
+    if forces.ndim not in (1, 2) or forces.shape[0] != 2 * n:
+        raise DimensionError(
+            f"forces has shape {forces.shape}; expected ({2 * n},) or ({2 * n}, N)"
+        )
+    if forces.ndim == 2 and time is not None:
+        time = as_vector(time, "time", length=forces.shape[1])
     lower = modes.P[n:] @ forces  # P_q Qhat
     unrealizable = np.einsum("i...,i...->...", lower, modes.system.k @ lower)
     total = np.einsum("i...,i...->...", forces, forces)

@@ -480,9 +480,12 @@ class ModalBasis:
         mode times ``exp(-i a)``): ``P`` stays M-orthonormal and ``A``
         unchanged. A scalar turns every pair alike.
         """
-        angles = np.broadcast_to(np.asarray(angles, dtype=float), (self.n,))
-        if not np.all(np.isfinite(angles)):
-            raise ValueError("angles must be finite")
+        angles = as_real_array(angles, "angles", ndim=np.ndim(angles))
+        if angles.ndim > 1 or angles.size not in (1, self.n):
+            raise DimensionError(
+                f"angles has shape {angles.shape}; expected a scalar or ({self.n},)"
+            )
+        angles = np.broadcast_to(angles, (self.n,))
         p = _rotate_pairs(np.array(self.P), angles.copy(), np.ones(self.n))
         return ModalBasis(system=self.system, frequencies=self.frequencies,
                           P=read_only(p), phase="rotated", route=self.route)
