@@ -16,10 +16,27 @@ from .errors import (
     SingularStiffnessError,
     WorkbenchError,
 )
-from .laws import ModalDamping, ObserverDesign, RelayControl, UnobservableError, design_observer
+from .laws import (
+    CoupledObserverDesign,
+    ModalDamping,
+    ModalRealization,
+    ObserverBasedDesign,
+    ObserverDesign,
+    RelayControl,
+    StateFeedbackDesign,
+    UncontrollableError,
+    UnobservableError,
+    design_coupled_observer,
+    design_lqr,
+    design_observer,
+    design_pole_placement,
+    realization_table,
+    realize,
+)
 from .laws.realizability import realizability_residual, unrealizable_share
 from .loops import ClosedLoop, closed_loop
 from .plant import (
+    Actuators,
     CalibrationResult,
     DualSpinSpacecraft,
     GyroscopicSystem,
@@ -33,9 +50,11 @@ from .simulation import SimulationResult, simulate
 __version__ = "0.1.0"
 
 __all__ = [
+    "Actuators",
     "CalibrationError",
     "CalibrationResult",
     "ClosedLoop",
+    "CoupledObserverDesign",
     "Design",
     "DesignFileError",
     "DimensionError",
@@ -43,22 +62,31 @@ __all__ = [
     "GyroscopicSystem",
     "ModalBasis",
     "ModalDamping",
+    "ModalRealization",
     "ModalResiduals",
-    "ObserverDesign",
     "NonFiniteError",
     "NotPositiveDefiniteError",
     "NotSymmetricError",
+    "ObserverBasedDesign",
+    "ObserverDesign",
     "RelayControl",
     "SimulationResult",
     "SingularStiffnessError",
+    "StateFeedbackDesign",
+    "UncontrollableError",
     "UnobservableError",
     "WorkbenchError",
     "calibrate",
     "closed_loop",
+    "design_coupled_observer",
+    "design_lqr",
     "design_observer",
+    "design_pole_placement",
     "load_design",
     "modal_analysis",
     "realizability_residual",
+    "realization_table",
+    "realize",
     "simulate",
     "unrealizable_share",
 ]

@@ -14,6 +14,10 @@
     per-mode metrics; ``--out`` writes the paper's figures (responses of
     theta2_dot and zeta1 against the uncontrolled plant, and for a relay
     the phase plane of mode 3) with the metrics and events as CSV.
+``workbench compare DESIGN [--json]``
+    Modal against coupled control through the design's ``[actuators]``:
+    one row per design (metrics, spin-rate robustness, spillover), and the
+    realization table of the actuators; ``--json`` one record per design.
 
 A design file that cannot be used gives a one-line error on stderr and
 exit status 2.
@@ -31,6 +35,7 @@ import pandas as pd
 
 from . import __version__
 from .analysis import observer_figure, phase_plane_figure, response_figure
+from .analysis.comparison import compare
 from .designs import load_design
 from .errors import DesignFileError, WorkbenchError
 from .plant import modal_analysis
@@ -197,6 +202,28 @@ def _observe(args):
     print(observer.pole_table().to_string(float_format=lambda v: f"{v:.6g}"))
 
 
+def _compare(args):
+    design = load_design(args.design)
+    comparison = compare(design)
+    table = comparison.to_pandas()
+    if args.json:
+        records = [
+            {"design": name, **{key: _finite(value.item() if hasattr(value, "item") else value)
+                                for key, value in row.items()}}
+            for name, row in table.iterrows()
+        ]
+        print(json.dumps(records, indent=2))
+        return
+    spec = design.comparison
+    print(f"{design.name}: {len(table)} designs through the actuators "
+          f"{', '.join(design.actuators.names)}; settling band {spec.band:g}, "
+          f"relays sampled every {spec.sample_time:g} s")
+    print(table.T.to_string(float_format=lambda v: f"{v:.4g}"))
+    print()
+    print("Realization of a unit Z_r force on each mode by the actuators (least squares):")
+    print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}"))
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="workbench",
@@ -208,6 +235,7 @@ def _parser():
         ("modes", _modes, "natural frequencies of a design's plant"),
         ("calibrate", _calibrate, "fit the design's [calibration] parameters"),
         ("observe", _observe, "design the [observer] and print its poles"),
+        ("compare", _compare, "compare modal against coupled control through the [actuators]"),
     ):
         command = commands.add_parser(name, help=help_text, description=help_text)
         command.add_argument("design", metavar="DESIGN", help="design file (TOML)")

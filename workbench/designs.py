@@ -15,10 +15,11 @@ import numpy as np
 from .errors import DesignFileError
 from .laws import ModalDamping, RelayControl, design_observer
 from .loops import PLANTS, closed_loop
-from .plant import DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
+from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
 from .plant.modal import PHASE_CONVENTIONS
 
-__all__ = ["CalibrationSpec", "Design", "LawSpec", "ObserverSpec", "SimulationSpec", "load_design"]
+__all__ = ["CalibrationSpec", "ComparisonSpec", "Design", "LawSpec", "ObserverSpec", "SimulationSpec",
+           "load_design"]
 
 _DUAL_SPIN_NUMBERS = ("rotor_transverse_inertia", "rotor_axial_inertia", "spin_rate")
 _DUAL_SPIN_VECTORS = {"inertia": 3, "appendage_frequencies": 6, "a": 6, "b": 6}
@@ -123,6 +124,35 @@ class ObserverSpec:
 
 
 @dataclass(frozen=True, eq=False)
+class ComparisonSpec:
+    """Settings of the modal-against-coupled comparison (``[comparison]``).
+
+    Attributes
+    ----------
+    band : float
+        Settling band on every mode's amplitude ``sqrt(xi_r^2 + eta_r^2)``.
+    state_weight : float
+        LQR's ``Q = q M`` (the energy norm, scaled).
+    control_weight : float or ndarray
+        LQR's ``R``: a number times the identity, or the diagonal.
+    spin_rate_errors : ndarray
+        Relative spin-rate errors ``delta``: the loops designed at ``Omega_0``
+        are evaluated at ``Omega_0 (1 + delta)``.
+    designed_modes : int or None
+        Design on the lowest r modes for the spillover study (None: skip).
+    sample_time : float
+        Relay laws are computed every `sample_time` [s] and held.
+    """
+
+    band: float = 2e-3
+    state_weight: float = 1.0
+    control_weight: object = 1.0
+    spin_rate_errors: np.ndarray = field(default_factory=lambda: np.array([-0.1, 0.1]))
+    designed_modes: int = None
+    sample_time: float = 1e-3
+
+
+@dataclass(frozen=True, eq=False)
 class Design:
     """A design read from a file by `load_design`.
 
@@ -144,10 +174,16 @@ class Design:
     laws: dict = field(default_factory=dict)
     simulation: SimulationSpec = None
     observer: ObserverSpec = None
+    actuators: Actuators = None
+    comparison: ComparisonSpec = None
     path: Path = None
 
-    def system(self):
-        """The plant as a `GyroscopicSystem`."""
+    def system(self, spin_rate=None):
+        """The plant as a `GyroscopicSystem` (optionally at another spin rate [rad/s])."""
+        if spin_rate is not None:
+            if isinstance(self.plant, GyroscopicSystem):
+                raise DesignFileError(f"{self.path}: a matrices plant has no spin rate to vary")
+            return self.plant.replace(spin_rate=spin_rate).system()
         if isinstance(self.plant, GyroscopicSystem):
             return self.plant
         return self.plant.system()
@@ -440,6 +476,64 @@ def _observer(reader, table, coordinates):
     return ObserverSpec(sensors=sensors, poles=np.array(poles), dt=dt)
 
 
+def _actuators(reader, table, system):
+    if not isinstance(table, dict) or not table:
+        raise reader.error("actuators", "expected a table of actuator tables by name")
+    columns, limits = {}, {}
+    for name, spec in table.items():
+        key = f"actuators.{name}"
+        reader.table(spec, key, required=("influence",), optional=("limit",))
+        influence = reader.table(spec["influence"], f"{key}.influence",
+                                 optional=system.coordinates)
+        if not influence:
+            raise reader.error(f"{key}.influence", "expected at least one coordinate")
+        columns[name] = {coordinate: reader.number(value, f"{key}.influence.{coordinate}")
+                         for coordinate, value in influence.items()}
+        if "limit" in spec:
+            limits[name] = reader.number(spec["limit"], f"{key}.limit", positive=True)
+    clash = sorted(set(columns) & set(system.state_names))
+    if clash:
+        raise reader.error("actuators", f"actuator names must differ from the state names; "
+                                        f"got {', '.join(clash)}")
+    try:
+        return Actuators.from_columns(system, columns, limits)
+    except ValueError as error:
+        raise reader.error("actuators", str(error)) from None
+
+
+def _comparison(reader, table, n, actuators):
+    reader.table(table, "comparison", optional=("band", "state_weight", "control_weight",
+                                                "spin_rate_errors", "designed_modes", "sample_time"))
+    spec = ComparisonSpec()
+    band = reader.number(table.get("band", spec.band), "comparison.band", positive=True)
+    state_weight = reader.number(table.get("state_weight", spec.state_weight),
+                                 "comparison.state_weight", positive=True)
+    control_weight = _scalar_or_numbers(reader, table.get("control_weight", 1.0),
+                                        "comparison.control_weight")
+    if np.any(np.asarray(control_weight) <= 0):
+        raise reader.error("comparison.control_weight", "expected positive values")
+    if np.ndim(control_weight) == 1 and actuators is not None and control_weight.size != actuators.p:
+        raise reader.error("comparison.control_weight",
+                           f"expected one number or {actuators.p} (one per actuator); "
+                           f"got {control_weight.size}")
+    errors = reader.numbers(table.get("spin_rate_errors", list(spec.spin_rate_errors)),
+                            "comparison.spin_rate_errors")
+    if np.any(errors <= -1):
+        raise reader.error("comparison.spin_rate_errors", "expected relative errors above -1")
+    designed = None
+    if "designed_modes" in table:
+        value = table["designed_modes"]
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= n:
+            raise reader.error("comparison.designed_modes", f"expected an integer in 1..{n}; "
+                                                            f"got {value!r}")
+        designed = value
+    sample_time = reader.number(table.get("sample_time", spec.sample_time),
+                                "comparison.sample_time", positive=True)
+    return ComparisonSpec(band=band, state_weight=state_weight, control_weight=control_weight,
+                          spin_rate_errors=errors, designed_modes=designed,
+                          sample_time=sample_time)
+
+
 def load_design(path):
     """Read and check a design file.
 
@@ -490,7 +584,8 @@ def load_design(path):
     except tomllib.TOMLDecodeError as error:
         raise reader.error(None, f"not valid TOML: {error}") from None
     reader.table(data, None, required=("name", "plant"),
-                 optional=("description", "calibration", "laws", "simulation", "observer"))
+                 optional=("description", "calibration", "laws", "simulation", "observer",
+                           "actuators", "comparison"))
     name = reader.string(data["name"], "name")
     description = reader.string(data.get("description", ""), "description")
     plant_table = reader.table(data["plant"], "plant", required=("model",),
@@ -503,12 +598,15 @@ def load_design(path):
     calibration = None
     if "calibration" in data:
         calibration = _calibration(reader, data["calibration"], plant)
-    n = plant.n if isinstance(plant, GyroscopicSystem) else plant.system().n
+    system = plant if isinstance(plant, GyroscopicSystem) else plant.system()
+    n = system.n
     laws = _laws(reader, data["laws"], n) if "laws" in data else {}
     simulation = _simulation(reader, data["simulation"], n) if "simulation" in data else None
-    observer = None
-    if "observer" in data:
-        coordinates = (plant if isinstance(plant, GyroscopicSystem) else plant.system()).coordinates
-        observer = _observer(reader, data["observer"], coordinates)
+    observer = _observer(reader, data["observer"], system.coordinates) if "observer" in data \
+        else None
+    actuators = _actuators(reader, data["actuators"], system) if "actuators" in data else None
+    comparison = _comparison(reader, data["comparison"], n, actuators) if "comparison" in data \
+        else None
     return Design(name=name, description=description, plant=plant, calibration=calibration,
-                  laws=laws, simulation=simulation, observer=observer, path=path)
+                  laws=laws, simulation=simulation, observer=observer, actuators=actuators,
+                  comparison=comparison, path=path)

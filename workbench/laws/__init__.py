@@ -1,13 +1,41 @@
-"""Control laws in modal coordinates, Sec. III."""
+"""Control laws: modal laws of Sec. III, the observer of Sec. IV, coupled comparators."""
 
+from .coupled import (
+    CoupledObserverDesign,
+    ObserverBasedDesign,
+    StateFeedbackDesign,
+    UncontrollableError,
+    actuated_loop,
+    design_coupled_observer,
+    design_lqr,
+    design_pole_placement,
+    place,
+    quadratic_cost,
+    uncontrollable_modes,
+)
 from .modal import ModalDamping, RelayControl
 from .observer import ObserverDesign, UnobservableError, design_observer, sensor_matrix
+from .realization import ModalRealization, realization_table, realize
 
 __all__ = [
+    "CoupledObserverDesign",
     "ModalDamping",
+    "ModalRealization",
+    "ObserverBasedDesign",
     "ObserverDesign",
     "RelayControl",
+    "StateFeedbackDesign",
+    "UncontrollableError",
     "UnobservableError",
+    "actuated_loop",
+    "design_coupled_observer",
+    "design_lqr",
     "design_observer",
+    "design_pole_placement",
+    "place",
+    "quadratic_cost",
+    "realization_table",
+    "realize",
     "sensor_matrix",
+    "uncontrollable_modes",
 ]

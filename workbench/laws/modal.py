@@ -108,6 +108,18 @@ class ModalDamping:
         frequencies = np.asarray(frequencies, dtype=float)
         return self.rates_for(frequencies.size) / (2.0 * frequencies)
 
+    def poles(self, frequencies):
+        """Closed-loop poles, Eq. (17): the roots of ``s^2 + c_r s + w_r^2``.
+
+        ``-zeta_r w_r +- i w_r sqrt(1 - zeta_r^2)`` for each mode (two real
+        roots when ``zeta_r > 1``), ordered mode by mode.
+        """
+        frequencies = np.asarray(frequencies, dtype=float)
+        rates = self.rates_for(frequencies.size)
+        root = np.sqrt((rates**2 - 4 * frequencies**2).astype(complex))
+        poles = np.column_stack([(-rates + root) / 2, (-rates - root) / 2]).ravel()
+        return np.where(np.abs(poles.imag) > 0, poles, poles.real + 0j)
+
     def to_system(self, n, name="law", suffix=""):
         """The law as a static `control.StateSpace` ``w -> [Y; Z]``.
 

@@ -95,7 +95,23 @@ def unobservable_modes(modes, c):
     return blind
 
 
-def _check_poles(poles, n, sensors):
+def _listed_modes(modes, groups):
+    """``"mode 2 (3.31 rad/s); mode 5 (...), mode 6 (...)"`` for PBH groups."""
+    return "; ".join(
+        ", ".join(f"mode {r} ({modes.frequencies[r - 1]:.6g} rad/s)" for r in group)
+        for group in groups
+    )
+
+
+def _check_observable(modes, c, sensors):
+    blind = unobservable_modes(modes, c)
+    if blind:
+        raise UnobservableError(
+            f"the sensors {', '.join(sensors)} leave unobservable: {_listed_modes(modes, blind)}"
+        )
+
+
+def _check_poles(poles, n, sensors, what="sensor"):
     poles = np.atleast_1d(np.asarray(poles, dtype=complex))
     if poles.ndim != 1 or poles.size != 2 * n:
         raise DimensionError(f"poles has {poles.size} entries; expected 2n = {2 * n}")
@@ -111,7 +127,7 @@ def _check_poles(poles, n, sensors):
         pole = values[np.argmax(counts)]
         shown = f"{pole.real:.6g}" if pole.imag == 0 else f"{pole:.6g}"
         raise ValueError(
-            f"pole {shown} is requested {counts.max()} times; {sensors} sensor(s) allow a "
+            f"pole {shown} is requested {counts.max()} times; {sensors} {what}(s) allow a "
             f"multiplicity of at most {sensors}"
         )
     return poles
@@ -287,15 +303,7 @@ def design_observer(modes, sensors, poles, *, method="place"):
     c = sensor_matrix(modes, sensors)
     n, m = modes.n, c.shape[0]
     requested = _check_poles(poles, n, m)
-    blind = unobservable_modes(modes, c)
-    if blind:
-        listed = "; ".join(
-            ", ".join(f"mode {r} ({modes.frequencies[r - 1]:.6g} rad/s)" for r in group)
-            for group in blind
-        )
-        raise UnobservableError(
-            f"the sensors {', '.join(sensors)} leave unobservable: {listed}"
-        )
+    _check_observable(modes, c, sensors)
     if method not in PLACEMENT_METHODS:
         raise ValueError(f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; "
                          f"got {method!r}")

@@ -1,0 +1,407 @@
+r"""Modal against coupled control on one plant, through the same actuators.
+
+`comparison_designs` builds, from a design file's plant, laws, observer,
+actuators and ``[comparison]`` settings, the modal laws realized through
+the actuators (`realize`) and the coupled comparators (`design_lqr`,
+`design_pole_placement`, a coupled observer); `compare` runs each from the
+same initial state over the same horizon and measures them.
+
+Linear loops are propagated exactly, ``x_{k+1} = e^{A_cl h} x_k``. Relay
+laws run as digital relays: computed every ``sample_time`` (the paper's
+``Delta T``) and held, the plant (and observer) exact between samples
+(`ModalRealization.sampled_response`; python-control's discrete
+interconnection `sampled_closed_loop` gives the same samples). A
+continuous relay realized through coupled actuators chatters on its
+deadband edges, and an adaptive integrator crawls through that (90 s for
+this horizon with RK45).
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.linalg
+from scipy.integrate import trapezoid
+
+from ..designs import Design
+from ..errors import DesignFileError
+from ..laws import (
+    ObserverBasedDesign,
+    RelayControl,
+    design_coupled_observer,
+    design_lqr,
+    design_observer,
+    design_pole_placement,
+    place,
+    realization_table,
+    realize,
+)
+
+__all__ = ["Comparison", "Response", "compare", "comparison_designs"]
+
+
+@dataclass(frozen=True, eq=False)
+class Response:
+    """One design's run: physical state, modal state, forces, relay switches.
+
+    Attributes
+    ----------
+    time : ndarray, shape (N,)
+    x : ndarray, shape (2n, N)
+        Physical state ``[q'; q]``.
+    w : ndarray, shape (2n, N)
+        Modal state ``P^T M x``.
+    forces : ndarray, shape (p, N)
+        Actuator forces.
+    switches : int
+        Relay level changes, all modes together (0 for linear laws).
+    intended : ndarray or None
+        The modal law's forces (before realization), shape (2n, N).
+    """
+
+    time: np.ndarray
+    x: np.ndarray
+    w: np.ndarray
+    forces: np.ndarray
+    switches: int = 0
+    intended: np.ndarray = field(default=None, repr=False)
+
+
+def _check_design(design):
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a Design (load_design); got {type(design).__name__}")
+    missing = [table for table, value in (("actuators", design.actuators),
+                                          ("simulation", design.simulation),
+                                          ("comparison", design.comparison)) if value is None]
+    laws = {spec.kind for spec in design.laws.values()}
+    missing += [f"a {kind} law" for kind in ("modal_damping", "relay") if kind not in laws]
+    if missing:
+        raise DesignFileError(f"{design.path}: the comparison needs {', '.join(missing)}")
+
+
+def _law(design, kind, modes):
+    name = next(name for name, spec in design.laws.items() if spec.kind == kind)
+    return design.law(name, modes)
+
+
+def comparison_designs(design, modes=None):
+    """The designs compared, by name, all through the design's actuators.
+
+    ``modal_proportional``, ``modal_relay`` (the laws realized by least
+    squares), ``modal_proportional_observer``, ``modal_relay_observer`` (through
+    the modal observer, if the design has one), ``lqr``, ``pole_placement``
+    (at the modal proportional law's poles) and ``pole_placement_observer``
+    (through a coupled observer at the modal observer's poles).
+
+    Returns
+    -------
+    designs : dict
+        Name to design object; every one has ``closed_loop``,
+        ``closed_loop_on(system)``, ``is_linear`` and ``uses_observer``.
+    design_times : dict
+        Name to the seconds its design took (for modal designs: the modal
+        analysis, the allocation and, if used, the observer).
+    """
+    _check_design(design)
+    start = time.perf_counter()
+    modes = design.modes() if modes is None else modes
+    analysis_time = time.perf_counter() - start
+    system, actuators, spec = modes.system, design.actuators, design.comparison
+    proportional = _law(design, "modal_damping", modes)
+    relay = _law(design, "relay", modes)
+    designs = {
+        "modal_proportional": realize(modes, actuators, proportional),
+        "modal_relay": realize(modes, actuators, relay),
+    }
+    observer = coupled_observer = None
+    if design.observer is not None:
+        start = time.perf_counter()
+        observer = design_observer(modes, design.observer.sensors, design.observer.poles)
+        observer_time = time.perf_counter() - start
+        designs["modal_proportional_observer"] = realize(modes, actuators, proportional,
+                                                         observer=observer)
+        designs["modal_relay_observer"] = realize(modes, actuators, relay, observer=observer)
+    designs["lqr"] = design_lqr(system, actuators, spec.state_weight, spec.control_weight)
+    placement = design_pole_placement(system, actuators, proportional.poles(modes.frequencies))
+    designs["pole_placement"] = placement
+    if observer is not None:
+        coupled_observer = design_coupled_observer(system, actuators, design.observer.sensors,
+                                                   design.observer.poles)
+        designs["pole_placement_observer"] = ObserverBasedDesign(placement, coupled_observer)
+    times = {}
+    for name, item in designs.items():
+        seconds = item.design_time
+        if name.startswith("modal"):
+            seconds += analysis_time + (observer_time if item.uses_observer else 0.0)
+        times[name] = seconds
+    return designs, times
+
+
+def _initial_loop_state(loop, x0):
+    state = np.zeros(loop.nstates)
+    state[: x0.size] = x0  # the plant's states come first in every loop
+    return state
+
+
+def _linear_run(item, modes, x0, timepts):
+    """Exact: ``s_{k+1} = e^{A_cl h} s_k`` on the uniform grid."""
+    loop = item.closed_loop
+    transition = scipy.linalg.expm(np.asarray(loop.A) * (timepts[1] - timepts[0]))
+    states = np.empty((loop.nstates, timepts.size))
+    states[:, 0] = _initial_loop_state(loop, x0)
+    for k in range(1, timepts.size):
+        states[:, k] = transition @ states[:, k - 1]
+    outputs = np.asarray(loop.C) @ states
+    n = modes.n
+    x, forces = outputs[: 2 * n], outputs[2 * n:]
+    seen = states[2 * n: 4 * n] if item.uses_observer and hasattr(item, "law") else None
+    return x, forces, seen
+
+
+def _respond(item, modes, x0, timepts, sample_time):
+    """One run; relay laws sampled every `sample_time` (a digital relay)."""
+    n, law = modes.n, getattr(item, "law", None)
+    if item.is_linear:
+        x, forces, seen = _linear_run(item, modes, x0, timepts)
+        fine_time, fine_x, fine_forces = timepts, x, forces
+        energy = trapezoid((forces**2).sum(axis=0), timepts)
+        fuel = trapezoid(np.abs(forces).sum(axis=0), timepts)
+    else:
+        every = int(round((timepts[1] - timepts[0]) / sample_time))
+        steps = (timepts.size - 1) * every
+        fine_x, fine_forces, fine_seen = item.sampled_response(x0, sample_time, steps)
+        fine_time = np.arange(steps + 1) * sample_time
+        energy = sample_time * (fine_forces[:, :-1] ** 2).sum()  # held: exact sums
+        fuel = sample_time * np.abs(fine_forces[:, :-1]).sum()
+        x, forces, seen = fine_x[:, ::every], fine_forces[:, ::every], fine_seen[:, ::every]
+    to_modal = modes.P.T @ modes.system.M
+    w = to_modal @ x
+    switches, intended = 0, None
+    if law is not None:
+        seen = w if seen is None else seen
+        intended = law.forces(modes.frequencies, seen)
+        if isinstance(law, RelayControl):
+            levels = law.relay_levels(fine_seen[1::2], n)
+            switches = int(np.count_nonzero(np.diff(levels, axis=1)))
+    response = Response(time=timepts, x=x, w=w, forces=forces, switches=switches,
+                        intended=intended)
+    return response, {"fine time": fine_time, "fine w": to_modal @ fine_x,
+                      "fine forces": fine_forces, "energy": float(energy), "fuel": float(fuel)}
+
+
+def _settling_time(time_points, w, band):
+    amplitude = np.hypot(w[0::2], w[1::2]).max(axis=0)
+    outside = np.flatnonzero(amplitude > band)
+    if outside.size == 0:
+        return 0.0
+    if outside[-1] == time_points.size - 1:
+        return np.inf
+    return float(time_points[outside[-1] + 1])
+
+
+def _metrics(response, fine, actuators, band):
+    peaks = np.abs(fine["fine forces"]).max(axis=1)
+    amplitude = np.hypot(fine["fine w"][0::2], fine["fine w"][1::2])
+    return {
+        "settling time [s]": _settling_time(fine["fine time"], fine["fine w"], band),
+        "peak amplitude": float(amplitude.max()),
+        "final amplitude": float(amplitude[:, -1].max()),
+        "control energy": fine["energy"],
+        "fuel": fine["fuel"],
+        "peak force": float(peaks.max()),
+        "peak force / limit": float((peaks / actuators.limits).max()),
+        "switches": response.switches,
+    }
+
+
+def _realization(item, modes, response):
+    """Realization residual and spillover of a modal design (NaN for coupled ones)."""
+    if getattr(item, "law", None) is None:
+        return np.nan, np.nan
+    if item.is_linear:
+        return item.residual, item.spillover
+    intended = response.intended
+    realized = item.projector @ intended
+    total = trapezoid((intended**2).sum(axis=0), response.time)
+    lost = trapezoid(((intended - realized) ** 2).sum(axis=0), response.time)
+    n = modes.n
+    owner = np.repeat(np.arange(n), 2)
+    off = np.zeros_like(realized)
+    for r in range(n):  # what the forces meant for mode r put on the others
+        column = np.where(owner[:, None] == r, intended, 0.0)
+        off += np.where(owner[:, None] == r, 0.0, item.projector @ column)
+    spill = trapezoid((off**2).sum(axis=0), response.time)
+    return float(np.sqrt(lost / total)), float(np.sqrt(spill / total))
+
+
+def _max_real(loop):
+    return float(np.linalg.eigvals(np.asarray(loop.A)).real.max())
+
+
+def _reduced_gains(modes, actuators, designed, spec, proportional):
+    """Gains ``F = -K_r w_r`` designed on the lowest `designed` modes only.
+
+    The reduced model is ``w_r' = A_r w_r + B_{w,r} F``: the modal law
+    realized by ``B_{w,r}^+``, LQR with the energy weight ``q I`` and pole
+    placement at the modal law's poles of those modes.
+    """
+    a_r = modes.A[: 2 * designed, : 2 * designed]
+    b_r = actuators.modal_influence(modes)[: 2 * designed]
+    r_weight = np.asarray(spec.control_weight, dtype=float)
+    r_weight = np.diag(r_weight) if r_weight.ndim else r_weight * np.eye(actuators.p)
+    lqr_gain, _, _ = control.lqr(a_r, b_r, spec.state_weight * np.eye(2 * designed), r_weight)
+    law_gain = proportional.gain(modes.n)[: 2 * designed, : 2 * designed]
+    poles = proportional.poles(modes.frequencies)[: 2 * designed]
+    return a_r, b_r, {
+        "modal_proportional": -np.linalg.pinv(b_r) @ law_gain,
+        "lqr": np.asarray(lqr_gain),
+        "pole_placement": place(a_r, b_r, poles),
+    }
+
+
+def _reduced_study(design, modes, actuators, spec):
+    """Designs on the lowest r modes closed around the full plant.
+
+    Two ways of reading ``w_r``: the modal filter ``P_r^T M x`` (it sees no
+    other mode, so the left-out modes' poles cannot move: control spillover
+    alone does not destabilize) and a reduced observer of the velocity
+    sensors, ``w_r_hat' = A_r w_r_hat + B_r F + L_r (y - C_y P_r w_r_hat)``,
+    whose measurement contains every mode (observation spillover).
+    """
+    r, n = spec.designed_modes, modes.n
+    proportional = _law(design, "modal_damping", modes)
+    a_r, b_r, gains = _reduced_gains(modes, actuators, r, spec, proportional)
+    system = modes.system
+    a, _ = system.state_matrices("Q")
+    b = actuators.input_matrix(system)
+    p_r = modes.P[:, : 2 * r]
+    observer_gain = None
+    if design.observer is not None:
+        rows = [system.coordinates.index(name) for name in design.observer.sensors]
+        c_y = np.eye(2 * n)[rows]
+        poles = design.observer.poles[: 2 * r]
+        observer_gain = place(a_r.T, (c_y @ p_r).T, poles).T
+    rows = []
+    for name, gain in gains.items():
+        filtered = np.linalg.eigvals(a - b @ gain @ p_r.T @ system.M)
+        row = {"design": name, "designed modes": r,
+               "max Re, reduced design": float(filtered.real.max()),
+               "max Re, reduced design + reduced observer": np.nan}
+        if observer_gain is not None:
+            loop = np.block([[a, -b @ gain],
+                             [observer_gain @ c_y, a_r - b_r @ gain - observer_gain @ c_y @ p_r]])
+            row["max Re, reduced design + reduced observer"] = float(
+                np.linalg.eigvals(loop).real.max())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+@dataclass(frozen=True, eq=False)
+class Comparison:
+    """Modal against coupled designs on one plant (returned by `compare`).
+
+    Attributes
+    ----------
+    designs : dict
+        Name to design object (`ModalRealization`, `StateFeedbackDesign`,
+        `ObserverBasedDesign`).
+    responses : dict
+        Name to `Response`, all from the same initial state and horizon.
+    metrics : pandas.DataFrame
+        One row per design: design time, settling, peaks, energy, fuel,
+        switches, largest real part of the poles, realization residual and
+        spillover.
+    robustness : pandas.DataFrame
+        Tidy: design, relative spin-rate error, largest real part of the
+        closed-loop poles at ``Omega_0 (1 + delta)`` (linear designs).
+    reduced : pandas.DataFrame
+        Designs on the lowest r modes evaluated on the full plant (largest
+        real part of the poles), reading the modes through the modal filter
+        and through a reduced observer.
+    realization : pandas.DataFrame
+        `realization_table` of the actuators.
+    """
+
+    designs: dict
+    responses: dict
+    metrics: pd.DataFrame
+    robustness: pd.DataFrame
+    reduced: pd.DataFrame
+    realization: pd.DataFrame
+
+    def to_pandas(self):
+        """All of it in one tidy table, one row per design."""
+        table = self.metrics.copy()
+        if not self.robustness.empty:
+            wide = self.robustness.pivot(index="design", columns="spin rate error",
+                                         values="max real part")
+            wide.columns = [f"max Re, spin rate error {delta:+g}" for delta in wide.columns]
+            table = table.join(wide)
+        if not self.reduced.empty:
+            table = table.join(self.reduced.set_index("design").drop(columns="designed modes"))
+        return table
+
+    def pole_tables(self):
+        """Closed-loop pole table of each linear design."""
+        return {name: item.pole_table() for name, item in self.designs.items() if item.is_linear}
+
+
+def compare(design, modes=None):
+    """Run and measure every design of `comparison_designs`.
+
+    Parameters
+    ----------
+    design : Design
+        With ``[actuators]``, ``[simulation]``, ``[comparison]`` and a
+        modal-damping and a relay law (``[observer]`` adds the observer
+        designs).
+    modes : ModalBasis, optional
+        The design's modal analysis, if already computed.
+
+    Returns
+    -------
+    Comparison
+    """
+    designs, times = comparison_designs(design, modes)
+    modes = designs["modal_proportional"].modes
+    actuators, spec = design.actuators, design.comparison
+    x0 = np.asarray(design.simulation.initial_state, dtype=float)
+    timepts = design.simulation.timepts()
+    responses, rows = {}, []
+    for name, item in designs.items():
+        response, fine = _respond(item, modes, x0, timepts, spec.sample_time)
+        responses[name] = response
+        residual, spillover = _realization(item, modes, response)
+        rows.append({
+            "design": name,
+            "kind": "modal" if name.startswith("modal") else "coupled",
+            "law": "linear" if item.is_linear else "relay",
+            "observer": item.uses_observer,
+            "design time [s]": times[name],
+            **_metrics(response, fine, actuators, spec.band),
+            "max real part": _max_real(item.closed_loop) if item.is_linear else np.nan,
+            "realization residual": residual,
+            "spillover": spillover,
+        })
+    metrics = pd.DataFrame(rows).set_index("design")
+
+    robustness = []
+    if design.spin_rate is not None:
+        for delta in spec.spin_rate_errors:
+            perturbed = design.system(spin_rate=design.spin_rate * (1 + delta))
+            for name, item in designs.items():
+                if item.is_linear:
+                    robustness.append({"design": name, "spin rate error": float(delta),
+                                       "max real part": _max_real(item.closed_loop_on(perturbed))})
+    robustness = pd.DataFrame(robustness, columns=["design", "spin rate error", "max real part"])
+
+    columns = ["design", "designed modes", "max Re, reduced design",
+               "max Re, reduced design + reduced observer"]
+    reduced = pd.DataFrame(columns=columns)
+    if spec.designed_modes is not None and spec.designed_modes < modes.n:
+        reduced = _reduced_study(design, modes, actuators, spec)
+    return Comparison(designs=designs, responses=responses, metrics=metrics,
+                      robustness=robustness, reduced=reduced,
+                      realization=realization_table(modes, actuators))

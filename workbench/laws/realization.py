@@ -1,0 +1,343 @@
+r"""Modal laws realized through physical actuators, by least squares.
+
+A modal law asks for modal forces ``W = [Y1, Z1, ...]``; the actuators
+give ``B_w F`` with ``B_w = P^T [B_q; 0]``. The forces closest to the
+law's, in the modal (energy) norm, are
+
+.. math:: F = B_w^+ W, \qquad B_w F = \Pi W, \quad \Pi = B_w B_w^+,
+
+so the loop actually closed is ``w' = A w + \Pi W(w)``. What ``\Pi`` drops
+is the realization residual ``(I - \Pi) W``; what it adds on modes other
+than the one a force was meant for is the spillover. With as many
+independent actuators as coordinates ``range B_w`` is every force of the
+form ``P^T [Q; 0]``, so the residual of a unit ``Z_r`` is the
+unrealizable share of laws/realizability.py (zero for ``g = 0``).
+"""
+
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.linalg
+
+from .._checks import read_only
+from ..errors import DimensionError
+from ..plant import Actuators, ModalBasis
+from .coupled import _check_controllable, _pole_table, _sorted_poles, actuated_loop
+from .modal import ModalDamping, RelayControl, modal_force_names
+from .observer import ObserverDesign, _matched
+
+__all__ = ["ModalRealization", "realization_table", "realize"]
+
+
+def _block_diagonal_mask(n):
+    return np.kron(np.eye(n, dtype=bool), np.ones((2, 2), dtype=bool))
+
+
+def realization_table(modes, actuators):
+    """What the actuators make of a unit force ``Z_r`` on each mode alone.
+
+    Columns: ``lost`` ``|(I - Pi) e_Zr|`` (the realization residual),
+    ``Y_r`` and ``Z_r`` the realized force on the mode itself, and
+    ``other modes`` the norm of what lands on the others (spillover).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per mode.
+    """
+    influence = actuators.modal_influence(modes)
+    projector = influence @ np.linalg.pinv(influence)
+    n = modes.n
+    realized = projector[:, 1::2]  # column r: Pi e_Zr
+    own_y, own_z = realized[0::2].diagonal(), realized[1::2].diagonal()
+    mask = _block_diagonal_mask(n)[:, 1::2]
+    other = np.sqrt(np.where(mask, 0.0, realized**2).sum(axis=0))
+    lost = np.sqrt(np.clip(1.0 - (realized**2).sum(axis=0), 0.0, None))
+    return pd.DataFrame(
+        {"frequency [rad/s]": modes.frequencies, "lost": lost, "Y_r": own_y, "Z_r": own_z,
+         "other modes": other},
+        index=pd.RangeIndex(1, n + 1, name="mode"),
+    )
+
+
+def _zoh(a, b, dt):
+    """``(e^{A dt}, int_0^dt e^{A s} ds B)``: exact under inputs held over dt."""
+    size, inputs = a.shape[0], b.shape[1]
+    block = np.zeros((size + inputs, size + inputs))
+    block[:size, :size], block[:size, size:] = a * dt, b * dt
+    exponential = scipy.linalg.expm(block)
+    return exponential[:size, :size], exponential[:size, size:]
+
+
+def _truncated(law, n, designed):
+    """The law with modes beyond the first `designed` left uncontrolled."""
+    if designed == n:
+        return law
+    keep = np.arange(n) < designed
+    if isinstance(law, ModalDamping):
+        return ModalDamping(np.where(keep, law.rates_for(n), 0.0))
+    return RelayControl(np.where(keep, law.gains_for(n), 0.0), law.deadbands_for(n))
+
+
+def _static(gain, inputs, outputs, name):
+    return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name,
+                      dt=None)
+
+
+@dataclass(frozen=True, eq=False)
+class ModalRealization:
+    """A modal law realized through physical actuators (returned by `realize`).
+
+    Attributes
+    ----------
+    law : ModalDamping or RelayControl
+        The law as designed (modes beyond `designed_modes` uncontrolled).
+    modes : ModalBasis
+        The modal analysis it was designed on.
+    actuators : Actuators
+    influence : ndarray, shape (2n, p)
+        ``B_w = P^T [B_q; 0]``.
+    allocation : ndarray, shape (p, 2n)
+        ``F = allocation @ W``: ``B_w^+`` on the designed modes.
+    designed_modes : int
+        The law and the allocation use the lowest `designed_modes` modes only.
+    observer : ObserverDesign or None
+        The modal observer the law acts through, if any.
+    design_time : float
+        Seconds spent on the allocation.
+    """
+
+    law: object
+    modes: ModalBasis = field(repr=False)
+    actuators: Actuators = field(repr=False)
+    influence: np.ndarray = field(repr=False)
+    allocation: np.ndarray = field(repr=False)
+    designed_modes: int
+    observer: ObserverDesign = field(default=None, repr=False)
+    design_time: float = 0.0
+
+    @property
+    def name(self):
+        return f"modal_{self.law.name}" + ("_observer" if self.observer is not None else "")
+
+    @property
+    def is_linear(self):
+        return isinstance(self.law, ModalDamping)
+
+    @property
+    def uses_observer(self):
+        return self.observer is not None
+
+    @property
+    def system(self):
+        return self.modes.system
+
+    @property
+    def modal_gain(self):
+        """``K_m`` with ``W = K_m w`` (linear laws; Eq. 16)."""
+        if not self.is_linear:
+            raise TypeError("a relay law has no gain matrix")
+        return self.law.gain(self.modes.n)
+
+    @property
+    def gain(self):
+        """``K`` of ``F = -K x`` (linear law, no observer): ``-B_w^+ K_m P^T M``."""
+        if self.observer is not None:
+            raise TypeError("a law acting through an observer has no state-feedback gain")
+        system = self.modes.system
+        return -self.allocation @ self.modal_gain @ self.modes.P.T @ system.M
+
+    @cached_property
+    def projector(self):
+        """``Pi = B_w B_w^+``: the modal forces realized for the intended ones."""
+        return read_only(self.influence @ self.allocation)
+
+    @property
+    def residual(self):
+        """``|(I - Pi) K_m|_F / |K_m|_F``: the share of the law's forces lost."""
+        gain = self.modal_gain
+        return float(np.linalg.norm(gain - self.projector @ gain) / np.linalg.norm(gain))
+
+    @property
+    def spillover(self):
+        """``|offdiag(Pi K_m)|_F / |K_m|_F``: forces put on other modes than intended."""
+        realized = self.projector @ self.modal_gain
+        off = np.where(_block_diagonal_mask(self.modes.n), 0.0, realized)
+        return float(np.linalg.norm(off) / np.linalg.norm(self.modal_gain))
+
+    @property
+    def intended_poles(self):
+        """The law's poles (Eq. 17), with the observer's if any (separation)."""
+        if not self.is_linear:
+            raise TypeError("a relay law has no closed-loop poles")
+        poles = self.law.poles(self.modes.frequencies)
+        if self.observer is not None:
+            poles = np.concatenate([poles, self.observer.achieved])
+        return poles
+
+    @cached_property
+    def controller(self):
+        """From the plant's signals to ``F``: a `control.StateSpace` or a
+        nonlinear interconnection (relay)."""
+        return self._controller(None)
+
+    def _controller(self, dt):
+        modes, system, n = self.modes, self.modes.system, self.modes.n
+        forces = modal_force_names(n)
+        allocation = _static(self.allocation, forces, self.actuators.names, "allocation")
+        if self.observer is None and self.is_linear:
+            return _static(-self.gain, system.state_names, self.actuators.names, "controller")
+        if self.observer is None:
+            sensor = _static(modes.P.T @ system.M, system.state_names, modes.state_names, "sensor")
+            law = self.law.to_system(modes.frequencies)
+            blocks, inputs = [sensor, law, allocation], list(system.state_names)
+        else:
+            observer = self.observer
+            # Eq. (24) driven by the actuators: w_hat' = A0 w_hat + B0 z' + N0 B_w F,
+            # z' the measured velocities (d/dt q = q' under actuator forces)
+            states = [f"{s}_hat" for s in modes.state_names]
+            inputs = [f"{name}_dot" for name in observer.sensors]
+            estimator = control.ss(
+                observer.A0, np.hstack([observer.B0, observer.N0 @ self.influence]),
+                np.eye(2 * n), np.zeros((2 * n, len(inputs) + self.actuators.p)),
+                inputs=inputs + list(self.actuators.names), states=states, outputs=states,
+                name="observer")
+            if dt is not None:
+                estimator = control.c2d(estimator, dt, method="zoh", name="observer",
+                                        inputs=estimator.input_labels, states=states,
+                                        outputs=states)
+            law = (self.law.to_system(n, suffix="_hat") if self.is_linear
+                   else self.law.to_system(modes.frequencies, suffix="_hat"))
+            blocks = [estimator, law, allocation]
+        return control.interconnect(blocks, inplist=inputs, outlist=list(self.actuators.names),
+                                    inputs=inputs, outputs=list(self.actuators.names),
+                                    name="controller")
+
+    def closed_loop_on(self, system):
+        """The realized law (designed on `modes`) closed around `system`."""
+        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop")
+
+    @cached_property
+    def closed_loop(self):
+        """The interconnected closed loop on the design plant; outputs ``x``, ``F``."""
+        return self.closed_loop_on(self.modes.system)
+
+    def sampled_closed_loop(self, dt):
+        """The sampled-data loop: forces computed every `dt` [s] and held.
+
+        The plant is python-control's exact zero-order-hold discretization,
+        the observer (if any) too, as in the paper's Sec. VII.C (``Delta T``).
+        """
+        system = self.modes.system
+        plant = self.actuators.to_statespace(system)
+        plant = control.c2d(plant, dt, method="zoh", name="plant", inputs=plant.input_labels,
+                            outputs=plant.output_labels, states=plant.state_labels)
+        outputs = [*system.state_names, *self.actuators.names]
+        return control.interconnect([plant, self._controller(dt)], inplist=[], outlist=outputs,
+                                    outputs=outputs, name=f"{self.name}_sampled_loop")
+
+    def sampled_response(self, x0, dt, steps):
+        """Exact run of `sampled_closed_loop` (held forces, exact between samples).
+
+        Returns
+        -------
+        x : ndarray, shape (2n, steps + 1)
+            Plant state at the samples.
+        forces : ndarray, shape (p, steps + 1)
+            Actuator forces held from each sample (the last one repeated).
+        seen : ndarray, shape (2n, steps + 1)
+            The modal state the law acted on (``w`` or the estimate).
+        """
+        modes, system, n = self.modes, self.modes.system, self.modes.n
+        a, _ = system.state_matrices("Q")
+        transition, held = _zoh(a, self.actuators.input_matrix(system), dt)
+        to_modal = modes.P.T @ system.M
+        x = np.empty((2 * n, steps + 1))
+        seen = np.empty((2 * n, steps + 1))
+        forces = np.empty((self.actuators.p, steps + 1))
+        x[:, 0] = x0
+        law, frequencies, allocation = self.law, modes.frequencies, self.allocation
+        if self.observer is not None:
+            observer = self.observer
+            rows = [system.coordinates.index(name) for name in observer.sensors]
+            inputs = np.hstack([observer.B0, observer.N0 @ self.influence])
+            estimate_step, estimate_held = _zoh(observer.A0, inputs, dt)
+            estimate = np.zeros(2 * n)
+        for k in range(steps + 1):
+            seen[:, k] = estimate if self.observer is not None else to_modal @ x[:, k]
+            forces[:, k] = allocation @ law.forces(frequencies, seen[:, k])
+            if k == steps:
+                break
+            x[:, k + 1] = transition @ x[:, k] + held @ forces[:, k]
+            if self.observer is not None:
+                measured = np.concatenate([x[rows, k], forces[:, k]])
+                estimate = estimate_step @ estimate + estimate_held @ measured
+        return x, forces, seen
+
+    @cached_property
+    def poles(self):
+        """Closed-loop poles obtained, paired with `intended_poles` (linear laws)."""
+        if not self.is_linear:
+            raise TypeError("a relay law has no closed-loop poles")
+        obtained = self.closed_loop.poles()
+        if self.designed_modes < self.modes.n:
+            return read_only(_sorted_poles(obtained))
+        return read_only(_matched(self.intended_poles, obtained))
+
+    def pole_table(self):
+        """Intended and obtained closed-loop poles as a `pandas.DataFrame`."""
+        full = self.designed_modes == self.modes.n
+        return _pole_table(self.intended_poles if full else None, self.poles)
+
+
+def realize(modes, actuators, law, *, observer=None, designed_modes=None):
+    """Realize a modal law with the physical actuators (least squares).
+
+    Parameters
+    ----------
+    modes : ModalBasis
+    actuators : Actuators
+    law : ModalDamping or RelayControl
+    observer : ObserverDesign, optional
+        Act on this modal observer's estimate (Eq. 24, driven by the
+        realized forces ``B_w F``).
+    designed_modes : int, optional
+        Design on the lowest r modes only: the law leaves the others alone
+        and the allocation ``B_{w,r}^+`` sees only the designed modes (the
+        others receive whatever spills over). Default: all modes.
+
+    Returns
+    -------
+    ModalRealization
+
+    Raises
+    ------
+    UncontrollableError
+        If the actuators cannot reach some mode (they are named).
+    """
+    if not isinstance(modes, ModalBasis):
+        raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+    if not isinstance(actuators, Actuators):
+        raise TypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
+    if not isinstance(law, (ModalDamping, RelayControl)):
+        raise TypeError(f"law must be a ModalDamping or a RelayControl; got {type(law).__name__}")
+    if observer is not None and observer.modes is not modes:
+        raise ValueError("observer was designed for another ModalBasis than modes")
+    n = modes.n
+    designed = n if designed_modes is None else int(designed_modes)
+    if not 1 <= designed <= n or designed != designed_modes and designed_modes is not None:
+        raise DimensionError(f"designed_modes must be an integer in 1..{n}; got {designed_modes!r}")
+    influence = actuators.modal_influence(modes)
+    if designed == n:
+        _check_controllable(modes, actuators)
+    start = time.perf_counter()
+    allocation = np.zeros((actuators.p, 2 * n))
+    allocation[:, : 2 * designed] = np.linalg.pinv(influence[: 2 * designed])
+    elapsed = time.perf_counter() - start
+    return ModalRealization(law=_truncated(law, n, designed), modes=modes, actuators=actuators,
+                            influence=read_only(influence), allocation=read_only(allocation),
+                            designed_modes=designed, observer=observer, design_time=elapsed)

@@ -1,0 +1,167 @@
+r"""Physical actuators: generalized forces ``Q = B_q F`` from p actuator forces.
+
+With actuators the plant of Eq. (2) reads
+
+.. math:: x' = -M^{-1} G x + M^{-1} \begin{bmatrix} B_q \\ 0 \end{bmatrix} F,
+
+and in modal coordinates (Eq. 12) ``w' = A w + B_w F`` with the modal
+influence ``B_w = P^T [B_q; 0]``. Since the forces enter through the
+``q''`` rows only, ``d/dt q = q'`` holds whatever ``F`` does: forces made
+by actuators are realizable by construction.
+"""
+
+import re
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from .._checks import as_real_array, read_only
+from ..errors import DimensionError, NonFiniteError
+from .gyroscopic import GyroscopicSystem
+from .modal import ModalBasis
+
+__all__ = ["Actuators"]
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+@dataclass(frozen=True, eq=False)
+class Actuators:
+    r"""p named actuators and their generalized-force influence ``B_q``.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Actuator names (identifiers); they name the plant's inputs.
+    influence : array_like, shape (n, p)
+        ``B_q``: column j is the generalized force ``Q`` of a unit force
+        (or torque) of actuator j.
+    limits : array_like, shape (p,), optional
+        Force limits ``|F_j| <= limit_j`` [force units]; ``inf`` for none.
+        They are reported against, not enforced.
+
+    Examples
+    --------
+    >>> from workbench import Actuators
+    >>> actuators = Actuators(["torque1", "torque2"], [[1.0, 0.0], [0.0, 1.0], [0.0, 0.5]])
+    >>> actuators.p, actuators.n
+    (2, 3)
+    """
+
+    names: tuple
+    influence: np.ndarray
+    limits: np.ndarray = field(default=None)
+
+    def __post_init__(self):
+        if isinstance(self.names, str):
+            raise TypeError(f"names must be a sequence of actuator names; got the string {self.names!r}")
+        names = tuple(self.names)
+        for name in names:
+            if not isinstance(name, str) or not _NAME.match(name):
+                raise ValueError(f"actuator names must be identifiers; got {name!r}")
+        repeated = sorted({name for name in names if names.count(name) > 1})
+        if repeated:
+            raise ValueError(f"actuator names must be unique; repeated: {', '.join(repeated)}")
+        influence = as_real_array(self.influence, "influence", ndim=2)
+        if influence.shape[1] != len(names) or not names:
+            raise DimensionError(
+                f"influence has shape {influence.shape}; expected (n, {len(names)}), "
+                "one column per actuator"
+            )
+        limits = np.full(len(names), np.inf) if self.limits is None else np.array(
+            self.limits, dtype=float).reshape(-1)
+        if limits.size != len(names):
+            raise DimensionError(f"limits has {limits.size} entries; expected {len(names)}")
+        if np.isnan(limits).any() or (limits <= 0).any():
+            raise ValueError(f"limits must be positive (inf for none); got {limits.tolist()}")
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "influence", read_only(influence))
+        object.__setattr__(self, "limits", read_only(limits))
+
+    @classmethod
+    def from_columns(cls, system, columns, limits=None):
+        """Actuators from ``{name: {coordinate: influence}}`` (zeros omitted).
+
+        Parameters
+        ----------
+        system : GyroscopicSystem
+            Gives the coordinate names.
+        columns : mapping
+            For each actuator, its generalized force by coordinate name.
+        limits : mapping, optional
+            ``{name: limit}`` for the limited actuators.
+        """
+        coordinates = system.coordinates
+        influence = np.zeros((system.n, len(columns)))
+        for j, (name, column) in enumerate(columns.items()):
+            for coordinate, value in column.items():
+                if coordinate not in coordinates:
+                    raise ValueError(
+                        f"actuator {name!r} acts on unknown coordinate {coordinate!r} "
+                        f"(known: {', '.join(coordinates)})"
+                    )
+                influence[coordinates.index(coordinate), j] = value
+        limits = limits or {}
+        unknown = sorted(set(limits) - set(columns))
+        if unknown:
+            raise ValueError(f"limits name unknown actuator(s): {', '.join(unknown)}")
+        return cls(tuple(columns), influence, [limits.get(name, np.inf) for name in columns])
+
+    @property
+    def p(self):
+        """Number of actuators."""
+        return len(self.names)
+
+    @property
+    def n(self):
+        """Number of generalized coordinates acted on."""
+        return self.influence.shape[0]
+
+    def _check(self, system):
+        if not isinstance(system, GyroscopicSystem):
+            raise TypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+        if system.n != self.n:
+            raise DimensionError(
+                f"the actuators act on {self.n} coordinates; the system has {system.n}"
+            )
+
+    def input_matrix(self, system):
+        """``B = M^{-1} [B_q; 0]`` (2n x p) of the physical state ``x``."""
+        self._check(system)
+        _, b_q = system.state_matrices("Q")
+        return b_q @ self.influence
+
+    def modal_influence(self, modes):
+        """``B_w = P^T [B_q; 0]`` (2n x p): the modal forces ``[Y; Z] = B_w F``."""
+        if not isinstance(modes, ModalBasis):
+            raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+        self._check(modes.system)
+        return modes.P[: self.n].T @ self.influence
+
+    def to_statespace(self, system, name="plant"):
+        """The actuated plant ``x' = -M^{-1} G x + M^{-1} [B_q; 0] F``.
+
+        Returns
+        -------
+        control.StateSpace
+            Inputs: the actuator names; states and outputs ``x``, named
+            ``<q>_dot`` and ``<q>``.
+        """
+        a, _ = system.state_matrices("Q")
+        b = self.input_matrix(system)
+        states = list(system.state_names)
+        return control.ss(a, b, np.eye(2 * system.n), np.zeros((2 * system.n, self.p)),
+                          states=states, inputs=list(self.names), outputs=states, name=name)
+
+    def check_forces(self, forces):
+        """Peak ``|F_j|`` over a history (p, N) divided by the limits."""
+        forces = np.asarray(forces, dtype=float)
+        if forces.ndim != 2 or forces.shape[0] != self.p:
+            raise DimensionError(f"forces has shape {forces.shape}; expected ({self.p}, N)")
+        if not np.isfinite(forces).all():
+            raise NonFiniteError("forces has NaN or infinite entries")
+        return np.abs(forces).max(axis=1) / self.limits
+
+    def __repr__(self):
+        return f"Actuators({', '.join(self.names)}; n={self.n})"
