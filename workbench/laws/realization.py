@@ -56,7 +56,7 @@ def realization_table(modes, actuators):
     own_y, own_z = realized[0::2].diagonal(), realized[1::2].diagonal()
     mask = _block_diagonal_mask(n)[:, 1::2]
     other = np.sqrt(np.where(mask, 0.0, realized**2).sum(axis=0))
-    lost = np.sqrt(np.clip(1.0 - (realized**2).sum(axis=0), 0.0, None))
+    lost = np.linalg.norm(np.eye(2 * n)[:, 1::2] - realized, axis=0)  # |(I - Pi) e_Zr|
     return pd.DataFrame(
         {"frequency [rad/s]": modes.frequencies, "lost": lost, "Y_r": own_y, "Z_r": own_z,
          "other modes": other},

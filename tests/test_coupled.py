@@ -1,0 +1,243 @@
+"""Actuators, coupled comparators (LQR, pole placement, coupled observer) and
+modal laws realized through the actuators."""
+
+import control
+import numpy as np
+import pytest
+import scipy.integrate
+import scipy.optimize
+
+from conftest import PAPER_DESIGN, random_gyroscopic, random_spd
+from workbench import (
+    Actuators,
+    DimensionError,
+    GyroscopicSystem,
+    ModalDamping,
+    NotPositiveDefiniteError,
+    NotSymmetricError,
+    ObserverBasedDesign,
+    UncontrollableError,
+    UnobservableError,
+    design_coupled_observer,
+    design_lqr,
+    design_pole_placement,
+    load_design,
+    modal_analysis,
+    realization_table,
+    realize,
+)
+from workbench.laws import quadratic_cost
+from workbench.laws.realizability import unrealizable_share
+
+
+def assert_same_poles(actual, expected, atol):
+    """Equal as multisets: matched by the assignment of least total distance."""
+    actual, expected = np.asarray(actual), np.asarray(expected)
+    assert actual.shape == expected.shape
+    distance = np.abs(actual[:, None] - expected[None, :])
+    rows, columns = scipy.optimize.linear_sum_assignment(distance)
+    assert distance[rows, columns].max() <= atol, distance[rows, columns].max()
+
+
+@pytest.fixture(scope="module")
+def paper():
+    design = load_design(PAPER_DESIGN)
+    modes = design.modes()
+    return design, modes, modes.system, design.actuators
+
+
+def full_actuators(system):
+    return Actuators([f"F_{q}" for q in system.coordinates], np.eye(system.n))
+
+
+def test_actuated_plant_is_the_coupled_plant_with_b_q(rng):
+    system = GyroscopicSystem(*random_gyroscopic(rng, 4))
+    b_q = rng.standard_normal((4, 2))
+    actuators = Actuators(["u1", "u2"], b_q, limits=[1.0, np.inf])
+    plant = actuators.to_statespace(system)
+    a = -np.linalg.solve(system.M, system.G)
+    b = np.linalg.solve(system.M, np.vstack([b_q, np.zeros((4, 2))]))
+    np.testing.assert_allclose(plant.A, a, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(plant.B, b, rtol=1e-12, atol=1e-12)
+    assert plant.input_labels == ["u1", "u2"]
+    # the modal influence is P^T [B_q; 0]: w' = A w + B_w F
+    modes = modal_analysis(system)
+    to_modal = modes.P.T @ system.M
+    np.testing.assert_allclose(to_modal @ b, actuators.modal_influence(modes), atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        ({"names": ["a"], "influence": np.ones((3, 2))}, DimensionError, "expected \\(n, 1\\)"),
+        ({"names": ["a", "a"], "influence": np.ones((3, 2))}, ValueError, "repeated: a"),
+        ({"names": ["1a"], "influence": np.ones((3, 1))}, ValueError, "identifiers"),
+        ({"names": ["a"], "influence": np.ones((3, 1)), "limits": [0.0]}, ValueError, "positive"),
+        ({"names": ["a"], "influence": np.ones((3, 1)), "limits": [1.0, 2.0]},
+         DimensionError, "limits has 2 entries"),
+        ({"names": "ab", "influence": np.ones((3, 1))}, TypeError, "string"),
+    ],
+)
+def test_actuators_reject_bad_input(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        Actuators(**kwargs)
+
+
+def test_full_actuation_loses_exactly_the_unrealizable_share(paper):
+    """Two routes: the least-squares residual of a unit Z_r with one actuator
+    per coordinate equals the unrealizable share of laws/realizability.py."""
+    _, modes, system, _ = paper
+    table = realization_table(modes, full_actuators(system))
+    np.testing.assert_allclose(table["lost"], unrealizable_share(modes), atol=1e-7)
+    # what is kept lands on the mode itself or on others: |Pi e|^2 = 1 - lost^2
+    kept = table["Y_r"] ** 2 + table["Z_r"] ** 2 + table["other modes"] ** 2
+    np.testing.assert_allclose(kept, 1 - table["lost"] ** 2, atol=1e-12)
+    assert table["lost"].max() > 0.5  # the gyroscopic coupling: modes 3-5 lose over half
+
+
+def test_nongyroscopic_plant_is_realized_exactly(rng):
+    """With as many actuators as coordinates and g = 0 the modal law is exact:
+    no residual, no spillover, the intended poles obtained."""
+    system = GyroscopicSystem(random_spd(rng, 5), np.zeros((5, 5)), random_spd(rng, 5))
+    modes = modal_analysis(system)
+    actuators = Actuators([f"u{i}" for i in range(5)], random_spd(rng, 5))
+    table = realization_table(modes, actuators)
+    assert table["lost"].max() < 1e-10 and table["other modes"].max() < 1e-10
+    realized = realize(modes, actuators, ModalDamping(0.3))
+    assert realized.residual < 1e-10 and realized.spillover < 1e-10
+    np.testing.assert_allclose(realized.poles, realized.intended_poles, atol=1e-10)
+
+
+def test_realized_poles_by_two_routes(paper):
+    """The interconnected loop's poles equal eig(A + Pi K_m) in modal coordinates."""
+    design, modes, _, actuators = paper
+    realized = realize(modes, actuators, design.law("proportional", modes))
+    direct = np.linalg.eigvals(modes.A + realized.projector @ realized.modal_gain)
+    assert_same_poles(realized.poles, direct, atol=1e-9)
+    assert realized.poles.real.max() < 0  # stable, though not at the intended poles
+    assert np.abs(realized.poles - realized.intended_poles).max() > 1e-3
+
+
+def test_lqr_cost_is_the_riccati_cost_and_is_not_beaten(paper, rng):
+    design, modes, system, actuators = paper
+    lqr = design_lqr(system, actuators)
+    assert lqr.poles.real.max() < 0
+    x0 = design.simulation.initial_state
+    a, _ = system.state_matrices("Q")
+    b = actuators.input_matrix(system)
+    # route 1: Riccati, x0^T S x0; route 2: simulate the interconnected loop
+    times = np.linspace(0, 40, 40001)
+    response = control.initial_response(lqr.closed_loop, times, x0)
+    x, forces = response.outputs[:16], response.outputs[16:]
+    integrand = np.einsum("it,ij,jt->t", x, lqr.state_weight, x) + (forces**2).sum(axis=0)
+    simulated = scipy.integrate.trapezoid(integrand, times)
+    riccati = float(x0 @ lqr.riccati @ x0)
+    assert simulated == pytest.approx(riccati, rel=1e-4)
+    assert lqr.cost(x0) == pytest.approx(riccati, rel=1e-9)
+    # no other stabilizing linear state feedback does better on LQR's own cost
+    others = [
+        design_pole_placement(system, actuators, design.law("proportional", modes).poles(
+            modes.frequencies)).gain,
+        realize(modes, actuators, design.law("proportional", modes)).gain,
+    ]
+    for _ in range(20):
+        others.append(lqr.gain * (1 + 0.3 * rng.standard_normal(lqr.gain.shape)))
+    tried = 0
+    for gain in others:
+        cost = quadratic_cost(a, b, gain, lqr.state_weight, lqr.control_weight)
+        if not np.isfinite(cost).all():
+            continue  # not stabilizing: infinite cost
+        tried += 1
+        gap = np.linalg.eigvalsh((cost + cost.T) / 2 - lqr.riccati)
+        assert gap.min() >= -1e-8 * np.abs(lqr.riccati).max()
+    assert tried >= 15
+
+
+def test_pole_placement_places_the_modal_poles(paper):
+    design, modes, system, actuators = paper
+    poles = design.law("proportional", modes).poles(modes.frequencies)
+    placed = design_pole_placement(system, actuators, poles)
+    np.testing.assert_allclose(placed.poles, poles, atol=1e-8)
+    # the interconnection has them too (python-control's route)
+    assert_same_poles(placed.closed_loop.poles(), poles, atol=1e-7)
+    # the energy coordinates keep the gain moderate (docs/comparison.md)
+    assert np.abs(placed.gain).max() < 1e5
+
+
+def test_coupled_observer_and_separation(paper):
+    design, modes, system, actuators = paper
+    observer = design_coupled_observer(system, actuators, design.observer.sensors,
+                                       design.observer.poles)
+    assert observer.max_pole_error < 1e-8
+    feedback = design_pole_placement(system, actuators,
+                                     design.law("proportional", modes).poles(modes.frequencies))
+    combined = ObserverBasedDesign(feedback, observer)
+    expected = np.concatenate([feedback.poles, observer.achieved])
+    np.testing.assert_allclose(combined.poles, expected, atol=1e-6)
+    assert combined.controller.nstates == 16
+
+
+def test_realized_law_through_modal_observer_separates(paper):
+    design, modes, _, actuators = paper
+    observer = design.design_observer(modes)
+    law = design.law("proportional", modes)
+    through = realize(modes, actuators, law, observer=observer)
+    direct = realize(modes, actuators, law)
+    expected = np.concatenate([direct.poles, observer.achieved])
+    assert_same_poles(through.closed_loop.poles(), expected, atol=1e-6)
+
+
+def uncontrollable_plant():
+    """Two decoupled rotors; the actuator pushes the first one only."""
+    m = np.eye(4)
+    g = np.zeros((4, 4))
+    g[0, 1], g[1, 0] = 1.0, -1.0
+    k = np.diag([4.0, 4.0, 9.0, 9.0])
+    return GyroscopicSystem(m, g, k), Actuators(["u"], [[1.0], [0.0], [0.0], [0.0]])
+
+
+def test_uncontrollable_actuators_are_named():
+    system, actuators = uncontrollable_plant()
+    with pytest.raises(UncontrollableError, match=r"leave uncontrollable: mode 3 \(3 rad/s\)"):
+        design_lqr(system, actuators)
+    with pytest.raises(UncontrollableError, match="uncontrollable"):
+        realize(modal_analysis(system), actuators, ModalDamping(0.1))
+
+
+def test_pole_multiplicity_beyond_the_actuators(paper):
+    _, _, system, _ = paper
+    actuators = Actuators(["T1", "T2"], np.eye(8)[:, :2])
+    poles = [-1.0] * 3 + [-2.0] * 3 + [complex(-1, s * w) for w in range(1, 6) for s in (1, -1)]
+    with pytest.raises(ValueError, match="requested 3 times; 2 actuator"):
+        design_pole_placement(system, actuators, poles)
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        ({"control_weight": -1.0}, NotPositiveDefiniteError, "control_weight is not positive definite"),
+        ({"control_weight": np.zeros(8)}, NotPositiveDefiniteError, "control_weight"),
+        ({"state_weight": -np.eye(16)}, NotPositiveDefiniteError,
+         "state_weight is not positive semidefinite"),
+        ({"state_weight": np.triu(np.ones((16, 16)))}, NotSymmetricError, "state_weight"),
+        ({"control_weight": np.eye(3)}, DimensionError, r"expected \(8, 8\)"),
+    ],
+)
+def test_lqr_rejects_bad_weights(paper, kwargs, error, match):
+    _, _, system, actuators = paper
+    with pytest.raises(error, match=match):
+        design_lqr(system, actuators, **kwargs)
+
+
+def test_coupled_observer_rejects_blind_sensors():
+    system, _ = uncontrollable_plant()
+    actuators = Actuators(["u"], np.ones((4, 1)))
+    poles = [complex(-1, s * w) for w in (1, 2, 3, 4) for s in (1, -1)]
+    with pytest.raises(UnobservableError, match="unobservable"):
+        design_coupled_observer(system, actuators, ["q1"], poles)
+
+
+def test_actuator_names_must_not_clash_with_states(paper):
+    _, _, system, _ = paper
+    with pytest.raises(ValueError, match="differ from the plant's state names"):
+        design_lqr(system, Actuators(system.coordinates, np.eye(8)))
