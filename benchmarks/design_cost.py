@@ -39,14 +39,17 @@ def synthetic_plant(n, seed=0):
 
 
 def modal_route(system, actuators):
+    """Seconds for (modal analysis + gains + allocation, decoupled observer)."""
     start = time.perf_counter()
     modes = modal_analysis(system)
     law = ModalDamping(0.4)
     law.gain(modes.n)
     np.linalg.pinv(actuators.modal_influence(modes))
+    middle = time.perf_counter()
     poles = [complex(-1.0, s * w) for w in modes.frequencies for s in (1, -1)]
     observer = design_observer(modes, system.coordinates, poles, method="sylvester")
-    return time.perf_counter() - start, observer.max_pole_error, modes, law
+    end = time.perf_counter()
+    return (middle - start, end - middle), observer.max_pole_error, modes, law
 
 
 def _place_job(a, b, c, feedback_poles, observer_poles, queue):
@@ -80,14 +83,16 @@ def main():
                         help="seconds allowed for control.place at each order (default 60)")
     parser.add_argument("--orders", type=int, nargs="+", default=list(ORDERS))
     args = parser.parse_args()
-    print("| n | states | modal route [s] | control.lqr [s] | lqr / modal | "
-          "control.place + observer [s] | place / modal | modal observer pole error |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| n | states | modal analysis + gains [s] | modal observer [s] | modal route [s] | "
+          "control.lqr [s] | lqr / modal gains | control.place + observer [s] | "
+          "place / modal route | modal observer pole error |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     place_gave_up = False
     for n in args.orders:
         system = synthetic_plant(n)
         actuators = Actuators([f"u{i}" for i in range(n)], np.eye(n))
-        modal_time, observer_error, modes, law = modal_route(system, actuators)
+        (gains_time, observer_time), observer_error, modes, law = modal_route(system, actuators)
+        modal_time = gains_time + observer_time
         a, _ = system.state_matrices("Q")
         b = actuators.input_matrix(system)
         start = time.perf_counter()
@@ -105,8 +110,9 @@ def main():
                 place_cell, ratio_cell = f"> {args.budget:g} (stopped)", f"> {args.budget / modal_time:.0f}"
             else:
                 place_cell, ratio_cell = f"{place_time:.3f}", f"{place_time / modal_time:.1f}"
-        print(f"| {n} | {2 * n} | {modal_time:.3f} | {lqr_time:.3f} | {lqr_time / modal_time:.1f} | "
-              f"{place_cell} | {ratio_cell} | {observer_error:.1e} |", flush=True)
+        print(f"| {n} | {2 * n} | {gains_time:.3f} | {observer_time:.3f} | {modal_time:.3f} | "
+              f"{lqr_time:.3f} | {lqr_time / gains_time:.1f} | {place_cell} | {ratio_cell} | "
+              f"{observer_error:.1e} |", flush=True)
 
 
 if __name__ == "__main__":
