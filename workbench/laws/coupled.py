@@ -35,6 +35,7 @@ from .observer import (
 )
 
 __all__ = [
+    "ActuatedDesign",
     "CoupledObserverDesign",
     "ObserverBasedDesign",
     "StateFeedbackDesign",
@@ -189,8 +190,25 @@ def _sorted_poles(poles):
     return poles[np.lexsort((poles.imag, np.round(np.abs(poles.imag), 9)))]
 
 
+class ActuatedDesign:
+    """What every design through actuators offers: its loop, on any plant.
+
+    Subclasses provide ``name``, ``system``, ``actuators`` and
+    ``controller`` (plant signals to actuator forces).
+    """
+
+    def closed_loop_on(self, system):
+        """The same controller closed around another plant (say, another spin rate)."""
+        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop")
+
+    @cached_property
+    def closed_loop(self):
+        """The interconnected closed loop on the design plant; outputs ``x`` and ``F``."""
+        return self.closed_loop_on(self.system)
+
+
 @dataclass(frozen=True, eq=False)
-class StateFeedbackDesign:
+class StateFeedbackDesign(ActuatedDesign):
     """Full-state feedback ``F = -K x`` (`design_lqr`, `design_pole_placement`).
 
     Attributes
@@ -228,16 +246,6 @@ class StateFeedbackDesign:
         """The static gain ``x -> F = -K x`` as a `control.StateSpace`."""
         return control.ss([], [], [], -np.asarray(self.gain), inputs=list(self.system.state_names),
                           outputs=list(self.actuators.names), name="controller")
-
-    def closed_loop_on(self, system):
-        """The same gain closed around another plant (say, another spin rate)."""
-        _check_plant(system, self.actuators)
-        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop")
-
-    @cached_property
-    def closed_loop(self):
-        """The interconnected closed loop; outputs ``x`` and ``F``."""
-        return self.closed_loop_on(self.system)
 
     def closed_loop_matrix(self, system=None):
         """``A - B K`` for the design's plant or another one."""
@@ -455,7 +463,7 @@ def design_coupled_observer(system, actuators, sensors, poles):
 
 
 @dataclass(frozen=True, eq=False)
-class ObserverBasedDesign:
+class ObserverBasedDesign(ActuatedDesign):
     """State feedback acting on a coupled observer's estimate.
 
     The compensator ``x_hat' = (A - B K - L C_y) x_hat + L y``,
@@ -501,14 +509,6 @@ class ObserverBasedDesign:
                           np.zeros((self.actuators.p, len(observer.sensors))),
                           inputs=list(observer.measurement_names), states=states,
                           outputs=list(self.actuators.names), name="controller")
-
-    def closed_loop_on(self, system):
-        _check_plant(system, self.actuators)
-        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop")
-
-    @cached_property
-    def closed_loop(self):
-        return self.closed_loop_on(self.system)
 
     @cached_property
     def poles(self):

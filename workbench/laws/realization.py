@@ -26,7 +26,7 @@ import scipy.linalg
 from .._checks import read_only
 from ..errors import DimensionError
 from ..plant import Actuators, ModalBasis
-from .coupled import _check_controllable, _pole_table, _sorted_poles, actuated_loop
+from .coupled import ActuatedDesign, _check_controllable, _pole_table, _sorted_poles
 from .modal import ModalDamping, RelayControl, modal_force_names
 from .observer import ObserverDesign, _matched
 
@@ -89,7 +89,7 @@ def _static(gain, inputs, outputs, name):
 
 
 @dataclass(frozen=True, eq=False)
-class ModalRealization:
+class ModalRealization(ActuatedDesign):
     """A modal law realized through physical actuators (returned by `realize`).
 
     Attributes
@@ -216,15 +216,6 @@ class ModalRealization:
         return control.interconnect(blocks, inplist=inputs, outlist=list(self.actuators.names),
                                     inputs=inputs, outputs=list(self.actuators.names),
                                     name="controller")
-
-    def closed_loop_on(self, system):
-        """The realized law (designed on `modes`) closed around `system`."""
-        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop")
-
-    @cached_property
-    def closed_loop(self):
-        """The interconnected closed loop on the design plant; outputs ``x``, ``F``."""
-        return self.closed_loop_on(self.modes.system)
 
     def sampled_closed_loop(self, dt):
         """The sampled-data loop: forces computed every `dt` [s] and held.
