@@ -4,6 +4,7 @@ import json
 
 import control
 import numpy as np
+import scipy.integrate
 import pytest
 
 from conftest import PAPER_DESIGN, ROOT
@@ -42,7 +43,7 @@ def test_metrics_match_their_definitions(comparison):
     design = load_design(PAPER_DESIGN)
     response = comparison.responses["lqr"]
     row = comparison.metrics.loc["lqr"]
-    energy = np.trapezoid((response.forces**2).sum(axis=0), response.time)
+    energy = scipy.integrate.trapezoid((response.forces**2).sum(axis=0), response.time)
     assert row["control energy"] == pytest.approx(energy, rel=1e-9)
     amplitude = np.hypot(response.w[0::2], response.w[1::2]).max(axis=0)
     settled = response.time[amplitude <= design.comparison.band]
