@@ -22,34 +22,11 @@ import time
 import control
 import numpy as np
 
-from workbench import Actuators, GyroscopicSystem, ModalDamping, design_observer, modal_analysis
+from workbench import Actuators
+from workbench.analysis.cost import time_lqr, time_modal_route
+from workbench.plant.synthetic import random_system
 
 ORDERS = (8, 50, 100, 250, 500)
-
-
-def synthetic_plant(n, seed=0):
-    rng = np.random.default_rng(seed)
-
-    def spd(condition):
-        q, _ = np.linalg.qr(rng.standard_normal((n, n)))
-        return (q * np.geomspace(1.0, condition, n)) @ q.T
-
-    c = rng.standard_normal((n, n))
-    return GyroscopicSystem(spd(10.0), (c - c.T) / np.sqrt(2 * n), spd(100.0))
-
-
-def modal_route(system, actuators):
-    """Seconds for (modal analysis + gains + allocation, decoupled observer)."""
-    start = time.perf_counter()
-    modes = modal_analysis(system)
-    law = ModalDamping(0.4)
-    law.gain(modes.n)
-    np.linalg.pinv(actuators.modal_influence(modes))
-    middle = time.perf_counter()
-    poles = [complex(-1.0, s * w) for w in modes.frequencies for s in (1, -1)]
-    observer = design_observer(modes, system.coordinates, poles, method="sylvester")
-    end = time.perf_counter()
-    return (middle - start, end - middle), observer.max_pole_error, modes, law
 
 
 def _place_job(a, b, c, feedback_poles, observer_poles, queue):
@@ -89,15 +66,13 @@ def main():
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     place_gave_up = False
     for n in args.orders:
-        system = synthetic_plant(n)
+        system = random_system(n)
         actuators = Actuators([f"u{i}" for i in range(n)], np.eye(n))
-        (gains_time, observer_time), observer_error, modes, law = modal_route(system, actuators)
+        gains_time, observer_time, observer_error, modes, law = time_modal_route(system, actuators)
         modal_time = gains_time + observer_time
+        lqr_time = time_lqr(system, actuators)
         a, _ = system.state_matrices("Q")
         b = actuators.input_matrix(system)
-        start = time.perf_counter()
-        control.lqr(a, b, system.M, np.eye(n))
-        lqr_time = time.perf_counter() - start
         if place_gave_up:
             place_cell = ratio_cell = "not run"
         else:

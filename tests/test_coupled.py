@@ -241,3 +241,19 @@ def test_actuator_names_must_not_clash_with_states(paper):
     _, _, system, _ = paper
     with pytest.raises(ValueError, match="differ from the plant's state names"):
         design_lqr(system, Actuators(system.coordinates, np.eye(8)))
+
+
+def test_closed_loop_matrix_matches_the_interconnection(paper):
+    """The sweep route against control.interconnect, on another spin rate."""
+    design, modes, system, actuators = paper
+    other = design.system(spin_rate=design.spin_rate * 1.1)
+    law = design.law("proportional", modes)
+    observer = design.design_observer(modes)
+    feedback = design_pole_placement(system, actuators, law.poles(modes.frequencies))
+    coupled_observer = design_coupled_observer(system, actuators, design.observer.sensors,
+                                               design.observer.poles)
+    for item in (design_lqr(system, actuators), realize(modes, actuators, law),
+                 realize(modes, actuators, law, observer=observer),
+                 ObserverBasedDesign(feedback, coupled_observer)):
+        matrix = item.closed_loop_matrix_on(other)
+        assert_same_poles(np.linalg.eigvals(matrix), item.closed_loop_on(other).poles(), atol=1e-7)

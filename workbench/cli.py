@@ -14,6 +14,10 @@
     per-mode metrics; ``--out`` writes the paper's figures (responses of
     theta2_dot and zeta1 against the uncontrolled plant, and for a relay
     the phase plane of mode 3) with the metrics and events as CSV.
+``workbench report DESIGN --out DIR``
+    The full comparison report: report.md, a self-contained report.html,
+    figures/*.png, data/*.csv and summary.json, written atomically;
+    progress on stderr.
 ``workbench compare DESIGN [--json]``
     Modal against coupled control through the design's ``[actuators]``:
     one row per design (metrics, spin-rate robustness, spillover), and the
@@ -29,6 +33,7 @@ import math
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import pandas as pd
@@ -39,6 +44,7 @@ from .analysis.comparison import compare
 from .designs import load_design
 from .errors import DesignFileError, WorkbenchError
 from .plant import modal_analysis
+from .report import write_report
 from .simulation import METHODS, simulate
 
 __all__ = ["main"]
@@ -224,6 +230,20 @@ def _compare(args):
     print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}"))
 
 
+def _report(args):
+    started = time.perf_counter()
+
+    def progress(message):
+        print(f"workbench report: {message} ({time.perf_counter() - started:.1f} s)",
+              file=sys.stderr, flush=True)
+
+    design = load_design(args.design)
+    report = write_report(design, args.out, progress)
+    print(f"{design.name}: report written to {args.out}/ (report.md, report.html, "
+          f"{len(report.figures)} figures, {len(report.tables) + len(report.figures)} data files) "
+          f"in {time.perf_counter() - started:.1f} s")
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="workbench",
@@ -251,6 +271,12 @@ def _parser():
     command.add_argument("--out", metavar="DIR", help="write the figures and tables here")
     command.add_argument("--json", action="store_true", help="print JSON")
     command.set_defaults(run=_simulate)
+    command = commands.add_parser("report", help="write the comparison report",
+                                  description="write the comparison report of a design")
+    command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
+    command.add_argument("--out", metavar="DIR", required=True,
+                         help="report folder (new, empty, or an earlier report)")
+    command.set_defaults(run=_report)
     return parser
 
 

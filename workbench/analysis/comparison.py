@@ -59,6 +59,9 @@ class Response:
         Relay level changes, all modes together (0 for linear laws).
     intended : ndarray or None
         The modal law's forces (before realization), shape (2n, N).
+    switch_points : pandas.DataFrame
+        Every relay level change: time, mode, the new level and the plant's
+        ``xi_r, eta_r`` there (empty for linear laws).
     """
 
     time: np.ndarray
@@ -67,6 +70,7 @@ class Response:
     forces: np.ndarray
     switches: int = 0
     intended: np.ndarray = field(default=None, repr=False)
+    switch_points: pd.DataFrame = field(default=None, repr=False)
 
 
 def _check_design(design):
@@ -182,12 +186,21 @@ def _respond(item, modes, x0, timepts, sample_time):
     if law is not None:
         seen = w if seen is None else seen
         intended = law.forces(modes.frequencies, seen)
-        if isinstance(law, RelayControl):
-            levels = law.relay_levels(fine_seen[1::2], n)
-            switches = int(np.count_nonzero(np.diff(levels, axis=1)))
+    fine_w = to_modal @ fine_x
+    points = pd.DataFrame(columns=["time", "mode", "level", "xi", "eta"])
+    if isinstance(law, RelayControl):
+        levels = law.relay_levels(fine_seen[1::2], n)
+        modes_changed, steps_changed = np.nonzero(np.diff(levels, axis=1))
+        switches = int(modes_changed.size)
+        after = steps_changed + 1
+        points = pd.DataFrame({
+            "time": fine_time[after], "mode": modes_changed + 1,
+            "level": levels[modes_changed, after],
+            "xi": fine_w[2 * modes_changed, after], "eta": fine_w[2 * modes_changed + 1, after],
+        }).sort_values(["time", "mode"], ignore_index=True)
     response = Response(time=timepts, x=x, w=w, forces=forces, switches=switches,
-                        intended=intended)
-    return response, {"fine time": fine_time, "fine w": to_modal @ fine_x,
+                        intended=intended, switch_points=points)
+    return response, {"fine time": fine_time, "fine w": fine_w,
                       "fine forces": fine_forces, "energy": float(energy), "fuel": float(fuel)}
 
 
@@ -393,8 +406,9 @@ def compare(design, modes=None):
             perturbed = design.system(spin_rate=design.spin_rate * (1 + delta))
             for name, item in designs.items():
                 if item.is_linear:
+                    poles = np.linalg.eigvals(item.closed_loop_matrix_on(perturbed))
                     robustness.append({"design": name, "spin rate error": float(delta),
-                                       "max real part": _max_real(item.closed_loop_on(perturbed))})
+                                       "max real part": float(poles.real.max())})
     robustness = pd.DataFrame(robustness, columns=["design", "spin rate error", "max real part"])
 
     columns = ["design", "designed modes", "max Re, reduced design",

@@ -115,18 +115,21 @@ def _weight(value, name, default, semidefinite):
     return matrix
 
 
-def actuated_loop(system, actuators, controller, name="loop"):
+def actuated_loop(system, actuators, controller, name="loop", disturbances=()):
     """Close `controller` around the actuated plant with `control.interconnect`.
 
     `controller` is any I/O system whose inputs are plant outputs (the
     state ``x`` names) and whose outputs include the actuator names. The
-    loop's outputs are ``x`` and the actuator forces ``F``.
+    loop's outputs are ``x`` and the actuator forces ``F``; its inputs the
+    disturbance generalized forces ``Q_<q>`` of the coordinates named in
+    `disturbances` (none by default).
     """
     _check_plant(system, actuators)
-    plant = actuators.to_statespace(system)
+    plant = actuators.to_statespace(system, disturbances=disturbances)
     outputs = [*system.state_names, *actuators.names]
-    return control.interconnect([plant, controller], inplist=[], outlist=outputs,
-                                outputs=outputs, name=name)
+    inputs = [f"Q_{q}" for q in disturbances]
+    return control.interconnect([plant, controller], inplist=inputs, inputs=inputs,
+                                outlist=outputs, outputs=outputs, name=name)
 
 
 def quadratic_cost(a, b, gain, state_weight, control_weight):
@@ -197,9 +200,34 @@ class ActuatedDesign:
     ``controller`` (plant signals to actuator forces).
     """
 
-    def closed_loop_on(self, system):
-        """The same controller closed around another plant (say, another spin rate)."""
-        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop")
+    def closed_loop_on(self, system, disturbances=()):
+        """The same controller closed around another plant (say, another spin
+        rate), optionally with disturbance inputs ``Q_<q>`` (`actuated_loop`)."""
+        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop",
+                             disturbances=disturbances)
+
+    def closed_loop_matrix_on(self, system):
+        """The state matrix of `closed_loop_on` (linear designs), without
+        `control.interconnect`: for sweeps over many plants.
+
+        State ``[x; controller state]``: ``[[A + B D_c S, B C_c], [B_c S, A_c]]``
+        with ``S`` selecting the controller's inputs from ``x``.
+        """
+        if not self.is_linear:
+            raise TypeError(f"{self.name} is not linear: it has no closed-loop matrix")
+        _check_plant(system, self.actuators)
+        a, _ = system.state_matrices("Q")
+        b = self.actuators.input_matrix(system)
+        controller = self.controller
+        if list(controller.output_labels) != list(self.actuators.names):
+            raise ValueError("the controller's outputs are not the actuators, in order")
+        select = np.eye(2 * system.n)[[system.state_names.index(name)
+                                       for name in controller.input_labels]]
+        a_c, b_c = np.asarray(controller.A), np.asarray(controller.B)
+        c_c, d_c = np.asarray(controller.C), np.asarray(controller.D)
+        if controller.nstates == 0:
+            return a + b @ d_c @ select
+        return np.block([[a + b @ d_c @ select, b @ c_c], [b_c @ select, a_c]])
 
     @cached_property
     def closed_loop(self):

@@ -139,20 +139,35 @@ class Actuators:
         self._check(modes.system)
         return modes.P[: self.n].T @ self.influence
 
-    def to_statespace(self, system, name="plant"):
+    def to_statespace(self, system, name="plant", disturbances=()):
         """The actuated plant ``x' = -M^{-1} G x + M^{-1} [B_q; 0] F``.
+
+        Parameters
+        ----------
+        system : GyroscopicSystem
+        name : str
+        disturbances : sequence of str
+            Coordinates that also receive a disturbance generalized force,
+            an extra input ``Q_<q>`` each.
 
         Returns
         -------
         control.StateSpace
-            Inputs: the actuator names; states and outputs ``x``, named
-            ``<q>_dot`` and ``<q>``.
+            Inputs: the actuator names (then the disturbances); states and
+            outputs ``x``, named ``<q>_dot`` and ``<q>``.
         """
-        a, _ = system.state_matrices("Q")
+        a, b_q = system.state_matrices("Q")
         b = self.input_matrix(system)
+        unknown = [q for q in disturbances if q not in system.coordinates]
+        if unknown or isinstance(disturbances, str):
+            raise ValueError(f"disturbances must name coordinates of the plant "
+                             f"({', '.join(system.coordinates)}); got {disturbances!r}")
+        columns = [system.coordinates.index(q) for q in disturbances]
+        b = np.hstack([b, b_q[:, columns]])
+        inputs = [*self.names, *(f"Q_{q}" for q in disturbances)]
         states = list(system.state_names)
-        return control.ss(a, b, np.eye(2 * system.n), np.zeros((2 * system.n, self.p)),
-                          states=states, inputs=list(self.names), outputs=states, name=name)
+        return control.ss(a, b, np.eye(2 * system.n), np.zeros((2 * system.n, b.shape[1])),
+                          states=states, inputs=inputs, outputs=states, name=name)
 
     def check_forces(self, forces):
         """Peak ``|F_j|`` over a history (p, N) divided by the limits."""

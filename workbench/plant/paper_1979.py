@@ -155,3 +155,64 @@ def parameters(spin_rate=SPIN_RATE):
         "a": a,
         "b": b,
     }
+
+
+#: Misprints and garbled equations of the print, found while reproducing it:
+#: (where, as printed, as implemented, how it was checked). docs/theory.md shows
+#: the same table (a test keeps the two equal).
+MISPRINTS = (
+    (
+        'Eq. (3)',
+        'garbled',
+        '`M = [[m, 0], [0, k]]`, `G = [[g, k], [-k, 0]]`',
+        '`M ẋ + G x = [Q; 0]` reproduces Eq. (1) (`test_statespace_reproduces_eq1`)',
+    ),
+    (
+        'Eq. (17)',
+        '`ω_dr = (1 − ζ_r²)^½ ω_r²`',
+        '`ω_dr = (1 − ζ_r²)^½ ω_r` (dimensionally; the poles of `[[0, ω], [−ω, −2ζω]]`)',
+        'poles of the interconnected loop (`test_proportional_loop_poles_and_the_damped_frequency`); the exact route against `expm`',
+    ),
+    (
+        'Eq. (63), last term',
+        '`+½ Ω² (C_R − A_R)(θ1² + θ2²)`',
+        'the kinetic energy carries `−½ Ω² (C_R − A_R)(θ1² + θ2²)`, as in Eqs. (57) and (60); only this sign gives the positive `k_θθ = Ω² (C_R − A_R)` of Eq. (67c)',
+        "Lagrange's equations of Eq. (60)",
+    ),
+    (
+        'Eq. (63)',
+        '`½ (m5 − a5²/C) ζ̇3²`',
+        '`ζ̇5²`',
+        'Eq. (67a)',
+    ),
+    (
+        'Eq. (67a)',
+        '`−a2 a3 / C` and `m5 − a3²/C`',
+        '`−a2 a5 / C` and `m5 − a5²/C` (with `a3 = 0` the printed entries would be trivial)',
+        "Table 1's nonzero (4, 7) entry",
+    ),
+    (
+        'Eq. (66)',
+        '`−m_ηζ`, `−g_ζθ`, `−k_θζ` in the lower blocks',
+        'the transposes `m_θζᵀ`, `g_θζᵀ = 0`, `k_θζᵀ = 0`',
+        'symmetry of m and k',
+    ),
+    (
+        'Table 1, (4, 7)',
+        '`0.000000000088`, sign illegible',
+        '`−8.8e-11` (`a2, a5 > 0`)',
+        'no frequency depends on the sign',
+    ),
+    (
+        'Sec. VII',
+        '`Λ1 = 2.00418`, `Λ3 = 5.54724` vs Table 1',
+        'refined within their rounding (above)',
+        '`test_refined_panel_frequencies_round_to_both_prints`',
+    ),
+    (
+        'Sec. VII',
+        'spin rate not printed',
+        'fitted: 6.279996 rad/s (≈ 6.28)',
+        '`test_paper_spin_rate_is_the_recorded_fit`',
+    ),
+)

@@ -1,0 +1,109 @@
+"""Frequency responses of the open and closed loops (python-control's).
+
+`frequency_responses` evaluates `control.frequency_response` on the
+interconnected systems: the actuated plant (from actuators and from
+disturbance generalized forces ``Q_<q>``) and each linear design's closed
+loop (`closed_loop_on(system, disturbances=...)`), from chosen inputs to
+chosen outputs. `bode_figure` plots the result with the modal frequencies
+marked.
+"""
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import pandas as pd
+
+from .._checks import read_only
+
+__all__ = ["FrequencyResult", "frequency_responses"]
+
+
+@dataclass(frozen=True, eq=False)
+class FrequencyResult:
+    """Frequency responses of several systems, one input to one output each.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (N,)
+        [rad/s].
+    responses : dict
+        ``(system name, input, output) -> complex ndarray (N,)``.
+    modal_frequencies : ndarray
+        The open-loop natural frequencies [rad/s], for marking.
+    """
+
+    omega: np.ndarray
+    responses: dict
+    modal_frequencies: np.ndarray
+
+    def magnitude(self, key):
+        return np.abs(self.responses[key])
+
+    def to_pandas(self):
+        """Tidy: omega, system, input, output, magnitude, phase [deg]."""
+        frames = []
+        for (name, source, target), values in self.responses.items():
+            frames.append(pd.DataFrame({
+                "omega [rad/s]": self.omega, "system": name, "input": source, "output": target,
+                "magnitude": np.abs(values), "phase [deg]": np.degrees(np.unwrap(np.angle(values))),
+            }))
+        return pd.concat(frames, ignore_index=True)
+
+
+def default_omega(frequencies, points=2000):
+    """A log grid from a fifth of the lowest to three times the highest mode."""
+    return np.geomspace(frequencies.min() / 5, frequencies.max() * 3, points)
+
+
+def _response(system, source, target, omega):
+    response = control.frequency_response(system[target, source], omega)
+    return np.asarray(response.complex).reshape(-1)
+
+
+def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, frequencies=None):
+    """python-control frequency responses of the open loop and closed loops.
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+    actuators : Actuators
+    pairs : sequence of (input, output)
+        Inputs: actuator names (open loop only) or ``Q_<q>`` disturbances;
+        outputs: state names ``<q>``, ``<q>_dot``.
+    designs : mapping or sequence
+        Linear designs through `actuators` (``name -> design`` or designs with
+        a ``name``); their closed loops get the disturbance inputs.
+    omega : array_like, optional
+        Frequencies [rad/s]; default `default_omega`.
+    frequencies : array_like, optional
+        The modal frequencies to mark (default: from the plant's eigenvalues).
+
+    Returns
+    -------
+    FrequencyResult
+    """
+    if frequencies is None:
+        eigenvalues = np.linalg.eigvals(system.state_matrices("Q")[0])
+        frequencies = np.sort(eigenvalues.imag[eigenvalues.imag > 0])
+    frequencies = np.asarray(frequencies, dtype=float)
+    omega = default_omega(frequencies) if omega is None else np.asarray(omega, dtype=float)
+    pairs = [tuple(pair) for pair in pairs]
+    disturbances = sorted({source[2:] for source, _ in pairs if source.startswith("Q_")})
+    open_loop = actuators.to_statespace(system, name="open_loop", disturbances=disturbances)
+    known_inputs, known_outputs = set(open_loop.input_labels), set(open_loop.output_labels)
+    for source, target in pairs:
+        if source not in known_inputs or target not in known_outputs:
+            raise ValueError(f"unknown input/output pair ({source!r}, {target!r}); inputs: "
+                             f"{', '.join(open_loop.input_labels)}; outputs: states of the plant")
+    responses = {("open loop", s, t): _response(open_loop, s, t, omega) for s, t in pairs}
+    items = designs.items() if hasattr(designs, "items") else ((d.name, d) for d in designs)
+    for name, design in items:
+        if not design.is_linear:
+            continue
+        loop = design.closed_loop_on(system, disturbances=disturbances)
+        for source, target in pairs:
+            if source.startswith("Q_"):
+                responses[(name, source, target)] = _response(loop, source, target, omega)
+    return FrequencyResult(omega=read_only(omega), responses=responses,
+                           modal_frequencies=read_only(frequencies))

@@ -1,0 +1,200 @@
+r"""State-space parameter loci: closed-loop eigenvalues as one parameter varies.
+
+python-control's `root_locus` handles a single-input single-output loop
+under a scalar gain. The loops here are multivariable, so `parameter_locus`
+takes any matrix function ``A(p)`` and follows its eigenvalues over a grid of
+``p``, keeping each branch continuous: the eigenvalues at each step are
+matched to the previous step's by the assignment of least total distance
+(`scipy.optimize.linear_sum_assignment`), never by sorting.
+
+Ready-made loci: the modal damping gain (`damping_gain_locus`), the observer
+gain scale ``B_0 -> kappa B_0`` (`observer_gain_locus`) and the spin rate
+(`spin_rate_locus`: for the open loop the Campbell diagram, for a closed
+loop a fixed design evaluated over ``Omega``).
+"""
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.optimize
+
+from .._checks import read_only
+from ..laws import ModalDamping, ObserverDesign
+
+__all__ = [
+    "LocusResult",
+    "siso_damping_check",
+    "damping_gain_locus",
+    "observer_gain_locus",
+    "parameter_locus",
+    "spin_rate_locus",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class LocusResult:
+    """Eigenvalue branches over a parameter grid (returned by the loci).
+
+    Attributes
+    ----------
+    parameter : str
+        What varies, with its unit (``"spin rate [rad/s]"``).
+    values : ndarray, shape (N,)
+        The grid.
+    branches : ndarray of complex, shape (N, k)
+        Column j is branch j, continuous in the parameter.
+    name : str
+        What the locus is of (``"open loop"``, a design's name).
+    """
+
+    parameter: str
+    values: np.ndarray
+    branches: np.ndarray
+    name: str = ""
+
+    @property
+    def start(self):
+        """The eigenvalues at the first parameter value."""
+        return self.branches[0]
+
+    def largest_jump(self):
+        """Largest step of any branch between neighbouring parameter values."""
+        return float(np.abs(np.diff(self.branches, axis=0)).max()) if self.values.size > 1 else 0.0
+
+    def to_pandas(self):
+        """Tidy: one row per parameter value and branch (re, im)."""
+        count, k = self.branches.shape
+        return pd.DataFrame({
+            self.parameter: np.repeat(self.values, k),
+            "branch": np.tile(np.arange(1, k + 1), count),
+            "re": self.branches.real.ravel(),
+            "im": self.branches.imag.ravel(),
+        })
+
+
+def _track(previous, current):
+    distance = np.abs(previous[:, None] - current[None, :])
+    _, order = scipy.optimize.linear_sum_assignment(distance)
+    return current[order]
+
+
+def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8):
+    """Eigenvalues of ``matrix(p)`` for p over `values`, branch by branch.
+
+    Parameters
+    ----------
+    matrix : callable
+        ``p -> A(p)``, a square array.
+    values : array_like, shape (N,)
+        Increasing (or decreasing) parameter values.
+    parameter, name : str
+        Labels for the result.
+    refine : int
+        Where a branch would jump by more than a tenth of the spread of the
+        eigenvalues between two grid values, the step is subdivided (up to
+        `refine` halvings) so that the matching follows the branches through
+        near-crossings.
+
+    Returns
+    -------
+    LocusResult
+    """
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
+        raise ValueError(f"values must be a 1-D array of finite numbers; got shape {values.shape}")
+    if values.size > 1 and not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
+        raise ValueError("values must be strictly monotonic")
+    first = np.linalg.eigvals(matrix(values[0]))
+    first = first[np.lexsort((first.real, first.imag))]
+    branches = [first]
+    spread = max(np.ptp(first.real) + np.ptp(first.imag), 1e-12)
+    for low, high in zip(values[:-1], values[1:]):
+        current = branches[-1]
+        steps = 1
+        while True:  # subdivide until every branch moves by a small amount
+            trial, ok = current, True
+            for fraction in np.linspace(0, 1, steps + 1)[1:]:
+                nxt = _track(trial, np.linalg.eigvals(matrix(low + fraction * (high - low))))
+                if np.abs(nxt - trial).max() > 0.1 * spread and steps < 2**refine:
+                    ok = False
+                    break
+                trial = nxt
+            if ok:
+                break
+            steps *= 2
+        branches.append(trial)
+    return LocusResult(parameter=parameter, values=read_only(values),
+                       branches=read_only(np.array(branches)), name=name)
+
+
+def damping_gain_locus(modes, rates, *, realization=None):
+    """Poles of modal proportional control as its rate ``2 zeta w`` varies.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+    rates : array_like
+        The rates ``2 zeta_r w_r`` [1/s], the same for every mode; 0 gives
+        the open loop.
+    realization : ModalRealization, optional
+        Realize the forces through its actuators (``w' = (A + Pi K_m) w``);
+        default the ideal modal forces (``A + K_m``, Eq. 17 per pair).
+    """
+    n = modes.n
+    projector = np.eye(2 * n) if realization is None else np.asarray(realization.projector)
+    a = modes.A
+    name = "modal damping" + ("" if realization is None else " through the actuators")
+    return parameter_locus(lambda c: a + projector @ ModalDamping(c).gain(n), rates,
+                           parameter="rate 2ζω [1/s]", name=name)
+
+
+def observer_gain_locus(observer, scales):
+    """Eigenvalues of ``A - kappa B_0 (C A)`` as the observer gain is scaled.
+
+    ``kappa = 0`` is the open loop, ``kappa = 1`` the designed ``A_0`` (Eq. 27a).
+    """
+    if not isinstance(observer, ObserverDesign):
+        raise TypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
+    a, gain = observer.modes.A, observer.B0 @ observer.C @ observer.modes.A
+    return parameter_locus(lambda kappa: a - kappa * gain, scales,
+                           parameter="observer gain scale κ", name="observer")
+
+
+def spin_rate_locus(system_at, spin_rates, design=None):
+    """Open-loop or closed-loop eigenvalues over the spin rate.
+
+    Parameters
+    ----------
+    system_at : callable
+        ``spin_rate -> GyroscopicSystem`` (for a design file:
+        ``design.system(spin_rate=...)``).
+    spin_rates : array_like
+        [rad/s].
+    design : linear design through actuators, optional
+        Its controller, fixed, closed around each plant
+        (`closed_loop_matrix_on`); None: the open loop, whose eigenvalues
+        ``+- i w_r(Omega)`` are the Campbell diagram.
+    """
+    if design is None:
+        return parameter_locus(lambda rate: system_at(rate).state_matrices("Q")[0], spin_rates,
+                               parameter="spin rate [rad/s]", name="open loop")
+    return parameter_locus(lambda rate: design.closed_loop_matrix_on(system_at(rate)),
+                           spin_rates, parameter="spin rate [rad/s]", name=design.name)
+
+
+def siso_damping_check(frequency, rates):
+    """One mode under modal damping, by both routes; returns the largest gap.
+
+    The pair ``[[0, w], [-w, -c]]`` is the SISO loop ``G(s) = s / (s^2 + w^2)``
+    under the gain c (characteristic polynomial ``s^2 + c s + w^2``), so
+    python-control's `root_locus_map` and `parameter_locus` must give the
+    same branches.
+    """
+    rates = np.asarray(rates, dtype=float)
+    reference = control.root_locus_map(control.tf([1.0, 0.0], [1.0, 0.0, frequency**2]), rates)
+    locus = parameter_locus(lambda c: np.array([[0.0, frequency], [-frequency, -c]]), rates)
+    gaps = [np.abs(np.sort_complex(a) - np.sort_complex(b)).max()
+            for a, b in zip(locus.branches, reference.loci)]
+    return float(max(gaps))
