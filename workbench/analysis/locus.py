@@ -5,7 +5,9 @@ under a scalar gain. The loops here are multivariable, so `parameter_locus`
 takes any matrix function ``A(p)`` and follows its eigenvalues over a grid of
 ``p``, keeping each branch continuous: the eigenvalues at each step are
 matched to the previous step's by the assignment of least total distance
-(`scipy.optimize.linear_sum_assignment`), never by sorting.
+(`scipy.optimize.linear_sum_assignment`) after a linear prediction from
+the two previous steps, so that branches pass straight through crossings
+instead of bouncing off them; never by sorting.
 
 Ready-made loci: the modal damping gain (`damping_gain_locus`), the observer
 gain scale ``B_0 -> kappa B_0`` (`observer_gain_locus`) and the spin rate
@@ -110,21 +112,26 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     first = first[np.lexsort((first.real, first.imag))]
     branches = [first]
     spread = max(np.ptp(first.real) + np.ptp(first.imag), 1e-12)
+    # the last accepted point (p, eigenvalues) and the one before, for the predictor
+    previous, before = (values[0], first), None
     for low, high in zip(values[:-1], values[1:]):
-        current = branches[-1]
         steps = 1
         while True:  # subdivide until every branch moves by a small amount
-            trial, ok = current, True
+            last, earlier, ok = previous, before, True
             for fraction in np.linspace(0, 1, steps + 1)[1:]:
-                nxt = _track(trial, np.linalg.eigvals(matrix(low + fraction * (high - low))))
-                if np.abs(nxt - trial).max() > 0.1 * spread and steps < 2**refine:
+                value = low + fraction * (high - low)
+                predicted = last[1] if earlier is None else last[1] + (last[1] - earlier[1]) * (
+                    (value - last[0]) / (last[0] - earlier[0]))
+                nxt = _track(predicted, np.linalg.eigvals(matrix(value)))
+                if np.abs(nxt - last[1]).max() > 0.1 * spread and steps < 2**refine:
                     ok = False
                     break
-                trial = nxt
+                last, earlier = (value, nxt), last
             if ok:
                 break
             steps *= 2
-        branches.append(trial)
+        previous, before = last, earlier
+        branches.append(last[1])
     return LocusResult(parameter=parameter, values=read_only(values),
                        branches=read_only(np.array(branches)), name=name)
 

@@ -104,8 +104,8 @@ def bode_figure(result, source, target):
             axes.axvline(frequency, color="gray", linestyle=":", linewidth=0.8,
                          label="modal frequencies" if number == 0 and axes is magnitude_axes
                          else None)
-    magnitude_axes.set_ylabel(f"|{target} / {source}| [{signal_label(target).split('[')[1]}"
-                              f" per force unit]")
+    unit = signal_label(target).split("[")[1].rstrip("]")
+    magnitude_axes.set_ylabel(f"|{target} / {source}| [{unit} per force unit]")
     phase_axes.set_ylabel("phase [deg]")
     phase_axes.set_xlabel("ω [rad/s]")
     magnitude_axes.set_title(f"Frequency response {source} → {target}")
