@@ -3,6 +3,7 @@ determinism, the atomic write and bad input."""
 
 import json
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -20,11 +21,27 @@ SECTIONS = ["The plant and its modes", "The designs", "Time responses", "Phase p
 
 
 @pytest.fixture(scope="module")
-def written(tmp_path_factory):
+def built(tmp_path_factory):
     folder = tmp_path_factory.mktemp("reports") / "report"
-    status = main(["report", str(PAPER_DESIGN), "--out", str(folder)])
-    assert status == 0
-    return folder
+    return folder, report_module.write_report(PAPER_DESIGN, folder)
+
+
+@pytest.fixture(scope="module")
+def written(built):
+    return built[0]
+
+
+def test_every_figure_has_units_a_legend_and_a_caption(built):
+    _, report = built
+    captions = {block[1]: block[2] for block in report.blocks if block[0] == "figure"}
+    assert set(captions) == set(report.figures)
+    for name, (figure, data) in report.figures.items():
+        assert captions[name] and len(data) > 0
+        for label in ("xlabel", "ylabel"):
+            given = [getattr(axes, f"get_{label}")() for axes in figure.axes]
+            given = [text for text in given if text]
+            assert given and all("[" in text for text in given), (name, label, given)
+        assert any(axes.get_legend() is not None for axes in figure.axes), name
 
 
 def test_structure_and_captions(written):
@@ -84,7 +101,7 @@ def test_same_design_same_numbers(written, tmp_path):
 
 def test_interrupted_run_leaves_the_earlier_report(written, tmp_path, monkeypatch):
     folder = tmp_path / "report"
-    report_module.write_report(PAPER_DESIGN, folder)
+    shutil.copytree(written, folder)
     before = _numbers(folder)
     stamp = (folder / "summary.json").stat().st_mtime_ns
     calls = []
@@ -104,26 +121,22 @@ def test_interrupted_run_leaves_the_earlier_report(written, tmp_path, monkeypatc
 
 
 def test_sigint_mid_run(tmp_path):
-    """A real interrupt of the command: the folder holds the earlier report,
-    whole, or the new one, whole; no staging folder is left."""
+    """The command as a user runs it, then a real interrupt of a second run:
+    the folder keeps the earlier report, whole; no staging folder is left."""
     folder = tmp_path / "report"
     command = [sys.executable, "-m", "workbench", "report", str(PAPER_DESIGN), "--out", str(folder)]
-    subprocess.run(command, check=True, capture_output=True)
+    finished = subprocess.run(command, check=True, capture_output=True, text=True)
+    assert "workbench report: comparison" in finished.stderr and "writing" in finished.stderr
+    assert "report written to" in finished.stdout  # progress on stderr, the result on stdout
     before = _numbers(folder)
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     time.sleep(2.5)
     process.send_signal(signal.SIGINT)
-    process.communicate(timeout=60)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err  # interrupted mid-run, not finished
+    assert b"interrupted" in err
     assert _numbers(folder) == before
     assert sorted(path.name for path in tmp_path.iterdir()) == ["report"]
-
-
-def test_progress_on_stderr(written, tmp_path, capsys):
-    status = main(["report", str(PAPER_DESIGN), "--out", str(tmp_path / "r")])
-    out, err = capsys.readouterr()
-    assert status == 0
-    assert "workbench report: comparison" in err and "writing" in err
-    assert "report written to" in out
 
 
 @pytest.mark.parametrize("case", ["missing parent", "a file", "foreign folder"])

@@ -288,6 +288,9 @@ def main(argv=None):
     except BrokenPipeError:  # the reader (head, less) stopped early: not an error
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the final flush
         return 0
+    except KeyboardInterrupt:
+        print("workbench: interrupted (nothing half-written)", file=sys.stderr)
+        return 130
     except WorkbenchError as error:
         message = " ".join(str(error).split())
         print(f"workbench: error: {message}", file=sys.stderr)
