@@ -17,7 +17,8 @@ from workbench import report as report_module
 from workbench.cli import main
 
 SECTIONS = ["The plant and its modes", "The designs", "Time responses", "Phase planes",
-            "Root loci", "Comparison", "Design cost", "The paper's misprints found on the way"]
+            "Frequency responses", "Root loci", "Comparison", "Design cost",
+            "The paper's misprints found on the way"]
 
 
 @pytest.fixture(scope="module")
@@ -166,3 +167,41 @@ def test_bad_design_file(tmp_path, capsys):
     _, err = capsys.readouterr()
     assert status == 2 and err.count("\n") == 1 and "actuators.T_theta1.limit" in err
     assert sorted(path.name for path in tmp_path.iterdir()) == ["bad.toml"]
+
+
+MATRICES_DESIGN = """name = "two_rotors"
+[plant]
+model = "matrices"
+m = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 2.0, 0.0], [0.0, 0.0, 0.0, 2.0]]
+g = [[0.0, 1.0, 0.0, 0.2], [-1.0, 0.0, 0.1, 0.0], [0.0, -0.1, 0.0, 0.5], [-0.2, 0.0, -0.5, 0.0]]
+k = [[4.0, 0.0, 0.5, 0.0], [0.0, 4.0, 0.0, 0.5], [0.5, 0.0, 9.0, 0.0], [0.0, 0.5, 0.0, 9.0]]
+[laws.p]
+kind = "modal_damping"
+rates = 0.4
+[laws.r]
+kind = "relay"
+gains = 0.05
+deadbands = 0.001
+[simulation]
+initial_state = [0.1, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0]
+duration = 10.0
+time_step = 0.01
+[actuators.u1]
+influence = { q1 = 1.0 }
+[actuators.u2]
+influence = { q3 = 1.0, q4 = 0.5 }
+[comparison]
+designed_modes = 1
+"""
+
+
+def test_report_of_a_matrices_plant_without_observer(tmp_path):
+    """No spin rate, no observer, two actuators for four coordinates: the
+    sections that need them are left out, the rest is there."""
+    file = tmp_path / "two_rotors.toml"
+    file.write_text(MATRICES_DESIGN)
+    report = report_module.build_report(file)
+    assert "campbell" not in report.figures and "locus_spin_rate" not in report.figures
+    assert {"bode_Q_q1_q1", "locus_damping", "phase_plane_1"} <= set(report.figures)
+    assert list(report.tables["comparison"].index) == ["modal_proportional", "modal_relay", "lqr",
+                                                       "pole_placement"]

@@ -126,6 +126,30 @@ def _phase_data(comparison, mode):
     return pd.concat(frames, ignore_index=True)
 
 
+def _findings(metrics, robustness):
+    """A few sentences read off the comparison table (no number typed in)."""
+    settled = metrics["settling time [s]"].replace(np.inf, np.nan).dropna()
+    sentences = []
+    if len(settled):
+        sentences.append(f"Fastest into the band: {settled.idxmin()} ({settled.min():.3g} s); "
+                         f"slowest: {settled.idxmax()} ({settled.max():.3g} s).")
+    never = list(metrics.index[np.isinf(metrics["settling time [s]"])])
+    if never:
+        sentences.append(f"Not settled within the horizon: {', '.join(never)}.")
+    sentences.append(f"Least fuel: {metrics['fuel'].idxmin()} ({metrics['fuel'].min():.3g}); "
+                     f"most: {metrics['fuel'].idxmax()} ({metrics['fuel'].max():.3g}).")
+    over = metrics.index[metrics["peak force / limit"] > 1]
+    sentences.append("Over the force limits: " + (", ".join(
+        f"{name} ({metrics.loc[name, 'peak force / limit']:.3g}×)" for name in over) or "none")
+        + ".")
+    if len(robustness):
+        worst = robustness.groupby("design")["max real part"].max()
+        unstable = worst[worst >= 0]
+        sentences.append("Unstable for some spin-rate error of the range: " + (", ".join(
+            f"{name} (max Re {value:+.3g})" for name, value in unstable.items()) or "none") + ".")
+    return " ".join(sentences)
+
+
 def build_report(design, progress=_progress):
     """Compute every analysis of the report for `design`.
 
@@ -154,8 +178,10 @@ def build_report(design, progress=_progress):
 
     report.heading("The plant and its modes")
     residuals = modes.residuals()
-    report.text(f"{modes.n} coordinates ({', '.join(system.coordinates)}); spin rate "
-                f"{design.spin_rate:.10g} rad/s. Modal analysis residuals: |PᵀMP − I| = "
+    spin = "no spin rate (a matrices plant)" if design.spin_rate is None else \
+        f"spin rate {design.spin_rate:.10g} rad/s"
+    report.text(f"{modes.n} coordinates ({', '.join(system.coordinates)}); {spin}. "
+                f"Modal analysis residuals: |PᵀMP − I| = "
                 f"{residuals.orthonormality:.1e}, |PᵀGP + A|/ω_max = {residuals.decoupling:.1e}.")
     report.table("modes", modes.to_pandas(), "Natural frequencies and the dominant coordinate of "
                  "each mode (energy shares).")
@@ -164,14 +190,14 @@ def build_report(design, progress=_progress):
     comparison = compare(design, modes)
     designs = comparison.designs
 
-    progress("spin-rate loci")
     nominal = design.spin_rate
-    spin_rates = np.linspace(0.25 * nominal, 2.0 * nominal, 141)
     system_at = lambda rate: design.system(spin_rate=rate)  # noqa: E731
-    campbell = spin_rate_locus(system_at, spin_rates)
-    report.figure("campbell", campbell_figure(campbell, nominal), campbell.to_pandas(),
-                  "Campbell diagram: the open-loop natural frequencies against the rotor spin "
-                  "rate; the dashed line is the design's spin rate.")
+    if nominal is not None:
+        progress("spin-rate loci")
+        campbell = spin_rate_locus(system_at, np.linspace(0.25 * nominal, 2.0 * nominal, 141))
+        report.figure("campbell", campbell_figure(campbell, nominal), campbell.to_pandas(),
+                      "Campbell diagram: the open-loop natural frequencies against the rotor "
+                      "spin rate; the dashed line is the design's spin rate.")
 
     report.heading("The designs")
     report.text(
@@ -224,13 +250,15 @@ def build_report(design, progress=_progress):
                           _phase_data(comparison, mode),
                           f"Phase plane of mode {mode} (ξ{mode}, η{mode}) for every design, the "
                           f"relay deadband ±{deadband:g} dotted and the relay switching points "
-                          "marked.")
+                          "marked (all switching points: data/switch_points.csv).")
             report.tables.setdefault("switch_points", points)
 
     progress("frequency responses")
-    pairs = [("Q_theta1", "theta1"), ("Q_zeta1", "zeta1"), (first, "zeta1")]
-    pairs = [(s, t) for s, t in pairs if (s[2:] if s.startswith("Q_") else t) in system.coordinates
-             or s in actuators.names]
+    report.heading("Frequency responses")
+    # a rigid coordinate and an elastic one (the paper's theta1 and zeta1)
+    rigid = system.coordinates[0]
+    elastic = next((q for q in system.coordinates if q.startswith("zeta")), system.coordinates[-1])
+    pairs = [(f"Q_{rigid}", rigid), (f"Q_{elastic}", elastic), (first, elastic)]
     bode = frequency_responses(system, actuators, pairs, designs=designs,
                                frequencies=modes.frequencies)
     bode_data = bode.to_pandas()
@@ -262,12 +290,13 @@ def build_report(design, progress=_progress):
         report.figure("locus_observer", locus_figure(scale, "Observer gain scale κ from 0 to 1"),
                       scale.to_pandas(), "Eigenvalues of A − κB0CA: κ = 0 the open loop (×), "
                       "κ = 1 the designed observer (○).")
-    closed = [spin_rate_locus(system_at, np.linspace(0.5 * nominal, 1.5 * nominal, 61),
-                              designs[name]) for name in ("modal_proportional", "lqr")]
-    report.figure("locus_spin_rate", locus_figure(closed, "Closed loops over the spin rate"),
-                  pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
-                  "Closed-loop poles of two fixed designs (designed at the nominal spin rate) as "
-                  "the plant's spin rate goes from 0.5 to 1.5 times nominal.")
+    if nominal is not None:
+        closed = [spin_rate_locus(system_at, np.linspace(0.5 * nominal, 1.5 * nominal, 61),
+                                  designs[name]) for name in ("modal_proportional", "lqr")]
+        report.figure("locus_spin_rate", locus_figure(closed, "Closed loops over the spin rate"),
+                      pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
+                      "Closed-loop poles of two fixed designs (designed at the nominal spin "
+                      "rate) as the plant's spin rate goes from 0.5 to 1.5 times nominal.")
     report.summary["siso_root_locus_gap"] = check
     report.summary["residuals"] = {"orthonormality": residuals.orthonormality,
                                    "decoupling": residuals.decoupling}
@@ -279,6 +308,7 @@ def build_report(design, progress=_progress):
                  f"{design.simulation.duration:g} s; settling into the band "
                  f"{design.comparison.band:g} on every mode's amplitude; energy ∫FᵀF dt, fuel "
                  "∫Σ|F_j| dt; spin-rate robustness and spillover columns as in docs/comparison.md.")
+    report.text(_findings(metrics, comparison.robustness))
     report.table("realization", comparison.realization,
                  "What the actuators make of a unit modal force Z_r on each mode (least squares): "
                  "lost share, the realized Y_r, Z_r and what lands on other modes.")
