@@ -19,7 +19,6 @@ from functools import cached_property
 
 import control
 import numpy as np
-import pandas as pd
 import scipy.linalg
 
 from .._checks import as_real_array, read_only
@@ -30,6 +29,7 @@ from .observer import (
     _check_poles,
     _listed_modes,
     _matched,
+    pole_table,
     sensor_matrix,
     unobservable_modes,
 )
@@ -175,19 +175,6 @@ def place(a, b, poles):
     return vt[:rank].T @ gain
 
 
-def _pole_table(requested, achieved):
-    frame = pd.DataFrame({"achieved re": achieved.real, "achieved im": achieved.imag},
-                         index=pd.RangeIndex(1, achieved.size + 1, name="pole"))
-    if requested is not None:
-        frame.insert(0, "requested im", requested.imag)
-        frame.insert(0, "requested re", requested.real)
-        frame["|error|"] = np.abs(achieved - requested)
-    magnitude = np.abs(achieved)
-    frame["natural frequency [rad/s]"] = magnitude
-    frame["damping ratio"] = -achieved.real / np.where(magnitude > 0, magnitude, 1.0)
-    return frame
-
-
 def _sorted_poles(poles):
     poles = np.asarray(poles, dtype=complex)
     return poles[np.lexsort((poles.imag, np.round(np.abs(poles.imag), 9)))]
@@ -290,7 +277,7 @@ class StateFeedbackDesign(ActuatedDesign):
 
     def pole_table(self):
         """Closed-loop poles (and the requested ones) as a `pandas.DataFrame`."""
-        return _pole_table(self.requested, self.poles)
+        return pole_table(self.requested, self.poles)
 
     def cost(self, x0, state_weight=None, control_weight=None):
         """``J = x_0^T P_K x_0`` on the given weights (default: the design's)."""
@@ -443,7 +430,7 @@ class CoupledObserverDesign:
         return float(np.abs(self.achieved - self.requested).max())
 
     def pole_table(self):
-        return _pole_table(self.requested, self.achieved)
+        return pole_table(self.requested, self.achieved)
 
 
 def design_coupled_observer(system, actuators, sensors, poles):
@@ -544,4 +531,4 @@ class ObserverBasedDesign(ActuatedDesign):
         return read_only(_matched(requested, self.closed_loop.poles()))
 
     def pole_table(self):
-        return _pole_table(None, self.poles)
+        return pole_table(None, self.poles)

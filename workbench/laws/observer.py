@@ -95,6 +95,21 @@ def unobservable_modes(modes, c):
     return blind
 
 
+def pole_table(requested, achieved):
+    """Poles as a `pandas.DataFrame`: requested (if given) and achieved re/im
+    columns, ``|error|``, natural frequency and damping ratio."""
+    frame = pd.DataFrame({"achieved re": achieved.real, "achieved im": achieved.imag},
+                         index=pd.RangeIndex(1, achieved.size + 1, name="pole"))
+    if requested is not None:
+        frame.insert(0, "requested im", requested.imag)
+        frame.insert(0, "requested re", requested.real)
+        frame["|error|"] = np.abs(achieved - requested)
+    magnitude = np.abs(achieved)
+    frame["natural frequency [rad/s]"] = magnitude
+    frame["damping ratio"] = -achieved.real / np.where(magnitude > 0, magnitude, 1.0)
+    return frame
+
+
 def _listed_modes(modes, groups):
     """``"mode 2 (3.31 rad/s); mode 5 (...), mode 6 (...)"`` for PBH groups."""
     return "; ".join(
@@ -207,20 +222,7 @@ class ObserverDesign:
         Real and imaginary parts in columns of their own, so that the table
         renders as Markdown (``.to_markdown()``), HTML or CSV unchanged.
         """
-        achieved = self.achieved
-        magnitude = np.abs(achieved)
-        return pd.DataFrame(
-            {
-                "requested re": self.requested.real,
-                "requested im": self.requested.imag,
-                "achieved re": achieved.real,
-                "achieved im": achieved.imag,
-                "|error|": np.abs(achieved - self.requested),
-                "natural frequency [rad/s]": magnitude,
-                "damping ratio": -achieved.real / np.where(magnitude > 0, magnitude, 1.0),
-            },
-            index=pd.RangeIndex(1, achieved.size + 1, name="pole"),
-        )
+        return pole_table(self.requested, self.achieved)
 
     def to_statespace(self, dt=None, name="observer"):
         """The observer of Eq. (24) as a `control.StateSpace`.

@@ -26,9 +26,9 @@ import scipy.linalg
 from .._checks import read_only
 from ..errors import DimensionError
 from ..plant import Actuators, ModalBasis
-from .coupled import ActuatedDesign, _check_controllable, _pole_table, _sorted_poles
+from .coupled import ActuatedDesign, _check_controllable, _sorted_poles
 from .modal import ModalDamping, RelayControl, modal_force_names
-from .observer import ObserverDesign, _matched
+from .observer import ObserverDesign, _matched, pole_table
 
 __all__ = ["ModalRealization", "realization_table", "realize"]
 
@@ -282,7 +282,7 @@ class ModalRealization(ActuatedDesign):
     def pole_table(self):
         """Intended and obtained closed-loop poles as a `pandas.DataFrame`."""
         full = self.designed_modes == self.modes.n
-        return _pole_table(self.intended_poles if full else None, self.poles)
+        return pole_table(self.intended_poles if full else None, self.poles)
 
 
 def realize(modes, actuators, law, *, observer=None, designed_modes=None):
