@@ -139,6 +139,7 @@ def test_compare_needs_actuators(tmp_path, capsys):
         ("limit = 0.5", "limit = -0.5"),
         ("designed_modes = 5", "designed_modes = 9"),
         ("control_weight = 1.0 ", "control_weight = [1.0, 2.0] "),
+        ("designed_modes = 5 ", "designed_modes = 5\nsample_time = 0.004 "),
     ],
 )
 def test_bad_actuator_and_comparison_tables(tmp_path, replace, message):

@@ -2,6 +2,7 @@
 determinism, the atomic write and bad input."""
 
 import json
+import os
 import re
 import shutil
 import signal
@@ -205,3 +206,54 @@ def test_report_of_a_matrices_plant_without_observer(tmp_path):
     assert {"bode_Q_q1_q1", "locus_damping", "phase_plane_1"} <= set(report.figures)
     assert list(report.tables["comparison"].index) == ["modal_proportional", "modal_relay", "lqr",
                                                        "pole_placement"]
+
+
+def test_failed_swap_puts_the_earlier_report_back(written, tmp_path, monkeypatch):
+    """An error at the last rename (after the earlier report was moved
+    aside) restores it."""
+    folder = tmp_path / "report"
+    shutil.copytree(written, folder)
+    before = _numbers(folder)
+    real_replace = report_module.os.replace
+    calls = []
+
+    def failing(source, target):
+        calls.append(source)
+        if len(calls) == 2:  # staging -> out
+            raise KeyboardInterrupt
+        return real_replace(source, target)
+
+    monkeypatch.setattr(report_module.os, "replace", failing)
+    monkeypatch.setattr(report_module, "build_report", lambda design, progress: _tiny_report())
+    with pytest.raises(KeyboardInterrupt):
+        report_module.write_report(PAPER_DESIGN, folder)
+    assert _numbers(folder) == before
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["report"]
+
+
+def _tiny_report():
+    tiny = report_module.Report(title="tiny")
+    tiny.text("nothing")
+    return tiny
+
+
+@pytest.mark.parametrize("name", [".", ".."])
+def test_out_must_name_a_folder(tmp_path, monkeypatch, name):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(report_module.ReportError, match="name the report folder itself"):
+        report_module.write_report(PAPER_DESIGN, name)
+
+
+def test_out_symlink_refused(tmp_path):
+    (tmp_path / "target").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "target")
+    with pytest.raises(report_module.ReportError, match="symbolic link"):
+        report_module.write_report(PAPER_DESIGN, tmp_path / "link")
+
+
+def test_report_folder_has_the_umask_mode(tmp_path, monkeypatch):
+    monkeypatch.setattr(report_module, "build_report", lambda design, progress: _tiny_report())
+    report_module.write_report(PAPER_DESIGN, tmp_path / "r")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (tmp_path / "r").stat().st_mode & 0o777 == 0o777 & ~umask

@@ -501,7 +501,7 @@ def _actuators(reader, table, system):
         raise reader.error("actuators", str(error)) from None
 
 
-def _comparison(reader, table, n, actuators):
+def _comparison(reader, table, n, actuators, simulation):
     reader.table(table, "comparison", optional=("band", "state_weight", "control_weight",
                                                 "spin_rate_errors", "designed_modes", "sample_time"))
     spec = ComparisonSpec()
@@ -529,6 +529,12 @@ def _comparison(reader, table, n, actuators):
         designed = value
     sample_time = reader.number(table.get("sample_time", spec.sample_time),
                                 "comparison.sample_time", positive=True)
+    if simulation is not None:
+        ratio = simulation.time_step / sample_time
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise reader.error("comparison.sample_time",
+                               f"expected a whole fraction of simulation.time_step "
+                               f"({simulation.time_step:g} s); got {sample_time:g}")
     return ComparisonSpec(band=band, state_weight=state_weight, control_weight=control_weight,
                           spin_rate_errors=errors, designed_modes=designed,
                           sample_time=sample_time)
@@ -605,7 +611,8 @@ def load_design(path):
     observer = _observer(reader, data["observer"], system.coordinates) if "observer" in data \
         else None
     actuators = _actuators(reader, data["actuators"], system) if "actuators" in data else None
-    comparison = _comparison(reader, data["comparison"], n, actuators) if "comparison" in data \
+    comparison = _comparison(reader, data["comparison"], n, actuators,
+                                                simulation) if "comparison" in data \
         else None
     return Design(name=name, description=description, plant=plant, calibration=calibration,
                   laws=laws, simulation=simulation, observer=observer, actuators=actuators,

@@ -437,11 +437,7 @@ def write_report(design, out, progress=_progress):
         If the design cannot be used.
     """
     out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ReportError(f"--out {out}: exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists():
-        raise ReportError(f"--out {out}: the folder holds other files; choose a new or empty "
-                          "folder (or an earlier report)")
+    _check_out(out)
     parent = out.absolute().parent
     try:
         staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.new-"))
@@ -451,17 +447,61 @@ def write_report(design, out, progress=_progress):
     try:
         report = build_report(design, progress)
         _write_folder(report, staging, progress)
-        if out.exists():
-            retired = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.old-"))
-            os.replace(out, retired / "report")
-            os.replace(staging, out)
-            shutil.rmtree(retired, ignore_errors=True)
-        else:
-            os.replace(staging, out)
+        _publishable(staging)
+        _check_out(out)  # it may have changed during the build
+        _swap(staging, out, parent)
     except OSError as error:
-        shutil.rmtree(staging, ignore_errors=True)
         raise ReportError(f"--out {out}: {error.strerror or error}") from None
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)  # gone already if swapped in
     return report
+
+
+def _check_out(out):
+    """Refuse an `out` that a report must not replace."""
+    if out.name in ("", ".", ".."):
+        raise ReportError(f"--out {out}: name the report folder itself (not . or ..)")
+    if out.is_symlink():
+        raise ReportError(f"--out {out}: is a symbolic link; give the folder itself")
+    if out.exists() and not out.is_dir():
+        raise ReportError(f"--out {out}: exists and is not a folder")
+    if out.is_dir():
+        try:
+            foreign = any(out.iterdir()) and not (out / MARKER).exists()
+        except OSError as error:
+            raise ReportError(f"--out {out}: cannot read it: {error.strerror or error}") from None
+        if foreign:
+            raise ReportError(f"--out {out}: the folder holds other files; choose a new or "
+                              "empty folder (or an earlier report)")
+
+
+def _publishable(folder):
+    """mkdtemp makes private folders (0700); give the report the umask's mode."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(folder, 0o777 & ~umask)
+
+
+def _swap(staging, out, parent):
+    """Put `staging` at `out`; an earlier report there is retired only after.
+
+    If the second rename fails (or is interrupted), the earlier report is
+    moved back, so `out` holds the earlier report or the new one, whole.
+    """
+    if not out.exists():
+        os.replace(staging, out)
+        return
+    retired = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.old-"))
+    try:
+        os.replace(out, retired / "report")
+    except BaseException:
+        shutil.rmtree(retired, ignore_errors=True)
+        raise
+    try:
+        os.replace(staging, out)
+    except BaseException:
+        # put the earlier report back; should even that fail, it stays in `retired`
+        os.replace(retired / "report", out)
+        shutil.rmtree(retired, ignore_errors=True)
+        raise
+    shutil.rmtree(retired, ignore_errors=True)

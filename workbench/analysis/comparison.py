@@ -173,7 +173,11 @@ def _respond(item, modes, x0, timepts, sample_time):
         energy = trapezoid((forces**2).sum(axis=0), timepts)
         fuel = trapezoid(np.abs(forces).sum(axis=0), timepts)
     else:
-        every = int(round((timepts[1] - timepts[0]) / sample_time))
+        ratio = (timepts[1] - timepts[0]) / sample_time
+        every = int(round(ratio))
+        if every < 1 or abs(ratio - every) > 1e-9 * ratio:
+            raise ValueError(f"sample_time ({sample_time:g} s) must divide the output step "
+                             f"({timepts[1] - timepts[0]:g} s) a whole number of times")
         steps = (timepts.size - 1) * every
         fine_x, fine_forces, fine_seen = item.sampled_response(x0, sample_time, steps)
         fine_time = np.arange(steps + 1) * sample_time
@@ -300,6 +304,7 @@ def _reduced_study(design, modes, actuators, spec):
     for name, gain in gains.items():
         filtered = np.linalg.eigvals(a - b @ gain @ p_r.T @ system.M)
         row = {"design": name, "designed modes": r,
+               "max Re, designed modes": float(np.linalg.eigvals(a_r - b_r @ gain).real.max()),
                "max Re, reduced design": float(filtered.real.max()),
                "max Re, reduced design + reduced observer": np.nan}
         if observer_gain is not None:
@@ -411,7 +416,7 @@ def compare(design, modes=None):
                                        "max real part": float(poles.real.max())})
     robustness = pd.DataFrame(robustness, columns=["design", "spin rate error", "max real part"])
 
-    columns = ["design", "designed modes", "max Re, reduced design",
+    columns = ["design", "designed modes", "max Re, designed modes", "max Re, reduced design",
                "max Re, reduced design + reduced observer"]
     reduced = pd.DataFrame(columns=columns)
     if spec.designed_modes is not None and spec.designed_modes < modes.n:

@@ -7,7 +7,9 @@ takes any matrix function ``A(p)`` and follows its eigenvalues over a grid of
 matched to the previous step's by the assignment of least total distance
 (`scipy.optimize.linear_sum_assignment`) after a linear prediction from
 the two previous steps, so that branches pass straight through crossings
-instead of bouncing off them; never by sorting.
+instead of bouncing off them; never by sorting. (An avoided crossing
+narrower than about one grid step is followed as a crossing: refine the
+grid where branches come close.)
 
 Ready-made loci: the modal damping gain (`damping_gain_locus`), the observer
 gain scale ``B_0 -> kappa B_0`` (`observer_gain_locus`) and the spin rate
@@ -15,6 +17,7 @@ gain scale ``B_0 -> kappa B_0`` (`observer_gain_locus`) and the spin rate
 loop a fixed design evaluated over ``Omega``).
 """
 
+import warnings
 from dataclasses import dataclass
 
 import control
@@ -123,9 +126,14 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
                 predicted = last[1] if earlier is None else last[1] + (last[1] - earlier[1]) * (
                     (value - last[0]) / (last[0] - earlier[0]))
                 nxt = _track(predicted, np.linalg.eigvals(matrix(value)))
-                if np.abs(nxt - last[1]).max() > 0.1 * spread and steps < 2**refine:
-                    ok = False
-                    break
+                if np.abs(nxt - last[1]).max() > 0.1 * spread:
+                    if steps < 2**refine:
+                        ok = False
+                        break
+                    warnings.warn(f"parameter_locus: a branch jumps by "
+                                  f"{np.abs(nxt - last[1]).max():.3g} near {value:g} even "
+                                  f"after {refine} halvings; use a finer grid there",
+                                  stacklevel=2)
                 last, earlier = (value, nxt), last
             if ok:
                 break
