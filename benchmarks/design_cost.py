@@ -10,7 +10,8 @@ coordinate and a velocity sensor on every coordinate. Timed in one run:
   state feedback (at the modal law's poles) plus `control.place` for a coupled
   observer (at the modal observer's poles).
 
-`control.place` (YT) runs in a child process with a time budget: beyond
+Quick timings are the best of three runs. `control.place` (YT) runs in a
+child process with a time budget: beyond
 some order it does not finish in minutes, and the table says so instead of
 waiting. Run: ``python benchmarks/design_cost.py [--budget SECONDS]``.
 """
@@ -68,9 +69,18 @@ def main():
     for n in args.orders:
         system = random_system(n)
         actuators = Actuators([f"u{i}" for i in range(n)], np.eye(n))
-        gains_time, observer_time, observer_error, modes, law = time_modal_route(system, actuators)
+        # best of three for the quick ones: single short timings are noisy
+        runs = [time_modal_route(system, actuators)]
+        while len(runs) < 3 and sum(runs[-1][:2]) < 2.0:
+            runs.append(time_modal_route(system, actuators))
+        gains_time = min(run[0] for run in runs)
+        observer_time = min(run[1] for run in runs)
+        _, _, observer_error, modes, law = runs[0]
         modal_time = gains_time + observer_time
-        lqr_time = time_lqr(system, actuators)
+        lqr_times = [time_lqr(system, actuators)]
+        while len(lqr_times) < 3 and lqr_times[-1] < 2.0:
+            lqr_times.append(time_lqr(system, actuators))
+        lqr_time = min(lqr_times)
         a, _ = system.state_matrices("Q")
         b = actuators.input_matrix(system)
         if place_gave_up:
