@@ -152,3 +152,22 @@ def test_figures_have_labels_and_legends(paper):
             assert given and all("[" in text and text.count("[") == text.count("]")
                                  for text in given), labels
         assert any(axes.get_legend() is not None for axes in figure.axes)
+
+
+def test_closed_loop_from_an_actuator_is_the_input_sensitivity(paper):
+    """From a disturbance d added at actuator j: (jw - A_cl)^-1 B e_j for the
+    loop state, compared with python-control's response of the interconnection."""
+    design, modes = paper
+    comparison = compare(design)
+    item = comparison.designs["pole_placement"]
+    source = design.actuators.names[0]
+    omega = np.array([0.7, 3.0])
+    result = frequency_responses(modes.system, design.actuators, [(source, "zeta1")],
+                                 designs={"pole_placement": item}, omega=omega,
+                                 frequencies=modes.frequencies)
+    a = item.closed_loop_matrix_on(modes.system)
+    b = design.actuators.input_matrix(modes.system)[:, [0]]
+    c = np.eye(16)[[10]]  # zeta1
+    direct = [(c @ np.linalg.solve(1j * w * np.eye(16) - a, b)).item() for w in omega]
+    np.testing.assert_allclose(result.responses[("pole_placement", source, "zeta1")], direct,
+                               rtol=1e-9)

@@ -264,10 +264,11 @@ def build_report(design, progress=_progress):
     bode_data = bode.to_pandas()
     for source, target in pairs:
         chosen = bode_data[(bode_data["input"] == source) & (bode_data["output"] == target)]
-        closed = " and every linear closed loop" if source.startswith("Q_") else ""
+        closed = "" if source.startswith("Q_") else \
+            " (closed loops: a disturbance added at the actuator)"
         report.figure(f"bode_{source}_{target}", bode_figure(bode, source, target), chosen,
-                      f"Frequency response from {source} to {target}: the open loop{closed}; "
-                      "modal frequencies dotted.")
+                      f"Frequency response from {source} to {target}: the open loop and every "
+                      f"linear closed loop{closed}; modal frequencies dotted.")
 
     progress("root loci")
     report.heading("Root loci")

@@ -3,8 +3,9 @@
 `frequency_responses` evaluates `control.frequency_response` on the
 interconnected systems: the actuated plant (from actuators and from
 disturbance generalized forces ``Q_<q>``) and each linear design's closed
-loop (`closed_loop_on(system, disturbances=...)`), from chosen inputs to
-chosen outputs. `bode_figure` plots the result with the modal frequencies
+loop (`closed_loop_on(system, disturbances=..., input_disturbances=...)`:
+from the ``Q_<q>`` and from disturbances ``d_<actuator>`` added at the
+actuators), from chosen inputs to chosen outputs. `bode_figure` plots the result with the modal frequencies
 marked.
 """
 
@@ -69,8 +70,9 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
     system : GyroscopicSystem
     actuators : Actuators
     pairs : sequence of (input, output)
-        Inputs: actuator names (open loop only) or ``Q_<q>`` disturbances;
-        outputs: state names ``<q>``, ``<q>_dot``.
+        Inputs: actuator names or ``Q_<q>`` disturbances; outputs: state
+        names ``<q>``, ``<q>_dot``. From an actuator, the closed loops
+        respond to a disturbance ``d_<actuator>`` added at that actuator.
     designs : mapping or sequence
         Linear designs through `actuators` (``name -> design`` or designs with
         a ``name``); their closed loops get the disturbance inputs.
@@ -98,12 +100,15 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
                              f"{', '.join(open_loop.input_labels)}; outputs: states of the plant")
     responses = {("open loop", s, t): _response(open_loop, s, t, omega) for s, t in pairs}
     items = designs.items() if hasattr(designs, "items") else ((d.name, d) for d in designs)
+    at_actuators = any(source in actuators.names for source, _ in pairs)
     for name, design in items:
         if not design.is_linear:
             continue
-        loop = design.closed_loop_on(system, disturbances=disturbances)
+        loop = design.closed_loop_on(system, disturbances=disturbances,
+                                     input_disturbances=at_actuators)
         for source, target in pairs:
-            if source.startswith("Q_"):
-                responses[(name, source, target)] = _response(loop, source, target, omega)
+            # from an actuator, in closed loop: a disturbance added at that actuator
+            closed_source = source if source.startswith("Q_") else f"d_{source}"
+            responses[(name, source, target)] = _response(loop, closed_source, target, omega)
     return FrequencyResult(omega=read_only(omega), responses=responses,
                            modal_frequencies=read_only(frequencies))

@@ -115,19 +115,24 @@ def _weight(value, name, default, semidefinite):
     return matrix
 
 
-def actuated_loop(system, actuators, controller, name="loop", disturbances=()):
+def actuated_loop(system, actuators, controller, name="loop", disturbances=(),
+                  input_disturbances=False):
     """Close `controller` around the actuated plant with `control.interconnect`.
 
     `controller` is any I/O system whose inputs are plant outputs (the
     state ``x`` names) and whose outputs include the actuator names. The
     loop's outputs are ``x`` and the actuator forces ``F``; its inputs the
     disturbance generalized forces ``Q_<q>`` of the coordinates named in
-    `disturbances` (none by default).
+    `disturbances` (none by default) and, with `input_disturbances`, the
+    disturbances ``d_<actuator>`` added at the actuators.
     """
     _check_plant(system, actuators)
-    plant = actuators.to_statespace(system, disturbances=disturbances)
+    plant = actuators.to_statespace(system, disturbances=disturbances,
+                                    input_disturbances=input_disturbances)
     outputs = [*system.state_names, *actuators.names]
     inputs = [f"Q_{q}" for q in disturbances]
+    if input_disturbances:
+        inputs += [f"d_{name}" for name in actuators.names]
     return control.interconnect([plant, controller], inplist=inputs, inputs=inputs,
                                 outlist=outputs, outputs=outputs, name=name)
 
@@ -187,11 +192,12 @@ class ActuatedDesign:
     ``controller`` (plant signals to actuator forces).
     """
 
-    def closed_loop_on(self, system, disturbances=()):
+    def closed_loop_on(self, system, disturbances=(), input_disturbances=False):
         """The same controller closed around another plant (say, another spin
-        rate), optionally with disturbance inputs ``Q_<q>`` (`actuated_loop`)."""
+        rate), optionally with disturbance inputs ``Q_<q>`` and ``d_<actuator>``
+        (`actuated_loop`)."""
         return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop",
-                             disturbances=disturbances)
+                             disturbances=disturbances, input_disturbances=input_disturbances)
 
     def closed_loop_matrix_on(self, system):
         """The state matrix of `closed_loop_on` (linear designs), without

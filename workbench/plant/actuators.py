@@ -139,7 +139,7 @@ class Actuators:
         self._check(modes.system)
         return modes.P[: self.n].T @ self.influence
 
-    def to_statespace(self, system, name="plant", disturbances=()):
+    def to_statespace(self, system, name="plant", disturbances=(), input_disturbances=False):
         """The actuated plant ``x' = -M^{-1} G x + M^{-1} [B_q; 0] F``.
 
         Parameters
@@ -149,6 +149,10 @@ class Actuators:
         disturbances : sequence of str
             Coordinates that also receive a disturbance generalized force,
             an extra input ``Q_<q>`` each.
+        input_disturbances : bool
+            Also an input ``d_<actuator>`` per actuator, added to its force
+            (a disturbance at the actuator; in a closed loop the controller
+            does not see it).
 
         Returns
         -------
@@ -163,8 +167,11 @@ class Actuators:
             raise ValueError(f"disturbances must name coordinates of the plant "
                              f"({', '.join(system.coordinates)}); got {disturbances!r}")
         columns = [system.coordinates.index(q) for q in disturbances]
-        b = np.hstack([b, b_q[:, columns]])
         inputs = [*self.names, *(f"Q_{q}" for q in disturbances)]
+        b = np.hstack([b, b_q[:, columns]])
+        if input_disturbances:
+            b = np.hstack([b, self.input_matrix(system)])
+            inputs += [f"d_{name}" for name in self.names]
         states = list(system.state_names)
         return control.ss(a, b, np.eye(2 * system.n), np.zeros((2 * system.n, b.shape[1])),
                           states=states, inputs=inputs, outputs=states, name=name)
