@@ -19,7 +19,7 @@ import numpy as np
 
 from ._checks import as_vector
 from .laws import ModalDamping, ObserverDesign, RelayControl
-from .laws.modal import modal_force_names
+from .laws.modal import modal_force_names, static_gain
 from .plant import ModalBasis
 
 __all__ = ["ClosedLoop", "closed_loop"]
@@ -101,12 +101,6 @@ def _modal_plant(modes, dt=None):
     return plant if dt is None else control.c2d(plant, dt, method="zoh", **names)
 
 
-def _static(gain, inputs, outputs, name):
-    """A static gain, of no fixed timebase (it joins continuous and sampled loops)."""
-    return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name,
-                      dt=None)
-
-
 def _rate_sensors(modes, observer, plant):
     """``z' = C w'`` of Eq. (23), from the plant's state and input.
 
@@ -122,7 +116,7 @@ def _rate_sensors(modes, observer, plant):
     else:
         gain = np.hstack([-(c @ modes.P.T @ system.G), c @ modes.P.T])
         inputs = [*system.state_names, *system.generalized_input_names]
-    return _static(gain, inputs, observer.rate_names, "rate_sensors")
+    return static_gain(gain, inputs, observer.rate_names, "rate_sensors")
 
 
 def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
@@ -184,8 +178,8 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     forces = modal_force_names(n)
     suffix = "" if observer is None else "_hat"
     if law is None:
-        law_system = _static(np.zeros((2 * n, 2 * n)),
-                             [f"{s}{suffix}" for s in modes.state_names], forces, "law")
+        law_system = static_gain(np.zeros((2 * n, 2 * n)),
+                                 [f"{s}{suffix}" for s in modes.state_names], forces, "law")
     elif isinstance(law, ModalDamping):
         law_system = law.to_system(n, suffix=suffix)
     else:
@@ -196,9 +190,9 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
         big_m_p = system.M @ modes.P
         blocks = [
             system.to_statespace(inputs="U"),
-            _static(big_m_p.T, system.state_names, modes.state_names, "sensor"),
+            static_gain(big_m_p.T, system.state_names, modes.state_names, "sensor"),
             law_system,
-            _static(big_m_p, forces, system.generalized_input_names, "actuator"),
+            static_gain(big_m_p, forces, system.generalized_input_names, "actuator"),
         ]
     outputs = [*modes.state_names, *system.state_names, *forces]
     if observer is not None:

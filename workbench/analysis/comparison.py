@@ -38,6 +38,7 @@ from ..laws import (
     realization_table,
     realize,
 )
+from ..laws.coupled import _weight
 
 __all__ = ["Comparison", "Response", "compare", "comparison_designs"]
 
@@ -220,6 +221,7 @@ def _settling_time(time_points, w, band):
 
 def _metrics(response, fine, actuators, band):
     peaks = np.abs(fine["fine forces"]).max(axis=1)
+    over_limits = actuators.check_forces(fine["fine forces"])
     amplitude = np.hypot(fine["fine w"][0::2], fine["fine w"][1::2])
     return {
         "settling time [s]": _settling_time(fine["fine time"], fine["fine w"], band),
@@ -228,7 +230,7 @@ def _metrics(response, fine, actuators, band):
         "control energy": fine["energy"],
         "fuel": fine["fuel"],
         "peak force": float(peaks.max()),
-        "peak force / limit": float((peaks / actuators.limits).max()),
+        "peak force / limit": float(over_limits.max()),
         "switches": response.switches,
     }
 
@@ -266,13 +268,14 @@ def _reduced_gains(modes, actuators, designed, spec, proportional):
     """
     a_r = modes.A[: 2 * designed, : 2 * designed]
     b_r = actuators.modal_influence(modes)[: 2 * designed]
-    r_weight = np.asarray(spec.control_weight, dtype=float)
-    r_weight = np.diag(r_weight) if r_weight.ndim else r_weight * np.eye(actuators.p)
+    r_weight = _weight(spec.control_weight, "control_weight", np.eye(actuators.p),
+                       semidefinite=False)
     lqr_gain, _, _ = control.lqr(a_r, b_r, spec.state_weight * np.eye(2 * designed), r_weight)
-    law_gain = proportional.gain(modes.n)[: 2 * designed, : 2 * designed]
-    poles = proportional.poles(modes.frequencies)[: 2 * designed]
+    realized = realize(modes, actuators, proportional, designed_modes=designed)
+    reduced = slice(0, 2 * designed)
+    poles = proportional.poles(modes.frequencies)[reduced]
     return a_r, b_r, {
-        "modal_proportional": -np.linalg.pinv(b_r) @ law_gain,
+        "modal_proportional": -realized.allocation[:, reduced] @ realized.modal_gain[reduced, reduced],
         "lqr": np.asarray(lqr_gain),
         "pole_placement": place(a_r, b_r, poles),
     }

@@ -24,6 +24,7 @@ import scipy.linalg
 from .._checks import as_real_array, read_only
 from ..errors import DimensionError, NotPositiveDefiniteError, NotSymmetricError, WorkbenchError
 from ..plant import Actuators, GyroscopicSystem, modal_analysis
+from .modal import static_gain
 from .observer import (
     _check_observable,
     _check_poles,
@@ -116,7 +117,7 @@ def _weight(value, name, default, semidefinite):
 
 
 def actuated_loop(system, actuators, controller, name="loop", disturbances=(),
-                  input_disturbances=False):
+                  input_disturbances=False, dt=None):
     """Close `controller` around the actuated plant with `control.interconnect`.
 
     `controller` is any I/O system whose inputs are plant outputs (the
@@ -124,11 +125,16 @@ def actuated_loop(system, actuators, controller, name="loop", disturbances=(),
     loop's outputs are ``x`` and the actuator forces ``F``; its inputs the
     disturbance generalized forces ``Q_<q>`` of the coordinates named in
     `disturbances` (none by default) and, with `input_disturbances`, the
-    disturbances ``d_<actuator>`` added at the actuators.
+    disturbances ``d_<actuator>`` added at the actuators. With `dt` the
+    plant is python-control's exact zero-order-hold discretization (a
+    sampled-data loop; the controller must be discrete or static).
     """
     _check_plant(system, actuators)
     plant = actuators.to_statespace(system, disturbances=disturbances,
                                     input_disturbances=input_disturbances)
+    if dt is not None:
+        plant = control.c2d(plant, dt, method="zoh", name="plant", inputs=plant.input_labels,
+                            outputs=plant.output_labels, states=plant.state_labels)
     outputs = [*system.state_names, *actuators.names]
     inputs = [f"Q_{q}" for q in disturbances]
     if input_disturbances:
@@ -265,19 +271,13 @@ class StateFeedbackDesign(ActuatedDesign):
     @cached_property
     def controller(self):
         """The static gain ``x -> F = -K x`` as a `control.StateSpace`."""
-        return control.ss([], [], [], -np.asarray(self.gain), inputs=list(self.system.state_names),
-                          outputs=list(self.actuators.names), name="controller")
-
-    def closed_loop_matrix(self, system=None):
-        """``A - B K`` for the design's plant or another one."""
-        system = self.system if system is None else system
-        a, _ = system.state_matrices("Q")
-        return a - self.actuators.input_matrix(system) @ self.gain
+        return static_gain(-np.asarray(self.gain), self.system.state_names, self.actuators.names,
+                           "controller")
 
     @cached_property
     def poles(self):
         """Closed-loop poles, ``eig(A - B K)``, paired with `requested` if given."""
-        poles = np.linalg.eigvals(self.closed_loop_matrix())
+        poles = np.linalg.eigvals(self.closed_loop_matrix_on(self.system))
         return read_only(_matched(self.requested, poles) if self.requested is not None
                          else _sorted_poles(poles))
 

@@ -22,6 +22,13 @@ def modal_force_names(n):
     return tuple(name for r in range(1, n + 1) for name in (f"Y{r}", f"Z{r}"))
 
 
+def static_gain(gain, inputs, outputs, name):
+    """A static gain as a `control.StateSpace` of no fixed timebase (``dt=None``),
+    so that it joins continuous and sampled loops alike."""
+    return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name,
+                      dt=None)
+
+
 def _modal_state_names(n):
     return tuple(name for r in range(1, n + 1) for name in (f"xi{r}", f"eta{r}"))
 
@@ -126,13 +133,8 @@ class ModalDamping:
         `suffix` is appended to the input names (``"_hat"``: the law acts on
         an observer's estimate ``xi<r>_hat, eta<r>_hat``).
         """
-        return control.ss(
-            [], [], [], self.gain(n),
-            inputs=[f"{name_}{suffix}" for name_ in _modal_state_names(n)],
-            outputs=list(modal_force_names(n)),
-            name=name,
-            dt=None,  # static: fits continuous and sampled loops alike
-        )
+        return static_gain(self.gain(n), [f"{name_}{suffix}" for name_ in _modal_state_names(n)],
+                           modal_force_names(n), name)
 
     def __repr__(self):
         return f"ModalDamping(rates={self.rates.tolist()})"

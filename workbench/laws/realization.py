@@ -26,8 +26,8 @@ import scipy.linalg
 from .._checks import read_only
 from ..errors import DimensionError
 from ..plant import Actuators, ModalBasis
-from .coupled import ActuatedDesign, _check_controllable, _sorted_poles
-from .modal import ModalDamping, RelayControl, modal_force_names
+from .coupled import ActuatedDesign, _check_controllable, _sorted_poles, actuated_loop
+from .modal import ModalDamping, RelayControl, modal_force_names, static_gain
 from .observer import ObserverDesign, _matched, pole_table
 
 __all__ = ["ModalRealization", "realization_table", "realize"]
@@ -81,11 +81,6 @@ def _truncated(law, n, designed):
     if isinstance(law, ModalDamping):
         return ModalDamping(np.where(keep, law.rates_for(n), 0.0))
     return RelayControl(np.where(keep, law.gains_for(n), 0.0), law.deadbands_for(n))
-
-
-def _static(gain, inputs, outputs, name):
-    return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name,
-                      dt=None)
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,11 +183,11 @@ class ModalRealization(ActuatedDesign):
     def _controller(self, dt):
         modes, system, n = self.modes, self.modes.system, self.modes.n
         forces = modal_force_names(n)
-        allocation = _static(self.allocation, forces, self.actuators.names, "allocation")
+        allocation = static_gain(self.allocation, forces, self.actuators.names, "allocation")
         if self.observer is None and self.is_linear:
-            return _static(-self.gain, system.state_names, self.actuators.names, "controller")
+            return static_gain(-self.gain, system.state_names, self.actuators.names, "controller")
         if self.observer is None:
-            sensor = _static(modes.P.T @ system.M, system.state_names, modes.state_names, "sensor")
+            sensor = static_gain(modes.P.T @ system.M, system.state_names, modes.state_names, "sensor")
             law = self.law.to_system(modes.frequencies)
             blocks, inputs = [sensor, law, allocation], list(system.state_names)
         else:
@@ -223,13 +218,8 @@ class ModalRealization(ActuatedDesign):
         The plant is python-control's exact zero-order-hold discretization,
         the observer (if any) too, as in the paper's Sec. VII.C (``Delta T``).
         """
-        system = self.modes.system
-        plant = self.actuators.to_statespace(system)
-        plant = control.c2d(plant, dt, method="zoh", name="plant", inputs=plant.input_labels,
-                            outputs=plant.output_labels, states=plant.state_labels)
-        outputs = [*system.state_names, *self.actuators.names]
-        return control.interconnect([plant, self._controller(dt)], inplist=[], outlist=outputs,
-                                    outputs=outputs, name=f"{self.name}_sampled_loop")
+        return actuated_loop(self.modes.system, self.actuators, self._controller(dt),
+                             name=f"{self.name}_sampled_loop", dt=dt)
 
     def sampled_response(self, x0, dt, steps):
         """Exact run of `sampled_closed_loop` (held forces, exact between samples).
