@@ -106,15 +106,11 @@ def _progress(message):
     pass
 
 
-def _responses_data(comparison, signals):
-    frames = []
-    for name, response in comparison.responses.items():
-        frame = pd.DataFrame({"time [s]": response.time, "design": name})
-        names = list(next(iter(comparison.designs.values())).system.state_names)
-        for signal in signals:
-            frame[signal] = response.x[names.index(signal)]
-        frames.append(frame)
-    return pd.concat(frames, ignore_index=True)
+def _response_data(comparison, signal, values):
+    """Tidy time, design and `signal` (``values(response)``) of every design."""
+    return pd.concat([pd.DataFrame({"time [s]": response.time, "design": name,
+                                    signal: values(response)})
+                      for name, response in comparison.responses.items()], ignore_index=True)
 
 
 def _phase_data(comparison, mode):
@@ -221,37 +217,32 @@ def build_report(design, progress=_progress):
                      "Coupled observer: eigenvalues of A − LC requested and achieved.")
 
     report.heading("Time responses")
-    signals = ["theta2_dot", "zeta1"]
-    data = _responses_data(comparison, list(system.state_names))
-    for signal in signals:
+    for signal in ("theta2_dot", "zeta1"):
         if signal in system.state_names:
+            row = system.state_names.index(signal)
             report.figure(f"response_{signal}", comparison_response_figure(comparison, signal),
-                          data[["time [s]", "design", signal]],
+                          _response_data(comparison, signal, lambda r, row=row: r.x[row]),
                           f"{signal} of every design from the same initial state, modal designs "
                           "left, coupled right (dashed: through an observer).")
     first = actuators.names[0]
-    forces = pd.concat([pd.DataFrame({"time [s]": r.time, "design": name, first: r.forces[0]})
-                        for name, r in comparison.responses.items()], ignore_index=True)
-    report.figure(f"force_{first}", comparison_response_figure(comparison, first), forces,
+    report.figure(f"force_{first}", comparison_response_figure(comparison, first),
+                  _response_data(comparison, first, lambda r: r.forces[0]),
                   f"Force of actuator {first} for every design.")
 
     report.heading("Phase planes")
-    relay = next(spec for spec in design.laws.values() if spec.kind == "relay").build(
-        modes.frequencies)
+    deadbands = designs["modal_relay"].law.deadbands_for(modes.n)
+    report.tables["switch_points"] = pd.concat(
+        [r.switch_points.assign(design=name) for name, r in comparison.responses.items()
+         if r.switch_points is not None and len(r.switch_points)], ignore_index=True)
     for mode in (1, 3):
         if mode <= modes.n:
-            deadband = float(relay.deadbands_for(modes.n)[mode - 1])
-            points = pd.concat([r.switch_points.assign(design=name)
-                                for name, r in comparison.responses.items()
-                                if r.switch_points is not None and len(r.switch_points)],
-                               ignore_index=True)
+            deadband = float(deadbands[mode - 1])
             report.figure(f"phase_plane_{mode}",
                           comparison_phase_plane_figure(comparison, mode, deadband),
                           _phase_data(comparison, mode),
                           f"Phase plane of mode {mode} (ξ{mode}, η{mode}) for every design, the "
                           f"relay deadband ±{deadband:g} dotted and the relay switching points "
                           "marked (all switching points: data/switch_points.csv).")
-            report.tables.setdefault("switch_points", points)
 
     progress("frequency responses")
     report.heading("Frequency responses")
