@@ -6,7 +6,14 @@ import scipy.optimize
 import scipy.signal
 
 from conftest import PAPER_DESIGN
-from workbench import Actuators, ModalDamping, load_design, modal_analysis
+from workbench import (
+    Actuators,
+    DimensionError,
+    ModalDamping,
+    NonFiniteError,
+    load_design,
+    modal_analysis,
+)
 from workbench.analysis.comparison import compare
 from workbench.analysis.frequency import frequency_responses
 from workbench.analysis.locus import (
@@ -171,3 +178,28 @@ def test_closed_loop_from_an_actuator_is_the_input_sensitivity(paper):
     direct = [(c @ np.linalg.solve(1j * w * np.eye(16) - a, b)).item() for w in omega]
     np.testing.assert_allclose(result.responses[("pole_placement", source, "zeta1")], direct,
                                rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "omega, error, match",
+    [([1.0, np.nan], NonFiniteError, "omega contains non-finite"),
+     ([-1.0, 2.0], ValueError, "omega must be positive"),
+     ([[1.0, 2.0]], DimensionError, "omega")],
+)
+def test_frequency_responses_reject_bad_omega(paper, omega, error, match):
+    design, modes = paper
+    with pytest.raises(error, match=match):
+        frequency_responses(modes.system, design.actuators, [("Q_theta1", "theta1")],
+                            omega=omega)
+
+
+def test_frequency_responses_reject_unknown_signals(paper):
+    design, modes = paper
+    with pytest.raises(ValueError, match="unknown input/output pair \\('Q_phi', 'theta1'\\)"):
+        frequency_responses(modes.system, design.actuators, [("Q_phi", "theta1")])
+
+
+@pytest.mark.parametrize("values", [[0.0, np.inf], [1.0, 0.5, 2.0], [[0.0, 1.0]]])
+def test_locus_rejects_bad_grids(values):
+    with pytest.raises(ValueError, match="values must be"):
+        parameter_locus(lambda p: np.eye(2) * p, values)

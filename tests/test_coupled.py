@@ -13,6 +13,7 @@ from workbench import (
     DimensionError,
     GyroscopicSystem,
     ModalDamping,
+    NonFiniteError,
     NotPositiveDefiniteError,
     NotSymmetricError,
     ObserverBasedDesign,
@@ -257,3 +258,15 @@ def test_closed_loop_matrix_matches_the_interconnection(paper):
                  ObserverBasedDesign(feedback, coupled_observer)):
         matrix = item.closed_loop_matrix_on(other)
         assert_same_poles(np.linalg.eigvals(matrix), item.closed_loop_on(other).poles(), atol=1e-7)
+
+
+@pytest.mark.parametrize("designed", [0, 9, 2.5, "2", True])
+def test_realize_rejects_bad_designed_modes(paper, designed):
+    design, modes, _, actuators = paper
+    with pytest.raises(DimensionError, match=r"designed_modes must be an integer in 1..8"):
+        realize(modes, actuators, design.law("proportional", modes), designed_modes=designed)
+
+
+def test_actuators_reject_non_finite_influence():
+    with pytest.raises(NonFiniteError, match="influence contains non-finite"):
+        Actuators(["a"], [[np.nan]])

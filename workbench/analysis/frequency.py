@@ -15,7 +15,7 @@ import control
 import numpy as np
 import pandas as pd
 
-from .._checks import read_only
+from .._checks import as_real_array, read_only
 
 __all__ = ["FrequencyResult", "frequency_responses"]
 
@@ -89,15 +89,22 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
         eigenvalues = np.linalg.eigvals(system.state_matrices("Q")[0])
         frequencies = np.sort(eigenvalues.imag[eigenvalues.imag > 0])
     frequencies = np.asarray(frequencies, dtype=float)
-    omega = default_omega(frequencies) if omega is None else np.asarray(omega, dtype=float)
+    if omega is None:
+        omega = default_omega(frequencies)
+    else:
+        omega = as_real_array(omega, "omega", ndim=1)
+        if omega.size == 0 or (omega <= 0).any():
+            raise ValueError(f"omega must be positive frequencies [rad/s]; got {omega.size} "
+                             f"value(s), smallest {omega.min() if omega.size else None}")
     pairs = [tuple(pair) for pair in pairs]
+    known_inputs = [*actuators.names, *system.force_names]
+    for source, target in pairs:
+        if source not in known_inputs or target not in system.state_names:
+            raise ValueError(f"pairs: unknown input/output pair ({source!r}, {target!r}); "
+                             f"inputs: {', '.join(known_inputs)}; outputs: "
+                             f"{', '.join(system.state_names)}")
     disturbances = sorted({source[2:] for source, _ in pairs if source.startswith("Q_")})
     open_loop = actuators.to_statespace(system, name="open_loop", disturbances=disturbances)
-    known_inputs, known_outputs = set(open_loop.input_labels), set(open_loop.output_labels)
-    for source, target in pairs:
-        if source not in known_inputs or target not in known_outputs:
-            raise ValueError(f"unknown input/output pair ({source!r}, {target!r}); inputs: "
-                             f"{', '.join(open_loop.input_labels)}; outputs: states of the plant")
     responses = {("open loop", s, t): _response(open_loop, s, t, omega) for s, t in pairs}
     items = designs.items() if hasattr(designs, "items") else ((d.name, d) for d in designs)
     at_actuators = any(source in actuators.names for source, _ in pairs)

@@ -309,9 +309,11 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
     if observer is not None and observer.modes is not modes:
         raise ValueError("observer was designed for another ModalBasis than modes")
     n = modes.n
-    designed = n if designed_modes is None else int(designed_modes)
-    if not 1 <= designed <= n or designed != designed_modes and designed_modes is not None:
+    designed = n if designed_modes is None else designed_modes
+    if isinstance(designed, bool) or not isinstance(designed, (int, np.integer)) \
+            or not 1 <= designed <= n:
         raise DimensionError(f"designed_modes must be an integer in 1..{n}; got {designed_modes!r}")
+    designed = int(designed)
     influence = actuators.modal_influence(modes)
     if designed == n:
         _check_controllable(modes, actuators)
