@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import scipy.optimize
 import scipy.signal
-
 from conftest import PAPER_DESIGN
+
 from workbench import (
     Actuators,
     DimensionError,

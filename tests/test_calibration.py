@@ -4,8 +4,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
-
 from conftest import PAPER_DESIGN
+
 from workbench import (
     CalibrationError,
     DualSpinSpacecraft,

@@ -6,9 +6,9 @@ import sys
 
 import numpy as np
 import pytest
-
 from conftest import PAPER_DESIGN
 from test_spacecraft import PAPER_FREQUENCIES
+
 from workbench.cli import main
 
 
@@ -75,8 +75,8 @@ def test_simulate_writes_the_figures_and_prints_json(capsys, tmp_path):
     assert all(m["time_in_band"] < 3.0 for m in record["modes"][:5])
     assert record["modes"][0]["switches"] >= 1 and 0 < record["realizability"] < 1
     written = sorted(p.name for p in tmp_path.iterdir())
-    assert written == ["relay_events.csv", "relay_metrics.csv", "relay_phase_plane_3.png",
-                       "relay_theta2_dot.png", "relay_zeta1.png"]
+    assert written == [".workbench-manifest.json", "relay_events.csv", "relay_metrics.csv",
+                       "relay_phase_plane_3.png", "relay_theta2_dot.png", "relay_zeta1.png"]
     assert all((tmp_path / name).stat().st_size > 1000 for name in written if name.endswith(".png"))
     status, out, _ = run(capsys, "simulate", PAPER_DESIGN, "--law", "proportional")
     assert status == 0 and "proportional law, exact route" in out

@@ -4,12 +4,12 @@ import json
 
 import control
 import numpy as np
-import scipy.integrate
 import pytest
-
+import scipy.integrate
 from conftest import PAPER_DESIGN, ROOT
+
 from workbench import DesignFileError, load_design
-from workbench.analysis.comparison import _linear_run, compare
+from workbench.analysis.comparison import _initial_loop_state, _output_run, compare
 from workbench.cli import main
 
 SMALL_DESIGN = ROOT / "designs" / "dual_spin_actuators.toml"
@@ -43,26 +43,34 @@ def test_metrics_match_their_definitions(comparison):
     design = load_design(PAPER_DESIGN)
     response = comparison.responses["lqr"]
     row = comparison.metrics.loc["lqr"]
-    energy = scipy.integrate.trapezoid((response.forces**2).sum(axis=0), response.time)
-    assert row["control energy"] == pytest.approx(energy, rel=1e-9)
-    amplitude = np.hypot(response.w[0::2], response.w[1::2]).max(axis=0)
-    settled = response.time[amplitude <= design.comparison.band]
-    assert row["settling time [s]"] >= settled[0]
-    assert (amplitude[response.time >= row["settling time [s]"]] <= design.comparison.band).all()
+    # python-control's simulation on a grid 100 times finer than the output's
+    loop = comparison.designs["lqr"].closed_loop
+    times = np.linspace(0.0, design.simulation.duration, 300_001)
+    fine = control.initial_response(loop, times, design.simulation.initial_state)
+    forces = fine.outputs[16:]
+    energy = scipy.integrate.trapezoid((forces**2).sum(axis=0), times)
+    fuel = scipy.integrate.trapezoid(np.abs(forces).sum(axis=0), times)
+    assert row["control energy"] == pytest.approx(energy, rel=1e-7)
+    assert row["fuel"] == pytest.approx(fuel, rel=1e-6)
+    modes = comparison.designs["modal_proportional"].modes
+    w = modes.P.T @ modes.system.M @ fine.outputs[:16]
+    amplitude = np.hypot(w[0::2], w[1::2]).max(axis=0)
+    last_outside = times[np.flatnonzero(amplitude > design.comparison.band)[-1]]
+    assert row["settling time [s]"] == pytest.approx(last_outside, abs=times[1] + 1e-9)
+    coarse = np.hypot(response.w[0::2], response.w[1::2]).max(axis=0)
+    assert (coarse[response.time >= row["settling time [s]"]] <= design.comparison.band).all()
 
 
 def test_linear_runs_agree_with_python_control(comparison):
     """Exact propagation against control.initial_response on the same loop."""
     design = load_design(PAPER_DESIGN)
     item = comparison.designs["pole_placement_observer"]
-    modes = comparison.designs["modal_proportional"].modes
     times = np.linspace(0, 5, 501)
-    x, forces, _ = _linear_run(item, modes, design.simulation.initial_state, times)
-    state0 = np.zeros(item.closed_loop.nstates)
-    state0[:16] = design.simulation.initial_state
+    state0 = _initial_loop_state(item.closed_loop, np.asarray(design.simulation.initial_state))
+    _, outputs = _output_run(item.closed_loop, state0, times)
     reference = control.initial_response(item.closed_loop, times, state0)
     scale = np.abs(reference.outputs).max()
-    np.testing.assert_allclose(np.vstack([x, forces]), reference.outputs, atol=1e-9 * scale)
+    np.testing.assert_allclose(outputs, reference.outputs, atol=1e-9 * scale)
 
 
 @pytest.mark.parametrize("name", ["modal_relay", "modal_relay_observer"])
@@ -129,7 +137,8 @@ def test_compare_needs_actuators(tmp_path, capsys):
     status = main(["compare", str(file)])
     _, err = capsys.readouterr()
     assert status == 2
-    assert err.count("\n") == 1 and "the comparison needs actuators, comparison" in err
+    assert err.count("\n") == 1
+    assert "the comparison needs an [actuators] table, a [comparison] table" in err
 
 
 @pytest.mark.parametrize(

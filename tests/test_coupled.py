@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import scipy.integrate
 import scipy.optimize
-
 from conftest import PAPER_DESIGN, random_gyroscopic, random_spd
+
 from workbench import (
     Actuators,
     DimensionError,

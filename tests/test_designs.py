@@ -4,8 +4,8 @@ import textwrap
 
 import numpy as np
 import pytest
-
 from conftest import PAPER_DESIGN
+
 from workbench import DesignFileError, DualSpinSpacecraft, GyroscopicSystem, load_design
 
 PAPER_TEXT = PAPER_DESIGN.read_text()

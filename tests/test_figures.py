@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from conftest import PAPER_DESIGN
+
 from workbench import load_design, simulate
 from workbench.analysis import phase_plane_figure, response_figure, signal_label
 

@@ -4,8 +4,8 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
-
 from conftest import random_gyroscopic
+
 from workbench import (
     DimensionError,
     GyroscopicSystem,

@@ -3,8 +3,8 @@
 import control
 import numpy as np
 import pytest
-
 from conftest import PAPER_DESIGN, random_gyroscopic, random_spd
+
 from workbench import (
     DimensionError,
     GyroscopicSystem,

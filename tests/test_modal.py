@@ -4,7 +4,6 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
-
 from conftest import (
     block_diagonal,
     congruence,
@@ -13,6 +12,7 @@ from conftest import (
     rotor_block,
     rotor_frequencies,
 )
+
 from workbench import GyroscopicSystem, ModalBasis, modal_analysis
 
 RESIDUAL_TOL = 1e-10

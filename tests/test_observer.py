@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import scipy.linalg
 import scipy.optimize
-
 from conftest import PAPER_DESIGN
+
 from workbench import (
     DimensionError,
     ModalDamping,
@@ -228,7 +228,7 @@ def test_observer_figures_and_cli(sampled, tmp_path, capsys):
     record = json.loads(capsys.readouterr().out)
     assert status == 0 and record["t_final"] == pytest.approx(30.0)
     assert all(m["time_in_band"] < 5.0 for m in record["modes"][:5])
-    assert sorted(p.name for p in tmp_path.iterdir()) == [
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == [
         "relay_observer_events.csv", "relay_observer_metrics.csv",
         "relay_observer_theta2_dot.png", "relay_observer_zeta1.png"]
 
@@ -248,5 +248,5 @@ def test_relay_through_the_continuous_observer(paper):
     result = simulate(loop, design.simulation.initial_state, np.linspace(0, 3, 301),
                       method="python-control")
     assert result.estimate.shape == (32, 301)
-    with pytest.raises(NotImplementedError, match="continuous loop through an observer"):
+    with pytest.raises(ValueError, match="continuous loop through an observer"):
         simulate(loop, design.simulation.initial_state, np.linspace(0, 3, 301))

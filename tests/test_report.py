@@ -1,21 +1,24 @@
 """`workbench report`: structure, data behind every table and figure,
 determinism, the atomic write and bad input."""
 
+import hashlib
 import json
 import os
+import random
 import re
 import shutil
 import signal
 import subprocess
 import sys
-import time
 
 import pandas as pd
 import pytest
+from conftest import PAPER_DESIGN, ROOT
 
-from conftest import PAPER_DESIGN
 from workbench import report as report_module
+from workbench._output import MANIFEST
 from workbench.cli import main
+from workbench.errors import OutputError
 
 SECTIONS = ["The plant and its modes", "The designs", "Time responses", "Phase planes",
             "Frequency responses", "Root loci", "Comparison", "Design cost",
@@ -122,23 +125,113 @@ def test_interrupted_run_leaves_the_earlier_report(written, tmp_path, monkeypatc
     assert sorted(path.name for path in tmp_path.iterdir()) == ["report"]  # nothing left over
 
 
-def test_sigint_mid_run(tmp_path):
-    """The command as a user runs it, then a real interrupt of a second run:
-    the folder keeps the earlier report, whole; no staging folder is left."""
-    folder = tmp_path / "report"
-    command = [sys.executable, "-m", "workbench", "report", str(PAPER_DESIGN), "--out", str(folder)]
-    finished = subprocess.run(command, check=True, capture_output=True, text=True)
+ROTOR_DESIGN = ROOT / "tests" / "data" / "rotor.toml"
+
+
+def _command(design, folder, *options):
+    return [sys.executable, "-m", "workbench", "report", str(design), "--out", str(folder),
+            *options]
+
+
+def _run_until(command, marker, skip=0):
+    """Start `command` and read its stderr up to the `skip`-th line after the
+    first one containing `marker` (progress lines): no sleeping, no timing."""
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    seen = []
+    for line in process.stderr:
+        seen.append(line)
+        if any(marker in earlier for earlier in seen) and skip == 0:
+            return process, seen
+        if any(marker in earlier for earlier in seen):
+            skip -= 1
+    process.wait()
+    raise AssertionError(f"{marker!r} never printed; got {seen}")
+
+
+def _complete(folder):
+    """The report at `folder` is whole: every file the manifest lists is there
+    with its hash, and nothing else."""
+    manifest = json.loads((folder / MANIFEST).read_text())
+    files = {path.relative_to(folder).as_posix() for path in folder.rglob("*") if path.is_file()}
+    assert files == set(manifest["files"]) | {MANIFEST}
+    for name, entry in manifest["files"].items():
+        assert hashlib.sha256((folder / name).read_bytes()).hexdigest() == entry["sha256"], name
+    return manifest["files"]
+
+
+@pytest.fixture(scope="module")
+def rotor_report(tmp_path_factory):
+    """A report of the rotor written by the command, as a user runs it."""
+    folder = tmp_path_factory.mktemp("rotor") / "report"
+    finished = subprocess.run(_command(ROTOR_DESIGN, folder), check=True, capture_output=True,
+                              text=True)
     assert "workbench report: comparison" in finished.stderr and "writing" in finished.stderr
     assert "report written to" in finished.stdout  # progress on stderr, the result on stdout
+    return folder
+
+
+def _copy(report, tmp_path):
+    folder = tmp_path / "report"
+    shutil.copytree(report, folder)
+    return folder
+
+
+@pytest.mark.parametrize(("signal_number", "status", "word"),
+                         [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+def test_interrupt_mid_run(rotor_report, tmp_path, signal_number, status, word):
+    """A real interrupt of a run at a printed stage: the folder keeps the
+    earlier report, whole; no staging folder is left; one line, exit 130
+    (SIGINT) or 143 (SIGTERM)."""
+    folder = _copy(rotor_report, tmp_path)
     before = _numbers(folder)
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    time.sleep(2.5)
-    process.send_signal(signal.SIGINT)
-    _, err = process.communicate(timeout=60)
-    assert process.returncode == 130, err  # interrupted mid-run, not finished
-    assert b"interrupted" in err
+    process, _ = _run_until(_command(ROTOR_DESIGN, folder), "workbench report: comparison")
+    process.send_signal(signal_number)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == status, err  # interrupted mid-run, not finished
+    assert err.strip().splitlines()[-1] == f"workbench: {word} (nothing half-written)"
     assert _numbers(folder) == before
     assert sorted(path.name for path in tmp_path.iterdir()) == ["report"]
+
+
+def test_sigkill_at_every_stage_leaves_a_whole_report(rotor_report, tmp_path):
+    """SIGKILL at each progress line of a run (and a line or a random jitter
+    after it): `--out` holds the earlier or the new report, whole; the next
+    run leaves no staging folder beside it."""
+    folder = _copy(rotor_report, tmp_path)
+    earlier = _complete(folder)
+    shuffle = random.Random(10)
+    stages = ["modal analysis", "comparison", "frequency responses", "root loci", "writing"]
+    for stage in stages:
+        process, _ = _run_until(_command(ROTOR_DESIGN, folder), f"workbench report: {stage}",
+                                skip=shuffle.choice([0, 0, 1]))
+        for _ in range(shuffle.randrange(0, 50_000)):  # a random extra moment, no sleep
+            pass
+        process.kill()
+        process.wait()
+        files = _complete(folder)
+        assert files == earlier or set(files) == set(earlier), stage
+    leftovers = [path.name for path in tmp_path.iterdir() if path.name != "report"]
+    subprocess.run(_command(ROTOR_DESIGN, folder), check=True, capture_output=True)
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["report"], leftovers
+    _complete(folder)
+
+
+def test_user_files_survive_and_force_keeps_them(rotor_report, tmp_path, capsys):
+    """An earlier report with the user's files in it: refused (one line, exit 2,
+    nothing changed); with --force replaced, the user's files kept."""
+    folder = _copy(rotor_report, tmp_path)
+    (folder / "my_notes.txt").write_text("mine")
+    (folder / "figures" / "annotated.png").write_bytes(b"mine")
+    snapshot = {path: path.read_bytes() for path in folder.rglob("*") if path.is_file()}
+    assert main(_command(ROTOR_DESIGN, folder)[3:]) == 2
+    _, err = capsys.readouterr()
+    assert err.count("\n") == 1 and "my_notes.txt" in err and "--force" in err
+    assert {path: path.read_bytes() for path in folder.rglob("*") if path.is_file()} == snapshot
+    assert main(_command(ROTOR_DESIGN, folder, "--force")[3:]) == 0
+    assert (folder / "my_notes.txt").read_text() == "mine"
+    assert (folder / "figures" / "annotated.png").read_bytes() == b"mine"
+    assert (folder / "report.md").exists()
 
 
 @pytest.mark.parametrize("case", ["missing parent", "a file", "foreign folder"])
@@ -208,29 +301,6 @@ def test_report_of_a_matrices_plant_without_observer(tmp_path):
                                                        "pole_placement"]
 
 
-def test_failed_swap_puts_the_earlier_report_back(written, tmp_path, monkeypatch):
-    """An error at the last rename (after the earlier report was moved
-    aside) restores it."""
-    folder = tmp_path / "report"
-    shutil.copytree(written, folder)
-    before = _numbers(folder)
-    real_replace = report_module.os.replace
-    calls = []
-
-    def failing(source, target):
-        calls.append(source)
-        if len(calls) == 2:  # staging -> out
-            raise KeyboardInterrupt
-        return real_replace(source, target)
-
-    monkeypatch.setattr(report_module.os, "replace", failing)
-    monkeypatch.setattr(report_module, "build_report", lambda design, progress: _tiny_report())
-    with pytest.raises(KeyboardInterrupt):
-        report_module.write_report(PAPER_DESIGN, folder)
-    assert _numbers(folder) == before
-    assert sorted(path.name for path in tmp_path.iterdir()) == ["report"]
-
-
 def _tiny_report():
     tiny = report_module.Report(title="tiny")
     tiny.text("nothing")
@@ -240,14 +310,14 @@ def _tiny_report():
 @pytest.mark.parametrize("name", [".", ".."])
 def test_out_must_name_a_folder(tmp_path, monkeypatch, name):
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(report_module.ReportError, match="name the report folder itself"):
+    with pytest.raises(OutputError, match="name the output folder itself"):
         report_module.write_report(PAPER_DESIGN, name)
 
 
 def test_out_symlink_refused(tmp_path):
     (tmp_path / "target").mkdir()
     (tmp_path / "link").symlink_to(tmp_path / "target")
-    with pytest.raises(report_module.ReportError, match="symbolic link"):
+    with pytest.raises(OutputError, match="symbolic link"):
         report_module.write_report(PAPER_DESIGN, tmp_path / "link")
 
 

@@ -4,8 +4,8 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
-
 from conftest import PAPER_DESIGN
+
 from workbench import (
     DimensionError,
     ModalDamping,
@@ -212,7 +212,7 @@ def test_result_tables_and_signals(paper):
         "frequency [rad/s]", "band", "time_in_band [s]", "switches", "fuel", "energy", "peak",
         "unrealizable share"]
     assert 0.0 < result.realizability < 1.0
-    with pytest.raises(KeyError, match="no signal 'omega'"):
+    with pytest.raises(ValueError, match="no signal 'omega'"):
         result.signal("omega")
 
 
@@ -228,7 +228,7 @@ def test_bad_simulation_inputs(paper):
         simulate(loop, x0, [0.0, 1.0, 0.5])
     with pytest.raises(ValueError, match="method must be one of 'exact', 'python-control'"):
         simulate(loop, x0, timepts, method="euler")
-    with pytest.raises(ValueError, match="band must be finite and nonnegative"):
+    with pytest.raises(ValueError, match="band must be nonnegative"):
         simulate(loop, x0, timepts, band=-1.0)
     with pytest.raises(ValueError, match="band is needed for a linear law"):
         simulate(closed_loop(modes, ModalDamping(0.4)), x0, timepts)

@@ -8,6 +8,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import (
+    ArgumentTypeError,
     DimensionError,
     NonFiniteError,
     NotPositiveDefiniteError,
@@ -28,13 +29,21 @@ SINGULARITY_RTOL = 100.0
 def as_real_array(value, name, ndim):
     """Return `value` as a new float array with `ndim` dimensions."""
     if np.iscomplexobj(value):
-        raise TypeError(f"{name} must be real; got a complex array")
+        raise ArgumentTypeError(f"{name} must be real; got a complex array")
+    kind = type(value).__name__
     try:
-        array = np.array(value, dtype=float, copy=True)
+        raw = np.asarray(value)
+        if raw.dtype.kind in "bUSV" or (
+            raw.dtype.kind == "O" and any(isinstance(v, (str, bytes, bool)) for v in raw.flat)
+        ):
+            raise TypeError
+        array = np.array(raw, dtype=float, copy=True)
+    except OverflowError:
+        raise NonFiniteError(f"{name} holds a number too large for a float: {value!r:.60}") from None
     except (TypeError, ValueError):
-        kind = type(value).__name__
-        raise TypeError(
-            f"{name} must be an array of real numbers; got {kind} {value!r:.60}"
+        raise ArgumentTypeError(
+            f"{name} must be an array of real numbers (not strings or booleans); "
+            f"got {kind} {value!r:.60}"
         ) from None
     if array.ndim != ndim:
         expected = {1: "a 1-D vector", 2: "a 2-D matrix"}.get(ndim, f"{ndim}-D")
@@ -149,6 +158,13 @@ def cholesky_factor(matrix, name, stiffness=False):
         )
         raise NotPositiveDefiniteError(
             f"{name} is not positive definite (smallest eigenvalue {smallest:.1e}){note}"
+        )
+    if smallest > 0:
+        raise (SingularStiffnessError if stiffness else NotPositiveDefiniteError)(
+            f"{name} is singular to working precision: its eigenvalues range from "
+            f"{smallest:.2g} to {largest:.2g} (ratio {smallest / largest:.1e}, below the limit "
+            f"{threshold / largest:.1e}); either the system has (nearly) rigid-body, "
+            "zero-frequency modes, or its scales differ too much for double precision"
         )
     if stiffness:
         raise SingularStiffnessError(

@@ -28,17 +28,19 @@ exit status 2.
 """
 
 import argparse
+import io
 import json
 import math
 import os
+import signal
 import sys
-import tempfile
 import time
-from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from . import __version__
+from ._output import write_files
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
 from .designs import load_design
@@ -98,9 +100,16 @@ def _calibrate(args):
     print(result.to_pandas().to_string(float_format=lambda v: f"{v:.6g}"))
 
 
-#: Signals of the paper's Figs. 3-4 and the pair of its Fig. 5.
+#: Signals of the paper's Figs. 3-4 and the pair of its Fig. 5 (other plants:
+#: the last coordinate's velocity and the first coordinate, and mode 1).
 FIGURE_SIGNALS = ("theta2_dot", "zeta1")
 PHASE_PLANE_MODE = 3
+
+
+def _figure_signals(system):
+    if all(signal in system.state_names for signal in FIGURE_SIGNALS):
+        return FIGURE_SIGNALS, PHASE_PLANE_MODE
+    return (f"{system.coordinates[-1]}_dot", system.coordinates[0]), 1
 
 
 def _finite(value):
@@ -109,10 +118,11 @@ def _finite(value):
 
 def _simulation_record(result):
     metrics = result.metrics.reset_index()
-    modes = [
-        {key.split(" [")[0].replace(" ", "_"): _finite(value) for key, value in row.items()}
-        for row in metrics.to_dict(orient="records")
-    ]
+    modes = []
+    for row in metrics.to_dict(orient="records"):
+        record = {key.split(" [")[0].replace(" ", "_"): _finite(value) for key, value in row.items()}
+        record["settled"] = record["time_in_band"] is not None  # null: not settled
+        modes.append(record)
     return {
         "law": result.law,
         "method": result.method,
@@ -127,16 +137,16 @@ def _simulation_record(result):
     }
 
 
-def _write_atomically(path, write):
-    """Write through a temporary file in the same folder, then rename."""
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(handle)
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+def _png(figure):
+    """A figure as PNG bytes (rendered in memory: nothing is written until
+    every file of a command is ready)."""
+    buffer = io.BytesIO()
+    figure.savefig(buffer, dpi=120, format="png", metadata={"Software": None})
+    return buffer.getvalue()
+
+
+def _csv(table):
+    return table.to_csv().encode("utf-8")
 
 
 def _simulate(args):
@@ -147,31 +157,28 @@ def _simulate(args):
     modes = design.modes()
     band = None if args.law in design.laws and design.laws[args.law].kind == "relay" else spec.band
     loop = design.closed_loop(args.law, modes=modes, observer=args.observer)
+    step = spec.time_step if loop.dt is None else loop.dt
+    design.check_run_size(step, 8 * modes.n, "observer.dt" if loop.dt else "simulation.time_step")
     timepts = spec.timepts(loop.dt)
-    result = simulate(loop, spec.initial_state, timepts, method=args.method, band=band)
+    result = simulate(loop, spec.initial_state, timepts, method=args.method, band=band,
+                      max_memory=design.max_memory)
     if args.out is not None:
-        out = Path(args.out)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            raise DesignFileError(f"{out}: cannot create the output folder: {error}") from None
+        signals, phase_mode = _figure_signals(modes.system)
         prefix = f"{result.law}_observer" if args.observer else result.law
         if args.observer:
             figures = {f"{prefix}_{signal}.png": observer_figure(result, signal)
-                       for signal in FIGURE_SIGNALS}
+                       for signal in signals}
         else:
             free = simulate(design.closed_loop(None, modes=modes), spec.initial_state,
                             spec.timepts(), band=spec.band)
             figures = {f"{prefix}_{signal}.png": response_figure([free, result], signal)
-                       for signal in FIGURE_SIGNALS}
+                       for signal in signals}
         if result.law == "relay" and not args.observer:
-            figures[f"relay_phase_plane_{PHASE_PLANE_MODE}.png"] = phase_plane_figure(
-                result, PHASE_PLANE_MODE)
-        for name, figure in figures.items():
-            _write_atomically(out / name, lambda path, f=figure: f.savefig(path, dpi=120, format="png"))
-        for name, table in ((f"{prefix}_metrics.csv", result.metrics),
-                            (f"{prefix}_events.csv", result.events)):
-            _write_atomically(out / name, lambda path, t=table: t.to_csv(path))
+            figures[f"relay_phase_plane_{phase_mode}.png"] = phase_plane_figure(result, phase_mode)
+        files = {name: _png(figure) for name, figure in figures.items()}
+        files[f"{prefix}_metrics.csv"] = _csv(result.metrics)
+        files[f"{prefix}_events.csv"] = _csv(result.events)
+        write_files(args.out, files, force=args.force, version=__version__)
     if args.json:
         print(json.dumps(_simulation_record(result), indent=2))
         return
@@ -215,7 +222,8 @@ def _compare(args):
     if args.json:
         records = [
             {"design": name, **{key: _finite(value.item() if hasattr(value, "item") else value)
-                                for key, value in row.items()}}
+                                for key, value in row.items()},
+             "settled": bool(np.isfinite(row["settling time [s]"]))}
             for name, row in table.iterrows()
         ]
         print(json.dumps(records, indent=2))
@@ -238,7 +246,7 @@ def _report(args):
               file=sys.stderr, flush=True)
 
     design = load_design(args.design)
-    report = write_report(design, args.out, progress)
+    report = write_report(design, args.out, progress, force=args.force)
     print(f"{design.name}: report written to {args.out}/ (report.md, report.html, "
           f"{len(report.figures)} figures, {len(report.tables) + len(report.figures)} data files) "
           f"in {time.perf_counter() - started:.1f} s")
@@ -269,6 +277,8 @@ def _parser():
     command.add_argument("--observer", action="store_true",
                          help="close the law through the design's [observer] (sampled at its dt)")
     command.add_argument("--out", metavar="DIR", help="write the figures and tables here")
+    command.add_argument("--force", action="store_true",
+                         help="overwrite files in --out that the workbench did not write")
     command.add_argument("--json", action="store_true", help="print JSON")
     command.set_defaults(run=_simulate)
     command = commands.add_parser("report", help="write the comparison report",
@@ -276,25 +286,51 @@ def _parser():
     command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
     command.add_argument("--out", metavar="DIR", required=True,
                          help="report folder (new, empty, or an earlier report)")
+    command.add_argument("--force", action="store_true",
+                         help="replace an earlier report even if the folder holds other files "
+                              "(they are kept)")
     command.set_defaults(run=_report)
     return parser
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C: clean up, one line, exit 143."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated
+
+
+def _printable(text):
+    """One line without control characters (escaped as in repr)."""
+    text = " ".join(str(text).split())
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def main(argv=None):
     """Entry point of the ``workbench`` console script."""
-    args = _parser().parse_args(argv)
     try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        args = _parser().parse_args(argv)
         args.run(args)
     except BrokenPipeError:  # the reader (head, less) stopped early: not an error
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the final flush
         return 0
+    except _Terminated:
+        print("workbench: terminated (nothing half-written)", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         print("workbench: interrupted (nothing half-written)", file=sys.stderr)
         return 130
     except WorkbenchError as error:
-        message = " ".join(str(error).split())
-        print(f"workbench: error: {message}", file=sys.stderr)
+        print(f"workbench: error: {_printable(error)}", file=sys.stderr)
         return EXIT_USAGE
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
 
 

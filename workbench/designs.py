@@ -5,17 +5,25 @@ by key against the schema of docs/designs.md; nothing in it is executed.
 Every error names the file and the key path.
 """
 
-import math
-import tomllib
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .errors import DesignFileError
+from ._limits import MAX_MEMORY, check_memory
+from ._reader import MAX_FILE_BYTES, read_toml
+from .errors import DesignFileError, WorkbenchError
 from .laws import ModalDamping, RelayControl, design_observer
+from .laws.poles import check_poles
 from .loops import PLANTS, closed_loop
-from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
+from .plant import (
+    Actuators,
+    DualSpinSpacecraft,
+    GyroscopicSystem,
+    calibrate,
+    modal_analysis,
+)
 from .plant.modal import PHASE_CONVENTIONS
 
 __all__ = ["CalibrationSpec", "ComparisonSpec", "Design", "LawSpec", "ObserverSpec", "SimulationSpec",
@@ -97,10 +105,17 @@ class SimulationSpec:
     plant: str = "modal"
 
     def timepts(self, step=None):
-        """``0, h, ..., duration`` with ``h`` the time step (or `step`)."""
+        """``0, h, ..., duration`` with ``h`` the time step (or `step`).
+
+        The step divides the duration (the loader checks it), so the last
+        point is the duration itself.
+        """
         step = self.time_step if step is None else step
-        count = int(round(self.duration / step))
-        return np.arange(count + 1) * step
+        count = whole_steps(self.duration, step)
+        if count is None:
+            raise DesignFileError(f"the step {step:g} s does not divide the duration "
+                                  f"{self.duration:g} s")
+        return np.linspace(0.0, self.duration, count + 1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,6 +180,12 @@ class Design:
     calibration : CalibrationSpec or None
     path : pathlib.Path or None
         The file it came from.
+    allow_unstable : bool
+        Accept designs with poles in the closed right half-plane (top-level
+        ``allow_unstable = true``); refused by default.
+    max_memory : int
+        Limit on the memory a run's trajectories may take [bytes]
+        (``[limits] memory_mb``).
     """
 
     name: str
@@ -177,6 +198,8 @@ class Design:
     actuators: Actuators = None
     comparison: ComparisonSpec = None
     path: Path = None
+    allow_unstable: bool = False
+    max_memory: int = MAX_MEMORY
 
     def system(self, spin_rate=None):
         """The plant as a `GyroscopicSystem` (optionally at another spin rate [rad/s])."""
@@ -226,7 +249,34 @@ class Design:
         if self.observer is None:
             raise DesignFileError(f"{self.path}: the design has no [observer] table")
         modes = self.modes() if modes is None else modes
-        return design_observer(modes, self.observer.sensors, self.observer.poles)
+        with self.keyed("observer.poles"):
+            return design_observer(modes, self.observer.sensors, self.observer.poles,
+                                   allow_unstable=self.allow_unstable)
+
+    def check_run_size(self, step, signals, key="simulation.time_step"):
+        """Refuse a run over ``[simulation].duration`` at `step` [s] keeping
+        `signals` values per time point beyond ``max_memory`` (before any
+        array is made)."""
+        duration = self.simulation.duration
+        check_memory(duration / step + 1, signals, self.max_memory,
+                     f"{self.path}: simulation.duration {duration:g} s at {key} {step:g} s",
+                     "[limits] memory_mb")
+
+    @contextmanager
+    def keyed(self, key):
+        """Report workbench errors raised inside as errors of the key `key`.
+
+        A number that the loader accepts can still make a computation fail
+        (an LQR weight too small for the Riccati solver): inside
+        ``with design.keyed("comparison.control_weight"):`` such an error
+        becomes a `DesignFileError` naming the file and the key.
+        """
+        try:
+            yield
+        except DesignFileError:
+            raise
+        except WorkbenchError as error:
+            raise DesignFileError(f"{self.path}: {key}: {error}") from None
 
     def calibrate(self):
         """Run the design's ``[calibration]``: a `CalibrationResult`."""
@@ -234,76 +284,6 @@ class Design:
             raise DesignFileError(f"{self.path}: the design has no [calibration] table")
         spec = self.calibration
         return calibrate(self.plant, spec.targets, spec.parameters, bounds=spec.bounds)
-
-
-class _Reader:
-    """Checks values of one parsed file, naming the file and key path."""
-
-    def __init__(self, path):
-        self.path = path
-
-    def error(self, key, message):
-        where = f"{key}: " if key else ""
-        return DesignFileError(f"{self.path}: {where}{message}")
-
-    def table(self, value, key, required=(), optional=()):
-        if not isinstance(value, dict):
-            raise self.error(key, f"expected a table; got {_kind(value)}")
-        missing = [name for name in required if name not in value]
-        if missing:
-            raise self.error(key, f"missing required key(s): {', '.join(missing)}")
-        unknown = sorted(set(value) - set(required) - set(optional))
-        if unknown:
-            allowed = ", ".join(sorted([*required, *optional]))
-            raise self.error(key, f"unknown key(s): {', '.join(unknown)} (allowed: {allowed})")
-        return value
-
-    def string(self, value, key):
-        if not isinstance(value, str):
-            raise self.error(key, f"expected a string; got {_kind(value)}")
-        return value
-
-    def number(self, value, key, positive=False, nonzero=False):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(key, f"expected a number; got {_kind(value)}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise self.error(key, f"expected a finite number; got {value}")
-        if positive and value <= 0:
-            raise self.error(key, f"expected a positive number; got {value:g}")
-        if nonzero and value == 0:
-            raise self.error(key, "expected a nonzero number; got 0")
-        return value
-
-    def numbers(self, value, key, length=None, positive=False):
-        if not isinstance(value, list):
-            raise self.error(key, f"expected an array of numbers; got {_kind(value)}")
-        if length is not None and len(value) != length:
-            raise self.error(key, f"expected {length} numbers; got {len(value)}")
-        return np.array(
-            [self.number(v, f"{key}[{i}]", positive=positive) for i, v in enumerate(value)]
-        )
-
-    def strings(self, value, key):
-        if not isinstance(value, list):
-            raise self.error(key, f"expected an array of strings; got {_kind(value)}")
-        return tuple(self.string(v, f"{key}[{i}]") for i, v in enumerate(value))
-
-    def matrix(self, value, key):
-        if not isinstance(value, list) or not value:
-            raise self.error(key, f"expected a matrix (array of rows); got {_kind(value)}")
-        rows = [self.numbers(row, f"{key}[{i}]") for i, row in enumerate(value)]
-        if len({row.size for row in rows}) != 1:
-            raise self.error(key, "rows have different lengths")
-        return np.vstack(rows)
-
-
-def _kind(value):
-    names = {str: "a string", bool: "a boolean", list: "an array", dict: "a table"}
-    for kind, name in names.items():
-        if isinstance(value, kind):
-            return f"{name} {value!r:.40}" if kind is str else name
-    return type(value).__name__
 
 
 def _dual_spin(reader, plant):
@@ -338,9 +318,29 @@ def _dual_spin(reader, plant):
         )
         values["modal_masses"] = normalization / values["appendage_frequencies"] ** 2
     try:
-        return DualSpinSpacecraft(**values)
-    except (TypeError, ValueError) as error:
+        craft = DualSpinSpacecraft(**values)
+    except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
+    try:
+        craft.system()
+    except WorkbenchError as error:
+        raise reader.error("plant", _dual_spin_context(str(error), craft)) from None
+    return craft
+
+
+def _dual_spin_context(message, craft):
+    """Say which keys built the matrix a plant error is about."""
+    if message.startswith("m "):
+        return ("the mass matrix m of Eqs. (66)-(67a), built from inertia, a, b and the modal "
+                f"masses, is not usable: {message}")
+    if message.startswith("k "):
+        centrifugal = craft.spin_rate**2 * (craft.rotor_axial_inertia
+                                            - craft.rotor_transverse_inertia)
+        return ("the stiffness matrix k of Eq. (67c), built from spin_rate, the rotor inertias, "
+                "appendage_frequencies and the modal masses (centrifugal stiffness "
+                f"spin_rate^2 (C_R - A_R) = {centrifugal:.3g} at spin_rate = "
+                f"{craft.spin_rate:g} rad/s), is not usable: {message}")
+    return message
 
 
 def _matrices(reader, plant):
@@ -351,7 +351,7 @@ def _matrices(reader, plant):
         coordinates = reader.strings(plant["coordinates"], "plant.coordinates")
     try:
         return GyroscopicSystem(**matrices, coordinates=coordinates)
-    except (TypeError, ValueError) as error:
+    except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
 
 
@@ -432,14 +432,27 @@ def _laws(reader, table, n):
     return laws
 
 
+def whole_steps(total, step):
+    """``total / step`` if it is a whole number (to 1e-9 relative), else None."""
+    ratio = total / step
+    count = round(ratio)
+    return count if count >= 1 and abs(ratio - count) <= 1e-9 * ratio else None
+
+
+def _check_divides(reader, key, step, total_key, total):
+    if whole_steps(total, step) is None:
+        raise reader.error(key, f"expected a whole fraction of {total_key} ({total:g} s), so "
+                                f"that the horizon is exactly {total:g} s; got {step:g} "
+                                f"({total:g} / {step:g} = {total / step:.6g})")
+
+
 def _simulation(reader, table, n):
     reader.table(table, "simulation", required=("initial_state", "duration", "time_step"),
                  optional=("band", "phase", "plant"))
     state = reader.numbers(table["initial_state"], "simulation.initial_state", length=2 * n)
     duration = reader.number(table["duration"], "simulation.duration", positive=True)
     step = reader.number(table["time_step"], "simulation.time_step", positive=True)
-    if step > duration:
-        raise reader.error("simulation.time_step", f"expected at most the duration {duration:g}")
+    _check_divides(reader, "simulation.time_step", step, "simulation.duration", duration)
     band = reader.number(table.get("band", 1e-3), "simulation.band", positive=True)
     phase = reader.string(table.get("phase", "realizable"), "simulation.phase")
     if phase not in PHASE_CONVENTIONS:
@@ -452,7 +465,7 @@ def _simulation(reader, table, n):
                           phase=phase, plant=plant)
 
 
-def _observer(reader, table, coordinates):
+def _observer(reader, table, coordinates, simulation, allow_unstable):
     reader.table(table, "observer", required=("sensors", "poles"), optional=("dt",))
     sensors = reader.strings(table["sensors"], "observer.sensors")
     unknown = [name for name in sensors if name not in coordinates]
@@ -464,15 +477,26 @@ def _observer(reader, table, coordinates):
         raise reader.error("observer.poles", "expected an array of [re, im] pairs")
     poles = []
     for index, entry in enumerate(table["poles"]):
-        real, imaginary = reader.numbers(entry, f"observer.poles[{index}]", length=2)
+        key = f"observer.poles[{index}]"
+        real, imaginary = reader.numbers(entry, key, length=2)
+        if real >= 0 and not allow_unstable:
+            raise reader.error(key, f"expected a negative real part (a stable observer); got "
+                                    f"[{real:g}, {imaginary:g}] (set allow_unstable = true at "
+                                    "the top of the design file to study unstable designs)")
         poles += [complex(real, abs(imaginary)), complex(real, -abs(imaginary))] if imaginary \
             else [complex(real, 0.0)]
     if len(poles) != 2 * len(coordinates):
         raise reader.error("observer.poles",
                            f"expected {2 * len(coordinates)} poles (a pair counts two); got {len(poles)}")
+    try:
+        check_poles(poles, len(coordinates), len(sensors))
+    except WorkbenchError as error:
+        raise reader.error("observer.poles", f"{error} (observer.sensors)") from None
     dt = None
     if "dt" in table:
         dt = reader.number(table["dt"], "observer.dt", positive=True)
+        if simulation is not None:
+            _check_divides(reader, "observer.dt", dt, "simulation.duration", simulation.duration)
     return ObserverSpec(sensors=sensors, poles=np.array(poles), dt=dt)
 
 
@@ -540,13 +564,16 @@ def _comparison(reader, table, n, actuators, simulation):
                           sample_time=sample_time)
 
 
-def load_design(path):
+def load_design(path, *, max_bytes=MAX_FILE_BYTES):
     """Read and check a design file.
 
     Parameters
     ----------
     path : str or os.PathLike
-        A TOML file following docs/designs.md.
+        A TOML file following docs/designs.md: a regular file (not a pipe
+        or a device), read with a bound on its size.
+    max_bytes : int
+        Refuse files larger than this [bytes] (default 10 MB).
 
     Returns
     -------
@@ -555,9 +582,12 @@ def load_design(path):
     Raises
     ------
     DesignFileError
-        If the file cannot be read, is not TOML, or breaks the schema
-        (unknown keys, wrong types, missing fields, out-of-range values);
-        the message names the file and the key path.
+        If the file cannot be read, is not a regular file, is too large, is
+        not TOML, or breaks the schema (unknown keys, wrong types, missing
+        fields, out-of-range values); the message names the file and the
+        key path.
+    ArgumentTypeError
+        If `path` is not a str or os.PathLike.
 
     Examples
     --------
@@ -577,23 +607,19 @@ def load_design(path):
     >>> design.system().n
     2
     """
-    path = Path(path)
-    reader = _Reader(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise reader.error(None, "cannot read the design file: no such file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise reader.error(None, f"cannot read the design file: {error}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as error:
-        raise reader.error(None, f"not valid TOML: {error}") from None
+    data, reader = read_toml(path, max_bytes)
     reader.table(data, None, required=("name", "plant"),
                  optional=("description", "calibration", "laws", "simulation", "observer",
-                           "actuators", "comparison"))
+                           "actuators", "comparison", "allow_unstable", "limits"))
     name = reader.string(data["name"], "name")
-    description = reader.string(data.get("description", ""), "description")
+    description = reader.string(data.get("description", ""), "description", text=True)
+    allow_unstable = reader.boolean(data.get("allow_unstable", False), "allow_unstable")
+    max_memory = MAX_MEMORY
+    if "limits" in data:
+        reader.table(data["limits"], "limits", optional=("memory_mb",))
+        if "memory_mb" in data["limits"]:
+            max_memory = int(reader.number(data["limits"]["memory_mb"], "limits.memory_mb",
+                                           positive=True) * 2**20)
     plant_table = reader.table(data["plant"], "plant", required=("model",),
                                optional=tuple(data["plant"]) if isinstance(data["plant"], dict) else ())
     model = reader.string(plant_table["model"], "plant.model")
@@ -608,7 +634,8 @@ def load_design(path):
     n = system.n
     laws = _laws(reader, data["laws"], n) if "laws" in data else {}
     simulation = _simulation(reader, data["simulation"], n) if "simulation" in data else None
-    observer = _observer(reader, data["observer"], system.coordinates) if "observer" in data \
+    observer = _observer(reader, data["observer"], system.coordinates, simulation,
+                         allow_unstable) if "observer" in data \
         else None
     actuators = _actuators(reader, data["actuators"], system) if "actuators" in data else None
     comparison = _comparison(reader, data["comparison"], n, actuators,
@@ -616,4 +643,5 @@ def load_design(path):
         else None
     return Design(name=name, description=description, plant=plant, calibration=calibration,
                   laws=laws, simulation=simulation, observer=observer, actuators=actuators,
-                  comparison=comparison, path=path)
+                  comparison=comparison, path=Path(path), allow_unstable=allow_unstable,
+                  max_memory=max_memory)

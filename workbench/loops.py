@@ -18,6 +18,7 @@ import control
 import numpy as np
 
 from ._checks import as_vector
+from .errors import ArgumentError, ArgumentTypeError
 from .laws import ModalDamping, ObserverDesign, RelayControl
 from .laws.modal import modal_force_names, static_gain
 from .plant import ModalBasis
@@ -158,22 +159,22 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     True
     """
     if not isinstance(modes, ModalBasis):
-        raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     if law is not None and not isinstance(law, (ModalDamping, RelayControl)):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"law must be a ModalDamping, a RelayControl or None; got {type(law).__name__}"
         )
     if plant not in PLANTS:
-        raise ValueError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
+        raise ArgumentError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
     if observer is not None and not isinstance(observer, ObserverDesign):
-        raise TypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
+        raise ArgumentTypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
     if observer is not None and observer.modes is not modes:
-        raise ValueError("observer was designed for another ModalBasis than modes")
+        raise ArgumentError("observer was designed for another ModalBasis than modes")
     if dt is not None:
         if observer is None or plant != "modal":
-            raise ValueError("dt makes a sampled-data loop: it needs an observer and plant='modal'")
+            raise ArgumentError("dt makes a sampled-data loop: it needs an observer and plant='modal'")
         if not np.isfinite(dt) or dt <= 0:
-            raise ValueError(f"dt must be a positive sampling interval [s]; got {dt!r}")
+            raise ArgumentError(f"dt must be a positive sampling interval [s]; got {dt!r}")
     n, system = modes.n, modes.system
     forces = modal_force_names(n)
     suffix = "" if observer is None else "_hat"

@@ -17,19 +17,17 @@ import html
 import io
 import json
 import math
-import os
-import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import control
 import numpy as np
 import pandas as pd
+from markdown_it import MarkdownIt
 
 from . import __version__
-from .analysis.comparison import compare
+from ._output import publish_folder
+from .analysis.comparison import check_design, check_size, compare
 from .analysis.cost import design_cost_table
 from .analysis.frequency import frequency_responses
 from .analysis.locus import (
@@ -46,17 +44,10 @@ from .analysis.plots import (
     locus_figure,
 )
 from .designs import Design, load_design
-from .errors import WorkbenchError
+from .laws.poles import MARGINAL_RTOL, format_poles, unstable_poles
 from .plant.paper_1979 import MISPRINTS
 
-__all__ = ["Report", "ReportError", "build_report", "write_report"]
-
-#: Marker file: a folder holding it is a workbench report and may be replaced.
-MARKER = ".workbench-report"
-
-
-class ReportError(WorkbenchError, OSError):
-    """The report cannot be written where asked."""
+__all__ = ["Report", "build_report", "write_report"]
 
 
 @dataclass
@@ -124,12 +115,12 @@ def _phase_data(comparison, mode):
 
 def _findings(metrics, robustness):
     """A few sentences read off the comparison table (no number typed in)."""
-    settled = metrics["settling time [s]"].replace(np.inf, np.nan).dropna()
+    settled = metrics["settling time [s]"].dropna()
     sentences = []
     if len(settled):
         sentences.append(f"Fastest into the band: {settled.idxmin()} ({settled.min():.3g} s); "
                          f"slowest: {settled.idxmax()} ({settled.max():.3g} s).")
-    never = list(metrics.index[np.isinf(metrics["settling time [s]"])])
+    never = list(metrics.index[metrics["settling time [s]"].isna()])
     if never:
         sentences.append(f"Not settled within the horizon: {', '.join(never)}.")
     sentences.append(f"Least fuel: {metrics['fuel'].idxmin()} ({metrics['fuel'].min():.3g}); "
@@ -166,17 +157,20 @@ def build_report(design, progress=_progress):
         design = load_design(design)
     started = time.perf_counter()
     report = Report(title=f"Modal against coupled control: {design.name}")
-    progress("modal analysis")
     modes = design.modes()
+    check_design(design)
+    check_size(design, modes, 7)  # before the first progress line: fail fast
+    progress("modal analysis")
     system, actuators = modes.system, design.actuators
-    report.text(f"{design.description} — design file `{design.path.name if design.path else ''}`, "
+    source = f" — design file {_md_escape(design.path.name)}" if design.path else ""
+    report.text(f"{_md_escape(design.description)}{source}, "
                 f"workbench {__version__}, python-control {control.__version__}.")
 
     report.heading("The plant and its modes")
     residuals = modes.residuals()
     spin = "no spin rate (a matrices plant)" if design.spin_rate is None else \
         f"spin rate {design.spin_rate:.10g} rad/s"
-    report.text(f"{modes.n} coordinates ({', '.join(system.coordinates)}); {spin}. "
+    report.text(f"{modes.n} coordinates ({_md_escape(', '.join(system.coordinates))}); {spin}. "
                 f"Modal analysis residuals: |PᵀMP − I| = "
                 f"{residuals.orthonormality:.1e}, |PᵀGP + A|/ω_max = {residuals.decoupling:.1e}.")
     report.table("modes", modes.to_pandas(), "Natural frequencies and the dominant coordinate of "
@@ -185,6 +179,19 @@ def build_report(design, progress=_progress):
     progress("comparison: designs and runs")
     comparison = compare(design, modes)
     designs = comparison.designs
+    unstable = comparison.metrics.index[comparison.metrics["max real part"]
+                                        >= -MARGINAL_RTOL * modes.frequencies.max()]
+    if design.allow_unstable:
+        observer_poles = [] if design.observer is None else \
+            unstable_poles(design.observer.poles)
+        if len(unstable) or len(observer_poles):
+            parts = [f"{name} (max Re {comparison.metrics.loc[name, 'max real part']:+.3g})"
+                     for name in unstable]
+            if len(observer_poles):
+                parts.append(f"the observer (poles {format_poles(observer_poles)})")
+            report.text("**Warning: unstable designs.** The design file sets `allow_unstable = "
+                        f"true`, and these are not asymptotically stable: {', '.join(parts)}. "
+                        "Their metrics describe a response that does not decay.")
 
     nominal = design.spin_rate
     system_at = lambda rate: design.system(spin_rate=rate)  # noqa: E731
@@ -198,12 +205,13 @@ def build_report(design, progress=_progress):
     report.heading("The designs")
     report.text(
         "All designs act through the same physical actuators "
-        f"({', '.join(actuators.names)}). modal_proportional and modal_relay are the paper's laws "
-        "(Eqs. 16, 18-19) realized by least squares through the actuators; the _observer variants "
-        "act on the decoupled observer's estimate (Eq. 24); lqr is control.lqr with Q = "
-        f"{design.comparison.state_weight:g}·M; pole_placement is control.place at the modal "
-        "proportional law's poles; pole_placement_observer acts through a coupled observer at the "
-        "modal observer's poles. Relay laws run as digital relays sampled every "
+        f"({_md_escape(', '.join(actuators.names))}). `modal_proportional` and `modal_relay` are "
+        "the paper's laws (Eqs. 16, 18-19) realized by least squares through the actuators; the "
+        "`_observer` variants act on the decoupled observer's estimate (Eq. 24); `lqr` is "
+        f"control.lqr with Q = {design.comparison.state_weight:g}·M; `pole_placement` is "
+        "control.place at the modal proportional law's poles; `pole_placement_observer` acts "
+        "through a coupled observer at the modal observer's poles. Relay laws run as digital "
+        "relays sampled every "
         f"{design.comparison.sample_time:g} s.")
     for name, table in comparison.pole_tables().items():
         report.table(f"poles_{name}", table, f"Closed-loop poles of {name}"
@@ -231,9 +239,12 @@ def build_report(design, progress=_progress):
 
     report.heading("Phase planes")
     deadbands = designs["modal_relay"].law.deadbands_for(modes.n)
-    report.tables["switch_points"] = pd.concat(
-        [r.switch_points.assign(design=name) for name, r in comparison.responses.items()
-         if r.switch_points is not None and len(r.switch_points)], ignore_index=True)
+    switch_points = [r.switch_points.assign(design=name) for name, r in comparison.responses.items()
+                     if r.switch_points is not None and len(r.switch_points)]
+    report.tables["switch_points"] = pd.concat(switch_points, ignore_index=True) if switch_points \
+        else pd.DataFrame(columns=["time", "mode", "level", "xi", "eta", "design"])
+    if not switch_points:
+        report.text("The relays never switched: every mode stayed inside its deadband.")
     for mode in (1, 3):
         if mode <= modes.n:
             deadband = float(deadbands[mode - 1])
@@ -331,7 +342,8 @@ def build_report(design, progress=_progress):
         "design": design.name,
         "spin_rate": design.spin_rate,
         "frequencies": modes.frequencies.tolist(),
-        "designs": {name: {key: _plain(value) for key, value in row.items()}
+        "designs": {name: {**{key: _plain(value) for key, value in row.items()},
+                           "settled": bool(np.isfinite(row["settling time [s]"]))}
                     for name, row in metrics.iterrows()},
     })
     report.timings["report [s]"] = time.perf_counter() - started
@@ -352,9 +364,27 @@ def _figure_png(figure):
     return buffer.getvalue()
 
 
+_MARKDOWN_SPECIAL = set("\\`*_{}[]()#+-.!|<>~&")
+
+
+def _md_escape(text):
+    """`text` as literal Markdown: every punctuation character Markdown could
+    read as markup backslash-escaped (CommonMark), newlines as spaces."""
+    text = " ".join(str(text).split())
+    return "".join(f"\\{c}" if c in _MARKDOWN_SPECIAL else c for c in text)
+
+
+_MARKDOWN = MarkdownIt("commonmark", {"html": False})
+
+
 def _render(report, pngs):
-    """``(markdown, html)`` of the report."""
-    md = [f"# {report.title}", ""]
+    """``(markdown, html)`` of the report.
+
+    Text blocks are Markdown, with every string that comes from the design
+    file escaped where it was inserted (`_md_escape`); the HTML renders them
+    with markdown-it (raw HTML disabled), and escapes everything else.
+    """
+    md = [f"# {_md_escape(report.title)}", ""]
     body = [f"<h1>{html.escape(report.title)}</h1>"]
     numbers = {"figure": 0, "table": 0}
     for block in report.blocks:
@@ -365,7 +395,7 @@ def _render(report, pngs):
             body.append(f"<h{level}>{html.escape(text)}</h{level}>")
         elif kind == "text":
             md += [block[1], ""]
-            body.append(f"<p>{html.escape(block[1])}</p>")
+            body.append(_MARKDOWN.render(block[1]).strip())
         elif kind == "table":
             _, name, caption = block
             numbers["table"] += 1
@@ -410,90 +440,34 @@ def _write_folder(report, folder, progress):
     summary = {"workbench_report": __version__, **report.summary, "timings": report.timings}
     (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_plain),
                                          encoding="utf-8")
-    (folder / MARKER).write_text("written by workbench report\n", encoding="utf-8")
 
 
-def write_report(design, out, progress=_progress):
+def write_report(design, out, progress=_progress, *, force=False):
     """Build the report for `design` and write it to the folder `out`, atomically.
 
-    The folder is built beside `out` under a hidden name and swapped in by
-    renames; an earlier report in `out` is replaced only once the new one
-    is complete. `out` must be new, empty, or an earlier report.
+    The folder is built beside `out` under a hidden name and swapped in
+    atomically (`workbench._output.publish_folder`): `out` holds the earlier
+    report or the new one, whole, at every instant. `out` must be new,
+    empty, or a folder holding only files an earlier run wrote (its
+    manifest lists them); a folder with other files is refused before
+    anything is computed, unless `force`, which keeps those files (they
+    are carried into the new report folder).
 
     Raises
     ------
-    ReportError
+    OutputError
         If `out` cannot be written (its parent is missing or not writable,
-        or it holds other files); nothing is left behind.
+        it is a file, a symbolic link, ``.`` or the working folder, or it
+        holds files the workbench did not write); nothing is changed.
     DesignFileError
         If the design cannot be used.
     """
-    out = Path(out)
-    _check_out(out)
-    parent = out.absolute().parent
-    try:
-        staging = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.new-"))
-    except OSError as error:
-        raise ReportError(f"--out {out}: cannot write in {parent}: "
-                          f"{error.strerror or error}") from None
-    try:
+    built = []
+
+    def write(folder):
         report = build_report(design, progress)
-        _write_folder(report, staging, progress)
-        _publishable(staging)
-        _check_out(out)  # it may have changed during the build
-        _swap(staging, out, parent)
-    except OSError as error:
-        raise ReportError(f"--out {out}: {error.strerror or error}") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)  # gone already if swapped in
-    return report
+        _write_folder(report, folder, progress)
+        built.append(report)
 
-
-def _check_out(out):
-    """Refuse an `out` that a report must not replace."""
-    if out.name in ("", ".", ".."):
-        raise ReportError(f"--out {out}: name the report folder itself (not . or ..)")
-    if out.is_symlink():
-        raise ReportError(f"--out {out}: is a symbolic link; give the folder itself")
-    if out.exists() and not out.is_dir():
-        raise ReportError(f"--out {out}: exists and is not a folder")
-    if out.is_dir():
-        try:
-            foreign = any(out.iterdir()) and not (out / MARKER).exists()
-        except OSError as error:
-            raise ReportError(f"--out {out}: cannot read it: {error.strerror or error}") from None
-        if foreign:
-            raise ReportError(f"--out {out}: the folder holds other files; choose a new or "
-                              "empty folder (or an earlier report)")
-
-
-def _publishable(folder):
-    """mkdtemp makes private folders (0700); give the report the umask's mode."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(folder, 0o777 & ~umask)
-
-
-def _swap(staging, out, parent):
-    """Put `staging` at `out`; an earlier report there is retired only after.
-
-    If the second rename fails (or is interrupted), the earlier report is
-    moved back, so `out` holds the earlier report or the new one, whole.
-    """
-    if not out.exists():
-        os.replace(staging, out)
-        return
-    retired = Path(tempfile.mkdtemp(dir=parent, prefix=f".{out.name}.old-"))
-    try:
-        os.replace(out, retired / "report")
-    except BaseException:
-        shutil.rmtree(retired, ignore_errors=True)
-        raise
-    try:
-        os.replace(staging, out)
-    except BaseException:
-        # put the earlier report back; should even that fail, it stays in `retired`
-        os.replace(retired / "report", out)
-        shutil.rmtree(retired, ignore_errors=True)
-        raise
-    shutil.rmtree(retired, ignore_errors=True)
+    publish_folder(out, write, force=force, version=__version__)
+    return built[0]

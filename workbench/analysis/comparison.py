@@ -23,24 +23,25 @@ import control
 import numpy as np
 import pandas as pd
 import scipy.linalg
-from scipy.integrate import trapezoid
 
-from ..designs import Design
-from ..errors import DesignFileError
+from .._limits import check_memory
+from ..designs import Design, whole_steps
+from ..errors import ArgumentTypeError, DesignFileError, NumericalError
 from ..laws import (
     ObserverBasedDesign,
     RelayControl,
     design_coupled_observer,
     design_lqr,
-    design_observer,
     design_pole_placement,
     place,
     realization_table,
     realize,
 )
-from ..laws.coupled import _weight
+from ..laws.gains import weight_matrix
+from ..laws.poles import check_stable
+from ..simulation.metrics import held_run, linear_run
 
-__all__ = ["Comparison", "Response", "compare", "comparison_designs"]
+__all__ = ["Comparison", "Response", "check_design", "check_size", "compare", "comparison_designs"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,21 +75,27 @@ class Response:
     switch_points: pd.DataFrame = field(default=None, repr=False)
 
 
-def _check_design(design):
+def check_design(design):
+    """Refuse a design that lacks what the comparison needs (one line naming it)."""
     if not isinstance(design, Design):
-        raise TypeError(f"design must be a Design (load_design); got {type(design).__name__}")
-    missing = [table for table, value in (("actuators", design.actuators),
-                                          ("simulation", design.simulation),
-                                          ("comparison", design.comparison)) if value is None]
+        raise ArgumentTypeError(f"design must be a Design (load_design); got {type(design).__name__}")
+    missing = [f"{article} [{table}] table"
+               for article, table, value in (("an", "actuators", design.actuators),
+                                             ("a", "simulation", design.simulation),
+                                             ("a", "comparison", design.comparison))
+               if value is None]
     laws = {spec.kind for spec in design.laws.values()}
-    missing += [f"a {kind} law" for kind in ("modal_damping", "relay") if kind not in laws]
+    missing += [f"a {kind} law in [laws]" for kind in ("modal_damping", "relay")
+                if kind not in laws]
     if missing:
-        raise DesignFileError(f"{design.path}: the comparison needs {', '.join(missing)}")
+        raise DesignFileError(f"{design.path}: the comparison needs {', '.join(missing)}; the "
+                              "design has none (docs/designs.md, [comparison])")
 
 
 def _law(design, kind, modes):
+    """The design's first law of `kind`, and its key in the design file."""
     name = next(name for name, spec in design.laws.items() if spec.kind == kind)
-    return design.law(name, modes)
+    return design.law(name, modes), f"laws.{name}"
 
 
 def comparison_designs(design, modes=None):
@@ -109,32 +116,43 @@ def comparison_designs(design, modes=None):
         Name to the seconds its design took (for modal designs: the modal
         analysis, the allocation and, if used, the observer).
     """
-    _check_design(design)
+    check_design(design)
     start = time.perf_counter()
     modes = design.modes() if modes is None else modes
     analysis_time = time.perf_counter() - start
     system, actuators, spec = modes.system, design.actuators, design.comparison
-    proportional = _law(design, "modal_damping", modes)
-    relay = _law(design, "relay", modes)
-    designs = {
-        "modal_proportional": realize(modes, actuators, proportional),
-        "modal_relay": realize(modes, actuators, relay),
-    }
+    proportional, proportional_key = _law(design, "modal_damping", modes)
+    relay, relay_key = _law(design, "relay", modes)
+    with design.keyed(f"{proportional_key} (through [actuators])"):
+        designs = {"modal_proportional": realize(modes, actuators, proportional)}
+    with design.keyed(f"{relay_key} (through [actuators])"):
+        designs["modal_relay"] = realize(modes, actuators, relay)
     observer = coupled_observer = None
+    unstable = design.allow_unstable
     if design.observer is not None:
         start = time.perf_counter()
-        observer = design_observer(modes, design.observer.sensors, design.observer.poles)
+        observer = design.design_observer(modes)
         observer_time = time.perf_counter() - start
         designs["modal_proportional_observer"] = realize(modes, actuators, proportional,
                                                          observer=observer)
         designs["modal_relay_observer"] = realize(modes, actuators, relay, observer=observer)
-    designs["lqr"] = design_lqr(system, actuators, spec.state_weight, spec.control_weight)
-    placement = design_pole_placement(system, actuators, proportional.poles(modes.frequencies))
+    with design.keyed("comparison.state_weight, comparison.control_weight"):
+        designs["lqr"] = design_lqr(system, actuators, spec.state_weight, spec.control_weight)
+    with design.keyed(f"{proportional_key} (pole_placement at its poles)"):
+        placement = design_pole_placement(system, actuators, proportional.poles(modes.frequencies),
+                                          allow_unstable=unstable)
     designs["pole_placement"] = placement
     if observer is not None:
-        coupled_observer = design_coupled_observer(system, actuators, design.observer.sensors,
-                                                   design.observer.poles)
+        with design.keyed("observer.poles (coupled observer)"):
+            coupled_observer = design_coupled_observer(system, actuators, design.observer.sensors,
+                                                       design.observer.poles,
+                                                       allow_unstable=unstable)
         designs["pole_placement_observer"] = ObserverBasedDesign(placement, coupled_observer)
+    for name, item in designs.items():
+        if item.is_linear:
+            with design.keyed(name):
+                check_stable(np.linalg.eigvals(item.closed_loop_matrix_on(system)),
+                             "closed-loop poles", unstable)
     times = {}
     for name, item in designs.items():
         seconds = item.design_time
@@ -150,109 +168,125 @@ def _initial_loop_state(loop, x0):
     return state
 
 
-def _linear_run(item, modes, x0, timepts):
-    """Exact: ``s_{k+1} = e^{A_cl h} s_k`` on the uniform grid."""
-    loop = item.closed_loop
+def _output_run(loop, state0, timepts):
+    """The loop's outputs on the output grid, exactly: ``s_{k+1} = e^{A h} s_k``."""
     transition = scipy.linalg.expm(np.asarray(loop.A) * (timepts[1] - timepts[0]))
     states = np.empty((loop.nstates, timepts.size))
-    states[:, 0] = _initial_loop_state(loop, x0)
-    for k in range(1, timepts.size):
-        states[:, k] = transition @ states[:, k - 1]
-    outputs = np.asarray(loop.C) @ states
-    n = modes.n
-    x, forces = outputs[: 2 * n], outputs[2 * n:]
-    seen = states[2 * n: 4 * n] if item.uses_observer and hasattr(item, "law") else None
-    return x, forces, seen
+    states[:, 0] = state0
+    with np.errstate(over="raise", invalid="raise"):
+        try:
+            for k in range(1, timepts.size):
+                states[:, k] = transition @ states[:, k - 1]
+        except FloatingPointError:
+            raise NumericalError(f"{loop.name}: the response overflows within the horizon "
+                                 "(an unstable design)") from None
+    return states, np.asarray(loop.C) @ states
 
 
-def _respond(item, modes, x0, timepts, sample_time):
-    """One run; relay laws sampled every `sample_time` (a digital relay)."""
+def _respond(name, item, modes, x0, timepts, spec, band):
+    """One design's run: the trajectory on the output grid and the metrics
+    on the solution itself (`workbench.simulation.metrics`)."""
     n, law = modes.n, getattr(item, "law", None)
+    to_modal = modes.P.T @ modes.system.M
+    duration = float(timepts[-1])
     if item.is_linear:
-        x, forces, seen = _linear_run(item, modes, x0, timepts)
-        fine_time, fine_x, fine_forces = timepts, x, forces
-        energy = trapezoid((forces**2).sum(axis=0), timepts)
-        fuel = trapezoid(np.abs(forces).sum(axis=0), timepts)
+        loop = item.closed_loop
+        state0 = _initial_loop_state(loop, x0)
+        states, outputs = _output_run(loop, state0, timepts)
+        x, forces = outputs[: 2 * n], outputs[2 * n:]
+        c = np.asarray(loop.C)
+        run = linear_run(np.asarray(loop.A), state0, to_modal @ c[: 2 * n], c[2 * n:],
+                         duration, band, what=name)
+        seen = states[2 * n: 4 * n] if item.uses_observer and law is not None else None
+        fine = None
     else:
-        ratio = (timepts[1] - timepts[0]) / sample_time
-        every = int(round(ratio))
-        if every < 1 or abs(ratio - every) > 1e-9 * ratio:
-            raise ValueError(f"sample_time ({sample_time:g} s) must divide the output step "
-                             f"({timepts[1] - timepts[0]:g} s) a whole number of times")
+        sample_time = spec.sample_time
+        every = whole_steps(timepts[1] - timepts[0], sample_time)
         steps = (timepts.size - 1) * every
         fine_x, fine_forces, fine_seen = item.sampled_response(x0, sample_time, steps)
-        fine_time = np.arange(steps + 1) * sample_time
-        energy = sample_time * (fine_forces[:, :-1] ** 2).sum()  # held: exact sums
-        fuel = sample_time * np.abs(fine_forces[:, :-1]).sum()
+        system = modes.system
+        a, _ = system.state_matrices("Q")
+        run = held_run(a, item.actuators.input_matrix(system), fine_x, fine_forces, to_modal,
+                       sample_time, band, what=name)
         x, forces, seen = fine_x[:, ::every], fine_forces[:, ::every], fine_seen[:, ::every]
-    to_modal = modes.P.T @ modes.system.M
+        fine = {"seen": fine_seen, "dt": sample_time}
     w = to_modal @ x
     switches, intended = 0, None
     if law is not None:
-        seen = w if seen is None else seen
-        intended = law.forces(modes.frequencies, seen)
-    fine_w = to_modal @ fine_x
+        intended = law.forces(modes.frequencies, w if seen is None else seen)
     points = pd.DataFrame(columns=["time", "mode", "level", "xi", "eta"])
     if isinstance(law, RelayControl):
-        levels = law.relay_levels(fine_seen[1::2], n)
+        levels = law.relay_levels(fine["seen"][1::2], n)
         modes_changed, steps_changed = np.nonzero(np.diff(levels, axis=1))
         switches = int(modes_changed.size)
         after = steps_changed + 1
+        fine_w = to_modal @ fine_x[:, after]
         points = pd.DataFrame({
-            "time": fine_time[after], "mode": modes_changed + 1,
+            "time": after * fine["dt"], "mode": modes_changed + 1,
             "level": levels[modes_changed, after],
-            "xi": fine_w[2 * modes_changed, after], "eta": fine_w[2 * modes_changed + 1, after],
+            "xi": fine_w[2 * modes_changed, np.arange(after.size)],
+            "eta": fine_w[2 * modes_changed + 1, np.arange(after.size)],
         }).sort_values(["time", "mode"], ignore_index=True)
     response = Response(time=timepts, x=x, w=w, forces=forces, switches=switches,
                         intended=intended, switch_points=points)
-    return response, {"fine time": fine_time, "fine w": fine_w,
-                      "fine forces": fine_forces, "energy": float(energy), "fuel": float(fuel)}
+    return response, run, fine
 
 
-def _settling_time(time_points, w, band):
-    amplitude = np.hypot(w[0::2], w[1::2]).max(axis=0)
-    outside = np.flatnonzero(amplitude > band)
-    if outside.size == 0:
-        return 0.0
-    if outside[-1] == time_points.size - 1:
-        return np.inf
-    return float(time_points[outside[-1] + 1])
-
-
-def _metrics(response, fine, actuators, band):
-    peaks = np.abs(fine["fine forces"]).max(axis=1)
-    over_limits = actuators.check_forces(fine["fine forces"])
-    amplitude = np.hypot(fine["fine w"][0::2], fine["fine w"][1::2])
+def _metrics(response, run, actuators):
+    settling = run.settling
     return {
-        "settling time [s]": _settling_time(fine["fine time"], fine["fine w"], band),
-        "peak amplitude": float(amplitude.max()),
-        "final amplitude": float(amplitude[:, -1].max()),
-        "control energy": fine["energy"],
-        "fuel": fine["fuel"],
-        "peak force": float(peaks.max()),
-        "peak force / limit": float(over_limits.max()),
+        "settling time [s]": float(np.nan if np.isnan(settling).any() else settling.max()),
+        "peak amplitude": run.peak_amplitude,
+        "final amplitude": run.final_amplitude,
+        "control energy": run.energy,
+        "fuel": float(run.fuel.sum()),
+        "peak force": float(run.peak_force.max()),
+        "peak force / limit": float((run.peak_force / actuators.limits).max()),
         "switches": response.switches,
     }
 
 
-def _realization(item, modes, response):
-    """Realization residual and spillover of a modal design (NaN for coupled ones)."""
+def _realization(item, modes, fine):
+    """Realization residual and spillover of a modal design (NaN for coupled ones).
+
+    Linear laws: of the gain (`ModalRealization.residual`, `.spillover`);
+    relays: of the whole force history, exact sums of the held forces.
+    """
     if getattr(item, "law", None) is None:
         return np.nan, np.nan
     if item.is_linear:
         return item.residual, item.spillover
-    intended = response.intended
+    intended = item.law.forces(modes.frequencies, fine["seen"][:, :-1])
     realized = item.projector @ intended
-    total = trapezoid((intended**2).sum(axis=0), response.time)
-    lost = trapezoid(((intended - realized) ** 2).sum(axis=0), response.time)
+    total = (intended**2).sum()
+    if total == 0:
+        return 0.0, 0.0
+    lost = ((intended - realized) ** 2).sum()
     n = modes.n
     owner = np.repeat(np.arange(n), 2)
     off = np.zeros_like(realized)
     for r in range(n):  # what the forces meant for mode r put on the others
         column = np.where(owner[:, None] == r, intended, 0.0)
         off += np.where(owner[:, None] == r, 0.0, item.projector @ column)
-    spill = trapezoid((off**2).sum(axis=0), response.time)
+    spill = (off**2).sum()
     return float(np.sqrt(lost / total)), float(np.sqrt(spill / total))
+
+
+def check_size(design, modes, count):
+    """Refuse a comparison of `count` designs whose trajectories would exceed
+    the design's ``max_memory`` (`ResourceLimitError`, before any run)."""
+    simulation, spec = design.simulation, design.comparison
+    n, p = modes.n, design.actuators.p
+    points = simulation.duration / simulation.time_step + 1
+    check_memory(points * count, 4 * n + p, design.max_memory,
+                 f"{design.path}: simulation.duration {simulation.duration:g} s at "
+                 f"simulation.time_step {simulation.time_step:g} s for {count} designs",
+                 "[limits] memory_mb")
+    fine = simulation.duration / spec.sample_time + 1
+    check_memory(fine, 10 * n + p, design.max_memory,
+                 f"{design.path}: simulation.duration {simulation.duration:g} s at "
+                 f"comparison.sample_time {spec.sample_time:g} s (the relays' samples)",
+                 "[limits] memory_mb")
 
 
 def _max_real(loop):
@@ -268,7 +302,7 @@ def _reduced_gains(modes, actuators, designed, spec, proportional):
     """
     a_r = modes.A[: 2 * designed, : 2 * designed]
     b_r = actuators.modal_influence(modes)[: 2 * designed]
-    r_weight = _weight(spec.control_weight, "control_weight", np.eye(actuators.p),
+    r_weight = weight_matrix(spec.control_weight, "control_weight", np.eye(actuators.p),
                        semidefinite=False)
     lqr_gain, _, _ = control.lqr(a_r, b_r, spec.state_weight * np.eye(2 * designed), r_weight)
     realized = realize(modes, actuators, proportional, designed_modes=designed)
@@ -291,7 +325,7 @@ def _reduced_study(design, modes, actuators, spec):
     whose measurement contains every mode (observation spillover).
     """
     r, n = spec.designed_modes, modes.n
-    proportional = _law(design, "modal_damping", modes)
+    proportional, _ = _law(design, "modal_damping", modes)
     a_r, b_r, gains = _reduced_gains(modes, actuators, r, spec, proportional)
     system = modes.system
     a, _ = system.state_matrices("Q")
@@ -387,21 +421,23 @@ def compare(design, modes=None):
     """
     designs, times = comparison_designs(design, modes)
     modes = designs["modal_proportional"].modes
-    actuators, spec = design.actuators, design.comparison
-    x0 = np.asarray(design.simulation.initial_state, dtype=float)
-    timepts = design.simulation.timepts()
+    actuators, spec, simulation = design.actuators, design.comparison, design.simulation
+    x0 = np.asarray(simulation.initial_state, dtype=float)
+    check_size(design, modes, len(designs))
+    timepts = simulation.timepts()
     responses, rows = {}, []
     for name, item in designs.items():
-        response, fine = _respond(item, modes, x0, timepts, spec.sample_time)
+        with design.keyed(name):
+            response, run, fine = _respond(name, item, modes, x0, timepts, spec, spec.band)
         responses[name] = response
-        residual, spillover = _realization(item, modes, response)
+        residual, spillover = _realization(item, modes, fine)
         rows.append({
             "design": name,
             "kind": "modal" if name.startswith("modal") else "coupled",
             "law": "linear" if item.is_linear else "relay",
             "observer": item.uses_observer,
             "design time [s]": times[name],
-            **_metrics(response, fine, actuators, spec.band),
+            **_metrics(response, run, actuators),
             "max real part": _max_real(item.closed_loop) if item.is_linear else np.nan,
             "realization residual": residual,
             "spillover": spillover,

@@ -8,7 +8,9 @@ every line are the arrays of the `SimulationResult` it was given.
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["observer_figure", "phase_plane_figure", "response_figure", "signal_label"]
+from ..errors import ArgumentError
+
+__all__ = ["draw_deadband", "observer_figure", "phase_plane_figure", "response_figure", "signal_label"]
 
 _STYLES = {"uncontrolled": "--"}
 
@@ -33,6 +35,19 @@ def signal_label(name):
     else:
         symbol, unit = base, "-"
     return f"{'d' + symbol + '/dt' if rate else symbol} [{unit}]"
+
+
+def draw_deadband(axes, deadband, reach, style):
+    """The deadband edges ``eta = +-d`` as horizontal lines, unless they lie
+    far outside the data (``reach``: the largest ``|eta|`` plotted), where
+    drawing them would squash the trajectories (the legend says so)."""
+    if deadband <= 10.0 * max(reach, np.finfo(float).tiny):
+        for edge in (deadband, -deadband):
+            axes.axhline(edge, color="gray", linestyle=style, linewidth=1.0)
+        axes.plot([], [], color="gray", linestyle=style, label=f"deadband ±{deadband:.3g}")
+    else:
+        axes.plot([], [], color="gray", linestyle=style,
+                  label=f"deadband ±{deadband:.3g} (off the plot)")
 
 
 def response_figure(results, signal, *, title=None):
@@ -81,7 +96,7 @@ def observer_figure(result, signal, *, title=None):
     signal : str
     """
     if result.estimate is None:
-        raise ValueError("the result has no observer estimate (simulate a loop with an observer)")
+        raise ArgumentError("the result has no observer estimate (simulate a loop with an observer)")
     figure = Figure(figsize=(7.0, 3.6), layout="constrained")
     axes = figure.subplots()
     axes.plot(result.time, result.signal(signal), "-", linewidth=1.2, label="plant")
@@ -113,7 +128,7 @@ def phase_plane_figure(result, mode, *, title=None):
     """
     n = result.w.shape[0] // 2
     if not 1 <= mode <= n:
-        raise ValueError(f"mode must be between 1 and {n}; got {mode}")
+        raise ArgumentError(f"mode must be between 1 and {n}; got {mode}")
     xi, eta = result.w[2 * mode - 2], result.w[2 * mode - 1]
     figure = Figure(figsize=(5.6, 5.0), layout="constrained")
     axes = figure.subplots()
@@ -121,10 +136,7 @@ def phase_plane_figure(result, mode, *, title=None):
     axes.plot(xi[:1], eta[:1], "ks", label="start")
     law = result.loop.law
     if hasattr(law, "deadbands_for"):
-        deadband = law.deadbands_for(n)[mode - 1]
-        for edge in (deadband, -deadband):
-            axes.axhline(edge, color="gray", linestyle="--", linewidth=0.9)
-        axes.plot([], [], color="gray", linestyle="--", label=f"deadband ±{deadband:g}")
+        draw_deadband(axes, float(law.deadbands_for(n)[mode - 1]), float(np.abs(eta).max()), "--")
     events = result.events[result.events["mode"] == mode]
     for kind, marker in (("on", "^"), ("off", "o")):
         chosen = events[events["event"] == kind]

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from .._checks import as_real_array, read_only
+from ..errors import ArgumentError
 
 __all__ = ["FrequencyResult", "frequency_responses"]
 
@@ -94,13 +95,13 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
     else:
         omega = as_real_array(omega, "omega", ndim=1)
         if omega.size == 0 or (omega <= 0).any():
-            raise ValueError(f"omega must be positive frequencies [rad/s]; got {omega.size} "
+            raise ArgumentError(f"omega must be positive frequencies [rad/s]; got {omega.size} "
                              f"value(s), smallest {omega.min() if omega.size else None}")
     pairs = [tuple(pair) for pair in pairs]
     known_inputs = [*actuators.names, *system.force_names]
     for source, target in pairs:
         if source not in known_inputs or target not in system.state_names:
-            raise ValueError(f"pairs: unknown input/output pair ({source!r}, {target!r}); "
+            raise ArgumentError(f"pairs: unknown input/output pair ({source!r}, {target!r}); "
                              f"inputs: {', '.join(known_inputs)}; outputs: "
                              f"{', '.join(system.state_names)}")
     disturbances = sorted({source[2:] for source, _ in pairs if source.startswith("Q_")})

@@ -26,6 +26,7 @@ import pandas as pd
 import scipy.optimize
 
 from .._checks import read_only
+from ..errors import ArgumentError, ArgumentTypeError
 from ..laws import ModalDamping, ObserverDesign
 
 __all__ = [
@@ -108,9 +109,9 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     """
     values = np.asarray(values, dtype=float)
     if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
-        raise ValueError(f"values must be a 1-D array of finite numbers; got shape {values.shape}")
+        raise ArgumentError(f"values must be a 1-D array of finite numbers; got shape {values.shape}")
     if values.size > 1 and not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
-        raise ValueError("values must be strictly monotonic")
+        raise ArgumentError("values must be strictly monotonic")
     first = np.linalg.eigvals(matrix(values[0]))
     first = first[np.lexsort((first.real, first.imag))]
     branches = [first]
@@ -171,7 +172,7 @@ def observer_gain_locus(observer, scales):
     ``kappa = 0`` is the open loop, ``kappa = 1`` the designed ``A_0`` (Eq. 27a).
     """
     if not isinstance(observer, ObserverDesign):
-        raise TypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
+        raise ArgumentTypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
     a, gain = observer.modes.A, observer.B0 @ observer.C @ observer.modes.A
     return parameter_locus(lambda kappa: a - kappa * gain, scales,
                            parameter="observer gain scale κ", name="observer")

@@ -10,7 +10,7 @@ has a legend.
 import numpy as np
 from matplotlib.figure import Figure
 
-from .figures import signal_label
+from .figures import draw_deadband, signal_label
 
 __all__ = [
     "bode_figure",
@@ -76,9 +76,9 @@ def comparison_phase_plane_figure(comparison, mode, deadband=None):
     first = next(iter(comparison.responses.values()))
     axes.plot(first.w[2 * mode - 2, :1], first.w[2 * mode - 1, :1], "ks", label="start")
     if deadband is not None:
-        for edge in (deadband, -deadband):
-            axes.axhline(edge, color="gray", linestyle=":", linewidth=1.0)
-        axes.plot([], [], color="gray", linestyle=":", label=f"deadband ±{deadband:g}")
+        reach = max(float(np.abs(response.w[2 * mode - 1]).max())
+                    for response in comparison.responses.values())
+        draw_deadband(axes, deadband, reach, ":")
     axes.set_xlabel(f"ξ{mode} [energy norm]")
     axes.set_ylabel(f"η{mode} [energy norm]")
     axes.set_title(f"Phase plane of mode {mode}")

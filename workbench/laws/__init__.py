@@ -1,21 +1,21 @@
 """Control laws: modal laws of Sec. III, the observer of Sec. IV, coupled comparators."""
 
+from ..errors import UncontrollableError, UnobservableError
 from .coupled import (
     CoupledObserverDesign,
     ObserverBasedDesign,
     StateFeedbackDesign,
-    UncontrollableError,
     actuated_loop,
     design_coupled_observer,
     design_lqr,
     design_pole_placement,
-    place,
     quadratic_cost,
-    uncontrollable_modes,
 )
+from .gains import place
 from .modal import ModalDamping, RelayControl
-from .observer import ObserverDesign, UnobservableError, design_observer, sensor_matrix
+from .observer import ObserverDesign, design_observer, sensor_matrix
 from .realization import ModalRealization, realization_table, realize
+from .structure import uncontrollable_modes, unobservable_modes
 
 __all__ = [
     "CoupledObserverDesign",
@@ -38,4 +38,5 @@ __all__ = [
     "realize",
     "sensor_matrix",
     "uncontrollable_modes",
+    "unobservable_modes",
 ]

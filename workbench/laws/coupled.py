@@ -13,7 +13,6 @@ closed loop built with `control.interconnect` and its time to compute.
 """
 
 import time
-import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -21,99 +20,52 @@ import control
 import numpy as np
 import scipy.linalg
 
-from .._checks import as_real_array, read_only
-from ..errors import DimensionError, NotPositiveDefiniteError, NotSymmetricError, WorkbenchError
-from ..plant import Actuators, GyroscopicSystem, modal_analysis
-from .modal import static_gain
-from .observer import (
-    _check_observable,
-    _check_poles,
-    _listed_modes,
-    _matched,
-    pole_table,
-    sensor_matrix,
-    unobservable_modes,
+from .._checks import read_only
+from ..errors import (
+    ArgumentError,
+    ArgumentTypeError,
+    DimensionError,
+    NumericalError,
 )
+from ..plant import Actuators, GyroscopicSystem, modal_analysis
+from .gains import energy_coordinates, place, weight_matrix
+from .modal import static_gain
+from .observer import sensor_matrix
+from .poles import (
+    check_placed,
+    check_poles,
+    check_stable,
+    matched,
+    pole_table,
+    sorted_poles,
+)
+from .structure import check_controllable, check_observable
 
 __all__ = [
     "ActuatedDesign",
     "CoupledObserverDesign",
     "ObserverBasedDesign",
     "StateFeedbackDesign",
-    "UncontrollableError",
     "actuated_loop",
     "design_coupled_observer",
     "design_lqr",
     "design_pole_placement",
-    "place",
     "quadratic_cost",
-    "uncontrollable_modes",
 ]
-
-
-class UncontrollableError(WorkbenchError, ValueError):
-    """Some modes cannot be moved by the chosen actuators."""
-
-
-def uncontrollable_modes(modes, actuators):
-    """Groups of mode numbers (from 1) the actuators cannot control.
-
-    PBH test on the modal influence ``B_w = P^T [B_q; 0]``: pair r is
-    controllable iff its rows ``B_w[2r] + i B_w[2r+1]`` (with the others of
-    equal frequency) have full rank -- the dual of the observability test.
-    """
-    return unobservable_modes(modes, actuators.modal_influence(modes).T)
 
 
 def _check_plant(system, actuators):
     if not isinstance(system, GyroscopicSystem):
-        raise TypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
     if not isinstance(actuators, Actuators):
-        raise TypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
+        raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
     if actuators.n != system.n:
         raise DimensionError(
             f"the actuators act on {actuators.n} coordinates; the system has {system.n}")
     clash = sorted(set(actuators.names) & set(system.state_names))
     if clash:
-        raise ValueError(f"actuator names must differ from the plant's state names; "
+        raise ArgumentError(f"actuator names must differ from the plant's state names; "
                          f"both have {', '.join(clash)}")
-
-
-def _check_controllable(modes, actuators):
-    blind = uncontrollable_modes(modes, actuators)
-    if blind:
-        raise UncontrollableError(f"the actuators {', '.join(actuators.names)} leave "
-                                  f"uncontrollable: {_listed_modes(modes, blind)}")
-
-
-def _weight(value, name, default, semidefinite):
-    """A scalar (times `default`), a diagonal, or a symmetric matrix weight."""
-    size = default.shape[0]
-    if value is None:
-        matrix = np.array(default, dtype=float)
-    else:
-        array = as_real_array(value, name, ndim=np.ndim(value))
-        if array.ndim == 0:
-            matrix = float(array) * default
-        elif array.ndim == 1:
-            if array.size != size:
-                raise DimensionError(f"{name} has {array.size} entries; expected {size}")
-            matrix = np.diag(array)
-        elif array.shape != (size, size):
-            raise DimensionError(f"{name} has shape {array.shape}; expected ({size}, {size})")
-        else:
-            defect = np.abs(array - array.T).max()
-            if defect > 1e-10 * max(np.abs(array).max(), np.finfo(float).tiny):
-                raise NotSymmetricError(f"{name} is not symmetric (largest defect {defect:.3g})")
-            matrix = (array + array.T) / 2
-    eigenvalues = np.linalg.eigvalsh(matrix)
-    floor = -1e-12 * np.abs(eigenvalues).max() if semidefinite else 0.0
-    if eigenvalues.min() < floor or (not semidefinite and eigenvalues.min() <= 0) \
-            or not eigenvalues.max() > 0:
-        kind = "positive semidefinite" if semidefinite else "positive definite"
-        raise NotPositiveDefiniteError(
-            f"{name} is not {kind} (smallest eigenvalue {eigenvalues.min():.3g})")
-    return matrix
 
 
 def actuated_loop(system, actuators, controller, name="loop", disturbances=(),
@@ -156,41 +108,6 @@ def quadratic_cost(a, b, gain, state_weight, control_weight):
     return scipy.linalg.solve_continuous_lyapunov(closed.T, -weight)
 
 
-def _energy_coordinates(system):
-    """``L^T`` and ``L^{-T}`` (``M = L L^T``): ``x~ = L^T x`` has ``|x~|^2 = x^T M x``.
-
-    In these coordinates ``A~ = -L^{-1} G L^{-T}`` is skew-symmetric and the
-    robust (YT) placement's eigenvector conditioning means something
-    physical; in ``x = [q'; q]`` (inertias of 1e4 beside stiffnesses of
-    order 1) it does not, and `control.place` returns gains a hundred times
-    larger for the same poles (docs/comparison.md).
-    """
-    factor = np.linalg.cholesky(system.M)
-    return factor.T, scipy.linalg.solve_triangular(factor, np.eye(2 * system.n), lower=True).T
-
-
-def place(a, b, poles):
-    """`control.place` on a column-compressed ``B``; returns ``K``.
-
-    ``B = U_k S_k V_k^T`` (the singular values above ``1e-10 s_max``):
-    placing with ``U_k S_k`` and returning ``K = V_k K_k`` gives the same
-    ``A - B K`` and lets dependent actuators share a gain instead of failing.
-    python-control's "convergence was not reached" warning of the YT
-    iteration is silenced: the achieved poles are returned for checking.
-    """
-    u, singular, vt = np.linalg.svd(b, full_matrices=False)
-    rank = int(np.sum(singular > 1e-10 * singular[0]))
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Convergence was not reached")
-        gain = np.asarray(control.place(a, u[:, :rank] * singular[:rank], poles))
-    return vt[:rank].T @ gain
-
-
-def _sorted_poles(poles):
-    poles = np.asarray(poles, dtype=complex)
-    return poles[np.lexsort((poles.imag, np.round(np.abs(poles.imag), 9)))]
-
-
 class ActuatedDesign:
     """What every design through actuators offers: its loop, on any plant.
 
@@ -213,13 +130,13 @@ class ActuatedDesign:
         with ``S`` selecting the controller's inputs from ``x``.
         """
         if not self.is_linear:
-            raise TypeError(f"{self.name} is not linear: it has no closed-loop matrix")
+            raise ArgumentTypeError(f"{self.name} is not linear: it has no closed-loop matrix")
         _check_plant(system, self.actuators)
         a, _ = system.state_matrices("Q")
         b = self.actuators.input_matrix(system)
         controller = self.controller
         if list(controller.output_labels) != list(self.actuators.names):
-            raise ValueError("the controller's outputs are not the actuators, in order")
+            raise ArgumentError("the controller's outputs are not the actuators, in order")
         select = np.eye(2 * system.n)[[system.state_names.index(name)
                                        for name in controller.input_labels]]
         a_c, b_c = np.asarray(controller.A), np.asarray(controller.B)
@@ -278,8 +195,8 @@ class StateFeedbackDesign(ActuatedDesign):
     def poles(self):
         """Closed-loop poles, ``eig(A - B K)``, paired with `requested` if given."""
         poles = np.linalg.eigvals(self.closed_loop_matrix_on(self.system))
-        return read_only(_matched(self.requested, poles) if self.requested is not None
-                         else _sorted_poles(poles))
+        return read_only(matched(self.requested, poles) if self.requested is not None
+                         else sorted_poles(poles))
 
     def pole_table(self):
         """Closed-loop poles (and the requested ones) as a `pandas.DataFrame`."""
@@ -290,7 +207,7 @@ class StateFeedbackDesign(ActuatedDesign):
         state_weight = self.state_weight if state_weight is None else state_weight
         control_weight = self.control_weight if control_weight is None else control_weight
         if state_weight is None or control_weight is None:
-            raise ValueError("cost needs state_weight and control_weight (the design has none)")
+            raise ArgumentError("cost needs state_weight and control_weight (the design has none)")
         a, _ = self.system.state_matrices("Q")
         b = self.actuators.input_matrix(self.system)
         x0 = np.asarray(x0, dtype=float)
@@ -335,19 +252,25 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None):
     True
     """
     _check_plant(system, actuators)
-    q = _weight(state_weight, "state_weight", system.M, semidefinite=True)
-    r = _weight(control_weight, "control_weight", np.eye(actuators.p), semidefinite=False)
-    _check_controllable(modal_analysis(system), actuators)
+    q = weight_matrix(state_weight, "state_weight", system.M, semidefinite=True)
+    r = weight_matrix(control_weight, "control_weight", np.eye(actuators.p), semidefinite=False)
+    check_controllable(modal_analysis(system), actuators)
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
     start = time.perf_counter()
     try:
-        gain, riccati, _ = control.lqr(a, b, q, r)
+        with np.errstate(over="raise", invalid="raise"):
+            gain, riccati, _ = control.lqr(a, b, q, r)
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
-        raise ValueError(
-            f"control.lqr failed ({error}); state_weight must make every mode visible "
-            "(detectable)") from None
+        raise NumericalError(
+            f"control.lqr failed ({' '.join(str(error).split())[:160]}): state_weight must make "
+            "every mode visible (detectable), and state_weight and control_weight must be of "
+            "sizes the Riccati solver can balance") from None
     elapsed = time.perf_counter() - start
+    if not np.all(np.isfinite(gain)):
+        raise NumericalError("control.lqr returned a non-finite gain: the weights are too far "
+                             "apart in size (state_weight, control_weight)")
+    check_placed(None, np.linalg.eigvals(a - b @ np.asarray(gain)), "lqr")
     return StateFeedbackDesign(
         name="lqr", system=system, actuators=actuators, gain=read_only(np.asarray(gain)),
         design_time=elapsed, state_weight=read_only(q), control_weight=read_only(r),
@@ -355,7 +278,7 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None):
     )
 
 
-def design_pole_placement(system, actuators, poles):
+def design_pole_placement(system, actuators, poles, *, allow_unstable=False):
     """Full-state feedback placing ``eig(A - B K)`` by `control.place`.
 
     The placement runs in the energy coordinates ``x~ = L^T x``
@@ -370,6 +293,9 @@ def design_pole_placement(system, actuators, poles):
         In conjugate pairs, none more often than the number of (independent)
         actuators. The comparison uses those of the modal proportional law
         (`ModalDamping.poles`), so the two meet at equal closed-loop poles.
+    allow_unstable : bool
+        Accept requested poles in the closed right half-plane; refused by
+        default.
 
     Returns
     -------
@@ -377,22 +303,43 @@ def design_pole_placement(system, actuators, poles):
 
     Raises
     ------
-    UncontrollableError, ValueError, DimensionError
+    UnstableDesignError
+        A requested pole at or right of the imaginary axis (unless
+        `allow_unstable`).
+    NumericalError
+        If the placement fails or misses into the right half-plane.
+    UncontrollableError, ArgumentError, DimensionError
         Uncontrollable modes (named); poles not in conjugate pairs, too
         many times repeated, or not 2n of them.
     """
     _check_plant(system, actuators)
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
-    requested = _check_poles(poles, system.n, np.linalg.matrix_rank(b), what="actuator")
-    _check_controllable(modal_analysis(system), actuators)
+    requested = check_poles(poles, system.n, np.linalg.matrix_rank(b), what="actuator")
+    check_stable(requested, "requested closed-loop poles", allow_unstable)
+    check_controllable(modal_analysis(system), actuators)
     start = time.perf_counter()
-    to_energy, from_energy = _energy_coordinates(system)
-    gain = place(to_energy @ a @ from_energy, to_energy @ b, requested) @ to_energy
+    to_energy, from_energy = energy_coordinates(system)
+    gain = _placed(lambda: place(to_energy @ a @ from_energy, to_energy @ b, requested)
+                   @ to_energy, "pole placement")
     elapsed = time.perf_counter() - start
+    check_placed(requested, np.linalg.eigvals(a - b @ gain), "pole placement", allow_unstable)
     return StateFeedbackDesign(name="pole_placement", system=system, actuators=actuators,
                                gain=read_only(gain), requested=read_only(requested),
                                design_time=elapsed)
+
+
+def _placed(compute, what):
+    """Run a placement, turning numerical failures into `NumericalError`."""
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            gain = compute()
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
+        raise NumericalError(f"{what} failed numerically: "
+                             f"{' '.join(str(error).split())[:160]}") from None
+    if not np.all(np.isfinite(gain)):
+        raise NumericalError(f"{what} returned a non-finite gain")
+    return gain
 
 
 @dataclass(frozen=True, eq=False)
@@ -439,7 +386,7 @@ class CoupledObserverDesign:
         return pole_table(self.requested, self.achieved)
 
 
-def design_coupled_observer(system, actuators, sensors, poles):
+def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable=False):
     """Place ``eig(A - L C_y)`` for velocity sensors by `control.place`.
 
     As `design_pole_placement`, in the energy coordinates ``L^T x``.
@@ -453,6 +400,9 @@ def design_coupled_observer(system, actuators, sensors, poles):
         Coordinates whose velocities are measured.
     poles : array_like of complex, shape (2n,)
         The comparison uses the modal observer's (`ObserverSpec.poles`).
+    allow_unstable : bool
+        Accept requested poles in the closed right half-plane; refused by
+        default.
 
     Returns
     -------
@@ -460,7 +410,7 @@ def design_coupled_observer(system, actuators, sensors, poles):
 
     Raises
     ------
-    UnobservableError, ValueError, DimensionError
+    UnobservableError, UnstableDesignError, NumericalError, ArgumentError
         As `design_observer`.
     """
     _check_plant(system, actuators)
@@ -468,16 +418,20 @@ def design_coupled_observer(system, actuators, sensors, poles):
     # the modal observer's test: velocity sensors see w through C_y P = C A
     # (in free motion d/dt q = q'), so (A, C_y) and (A, C A) agree
     c_modal = sensor_matrix(modes, sensors)
-    requested = _check_poles(poles, system.n, c_modal.shape[0])
-    _check_observable(modes, c_modal, sensors)
+    requested = check_poles(poles, system.n, c_modal.shape[0])
+    check_stable(requested, "coupled observer poles", allow_unstable)
+    check_observable(modes, c_modal, sensors)
     rows = [system.coordinates.index(name) for name in sensors]
     c = np.eye(2 * system.n)[rows]
     a, _ = system.state_matrices("Q")
     start = time.perf_counter()
-    to_energy, from_energy = _energy_coordinates(system)
-    gain = from_energy @ place((to_energy @ a @ from_energy).T, (c @ from_energy).T, requested).T
+    to_energy, from_energy = energy_coordinates(system)
+    gain = _placed(lambda: from_energy @ place((to_energy @ a @ from_energy).T,
+                                               (c @ from_energy).T, requested).T,
+                   "coupled observer placement")
     elapsed = time.perf_counter() - start
-    achieved = _matched(requested, np.linalg.eigvals(a - gain @ c))
+    achieved = matched(requested, np.linalg.eigvals(a - gain @ c))
+    check_placed(requested, achieved, "coupled observer", allow_unstable)
     return CoupledObserverDesign(system=system, actuators=actuators, sensors=tuple(sensors),
                                  C=read_only(c), L=read_only(gain), requested=read_only(requested),
                                  achieved=read_only(achieved), design_time=elapsed)
@@ -498,7 +452,7 @@ class ObserverBasedDesign(ActuatedDesign):
     def __post_init__(self):
         if self.feedback.system is not self.observer.system \
                 or self.feedback.actuators is not self.observer.actuators:
-            raise ValueError("feedback and observer were designed for different plants")
+            raise ArgumentError("feedback and observer were designed for different plants")
 
     is_linear = True
     uses_observer = True
@@ -534,7 +488,7 @@ class ObserverBasedDesign(ActuatedDesign):
     @cached_property
     def poles(self):
         requested = np.concatenate([self.feedback.poles, self.observer.achieved])
-        return read_only(_matched(requested, self.closed_loop.poles()))
+        return read_only(matched(requested, self.closed_loop.poles()))
 
     def pole_table(self):
         return pole_table(None, self.poles)

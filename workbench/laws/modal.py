@@ -12,7 +12,7 @@ import control
 import numpy as np
 
 from .._checks import as_real_array, read_only
-from ..errors import DimensionError
+from ..errors import ArgumentError, DimensionError
 
 __all__ = ["ModalDamping", "RelayControl", "modal_force_names"]
 
@@ -43,7 +43,7 @@ def _nonnegative(value, name):
     negative = np.flatnonzero(array.ravel() < 0)
     if negative.size:
         where = "" if array.ndim == 0 else f" (mode {negative[0] + 1})"
-        raise ValueError(
+        raise ArgumentError(
             f"{name} must be nonnegative; got {float(array.ravel()[negative[0]])!r}{where}"
         )
     return read_only(array)

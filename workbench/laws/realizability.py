@@ -16,10 +16,10 @@ only generalized forces; for ``g = 0`` and ``Y_r = 0`` it is exactly 0.
 import numpy as np
 
 from .._checks import as_real_array, as_vector
-from ..errors import DimensionError
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..plant import ModalBasis
 
-__all__ = ["unrealizable_share", "realizability_residual"]
+__all__ = ["realizability_from_gramian", "realizability_residual", "unrealizable_share"]
 
 
 def unrealizable_share(modes):
@@ -35,7 +35,7 @@ def unrealizable_share(modes):
         Between 0 (realizable by generalized forces) and 1.
     """
     if not isinstance(modes, ModalBasis):
-        raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     n = modes.n
     z_q = modes.P[n:, 1::2]
     return np.sqrt(np.einsum("ij,ij->j", z_q, modes.system.k @ z_q))
@@ -61,7 +61,7 @@ def realizability_residual(modes, forces, time=None):
         0 when the forces vanish.
     """
     if not isinstance(modes, ModalBasis):
-        raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     n = modes.n
     forces = as_real_array(forces, "forces", ndim=np.ndim(forces))
     if forces.ndim not in (1, 2) or forces.shape[0] != 2 * n:
@@ -75,6 +75,27 @@ def realizability_residual(modes, forces, time=None):
     total = np.einsum("i...,i...->...", forces, forces)
     if forces.ndim == 2:
         if time is None:
-            raise ValueError("time is needed for a force history")
+            raise ArgumentError("time is needed for a force history")
         unrealizable, total = np.trapezoid(unrealizable, time), np.trapezoid(total, time)
     return float(np.sqrt(unrealizable / total)) if total > 0 else 0.0
+
+
+def realizability_from_gramian(modes, gramian):
+    """``rho`` of a force history from its Gramian ``G = int Qhat Qhat^T dt``.
+
+    ``sqrt(trace(P_q^T k P_q G) / trace(G))``: the same aggregate as
+    `realizability_residual`, from integrals computed exactly (closed form,
+    or sums of held forces) instead of on time points.
+    """
+    if not isinstance(modes, ModalBasis):
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+    n = modes.n
+    gramian = as_real_array(gramian, "gramian", ndim=2)
+    if gramian.shape != (2 * n, 2 * n):
+        raise DimensionError(f"gramian has shape {gramian.shape}; expected ({2 * n}, {2 * n})")
+    lower = modes.P[n:]
+    total = float(np.trace(gramian))
+    if total <= 0:
+        return 0.0
+    unrealizable = float(np.trace(lower.T @ modes.system.k @ lower @ gramian))
+    return float(np.sqrt(max(unrealizable, 0.0) / total))

@@ -24,11 +24,13 @@ import pandas as pd
 import scipy.linalg
 
 from .._checks import read_only
-from ..errors import DimensionError
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..plant import Actuators, ModalBasis
-from .coupled import ActuatedDesign, _check_controllable, _sorted_poles, actuated_loop
+from .coupled import ActuatedDesign, actuated_loop
 from .modal import ModalDamping, RelayControl, modal_force_names, static_gain
-from .observer import ObserverDesign, _matched, pole_table
+from .observer import ObserverDesign
+from .poles import matched, pole_table, sorted_poles
+from .structure import check_controllable
 
 __all__ = ["ModalRealization", "realization_table", "realize"]
 
@@ -135,14 +137,14 @@ class ModalRealization(ActuatedDesign):
     def modal_gain(self):
         """``K_m`` with ``W = K_m w`` (linear laws; Eq. 16)."""
         if not self.is_linear:
-            raise TypeError("a relay law has no gain matrix")
+            raise ArgumentTypeError("a relay law has no gain matrix")
         return self.law.gain(self.modes.n)
 
     @property
     def gain(self):
         """``K`` of ``F = -K x`` (linear law, no observer): ``-B_w^+ K_m P^T M``."""
         if self.observer is not None:
-            raise TypeError("a law acting through an observer has no state-feedback gain")
+            raise ArgumentTypeError("a law acting through an observer has no state-feedback gain")
         system = self.modes.system
         return -self.allocation @ self.modal_gain @ self.modes.P.T @ system.M
 
@@ -168,7 +170,7 @@ class ModalRealization(ActuatedDesign):
     def intended_poles(self):
         """The law's poles (Eq. 17), with the observer's if any (separation)."""
         if not self.is_linear:
-            raise TypeError("a relay law has no closed-loop poles")
+            raise ArgumentTypeError("a relay law has no closed-loop poles")
         poles = self.law.poles(self.modes.frequencies)
         if self.observer is not None:
             poles = np.concatenate([poles, self.observer.achieved])
@@ -241,7 +243,7 @@ class ModalRealization(ActuatedDesign):
         seen = np.empty((2 * n, steps + 1))
         forces = np.empty((self.actuators.p, steps + 1))
         x[:, 0] = x0
-        law, frequencies, allocation = self.law, modes.frequencies, self.allocation
+        force_of = self._force_function()
         if self.observer is not None:
             observer = self.observer
             rows = [system.coordinates.index(name) for name in observer.sensors]
@@ -250,7 +252,7 @@ class ModalRealization(ActuatedDesign):
             estimate = np.zeros(2 * n)
         for k in range(steps + 1):
             seen[:, k] = estimate if self.observer is not None else to_modal @ x[:, k]
-            forces[:, k] = allocation @ law.forces(frequencies, seen[:, k])
+            forces[:, k] = force_of(seen[:, k])
             if k == steps:
                 break
             x[:, k + 1] = transition @ x[:, k] + held @ forces[:, k]
@@ -259,15 +261,28 @@ class ModalRealization(ActuatedDesign):
                 estimate = estimate_step @ estimate + estimate_held @ measured
         return x, forces, seen
 
+    def _force_function(self):
+        """``w -> F = B_w^+ W(w)`` on plain arrays, with the law's constants
+        taken out of the loop (Eqs. 16, 19)."""
+        frequencies, allocation = self.modes.frequencies, self.allocation
+        n = self.modes.n
+        if isinstance(self.law, RelayControl):
+            gains, deadbands = self.law.gains_for(n), self.law.deadbands_for(n)
+            per_level = allocation[:, 1::2] / frequencies  # F = sum_r a_Zr u_r / w_r
+            return lambda w: per_level @ (gains * ((w[1::2] < -deadbands) * 1.0
+                                                   - (w[1::2] > deadbands)))
+        gain = allocation @ self.law.gain(n)
+        return lambda w: gain @ w
+
     @cached_property
     def poles(self):
         """Closed-loop poles obtained, paired with `intended_poles` (linear laws)."""
         if not self.is_linear:
-            raise TypeError("a relay law has no closed-loop poles")
+            raise ArgumentTypeError("a relay law has no closed-loop poles")
         obtained = self.closed_loop.poles()
         if self.designed_modes < self.modes.n:
-            return read_only(_sorted_poles(obtained))
-        return read_only(_matched(self.intended_poles, obtained))
+            return read_only(sorted_poles(obtained))
+        return read_only(matched(self.intended_poles, obtained))
 
     def pole_table(self):
         """Intended and obtained closed-loop poles as a `pandas.DataFrame`."""
@@ -301,13 +316,13 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
         If the actuators cannot reach some mode (they are named).
     """
     if not isinstance(modes, ModalBasis):
-        raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     if not isinstance(actuators, Actuators):
-        raise TypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
+        raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
     if not isinstance(law, (ModalDamping, RelayControl)):
-        raise TypeError(f"law must be a ModalDamping or a RelayControl; got {type(law).__name__}")
+        raise ArgumentTypeError(f"law must be a ModalDamping or a RelayControl; got {type(law).__name__}")
     if observer is not None and observer.modes is not modes:
-        raise ValueError("observer was designed for another ModalBasis than modes")
+        raise ArgumentError("observer was designed for another ModalBasis than modes")
     n = modes.n
     designed = n if designed_modes is None else designed_modes
     if isinstance(designed, bool) or not isinstance(designed, (int, np.integer)) \
@@ -316,7 +331,7 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
     designed = int(designed)
     influence = actuators.modal_influence(modes)
     if designed == n:
-        _check_controllable(modes, actuators)
+        check_controllable(modes, actuators)
     start = time.perf_counter()
     allocation = np.zeros((actuators.p, 2 * n))
     allocation[:, : 2 * designed] = np.linalg.pinv(influence[: 2 * designed])

@@ -17,7 +17,7 @@ import control
 import numpy as np
 
 from .._checks import as_real_array, read_only
-from ..errors import DimensionError, NonFiniteError
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NonFiniteError
 from .gyroscopic import GyroscopicSystem
 from .modal import ModalBasis
 
@@ -55,14 +55,14 @@ class Actuators:
 
     def __post_init__(self):
         if isinstance(self.names, str):
-            raise TypeError(f"names must be a sequence of actuator names; got the string {self.names!r}")
+            raise ArgumentTypeError(f"names must be a sequence of actuator names; got the string {self.names!r}")
         names = tuple(self.names)
         for name in names:
             if not isinstance(name, str) or not _NAME.match(name):
-                raise ValueError(f"actuator names must be identifiers; got {name!r}")
+                raise ArgumentError(f"actuator names must be identifiers; got {name!r}")
         repeated = sorted({name for name in names if names.count(name) > 1})
         if repeated:
-            raise ValueError(f"actuator names must be unique; repeated: {', '.join(repeated)}")
+            raise ArgumentError(f"actuator names must be unique; repeated: {', '.join(repeated)}")
         influence = as_real_array(self.influence, "influence", ndim=2)
         if influence.shape[1] != len(names) or not names:
             raise DimensionError(
@@ -74,7 +74,7 @@ class Actuators:
         if limits.size != len(names):
             raise DimensionError(f"limits has {limits.size} entries; expected {len(names)}")
         if np.isnan(limits).any() or (limits <= 0).any():
-            raise ValueError(f"limits must be positive (inf for none); got {limits.tolist()}")
+            raise ArgumentError(f"limits must be positive (inf for none); got {limits.tolist()}")
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "influence", read_only(influence))
         object.__setattr__(self, "limits", read_only(limits))
@@ -97,7 +97,7 @@ class Actuators:
         for j, (name, column) in enumerate(columns.items()):
             for coordinate, value in column.items():
                 if coordinate not in coordinates:
-                    raise ValueError(
+                    raise ArgumentError(
                         f"actuator {name!r} acts on unknown coordinate {coordinate!r} "
                         f"(known: {', '.join(coordinates)})"
                     )
@@ -105,7 +105,7 @@ class Actuators:
         limits = limits or {}
         unknown = sorted(set(limits) - set(columns))
         if unknown:
-            raise ValueError(f"limits name unknown actuator(s): {', '.join(unknown)}")
+            raise ArgumentError(f"limits name unknown actuator(s): {', '.join(unknown)}")
         return cls(tuple(columns), influence, [limits.get(name, np.inf) for name in columns])
 
     @property
@@ -120,7 +120,7 @@ class Actuators:
 
     def _check(self, system):
         if not isinstance(system, GyroscopicSystem):
-            raise TypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+            raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
         if system.n != self.n:
             raise DimensionError(
                 f"the actuators act on {self.n} coordinates; the system has {system.n}"
@@ -135,7 +135,7 @@ class Actuators:
     def modal_influence(self, modes):
         """``B_w = P^T [B_q; 0]`` (2n x p): the modal forces ``[Y; Z] = B_w F``."""
         if not isinstance(modes, ModalBasis):
-            raise TypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+            raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
         self._check(modes.system)
         return modes.P[: self.n].T @ self.influence
 
@@ -164,7 +164,7 @@ class Actuators:
         b = self.input_matrix(system)
         unknown = [q for q in disturbances if q not in system.coordinates]
         if unknown or isinstance(disturbances, str):
-            raise ValueError(f"disturbances must name coordinates of the plant "
+            raise ArgumentError(f"disturbances must name coordinates of the plant "
                              f"({', '.join(system.coordinates)}); got {disturbances!r}")
         columns = [system.coordinates.index(q) for q in disturbances]
         inputs = [*self.names, *(f"Q_{q}" for q in disturbances)]

@@ -9,7 +9,7 @@ import pandas as pd
 import scipy.optimize
 
 from .._checks import as_vector, read_only
-from ..errors import CalibrationError
+from ..errors import ArgumentError, ArgumentTypeError, CalibrationError
 from .modal import modal_analysis
 
 __all__ = ["CalibrationResult", "calibrate"]
@@ -133,7 +133,7 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
         raise CalibrationError("parameters is empty; name at least one parameter to fit")
     targets = as_vector(targets, "targets")
     if np.any(targets <= 0) or np.any(np.diff(targets) < 0):
-        raise ValueError("targets must be positive and ascending [rad/s]")
+        raise ArgumentError("targets must be positive and ascending [rad/s]")
     if len(names) > targets.size:
         raise CalibrationError(
             f"{len(names)} parameters ({', '.join(names)}) cannot be fitted to "
@@ -143,16 +143,16 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
     for name in names:
         value = getattr(model, name, None)
         if not isinstance(value, (int, float)) or isinstance(value, bool):
-            raise TypeError(f"parameter {name!r} is not a scalar attribute of the model")
+            raise ArgumentTypeError(f"parameter {name!r} is not a scalar attribute of the model")
         initial.append(float(value))
     initial = np.array(initial)
     bounds = dict(bounds or {})
     unknown = sorted(set(bounds) - set(names))
     if unknown:
-        raise ValueError(f"bounds name parameters not being fitted: {', '.join(unknown)}")
+        raise ArgumentError(f"bounds name parameters not being fitted: {', '.join(unknown)}")
     for name, (low, high) in bounds.items():
         if not low < high:
-            raise ValueError(f"bounds for {name!r} must have low < high; got ({low}, {high})")
+            raise ArgumentError(f"bounds for {name!r} must have low < high; got ({low}, {high})")
     count = {"evaluations": 0}
 
     def frequencies(values):
@@ -178,7 +178,7 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
     starts = list(_starting_points(initial, bounds, names, grid))
     starts = [s for s in starts if np.all(s >= lower) and np.all(s <= upper)]
     if not starts:
-        raise ValueError("the model's current parameter values lie outside the bounds")
+        raise ArgumentError("the model's current parameter values lie outside the bounds")
     best_start = min(starts, key=lambda s: float(np.sum(residuals(s) ** 2)))
     scale = np.where(best_start != 0, np.abs(best_start), 1.0)
     solution = scipy.optimize.least_squares(

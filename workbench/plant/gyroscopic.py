@@ -8,7 +8,7 @@ import numpy as np
 import scipy.linalg
 
 from .._checks import as_square_matrix, cholesky_factor, read_only, symmetrized
-from ..errors import DimensionError
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 
 __all__ = ["GyroscopicSystem"]
 
@@ -19,7 +19,7 @@ def _coordinate_names(coordinates, n):
     if coordinates is None:
         return tuple(f"q{i + 1}" for i in range(n))
     if isinstance(coordinates, str):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"coordinates must be a sequence of {n} names; got the string {coordinates!r}"
         )
     names = tuple(coordinates)
@@ -27,13 +27,13 @@ def _coordinate_names(coordinates, n):
         raise DimensionError(f"coordinates has {len(names)} names; expected {n}")
     for name in names:
         if not isinstance(name, str) or not _NAME.match(name):
-            raise ValueError(
+            raise ArgumentError(
                 "coordinates must be identifiers (letters, digits, '_'; not "
                 f"starting with a digit); got {name!r}"
             )
     duplicates = sorted({name for name in names if names.count(name) > 1})
     if duplicates:
-        raise ValueError(f"coordinates must be unique; repeated: {', '.join(duplicates)}")
+        raise ArgumentError(f"coordinates must be unique; repeated: {', '.join(duplicates)}")
     return names
 
 
@@ -175,7 +175,7 @@ class GyroscopicSystem:
             k_inv = scipy.linalg.cho_solve((self._k_factor, True), np.eye(n))
             b = scipy.linalg.block_diag(m_inv, k_inv)
         else:
-            raise ValueError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
+            raise ArgumentError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
         return a, b
 
     def to_statespace(self, inputs="Q", name="plant"):

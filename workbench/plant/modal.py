@@ -37,7 +37,7 @@ import pandas as pd
 import scipy.linalg
 
 from .._checks import as_real_array, read_only
-from ..errors import DimensionError
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from .gyroscopic import GyroscopicSystem
 
 __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]
@@ -63,7 +63,7 @@ def _lower_inverse(factor):
     """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``)."""
     inverse, info = scipy.linalg.lapack.dtrtri(factor, lower=1)
     if info != 0:  # cannot happen for a factor that passed the checks
-        raise np.linalg.LinAlgError(f"triangular inverse failed (info={info})")
+        raise NumericalError(f"triangular inverse failed (info={info})")
     return inverse
 
 
@@ -455,13 +455,13 @@ class ModalBasis:
         elif inputs == "U":
             b, input_names = self.P.T, system.generalized_input_names
         else:
-            raise ValueError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
+            raise ArgumentError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
         if outputs == "x":
             c, output_names = self.P, system.state_names
         elif outputs == "w":
             c, output_names = np.eye(2 * n), self.state_names
         else:
-            raise ValueError(f"outputs must be 'x' or 'w'; got {outputs!r}")
+            raise ArgumentError(f"outputs must be 'x' or 'w'; got {outputs!r}")
         return control.ss(
             self.A,
             b,
@@ -589,11 +589,11 @@ def modal_analysis(system, *, phase="realizable"):
     array([0., 1.])
     """
     if not isinstance(system, GyroscopicSystem):
-        raise TypeError(
+        raise ArgumentTypeError(
             f"system must be a GyroscopicSystem; got {type(system).__name__}"
         )
     if phase not in PHASE_CONVENTIONS:
-        raise ValueError(
+        raise ArgumentError(
             f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; got {phase!r}"
         )
     n = system.n

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from .._checks import as_vector, read_only
+from ..errors import ArgumentError, ArgumentTypeError
 from . import paper_1979
 from .gyroscopic import GyroscopicSystem
 
@@ -24,9 +25,9 @@ _IN_PLANE = (1, 4)
 
 def _positive(value, name):
     if not isinstance(value, (int, float)) or isinstance(value, bool):
-        raise TypeError(f"{name} must be a real number; got {type(value).__name__}")
+        raise ArgumentTypeError(f"{name} must be a real number; got {type(value).__name__}")
     if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be positive and finite; got {value!r}")
+        raise ArgumentError(f"{name} must be positive and finite; got {value!r}")
     return float(value)
 
 
@@ -79,7 +80,7 @@ class DualSpinSpacecraft:
         a_r = _positive(self.rotor_transverse_inertia, "rotor_transverse_inertia")
         c_r = _positive(self.rotor_axial_inertia, "rotor_axial_inertia")
         if c_r <= a_r:
-            raise ValueError(
+            raise ArgumentError(
                 f"rotor_axial_inertia (C_R = {c_r:g}) must exceed "
                 f"rotor_transverse_inertia (A_R = {a_r:g}): the centrifugal "
                 "stiffness Omega^2 (C_R - A_R) of Eq. (67c) must be positive"
@@ -89,9 +90,9 @@ class DualSpinSpacecraft:
             _positive(float(value), f"inertia ({label})")
         spin_rate = self.spin_rate
         if not isinstance(spin_rate, (int, float)) or isinstance(spin_rate, bool):
-            raise TypeError(f"spin_rate must be a real number; got {type(spin_rate).__name__}")
+            raise ArgumentTypeError(f"spin_rate must be a real number; got {type(spin_rate).__name__}")
         if not math.isfinite(spin_rate) or spin_rate == 0:
-            raise ValueError(
+            raise ArgumentError(
                 f"spin_rate must be nonzero and finite; got {spin_rate!r} (without "
                 "spin the nutation angles have no stiffness)"
             )
@@ -101,13 +102,13 @@ class DualSpinSpacecraft:
         for name in ("appendage_frequencies", "modal_masses"):
             bad = np.flatnonzero(vectors[name] <= 0)
             if bad.size:
-                raise ValueError(
+                raise ArgumentError(
                     f"{name} must be positive; entry {bad[0] + 1} is {vectors[name][bad[0]]!r}"
                 )
         for name, zeros in (("a", _ZERO_A), ("b", _ZERO_B)):
             for index in zeros:
                 if vectors[name][index] != 0:
-                    raise ValueError(
+                    raise ArgumentError(
                         f"{name}{index + 1} must be 0 for the panel modes of Eq. (61) "
                         f"(Eq. 62: a3 = a6 = b1 = b2 = b4 = b5 = 0); got "
                         f"{vectors[name][index]!r}"
@@ -167,7 +168,7 @@ class DualSpinSpacecraft:
         values = {f.name: getattr(self, f.name) for f in fields(self)}
         unknown = sorted(set(changes) - set(values))
         if unknown:
-            raise TypeError(f"unknown parameter(s): {', '.join(unknown)}")
+            raise ArgumentTypeError(f"unknown parameter(s): {', '.join(unknown)}")
         values.update(changes)
         return type(self)(**values)
 

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ResourceLimitError
+
 __all__ = [
     "Segment",
     "held_pair_step",
@@ -188,7 +190,7 @@ def relay_segments(frequency, gain, deadband, xi0, eta0, duration):
     regime = _initial_regime(xi, eta, d, offset)
     while t < duration:
         if len(segments) >= MAX_SEGMENTS:
-            raise RuntimeError(
+            raise ResourceLimitError(
                 f"more than {MAX_SEGMENTS} relay segments before t = {t:g} s (gain {k:g} is "
                 f"very weak for this pair: k / w^2 = {offset:.3g})"
             )

@@ -5,13 +5,15 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 import pandas as pd
+import scipy.linalg
 
-from .._checks import as_vector, read_only
-from ..errors import DimensionError
+from .._checks import as_real_array, as_vector, read_only
+from .._limits import MAX_MEMORY, check_memory
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..laws import RelayControl
-from ..laws.realizability import realizability_residual, unrealizable_share
+from ..laws.realizability import realizability_from_gramian, unrealizable_share
 from ..loops import ClosedLoop
-from . import exact
+from . import exact, metrics
 
 __all__ = ["SimulationResult", "simulate", "METHODS", "DEFAULT_SOLVERS"]
 
@@ -101,7 +103,7 @@ class SimulationResult:
         """One named signal (``theta2_dot``, ``eta3``, ``Z1``, ``zeta1_hat``, ...)."""
         names = self.signal_names
         if name not in names:
-            raise KeyError(f"no signal {name!r}; known: {', '.join(names)}")
+            raise ArgumentError(f"no signal {name!r}; known: {', '.join(names)}")
         return self._rows()[names.index(name)]
 
     def __repr__(self):
@@ -115,7 +117,7 @@ class SimulationResult:
 def _check_times(timepts):
     times = as_vector(timepts, "timepts")
     if times.size < 2 or np.any(np.diff(times) <= 0):
-        raise ValueError("timepts must hold at least two strictly increasing times [s]")
+        raise ArgumentError("timepts must hold at least two strictly increasing times [s]")
     return times
 
 
@@ -124,14 +126,90 @@ def _band(loop, band):
     if band is None:
         if isinstance(loop.law, RelayControl):
             return loop.law.deadbands_for(n)
-        raise ValueError("band is needed for a linear law (the relay's is its deadband)")
-    band = np.broadcast_to(np.asarray(band, dtype=float), (n,)).copy()
-    if np.any(~np.isfinite(band)) or np.any(band < 0):
-        raise ValueError(f"band must be finite and nonnegative; got {band.tolist()}")
+        raise ArgumentError("band is needed for a linear law (the relay's is its deadband)")
+    band = as_real_array(band, "band", ndim=np.ndim(band))
+    if band.ndim > 1 or (band.ndim == 1 and band.size != n):
+        raise DimensionError(f"band has shape {band.shape}; expected a number or {n} "
+                             "(one per mode)")
+    band = np.broadcast_to(band, (n,)).copy()
+    if np.any(band < 0):
+        raise ArgumentError(f"band must be nonnegative; got {band.tolist()}")
     return band
 
 
-def _exact(loop, w0, times):
+@dataclass(frozen=True)
+class _ModeMetrics:
+    """Per-mode integrals of a route, computed on its solution (absolute
+    settling times; NaN: not settled), and the forces' Gramian
+    ``int [Y; Z][Y; Z]^T dt`` for the realizability."""
+
+    settle: np.ndarray
+    fuel: np.ndarray
+    energy: np.ndarray
+    peak: np.ndarray
+    gramian: np.ndarray
+
+
+def _linear_pairs(frequencies, rates, w0, start, duration, band):
+    """Eq. (17) per pair: metrics of each damped pair on its exact solution."""
+    n = frequencies.size
+    settle, fuel, energy, peak = (np.zeros(n) for _ in range(4))
+    for r in range(n):
+        pair = w0[2 * r: 2 * r + 2]
+        if rates[r] == 0.0:  # undamped: a circle of constant amplitude, no force
+            outside = np.hypot(*pair) > band[r] * (1.0 + metrics.BAND_RTOL)
+            settle[r] = np.nan if outside else start
+            continue
+        a = np.array([[0.0, frequencies[r]], [-frequencies[r], -rates[r]]])
+        run = metrics.linear_run(a, pair, np.eye(2), np.array([[0.0, -rates[r]]]), duration,
+                                 band[r], what=f"mode {r + 1}")
+        settle[r] = start + run.settling[0]
+        fuel[r], energy[r], peak[r] = run.fuel[0], run.energy, run.peak_force[0]
+    gramian = np.zeros((2 * n, 2 * n))
+    damped = np.flatnonzero(rates > 0)
+    if damped.size:  # int w w^T dt of the damped pairs: A Y + Y A^T = w_T w_T^T - w_0 w_0^T
+        rows = np.sort(np.concatenate([2 * damped, 2 * damped + 1]))
+        a = np.zeros((rows.size, rows.size))
+        for i, r in enumerate(damped):
+            a[2 * i: 2 * i + 2, 2 * i: 2 * i + 2] = [[0.0, frequencies[r]],
+                                                     [-frequencies[r], -rates[r]]]
+        initial = w0[rows]
+        final = exact.damped_response(frequencies[damped], rates[damped], initial,
+                                      np.array([duration]))[:, 0]
+        covariance = scipy.linalg.solve_continuous_lyapunov(
+            a, np.outer(final, final) - np.outer(initial, initial))
+        gain = np.zeros((rows.size, rows.size))
+        gain[1::2, 1::2] = -np.diag(rates[damped])
+        gramian[np.ix_(rows, rows)] = gain @ covariance @ gain.T
+    return _ModeMetrics(settle, fuel, energy, peak, gramian)
+
+
+def _relay_gramian(frequencies, gains, deadbands, segments_by_mode, duration):
+    """``int Z Z^T dt`` of relay forces, exactly: every force is constant (a
+    rotation) or linear (a slide) between the merged segment boundaries, so
+    two-point Gauss-Legendre is exact on each piece."""
+    n = frequencies.size
+    cuts = np.unique(np.concatenate([[0.0, duration],
+                                     *[[seg.start for seg in segments]
+                                       for segments in segments_by_mode]]))
+    cuts = cuts[(cuts >= 0.0) & (cuts <= duration)]
+    low, high = cuts[:-1], cuts[1:]
+    middle, half = (low + high) / 2, (high - low) / 2
+    offset = half / np.sqrt(3.0)
+    forces = np.zeros((n, 2, low.size))
+    for r, segments in enumerate(segments_by_mode):
+        for k, points in enumerate((middle - offset, middle + offset)):
+            _, _, level = exact.evaluate_segments(frequencies[r], gains[r], deadbands[r],
+                                                  segments, points)
+            forces[r, k] = level / frequencies[r]
+    weights = half  # each of the two Gauss points weighs half the interval
+    z_gramian = np.einsum("rkt,skt,t->rs", forces, forces, weights)
+    gramian = np.zeros((2 * n, 2 * n))
+    gramian[1::2, 1::2] = z_gramian
+    return gramian
+
+
+def _exact(loop, w0, times, band):
     modes, law = loop.modes, loop.law
     frequencies, n = modes.frequencies, modes.n
     tau = times - times[0]
@@ -140,20 +218,24 @@ def _exact(loop, w0, times):
         rates = np.zeros(n) if law is None else law.rates_for(n)
         w = exact.damped_response(frequencies, rates, w0, tau)
         forces = _force_law(loop)(w)
-        return w, None, forces, _no_events(), _no_slides(), None, None
+        per_mode = _linear_pairs(frequencies, rates, w0, times[0], duration, band)
+        return w, None, forces, _no_events(), _no_slides(), per_mode, None
     gains, deadbands = law.gains_for(n), law.deadbands_for(n)
     w, forces = np.empty((2 * n, tau.size)), np.zeros((2 * n, tau.size))
-    events, slides, integrals = [], [], []
+    events, slides, integrals, settle, all_segments = [], [], [], np.zeros(n), []
     for r in range(n):
         segments = exact.relay_segments(
             frequencies[r], gains[r], deadbands[r], w0[2 * r], w0[2 * r + 1], duration
         )
+        all_segments.append(segments)
         xi, eta, level = exact.evaluate_segments(
             frequencies[r], gains[r], deadbands[r], segments, tau
         )
         w[2 * r], w[2 * r + 1] = xi, eta
         forces[2 * r + 1] = level / frequencies[r]
         integrals.append(exact.segment_metrics(frequencies[r], gains[r], deadbands[r], segments))
+        settle[r] = times[0] + metrics.relay_settling(frequencies[r], gains[r], deadbands[r],
+                                                      segments, band[r])
         events += _segment_events(r, frequencies[r], gains[r], segments, times[0])
         slides += [
             (r + 1, 1 if s.regime == exact.SLIDE_UPPER else -1, times[0] + s.start,
@@ -163,7 +245,40 @@ def _exact(loop, w0, times):
         ]
     events = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
     events = events.reset_index(drop=True)
-    return w, None, forces, events, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), integrals, None
+    fuel, energy, peak = (np.array(values) for values in zip(*integrals))
+    per_mode = _ModeMetrics(settle, fuel, energy, peak,
+                            _relay_gramian(frequencies, gains, deadbands, all_segments, duration))
+    return w, None, forces, events, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), per_mode, None
+
+
+def _held_pairs(modes, w, forces, dt, start, band):
+    """Metrics of the sampled loop: forces held over each step (exact sums),
+    settling on the exact solution between the samples."""
+    run = metrics.held_run(modes.A, np.eye(2 * modes.n), w, forces, np.eye(2 * modes.n), dt,
+                           band)
+    held = forces[:, :-1]
+    z = held[1::2]
+    return _ModeMetrics(start + run.settling, np.abs(z).sum(axis=1) * dt,
+                        (z**2).sum(axis=1) * dt, np.abs(z).max(axis=1), dt * held @ held.T)
+
+
+def _grid_pairs(times, w, forces, band):
+    """The python-control route: its solution on an internal grid (trapezoid)."""
+    amplitude = np.hypot(w[0::2], w[1::2])
+    outside = amplitude > band[:, None] * (1.0 + metrics.BAND_RTOL)
+    settle = np.empty(band.size)
+    for r in range(band.size):
+        index = np.flatnonzero(outside[r])
+        if index.size == 0:
+            settle[r] = times[0]
+        elif index[-1] == times.size - 1:
+            settle[r] = np.nan
+        else:
+            settle[r] = times[index[-1] + 1]
+    z = forces[1::2]
+    gramian = np.trapezoid(np.einsum("it,jt->ijt", forces, forces), times, axis=2)
+    return _ModeMetrics(settle, np.trapezoid(np.abs(z), times, axis=1),
+                        np.trapezoid(z**2, times, axis=1), np.abs(z).max(axis=1), gramian)
 
 
 def _level(segment, frequency, gain, at_start):
@@ -218,21 +333,56 @@ def _no_slides():
     return pd.DataFrame(columns=_SLIDE_COLUMNS)
 
 
-def _python_control(loop, state0, times, solver):
+#: Radians of the fastest mode per internal step of the python-control route's metrics.
+PYTHON_CONTROL_RESOLUTION = 0.02
+
+
+def _python_control(loop, state0, times, solver, band, max_memory):
+    """`control.input_output_response`, asked for the output times and an
+    internal grid fine for the dynamics (``0.02`` rad of the fastest mode
+    per step), on which the metrics are computed (trapezoid, about 1e-4
+    relative): the metrics do not depend on the output step."""
     settings = dict(DEFAULT_SOLVERS["linear" if loop.is_linear else "relay"])
     if solver is not None:
         settings = dict(solver)
     method = settings.pop("method", None)
     kwargs = {"solve_ivp_method": method} if method else {}
-    response = control.input_output_response(
-        loop.system, times, 0.0, state0, solve_ivp_kwargs=settings, **kwargs
-    )
     n2 = 2 * loop.modes.n
+    if loop.dt is None:
+        duration = float(times[-1] - times[0])
+        steps, _ = metrics.internal_grid(duration, _fastest_rate(loop), PYTHON_CONTROL_RESOLUTION,
+                                         what="method='python-control'")
+        check_memory(steps + times.size, loop.system.noutputs + n2, max_memory,
+                     f"method='python-control' over {duration:g} s", "max_memory")
+        grid = np.union1d(times, np.linspace(times[0], times[-1], steps + 1))
+    else:  # a sampled loop is exact at its samples: the held forces give the metrics
+        grid = times
+    response = control.input_output_response(
+        loop.system, grid, 0.0, state0, solve_ivp_kwargs=settings, **kwargs
+    )
     outputs = np.atleast_2d(response.outputs)
+    chosen = np.searchsorted(grid, times)
+    fine_w, fine_forces = outputs[:n2], outputs[2 * n2: 3 * n2]
+    if loop.dt is None:
+        per_mode = _grid_pairs(grid, fine_w, fine_forces, band)
+    else:
+        per_mode = _held_pairs(loop.modes, fine_w, fine_forces, loop.dt, times[0], band)
+    outputs = outputs[:, chosen]
     w, x, forces = outputs[:n2], outputs[n2 : 2 * n2], outputs[2 * n2 : 3 * n2]
     estimate = outputs[3 * n2 :] if loop.observer is not None else None
-    events = _detected_events(loop, times, w, forces)
-    return w, x, forces, events, _no_slides(), None, estimate
+    events = _detected_events(loop, grid, fine_w, fine_forces)
+    return w, x, forces, events, _no_slides(), per_mode, estimate
+
+
+def _fastest_rate(loop):
+    """The largest |eigenvalue| of the loop's linear part [rad/s]."""
+    frequencies = loop.modes.frequencies
+    rate = float(frequencies.max())
+    if loop.law is not None and hasattr(loop.law, "rates_for"):
+        rate = max(rate, float(np.abs(loop.law.poles(frequencies)).max()))
+    if loop.observer is not None:
+        rate = max(rate, float(np.abs(loop.observer.achieved).max()))
+    return rate
 
 
 def _detected_events(loop, times, w, forces):
@@ -265,32 +415,9 @@ def _detected_events(loop, times, w, forces):
     return events.reset_index(drop=True)
 
 
-def _metrics(loop, times, w, forces, events, integrals, band):
+def _metrics(loop, times, events, per_mode, band):
     modes = loop.modes
     n = modes.n
-    amplitude = np.hypot(w[0::2], w[1::2])
-    outside = amplitude > band[:, None] * (1.0 + 1e-9)
-    settle = np.empty(n)
-    for r in range(n):
-        index = np.flatnonzero(outside[r])
-        if index.size == 0:
-            settle[r] = times[0]
-        elif index[-1] == times.size - 1:
-            settle[r] = np.nan  # still outside at the end
-        else:
-            settle[r] = times[index[-1] + 1]
-    z = forces[1::2]
-    if loop.dt is not None:  # forces held over each step
-        held = z[:, :-1]
-        fuel = np.abs(held).sum(axis=1) * loop.dt
-        energy = (held**2).sum(axis=1) * loop.dt
-        peak = np.abs(z).max(axis=1)
-    elif integrals is None:
-        fuel = np.trapezoid(np.abs(z), times, axis=1)
-        energy = np.trapezoid(z**2, times, axis=1)
-        peak = np.abs(z).max(axis=1)
-    else:
-        fuel, energy, peak = (np.array(values) for values in zip(*integrals))
     counts = np.zeros(n, dtype=int)
     if len(events):
         switching = events[events["event"].isin(["on", "off"])]
@@ -300,11 +427,11 @@ def _metrics(loop, times, w, forces, events, integrals, band):
         {
             "frequency [rad/s]": modes.frequencies,
             "band": band,
-            "time_in_band [s]": settle - times[0],
+            "time_in_band [s]": per_mode.settle - times[0],
             "switches": counts,
-            "fuel": fuel,
-            "energy": energy,
-            "peak": peak,
+            "fuel": per_mode.fuel,
+            "energy": per_mode.energy,
+            "peak": per_mode.peak,
             "unrealizable share": unrealizable_share(modes),
         },
         index=pd.RangeIndex(1, n + 1, name="mode"),
@@ -312,7 +439,7 @@ def _metrics(loop, times, w, forces, events, integrals, band):
 
 
 def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None,
-             solver=None):
+             solver=None, max_memory=None):
     """Simulate a closed loop from the physical initial state `x0`.
 
     Parameters
@@ -341,6 +468,15 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
         `scipy.integrate.solve_ivp` settings (``method``, ``rtol``,
         ``atol``, ``max_step``, ...) for ``'python-control'``; default
         `DEFAULT_SOLVERS`.
+    max_memory : int, optional
+        Refuse a run whose trajectories would take more than this [bytes]
+        (default 500 MB, or the design's ``[limits] memory_mb``).
+
+    The metrics (time in band, fuel, energy, peak, realizability) are
+    computed on the solution itself, not on `timepts`: in closed form for
+    the exact routes (`workbench.simulation.metrics`), on an internal grid
+    fine for the dynamics for ``'python-control'``; the output times only
+    choose where the trajectory is reported.
 
     Returns
     -------
@@ -361,19 +497,23 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
     if hasattr(loop, "closed_loop") and hasattr(loop, "simulation"):  # a Design
         design, spec = loop, loop.simulation
         loop = design.closed_loop(law)
+        max_memory = design.max_memory if max_memory is None else max_memory
         if spec is not None:
             x0 = spec.initial_state if x0 is None else x0
-            timepts = spec.timepts() if timepts is None else timepts
+            if timepts is None:
+                design.check_run_size(spec.time_step, 8 * loop.modes.n)
+                timepts = spec.timepts()
             if band is None and not isinstance(loop.law, RelayControl):
                 band = spec.band
     elif law is not None:
-        raise TypeError("law names a design's law; pass a Design, or a ClosedLoop without law")
+        raise ArgumentTypeError("law names a design's law; pass a Design, or a ClosedLoop without law")
     if not isinstance(loop, ClosedLoop):
-        raise TypeError(f"loop must be a ClosedLoop or a Design; got {type(loop).__name__}")
+        raise ArgumentTypeError(f"loop must be a ClosedLoop or a Design; got {type(loop).__name__}")
     if x0 is None or timepts is None:
-        raise TypeError("x0 and timepts are required (a design without [simulation] has none)")
+        raise ArgumentTypeError("x0 and timepts are required (a design without [simulation] has none)")
     if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}")
+        raise ArgumentError(f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}")
+    max_memory = MAX_MEMORY if max_memory is None else max_memory
     modes = loop.modes
     x0 = as_vector(x0, "x0")
     if x0.size != 2 * modes.n:
@@ -386,27 +526,31 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
     if loop.dt is not None:
         steps = times.size - 1
         if not np.allclose(np.diff(times), loop.dt, rtol=1e-9, atol=0):
-            raise ValueError(
+            raise ArgumentError(
                 f"timepts of a sampled loop must step by its dt = {loop.dt:g} s"
             )
+    rows = 8 * modes.n if loop.observer is not None else 6 * modes.n
+    check_memory(times.size, rows, max_memory, f"timepts ({times.size} time points)",
+                 "max_memory")
     if method == "exact" and loop.dt is not None:
         w, estimate, forces = _sampled_exact(loop, w0, steps)
         x = modes.to_physical(w)
         estimate = np.vstack([estimate, modes.to_physical(estimate)])
-        events, slides, integrals = _detected_events(loop, times, w, forces), _no_slides(), None
+        events, slides = _detected_events(loop, times, w, forces), _no_slides()
+        per_mode = _held_pairs(modes, w, forces, loop.dt, times[0], band)
     elif method == "exact":
         if loop.observer is not None:
-            raise NotImplementedError(
+            raise ArgumentError(
                 "the exact route of a continuous loop through an observer is not built; "
                 "use method='python-control', or a sampled loop (dt)"
             )
-        w, x, forces, events, slides, integrals, estimate = _exact(loop, w0, times)
+        w, x, forces, events, slides, per_mode, estimate = _exact(loop, w0, times, band)
         x = modes.to_physical(w)  # Eq. (9)
     else:
-        w, x, forces, events, slides, integrals, estimate = _python_control(
-            loop, loop.initial_state(x0), times, solver
+        w, x, forces, events, slides, per_mode, estimate = _python_control(
+            loop, loop.initial_state(x0), times, solver, band, max_memory
         )
-    metrics = _metrics(loop, times, w, forces, events, integrals, band)
+    table = _metrics(loop, times, events, per_mode, band)
     return SimulationResult(
         time=read_only(times),
         x=read_only(np.array(x)),
@@ -414,11 +558,11 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
         forces=read_only(np.array(forces)),
         events=events,
         sliding=slides,
-        metrics=metrics,
+        metrics=table,
         law=loop.name,
         method=method,
         band=read_only(band),
-        realizability=realizability_residual(modes, forces, times),
+        realizability=realizability_from_gramian(modes, per_mode.gramian),
         loop=loop,
         estimate=None if estimate is None else read_only(np.array(estimate)),
     )

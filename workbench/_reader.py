@@ -1,0 +1,210 @@
+"""Reading TOML data files safely: bounded, never blocking, checked key by key.
+
+Design files (and, later, study files) are data: this module reads one
+from a regular file of bounded size, parses it with `tomllib`, and offers
+`Reader`, whose accessors check each value's kind and range and raise a
+`DesignFileError` naming the file and the key path.
+
+Limits (documented in docs/designs.md):
+
+- the file must be a regular file (not a FIFO, a device or a folder) of at
+  most `MAX_FILE_BYTES` (10 MB; ``load_design(path, max_bytes=...)``);
+- numbers must be finite and, unless zero, of magnitude between
+  `MIN_MAGNITUDE` and `MAX_MAGNITUDE` (1e-30 and 1e30): no physical
+  quantity in any unit system is outside that range, and products and
+  squares of such numbers stay far from overflow;
+- strings may not hold control characters (free text may hold newlines
+  and tabs).
+"""
+
+import difflib
+import math
+import os
+import stat
+import tomllib
+import unicodedata
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ArgumentTypeError, DesignFileError
+
+__all__ = ["MAX_FILE_BYTES", "MAX_MAGNITUDE", "MIN_MAGNITUDE", "Reader", "read_toml"]
+
+MAX_FILE_BYTES = 10_000_000
+MAX_MAGNITUDE = 1e30
+MIN_MAGNITUDE = 1e-30
+
+
+def _file_kind(mode):
+    kinds = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+             (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+             (stat.S_ISSOCK, "a socket"))
+    return next((name for test, name in kinds if test(mode)), "not a regular file")
+
+
+def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
+    """Parse the TOML file at `path`: ``(data, reader)``, with the limits above.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If `path` is not a str or os.PathLike.
+    DesignFileError
+        If the file is missing, not a regular file, larger than
+        `max_bytes`, not UTF-8, not TOML, or nested too deeply.
+    """
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
+        raise ArgumentTypeError(f"path must be a str or os.PathLike naming a {what}; "
+                                f"got {type(path).__name__} {path!r:.40}")
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 1:
+        raise ArgumentTypeError(f"max_bytes must be a positive integer; got {max_bytes!r}")
+    path = Path(path)
+    reader = Reader(path)
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        raise reader.error(None, f"cannot read the {what}: no such file") from None
+    except OSError as error:
+        raise reader.error(None, f"cannot read the {what}: {error.strerror or error}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise reader.error(None, f"cannot read the {what}: it is {_file_kind(info.st_mode)}, "
+                                 "not a regular file")
+    if info.st_size > max_bytes:
+        raise reader.error(None, f"the {what} is {info.st_size:,} bytes; the limit is "
+                                 f"{max_bytes:,} (max_bytes)")
+    try:
+        # O_NONBLOCK: should the path have become a FIFO since the stat, opening
+        # it does not wait for a writer; fstat below then refuses it
+        descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as error:
+        raise reader.error(None, f"cannot read the {what}: {error.strerror or error}") from None
+    with os.fdopen(descriptor, "rb") as handle:
+        if not stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+            raise reader.error(None, f"cannot read the {what}: not a regular file")
+        data = handle.read(max_bytes + 1)
+    if len(data) > max_bytes:
+        raise reader.error(None, f"the {what} is larger than the limit of {max_bytes:,} bytes "
+                                 "(max_bytes)")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise reader.error(None, f"cannot read the {what}: not UTF-8 text (byte {error.start})") from None
+    try:
+        return tomllib.loads(text), reader
+    except tomllib.TOMLDecodeError as error:
+        raise reader.error(None, f"not valid TOML: {error}") from None
+    except RecursionError:
+        raise reader.error(None, "not valid TOML: arrays or tables nested too deeply") from None
+
+
+def kind_of(value):
+    """A short description of a TOML value's kind, for messages."""
+    names = {str: "a string", bool: "a boolean", list: "an array", dict: "a table"}
+    for kind, name in names.items():
+        if isinstance(value, kind):
+            return f"{name} {value!r:.40}" if kind is str else name
+    return type(value).__name__
+
+
+def _control_character(text, allow_newlines):
+    allowed = "\n\t" if allow_newlines else ""
+    return next((c for c in text if unicodedata.category(c) == "Cc" and c not in allowed), None)
+
+
+class Reader:
+    """Checks the values of one parsed file, naming the file and key path."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def error(self, key, message):
+        where = f"{key}: " if key else ""
+        return DesignFileError(f"{self.path}: {where}{message}")
+
+    def table(self, value, key, required=(), optional=()):
+        """`value` as a table with exactly the `required` keys and some
+        `optional` ones; unknown keys are named, with close matches."""
+        if not isinstance(value, dict):
+            raise self.error(key, f"expected a table; got {kind_of(value)}")
+        allowed = [*required, *optional]
+        unknown = sorted(set(value) - set(allowed))
+        missing = [name for name in required if name not in value]
+        problems = []
+        if unknown:
+            hints = []
+            for name in unknown:
+                close = difflib.get_close_matches(str(name), allowed, n=1)
+                hints.append(f"{name}" + (f" (did you mean {close[0]}?)" if close else ""))
+            problems.append(f"unknown key(s): {', '.join(hints)}; allowed: "
+                            f"{', '.join(sorted(allowed))}")
+        if missing:
+            problems.append(f"missing required key(s): {', '.join(missing)}")
+        if problems:
+            raise self.error(key, "; ".join(problems))
+        return value
+
+    def string(self, value, key, text=False):
+        """A string without control characters (`text`: newlines and tabs allowed)."""
+        if not isinstance(value, str):
+            raise self.error(key, f"expected a string; got {kind_of(value)}")
+        bad = _control_character(value, allow_newlines=text)
+        if bad is not None:
+            raise self.error(key, f"control character {bad!r} in the string; not allowed")
+        return value
+
+    def boolean(self, value, key):
+        if not isinstance(value, bool):
+            raise self.error(key, f"expected true or false; got {kind_of(value)}")
+        return value
+
+    def number(self, value, key, positive=False, nonzero=False):
+        """A finite float within the magnitude limits (integers accepted)."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(key, f"expected a number; got {kind_of(value)}")
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number):
+            raise self.error(key, f"expected a finite number; got {_short(value)}")
+        if number != 0 and not MIN_MAGNITUDE <= abs(number) <= MAX_MAGNITUDE:
+            raise self.error(key, f"expected 0 or a magnitude between {MIN_MAGNITUDE:g} and "
+                                  f"{MAX_MAGNITUDE:g}; got {number:g}")
+        if positive and number <= 0:
+            raise self.error(key, f"expected a positive number; got {number:g}")
+        if nonzero and number == 0:
+            raise self.error(key, "expected a nonzero number; got 0")
+        return number
+
+    def integer(self, value, key, low, high):
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise self.error(key, f"expected an integer in {low}..{high}; got {_short(value)}")
+        return value
+
+    def numbers(self, value, key, length=None, positive=False):
+        if not isinstance(value, list):
+            raise self.error(key, f"expected an array of numbers; got {kind_of(value)}")
+        if length is not None and len(value) != length:
+            raise self.error(key, f"expected {length} numbers; got {len(value)}")
+        return np.array(
+            [self.number(v, f"{key}[{i}]", positive=positive) for i, v in enumerate(value)]
+        )
+
+    def strings(self, value, key):
+        if not isinstance(value, list):
+            raise self.error(key, f"expected an array of strings; got {kind_of(value)}")
+        return tuple(self.string(v, f"{key}[{i}]") for i, v in enumerate(value))
+
+    def matrix(self, value, key):
+        if not isinstance(value, list) or not value:
+            raise self.error(key, f"expected a matrix (array of rows); got {kind_of(value)}")
+        rows = [self.numbers(row, f"{key}[{i}]") for i, row in enumerate(value)]
+        if len({row.size for row in rows}) != 1:
+            raise self.error(key, "rows have different lengths")
+        return np.vstack(rows)
+
+
+def _short(value):
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"

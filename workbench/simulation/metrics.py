@@ -1,0 +1,555 @@
+r"""Metrics of a run computed on the solution itself, never on the output grid.
+
+Settling time, control energy, fuel and peaks are properties of the
+trajectory, so they must not move when the user asks for a coarser or a
+finer output step. Every route here works on the exact solution:
+
+- **Control energy** ``\int_0^T F^T F dt`` of a linear loop ``s' = A s``,
+  ``F = C_F s``: exactly, ``s_0^T X s_0 - s_T^T X s_T`` with
+  ``A^T X + X A = -C_F^T C_F`` (stable ``A``), or by Van Loan's block
+  exponential (any ``A``). Held (sampled) forces: exact sums.
+- **Fuel** ``\int |F_j| dt`` and **peaks**: on an internal grid fixed by
+  the dynamics -- step ``h = resolution / rho`` with ``rho`` the largest
+  ``|eigenvalue|`` (default ``resolution = 0.1``: a tenth of a radian of
+  the fastest mode per step) and the grid ending exactly at ``T`` -- the
+  integrand is the cubic Hermite interpolant of ``F`` through the exact
+  values and derivatives ``F' = C_F A s`` at the grid points, integrated
+  in closed form including its sign changes. Its error is
+  ``O((h rho)^4)``: about 1e-7 relative at the default resolution
+  (tests/test_metrics.py measures it against the exact energy and a grid
+  ten times finer).
+- **Settling time** into a band on every mode's amplitude
+  ``sqrt(xi_r^2 + eta_r^2)``: the last time any amplitude is above the band
+  (relative tolerance 1e-9), found on the same grid through the Hermite
+  interpolant of the squared amplitude (exact values and derivatives) and
+  then refined on the exact solution by root-finding (`scipy.optimize.brentq`),
+  so it is exact to the root finder's tolerance. An excursion above the
+  band shorter than a grid step and below about ``(h rho)^4`` of the band
+  could go unseen.
+
+"Not settled" (still outside the band at ``T``) is ``NaN`` everywhere;
+"settled from the start" is 0.
+
+A stable loop over a horizon much longer than its decay stops early: with
+``A^T X + X A = -I``, ``V = s^T X s`` never increases, so once
+``|C_w| sqrt(V / lambda_min(X))`` is inside the band no amplitude leaves it
+again, and the rest of the fuel is bounded by
+``sum_j |c_j| sqrt(V / lambda_min) 2 lambda_max(X)``; the run stops when
+that bound is below 1e-12 of the fuel so far.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+
+from ..errors import NumericalError, ResourceLimitError
+from ..laws.poles import MARGINAL_RTOL
+
+__all__ = [
+    "BAND_RTOL",
+    "MAX_STEPS",
+    "RESOLUTION",
+    "RunMetrics",
+    "held_run",
+    "hermite_abs_integral",
+    "hermite_extremes",
+    "internal_grid",
+    "linear_run",
+    "quadratic_energy",
+]
+
+#: Radians of the fastest mode per internal step.
+RESOLUTION = 0.1
+
+#: A mode is outside its band when its amplitude exceeds band * (1 + BAND_RTOL).
+BAND_RTOL = 1e-9
+
+#: Largest number of internal steps a run may take.
+MAX_STEPS = 20_000_000
+
+_CHUNK = 4096
+
+
+def internal_grid(duration, rate, resolution=RESOLUTION, max_steps=MAX_STEPS, what="the run"):
+    """``(steps, h)``: a uniform grid of ``[0, duration]`` with ``h rate <= resolution``.
+
+    Raises
+    ------
+    ResourceLimitError
+        If it would take more than `max_steps` steps.
+    """
+    rate = float(rate)
+    steps = max(1, math.ceil(duration * rate / resolution)) if rate > 0 else 1
+    if steps > max_steps:
+        raise ResourceLimitError(
+            f"{what}: a horizon of {duration:g} s at the fastest pole |lambda| = {rate:.3g} "
+            f"rad/s needs {steps:.3g} internal steps of {resolution:g} rad; the limit is "
+            f"{max_steps:.3g} (shorten the duration)"
+        )
+    return steps, duration / steps
+
+
+def _coefficients(y0, y1, d0, d1, h):
+    """Cubic ``c0 + c1 t + c2 t^2 + c3 t^3`` on ``t in [0, 1]`` (Hermite)."""
+    c0, c1 = y0, h * d0
+    c2 = 3.0 * (y1 - y0) - h * (2.0 * d0 + d1)
+    c3 = 2.0 * (y0 - y1) + h * (d0 + d1)
+    return c0, c1, c2, c3
+
+
+def _critical_points(c1, c2, c3):
+    """The (up to two) zeros of ``c1 + 2 c2 t + 3 c3 t^2`` in (0, 1); NaN where none."""
+    qa, qb, qc = 3.0 * c3, 2.0 * c2, c1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = qb * qb - 4.0 * qa * qc
+        root = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        quadratic = np.abs(qa) > 1e-300
+        first = np.where(quadratic, (-qb - root) / (2.0 * qa), -qc / qb)
+        second = np.where(quadratic, (-qb + root) / (2.0 * qa), np.nan)
+    inside = lambda t: np.where((t > 0.0) & (t < 1.0), t, np.nan)  # noqa: E731
+    return inside(first), inside(second)
+
+
+def _cubic(c, t):
+    return c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+
+
+def hermite_extremes(y0, y1, d0, d1, h):
+    """Largest and smallest value of the Hermite cubic on each interval.
+
+    Arrays of equal shape: values and derivatives at the left and right
+    ends of each interval of length `h`.
+
+    Returns
+    -------
+    high, high_at, low, low_at : ndarray
+        The extremes and where they are (fraction of the interval).
+    """
+    c = _coefficients(y0, y1, d0, d1, h)
+    candidates = [np.zeros_like(y0), np.ones_like(y0), *_critical_points(c[1], c[2], c[3])]
+    values = [np.where(np.isnan(t), np.nan, _cubic(c, np.nan_to_num(t))) for t in candidates]
+    stacked, places = np.stack(values), np.stack(candidates)
+    high_index = np.nanargmax(stacked, axis=0)
+    low_index = np.nanargmin(stacked, axis=0)
+    take = lambda a, i: np.take_along_axis(a, i[None], axis=0)[0]  # noqa: E731
+    return (take(stacked, high_index), take(places, high_index), take(stacked, low_index),
+            take(places, low_index))
+
+
+def hermite_abs_integral(y0, y1, d0, d1, h):
+    """``sum over intervals of int |H(t)| dt`` per row, H the Hermite cubic.
+
+    Arrays of shape (rows, intervals); returns shape (rows,). Exact for the
+    cubic: between its ends and critical points the cubic is monotone, so
+    each such piece holds at most one root, found by bisection (vectorized,
+    to rounding); the integral of ``|H|`` is then the sum of
+    ``|P(b) - P(a)|`` over the pieces between consecutive roots, P the
+    antiderivative.
+    """
+    c = _coefficients(y0, y1, d0, d1, h)
+    integral = c[0] + c[1] / 2.0 + c[2] / 3.0 + c[3] / 4.0
+    total = np.abs(integral).sum(axis=-1) * h
+    high, _, low, _ = hermite_extremes(y0, y1, d0, d1, h)
+    crossing = (high > 0) & (low < 0)
+    if not crossing.any():
+        return total
+    rows = np.nonzero(crossing)
+    k = [coefficient[rows] for coefficient in c]
+    first, second = _critical_points(k[1], k[2], k[3])
+    zero, one = np.zeros_like(k[0]), np.ones_like(k[0])
+    first, second = np.where(np.isnan(first), 0.0, first), np.where(np.isnan(second), 1.0, second)
+    points = np.sort(np.stack([zero, first, second, one]), axis=0)
+    cuts = [zero]
+    for left, right in zip(points[:-1], points[1:]):
+        f_left, f_right = _cubic(k, left), _cubic(k, right)
+        change = (f_left * f_right < 0)
+        low_t, high_t = left.copy(), right.copy()
+        for _ in range(60):  # bisection on the monotone piece
+            middle = 0.5 * (low_t + high_t)
+            same = np.sign(_cubic(k, middle)) == np.sign(f_left)
+            low_t, high_t = np.where(same, middle, low_t), np.where(same, high_t, middle)
+        cuts.append(np.where(change, 0.5 * (low_t + high_t), left))
+    cuts.append(one)
+    cuts = np.sort(np.stack(cuts), axis=0)
+
+    def antiderivative(t):
+        return t * (k[0] + t * (k[1] / 2.0 + t * (k[2] / 3.0 + t * k[3] / 4.0)))
+
+    values = antiderivative(cuts)
+    pieces = np.abs(np.diff(values, axis=0)).sum(axis=0)
+    np.add.at(total, rows[:-1], (pieces - np.abs(integral[rows])) * h)
+    return total
+
+
+def quadratic_energy(a, c, s0, duration, stable):
+    """``int_0^T |C s|^2 dt`` for ``s' = A s``, exactly.
+
+    Stable ``A``: ``s_0^T X s_0 - s_T^T X s_T`` with ``A^T X + X A = -C^T C``;
+    otherwise Van Loan's ``expm([[-A^T, C^T C], [0, A]] T)``.
+    """
+    weight = c.T @ c
+    with np.errstate(over="raise", invalid="raise"):
+        try:
+            if stable:
+                x = scipy.linalg.solve_continuous_lyapunov(a.T, -weight)
+                final = scipy.linalg.expm(a * duration) @ s0
+                return float(s0 @ x @ s0 - final @ x @ final)
+            size = a.shape[0]
+            block = np.zeros((2 * size, 2 * size))
+            block[:size, :size], block[:size, size:], block[size:, size:] = -a.T, weight, a
+            exponential = scipy.linalg.expm(block * duration)
+            gramian = exponential[size:, size:].T @ exponential[:size, size:]
+            return float(s0 @ gramian @ s0)
+        except (FloatingPointError, ArithmeticError, ValueError, np.linalg.LinAlgError):
+            raise NumericalError(f"the response overflows within the horizon of {duration:g} s "
+                                 "(an unstable design)") from None
+
+
+def _taylor_advance(a, s, tau, terms=30):
+    """``e^{A tau} s`` by its Taylor series (``|A| tau`` small)."""
+    result, term = s.copy(), s.copy()
+    for k in range(1, terms):
+        term = (a @ term) * (tau / k)
+        result = result + term
+        if np.abs(term).max() <= 1e-17 * max(np.abs(result).max(), 1e-300):
+            break
+    return result
+
+
+def _advance(a, b, s, u, tau):
+    """Exact ``s(tau)`` of ``s' = A s + B u`` (u held) from ``s(0) = s``."""
+    if b is None or u is None or not np.any(u):
+        if np.abs(a).sum(axis=1).max() * tau <= 0.5:
+            return _taylor_advance(a, s, tau)
+        return scipy.linalg.expm(a * tau) @ s
+    size, inputs = a.shape[0], b.shape[1]
+    block = np.zeros((size + inputs, size + inputs))
+    block[:size, :size], block[:size, size:] = a, b
+    exponential = scipy.linalg.expm(block * tau)
+    return exponential[:size, :size] @ s + exponential[:size, size:] @ u
+
+
+def _squared_amplitudes(c_w, states, derivatives):
+    w, dw = c_w @ states, c_w @ derivatives
+    return w[0::2] ** 2 + w[1::2] ** 2, 2.0 * (w[0::2] * dw[0::2] + w[1::2] * dw[1::2])
+
+
+class _AmplitudeTracker:
+    """The last interval, per mode, where the squared amplitude leaves its band."""
+
+    def __init__(self, band_squared, modes):
+        self.limit = band_squared * (1.0 + BAND_RTOL) ** 2
+        self.last = np.full(modes, -1)
+        self.start = [None] * modes  # (t_k, s_k, u_k, fraction) of that interval
+        self.peak = 0.0
+
+    def update(self, offset, times, states, inputs, amplitude, slope, h):
+        high, at, _, _ = hermite_extremes(amplitude[:, :-1], amplitude[:, 1:], slope[:, :-1],
+                                          slope[:, 1:], h)
+        self.peak = max(self.peak, float(np.sqrt(max(high.max(), 0.0))))
+        outside = high > self.limit[:, None]
+        for mode in np.flatnonzero(outside.any(axis=1)):
+            k = int(np.flatnonzero(outside[mode])[-1])
+            self.last[mode] = offset + k
+            held = None if inputs is None else inputs[:, k]
+            self.start[mode] = (times[k], states[:, k].copy(), held, float(at[mode, k]))
+
+    def settling(self, a, b, c_w, h, end_amplitude):
+        """Per-mode settling times (0: never outside, NaN: outside at the end)."""
+        result = np.zeros(self.last.size)
+        for mode, last in enumerate(self.last):
+            if last < 0:
+                continue
+            if end_amplitude[mode] > self.limit[mode]:
+                result[mode] = np.nan
+                continue
+            start, state, held, fraction = self.start[mode]
+            rows = c_w[2 * mode: 2 * mode + 2]
+
+            def excess(tau, state=state, held=held, rows=rows, mode=mode):
+                value = rows @ _advance(a, b, state, held, tau)
+                return float(value @ value) - self.limit[mode]
+
+            low = fraction * h
+            if excess(low) <= 0:  # the interpolant's excursion was not real: search it all
+                grid = np.linspace(0.0, h, 33)
+                above = [tau for tau in grid if excess(tau) > 0]
+                if not above:
+                    result[mode] = start  # inside throughout to rounding
+                    continue
+                low = above[-1]
+            if excess(h) > 0:
+                result[mode] = start + h
+                continue
+            result[mode] = start + scipy.optimize.brentq(excess, low, h, xtol=1e-14 * max(h, 1.0),
+                                                         rtol=1e-14)
+        return result
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """Metrics of a run on its exact solution (`linear_run`, `held_run`).
+
+    Attributes
+    ----------
+    settling : ndarray, shape (n,)
+        Per mode, the time it enters its band for good [s] (0: inside from
+        the start; NaN: not settled within the horizon).
+    energy : float
+        ``int F^T F dt``, exact (held forces: the sum).
+    fuel : ndarray, shape (p,)
+        ``int |F_j| dt`` per actuator.
+    peak_force : ndarray, shape (p,)
+        ``max |F_j|``.
+    peak_amplitude, final_amplitude : float
+        Largest mode amplitude over the run, and at ``T``.
+    steps, step : int, float
+        The internal grid used (steps actually taken, and ``h``; held forces:
+        sample intervals times the steps each is split into).
+    fuel_tail_bound : float
+        Bound on the fuel after an early stop (0 if the grid ran to ``T``).
+    """
+
+    settling: np.ndarray
+    energy: float
+    fuel: np.ndarray
+    peak_force: np.ndarray
+    peak_amplitude: float
+    final_amplitude: float
+    steps: int
+    step: float
+    fuel_tail_bound: float = 0.0
+
+
+def _propagate(transition, state, count):
+    states = np.empty((state.size, count + 1))
+    states[:, 0] = state
+    for k in range(count):
+        states[:, k + 1] = transition @ states[:, k]
+    return states
+
+
+def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_steps=MAX_STEPS,
+               what="the run"):
+    """Settling, energy, fuel and peaks of ``s' = A s`` from ``s0`` over ``[0, duration]``.
+
+    Parameters
+    ----------
+    a : ndarray, shape (ns, ns)
+        The closed loop's state matrix.
+    s0 : ndarray, shape (ns,)
+    c_w : ndarray, shape (2n, ns)
+        Modal state ``w = C_w s`` (pairs ``xi_r, eta_r``).
+    c_f : ndarray, shape (p, ns)
+        Forces ``F = C_F s``.
+    duration : float
+    band : float or ndarray, shape (n,)
+        Band on each mode's amplitude.
+    resolution, max_steps
+        See `internal_grid`.
+
+    Returns
+    -------
+    RunMetrics
+    """
+    a, s0 = np.asarray(a, dtype=float), np.asarray(s0, dtype=float)
+    modes = c_w.shape[0] // 2
+    band = np.broadcast_to(np.asarray(band, dtype=float), (modes,))
+    eigenvalues = np.linalg.eigvals(a) if a.size else np.zeros(0)
+    rate = float(np.abs(eigenvalues).max()) if eigenvalues.size else 0.0
+    scale = max(rate, np.finfo(float).tiny)
+    stable = bool(eigenvalues.size) and eigenvalues.real.max() < -MARGINAL_RTOL * scale
+    steps, h = internal_grid(duration, rate, resolution, max_steps=np.inf if stable else max_steps,
+                             what=what)
+    energy = quadratic_energy(a, c_f, s0, duration, stable)
+    with np.errstate(over="raise", invalid="raise"):
+        try:
+            final = scipy.linalg.expm(a * duration) @ s0
+        except FloatingPointError:
+            raise NumericalError(f"{what}: the response overflows within the horizon of "
+                                 f"{duration:g} s (an unstable design)") from None
+    w_final = c_w @ final
+    end_amplitude = w_final[0::2] ** 2 + w_final[1::2] ** 2
+    if stable:
+        lyapunov = scipy.linalg.solve_continuous_lyapunov(a.T, -np.eye(a.shape[0]))
+        extremes = np.linalg.eigvalsh((lyapunov + lyapunov.T) / 2)
+        low_x, high_x = float(extremes[0]), float(extremes[-1])
+        reach = np.linalg.norm(c_w, 2) ** 2 / low_x
+        force_norms = np.linalg.norm(c_f, axis=1)
+    transition = scipy.linalg.expm(a * h)
+    tracker = _AmplitudeTracker(band**2, modes)
+    fuel, peak = np.zeros(c_f.shape[0]), np.zeros(c_f.shape[0])
+    state, done, tail = s0.copy(), 0, 0.0
+    with np.errstate(over="raise", invalid="raise"):
+        try:
+            while done < steps:
+                count = min(_CHUNK, steps - done)
+                if done + count > max_steps:
+                    raise ResourceLimitError(
+                        f"{what}: the response does not decay within {max_steps:.3g} internal "
+                        f"steps of {h:.3g} s (fastest pole |lambda| = {rate:.3g} rad/s); shorten "
+                        "the duration")
+                states = _propagate(transition, state, count)
+                slopes = a @ states
+                times = (done + np.arange(count + 1)) * h
+                forces, force_slopes = c_f @ states, c_f @ slopes
+                fuel += hermite_abs_integral(forces[:, :-1], forces[:, 1:], force_slopes[:, :-1],
+                                             force_slopes[:, 1:], h)
+                high, _, low, _ = hermite_extremes(forces[:, :-1], forces[:, 1:],
+                                                   force_slopes[:, :-1], force_slopes[:, 1:], h)
+                peak = np.maximum(peak, np.maximum(high.max(axis=1), -low.min(axis=1)))
+                amplitude, amplitude_slope = _squared_amplitudes(c_w, states, slopes)
+                tracker.update(done, times, states, None, amplitude, amplitude_slope, h)
+                state, done = states[:, -1], done + count
+                if stable and done < steps:
+                    value = float(state @ lyapunov @ state)
+                    tail = float(force_norms.sum() * math.sqrt(max(value, 0.0) / low_x)
+                                 * 2.0 * high_x)
+                    if reach * value <= (band.min() ** 2) and \
+                            tail <= 1e-12 * max(fuel.sum(), 1e-300):
+                        break
+                    tail = 0.0
+        except FloatingPointError:
+            raise NumericalError(f"{what}: the response overflows within the horizon of "
+                                 f"{duration:g} s (an unstable design)") from None
+    settling = tracker.settling(a, None, c_w, h, end_amplitude)
+    return RunMetrics(settling=settling, energy=energy, fuel=fuel, peak_force=peak,
+                     peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
+                     final_amplitude=float(np.sqrt(end_amplitude.max())), steps=done, step=h,
+                     fuel_tail_bound=tail)
+
+
+def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_steps=MAX_STEPS,
+             what="the run"):
+    """Metrics of ``s' = A s + B F_k`` on ``[t_k, t_k + dt)``, from its samples.
+
+    Parameters
+    ----------
+    a, b : ndarray
+        The plant ``s' = A s + B F``.
+    states : ndarray, shape (ns, K + 1)
+        Exact states at the samples ``t_k = k dt``.
+    forces : ndarray, shape (p, K + 1)
+        ``F_k`` held over ``[t_k, t_{k+1})`` (the last column, at ``T``, is
+        not used).
+    c_w : ndarray, shape (2n, ns)
+    dt : float
+    band : float or ndarray, shape (n,)
+
+    Returns
+    -------
+    RunMetrics
+    """
+    modes = c_w.shape[0] // 2
+    band = np.broadcast_to(np.asarray(band, dtype=float), (modes,))
+    held = forces[:, :-1]
+    intervals = held.shape[1]
+    rate = float(np.abs(np.linalg.eigvals(a)).max()) if a.size else 0.0
+    substeps = max(1, math.ceil(dt * rate / resolution))
+    if intervals * substeps > max_steps:
+        raise ResourceLimitError(f"{what}: {intervals * substeps:.3g} internal steps; the limit "
+                                 f"is {max_steps:.3g}")
+    h = dt / substeps
+    tracker = _AmplitudeTracker(band**2, modes)
+    if substeps == 1:
+        grid, inputs = states, held
+        times = np.arange(intervals + 1) * dt
+    else:  # exact states inside each sample interval, restarted from each sample
+        size = a.shape[0]
+        block = np.zeros((size + b.shape[1], size + b.shape[1]))
+        block[:size, :size], block[:size, size:] = a, b
+        step = scipy.linalg.expm(block * h)
+        phi, gamma = step[:size, :size], step[:size, size:]
+        grid = np.empty((size, intervals, substeps + 1))
+        grid[:, :, 0] = states[:, :-1]
+        for j in range(substeps):
+            grid[:, :, j + 1] = phi @ grid[:, :, j] + gamma @ held
+        grid = np.concatenate([grid[:, :, :-1].reshape(size, -1), states[:, -1:]], axis=1)
+        inputs = np.repeat(held, substeps, axis=1)
+        times = np.arange(intervals * substeps + 1) * h
+    left = a @ grid[:, :-1] + b @ inputs
+    right = a @ grid[:, 1:] + b @ inputs
+    w = c_w @ grid
+    amplitude = w[0::2] ** 2 + w[1::2] ** 2
+    wl, wr = c_w @ left, c_w @ right
+    slope_left = 2.0 * (w[0::2, :-1] * wl[0::2] + w[1::2, :-1] * wl[1::2])
+    slope_right = 2.0 * (w[0::2, 1:] * wr[0::2] + w[1::2, 1:] * wr[1::2])
+    # one interval at a time has its own slopes at both ends (the force jumps at samples)
+    high, at, _, _ = hermite_extremes(amplitude[:, :-1], amplitude[:, 1:], slope_left,
+                                      slope_right, h)
+    tracker.peak = float(np.sqrt(max(high.max(), 0.0)))
+    outside = high > tracker.limit[:, None]
+    for mode in np.flatnonzero(outside.any(axis=1)):
+        k = int(np.flatnonzero(outside[mode])[-1])
+        tracker.last[mode] = k
+        tracker.start[mode] = (times[k], grid[:, k].copy(), inputs[:, k], float(at[mode, k]))
+    settling = tracker.settling(a, b, c_w, h, amplitude[:, -1])
+    return RunMetrics(settling=settling, energy=float(dt * (held**2).sum()),
+                      fuel=dt * np.abs(held).sum(axis=1), peak_force=np.abs(held).max(axis=1),
+                      peak_amplitude=max(tracker.peak, float(np.sqrt(amplitude[:, -1].max()))),
+                      final_amplitude=float(np.sqrt(amplitude[:, -1].max())),
+                      steps=intervals * substeps, step=h)
+
+
+def relay_settling(frequency, gain, deadband, segments, band):
+    """Exact time a relay-controlled pair enters its band for good.
+
+    On a rotation about the centre ``c`` of its relay level the squared
+    amplitude is ``c^2 + R^2 + 2 c R cos(w tau - psi)`` (``R``, ``psi`` of
+    the start relative to the centre), on a slide ``xi(tau)^2 + d^2`` with
+    ``xi`` linear: both in closed form, monotone between the ends of a
+    segment and its extremes. The segments are searched from the last one
+    back; the crossing is refined by root-finding on the closed form.
+
+    Returns
+    -------
+    float
+        0 if never outside, NaN if outside at the end of the last segment.
+    """
+    w, offset = float(frequency), float(gain) / float(frequency) ** 2
+    limit = (float(band) * (1.0 + BAND_RTOL)) ** 2
+    from .exact import SLIDE_LOWER, SLIDE_UPPER  # noqa: PLC0415 - same package, avoids a cycle
+    centres = {"inside": 0.0, "above": -offset, "below": offset}
+    for number, segment in enumerate(reversed(segments)):
+        span = segment.stop - segment.start
+        if segment.regime in (SLIDE_UPPER, SLIDE_LOWER):
+            edge = float(deadband) if segment.regime == SLIDE_UPPER else -float(deadband)
+
+            def squared(tau, segment=segment, edge=edge):
+                return (segment.xi + w * edge * tau) ** 2 + edge**2
+
+            candidates = [0.0, span]  # |xi| is monotone on a slide: the ends bound it
+        else:
+            centre = centres[segment.regime]
+            u, v = segment.xi - centre, segment.eta
+            radius, angle = math.hypot(u, v), math.atan2(v, u)
+
+            def squared(tau, centre=centre, radius=radius, angle=angle):
+                return centre**2 + radius**2 + 2.0 * centre * radius * math.cos(w * tau - angle)
+
+            if centre == 0.0 or radius == 0.0 or not math.isfinite(span):
+                candidates = [0.0]  # constant amplitude
+            else:  # the ends and the extremes (w tau - psi a multiple of pi) between them:
+                # the squared amplitude is monotone between consecutive candidates
+                first = math.ceil(-angle / math.pi)
+                last_turn = math.floor((w * span - angle) / math.pi)
+                extremes = [(angle + k * math.pi) / w for k in range(first, last_turn + 1)]
+                candidates = sorted({0.0, span, *(t for t in extremes if 0.0 < t < span)})
+        values = [squared(tau) > limit for tau in candidates]
+        if not any(values):
+            continue
+        if number == 0 and (values[-1] if math.isfinite(span) else values[0]):
+            return math.nan  # outside at the end of the run
+        if len(candidates) == 1:
+            return segment.stop
+        last = max(i for i, above in enumerate(values) if above)
+        if last == len(candidates) - 1:
+            return segment.stop
+        low, high = candidates[last], candidates[last + 1]
+        crossing = scipy.optimize.brentq(lambda tau: squared(tau) - limit, low, high,
+                                         xtol=1e-14 * max(span, 1.0), rtol=1e-14)
+        return segment.start + crossing
+    return 0.0
