@@ -168,6 +168,9 @@ def schema_cases():
              key=r"name: control character '\\x1b'"),
         Case("description with NUL", "escaping", _dump(_with(rotor, "description", "a\x00b")),
              key=r"description: control character '\\x00'"),
+        Case("name with a bidirectional override", "escaping",
+             _dump(_with(rotor, "name", "abc\u202edef")), key=r"name: control character"),
+        Case("a byte-order mark", "schema", "\ufeff" + ROTOR.read_text(), check=None),
     ]
     return cases
 
@@ -232,6 +235,15 @@ def issue_cases():
              _dump(_with(_with(_with(paper, "simulation.time_step", 1e-6), "comparison.sample_time",
                                1e-6), "observer.dt", 1e-6)),
              report, key=r"simulation\.duration 30 s at simulation\.time_step 1e-06 s"),
+        Case("samples of 0.2 s over 1e5 s (internal steps)", "resources",
+             _dump(_with(_with(_with(paper, "simulation.duration", 1e5), "simulation.time_step",
+                               1.0), "comparison.sample_time", 0.2)), compare,
+             key=r"comparison\.sample_time 0\.2 s: the relays' 5e\+05 samples.*limit is 5e\+06"),
+        Case("an unstable observer through python-control", "unstable",
+             _dump(_with(_with(_with(rotor, "observer.poles[0]", [5.0, 9.0]), "allow_unstable",
+                               True), "simulation.duration", 200.0)),
+             ("simulate", "{design}", "--law", "damp", "--observer", "--method", "python-control"),
+             key=r"observer\.dt: method='python-control' failed"),
         Case("sample_time 1e-9", "resources",
              _dump(_with(paper, "comparison.sample_time", 1e-9)), compare,
              key=r"comparison\.sample_time 1e-09 s.*limit"),

@@ -1,6 +1,8 @@
 """Metrics on the solution itself (workbench.simulation.metrics): closed forms,
 an independent fine-grid route, and independence from the output step."""
 
+import math
+
 import control
 import numpy as np
 import pytest
@@ -10,6 +12,8 @@ from conftest import PAPER_DESIGN
 
 import workbench as wb
 from workbench.analysis.comparison import compare
+from workbench.laws.poles import unstable_poles
+from workbench.laws.realizability import realizability_residual
 from workbench.simulation import exact
 from workbench.simulation.metrics import (
     held_run,
@@ -171,3 +175,37 @@ def test_simulate_metrics_do_not_depend_on_the_output_step(law):
         np.testing.assert_allclose(other.metrics[columns].to_numpy(),
                                    fine.metrics[columns].to_numpy(), rtol=2e-4, atol=1e-12)
         assert other.realizability == pytest.approx(fine.realizability, rel=1e-4)
+
+
+def test_a_marginal_loop_with_damped_modes_over_a_long_horizon():
+    """An undamped pair beside a damped one over 3000 s: bounded, so no
+    overflow; the energy is the undamped pair's closed form plus the damped
+    pair's (review finding: a Van Loan exponential over the whole horizon
+    overflowed)."""
+    a = scipy.linalg.block_diag([[0.0, 2.0], [-2.0, 0.0]], [[0.0, 1.0], [-1.0, -0.5]])
+    c_f = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    s0 = np.array([1.0, 0.0, 1.0, 0.0])
+    run = linear_run(a, s0, np.eye(4), c_f, 3000.0, 10.0)
+    # undamped: eta = -sin(2t), int_0^T sin^2 = T/2 - sin(4T)/8
+    undamped = 1500.0 - math.sin(12000.0) / 8
+    damped = linear_run(a[2:, 2:], s0[2:], np.eye(2), c_f[1:, 2:], 3000.0, 10.0).energy
+    assert run.energy == pytest.approx(undamped + damped, rel=1e-9)
+
+
+def test_nearly_undamped_realizability_is_accurate():
+    """Rates of 1e-12: the realizability from exact step integrals, against a
+    fine trapezoid of the forces (review finding: the Lyapunov route lost
+    precision)."""
+    design = wb.load_design(PAPER_DESIGN)
+    modes = design.modes()
+    loop = wb.closed_loop(modes, wb.ModalDamping(1e-12))
+    times = np.linspace(0.0, 30.0, 300_001)
+    result = wb.simulate(loop, design.simulation.initial_state, times, band=1e-3)
+    reference = realizability_residual(modes, np.asarray(result.forces), times)
+    assert result.realizability == pytest.approx(reference, rel=1e-6)
+
+
+def test_stability_tolerance_is_per_pole():
+    """A very fast pole does not make slow stable poles count as undamped."""
+    poles = np.array([-1e29 + 9j, -1e29 - 9j, -2 + 14j, -2 - 14j, 3j, -3j])
+    assert set(unstable_poles(poles)) == {3j, -3j}

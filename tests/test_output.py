@@ -206,13 +206,21 @@ def test_force_carries_the_users_files_over(report):
     assert (report / "figures" / "annotated.png").read_bytes() == b"annotated\n"
     assert (report / "report.html").read_bytes() == b"<html>edited</html>\n"
     assert (report / "figures" / "response.png").read_bytes() == b"v2 png\n"
+    # the user's edit of a file written anew is kept beside it
+    assert (report / "figures" / "response.png.yours").read_bytes() == b"edited png\n"
     assert (report / "link").is_symlink() and os.readlink(report / "link") == "my_notes.txt"
     assert (report / "scratch").is_dir()
     assert set(manifest_of(report)["files"]) == set(new)
-    assert foreign_files(report) == ["figures/annotated.png", "link", "my_notes.txt",
-                                     "report.html", "scratch/"]
+    assert foreign_files(report) == ["figures/annotated.png", "figures/response.png.yours",
+                                     "link", "my_notes.txt", "report.html", "scratch/"]
     assert not (report / "data").exists()  # the workbench's old-only files are gone
     assert siblings(report) == []
+
+
+def test_a_private_folder_stays_private(report):
+    os.chmod(report, 0o700)
+    publish_folder(report, writer({"report.md": b"v2\n"}))
+    assert report.stat().st_mode & 0o777 == 0o700
 
 
 def test_force_copies_where_hard_links_fail(report, monkeypatch):

@@ -228,7 +228,7 @@ def test_bad_simulation_inputs(paper):
         simulate(loop, x0, [0.0, 1.0, 0.5])
     with pytest.raises(ValueError, match="method must be one of 'exact', 'python-control'"):
         simulate(loop, x0, timepts, method="euler")
-    with pytest.raises(ValueError, match="band must be nonnegative"):
+    with pytest.raises(ValueError, match="band must be positive"):
         simulate(loop, x0, timepts, band=-1.0)
     with pytest.raises(ValueError, match="band is needed for a linear law"):
         simulate(closed_loop(modes, ModalDamping(0.4)), x0, timepts)

@@ -324,7 +324,8 @@ def _refusal(label, verb, paths, forced):
 
 
 def _refuse_foreign(label, foreign):
-    raise _refusal(label, "holds", foreign, "replace the report and keep {them}")
+    raise _refusal(label, "holds", foreign, "replace the report and keep {them} (an edited "
+                   "report file is kept beside the new one as <name>.yours)")
 
 
 # ----------------------------------------------------------------- self-healing
@@ -535,13 +536,24 @@ def _make_parents(label, source_root, target_root, rel):
             raise _in_the_way(label, rel)
 
 
+def _free_name(path, suffix):
+    """``path`` + `suffix` (then ``-2``, ``-3``, ...): the first name not taken."""
+    number, candidate = 1, path.with_name(path.name + suffix)
+    while os.path.lexists(candidate):
+        number += 1
+        candidate = path.with_name(f"{path.name}{suffix}-{number}")
+    return candidate
+
+
 def _carry(label, source_root, target_root, rel):
     """Put the entry `rel` of `source_root` into `target_root` unchanged.
 
     Regular files (and other non-folders) are hard-linked, regular files
     copied where linking fails; links are re-created, never followed; an
-    empty folder is re-created. An entry already at the same path (a file
-    the workbench wrote anew) wins; one of another kind is in the way.
+    empty folder is re-created. Where the workbench wrote a file anew at the
+    same path (the user edited the earlier one), the user's version is kept
+    beside it as ``<name>.yours`` (``.yours-2``, ... if that is taken); an
+    entry of another kind is in the way.
     """
     _make_parents(label, source_root, target_root, rel)
     name = rel.rstrip("/")
@@ -554,7 +566,9 @@ def _carry(label, source_root, target_root, rel):
     if existing is not None:
         if stat.S_ISDIR(existing.st_mode) != stat.S_ISDIR(info.st_mode):
             raise _in_the_way(label, rel)
-        return
+        if stat.S_ISDIR(info.st_mode):
+            return
+        target = _free_name(target, ".yours")
     if stat.S_ISDIR(info.st_mode):
         os.mkdir(target)
         shutil.copymode(source, target)
@@ -631,7 +645,11 @@ def _finish_staging(label, staging, path, force, version):
         raise OutputError(f"--out {label}: the new folder has a folder at {MANIFEST}")
     manifest.unlink(missing_ok=True)  # what `write` may have put there (even a link)
     manifest.write_bytes(_manifest_bytes(entries, version))
-    os.chmod(staging, 0o777 & ~_umask())
+    try:  # the earlier folder's permissions (a private report stays private), else the umask's
+        mode = stat.S_IMODE(os.lstat(path).st_mode)
+    except FileNotFoundError:
+        mode = 0o777 & ~_umask()
+    os.chmod(staging, mode)
     _check_out(label, path)  # it may have changed during a long run
     foreign = _foreign_or_refuse(label, path)
     if foreign and not force:

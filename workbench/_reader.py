@@ -13,8 +13,8 @@ Limits (documented in docs/designs.md):
   `MIN_MAGNITUDE` and `MAX_MAGNITUDE` (1e-30 and 1e30): no physical
   quantity in any unit system is outside that range, and products and
   squares of such numbers stay far from overflow;
-- strings may not hold control characters (free text may hold newlines
-  and tabs).
+- strings may not hold control or format characters, nor line or
+  paragraph separators (free text may hold newlines and tabs).
 """
 
 import difflib
@@ -87,7 +87,7 @@ def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
         raise reader.error(None, f"the {what} is larger than the limit of {max_bytes:,} bytes "
                                  "(max_bytes)")
     try:
-        text = data.decode("utf-8")
+        text = data.decode("utf-8-sig")  # a byte-order mark, if any, is not part of the text
     except UnicodeDecodeError as error:
         raise reader.error(None, f"cannot read the {what}: not UTF-8 text (byte {error.start})") from None
     try:
@@ -107,9 +107,16 @@ def kind_of(value):
     return type(value).__name__
 
 
+#: Unicode categories refused in strings: control and format characters (such
+#: as the bidirectional overrides that reorder text on screen) and line and
+#: paragraph separators.
+_REFUSED_CATEGORIES = ("Cc", "Cf", "Zl", "Zp")
+
+
 def _control_character(text, allow_newlines):
     allowed = "\n\t" if allow_newlines else ""
-    return next((c for c in text if unicodedata.category(c) == "Cc" and c not in allowed), None)
+    return next((c for c in text if unicodedata.category(c) in _REFUSED_CATEGORIES
+                 and c not in allowed), None)
 
 
 class Reader:

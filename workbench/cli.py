@@ -160,8 +160,9 @@ def _simulate(args):
     step = spec.time_step if loop.dt is None else loop.dt
     design.check_run_size(step, 8 * modes.n, "observer.dt" if loop.dt else "simulation.time_step")
     timepts = spec.timepts(loop.dt)
-    result = simulate(loop, spec.initial_state, timepts, method=args.method, band=band,
-                      max_memory=design.max_memory)
+    with design.keyed("observer.dt" if loop.dt else f"laws.{args.law}, [simulation]"):
+        result = simulate(loop, spec.initial_state, timepts, method=args.method, band=band,
+                          max_memory=design.max_memory)
     if args.out is not None:
         signals, phase_mode = _figure_signals(modes.system)
         prefix = f"{result.law}_observer" if args.observer else result.law

@@ -44,7 +44,7 @@ from .analysis.plots import (
     locus_figure,
 )
 from .designs import Design, load_design
-from .laws.poles import MARGINAL_RTOL, format_poles, unstable_poles
+from .laws.poles import format_poles, unstable_poles
 from .plant.paper_1979 import MISPRINTS
 
 __all__ = ["Report", "build_report", "write_report"]
@@ -179,8 +179,8 @@ def build_report(design, progress=_progress):
     progress("comparison: designs and runs")
     comparison = compare(design, modes)
     designs = comparison.designs
-    unstable = comparison.metrics.index[comparison.metrics["max real part"]
-                                        >= -MARGINAL_RTOL * modes.frequencies.max()]
+    unstable = [name for name, item in designs.items()
+                if item.is_linear and unstable_poles(item.poles).size]
     if design.allow_unstable:
         observer_poles = [] if design.observer is None else \
             unstable_poles(design.observer.poles)

@@ -16,6 +16,7 @@ deadband edges, and an adaptive integrator crawls through that (90 s for
 this horizon with RK45).
 """
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -26,7 +27,12 @@ import scipy.linalg
 
 from .._limits import check_memory
 from ..designs import Design, whole_steps
-from ..errors import ArgumentTypeError, DesignFileError, NumericalError
+from ..errors import (
+    ArgumentTypeError,
+    DesignFileError,
+    NumericalError,
+    ResourceLimitError,
+)
 from ..laws import (
     ObserverBasedDesign,
     RelayControl,
@@ -39,7 +45,7 @@ from ..laws import (
 )
 from ..laws.gains import weight_matrix
 from ..laws.poles import check_stable
-from ..simulation.metrics import held_run, linear_run
+from ..simulation.metrics import MAX_STEPS, RESOLUTION, held_run, linear_run
 
 __all__ = ["Comparison", "Response", "check_design", "check_size", "compare", "comparison_designs"]
 
@@ -178,7 +184,7 @@ def _output_run(loop, state0, timepts):
             for k in range(1, timepts.size):
                 states[:, k] = transition @ states[:, k - 1]
         except FloatingPointError:
-            raise NumericalError(f"{loop.name}: the response overflows within the horizon "
+            raise NumericalError("the response overflows within the horizon "
                                  "(an unstable design)") from None
     return states, np.asarray(loop.C) @ states
 
@@ -196,7 +202,7 @@ def _respond(name, item, modes, x0, timepts, spec, band):
         x, forces = outputs[: 2 * n], outputs[2 * n:]
         c = np.asarray(loop.C)
         run = linear_run(np.asarray(loop.A), state0, to_modal @ c[: 2 * n], c[2 * n:],
-                         duration, band, what=name)
+                         duration, band, what="its run")
         seen = states[2 * n: 4 * n] if item.uses_observer and law is not None else None
         fine = None
     else:
@@ -207,7 +213,7 @@ def _respond(name, item, modes, x0, timepts, spec, band):
         system = modes.system
         a, _ = system.state_matrices("Q")
         run = held_run(a, item.actuators.input_matrix(system), fine_x, fine_forces, to_modal,
-                       sample_time, band, what=name)
+                       sample_time, band, what="its run at comparison.sample_time")
         x, forces, seen = fine_x[:, ::every], fine_forces[:, ::every], fine_seen[:, ::every]
         fine = {"seen": fine_seen, "dt": sample_time}
     w = to_modal @ x
@@ -287,6 +293,15 @@ def check_size(design, modes, count):
                  f"{design.path}: simulation.duration {simulation.duration:g} s at "
                  f"comparison.sample_time {spec.sample_time:g} s (the relays' samples)",
                  "[limits] memory_mb")
+    samples = simulation.duration / spec.sample_time
+    substeps = max(1, math.ceil(spec.sample_time * modes.frequencies.max() / RESOLUTION))
+    if samples * substeps > MAX_STEPS:
+        raise ResourceLimitError(
+            f"{design.path}: simulation.duration {simulation.duration:g} s at "
+            f"comparison.sample_time {spec.sample_time:g} s: the relays' {samples:.3g} samples, "
+            f"each searched in {substeps:.3g} steps for the fastest mode "
+            f"({modes.frequencies.max():.3g} rad/s), make {samples * substeps:.3g} internal "
+            f"steps; the limit is {MAX_STEPS:.3g} (shorten the duration)")
 
 
 def _max_real(loop):
@@ -447,7 +462,8 @@ def compare(design, modes=None):
     robustness = []
     if design.spin_rate is not None:
         for delta in spec.spin_rate_errors:
-            perturbed = design.system(spin_rate=design.spin_rate * (1 + delta))
+            with design.keyed(f"comparison.spin_rate_errors ({delta:+g})"):
+                perturbed = design.system(spin_rate=design.spin_rate * (1 + delta))
             for name, item in designs.items():
                 if item.is_linear:
                     poles = np.linalg.eigvals(item.closed_loop_matrix_on(perturbed))

@@ -31,8 +31,8 @@ __all__ = [
     "unstable_poles",
 ]
 
-#: A pole whose real part is above ``-MARGINAL_RTOL * max |pole|`` counts as
-#: on the imaginary axis (marginally stable: undamped, never settles).
+#: A pole whose real part is above ``-MARGINAL_RTOL * |pole|`` counts as on
+#: the imaginary axis (marginally stable: undamped, never settles).
 MARGINAL_RTOL = 1e-9
 
 
@@ -73,12 +73,9 @@ def format_poles(poles, limit=4):
 
 def unstable_poles(poles, rtol=MARGINAL_RTOL):
     """The poles in the closed right half-plane: real part at or above
-    ``-rtol * max |pole|`` (on the imaginary axis to rounding, or beyond)."""
+    ``-rtol * |pole|`` (on the imaginary axis to rounding, or beyond)."""
     poles = np.asarray(poles, dtype=complex).ravel()
-    if poles.size == 0:
-        return poles
-    scale = max(float(np.abs(poles).max()), np.finfo(float).tiny)
-    return poles[poles.real >= -rtol * scale]
+    return poles[poles.real >= -rtol * np.maximum(np.abs(poles), np.finfo(float).tiny)]
 
 
 def check_stable(poles, what, allow_unstable=False, rtol=MARGINAL_RTOL):
@@ -101,8 +98,9 @@ def check_stable(poles, what, allow_unstable=False, rtol=MARGINAL_RTOL):
     """
     bad = unstable_poles(poles, rtol)
     if bad.size and not allow_unstable:
-        on_axis = bool(np.all(bad.real <= rtol * max(float(np.abs(bad).max()), 1e-300)))
-        where = "on the imaginary axis (undamped)" if on_axis else "in the right half-plane"
+        on_axis = bool(np.all(bad.real <= rtol * np.maximum(np.abs(bad), 1e-300)))
+        where = (f"on the imaginary axis (undamped: real part within {rtol:g} |pole| of 0)"
+                 if on_axis else "in the right half-plane")
         raise UnstableDesignError(
             f"{what} {where}: {format_poles(bad[np.lexsort((-bad.imag, -bad.real))])}; a stable "
             "design needs every "

@@ -5,9 +5,10 @@ trajectory, so they must not move when the user asks for a coarser or a
 finer output step. Every route here works on the exact solution:
 
 - **Control energy** ``\int_0^T F^T F dt`` of a linear loop ``s' = A s``,
-  ``F = C_F s``: exactly, ``s_0^T X s_0 - s_T^T X s_T`` with
-  ``A^T X + X A = -C_F^T C_F`` (stable ``A``), or by Van Loan's block
-  exponential (any ``A``). Held (sampled) forces: exact sums.
+  ``F = C_F s``: exactly, as the sum over the internal grid of
+  ``s_k^T G_h s_k`` with ``G_h = int_0^h e^{A^T t} C_F^T C_F e^{A t} dt``
+  (Van Loan's block exponential over one step, which cannot overflow
+  whatever the loop's stability). Held (sampled) forces: exact sums.
 - **Fuel** ``\int |F_j| dt`` and **peaks**: on an internal grid fixed by
   the dynamics -- step ``h = resolution / rho`` with ``rho`` the largest
   ``|eigenvalue|`` (default ``resolution = 0.1``: a tenth of a radian of
@@ -15,7 +16,7 @@ finer output step. Every route here works on the exact solution:
   integrand is the cubic Hermite interpolant of ``F`` through the exact
   values and derivatives ``F' = C_F A s`` at the grid points, integrated
   in closed form including its sign changes. Its error is
-  ``O((h rho)^4)``: about 1e-7 relative at the default resolution
+  ``O((h rho)^4)``: a few 1e-7 relative at most at the default resolution
   (tests/test_metrics.py measures it against the exact energy and a grid
   ten times finer).
 - **Settling time** into a band on every mode's amplitude
@@ -31,11 +32,13 @@ finer output step. Every route here works on the exact solution:
 "settled from the start" is 0.
 
 A stable loop over a horizon much longer than its decay stops early: with
-``A^T X + X A = -I``, ``V = s^T X s`` never increases, so once
+``(A + alpha I)^T X + X (A + alpha I) = -I`` (``alpha`` half the slowest
+decay rate), ``V = s^T X s`` decays at least as ``e^{-2 alpha t}``, so once
 ``|C_w| sqrt(V / lambda_min(X))`` is inside the band no amplitude leaves it
-again, and the rest of the fuel is bounded by
-``sum_j |c_j| sqrt(V / lambda_min) 2 lambda_max(X)``; the run stops when
-that bound is below 1e-12 of the fuel so far.
+again, the rest of the fuel is bounded by
+``sum_j |c_j| sqrt(V / lambda_min) / alpha`` and the rest of the energy by
+``|C_F|^2 V``; the run stops when those bounds are below 1e-12 of the fuel
+and energy so far.
 """
 
 import math
@@ -46,7 +49,7 @@ import scipy.linalg
 import scipy.optimize
 
 from ..errors import NumericalError, ResourceLimitError
-from ..laws.poles import MARGINAL_RTOL
+from ..laws.poles import unstable_poles
 
 __all__ = [
     "BAND_RTOL",
@@ -58,7 +61,8 @@ __all__ = [
     "hermite_extremes",
     "internal_grid",
     "linear_run",
-    "quadratic_energy",
+    "step_covariance",
+    "step_gramian",
 ]
 
 #: Radians of the fastest mode per internal step.
@@ -68,7 +72,7 @@ RESOLUTION = 0.1
 BAND_RTOL = 1e-9
 
 #: Largest number of internal steps a run may take.
-MAX_STEPS = 20_000_000
+MAX_STEPS = 5_000_000
 
 _CHUNK = 4096
 
@@ -184,28 +188,59 @@ def hermite_abs_integral(y0, y1, d0, d1, h):
     return total
 
 
-def quadratic_energy(a, c, s0, duration, stable):
-    """``int_0^T |C s|^2 dt`` for ``s' = A s``, exactly.
+def step_gramian(a, weight, h):
+    """``int_0^h e^{A^T t} W e^{A t} dt`` by Van Loan's block exponential.
 
-    Stable ``A``: ``s_0^T X s_0 - s_T^T X s_T`` with ``A^T X + X A = -C^T C``;
-    otherwise Van Loan's ``expm([[-A^T, C^T C], [0, A]] T)``.
+    Over one internal step (``h |A|`` about 0.1) it neither overflows nor
+    loses precision, whatever the loop's stability; the energy over the run
+    is then the exact sum ``sum_k s_k^T G_h s_k``.
     """
-    weight = c.T @ c
-    with np.errstate(over="raise", invalid="raise"):
-        try:
-            if stable:
-                x = scipy.linalg.solve_continuous_lyapunov(a.T, -weight)
-                final = scipy.linalg.expm(a * duration) @ s0
-                return float(s0 @ x @ s0 - final @ x @ final)
-            size = a.shape[0]
-            block = np.zeros((2 * size, 2 * size))
-            block[:size, :size], block[:size, size:], block[size:, size:] = -a.T, weight, a
-            exponential = scipy.linalg.expm(block * duration)
-            gramian = exponential[size:, size:].T @ exponential[:size, size:]
-            return float(s0 @ gramian @ s0)
-        except (FloatingPointError, ArithmeticError, ValueError, np.linalg.LinAlgError):
-            raise NumericalError(f"the response overflows within the horizon of {duration:g} s "
-                                 "(an unstable design)") from None
+    size = a.shape[0]
+    block = np.zeros((2 * size, 2 * size))
+    block[:size, :size], block[:size, size:], block[size:, size:] = -a.T, weight, a
+    exponential = scipy.linalg.expm(block * h)
+    gramian = exponential[size:, size:].T @ exponential[:size, size:]
+    return (gramian + gramian.T) / 2
+
+
+def step_covariance(a, q, h):
+    """``int_0^h e^{A t} Q e^{A^T t} dt`` (Van Loan): with ``Q = sum_k s_k s_k^T``
+    it is ``int s s^T dt`` over the run, exactly."""
+    size = a.shape[0]
+    block = np.zeros((2 * size, 2 * size))
+    block[:size, :size], block[:size, size:], block[size:, size:] = -a, q, a.T
+    exponential = scipy.linalg.expm(block * h)
+    covariance = exponential[size:, size:].T @ exponential[:size, size:]
+    return (covariance + covariance.T) / 2
+
+
+def _decay_bound(a):
+    """A Lyapunov certificate of decay: ``(X, lambda_min(X), alpha)``.
+
+    With ``sigma = -max Re(eig A) > 0`` and ``alpha = sigma / 2``, ``X``
+    solves ``(A + alpha I)^T X + X (A + alpha I) = -I``; then ``V = s^T X s``
+    obeys ``V' = -|s|^2 - 2 alpha V``, so ``V(t) <= V(t_0) e^{-2 alpha (t -
+    t_0)}`` and ``int |s|^2 dt <= V(t_0)`` after ``t_0``. None where the
+    solution is not trustworthy (not positive definite, or a relative
+    residual above 1e-10).
+    """
+    size = a.shape[0]
+    sigma = -float(np.linalg.eigvals(a).real.max())
+    if not sigma > 0:
+        return None
+    alpha = sigma / 2
+    shifted = a + alpha * np.eye(size)
+    try:
+        x = scipy.linalg.solve_continuous_lyapunov(shifted.T, -np.eye(size))
+    except (ValueError, np.linalg.LinAlgError):
+        return None
+    x = (x + x.T) / 2
+    residual = np.linalg.norm(shifted.T @ x + x @ shifted + np.eye(size)) / (
+        2.0 * np.linalg.norm(shifted) * np.linalg.norm(x) + math.sqrt(size))
+    extremes = np.linalg.eigvalsh(x)
+    if not np.all(np.isfinite(extremes)) or extremes[0] <= 0 or residual > 1e-10:
+        return None
+    return x, float(extremes[0]), alpha
 
 
 def _taylor_advance(a, s, tau, terms=30):
@@ -246,9 +281,12 @@ class _AmplitudeTracker:
         self.start = [None] * modes  # (t_k, s_k, u_k, fraction) of that interval
         self.peak = 0.0
 
-    def update(self, offset, times, states, inputs, amplitude, slope, h):
-        high, at, _, _ = hermite_extremes(amplitude[:, :-1], amplitude[:, 1:], slope[:, :-1],
-                                          slope[:, 1:], h)
+    def update(self, offset, times, states, inputs, amplitude, slope_left, slope_right, h):
+        """One chunk: squared amplitudes at its points, their slopes at the
+        left and right ends of each interval (they differ where a held force
+        jumps), the states and the held inputs of each interval."""
+        high, at, _, _ = hermite_extremes(amplitude[:, :-1], amplitude[:, 1:], slope_left,
+                                          slope_right, h)
         self.peak = max(self.peak, float(np.sqrt(max(high.max(), 0.0))))
         outside = high > self.limit[:, None]
         for mode in np.flatnonzero(outside.any(axis=1)):
@@ -311,6 +349,8 @@ class RunMetrics:
         sample intervals times the steps each is split into).
     fuel_tail_bound : float
         Bound on the fuel after an early stop (0 if the grid ran to ``T``).
+    covariance : ndarray or None
+        ``int_0^T s s^T dt``, if asked for (`linear_run`).
     """
 
     settling: np.ndarray
@@ -322,6 +362,7 @@ class RunMetrics:
     steps: int
     step: float
     fuel_tail_bound: float = 0.0
+    covariance: np.ndarray = None
 
 
 def _propagate(transition, state, count):
@@ -333,7 +374,7 @@ def _propagate(transition, state, count):
 
 
 def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_steps=MAX_STEPS,
-               what="the run"):
+               covariance=False, what="the run"):
     """Settling, energy, fuel and peaks of ``s' = A s`` from ``s0`` over ``[0, duration]``.
 
     Parameters
@@ -350,6 +391,10 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
         Band on each mode's amplitude.
     resolution, max_steps
         See `internal_grid`.
+    covariance : bool
+        Also return ``int_0^T s s^T dt`` (exact, `step_covariance`).
+    what : str
+        What runs, for messages.
 
     Returns
     -------
@@ -360,11 +405,20 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
     band = np.broadcast_to(np.asarray(band, dtype=float), (modes,))
     eigenvalues = np.linalg.eigvals(a) if a.size else np.zeros(0)
     rate = float(np.abs(eigenvalues).max()) if eigenvalues.size else 0.0
-    scale = max(rate, np.finfo(float).tiny)
-    stable = bool(eigenvalues.size) and eigenvalues.real.max() < -MARGINAL_RTOL * scale
-    steps, h = internal_grid(duration, rate, resolution, max_steps=np.inf if stable else max_steps,
-                             what=what)
-    energy = quadratic_energy(a, c_f, s0, duration, stable)
+    stable = bool(eigenvalues.size) and not unstable_poles(eigenvalues).size
+    certificate = _decay_bound(a) if stable else None
+    steps, h = internal_grid(duration, rate, resolution,
+                             max_steps=np.inf if certificate else max_steps, what=what)
+    if certificate is not None and steps > max_steps:
+        lyapunov, low_x, alpha = certificate  # V decays at least as e^{-2 alpha t}
+        start = max(float(s0 @ lyapunov @ s0), 1e-300)
+        needed = (math.log(start / (low_x * max(band.min(), 1e-300) ** 2)) + 60.0) / (
+            2.0 * alpha * h)
+        if needed > max_steps:
+            raise ResourceLimitError(
+                f"{what}: the response decays too slowly for this horizon (slowest decay rate "
+                f"{2 * alpha:.3g} 1/s): about {needed:.3g} internal steps of {h:.3g} s are "
+                f"needed; the limit is {max_steps:.3g} (shorten the duration)")
     with np.errstate(over="raise", invalid="raise"):
         try:
             final = scipy.linalg.expm(a * duration) @ s0
@@ -373,15 +427,16 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
                                  f"{duration:g} s (an unstable design)") from None
     w_final = c_w @ final
     end_amplitude = w_final[0::2] ** 2 + w_final[1::2] ** 2
-    if stable:
-        lyapunov = scipy.linalg.solve_continuous_lyapunov(a.T, -np.eye(a.shape[0]))
-        extremes = np.linalg.eigvalsh((lyapunov + lyapunov.T) / 2)
-        low_x, high_x = float(extremes[0]), float(extremes[-1])
+    if certificate is not None:
+        lyapunov, low_x, alpha = certificate
         reach = np.linalg.norm(c_w, 2) ** 2 / low_x
         force_norms = np.linalg.norm(c_f, axis=1)
+        force_gain = np.linalg.norm(c_f, 2) ** 2
     transition = scipy.linalg.expm(a * h)
+    gramian = step_gramian(a, c_f.T @ c_f, h)
     tracker = _AmplitudeTracker(band**2, modes)
     fuel, peak = np.zeros(c_f.shape[0]), np.zeros(c_f.shape[0])
+    energy, second_moment = 0.0, np.zeros((a.shape[0], a.shape[0])) if covariance else None
     state, done, tail = s0.copy(), 0, 0.0
     with np.errstate(over="raise", invalid="raise"):
         try:
@@ -395,21 +450,27 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
                 states = _propagate(transition, state, count)
                 slopes = a @ states
                 times = (done + np.arange(count + 1)) * h
+                left = states[:, :-1]
+                energy += float(np.einsum("ik,ij,jk->", left, gramian, left))
+                if covariance:
+                    second_moment += left @ left.T
                 forces, force_slopes = c_f @ states, c_f @ slopes
                 fuel += hermite_abs_integral(forces[:, :-1], forces[:, 1:], force_slopes[:, :-1],
                                              force_slopes[:, 1:], h)
                 high, _, low, _ = hermite_extremes(forces[:, :-1], forces[:, 1:],
                                                    force_slopes[:, :-1], force_slopes[:, 1:], h)
                 peak = np.maximum(peak, np.maximum(high.max(axis=1), -low.min(axis=1)))
-                amplitude, amplitude_slope = _squared_amplitudes(c_w, states, slopes)
-                tracker.update(done, times, states, None, amplitude, amplitude_slope, h)
+                amplitude, slope = _squared_amplitudes(c_w, states, slopes)
+                tracker.update(done, times, states, None, amplitude, slope[:, :-1], slope[:, 1:],
+                               h)
                 state, done = states[:, -1], done + count
-                if stable and done < steps:
-                    value = float(state @ lyapunov @ state)
-                    tail = float(force_norms.sum() * math.sqrt(max(value, 0.0) / low_x)
-                                 * 2.0 * high_x)
-                    if reach * value <= (band.min() ** 2) and \
-                            tail <= 1e-12 * max(fuel.sum(), 1e-300):
+                if certificate is not None and done < steps:
+                    value = max(float(state @ lyapunov @ state), 0.0)
+                    tail = float(force_norms.sum() * math.sqrt(value / low_x) / alpha)
+                    energy_tail = force_gain * value  # int |s|^2 dt <= V
+                    if reach * value <= band.min() ** 2 and \
+                            tail <= 1e-12 * max(fuel.sum(), 1e-300) and \
+                            energy_tail <= 1e-12 * max(energy, 1e-300):
                         break
                     tail = 0.0
         except FloatingPointError:
@@ -417,14 +478,22 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
                                  f"{duration:g} s (an unstable design)") from None
     settling = tracker.settling(a, None, c_w, h, end_amplitude)
     return RunMetrics(settling=settling, energy=energy, fuel=fuel, peak_force=peak,
-                     peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
-                     final_amplitude=float(np.sqrt(end_amplitude.max())), steps=done, step=h,
-                     fuel_tail_bound=tail)
+                      peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
+                      final_amplitude=float(np.sqrt(end_amplitude.max())), steps=done, step=h,
+                      fuel_tail_bound=tail,
+                      covariance=None if second_moment is None else
+                      step_covariance(a, second_moment, h))
 
 
 def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_steps=MAX_STEPS,
              what="the run"):
     """Metrics of ``s' = A s + B F_k`` on ``[t_k, t_k + dt)``, from its samples.
+
+    Energy, fuel and peak force are exact sums of the held forces. The
+    squared amplitudes are searched inside each sample interval on a grid of
+    ``resolution`` radians of the fastest pole (the exact solution,
+    restarted from each sample), chunk by chunk, and the last exit from the
+    band refined by root-finding on the exact solution.
 
     Parameters
     ----------
@@ -438,6 +507,8 @@ def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_
     c_w : ndarray, shape (2n, ns)
     dt : float
     band : float or ndarray, shape (n,)
+    what : str
+        What runs (the key of its sampling interval), for messages.
 
     Returns
     -------
@@ -447,50 +518,46 @@ def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_
     band = np.broadcast_to(np.asarray(band, dtype=float), (modes,))
     held = forces[:, :-1]
     intervals = held.shape[1]
+    size = a.shape[0]
     rate = float(np.abs(np.linalg.eigvals(a)).max()) if a.size else 0.0
     substeps = max(1, math.ceil(dt * rate / resolution))
     if intervals * substeps > max_steps:
-        raise ResourceLimitError(f"{what}: {intervals * substeps:.3g} internal steps; the limit "
-                                 f"is {max_steps:.3g}")
+        raise ResourceLimitError(
+            f"{what}: {intervals} samples of {dt:g} s, each split into {substeps:.3g} steps to follow "
+            f"the fastest pole ({rate:.3g} rad/s), make {intervals * substeps:.3g} internal "
+            f"steps; the limit is {max_steps:.3g} (shorten the duration)")
     h = dt / substeps
+    block = np.zeros((size + b.shape[1], size + b.shape[1]))
+    block[:size, :size], block[:size, size:] = a, b
+    step = scipy.linalg.expm(block * h)
+    phi, gamma = step[:size, :size], step[:size, size:]
     tracker = _AmplitudeTracker(band**2, modes)
-    if substeps == 1:
-        grid, inputs = states, held
-        times = np.arange(intervals + 1) * dt
-    else:  # exact states inside each sample interval, restarted from each sample
-        size = a.shape[0]
-        block = np.zeros((size + b.shape[1], size + b.shape[1]))
-        block[:size, :size], block[:size, size:] = a, b
-        step = scipy.linalg.expm(block * h)
-        phi, gamma = step[:size, :size], step[:size, size:]
-        grid = np.empty((size, intervals, substeps + 1))
-        grid[:, :, 0] = states[:, :-1]
-        for j in range(substeps):
-            grid[:, :, j + 1] = phi @ grid[:, :, j] + gamma @ held
-        grid = np.concatenate([grid[:, :, :-1].reshape(size, -1), states[:, -1:]], axis=1)
-        inputs = np.repeat(held, substeps, axis=1)
-        times = np.arange(intervals * substeps + 1) * h
-    left = a @ grid[:, :-1] + b @ inputs
-    right = a @ grid[:, 1:] + b @ inputs
-    w = c_w @ grid
-    amplitude = w[0::2] ** 2 + w[1::2] ** 2
-    wl, wr = c_w @ left, c_w @ right
-    slope_left = 2.0 * (w[0::2, :-1] * wl[0::2] + w[1::2, :-1] * wl[1::2])
-    slope_right = 2.0 * (w[0::2, 1:] * wr[0::2] + w[1::2, 1:] * wr[1::2])
-    # one interval at a time has its own slopes at both ends (the force jumps at samples)
-    high, at, _, _ = hermite_extremes(amplitude[:, :-1], amplitude[:, 1:], slope_left,
-                                      slope_right, h)
-    tracker.peak = float(np.sqrt(max(high.max(), 0.0)))
-    outside = high > tracker.limit[:, None]
-    for mode in np.flatnonzero(outside.any(axis=1)):
-        k = int(np.flatnonzero(outside[mode])[-1])
-        tracker.last[mode] = k
-        tracker.start[mode] = (times[k], grid[:, k].copy(), inputs[:, k], float(at[mode, k]))
-    settling = tracker.settling(a, b, c_w, h, amplitude[:, -1])
+    per_chunk = max(1, _CHUNK // substeps)
+    for first in range(0, intervals, per_chunk):
+        last = min(first + per_chunk, intervals)
+        inputs = held[:, first:last]
+        grid = np.empty((size, last - first, substeps + 1))
+        grid[:, :, 0] = states[:, first:last]
+        for j in range(substeps):  # the exact solution inside each interval
+            grid[:, :, j + 1] = phi @ grid[:, :, j] + gamma @ inputs
+        points = np.concatenate([grid[:, :, :-1].reshape(size, -1), states[:, last:last + 1]],
+                                axis=1)
+        spread = np.repeat(inputs, substeps, axis=1)
+        left, right = a @ points[:, :-1] + b @ spread, a @ points[:, 1:] + b @ spread
+        w, wl, wr = c_w @ points, c_w @ left, c_w @ right
+        amplitude = w[0::2] ** 2 + w[1::2] ** 2
+        slope_left = 2.0 * (w[0::2, :-1] * wl[0::2] + w[1::2, :-1] * wl[1::2])
+        slope_right = 2.0 * (w[0::2, 1:] * wr[0::2] + w[1::2, 1:] * wr[1::2])
+        times = (first * substeps + np.arange(points.shape[1])) * h
+        tracker.update(first * substeps, times, points, spread, amplitude, slope_left,
+                       slope_right, h)
+    w_end = c_w @ states[:, -1]
+    end_amplitude = w_end[0::2] ** 2 + w_end[1::2] ** 2
+    settling = tracker.settling(a, b, c_w, h, end_amplitude)
     return RunMetrics(settling=settling, energy=float(dt * (held**2).sum()),
                       fuel=dt * np.abs(held).sum(axis=1), peak_force=np.abs(held).max(axis=1),
-                      peak_amplitude=max(tracker.peak, float(np.sqrt(amplitude[:, -1].max()))),
-                      final_amplitude=float(np.sqrt(amplitude[:, -1].max())),
+                      peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
+                      final_amplitude=float(np.sqrt(end_amplitude.max())),
                       steps=intervals * substeps, step=h)
 
 

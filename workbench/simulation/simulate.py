@@ -9,7 +9,7 @@ import scipy.linalg
 
 from .._checks import as_real_array, as_vector, read_only
 from .._limits import MAX_MEMORY, check_memory
-from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..laws import RelayControl
 from ..laws.realizability import realizability_from_gramian, unrealizable_share
 from ..loops import ClosedLoop
@@ -132,8 +132,9 @@ def _band(loop, band):
         raise DimensionError(f"band has shape {band.shape}; expected a number or {n} "
                              "(one per mode)")
     band = np.broadcast_to(band, (n,)).copy()
-    if np.any(band < 0):
-        raise ArgumentError(f"band must be nonnegative; got {band.tolist()}")
+    if np.any(band <= 0):
+        raise ArgumentError(f"band must be positive (an amplitude band of every mode); got "
+                            f"{band.tolist()}")
     return band
 
 
@@ -167,17 +168,23 @@ def _linear_pairs(frequencies, rates, w0, start, duration, band):
         fuel[r], energy[r], peak[r] = run.fuel[0], run.energy, run.peak_force[0]
     gramian = np.zeros((2 * n, 2 * n))
     damped = np.flatnonzero(rates > 0)
-    if damped.size:  # int w w^T dt of the damped pairs: A Y + Y A^T = w_T w_T^T - w_0 w_0^T
+    if damped.size:  # int w w^T dt of the damped pairs, jointly (the realizability mixes them)
         rows = np.sort(np.concatenate([2 * damped, 2 * damped + 1]))
         a = np.zeros((rows.size, rows.size))
         for i, r in enumerate(damped):
             a[2 * i: 2 * i + 2, 2 * i: 2 * i + 2] = [[0.0, frequencies[r]],
                                                      [-frequencies[r], -rates[r]]]
         initial = w0[rows]
-        final = exact.damped_response(frequencies[damped], rates[damped], initial,
-                                      np.array([duration]))[:, 0]
-        covariance = scipy.linalg.solve_continuous_lyapunov(
-            a, np.outer(final, final) - np.outer(initial, initial))
+        if np.min(rates[damped] / frequencies[damped]) >= 1e-6:
+            # A Y + Y A^T = w_T w_T^T - w_0 w_0^T, well conditioned for these decay rates
+            final = exact.damped_response(frequencies[damped], rates[damped], initial,
+                                          np.array([duration]))[:, 0]
+            covariance = scipy.linalg.solve_continuous_lyapunov(
+                a, np.outer(final, final) - np.outer(initial, initial))
+        else:  # nearly undamped: sums of exact step integrals instead
+            covariance = metrics.linear_run(a, initial, np.eye(rows.size),
+                                            np.zeros((1, rows.size)), duration, band[damped],
+                                            covariance=True, what="the realizability").covariance
         gain = np.zeros((rows.size, rows.size))
         gain[1::2, 1::2] = -np.diag(rates[damped])
         gramian[np.ix_(rows, rows)] = gain @ covariance @ gain.T
@@ -186,8 +193,9 @@ def _linear_pairs(frequencies, rates, w0, start, duration, band):
 
 def _relay_gramian(frequencies, gains, deadbands, segments_by_mode, duration):
     """``int Z Z^T dt`` of relay forces, exactly: every force is constant (a
-    rotation) or linear (a slide) between the merged segment boundaries, so
-    two-point Gauss-Legendre is exact on each piece."""
+    rotation) or linear (a slide, where it is the Filippov equivalent force
+    ``w xi``, the chattering force's average) between the merged segment
+    boundaries, so two-point Gauss-Legendre is exact on each piece."""
     n = frequencies.size
     cuts = np.unique(np.concatenate([[0.0, duration],
                                      *[[seg.start for seg in segments]
@@ -255,7 +263,7 @@ def _held_pairs(modes, w, forces, dt, start, band):
     """Metrics of the sampled loop: forces held over each step (exact sums),
     settling on the exact solution between the samples."""
     run = metrics.held_run(modes.A, np.eye(2 * modes.n), w, forces, np.eye(2 * modes.n), dt,
-                           band)
+                           band, what=f"the sampled loop (dt = {dt:g} s)")
     held = forces[:, :-1]
     z = held[1::2]
     return _ModeMetrics(start + run.settling, np.abs(z).sum(axis=1) * dt,
@@ -354,23 +362,34 @@ def _python_control(loop, state0, times, solver, band, max_memory):
                                          what="method='python-control'")
         check_memory(steps + times.size, loop.system.noutputs + n2, max_memory,
                      f"method='python-control' over {duration:g} s", "max_memory")
-        grid = np.union1d(times, np.linspace(times[0], times[-1], steps + 1))
+        internal = np.linspace(times[0], times[-1], steps + 1)
+        grid = np.union1d(times, internal)
     else:  # a sampled loop is exact at its samples: the held forces give the metrics
-        grid = times
-    response = control.input_output_response(
-        loop.system, grid, 0.0, state0, solve_ivp_kwargs=settings, **kwargs
-    )
+        internal = grid = times
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            response = control.input_output_response(
+                loop.system, grid, 0.0, state0, solve_ivp_kwargs=settings, **kwargs
+            )
+    except (RuntimeError, ValueError, ArithmeticError) as error:
+        raise NumericalError(f"method='python-control' failed: {' '.join(str(error).split())} "
+                             "(an unstable design overflows)") from None
     outputs = np.atleast_2d(response.outputs)
+    if not np.all(np.isfinite(outputs)):
+        raise NumericalError("method='python-control': the response overflows within the "
+                             f"horizon of {times[-1] - times[0]:g} s (an unstable design)")
     chosen = np.searchsorted(grid, times)
-    fine_w, fine_forces = outputs[:n2], outputs[2 * n2: 3 * n2]
+    on_internal = np.searchsorted(grid, internal)  # the metrics: on these points only, so that
+    fine_w = outputs[:n2, on_internal]  # they do not move with the output times
+    fine_forces = outputs[2 * n2: 3 * n2, on_internal]
     if loop.dt is None:
-        per_mode = _grid_pairs(grid, fine_w, fine_forces, band)
+        per_mode = _grid_pairs(internal, fine_w, fine_forces, band)
     else:
         per_mode = _held_pairs(loop.modes, fine_w, fine_forces, loop.dt, times[0], band)
     outputs = outputs[:, chosen]
     w, x, forces = outputs[:n2], outputs[n2 : 2 * n2], outputs[2 * n2 : 3 * n2]
     estimate = outputs[3 * n2 :] if loop.observer is not None else None
-    events = _detected_events(loop, grid, fine_w, fine_forces)
+    events = _detected_events(loop, internal, fine_w, fine_forces)
     return w, x, forces, events, _no_slides(), per_mode, estimate
 
 
@@ -533,7 +552,11 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
     check_memory(times.size, rows, max_memory, f"timepts ({times.size} time points)",
                  "max_memory")
     if method == "exact" and loop.dt is not None:
-        w, estimate, forces = _sampled_exact(loop, w0, steps)
+        with np.errstate(over="ignore", invalid="ignore"):
+            w, estimate, forces = _sampled_exact(loop, w0, steps)
+        if not (np.all(np.isfinite(w)) and np.all(np.isfinite(estimate))):
+            raise NumericalError(f"the response overflows within the horizon of "
+                                 f"{times[-1] - times[0]:g} s (an unstable design)")
         x = modes.to_physical(w)
         estimate = np.vstack([estimate, modes.to_physical(estimate)])
         events, slides = _detected_events(loop, times, w, forces), _no_slides()
