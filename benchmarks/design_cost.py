@@ -35,17 +35,22 @@ def _place_job(a, b, c, feedback_poles, observer_poles, queue):
     gain = control.place(a, b, feedback_poles)
     observer = control.place(a.T, c.T, observer_poles).T
     elapsed = time.perf_counter() - start
-    error = max(np.abs(np.sort_complex(np.linalg.eigvals(a - b @ gain))
-                       - np.sort_complex(feedback_poles)).max(),
-                np.abs(np.sort_complex(np.linalg.eigvals(a - observer @ c))
-                       - np.sort_complex(observer_poles)).max())
+    error = max(
+        np.abs(
+            np.sort_complex(np.linalg.eigvals(a - b @ gain)) - np.sort_complex(feedback_poles)
+        ).max(),
+        np.abs(
+            np.sort_complex(np.linalg.eigvals(a - observer @ c)) - np.sort_complex(observer_poles)
+        ).max(),
+    )
     queue.put((elapsed, float(error)))
 
 
 def timed_place(a, b, c, feedback_poles, observer_poles, budget):
     queue = multiprocessing.Queue()
-    child = multiprocessing.Process(target=_place_job,
-                                    args=(a, b, c, feedback_poles, observer_poles, queue))
+    child = multiprocessing.Process(
+        target=_place_job, args=(a, b, c, feedback_poles, observer_poles, queue)
+    )
     child.start()
     child.join(budget)
     if child.is_alive():
@@ -57,13 +62,19 @@ def timed_place(a, b, c, feedback_poles, observer_poles, budget):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--budget", type=float, default=60.0,
-                        help="seconds allowed for control.place at each order (default 60)")
+    parser.add_argument(
+        "--budget",
+        type=float,
+        default=60.0,
+        help="seconds allowed for control.place at each order (default 60)",
+    )
     parser.add_argument("--orders", type=int, nargs="+", default=list(ORDERS))
     args = parser.parse_args()
-    print("| n | states | modal analysis + gains [s] | modal observer [s] | modal route [s] | "
-          "control.lqr [s] | lqr / modal gains | control.place + observer [s] | "
-          "place / modal route | modal observer pole error |")
+    print(
+        "| n | states | modal analysis + gains [s] | modal observer [s] | modal route [s] | "
+        "control.lqr [s] | lqr / modal gains | control.place + observer [s] | "
+        "place / modal route | modal observer pole error |"
+    )
     print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     place_gave_up = False
     for n in args.orders:
@@ -88,16 +99,23 @@ def main():
         else:
             c = np.eye(2 * n)[:n]
             observer_poles = [complex(-1.0, s * w) for w in modes.frequencies for s in (1, -1)]
-            place_time, _ = timed_place(a, b, c, law.poles(modes.frequencies), observer_poles,
-                                        args.budget)
+            place_time, _ = timed_place(
+                a, b, c, law.poles(modes.frequencies), observer_poles, args.budget
+            )
             if place_time is None:
                 place_gave_up = True
-                place_cell, ratio_cell = f"> {args.budget:g} (stopped)", f"> {args.budget / modal_time:.0f}"
+                place_cell, ratio_cell = (
+                    f"> {args.budget:g} (stopped)",
+                    f"> {args.budget / modal_time:.0f}",
+                )
             else:
                 place_cell, ratio_cell = f"{place_time:.3f}", f"{place_time / modal_time:.1f}"
-        print(f"| {n} | {2 * n} | {gains_time:.3f} | {observer_time:.3f} | {modal_time:.3f} | "
-              f"{lqr_time:.3f} | {lqr_time / gains_time:.1f} | {place_cell} | {ratio_cell} | "
-              f"{observer_error:.1e} |", flush=True)
+        print(
+            f"| {n} | {2 * n} | {gains_time:.3f} | {observer_time:.3f} | {modal_time:.3f} | "
+            f"{lqr_time:.3f} | {lqr_time / gains_time:.1f} | {place_cell} | {ratio_cell} | "
+            f"{observer_error:.1e} |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

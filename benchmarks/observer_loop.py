@@ -52,7 +52,9 @@ def paper_case():
 def synthetic_case(n=200, seed=200):
     rng = np.random.default_rng(seed)
     a, b, c = (rng.standard_normal((n, n)) for _ in range(3))
-    system = GyroscopicSystem(a @ a.T / n + np.eye(n), (c - c.T) / np.sqrt(n), b @ b.T / n + np.eye(n))
+    system = GyroscopicSystem(
+        a @ a.T / n + np.eye(n), (c - c.T) / np.sqrt(n), b @ b.T / n + np.eye(n)
+    )
     modes = modal_analysis(system)
     poles = [complex(-1.0, s * 1.05 * w) for w in modes.frequencies for s in (1, -1)]
     observer = design_observer(modes, system.coordinates, poles, method="sylvester")
@@ -72,15 +74,20 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--modes", type=int, default=200, help="size of the synthetic plant")
     args = parser.parse_args(argv)
-    print(f"{'case':28s} {'steps':>6s} {'exact [s]':>10s} {'python-control [s]':>19s} "
-          f"{'ratio':>7s} {'max |w_pc - w_exact| / max |w|':>31s}")
+    print(
+        f"{'case':28s} {'steps':>6s} {'exact [s]':>10s} {'python-control [s]':>19s} "
+        f"{'ratio':>7s} {'max |w_pc - w_exact| / max |w|':>31s}"
+    )
     for name, loop, x0, duration in (paper_case(), synthetic_case(args.modes)):
         timepts = np.arange(int(round(duration / DT)) + 1) * DT
         exact_time, exact = timed(partial(simulate, loop, x0, timepts, method="exact"))
         numeric_time, numeric = timed(partial(simulate, loop, x0, timepts, method="python-control"))
         difference = np.abs(numeric.w - exact.w).max() / np.abs(exact.w).max()
-        print(f"{name:28s} {timepts.size - 1:6d} {exact_time:10.3f} {numeric_time:19.3f} "
-              f"{numeric_time / exact_time:7.1f} {difference:31.1e}", flush=True)
+        print(
+            f"{name:28s} {timepts.size - 1:6d} {exact_time:10.3f} {numeric_time:19.3f} "
+            f"{numeric_time / exact_time:7.1f} {difference:31.1e}",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

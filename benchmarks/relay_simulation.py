@@ -61,10 +61,14 @@ def main(argv=None):
     )
     w0 = loop.initial_state(spec.initial_state)
     n2 = 2 * loop.modes.n
-    print(f"{design.name}: relay, {timepts[0]:g}-{timepts[-1]:g} s, {timepts.size} output points, "
-          f"deadband d = {deadband:g}")
-    print(f"{'route':34s} {'time [s]':>9s} {'/ exact':>9s} {'max |w - exact| / d':>20s} "
-          f"{'final |w - exact| / d':>22s}")
+    print(
+        f"{design.name}: relay, {timepts[0]:g}-{timepts[-1]:g} s, {timepts.size} output points, "
+        f"deadband d = {deadband:g}"
+    )
+    print(
+        f"{'route':34s} {'time [s]':>9s} {'/ exact':>9s} {'max |w - exact| / d':>20s} "
+        f"{'final |w - exact| / d':>22s}"
+    )
     print(f"{'exact (workbench)':34s} {exact_time:9.4f} {1.0:9.1f} {0.0:20.2e} {0.0:22.2e}")
     for name, options in SETTINGS.items():
         elapsed, response = best_time(
@@ -75,9 +79,11 @@ def main(argv=None):
         )
         w = np.atleast_2d(response.outputs)[:n2]
         deviation = np.abs(w - reference.w)
-        print(f"{name:34s} {elapsed:9.3f} {elapsed / exact_time:9.0f} "
-              f"{deviation.max() / deadband:20.2e} {deviation[:, -1].max() / deadband:22.2e}",
-              flush=True)
+        print(
+            f"{name:34s} {elapsed:9.3f} {elapsed / exact_time:9.0f} "
+            f"{deviation.max() / deadband:20.2e} {deviation[:, -1].max() / deadband:22.2e}",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

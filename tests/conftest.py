@@ -48,7 +48,9 @@ def rotor_block(inertia, momentum, stiffness):
 def rotor_frequencies(inertia, momentum, stiffness):
     """Closed form: J w^2 -+ h w - kappa = 0, the two positive roots."""
     root = np.sqrt(momentum**2 + 4.0 * inertia * stiffness)
-    return np.array([(root - abs(momentum)) / (2 * inertia), (root + abs(momentum)) / (2 * inertia)])
+    return np.array(
+        [(root - abs(momentum)) / (2 * inertia), (root + abs(momentum)) / (2 * inertia)]
+    )
 
 
 def block_diagonal(blocks):

@@ -114,13 +114,28 @@ _BAD_NUMBERS = {
 
 #: Keys of the paper's design that hold numbers, as key paths.
 _PAPER_NUMBER_KEYS = [
-    "plant.spin_rate", "plant.rotor_axial_inertia", "plant.inertia[1]", "plant.a[0]",
-    "plant.appendage_frequencies[2]", "plant.stiffness_normalization", "laws.relay.deadbands",
-    "laws.proportional.rates", "laws.relay.gain_coefficients[0]", "simulation.duration",
-    "simulation.time_step", "simulation.band", "simulation.initial_state[2]", "observer.dt",
-    "observer.poles[0][0]", "actuators.T_theta1.limit", "actuators.F_zeta1.influence.zeta1",
-    "comparison.band", "comparison.control_weight", "comparison.sample_time",
-    "comparison.state_weight", "comparison.spin_rate_errors[0]",
+    "plant.spin_rate",
+    "plant.rotor_axial_inertia",
+    "plant.inertia[1]",
+    "plant.a[0]",
+    "plant.appendage_frequencies[2]",
+    "plant.stiffness_normalization",
+    "laws.relay.deadbands",
+    "laws.proportional.rates",
+    "laws.relay.gain_coefficients[0]",
+    "simulation.duration",
+    "simulation.time_step",
+    "simulation.band",
+    "simulation.initial_state[2]",
+    "observer.dt",
+    "observer.poles[0][0]",
+    "actuators.T_theta1.limit",
+    "actuators.F_zeta1.influence.zeta1",
+    "comparison.band",
+    "comparison.control_weight",
+    "comparison.sample_time",
+    "comparison.state_weight",
+    "comparison.spin_rate_errors[0]",
 ]
 
 
@@ -135,41 +150,92 @@ def schema_cases():
     cases = []
     for path in _PAPER_NUMBER_KEYS:
         for label, value in _BAD_NUMBERS.items():
-            cases.append(Case(f"{path} = {label}", "schema", _dump(_with(paper, path, value)),
-                              key=_key_pattern(path)))
+            cases.append(
+                Case(
+                    f"{path} = {label}",
+                    "schema",
+                    _dump(_with(paper, path, value)),
+                    key=_key_pattern(path),
+                )
+            )
     rotor = _load(ROTOR)
     for path in ("plant.m", "plant.k", "simulation.initial_state", "observer.sensors"):
-        cases.append(Case(f"{path} = string", "schema", _dump(_with(rotor, path, "x")),
-                          key=_key_pattern(path)))
+        cases.append(
+            Case(
+                f"{path} = string", "schema", _dump(_with(rotor, path, "x")), key=_key_pattern(path)
+            )
+        )
     cases += [
-        Case("typo spin_rte", "schema",
-             _dump(_with(_without(paper, "plant.spin_rate"), "plant.spin_rte", 6.28)),
-             key=r"plant: unknown key\(s\): spin_rte \(did you mean spin_rate\?\).*missing "
-                 r"required key\(s\): spin_rate"),
-        Case("unknown top-level table", "schema", _dump(_with(paper, "colour", {"a": 1})),
-             key=r"unknown key\(s\): colour"),
-        Case("[comparison] missing, compare", "schema", _dump(_without(rotor, "comparison")),
-             ("compare", "{design}"), key=r"needs a \[comparison\] table"),
-        Case("[observer] missing, observe", "schema", _dump(_without(rotor, "observer")),
-             ("observe", "{design}"), key=r"no \[observer\] table"),
-        Case("plant.model unknown", "schema", _dump(_with(rotor, "plant.model", "beam")),
-             key=r"plant\.model: unknown model 'beam'"),
-        Case("band of the wrong length", "schema",
-             _dump(_with(rotor, "laws.relay.deadbands", [0.1, 0.2, 0.3])),
-             key=r"laws\.relay\.deadbands: expected one number or 2"),
-        Case("inertia of 1 (mass matrix not positive definite)", "schema",
-             _dump(_with(paper, "plant.inertia[0]", 1.0)),
-             key=r"plant: the mass matrix m .*built from inertia.*not positive definite"),
-        Case("spin_rate 1e6 (stiffness scales)", "schema",
-             _dump(_with(paper, "plant.spin_rate", 1e6)),
-             key=r"plant: the stiffness matrix k .*spin_rate = 1e\+06.*singular to working "
-                 r"precision"),
-        Case("name with a control character", "escaping", _dump(_with(rotor, "name", "a\x1b[2Jb")),
-             key=r"name: control character '\\x1b'"),
-        Case("description with NUL", "escaping", _dump(_with(rotor, "description", "a\x00b")),
-             key=r"description: control character '\\x00'"),
-        Case("name with a bidirectional override", "escaping",
-             _dump(_with(rotor, "name", "abc\u202edef")), key=r"name: control character"),
+        Case(
+            "typo spin_rte",
+            "schema",
+            _dump(_with(_without(paper, "plant.spin_rate"), "plant.spin_rte", 6.28)),
+            key=r"plant: unknown key\(s\): spin_rte \(did you mean spin_rate\?\).*missing "
+            r"required key\(s\): spin_rate",
+        ),
+        Case(
+            "unknown top-level table",
+            "schema",
+            _dump(_with(paper, "colour", {"a": 1})),
+            key=r"unknown key\(s\): colour",
+        ),
+        Case(
+            "[comparison] missing, compare",
+            "schema",
+            _dump(_without(rotor, "comparison")),
+            ("compare", "{design}"),
+            key=r"needs a \[comparison\] table",
+        ),
+        Case(
+            "[observer] missing, observe",
+            "schema",
+            _dump(_without(rotor, "observer")),
+            ("observe", "{design}"),
+            key=r"no \[observer\] table",
+        ),
+        Case(
+            "plant.model unknown",
+            "schema",
+            _dump(_with(rotor, "plant.model", "beam")),
+            key=r"plant\.model: unknown model 'beam'",
+        ),
+        Case(
+            "band of the wrong length",
+            "schema",
+            _dump(_with(rotor, "laws.relay.deadbands", [0.1, 0.2, 0.3])),
+            key=r"laws\.relay\.deadbands: expected one number or 2",
+        ),
+        Case(
+            "inertia of 1 (mass matrix not positive definite)",
+            "schema",
+            _dump(_with(paper, "plant.inertia[0]", 1.0)),
+            key=r"plant: the mass matrix m .*built from inertia.*not positive definite",
+        ),
+        Case(
+            "spin_rate 1e6 (stiffness scales)",
+            "schema",
+            _dump(_with(paper, "plant.spin_rate", 1e6)),
+            key=r"plant: the stiffness matrix k .*spin_rate = 1e\+06.*singular to working "
+            r"precision",
+        ),
+        Case(
+            "name with a control character",
+            "escaping",
+            _dump(_with(rotor, "name", "a\x1b[2Jb")),
+            key=r"name: control character '\\x1b'",
+        ),
+        Case(
+            "description with NUL",
+            "escaping",
+            _dump(_with(rotor, "description", "a\x00b")),
+            key=r"description: control character '\\x00'",
+        ),
+        Case(
+            "name with a bidirectional override",
+            "escaping",
+            _dump(_with(rotor, "name", "abc\u202edef")),
+            key=r"name: control character",
+        ),
         Case("a byte-order mark", "schema", "\ufeff" + ROTOR.read_text(), check=None),
     ]
     return cases
@@ -183,118 +249,275 @@ def issue_cases():
     deep = "name = 'deep'\n[plant]\nmodel = 'matrices'\nm = " + "[" * 200_000 + "]" * 200_000
     return [
         # lost files
-        Case("report over an earlier report with the user's files", "data loss",
-             ROTOR.read_text(), report, key=r"--out .*holds 2 files the workbench did not write",
-             special="user_files"),
-        Case("report over a folder with a legacy marker and holiday.jpg", "data loss",
-             ROTOR.read_text(), report, key=r"--out .*did not write", special="legacy_marker"),
-        Case("simulate --out over the user's relay_metrics.csv", "data loss", ROTOR.read_text(),
-             ("simulate", "{design}", "--law", "relay", "--out", "{out}"),
-             key=r"--out .*relay_metrics\.csv", special="user_csv"),
-        Case("report --out $PWD/.", "data loss", ROTOR.read_text(),
-             ("report", "{design}", "--out", "{cwd}/."), key=r"--out .*name the output folder"),
+        Case(
+            "report over an earlier report with the user's files",
+            "data loss",
+            ROTOR.read_text(),
+            report,
+            key=r"--out .*holds 2 files the workbench did not write",
+            special="user_files",
+        ),
+        Case(
+            "report over a folder with a legacy marker and holiday.jpg",
+            "data loss",
+            ROTOR.read_text(),
+            report,
+            key=r"--out .*did not write",
+            special="legacy_marker",
+        ),
+        Case(
+            "simulate --out over the user's relay_metrics.csv",
+            "data loss",
+            ROTOR.read_text(),
+            ("simulate", "{design}", "--law", "relay", "--out", "{out}"),
+            key=r"--out .*relay_metrics\.csv",
+            special="user_csv",
+        ),
+        Case(
+            "report --out $PWD/.",
+            "data loss",
+            ROTOR.read_text(),
+            ("report", "{design}", "--out", "{cwd}/."),
+            key=r"--out .*name the output folder",
+        ),
         # metrics that depended on the output step
-        Case("time_step 0.05: the comparison's rows", "grid",
-             _dump(_with(rotor, "simulation.time_step", 0.05)), compare, check="same_as_rotor"),
-        Case("time_step 0.5: the comparison's rows", "grid",
-             _dump(_with(_with(rotor, "simulation.time_step", 0.5), "observer.dt", 0.5)),
-             compare, check="same_as_rotor"),
-        Case("time_step 18 with duration 30", "grid",
-             _dump(_with(_with(paper, "simulation.time_step", 18.0), "simulation.duration", 30.0)),
-             compare, key=r"simulation\.time_step: expected a whole fraction"),
-        Case("time_step 0.07 (horizon 30.03 s)", "grid",
-             _dump(_with(paper, "simulation.time_step", 0.07)), compare,
-             key=r"simulation\.time_step: expected a whole fraction"),
-        Case("duration 1e9, time_step 1e6", "grid",
-             _dump(_with(_with(paper, "simulation.duration", 1e9), "simulation.time_step", 1e6)),
-             compare, key=r"simulation\.duration 1e\+09 s at comparison\.sample_time.*limit"),
+        Case(
+            "time_step 0.05: the comparison's rows",
+            "grid",
+            _dump(_with(rotor, "simulation.time_step", 0.05)),
+            compare,
+            check="same_as_rotor",
+        ),
+        Case(
+            "time_step 0.5: the comparison's rows",
+            "grid",
+            _dump(_with(_with(rotor, "simulation.time_step", 0.5), "observer.dt", 0.5)),
+            compare,
+            check="same_as_rotor",
+        ),
+        Case(
+            "time_step 18 with duration 30",
+            "grid",
+            _dump(_with(_with(paper, "simulation.time_step", 18.0), "simulation.duration", 30.0)),
+            compare,
+            key=r"simulation\.time_step: expected a whole fraction",
+        ),
+        Case(
+            "time_step 0.07 (horizon 30.03 s)",
+            "grid",
+            _dump(_with(paper, "simulation.time_step", 0.07)),
+            compare,
+            key=r"simulation\.time_step: expected a whole fraction",
+        ),
+        Case(
+            "duration 1e9, time_step 1e6",
+            "grid",
+            _dump(_with(_with(paper, "simulation.duration", 1e9), "simulation.time_step", 1e6)),
+            compare,
+            key=r"simulation\.duration 1e\+09 s at comparison\.sample_time.*limit",
+        ),
         # unstable designs
-        Case("observer poles in the right half-plane", "unstable",
-             _dump(_with(rotor, "observer.poles[0]", [1.0, 9.0])), ("observe", "{design}"),
-             key=r"observer\.poles\[0\]: expected a negative real part"),
-        Case("observer poles on the imaginary axis", "unstable",
-             _dump(_with(rotor, "observer.poles[1]", [0.0, 14.0])),
-             ("simulate", "{design}", "--law", "relay", "--observer"),
-             key=r"observer\.poles\[1\]: expected a negative real part"),
-        Case("unstable observer allowed: the report says so", "unstable",
-             _dump(_with(_with(rotor, "observer.poles[0]", [1.0, 9.0]), "allow_unstable", True)),
-             report, check="report_warns_unstable"),
-        Case("a zero damping rate: undamped closed loop refused", "unstable",
-             _dump(_with(rotor, "laws.damp.rates", [0.8, 0.0])), compare,
-             key=r"laws\.damp.*on the imaginary axis"),
+        Case(
+            "observer poles in the right half-plane",
+            "unstable",
+            _dump(_with(rotor, "observer.poles[0]", [1.0, 9.0])),
+            ("observe", "{design}"),
+            key=r"observer\.poles\[0\]: expected a negative real part",
+        ),
+        Case(
+            "observer poles on the imaginary axis",
+            "unstable",
+            _dump(_with(rotor, "observer.poles[1]", [0.0, 14.0])),
+            ("simulate", "{design}", "--law", "relay", "--observer"),
+            key=r"observer\.poles\[1\]: expected a negative real part",
+        ),
+        Case(
+            "unstable observer allowed: the report says so",
+            "unstable",
+            _dump(_with(_with(rotor, "observer.poles[0]", [1.0, 9.0]), "allow_unstable", True)),
+            report,
+            check="report_warns_unstable",
+        ),
+        Case(
+            "a zero damping rate: undamped closed loop refused",
+            "unstable",
+            _dump(_with(rotor, "laws.damp.rates", [0.8, 0.0])),
+            compare,
+            key=r"laws\.damp.*on the imaginary axis",
+        ),
         # hangs and memory
         Case("a FIFO as the design file", "resources", None, key=r"a FIFO", special="fifo"),
-        Case("/dev/zero as the design file", "resources", None, key=r"character device",
-             special="dev_zero"),
-        Case("duration 1e5 at step 0.01", "resources",
-             _dump(_with(rotor, "simulation.duration", 1e5)),
-             ("simulate", "{design}", "--law", "relay"),
-             key=r"simulation\.duration 100000 s at simulation\.time_step 0\.01 s: .*would need "
-                 r".*; the limit is 500 MB \(\[limits\] memory_mb\)"),
-        Case("time_step = sample_time = 1e-6", "resources",
-             _dump(_with(_with(_with(paper, "simulation.time_step", 1e-6), "comparison.sample_time",
-                               1e-6), "observer.dt", 1e-6)),
-             report, key=r"simulation\.duration 30 s at simulation\.time_step 1e-06 s"),
-        Case("samples of 0.2 s over 1e5 s (internal steps)", "resources",
-             _dump(_with(_with(_with(paper, "simulation.duration", 1e5), "simulation.time_step",
-                               1.0), "comparison.sample_time", 0.2)), compare,
-             key=r"comparison\.sample_time 0\.2 s: the relays' 5e\+05 samples.*limit is 5e\+06"),
-        Case("an unstable observer through python-control", "unstable",
-             _dump(_with(_with(_with(rotor, "observer.poles[0]", [5.0, 9.0]), "allow_unstable",
-                               True), "simulation.duration", 200.0)),
-             ("simulate", "{design}", "--law", "damp", "--observer", "--method", "python-control"),
-             key=r"observer\.dt: method='python-control' failed"),
-        Case("sample_time 1e-9", "resources",
-             _dump(_with(paper, "comparison.sample_time", 1e-9)), compare,
-             key=r"comparison\.sample_time 1e-09 s.*limit"),
-        Case("duration 1e9 at step 0.01", "resources",
-             _dump(_with(paper, "simulation.duration", 1e9)),
-             ("simulate", "{design}", "--law", "relay"),
-             key=r"simulation\.duration 1e\+09 s at simulation\.time_step 0\.01 s: .*would need"),
-        Case("a 12 MB design file", "resources", "name = 'big'\n# " + "x" * 12_000_000 + "\n",
-             key=r"12,000,\d+ bytes; the limit is 10,000,000"),
+        Case(
+            "/dev/zero as the design file",
+            "resources",
+            None,
+            key=r"character device",
+            special="dev_zero",
+        ),
+        Case(
+            "duration 1e5 at step 0.01",
+            "resources",
+            _dump(_with(rotor, "simulation.duration", 1e5)),
+            ("simulate", "{design}", "--law", "relay"),
+            key=r"simulation\.duration 100000 s at simulation\.time_step 0\.01 s: .*would need "
+            r".*; the limit is 500 MB \(\[limits\] memory_mb\)",
+        ),
+        Case(
+            "time_step = sample_time = 1e-6",
+            "resources",
+            _dump(
+                _with(
+                    _with(
+                        _with(paper, "simulation.time_step", 1e-6), "comparison.sample_time", 1e-6
+                    ),
+                    "observer.dt",
+                    1e-6,
+                )
+            ),
+            report,
+            key=r"simulation\.duration 30 s at simulation\.time_step 1e-06 s",
+        ),
+        Case(
+            "samples of 0.2 s over 1e5 s (internal steps)",
+            "resources",
+            _dump(
+                _with(
+                    _with(_with(paper, "simulation.duration", 1e5), "simulation.time_step", 1.0),
+                    "comparison.sample_time",
+                    0.2,
+                )
+            ),
+            compare,
+            key=r"comparison\.sample_time 0\.2 s: the relays' 5e\+05 samples.*limit is 5e\+06",
+        ),
+        Case(
+            "an unstable observer through python-control",
+            "unstable",
+            _dump(
+                _with(
+                    _with(_with(rotor, "observer.poles[0]", [5.0, 9.0]), "allow_unstable", True),
+                    "simulation.duration",
+                    200.0,
+                )
+            ),
+            ("simulate", "{design}", "--law", "damp", "--observer", "--method", "python-control"),
+            key=r"observer\.dt: method='python-control' failed",
+        ),
+        Case(
+            "sample_time 1e-9",
+            "resources",
+            _dump(_with(paper, "comparison.sample_time", 1e-9)),
+            compare,
+            key=r"comparison\.sample_time 1e-09 s.*limit",
+        ),
+        Case(
+            "duration 1e9 at step 0.01",
+            "resources",
+            _dump(_with(paper, "simulation.duration", 1e9)),
+            ("simulate", "{design}", "--law", "relay"),
+            key=r"simulation\.duration 1e\+09 s at simulation\.time_step 0\.01 s: .*would need",
+        ),
+        Case(
+            "a 12 MB design file",
+            "resources",
+            "name = 'big'\n# " + "x" * 12_000_000 + "\n",
+            key=r"12,000,\d+ bytes; the limit is 10,000,000",
+        ),
         # tracebacks
-        Case("deadbands 0.1: relays never switch (report)", "traceback",
-             _dump(_with(rotor, "laws.relay.deadbands", 10.0)), report,
-             check="report_no_switches"),
-        Case("deadbands 1e30 (simulate --out)", "traceback",
-             _dump(_with(rotor, "laws.relay.deadbands", 1e30)),
-             ("simulate", "{design}", "--law", "relay", "--out", "{out}"), check="five_files"),
-        Case("8 identical observer pairs with 2 sensors", "traceback",
-             _dump(_with(_with(paper, "observer.sensors", ["theta1", "theta2"]), "observer.poles",
-                         [[-1.0, 2.0]] * 8)),
-             key=r"observer\.poles: pole -1[+-]2j is requested 8 times; 2 sensor"),
-        Case("observer.dt 100 (longer than the horizon)", "traceback",
-             _dump(_with(paper, "observer.dt", 100.0)),
-             key=r"observer\.dt: expected a whole fraction of simulation\.duration"),
-        Case("control_weight 1e-300", "traceback",
-             _dump(_with(paper, "comparison.control_weight", 1e-300)), compare,
-             key=r"comparison\.control_weight: expected 0 or a magnitude"),
-        Case("observer poles at -1e308", "traceback",
-             _dump(_with(paper, "observer.poles[0]", [-1e308, 1.8])),
-             key=r"observer\.poles\[0\]\[0\]: expected 0 or a magnitude"),
-        Case("m scaled by 1e-300", "traceback",
-             _dump(_with(rotor, "plant.m", [[1e-300, 0.0], [0.0, 1e-300]])),
-             key=r"plant\.m\[0\]\[0\]: expected 0 or a magnitude"),
-        Case("spin_rate 1e308", "traceback", _dump(_with(paper, "plant.spin_rate", 1e308)),
-             key=r"plant\.spin_rate: expected 0 or a magnitude"),
-        Case("gains 1e308", "traceback", _dump(_with(rotor, "laws.relay.gains", 1e308)),
-             ("simulate", "{design}", "--law", "relay"),
-             key=r"laws\.relay\.gains: expected 0 or a magnitude"),
-        Case("an integer with 400 digits", "traceback",
-             _dump(_with(paper, "simulation.duration", 10**400)),
-             key=r"simulation\.duration: expected a finite number"),
+        Case(
+            "deadbands 0.1: relays never switch (report)",
+            "traceback",
+            _dump(_with(rotor, "laws.relay.deadbands", 10.0)),
+            report,
+            check="report_no_switches",
+        ),
+        Case(
+            "deadbands 1e30 (simulate --out)",
+            "traceback",
+            _dump(_with(rotor, "laws.relay.deadbands", 1e30)),
+            ("simulate", "{design}", "--law", "relay", "--out", "{out}"),
+            check="five_files",
+        ),
+        Case(
+            "8 identical observer pairs with 2 sensors",
+            "traceback",
+            _dump(
+                _with(
+                    _with(paper, "observer.sensors", ["theta1", "theta2"]),
+                    "observer.poles",
+                    [[-1.0, 2.0]] * 8,
+                )
+            ),
+            key=r"observer\.poles: pole -1[+-]2j is requested 8 times; 2 sensor",
+        ),
+        Case(
+            "observer.dt 100 (longer than the horizon)",
+            "traceback",
+            _dump(_with(paper, "observer.dt", 100.0)),
+            key=r"observer\.dt: expected a whole fraction of simulation\.duration",
+        ),
+        Case(
+            "control_weight 1e-300",
+            "traceback",
+            _dump(_with(paper, "comparison.control_weight", 1e-300)),
+            compare,
+            key=r"comparison\.control_weight: expected 0 or a magnitude",
+        ),
+        Case(
+            "observer poles at -1e308",
+            "traceback",
+            _dump(_with(paper, "observer.poles[0]", [-1e308, 1.8])),
+            key=r"observer\.poles\[0\]\[0\]: expected 0 or a magnitude",
+        ),
+        Case(
+            "m scaled by 1e-300",
+            "traceback",
+            _dump(_with(rotor, "plant.m", [[1e-300, 0.0], [0.0, 1e-300]])),
+            key=r"plant\.m\[0\]\[0\]: expected 0 or a magnitude",
+        ),
+        Case(
+            "spin_rate 1e308",
+            "traceback",
+            _dump(_with(paper, "plant.spin_rate", 1e308)),
+            key=r"plant\.spin_rate: expected 0 or a magnitude",
+        ),
+        Case(
+            "gains 1e308",
+            "traceback",
+            _dump(_with(rotor, "laws.relay.gains", 1e308)),
+            ("simulate", "{design}", "--law", "relay"),
+            key=r"laws\.relay\.gains: expected 0 or a magnitude",
+        ),
+        Case(
+            "an integer with 400 digits",
+            "traceback",
+            _dump(_with(paper, "simulation.duration", 10**400)),
+            key=r"simulation\.duration: expected a finite number",
+        ),
         Case("a 200,000-deep nested array", "traceback", deep, key=r"nested too deeply"),
-        Case("control_weight 1e-28 (Riccati)", "traceback",
-             _dump(_with(rotor, "comparison.control_weight", 1e-28)), compare,
-             key=r"comparison\.(state|control)_weight", check=None),
+        Case(
+            "control_weight 1e-28 (Riccati)",
+            "traceback",
+            _dump(_with(rotor, "comparison.control_weight", 1e-28)),
+            compare,
+            key=r"comparison\.(state|control)_weight",
+            check=None,
+        ),
         # text that lands in the report
-        Case("a name with </title><script>", "escaping",
-             _dump(_with(rotor, "name", "x</title><script>alert(1)</script>")), report,
-             check="report_escapes_name"),
-        Case("a description with # INJECTED after a newline", "escaping",
-             _dump(_with(rotor, "description", "rotor\n# INJECTED")), report,
-             check="report_escapes_description"),
+        Case(
+            "a name with </title><script>",
+            "escaping",
+            _dump(_with(rotor, "name", "x</title><script>alert(1)</script>")),
+            report,
+            check="report_escapes_name",
+        ),
+        Case(
+            "a description with # INJECTED after a newline",
+            "escaping",
+            _dump(_with(rotor, "description", "rotor\n# INJECTED")),
+            report,
+            check="report_escapes_description",
+        ),
     ]
 
 
@@ -318,8 +541,9 @@ def _same_as_rotor(out, err, folder, reference):
 
 
 def _report_text(folder):
-    return (folder / "out" / "report.md").read_text(encoding="utf-8"), \
-        (folder / "out" / "report.html").read_text(encoding="utf-8")
+    return (folder / "out" / "report.md").read_text(encoding="utf-8"), (
+        folder / "out" / "report.html"
+    ).read_text(encoding="utf-8")
 
 
 def _report_warns_unstable(out, err, folder, reference):
@@ -334,8 +558,11 @@ def _report_no_switches(out, err, folder, reference):
 
 def _five_files(out, err, folder, reference):
     written = sorted(p.name for p in (folder / "out").iterdir() if not p.name.startswith("."))
-    return None if len(written) == 5 and all((folder / "out" / p).stat().st_size > 0
-                                             for p in written) else f"wrote {written}"
+    return (
+        None
+        if len(written) == 5 and all((folder / "out" / p).stat().st_size > 0 for p in written)
+        else f"wrote {written}"
+    )
 
 
 def _report_escapes_name(out, err, folder, reference):
@@ -410,8 +637,11 @@ def prepare(case, folder, earlier_report=None):
 
 def _user_files_intact(case, folder):
     out = folder / "out"
-    expected = {"user_files": ["my_notes.txt", "figures/annotated.png"],
-                "legacy_marker": ["holiday.jpg"], "user_csv": ["relay_metrics.csv"]}
+    expected = {
+        "user_files": ["my_notes.txt", "figures/annotated.png"],
+        "legacy_marker": ["holiday.jpg"],
+        "user_csv": ["relay_metrics.csv"],
+    }
     for name in expected.get(case.special, []):
         path = out / name
         if not path.exists() or path.read_bytes() not in (b"mine",):
@@ -430,14 +660,21 @@ def judge(case, status, out, err, folder, reference=None, hung=False, memory=Fal
     if lost:
         return Outcome(case, "lost file", False, lost, status, lines)
     if "Traceback" in err or status not in (0, 2):
-        return Outcome(case, "traceback", False, lines[-1] if lines else f"exit {status}",
-                       status, lines)
+        return Outcome(
+            case, "traceback", False, lines[-1] if lines else f"exit {status}", status, lines
+        )
     if status == 2:
         one_line = len(lines) == 1 and lines[0].startswith("workbench: error:")
         named = case.key is not None and re.search(case.key, err) is not None
         verdict = "clean error" if one_line and named else "wrong message"
-        return Outcome(case, verdict, case.key is not None and verdict == "clean error",
-                       lines[0] if lines else "", status, lines)
+        return Outcome(
+            case,
+            verdict,
+            case.key is not None and verdict == "clean error",
+            lines[0] if lines else "",
+            status,
+            lines,
+        )
     if case.key is not None:
         return Outcome(case, "silently wrong", False, "accepted (exit 0)", status, lines)
     problem = CHECKS[case.check](out, err, folder, reference) if case.check else None
@@ -456,8 +693,11 @@ def run_case(case, folder, reference=None):
 
     argv = prepare(case, folder, earlier_report)
     stdout, stderr = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr), \
-            contextlib.chdir(folder):
+    with (
+        contextlib.redirect_stdout(stdout),
+        contextlib.redirect_stderr(stderr),
+        contextlib.chdir(folder),
+    ):
         try:
             status = main(argv)
         except SystemExit as exit_:
@@ -476,19 +716,29 @@ def _limits():
 
 def run_case_subprocess(case, folder, reference=None):
     """Run `case` as ``python -m workbench`` under `TIMEOUT` and `ADDRESS_SPACE`."""
+
     def earlier_report(design, out):
-        subprocess.run([sys.executable, "-m", "workbench", "report", str(design), "--out",
-                        str(out)], capture_output=True, check=True, timeout=TIMEOUT)
+        subprocess.run(
+            [sys.executable, "-m", "workbench", "report", str(design), "--out", str(out)],
+            capture_output=True,
+            check=True,
+            timeout=TIMEOUT,
+        )
 
     argv = prepare(case, folder, earlier_report)
     try:
-        done = subprocess.run([sys.executable, "-m", "workbench", *argv], capture_output=True,
-                              text=True, timeout=TIMEOUT, preexec_fn=_limits, cwd=folder)
+        done = subprocess.run(
+            [sys.executable, "-m", "workbench", *argv],
+            capture_output=True,
+            text=True,
+            timeout=TIMEOUT,
+            preexec_fn=_limits,
+            cwd=folder,
+        )
     except subprocess.TimeoutExpired:
         return judge(case, None, "", "", folder, hung=True)
     memory = done.returncode == -9 or "MemoryError" in done.stderr
-    return judge(case, done.returncode, done.stdout, done.stderr, folder, reference,
-                 memory=memory)
+    return judge(case, done.returncode, done.stdout, done.stderr, folder, reference, memory=memory)
 
 
 def rotor_reference(run, folder):
@@ -503,23 +753,41 @@ def rotor_reference(run, folder):
             main(argv)
         text = stdout.getvalue()
     else:
-        text = subprocess.run([sys.executable, "-m", "workbench", *argv], capture_output=True,
-                              text=True, timeout=TIMEOUT, check=True).stdout
+        text = subprocess.run(
+            [sys.executable, "-m", "workbench", *argv],
+            capture_output=True,
+            text=True,
+            timeout=TIMEOUT,
+            check=True,
+        ).stdout
     return {row.pop("design"): row for row in json.loads(text)}
 
 
 def table(outcomes):
     """Counts of verdicts by class, as Markdown."""
     groups = sorted({o.case.group for o in outcomes})
-    verdicts = ["clean error", "ok", "wrong message", "traceback", "hang", "memory",
-                "silently wrong", "lost file"]
-    lines = ["| class | cases | as required | " + " | ".join(verdicts) + " |",
-             "|---" * (len(verdicts) + 3) + "|"]
+    verdicts = [
+        "clean error",
+        "ok",
+        "wrong message",
+        "traceback",
+        "hang",
+        "memory",
+        "silently wrong",
+        "lost file",
+    ]
+    lines = [
+        "| class | cases | as required | " + " | ".join(verdicts) + " |",
+        "|---" * (len(verdicts) + 3) + "|",
+    ]
     for group in groups:
         chosen = [o for o in outcomes if o.case.group == group]
         counts = [sum(o.verdict == v for o in chosen) for v in verdicts]
-        lines.append(f"| {group} | {len(chosen)} | {sum(o.expected for o in chosen)} | "
-                     + " | ".join(str(c) for c in counts) + " |")
+        lines.append(
+            f"| {group} | {len(chosen)} | {sum(o.expected for o in chosen)} | "
+            + " | ".join(str(c) for c in counts)
+            + " |"
+        )
     return "\n".join(lines)
 
 
@@ -539,8 +807,10 @@ def main():
             outcome = run(case, Path(tmp) / f"case{number}", reference)
             outcomes.append(outcome)
             if args.details:
-                print(f"{case.group:10} {outcome.verdict:15} {case.name}: {outcome.detail}"[:200],
-                      flush=True)
+                print(
+                    f"{case.group:10} {outcome.verdict:15} {case.name}: {outcome.detail}"[:200],
+                    flush=True,
+                )
     print(table(outcomes))
 
 

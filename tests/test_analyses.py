@@ -64,10 +64,8 @@ def test_branches_are_tracked_through_a_crossing():
     branches, tracking keeps each line straight."""
     locus = parameter_locus(lambda p: np.diag([1.0 - p, p]), np.linspace(0, 1, 11))
     starts_at_one = int(np.argmax(locus.start.real))
-    np.testing.assert_allclose(locus.branches[:, starts_at_one].real, 1 - locus.values,
-                               atol=1e-12)
-    np.testing.assert_allclose(locus.branches[:, 1 - starts_at_one].real, locus.values,
-                               atol=1e-12)
+    np.testing.assert_allclose(locus.branches[:, starts_at_one].real, 1 - locus.values, atol=1e-12)
+    np.testing.assert_allclose(locus.branches[:, 1 - starts_at_one].real, locus.values, atol=1e-12)
 
 
 def test_observer_scale_locus_runs_from_open_loop_to_a0(paper):
@@ -109,8 +107,7 @@ def test_bode_peaks_at_the_modal_frequencies_of_an_undamped_plant():
     modes = modal_analysis(system)
     actuators = Actuators(["u"], np.ones((5, 1)))
     omega = np.geomspace(modes.frequencies[0] / 3, modes.frequencies[-1] * 3, 20001)
-    result = frequency_responses(system, actuators, [("u", "q1"), ("Q_q2", "q2_dot")],
-                                 omega=omega)
+    result = frequency_responses(system, actuators, [("u", "q1"), ("Q_q2", "q2_dot")], omega=omega)
     for key in (("open loop", "u", "q1"), ("open loop", "Q_q2", "q2_dot")):
         magnitude = result.magnitude(key)
         peaks = omega[scipy.signal.argrelmax(magnitude)[0]]
@@ -126,22 +123,32 @@ def test_closed_loop_frequency_response_is_the_loop_matrix(paper):
     comparison = compare(design)
     item = comparison.designs["lqr"]
     omega = np.array([0.5, 2.0, 7.0])
-    result = frequency_responses(modes.system, design.actuators, [("Q_theta1", "theta1")],
-                                 designs={"lqr": item}, omega=omega, frequencies=modes.frequencies)
+    result = frequency_responses(
+        modes.system,
+        design.actuators,
+        [("Q_theta1", "theta1")],
+        designs={"lqr": item},
+        omega=omega,
+        frequencies=modes.frequencies,
+    )
     a = item.closed_loop_matrix_on(modes.system)
     _, b_q = modes.system.state_matrices("Q")
     b = b_q[:, [0]]
     c = np.eye(16)[[8]]  # theta1
     direct = [(c @ np.linalg.solve(1j * w * np.eye(16) - a, b)).item() for w in omega]
-    np.testing.assert_allclose(result.responses[("lqr", "Q_theta1", "theta1")], direct,
-                               rtol=1e-9)
+    np.testing.assert_allclose(result.responses[("lqr", "Q_theta1", "theta1")], direct, rtol=1e-9)
 
 
 def test_figures_have_labels_and_legends(paper):
     design, modes = paper
     comparison = compare(design)
-    result = frequency_responses(modes.system, design.actuators, [("Q_theta1", "theta1")],
-                                 designs=comparison.designs, frequencies=modes.frequencies)
+    result = frequency_responses(
+        modes.system,
+        design.actuators,
+        [("Q_theta1", "theta1")],
+        designs=comparison.designs,
+        frequencies=modes.frequencies,
+    )
     locus = damping_gain_locus(modes, np.linspace(0, 1, 5))
     campbell = spin_rate_locus(lambda rate: design.system(spin_rate=rate), np.linspace(3, 9, 7))
     figures = [
@@ -156,8 +163,9 @@ def test_figures_have_labels_and_legends(paper):
         for label in ("xlabel", "ylabel"):  # shared axes label once; every label has a unit
             labels = [getattr(axes, f"get_{label}")() for axes in figure.axes]
             given = [text for text in labels if text]
-            assert given and all("[" in text and text.count("[") == text.count("]")
-                                 for text in given), labels
+            assert given and all(
+                "[" in text and text.count("[") == text.count("]") for text in given
+            ), labels
         assert any(axes.get_legend() is not None for axes in figure.axes)
 
 
@@ -169,28 +177,35 @@ def test_closed_loop_from_an_actuator_is_the_input_sensitivity(paper):
     item = comparison.designs["pole_placement"]
     source = design.actuators.names[0]
     omega = np.array([0.7, 3.0])
-    result = frequency_responses(modes.system, design.actuators, [(source, "zeta1")],
-                                 designs={"pole_placement": item}, omega=omega,
-                                 frequencies=modes.frequencies)
+    result = frequency_responses(
+        modes.system,
+        design.actuators,
+        [(source, "zeta1")],
+        designs={"pole_placement": item},
+        omega=omega,
+        frequencies=modes.frequencies,
+    )
     a = item.closed_loop_matrix_on(modes.system)
     b = design.actuators.input_matrix(modes.system)[:, [0]]
     c = np.eye(16)[[10]]  # zeta1
     direct = [(c @ np.linalg.solve(1j * w * np.eye(16) - a, b)).item() for w in omega]
-    np.testing.assert_allclose(result.responses[("pole_placement", source, "zeta1")], direct,
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        result.responses[("pole_placement", source, "zeta1")], direct, rtol=1e-9
+    )
 
 
 @pytest.mark.parametrize(
     "omega, error, match",
-    [([1.0, np.nan], NonFiniteError, "omega contains non-finite"),
-     ([-1.0, 2.0], ValueError, "omega must be positive"),
-     ([[1.0, 2.0]], DimensionError, "omega")],
+    [
+        ([1.0, np.nan], NonFiniteError, "omega contains non-finite"),
+        ([-1.0, 2.0], ValueError, "omega must be positive"),
+        ([[1.0, 2.0]], DimensionError, "omega"),
+    ],
 )
 def test_frequency_responses_reject_bad_omega(paper, omega, error, match):
     design, modes = paper
     with pytest.raises(error, match=match):
-        frequency_responses(modes.system, design.actuators, [("Q_theta1", "theta1")],
-                            omega=omega)
+        frequency_responses(modes.system, design.actuators, [("Q_theta1", "theta1")], omega=omega)
 
 
 def test_frequency_responses_reject_unknown_signals(paper):

@@ -30,15 +30,17 @@ class Oscillators:
         return replace(self, **changes)
 
     def system(self):
-        return GyroscopicSystem(np.diag([self.mass, 1.0]), np.zeros((2, 2)),
-                                np.diag([self.stiffness, self.second]))
+        return GyroscopicSystem(
+            np.diag([self.mass, 1.0]), np.zeros((2, 2)), np.diag([self.stiffness, self.second])
+        )
 
 
 def test_recovers_a_known_spin_rate_from_far_away():
     truth = DualSpinSpacecraft.paper_1979().replace(spin_rate=3.7)
     targets = modal_analysis(truth.system()).frequencies
-    fit = calibrate(truth.replace(spin_rate=15.0), targets, "spin_rate",
-                    bounds={"spin_rate": (0.5, 20.0)})
+    fit = calibrate(
+        truth.replace(spin_rate=15.0), targets, "spin_rate", bounds={"spin_rate": (0.5, 20.0)}
+    )
     assert fit.parameters["spin_rate"] == pytest.approx(3.7, rel=1e-10)
     assert fit.max_relative_residual < 1e-12
     assert fit.model.spin_rate == fit.parameters["spin_rate"]
@@ -60,8 +62,12 @@ def test_paper_spin_rate_is_the_recorded_fit():
     assert design.spin_rate == paper_1979.SPIN_RATE
     assert fit.max_relative_residual < 1e-5
     # from a start far from the answer too
-    far = calibrate(design.plant.replace(spin_rate=1.0), design.calibration.targets,
-                    "spin_rate", bounds=design.calibration.bounds)
+    far = calibrate(
+        design.plant.replace(spin_rate=1.0),
+        design.calibration.targets,
+        "spin_rate",
+        bounds=design.calibration.bounds,
+    )
     assert far.parameters["spin_rate"] == pytest.approx(design.spin_rate, rel=1e-9)
     table = fit.to_pandas()
     assert list(table.columns) == ["target [rad/s]", "model [rad/s]", "relative residual"]

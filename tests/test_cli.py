@@ -54,19 +54,28 @@ def test_bad_design_is_one_line_and_status_2(capsys, tmp_path):
 
 
 def test_console_entry_point_as_a_subprocess(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "workbench", "modes", str(PAPER_DESIGN), "--json"],
-                            capture_output=True, text=True, check=False)
+    result = subprocess.run(
+        [sys.executable, "-m", "workbench", "modes", str(PAPER_DESIGN), "--json"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert result.returncode == 0, result.stderr
     assert len(json.loads(result.stdout)["frequencies"]) == 8
-    result = subprocess.run([sys.executable, "-m", "workbench", "modes", str(tmp_path / "x.toml")],
-                            capture_output=True, text=True, check=False)
+    result = subprocess.run(
+        [sys.executable, "-m", "workbench", "modes", str(tmp_path / "x.toml")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert result.stderr.strip().startswith("workbench: error:")
 
 
 def test_simulate_writes_the_figures_and_prints_json(capsys, tmp_path):
-    status, out, err = run(capsys, "simulate", PAPER_DESIGN, "--law", "relay", "--out", tmp_path,
-                           "--json")
+    status, out, err = run(
+        capsys, "simulate", PAPER_DESIGN, "--law", "relay", "--out", tmp_path, "--json"
+    )
     assert status == 0, err
     record = json.loads(out)
     assert record["law"] == "relay" and record["t_final"] == 30.0
@@ -75,8 +84,14 @@ def test_simulate_writes_the_figures_and_prints_json(capsys, tmp_path):
     assert all(m["time_in_band"] < 3.0 for m in record["modes"][:5])
     assert record["modes"][0]["switches"] >= 1 and 0 < record["realizability"] < 1
     written = sorted(p.name for p in tmp_path.iterdir())
-    assert written == [".workbench-manifest.json", "relay_events.csv", "relay_metrics.csv",
-                       "relay_phase_plane_3.png", "relay_theta2_dot.png", "relay_zeta1.png"]
+    assert written == [
+        ".workbench-manifest.json",
+        "relay_events.csv",
+        "relay_metrics.csv",
+        "relay_phase_plane_3.png",
+        "relay_theta2_dot.png",
+        "relay_zeta1.png",
+    ]
     assert all((tmp_path / name).stat().st_size > 1000 for name in written if name.endswith(".png"))
     status, out, _ = run(capsys, "simulate", PAPER_DESIGN, "--law", "proportional")
     assert status == 0 and "proportional law, exact route" in out

@@ -22,12 +22,27 @@ def comparison():
 
 def test_one_row_per_design(comparison):
     table = comparison.to_pandas()
-    assert list(table.index) == ["modal_proportional", "modal_relay", "modal_proportional_observer",
-                                 "modal_relay_observer", "lqr", "pole_placement",
-                                 "pole_placement_observer"]
-    for column in ("settling time [s]", "control energy", "fuel", "peak force / limit",
-                   "switches", "max real part", "realization residual", "spillover",
-                   "max Re, spin rate error +0.1", "max Re, reduced design"):
+    assert list(table.index) == [
+        "modal_proportional",
+        "modal_relay",
+        "modal_proportional_observer",
+        "modal_relay_observer",
+        "lqr",
+        "pole_placement",
+        "pole_placement_observer",
+    ]
+    for column in (
+        "settling time [s]",
+        "control energy",
+        "fuel",
+        "peak force / limit",
+        "switches",
+        "max real part",
+        "realization residual",
+        "spillover",
+        "max Re, spin rate error +0.1",
+        "max Re, reduced design",
+    ):
         assert column in table.columns
     linear = table[table["law"] == "linear"]
     assert (linear["max real part"] < 0).all()  # every linear design stable
@@ -90,13 +105,19 @@ def test_sampled_relay_agrees_with_python_control(comparison, name):
 
 def test_spin_rate_robustness_at_zero_error_is_the_nominal_loop(comparison):
     robustness = comparison.robustness
-    assert set(robustness["design"]) == {"modal_proportional", "modal_proportional_observer",
-                                          "lqr", "pole_placement", "pole_placement_observer"}
+    assert set(robustness["design"]) == {
+        "modal_proportional",
+        "modal_proportional_observer",
+        "lqr",
+        "pole_placement",
+        "pole_placement_observer",
+    }
     design = load_design(PAPER_DESIGN)
     item = comparison.designs["lqr"]
     nominal = item.closed_loop_on(design.system(spin_rate=design.spin_rate))
     assert np.linalg.eigvals(nominal.A).real.max() == pytest.approx(
-        comparison.metrics.loc["lqr", "max real part"], abs=1e-12)
+        comparison.metrics.loc["lqr", "max real part"], abs=1e-12
+    )
     assert len(robustness) == 5 * design.comparison.spin_rate_errors.size
 
 
@@ -144,7 +165,10 @@ def test_compare_needs_actuators(tmp_path, capsys):
 @pytest.mark.parametrize(
     "replace, message",
     [
-        ("influence = { theta1 = 1.0 }", "influence = { phi = 1.0 }",),
+        (
+            "influence = { theta1 = 1.0 }",
+            "influence = { phi = 1.0 }",
+        ),
         ("limit = 0.5", "limit = -0.5"),
         ("designed_modes = 5", "designed_modes = 9"),
         ("control_weight = 1.0 ", "control_weight = [1.0, 2.0] "),

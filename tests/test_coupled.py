@@ -74,8 +74,11 @@ def test_actuated_plant_is_the_coupled_plant_with_b_q(rng):
         ({"names": ["a", "a"], "influence": np.ones((3, 2))}, ValueError, "repeated: a"),
         ({"names": ["1a"], "influence": np.ones((3, 1))}, ValueError, "identifiers"),
         ({"names": ["a"], "influence": np.ones((3, 1)), "limits": [0.0]}, ValueError, "positive"),
-        ({"names": ["a"], "influence": np.ones((3, 1)), "limits": [1.0, 2.0]},
-         DimensionError, "limits has 2 entries"),
+        (
+            {"names": ["a"], "influence": np.ones((3, 1)), "limits": [1.0, 2.0]},
+            DimensionError,
+            "limits has 2 entries",
+        ),
         ({"names": "ab", "influence": np.ones((3, 1))}, TypeError, "string"),
     ],
 )
@@ -137,8 +140,9 @@ def test_lqr_cost_is_the_riccati_cost_and_is_not_beaten(paper, rng):
     assert lqr.cost(x0) == pytest.approx(riccati, rel=1e-9)
     # no other stabilizing linear state feedback does better on LQR's own cost
     others = [
-        design_pole_placement(system, actuators, design.law("proportional", modes).poles(
-            modes.frequencies)).gain,
+        design_pole_placement(
+            system, actuators, design.law("proportional", modes).poles(modes.frequencies)
+        ).gain,
         realize(modes, actuators, design.law("proportional", modes)).gain,
     ]
     for _ in range(20):
@@ -167,11 +171,13 @@ def test_pole_placement_places_the_modal_poles(paper):
 
 def test_coupled_observer_and_separation(paper):
     design, modes, system, actuators = paper
-    observer = design_coupled_observer(system, actuators, design.observer.sensors,
-                                       design.observer.poles)
+    observer = design_coupled_observer(
+        system, actuators, design.observer.sensors, design.observer.poles
+    )
     assert observer.max_pole_error < 1e-8
-    feedback = design_pole_placement(system, actuators,
-                                     design.law("proportional", modes).poles(modes.frequencies))
+    feedback = design_pole_placement(
+        system, actuators, design.law("proportional", modes).poles(modes.frequencies)
+    )
     combined = ObserverBasedDesign(feedback, observer)
     expected = np.concatenate([feedback.poles, observer.achieved])
     np.testing.assert_allclose(combined.poles, expected, atol=1e-6)
@@ -216,10 +222,17 @@ def test_pole_multiplicity_beyond_the_actuators(paper):
 @pytest.mark.parametrize(
     "kwargs, error, match",
     [
-        ({"control_weight": -1.0}, NotPositiveDefiniteError, "control_weight is not positive definite"),
+        (
+            {"control_weight": -1.0},
+            NotPositiveDefiniteError,
+            "control_weight is not positive definite",
+        ),
         ({"control_weight": np.zeros(8)}, NotPositiveDefiniteError, "control_weight"),
-        ({"state_weight": -np.eye(16)}, NotPositiveDefiniteError,
-         "state_weight is not positive semidefinite"),
+        (
+            {"state_weight": -np.eye(16)},
+            NotPositiveDefiniteError,
+            "state_weight is not positive semidefinite",
+        ),
         ({"state_weight": np.triu(np.ones((16, 16)))}, NotSymmetricError, "state_weight"),
         ({"control_weight": np.eye(3)}, DimensionError, r"expected \(8, 8\)"),
     ],
@@ -251,11 +264,15 @@ def test_closed_loop_matrix_matches_the_interconnection(paper):
     law = design.law("proportional", modes)
     observer = design.design_observer(modes)
     feedback = design_pole_placement(system, actuators, law.poles(modes.frequencies))
-    coupled_observer = design_coupled_observer(system, actuators, design.observer.sensors,
-                                               design.observer.poles)
-    for item in (design_lqr(system, actuators), realize(modes, actuators, law),
-                 realize(modes, actuators, law, observer=observer),
-                 ObserverBasedDesign(feedback, coupled_observer)):
+    coupled_observer = design_coupled_observer(
+        system, actuators, design.observer.sensors, design.observer.poles
+    )
+    for item in (
+        design_lqr(system, actuators),
+        realize(modes, actuators, law),
+        realize(modes, actuators, law, observer=observer),
+        ObserverBasedDesign(feedback, coupled_observer),
+    ):
         matrix = item.closed_loop_matrix_on(other)
         assert_same_poles(np.linalg.eigvals(matrix), item.closed_loop_on(other).poles(), atol=1e-7)
 

@@ -40,8 +40,11 @@ def test_phase_plane_marks_deadband_switches_and_slides(runs):
     lines = axes.get_lines()
     np.testing.assert_array_equal(lines[0].get_xdata(), relay.w[4])
     np.testing.assert_array_equal(lines[0].get_ydata(), relay.w[5])
-    edges = sorted(line.get_ydata()[0] for line in lines if line.get_linestyle() == "--"
-                   and len(line.get_ydata()) == 2)
+    edges = sorted(
+        line.get_ydata()[0]
+        for line in lines
+        if line.get_linestyle() == "--" and len(line.get_ydata()) == 2
+    )
     assert edges == [-1e-3, 1e-3]
     events = relay.events[(relay.events["mode"] == 3) & relay.events["event"].isin(["on", "off"])]
     markers = [line for line in lines if line.get_marker() in ("^", "o")]

@@ -26,7 +26,7 @@ def test_stores_copies_read_only_and_leaves_inputs_alone(matrices):
     m, g, k = matrices
     originals = [a.copy() for a in matrices]
     system = GyroscopicSystem(m, g, k)
-    for original, given in zip(originals, matrices):
+    for original, given in zip(originals, matrices, strict=False):
         np.testing.assert_array_equal(given, original)
     for stored in (system.m, system.g, system.k, system.M, system.G):
         assert not stored.flags.writeable
@@ -59,16 +59,43 @@ def test_near_symmetric_input_is_symmetrized(matrices):
 @pytest.mark.parametrize(
     "change, error, message",
     [
-        (lambda m, g, k: (m[:, :4], g, k), DimensionError, r"m has shape \(5, 4\); expected a square"),
-        (lambda m, g, k: (m, g[:4, :4], k), DimensionError, r"g has shape \(4, 4\); expected \(5, 5\) to match m"),
+        (
+            lambda m, g, k: (m[:, :4], g, k),
+            DimensionError,
+            r"m has shape \(5, 4\); expected a square",
+        ),
+        (
+            lambda m, g, k: (m, g[:4, :4], k),
+            DimensionError,
+            r"g has shape \(4, 4\); expected \(5, 5\) to match m",
+        ),
         (lambda m, g, k: (m, g, k[0]), DimensionError, r"k has 1 dimension"),
-        (lambda m, g, k: (np.where(np.eye(5) > 0, np.nan, m), g, k), NonFiniteError, r"m contains non-finite entries \(nan at \[0, 0\]\)"),
-        (lambda m, g, k: (m, g, k + np.diag([np.inf, 0, 0, 0, 0])), NonFiniteError, r"k contains non-finite"),
-        (lambda m, g, k: (m + np.triu(m, 1), g, k), NotSymmetricError, r"m is not symmetric \(relative defect"),
+        (
+            lambda m, g, k: (np.where(np.eye(5) > 0, np.nan, m), g, k),
+            NonFiniteError,
+            r"m contains non-finite entries \(nan at \[0, 0\]\)",
+        ),
+        (
+            lambda m, g, k: (m, g, k + np.diag([np.inf, 0, 0, 0, 0])),
+            NonFiniteError,
+            r"k contains non-finite",
+        ),
+        (
+            lambda m, g, k: (m + np.triu(m, 1), g, k),
+            NotSymmetricError,
+            r"m is not symmetric \(relative defect",
+        ),
         (lambda m, g, k: (m, g + np.eye(5), k), NotSymmetricError, r"g is not skew-symmetric"),
-        (lambda m, g, k: (-m, g, k), NotPositiveDefiniteError, r"m is not positive definite \(smallest eigenvalue -"),
-        (lambda m, g, k: (m, g, k - 2 * np.abs(np.linalg.eigvalsh(k)).max() * np.eye(5)), NotPositiveDefiniteError,
-         r"k is not positive definite \(smallest eigenvalue -.*needs k positive definite"),
+        (
+            lambda m, g, k: (-m, g, k),
+            NotPositiveDefiniteError,
+            r"m is not positive definite \(smallest eigenvalue -",
+        ),
+        (
+            lambda m, g, k: (m, g, k - 2 * np.abs(np.linalg.eigvalsh(k)).max() * np.eye(5)),
+            NotPositiveDefiniteError,
+            r"k is not positive definite \(smallest eigenvalue -.*needs k positive definite",
+        ),
     ],
 )
 def test_bad_matrices_are_rejected_with_named_messages(matrices, change, error, message):
@@ -95,7 +122,9 @@ def test_non_numeric_and_complex_input_are_type_errors(matrices):
 def test_singular_stiffness_names_rigid_body_modes(matrices):
     m, g, _ = matrices
     k = np.diag([2.0, 1.0, 1.0, 3.0, 0.0])
-    with pytest.raises(SingularStiffnessError, match=r"k is singular.*rigid-body.*needs k positive definite"):
+    with pytest.raises(
+        SingularStiffnessError, match=r"k is singular.*rigid-body.*needs k positive definite"
+    ):
         GyroscopicSystem(m, g, k)
     # singular to working precision, though Cholesky would succeed
     with pytest.raises(SingularStiffnessError, match="k is singular"):

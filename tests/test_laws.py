@@ -37,13 +37,25 @@ def test_modal_damping_values():
     "make, error, message",
     [
         (lambda: ModalDamping(-0.1), ValueError, "rates must be nonnegative; got -0.1"),
-        (lambda: ModalDamping([0.1, -0.2]), ValueError, r"rates must be nonnegative; got -0.2 \(mode 2\)"),
+        (
+            lambda: ModalDamping([0.1, -0.2]),
+            ValueError,
+            r"rates must be nonnegative; got -0.2 \(mode 2\)",
+        ),
         (lambda: ModalDamping(np.nan), NonFiniteError, "rates contains non-finite"),
         (lambda: ModalDamping(np.ones((2, 2))), DimensionError, "scalar or a 1-D array"),
         (lambda: ModalDamping("fast"), TypeError, "rates must be an array of real numbers"),
         (lambda: RelayControl(-1.0, 0.001), ValueError, "gains must be nonnegative"),
-        (lambda: RelayControl(1.0, [0.001, -0.001]), ValueError, r"deadbands must be nonnegative; got -0.001 \(mode 2\)"),
-        (lambda: RelayControl([1.0, 2.0], [0.1, 0.1, 0.1]), DimensionError, "gains has 2 entries but deadbands 3"),
+        (
+            lambda: RelayControl(1.0, [0.001, -0.001]),
+            ValueError,
+            r"deadbands must be nonnegative; got -0.001 \(mode 2\)",
+        ),
+        (
+            lambda: RelayControl([1.0, 2.0], [0.1, 0.1, 0.1]),
+            DimensionError,
+            "gains has 2 entries but deadbands 3",
+        ),
         (lambda: RelayControl([1.0, np.inf], 0.1), NonFiniteError, "gains contains non-finite"),
     ],
 )
@@ -63,8 +75,7 @@ def test_wrong_number_of_modes_is_named(paper):
 def test_relay_levels_follow_eq19():
     law = RelayControl([2.0, 3.0], [0.1, 0.2])
     eta = np.array([[0.1, 0.11, -0.1, -0.11, 0.0], [0.2, 0.21, -0.2, -0.21, 0.0]])
-    np.testing.assert_array_equal(law.relay_levels(eta, 2),
-                                  [[0, -2, 0, 2, 0], [0, -3, 0, 3, 0]])
+    np.testing.assert_array_equal(law.relay_levels(eta, 2), [[0, -2, 0, 2, 0], [0, -3, 0, 3, 0]])
     forces = law.forces([4.0, 5.0], [9.0, 0.5, 9.0, -0.5])
     np.testing.assert_array_equal(forces, [0.0, -0.5, 0.0, 0.6])  # Z = u / w, Y = 0
     law = RelayControl.from_frequency_squared([0.002, 0.0], 0.001, [2.0, 3.0])
@@ -79,8 +90,9 @@ def test_proportional_loop_poles_and_the_damped_frequency(paper):
     poles = loop.system.poles()
     w = modes.frequencies
     zeta = 0.4 / (2 * w)
-    expected = np.concatenate([-zeta * w + 1j * w * np.sqrt(1 - zeta**2),
-                               -zeta * w - 1j * w * np.sqrt(1 - zeta**2)])
+    expected = np.concatenate(
+        [-zeta * w + 1j * w * np.sqrt(1 - zeta**2), -zeta * w - 1j * w * np.sqrt(1 - zeta**2)]
+    )
     by_imag = lambda values: values[np.argsort(values.imag)]  # noqa: E731
     np.testing.assert_allclose(by_imag(poles), by_imag(expected), rtol=1e-12)
     misprinted = w**2 * np.sqrt(1 - zeta**2)
@@ -90,11 +102,13 @@ def test_proportional_loop_poles_and_the_damped_frequency(paper):
 def test_coupled_and_modal_loops_agree(paper):
     _, modes = paper
     modal = closed_loop(modes, ModalDamping([0.4, 0.3, 0.2, 0.1, 0.0, 0.5, 0.6, 0.7]))
-    coupled = closed_loop(modes, ModalDamping([0.4, 0.3, 0.2, 0.1, 0.0, 0.5, 0.6, 0.7]),
-                          plant="coupled")
+    coupled = closed_loop(
+        modes, ModalDamping([0.4, 0.3, 0.2, 0.1, 0.0, 0.5, 0.6, 0.7]), plant="coupled"
+    )
     by_imag = lambda values: values[np.argsort(values.imag)]  # noqa: E731
-    np.testing.assert_allclose(by_imag(coupled.system.poles()),
-                               by_imag(modal.system.poles()), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(
+        by_imag(coupled.system.poles()), by_imag(modal.system.poles()), rtol=1e-9, atol=1e-12
+    )
     assert coupled.system.state_labels[0] == "plant_theta1_dot"
     assert "theta2_dot" in modal.system.output_labels and "Z3" in coupled.system.output_labels
 
@@ -127,7 +141,9 @@ def test_realizability_by_its_definition(paper):
     u = system.M @ modes.P @ forces
     np.testing.assert_allclose(modes.P.T @ u, forces, atol=1e-14)
     lower = u[8:]
-    expected = np.sqrt(lower @ np.linalg.solve(system.k, lower) / (u @ np.linalg.solve(system.M, u)))
+    expected = np.sqrt(
+        lower @ np.linalg.solve(system.k, lower) / (u @ np.linalg.solve(system.M, u))
+    )
     assert realizability_residual(modes, forces) == pytest.approx(expected, rel=1e-10)
     single = unrealizable_share(modes)
     for r in range(8):
@@ -138,7 +154,9 @@ def test_realizability_by_its_definition(paper):
 
 def test_realizability_rejects_bad_forces(paper):
     _, modes = paper
-    with pytest.raises(DimensionError, match=r"forces has shape \(15,\); expected \(16,\) or \(16, N\)"):
+    with pytest.raises(
+        DimensionError, match=r"forces has shape \(15,\); expected \(16,\) or \(16, N\)"
+    ):
         realizability_residual(modes, np.zeros(15))
     with pytest.raises(ValueError, match="forces contains non-finite"):
         realizability_residual(modes, np.full(16, np.nan))

@@ -28,12 +28,18 @@ def test_hermite_abs_integral_of_cubics_is_exact():
     """|t^3 - t/2| on [0, 1] (closed form 1/8) and a cubic with two sign changes."""
 
     def integral(p, dp):  # one interval of length 1
-        return hermite_abs_integral(np.array([[p(0.0)]]), np.array([[p(1.0)]]),
-                                    np.array([[dp(0.0)]]), np.array([[dp(1.0)]]), 1.0)[0]
+        return hermite_abs_integral(
+            np.array([[p(0.0)]]),
+            np.array([[p(1.0)]]),
+            np.array([[dp(0.0)]]),
+            np.array([[dp(1.0)]]),
+            1.0,
+        )[0]
 
     # t^3 - t/2 changes sign at 1/sqrt(2); F = t^4/4 - t^2/4 is -1/16 there, 0 at 0 and 1
     assert integral(lambda x: x**3 - x / 2, lambda x: 3 * x**2 - 0.5) == pytest.approx(
-        1 / 8, rel=1e-12)
+        1 / 8, rel=1e-12
+    )
     # two sign changes: (t - 0.2)(t - 0.7) times t
     poly = np.polynomial.Polynomial.fromroots([0.0, 0.2, 0.7])
     fine = np.linspace(0, 1, 2_000_001)
@@ -54,13 +60,16 @@ def test_linear_run_against_a_fine_python_control_simulation(rng):
     s0 = rng.standard_normal(6)
     run = linear_run(a, s0, np.eye(6), c_f, 15.0, 0.05)
     times = np.linspace(0.0, 15.0, run.steps * 100 + 1)
-    response = control.initial_response(control.ss(a, np.zeros((6, 1)),
-                                                   np.vstack([c_f, np.eye(6)]), 0), times, s0)
+    response = control.initial_response(
+        control.ss(a, np.zeros((6, 1)), np.vstack([c_f, np.eye(6)]), 0), times, s0
+    )
     forces, states = response.outputs[:2], response.outputs[2:]
-    assert run.energy == pytest.approx(scipy.integrate.trapezoid((forces**2).sum(0), times),
-                                       rel=1e-8)
-    np.testing.assert_allclose(run.fuel, scipy.integrate.trapezoid(np.abs(forces), times,
-                                                                    axis=1), rtol=1e-7)
+    assert run.energy == pytest.approx(
+        scipy.integrate.trapezoid((forces**2).sum(0), times), rel=1e-8
+    )
+    np.testing.assert_allclose(
+        run.fuel, scipy.integrate.trapezoid(np.abs(forces), times, axis=1), rtol=1e-7
+    )
     np.testing.assert_allclose(run.peak_force, np.abs(forces).max(axis=1), rtol=1e-8)
     amplitude = np.hypot(states[0::2], states[1::2])
     for mode in range(3):
@@ -132,8 +141,7 @@ def test_relay_settling_is_exact():
         amplitude = np.hypot(xi, eta)
         outside = np.flatnonzero(amplitude > band * (1 + 1e-9))
         expected = 0.0 if outside.size == 0 else times[outside[-1]]
-        assert relay_settling(w, k, d, segments, band) == pytest.approx(expected,
-                                                                         abs=2 * times[1])
+        assert relay_settling(w, k, d, segments, band) == pytest.approx(expected, abs=2 * times[1])
 
 
 @pytest.mark.parametrize("step", [0.05, 0.5])
@@ -144,8 +152,9 @@ def test_comparison_rows_do_not_depend_on_the_output_step(tmp_path, step):
     file = tmp_path / "design.toml"
     file.write_text(text)
     table = compare(wb.load_design(file)).to_pandas()
-    numbers = [c for c in reference.columns if reference[c].dtype.kind == "f"
-               and c != "design time [s]"]
+    numbers = [
+        c for c in reference.columns if reference[c].dtype.kind == "f" and c != "design time [s]"
+    ]
     left, right = table[numbers].to_numpy(), reference[numbers].to_numpy()
     both = np.isfinite(right)
     assert (np.isfinite(left) == both).all()
@@ -166,14 +175,20 @@ def test_simulate_metrics_do_not_depend_on_the_output_step(law):
     fine = wb.simulate(loop, x0, np.linspace(0.0, 30.0, 3001), band=band)
     coarse = wb.simulate(loop, x0, np.linspace(0.0, 30.0, 61), band=band)
     columns = ["time_in_band [s]", "fuel", "energy", "peak"]
-    np.testing.assert_allclose(coarse.metrics[columns].to_numpy(),
-                               fine.metrics[columns].to_numpy(), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(
+        coarse.metrics[columns].to_numpy(), fine.metrics[columns].to_numpy(), rtol=1e-9, atol=1e-15
+    )
     assert coarse.realizability == pytest.approx(fine.realizability, rel=1e-9)
     if law == "proportional":  # the other route (its relay loop takes minutes)
-        other = wb.simulate(loop, x0, np.linspace(0.0, 30.0, 61), band=band,
-                            method="python-control")
-        np.testing.assert_allclose(other.metrics[columns].to_numpy(),
-                                   fine.metrics[columns].to_numpy(), rtol=2e-4, atol=1e-12)
+        other = wb.simulate(
+            loop, x0, np.linspace(0.0, 30.0, 61), band=band, method="python-control"
+        )
+        np.testing.assert_allclose(
+            other.metrics[columns].to_numpy(),
+            fine.metrics[columns].to_numpy(),
+            rtol=2e-4,
+            atol=1e-12,
+        )
         assert other.realizability == pytest.approx(fine.realizability, rel=1e-4)
 
 

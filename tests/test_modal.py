@@ -78,9 +78,11 @@ def test_wide_spread_of_frequencies_matches_closed_form(spread):
     n_blocks = 10
     stiffness = np.geomspace(1.0, spread**2, n_blocks)
     momentum = np.linspace(0.2, 2.0, n_blocks) * np.sqrt(stiffness)
-    blocks = [rotor_block(1.0, h, kappa) for h, kappa in zip(momentum, stiffness)]
+    blocks = [rotor_block(1.0, h, kappa) for h, kappa in zip(momentum, stiffness, strict=False)]
     expected = np.sort(
-        np.concatenate([rotor_frequencies(1.0, h, kappa) for h, kappa in zip(momentum, stiffness)])
+        np.concatenate(
+            [rotor_frequencies(1.0, h, kappa) for h, kappa in zip(momentum, stiffness, strict=True)]
+        )
     )
     q, _ = np.linalg.qr(np.random.default_rng(7).standard_normal((20, 20)))
     system = GyroscopicSystem(*congruence(block_diagonal(blocks), q))
@@ -155,8 +157,11 @@ def test_nearly_repeated_frequencies_are_resolved():
     q, _ = np.linalg.qr(np.random.default_rng(2).standard_normal((4, 4)))
     system = GyroscopicSystem(*congruence(block_diagonal(blocks), q))
     modes = modal_analysis(system)
-    expected = np.sort(np.concatenate([rotor_frequencies(1.0, 0.5, 4.0),
-                                       rotor_frequencies(1.0, 0.5, 4.0 * (1 + 2e-9))]))
+    expected = np.sort(
+        np.concatenate(
+            [rotor_frequencies(1.0, 0.5, 4.0), rotor_frequencies(1.0, 0.5, 4.0 * (1 + 2e-9))]
+        )
+    )
     np.testing.assert_allclose(modes.frequencies, expected, rtol=1e-14)
     assert_modal_relations(modes, tol=1e-13)
 
@@ -226,8 +231,9 @@ def test_modal_statespace_equals_coupled_plant(rng):
     timepts = np.linspace(0, 4, 41)
     coupled_response = control.initial_response(coupled, timepts, x0)
     modal_response = control.initial_response(modal, timepts, modes.to_modal(x0))
-    np.testing.assert_allclose(modal_response.outputs, coupled_response.outputs,
-                               rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(
+        modal_response.outputs, coupled_response.outputs, rtol=1e-7, atol=1e-9
+    )
 
 
 def test_modal_free_response_is_a_rotation_of_each_pair(rng):
@@ -240,10 +246,12 @@ def test_modal_free_response_is_a_rotation_of_each_pair(rng):
     response = control.initial_response(plant, timepts, w0)
     wt = np.outer(modes.frequencies, timepts)
     xi0, eta0 = w0[0::2, None], w0[1::2, None]
-    np.testing.assert_allclose(response.states[0::2], xi0 * np.cos(wt) + eta0 * np.sin(wt),
-                               rtol=1e-7, atol=1e-9)
-    np.testing.assert_allclose(response.states[1::2], -xi0 * np.sin(wt) + eta0 * np.cos(wt),
-                               rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(
+        response.states[0::2], xi0 * np.cos(wt) + eta0 * np.sin(wt), rtol=1e-7, atol=1e-9
+    )
+    np.testing.assert_allclose(
+        response.states[1::2], -xi0 * np.sin(wt) + eta0 * np.cos(wt), rtol=1e-7, atol=1e-9
+    )
 
 
 def test_generalized_input_and_modal_outputs(rng):
@@ -261,7 +269,9 @@ def test_bad_arguments_are_rejected(rng):
     with pytest.raises(TypeError, match="system must be a GyroscopicSystem; got ndarray"):
         modal_analysis(np.eye(2))
     system = GyroscopicSystem(*random_gyroscopic(rng, 2))
-    with pytest.raises(ValueError, match="phase must be one of 'realizable', 'largest'; got 'random'"):
+    with pytest.raises(
+        ValueError, match="phase must be one of 'realizable', 'largest'; got 'random'"
+    ):
         modal_analysis(system, phase="random")
 
 

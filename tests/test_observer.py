@@ -40,8 +40,7 @@ def paper():
 def test_paper_observer_poles_from_the_design_file(paper):
     _, _, observer = paper
     printed = np.array([complex(-1.0, s * w) for w in PAPER_OBSERVER_POLES for s in (1, -1)])
-    np.testing.assert_allclose(by_imag(observer.requested), by_imag(printed),
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(by_imag(observer.requested), by_imag(printed), rtol=0, atol=1e-15)
     assert observer.max_pole_error <= 1e-8
     # the achieved poles are those of A0 itself, and A0 = (I - B0 C) A = A - B0 (C A)
     eigenvalues = np.linalg.eigvals(observer.A0)
@@ -50,12 +49,20 @@ def test_paper_observer_poles_from_the_design_file(paper):
     np.testing.assert_allclose(observer.A0, a - observer.B0 @ (observer.C @ a), atol=1e-12)
     np.testing.assert_allclose(observer.N0, np.eye(16) - observer.B0 @ observer.C, atol=1e-15)
     table = observer.pole_table()
-    assert list(table.columns) == ["requested re", "requested im", "achieved re", "achieved im",
-                                   "|error|", "natural frequency [rad/s]", "damping ratio"]
+    assert list(table.columns) == [
+        "requested re",
+        "requested im",
+        "achieved re",
+        "achieved im",
+        "|error|",
+        "natural frequency [rad/s]",
+        "damping ratio",
+    ]
     np.testing.assert_allclose(table["achieved re"] + 1j * table["achieved im"], observer.achieved)
     assert table["|error|"].max() <= 1e-8
-    np.testing.assert_allclose(table["damping ratio"] * table["natural frequency [rad/s]"], 1.0,
-                               rtol=1e-10)
+    np.testing.assert_allclose(
+        table["damping ratio"] * table["natural frequency [rad/s]"], 1.0, rtol=1e-10
+    )
 
 
 def test_paper_sensors_are_the_velocities(paper):
@@ -77,8 +84,14 @@ def test_estimation_error_obeys_eq28(paper):
     x0 = np.random.default_rng(1).standard_normal(16) * 1e-3
     w0 = modes.to_modal(x0)
     timepts = np.linspace(0, 6, 61)
-    result = simulate(loop, x0, timepts, method="python-control", band=1e-3,
-                      solver={"method": "DOP853", "rtol": 1e-11, "atol": 1e-16})
+    result = simulate(
+        loop,
+        x0,
+        timepts,
+        method="python-control",
+        band=1e-3,
+        solver={"method": "DOP853", "rtol": 1e-11, "atol": 1e-16},
+    )
     error = result.w - result.estimate[:16]  # the estimate starts at 0
     expected = np.column_stack([scipy.linalg.expm(observer.A0 * t) @ w0 for t in timepts])
     np.testing.assert_allclose(error, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
@@ -97,8 +110,9 @@ def test_separation_principle(paper, plant):
     law = ModalDamping([0.4, 0.3, 0.5, 0.2, 0.4, 0.6, 0.1, 0.3])
     through = closed_loop(modes, law, observer=observer, plant=plant)
     assert isinstance(through.system, control.StateSpace)
-    expected = np.concatenate([closed_loop(modes, law).system.poles(),
-                               np.linalg.eigvals(observer.A0)])
+    expected = np.concatenate(
+        [closed_loop(modes, law).system.poles(), np.linalg.eigvals(observer.A0)]
+    )
     poles = through.system.poles()
     cost = np.abs(poles[:, None] - expected[None, :])
     rows, columns = scipy.optimize.linear_sum_assignment(cost)
@@ -109,13 +123,15 @@ def test_discrete_observer_is_the_exact_zero_order_hold(paper):
     _, _, observer = paper
     sampled = observer.to_statespace(dt=0.001)
     assert sampled.dt == 0.001
-    np.testing.assert_allclose(sampled.A, scipy.linalg.expm(observer.A0 * 0.001), rtol=1e-12,
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        sampled.A, scipy.linalg.expm(observer.A0 * 0.001), rtol=1e-12, atol=1e-15
+    )
     b = np.hstack([observer.B0, observer.N0])
     block = np.zeros((16 + b.shape[1], 16 + b.shape[1]))
     block[:16, :16], block[:16, 16:] = observer.A0 * 0.001, b * 0.001
-    np.testing.assert_allclose(sampled.B, scipy.linalg.expm(block)[:16, 16:], rtol=1e-10,
-                               atol=1e-15)
+    np.testing.assert_allclose(
+        sampled.B, scipy.linalg.expm(block)[:16, 16:], rtol=1e-10, atol=1e-15
+    )
     with pytest.raises(ValueError, match="dt must be a positive sampling interval"):
         observer.to_statespace(dt=-1.0)
 
@@ -136,8 +152,9 @@ def test_infeasible_requests(paper):
         design_observer(modes, sensors, [-2.0] * 16)
     with pytest.raises(ValueError, match=r"requested 3 times; 2 sensor\(s\)"):
         design_observer(modes, ["theta1", "theta2"], [-2.0] * 3 + [-3.0 - k for k in range(13)])
-    with pytest.raises(UnobservableError,
-                       match=r"leave unobservable: mode 2 \(3.31079 rad/s\); mode 6 \(14.3887"):
+    with pytest.raises(
+        UnobservableError, match=r"leave unobservable: mode 2 \(3.31079 rad/s\); mode 6 \(14.3887"
+    ):
         design_observer(modes, ["theta1", "theta2", "zeta1"], poles)
     with pytest.raises(ValueError, match="unknown coordinate"):
         design_observer(modes, ["theta3"], poles)
@@ -158,7 +175,9 @@ def test_sylvester_placement_matches(paper):
 def test_fewer_sensors_still_place_every_pole(paper):
     """Four sensors see every mode but the in-plane ones need zeta2, zeta5."""
     _, modes, _ = paper
-    observer = design_observer(modes, ["theta1", "theta2", "zeta2", "zeta5"], poles_for(modes, -0.5))
+    observer = design_observer(
+        modes, ["theta1", "theta2", "zeta2", "zeta5"], poles_for(modes, -0.5)
+    )
     assert observer.max_pole_error <= 1e-8
 
 
@@ -223,14 +242,27 @@ def test_observer_figures_and_cli(sampled, tmp_path, capsys):
     np.testing.assert_array_equal(estimate.get_ydata(), result.signal("zeta1_hat"))
     assert estimate.get_linestyle() == "--" and axes.get_xlabel() == "time [s]"
     assert [t.get_text() for t in axes.get_legend().get_texts()] == ["plant", "observer"]
-    status = main(["simulate", str(PAPER_DESIGN), "--law", "relay", "--observer", "--out",
-                   str(tmp_path), "--json"])
+    status = main(
+        [
+            "simulate",
+            str(PAPER_DESIGN),
+            "--law",
+            "relay",
+            "--observer",
+            "--out",
+            str(tmp_path),
+            "--json",
+        ]
+    )
     record = json.loads(capsys.readouterr().out)
     assert status == 0 and record["t_final"] == pytest.approx(30.0)
     assert all(m["time_in_band"] < 5.0 for m in record["modes"][:5])
     assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == [
-        "relay_observer_events.csv", "relay_observer_metrics.csv",
-        "relay_observer_theta2_dot.png", "relay_observer_zeta1.png"]
+        "relay_observer_events.csv",
+        "relay_observer_metrics.csv",
+        "relay_observer_theta2_dot.png",
+        "relay_observer_zeta1.png",
+    ]
 
 
 def test_pole_table_as_markdown(paper):
@@ -245,8 +277,9 @@ def test_relay_through_the_continuous_observer(paper):
     design, modes, observer = paper
     loop = closed_loop(modes, design.law("relay", modes), observer=observer)
     assert isinstance(loop.system, control.InterconnectedSystem) and loop.dt is None
-    result = simulate(loop, design.simulation.initial_state, np.linspace(0, 3, 301),
-                      method="python-control")
+    result = simulate(
+        loop, design.simulation.initial_state, np.linspace(0, 3, 301), method="python-control"
+    )
     assert result.estimate.shape == (32, 301)
     with pytest.raises(ValueError, match="continuous loop through an observer"):
         simulate(loop, design.simulation.initial_state, np.linspace(0, 3, 301))

@@ -34,13 +34,16 @@ REPORT = {
 
 # ----------------------------------------------------------------- helpers
 
+
 def writer(files):
     """A `write` function that writes `files` ({relative path: bytes})."""
+
     def write(folder):
         for name, data in files.items():
             target = folder / name
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_bytes(data)
+
     return write
 
 
@@ -69,8 +72,11 @@ def manifest_of(folder):
 
 def files_under(folder):
     folder = Path(folder)
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*")
-            if p.is_file() and p.name != MANIFEST}
+    return {
+        p.relative_to(folder).as_posix()
+        for p in folder.rglob("*")
+        if p.is_file() and p.name != MANIFEST
+    }
 
 
 def assert_whole(folder):
@@ -99,6 +105,7 @@ def report(tmp_path):
 
 # ------------------------------------------------------------ the manifest
 
+
 def test_publish_writes_a_manifest_and_the_umask_mode(tmp_path):
     umask = os.umask(0o027)
     try:
@@ -121,13 +128,19 @@ def test_output_error_is_a_workbench_error_and_an_os_error(tmp_path):
 
 
 def test_corrupt_manifest_trusts_nothing(report):
-    for content in (b"not json", b"[1, 2]", b'{"written_by": "someone", "files": {}}',
-                    b"\xff\xfe", b'{"written_by": "workbench", "files": []}'):
+    for content in (
+        b"not json",
+        b"[1, 2]",
+        b'{"written_by": "someone", "files": {}}',
+        b"\xff\xfe",
+        b'{"written_by": "workbench", "files": []}',
+    ):
         (report / MANIFEST).write_bytes(content)
         assert set(foreign_files(report)) == set(REPORT) | {MANIFEST}
     # a manifest of the workbench's with a bad entry: that entry is not trusted
     (report / MANIFEST).write_bytes(
-        b'{"written_by": "workbench", "files": {"report.md": {"size": "x", "sha256": "0"}}}')
+        b'{"written_by": "workbench", "files": {"report.md": {"size": "x", "sha256": "0"}}}'
+    )
     assert set(foreign_files(report)) == set(REPORT)
 
 
@@ -138,6 +151,7 @@ def test_empty_folders_of_the_user_are_foreign(report):
 
 
 # ----------------------------------------------------- user files survive
+
 
 def test_user_files_survive(report, tmp_path):
     (report / "my_notes.txt").write_bytes(b"mine\n")
@@ -211,8 +225,14 @@ def test_force_carries_the_users_files_over(report):
     assert (report / "link").is_symlink() and os.readlink(report / "link") == "my_notes.txt"
     assert (report / "scratch").is_dir()
     assert set(manifest_of(report)["files"]) == set(new)
-    assert foreign_files(report) == ["figures/annotated.png", "figures/response.png.yours",
-                                     "link", "my_notes.txt", "report.html", "scratch/"]
+    assert foreign_files(report) == [
+        "figures/annotated.png",
+        "figures/response.png.yours",
+        "link",
+        "my_notes.txt",
+        "report.html",
+        "scratch/",
+    ]
     assert not (report / "data").exists()  # the workbench's old-only files are gone
     assert siblings(report) == []
 
@@ -259,6 +279,7 @@ def test_a_file_added_during_the_run_is_refused(report, tmp_path):
 
 # ------------------------------------------------------------ refused outs
 
+
 def _make_out(kind, tmp_path):
     """An `out` of the given kind, the working folder being tmp_path/work/here."""
     work = tmp_path / "work"
@@ -289,9 +310,21 @@ def _make_out(kind, tmp_path):
     raise AssertionError(kind)
 
 
-@pytest.mark.parametrize("kind", [".", "..", "$PWD/.", "dots/", "symlink", "file",
-                                  "missing parent", "parent is a file", "cwd",
-                                  "ancestor of cwd"])
+@pytest.mark.parametrize(
+    "kind",
+    [
+        ".",
+        "..",
+        "$PWD/.",
+        "dots/",
+        "symlink",
+        "file",
+        "missing parent",
+        "parent is a file",
+        "cwd",
+        "ancestor of cwd",
+    ],
+)
 def test_refused_outs_create_nothing(kind, tmp_path, monkeypatch):
     here = tmp_path / "work" / "here"
     here.mkdir(parents=True)
@@ -308,8 +341,11 @@ def test_refused_outs_create_nothing(kind, tmp_path, monkeypatch):
 def test_an_unwritable_parent_is_refused(tmp_path, monkeypatch):
     # as root, permissions do not bite: ask os.access the way the module does
     real = os.access
-    monkeypatch.setattr(os, "access", lambda path, mode, **kw:
-                        False if Path(path) == tmp_path else real(path, mode, **kw))
+    monkeypatch.setattr(
+        os,
+        "access",
+        lambda path, mode, **kw: False if Path(path) == tmp_path else real(path, mode, **kw),
+    )
     with pytest.raises(OutputError, match=r"is not writable"):
         publish_folder(tmp_path / "r", writer(REPORT))
     assert list(tmp_path.iterdir()) == []
@@ -323,6 +359,7 @@ def test_a_pathlike_and_a_trailing_slash_are_accepted(tmp_path, monkeypatch):
 
 
 # ---------------------------------------------------------- failures inside write
+
 
 @pytest.mark.parametrize("error", [RuntimeError("boom"), KeyboardInterrupt()])
 def test_an_exception_in_write_keeps_the_earlier_folder(report, tmp_path, error):
@@ -349,6 +386,7 @@ def test_an_os_error_in_write_becomes_an_output_error(report, tmp_path):
 
 
 # ------------------------------------------------------------------ the swap
+
 
 def test_the_exchange_works_here(tmp_path):
     (tmp_path / "a").mkdir()
@@ -469,8 +507,12 @@ def test_live_runs_are_left_alone(report, tmp_path):
     alive_unlocked.mkdir()
     script = tmp_path / "locker.py"
     script.write_text(LOCKER)
-    with subprocess.Popen([sys.executable, str(script), str(tmp_path), str(pid)],
-                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True) as locker:
+    with subprocess.Popen(
+        [sys.executable, str(script), str(tmp_path), str(pid)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    ) as locker:
         assert locker.stdout.readline().strip() == "locked"
         alive_and_locked = tmp_path / f".r.new-{locker.pid}-live"
         dead_but_locked = tmp_path / f".r.old-{pid}-locked"
@@ -565,9 +607,13 @@ say("published")
 
 
 def _kill_at(script, out, token, marker, fallback, log):
-    with subprocess.Popen([sys.executable, str(script), str(out), token, fallback, marker],
-                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=log,
-                          text=True) as child:
+    with subprocess.Popen(
+        [sys.executable, str(script), str(out), token, fallback, marker],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=log,
+        text=True,
+    ) as child:
         for line in child.stdout:
             if line.strip() == marker:
                 break
@@ -615,7 +661,7 @@ def test_sigkill_leaves_out_whole_and_the_next_run_heals(tmp_path, fallback):
             seen = []
 
             def write(folder, token=token, earlier=earlier):
-                seen.append(_earlier_or_new(out, earlier, token))  # whole once healed
+                seen.append(_earlier_or_new(out, earlier, token))  # noqa: B023 - whole once healed
                 writer({"next.txt": f"after {token}".encode()})(folder)
 
             publish_folder(out, write, version=f"after-{token}")
@@ -625,6 +671,7 @@ def test_sigkill_leaves_out_whole_and_the_next_run_heals(tmp_path, fallback):
 
 
 # --------------------------------------------------------------- write_files
+
 
 def test_write_files_refuses_to_overwrite_a_users_file(tmp_path):
     out = tmp_path / "sim"
@@ -665,8 +712,9 @@ def test_write_files_follow_the_umask(tmp_path, umask):
         assert stat.S_IMODE(os.stat(tmp_path / "sim" / name).st_mode) == 0o666 & ~umask
 
 
-@pytest.mark.parametrize("error", [OSError(errno.ENOSPC, "No space left on device"),
-                                   KeyboardInterrupt()])
+@pytest.mark.parametrize(
+    "error", [OSError(errno.ENOSPC, "No space left on device"), KeyboardInterrupt()]
+)
 def test_a_failure_while_preparing_changes_nothing(tmp_path, monkeypatch, error):
     out = tmp_path / "sim"
     write_files(out, {"a.csv": b"v1"})
@@ -703,10 +751,15 @@ def test_write_files_refuses_folders_links_and_bad_names(tmp_path):
     (out / "target.csv").write_bytes(b"elsewhere")
     (out / "link.csv").symlink_to("target.csv")
     before = snapshot(tmp_path)
-    for name, pattern in (("a_folder.csv", "not a file"), ("link.csv", "symbolic link"),
-                          ("link.csv/x", "symbolic link"), ("../x.csv", "relative path"),
-                          ("/abs.csv", "relative path"), (MANIFEST, "relative path"),
-                          ("", "relative path")):
+    for name, pattern in (
+        ("a_folder.csv", "not a file"),
+        ("link.csv", "symbolic link"),
+        ("link.csv/x", "symbolic link"),
+        ("../x.csv", "relative path"),
+        ("/abs.csv", "relative path"),
+        (MANIFEST, "relative path"),
+        ("", "relative path"),
+    ):
         with pytest.raises(OutputError, match=pattern):
             write_files(out, {name: b"x"}, force=True)
     assert snapshot(tmp_path) == before

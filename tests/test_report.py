@@ -20,9 +20,17 @@ from workbench._output import MANIFEST
 from workbench.cli import main
 from workbench.errors import OutputError
 
-SECTIONS = ["The plant and its modes", "The designs", "Time responses", "Phase planes",
-            "Frequency responses", "Root loci", "Comparison", "Design cost",
-            "The paper's misprints found on the way"]
+SECTIONS = [
+    "The plant and its modes",
+    "The designs",
+    "Time responses",
+    "Phase planes",
+    "Frequency responses",
+    "Root loci",
+    "Comparison",
+    "Design cost",
+    "The paper's misprints found on the way",
+]
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +67,9 @@ def test_structure_and_captions(written):
         # every figure shown, captioned, and its data written
         assert f"](figures/{name}.png)" in markdown
         assert (written / "data" / f"figure_{name}.csv").exists()
-    assert len(re.findall(r"^\*Figure \d+: .+\(data/figure_\w+\.csv\)\*$", markdown,
-                          flags=re.MULTILINE)) == len(figures)
+    assert len(
+        re.findall(r"^\*Figure \d+: .+\(data/figure_\w+\.csv\)\*$", markdown, flags=re.MULTILINE)
+    ) == len(figures)
     tables = re.findall(r"^\*Table \d+: .+\(data/(\w+)\.csv\)\*$", markdown, flags=re.MULTILINE)
     assert len(tables) >= 10
     for name in tables:
@@ -91,8 +100,11 @@ def test_table_numbers_are_the_data(written):
 
 
 def _numbers(folder):
-    data = {path.name: path.read_text() for path in sorted((folder / "data").glob("*.csv"))
-            if path.name != "design_cost.csv"}  # timings: the only run-dependent numbers
+    data = {
+        path.name: path.read_text()
+        for path in sorted((folder / "data").glob("*.csv"))
+        if path.name != "design_cost.csv"
+    }  # timings: the only run-dependent numbers
     summary = json.loads((folder / "summary.json").read_text())
     summary.pop("timings")
     return data, summary
@@ -129,15 +141,22 @@ ROTOR_DESIGN = ROOT / "tests" / "data" / "rotor.toml"
 
 
 def _command(design, folder, *options):
-    return [sys.executable, "-m", "workbench", "report", str(design), "--out", str(folder),
-            *options]
+    return [
+        sys.executable,
+        "-m",
+        "workbench",
+        "report",
+        str(design),
+        "--out",
+        str(folder),
+        *options,
+    ]
 
 
 def _run_until(command, marker, skip=0):
     """Start `command` and read its stderr up to the `skip`-th line after the
     first one containing `marker` (progress lines): no sleeping, no timing."""
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen = []
     for line in process.stderr:
         seen.append(line)
@@ -164,8 +183,9 @@ def _complete(folder):
 def rotor_report(tmp_path_factory):
     """A report of the rotor written by the command, as a user runs it."""
     folder = tmp_path_factory.mktemp("rotor") / "report"
-    finished = subprocess.run(_command(ROTOR_DESIGN, folder), check=True, capture_output=True,
-                              text=True)
+    finished = subprocess.run(
+        _command(ROTOR_DESIGN, folder), check=True, capture_output=True, text=True
+    )
     assert "workbench report: comparison" in finished.stderr and "writing" in finished.stderr
     assert "report written to" in finished.stdout  # progress on stderr, the result on stdout
     return folder
@@ -177,8 +197,10 @@ def _copy(report, tmp_path):
     return folder
 
 
-@pytest.mark.parametrize(("signal_number", "status", "word"),
-                         [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+@pytest.mark.parametrize(
+    ("signal_number", "status", "word"),
+    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+)
 def test_interrupt_mid_run(rotor_report, tmp_path, signal_number, status, word):
     """A real interrupt of a run at a printed stage: the folder keeps the
     earlier report, whole; no staging folder is left; one line, exit 130
@@ -203,8 +225,11 @@ def test_sigkill_at_every_stage_leaves_a_whole_report(rotor_report, tmp_path):
     shuffle = random.Random(10)
     stages = ["modal analysis", "comparison", "frequency responses", "root loci", "writing"]
     for stage in stages:
-        process, _ = _run_until(_command(ROTOR_DESIGN, folder), f"workbench report: {stage}",
-                                skip=shuffle.choice([0, 0, 1]))
+        process, _ = _run_until(
+            _command(ROTOR_DESIGN, folder),
+            f"workbench report: {stage}",
+            skip=shuffle.choice([0, 0, 1]),
+        )
         for _ in range(shuffle.randrange(0, 50_000)):  # a random extra moment, no sleep
             pass
         process.kill()
@@ -297,8 +322,12 @@ def test_report_of_a_matrices_plant_without_observer(tmp_path):
     report = report_module.build_report(file)
     assert "campbell" not in report.figures and "locus_spin_rate" not in report.figures
     assert {"bode_Q_q1_q1", "locus_damping", "phase_plane_1"} <= set(report.figures)
-    assert list(report.tables["comparison"].index) == ["modal_proportional", "modal_relay", "lqr",
-                                                       "pole_placement"]
+    assert list(report.tables["comparison"].index) == [
+        "modal_proportional",
+        "modal_relay",
+        "lqr",
+        "pole_placement",
+    ]
 
 
 def _tiny_report():

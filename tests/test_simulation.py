@@ -77,8 +77,9 @@ def test_damped_pair_for_every_damping_ratio(rate):
 
 @pytest.mark.parametrize("rate, time", [(10.0, 150.0), (1000.0, 2.0)])
 def test_heavily_damped_pairs_do_not_overflow(rate, time):
-    solution = exact.damped_response(np.array([1.0]), np.array([rate]), np.array([1.0, 0.0]),
-                                     np.array([time]))
+    solution = exact.damped_response(
+        np.array([1.0]), np.array([rate]), np.array([1.0, 0.0]), np.array([time])
+    )
     expected = scipy.linalg.expm(np.array([[0.0, 1.0], [-1.0, -rate]]) * time) @ [1.0, 0.0]
     np.testing.assert_allclose(solution[:, 0], expected, rtol=1e-9)
 
@@ -102,11 +103,14 @@ def test_relay_events_are_on_the_deadband_edges(paper):
     w0 = modes.to_modal(design.simulation.initial_state)
     w, d = modes.frequencies, 1e-3
     for r in range(5):
-        segments = exact.relay_segments(w[r], law.gains_for(8)[r], d, w0[2 * r], w0[2 * r + 1], 30.0)
-        for before, after in zip(segments, segments[1:]):
+        segments = exact.relay_segments(
+            w[r], law.gains_for(8)[r], d, w0[2 * r], w0[2 * r + 1], 30.0
+        )
+        for before, after in zip(segments, segments[1:], strict=False):
             # the end of one piece, by its own closed form, is the start of the next
-            xi, eta, _ = exact.evaluate_segments(w[r], law.gains_for(8)[r], d, [before],
-                                                 np.array([after.start]))
+            xi, eta, _ = exact.evaluate_segments(
+                w[r], law.gains_for(8)[r], d, [before], np.array([after.start])
+            )
             assert abs(abs(eta[0]) - d) <= 1e-15 + 1e-12 * d
             assert xi[0] == pytest.approx(after.xi, abs=1e-15 + 1e-12 * abs(after.xi))
             assert abs(after.eta) == d
@@ -117,8 +121,9 @@ def test_relay_events_are_on_the_deadband_edges(paper):
 def test_sliding_follows_filippov(paper):
     design, modes = paper
     spec = design.simulation
-    result = simulate(design.closed_loop("relay", modes=modes), spec.initial_state,
-                      np.linspace(0, 3, 3001))
+    result = simulate(
+        design.closed_loop("relay", modes=modes), spec.initial_state, np.linspace(0, 3, 3001)
+    )
     for _, slide in result.sliding.iterrows():
         r = int(slide["mode"])
         inside = (result.time > slide["start"]) & (result.time < slide["stop"])
@@ -143,8 +148,9 @@ def test_relay_exact_against_python_control(paper):
     # every exact on/off switching is seen by python-control within two steps
     clean = exact_result.events[exact_result.events["event"].isin(["on", "off"])]
     for _, event in clean.iterrows():
-        seen = numeric.events[(numeric.events["mode"] == event["mode"])
-                              & (numeric.events["event"] == event["event"])]
+        seen = numeric.events[
+            (numeric.events["mode"] == event["mode"]) & (numeric.events["event"] == event["event"])
+        ]
         assert np.min(np.abs(seen["time"] - event["time"])) <= 0.02
 
 
@@ -160,11 +166,13 @@ def test_relay_metrics_are_exact_integrals(paper):
     for _, slide in dense.sliding.iterrows():
         r = int(slide["mode"]) - 1
         sliding[r] |= (dense.time >= slide["start"]) & (dense.time <= slide["stop"])
-    np.testing.assert_allclose(dense.metrics["fuel"], np.trapezoid(np.abs(z), dense.time, axis=1),
-                               rtol=1e-4, atol=1e-12)
+    np.testing.assert_allclose(
+        dense.metrics["fuel"], np.trapezoid(np.abs(z), dense.time, axis=1), rtol=1e-4, atol=1e-12
+    )
     chattering = np.where(sliding, level[:, None] * np.abs(z), z**2)
-    np.testing.assert_allclose(dense.metrics["energy"],
-                               np.trapezoid(chattering, dense.time, axis=1), rtol=1e-4, atol=1e-14)
+    np.testing.assert_allclose(
+        dense.metrics["energy"], np.trapezoid(chattering, dense.time, axis=1), rtol=1e-4, atol=1e-14
+    )
     fired = [0, 2, 3, 4]  # mode 2 starts at rest and never switches
     np.testing.assert_allclose(dense.metrics["peak"].iloc[fired], level[fired], rtol=1e-12)
     assert dense.metrics["peak"].iloc[1] == 0.0
@@ -185,14 +193,17 @@ def test_relay_metrics_are_exact_integrals(paper):
 def test_relay_corner_cases_terminate(xi0, eta0, gain, deadband):
     segments = exact.relay_segments(2.0, gain, deadband, xi0, eta0, 1e4)
     assert segments[0].start == 0.0 and segments[-1].stop == 1e4
-    assert all(a.stop == b.start for a, b in zip(segments, segments[1:]))
+    assert all(a.stop == b.start for a, b in zip(segments, segments[1:], strict=False))
 
 
 def test_simulate_a_design_by_law_name(paper):
     design, modes = paper
     by_name = simulate(design, law="relay")
-    by_loop = simulate(design.closed_loop("relay", modes=modes), design.simulation.initial_state,
-                       design.simulation.timepts())
+    by_loop = simulate(
+        design.closed_loop("relay", modes=modes),
+        design.simulation.initial_state,
+        design.simulation.timepts(),
+    )
     np.testing.assert_array_equal(by_name.w, by_loop.w)
     free = simulate(design, law=None, timepts=np.linspace(0, 1, 3))
     assert free.law == "uncontrolled" and free.time.size == 3
@@ -202,15 +213,21 @@ def test_simulate_a_design_by_law_name(paper):
 def test_result_tables_and_signals(paper):
     design, modes = paper
     spec = design.simulation
-    result = simulate(design.closed_loop("relay", modes=modes), spec.initial_state,
-                      spec.timepts())
+    result = simulate(design.closed_loop("relay", modes=modes), spec.initial_state, spec.timepts())
     frame = result.to_pandas()
     assert frame.shape == (result.time.size, 48)
     np.testing.assert_array_equal(frame["theta2_dot"], result.signal("theta2_dot"))
     np.testing.assert_array_equal(result.signal("eta3"), result.w[5])
     assert list(result.metrics.columns) == [
-        "frequency [rad/s]", "band", "time_in_band [s]", "switches", "fuel", "energy", "peak",
-        "unrealizable share"]
+        "frequency [rad/s]",
+        "band",
+        "time_in_band [s]",
+        "switches",
+        "fuel",
+        "energy",
+        "peak",
+        "unrealizable share",
+    ]
     assert 0.0 < result.realizability < 1.0
     with pytest.raises(ValueError, match="no signal 'omega'"):
         result.signal("omega")

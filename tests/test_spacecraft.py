@@ -11,10 +11,18 @@ PAPER_FREQUENCIES = [1.66942, 3.31079, 4.02791, 5.91252, 8.52519, 14.38875, 15.2
 
 # Table 1, upper triangle of m (1-based row, column; every other entry 0).
 PAPER_TABLE_1 = {
-    (1, 1): 2500.0, (1, 5): 5.290291, (1, 8): -0.634023,
-    (2, 2): 8000.0, (2, 3): -54.714107, (2, 6): 1.313164,
-    (3, 3): 0.497918, (4, 4): 0.182460, (5, 5): 0.064995, (6, 6): 0.009814,
-    (7, 7): 0.009660, (8, 8): 0.005443,
+    (1, 1): 2500.0,
+    (1, 5): 5.290291,
+    (1, 8): -0.634023,
+    (2, 2): 8000.0,
+    (2, 3): -54.714107,
+    (2, 6): 1.313164,
+    (3, 3): 0.497918,
+    (4, 4): 0.182460,
+    (5, 5): 0.064995,
+    (6, 6): 0.009814,
+    (7, 7): 0.009660,
+    (8, 8): 0.005443,
 }
 
 
@@ -30,7 +38,10 @@ def test_table_1_to_its_printed_six_decimals(craft):
             printed = PAPER_TABLE_1.get((row + 1, column + 1), 0.0)
             if (row + 1, column + 1) == (4, 7):
                 continue  # printed as 0.000000000088 with an illegible sign
-            assert round(m[row, column], 6) == pytest.approx(printed, abs=1e-12), (row + 1, column + 1)
+            assert round(m[row, column], 6) == pytest.approx(printed, abs=1e-12), (
+                row + 1,
+                column + 1,
+            )
     assert abs(m[3, 6]) == pytest.approx(8.8e-11, rel=1e-12)
     np.testing.assert_array_equal(m, m.T)
 
@@ -84,11 +95,23 @@ def test_replace_returns_a_new_spacecraft(craft):
     [
         ({"spin_rate": 0.0}, ValueError, "spin_rate must be nonzero"),
         ({"spin_rate": "fast"}, TypeError, "spin_rate must be a real number"),
-        ({"rotor_axial_inertia": 300.0}, ValueError, r"rotor_axial_inertia \(C_R = 300\) must exceed"),
-        ({"rotor_transverse_inertia": -1.0}, ValueError, "rotor_transverse_inertia must be positive"),
+        (
+            {"rotor_axial_inertia": 300.0},
+            ValueError,
+            r"rotor_axial_inertia \(C_R = 300\) must exceed",
+        ),
+        (
+            {"rotor_transverse_inertia": -1.0},
+            ValueError,
+            "rotor_transverse_inertia must be positive",
+        ),
         ({"inertia": (1.0, 2.0)}, ValueError, "inertia has length 2; expected 3"),
         ({"inertia": (1.0, -2.0, 3.0)}, ValueError, r"inertia \(B\) must be positive"),
-        ({"appendage_frequencies": np.zeros(6)}, ValueError, "appendage_frequencies must be positive"),
+        (
+            {"appendage_frequencies": np.zeros(6)},
+            ValueError,
+            "appendage_frequencies must be positive",
+        ),
         ({"modal_masses": np.ones(5)}, ValueError, "modal_masses has length 5; expected 6"),
         ({"a": [1.0, 0, 3.0, 0, 0, 0]}, ValueError, "a3 must be 0"),
         ({"b": [1.0, 0, 0, 0, 0, 0]}, ValueError, "b1 must be 0"),

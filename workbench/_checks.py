@@ -39,7 +39,9 @@ def as_real_array(value, name, ndim):
             raise TypeError
         array = np.array(raw, dtype=float, copy=True)
     except OverflowError:
-        raise NonFiniteError(f"{name} holds a number too large for a float: {value!r:.60}") from None
+        raise NonFiniteError(
+            f"{name} holds a number too large for a float: {value!r:.60}"
+        ) from None
     except (TypeError, ValueError):
         raise ArgumentTypeError(
             f"{name} must be an array of real numbers (not strings or booleans); "
@@ -48,8 +50,7 @@ def as_real_array(value, name, ndim):
     if array.ndim != ndim:
         expected = {1: "a 1-D vector", 2: "a 2-D matrix"}.get(ndim, f"{ndim}-D")
         raise DimensionError(
-            f"{name} has {array.ndim} dimension(s) (shape {array.shape}); "
-            f"expected {expected}"
+            f"{name} has {array.ndim} dimension(s) (shape {array.shape}); expected {expected}"
         )
     if not np.all(np.isfinite(array)):
         index = tuple(int(i) for i in np.argwhere(~np.isfinite(array))[0])
@@ -75,14 +76,10 @@ def as_square_matrix(value, name, size=None, size_from=None):
     matrix = as_real_array(value, name, ndim=2)
     rows, cols = matrix.shape
     if rows != cols:
-        raise DimensionError(
-            f"{name} has shape {matrix.shape}; expected a square (n, n) matrix"
-        )
+        raise DimensionError(f"{name} has shape {matrix.shape}; expected a square (n, n) matrix")
     if size is not None and rows != size:
         origin = f" to match {size_from}" if size_from else ""
-        raise DimensionError(
-            f"{name} has shape {matrix.shape}; expected ({size}, {size}){origin}"
-        )
+        raise DimensionError(f"{name} has shape {matrix.shape}; expected ({size}, {size}){origin}")
     if rows == 0:
         raise DimensionError(f"{name} is empty; expected at least a (1, 1) matrix")
     return matrix
@@ -92,9 +89,7 @@ def as_vector(value, name, length=None):
     """Return `value` as a finite 1-D float array, optionally of `length`."""
     vector = as_real_array(value, name, ndim=1)
     if length is not None and vector.shape != (length,):
-        raise DimensionError(
-            f"{name} has length {vector.shape[0]}; expected {length}"
-        )
+        raise DimensionError(f"{name} has length {vector.shape[0]}; expected {length}")
     return vector
 
 
@@ -114,8 +109,7 @@ def symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
     if defect > rtol:
         kind = "skew-symmetric" if skew else "symmetric"
         raise NotSymmetricError(
-            f"{name} is not {kind} (relative defect {defect:.1e}; "
-            f"tolerance {rtol:.0e})"
+            f"{name} is not {kind} (relative defect {defect:.1e}; tolerance {rtol:.0e})"
         )
     return 0.5 * (matrix + partner)
 

@@ -49,6 +49,7 @@ _SHOWN = 3
 
 # ---------------------------------------------------------------- small helpers
 
+
 def _reason(error):
     """The short reason of an OSError (its ``strerror`` when it has one)."""
     return getattr(error, "strerror", None) or str(error)
@@ -108,11 +109,15 @@ def _names(paths):
 
 # --------------------------------------------------------------------- manifest
 
+
 def _valid_entry(entry):
-    return (isinstance(entry, dict)
-            and type(entry.get("size")) is int and entry["size"] >= 0
-            and isinstance(entry.get("sha256"), str)
-            and _SHA256.fullmatch(entry["sha256"]) is not None)
+    return (
+        isinstance(entry, dict)
+        and type(entry.get("size")) is int
+        and entry["size"] >= 0
+        and isinstance(entry.get("sha256"), str)
+        and _SHA256.fullmatch(entry["sha256"]) is not None
+    )
 
 
 def _read_manifest(folder):
@@ -135,13 +140,19 @@ def _read_manifest(folder):
     files = data.get("files")
     if not isinstance(files, dict):
         return None
-    return {name: entry for name, entry in files.items()
-            if isinstance(name, str) and _safe_relative(name) == name and _valid_entry(entry)}
+    return {
+        name: entry
+        for name, entry in files.items()
+        if isinstance(name, str) and _safe_relative(name) == name and _valid_entry(entry)
+    }
 
 
 def _manifest_bytes(entries, version):
-    data = {"written_by": _WRITTEN_BY, "version": str(version),
-            "files": dict(sorted(entries.items()))}
+    data = {
+        "written_by": _WRITTEN_BY,
+        "version": str(version),
+        "files": dict(sorted(entries.items())),
+    }
     return (json.dumps(data, indent=2) + "\n").encode("utf-8")
 
 
@@ -197,7 +208,8 @@ def _scan(folder):
                 if not visit(child.path, rel + "/") and rel not in keep:
                     foreign.append(rel + "/")
             elif (prefix or child.name != MANIFEST or entries is None) and not _is_owned(
-                    child.path, listed.get(rel)):
+                child.path, listed.get(rel)
+            ):
                 foreign.append(rel)
         return bool(children)
 
@@ -232,6 +244,7 @@ def foreign_files(folder):
 
 # ------------------------------------------------------------------- the checks
 
+
 def _label(out):
     """The user's spelling of `out`, as a string (for messages and the checks)."""
     try:
@@ -245,24 +258,30 @@ def _check_name(label):
     """Refuse '', '/', '.', '..' and anything ending in them (before pathlib drops them)."""
     last = label.rstrip("/").rsplit("/", 1)[-1]
     if last in ("", ".", ".."):
-        raise OutputError(f"--out {label}: name the output folder itself (a new name such as "
-                          "report), not '.', '..' or '/'")
+        raise OutputError(
+            f"--out {label}: name the output folder itself (a new name such as "
+            "report), not '.', '..' or '/'"
+        )
 
 
 def _check_parent(label, parent):
     try:
         info = os.stat(parent)
     except FileNotFoundError:
-        raise OutputError(f"--out {label}: its parent folder {parent} does not exist; "
-                          "create it first or choose another folder") from None
+        raise OutputError(
+            f"--out {label}: its parent folder {parent} does not exist; "
+            "create it first or choose another folder"
+        ) from None
     except OSError as error:
-        raise OutputError(f"--out {label}: cannot reach its parent folder {parent}: "
-                          f"{_reason(error)}") from None
+        raise OutputError(
+            f"--out {label}: cannot reach its parent folder {parent}: {_reason(error)}"
+        ) from None
     if not stat.S_ISDIR(info.st_mode):
         raise OutputError(f"--out {label}: {parent} is not a folder; choose another folder")
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise OutputError(f"--out {label}: its parent folder {parent} is not writable; "
-                          "choose another folder")
+        raise OutputError(
+            f"--out {label}: its parent folder {parent} is not writable; choose another folder"
+        )
 
 
 def _is_cwd_or_ancestor(info):
@@ -292,13 +311,15 @@ def _check_out(label, path):
     except OSError as error:
         raise OutputError(f"--out {label}: cannot read it: {_reason(error)}") from None
     if stat.S_ISLNK(info.st_mode):
-        raise OutputError(f"--out {label}: is a symbolic link; give the folder it points to, "
-                          "or another folder")
+        raise OutputError(
+            f"--out {label}: is a symbolic link; give the folder it points to, or another folder"
+        )
     if not stat.S_ISDIR(info.st_mode):
         raise OutputError(f"--out {label}: exists and is not a folder; choose another name")
     if _is_cwd_or_ancestor(info):
-        raise OutputError(f"--out {label}: is the working folder or holds it; "
-                          "name a folder inside it instead")
+        raise OutputError(
+            f"--out {label}: is the working folder or holds it; name a folder inside it instead"
+        )
     if not os.access(path, os.R_OK | os.X_OK):
         raise OutputError(f"--out {label}: cannot read it; choose another folder")
 
@@ -320,15 +341,22 @@ def _refusal(label, verb, paths, forced):
     return OutputError(
         f"--out {label}: {verb} {count} {_plural(count, 'file', 'files')} the workbench did not "
         f"write ({_names(paths)}); move {them} away, choose another folder, or pass --force "
-        f"to {forced.format(them=them)}")
+        f"to {forced.format(them=them)}"
+    )
 
 
 def _refuse_foreign(label, foreign):
-    raise _refusal(label, "holds", foreign, "replace the report and keep {them} (an edited "
-                   "report file is kept beside the new one as <name>.yours)")
+    raise _refusal(
+        label,
+        "holds",
+        foreign,
+        "replace the report and keep {them} (an edited "
+        "report file is kept beside the new one as <name>.yours)",
+    )
 
 
 # ----------------------------------------------------------------- self-healing
+
 
 def _pid_alive(pid):
     try:
@@ -425,6 +453,7 @@ def _mtime(path):
 
 # ------------------------------------------------------------------------ renames
 
+
 @cache
 def _renameat2():
     """libc's renameat2, or None where it is missing (non-Linux, old glibc)."""
@@ -432,8 +461,13 @@ def _renameat2():
         function = ctypes.CDLL(None, use_errno=True).renameat2
     except (OSError, AttributeError):
         return None
-    function.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
-                         ctypes.c_uint]
+    function.argtypes = [
+        ctypes.c_int,
+        ctypes.c_char_p,
+        ctypes.c_int,
+        ctypes.c_char_p,
+        ctypes.c_uint,
+    ]
     function.restype = ctypes.c_int
     return function
 
@@ -498,8 +532,10 @@ def _swap_by_renames(label, staging, path):
         kept = _keep_earlier(retired, path)
         if not isinstance(error, Exception):
             raise
-        raise OutputError(f"--out {label}: something appeared there during the run; the "
-                          f"earlier folder is kept in {kept}") from None
+        raise OutputError(
+            f"--out {label}: something appeared there during the run; the "
+            f"earlier folder is kept in {kept}"
+        ) from None
     return retired
 
 
@@ -515,9 +551,12 @@ def _swap(label, staging, path):
 
 # ------------------------------------------------------------------- carry over
 
+
 def _in_the_way(label, rel):
-    return OutputError(f"--out {label}: {rel} is in the way of the workbench's new files; "
-                       "move it away and run again")
+    return OutputError(
+        f"--out {label}: {rel} is in the way of the workbench's new files; "
+        "move it away and run again"
+    )
 
 
 def _make_parents(label, source_root, target_root, rel):
@@ -620,6 +659,7 @@ def _keep_earlier(retired, path):
 
 
 # ------------------------------------------------------------------- publishing
+
 
 def _hash_tree(folder):
     """Manifest entries for every regular file under `folder` (but the manifest)."""
@@ -728,8 +768,10 @@ def publish_folder(out, write, *, force=False, version=""):
         if kept != staging:
             shutil.rmtree(staging, ignore_errors=True)  # the earlier folder after an exchange
     if kept is not None:
-        raise OutputError(f"--out {label}: the new folder is in place, but files were added to "
-                          f"the earlier one during the run; it is kept in {kept}")
+        raise OutputError(
+            f"--out {label}: the new folder is in place, but files were added to "
+            f"the earlier one during the run; it is kept in {kept}"
+        )
     return Path(out)
 
 
@@ -749,8 +791,9 @@ def _make_staging(label, path):
     try:
         return Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.new-{os.getpid()}-"))
     except OSError as error:
-        raise OutputError(f"--out {label}: cannot write in {path.parent}: "
-                          f"{_reason(error)}") from None
+        raise OutputError(
+            f"--out {label}: cannot write in {path.parent}: {_reason(error)}"
+        ) from None
 
 
 def _publish(label, staging, path, force):
@@ -762,8 +805,9 @@ def _publish(label, staging, path, force):
     try:
         retired = _swap(label, staging, path)
     except FileExistsError:
-        raise OutputError(f"--out {label}: appeared during the run; look at it, "
-                          "then run again") from None
+        raise OutputError(
+            f"--out {label}: appeared during the run; look at it, then run again"
+        ) from None
     if retired is None:
         return None
     if not _rescue(label, retired, path, force):
@@ -782,6 +826,7 @@ def _output_error(label, error, what):
 
 # ---------------------------------------------------------------- adding files
 
+
 def _safe_relative(name):
     """`name` normalised if it is a safe relative posix path, else None."""
     if not isinstance(name, str) or not name or "\x00" in name or name.startswith("/"):
@@ -798,8 +843,10 @@ def _check_files(label, files):
     for name, data in files.items():
         rel = _safe_relative(name)
         if rel is None or rel == MANIFEST:
-            raise OutputError(f"--out {label}: cannot write {name!r}: expected a relative path "
-                              f"inside the folder (no '..', not absolute, not {MANIFEST})")
+            raise OutputError(
+                f"--out {label}: cannot write {name!r}: expected a relative path "
+                f"inside the folder (no '..', not absolute, not {MANIFEST})"
+            )
         if not isinstance(data, (bytes, bytearray, memoryview)):
             raise ArgumentTypeError(f"files[{name!r}]: expected bytes, got {type(data).__name__}")
         if rel in checked:
@@ -823,14 +870,18 @@ def _check_target(label, folder, rel):
             raise OutputError(f"--out {label}: cannot check {sub}: {_reason(error)}") from None
         last = depth == len(parts)
         if stat.S_ISLNK(info.st_mode):
-            raise OutputError(f"--out {label}: {sub} is a symbolic link; move it away "
-                              "or choose another folder")
+            raise OutputError(
+                f"--out {label}: {sub} is a symbolic link; move it away or choose another folder"
+            )
         if last and not stat.S_ISREG(info.st_mode):
-            raise OutputError(f"--out {label}: {sub} exists and is not a file; move it away "
-                              "or choose another folder")
+            raise OutputError(
+                f"--out {label}: {sub} exists and is not a file; move it away "
+                "or choose another folder"
+            )
         if not last and not stat.S_ISDIR(info.st_mode):
-            raise OutputError(f"--out {label}: {sub} is not a folder; move it away "
-                              "or choose another folder")
+            raise OutputError(
+                f"--out {label}: {sub} is not a folder; move it away or choose another folder"
+            )
     return "taken"
 
 
@@ -840,8 +891,11 @@ def _conflicts(label, folder, files, entries, force):
     for rel in [*files, MANIFEST]:
         states[rel] = _check_target(label, folder, rel)
         if states[rel] == "taken":
-            owned = entries is not None if rel == MANIFEST else _is_owned(
-                folder / rel, (entries or {}).get(rel))
+            owned = (
+                entries is not None
+                if rel == MANIFEST
+                else _is_owned(folder / rel, (entries or {}).get(rel))
+            )
             if not owned:
                 taken.append(rel)
     if taken and not force:
@@ -922,8 +976,9 @@ def write_files(out, files, *, force=False, version=""):
         temporaries = _prepare(folder, files, entries or {}, version)
         _rename_all(temporaries, states)
     except FileExistsError as error:
-        raise OutputError(f"--out {label}: {error.filename} appeared during the run; "
-                          "look at it, then run again") from None
+        raise OutputError(
+            f"--out {label}: {error.filename} appeared during the run; look at it, then run again"
+        ) from None
     except OSError as error:
         raise _output_error(label, error, "cannot write") from None
     return [folder / rel for rel in files]

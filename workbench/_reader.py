@@ -37,9 +37,13 @@ MIN_MAGNITUDE = 1e-30
 
 
 def _file_kind(mode):
-    kinds = ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
-             (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
-             (stat.S_ISSOCK, "a socket"))
+    kinds = (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    )
     return next((name for test, name in kinds if test(mode)), "not a regular file")
 
 
@@ -55,8 +59,10 @@ def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
         `max_bytes`, not UTF-8, not TOML, or nested too deeply.
     """
     if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
-        raise ArgumentTypeError(f"path must be a str or os.PathLike naming a {what}; "
-                                f"got {type(path).__name__} {path!r:.40}")
+        raise ArgumentTypeError(
+            f"path must be a str or os.PathLike naming a {what}; "
+            f"got {type(path).__name__} {path!r:.40}"
+        )
     if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 1:
         raise ArgumentTypeError(f"max_bytes must be a positive integer; got {max_bytes!r}")
     path = Path(path)
@@ -68,11 +74,13 @@ def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
     except OSError as error:
         raise reader.error(None, f"cannot read the {what}: {error.strerror or error}") from None
     if not stat.S_ISREG(info.st_mode):
-        raise reader.error(None, f"cannot read the {what}: it is {_file_kind(info.st_mode)}, "
-                                 "not a regular file")
+        raise reader.error(
+            None, f"cannot read the {what}: it is {_file_kind(info.st_mode)}, not a regular file"
+        )
     if info.st_size > max_bytes:
-        raise reader.error(None, f"the {what} is {info.st_size:,} bytes; the limit is "
-                                 f"{max_bytes:,} (max_bytes)")
+        raise reader.error(
+            None, f"the {what} is {info.st_size:,} bytes; the limit is {max_bytes:,} (max_bytes)"
+        )
     try:
         # O_NONBLOCK: should the path have become a FIFO since the stat, opening
         # it does not wait for a writer; fstat below then refuses it
@@ -84,12 +92,15 @@ def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
             raise reader.error(None, f"cannot read the {what}: not a regular file")
         data = handle.read(max_bytes + 1)
     if len(data) > max_bytes:
-        raise reader.error(None, f"the {what} is larger than the limit of {max_bytes:,} bytes "
-                                 "(max_bytes)")
+        raise reader.error(
+            None, f"the {what} is larger than the limit of {max_bytes:,} bytes (max_bytes)"
+        )
     try:
         text = data.decode("utf-8-sig")  # a byte-order mark, if any, is not part of the text
     except UnicodeDecodeError as error:
-        raise reader.error(None, f"cannot read the {what}: not UTF-8 text (byte {error.start})") from None
+        raise reader.error(
+            None, f"cannot read the {what}: not UTF-8 text (byte {error.start})"
+        ) from None
     try:
         return tomllib.loads(text), reader
     except tomllib.TOMLDecodeError as error:
@@ -115,8 +126,10 @@ _REFUSED_CATEGORIES = ("Cc", "Cf", "Zl", "Zp")
 
 def _control_character(text, allow_newlines):
     allowed = "\n\t" if allow_newlines else ""
-    return next((c for c in text if unicodedata.category(c) in _REFUSED_CATEGORIES
-                 and c not in allowed), None)
+    return next(
+        (c for c in text if unicodedata.category(c) in _REFUSED_CATEGORIES and c not in allowed),
+        None,
+    )
 
 
 class Reader:
@@ -143,8 +156,9 @@ class Reader:
             for name in unknown:
                 close = difflib.get_close_matches(str(name), allowed, n=1)
                 hints.append(f"{name}" + (f" (did you mean {close[0]}?)" if close else ""))
-            problems.append(f"unknown key(s): {', '.join(hints)}; allowed: "
-                            f"{', '.join(sorted(allowed))}")
+            problems.append(
+                f"unknown key(s): {', '.join(hints)}; allowed: {', '.join(sorted(allowed))}"
+            )
         if missing:
             problems.append(f"missing required key(s): {', '.join(missing)}")
         if problems:
@@ -176,8 +190,11 @@ class Reader:
         if not math.isfinite(number):
             raise self.error(key, f"expected a finite number; got {_short(value)}")
         if number != 0 and not MIN_MAGNITUDE <= abs(number) <= MAX_MAGNITUDE:
-            raise self.error(key, f"expected 0 or a magnitude between {MIN_MAGNITUDE:g} and "
-                                  f"{MAX_MAGNITUDE:g}; got {number:g}")
+            raise self.error(
+                key,
+                f"expected 0 or a magnitude between {MIN_MAGNITUDE:g} and "
+                f"{MAX_MAGNITUDE:g}; got {number:g}",
+            )
         if positive and number <= 0:
             raise self.error(key, f"expected a positive number; got {number:g}")
         if nonzero and number == 0:

@@ -120,7 +120,9 @@ def _simulation_record(result):
     metrics = result.metrics.reset_index()
     modes = []
     for row in metrics.to_dict(orient="records"):
-        record = {key.split(" [")[0].replace(" ", "_"): _finite(value) for key, value in row.items()}
+        record = {
+            key.split(" [")[0].replace(" ", "_"): _finite(value) for key, value in row.items()
+        }
         record["settled"] = record["time_in_band"] is not None  # null: not settled
         modes.append(record)
     return {
@@ -161,19 +163,32 @@ def _simulate(args):
     design.check_run_size(step, 8 * modes.n, "observer.dt" if loop.dt else "simulation.time_step")
     timepts = spec.timepts(loop.dt)
     with design.keyed("observer.dt" if loop.dt else f"laws.{args.law}, [simulation]"):
-        result = simulate(loop, spec.initial_state, timepts, method=args.method, band=band,
-                          max_memory=design.max_memory)
+        result = simulate(
+            loop,
+            spec.initial_state,
+            timepts,
+            method=args.method,
+            band=band,
+            max_memory=design.max_memory,
+        )
     if args.out is not None:
         signals, phase_mode = _figure_signals(modes.system)
         prefix = f"{result.law}_observer" if args.observer else result.law
         if args.observer:
-            figures = {f"{prefix}_{signal}.png": observer_figure(result, signal)
-                       for signal in signals}
+            figures = {
+                f"{prefix}_{signal}.png": observer_figure(result, signal) for signal in signals
+            }
         else:
-            free = simulate(design.closed_loop(None, modes=modes), spec.initial_state,
-                            spec.timepts(), band=spec.band)
-            figures = {f"{prefix}_{signal}.png": response_figure([free, result], signal)
-                       for signal in signals}
+            free = simulate(
+                design.closed_loop(None, modes=modes),
+                spec.initial_state,
+                spec.timepts(),
+                band=spec.band,
+            )
+            figures = {
+                f"{prefix}_{signal}.png": response_figure([free, result], signal)
+                for signal in signals
+            }
         if result.law == "relay" and not args.observer:
             figures[f"relay_phase_plane_{phase_mode}.png"] = phase_plane_figure(result, phase_mode)
         files = {name: _png(figure) for name, figure in figures.items()}
@@ -183,9 +198,11 @@ def _simulate(args):
     if args.json:
         print(json.dumps(_simulation_record(result), indent=2))
         return
-    print(f"{design.name}: {result.law} law, {result.method} route, "
-          f"{result.time[0]:g}-{result.time[-1]:g} s, {len(result.events)} relay events, "
-          f"realizability residual {result.realizability:.3f}")
+    print(
+        f"{design.name}: {result.law} law, {result.method} route, "
+        f"{result.time[0]:g}-{result.time[-1]:g} s, {len(result.events)} relay events, "
+        f"realizability residual {result.realizability:.3f}"
+    )
     with pd.option_context("display.width", 140):
         print(result.metrics.to_string(float_format=lambda v: f"{v:.4g}"))
     if len(result.sliding):
@@ -210,8 +227,10 @@ def _observe(args):
         return
     dt = design.observer.dt
     sampled = "continuous" if dt is None else f"sampled every {dt:g} s"
-    print(f"{design.name}: observer on {len(observer.sensors)} velocity sensors "
-          f"({', '.join(observer.sensors)}), {sampled}")
+    print(
+        f"{design.name}: observer on {len(observer.sensors)} velocity sensors "
+        f"({', '.join(observer.sensors)}), {sampled}"
+    )
     print(f"largest |achieved - requested| = {observer.max_pole_error:.1e}")
     print(observer.pole_table().to_string(float_format=lambda v: f"{v:.6g}"))
 
@@ -222,17 +241,24 @@ def _compare(args):
     table = comparison.to_pandas()
     if args.json:
         records = [
-            {"design": name, **{key: _finite(value.item() if hasattr(value, "item") else value)
-                                for key, value in row.items()},
-             "settled": bool(np.isfinite(row["settling time [s]"]))}
+            {
+                "design": name,
+                **{
+                    key: _finite(value.item() if hasattr(value, "item") else value)
+                    for key, value in row.items()
+                },
+                "settled": bool(np.isfinite(row["settling time [s]"])),
+            }
             for name, row in table.iterrows()
         ]
         print(json.dumps(records, indent=2))
         return
     spec = design.comparison
-    print(f"{design.name}: {len(table)} designs through the actuators "
-          f"{', '.join(design.actuators.names)}; settling band {spec.band:g}, "
-          f"relays sampled every {spec.sample_time:g} s")
+    print(
+        f"{design.name}: {len(table)} designs through the actuators "
+        f"{', '.join(design.actuators.names)}; settling band {spec.band:g}, "
+        f"relays sampled every {spec.sample_time:g} s"
+    )
     print(table.T.to_string(float_format=lambda v: f"{v:.4g}"))
     print()
     print("Realization of a unit Z_r force on each mode by the actuators (least squares):")
@@ -243,14 +269,19 @@ def _report(args):
     started = time.perf_counter()
 
     def progress(message):
-        print(f"workbench report: {message} ({time.perf_counter() - started:.1f} s)",
-              file=sys.stderr, flush=True)
+        print(
+            f"workbench report: {message} ({time.perf_counter() - started:.1f} s)",
+            file=sys.stderr,
+            flush=True,
+        )
 
     design = load_design(args.design)
     report = write_report(design, args.out, progress, force=args.force)
-    print(f"{design.name}: report written to {args.out}/ (report.md, report.html, "
-          f"{len(report.figures)} figures, {len(report.tables) + len(report.figures)} data files) "
-          f"in {time.perf_counter() - started:.1f} s")
+    print(
+        f"{design.name}: report written to {args.out}/ (report.md, report.html, "
+        f"{len(report.figures)} figures, {len(report.tables) + len(report.figures)} data files) "
+        f"in {time.perf_counter() - started:.1f} s"
+    )
 
 
 def _parser():
@@ -270,26 +301,42 @@ def _parser():
         command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
         command.add_argument("--json", action="store_true", help="print JSON")
         command.set_defaults(run=function)
-    command = commands.add_parser("simulate", help="simulate a law of the design",
-                                  description="simulate a law of the design")
+    command = commands.add_parser(
+        "simulate", help="simulate a law of the design", description="simulate a law of the design"
+    )
     command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
     command.add_argument("--law", required=True, help="a law of the design's [laws]")
     command.add_argument("--method", choices=METHODS, default="exact")
-    command.add_argument("--observer", action="store_true",
-                         help="close the law through the design's [observer] (sampled at its dt)")
+    command.add_argument(
+        "--observer",
+        action="store_true",
+        help="close the law through the design's [observer] (sampled at its dt)",
+    )
     command.add_argument("--out", metavar="DIR", help="write the figures and tables here")
-    command.add_argument("--force", action="store_true",
-                         help="overwrite files in --out that the workbench did not write")
+    command.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite files in --out that the workbench did not write",
+    )
     command.add_argument("--json", action="store_true", help="print JSON")
     command.set_defaults(run=_simulate)
-    command = commands.add_parser("report", help="write the comparison report",
-                                  description="write the comparison report of a design")
+    command = commands.add_parser(
+        "report",
+        help="write the comparison report",
+        description="write the comparison report of a design",
+    )
     command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
-    command.add_argument("--out", metavar="DIR", required=True,
-                         help="report folder (new, empty, or an earlier report)")
-    command.add_argument("--force", action="store_true",
-                         help="replace an earlier report even if the folder holds other files "
-                              "(they are kept)")
+    command.add_argument(
+        "--out",
+        metavar="DIR",
+        required=True,
+        help="report folder (new, empty, or an earlier report)",
+    )
+    command.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an earlier report even if the folder holds other files (they are kept)",
+    )
     command.set_defaults(run=_report)
     return parser
 

@@ -26,8 +26,15 @@ from .plant import (
 )
 from .plant.modal import PHASE_CONVENTIONS
 
-__all__ = ["CalibrationSpec", "ComparisonSpec", "Design", "LawSpec", "ObserverSpec", "SimulationSpec",
-           "load_design"]
+__all__ = [
+    "CalibrationSpec",
+    "ComparisonSpec",
+    "Design",
+    "LawSpec",
+    "ObserverSpec",
+    "SimulationSpec",
+    "load_design",
+]
 
 _DUAL_SPIN_NUMBERS = ("rotor_transverse_inertia", "rotor_axial_inertia", "spin_rate")
 _DUAL_SPIN_VECTORS = {"inertia": 3, "appendage_frequencies": 6, "a": 6, "b": 6}
@@ -113,8 +120,9 @@ class SimulationSpec:
         step = self.time_step if step is None else step
         count = whole_steps(self.duration, step)
         if count is None:
-            raise DesignFileError(f"the step {step:g} s does not divide the duration "
-                                  f"{self.duration:g} s")
+            raise DesignFileError(
+                f"the step {step:g} s does not divide the duration {self.duration:g} s"
+            )
         return np.linspace(0.0, self.duration, count + 1)
 
 
@@ -241,8 +249,9 @@ class Design:
             plant = self.simulation.plant if self.simulation else "modal"
         if not observer:
             return closed_loop(modes, law, plant=plant)
-        return closed_loop(modes, law, plant=plant, observer=self.design_observer(modes),
-                           dt=self.observer.dt)
+        return closed_loop(
+            modes, law, plant=plant, observer=self.design_observer(modes), dt=self.observer.dt
+        )
 
     def design_observer(self, modes=None):
         """The design's ``[observer]``: an `ObserverDesign`."""
@@ -250,17 +259,25 @@ class Design:
             raise DesignFileError(f"{self.path}: the design has no [observer] table")
         modes = self.modes() if modes is None else modes
         with self.keyed("observer.poles"):
-            return design_observer(modes, self.observer.sensors, self.observer.poles,
-                                   allow_unstable=self.allow_unstable)
+            return design_observer(
+                modes,
+                self.observer.sensors,
+                self.observer.poles,
+                allow_unstable=self.allow_unstable,
+            )
 
     def check_run_size(self, step, signals, key="simulation.time_step"):
         """Refuse a run over ``[simulation].duration`` at `step` [s] keeping
         `signals` values per time point beyond ``max_memory`` (before any
         array is made)."""
         duration = self.simulation.duration
-        check_memory(duration / step + 1, signals, self.max_memory,
-                     f"{self.path}: simulation.duration {duration:g} s at {key} {step:g} s",
-                     "[limits] memory_mb")
+        check_memory(
+            duration / step + 1,
+            signals,
+            self.max_memory,
+            f"{self.path}: simulation.duration {duration:g} s at {key} {step:g} s",
+            "[limits] memory_mb",
+        )
 
     @contextmanager
     def keyed(self, key):
@@ -294,19 +311,24 @@ def _dual_spin(reader, plant):
         optional=("modal_masses", "stiffness_normalization"),
     )
     values = {
-        name: reader.number(plant[name], f"plant.{name}", positive=name != "spin_rate",
-                            nonzero=True)
+        name: reader.number(
+            plant[name], f"plant.{name}", positive=name != "spin_rate", nonzero=True
+        )
         for name in _DUAL_SPIN_NUMBERS
     }
     for name, length in _DUAL_SPIN_VECTORS.items():
         values[name] = reader.numbers(
-            plant[name], f"plant.{name}", length, positive=name in ("inertia", "appendage_frequencies")
+            plant[name],
+            f"plant.{name}",
+            length,
+            positive=name in ("inertia", "appendage_frequencies"),
         )
     given = [key for key in ("modal_masses", "stiffness_normalization") if key in plant]
     if len(given) != 1:
         raise reader.error(
-            "plant", "give exactly one of modal_masses and stiffness_normalization "
-            f"(m_i Lambda_i^2); got {' and '.join(given) if given else 'neither'}"
+            "plant",
+            "give exactly one of modal_masses and stiffness_normalization "
+            f"(m_i Lambda_i^2); got {' and '.join(given) if given else 'neither'}",
         )
     if given[0] == "modal_masses":
         values["modal_masses"] = reader.numbers(
@@ -331,15 +353,20 @@ def _dual_spin(reader, plant):
 def _dual_spin_context(message, craft):
     """Say which keys built the matrix a plant error is about."""
     if message.startswith("m "):
-        return ("the mass matrix m of Eqs. (66)-(67a), built from inertia, a, b and the modal "
-                f"masses, is not usable: {message}")
+        return (
+            "the mass matrix m of Eqs. (66)-(67a), built from inertia, a, b and the modal "
+            f"masses, is not usable: {message}"
+        )
     if message.startswith("k "):
-        centrifugal = craft.spin_rate**2 * (craft.rotor_axial_inertia
-                                            - craft.rotor_transverse_inertia)
-        return ("the stiffness matrix k of Eq. (67c), built from spin_rate, the rotor inertias, "
-                "appendage_frequencies and the modal masses (centrifugal stiffness "
-                f"spin_rate^2 (C_R - A_R) = {centrifugal:.3g} at spin_rate = "
-                f"{craft.spin_rate:g} rad/s), is not usable: {message}")
+        centrifugal = craft.spin_rate**2 * (
+            craft.rotor_axial_inertia - craft.rotor_transverse_inertia
+        )
+        return (
+            "the stiffness matrix k of Eq. (67c), built from spin_rate, the rotor inertias, "
+            "appendage_frequencies and the modal masses (centrifugal stiffness "
+            f"spin_rate^2 (C_R - A_R) = {centrifugal:.3g} at spin_rate = "
+            f"{craft.spin_rate:g} rad/s), is not usable: {message}"
+        )
     return message
 
 
@@ -359,8 +386,9 @@ _PLANT_MODELS = {"dual_spin": _dual_spin, "matrices": _matrices}
 
 
 def _calibration(reader, table, plant):
-    reader.table(table, "calibration", required=("parameters", "target_frequencies"),
-                 optional=("bounds",))
+    reader.table(
+        table, "calibration", required=("parameters", "target_frequencies"), optional=("bounds",)
+    )
     parameters = reader.strings(table["parameters"], "calibration.parameters")
     if not parameters:
         raise reader.error("calibration.parameters", "expected at least one parameter")
@@ -371,11 +399,13 @@ def _calibration(reader, table, plant):
                 f"{name!r} is not a scalar parameter of the plant "
                 f"(one of: {', '.join(_DUAL_SPIN_NUMBERS)})",
             )
-    targets = reader.numbers(table["target_frequencies"], "calibration.target_frequencies",
-                             positive=True)
+    targets = reader.numbers(
+        table["target_frequencies"], "calibration.target_frequencies", positive=True
+    )
     if targets.size == 0 or np.any(np.diff(targets) < 0):
-        raise reader.error("calibration.target_frequencies",
-                           "expected a nonempty, ascending list of frequencies")
+        raise reader.error(
+            "calibration.target_frequencies", "expected a nonempty, ascending list of frequencies"
+        )
     bounds = {}
     if "bounds" in table:
         reader.table(table["bounds"], "calibration.bounds", optional=parameters)
@@ -406,8 +436,12 @@ def _laws(reader, table, n):
     laws = {}
     for name, spec in table.items():
         key = f"laws.{name}"
-        reader.table(spec, key, required=("kind",),
-                     optional=("rates", "gains", "gain_coefficients", "deadbands"))
+        reader.table(
+            spec,
+            key,
+            required=("kind",),
+            optional=("rates", "gains", "gain_coefficients", "deadbands"),
+        )
         kind = reader.string(spec["kind"], f"{key}.kind")
         if kind == "modal_damping":
             reader.table(spec, key, required=("kind", "rates"))
@@ -422,12 +456,15 @@ def _laws(reader, table, n):
                 "deadbands": _nonnegative_values(reader, spec["deadbands"], f"{key}.deadbands"),
             }
         else:
-            raise reader.error(f"{key}.kind",
-                               f"unknown kind {kind!r} (known: modal_damping, relay)")
+            raise reader.error(
+                f"{key}.kind", f"unknown kind {kind!r} (known: modal_damping, relay)"
+            )
         for label, value in values.items():
             if np.ndim(value) == 1 and np.size(value) != n:
-                raise reader.error(f"{key}.{label}",
-                                   f"expected one number or {n} (one per mode); got {np.size(value)}")
+                raise reader.error(
+                    f"{key}.{label}",
+                    f"expected one number or {n} (one per mode); got {np.size(value)}",
+                )
         laws[name] = LawSpec(kind=kind, values=values)
     return laws
 
@@ -441,14 +478,21 @@ def whole_steps(total, step):
 
 def _check_divides(reader, key, step, total_key, total):
     if whole_steps(total, step) is None:
-        raise reader.error(key, f"expected a whole fraction of {total_key} ({total:g} s), so "
-                                f"that the horizon is exactly {total:g} s; got {step:g} "
-                                f"({total:g} / {step:g} = {total / step:.6g})")
+        raise reader.error(
+            key,
+            f"expected a whole fraction of {total_key} ({total:g} s), so "
+            f"that the horizon is exactly {total:g} s; got {step:g} "
+            f"({total:g} / {step:g} = {total / step:.6g})",
+        )
 
 
 def _simulation(reader, table, n):
-    reader.table(table, "simulation", required=("initial_state", "duration", "time_step"),
-                 optional=("band", "phase", "plant"))
+    reader.table(
+        table,
+        "simulation",
+        required=("initial_state", "duration", "time_step"),
+        optional=("band", "phase", "plant"),
+    )
     state = reader.numbers(table["initial_state"], "simulation.initial_state", length=2 * n)
     duration = reader.number(table["duration"], "simulation.duration", positive=True)
     step = reader.number(table["time_step"], "simulation.time_step", positive=True)
@@ -456,13 +500,18 @@ def _simulation(reader, table, n):
     band = reader.number(table.get("band", 1e-3), "simulation.band", positive=True)
     phase = reader.string(table.get("phase", "realizable"), "simulation.phase")
     if phase not in PHASE_CONVENTIONS:
-        raise reader.error("simulation.phase",
-                           f"unknown phase convention {phase!r} (known: {', '.join(PHASE_CONVENTIONS)})")
+        raise reader.error(
+            "simulation.phase",
+            f"unknown phase convention {phase!r} (known: {', '.join(PHASE_CONVENTIONS)})",
+        )
     plant = reader.string(table.get("plant", "modal"), "simulation.plant")
     if plant not in PLANTS:
-        raise reader.error("simulation.plant", f"expected one of {', '.join(PLANTS)}; got {plant!r}")
-    return SimulationSpec(initial_state=state, duration=duration, time_step=step, band=band,
-                          phase=phase, plant=plant)
+        raise reader.error(
+            "simulation.plant", f"expected one of {', '.join(PLANTS)}; got {plant!r}"
+        )
+    return SimulationSpec(
+        initial_state=state, duration=duration, time_step=step, band=band, phase=phase, plant=plant
+    )
 
 
 def _observer(reader, table, coordinates, simulation, allow_unstable):
@@ -470,9 +519,10 @@ def _observer(reader, table, coordinates, simulation, allow_unstable):
     sensors = reader.strings(table["sensors"], "observer.sensors")
     unknown = [name for name in sensors if name not in coordinates]
     if unknown or not sensors or len(set(sensors)) != len(sensors):
-        raise reader.error("observer.sensors",
-                           f"expected distinct coordinates among {', '.join(coordinates)}; "
-                           f"got {list(sensors)}")
+        raise reader.error(
+            "observer.sensors",
+            f"expected distinct coordinates among {', '.join(coordinates)}; got {list(sensors)}",
+        )
     if not isinstance(table["poles"], list):
         raise reader.error("observer.poles", "expected an array of [re, im] pairs")
     poles = []
@@ -480,14 +530,22 @@ def _observer(reader, table, coordinates, simulation, allow_unstable):
         key = f"observer.poles[{index}]"
         real, imaginary = reader.numbers(entry, key, length=2)
         if real >= 0 and not allow_unstable:
-            raise reader.error(key, f"expected a negative real part (a stable observer); got "
-                                    f"[{real:g}, {imaginary:g}] (set allow_unstable = true at "
-                                    "the top of the design file to study unstable designs)")
-        poles += [complex(real, abs(imaginary)), complex(real, -abs(imaginary))] if imaginary \
+            raise reader.error(
+                key,
+                f"expected a negative real part (a stable observer); got "
+                f"[{real:g}, {imaginary:g}] (set allow_unstable = true at "
+                "the top of the design file to study unstable designs)",
+            )
+        poles += (
+            [complex(real, abs(imaginary)), complex(real, -abs(imaginary))]
+            if imaginary
             else [complex(real, 0.0)]
+        )
     if len(poles) != 2 * len(coordinates):
-        raise reader.error("observer.poles",
-                           f"expected {2 * len(coordinates)} poles (a pair counts two); got {len(poles)}")
+        raise reader.error(
+            "observer.poles",
+            f"expected {2 * len(coordinates)} poles (a pair counts two); got {len(poles)}",
+        )
     try:
         check_poles(poles, len(coordinates), len(sensors))
     except WorkbenchError as error:
@@ -507,18 +565,20 @@ def _actuators(reader, table, system):
     for name, spec in table.items():
         key = f"actuators.{name}"
         reader.table(spec, key, required=("influence",), optional=("limit",))
-        influence = reader.table(spec["influence"], f"{key}.influence",
-                                 optional=system.coordinates)
+        influence = reader.table(spec["influence"], f"{key}.influence", optional=system.coordinates)
         if not influence:
             raise reader.error(f"{key}.influence", "expected at least one coordinate")
-        columns[name] = {coordinate: reader.number(value, f"{key}.influence.{coordinate}")
-                         for coordinate, value in influence.items()}
+        columns[name] = {
+            coordinate: reader.number(value, f"{key}.influence.{coordinate}")
+            for coordinate, value in influence.items()
+        }
         if "limit" in spec:
             limits[name] = reader.number(spec["limit"], f"{key}.limit", positive=True)
     clash = sorted(set(columns) & set(system.state_names))
     if clash:
-        raise reader.error("actuators", f"actuator names must differ from the state names; "
-                                        f"got {', '.join(clash)}")
+        raise reader.error(
+            "actuators", f"actuator names must differ from the state names; got {', '.join(clash)}"
+        )
     try:
         return Actuators.from_columns(system, columns, limits)
     except ValueError as error:
@@ -526,42 +586,69 @@ def _actuators(reader, table, system):
 
 
 def _comparison(reader, table, n, actuators, simulation):
-    reader.table(table, "comparison", optional=("band", "state_weight", "control_weight",
-                                                "spin_rate_errors", "designed_modes", "sample_time"))
+    reader.table(
+        table,
+        "comparison",
+        optional=(
+            "band",
+            "state_weight",
+            "control_weight",
+            "spin_rate_errors",
+            "designed_modes",
+            "sample_time",
+        ),
+    )
     spec = ComparisonSpec()
     band = reader.number(table.get("band", spec.band), "comparison.band", positive=True)
-    state_weight = reader.number(table.get("state_weight", spec.state_weight),
-                                 "comparison.state_weight", positive=True)
-    control_weight = _scalar_or_numbers(reader, table.get("control_weight", 1.0),
-                                        "comparison.control_weight")
+    state_weight = reader.number(
+        table.get("state_weight", spec.state_weight), "comparison.state_weight", positive=True
+    )
+    control_weight = _scalar_or_numbers(
+        reader, table.get("control_weight", 1.0), "comparison.control_weight"
+    )
     if np.any(np.asarray(control_weight) <= 0):
         raise reader.error("comparison.control_weight", "expected positive values")
-    if np.ndim(control_weight) == 1 and actuators is not None and control_weight.size != actuators.p:
-        raise reader.error("comparison.control_weight",
-                           f"expected one number or {actuators.p} (one per actuator); "
-                           f"got {control_weight.size}")
-    errors = reader.numbers(table.get("spin_rate_errors", list(spec.spin_rate_errors)),
-                            "comparison.spin_rate_errors")
+    if (
+        np.ndim(control_weight) == 1
+        and actuators is not None
+        and control_weight.size != actuators.p
+    ):
+        raise reader.error(
+            "comparison.control_weight",
+            f"expected one number or {actuators.p} (one per actuator); got {control_weight.size}",
+        )
+    errors = reader.numbers(
+        table.get("spin_rate_errors", list(spec.spin_rate_errors)), "comparison.spin_rate_errors"
+    )
     if np.any(errors <= -1):
         raise reader.error("comparison.spin_rate_errors", "expected relative errors above -1")
     designed = None
     if "designed_modes" in table:
         value = table["designed_modes"]
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= n:
-            raise reader.error("comparison.designed_modes", f"expected an integer in 1..{n}; "
-                                                            f"got {value!r}")
+            raise reader.error(
+                "comparison.designed_modes", f"expected an integer in 1..{n}; got {value!r}"
+            )
         designed = value
-    sample_time = reader.number(table.get("sample_time", spec.sample_time),
-                                "comparison.sample_time", positive=True)
+    sample_time = reader.number(
+        table.get("sample_time", spec.sample_time), "comparison.sample_time", positive=True
+    )
     if simulation is not None:
         ratio = simulation.time_step / sample_time
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-            raise reader.error("comparison.sample_time",
-                               f"expected a whole fraction of simulation.time_step "
-                               f"({simulation.time_step:g} s); got {sample_time:g}")
-    return ComparisonSpec(band=band, state_weight=state_weight, control_weight=control_weight,
-                          spin_rate_errors=errors, designed_modes=designed,
-                          sample_time=sample_time)
+            raise reader.error(
+                "comparison.sample_time",
+                f"expected a whole fraction of simulation.time_step "
+                f"({simulation.time_step:g} s); got {sample_time:g}",
+            )
+    return ComparisonSpec(
+        band=band,
+        state_weight=state_weight,
+        control_weight=control_weight,
+        spin_rate_errors=errors,
+        designed_modes=designed,
+        sample_time=sample_time,
+    )
 
 
 def load_design(path, *, max_bytes=MAX_FILE_BYTES):
@@ -608,9 +695,22 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
     2
     """
     data, reader = read_toml(path, max_bytes)
-    reader.table(data, None, required=("name", "plant"),
-                 optional=("description", "calibration", "laws", "simulation", "observer",
-                           "actuators", "comparison", "allow_unstable", "limits"))
+    reader.table(
+        data,
+        None,
+        required=("name", "plant"),
+        optional=(
+            "description",
+            "calibration",
+            "laws",
+            "simulation",
+            "observer",
+            "actuators",
+            "comparison",
+            "allow_unstable",
+            "limits",
+        ),
+    )
     name = reader.string(data["name"], "name")
     description = reader.string(data.get("description", ""), "description", text=True)
     allow_unstable = reader.boolean(data.get("allow_unstable", False), "allow_unstable")
@@ -618,14 +718,21 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
     if "limits" in data:
         reader.table(data["limits"], "limits", optional=("memory_mb",))
         if "memory_mb" in data["limits"]:
-            max_memory = int(reader.number(data["limits"]["memory_mb"], "limits.memory_mb",
-                                           positive=True) * 2**20)
-    plant_table = reader.table(data["plant"], "plant", required=("model",),
-                               optional=tuple(data["plant"]) if isinstance(data["plant"], dict) else ())
+            max_memory = int(
+                reader.number(data["limits"]["memory_mb"], "limits.memory_mb", positive=True)
+                * 2**20
+            )
+    plant_table = reader.table(
+        data["plant"],
+        "plant",
+        required=("model",),
+        optional=tuple(data["plant"]) if isinstance(data["plant"], dict) else (),
+    )
     model = reader.string(plant_table["model"], "plant.model")
     if model not in _PLANT_MODELS:
-        raise reader.error("plant.model",
-                           f"unknown model {model!r} (known: {', '.join(_PLANT_MODELS)})")
+        raise reader.error(
+            "plant.model", f"unknown model {model!r} (known: {', '.join(_PLANT_MODELS)})"
+        )
     plant = _PLANT_MODELS[model](reader, plant_table)
     calibration = None
     if "calibration" in data:
@@ -634,14 +741,28 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
     n = system.n
     laws = _laws(reader, data["laws"], n) if "laws" in data else {}
     simulation = _simulation(reader, data["simulation"], n) if "simulation" in data else None
-    observer = _observer(reader, data["observer"], system.coordinates, simulation,
-                         allow_unstable) if "observer" in data \
+    observer = (
+        _observer(reader, data["observer"], system.coordinates, simulation, allow_unstable)
+        if "observer" in data
         else None
+    )
     actuators = _actuators(reader, data["actuators"], system) if "actuators" in data else None
-    comparison = _comparison(reader, data["comparison"], n, actuators,
-                                                simulation) if "comparison" in data \
+    comparison = (
+        _comparison(reader, data["comparison"], n, actuators, simulation)
+        if "comparison" in data
         else None
-    return Design(name=name, description=description, plant=plant, calibration=calibration,
-                  laws=laws, simulation=simulation, observer=observer, actuators=actuators,
-                  comparison=comparison, path=Path(path), allow_unstable=allow_unstable,
-                  max_memory=max_memory)
+    )
+    return Design(
+        name=name,
+        description=description,
+        plant=plant,
+        calibration=calibration,
+        laws=laws,
+        simulation=simulation,
+        observer=observer,
+        actuators=actuators,
+        comparison=comparison,
+        path=Path(path),
+        allow_unstable=allow_unstable,
+        max_memory=max_memory,
+    )

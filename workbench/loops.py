@@ -76,8 +76,11 @@ class ClosedLoop:
         state = self.modes.to_modal(x0) if self.plant == "modal" else x0
         if self.observer is None:
             return state
-        estimate = np.zeros(2 * self.modes.n) if estimate is None else as_vector(
-            estimate, "estimate", length=2 * self.modes.n)
+        estimate = (
+            np.zeros(2 * self.modes.n)
+            if estimate is None
+            else as_vector(estimate, "estimate", length=2 * self.modes.n)
+        )
         return np.concatenate([state, estimate])
 
     def __repr__(self):
@@ -97,8 +100,13 @@ def _modal_plant(modes, dt=None):
         "outputs": list(modes.state_names) + list(modes.system.state_names),
         "name": "plant",
     }
-    plant = control.ss(modes.A, np.eye(2 * n), np.vstack([np.eye(2 * n), modes.P]),
-                       np.zeros((4 * n, 2 * n)), **names)
+    plant = control.ss(
+        modes.A,
+        np.eye(2 * n),
+        np.vstack([np.eye(2 * n), modes.P]),
+        np.zeros((4 * n, 2 * n)),
+        **names,
+    )
     return plant if dt is None else control.c2d(plant, dt, method="zoh", **names)
 
 
@@ -167,20 +175,25 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     if plant not in PLANTS:
         raise ArgumentError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
     if observer is not None and not isinstance(observer, ObserverDesign):
-        raise ArgumentTypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
+        raise ArgumentTypeError(
+            f"observer must be an ObserverDesign; got {type(observer).__name__}"
+        )
     if observer is not None and observer.modes is not modes:
         raise ArgumentError("observer was designed for another ModalBasis than modes")
     if dt is not None:
         if observer is None or plant != "modal":
-            raise ArgumentError("dt makes a sampled-data loop: it needs an observer and plant='modal'")
+            raise ArgumentError(
+                "dt makes a sampled-data loop: it needs an observer and plant='modal'"
+            )
         if not np.isfinite(dt) or dt <= 0:
             raise ArgumentError(f"dt must be a positive sampling interval [s]; got {dt!r}")
     n, system = modes.n, modes.system
     forces = modal_force_names(n)
     suffix = "" if observer is None else "_hat"
     if law is None:
-        law_system = static_gain(np.zeros((2 * n, 2 * n)),
-                                 [f"{s}{suffix}" for s in modes.state_names], forces, "law")
+        law_system = static_gain(
+            np.zeros((2 * n, 2 * n)), [f"{s}{suffix}" for s in modes.state_names], forces, "law"
+        )
     elif isinstance(law, ModalDamping):
         law_system = law.to_system(n, suffix=suffix)
     else:
@@ -204,5 +217,6 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     interconnection = control.interconnect(
         blocks, inplist=[], outlist=outputs, outputs=outputs, name=f"{law_system.name}_loop"
     )
-    return ClosedLoop(modes=modes, law=law, plant=plant, system=interconnection,
-                      observer=observer, dt=dt)
+    return ClosedLoop(
+        modes=modes, law=law, plant=plant, system=interconnection, observer=observer, dt=dt
+    )

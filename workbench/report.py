@@ -99,17 +99,28 @@ def _progress(message):
 
 def _response_data(comparison, signal, values):
     """Tidy time, design and `signal` (``values(response)``) of every design."""
-    return pd.concat([pd.DataFrame({"time [s]": response.time, "design": name,
-                                    signal: values(response)})
-                      for name, response in comparison.responses.items()], ignore_index=True)
+    return pd.concat(
+        [
+            pd.DataFrame({"time [s]": response.time, "design": name, signal: values(response)})
+            for name, response in comparison.responses.items()
+        ],
+        ignore_index=True,
+    )
 
 
 def _phase_data(comparison, mode):
     frames = []
     for name, response in comparison.responses.items():
-        frames.append(pd.DataFrame({"time [s]": response.time, "design": name,
-                                    f"xi{mode}": response.w[2 * mode - 2],
-                                    f"eta{mode}": response.w[2 * mode - 1]}))
+        frames.append(
+            pd.DataFrame(
+                {
+                    "time [s]": response.time,
+                    "design": name,
+                    f"xi{mode}": response.w[2 * mode - 2],
+                    f"eta{mode}": response.w[2 * mode - 1],
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -118,22 +129,37 @@ def _findings(metrics, robustness):
     settled = metrics["settling time [s]"].dropna()
     sentences = []
     if len(settled):
-        sentences.append(f"Fastest into the band: {settled.idxmin()} ({settled.min():.3g} s); "
-                         f"slowest: {settled.idxmax()} ({settled.max():.3g} s).")
+        sentences.append(
+            f"Fastest into the band: {settled.idxmin()} ({settled.min():.3g} s); "
+            f"slowest: {settled.idxmax()} ({settled.max():.3g} s)."
+        )
     never = list(metrics.index[metrics["settling time [s]"].isna()])
     if never:
         sentences.append(f"Not settled within the horizon: {', '.join(never)}.")
-    sentences.append(f"Least fuel: {metrics['fuel'].idxmin()} ({metrics['fuel'].min():.3g}); "
-                     f"most: {metrics['fuel'].idxmax()} ({metrics['fuel'].max():.3g}).")
+    sentences.append(
+        f"Least fuel: {metrics['fuel'].idxmin()} ({metrics['fuel'].min():.3g}); "
+        f"most: {metrics['fuel'].idxmax()} ({metrics['fuel'].max():.3g})."
+    )
     over = metrics.index[metrics["peak force / limit"] > 1]
-    sentences.append("Over the force limits: " + (", ".join(
-        f"{name} ({metrics.loc[name, 'peak force / limit']:.3g}×)" for name in over) or "none")
-        + ".")
+    sentences.append(
+        "Over the force limits: "
+        + (
+            ", ".join(f"{name} ({metrics.loc[name, 'peak force / limit']:.3g}×)" for name in over)
+            or "none"
+        )
+        + "."
+    )
     if len(robustness):
         worst = robustness.groupby("design")["max real part"].max()
         unstable = worst[worst >= 0]
-        sentences.append("Unstable for some spin-rate error of the range: " + (", ".join(
-            f"{name} (max Re {value:+.3g})" for name, value in unstable.items()) or "none") + ".")
+        sentences.append(
+            "Unstable for some spin-rate error of the range: "
+            + (
+                ", ".join(f"{name} (max Re {value:+.3g})" for name, value in unstable.items())
+                or "none"
+            )
+            + "."
+        )
     return " ".join(sentences)
 
 
@@ -163,44 +189,62 @@ def build_report(design, progress=_progress):
     progress("modal analysis")
     system, actuators = modes.system, design.actuators
     source = f" — design file {_md_escape(design.path.name)}" if design.path else ""
-    report.text(f"{_md_escape(design.description)}{source}, "
-                f"workbench {__version__}, python-control {control.__version__}.")
+    report.text(
+        f"{_md_escape(design.description)}{source}, "
+        f"workbench {__version__}, python-control {control.__version__}."
+    )
 
     report.heading("The plant and its modes")
     residuals = modes.residuals()
-    spin = "no spin rate (a matrices plant)" if design.spin_rate is None else \
-        f"spin rate {design.spin_rate:.10g} rad/s"
-    report.text(f"{modes.n} coordinates ({_md_escape(', '.join(system.coordinates))}); {spin}. "
-                f"Modal analysis residuals: |PᵀMP − I| = "
-                f"{residuals.orthonormality:.1e}, |PᵀGP + A|/ω_max = {residuals.decoupling:.1e}.")
-    report.table("modes", modes.to_pandas(), "Natural frequencies and the dominant coordinate of "
-                 "each mode (energy shares).")
+    spin = (
+        "no spin rate (a matrices plant)"
+        if design.spin_rate is None
+        else f"spin rate {design.spin_rate:.10g} rad/s"
+    )
+    report.text(
+        f"{modes.n} coordinates ({_md_escape(', '.join(system.coordinates))}); {spin}. "
+        f"Modal analysis residuals: |PᵀMP − I| = "
+        f"{residuals.orthonormality:.1e}, |PᵀGP + A|/ω_max = {residuals.decoupling:.1e}."
+    )
+    report.table(
+        "modes",
+        modes.to_pandas(),
+        "Natural frequencies and the dominant coordinate of each mode (energy shares).",
+    )
 
     progress("comparison: designs and runs")
     comparison = compare(design, modes)
     designs = comparison.designs
-    unstable = [name for name, item in designs.items()
-                if item.is_linear and unstable_poles(item.poles).size]
+    unstable = [
+        name for name, item in designs.items() if item.is_linear and unstable_poles(item.poles).size
+    ]
     if design.allow_unstable:
-        observer_poles = [] if design.observer is None else \
-            unstable_poles(design.observer.poles)
+        observer_poles = [] if design.observer is None else unstable_poles(design.observer.poles)
         if len(unstable) or len(observer_poles):
-            parts = [f"{name} (max Re {comparison.metrics.loc[name, 'max real part']:+.3g})"
-                     for name in unstable]
+            parts = [
+                f"{name} (max Re {comparison.metrics.loc[name, 'max real part']:+.3g})"
+                for name in unstable
+            ]
             if len(observer_poles):
                 parts.append(f"the observer (poles {format_poles(observer_poles)})")
-            report.text("**Warning: unstable designs.** The design file sets `allow_unstable = "
-                        f"true`, and these are not asymptotically stable: {', '.join(parts)}. "
-                        "Their metrics describe a response that does not decay.")
+            report.text(
+                "**Warning: unstable designs.** The design file sets `allow_unstable = "
+                f"true`, and these are not asymptotically stable: {', '.join(parts)}. "
+                "Their metrics describe a response that does not decay."
+            )
 
     nominal = design.spin_rate
     system_at = lambda rate: design.system(spin_rate=rate)  # noqa: E731
     if nominal is not None:
         progress("spin-rate loci")
         campbell = spin_rate_locus(system_at, np.linspace(0.25 * nominal, 2.0 * nominal, 141))
-        report.figure("campbell", campbell_figure(campbell, nominal), campbell.to_pandas(),
-                      "Campbell diagram: the open-loop natural frequencies against the rotor "
-                      "spin rate; the dashed line is the design's spin rate.")
+        report.figure(
+            "campbell",
+            campbell_figure(campbell, nominal),
+            campbell.to_pandas(),
+            "Campbell diagram: the open-loop natural frequencies against the rotor "
+            "spin rate; the dashed line is the design's spin rate.",
+        )
 
     report.heading("The designs")
     report.text(
@@ -212,48 +256,73 @@ def build_report(design, progress=_progress):
         "control.place at the modal proportional law's poles; `pole_placement_observer` acts "
         "through a coupled observer at the modal observer's poles. Relay laws run as digital "
         "relays sampled every "
-        f"{design.comparison.sample_time:g} s.")
+        f"{design.comparison.sample_time:g} s."
+    )
     for name, table in comparison.pole_tables().items():
-        report.table(f"poles_{name}", table, f"Closed-loop poles of {name}"
-                     + (" (requested where given)." if "requested re" in table else "."))
+        report.table(
+            f"poles_{name}",
+            table,
+            f"Closed-loop poles of {name}"
+            + (" (requested where given)." if "requested re" in table else "."),
+        )
     if design.observer is not None:
         observer = designs["modal_relay_observer"].observer
-        report.table("observer_poles", observer.pole_table(),
-                     "Decoupled observer: eigenvalues of A0 requested and achieved (Sec. VII.C).")
+        report.table(
+            "observer_poles",
+            observer.pole_table(),
+            "Decoupled observer: eigenvalues of A0 requested and achieved (Sec. VII.C).",
+        )
         coupled = designs["pole_placement_observer"].observer
-        report.table("coupled_observer_poles", coupled.pole_table(),
-                     "Coupled observer: eigenvalues of A − LC requested and achieved.")
+        report.table(
+            "coupled_observer_poles",
+            coupled.pole_table(),
+            "Coupled observer: eigenvalues of A − LC requested and achieved.",
+        )
 
     report.heading("Time responses")
     for signal in ("theta2_dot", "zeta1"):
         if signal in system.state_names:
             row = system.state_names.index(signal)
-            report.figure(f"response_{signal}", comparison_response_figure(comparison, signal),
-                          _response_data(comparison, signal, lambda r, row=row: r.x[row]),
-                          f"{signal} of every design from the same initial state, modal designs "
-                          "left, coupled right (dashed: through an observer).")
+            report.figure(
+                f"response_{signal}",
+                comparison_response_figure(comparison, signal),
+                _response_data(comparison, signal, lambda r, row=row: r.x[row]),
+                f"{signal} of every design from the same initial state, modal designs "
+                "left, coupled right (dashed: through an observer).",
+            )
     first = actuators.names[0]
-    report.figure(f"force_{first}", comparison_response_figure(comparison, first),
-                  _response_data(comparison, first, lambda r: r.forces[0]),
-                  f"Force of actuator {first} for every design.")
+    report.figure(
+        f"force_{first}",
+        comparison_response_figure(comparison, first),
+        _response_data(comparison, first, lambda r: r.forces[0]),
+        f"Force of actuator {first} for every design.",
+    )
 
     report.heading("Phase planes")
     deadbands = designs["modal_relay"].law.deadbands_for(modes.n)
-    switch_points = [r.switch_points.assign(design=name) for name, r in comparison.responses.items()
-                     if r.switch_points is not None and len(r.switch_points)]
-    report.tables["switch_points"] = pd.concat(switch_points, ignore_index=True) if switch_points \
+    switch_points = [
+        r.switch_points.assign(design=name)
+        for name, r in comparison.responses.items()
+        if r.switch_points is not None and len(r.switch_points)
+    ]
+    report.tables["switch_points"] = (
+        pd.concat(switch_points, ignore_index=True)
+        if switch_points
         else pd.DataFrame(columns=["time", "mode", "level", "xi", "eta", "design"])
+    )
     if not switch_points:
         report.text("The relays never switched: every mode stayed inside its deadband.")
     for mode in (1, 3):
         if mode <= modes.n:
             deadband = float(deadbands[mode - 1])
-            report.figure(f"phase_plane_{mode}",
-                          comparison_phase_plane_figure(comparison, mode, deadband),
-                          _phase_data(comparison, mode),
-                          f"Phase plane of mode {mode} (ξ{mode}, η{mode}) for every design, the "
-                          f"relay deadband ±{deadband:g} dotted and the relay switching points "
-                          "marked (all switching points: data/switch_points.csv).")
+            report.figure(
+                f"phase_plane_{mode}",
+                comparison_phase_plane_figure(comparison, mode, deadband),
+                _phase_data(comparison, mode),
+                f"Phase plane of mode {mode} (ξ{mode}, η{mode}) for every design, the "
+                f"relay deadband ±{deadband:g} dotted and the relay switching points "
+                "marked (all switching points: data/switch_points.csv).",
+            )
 
     progress("frequency responses")
     report.heading("Frequency responses")
@@ -261,91 +330,144 @@ def build_report(design, progress=_progress):
     rigid = system.coordinates[0]
     elastic = next((q for q in system.coordinates if q.startswith("zeta")), system.coordinates[-1])
     pairs = [(f"Q_{rigid}", rigid), (f"Q_{elastic}", elastic), (first, elastic)]
-    bode = frequency_responses(system, actuators, pairs, designs=designs,
-                               frequencies=modes.frequencies)
+    bode = frequency_responses(
+        system, actuators, pairs, designs=designs, frequencies=modes.frequencies
+    )
     bode_data = bode.to_pandas()
     for source, target in pairs:
         chosen = bode_data[(bode_data["input"] == source) & (bode_data["output"] == target)]
-        closed = "" if source.startswith("Q_") else \
-            " (closed loops: a disturbance added at the actuator)"
-        report.figure(f"bode_{source}_{target}", bode_figure(bode, source, target), chosen,
-                      f"Frequency response from {source} to {target}: the open loop and every "
-                      f"linear closed loop{closed}; modal frequencies dotted.")
+        closed = (
+            ""
+            if source.startswith("Q_")
+            else " (closed loops: a disturbance added at the actuator)"
+        )
+        report.figure(
+            f"bode_{source}_{target}",
+            bode_figure(bode, source, target),
+            chosen,
+            f"Frequency response from {source} to {target}: the open loop and every "
+            f"linear closed loop{closed}; modal frequencies dotted.",
+        )
 
     progress("root loci")
     report.heading("Root loci")
     rates = np.linspace(0.0, 2.0, 81)
     ideal = damping_gain_locus(modes, rates)
     realized = damping_gain_locus(modes, rates, realization=designs["modal_proportional"])
-    report.figure("locus_damping", locus_figure([ideal, realized],
-                                                "Modal damping gain 2ζω from 0 to 2"),
-                  pd.concat([ideal.to_pandas().assign(locus=ideal.name),
-                             realized.to_pandas().assign(locus=realized.name)]),
-                  "Poles of modal proportional control as its rate 2ζω grows from 0 (the "
-                  "open-loop ±iω_r, ×) to 2 (○): ideal modal forces and forces realized through "
-                  "the actuators.")
+    report.figure(
+        "locus_damping",
+        locus_figure([ideal, realized], "Modal damping gain 2ζω from 0 to 2"),
+        pd.concat(
+            [
+                ideal.to_pandas().assign(locus=ideal.name),
+                realized.to_pandas().assign(locus=realized.name),
+            ]
+        ),
+        "Poles of modal proportional control as its rate 2ζω grows from 0 (the "
+        "open-loop ±iω_r, ×) to 2 (○): ideal modal forces and forces realized through "
+        "the actuators.",
+    )
     check = siso_damping_check(modes.frequencies[0], rates)
-    report.text(f"SISO check: for one mode the damping locus is the root locus of s/(s² + ω²); "
-                f"python-control's root_locus_map and the state-space locus agree to {check:.1e}.")
+    report.text(
+        f"SISO check: for one mode the damping locus is the root locus of s/(s² + ω²); "
+        f"python-control's root_locus_map and the state-space locus agree to {check:.1e}."
+    )
     if design.observer is not None:
-        scale = observer_gain_locus(designs["modal_relay_observer"].observer,
-                                    np.linspace(0.0, 1.0, 101))
-        report.figure("locus_observer", locus_figure(scale, "Observer gain scale κ from 0 to 1"),
-                      scale.to_pandas(), "Eigenvalues of A − κB0CA: κ = 0 the open loop (×), "
-                      "κ = 1 the designed observer (○).")
+        scale = observer_gain_locus(
+            designs["modal_relay_observer"].observer, np.linspace(0.0, 1.0, 101)
+        )
+        report.figure(
+            "locus_observer",
+            locus_figure(scale, "Observer gain scale κ from 0 to 1"),
+            scale.to_pandas(),
+            "Eigenvalues of A − κB0CA: κ = 0 the open loop (×), κ = 1 the designed observer (○).",
+        )
     if nominal is not None:
-        closed = [spin_rate_locus(system_at, np.linspace(0.5 * nominal, 1.5 * nominal, 61),
-                                  designs[name]) for name in ("modal_proportional", "lqr")]
-        report.figure("locus_spin_rate", locus_figure(closed, "Closed loops over the spin rate"),
-                      pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
-                      "Closed-loop poles of two fixed designs (designed at the nominal spin "
-                      "rate) as the plant's spin rate goes from 0.5 to 1.5 times nominal.")
+        closed = [
+            spin_rate_locus(system_at, np.linspace(0.5 * nominal, 1.5 * nominal, 61), designs[name])
+            for name in ("modal_proportional", "lqr")
+        ]
+        report.figure(
+            "locus_spin_rate",
+            locus_figure(closed, "Closed loops over the spin rate"),
+            pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
+            "Closed-loop poles of two fixed designs (designed at the nominal spin "
+            "rate) as the plant's spin rate goes from 0.5 to 1.5 times nominal.",
+        )
     report.summary["siso_root_locus_gap"] = check
-    report.summary["residuals"] = {"orthonormality": residuals.orthonormality,
-                                   "decoupling": residuals.decoupling}
+    report.summary["residuals"] = {
+        "orthonormality": residuals.orthonormality,
+        "decoupling": residuals.decoupling,
+    }
 
     report.heading("Comparison")
     table = comparison.to_pandas()
     metrics = table.drop(columns=["design time [s]"])
-    report.table("comparison", metrics, "Every design from the same initial state over "
-                 f"{design.simulation.duration:g} s; settling into the band "
-                 f"{design.comparison.band:g} on every mode's amplitude; energy ∫FᵀF dt, fuel "
-                 "∫Σ|F_j| dt; spin-rate robustness and spillover columns as in docs/comparison.md.")
+    report.table(
+        "comparison",
+        metrics,
+        "Every design from the same initial state over "
+        f"{design.simulation.duration:g} s; settling into the band "
+        f"{design.comparison.band:g} on every mode's amplitude; energy ∫FᵀF dt, fuel "
+        "∫Σ|F_j| dt; spin-rate robustness and spillover columns as in docs/comparison.md.",
+    )
     report.text(_findings(metrics, comparison.robustness))
-    report.table("realization", comparison.realization,
-                 "What the actuators make of a unit modal force Z_r on each mode (least squares): "
-                 "lost share, the realized Y_r, Z_r and what lands on other modes.")
-    report.table("robustness", comparison.robustness.pivot(
-        index="design", columns="spin rate error", values="max real part"),
+    report.table(
+        "realization",
+        comparison.realization,
+        "What the actuators make of a unit modal force Z_r on each mode (least squares): "
+        "lost share, the realized Y_r, Z_r and what lands on other modes.",
+    )
+    report.table(
+        "robustness",
+        comparison.robustness.pivot(
+            index="design", columns="spin rate error", values="max real part"
+        ),
         "Largest real part of the closed-loop poles when the plant's spin rate is "
-        "Ω₀(1 + δ), the designs fixed at Ω₀.")
+        "Ω₀(1 + δ), the designs fixed at Ω₀.",
+    )
     if len(comparison.reduced):
-        report.table("spillover", comparison.reduced.set_index("design"),
-                     "Designs on the lowest modes closed around the full plant: through the modal "
-                     "filter and through a reduced observer of the velocity sensors.")
+        report.table(
+            "spillover",
+            comparison.reduced.set_index("design"),
+            "Designs on the lowest modes closed around the full plant: through the modal "
+            "filter and through a reduced observer of the velocity sensors.",
+        )
 
     progress("design cost")
     report.heading("Design cost")
     cost = design_cost_table()
-    report.table("design_cost", cost, "Seconds to design on synthetic plants with one actuator "
-                 "per coordinate (this run; timings vary from run to run). "
-                 "benchmarks/design_cost.py measures up to n = 500 with control.place too.")
+    report.table(
+        "design_cost",
+        cost,
+        "Seconds to design on synthetic plants with one actuator "
+        "per coordinate (this run; timings vary from run to run). "
+        "benchmarks/design_cost.py measures up to n = 500 with control.place too.",
+    )
     report.timings["design_cost"] = cost.to_dict(orient="records")
     report.timings["design time [s]"] = table["design time [s]"].to_dict()
 
     report.heading("The paper's misprints found on the way")
-    report.table("misprints", pd.DataFrame(MISPRINTS, columns=["where", "as printed",
-                                                               "as implemented", "checked by"]),
-                 "Misprints and garbled equations of the 1979 print.")
+    report.table(
+        "misprints",
+        pd.DataFrame(MISPRINTS, columns=["where", "as printed", "as implemented", "checked by"]),
+        "Misprints and garbled equations of the 1979 print.",
+    )
 
-    report.summary.update({
-        "design": design.name,
-        "spin_rate": design.spin_rate,
-        "frequencies": modes.frequencies.tolist(),
-        "designs": {name: {**{key: _plain(value) for key, value in row.items()},
-                           "settled": bool(np.isfinite(row["settling time [s]"]))}
-                    for name, row in metrics.iterrows()},
-    })
+    report.summary.update(
+        {
+            "design": design.name,
+            "spin_rate": design.spin_rate,
+            "frequencies": modes.frequencies.tolist(),
+            "designs": {
+                name: {
+                    **{key: _plain(value) for key, value in row.items()},
+                    "settled": bool(np.isfinite(row["settling time [s]"])),
+                }
+                for name, row in metrics.iterrows()
+            },
+        }
+    )
     report.timings["report [s]"] = time.perf_counter() - started
     return report
 
@@ -402,24 +524,33 @@ def _render(report, pngs):
             label = f"Table {numbers['table']}: {caption} (data/{name}.csv)"
             frame = report.tables[name]
             md += [f"*{label}*", "", frame.to_markdown(floatfmt=".5g"), ""]
-            body.append(f"<figure><figcaption>{html.escape(label)}</figcaption>"
-                        f"{frame.to_html(float_format=lambda v: f'{v:.5g}', border=0)}</figure>")
+            body.append(
+                f"<figure><figcaption>{html.escape(label)}</figcaption>"
+                f"{frame.to_html(float_format=lambda v: f'{v:.5g}', border=0)}</figure>"
+            )
         else:
             _, name, caption = block
             numbers["figure"] += 1
             label = f"Figure {numbers['figure']}: {caption} (data/figure_{name}.csv)"
             md += [f"![{caption}](figures/{name}.png)", "", f"*{label}*", ""]
             encoded = base64.b64encode(pngs[name]).decode("ascii")
-            body.append(f"<figure><img alt=\"{html.escape(caption)}\" "
-                        f"src=\"data:image/png;base64,{encoded}\"><figcaption>"
-                        f"{html.escape(label)}</figcaption></figure>")
-    style = ("body{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}"
-             "table{border-collapse:collapse;font-size:0.85em}td,th{padding:2px 8px;"
-             "border-bottom:1px solid #ddd;text-align:right}img{max-width:100%}"
-             "figcaption{font-style:italic;margin:0.3em 0}")
-    page = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<title>{html.escape(report.title)}</title><style>{style}</style></head><body>\n"
-            + "\n".join(body) + "\n</body></html>\n")
+            body.append(
+                f'<figure><img alt="{html.escape(caption)}" '
+                f'src="data:image/png;base64,{encoded}"><figcaption>'
+                f"{html.escape(label)}</figcaption></figure>"
+            )
+    style = (
+        "body{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}"
+        "table{border-collapse:collapse;font-size:0.85em}td,th{padding:2px 8px;"
+        "border-bottom:1px solid #ddd;text-align:right}img{max-width:100%}"
+        "figcaption{font-style:italic;margin:0.3em 0}"
+    )
+    page = (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{html.escape(report.title)}</title><style>{style}</style></head><body>\n"
+        + "\n".join(body)
+        + "\n</body></html>\n"
+    )
     return "\n".join(md), page
 
 
@@ -438,8 +569,9 @@ def _write_folder(report, folder, progress):
     (folder / "report.md").write_text(markdown, encoding="utf-8")
     (folder / "report.html").write_text(page, encoding="utf-8")
     summary = {"workbench_report": __version__, **report.summary, "timings": report.timings}
-    (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=_plain),
-                                         encoding="utf-8")
+    (folder / "summary.json").write_text(
+        json.dumps(summary, indent=2, default=_plain), encoding="utf-8"
+    )
 
 
 def write_report(design, out, progress=_progress, *, force=False):

@@ -84,18 +84,27 @@ class Response:
 def check_design(design):
     """Refuse a design that lacks what the comparison needs (one line naming it)."""
     if not isinstance(design, Design):
-        raise ArgumentTypeError(f"design must be a Design (load_design); got {type(design).__name__}")
-    missing = [f"{article} [{table}] table"
-               for article, table, value in (("an", "actuators", design.actuators),
-                                             ("a", "simulation", design.simulation),
-                                             ("a", "comparison", design.comparison))
-               if value is None]
+        raise ArgumentTypeError(
+            f"design must be a Design (load_design); got {type(design).__name__}"
+        )
+    missing = [
+        f"{article} [{table}] table"
+        for article, table, value in (
+            ("an", "actuators", design.actuators),
+            ("a", "simulation", design.simulation),
+            ("a", "comparison", design.comparison),
+        )
+        if value is None
+    ]
     laws = {spec.kind for spec in design.laws.values()}
-    missing += [f"a {kind} law in [laws]" for kind in ("modal_damping", "relay")
-                if kind not in laws]
+    missing += [
+        f"a {kind} law in [laws]" for kind in ("modal_damping", "relay") if kind not in laws
+    ]
     if missing:
-        raise DesignFileError(f"{design.path}: the comparison needs {', '.join(missing)}; the "
-                              "design has none (docs/designs.md, [comparison])")
+        raise DesignFileError(
+            f"{design.path}: the comparison needs {', '.join(missing)}; the "
+            "design has none (docs/designs.md, [comparison])"
+        )
 
 
 def _law(design, kind, modes):
@@ -139,26 +148,35 @@ def comparison_designs(design, modes=None):
         start = time.perf_counter()
         observer = design.design_observer(modes)
         observer_time = time.perf_counter() - start
-        designs["modal_proportional_observer"] = realize(modes, actuators, proportional,
-                                                         observer=observer)
+        designs["modal_proportional_observer"] = realize(
+            modes, actuators, proportional, observer=observer
+        )
         designs["modal_relay_observer"] = realize(modes, actuators, relay, observer=observer)
     with design.keyed("comparison.state_weight, comparison.control_weight"):
         designs["lqr"] = design_lqr(system, actuators, spec.state_weight, spec.control_weight)
     with design.keyed(f"{proportional_key} (pole_placement at its poles)"):
-        placement = design_pole_placement(system, actuators, proportional.poles(modes.frequencies),
-                                          allow_unstable=unstable)
+        placement = design_pole_placement(
+            system, actuators, proportional.poles(modes.frequencies), allow_unstable=unstable
+        )
     designs["pole_placement"] = placement
     if observer is not None:
         with design.keyed("observer.poles (coupled observer)"):
-            coupled_observer = design_coupled_observer(system, actuators, design.observer.sensors,
-                                                       design.observer.poles,
-                                                       allow_unstable=unstable)
+            coupled_observer = design_coupled_observer(
+                system,
+                actuators,
+                design.observer.sensors,
+                design.observer.poles,
+                allow_unstable=unstable,
+            )
         designs["pole_placement_observer"] = ObserverBasedDesign(placement, coupled_observer)
     for name, item in designs.items():
         if item.is_linear:
             with design.keyed(name):
-                check_stable(np.linalg.eigvals(item.closed_loop_matrix_on(system)),
-                             "closed-loop poles", unstable)
+                check_stable(
+                    np.linalg.eigvals(item.closed_loop_matrix_on(system)),
+                    "closed-loop poles",
+                    unstable,
+                )
     times = {}
     for name, item in designs.items():
         seconds = item.design_time
@@ -184,8 +202,9 @@ def _output_run(loop, state0, timepts):
             for k in range(1, timepts.size):
                 states[:, k] = transition @ states[:, k - 1]
         except FloatingPointError:
-            raise NumericalError("the response overflows within the horizon "
-                                 "(an unstable design)") from None
+            raise NumericalError(
+                "the response overflows within the horizon (an unstable design)"
+            ) from None
     return states, np.asarray(loop.C) @ states
 
 
@@ -199,11 +218,18 @@ def _respond(name, item, modes, x0, timepts, spec, band):
         loop = item.closed_loop
         state0 = _initial_loop_state(loop, x0)
         states, outputs = _output_run(loop, state0, timepts)
-        x, forces = outputs[: 2 * n], outputs[2 * n:]
+        x, forces = outputs[: 2 * n], outputs[2 * n :]
         c = np.asarray(loop.C)
-        run = linear_run(np.asarray(loop.A), state0, to_modal @ c[: 2 * n], c[2 * n:],
-                         duration, band, what="its run")
-        seen = states[2 * n: 4 * n] if item.uses_observer and law is not None else None
+        run = linear_run(
+            np.asarray(loop.A),
+            state0,
+            to_modal @ c[: 2 * n],
+            c[2 * n :],
+            duration,
+            band,
+            what="its run",
+        )
+        seen = states[2 * n : 4 * n] if item.uses_observer and law is not None else None
         fine = None
     else:
         sample_time = spec.sample_time
@@ -212,8 +238,16 @@ def _respond(name, item, modes, x0, timepts, spec, band):
         fine_x, fine_forces, fine_seen = item.sampled_response(x0, sample_time, steps)
         system = modes.system
         a, _ = system.state_matrices("Q")
-        run = held_run(a, item.actuators.input_matrix(system), fine_x, fine_forces, to_modal,
-                       sample_time, band, what="its run at comparison.sample_time")
+        run = held_run(
+            a,
+            item.actuators.input_matrix(system),
+            fine_x,
+            fine_forces,
+            to_modal,
+            sample_time,
+            band,
+            what="its run at comparison.sample_time",
+        )
         x, forces, seen = fine_x[:, ::every], fine_forces[:, ::every], fine_seen[:, ::every]
         fine = {"seen": fine_seen, "dt": sample_time}
     w = to_modal @ x
@@ -227,14 +261,24 @@ def _respond(name, item, modes, x0, timepts, spec, band):
         switches = int(modes_changed.size)
         after = steps_changed + 1
         fine_w = to_modal @ fine_x[:, after]
-        points = pd.DataFrame({
-            "time": after * fine["dt"], "mode": modes_changed + 1,
-            "level": levels[modes_changed, after],
-            "xi": fine_w[2 * modes_changed, np.arange(after.size)],
-            "eta": fine_w[2 * modes_changed + 1, np.arange(after.size)],
-        }).sort_values(["time", "mode"], ignore_index=True)
-    response = Response(time=timepts, x=x, w=w, forces=forces, switches=switches,
-                        intended=intended, switch_points=points)
+        points = pd.DataFrame(
+            {
+                "time": after * fine["dt"],
+                "mode": modes_changed + 1,
+                "level": levels[modes_changed, after],
+                "xi": fine_w[2 * modes_changed, np.arange(after.size)],
+                "eta": fine_w[2 * modes_changed + 1, np.arange(after.size)],
+            }
+        ).sort_values(["time", "mode"], ignore_index=True)
+    response = Response(
+        time=timepts,
+        x=x,
+        w=w,
+        forces=forces,
+        switches=switches,
+        intended=intended,
+        switch_points=points,
+    )
     return response, run, fine
 
 
@@ -284,15 +328,23 @@ def check_size(design, modes, count):
     simulation, spec = design.simulation, design.comparison
     n, p = modes.n, design.actuators.p
     points = simulation.duration / simulation.time_step + 1
-    check_memory(points * count, 4 * n + p, design.max_memory,
-                 f"{design.path}: simulation.duration {simulation.duration:g} s at "
-                 f"simulation.time_step {simulation.time_step:g} s for {count} designs",
-                 "[limits] memory_mb")
+    check_memory(
+        points * count,
+        4 * n + p,
+        design.max_memory,
+        f"{design.path}: simulation.duration {simulation.duration:g} s at "
+        f"simulation.time_step {simulation.time_step:g} s for {count} designs",
+        "[limits] memory_mb",
+    )
     fine = simulation.duration / spec.sample_time + 1
-    check_memory(fine, 10 * n + p, design.max_memory,
-                 f"{design.path}: simulation.duration {simulation.duration:g} s at "
-                 f"comparison.sample_time {spec.sample_time:g} s (the relays' samples)",
-                 "[limits] memory_mb")
+    check_memory(
+        fine,
+        10 * n + p,
+        design.max_memory,
+        f"{design.path}: simulation.duration {simulation.duration:g} s at "
+        f"comparison.sample_time {spec.sample_time:g} s (the relays' samples)",
+        "[limits] memory_mb",
+    )
     samples = simulation.duration / spec.sample_time
     substeps = max(1, math.ceil(spec.sample_time * modes.frequencies.max() / RESOLUTION))
     if samples * substeps > MAX_STEPS:
@@ -301,7 +353,8 @@ def check_size(design, modes, count):
             f"comparison.sample_time {spec.sample_time:g} s: the relays' {samples:.3g} samples, "
             f"each searched in {substeps:.3g} steps for the fastest mode "
             f"({modes.frequencies.max():.3g} rad/s), make {samples * substeps:.3g} internal "
-            f"steps; the limit is {MAX_STEPS:.3g} (shorten the duration)")
+            f"steps; the limit is {MAX_STEPS:.3g} (shorten the duration)"
+        )
 
 
 def _max_real(loop):
@@ -317,17 +370,23 @@ def _reduced_gains(modes, actuators, designed, spec, proportional):
     """
     a_r = modes.A[: 2 * designed, : 2 * designed]
     b_r = actuators.modal_influence(modes)[: 2 * designed]
-    r_weight = weight_matrix(spec.control_weight, "control_weight", np.eye(actuators.p),
-                       semidefinite=False)
+    r_weight = weight_matrix(
+        spec.control_weight, "control_weight", np.eye(actuators.p), semidefinite=False
+    )
     lqr_gain, _, _ = control.lqr(a_r, b_r, spec.state_weight * np.eye(2 * designed), r_weight)
     realized = realize(modes, actuators, proportional, designed_modes=designed)
     reduced = slice(0, 2 * designed)
     poles = proportional.poles(modes.frequencies)[reduced]
-    return a_r, b_r, {
-        "modal_proportional": -realized.allocation[:, reduced] @ realized.modal_gain[reduced, reduced],
-        "lqr": np.asarray(lqr_gain),
-        "pole_placement": place(a_r, b_r, poles),
-    }
+    return (
+        a_r,
+        b_r,
+        {
+            "modal_proportional": -realized.allocation[:, reduced]
+            @ realized.modal_gain[reduced, reduced],
+            "lqr": np.asarray(lqr_gain),
+            "pole_placement": place(a_r, b_r, poles),
+        },
+    )
 
 
 def _reduced_study(design, modes, actuators, spec):
@@ -355,15 +414,23 @@ def _reduced_study(design, modes, actuators, spec):
     rows = []
     for name, gain in gains.items():
         filtered = np.linalg.eigvals(a - b @ gain @ p_r.T @ system.M)
-        row = {"design": name, "designed modes": r,
-               "max Re, designed modes": float(np.linalg.eigvals(a_r - b_r @ gain).real.max()),
-               "max Re, reduced design": float(filtered.real.max()),
-               "max Re, reduced design + reduced observer": np.nan}
+        row = {
+            "design": name,
+            "designed modes": r,
+            "max Re, designed modes": float(np.linalg.eigvals(a_r - b_r @ gain).real.max()),
+            "max Re, reduced design": float(filtered.real.max()),
+            "max Re, reduced design + reduced observer": np.nan,
+        }
         if observer_gain is not None:
-            loop = np.block([[a, -b @ gain],
-                             [observer_gain @ c_y, a_r - b_r @ gain - observer_gain @ c_y @ p_r]])
+            loop = np.block(
+                [
+                    [a, -b @ gain],
+                    [observer_gain @ c_y, a_r - b_r @ gain - observer_gain @ c_y @ p_r],
+                ]
+            )
             row["max Re, reduced design + reduced observer"] = float(
-                np.linalg.eigvals(loop).real.max())
+                np.linalg.eigvals(loop).real.max()
+            )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -405,8 +472,9 @@ class Comparison:
         """All of it in one tidy table, one row per design."""
         table = self.metrics.copy()
         if not self.robustness.empty:
-            wide = self.robustness.pivot(index="design", columns="spin rate error",
-                                         values="max real part")
+            wide = self.robustness.pivot(
+                index="design", columns="spin rate error", values="max real part"
+            )
             wide.columns = [f"max Re, spin rate error {delta:+g}" for delta in wide.columns]
             table = table.join(wide)
         if not self.reduced.empty:
@@ -446,17 +514,19 @@ def compare(design, modes=None):
             response, run, fine = _respond(name, item, modes, x0, timepts, spec, spec.band)
         responses[name] = response
         residual, spillover = _realization(item, modes, fine)
-        rows.append({
-            "design": name,
-            "kind": "modal" if name.startswith("modal") else "coupled",
-            "law": "linear" if item.is_linear else "relay",
-            "observer": item.uses_observer,
-            "design time [s]": times[name],
-            **_metrics(response, run, actuators),
-            "max real part": _max_real(item.closed_loop) if item.is_linear else np.nan,
-            "realization residual": residual,
-            "spillover": spillover,
-        })
+        rows.append(
+            {
+                "design": name,
+                "kind": "modal" if name.startswith("modal") else "coupled",
+                "law": "linear" if item.is_linear else "relay",
+                "observer": item.uses_observer,
+                "design time [s]": times[name],
+                **_metrics(response, run, actuators),
+                "max real part": _max_real(item.closed_loop) if item.is_linear else np.nan,
+                "realization residual": residual,
+                "spillover": spillover,
+            }
+        )
     metrics = pd.DataFrame(rows).set_index("design")
 
     robustness = []
@@ -467,15 +537,30 @@ def compare(design, modes=None):
             for name, item in designs.items():
                 if item.is_linear:
                     poles = np.linalg.eigvals(item.closed_loop_matrix_on(perturbed))
-                    robustness.append({"design": name, "spin rate error": float(delta),
-                                       "max real part": float(poles.real.max())})
+                    robustness.append(
+                        {
+                            "design": name,
+                            "spin rate error": float(delta),
+                            "max real part": float(poles.real.max()),
+                        }
+                    )
     robustness = pd.DataFrame(robustness, columns=["design", "spin rate error", "max real part"])
 
-    columns = ["design", "designed modes", "max Re, designed modes", "max Re, reduced design",
-               "max Re, reduced design + reduced observer"]
+    columns = [
+        "design",
+        "designed modes",
+        "max Re, designed modes",
+        "max Re, reduced design",
+        "max Re, reduced design + reduced observer",
+    ]
     reduced = pd.DataFrame(columns=columns)
     if spec.designed_modes is not None and spec.designed_modes < modes.n:
         reduced = _reduced_study(design, modes, actuators, spec)
-    return Comparison(designs=designs, responses=responses, metrics=metrics,
-                      robustness=robustness, reduced=reduced,
-                      realization=realization_table(modes, actuators))
+    return Comparison(
+        designs=designs,
+        responses=responses,
+        metrics=metrics,
+        robustness=robustness,
+        reduced=reduced,
+        realization=realization_table(modes, actuators),
+    )

@@ -63,6 +63,13 @@ def design_cost_table(orders=(8, 50, 100)):
         actuators = Actuators([f"u{i}" for i in range(n)], np.eye(n))
         gains, observer, _, _, _ = time_modal_route(system, actuators)
         lqr = time_lqr(system, actuators)
-        rows.append({"n": n, "modal analysis + gains [s]": gains, "modal observer [s]": observer,
-                     "control.lqr [s]": lqr, "lqr / modal gains": lqr / gains})
+        rows.append(
+            {
+                "n": n,
+                "modal analysis + gains [s]": gains,
+                "modal observer [s]": observer,
+                "control.lqr [s]": lqr,
+                "lqr / modal gains": lqr / gains,
+            }
+        )
     return pd.DataFrame(rows)

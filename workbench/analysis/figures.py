@@ -10,7 +10,13 @@ from matplotlib.figure import Figure
 
 from ..errors import ArgumentError
 
-__all__ = ["draw_deadband", "observer_figure", "phase_plane_figure", "response_figure", "signal_label"]
+__all__ = [
+    "draw_deadband",
+    "observer_figure",
+    "phase_plane_figure",
+    "response_figure",
+    "signal_label",
+]
 
 _STYLES = {"uncontrolled": "--"}
 
@@ -46,8 +52,9 @@ def draw_deadband(axes, deadband, reach, style):
             axes.axhline(edge, color="gray", linestyle=style, linewidth=1.0)
         axes.plot([], [], color="gray", linestyle=style, label=f"deadband ±{deadband:.3g}")
     else:
-        axes.plot([], [], color="gray", linestyle=style,
-                  label=f"deadband ±{deadband:.3g} (off the plot)")
+        axes.plot(
+            [], [], color="gray", linestyle=style, label=f"deadband ±{deadband:.3g} (off the plot)"
+        )
 
 
 def response_figure(results, signal, *, title=None):
@@ -96,14 +103,18 @@ def observer_figure(result, signal, *, title=None):
     signal : str
     """
     if result.estimate is None:
-        raise ArgumentError("the result has no observer estimate (simulate a loop with an observer)")
+        raise ArgumentError(
+            "the result has no observer estimate (simulate a loop with an observer)"
+        )
     figure = Figure(figsize=(7.0, 3.6), layout="constrained")
     axes = figure.subplots()
     axes.plot(result.time, result.signal(signal), "-", linewidth=1.2, label="plant")
     axes.plot(result.time, result.signal(f"{signal}_hat"), "--", linewidth=1.2, label="observer")
     axes.set_xlabel("time [s]")
     axes.set_ylabel(signal_label(signal))
-    axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: {result.law} through the observer")
+    axes.set_title(
+        title or f"{signal_label(signal).split(' [')[0]}: {result.law} through the observer"
+    )
     axes.grid(True, alpha=0.3)
     axes.legend(loc="upper right")
     return figure
@@ -146,8 +157,13 @@ def phase_plane_figure(result, mode, *, title=None):
     slides = result.sliding[result.sliding["mode"] == mode]
     for number, (_, slide) in enumerate(slides.iterrows()):
         inside = (result.time >= slide["start"]) & (result.time <= slide["stop"])
-        axes.plot(xi[inside], eta[inside], color="C3", linewidth=3.0,
-                  label="sliding" if number == 0 else None)
+        axes.plot(
+            xi[inside],
+            eta[inside],
+            color="C3",
+            linewidth=3.0,
+            label="sliding" if number == 0 else None,
+        )
     axes.set_xlabel(f"ξ{mode} [energy norm]")
     axes.set_ylabel(f"η{mode} [energy norm]")
     axes.set_title(title or f"Phase plane of mode {mode}: ξ{mode}-η{mode}")

@@ -5,8 +5,8 @@ interconnected systems: the actuated plant (from actuators and from
 disturbance generalized forces ``Q_<q>``) and each linear design's closed
 loop (`closed_loop_on(system, disturbances=..., input_disturbances=...)`:
 from the ``Q_<q>`` and from disturbances ``d_<actuator>`` added at the
-actuators), from chosen inputs to chosen outputs. `bode_figure` plots the result with the modal frequencies
-marked.
+actuators), from chosen inputs to chosen outputs. `bode_figure` plots the
+result with the modal frequencies marked.
 """
 
 from dataclasses import dataclass
@@ -46,10 +46,18 @@ class FrequencyResult:
         """Tidy: omega, system, input, output, magnitude, phase [deg]."""
         frames = []
         for (name, source, target), values in self.responses.items():
-            frames.append(pd.DataFrame({
-                "omega [rad/s]": self.omega, "system": name, "input": source, "output": target,
-                "magnitude": np.abs(values), "phase [deg]": np.degrees(np.unwrap(np.angle(values))),
-            }))
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "omega [rad/s]": self.omega,
+                        "system": name,
+                        "input": source,
+                        "output": target,
+                        "magnitude": np.abs(values),
+                        "phase [deg]": np.degrees(np.unwrap(np.angle(values))),
+                    }
+                )
+            )
         return pd.concat(frames, ignore_index=True)
 
 
@@ -95,15 +103,19 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
     else:
         omega = as_real_array(omega, "omega", ndim=1)
         if omega.size == 0 or (omega <= 0).any():
-            raise ArgumentError(f"omega must be positive frequencies [rad/s]; got {omega.size} "
-                             f"value(s), smallest {omega.min() if omega.size else None}")
+            raise ArgumentError(
+                f"omega must be positive frequencies [rad/s]; got {omega.size} "
+                f"value(s), smallest {omega.min() if omega.size else None}"
+            )
     pairs = [tuple(pair) for pair in pairs]
     known_inputs = [*actuators.names, *system.force_names]
     for source, target in pairs:
         if source not in known_inputs or target not in system.state_names:
-            raise ArgumentError(f"pairs: unknown input/output pair ({source!r}, {target!r}); "
-                             f"inputs: {', '.join(known_inputs)}; outputs: "
-                             f"{', '.join(system.state_names)}")
+            raise ArgumentError(
+                f"pairs: unknown input/output pair ({source!r}, {target!r}); "
+                f"inputs: {', '.join(known_inputs)}; outputs: "
+                f"{', '.join(system.state_names)}"
+            )
     disturbances = sorted({source[2:] for source, _ in pairs if source.startswith("Q_")})
     open_loop = actuators.to_statespace(system, name="open_loop", disturbances=disturbances)
     responses = {("open loop", s, t): _response(open_loop, s, t, omega) for s, t in pairs}
@@ -112,11 +124,13 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
     for name, design in items:
         if not design.is_linear:
             continue
-        loop = design.closed_loop_on(system, disturbances=disturbances,
-                                     input_disturbances=at_actuators)
+        loop = design.closed_loop_on(
+            system, disturbances=disturbances, input_disturbances=at_actuators
+        )
         for source, target in pairs:
             # from an actuator, in closed loop: a disturbance added at that actuator
             closed_source = source if source.startswith("Q_") else f"d_{source}"
             responses[(name, source, target)] = _response(loop, closed_source, target, omega)
-    return FrequencyResult(omega=read_only(omega), responses=responses,
-                           modal_frequencies=read_only(frequencies))
+    return FrequencyResult(
+        omega=read_only(omega), responses=responses, modal_frequencies=read_only(frequencies)
+    )

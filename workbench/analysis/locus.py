@@ -72,12 +72,14 @@ class LocusResult:
     def to_pandas(self):
         """Tidy: one row per parameter value and branch (re, im)."""
         count, k = self.branches.shape
-        return pd.DataFrame({
-            self.parameter: np.repeat(self.values, k),
-            "branch": np.tile(np.arange(1, k + 1), count),
-            "re": self.branches.real.ravel(),
-            "im": self.branches.imag.ravel(),
-        })
+        return pd.DataFrame(
+            {
+                self.parameter: np.repeat(self.values, k),
+                "branch": np.tile(np.arange(1, k + 1), count),
+                "re": self.branches.real.ravel(),
+                "im": self.branches.imag.ravel(),
+            }
+        )
 
 
 def _track(previous, current):
@@ -109,7 +111,9 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     """
     values = np.asarray(values, dtype=float)
     if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
-        raise ArgumentError(f"values must be a 1-D array of finite numbers; got shape {values.shape}")
+        raise ArgumentError(
+            f"values must be a 1-D array of finite numbers; got shape {values.shape}"
+        )
     if values.size > 1 and not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
         raise ArgumentError("values must be strictly monotonic")
     first = np.linalg.eigvals(matrix(values[0]))
@@ -118,31 +122,41 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     spread = max(np.ptp(first.real) + np.ptp(first.imag), 1e-12)
     # the last accepted point (p, eigenvalues) and the one before, for the predictor
     previous, before = (values[0], first), None
-    for low, high in zip(values[:-1], values[1:]):
+    for low, high in zip(values[:-1], values[1:], strict=False):
         steps = 1
         while True:  # subdivide until every branch moves by a small amount
             last, earlier, ok = previous, before, True
             for fraction in np.linspace(0, 1, steps + 1)[1:]:
                 value = low + fraction * (high - low)
-                predicted = last[1] if earlier is None else last[1] + (last[1] - earlier[1]) * (
-                    (value - last[0]) / (last[0] - earlier[0]))
+                predicted = (
+                    last[1]
+                    if earlier is None
+                    else last[1]
+                    + (last[1] - earlier[1]) * ((value - last[0]) / (last[0] - earlier[0]))
+                )
                 nxt = _track(predicted, np.linalg.eigvals(matrix(value)))
                 if np.abs(nxt - last[1]).max() > 0.1 * spread:
                     if steps < 2**refine:
                         ok = False
                         break
-                    warnings.warn(f"parameter_locus: a branch jumps by "
-                                  f"{np.abs(nxt - last[1]).max():.3g} near {value:g} even "
-                                  f"after {refine} halvings; use a finer grid there",
-                                  stacklevel=2)
+                    warnings.warn(
+                        f"parameter_locus: a branch jumps by "
+                        f"{np.abs(nxt - last[1]).max():.3g} near {value:g} even "
+                        f"after {refine} halvings; use a finer grid there",
+                        stacklevel=2,
+                    )
                 last, earlier = (value, nxt), last
             if ok:
                 break
             steps *= 2
         previous, before = last, earlier
         branches.append(last[1])
-    return LocusResult(parameter=parameter, values=read_only(values),
-                       branches=read_only(np.array(branches)), name=name)
+    return LocusResult(
+        parameter=parameter,
+        values=read_only(values),
+        branches=read_only(np.array(branches)),
+        name=name,
+    )
 
 
 def damping_gain_locus(modes, rates, *, realization=None):
@@ -162,8 +176,12 @@ def damping_gain_locus(modes, rates, *, realization=None):
     projector = np.eye(2 * n) if realization is None else np.asarray(realization.projector)
     a = modes.A
     name = "modal damping" + ("" if realization is None else " through the actuators")
-    return parameter_locus(lambda c: a + projector @ ModalDamping(c).gain(n), rates,
-                           parameter="rate 2ζω [1/s]", name=name)
+    return parameter_locus(
+        lambda c: a + projector @ ModalDamping(c).gain(n),
+        rates,
+        parameter="rate 2ζω [1/s]",
+        name=name,
+    )
 
 
 def observer_gain_locus(observer, scales):
@@ -172,10 +190,13 @@ def observer_gain_locus(observer, scales):
     ``kappa = 0`` is the open loop, ``kappa = 1`` the designed ``A_0`` (Eq. 27a).
     """
     if not isinstance(observer, ObserverDesign):
-        raise ArgumentTypeError(f"observer must be an ObserverDesign; got {type(observer).__name__}")
+        raise ArgumentTypeError(
+            f"observer must be an ObserverDesign; got {type(observer).__name__}"
+        )
     a, gain = observer.modes.A, observer.B0 @ observer.C @ observer.modes.A
-    return parameter_locus(lambda kappa: a - kappa * gain, scales,
-                           parameter="observer gain scale κ", name="observer")
+    return parameter_locus(
+        lambda kappa: a - kappa * gain, scales, parameter="observer gain scale κ", name="observer"
+    )
 
 
 def spin_rate_locus(system_at, spin_rates, design=None):
@@ -194,10 +215,18 @@ def spin_rate_locus(system_at, spin_rates, design=None):
         ``+- i w_r(Omega)`` are the Campbell diagram.
     """
     if design is None:
-        return parameter_locus(lambda rate: system_at(rate).state_matrices("Q")[0], spin_rates,
-                               parameter="spin rate [rad/s]", name="open loop")
-    return parameter_locus(lambda rate: design.closed_loop_matrix_on(system_at(rate)),
-                           spin_rates, parameter="spin rate [rad/s]", name=design.name)
+        return parameter_locus(
+            lambda rate: system_at(rate).state_matrices("Q")[0],
+            spin_rates,
+            parameter="spin rate [rad/s]",
+            name="open loop",
+        )
+    return parameter_locus(
+        lambda rate: design.closed_loop_matrix_on(system_at(rate)),
+        spin_rates,
+        parameter="spin rate [rad/s]",
+        name=design.name,
+    )
 
 
 def siso_damping_check(frequency, rates):
@@ -211,6 +240,8 @@ def siso_damping_check(frequency, rates):
     rates = np.asarray(rates, dtype=float)
     reference = control.root_locus_map(control.tf([1.0, 0.0], [1.0, 0.0, frequency**2]), rates)
     locus = parameter_locus(lambda c: np.array([[0.0, frequency], [-frequency, -c]]), rates)
-    gaps = [np.abs(np.sort_complex(a) - np.sort_complex(b)).max()
-            for a, b in zip(locus.branches, reference.loci)]
+    gaps = [
+        np.abs(np.sort_complex(a) - np.sort_complex(b)).max()
+        for a, b in zip(locus.branches, reference.loci, strict=False)
+    ]
     return float(max(gaps))

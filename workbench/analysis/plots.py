@@ -47,7 +47,7 @@ def comparison_response_figure(comparison, signal):
             values = response.forces[actuator_names.index(signal)]
         else:
             kind, index = ("xi", 0) if signal.startswith("xi") else ("eta", 1)
-            values = response.w[2 * (int(signal[len(kind):]) - 1) + index]
+            values = response.w[2 * (int(signal[len(kind) :]) - 1) + index]
         axes = left if name.startswith("modal") else right
         axes.plot(response.time, values, _style(name), linewidth=1.0, label=name)
     label = signal_label(signal) if signal not in actuator_names else f"{signal} [force units]"
@@ -71,13 +71,21 @@ def comparison_phase_plane_figure(comparison, mode, deadband=None):
         points = response.switch_points
         if points is not None and len(points):
             chosen = points[points["mode"] == mode]
-            axes.plot(chosen["xi"], chosen["eta"], ".", color=f"C{number}", markersize=4,
-                      label=f"{name}: switches ({len(chosen)})")
+            axes.plot(
+                chosen["xi"],
+                chosen["eta"],
+                ".",
+                color=f"C{number}",
+                markersize=4,
+                label=f"{name}: switches ({len(chosen)})",
+            )
     first = next(iter(comparison.responses.values()))
     axes.plot(first.w[2 * mode - 2, :1], first.w[2 * mode - 1, :1], "ks", label="start")
     if deadband is not None:
-        reach = max(float(np.abs(response.w[2 * mode - 1]).max())
-                    for response in comparison.responses.values())
+        reach = max(
+            float(np.abs(response.w[2 * mode - 1]).max())
+            for response in comparison.responses.values()
+        )
         draw_deadband(axes, deadband, reach, ":")
     axes.set_xlabel(f"ξ{mode} [energy norm]")
     axes.set_ylabel(f"η{mode} [energy norm]")
@@ -97,13 +105,18 @@ def bode_figure(result, source, target):
             continue
         style = "k-" if name == "open loop" else _style(name)
         magnitude_axes.loglog(result.omega, np.abs(values), style, linewidth=1.0, label=name)
-        phase_axes.semilogx(result.omega, np.degrees(np.unwrap(np.angle(values))), style,
-                            linewidth=1.0, label=name)
+        phase_axes.semilogx(
+            result.omega, np.degrees(np.unwrap(np.angle(values))), style, linewidth=1.0, label=name
+        )
     for number, frequency in enumerate(result.modal_frequencies):
         for axes in (magnitude_axes, phase_axes):
-            axes.axvline(frequency, color="gray", linestyle=":", linewidth=0.8,
-                         label="modal frequencies" if number == 0 and axes is magnitude_axes
-                         else None)
+            axes.axvline(
+                frequency,
+                color="gray",
+                linestyle=":",
+                linewidth=0.8,
+                label="modal frequencies" if number == 0 and axes is magnitude_axes else None,
+            )
     unit = signal_label(target).split("[")[1].rstrip("]")
     magnitude_axes.set_ylabel(f"|{target} / {source}| [{unit} per force unit]")
     phase_axes.set_ylabel("phase [deg]")
@@ -124,11 +137,21 @@ def locus_figure(results, title=None):
         color = f"C{number}"
         for branch in result.branches.T:
             axes.plot(branch.real, branch.imag, "-", color=color, linewidth=0.9)
-        axes.plot(result.start.real, result.start.imag, "x", color=color,
-                  label=f"{result.name}: {result.parameter} = {result.values[0]:g}")
-        axes.plot(result.branches[-1].real, result.branches[-1].imag, "o", color=color,
-                  markerfacecolor="none",
-                  label=f"{result.name}: {result.parameter} = {result.values[-1]:g}")
+        axes.plot(
+            result.start.real,
+            result.start.imag,
+            "x",
+            color=color,
+            label=f"{result.name}: {result.parameter} = {result.values[0]:g}",
+        )
+        axes.plot(
+            result.branches[-1].real,
+            result.branches[-1].imag,
+            "o",
+            color=color,
+            markerfacecolor="none",
+            label=f"{result.name}: {result.parameter} = {result.values[-1]:g}",
+        )
     axes.axvline(0.0, color="gray", linewidth=0.8)
     axes.set_xlabel("real part [1/s]")
     axes.set_ylabel("imaginary part [rad/s]")
@@ -146,8 +169,13 @@ def campbell_figure(result, nominal=None):
     imaginary = result.branches.imag
     upper = [column for column in range(imaginary.shape[1]) if imaginary[:, column].mean() > 0]
     for number, column in enumerate(upper):
-        axes.plot(result.values, imaginary[:, column], "-", linewidth=1.0,
-                  label="natural frequencies" if number == 0 else None)
+        axes.plot(
+            result.values,
+            imaginary[:, column],
+            "-",
+            linewidth=1.0,
+            label="natural frequencies" if number == 0 else None,
+        )
     if nominal is not None:
         axes.axvline(nominal, color="gray", linestyle="--", label=f"design spin rate {nominal:.4g}")
     axes.set_xlabel("spin rate Ω [rad/s]")

@@ -61,15 +61,18 @@ def _check_plant(system, actuators):
         raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
     if actuators.n != system.n:
         raise DimensionError(
-            f"the actuators act on {actuators.n} coordinates; the system has {system.n}")
+            f"the actuators act on {actuators.n} coordinates; the system has {system.n}"
+        )
     clash = sorted(set(actuators.names) & set(system.state_names))
     if clash:
-        raise ArgumentError(f"actuator names must differ from the plant's state names; "
-                         f"both have {', '.join(clash)}")
+        raise ArgumentError(
+            f"actuator names must differ from the plant's state names; both have {', '.join(clash)}"
+        )
 
 
-def actuated_loop(system, actuators, controller, name="loop", disturbances=(),
-                  input_disturbances=False, dt=None):
+def actuated_loop(
+    system, actuators, controller, name="loop", disturbances=(), input_disturbances=False, dt=None
+):
     """Close `controller` around the actuated plant with `control.interconnect`.
 
     `controller` is any I/O system whose inputs are plant outputs (the
@@ -82,17 +85,31 @@ def actuated_loop(system, actuators, controller, name="loop", disturbances=(),
     sampled-data loop; the controller must be discrete or static).
     """
     _check_plant(system, actuators)
-    plant = actuators.to_statespace(system, disturbances=disturbances,
-                                    input_disturbances=input_disturbances)
+    plant = actuators.to_statespace(
+        system, disturbances=disturbances, input_disturbances=input_disturbances
+    )
     if dt is not None:
-        plant = control.c2d(plant, dt, method="zoh", name="plant", inputs=plant.input_labels,
-                            outputs=plant.output_labels, states=plant.state_labels)
+        plant = control.c2d(
+            plant,
+            dt,
+            method="zoh",
+            name="plant",
+            inputs=plant.input_labels,
+            outputs=plant.output_labels,
+            states=plant.state_labels,
+        )
     outputs = [*system.state_names, *actuators.names]
     inputs = [f"Q_{q}" for q in disturbances]
     if input_disturbances:
         inputs += [f"d_{name}" for name in actuators.names]
-    return control.interconnect([plant, controller], inplist=inputs, inputs=inputs,
-                                outlist=outputs, outputs=outputs, name=name)
+    return control.interconnect(
+        [plant, controller],
+        inplist=inputs,
+        inputs=inputs,
+        outlist=outputs,
+        outputs=outputs,
+        name=name,
+    )
 
 
 def quadratic_cost(a, b, gain, state_weight, control_weight):
@@ -119,8 +136,14 @@ class ActuatedDesign:
         """The same controller closed around another plant (say, another spin
         rate), optionally with disturbance inputs ``Q_<q>`` and ``d_<actuator>``
         (`actuated_loop`)."""
-        return actuated_loop(system, self.actuators, self.controller, name=f"{self.name}_loop",
-                             disturbances=disturbances, input_disturbances=input_disturbances)
+        return actuated_loop(
+            system,
+            self.actuators,
+            self.controller,
+            name=f"{self.name}_loop",
+            disturbances=disturbances,
+            input_disturbances=input_disturbances,
+        )
 
     def closed_loop_matrix_on(self, system):
         """The state matrix of `closed_loop_on` (linear designs), without
@@ -137,8 +160,9 @@ class ActuatedDesign:
         controller = self.controller
         if list(controller.output_labels) != list(self.actuators.names):
             raise ArgumentError("the controller's outputs are not the actuators, in order")
-        select = np.eye(2 * system.n)[[system.state_names.index(name)
-                                       for name in controller.input_labels]]
+        select = np.eye(2 * system.n)[
+            [system.state_names.index(name) for name in controller.input_labels]
+        ]
         a_c, b_c = np.asarray(controller.A), np.asarray(controller.B)
         c_c, d_c = np.asarray(controller.C), np.asarray(controller.D)
         if controller.nstates == 0:
@@ -188,15 +212,17 @@ class StateFeedbackDesign(ActuatedDesign):
     @cached_property
     def controller(self):
         """The static gain ``x -> F = -K x`` as a `control.StateSpace`."""
-        return static_gain(-np.asarray(self.gain), self.system.state_names, self.actuators.names,
-                           "controller")
+        return static_gain(
+            -np.asarray(self.gain), self.system.state_names, self.actuators.names, "controller"
+        )
 
     @cached_property
     def poles(self):
         """Closed-loop poles, ``eig(A - B K)``, paired with `requested` if given."""
         poles = np.linalg.eigvals(self.closed_loop_matrix_on(self.system))
-        return read_only(matched(self.requested, poles) if self.requested is not None
-                         else sorted_poles(poles))
+        return read_only(
+            matched(self.requested, poles) if self.requested is not None else sorted_poles(poles)
+        )
 
     def pole_table(self):
         """Closed-loop poles (and the requested ones) as a `pandas.DataFrame`."""
@@ -265,15 +291,23 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None):
         raise NumericalError(
             f"control.lqr failed ({' '.join(str(error).split())[:160]}): state_weight must make "
             "every mode visible (detectable), and state_weight and control_weight must be of "
-            "sizes the Riccati solver can balance") from None
+            "sizes the Riccati solver can balance"
+        ) from None
     elapsed = time.perf_counter() - start
     if not np.all(np.isfinite(gain)):
-        raise NumericalError("control.lqr returned a non-finite gain: the weights are too far "
-                             "apart in size (state_weight, control_weight)")
+        raise NumericalError(
+            "control.lqr returned a non-finite gain: the weights are too far "
+            "apart in size (state_weight, control_weight)"
+        )
     check_placed(None, np.linalg.eigvals(a - b @ np.asarray(gain)), "lqr")
     return StateFeedbackDesign(
-        name="lqr", system=system, actuators=actuators, gain=read_only(np.asarray(gain)),
-        design_time=elapsed, state_weight=read_only(q), control_weight=read_only(r),
+        name="lqr",
+        system=system,
+        actuators=actuators,
+        gain=read_only(np.asarray(gain)),
+        design_time=elapsed,
+        state_weight=read_only(q),
+        control_weight=read_only(r),
         riccati=read_only(np.asarray(riccati)),
     )
 
@@ -320,13 +354,20 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False):
     check_controllable(modal_analysis(system), actuators)
     start = time.perf_counter()
     to_energy, from_energy = energy_coordinates(system)
-    gain = _placed(lambda: place(to_energy @ a @ from_energy, to_energy @ b, requested)
-                   @ to_energy, "pole placement")
+    gain = _placed(
+        lambda: place(to_energy @ a @ from_energy, to_energy @ b, requested) @ to_energy,
+        "pole placement",
+    )
     elapsed = time.perf_counter() - start
     check_placed(requested, np.linalg.eigvals(a - b @ gain), "pole placement", allow_unstable)
-    return StateFeedbackDesign(name="pole_placement", system=system, actuators=actuators,
-                               gain=read_only(gain), requested=read_only(requested),
-                               design_time=elapsed)
+    return StateFeedbackDesign(
+        name="pole_placement",
+        system=system,
+        actuators=actuators,
+        gain=read_only(gain),
+        requested=read_only(requested),
+        design_time=elapsed,
+    )
 
 
 def _placed(compute, what):
@@ -335,8 +376,9 @@ def _placed(compute, what):
         with np.errstate(over="raise", invalid="raise"):
             gain = compute()
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
-        raise NumericalError(f"{what} failed numerically: "
-                             f"{' '.join(str(error).split())[:160]}") from None
+        raise NumericalError(
+            f"{what} failed numerically: {' '.join(str(error).split())[:160]}"
+        ) from None
     if not np.all(np.isfinite(gain)):
         raise NumericalError(f"{what} returned a non-finite gain")
     return gain
@@ -426,15 +468,25 @@ def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable
     a, _ = system.state_matrices("Q")
     start = time.perf_counter()
     to_energy, from_energy = energy_coordinates(system)
-    gain = _placed(lambda: from_energy @ place((to_energy @ a @ from_energy).T,
-                                               (c @ from_energy).T, requested).T,
-                   "coupled observer placement")
+    gain = _placed(
+        lambda: (
+            from_energy @ place((to_energy @ a @ from_energy).T, (c @ from_energy).T, requested).T
+        ),
+        "coupled observer placement",
+    )
     elapsed = time.perf_counter() - start
     achieved = matched(requested, np.linalg.eigvals(a - gain @ c))
     check_placed(requested, achieved, "coupled observer", allow_unstable)
-    return CoupledObserverDesign(system=system, actuators=actuators, sensors=tuple(sensors),
-                                 C=read_only(c), L=read_only(gain), requested=read_only(requested),
-                                 achieved=read_only(achieved), design_time=elapsed)
+    return CoupledObserverDesign(
+        system=system,
+        actuators=actuators,
+        sensors=tuple(sensors),
+        C=read_only(c),
+        L=read_only(gain),
+        requested=read_only(requested),
+        achieved=read_only(achieved),
+        design_time=elapsed,
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -450,8 +502,10 @@ class ObserverBasedDesign(ActuatedDesign):
     observer: CoupledObserverDesign
 
     def __post_init__(self):
-        if self.feedback.system is not self.observer.system \
-                or self.feedback.actuators is not self.observer.actuators:
+        if (
+            self.feedback.system is not self.observer.system
+            or self.feedback.actuators is not self.observer.actuators
+        ):
             raise ArgumentError("feedback and observer were designed for different plants")
 
     is_linear = True
@@ -480,10 +534,16 @@ class ObserverBasedDesign(ActuatedDesign):
         a, _ = system.state_matrices("Q")
         b = self.actuators.input_matrix(system)
         states = [f"{name}_hat" for name in system.state_names]
-        return control.ss(a - b @ gain - observer.L @ observer.C, observer.L, -gain,
-                          np.zeros((self.actuators.p, len(observer.sensors))),
-                          inputs=list(observer.measurement_names), states=states,
-                          outputs=list(self.actuators.names), name="controller")
+        return control.ss(
+            a - b @ gain - observer.L @ observer.C,
+            observer.L,
+            -gain,
+            np.zeros((self.actuators.p, len(observer.sensors))),
+            inputs=list(observer.measurement_names),
+            states=states,
+            outputs=list(self.actuators.names),
+            name="controller",
+        )
 
     @cached_property
     def poles(self):

@@ -40,11 +40,15 @@ def weight_matrix(value, name, default, semidefinite):
             matrix = (array + array.T) / 2
     eigenvalues = np.linalg.eigvalsh(matrix)
     floor = -1e-12 * np.abs(eigenvalues).max() if semidefinite else 0.0
-    if eigenvalues.min() < floor or (not semidefinite and eigenvalues.min() <= 0) \
-            or not eigenvalues.max() > 0:
+    if (
+        eigenvalues.min() < floor
+        or (not semidefinite and eigenvalues.min() <= 0)
+        or not eigenvalues.max() > 0
+    ):
         kind = "positive semidefinite" if semidefinite else "positive definite"
         raise NotPositiveDefiniteError(
-            f"{name} is not {kind} (smallest eigenvalue {eigenvalues.min():.3g})")
+            f"{name} is not {kind} (smallest eigenvalue {eigenvalues.min():.3g})"
+        )
     return matrix
 
 
@@ -89,8 +93,10 @@ def sylvester_gain(a, r, poles):
     size = a.shape[0]
     blocks, index = np.zeros((size, size)), 0
     for pole in poles[poles.imag > 0]:
-        blocks[index : index + 2, index : index + 2] = [[pole.real, pole.imag],
-                                                      [-pole.imag, pole.real]]
+        blocks[index : index + 2, index : index + 2] = [
+            [pole.real, pole.imag],
+            [-pole.imag, pole.real],
+        ]
         index += 2
     for pole in poles[poles.imag == 0]:
         blocks[index, index] = pole.real

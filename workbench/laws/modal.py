@@ -25,8 +25,9 @@ def modal_force_names(n):
 def static_gain(gain, inputs, outputs, name):
     """A static gain as a `control.StateSpace` of no fixed timebase (``dt=None``),
     so that it joins continuous and sampled loops alike."""
-    return control.ss([], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name,
-                      dt=None)
+    return control.ss(
+        [], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name, dt=None
+    )
 
 
 def _modal_state_names(n):
@@ -133,8 +134,12 @@ class ModalDamping:
         `suffix` is appended to the input names (``"_hat"``: the law acts on
         an observer's estimate ``xi<r>_hat, eta<r>_hat``).
         """
-        return static_gain(self.gain(n), [f"{name_}{suffix}" for name_ in _modal_state_names(n)],
-                           modal_force_names(n), name)
+        return static_gain(
+            self.gain(n),
+            [f"{name_}{suffix}" for name_ in _modal_state_names(n)],
+            modal_force_names(n),
+            name,
+        )
 
     def __repr__(self):
         return f"ModalDamping(rates={self.rates.tolist()})"
@@ -182,8 +187,9 @@ class RelayControl:
         """Gains ``k_r = c_r w_r^2``, as the paper gives them (Sec. VII.B)."""
         coefficients = _nonnegative(coefficients, "coefficients")
         frequencies = np.asarray(frequencies, dtype=float)
-        return cls(_per_mode(coefficients, "coefficients", frequencies.size) * frequencies**2,
-                   deadbands)
+        return cls(
+            _per_mode(coefficients, "coefficients", frequencies.size) * frequencies**2, deadbands
+        )
 
     def gains_for(self, n):
         """Per-mode gains ``k_r``."""
@@ -225,7 +231,8 @@ class RelayControl:
             return self.forces(frequencies, u)
 
         return control.nlsys(
-            None, output,
+            None,
+            output,
             inputs=[f"{name_}{suffix}" for name_ in _modal_state_names(n)],
             outputs=list(modal_force_names(n)),
             dt=None,  # static: fits continuous and sampled loops alike
@@ -234,5 +241,3 @@ class RelayControl:
 
     def __repr__(self):
         return f"RelayControl(gains={self.gains.tolist()}, deadbands={self.deadbands.tolist()})"
-
-

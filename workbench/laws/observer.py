@@ -44,7 +44,9 @@ def sensor_matrix(modes, sensors):
     """
     coordinates = modes.system.coordinates
     if isinstance(sensors, str):
-        raise ArgumentTypeError(f"sensors must be a sequence of coordinate names; got the string {sensors!r}")
+        raise ArgumentTypeError(
+            f"sensors must be a sequence of coordinate names; got the string {sensors!r}"
+        )
     sensors = tuple(sensors)
     if not sensors:
         raise ArgumentError("sensors is empty; name at least one coordinate")
@@ -133,14 +135,23 @@ class ObserverDesign:
         ]
         states = [f"{s}_hat" for s in modes.state_names]
         outputs = states + [f"{s}_hat" for s in modes.system.state_names]
-        system = control.ss(self.A0, b, c, np.zeros((c.shape[0], b.shape[1])),
-                            inputs=inputs, outputs=outputs, states=states, name=name)
+        system = control.ss(
+            self.A0,
+            b,
+            c,
+            np.zeros((c.shape[0], b.shape[1])),
+            inputs=inputs,
+            outputs=outputs,
+            states=states,
+            name=name,
+        )
         if dt is None:
             return system
         if not np.isfinite(dt) or dt <= 0:
             raise ArgumentError(f"dt must be a positive sampling interval [s]; got {dt!r}")
-        return control.c2d(system, dt, method="zoh", name=name, inputs=inputs,
-                           outputs=outputs, states=states)
+        return control.c2d(
+            system, dt, method="zoh", name=name, inputs=inputs, outputs=outputs, states=states
+        )
 
 
 PLACEMENT_METHODS = ("place", "sylvester")
@@ -201,8 +212,9 @@ def design_observer(modes, sensors, poles, *, method="place", allow_unstable=Fal
     check_stable(requested, "observer poles", allow_unstable)
     check_observable(modes, c, sensors)
     if method not in PLACEMENT_METHODS:
-        raise ArgumentError(f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; "
-                            f"got {method!r}")
+        raise ArgumentError(
+            f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; got {method!r}"
+        )
     a = modes.A
     try:
         with np.errstate(over="raise", invalid="raise"):

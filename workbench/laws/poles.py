@@ -99,8 +99,11 @@ def check_stable(poles, what, allow_unstable=False, rtol=MARGINAL_RTOL):
     bad = unstable_poles(poles, rtol)
     if bad.size and not allow_unstable:
         on_axis = bool(np.all(bad.real <= rtol * np.maximum(np.abs(bad), 1e-300)))
-        where = (f"on the imaginary axis (undamped: real part within {rtol:g} |pole| of 0)"
-                 if on_axis else "in the right half-plane")
+        where = (
+            f"on the imaginary axis (undamped: real part within {rtol:g} |pole| of 0)"
+            if on_axis
+            else "in the right half-plane"
+        )
         raise UnstableDesignError(
             f"{what} {where}: {format_poles(bad[np.lexsort((-bad.imag, -bad.real))])}; a stable "
             "design needs every "
@@ -130,8 +133,10 @@ def pole_table(requested, achieved):
     """Poles as a `pandas.DataFrame`: requested (if given) and achieved re/im
     columns, ``|error|``, natural frequency and damping ratio."""
     achieved = np.asarray(achieved, dtype=complex)
-    frame = pd.DataFrame({"achieved re": achieved.real, "achieved im": achieved.imag},
-                         index=pd.RangeIndex(1, achieved.size + 1, name="pole"))
+    frame = pd.DataFrame(
+        {"achieved re": achieved.real, "achieved im": achieved.imag},
+        index=pd.RangeIndex(1, achieved.size + 1, name="pole"),
+    )
     if requested is not None:
         requested = np.asarray(requested, dtype=complex)
         frame.insert(0, "requested im", requested.imag)
@@ -158,8 +163,13 @@ def check_placed(requested, achieved, what, allow_unstable=False):
     expected_stable = requested is None or not unstable_poles(requested).size
     bad = unstable_poles(achieved)
     if bad.size and expected_stable and not allow_unstable:
-        error = "" if requested is None else \
-            f" (largest error {np.abs(achieved - np.asarray(requested)).max():.3g})"
-        raise NumericalError(f"{what}: the design missed its poles and left {format_poles(bad)} "
-                             f"in the closed right half-plane{error}")
+        error = (
+            ""
+            if requested is None
+            else f" (largest error {np.abs(achieved - np.asarray(requested)).max():.3g})"
+        )
+        raise NumericalError(
+            f"{what}: the design missed its poles and left {format_poles(bad)} "
+            f"in the closed right half-plane{error}"
+        )
     return achieved

@@ -60,8 +60,13 @@ def realization_table(modes, actuators):
     other = np.sqrt(np.where(mask, 0.0, realized**2).sum(axis=0))
     lost = np.linalg.norm(np.eye(2 * n)[:, 1::2] - realized, axis=0)  # |(I - Pi) e_Zr|
     return pd.DataFrame(
-        {"frequency [rad/s]": modes.frequencies, "lost": lost, "Y_r": own_y, "Z_r": own_z,
-         "other modes": other},
+        {
+            "frequency [rad/s]": modes.frequencies,
+            "lost": lost,
+            "Y_r": own_y,
+            "Z_r": own_z,
+            "other modes": other,
+        },
         index=pd.RangeIndex(1, n + 1, name="mode"),
     )
 
@@ -189,7 +194,9 @@ class ModalRealization(ActuatedDesign):
         if self.observer is None and self.is_linear:
             return static_gain(-self.gain, system.state_names, self.actuators.names, "controller")
         if self.observer is None:
-            sensor = static_gain(modes.P.T @ system.M, system.state_names, modes.state_names, "sensor")
+            sensor = static_gain(
+                modes.P.T @ system.M, system.state_names, modes.state_names, "sensor"
+            )
             law = self.law.to_system(modes.frequencies)
             blocks, inputs = [sensor, law, allocation], list(system.state_names)
         else:
@@ -199,20 +206,39 @@ class ModalRealization(ActuatedDesign):
             states = [f"{s}_hat" for s in modes.state_names]
             inputs = [f"{name}_dot" for name in observer.sensors]
             estimator = control.ss(
-                observer.A0, np.hstack([observer.B0, observer.N0 @ self.influence]),
-                np.eye(2 * n), np.zeros((2 * n, len(inputs) + self.actuators.p)),
-                inputs=inputs + list(self.actuators.names), states=states, outputs=states,
-                name="observer")
+                observer.A0,
+                np.hstack([observer.B0, observer.N0 @ self.influence]),
+                np.eye(2 * n),
+                np.zeros((2 * n, len(inputs) + self.actuators.p)),
+                inputs=inputs + list(self.actuators.names),
+                states=states,
+                outputs=states,
+                name="observer",
+            )
             if dt is not None:
-                estimator = control.c2d(estimator, dt, method="zoh", name="observer",
-                                        inputs=estimator.input_labels, states=states,
-                                        outputs=states)
-            law = (self.law.to_system(n, suffix="_hat") if self.is_linear
-                   else self.law.to_system(modes.frequencies, suffix="_hat"))
+                estimator = control.c2d(
+                    estimator,
+                    dt,
+                    method="zoh",
+                    name="observer",
+                    inputs=estimator.input_labels,
+                    states=states,
+                    outputs=states,
+                )
+            law = (
+                self.law.to_system(n, suffix="_hat")
+                if self.is_linear
+                else self.law.to_system(modes.frequencies, suffix="_hat")
+            )
             blocks = [estimator, law, allocation]
-        return control.interconnect(blocks, inplist=inputs, outlist=list(self.actuators.names),
-                                    inputs=inputs, outputs=list(self.actuators.names),
-                                    name="controller")
+        return control.interconnect(
+            blocks,
+            inplist=inputs,
+            outlist=list(self.actuators.names),
+            inputs=inputs,
+            outputs=list(self.actuators.names),
+            name="controller",
+        )
 
     def sampled_closed_loop(self, dt):
         """The sampled-data loop: forces computed every `dt` [s] and held.
@@ -220,8 +246,13 @@ class ModalRealization(ActuatedDesign):
         The plant is python-control's exact zero-order-hold discretization,
         the observer (if any) too, as in the paper's Sec. VII.C (``Delta T``).
         """
-        return actuated_loop(self.modes.system, self.actuators, self._controller(dt),
-                             name=f"{self.name}_sampled_loop", dt=dt)
+        return actuated_loop(
+            self.modes.system,
+            self.actuators,
+            self._controller(dt),
+            name=f"{self.name}_sampled_loop",
+            dt=dt,
+        )
 
     def sampled_response(self, x0, dt, steps):
         """Exact run of `sampled_closed_loop` (held forces, exact between samples).
@@ -269,8 +300,9 @@ class ModalRealization(ActuatedDesign):
         if isinstance(self.law, RelayControl):
             gains, deadbands = self.law.gains_for(n), self.law.deadbands_for(n)
             per_level = allocation[:, 1::2] / frequencies  # F = sum_r a_Zr u_r / w_r
-            return lambda w: per_level @ (gains * ((w[1::2] < -deadbands) * 1.0
-                                                   - (w[1::2] > deadbands)))
+            return lambda w: (
+                per_level @ (gains * ((w[1::2] < -deadbands) * 1.0 - (w[1::2] > deadbands)))
+            )
         gain = allocation @ self.law.gain(n)
         return lambda w: gain @ w
 
@@ -320,13 +352,18 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
     if not isinstance(actuators, Actuators):
         raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
     if not isinstance(law, (ModalDamping, RelayControl)):
-        raise ArgumentTypeError(f"law must be a ModalDamping or a RelayControl; got {type(law).__name__}")
+        raise ArgumentTypeError(
+            f"law must be a ModalDamping or a RelayControl; got {type(law).__name__}"
+        )
     if observer is not None and observer.modes is not modes:
         raise ArgumentError("observer was designed for another ModalBasis than modes")
     n = modes.n
     designed = n if designed_modes is None else designed_modes
-    if isinstance(designed, bool) or not isinstance(designed, (int, np.integer)) \
-            or not 1 <= designed <= n:
+    if (
+        isinstance(designed, bool)
+        or not isinstance(designed, (int, np.integer))
+        or not 1 <= designed <= n
+    ):
         raise DimensionError(f"designed_modes must be an integer in 1..{n}; got {designed_modes!r}")
     designed = int(designed)
     influence = actuators.modal_influence(modes)
@@ -336,6 +373,13 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
     allocation = np.zeros((actuators.p, 2 * n))
     allocation[:, : 2 * designed] = np.linalg.pinv(influence[: 2 * designed])
     elapsed = time.perf_counter() - start
-    return ModalRealization(law=_truncated(law, n, designed), modes=modes, actuators=actuators,
-                            influence=read_only(influence), allocation=read_only(allocation),
-                            designed_modes=designed, observer=observer, design_time=elapsed)
+    return ModalRealization(
+        law=_truncated(law, n, designed),
+        modes=modes,
+        actuators=actuators,
+        influence=read_only(influence),
+        allocation=read_only(allocation),
+        designed_modes=designed,
+        observer=observer,
+        design_time=elapsed,
+    )

@@ -79,5 +79,7 @@ def check_controllable(modes, actuators):
     """Raise `UncontrollableError` naming the modes the actuators cannot move."""
     blind = uncontrollable_modes(modes, actuators)
     if blind:
-        raise UncontrollableError(f"the actuators {', '.join(actuators.names)} leave "
-                                  f"uncontrollable: {listed_modes(modes, blind)}")
+        raise UncontrollableError(
+            f"the actuators {', '.join(actuators.names)} leave "
+            f"uncontrollable: {listed_modes(modes, blind)}"
+        )

@@ -55,7 +55,9 @@ class Actuators:
 
     def __post_init__(self):
         if isinstance(self.names, str):
-            raise ArgumentTypeError(f"names must be a sequence of actuator names; got the string {self.names!r}")
+            raise ArgumentTypeError(
+                f"names must be a sequence of actuator names; got the string {self.names!r}"
+            )
         names = tuple(self.names)
         for name in names:
             if not isinstance(name, str) or not _NAME.match(name):
@@ -69,8 +71,11 @@ class Actuators:
                 f"influence has shape {influence.shape}; expected (n, {len(names)}), "
                 "one column per actuator"
             )
-        limits = np.full(len(names), np.inf) if self.limits is None else np.array(
-            self.limits, dtype=float).reshape(-1)
+        limits = (
+            np.full(len(names), np.inf)
+            if self.limits is None
+            else np.array(self.limits, dtype=float).reshape(-1)
+        )
         if limits.size != len(names):
             raise DimensionError(f"limits has {limits.size} entries; expected {len(names)}")
         if np.isnan(limits).any() or (limits <= 0).any():
@@ -120,7 +125,9 @@ class Actuators:
 
     def _check(self, system):
         if not isinstance(system, GyroscopicSystem):
-            raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+            raise ArgumentTypeError(
+                f"system must be a GyroscopicSystem; got {type(system).__name__}"
+            )
         if system.n != self.n:
             raise DimensionError(
                 f"the actuators act on {self.n} coordinates; the system has {system.n}"
@@ -164,8 +171,10 @@ class Actuators:
         b = self.input_matrix(system)
         unknown = [q for q in disturbances if q not in system.coordinates]
         if unknown or isinstance(disturbances, str):
-            raise ArgumentError(f"disturbances must name coordinates of the plant "
-                             f"({', '.join(system.coordinates)}); got {disturbances!r}")
+            raise ArgumentError(
+                f"disturbances must name coordinates of the plant "
+                f"({', '.join(system.coordinates)}); got {disturbances!r}"
+            )
         columns = [system.coordinates.index(q) for q in disturbances]
         inputs = [*self.names, *(f"Q_{q}" for q in disturbances)]
         b = np.hstack([b, b_q[:, columns]])
@@ -173,8 +182,16 @@ class Actuators:
             b = np.hstack([b, self.input_matrix(system)])
             inputs += [f"d_{name}" for name in self.names]
         states = list(system.state_names)
-        return control.ss(a, b, np.eye(2 * system.n), np.zeros((2 * system.n, b.shape[1])),
-                          states=states, inputs=inputs, outputs=states, name=name)
+        return control.ss(
+            a,
+            b,
+            np.eye(2 * system.n),
+            np.zeros((2 * system.n, b.shape[1])),
+            states=states,
+            inputs=inputs,
+            outputs=states,
+            name=name,
+        )
 
     def check_forces(self, forces):
         """Peak ``|F_j|`` over a history (p, N) divided by the limits."""

@@ -157,7 +157,7 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
 
     def frequencies(values):
         count["evaluations"] += 1
-        candidate = model.replace(**dict(zip(names, map(float, values))))
+        candidate = model.replace(**dict(zip(names, map(float, values), strict=False)))
         computed = modal_analysis(candidate.system()).frequencies
         if computed.size < targets.size:
             raise CalibrationError(
@@ -200,10 +200,10 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
             f"the targets do not determine {', '.join(names)} separately: the "
             f"Jacobian of the residuals is rank deficient (condition {condition:.1e})"
         )
-    fitted_model = model.replace(**dict(zip(names, map(float, fitted))))
+    fitted_model = model.replace(**dict(zip(names, map(float, fitted), strict=False)))
     computed = frequencies(fitted)
     return CalibrationResult(
-        parameters=dict(zip(names, map(float, fitted))),
+        parameters=dict(zip(names, map(float, fitted), strict=False)),
         model=fitted_model,
         targets=read_only(targets),
         frequencies=read_only(computed),

@@ -163,9 +163,7 @@ class GyroscopicSystem:
         """
         n = self.n
         m_inv_g, m_inv_k, m_inv = np.hsplit(
-            scipy.linalg.cho_solve(
-                (self._m_factor, True), np.hstack([self.g, self.k, np.eye(n)])
-            ),
+            scipy.linalg.cho_solve((self._m_factor, True), np.hstack([self.g, self.k, np.eye(n)])),
             3,
         )
         a = np.block([[-m_inv_g, -m_inv_k], [np.eye(n), np.zeros((n, n))]])

@@ -283,18 +283,14 @@ def _phase(p, modal, k_diagonal, convention):
         w22 = np.einsum("ij,ij->j", z_energy, z_energy)
         w12 = np.einsum("ij,ij->j", y_energy, z_energy)
         angles = 0.5 * np.arctan2(2.0 * w12, w11 - w22)
-        largest = np.flatnonzero(
-            np.hypot(w11 - w22, 2.0 * w12) <= _CIRCULAR_RTOL * (w11 + w22)
-        )
+        largest = np.flatnonzero(np.hypot(w11 - w22, 2.0 * w12) <= _CIRCULAR_RTOL * (w11 + w22))
     else:
         angles = np.zeros(columns.size)
         largest = columns
     if largest.size:  # make the largest complex displacement real, positive
         modulus = np.hypot(y_displacement[:, largest], z_displacement[:, largest])
         rows = np.argmax(modulus, axis=0)
-        angles[largest] = np.arctan2(
-            z_displacement[rows, largest], y_displacement[rows, largest]
-        )
+        angles[largest] = np.arctan2(z_displacement[rows, largest], y_displacement[rows, largest])
     rotated = y_displacement * np.cos(angles) + z_displacement * np.sin(angles)
     top = rotated[np.argmax(np.abs(rotated), axis=0), columns]
     return angles, np.where(top < 0, -1.0, 1.0)
@@ -378,16 +374,13 @@ class ModalBasis:
     @property
     def state_names(self):
         """Names of the modal state ``w = [xi1, eta1, ...]``, Eq. (7)."""
-        return tuple(
-            name for r in range(1, self.n + 1) for name in (f"xi{r}", f"eta{r}")
-        )
+        return tuple(name for r in range(1, self.n + 1) for name in (f"xi{r}", f"eta{r}"))
 
     def _as_states(self, value, name):
         array = as_real_array(value, name, ndim=np.ndim(value))
         if array.ndim not in (1, 2) or array.shape[0] != 2 * self.n:
             raise DimensionError(
-                f"{name} has shape {array.shape}; expected ({2 * self.n},) or "
-                f"({2 * self.n}, N)"
+                f"{name} has shape {array.shape}; expected ({2 * self.n},) or ({2 * self.n}, N)"
             )
         return array
 
@@ -487,8 +480,13 @@ class ModalBasis:
             )
         angles = np.broadcast_to(angles, (self.n,))
         p = _rotate_pairs(np.array(self.P), angles.copy(), np.ones(self.n))
-        return ModalBasis(system=self.system, frequencies=self.frequencies,
-                          P=read_only(p), phase="rotated", route=self.route)
+        return ModalBasis(
+            system=self.system,
+            frequencies=self.frequencies,
+            P=read_only(p),
+            phase="rotated",
+            route=self.route,
+        )
 
     def energy_shares(self):
         """Share of each coordinate in each mode's energy, shape (n, n).
@@ -589,9 +587,7 @@ def modal_analysis(system, *, phase="realizable"):
     array([0., 1.])
     """
     if not isinstance(system, GyroscopicSystem):
-        raise ArgumentTypeError(
-            f"system must be a GyroscopicSystem; got {type(system).__name__}"
-        )
+        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
     if phase not in PHASE_CONVENTIONS:
         raise ArgumentError(
             f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; got {phase!r}"

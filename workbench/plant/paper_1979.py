@@ -126,10 +126,12 @@ def reconciled_frequencies():
         correction = a_5**2 / INERTIA[2] if index == 4 else 0.0
         half_table = 0.5 * 10.0 ** -table_1_decimals(entry)
         mass = TABLE_1[entry] + correction
-        low = max(printed[index] - half_print,
-                  math.sqrt(STIFFNESS_NORMALIZATION / (mass + half_table)))
-        high = min(printed[index] + half_print,
-                   math.sqrt(STIFFNESS_NORMALIZATION / (mass - half_table)))
+        low = max(
+            printed[index] - half_print, math.sqrt(STIFFNESS_NORMALIZATION / (mass + half_table))
+        )
+        high = min(
+            printed[index] + half_print, math.sqrt(STIFFNESS_NORMALIZATION / (mass - half_table))
+        )
         if low > high:
             raise CalibrationError(
                 f"Lambda_{index + 1} = {printed[index]} and Table 1 entry {entry} = "
@@ -162,57 +164,59 @@ def parameters(spin_rate=SPIN_RATE):
 #: the same table (a test keeps the two equal).
 MISPRINTS = (
     (
-        'Eq. (3)',
-        'garbled',
-        '`M = [[m, 0], [0, k]]`, `G = [[g, k], [-k, 0]]`',
-        '`M ẋ + G x = [Q; 0]` reproduces Eq. (1) (`test_statespace_reproduces_eq1`)',
+        "Eq. (3)",
+        "garbled",
+        "`M = [[m, 0], [0, k]]`, `G = [[g, k], [-k, 0]]`",
+        "`M ẋ + G x = [Q; 0]` reproduces Eq. (1) (`test_statespace_reproduces_eq1`)",
     ),
     (
-        'Eq. (17)',
-        '`ω_dr = (1 − ζ_r²)^½ ω_r²`',
-        '`ω_dr = (1 − ζ_r²)^½ ω_r` (dimensionally; the poles of `[[0, ω], [−ω, −2ζω]]`)',
-        'poles of the interconnected loop (`test_proportional_loop_poles_and_the_damped_frequency`); the exact route against `expm`',
+        "Eq. (17)",
+        "`ω_dr = (1 − ζ_r²)^½ ω_r²`",
+        "`ω_dr = (1 − ζ_r²)^½ ω_r` (dimensionally; the poles of `[[0, ω], [−ω, −2ζω]]`)",
+        "poles of the interconnected loop "
+        "(`test_proportional_loop_poles_and_the_damped_frequency`); the exact route against `expm`",
     ),
     (
-        'Eq. (63), last term',
-        '`+½ Ω² (C_R − A_R)(θ1² + θ2²)`',
-        'the kinetic energy carries `−½ Ω² (C_R − A_R)(θ1² + θ2²)`, as in Eqs. (57) and (60); only this sign gives the positive `k_θθ = Ω² (C_R − A_R)` of Eq. (67c)',
+        "Eq. (63), last term",
+        "`+½ Ω² (C_R − A_R)(θ1² + θ2²)`",
+        "the kinetic energy carries `−½ Ω² (C_R − A_R)(θ1² + θ2²)`, as in Eqs. (57) and (60); "
+        "only this sign gives the positive `k_θθ = Ω² (C_R − A_R)` of Eq. (67c)",
         "Lagrange's equations of Eq. (60)",
     ),
     (
-        'Eq. (63)',
-        '`½ (m5 − a5²/C) ζ̇3²`',
-        '`ζ̇5²`',
-        'Eq. (67a)',
+        "Eq. (63)",
+        "`½ (m5 − a5²/C) ζ̇3²`",
+        "`ζ̇5²`",
+        "Eq. (67a)",
     ),
     (
-        'Eq. (67a)',
-        '`−a2 a3 / C` and `m5 − a3²/C`',
-        '`−a2 a5 / C` and `m5 − a5²/C` (with `a3 = 0` the printed entries would be trivial)',
+        "Eq. (67a)",
+        "`−a2 a3 / C` and `m5 − a3²/C`",
+        "`−a2 a5 / C` and `m5 − a5²/C` (with `a3 = 0` the printed entries would be trivial)",
         "Table 1's nonzero (4, 7) entry",
     ),
     (
-        'Eq. (66)',
-        '`−m_ηζ`, `−g_ζθ`, `−k_θζ` in the lower blocks',
-        'the transposes `m_θζᵀ`, `g_θζᵀ = 0`, `k_θζᵀ = 0`',
-        'symmetry of m and k',
+        "Eq. (66)",
+        "`−m_ηζ`, `−g_ζθ`, `−k_θζ` in the lower blocks",
+        "the transposes `m_θζᵀ`, `g_θζᵀ = 0`, `k_θζᵀ = 0`",
+        "symmetry of m and k",
     ),
     (
-        'Table 1, (4, 7)',
-        '`0.000000000088`, sign illegible',
-        '`−8.8e-11` (`a2, a5 > 0`)',
-        'no frequency depends on the sign',
+        "Table 1, (4, 7)",
+        "`0.000000000088`, sign illegible",
+        "`−8.8e-11` (`a2, a5 > 0`)",
+        "no frequency depends on the sign",
     ),
     (
-        'Sec. VII',
-        '`Λ1 = 2.00418`, `Λ3 = 5.54724` vs Table 1',
-        'refined within their rounding (above)',
-        '`test_refined_panel_frequencies_round_to_both_prints`',
+        "Sec. VII",
+        "`Λ1 = 2.00418`, `Λ3 = 5.54724` vs Table 1",
+        "refined within their rounding (above)",
+        "`test_refined_panel_frequencies_round_to_both_prints`",
     ),
     (
-        'Sec. VII',
-        'spin rate not printed',
-        'fitted: 6.279996 rad/s (≈ 6.28)',
-        '`test_paper_spin_rate_is_the_recorded_fit`',
+        "Sec. VII",
+        "spin rate not printed",
+        "fitted: 6.279996 rad/s (≈ 6.28)",
+        "`test_paper_spin_rate_is_the_recorded_fit`",
     ),
 )

@@ -86,11 +86,13 @@ class DualSpinSpacecraft:
                 "stiffness Omega^2 (C_R - A_R) of Eq. (67c) must be positive"
             )
         inertia = as_vector(self.inertia, "inertia", length=3)
-        for label, value in zip("ABC", inertia):
+        for label, value in zip("ABC", inertia, strict=False):
             _positive(float(value), f"inertia ({label})")
         spin_rate = self.spin_rate
         if not isinstance(spin_rate, (int, float)) or isinstance(spin_rate, bool):
-            raise ArgumentTypeError(f"spin_rate must be a real number; got {type(spin_rate).__name__}")
+            raise ArgumentTypeError(
+                f"spin_rate must be a real number; got {type(spin_rate).__name__}"
+            )
         if not math.isfinite(spin_rate) or spin_rate == 0:
             raise ArgumentError(
                 f"spin_rate must be nonzero and finite; got {spin_rate!r} (without "
@@ -147,9 +149,7 @@ class DualSpinSpacecraft:
     def stiffness_matrix(self):
         """The stiffness matrix k of Eq. (67c)."""
         k = np.zeros((8, 8))
-        centrifugal = self.spin_rate**2 * (
-            self.rotor_axial_inertia - self.rotor_transverse_inertia
-        )
+        centrifugal = self.spin_rate**2 * (self.rotor_axial_inertia - self.rotor_transverse_inertia)
         k[0, 0] = k[1, 1] = centrifugal
         k[2:, 2:] = np.diag(self.modal_masses * self.appendage_frequencies**2)
         return k

@@ -139,8 +139,12 @@ def hermite_extremes(y0, y1, d0, d1, h):
     high_index = np.nanargmax(stacked, axis=0)
     low_index = np.nanargmin(stacked, axis=0)
     take = lambda a, i: np.take_along_axis(a, i[None], axis=0)[0]  # noqa: E731
-    return (take(stacked, high_index), take(places, high_index), take(stacked, low_index),
-            take(places, low_index))
+    return (
+        take(stacked, high_index),
+        take(places, high_index),
+        take(stacked, low_index),
+        take(places, low_index),
+    )
 
 
 def hermite_abs_integral(y0, y1, d0, d1, h):
@@ -167,9 +171,9 @@ def hermite_abs_integral(y0, y1, d0, d1, h):
     first, second = np.where(np.isnan(first), 0.0, first), np.where(np.isnan(second), 1.0, second)
     points = np.sort(np.stack([zero, first, second, one]), axis=0)
     cuts = [zero]
-    for left, right in zip(points[:-1], points[1:]):
+    for left, right in zip(points[:-1], points[1:], strict=False):
         f_left, f_right = _cubic(k, left), _cubic(k, right)
-        change = (f_left * f_right < 0)
+        change = f_left * f_right < 0
         low_t, high_t = left.copy(), right.copy()
         for _ in range(60):  # bisection on the monotone piece
             middle = 0.5 * (low_t + high_t)
@@ -236,7 +240,8 @@ def _decay_bound(a):
         return None
     x = (x + x.T) / 2
     residual = np.linalg.norm(shifted.T @ x + x @ shifted + np.eye(size)) / (
-        2.0 * np.linalg.norm(shifted) * np.linalg.norm(x) + math.sqrt(size))
+        2.0 * np.linalg.norm(shifted) * np.linalg.norm(x) + math.sqrt(size)
+    )
     extremes = np.linalg.eigvalsh(x)
     if not np.all(np.isfinite(extremes)) or extremes[0] <= 0 or residual > 1e-10:
         return None
@@ -285,8 +290,9 @@ class _AmplitudeTracker:
         """One chunk: squared amplitudes at its points, their slopes at the
         left and right ends of each interval (they differ where a held force
         jumps), the states and the held inputs of each interval."""
-        high, at, _, _ = hermite_extremes(amplitude[:, :-1], amplitude[:, 1:], slope_left,
-                                          slope_right, h)
+        high, at, _, _ = hermite_extremes(
+            amplitude[:, :-1], amplitude[:, 1:], slope_left, slope_right, h
+        )
         self.peak = max(self.peak, float(np.sqrt(max(high.max(), 0.0))))
         outside = high > self.limit[:, None]
         for mode in np.flatnonzero(outside.any(axis=1)):
@@ -305,7 +311,7 @@ class _AmplitudeTracker:
                 result[mode] = np.nan
                 continue
             start, state, held, fraction = self.start[mode]
-            rows = c_w[2 * mode: 2 * mode + 2]
+            rows = c_w[2 * mode : 2 * mode + 2]
 
             def excess(tau, state=state, held=held, rows=rows, mode=mode):
                 value = rows @ _advance(a, b, state, held, tau)
@@ -322,8 +328,9 @@ class _AmplitudeTracker:
             if excess(h) > 0:
                 result[mode] = start + h
                 continue
-            result[mode] = start + scipy.optimize.brentq(excess, low, h, xtol=1e-14 * max(h, 1.0),
-                                                         rtol=1e-14)
+            result[mode] = start + scipy.optimize.brentq(
+                excess, low, h, xtol=1e-14 * max(h, 1.0), rtol=1e-14
+            )
         return result
 
 
@@ -373,8 +380,19 @@ def _propagate(transition, state, count):
     return states
 
 
-def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_steps=MAX_STEPS,
-               covariance=False, what="the run"):
+def linear_run(
+    a,
+    s0,
+    c_w,
+    c_f,
+    duration,
+    band,
+    *,
+    resolution=RESOLUTION,
+    max_steps=MAX_STEPS,
+    covariance=False,
+    what="the run",
+):
     """Settling, energy, fuel and peaks of ``s' = A s`` from ``s0`` over ``[0, duration]``.
 
     Parameters
@@ -407,24 +425,29 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
     rate = float(np.abs(eigenvalues).max()) if eigenvalues.size else 0.0
     stable = bool(eigenvalues.size) and not unstable_poles(eigenvalues).size
     certificate = _decay_bound(a) if stable else None
-    steps, h = internal_grid(duration, rate, resolution,
-                             max_steps=np.inf if certificate else max_steps, what=what)
+    steps, h = internal_grid(
+        duration, rate, resolution, max_steps=np.inf if certificate else max_steps, what=what
+    )
     if certificate is not None and steps > max_steps:
         lyapunov, low_x, alpha = certificate  # V decays at least as e^{-2 alpha t}
         start = max(float(s0 @ lyapunov @ s0), 1e-300)
         needed = (math.log(start / (low_x * max(band.min(), 1e-300) ** 2)) + 60.0) / (
-            2.0 * alpha * h)
+            2.0 * alpha * h
+        )
         if needed > max_steps:
             raise ResourceLimitError(
                 f"{what}: the response decays too slowly for this horizon (slowest decay rate "
                 f"{2 * alpha:.3g} 1/s): about {needed:.3g} internal steps of {h:.3g} s are "
-                f"needed; the limit is {max_steps:.3g} (shorten the duration)")
+                f"needed; the limit is {max_steps:.3g} (shorten the duration)"
+            )
     with np.errstate(over="raise", invalid="raise"):
         try:
             final = scipy.linalg.expm(a * duration) @ s0
         except FloatingPointError:
-            raise NumericalError(f"{what}: the response overflows within the horizon of "
-                                 f"{duration:g} s (an unstable design)") from None
+            raise NumericalError(
+                f"{what}: the response overflows within the horizon of "
+                f"{duration:g} s (an unstable design)"
+            ) from None
     w_final = c_w @ final
     end_amplitude = w_final[0::2] ** 2 + w_final[1::2] ** 2
     if certificate is not None:
@@ -446,7 +469,8 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
                     raise ResourceLimitError(
                         f"{what}: the response does not decay within {max_steps:.3g} internal "
                         f"steps of {h:.3g} s (fastest pole |lambda| = {rate:.3g} rad/s); shorten "
-                        "the duration")
+                        "the duration"
+                    )
                 states = _propagate(transition, state, count)
                 slopes = a @ states
                 times = (done + np.arange(count + 1)) * h
@@ -455,38 +479,60 @@ def linear_run(a, s0, c_w, c_f, duration, band, *, resolution=RESOLUTION, max_st
                 if covariance:
                     second_moment += left @ left.T
                 forces, force_slopes = c_f @ states, c_f @ slopes
-                fuel += hermite_abs_integral(forces[:, :-1], forces[:, 1:], force_slopes[:, :-1],
-                                             force_slopes[:, 1:], h)
-                high, _, low, _ = hermite_extremes(forces[:, :-1], forces[:, 1:],
-                                                   force_slopes[:, :-1], force_slopes[:, 1:], h)
+                fuel += hermite_abs_integral(
+                    forces[:, :-1], forces[:, 1:], force_slopes[:, :-1], force_slopes[:, 1:], h
+                )
+                high, _, low, _ = hermite_extremes(
+                    forces[:, :-1], forces[:, 1:], force_slopes[:, :-1], force_slopes[:, 1:], h
+                )
                 peak = np.maximum(peak, np.maximum(high.max(axis=1), -low.min(axis=1)))
                 amplitude, slope = _squared_amplitudes(c_w, states, slopes)
-                tracker.update(done, times, states, None, amplitude, slope[:, :-1], slope[:, 1:],
-                               h)
+                tracker.update(done, times, states, None, amplitude, slope[:, :-1], slope[:, 1:], h)
                 state, done = states[:, -1], done + count
                 if certificate is not None and done < steps:
                     value = max(float(state @ lyapunov @ state), 0.0)
                     tail = float(force_norms.sum() * math.sqrt(value / low_x) / alpha)
                     energy_tail = force_gain * value  # int |s|^2 dt <= V
-                    if reach * value <= band.min() ** 2 and \
-                            tail <= 1e-12 * max(fuel.sum(), 1e-300) and \
-                            energy_tail <= 1e-12 * max(energy, 1e-300):
+                    if (
+                        reach * value <= band.min() ** 2
+                        and tail <= 1e-12 * max(fuel.sum(), 1e-300)
+                        and energy_tail <= 1e-12 * max(energy, 1e-300)
+                    ):
                         break
                     tail = 0.0
         except FloatingPointError:
-            raise NumericalError(f"{what}: the response overflows within the horizon of "
-                                 f"{duration:g} s (an unstable design)") from None
+            raise NumericalError(
+                f"{what}: the response overflows within the horizon of "
+                f"{duration:g} s (an unstable design)"
+            ) from None
     settling = tracker.settling(a, None, c_w, h, end_amplitude)
-    return RunMetrics(settling=settling, energy=energy, fuel=fuel, peak_force=peak,
-                      peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
-                      final_amplitude=float(np.sqrt(end_amplitude.max())), steps=done, step=h,
-                      fuel_tail_bound=tail,
-                      covariance=None if second_moment is None else
-                      step_covariance(a, second_moment, h))
+    return RunMetrics(
+        settling=settling,
+        energy=energy,
+        fuel=fuel,
+        peak_force=peak,
+        peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
+        final_amplitude=float(np.sqrt(end_amplitude.max())),
+        steps=done,
+        step=h,
+        fuel_tail_bound=tail,
+        covariance=None if second_moment is None else step_covariance(a, second_moment, h),
+    )
 
 
-def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_steps=MAX_STEPS,
-             what="the run"):
+def held_run(
+    a,
+    b,
+    states,
+    forces,
+    c_w,
+    dt,
+    band,
+    *,
+    resolution=RESOLUTION,
+    max_steps=MAX_STEPS,
+    what="the run",
+):
     """Metrics of ``s' = A s + B F_k`` on ``[t_k, t_k + dt)``, from its samples.
 
     Energy, fuel and peak force are exact sums of the held forces. The
@@ -523,9 +569,10 @@ def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_
     substeps = max(1, math.ceil(dt * rate / resolution))
     if intervals * substeps > max_steps:
         raise ResourceLimitError(
-            f"{what}: {intervals} samples of {dt:g} s, each split into {substeps:.3g} steps to follow "
-            f"the fastest pole ({rate:.3g} rad/s), make {intervals * substeps:.3g} internal "
-            f"steps; the limit is {max_steps:.3g} (shorten the duration)")
+            f"{what}: {intervals} samples of {dt:g} s, each split into {substeps:.3g} steps to "
+            f"follow the fastest pole ({rate:.3g} rad/s), make {intervals * substeps:.3g} internal "
+            f"steps; the limit is {max_steps:.3g} (shorten the duration)"
+        )
     h = dt / substeps
     block = np.zeros((size + b.shape[1], size + b.shape[1]))
     block[:size, :size], block[:size, size:] = a, b
@@ -540,8 +587,9 @@ def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_
         grid[:, :, 0] = states[:, first:last]
         for j in range(substeps):  # the exact solution inside each interval
             grid[:, :, j + 1] = phi @ grid[:, :, j] + gamma @ inputs
-        points = np.concatenate([grid[:, :, :-1].reshape(size, -1), states[:, last:last + 1]],
-                                axis=1)
+        points = np.concatenate(
+            [grid[:, :, :-1].reshape(size, -1), states[:, last : last + 1]], axis=1
+        )
         spread = np.repeat(inputs, substeps, axis=1)
         left, right = a @ points[:, :-1] + b @ spread, a @ points[:, 1:] + b @ spread
         w, wl, wr = c_w @ points, c_w @ left, c_w @ right
@@ -549,16 +597,22 @@ def held_run(a, b, states, forces, c_w, dt, band, *, resolution=RESOLUTION, max_
         slope_left = 2.0 * (w[0::2, :-1] * wl[0::2] + w[1::2, :-1] * wl[1::2])
         slope_right = 2.0 * (w[0::2, 1:] * wr[0::2] + w[1::2, 1:] * wr[1::2])
         times = (first * substeps + np.arange(points.shape[1])) * h
-        tracker.update(first * substeps, times, points, spread, amplitude, slope_left,
-                       slope_right, h)
+        tracker.update(
+            first * substeps, times, points, spread, amplitude, slope_left, slope_right, h
+        )
     w_end = c_w @ states[:, -1]
     end_amplitude = w_end[0::2] ** 2 + w_end[1::2] ** 2
     settling = tracker.settling(a, b, c_w, h, end_amplitude)
-    return RunMetrics(settling=settling, energy=float(dt * (held**2).sum()),
-                      fuel=dt * np.abs(held).sum(axis=1), peak_force=np.abs(held).max(axis=1),
-                      peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
-                      final_amplitude=float(np.sqrt(end_amplitude.max())),
-                      steps=intervals * substeps, step=h)
+    return RunMetrics(
+        settling=settling,
+        energy=float(dt * (held**2).sum()),
+        fuel=dt * np.abs(held).sum(axis=1),
+        peak_force=np.abs(held).max(axis=1),
+        peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
+        final_amplitude=float(np.sqrt(end_amplitude.max())),
+        steps=intervals * substeps,
+        step=h,
+    )
 
 
 def relay_settling(frequency, gain, deadband, segments, band):
@@ -579,6 +633,7 @@ def relay_settling(frequency, gain, deadband, segments, band):
     w, offset = float(frequency), float(gain) / float(frequency) ** 2
     limit = (float(band) * (1.0 + BAND_RTOL)) ** 2
     from .exact import SLIDE_LOWER, SLIDE_UPPER  # noqa: PLC0415 - same package, avoids a cycle
+
     centres = {"inside": 0.0, "above": -offset, "below": offset}
     for number, segment in enumerate(reversed(segments)):
         span = segment.stop - segment.start
@@ -616,7 +671,8 @@ def relay_settling(frequency, gain, deadband, segments, band):
         if last == len(candidates) - 1:
             return segment.stop
         low, high = candidates[last], candidates[last + 1]
-        crossing = scipy.optimize.brentq(lambda tau: squared(tau) - limit, low, high,
-                                         xtol=1e-14 * max(span, 1.0), rtol=1e-14)
+        crossing = scipy.optimize.brentq(
+            lambda tau: squared(tau) - limit, low, high, xtol=1e-14 * max(span, 1.0), rtol=1e-14
+        )
         return segment.start + crossing
     return 0.0

@@ -129,12 +129,14 @@ def _band(loop, band):
         raise ArgumentError("band is needed for a linear law (the relay's is its deadband)")
     band = as_real_array(band, "band", ndim=np.ndim(band))
     if band.ndim > 1 or (band.ndim == 1 and band.size != n):
-        raise DimensionError(f"band has shape {band.shape}; expected a number or {n} "
-                             "(one per mode)")
+        raise DimensionError(
+            f"band has shape {band.shape}; expected a number or {n} (one per mode)"
+        )
     band = np.broadcast_to(band, (n,)).copy()
     if np.any(band <= 0):
-        raise ArgumentError(f"band must be positive (an amplitude band of every mode); got "
-                            f"{band.tolist()}")
+        raise ArgumentError(
+            f"band must be positive (an amplitude band of every mode); got {band.tolist()}"
+        )
     return band
 
 
@@ -156,14 +158,21 @@ def _linear_pairs(frequencies, rates, w0, start, duration, band):
     n = frequencies.size
     settle, fuel, energy, peak = (np.zeros(n) for _ in range(4))
     for r in range(n):
-        pair = w0[2 * r: 2 * r + 2]
+        pair = w0[2 * r : 2 * r + 2]
         if rates[r] == 0.0:  # undamped: a circle of constant amplitude, no force
             outside = np.hypot(*pair) > band[r] * (1.0 + metrics.BAND_RTOL)
             settle[r] = np.nan if outside else start
             continue
         a = np.array([[0.0, frequencies[r]], [-frequencies[r], -rates[r]]])
-        run = metrics.linear_run(a, pair, np.eye(2), np.array([[0.0, -rates[r]]]), duration,
-                                 band[r], what=f"mode {r + 1}")
+        run = metrics.linear_run(
+            a,
+            pair,
+            np.eye(2),
+            np.array([[0.0, -rates[r]]]),
+            duration,
+            band[r],
+            what=f"mode {r + 1}",
+        )
         settle[r] = start + run.settling[0]
         fuel[r], energy[r], peak[r] = run.fuel[0], run.energy, run.peak_force[0]
     gramian = np.zeros((2 * n, 2 * n))
@@ -172,19 +181,30 @@ def _linear_pairs(frequencies, rates, w0, start, duration, band):
         rows = np.sort(np.concatenate([2 * damped, 2 * damped + 1]))
         a = np.zeros((rows.size, rows.size))
         for i, r in enumerate(damped):
-            a[2 * i: 2 * i + 2, 2 * i: 2 * i + 2] = [[0.0, frequencies[r]],
-                                                     [-frequencies[r], -rates[r]]]
+            a[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = [
+                [0.0, frequencies[r]],
+                [-frequencies[r], -rates[r]],
+            ]
         initial = w0[rows]
         if np.min(rates[damped] / frequencies[damped]) >= 1e-6:
             # A Y + Y A^T = w_T w_T^T - w_0 w_0^T, well conditioned for these decay rates
-            final = exact.damped_response(frequencies[damped], rates[damped], initial,
-                                          np.array([duration]))[:, 0]
+            final = exact.damped_response(
+                frequencies[damped], rates[damped], initial, np.array([duration])
+            )[:, 0]
             covariance = scipy.linalg.solve_continuous_lyapunov(
-                a, np.outer(final, final) - np.outer(initial, initial))
+                a, np.outer(final, final) - np.outer(initial, initial)
+            )
         else:  # nearly undamped: sums of exact step integrals instead
-            covariance = metrics.linear_run(a, initial, np.eye(rows.size),
-                                            np.zeros((1, rows.size)), duration, band[damped],
-                                            covariance=True, what="the realizability").covariance
+            covariance = metrics.linear_run(
+                a,
+                initial,
+                np.eye(rows.size),
+                np.zeros((1, rows.size)),
+                duration,
+                band[damped],
+                covariance=True,
+                what="the realizability",
+            ).covariance
         gain = np.zeros((rows.size, rows.size))
         gain[1::2, 1::2] = -np.diag(rates[damped])
         gramian[np.ix_(rows, rows)] = gain @ covariance @ gain.T
@@ -197,9 +217,11 @@ def _relay_gramian(frequencies, gains, deadbands, segments_by_mode, duration):
     ``w xi``, the chattering force's average) between the merged segment
     boundaries, so two-point Gauss-Legendre is exact on each piece."""
     n = frequencies.size
-    cuts = np.unique(np.concatenate([[0.0, duration],
-                                     *[[seg.start for seg in segments]
-                                       for segments in segments_by_mode]]))
+    cuts = np.unique(
+        np.concatenate(
+            [[0.0, duration], *[[seg.start for seg in segments] for segments in segments_by_mode]]
+        )
+    )
     cuts = cuts[(cuts >= 0.0) & (cuts <= duration)]
     low, high = cuts[:-1], cuts[1:]
     middle, half = (low + high) / 2, (high - low) / 2
@@ -207,8 +229,9 @@ def _relay_gramian(frequencies, gains, deadbands, segments_by_mode, duration):
     forces = np.zeros((n, 2, low.size))
     for r, segments in enumerate(segments_by_mode):
         for k, points in enumerate((middle - offset, middle + offset)):
-            _, _, level = exact.evaluate_segments(frequencies[r], gains[r], deadbands[r],
-                                                  segments, points)
+            _, _, level = exact.evaluate_segments(
+                frequencies[r], gains[r], deadbands[r], segments, points
+            )
             forces[r, k] = level / frequencies[r]
     weights = half  # each of the two Gauss points weighs half the interval
     z_gramian = np.einsum("rkt,skt,t->rs", forces, forces, weights)
@@ -242,32 +265,56 @@ def _exact(loop, w0, times, band):
         w[2 * r], w[2 * r + 1] = xi, eta
         forces[2 * r + 1] = level / frequencies[r]
         integrals.append(exact.segment_metrics(frequencies[r], gains[r], deadbands[r], segments))
-        settle[r] = times[0] + metrics.relay_settling(frequencies[r], gains[r], deadbands[r],
-                                                      segments, band[r])
+        settle[r] = times[0] + metrics.relay_settling(
+            frequencies[r], gains[r], deadbands[r], segments, band[r]
+        )
         events += _segment_events(r, frequencies[r], gains[r], segments, times[0])
         slides += [
-            (r + 1, 1 if s.regime == exact.SLIDE_UPPER else -1, times[0] + s.start,
-             times[0] + s.stop, s.stop - s.start)
+            (
+                r + 1,
+                1 if s.regime == exact.SLIDE_UPPER else -1,
+                times[0] + s.start,
+                times[0] + s.stop,
+                s.stop - s.start,
+            )
             for s in segments
             if s.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER)
         ]
     events = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
     events = events.reset_index(drop=True)
-    fuel, energy, peak = (np.array(values) for values in zip(*integrals))
-    per_mode = _ModeMetrics(settle, fuel, energy, peak,
-                            _relay_gramian(frequencies, gains, deadbands, all_segments, duration))
+    fuel, energy, peak = (np.array(values) for values in zip(*integrals, strict=False))
+    per_mode = _ModeMetrics(
+        settle,
+        fuel,
+        energy,
+        peak,
+        _relay_gramian(frequencies, gains, deadbands, all_segments, duration),
+    )
     return w, None, forces, events, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), per_mode, None
 
 
 def _held_pairs(modes, w, forces, dt, start, band):
     """Metrics of the sampled loop: forces held over each step (exact sums),
     settling on the exact solution between the samples."""
-    run = metrics.held_run(modes.A, np.eye(2 * modes.n), w, forces, np.eye(2 * modes.n), dt,
-                           band, what=f"the sampled loop (dt = {dt:g} s)")
+    run = metrics.held_run(
+        modes.A,
+        np.eye(2 * modes.n),
+        w,
+        forces,
+        np.eye(2 * modes.n),
+        dt,
+        band,
+        what=f"the sampled loop (dt = {dt:g} s)",
+    )
     held = forces[:, :-1]
     z = held[1::2]
-    return _ModeMetrics(start + run.settling, np.abs(z).sum(axis=1) * dt,
-                        (z**2).sum(axis=1) * dt, np.abs(z).max(axis=1), dt * held @ held.T)
+    return _ModeMetrics(
+        start + run.settling,
+        np.abs(z).sum(axis=1) * dt,
+        (z**2).sum(axis=1) * dt,
+        np.abs(z).max(axis=1),
+        dt * held @ held.T,
+    )
 
 
 def _grid_pairs(times, w, forces, band):
@@ -285,8 +332,13 @@ def _grid_pairs(times, w, forces, band):
             settle[r] = times[index[-1] + 1]
     z = forces[1::2]
     gramian = np.trapezoid(np.einsum("it,jt->ijt", forces, forces), times, axis=2)
-    return _ModeMetrics(settle, np.trapezoid(np.abs(z), times, axis=1),
-                        np.trapezoid(z**2, times, axis=1), np.abs(z).max(axis=1), gramian)
+    return _ModeMetrics(
+        settle,
+        np.trapezoid(np.abs(z), times, axis=1),
+        np.trapezoid(z**2, times, axis=1),
+        np.abs(z).max(axis=1),
+        gramian,
+    )
 
 
 def _level(segment, frequency, gain, at_start):
@@ -302,7 +354,7 @@ def _level(segment, frequency, gain, at_start):
 
 def _segment_events(r, frequency, gain, segments, start):
     events = []
-    for before, after in zip(segments, segments[1:]):
+    for before, after in zip(segments, segments[1:], strict=False):
         time = start + after.start
         level_before = _level(before, frequency, gain, at_start=False)
         level_after = _level(after, frequency, gain, at_start=True)
@@ -328,8 +380,15 @@ def _sampled_exact(loop, w0, steps):
     sampled = loop.observer.to_statespace(dt=loop.dt)
     n2 = 2 * loop.modes.n
     return exact.sampled_observer_loop(
-        loop.modes.frequencies, _force_law(loop), loop.observer.C, loop.modes.A,
-        (np.asarray(sampled.A), np.asarray(sampled.B)), w0, np.zeros(n2), steps, loop.dt,
+        loop.modes.frequencies,
+        _force_law(loop),
+        loop.observer.C,
+        loop.modes.A,
+        (np.asarray(sampled.A), np.asarray(sampled.B)),
+        w0,
+        np.zeros(n2),
+        steps,
+        loop.dt,
     )
 
 
@@ -358,10 +417,16 @@ def _python_control(loop, state0, times, solver, band, max_memory):
     n2 = 2 * loop.modes.n
     if loop.dt is None:
         duration = float(times[-1] - times[0])
-        steps, _ = metrics.internal_grid(duration, _fastest_rate(loop), PYTHON_CONTROL_RESOLUTION,
-                                         what="method='python-control'")
-        check_memory(steps + times.size, loop.system.noutputs + n2, max_memory,
-                     f"method='python-control' over {duration:g} s", "max_memory")
+        steps, _ = metrics.internal_grid(
+            duration, _fastest_rate(loop), PYTHON_CONTROL_RESOLUTION, what="method='python-control'"
+        )
+        check_memory(
+            steps + times.size,
+            loop.system.noutputs + n2,
+            max_memory,
+            f"method='python-control' over {duration:g} s",
+            "max_memory",
+        )
         internal = np.linspace(times[0], times[-1], steps + 1)
         grid = np.union1d(times, internal)
     else:  # a sampled loop is exact at its samples: the held forces give the metrics
@@ -372,16 +437,20 @@ def _python_control(loop, state0, times, solver, band, max_memory):
                 loop.system, grid, 0.0, state0, solve_ivp_kwargs=settings, **kwargs
             )
     except (RuntimeError, ValueError, ArithmeticError) as error:
-        raise NumericalError(f"method='python-control' failed: {' '.join(str(error).split())} "
-                             "(an unstable design overflows)") from None
+        raise NumericalError(
+            f"method='python-control' failed: {' '.join(str(error).split())} "
+            "(an unstable design overflows)"
+        ) from None
     outputs = np.atleast_2d(response.outputs)
     if not np.all(np.isfinite(outputs)):
-        raise NumericalError("method='python-control': the response overflows within the "
-                             f"horizon of {times[-1] - times[0]:g} s (an unstable design)")
+        raise NumericalError(
+            "method='python-control': the response overflows within the "
+            f"horizon of {times[-1] - times[0]:g} s (an unstable design)"
+        )
     chosen = np.searchsorted(grid, times)
     on_internal = np.searchsorted(grid, internal)  # the metrics: on these points only, so that
     fine_w = outputs[:n2, on_internal]  # they do not move with the output times
-    fine_forces = outputs[2 * n2: 3 * n2, on_internal]
+    fine_forces = outputs[2 * n2 : 3 * n2, on_internal]
     if loop.dt is None:
         per_mode = _grid_pairs(internal, fine_w, fine_forces, band)
     else:
@@ -457,8 +526,17 @@ def _metrics(loop, times, events, per_mode, band):
     )
 
 
-def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None,
-             solver=None, max_memory=None):
+def simulate(
+    loop,
+    x0=None,
+    timepts=None,
+    *,
+    law=None,
+    method="exact",
+    band=None,
+    solver=None,
+    max_memory=None,
+):
     """Simulate a closed loop from the physical initial state `x0`.
 
     Parameters
@@ -525,38 +603,41 @@ def simulate(loop, x0=None, timepts=None, *, law=None, method="exact", band=None
             if band is None and not isinstance(loop.law, RelayControl):
                 band = spec.band
     elif law is not None:
-        raise ArgumentTypeError("law names a design's law; pass a Design, or a ClosedLoop without law")
+        raise ArgumentTypeError(
+            "law names a design's law; pass a Design, or a ClosedLoop without law"
+        )
     if not isinstance(loop, ClosedLoop):
         raise ArgumentTypeError(f"loop must be a ClosedLoop or a Design; got {type(loop).__name__}")
     if x0 is None or timepts is None:
-        raise ArgumentTypeError("x0 and timepts are required (a design without [simulation] has none)")
+        raise ArgumentTypeError(
+            "x0 and timepts are required (a design without [simulation] has none)"
+        )
     if method not in METHODS:
-        raise ArgumentError(f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}")
+        raise ArgumentError(
+            f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}"
+        )
     max_memory = MAX_MEMORY if max_memory is None else max_memory
     modes = loop.modes
     x0 = as_vector(x0, "x0")
     if x0.size != 2 * modes.n:
-        raise DimensionError(
-            f"x0 has length {x0.size}; expected {2 * modes.n} (the state [q'; q])"
-        )
+        raise DimensionError(f"x0 has length {x0.size}; expected {2 * modes.n} (the state [q'; q])")
     times = _check_times(timepts)
     band = _band(loop, band)
     w0 = modes.to_modal(x0)
     if loop.dt is not None:
         steps = times.size - 1
         if not np.allclose(np.diff(times), loop.dt, rtol=1e-9, atol=0):
-            raise ArgumentError(
-                f"timepts of a sampled loop must step by its dt = {loop.dt:g} s"
-            )
+            raise ArgumentError(f"timepts of a sampled loop must step by its dt = {loop.dt:g} s")
     rows = 8 * modes.n if loop.observer is not None else 6 * modes.n
-    check_memory(times.size, rows, max_memory, f"timepts ({times.size} time points)",
-                 "max_memory")
+    check_memory(times.size, rows, max_memory, f"timepts ({times.size} time points)", "max_memory")
     if method == "exact" and loop.dt is not None:
         with np.errstate(over="ignore", invalid="ignore"):
             w, estimate, forces = _sampled_exact(loop, w0, steps)
         if not (np.all(np.isfinite(w)) and np.all(np.isfinite(estimate))):
-            raise NumericalError(f"the response overflows within the horizon of "
-                                 f"{times[-1] - times[0]:g} s (an unstable design)")
+            raise NumericalError(
+                f"the response overflows within the horizon of "
+                f"{times[-1] - times[0]:g} s (an unstable design)"
+            )
         x = modes.to_physical(w)
         estimate = np.vstack([estimate, modes.to_physical(estimate)])
         events, slides = _detected_events(loop, times, w, forces), _no_slides()
