@@ -180,11 +180,17 @@ def schema_cases():
             key=r"unknown key\(s\): colour",
         ),
         Case(
-            "[comparison] missing, compare",
+            "[comparison] missing: compare with the defaults",
             "schema",
             _dump(_without(rotor, "comparison")),
             ("compare", "{design}"),
-            key=r"needs a \[comparison\] table",
+        ),
+        Case(
+            "[actuators] missing, compare",
+            "schema",
+            _dump(_without(rotor, "actuators")),
+            ("compare", "{design}"),
+            key=r"needs an \[actuators\] table",
         ),
         Case(
             "[observer] missing, observe",

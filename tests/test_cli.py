@@ -88,6 +88,7 @@ def test_simulate_writes_the_figures_and_prints_json(capsys, tmp_path):
         ".workbench-manifest.json",
         "relay_events.csv",
         "relay_metrics.csv",
+        "relay_phase_plane_1.png",
         "relay_phase_plane_3.png",
         "relay_theta2_dot.png",
         "relay_zeta1.png",

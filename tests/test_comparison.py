@@ -9,7 +9,7 @@ import scipy.integrate
 from conftest import PAPER_DESIGN, ROOT
 
 from workbench import DesignFileError, load_design
-from workbench.analysis.comparison import _initial_loop_state, _output_run, compare
+from workbench.analysis.comparison import compare
 from workbench.cli import main
 
 SMALL_DESIGN = ROOT / "designs" / "dual_spin_actuators.toml"
@@ -81,8 +81,10 @@ def test_linear_runs_agree_with_python_control(comparison):
     design = load_design(PAPER_DESIGN)
     item = comparison.designs["pole_placement_observer"]
     times = np.linspace(0, 5, 501)
-    state0 = _initial_loop_state(item.closed_loop, np.asarray(design.simulation.initial_state))
-    _, outputs = _output_run(item.closed_loop, state0, times)
+    trajectory = item.respond(design.simulation.initial_state, times, band=1e-3)
+    outputs = np.vstack([trajectory.x, trajectory.forces])
+    state0 = np.zeros(item.closed_loop.nstates)
+    state0[:16] = design.simulation.initial_state
     reference = control.initial_response(item.closed_loop, times, state0)
     scale = np.abs(reference.outputs).max()
     np.testing.assert_allclose(outputs, reference.outputs, atol=1e-9 * scale)
@@ -93,7 +95,7 @@ def test_sampled_relay_agrees_with_python_control(comparison, name):
     """The exact sampled route against python-control's discrete interconnection."""
     design = load_design(PAPER_DESIGN)
     item = comparison.designs[name]
-    dt, steps = design.comparison.sample_time, 800
+    dt, steps = comparison.spec.sample_time, 800
     x, forces, _ = item.sampled_response(design.simulation.initial_state, dt, steps)
     loop = item.sampled_closed_loop(dt)
     state0 = np.zeros(loop.nstates)
@@ -159,7 +161,7 @@ def test_compare_needs_actuators(tmp_path, capsys):
     _, err = capsys.readouterr()
     assert status == 2
     assert err.count("\n") == 1
-    assert "the comparison needs an [actuators] table, a [comparison] table" in err
+    assert "the comparison needs an [actuators] table; the design has none" in err
 
 
 @pytest.mark.parametrize(

@@ -28,7 +28,7 @@ def test_response_figure_plots_the_results(runs):
     np.testing.assert_array_equal(lines[0].get_ydata(), free.signal("theta2_dot"))
     np.testing.assert_array_equal(lines[1].get_ydata(), relay.signal("theta2_dot"))
     assert lines[0].get_linestyle() == "--" and lines[1].get_linestyle() == "-"
-    assert axes.get_xlabel() == "time [s]" and axes.get_ylabel() == "dθ2/dt [rad/s]"
+    assert axes.get_xlabel() == "time [s]" and axes.get_ylabel() == "dtheta2/dt [rad/s]"
     labels = [text.get_text() for text in axes.get_legend().get_texts()]
     assert labels == ["uncontrolled (exact)", "relay (exact)"]
 
@@ -56,8 +56,11 @@ def test_phase_plane_marks_deadband_switches_and_slides(runs):
         phase_plane_figure(relay, 9)
 
 
-def test_signal_labels_carry_units():
-    assert signal_label("theta1") == "θ1 [rad]"
-    assert signal_label("zeta1") == "ζ1 [-]"
-    assert signal_label("zeta3_dot") == "dζ3/dt [1/s]"
+def test_signal_labels_carry_the_plants_units():
+    system = load_design(PAPER_DESIGN).system()
+    assert signal_label("theta1", system) == "theta1 [rad]"
+    assert signal_label("zeta1", system) == "zeta1 [-]"
+    assert signal_label("zeta3_dot", system) == "dzeta3/dt [1/s]"
+    assert signal_label("theta2_dot", system) == "dtheta2/dt [rad/s]"
     assert signal_label("eta3") == "η3 [energy norm]"
+    assert signal_label("q1") == "q1 [model units]"  # a plant that gives no units

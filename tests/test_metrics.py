@@ -1,4 +1,4 @@
-"""Metrics on the solution itself (workbench.simulation.metrics): closed forms,
+"""Metrics on the solution itself (workbench.numerics.metrics): closed forms,
 an independent fine-grid route, and independence from the output step."""
 
 import math
@@ -14,14 +14,14 @@ import workbench as wb
 from workbench.analysis.comparison import compare
 from workbench.laws.poles import unstable_poles
 from workbench.laws.realizability import realizability_residual
-from workbench.simulation import exact
-from workbench.simulation.metrics import (
+from workbench.numerics.metrics import (
     held_run,
     hermite_abs_integral,
     internal_grid,
     linear_run,
-    relay_settling,
 )
+from workbench.simulation import exact
+from workbench.simulation.exact import relay_settling
 
 
 def test_hermite_abs_integral_of_cubics_is_exact():

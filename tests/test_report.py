@@ -19,6 +19,7 @@ from workbench import report as report_module
 from workbench._output import MANIFEST
 from workbench.cli import main
 from workbench.errors import OutputError
+from workbench.report import Figure, Text
 
 SECTIONS = [
     "The plant and its modes",
@@ -28,7 +29,6 @@ SECTIONS = [
     "Frequency responses",
     "Root loci",
     "Comparison",
-    "Design cost",
     "The paper's misprints found on the way",
 ]
 
@@ -46,7 +46,7 @@ def written(built):
 
 def test_every_figure_has_units_a_legend_and_a_caption(built):
     _, report = built
-    captions = {block[1]: block[2] for block in report.blocks if block[0] == "figure"}
+    captions = {block.name: block.caption for block in report.blocks if isinstance(block, Figure)}
     assert set(captions) == set(report.figures)
     for name, (figure, data) in report.figures.items():
         assert captions[name] and len(data) > 0
@@ -129,7 +129,7 @@ def test_interrupted_run_leaves_the_earlier_report(written, tmp_path, monkeypatc
             raise KeyboardInterrupt
         return b"png"
 
-    monkeypatch.setattr(report_module, "_figure_png", interrupted)
+    monkeypatch.setattr(report_module.render, "figure_png", interrupted)
     with pytest.raises(KeyboardInterrupt):
         report_module.write_report(PAPER_DESIGN, folder)
     assert _numbers(folder) == before
@@ -321,7 +321,11 @@ def test_report_of_a_matrices_plant_without_observer(tmp_path):
     file.write_text(MATRICES_DESIGN)
     report = report_module.build_report(file)
     assert "campbell" not in report.figures and "locus_spin_rate" not in report.figures
-    assert {"bode_Q_q1_q1", "locus_damping", "phase_plane_1"} <= set(report.figures)
+    assert "locus_damping" in report.figures
+    planes = [name for name in report.figures if name.startswith("phase_plane_")]
+    assert len(planes) == 2  # the two slowest modes under the relay
+    bodes = [name for name in report.figures if name.startswith("bode_")]
+    assert [name.split("_")[1] for name in bodes] == ["u1", "u2"]  # one per actuator
     assert list(report.tables["comparison"].index) == [
         "modal_proportional",
         "modal_relay",
@@ -330,9 +334,13 @@ def test_report_of_a_matrices_plant_without_observer(tmp_path):
     ]
 
 
+def _tiny_build(design, progress, timings=None):
+    return _tiny_report()
+
+
 def _tiny_report():
     tiny = report_module.Report(title="tiny")
-    tiny.text("nothing")
+    tiny.extend([Text("nothing")])
     return tiny
 
 
@@ -351,7 +359,7 @@ def test_out_symlink_refused(tmp_path):
 
 
 def test_report_folder_has_the_umask_mode(tmp_path, monkeypatch):
-    monkeypatch.setattr(report_module, "build_report", lambda design, progress: _tiny_report())
+    monkeypatch.setattr(report_module, "build_report", _tiny_build)
     report_module.write_report(PAPER_DESIGN, tmp_path / "r")
     umask = os.umask(0)
     os.umask(umask)

@@ -1,92 +1,92 @@
 """workbench: modal control of gyroscopic flexible structures.
 
 A control-design workbench built on python-control for the modal control
-of spinning flexible spacecraft, after "Observer Modal Control of
-Dual-Spin Flexible Spacecraft" (Meirovitch et al., 1979).
+of spinning flexible spacecraft and other gyroscopic structures, after
+"Observer Modal Control of Dual-Spin Flexible Spacecraft" (Meirovitch et
+al., 1979).
+
+The public names below are imported on first use (PEP 562), so that
+``import workbench`` -- and the command line's ``--help`` -- cost nothing
+until a name is needed; ``from workbench import compare`` works as usual.
 """
 
-from .designs import Design, load_design
-from .errors import (
-    CalibrationError,
-    DesignFileError,
-    DimensionError,
-    NonFiniteError,
-    NotPositiveDefiniteError,
-    NotSymmetricError,
-    SingularStiffnessError,
-    WorkbenchError,
-)
-from .laws import (
-    CoupledObserverDesign,
-    ModalDamping,
-    ModalRealization,
-    ObserverBasedDesign,
-    ObserverDesign,
-    RelayControl,
-    StateFeedbackDesign,
-    UncontrollableError,
-    UnobservableError,
-    design_coupled_observer,
-    design_lqr,
-    design_observer,
-    design_pole_placement,
-    realization_table,
-    realize,
-)
-from .laws.realizability import realizability_residual, unrealizable_share
-from .loops import ClosedLoop, closed_loop
-from .plant import (
-    Actuators,
-    CalibrationResult,
-    DualSpinSpacecraft,
-    GyroscopicSystem,
-    ModalBasis,
-    ModalResiduals,
-    calibrate,
-    modal_analysis,
-)
-from .simulation import SimulationResult, simulate
+from importlib import import_module
 
-__version__ = "0.1.0"
+from ._version import __version__
 
-__all__ = [
-    "Actuators",
-    "CalibrationError",
-    "CalibrationResult",
-    "ClosedLoop",
-    "CoupledObserverDesign",
-    "Design",
-    "DesignFileError",
-    "DimensionError",
-    "DualSpinSpacecraft",
-    "GyroscopicSystem",
-    "ModalBasis",
-    "ModalDamping",
-    "ModalRealization",
-    "ModalResiduals",
-    "NonFiniteError",
-    "NotPositiveDefiniteError",
-    "NotSymmetricError",
-    "ObserverBasedDesign",
-    "ObserverDesign",
-    "RelayControl",
-    "SimulationResult",
-    "SingularStiffnessError",
-    "StateFeedbackDesign",
-    "UncontrollableError",
-    "UnobservableError",
-    "WorkbenchError",
-    "calibrate",
-    "closed_loop",
-    "design_coupled_observer",
-    "design_lqr",
-    "design_observer",
-    "design_pole_placement",
-    "load_design",
-    "modal_analysis",
-    "realizability_residual",
-    "realization_table",
-    "realize",
-    "simulate",
-    "unrealizable_share",
-]
+#: Public name -> the module that defines it.
+_EXPORTS = {
+    "ActuatedDesign": ".laws",
+    "Actuators": ".plant",
+    "ArgumentError": ".errors",
+    "ArgumentTypeError": ".errors",
+    "CalibrationError": ".errors",
+    "CalibrationResult": ".plant",
+    "ClosedLoop": ".loops",
+    "Comparison": ".analysis.comparison",
+    "CoupledObserverDesign": ".laws",
+    "Design": ".designs",
+    "DesignFileError": ".errors",
+    "DimensionError": ".errors",
+    "DualSpinSpacecraft": ".plant",
+    "FrequencyResult": ".analysis.frequency",
+    "GyroscopicSystem": ".plant",
+    "LocusResult": ".analysis.locus",
+    "ModalBasis": ".plant",
+    "ModalDamping": ".laws",
+    "ModalRealization": ".laws",
+    "ModalResiduals": ".plant",
+    "NonFiniteError": ".errors",
+    "NotPositiveDefiniteError": ".errors",
+    "NotSymmetricError": ".errors",
+    "NumericalError": ".errors",
+    "ObserverBasedDesign": ".laws",
+    "ObserverDesign": ".laws",
+    "OutputError": ".errors",
+    "RelayControl": ".laws",
+    "Report": ".report",
+    "ResourceLimitError": ".errors",
+    "SimulationResult": ".simulation",
+    "SingularStiffnessError": ".errors",
+    "StateFeedbackDesign": ".laws",
+    "Trajectory": ".laws",
+    "UncontrollableError": ".errors",
+    "UnobservableError": ".errors",
+    "UnstableDesignError": ".errors",
+    "WorkbenchError": ".errors",
+    "build_report": ".report",
+    "calibrate": ".plant",
+    "closed_loop": ".loops",
+    "compare": ".analysis.comparison",
+    "damping_gain_locus": ".analysis.locus",
+    "design_coupled_observer": ".laws",
+    "design_lqr": ".laws",
+    "design_observer": ".laws",
+    "design_pole_placement": ".laws",
+    "frequency_responses": ".analysis.frequency",
+    "load_design": ".designs",
+    "modal_analysis": ".plant",
+    "observer_gain_locus": ".analysis.locus",
+    "parameter_locus": ".analysis.locus",
+    "realizability_residual": ".laws.realizability",
+    "realization_table": ".laws",
+    "realize": ".laws",
+    "simulate": ".simulation",
+    "spin_rate_locus": ".analysis.locus",
+    "unrealizable_share": ".laws.realizability",
+    "write_report": ".report",
+}
+
+__all__ = ["__version__", *sorted(_EXPORTS)]
+
+
+def __getattr__(name):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'workbench' has no attribute {name!r}")
+    value = getattr(import_module(_EXPORTS[name], __name__), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__():
+    return sorted([*globals(), *__all__])

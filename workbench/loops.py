@@ -55,8 +55,8 @@ class ClosedLoop:
     law: object
     plant: str
     system: object
-    observer: ObserverDesign = None
-    dt: float = None
+    observer: ObserverDesign | None = None
+    dt: float | None = None
 
     @property
     def name(self):

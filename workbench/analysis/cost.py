@@ -14,7 +14,7 @@ from ..laws import ModalDamping, design_observer
 from ..plant import Actuators, modal_analysis
 from ..plant.synthetic import random_system
 
-__all__ = ["time_lqr", "time_modal_route", "design_cost_table"]
+__all__ = ["design_cost_table", "median_time", "time_lqr", "time_modal_route"]
 
 
 def time_modal_route(system, actuators, rate=0.4):
@@ -54,15 +54,36 @@ def time_lqr(system, actuators):
     return time.perf_counter() - start
 
 
-def design_cost_table(orders=(8, 50, 100)):
+def median_time(measure, minimum=0.2, at_most=50):
+    """Medians of repeated measurements, repeated until they add up to
+    `minimum` seconds (at least three, at most `at_most`): robust against
+    a machine's other load, unlike one short timing.
+
+    `measure()` returns a tuple of seconds; so does this function.
+    """
+    samples = []
+    while len(samples) < 3 or (np.sum(samples) < minimum and len(samples) < at_most):
+        samples.append(measure())
+    return tuple(float(value) for value in np.median(samples, axis=0))
+
+
+def design_cost_table(orders=(8, 50, 100), minimum=0.2):
     """Modal route against `control.lqr` on `random_system` plants, one
-    actuator per coordinate: a `pandas.DataFrame`, one row per order."""
+    actuator per coordinate: a `pandas.DataFrame`, one row per order.
+
+    Each cell is the median of repeated runs adding up to `minimum` seconds
+    (`median_time`); the figures are this machine's, under its load."""
     rows = []
     for n in orders:
         system = random_system(n)
         actuators = Actuators([f"u{i}" for i in range(n)], np.eye(n))
-        gains, observer, _, _, _ = time_modal_route(system, actuators)
-        lqr = time_lqr(system, actuators)
+        gains, observer = median_time(
+            lambda system=system, actuators=actuators: time_modal_route(system, actuators)[:2],
+            minimum,
+        )
+        (lqr,) = median_time(
+            lambda system=system, actuators=actuators: (time_lqr(system, actuators),), minimum
+        )
         rows.append(
             {
                 "n": n,

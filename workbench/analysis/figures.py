@@ -5,6 +5,8 @@ so it works in scripts, notebooks and headless runs alike; the data of
 every line are the arrays of the `SimulationResult` it was given.
 """
 
+import re
+
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -21,26 +23,27 @@ __all__ = [
 _STYLES = {"uncontrolled": "--"}
 
 
-def signal_label(name):
-    """Axis label with units for a signal name (``theta2_dot`` -> rad/s).
+_MODAL = re.compile(r"^(xi|eta)(\d+)$")
 
-    Angles ``theta`` are in rad; the panel coordinates ``zeta`` are modal
-    amplitudes of the stiffness-normalized panel modes (no unit); modal
-    coordinates ``xi, eta`` are in the energy norm, ``sqrt(kg) cm/s``
-    for the paper's units (shown as ``[energy norm]``).
+
+def signal_label(name, system=None):
+    """Axis label with its unit for a signal name.
+
+    Modal coordinates ``xi<r>, eta<r>`` are in the energy norm (shown as
+    ``[energy norm]``); a coordinate or its velocity ``<q>_dot`` takes the
+    plant's unit for it (`GyroscopicSystem.units`, per second for a
+    velocity), ``[model units]`` where the plant gives none.
     """
+    modal = _MODAL.match(name)
+    if modal:
+        greek = "ξ" if modal.group(1) == "xi" else "η"
+        return f"{greek}{modal.group(2)} [energy norm]"
     rate = name.endswith("_dot")
     base = name[:-4] if rate else name
-    if base.startswith("theta"):
-        symbol, unit = f"θ{base[5:]}", "rad/s" if rate else "rad"
-    elif base.startswith("zeta"):
-        symbol, unit = f"ζ{base[4:]}", "1/s" if rate else "-"
-    elif base.startswith(("xi", "eta")):
-        greek = "ξ" if base.startswith("xi") else "η"
-        return f"{greek}{base.lstrip('xieta')} [energy norm]"
-    else:
-        symbol, unit = base, "-"
-    return f"{'d' + symbol + '/dt' if rate else symbol} [{unit}]"
+    unit = None if system is None else system.unit_of(name)
+    if unit is None:
+        unit = "model units/s" if rate else "model units"
+    return f"{'d' + base + '/dt' if rate else base} [{unit}]"
 
 
 def draw_deadband(axes, deadband, reach, style):
@@ -57,6 +60,12 @@ def draw_deadband(axes, deadband, reach, style):
         )
 
 
+def _system_of(results):
+    """The plant of the first result (for the units of the labels)."""
+    results = [results] if hasattr(results, "loop") else list(results)
+    return results[0].loop.modes.system if results else None
+
+
 def response_figure(results, signal, *, title=None):
     """Time response of one signal for several results, Figs. 3-4 and 6.
 
@@ -65,7 +74,7 @@ def response_figure(results, signal, *, title=None):
     results : sequence of SimulationResult
         Plotted in order; the uncontrolled one dashed, the others solid.
     signal : str
-        A signal name (``theta2_dot``, ``zeta1``, ``eta3``, ...).
+        A signal name (``q2_dot``, ``q1``, ``eta3``, ...).
     title : str, optional
 
     Returns
@@ -83,7 +92,7 @@ def response_figure(results, signal, *, title=None):
             linewidth=1.2,
         )
     axes.set_xlabel("time [s]")
-    axes.set_ylabel(signal_label(signal))
+    axes.set_ylabel(signal_label(signal, _system_of(results)))
     laws = " and ".join(dict.fromkeys(result.law for result in results))
     axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: {laws}")
     axes.grid(True, alpha=0.3)
@@ -111,7 +120,7 @@ def observer_figure(result, signal, *, title=None):
     axes.plot(result.time, result.signal(signal), "-", linewidth=1.2, label="plant")
     axes.plot(result.time, result.signal(f"{signal}_hat"), "--", linewidth=1.2, label="observer")
     axes.set_xlabel("time [s]")
-    axes.set_ylabel(signal_label(signal))
+    axes.set_ylabel(signal_label(signal, result.loop.modes.system))
     axes.set_title(
         title or f"{signal_label(signal).split(' [')[0]}: {result.law} through the observer"
     )

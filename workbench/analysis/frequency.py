@@ -9,7 +9,7 @@ actuators), from chosen inputs to chosen outputs. `bode_figure` plots the
 result with the modal frequencies marked.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
@@ -33,11 +33,17 @@ class FrequencyResult:
         ``(system name, input, output) -> complex ndarray (N,)``.
     modal_frequencies : ndarray
         The open-loop natural frequencies [rad/s], for marking.
+    through_observer : frozenset
+        Names of the systems that act through an observer.
+    units : dict
+        Output name to its unit (None where the plant gives none).
     """
 
     omega: np.ndarray
     responses: dict
     modal_frequencies: np.ndarray
+    through_observer: frozenset = frozenset()
+    units: dict = field(default_factory=dict)
 
     def magnitude(self, key):
         return np.abs(self.responses[key])
@@ -119,11 +125,14 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
     disturbances = sorted({source[2:] for source, _ in pairs if source.startswith("Q_")})
     open_loop = actuators.to_statespace(system, name="open_loop", disturbances=disturbances)
     responses = {("open loop", s, t): _response(open_loop, s, t, omega) for s, t in pairs}
-    items = designs.items() if hasattr(designs, "items") else ((d.name, d) for d in designs)
+    items = designs.items() if isinstance(designs, dict) else ((d.name, d) for d in designs)
     at_actuators = any(source in actuators.names for source, _ in pairs)
+    observed = set()
     for name, design in items:
         if not design.is_linear:
             continue
+        if design.uses_observer:
+            observed.add(name)
         loop = design.closed_loop_on(
             system, disturbances=disturbances, input_disturbances=at_actuators
         )
@@ -132,5 +141,9 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
             closed_source = source if source.startswith("Q_") else f"d_{source}"
             responses[(name, source, target)] = _response(loop, closed_source, target, omega)
     return FrequencyResult(
-        omega=read_only(omega), responses=responses, modal_frequencies=read_only(frequencies)
+        omega=read_only(omega),
+        responses=responses,
+        modal_frequencies=read_only(frequencies),
+        through_observer=frozenset(observed),
+        units={target: system.unit_of(target) for _, target in pairs},
     )

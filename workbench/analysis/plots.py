@@ -21,8 +21,8 @@ __all__ = [
 ]
 
 
-def _style(name):
-    return "--" if name.endswith("_observer") else "-"
+def _style(through_observer):
+    return "--" if through_observer else "-"
 
 
 def comparison_response_figure(comparison, signal):
@@ -32,8 +32,8 @@ def comparison_response_figure(comparison, signal):
     ----------
     comparison : Comparison
     signal : str
-        A state name (``theta2_dot``, ``zeta1``, ...), an actuator name, or
-        a modal coordinate (``xi1``, ``eta3``, ...).
+        A state name (``q1``, ``q2_dot``, ...), an actuator name, or a modal
+        coordinate (``xi1``, ``eta3``, ...).
     """
     figure = Figure(figsize=(10.0, 3.8), layout="constrained")
     left, right = figure.subplots(1, 2, sharex=True, sharey=True)
@@ -48,9 +48,14 @@ def comparison_response_figure(comparison, signal):
         else:
             kind, index = ("xi", 0) if signal.startswith("xi") else ("eta", 1)
             values = response.w[2 * (int(signal[len(kind) :]) - 1) + index]
-        axes = left if name.startswith("modal") else right
-        axes.plot(response.time, values, _style(name), linewidth=1.0, label=name)
-    label = signal_label(signal) if signal not in actuator_names else f"{signal} [force units]"
+        item = comparison.designs[name]
+        axes = left if item.kind == "modal" else right
+        axes.plot(response.time, values, _style(item.uses_observer), linewidth=1.0, label=name)
+    label = (
+        signal_label(signal, any_design.system)
+        if signal not in actuator_names
+        else f"{signal} [force units]"
+    )
     for axes, title in ((left, "modal designs"), (right, "coupled designs")):
         axes.set_xlabel("time [s]")
         axes.set_title(title)
@@ -67,7 +72,14 @@ def comparison_phase_plane_figure(comparison, mode, deadband=None):
     axes = figure.subplots()
     for number, (name, response) in enumerate(comparison.responses.items()):
         xi, eta = response.w[2 * mode - 2], response.w[2 * mode - 1]
-        axes.plot(xi, eta, _style(name), linewidth=0.9, color=f"C{number}", label=name)
+        axes.plot(
+            xi,
+            eta,
+            _style(comparison.designs[name].uses_observer),
+            linewidth=0.9,
+            color=f"C{number}",
+            label=name,
+        )
         points = response.switch_points
         if points is not None and len(points):
             chosen = points[points["mode"] == mode]
@@ -103,7 +115,7 @@ def bode_figure(result, source, target):
     for (name, s, t), values in result.responses.items():
         if (s, t) != (source, target):
             continue
-        style = "k-" if name == "open loop" else _style(name)
+        style = "k-" if name == "open loop" else _style(name in result.through_observer)
         magnitude_axes.loglog(result.omega, np.abs(values), style, linewidth=1.0, label=name)
         phase_axes.semilogx(
             result.omega, np.degrees(np.unwrap(np.angle(values))), style, linewidth=1.0, label=name
@@ -117,7 +129,9 @@ def bode_figure(result, source, target):
                 linewidth=0.8,
                 label="modal frequencies" if number == 0 and axes is magnitude_axes else None,
             )
-    unit = signal_label(target).split("[")[1].rstrip("]")
+    unit = result.units.get(target) or (
+        "model units/s" if target.endswith("_dot") else "model units"
+    )
     magnitude_axes.set_ylabel(f"|{target} / {source}| [{unit} per force unit]")
     phase_axes.set_ylabel("phase [deg]")
     phase_axes.set_xlabel("ω [rad/s]")

@@ -1,11 +1,11 @@
 """Control laws: modal laws of Sec. III, the observer of Sec. IV, coupled comparators."""
 
 from ..errors import UncontrollableError, UnobservableError
+from .actuated import ActuatedDesign, Trajectory, actuated_loop
 from .coupled import (
     CoupledObserverDesign,
     ObserverBasedDesign,
     StateFeedbackDesign,
-    actuated_loop,
     design_coupled_observer,
     design_lqr,
     design_pole_placement,
@@ -18,6 +18,8 @@ from .realization import ModalRealization, realization_table, realize
 from .structure import uncontrollable_modes, unobservable_modes
 
 __all__ = [
+    "ActuatedDesign",
+    "Trajectory",
     "CoupledObserverDesign",
     "ModalDamping",
     "ModalRealization",

@@ -23,11 +23,10 @@ import scipy.linalg
 from .._checks import read_only
 from ..errors import (
     ArgumentError,
-    ArgumentTypeError,
-    DimensionError,
     NumericalError,
 )
-from ..plant import Actuators, GyroscopicSystem, modal_analysis
+from ..plant import Actuators, GyroscopicSystem, ModalBasis, modal_analysis
+from .actuated import ActuatedDesign, actuated_loop, check_plant
 from .gains import energy_coordinates, place, weight_matrix
 from .modal import static_gain
 from .observer import sensor_matrix
@@ -54,64 +53,6 @@ __all__ = [
 ]
 
 
-def _check_plant(system, actuators):
-    if not isinstance(system, GyroscopicSystem):
-        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
-    if not isinstance(actuators, Actuators):
-        raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
-    if actuators.n != system.n:
-        raise DimensionError(
-            f"the actuators act on {actuators.n} coordinates; the system has {system.n}"
-        )
-    clash = sorted(set(actuators.names) & set(system.state_names))
-    if clash:
-        raise ArgumentError(
-            f"actuator names must differ from the plant's state names; both have {', '.join(clash)}"
-        )
-
-
-def actuated_loop(
-    system, actuators, controller, name="loop", disturbances=(), input_disturbances=False, dt=None
-):
-    """Close `controller` around the actuated plant with `control.interconnect`.
-
-    `controller` is any I/O system whose inputs are plant outputs (the
-    state ``x`` names) and whose outputs include the actuator names. The
-    loop's outputs are ``x`` and the actuator forces ``F``; its inputs the
-    disturbance generalized forces ``Q_<q>`` of the coordinates named in
-    `disturbances` (none by default) and, with `input_disturbances`, the
-    disturbances ``d_<actuator>`` added at the actuators. With `dt` the
-    plant is python-control's exact zero-order-hold discretization (a
-    sampled-data loop; the controller must be discrete or static).
-    """
-    _check_plant(system, actuators)
-    plant = actuators.to_statespace(
-        system, disturbances=disturbances, input_disturbances=input_disturbances
-    )
-    if dt is not None:
-        plant = control.c2d(
-            plant,
-            dt,
-            method="zoh",
-            name="plant",
-            inputs=plant.input_labels,
-            outputs=plant.output_labels,
-            states=plant.state_labels,
-        )
-    outputs = [*system.state_names, *actuators.names]
-    inputs = [f"Q_{q}" for q in disturbances]
-    if input_disturbances:
-        inputs += [f"d_{name}" for name in actuators.names]
-    return control.interconnect(
-        [plant, controller],
-        inplist=inputs,
-        inputs=inputs,
-        outlist=outputs,
-        outputs=outputs,
-        name=name,
-    )
-
-
 def quadratic_cost(a, b, gain, state_weight, control_weight):
     r"""The matrix ``P_K`` of ``J = \int x^T Q x + F^T R F dt = x_0^T P_K x_0``.
 
@@ -123,56 +64,6 @@ def quadratic_cost(a, b, gain, state_weight, control_weight):
         return np.full_like(closed, np.inf)
     weight = state_weight + gain.T @ control_weight @ gain
     return scipy.linalg.solve_continuous_lyapunov(closed.T, -weight)
-
-
-class ActuatedDesign:
-    """What every design through actuators offers: its loop, on any plant.
-
-    Subclasses provide ``name``, ``system``, ``actuators`` and
-    ``controller`` (plant signals to actuator forces).
-    """
-
-    def closed_loop_on(self, system, disturbances=(), input_disturbances=False):
-        """The same controller closed around another plant (say, another spin
-        rate), optionally with disturbance inputs ``Q_<q>`` and ``d_<actuator>``
-        (`actuated_loop`)."""
-        return actuated_loop(
-            system,
-            self.actuators,
-            self.controller,
-            name=f"{self.name}_loop",
-            disturbances=disturbances,
-            input_disturbances=input_disturbances,
-        )
-
-    def closed_loop_matrix_on(self, system):
-        """The state matrix of `closed_loop_on` (linear designs), without
-        `control.interconnect`: for sweeps over many plants.
-
-        State ``[x; controller state]``: ``[[A + B D_c S, B C_c], [B_c S, A_c]]``
-        with ``S`` selecting the controller's inputs from ``x``.
-        """
-        if not self.is_linear:
-            raise ArgumentTypeError(f"{self.name} is not linear: it has no closed-loop matrix")
-        _check_plant(system, self.actuators)
-        a, _ = system.state_matrices("Q")
-        b = self.actuators.input_matrix(system)
-        controller = self.controller
-        if list(controller.output_labels) != list(self.actuators.names):
-            raise ArgumentError("the controller's outputs are not the actuators, in order")
-        select = np.eye(2 * system.n)[
-            [system.state_names.index(name) for name in controller.input_labels]
-        ]
-        a_c, b_c = np.asarray(controller.A), np.asarray(controller.B)
-        c_c, d_c = np.asarray(controller.C), np.asarray(controller.D)
-        if controller.nstates == 0:
-            return a + b @ d_c @ select
-        return np.block([[a + b @ d_c @ select, b @ c_c], [b_c @ select, a_c]])
-
-    @cached_property
-    def closed_loop(self):
-        """The interconnected closed loop on the design plant; outputs ``x`` and ``F``."""
-        return self.closed_loop_on(self.system)
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,20 +85,28 @@ class StateFeedbackDesign(ActuatedDesign):
     state_weight, control_weight, riccati : ndarray or None
         LQR's ``Q``, ``R`` and the Riccati solution ``S`` (cost
         ``x_0^T S x_0``); None for other designs.
+    modes : ModalBasis
+        The plant's modal analysis (for the modal state ``w = P^T M x``).
     """
 
     name: str
     system: GyroscopicSystem = field(repr=False)
     actuators: Actuators = field(repr=False)
     gain: np.ndarray = field(repr=False)
-    requested: np.ndarray = field(default=None, repr=False)
+    requested: np.ndarray | None = field(default=None, repr=False)
     design_time: float = 0.0
-    state_weight: np.ndarray = field(default=None, repr=False)
-    control_weight: np.ndarray = field(default=None, repr=False)
-    riccati: np.ndarray = field(default=None, repr=False)
+    state_weight: np.ndarray | None = field(default=None, repr=False)
+    control_weight: np.ndarray | None = field(default=None, repr=False)
+    riccati: np.ndarray | None = field(default=None, repr=False)
+    modes: ModalBasis | None = field(default=None, repr=False)
 
     is_linear = True
     uses_observer = False
+    observer = None
+
+    def __post_init__(self):
+        if self.modes is None:
+            object.__setattr__(self, "modes", modal_analysis(self.system))
 
     @cached_property
     def controller(self):
@@ -240,7 +139,7 @@ class StateFeedbackDesign(ActuatedDesign):
         return float(x0 @ quadratic_cost(a, b, self.gain, state_weight, control_weight) @ x0)
 
 
-def design_lqr(system, actuators, state_weight=None, control_weight=None):
+def design_lqr(system, actuators, state_weight=None, control_weight=None, *, modes=None):
     r"""LQR on the coupled plant: ``control.lqr(A, B, Q, R)``.
 
     Minimizes ``J = \int x^T Q x + F^T R F dt``.
@@ -255,6 +154,8 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None):
     control_weight : float, array_like or None
         ``R`` (p x p, symmetric positive definite); a number means that
         many times the identity, a vector the diagonal; default ``I``.
+    modes : ModalBasis, optional
+        The plant's modal analysis, if already computed.
 
     Returns
     -------
@@ -277,10 +178,11 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None):
     >>> bool(lqr.poles.real.max() < 0)
     True
     """
-    _check_plant(system, actuators)
+    check_plant(system, actuators)
     q = weight_matrix(state_weight, "state_weight", system.M, semidefinite=True)
     r = weight_matrix(control_weight, "control_weight", np.eye(actuators.p), semidefinite=False)
-    check_controllable(modal_analysis(system), actuators)
+    modes = _modes_of(system, modes)
+    check_controllable(modes, actuators)
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
     start = time.perf_counter()
@@ -309,10 +211,11 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None):
         state_weight=read_only(q),
         control_weight=read_only(r),
         riccati=read_only(np.asarray(riccati)),
+        modes=modes,
     )
 
 
-def design_pole_placement(system, actuators, poles, *, allow_unstable=False):
+def design_pole_placement(system, actuators, poles, *, allow_unstable=False, modes=None):
     """Full-state feedback placing ``eig(A - B K)`` by `control.place`.
 
     The placement runs in the energy coordinates ``x~ = L^T x``
@@ -330,6 +233,8 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False):
     allow_unstable : bool
         Accept requested poles in the closed right half-plane; refused by
         default.
+    modes : ModalBasis, optional
+        The plant's modal analysis, if already computed.
 
     Returns
     -------
@@ -346,12 +251,13 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False):
         Uncontrollable modes (named); poles not in conjugate pairs, too
         many times repeated, or not 2n of them.
     """
-    _check_plant(system, actuators)
+    check_plant(system, actuators)
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
     requested = check_poles(poles, system.n, np.linalg.matrix_rank(b), what="actuator")
     check_stable(requested, "requested closed-loop poles", allow_unstable)
-    check_controllable(modal_analysis(system), actuators)
+    modes = _modes_of(system, modes)
+    check_controllable(modes, actuators)
     start = time.perf_counter()
     to_energy, from_energy = energy_coordinates(system)
     gain = _placed(
@@ -367,7 +273,17 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False):
         gain=read_only(gain),
         requested=read_only(requested),
         design_time=elapsed,
+        modes=modes,
     )
+
+
+def _modes_of(system, modes):
+    """`modes` if given (checked to belong to `system`), else its modal analysis."""
+    if modes is None:
+        return modal_analysis(system)
+    if not isinstance(modes, ModalBasis) or modes.system is not system:
+        raise ArgumentError("modes must be the ModalBasis of system (modal_analysis(system))")
+    return modes
 
 
 def _placed(compute, what):
@@ -428,7 +344,7 @@ class CoupledObserverDesign:
         return pole_table(self.requested, self.achieved)
 
 
-def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable=False):
+def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable=False, modes=None):
     """Place ``eig(A - L C_y)`` for velocity sensors by `control.place`.
 
     As `design_pole_placement`, in the energy coordinates ``L^T x``.
@@ -455,8 +371,8 @@ def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable
     UnobservableError, UnstableDesignError, NumericalError, ArgumentError
         As `design_observer`.
     """
-    _check_plant(system, actuators)
-    modes = modal_analysis(system)
+    check_plant(system, actuators)
+    modes = _modes_of(system, modes)
     # the modal observer's test: velocity sensors see w through C_y P = C A
     # (in free motion d/dt q = q'), so (A, C_y) and (A, C A) agree
     c_modal = sensor_matrix(modes, sensors)
@@ -518,6 +434,10 @@ class ObserverBasedDesign(ActuatedDesign):
     @property
     def system(self):
         return self.feedback.system
+
+    @property
+    def modes(self):
+        return self.feedback.modes
 
     @property
     def actuators(self):

@@ -18,6 +18,7 @@ from ..errors import (
     NumericalError,
     UnstableDesignError,
 )
+from ..numerics.stability import MARGINAL_RTOL, unstable_poles
 
 __all__ = [
     "MARGINAL_RTOL",
@@ -30,10 +31,6 @@ __all__ = [
     "sorted_poles",
     "unstable_poles",
 ]
-
-#: A pole whose real part is above ``-MARGINAL_RTOL * |pole|`` counts as on
-#: the imaginary axis (marginally stable: undamped, never settles).
-MARGINAL_RTOL = 1e-9
 
 
 def check_poles(poles, n, multiplicity, what="sensor"):
@@ -69,13 +66,6 @@ def format_poles(poles, limit=4):
 
     shown = ", ".join(one(pole) for pole in poles[:limit])
     return shown + (f", ... ({poles.size} in all)" if poles.size > limit else "")
-
-
-def unstable_poles(poles, rtol=MARGINAL_RTOL):
-    """The poles in the closed right half-plane: real part at or above
-    ``-rtol * |pole|`` (on the imaginary axis to rounding, or beyond)."""
-    poles = np.asarray(poles, dtype=complex).ravel()
-    return poles[poles.real >= -rtol * np.maximum(np.abs(poles), np.finfo(float).tiny)]
 
 
 def check_stable(poles, what, allow_unstable=False, rtol=MARGINAL_RTOL):

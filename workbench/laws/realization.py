@@ -25,8 +25,9 @@ import scipy.linalg
 
 from .._checks import read_only
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from ..numerics.metrics import held_run
 from ..plant import Actuators, ModalBasis
-from .coupled import ActuatedDesign, actuated_loop
+from .actuated import ActuatedDesign, Trajectory, actuated_loop
 from .modal import ModalDamping, RelayControl, modal_force_names, static_gain
 from .observer import ObserverDesign
 from .poles import matched, pole_table, sorted_poles
@@ -119,8 +120,10 @@ class ModalRealization(ActuatedDesign):
     influence: np.ndarray = field(repr=False)
     allocation: np.ndarray = field(repr=False)
     designed_modes: int
-    observer: ObserverDesign = field(default=None, repr=False)
+    observer: ObserverDesign | None = field(default=None, repr=False)
     design_time: float = 0.0
+
+    kind = "modal"
 
     @property
     def name(self):
@@ -305,6 +308,101 @@ class ModalRealization(ActuatedDesign):
             )
         gain = allocation @ self.law.gain(n)
         return lambda w: gain @ w
+
+    def respond(self, x0, timepts, sample_time=None, band=1e-3):
+        """The run from `x0` (see `ActuatedDesign.respond`).
+
+        A relay law runs as a digital relay: computed every `sample_time` [s]
+        (which must divide the output step) and held, the plant and observer
+        exact between samples (`sampled_response`); energy and fuel are the
+        exact sums of the held forces, the settling is found between the
+        samples on the exact solution (`held_run`), and the realization
+        residual and spillover are those of the whole force history.
+        """
+        if self.is_linear:
+            return super().respond(x0, timepts, sample_time, band)
+        if sample_time is None:
+            raise ArgumentError("a relay design needs sample_time (the digital relay's interval)")
+        step = timepts[1] - timepts[0]
+        every = round(step / sample_time)
+        if every < 1 or abs(step / sample_time - every) > 1e-9 * every:
+            raise ArgumentError(
+                f"sample_time ({sample_time:g} s) must divide the output step ({step:g} s)"
+            )
+        system, n = self.system, self.modes.n
+        fine_x, fine_forces, fine_seen = self.sampled_response(
+            x0, sample_time, (timepts.size - 1) * every
+        )
+        a, _ = system.state_matrices("Q")
+        to_modal = self.to_modal_matrix()
+        run = held_run(
+            a,
+            self.actuators.input_matrix(system),
+            fine_x,
+            fine_forces,
+            to_modal,
+            sample_time,
+            band,
+            what="its run at comparison.sample_time",
+        )
+        levels = self.law.relay_levels(fine_seen[1::2], n)
+        changed_modes, changed_steps = np.nonzero(np.diff(levels, axis=1))
+        after = changed_steps + 1
+        at_switch = to_modal @ fine_x[:, after]
+        columns = np.arange(after.size)
+        points = pd.DataFrame(
+            {
+                "time": after * sample_time,
+                "mode": changed_modes + 1,
+                "level": levels[changed_modes, after],
+                "xi": at_switch[2 * changed_modes, columns],
+                "eta": at_switch[2 * changed_modes + 1, columns],
+            }
+        ).sort_values(["time", "mode"], ignore_index=True)
+        residual, spillover = self._history_realization(fine_seen[:, :-1])
+        x, seen = fine_x[:, ::every], fine_seen[:, ::every]
+        return Trajectory(
+            name=self.name,
+            time=timepts,
+            x=x,
+            w=to_modal @ x,
+            forces=fine_forces[:, ::every],
+            metrics=run,
+            switches=int(changed_modes.size),
+            switch_points=points,
+            intended=self.law.forces(self.modes.frequencies, seen),
+            realization_residual=residual,
+            spillover=spillover,
+        )
+
+    def _extra_fields(self, states):
+        n = self.modes.n
+        seen = (
+            states[2 * n : 4 * n]
+            if self.observer is not None
+            else self.to_modal_matrix() @ states[: 2 * n]
+        )
+        return {
+            "intended": self.law.forces(self.modes.frequencies, seen),
+            "realization_residual": self.residual,
+            "spillover": self.spillover,
+        }
+
+    def _history_realization(self, seen):
+        """Residual and spillover of the forces the law asked for over a run
+        (held: sums), rather than of a gain."""
+        intended = self.law.forces(self.modes.frequencies, seen)
+        realized = self.projector @ intended
+        total = (intended**2).sum()
+        if total == 0:
+            return 0.0, 0.0
+        lost = ((intended - realized) ** 2).sum()
+        owner = np.repeat(np.arange(self.modes.n), 2)
+        off = np.zeros_like(realized)
+        for r in range(self.modes.n):  # what the forces meant for mode r put on the others
+            column = np.where(owner[:, None] == r, intended, 0.0)
+            off += np.where(owner[:, None] == r, 0.0, self.projector @ column)
+        return float(np.sqrt(lost / total)), float(np.sqrt((off**2).sum() / total))
 
     @cached_property
     def poles(self):

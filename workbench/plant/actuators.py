@@ -51,7 +51,7 @@ class Actuators:
 
     names: tuple
     influence: np.ndarray
-    limits: np.ndarray = field(default=None)
+    limits: np.ndarray | None = field(default=None)
 
     def __post_init__(self):
         if isinstance(self.names, str):

@@ -37,6 +37,19 @@ def _coordinate_names(coordinates, n):
     return names
 
 
+def _units(units, n):
+    if units is None:
+        return None
+    if isinstance(units, str):
+        units = (units,) * n
+    units = tuple(units)
+    if len(units) != n or not all(isinstance(unit, str) and unit.isprintable() for unit in units):
+        raise DimensionError(
+            f"units must be one unit (a string) for all coordinates or {n}; got {units!r:.80}"
+        )
+    return units
+
+
 @dataclass(frozen=True, eq=False)
 class GyroscopicSystem:
     r"""Undamped linear gyroscopic system, Eq. (1).
@@ -60,6 +73,9 @@ class GyroscopicSystem:
     coordinates : sequence of str, optional
         Names of the n generalized coordinates (identifiers); default
         ``q1 .. qn``.
+    units : str or sequence of str, optional
+        The unit of each coordinate (``"m"``, ``"rad"``; ``"-"`` for a
+        dimensionless one), for labels; default unknown.
 
     Raises
     ------
@@ -91,7 +107,8 @@ class GyroscopicSystem:
     m: np.ndarray
     g: np.ndarray
     k: np.ndarray
-    coordinates: tuple = field(default=None, kw_only=True)
+    coordinates: tuple | None = field(default=None, kw_only=True)
+    units: tuple | None = field(default=None, kw_only=True)
     _m_factor: np.ndarray = field(init=False, repr=False)
     _k_factor: np.ndarray = field(init=False, repr=False)
 
@@ -110,6 +127,7 @@ class GyroscopicSystem:
             "g": g,
             "k": k,
             "coordinates": _coordinate_names(self.coordinates, n),
+            "units": _units(self.units, n),
             "_m_factor": m_factor,
             "_k_factor": k_factor,
         }
@@ -138,6 +156,18 @@ class GyroscopicSystem:
         """The 2n x 2n skew-symmetric matrix of Eq. (3)."""
         zero = np.zeros_like(self.k)
         return read_only(np.block([[self.g, self.k], [-self.k, zero]]))
+
+    def unit_of(self, name):
+        """The unit of a coordinate or state name (``<q>_dot``: per second),
+        or None if the plant's units are unknown."""
+        rate = name.endswith("_dot")
+        base = name[:-4] if rate else name
+        if self.units is None or base not in self.coordinates:
+            return None
+        unit = self.units[self.coordinates.index(base)]
+        if not rate:
+            return unit
+        return "1/s" if unit == "-" else f"{unit}/s"
 
     @property
     def state_names(self):

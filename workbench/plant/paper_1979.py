@@ -42,6 +42,8 @@ __all__ = [
     "TABLE_1",
     "STIFFNESS_NORMALIZATION",
     "SPIN_RATE",
+    "MISPRINTS",
+    "applies_to",
     "parameters",
     "reconciled_frequencies",
 ]
@@ -220,3 +222,19 @@ MISPRINTS = (
         "`test_paper_spin_rate_is_the_recorded_fit`",
     ),
 )
+
+
+def applies_to(plant, rtol=1e-6):
+    """Whether `plant` is the paper's spacecraft: a dual-spin plant whose
+    every parameter equals the paper's (`parameters`) to `rtol`. The report
+    shows the paper's own sections (its misprints) for it alone."""
+    expected = parameters()
+    try:
+        values = {name: np.asarray(getattr(plant, name), dtype=float) for name in expected}
+    except (AttributeError, TypeError, ValueError):
+        return False
+    return all(
+        values[name].shape == np.shape(value)
+        and np.allclose(values[name], value, rtol=rtol, atol=0.0)
+        for name, value in expected.items()
+    )

@@ -15,6 +15,10 @@ __all__ = ["DualSpinSpacecraft", "COORDINATES"]
 #: Configuration vector of Eq. (65).
 COORDINATES = ("theta1", "theta2", "zeta1", "zeta2", "zeta3", "zeta4", "zeta5", "zeta6")
 
+#: Units of the coordinates: the nutation angles in radians, the panel
+#: coordinates modal amplitudes of stiffness-normalized shapes (no unit).
+UNITS = ("rad", "rad", "-", "-", "-", "-", "-", "-")
+
 #: Coefficients of Eq. (62) that vanish for the panel modes of Eq. (61):
 #: ``a3 = a6 = b1 = b2 = b4 = b5 = 0`` (0-based indices).
 _ZERO_A, _ZERO_B = (2, 5), (0, 1, 3, 4)
@@ -161,6 +165,7 @@ class DualSpinSpacecraft:
             self.gyroscopic_matrix(),
             self.stiffness_matrix(),
             coordinates=COORDINATES,
+            units=UNITS,
         )
 
     def replace(self, **changes):

@@ -15,10 +15,13 @@ loop under the modal laws evolves alone:
 
 import math
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
+import scipy.optimize
 
 from ..errors import ResourceLimitError
+from ..numerics import metrics
 
 __all__ = [
     "Segment",
@@ -29,6 +32,7 @@ __all__ = [
     "evaluate_segments",
     "segment_metrics",
     "MAX_SEGMENTS",
+    "relay_settling",
 ]
 
 #: Guard against a runaway event loop. Each excursion outside the band
@@ -336,3 +340,78 @@ def segment_metrics(frequency, gain, deadband, segments):
             energy += level * average
             peak = max(peak, level)
     return fuel, energy, peak
+
+
+def _slide_squared(tau, xi, w, edge):
+    """Squared amplitude on a slide: ``xi`` moves at ``w edge`` along ``eta = edge``."""
+    return (xi + w * edge * tau) ** 2 + edge**2
+
+
+def _rotation_squared(tau, centre, radius, angle, w):
+    """Squared amplitude on a rotation about ``(centre, 0)``:
+    ``c^2 + R^2 + 2 c R cos(w tau - psi)``."""
+    return centre**2 + radius**2 + 2.0 * centre * radius * math.cos(w * tau - angle)
+
+
+def relay_settling(frequency, gain, deadband, segments, band):
+    """Exact time a relay-controlled pair enters its band for good.
+
+    On a rotation about the centre ``c`` of its relay level the squared
+    amplitude is ``c^2 + R^2 + 2 c R cos(w tau - psi)`` (``R``, ``psi`` of
+    the start relative to the centre), on a slide ``xi(tau)^2 + d^2`` with
+    ``xi`` linear: both in closed form, monotone between the ends of a
+    segment and its extremes. The segments are searched from the last one
+    back; the crossing is refined by root-finding on the closed form.
+
+    Returns
+    -------
+    float
+        0 if never outside, NaN if outside at the end of the last segment.
+    """
+    w, offset = float(frequency), float(gain) / float(frequency) ** 2
+    limit = (float(band) * (1.0 + metrics.BAND_RTOL)) ** 2
+
+    centres = {"inside": 0.0, "above": -offset, "below": offset}
+    for number, segment in enumerate(reversed(segments)):
+        span = segment.stop - segment.start
+        if segment.regime in (SLIDE_UPPER, SLIDE_LOWER):
+            edge = float(deadband) if segment.regime == SLIDE_UPPER else -float(deadband)
+
+            squared = partial(_slide_squared, xi=segment.xi, w=w, edge=edge)
+
+            candidates = [0.0, span]  # |xi| is monotone on a slide: the ends bound it
+        else:
+            centre = centres[segment.regime]
+            u, v = segment.xi - centre, segment.eta
+            radius, angle = math.hypot(u, v), math.atan2(v, u)
+
+            squared = partial(_rotation_squared, centre=centre, radius=radius, angle=angle, w=w)
+
+            if centre == 0.0 or radius == 0.0 or not math.isfinite(span):
+                candidates = [0.0]  # constant amplitude
+            else:  # the ends and the extremes (w tau - psi a multiple of pi) between them:
+                # the squared amplitude is monotone between consecutive candidates
+                first = math.ceil(-angle / math.pi)
+                last_turn = math.floor((w * span - angle) / math.pi)
+                extremes = [(angle + k * math.pi) / w for k in range(first, last_turn + 1)]
+                candidates = sorted({0.0, span, *(t for t in extremes if 0.0 < t < span)})
+        values = [squared(tau) > limit for tau in candidates]
+        if not any(values):
+            continue
+        if number == 0 and (values[-1] if math.isfinite(span) else values[0]):
+            return math.nan  # outside at the end of the run
+        if len(candidates) == 1:
+            return segment.stop
+        last = max(i for i, above in enumerate(values) if above)
+        if last == len(candidates) - 1:
+            return segment.stop
+        low, high = candidates[last], candidates[last + 1]
+        crossing = scipy.optimize.brentq(
+            lambda tau, squared=squared: squared(tau) - limit,
+            low,
+            high,
+            xtol=1e-14 * max(span, 1.0),
+            rtol=1e-14,
+        )
+        return segment.start + crossing
+    return 0.0

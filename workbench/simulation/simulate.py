@@ -13,7 +13,8 @@ from ..errors import ArgumentError, ArgumentTypeError, DimensionError, Numerical
 from ..laws import RelayControl
 from ..laws.realizability import realizability_from_gramian, unrealizable_share
 from ..loops import ClosedLoop
-from . import exact, metrics
+from ..numerics import metrics
+from . import exact
 
 __all__ = ["SimulationResult", "simulate", "METHODS", "DEFAULT_SOLVERS"]
 
@@ -80,7 +81,7 @@ class SimulationResult:
     band: np.ndarray = field(repr=False)
     realizability: float
     loop: ClosedLoop = field(repr=False)
-    estimate: np.ndarray = field(default=None, repr=False)
+    estimate: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def signal_names(self):
@@ -265,7 +266,7 @@ def _exact(loop, w0, times, band):
         w[2 * r], w[2 * r + 1] = xi, eta
         forces[2 * r + 1] = level / frequencies[r]
         integrals.append(exact.segment_metrics(frequencies[r], gains[r], deadbands[r], segments))
-        settle[r] = times[0] + metrics.relay_settling(
+        settle[r] = times[0] + exact.relay_settling(
             frequencies[r], gains[r], deadbands[r], segments, band[r]
         )
         events += _segment_events(r, frequencies[r], gains[r], segments, times[0])
@@ -571,7 +572,7 @@ def simulate(
 
     The metrics (time in band, fuel, energy, peak, realizability) are
     computed on the solution itself, not on `timepts`: in closed form for
-    the exact routes (`workbench.simulation.metrics`), on an internal grid
+    the exact routes (`workbench.numerics.metrics`), on an internal grid
     fine for the dynamics for ``'python-control'``; the output times only
     choose where the trajectory is reported.
 

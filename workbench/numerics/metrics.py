@@ -49,7 +49,7 @@ import scipy.linalg
 import scipy.optimize
 
 from ..errors import NumericalError, ResourceLimitError
-from ..laws.poles import unstable_poles
+from .stability import unstable_poles
 
 __all__ = [
     "BAND_RTOL",
@@ -369,7 +369,7 @@ class RunMetrics:
     steps: int
     step: float
     fuel_tail_bound: float = 0.0
-    covariance: np.ndarray = None
+    covariance: np.ndarray | None = None
 
 
 def _propagate(transition, state, count):
@@ -613,66 +613,3 @@ def held_run(
         steps=intervals * substeps,
         step=h,
     )
-
-
-def relay_settling(frequency, gain, deadband, segments, band):
-    """Exact time a relay-controlled pair enters its band for good.
-
-    On a rotation about the centre ``c`` of its relay level the squared
-    amplitude is ``c^2 + R^2 + 2 c R cos(w tau - psi)`` (``R``, ``psi`` of
-    the start relative to the centre), on a slide ``xi(tau)^2 + d^2`` with
-    ``xi`` linear: both in closed form, monotone between the ends of a
-    segment and its extremes. The segments are searched from the last one
-    back; the crossing is refined by root-finding on the closed form.
-
-    Returns
-    -------
-    float
-        0 if never outside, NaN if outside at the end of the last segment.
-    """
-    w, offset = float(frequency), float(gain) / float(frequency) ** 2
-    limit = (float(band) * (1.0 + BAND_RTOL)) ** 2
-    from .exact import SLIDE_LOWER, SLIDE_UPPER  # noqa: PLC0415 - same package, avoids a cycle
-
-    centres = {"inside": 0.0, "above": -offset, "below": offset}
-    for number, segment in enumerate(reversed(segments)):
-        span = segment.stop - segment.start
-        if segment.regime in (SLIDE_UPPER, SLIDE_LOWER):
-            edge = float(deadband) if segment.regime == SLIDE_UPPER else -float(deadband)
-
-            def squared(tau, segment=segment, edge=edge):
-                return (segment.xi + w * edge * tau) ** 2 + edge**2
-
-            candidates = [0.0, span]  # |xi| is monotone on a slide: the ends bound it
-        else:
-            centre = centres[segment.regime]
-            u, v = segment.xi - centre, segment.eta
-            radius, angle = math.hypot(u, v), math.atan2(v, u)
-
-            def squared(tau, centre=centre, radius=radius, angle=angle):
-                return centre**2 + radius**2 + 2.0 * centre * radius * math.cos(w * tau - angle)
-
-            if centre == 0.0 or radius == 0.0 or not math.isfinite(span):
-                candidates = [0.0]  # constant amplitude
-            else:  # the ends and the extremes (w tau - psi a multiple of pi) between them:
-                # the squared amplitude is monotone between consecutive candidates
-                first = math.ceil(-angle / math.pi)
-                last_turn = math.floor((w * span - angle) / math.pi)
-                extremes = [(angle + k * math.pi) / w for k in range(first, last_turn + 1)]
-                candidates = sorted({0.0, span, *(t for t in extremes if 0.0 < t < span)})
-        values = [squared(tau) > limit for tau in candidates]
-        if not any(values):
-            continue
-        if number == 0 and (values[-1] if math.isfinite(span) else values[0]):
-            return math.nan  # outside at the end of the run
-        if len(candidates) == 1:
-            return segment.stop
-        last = max(i for i, above in enumerate(values) if above)
-        if last == len(candidates) - 1:
-            return segment.stop
-        low, high = candidates[last], candidates[last + 1]
-        crossing = scipy.optimize.brentq(
-            lambda tau: squared(tau) - limit, low, high, xtol=1e-14 * max(span, 1.0), rtol=1e-14
-        )
-        return segment.start + crossing
-    return 0.0

@@ -1,0 +1,261 @@
+"""The ``workbench`` commands: each reads a design file and prints or writes.
+
+`workbench.cli` parses the arguments and imports this module only once a
+command runs, so that ``workbench --help`` and argument errors do not pay
+for importing python-control and matplotlib.
+"""
+
+import io
+import json
+import math
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from ._output import write_files
+from .analysis import observer_figure, phase_plane_figure, response_figure
+from .analysis.comparison import compare
+from .designs import load_design
+from .errors import DesignFileError
+from .plant import modal_analysis
+from .report import write_report
+from .simulation import simulate
+
+__all__ = ["calibrate", "compare_designs", "modes", "observe", "report", "simulate_law"]
+
+
+def modes(args):
+    design = load_design(args.design)
+    basis = modal_analysis(design.system())
+    residuals = basis.residuals()
+    if args.json:
+        record = {
+            "design": design.name,
+            "spin_rate": design.spin_rate,
+            "frequencies": basis.frequencies.tolist(),
+            "orthonormality_residual": residuals.orthonormality,
+            "decoupling_residual": residuals.decoupling,
+        }
+        print(json.dumps(record, indent=2))
+        return
+    table = basis.to_pandas()
+    spin = "" if design.spin_rate is None else f", spin rate {design.spin_rate:.10g} rad/s"
+    print(f"{design.name}: {basis.n} modes ({basis.route} route){spin}")
+    print(
+        f"residuals: |P^T M P - I| = {residuals.orthonormality:.1e}, "
+        f"|P^T G P + A| / max w = {residuals.decoupling:.1e}"
+    )
+    with pd.option_context("display.width", 120, "display.max_rows", 200):
+        print(table.to_string(float_format=lambda v: f"{v:.6f}"))
+
+
+def calibrate(args):
+    design = load_design(args.design)
+    result = design.calibrate()
+    if args.json:
+        record = {
+            "design": design.name,
+            "parameters": result.parameters,
+            "targets": result.targets.tolist(),
+            "frequencies": result.frequencies.tolist(),
+            "relative_residuals": result.residuals.tolist(),
+            "max_relative_residual": result.max_relative_residual,
+            "jacobian_condition": result.jacobian_condition,
+        }
+        print(json.dumps(record, indent=2))
+        return
+    values = ", ".join(f"{k} = {v:.10g}" for k, v in result.parameters.items())
+    print(f"{design.name}: fitted {values} ({result.evaluations} modal analyses)")
+    print(f"largest relative residual {result.max_relative_residual:.2e}")
+    print(result.to_pandas().to_string(float_format=lambda v: f"{v:.6g}"))
+
+
+def _figure_choices(design, modes, result):
+    """What ``simulate --out`` draws: the design's ``[report] signals`` (its
+    plant states) and phase-plane modes if given, else the velocity of the
+    dominant coordinate of each of the two slowest modes of this run, and
+    the slowest mode's phase plane (relays)."""
+    spec, system = design.report, modes.system
+    settling = result.metrics["time_in_band [s]"].to_numpy(dtype=float)
+    order = sorted(range(modes.n), key=lambda r: (-np.nan_to_num(settling[r], nan=np.inf), r))
+    dominant = modes.to_pandas()["dominant coordinate"]
+    signals = [name for name in (spec.signals or ()) if name in system.state_names]
+    if not signals:
+        signals = list(dict.fromkeys(f"{dominant.loc[r + 1]}_dot" for r in order[:2]))
+    return signals, tuple(spec.phase_plane_modes or (order[0] + 1,))
+
+
+def _finite(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def _simulation_record(result):
+    metrics = result.metrics.reset_index()
+    modes = []
+    for row in metrics.to_dict(orient="records"):
+        record = {
+            key.split(" [")[0].replace(" ", "_"): _finite(value) for key, value in row.items()
+        }
+        record["settled"] = record["time_in_band"] is not None  # null: not settled
+        modes.append(record)
+    return {
+        "law": result.law,
+        "method": result.method,
+        "t_final": float(result.time[-1]),
+        "w_initial": result.w[:, 0].tolist(),
+        "w_final": result.w[:, -1].tolist(),
+        "x_final": result.x[:, -1].tolist(),
+        "realizability": result.realizability,
+        "modes": modes,
+        "sliding": result.sliding.to_dict(orient="records"),
+        "events": len(result.events),
+    }
+
+
+def _png(figure):
+    """A figure as PNG bytes (rendered in memory: nothing is written until
+    every file of a command is ready)."""
+    buffer = io.BytesIO()
+    figure.savefig(buffer, dpi=120, format="png", metadata={"Software": None})
+    return buffer.getvalue()
+
+
+def _csv(table):
+    return table.to_csv().encode("utf-8")
+
+
+def simulate_law(args):
+    design = load_design(args.design)
+    if design.simulation is None:
+        raise DesignFileError(f"{design.path}: the design has no [simulation] table")
+    spec = design.simulation
+    modes = design.modes()
+    band = None if args.law in design.laws and design.laws[args.law].kind == "relay" else spec.band
+    loop = design.closed_loop(args.law, modes=modes, observer=args.observer)
+    step = spec.time_step if loop.dt is None else loop.dt
+    design.check_run_size(step, 8 * modes.n, "observer.dt" if loop.dt else "simulation.time_step")
+    timepts = spec.timepts(loop.dt)
+    with design.keyed("observer.dt" if loop.dt else f"laws.{args.law}, [simulation]"):
+        result = simulate(
+            loop,
+            spec.initial_state,
+            timepts,
+            method=args.method,
+            band=band,
+            max_memory=design.max_memory,
+        )
+    if args.out is not None:
+        signals, phase_modes = _figure_choices(design, modes, result)
+        prefix = f"{result.law}_observer" if args.observer else result.law
+        if args.observer:
+            figures = {
+                f"{prefix}_{signal}.png": observer_figure(result, signal) for signal in signals
+            }
+        else:
+            free = simulate(
+                design.closed_loop(None, modes=modes),
+                spec.initial_state,
+                spec.timepts(),
+                band=spec.band,
+            )
+            figures = {
+                f"{prefix}_{signal}.png": response_figure([free, result], signal)
+                for signal in signals
+            }
+        if not result.loop.is_linear and not args.observer:
+            for mode in phase_modes:
+                figures[f"{prefix}_phase_plane_{mode}.png"] = phase_plane_figure(result, mode)
+        files = {name: _png(figure) for name, figure in figures.items()}
+        files[f"{prefix}_metrics.csv"] = _csv(result.metrics)
+        files[f"{prefix}_events.csv"] = _csv(result.events)
+        write_files(args.out, files, force=args.force, version=__version__)
+    if args.json:
+        print(json.dumps(_simulation_record(result), indent=2))
+        return
+    print(
+        f"{design.name}: {result.law} law, {result.method} route, "
+        f"{result.time[0]:g}-{result.time[-1]:g} s, {len(result.events)} relay events, "
+        f"realizability residual {result.realizability:.3f}"
+    )
+    with pd.option_context("display.width", 140):
+        print(result.metrics.to_string(float_format=lambda v: f"{v:.4g}"))
+    if len(result.sliding):
+        print("sliding intervals:")
+        print(result.sliding.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+
+
+def observe(args):
+    design = load_design(args.design)
+    observer = design.design_observer()
+    if args.json:
+        pairs = lambda values: [[float(v.real), float(v.imag)] for v in values]  # noqa: E731
+        record = {
+            "design": design.name,
+            "sensors": list(observer.sensors),
+            "dt": design.observer.dt,
+            "requested": pairs(observer.requested),
+            "achieved": pairs(observer.achieved),
+            "max_error": observer.max_pole_error,
+        }
+        print(json.dumps(record, indent=2))
+        return
+    dt = design.observer.dt
+    sampled = "continuous" if dt is None else f"sampled every {dt:g} s"
+    print(
+        f"{design.name}: observer on {len(observer.sensors)} velocity sensors "
+        f"({', '.join(observer.sensors)}), {sampled}"
+    )
+    print(f"largest |achieved - requested| = {observer.max_pole_error:.1e}")
+    print(observer.pole_table().to_string(float_format=lambda v: f"{v:.6g}"))
+
+
+def compare_designs(args):
+    design = load_design(args.design)
+    comparison = compare(design)
+    table = comparison.to_pandas()
+    if args.json:
+        records = [
+            {
+                "design": name,
+                **{
+                    key: _finite(value.item() if hasattr(value, "item") else value)
+                    for key, value in row.items()
+                },
+                "settled": bool(np.isfinite(row["settling time [s]"])),
+            }
+            for name, row in table.iterrows()
+        ]
+        print(json.dumps(records, indent=2))
+        return
+    spec = comparison.spec
+    print(
+        f"{design.name}: {len(table)} designs through the actuators "
+        f"{', '.join(design.actuators.names)}; settling band {spec.band:g}, "
+        f"relays sampled every {spec.sample_time:g} s"
+    )
+    print(table.T.to_string(float_format=lambda v: f"{v:.4g}"))
+    print()
+    print("Realization of a unit Z_r force on each mode by the actuators (least squares):")
+    print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}"))
+
+
+def report(args):
+    started = time.perf_counter()
+
+    def progress(message):
+        print(
+            f"workbench report: {message} ({time.perf_counter() - started:.1f} s)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    design = load_design(args.design)
+    report = write_report(design, args.out, progress, force=args.force, timings=args.timings)
+    print(
+        f"{design.name}: report written to {args.out}/ (report.md, report.html, "
+        f"{len(report.figures)} figures, {len(report.tables) + len(report.figures)} data files) "
+        f"in {time.perf_counter() - started:.1f} s"
+    )

@@ -1,0 +1,282 @@
+r"""What a design through physical actuators is: the interface every design
+of the comparison declares, its closed loop, and its run from an initial state.
+
+Every design -- a modal law realized through the actuators
+(`ModalRealization`), full-state feedback (`StateFeedbackDesign`: LQR, pole
+placement), feedback through a coupled observer (`ObserverBasedDesign`) --
+is an `ActuatedDesign`:
+
+- ``name``, ``kind`` (``"modal"`` or ``"coupled"``), ``system``,
+  ``actuators``, ``is_linear``, ``uses_observer``, ``design_time``;
+- ``controller``: a python-control system from the plant's signals to the
+  actuator forces;
+- ``closed_loop_on(system)``, ``closed_loop``, ``closed_loop_matrix_on``;
+- ``poles`` and ``pole_table()`` (linear designs);
+- ``respond(x0, timepts, sample_time, band)``: a `Trajectory`, the run on
+  the output times with its metrics computed on the solution itself
+  (`workbench.numerics.metrics`).
+
+Callers dispatch on these members, never on names.
+"""
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.linalg
+
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
+from ..numerics.metrics import RunMetrics, linear_run
+from ..plant import Actuators, GyroscopicSystem
+
+__all__ = ["ActuatedDesign", "Trajectory", "actuated_loop", "check_plant"]
+
+_SWITCH_COLUMNS = ["time", "mode", "level", "xi", "eta"]
+
+
+def check_plant(system, actuators):
+    """Refuse a system and actuators that do not belong together."""
+    if not isinstance(system, GyroscopicSystem):
+        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+    if not isinstance(actuators, Actuators):
+        raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
+    if actuators.n != system.n:
+        raise DimensionError(
+            f"the actuators act on {actuators.n} coordinates; the system has {system.n}"
+        )
+    clash = sorted(set(actuators.names) & set(system.state_names))
+    if clash:
+        raise ArgumentError(
+            f"actuator names must differ from the plant's state names; both have {', '.join(clash)}"
+        )
+
+
+def actuated_loop(
+    system, actuators, controller, name="loop", disturbances=(), input_disturbances=False, dt=None
+):
+    """Close `controller` around the actuated plant with `control.interconnect`.
+
+    `controller` is any I/O system whose inputs are plant outputs (the
+    state ``x`` names) and whose outputs include the actuator names. The
+    loop's outputs are ``x`` and the actuator forces ``F``; its inputs the
+    disturbance generalized forces ``Q_<q>`` of the coordinates named in
+    `disturbances` (none by default) and, with `input_disturbances`, the
+    disturbances ``d_<actuator>`` added at the actuators. With `dt` the
+    plant is python-control's exact zero-order-hold discretization (a
+    sampled-data loop; the controller must be discrete or static).
+    """
+    check_plant(system, actuators)
+    plant = actuators.to_statespace(
+        system, disturbances=disturbances, input_disturbances=input_disturbances
+    )
+    if dt is not None:
+        plant = control.c2d(
+            plant,
+            dt,
+            method="zoh",
+            name="plant",
+            inputs=plant.input_labels,
+            outputs=plant.output_labels,
+            states=plant.state_labels,
+        )
+    outputs = [*system.state_names, *actuators.names]
+    inputs = [f"Q_{q}" for q in disturbances]
+    if input_disturbances:
+        inputs += [f"d_{name}" for name in actuators.names]
+    return control.interconnect(
+        [plant, controller],
+        inplist=inputs,
+        inputs=inputs,
+        outlist=outputs,
+        outputs=outputs,
+        name=name,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """One design's run from an initial state (returned by ``respond``).
+
+    Attributes
+    ----------
+    name : str
+        The design's name.
+    time : ndarray, shape (N,)
+        The output times [s].
+    x : ndarray, shape (2n, N)
+        Physical state ``[q'; q]`` at the output times.
+    w : ndarray, shape (2n, N)
+        Modal state ``P^T M x``.
+    forces : ndarray, shape (p, N)
+        Actuator forces.
+    metrics : RunMetrics
+        Settling (per mode), energy, fuel, peaks: on the solution itself.
+    switches : int
+        Relay level changes, all modes together (0 for linear laws).
+    switch_points : pandas.DataFrame
+        Every relay level change: time, mode, the new level and the plant's
+        ``xi_r, eta_r`` there (empty for linear laws).
+    intended : ndarray or None
+        A modal law's forces before realization, shape (2n, N).
+    realization_residual, spillover : float
+        How much of the modal law's forces the actuators lose, and put on
+        other modes (NaN for coupled designs).
+    """
+
+    name: str
+    time: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    w: np.ndarray = field(repr=False)
+    forces: np.ndarray = field(repr=False)
+    metrics: RunMetrics = field(repr=False)
+    switches: int = 0
+    switch_points: pd.DataFrame | None = field(default=None, repr=False)
+    intended: np.ndarray | None = field(default=None, repr=False)
+    realization_residual: float = np.nan
+    spillover: float = np.nan
+
+    @property
+    def settling_time(self):
+        """When every mode is in its band for good [s] (NaN: not settled)."""
+        settling = self.metrics.settling
+        return float(np.nan if np.isnan(settling).any() else settling.max())
+
+    def __repr__(self):
+        settled = self.settling_time
+        when = "not settled" if np.isnan(settled) else f"settles at {settled:.4g} s"
+        return (
+            f"Trajectory({self.name}: {self.time.size} points to {self.time[-1]:g} s, {when}, "
+            f"energy {self.metrics.energy:.4g}, fuel {self.metrics.fuel.sum():.4g})"
+        )
+
+
+def no_switches():
+    """The empty switch-point table of a linear law."""
+    return pd.DataFrame(columns=_SWITCH_COLUMNS)
+
+
+class ActuatedDesign:
+    """The interface of every design through actuators (see the module).
+
+    Subclasses provide ``name``, ``kind``, ``system``, ``modes`` (the
+    plant's `ModalBasis`), ``actuators``, ``controller``, ``is_linear``,
+    ``uses_observer``, ``design_time`` and, for linear designs, ``poles``
+    and ``pole_table()``. The loop, its state matrix on any plant and the
+    linear run are implemented here.
+    """
+
+    kind = "coupled"
+
+    def closed_loop_on(self, system, disturbances=(), input_disturbances=False):
+        """The same controller closed around another plant (say, another spin
+        rate), optionally with disturbance inputs ``Q_<q>`` and ``d_<actuator>``
+        (`actuated_loop`)."""
+        return actuated_loop(
+            system,
+            self.actuators,
+            self.controller,
+            name=f"{self.name}_loop",
+            disturbances=disturbances,
+            input_disturbances=input_disturbances,
+        )
+
+    def closed_loop_matrix_on(self, system):
+        """The state matrix of `closed_loop_on` (linear designs), without
+        `control.interconnect`: for sweeps over many plants.
+
+        State ``[x; controller state]``: ``[[A + B D_c S, B C_c], [B_c S, A_c]]``
+        with ``S`` selecting the controller's inputs from ``x``.
+        """
+        if not self.is_linear:
+            raise ArgumentTypeError(f"{self.name} is not linear: it has no closed-loop matrix")
+        check_plant(system, self.actuators)
+        a, _ = system.state_matrices("Q")
+        b = self.actuators.input_matrix(system)
+        controller = self.controller
+        if list(controller.output_labels) != list(self.actuators.names):
+            raise ArgumentError("the controller's outputs are not the actuators, in order")
+        select = np.eye(2 * system.n)[
+            [system.state_names.index(name) for name in controller.input_labels]
+        ]
+        a_c, b_c = np.asarray(controller.A), np.asarray(controller.B)
+        c_c, d_c = np.asarray(controller.C), np.asarray(controller.D)
+        if controller.nstates == 0:
+            return a + b @ d_c @ select
+        return np.block([[a + b @ d_c @ select, b @ c_c], [b_c @ select, a_c]])
+
+    @cached_property
+    def closed_loop(self):
+        """The interconnected closed loop on the design plant; outputs ``x`` and ``F``."""
+        return self.closed_loop_on(self.system)
+
+    def to_modal_matrix(self):
+        """``P^T M`` of the design plant's modal analysis (``w = P^T M x``)."""
+        return self.modes.P.T @ self.system.M
+
+    def respond(self, x0, timepts, sample_time=None, band=1e-3):
+        """The run from the physical initial state `x0` over `timepts`.
+
+        Linear designs are propagated exactly on the output times
+        (``s_{k+1} = e^{A_cl h} s_k``, the loop's other states starting at 0)
+        and measured on the solution itself (`linear_run`); `sample_time` is
+        used by sampled (relay) designs only.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (2n,)
+        timepts : ndarray
+            Uniformly spaced output times from 0 [s].
+        sample_time : float, optional
+            Relay designs: the interval at which the law is computed and held.
+        band : float or array_like
+            The settling band on every mode's amplitude.
+
+        Returns
+        -------
+        Trajectory
+        """
+        loop, n = self.closed_loop, self.system.n
+        x0 = np.asarray(x0, dtype=float)
+        state0 = np.zeros(loop.nstates)
+        state0[: x0.size] = x0  # the plant's states come first in every loop
+        transition = scipy.linalg.expm(np.asarray(loop.A) * (timepts[1] - timepts[0]))
+        states = np.empty((loop.nstates, timepts.size))
+        states[:, 0] = state0
+        with np.errstate(over="raise", invalid="raise"):
+            try:
+                for k in range(1, timepts.size):
+                    states[:, k] = transition @ states[:, k - 1]
+            except FloatingPointError:
+                raise NumericalError(
+                    "the response overflows within the horizon (an unstable design)"
+                ) from None
+        c = np.asarray(loop.C)
+        outputs = c @ states
+        to_modal = self.to_modal_matrix()
+        run = linear_run(
+            np.asarray(loop.A),
+            state0,
+            to_modal @ c[: 2 * n],
+            c[2 * n :],
+            float(timepts[-1]),
+            band,
+            what="its run",
+        )
+        x = outputs[: 2 * n]
+        return Trajectory(
+            name=self.name,
+            time=timepts,
+            x=x,
+            w=to_modal @ x,
+            forces=outputs[2 * n :],
+            metrics=run,
+            switch_points=no_switches(),
+            **self._extra_fields(states),
+        )
+
+    def _extra_fields(self, states):
+        """More fields of a linear run's `Trajectory` from the loop's states
+        (modal designs: the intended forces and the realization figures)."""
+        return {}
