@@ -1,0 +1,130 @@
+"""The comparison report: `workbench report DESIGN --out DIR`.
+
+`build_report` runs the sections of `workbench.report.sections` in order on
+a design -- the plant and its modes, the designs and their poles, time
+responses, phase planes, frequency responses, root loci, the comparison
+and its findings, and the sections that only some designs carry (machine
+timings when asked for, the paper's misprints for the paper's plant) --
+into a `Report` of typed blocks. `write_report` renders it
+(`workbench.report.render`: ``report.md``, a self-contained
+``report.html``, ``figures/*.png``, ``data/*.csv``, ``summary.json``) into a
+folder published atomically (`workbench._output.publish_folder`).
+"""
+
+import time
+
+import numpy as np
+
+from .. import __version__
+from .._output import publish_folder
+from ..analysis.comparison import check_size, compare
+from ..designs import Design, load_design
+from .blocks import Figure, Heading, Report, Table, Text, md_escape
+from .render import plain, render_html, render_markdown, write_folder
+from .sections import SECTIONS, Context, switch_points
+from .settings import ReportSettings, report_settings
+
+__all__ = [
+    "Figure",
+    "Heading",
+    "Report",
+    "ReportSettings",
+    "Table",
+    "Text",
+    "build_report",
+    "md_escape",
+    "render_html",
+    "render_markdown",
+    "report_settings",
+    "write_report",
+]
+
+
+def _quiet(message):
+    pass
+
+
+def build_report(design, progress=_quiet, *, timings=None):
+    """Compute every section of the report for `design`.
+
+    Parameters
+    ----------
+    design : Design or path
+        Any valid design: the sections it cannot fill are left out (no
+        comparison without ``[actuators]`` and ``[simulation]``, no Campbell
+        diagram without a spin rate, ...).
+    progress : callable, optional
+        Called with a short message before each long step.
+    timings : bool, optional
+        Include machine timings (overrides ``[report] timings``).
+
+    Returns
+    -------
+    Report
+    """
+    if not isinstance(design, Design):
+        design = load_design(design)
+    started = time.perf_counter()
+    modes = design.modes()
+    runs = design.actuators is not None and design.simulation is not None
+    if runs:
+        check_size(design, modes, 7)  # before the first progress line: fail fast
+    progress("modal analysis")
+    comparison = None
+    if runs:
+        progress("comparison: designs and runs")
+        comparison = compare(design, modes)
+    settings = report_settings(design, modes, comparison, timings=timings)
+    report = Report(title=f"Modal against coupled control: {design.name}")
+    context = Context(design=design, modes=modes, comparison=comparison, settings=settings,
+                      summary=report.summary, timings=report.timings)
+    for stage, section in SECTIONS:
+        if stage in ("frequency responses", "root loci", "design cost"):
+            progress(stage)
+        report.extend(section(context))
+    report.data.update(switch_points(context))
+    report.summary.update({
+        "design": design.name,
+        "spin_rate": design.spin_rate,
+        "frequencies": modes.frequencies.tolist(),
+    })
+    if comparison is not None:
+        metrics = comparison.metrics.drop(columns=["design time [s]"])
+        report.summary["designs"] = {
+            name: {**{key: plain(value) for key, value in row.items()},
+                   "settled": bool(np.isfinite(row["settling time [s]"]))}
+            for name, row in metrics.iterrows()
+        }
+    report.timings["report [s]"] = time.perf_counter() - started
+    return report
+
+
+def write_report(design, out, progress=_quiet, *, force=False, timings=None):
+    """Build the report for `design` and write it to the folder `out`, atomically.
+
+    The folder is built beside `out` under a hidden name and swapped in
+    atomically (`workbench._output.publish_folder`): `out` holds the earlier
+    report or the new one, whole, at every instant. `out` must be new,
+    empty, or a folder holding only files an earlier run wrote (its
+    manifest lists them); a folder with other files is refused before
+    anything is computed, unless `force`, which keeps those files (they
+    are carried into the new report folder).
+
+    Raises
+    ------
+    OutputError
+        If `out` cannot be written (its parent is missing or not writable,
+        it is a file, a symbolic link, ``.`` or the working folder, or it
+        holds files the workbench did not write); nothing is changed.
+    DesignFileError
+        If the design cannot be used.
+    """
+    built = []
+
+    def write(folder):
+        report = build_report(design, progress, timings=timings)
+        write_folder(report, folder, progress)
+        built.append(report)
+
+    publish_folder(out, write, force=force, version=__version__)
+    return built[0]

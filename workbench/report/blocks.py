@@ -1,0 +1,105 @@
+"""The report's typed blocks: what a section returns and a renderer reads.
+
+A section builder returns a list of these frozen values, in reading order;
+`Report` collects them. Text is Markdown, with every string that comes from
+the design file escaped where it was inserted (`md_escape`).
+"""
+
+from dataclasses import dataclass, field
+
+import pandas as pd
+from matplotlib.figure import Figure as MatplotlibFigure
+
+__all__ = ["Figure", "Heading", "Report", "Table", "Text", "md_escape"]
+
+_MARKDOWN_SPECIAL = set("\\`*_{}[]()#+-.!|<>~&")
+
+
+def md_escape(text):
+    """`text` as literal Markdown: every punctuation character Markdown could
+    read as markup backslash-escaped (CommonMark), newlines as spaces."""
+    text = " ".join(str(text).split())
+    return "".join(f"\\{c}" if c in _MARKDOWN_SPECIAL else c for c in text)
+
+
+@dataclass(frozen=True)
+class Heading:
+    """A section heading (level 2 by default)."""
+
+    text: str
+    level: int = 2
+
+
+@dataclass(frozen=True)
+class Text:
+    """A paragraph of Markdown."""
+
+    markdown: str
+
+
+@dataclass(frozen=True, eq=False)
+class Table:
+    """A table, written as ``data/<name>.csv`` and shown with `caption`."""
+
+    name: str
+    frame: pd.DataFrame = field(repr=False)
+    caption: str
+
+
+@dataclass(frozen=True, eq=False)
+class Figure:
+    """A figure, written as ``figures/<name>.png`` with its data as
+    ``data/figure_<name>.csv``."""
+
+    name: str
+    figure: MatplotlibFigure = field(repr=False)
+    data: pd.DataFrame = field(repr=False)
+    caption: str
+
+
+@dataclass(eq=False)
+class Report:
+    """An ordered report: its blocks, and the headline numbers.
+
+    Attributes
+    ----------
+    title : str
+        Plain text (escaped by each renderer).
+    blocks : list
+        `Heading`, `Text`, `Table` and `Figure` values in reading order.
+    data : dict
+        Tables written to ``data/`` without being shown (name to DataFrame).
+    summary : dict
+        The headline numbers, written as ``summary.json``.
+    timings : dict
+        Run-dependent numbers (seconds), kept apart from the rest.
+    """
+
+    title: str
+    blocks: list = field(default_factory=list)
+    data: dict = field(default_factory=dict)
+    summary: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+
+    @property
+    def tables(self):
+        """Name to DataFrame of every table, shown or not."""
+        shown = {block.name: block.frame for block in self.blocks if isinstance(block, Table)}
+        return {**shown, **self.data}
+
+    @property
+    def figures(self):
+        """Name to (matplotlib Figure, data DataFrame) of every figure."""
+        return {block.name: (block.figure, block.data) for block in self.blocks
+                if isinstance(block, Figure)}
+
+    @property
+    def headings(self):
+        return [block.text for block in self.blocks if isinstance(block, Heading)]
+
+    def extend(self, blocks):
+        self.blocks.extend(blocks)
+
+    def __repr__(self):
+        return (f"Report({self.title!r}: {len(self.headings)} sections, {len(self.tables)} "
+                f"tables, {len(self.figures)} figures)")
