@@ -61,3 +61,13 @@ def block_diagonal(blocks):
 def congruence(matrices, transform):
     """(T^T m T, T^T g T, T^T k T): the same system in coordinates q = T q'."""
     return tuple(transform.T @ a @ transform for a in matrices)
+
+
+def default_signals():
+    """For ``preexec_fn``: the child gets the default SIGINT and SIGTERM
+    actions, whatever the test runner inherited (a shell's background job
+    ignores SIGINT, and Python keeps an ignored SIGINT ignored)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)

@@ -1,12 +1,14 @@
 """The command line: modes and calibrate, text and JSON, and bad input."""
 
 import json
+import re
+import signal
 import subprocess
 import sys
 
 import numpy as np
 import pytest
-from conftest import PAPER_DESIGN
+from conftest import PAPER_DESIGN, default_signals
 from test_spacecraft import PAPER_FREQUENCIES
 
 from workbench.cli import main
@@ -102,3 +104,50 @@ def test_simulate_unknown_law_is_an_error(capsys):
     status, out, err = run(capsys, "simulate", PAPER_DESIGN, "--law", "bang")
     assert status == 2 and out == ""
     assert "no law 'bang' in [laws] (known: proportional, relay)" in err
+
+
+def test_ctrl_c_during_start_up_is_one_line(tmp_path):
+    """SIGINT while python-control and matplotlib are being imported: the
+    interpreter's own import-time lines (``-X importtime``) are the marker;
+    the command prints one line and exits 130, no traceback."""
+    command = [
+        sys.executable,
+        "-X",
+        "importtime",
+        "-m",
+        "workbench",
+        "report",
+        str(PAPER_DESIGN),
+        "--out",
+        str(tmp_path / "report"),
+    ]
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_signals,
+    )
+    for line in process.stderr:
+        if re.search(r"\|\s*numpy$", line):  # numpy is in; scipy, control, matplotlib to come
+            process.send_signal(signal.SIGINT)
+            break
+    _, rest = process.communicate(timeout=120)
+    assert process.returncode == 130, rest
+    lines = [line for line in rest.splitlines() if not line.startswith("import time:")]
+    assert lines == ["workbench: interrupted (nothing half-written)"]
+    assert not (tmp_path / "report").exists()
+
+
+def test_help_does_not_import_the_numerical_stack():
+    """``workbench --help`` and argument errors stay in the standard library."""
+    code = (
+        "import sys, workbench.cli as cli\n"
+        "try:\n    cli.main(['--help'])\nexcept SystemExit:\n    pass\n"
+        "print(sorted(name for name in ('numpy', 'control', 'matplotlib', 'pandas') "
+        "if name in sys.modules))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert result.stdout.strip().splitlines()[-1] == "[]"

@@ -13,7 +13,7 @@ import sys
 
 import pandas as pd
 import pytest
-from conftest import PAPER_DESIGN, ROOT
+from conftest import PAPER_DESIGN, ROOT, default_signals
 
 from workbench import report as report_module
 from workbench._output import MANIFEST
@@ -156,7 +156,13 @@ def _command(design, folder, *options):
 def _run_until(command, marker, skip=0):
     """Start `command` and read its stderr up to the `skip`-th line after the
     first one containing `marker` (progress lines): no sleeping, no timing."""
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_signals,
+    )
     seen = []
     for line in process.stderr:
         seen.append(line)

@@ -15,7 +15,7 @@ import scipy.linalg
 from .._checks import as_real_array
 from ..errors import DimensionError, NotPositiveDefiniteError, NotSymmetricError
 
-__all__ = ["energy_coordinates", "place", "sylvester_gain", "weight_matrix"]
+__all__ = ["energy_coordinates", "place", "robust_place", "sylvester_gain", "weight_matrix"]
 
 
 def weight_matrix(value, name, default, semidefinite):
@@ -80,6 +80,16 @@ def place(a, b, poles):
         warnings.filterwarnings("ignore", message="Convergence was not reached")
         gain = np.asarray(control.place(a, u[:, :rank] * singular[:rank], poles))
     return vt[:rank].T @ gain
+
+
+def robust_place(a, b, poles):
+    """`control.place` (the YT method) as it is, its "convergence was not
+    reached" warning silenced: the caller checks the achieved poles and
+    reports their error instead (the YT iteration stops at a robustness
+    tolerance, not at pole accuracy, which is usually near rounding)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Convergence was not reached")
+        return np.asarray(control.place(a, b, poles))
 
 
 def sylvester_gain(a, r, poles):

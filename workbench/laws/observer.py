@@ -22,7 +22,7 @@ import numpy as np
 from .._checks import read_only
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from ..plant import ModalBasis
-from .gains import sylvester_gain
+from .gains import robust_place, sylvester_gain
 from .poles import check_placed, check_poles, check_stable, matched, pole_table
 from .structure import check_observable
 
@@ -219,7 +219,7 @@ def design_observer(modes, sensors, poles, *, method="place", allow_unstable=Fal
     try:
         with np.errstate(over="raise", invalid="raise"):
             if method == "place":
-                b0 = np.asarray(control.place(a.T, (c @ a).T, requested)).T
+                b0 = robust_place(a.T, (c @ a).T, requested).T
             else:
                 b0 = sylvester_gain(a, c @ a, requested)
             n0 = np.eye(2 * n) - b0 @ c

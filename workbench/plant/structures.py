@@ -27,19 +27,11 @@ def _chain_stiffness(springs):
     ``K[j-1, j] = -k_j``. A zero ``k_N`` leaves the last mass free.
     """
     springs = np.asarray(springs, dtype=float)
-    n = springs.size - 1
-    k = np.zeros((n, n))
-    for j, spring in enumerate(springs):
-        ends = [i for i in (j - 1, j) if 0 <= i < n]  # the masses it joins
-        for a in ends:
-            for b in ends:
-                k[a, b] += spring if a == b else -spring
-    return k
+    inner = springs[1:-1]
+    return np.diag(springs[:-1] + springs[1:]) - np.diag(inner, 1) - np.diag(inner, -1)
 
 
-def spinning_chain(
-    masses=15, spin_rate=1.5, stiffness=1000.0, anisotropy=0.05, mass_step=0.1
-):
+def spinning_chain(masses=15, spin_rate=1.5, stiffness=1000.0, anisotropy=0.05, mass_step=0.1):
     r"""A spinning chain of point masses, in the rotating frame.
 
     N point masses ``m_i = 1 + mass_step i`` [kg] (i = 1..N) lie on the
@@ -112,7 +104,7 @@ def shear_building(
 
     ``K_x`` the tridiagonal stiffness of the stories in x (likewise y),
     ``q = [ux1, uy1, ux2, ...]``. The defaults are a laboratory-scale
-    three-story frame (frequencies about 25 to 150 rad/s).
+    three-story frame (frequencies 34 to 132 rad/s).
 
     Parameters
     ----------

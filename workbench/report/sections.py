@@ -30,8 +30,8 @@ from ..analysis.plots import (
     comparison_response_figure,
     locus_figure,
 )
-from ..numerics.stability import unstable_poles
 from ..laws.poles import format_poles
+from ..numerics.stability import unstable_poles
 from ..plant import paper_1979
 from .blocks import Figure, Heading, Table, Text, md_escape
 from .settings import ReportSettings
