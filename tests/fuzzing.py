@@ -31,7 +31,7 @@ import tomli_w
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "designs" / "dual_spin_1979.toml"
-ROTOR = ROOT / "tests" / "data" / "rotor.toml"
+ROTOR = ROOT / "designs" / "rotor.toml"
 
 #: Limits of a subprocess run (``python tests/fuzzing.py``).
 TIMEOUT = 120

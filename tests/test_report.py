@@ -137,7 +137,7 @@ def test_interrupted_run_leaves_the_earlier_report(written, tmp_path, monkeypatc
     assert sorted(path.name for path in tmp_path.iterdir()) == ["report"]  # nothing left over
 
 
-ROTOR_DESIGN = ROOT / "tests" / "data" / "rotor.toml"
+ROTOR_DESIGN = ROOT / "designs" / "rotor.toml"
 
 
 def _command(design, folder, *options):

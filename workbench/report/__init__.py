@@ -76,23 +76,33 @@ def build_report(design, progress=_quiet, *, timings=None):
         comparison = compare(design, modes)
     settings = report_settings(design, modes, comparison, timings=timings)
     report = Report(title=f"Modal against coupled control: {design.name}")
-    context = Context(design=design, modes=modes, comparison=comparison, settings=settings,
-                      summary=report.summary, timings=report.timings)
+    context = Context(
+        design=design,
+        modes=modes,
+        comparison=comparison,
+        settings=settings,
+        summary=report.summary,
+        timings=report.timings,
+    )
     for stage, section in SECTIONS:
         if stage in ("frequency responses", "root loci", "design cost"):
             progress(stage)
         report.extend(section(context))
     report.data.update(switch_points(context))
-    report.summary.update({
-        "design": design.name,
-        "spin_rate": design.spin_rate,
-        "frequencies": modes.frequencies.tolist(),
-    })
+    report.summary.update(
+        {
+            "design": design.name,
+            "spin_rate": design.spin_rate,
+            "frequencies": modes.frequencies.tolist(),
+        }
+    )
     if comparison is not None:
         metrics = comparison.metrics.drop(columns=["design time [s]"])
         report.summary["designs"] = {
-            name: {**{key: plain(value) for key, value in row.items()},
-                   "settled": bool(np.isfinite(row["settling time [s]"]))}
+            name: {
+                **{key: plain(value) for key, value in row.items()},
+                "settled": bool(np.isfinite(row["settling time [s]"])),
+            }
             for name, row in metrics.iterrows()
         }
     report.timings["report [s]"] = time.perf_counter() - started

@@ -90,8 +90,11 @@ class Report:
     @property
     def figures(self):
         """Name to (matplotlib Figure, data DataFrame) of every figure."""
-        return {block.name: (block.figure, block.data) for block in self.blocks
-                if isinstance(block, Figure)}
+        return {
+            block.name: (block.figure, block.data)
+            for block in self.blocks
+            if isinstance(block, Figure)
+        }
 
     @property
     def headings(self):
@@ -101,5 +104,7 @@ class Report:
         self.blocks.extend(blocks)
 
     def __repr__(self):
-        return (f"Report({self.title!r}: {len(self.headings)} sections, {len(self.tables)} "
-                f"tables, {len(self.figures)} figures)")
+        return (
+            f"Report({self.title!r}: {len(self.headings)} sections, {len(self.tables)} "
+            f"tables, {len(self.figures)} figures)"
+        )

@@ -41,8 +41,7 @@ def _numbered(report):
             label = f"Table {counts['Table']}: {block.caption} (data/{block.name}.csv)"
         elif isinstance(block, Figure):
             counts["Figure"] += 1
-            label = (f"Figure {counts['Figure']}: {block.caption} "
-                     f"(data/figure_{block.name}.csv)")
+            label = f"Figure {counts['Figure']}: {block.caption} (data/figure_{block.name}.csv)"
         yield block, label
 
 
@@ -86,12 +85,17 @@ def render_html(report, pngs):
             body.append(f"<figure><figcaption>{html.escape(label)}</figcaption>{table}</figure>")
         else:
             encoded = base64.b64encode(pngs[block.name]).decode("ascii")
-            body.append(f'<figure><img alt="{html.escape(block.caption)}" '
-                        f'src="data:image/png;base64,{encoded}"><figcaption>'
-                        f"{html.escape(label)}</figcaption></figure>")
-    return ('<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            f"<title>{html.escape(report.title)}</title><style>{_STYLE}</style></head><body>\n"
-            + "\n".join(body) + "\n</body></html>\n")
+            body.append(
+                f'<figure><img alt="{html.escape(block.caption)}" '
+                f'src="data:image/png;base64,{encoded}"><figcaption>'
+                f"{html.escape(label)}</figcaption></figure>"
+            )
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{html.escape(report.title)}</title><style>{_STYLE}</style></head><body>\n"
+        + "\n".join(body)
+        + "\n</body></html>\n"
+    )
 
 
 def plain(value):
@@ -119,5 +123,6 @@ def write_folder(report, folder, progress):
     (folder / "report.md").write_text(render_markdown(report), encoding="utf-8")
     (folder / "report.html").write_text(render_html(report, pngs), encoding="utf-8")
     summary = {"workbench_report": __version__, **report.summary, "timings": report.timings}
-    (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=plain),
-                                         encoding="utf-8")
+    (folder / "summary.json").write_text(
+        json.dumps(summary, indent=2, default=plain), encoding="utf-8"
+    )

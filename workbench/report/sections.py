@@ -53,71 +53,107 @@ class Context:
 
 def _names(names, limit=8):
     names = list(names)
-    shown = ", ".join(names[:limit]) + (f", ... ({len(names)} in all)" if len(names) > limit
-                                        else "")
+    shown = ", ".join(names[:limit]) + (
+        f", ... ({len(names)} in all)" if len(names) > limit else ""
+    )
     return md_escape(shown)
 
 
 def introduction(context):
     design = context.design
     source = f" — design file {md_escape(design.path.name)}" if design.path else ""
-    text = [Text(f"{md_escape(design.description)}{source}, workbench {__version__}, "
-                 f"python-control {control.__version__}.")]
+    text = [
+        Text(
+            f"{md_escape(design.description)}{source}, workbench {__version__}, "
+            f"python-control {control.__version__}."
+        )
+    ]
     comparison = context.comparison
     if comparison is None:
         return text
-    unstable = [name for name, item in comparison.designs.items()
-                if item.is_linear and unstable_poles(item.poles).size]
+    unstable = [
+        name
+        for name, item in comparison.designs.items()
+        if item.is_linear and unstable_poles(item.poles).size
+    ]
     observer = [] if design.observer is None else unstable_poles(design.observer.poles)
     if design.allow_unstable and (unstable or len(observer)):
-        parts = [f"`{name}` (max Re {comparison.metrics.loc[name, 'max real part']:+.3g})"
-                 for name in unstable]
+        parts = [
+            f"`{name}` (max Re {comparison.metrics.loc[name, 'max real part']:+.3g})"
+            for name in unstable
+        ]
         if len(observer):
             parts.append(f"the observer (poles {format_poles(observer)})")
-        text.append(Text("**Warning: unstable designs.** The design file sets "
-                         "`allow_unstable = true`, and these are not asymptotically stable: "
-                         f"{', '.join(parts)}. Their metrics describe a response that does not "
-                         "decay."))
+        text.append(
+            Text(
+                "**Warning: unstable designs.** The design file sets "
+                "`allow_unstable = true`, and these are not asymptotically stable: "
+                f"{', '.join(parts)}. Their metrics describe a response that does not "
+                "decay."
+            )
+        )
     return text
 
 
 def plant(context):
     design, modes = context.design, context.modes
     residuals = modes.residuals()
-    spin = "no spin rate" if design.spin_rate is None else \
-        f"spin rate {design.spin_rate:.10g} rad/s"
+    spin = (
+        "no spin rate" if design.spin_rate is None else f"spin rate {design.spin_rate:.10g} rad/s"
+    )
     kind = "gyroscopic" if modes.system.is_gyroscopic else "non-gyroscopic (g = 0)"
-    context.summary["residuals"] = {"orthonormality": residuals.orthonormality,
-                                    "decoupling": residuals.decoupling}
+    context.summary["residuals"] = {
+        "orthonormality": residuals.orthonormality,
+        "decoupling": residuals.decoupling,
+    }
     blocks = [
         Heading("The plant and its modes"),
-        Text(f"{modes.n} coordinates ({_names(modes.system.coordinates)}), {kind}; {spin}. "
-             f"Modal analysis residuals: |PᵀMP − I| = {residuals.orthonormality:.1e}, "
-             f"|PᵀGP + A|/ω_max = {residuals.decoupling:.1e}."),
-        Table("modes", modes.to_pandas(),
-              "Natural frequencies and the dominant coordinate of each mode (energy shares)."),
+        Text(
+            f"{modes.n} coordinates ({_names(modes.system.coordinates)}), {kind}; {spin}. "
+            f"Modal analysis residuals: |PᵀMP − I| = {residuals.orthonormality:.1e}, "
+            f"|PᵀGP + A|/ω_max = {residuals.decoupling:.1e}."
+        ),
+        Table(
+            "modes",
+            modes.to_pandas(),
+            "Natural frequencies and the dominant coordinate of each mode (energy shares).",
+        ),
     ]
     if design.spin_rate is not None:
         low, high = context.settings.campbell_factors
         nominal = design.spin_rate
-        campbell = spin_rate_locus(lambda rate: design.system(spin_rate=rate),
-                                   np.linspace(low * nominal, high * nominal, 141))
-        blocks.append(Figure("campbell", campbell_figure(campbell, nominal), campbell.to_pandas(),
-                             "Campbell diagram: the open-loop natural frequencies against the "
-                             "rotor spin rate; the dashed line is the design's spin rate."))
+        campbell = spin_rate_locus(
+            lambda rate: design.system(spin_rate=rate),
+            np.linspace(low * nominal, high * nominal, 141),
+        )
+        blocks.append(
+            Figure(
+                "campbell",
+                campbell_figure(campbell, nominal),
+                campbell.to_pandas(),
+                "Campbell diagram: the open-loop natural frequencies against the "
+                "rotor spin rate; the dashed line is the design's spin rate.",
+            )
+        )
     return blocks
 
 
 def _describe(name, item):
     if item.kind == "modal":
-        law = "proportional modal damping (Eq. 16)" if item.is_linear else \
-            "on-off relay control with deadband (Eqs. 18-19)"
-        through = " acting on the decoupled observer's estimate (Eq. 24)" \
-            if item.uses_observer else ""
+        law = (
+            "proportional modal damping (Eq. 16)"
+            if item.is_linear
+            else "on-off relay control with deadband (Eqs. 18-19)"
+        )
+        through = (
+            " acting on the decoupled observer's estimate (Eq. 24)" if item.uses_observer else ""
+        )
         return f"`{name}`: {law} realized by least squares through the actuators{through}"
     if item.observer is not None:
-        return f"`{name}`: the state feedback of `{item.feedback.name}` through a coupled " \
-               "observer of the velocity sensors at the modal observer's poles"
+        return (
+            f"`{name}`: the state feedback of `{item.feedback.name}` through a coupled "
+            "observer of the velocity sensors at the modal observer's poles"
+        )
     if item.requested is None:
         return f"`{name}`: control.lqr on the coupled plant"
     return f"`{name}`: control.place at the modal damping law's poles"
@@ -128,32 +164,48 @@ def designs(context):
     if comparison is None:
         return []
     items = comparison.designs
-    blocks = [Heading("The designs"),
-              Text(f"All designs act through the same physical actuators "
-                   f"({_names(context.design.actuators.names)}): "
-                   + "; ".join(_describe(name, item) for name, item in items.items())
-                   + f". Relay laws run as digital relays sampled every "
-                     f"{comparison.spec.sample_time:g} s.")]
+    blocks = [
+        Heading("The designs"),
+        Text(
+            f"All designs act through the same physical actuators "
+            f"({_names(context.design.actuators.names)}): "
+            + "; ".join(_describe(name, item) for name, item in items.items())
+            + f". Relay laws run as digital relays sampled every "
+            f"{comparison.spec.sample_time:g} s."
+        ),
+    ]
     for name, table in comparison.pole_tables().items():
-        blocks.append(Table(f"poles_{name}", table, f"Closed-loop poles of {name}"
-                            + (" (requested where given)." if "requested re" in table else ".")))
+        blocks.append(
+            Table(
+                f"poles_{name}",
+                table,
+                f"Closed-loop poles of {name}"
+                + (" (requested where given)." if "requested re" in table else "."),
+            )
+        )
     shown = set()
     for item in items.values():
         observer = item.observer
         if observer is None or id(observer) in shown:
             continue
         shown.add(id(observer))
-        what = ("Decoupled observer: eigenvalues of A0 requested and achieved (Sec. VII.C)."
-                if item.kind == "modal" else
-                "Coupled observer: eigenvalues of A − LC requested and achieved.")
+        what = (
+            "Decoupled observer: eigenvalues of A0 requested and achieved (Sec. VII.C)."
+            if item.kind == "modal"
+            else "Coupled observer: eigenvalues of A − LC requested and achieved."
+        )
         blocks.append(Table(f"{item.kind}_observer_poles", observer.pole_table(), what))
     return blocks
 
 
 def _response_data(comparison, signal, values):
-    return pd.concat([pd.DataFrame({"time [s]": trajectory.time, "design": name,
-                                    signal: values(trajectory)})
-                      for name, trajectory in comparison.responses.items()], ignore_index=True)
+    return pd.concat(
+        [
+            pd.DataFrame({"time [s]": trajectory.time, "design": name, signal: values(trajectory)})
+            for name, trajectory in comparison.responses.items()
+        ],
+        ignore_index=True,
+    )
 
 
 def time_responses(context):
@@ -170,18 +222,33 @@ def time_responses(context):
             column = actuators.names.index(signal)
             values = lambda t, column=column: t.forces[column]  # noqa: E731
             what = f"Force of actuator {md_escape(signal)} for every design"
-        blocks.append(Figure(f"response_{signal}", comparison_response_figure(comparison, signal),
-                             _response_data(comparison, signal, values),
-                             f"{what} from the same initial state, modal designs left, coupled "
-                             "right (dashed: through an observer)."))
+        blocks.append(
+            Figure(
+                f"response_{signal}",
+                comparison_response_figure(comparison, signal),
+                _response_data(comparison, signal, values),
+                f"{what} from the same initial state, modal designs left, coupled "
+                "right (dashed: through an observer).",
+            )
+        )
     return blocks
 
 
 def _phase_data(comparison, mode):
-    return pd.concat([pd.DataFrame({"time [s]": trajectory.time, "design": name,
-                                    f"xi{mode}": trajectory.w[2 * mode - 2],
-                                    f"eta{mode}": trajectory.w[2 * mode - 1]})
-                      for name, trajectory in comparison.responses.items()], ignore_index=True)
+    return pd.concat(
+        [
+            pd.DataFrame(
+                {
+                    "time [s]": trajectory.time,
+                    "design": name,
+                    f"xi{mode}": trajectory.w[2 * mode - 2],
+                    f"eta{mode}": trajectory.w[2 * mode - 1],
+                }
+            )
+            for name, trajectory in comparison.responses.items()
+        ],
+        ignore_index=True,
+    )
 
 
 def phase_planes(context):
@@ -189,24 +256,34 @@ def phase_planes(context):
     if comparison is None or not context.settings.phase_plane_modes:
         return []
     n = context.modes.n
-    relays = [item for item in comparison.designs.values()
-              if item.kind == "modal" and not item.is_linear]
+    relays = [
+        item for item in comparison.designs.values() if item.kind == "modal" and not item.is_linear
+    ]
     deadbands = relays[0].law.deadbands_for(n) if relays else None
-    points = [trajectory.switch_points.assign(design=name)
-              for name, trajectory in comparison.responses.items()
-              if trajectory.switch_points is not None and len(trajectory.switch_points)]
+    points = [
+        trajectory.switch_points.assign(design=name)
+        for name, trajectory in comparison.responses.items()
+        if trajectory.switch_points is not None and len(trajectory.switch_points)
+    ]
     blocks = [Heading("Phase planes")]
     if relays and not points:
         blocks.append(Text("The relays never switched: every mode stayed inside its deadband."))
     for mode in context.settings.phase_plane_modes:
         deadband = None if deadbands is None else float(deadbands[mode - 1])
-        edges = "" if deadband is None else f", the relay deadband ±{deadband:.3g} dotted and " \
+        edges = (
+            ""
+            if deadband is None
+            else f", the relay deadband ±{deadband:.3g} dotted and "
             "the relay switching points marked (all of them: data/switch_points.csv)"
-        blocks.append(Figure(f"phase_plane_{mode}",
-                             comparison_phase_plane_figure(comparison, mode, deadband),
-                             _phase_data(comparison, mode),
-                             f"Phase plane of mode {mode} (ξ{mode}, η{mode}) for every "
-                             f"design{edges}."))
+        )
+        blocks.append(
+            Figure(
+                f"phase_plane_{mode}",
+                comparison_phase_plane_figure(comparison, mode, deadband),
+                _phase_data(comparison, mode),
+                f"Phase plane of mode {mode} (ξ{mode}, η{mode}) for every design{edges}.",
+            )
+        )
     return blocks
 
 
@@ -215,9 +292,11 @@ def switch_points(context):
     comparison = context.comparison
     if comparison is None:
         return {}
-    frames = [trajectory.switch_points.assign(design=name)
-              for name, trajectory in comparison.responses.items()
-              if trajectory.switch_points is not None and len(trajectory.switch_points)]
+    frames = [
+        trajectory.switch_points.assign(design=name)
+        for name, trajectory in comparison.responses.items()
+        if trajectory.switch_points is not None and len(trajectory.switch_points)
+    ]
     if not frames:
         return {}
     return {"switch_points": pd.concat(frames, ignore_index=True)}
@@ -229,18 +308,32 @@ def frequency(context):
         return []
     modes = context.modes
     designs = {} if context.comparison is None else context.comparison.designs
-    result = frequency_responses(modes.system, context.design.actuators, pairs, designs=designs,
-                                 frequencies=modes.frequencies)
+    result = frequency_responses(
+        modes.system,
+        context.design.actuators,
+        pairs,
+        designs=designs,
+        frequencies=modes.frequencies,
+    )
     data = result.to_pandas()
     blocks = [Heading("Frequency responses")]
     for source, target in pairs:
         chosen = data[(data["input"] == source) & (data["output"] == target)]
-        closed = "" if source.startswith("Q_") else \
-            " (closed loops: a disturbance added at the actuator)"
-        blocks.append(Figure(f"bode_{source}_{target}", bode_figure(result, source, target),
-                             chosen, f"Frequency response from {md_escape(source)} to "
-                                     f"{md_escape(target)}: the open loop and every linear "
-                                     f"closed loop{closed}; modal frequencies dotted."))
+        closed = (
+            ""
+            if source.startswith("Q_")
+            else " (closed loops: a disturbance added at the actuator)"
+        )
+        blocks.append(
+            Figure(
+                f"bode_{source}_{target}",
+                bode_figure(result, source, target),
+                chosen,
+                f"Frequency response from {md_escape(source)} to "
+                f"{md_escape(target)}: the open loop and every linear "
+                f"closed loop{closed}; modal frequencies dotted.",
+            )
+        )
     return blocks
 
 
@@ -254,52 +347,87 @@ def loci(context):
     rates = np.linspace(low, high, 81)
     ideal = damping_gain_locus(modes, rates)
     branches = [ideal]
-    realized = None if comparison is None else _first(
-        comparison, lambda item: item.kind == "modal" and item.is_linear and not item.uses_observer)
+    realized = (
+        None
+        if comparison is None
+        else _first(
+            comparison,
+            lambda item: item.kind == "modal" and item.is_linear and not item.uses_observer,
+        )
+    )
     if realized is not None:
         branches.append(damping_gain_locus(modes, rates, realization=realized))
     check = siso_damping_check(modes.frequencies[0], rates)
     context.summary["siso_root_locus_gap"] = check
-    through = ": ideal modal forces and forces realized through the actuators" \
-        if realized is not None else " (ideal modal forces)"
+    through = (
+        ": ideal modal forces and forces realized through the actuators"
+        if realized is not None
+        else " (ideal modal forces)"
+    )
     blocks = [
         Heading("Root loci"),
-        Figure("locus_damping", locus_figure(branches, f"Modal damping rate 2ζω from {low:.3g} "
-                                                       f"to {high:.3g} 1/s"),
-               pd.concat([item.to_pandas().assign(locus=item.name) for item in branches]),
-               f"Poles of modal proportional control as its rate 2ζω grows from {low:.3g} (×) to "
-               f"{high:.3g} 1/s (○){through}."),
-        Text(f"SISO check: for one mode the damping locus is the root locus of s/(s² + ω²); "
-             f"python-control's root_locus_map and the state-space locus agree to {check:.1e}."),
+        Figure(
+            "locus_damping",
+            locus_figure(branches, f"Modal damping rate 2ζω from {low:.3g} to {high:.3g} 1/s"),
+            pd.concat([item.to_pandas().assign(locus=item.name) for item in branches]),
+            f"Poles of modal proportional control as its rate 2ζω grows from {low:.3g} (×) to "
+            f"{high:.3g} 1/s (○){through}.",
+        ),
+        Text(
+            f"SISO check: for one mode the damping locus is the root locus of s/(s² + ω²); "
+            f"python-control's root_locus_map and the state-space locus agree to {check:.1e}."
+        ),
     ]
-    observed = None if comparison is None else _first(
-        comparison, lambda item: item.kind == "modal" and item.uses_observer)
+    observed = (
+        None
+        if comparison is None
+        else _first(comparison, lambda item: item.kind == "modal" and item.uses_observer)
+    )
     if observed is not None:
         scale = observer_gain_locus(observed.observer, np.linspace(0.0, 1.0, 101))
-        blocks.append(Figure("locus_observer", locus_figure(scale, "Observer gain scale κ from 0 "
-                                                                   "to 1"), scale.to_pandas(),
-                             "Eigenvalues of A − κB0CA: κ = 0 the open loop (×), κ = 1 the "
-                             "designed observer (○)."))
+        blocks.append(
+            Figure(
+                "locus_observer",
+                locus_figure(scale, "Observer gain scale κ from 0 to 1"),
+                scale.to_pandas(),
+                "Eigenvalues of A − κB0CA: κ = 0 the open loop (×), κ = 1 the "
+                "designed observer (○).",
+            )
+        )
     design = context.design
     if design.spin_rate is not None and comparison is not None:
-        fixed = [item for item in (
-            _first(comparison, lambda item: item.kind == "modal" and item.is_linear
-                   and not item.uses_observer),
-            _first(comparison, lambda item: item.kind == "coupled" and item.observer is None),
-        ) if item is not None]
+        fixed = [
+            item
+            for item in (
+                _first(
+                    comparison,
+                    lambda item: item.kind == "modal" and item.is_linear and not item.uses_observer,
+                ),
+                _first(comparison, lambda item: item.kind == "coupled" and item.observer is None),
+            )
+            if item is not None
+        ]
         low, high = settings.spin_rate_factors
         nominal = design.spin_rate
-        closed = [spin_rate_locus(lambda rate: design.system(spin_rate=rate),
-                                  np.linspace(low * nominal, high * nominal, 61), item)
-                  for item in fixed]
+        closed = [
+            spin_rate_locus(
+                lambda rate: design.system(spin_rate=rate),
+                np.linspace(low * nominal, high * nominal, 61),
+                item,
+            )
+            for item in fixed
+        ]
         if closed:
-            blocks.append(Figure("locus_spin_rate", locus_figure(closed, "Closed loops over the "
-                                                                         "spin rate"),
-                                 pd.concat([item.to_pandas().assign(locus=item.name)
-                                            for item in closed]),
-                                 "Closed-loop poles of fixed designs (designed at the nominal "
-                                 f"spin rate) as the plant's spin rate goes from {low:g} to "
-                                 f"{high:g} times nominal."))
+            blocks.append(
+                Figure(
+                    "locus_spin_rate",
+                    locus_figure(closed, "Closed loops over the spin rate"),
+                    pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
+                    "Closed-loop poles of fixed designs (designed at the nominal "
+                    f"spin rate) as the plant's spin rate goes from {low:g} to "
+                    f"{high:g} times nominal.",
+                )
+            )
     return blocks
 
 
@@ -312,27 +440,44 @@ def comparison_tables(context):
     context.timings["design time [s]"] = table["design time [s]"].to_dict()
     blocks = [
         Heading("Comparison"),
-        Table("comparison", metrics,
-              f"Every design from the same initial state over "
-              f"{context.design.simulation.duration:g} s; settling into the band "
-              f"{comparison.spec.band:.3g} on every mode's amplitude (NaN: not settled); "
-              "energy ∫FᵀF dt, fuel ∫Σ|F_j| dt; spin-rate robustness and spillover columns as in "
-              "docs/comparison.md."),
+        Table(
+            "comparison",
+            metrics,
+            f"Every design from the same initial state over "
+            f"{context.design.simulation.duration:g} s; settling into the band "
+            f"{comparison.spec.band:.3g} on every mode's amplitude (NaN: not settled); "
+            "energy ∫FᵀF dt, fuel ∫Σ|F_j| dt; spin-rate robustness and spillover columns as in "
+            "docs/comparison.md.",
+        ),
         Text(findings(metrics, comparison.robustness, comparison.reduced)),
-        Table("realization", comparison.realization,
-              "What the actuators make of a unit modal force Z_r on each mode (least squares): "
-              "lost share, the realized Y_r, Z_r and what lands on other modes."),
+        Table(
+            "realization",
+            comparison.realization,
+            "What the actuators make of a unit modal force Z_r on each mode (least squares): "
+            "lost share, the realized Y_r, Z_r and what lands on other modes.",
+        ),
     ]
     if len(comparison.robustness):
-        blocks.append(Table("robustness", comparison.robustness.pivot(
-            index="design", columns="spin rate error", values="max real part"),
-            "Largest real part of the closed-loop poles when the plant's spin rate is "
-            "Ω₀(1 + δ), the designs fixed at Ω₀."))
+        blocks.append(
+            Table(
+                "robustness",
+                comparison.robustness.pivot(
+                    index="design", columns="spin rate error", values="max real part"
+                ),
+                "Largest real part of the closed-loop poles when the plant's spin rate is "
+                "Ω₀(1 + δ), the designs fixed at Ω₀.",
+            )
+        )
     if len(comparison.reduced):
-        blocks.append(Table("spillover", comparison.reduced.set_index("design"),
-                            "Designs on the lowest modes closed around the full plant: through "
-                            "the modal filter and through a reduced observer of the velocity "
-                            "sensors."))
+        blocks.append(
+            Table(
+                "spillover",
+                comparison.reduced.set_index("design"),
+                "Designs on the lowest modes closed around the full plant: through "
+                "the modal filter and through a reduced observer of the velocity "
+                "sensors.",
+            )
+        )
     return blocks
 
 
@@ -341,35 +486,57 @@ def findings(metrics, robustness, reduced=None):
     sentences = []
     settled = metrics["settling time [s]"].dropna()
     if len(settled):
-        sentences.append(f"Fastest into the band: `{settled.idxmin()}` ({settled.min():.3g} s); "
-                         f"slowest: `{settled.idxmax()}` ({settled.max():.3g} s).")
+        sentences.append(
+            f"Fastest into the band: `{settled.idxmin()}` ({settled.min():.3g} s); "
+            f"slowest: `{settled.idxmax()}` ({settled.max():.3g} s)."
+        )
     never = list(metrics.index[metrics["settling time [s]"].isna()])
     if never:
-        sentences.append("Not settled within the horizon: "
-                         + ", ".join(f"`{name}`" for name in never) + ".")
+        sentences.append(
+            "Not settled within the horizon: " + ", ".join(f"`{name}`" for name in never) + "."
+        )
     for column, what in (("fuel", "fuel"), ("control energy", "energy")):
-        sentences.append(f"Least {what}: `{metrics[column].idxmin()}` "
-                         f"({metrics[column].min():.3g}); most: `{metrics[column].idxmax()}` "
-                         f"({metrics[column].max():.3g}).")
+        sentences.append(
+            f"Least {what}: `{metrics[column].idxmin()}` "
+            f"({metrics[column].min():.3g}); most: `{metrics[column].idxmax()}` "
+            f"({metrics[column].max():.3g})."
+        )
     over = metrics.index[metrics["peak force / limit"] > 1]
-    sentences.append("Over the force limits: " + (", ".join(
-        f"`{name}` ({metrics.loc[name, 'peak force / limit']:.3g}×)" for name in over) or "none")
-        + ".")
+    sentences.append(
+        "Over the force limits: "
+        + (
+            ", ".join(f"`{name}` ({metrics.loc[name, 'peak force / limit']:.3g}×)" for name in over)
+            or "none"
+        )
+        + "."
+    )
     if len(robustness):
         worst = robustness.groupby("design")["max real part"].max()
         unstable = worst[worst >= 0]
-        sentences.append("Unstable for some spin-rate error of the range: " + (", ".join(
-            f"`{name}` (max Re {value:+.3g})" for name, value in unstable.items()) or "none")
-            + ".")
+        sentences.append(
+            "Unstable for some spin-rate error of the range: "
+            + (
+                ", ".join(f"`{name}` (max Re {value:+.3g})" for name, value in unstable.items())
+                or "none"
+            )
+            + "."
+        )
     if reduced is not None and len(reduced):
         column = "max Re, reduced design + reduced observer"
         unstable = reduced[reduced[column] >= 0]
         if reduced[column].notna().any():
             sentences.append(
                 f"Designed on the lowest {int(reduced['designed modes'].iloc[0])} modes and read "
-                "through a reduced observer, unstable: " + (", ".join(
-                    f"`{row.design}` (max Re {row[column]:+.3g})" for _, row in unstable.iterrows())
-                    or "none") + ".")
+                "through a reduced observer, unstable: "
+                + (
+                    ", ".join(
+                        f"`{row.design}` (max Re {row[column]:+.3g})"
+                        for _, row in unstable.iterrows()
+                    )
+                    or "none"
+                )
+                + "."
+            )
     return " ".join(sentences)
 
 
@@ -378,22 +545,34 @@ def design_cost(context):
         return []
     cost = design_cost_table()
     context.timings["design_cost"] = cost.to_dict(orient="records")
-    return [Heading("Design cost"),
-            Table("design_cost", cost, "Seconds to design on synthetic plants with one actuator "
-                  "per coordinate, each the median of repeated runs (machine-dependent: this "
-                  "machine, this run). benchmarks/design_cost.py measures up to n = 500 with "
-                  "control.place too.")]
+    return [
+        Heading("Design cost"),
+        Table(
+            "design_cost",
+            cost,
+            "Seconds to design on synthetic plants with one actuator "
+            "per coordinate, each the median of repeated runs (machine-dependent: this "
+            "machine, this run). benchmarks/design_cost.py measures up to n = 500 with "
+            "control.place too.",
+        ),
+    ]
 
 
 def paper_notes(context):
     """The paper's misprints, for the paper's own plant only."""
     if not paper_1979.applies_to(context.design.plant):
         return []
-    return [Heading("The paper's misprints found on the way"),
-            Table("misprints", pd.DataFrame(paper_1979.MISPRINTS,
-                                            columns=["where", "as printed", "as implemented",
-                                                     "checked by"]),
-                  "Misprints and garbled equations of the 1979 print.")]
+    return [
+        Heading("The paper's misprints found on the way"),
+        Table(
+            "misprints",
+            pd.DataFrame(
+                paper_1979.MISPRINTS,
+                columns=["where", "as printed", "as implemented", "checked by"],
+            ),
+            "Misprints and garbled equations of the 1979 print.",
+        ),
+    ]
 
 
 #: The sections in reading order, with the progress message each starts with.

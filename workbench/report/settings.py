@@ -54,8 +54,7 @@ class ReportSettings:
 
 def _slowest_modes(trajectory, count):
     """Mode numbers (from 1), slowest to settle first (not settled first of all)."""
-    settling = np.where(np.isnan(trajectory.metrics.settling), np.inf,
-                        trajectory.metrics.settling)
+    settling = np.where(np.isnan(trajectory.metrics.settling), np.inf, trajectory.metrics.settling)
     order = sorted(range(settling.size), key=lambda r: (-settling[r], r))
     return tuple(r + 1 for r in order[:count])
 
@@ -72,8 +71,9 @@ def _reference(comparison, relay=False):
 def _busiest_actuators(comparison, actuators):
     """Up to `DEFAULT_ACTUATORS` actuator names: closest to their limits over
     every design (or with the largest forces, where none has a limit)."""
-    peaks = np.max([trajectory.metrics.peak_force for trajectory in comparison.responses.values()],
-                   axis=0)
+    peaks = np.max(
+        [trajectory.metrics.peak_force for trajectory in comparison.responses.values()], axis=0
+    )
     limited = np.isfinite(actuators.limits)
     score = peaks / np.where(limited, actuators.limits, 1.0) if limited.any() else peaks
     order = np.argsort(-score, kind="stable")[:DEFAULT_ACTUATORS]
@@ -111,20 +111,28 @@ def report_settings(design, modes, comparison=None, *, timings=None):
         reference = _reference(comparison)
         dominant = modes.to_pandas()["dominant coordinate"]
         busiest = _busiest_actuators(comparison, design.actuators)
-        velocities = dict.fromkeys(f"{dominant.loc[r]}_dot"
-                                   for r in _slowest_modes(reference, DEFAULT_MODES))
+        velocities = dict.fromkeys(
+            f"{dominant.loc[r]}_dot" for r in _slowest_modes(reference, DEFAULT_MODES)
+        )
         signals = (*velocities, *busiest)
         phase_modes = _slowest_modes(_reference(comparison, relay=True), DEFAULT_MODES)
     if design.actuators is not None:
         chosen = busiest or design.actuators.names[:DEFAULT_ACTUATORS]
         pairs = tuple((name, most_responsive(modes, design.actuators, name)) for name in chosen)
-    rates = [float(np.max(law.values["rates"])) for law in design.laws.values()
-             if law.kind == "modal_damping"]
-    damping = (0.0, 5.0 * max(rates)) if rates and max(rates) > 0 else \
-        (0.0, 2.0 * float(modes.frequencies.min()))
+    rates = [
+        float(np.max(law.values["rates"]))
+        for law in design.laws.values()
+        if law.kind == "modal_damping"
+    ]
+    damping = (
+        (0.0, 5.0 * max(rates))
+        if rates and max(rates) > 0
+        else (0.0, 2.0 * float(modes.frequencies.min()))
+    )
     return ReportSettings(
         signals=spec.signals if spec.signals is not None else signals,
-        phase_plane_modes=spec.phase_plane_modes if spec.phase_plane_modes is not None
+        phase_plane_modes=spec.phase_plane_modes
+        if spec.phase_plane_modes is not None
         else phase_modes,
         frequency_pairs=spec.frequency_pairs if spec.frequency_pairs is not None else pairs,
         damping_rates=spec.damping_rates or damping,

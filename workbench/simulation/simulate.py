@@ -101,7 +101,7 @@ class SimulationResult:
         )
 
     def signal(self, name):
-        """One named signal (``theta2_dot``, ``eta3``, ``Z1``, ``zeta1_hat``, ...)."""
+        """One named signal (``q2_dot``, ``eta3``, ``Z1``, ``q1_hat``, ...)."""
         names = self.signal_names
         if name not in names:
             raise ArgumentError(f"no signal {name!r}; known: {', '.join(names)}")
