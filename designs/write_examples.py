@@ -54,9 +54,10 @@ def _plant(system):
 
 
 def _actuators(limits):
-    """``{name: {influence: {coordinate: 1.0}, limit}}`` for ``{name: (coordinate, limit)}``."""
+    """``{name: {influence: {coordinate: 1.0}, limit, unit = "N"}}`` for
+    ``{name: (coordinate, limit)}``."""
     return {
-        name: {"influence": {coordinate: 1.0}, "limit": limit}
+        name: {"influence": {coordinate: 1.0}, "limit": limit, "unit": "N"}
         for name, (coordinate, limit) in limits.items()
     }
 

@@ -10,6 +10,15 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER_DESIGN = ROOT / "designs" / "dual_spin_1979.toml"
 
 
+@pytest.fixture(scope="session")
+def paper_report(tmp_path_factory):
+    """The paper's report, written once for the session: ``(folder, Report)``."""
+    from workbench.report import write_report
+
+    folder = tmp_path_factory.mktemp("paper_report") / "report"
+    return folder, write_report(PAPER_DESIGN, folder)
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(0)
@@ -71,3 +80,35 @@ def default_signals():
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def start_in_terminal(command):
+    """Start `command` with its stderr on a pseudo-terminal (so that it shows
+    its progress, as for a user at a terminal), stdout on a pipe; returns the
+    process and an iterator over the lines it writes to stderr."""
+    import os
+    import pty
+    import subprocess
+
+    master, slave = pty.openpty()
+    process = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=slave, text=True, preexec_fn=default_signals
+    )
+    os.close(slave)
+
+    def lines():
+        buffer = b""
+        while True:
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:  # EIO: the terminal's other side closed
+                chunk = b""
+            if not chunk:
+                break
+            buffer += chunk
+            while b"\n" in buffer:
+                line, buffer = buffer.split(b"\n", 1)
+                yield line.decode(errors="replace").rstrip("\r").split("\r")[-1].strip()
+        os.close(master)
+
+    return process, lines()

@@ -148,7 +148,7 @@ def test_compare_text(capsys):
     status = main(["compare", str(PAPER_DESIGN)])
     out, _ = capsys.readouterr()
     assert status == 0
-    assert "7 designs through the actuators T_theta1" in out
+    assert "7 designs through 8 actuators (T_theta1, T_theta2" in out
     assert "Realization of a unit Z_r force" in out
 
 

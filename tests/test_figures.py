@@ -64,3 +64,21 @@ def test_signal_labels_carry_the_plants_units():
     assert signal_label("theta2_dot", system) == "dtheta2/dt [rad/s]"
     assert signal_label("eta3") == "η3 [energy norm]"
     assert signal_label("q1") == "q1 [model units]"  # a plant that gives no units
+
+
+def test_legends_sit_clear_of_the_data(runs):
+    """A legend inside the axes covers at most 2 % of the plotted points, one
+    outside them no axes (the same check as the comparison's figures)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from test_plots import legend_cover
+
+    free, relay = runs
+    for figure in (
+        response_figure([free, relay], "theta2_dot"),
+        phase_plane_figure(relay, 3),
+        phase_plane_figure(relay, 1),
+    ):
+        FigureCanvasAgg(figure)
+        figure.set_dpi(150)
+        for title, under, total, markers in legend_cover(figure):
+            assert under <= 0.02 * total and markers == 0, (title, under, total, markers)

@@ -13,7 +13,7 @@ import sys
 
 import pandas as pd
 import pytest
-from conftest import PAPER_DESIGN, ROOT, default_signals
+from conftest import PAPER_DESIGN, ROOT, start_in_terminal
 
 from workbench import report as report_module
 from workbench._output import MANIFEST
@@ -29,14 +29,14 @@ SECTIONS = [
     "Frequency responses",
     "Root loci",
     "Comparison",
+    "Findings",
     "The paper's misprints found on the way",
 ]
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("reports") / "report"
-    return folder, report_module.write_report(PAPER_DESIGN, folder)
+def built(paper_report):
+    return paper_report
 
 
 @pytest.fixture(scope="module")
@@ -71,11 +71,13 @@ def test_structure_and_captions(written):
         re.findall(r"^\*Figure \d+: .+\(data/figure_\w+\.csv\)\*$", markdown, flags=re.MULTILINE)
     ) == len(figures)
     tables = re.findall(r"^\*Table \d+: .+\(data/(\w+)\.csv\)\*$", markdown, flags=re.MULTILINE)
-    assert len(tables) >= 10
+    assert len(tables) >= 8
     for name in tables:
         assert (written / "data" / f"{name}.csv").exists()
-    for name in ("lqr", "pole_placement", "modal_proportional"):
-        assert f"Closed-loop poles of {name}" in markdown
+    poles = pd.read_csv(written / "data" / "poles.csv", index_col=0)
+    assert {"lqr", "pole_placement", "modal_proportional", "modal observer"} <= set(poles.columns)
+    for name in ("lqr", "pole_placement", "modal_proportional_observer"):  # every design's own
+        assert (written / "data" / f"poles_{name}.csv").exists()
 
 
 def test_html_is_self_contained(written):
@@ -92,9 +94,17 @@ def test_table_numbers_are_the_data(written):
     data = pd.read_csv(written / "data" / "comparison.csv", index_col=0)
     markdown = (written / "report.md").read_text(encoding="utf-8")
     summary = json.loads((written / "summary.json").read_text())
+    section = markdown[markdown.index("## Comparison") :]
     for design in ("lqr", "modal_relay"):
         energy = data.loc[design, "control energy"]
-        assert f"{energy:.5g}" in markdown
+        rows = [line for line in section.splitlines() if line.startswith(f"| {design} |")]
+        shown = [
+            float(cell.replace("−", "-"))
+            for row in rows
+            for cell in row.split("|")[2:-1]
+            if re.fullmatch(r"[−\d.e+]+", cell.strip())
+        ]
+        assert any(value == pytest.approx(energy, rel=5e-4) for value in shown), rows
         assert summary["designs"][design]["control energy"] == pytest.approx(energy, rel=1e-12)
     assert summary["frequencies"][0] == pytest.approx(1.669418, rel=1e-6)
 
@@ -154,21 +164,16 @@ def _command(design, folder, *options):
 
 
 def _run_until(command, marker, skip=0):
-    """Start `command` and read its stderr up to the `skip`-th line after the
-    first one containing `marker` (progress lines): no sleeping, no timing."""
-    process = subprocess.Popen(
-        command,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=default_signals,
-    )
+    """Start `command` at a terminal and read its stage lines up to the `skip`-th
+    line after the first one containing `marker`: no sleeping, no timing."""
+    process, lines = start_in_terminal(command)
     seen = []
-    for line in process.stderr:
+    for line in lines:
         seen.append(line)
-        if any(marker in earlier for earlier in seen) and skip == 0:
-            return process, seen
         if any(marker in earlier for earlier in seen):
+            if skip == 0:
+                process.lines = lines
+                return process, seen
             skip -= 1
     process.wait()
     raise AssertionError(f"{marker!r} never printed; got {seen}")
@@ -192,9 +197,22 @@ def rotor_report(tmp_path_factory):
     finished = subprocess.run(
         _command(ROTOR_DESIGN, folder), check=True, capture_output=True, text=True
     )
-    assert "workbench report: comparison" in finished.stderr and "writing" in finished.stderr
-    assert "report written to" in finished.stdout  # progress on stderr, the result on stdout
+    assert finished.stderr == ""  # piped: no progress, nothing extra
+    assert "report written to" in finished.stdout  # the result on stdout
     return folder
+
+
+def test_progress_at_a_terminal(rotor_report, tmp_path):
+    """At a terminal each stage ends in a line with its own duration."""
+    process, lines = start_in_terminal(_command(ROTOR_DESIGN, _copy(rotor_report, tmp_path)))
+    seen = list(lines)
+    out = process.communicate(timeout=120)[0]
+    assert process.returncode == 0 and "report written to" in out
+    stages = [line for line in seen if line.startswith("workbench report: ")]
+    assert any(
+        line.startswith("workbench report: comparison: runs (7 designs): ") for line in stages
+    ), seen
+    assert all(re.search(r": \d+\.\d s$", line) for line in stages), stages
 
 
 def _copy(report, tmp_path):
@@ -215,9 +233,10 @@ def test_interrupt_mid_run(rotor_report, tmp_path, signal_number, status, word):
     before = _numbers(folder)
     process, _ = _run_until(_command(ROTOR_DESIGN, folder), "workbench report: comparison")
     process.send_signal(signal_number)
-    _, err = process.communicate(timeout=120)
-    assert process.returncode == status, err  # interrupted mid-run, not finished
-    assert err.strip().splitlines()[-1] == f"workbench: {word} (nothing half-written)"
+    rest = [line for line in process.lines if line]
+    process.wait(timeout=120)
+    assert process.returncode == status, rest  # interrupted mid-run, not finished
+    assert rest[-1] == f"workbench: {word} (nothing half-written)"
     assert _numbers(folder) == before
     assert sorted(path.name for path in tmp_path.iterdir()) == ["report"]
 
@@ -229,7 +248,13 @@ def test_sigkill_at_every_stage_leaves_a_whole_report(rotor_report, tmp_path):
     folder = _copy(rotor_report, tmp_path)
     earlier = _complete(folder)
     shuffle = random.Random(10)
-    stages = ["modal analysis", "comparison", "frequency responses", "root loci", "writing"]
+    stages = [
+        "comparison: designs",
+        "comparison: runs",
+        "frequency responses",
+        "root loci",
+        "writing",
+    ]
     for stage in stages:
         process, _ = _run_until(
             _command(ROTOR_DESIGN, folder),

@@ -66,6 +66,14 @@ def _design_command(commands, name, help_text, run):
     return command
 
 
+def _quiet_option(command):
+    command.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress on stderr (there is none when stderr is not a terminal)",
+    )
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="workbench", description="Modal control of gyroscopic flexible structures."
@@ -84,6 +92,11 @@ def _parser():
     ):
         command = _design_command(commands, name, help_text, run)
         command.add_argument("--json", action="store_true", help="print JSON")
+        if name == "compare":
+            command.add_argument(
+                "--wide", action="store_true", help="print every column (default: the key ones)"
+            )
+            _quiet_option(command)
     command = _design_command(commands, "simulate", "simulate a law of the design", "simulate_law")
     command.add_argument("--law", required=True, help="a law of the design's [laws]")
     command.add_argument("--method", choices=METHODS, default="exact")
@@ -99,6 +112,7 @@ def _parser():
         help="overwrite files in --out that the workbench did not write",
     )
     command.add_argument("--json", action="store_true", help="print JSON")
+    _quiet_option(command)
     command = _design_command(
         commands, "report", "write the comparison report of a design", "report"
     )
@@ -116,6 +130,7 @@ def _parser():
     command.add_argument(
         "--timings", action="store_true", help="include machine timings (the design-cost table)"
     )
+    _quiet_option(command)
     return parser
 
 

@@ -8,7 +8,6 @@ for importing python-control and matplotlib.
 import io
 import json
 import math
-import sys
 import time
 
 import numpy as np
@@ -16,6 +15,7 @@ import pandas as pd
 
 from . import __version__
 from ._output import write_files
+from ._progress import Progress
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
 from .designs import load_design
@@ -138,7 +138,11 @@ def simulate_law(args):
     step = spec.time_step if loop.dt is None else loop.dt
     design.check_run_size(step, 8 * modes.n, "observer.dt" if loop.dt else "simulation.time_step")
     timepts = spec.timepts(loop.dt)
-    with design.keyed("observer.dt" if loop.dt else f"laws.{args.law}, [simulation]"):
+    with (
+        design.keyed("observer.dt" if loop.dt else f"laws.{args.law}, [simulation]"),
+        _progress(args, "workbench simulate") as progress,
+    ):
+        progress(f"{args.law}, {args.method} route")
         result = simulate(
             loop,
             spec.initial_state,
@@ -180,8 +184,7 @@ def simulate_law(args):
         f"{result.time[0]:g}-{result.time[-1]:g} s, {len(result.events)} relay events, "
         f"realizability residual {result.realizability:.3f}"
     )
-    with pd.option_context("display.width", 140):
-        print(result.metrics.to_string(float_format=lambda v: f"{v:.4g}"))
+    print(result.metrics.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
     if len(result.sliding):
         print("sliding intervals:")
         print(result.sliding.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
@@ -212,9 +215,25 @@ def observe(args):
     print(observer.pole_table().to_string(float_format=lambda v: f"{v:.6g}"))
 
 
+#: The comparison's columns `workbench compare` prints (``--wide``: all), and
+#: their short headers.
+KEY_COLUMNS = {
+    "settling time [s]": "settling [s]",
+    "control energy": "energy",
+    "fuel": "fuel",
+    "peak force / limit": "F / limit",
+    "switches": "switches",
+    "max real part": "max Re",
+}
+
+#: Console width the tables fit.
+WIDTH = 100
+
+
 def compare_designs(args):
     design = load_design(args.design)
-    comparison = compare(design)
+    with _progress(args, "workbench compare") as progress:
+        comparison = compare(design, progress=progress)
     table = comparison.to_pandas()
     if args.json:
         records = [
@@ -232,28 +251,37 @@ def compare_designs(args):
         return
     spec = comparison.spec
     print(
-        f"{design.name}: {len(table)} designs through the actuators "
-        f"{', '.join(design.actuators.names)}; settling band {spec.band:g}, "
-        f"relays sampled every {spec.sample_time:g} s"
+        f"{design.name}: {len(table)} designs through {design.actuators.p} actuators "
+        f"({_shortened(design.actuators.names, limit=4)})"
     )
-    print(table.T.to_string(float_format=lambda v: f"{v:.4g}"))
+    print(
+        f"settling band {spec.band:.3g}, relays sampled every {spec.sample_time:g} s; "
+        "not settled: NaN"
+    )
+    shown = table if args.wide else table[list(KEY_COLUMNS)].rename(columns=KEY_COLUMNS)
+    print(shown.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
+    if not args.wide:
+        print(f"({len(table.columns) - len(KEY_COLUMNS)} more columns with --wide or --json)")
     print()
     print("Realization of a unit Z_r force on each mode by the actuators (least squares):")
-    print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}"))
+    print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
+
+
+def _shortened(names, limit=6):
+    names = list(names)
+    return ", ".join(names[:limit]) + (f", ... ({len(names)} in all)" if len(names) > limit else "")
+
+
+def _progress(args, label):
+    """Stage lines and bars on a terminal's stderr; nothing when piped or --quiet."""
+    return Progress(label, enabled=False if args.quiet else None)
 
 
 def report(args):
     started = time.perf_counter()
-
-    def progress(message):
-        print(
-            f"workbench report: {message} ({time.perf_counter() - started:.1f} s)",
-            file=sys.stderr,
-            flush=True,
-        )
-
     design = load_design(args.design)
-    report = write_report(design, args.out, progress, force=args.force, timings=args.timings)
+    with _progress(args, "workbench report") as progress:
+        report = write_report(design, args.out, progress, force=args.force, timings=args.timings)
     print(
         f"{design.name}: report written to {args.out}/ (report.md, report.html, "
         f"{len(report.figures)} figures, {len(report.tables) + len(report.figures)} data files) "

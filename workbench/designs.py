@@ -10,12 +10,13 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ._display import clip, fmt, html_table, one_line, short_names
 from ._limits import MAX_MEMORY, check_memory
 from ._reader import MAX_FILE_BYTES, read_toml
 from .errors import DesignFileError, WorkbenchError
 from .laws import design_observer
 from .loops import closed_loop
-from .plant import Actuators, GyroscopicSystem, calibrate, modal_analysis
+from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
 from .schema import (
     PLANT_MODELS,
     CalibrationSpec,
@@ -174,6 +175,106 @@ class Design:
             raise DesignFileError(f"{self.path}: the design has no [calibration] table")
         spec = self.calibration
         return calibrate(self.plant, spec.targets, spec.parameters, bounds=spec.bounds)
+
+    def _figures(self):
+        """The key figures of the design, as text: for `__repr__` and `_repr_html_`."""
+        if isinstance(self.plant, GyroscopicSystem):
+            model = "matrices"
+        elif isinstance(self.plant, DualSpinSpacecraft):
+            model = "dual_spin"
+        else:
+            model = type(self.plant).__name__
+        report = self.report
+        has_report = report.timings or any(
+            value is not None
+            for value in (
+                report.signals,
+                report.phase_plane_modes,
+                report.frequency_pairs,
+                report.damping_rates,
+                report.spin_rate_factors,
+            )
+        )
+        observer = self.observer
+        return {
+            "model": model,
+            "n": self.system().n,
+            "spin rate": None if self.spin_rate is None else f"{fmt(self.spin_rate)} rad/s",
+            "laws": [f"{clip(name, 16)} ({spec.kind})" for name, spec in self.laws.items()],
+            "observer": None
+            if observer is None
+            else (
+                f"{len(observer.sensors)} sensors, "
+                + ("continuous" if observer.dt is None else f"dt {fmt(observer.dt)} s")
+            ),
+            "sensors": () if observer is None else observer.sensors,
+            "actuators": () if self.actuators is None else self.actuators.names,
+            "tables": [
+                table
+                for table, present in (
+                    ("[comparison]", self.comparison is not None),
+                    ("[report]", has_report),
+                )
+                if present
+            ],
+            "file": None if self.path is None else self.path.name,
+        }
+
+    def __repr__(self):
+        figures = self._figures()
+        parts = [f"{figures['model']} n={figures['n']}"]
+        if figures["spin rate"] is not None:
+            parts[0] += f", spin rate {figures['spin rate']}"
+        parts.append(
+            "laws " + short_names(figures["laws"], limit=3, width=34)
+            if figures["laws"]
+            else "no laws"
+        )
+        if figures["observer"] is not None:
+            parts.append(f"observer {figures['observer']}")
+        actuators = figures["actuators"]
+        if actuators:
+            parts.append(
+                f"actuators {len(actuators)} ({short_names(actuators, limit=3, count=False)})"
+            )
+        if figures["tables"]:
+            parts.append(" ".join(figures["tables"]))
+        if figures["file"] is not None:
+            parts.append(clip(figures["file"], 32))
+        return one_line("Design", [f"{clip(self.name, 40)!r}: {parts[0]}", *parts[1:]])
+
+    def _repr_html_(self):
+        figures = self._figures()
+        rows = [
+            ("description", clip(self.description, 120)),
+            ("plant", f"{figures['model']}, n = {figures['n']}"),
+        ]
+        if figures["spin rate"] is not None:
+            rows.append(("spin rate", figures["spin rate"]))
+        rows.append(("laws", short_names(figures["laws"], limit=8, width=34) or "none"))
+        if figures["observer"] is not None:
+            rows.append(
+                ("observer", f"{figures['observer']}: {short_names(figures['sensors'], limit=8)}")
+            )
+        actuators = figures["actuators"]
+        rows.append(
+            (
+                "actuators",
+                f"{len(actuators)}: {short_names(actuators, limit=8)}" if actuators else "none",
+            )
+        )
+        if self.simulation is not None:
+            rows.append(
+                (
+                    "simulation",
+                    f"{fmt(self.simulation.duration)} s, step {fmt(self.simulation.time_step)} s",
+                )
+            )
+        rows.append(("tables", " ".join(figures["tables"]) or "none"))
+        if self.allow_unstable:
+            rows.append(("allow_unstable", "true"))
+        rows.append(("file", "none" if figures["file"] is None else clip(figures["file"], 80)))
+        return html_table(rows, caption=f"Design {clip(self.name, 80)}")
 
 
 def load_design(path, *, max_bytes=MAX_FILE_BYTES):

@@ -18,6 +18,7 @@ import control
 import numpy as np
 
 from ._checks import as_vector
+from ._display import clip, fmt, html_table, one_line, short_names
 from .errors import ArgumentError, ArgumentTypeError
 from .laws import ModalDamping, ObserverDesign, RelayControl
 from .laws.modal import modal_force_names, static_gain
@@ -84,7 +85,34 @@ class ClosedLoop:
         return np.concatenate([state, estimate])
 
     def __repr__(self):
-        return f"ClosedLoop({self.name}, plant={self.plant!r}, n={self.modes.n})"
+        parts = [f"{self.name}, plant={self.plant!r}, n={self.modes.n}"]
+        if self.observer is not None:
+            parts[0] += f", observer of {len(self.observer.sensors)} sensors"
+        if self.dt is not None:
+            parts[0] += f", dt={fmt(self.dt)} s"
+        return one_line("ClosedLoop", parts)
+
+    def _repr_html_(self):
+        system = self.system
+        observer = self.observer
+        rows = [
+            ("law", "uncontrolled" if self.law is None else clip(repr(self.law), 80)),
+            ("plant", self.plant),
+            ("n", self.modes.n),
+            (
+                "observer",
+                "none"
+                if observer is None
+                else f"{len(observer.sensors)} sensors: {short_names(observer.sensors, limit=10)}",
+            ),
+            ("sampling", "continuous" if self.dt is None else f"dt {fmt(self.dt)} s"),
+            (
+                "system",
+                f"{clip(system.name, 40)}: {system.nstates} states, {system.ninputs} inputs, "
+                f"{system.noutputs} outputs",
+            ),
+        ]
+        return html_table(rows, caption=f"ClosedLoop {self.name}")
 
 
 def _modal_plant(modes, dt=None):

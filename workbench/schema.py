@@ -464,10 +464,10 @@ def read_observer(reader, table, coordinates, simulation, allow_unstable):
 def read_actuators(reader, table, system):
     if not isinstance(table, dict) or not table:
         raise reader.error("actuators", "expected a table of actuator tables by name")
-    columns, limits = {}, {}
+    columns, limits, units = {}, {}, {}
     for name, spec in table.items():
         key = f"actuators.{name}"
-        reader.table(spec, key, required=("influence",), optional=("limit",))
+        reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
         influence = reader.table(spec["influence"], f"{key}.influence", optional=system.coordinates)
         if not influence:
             raise reader.error(f"{key}.influence", "expected at least one coordinate")
@@ -477,13 +477,18 @@ def read_actuators(reader, table, system):
         }
         if "limit" in spec:
             limits[name] = reader.number(spec["limit"], f"{key}.limit", positive=True)
+        if "unit" in spec:
+            unit = reader.string(spec["unit"], f"{key}.unit")
+            if not unit.strip():
+                raise reader.error(f"{key}.unit", 'expected a unit ("N", "N·m"); got ""')
+            units[name] = unit
     clash = sorted(set(columns) & set(system.state_names))
     if clash:
         raise reader.error(
             "actuators", f"actuator names must differ from the state names; got {', '.join(clash)}"
         )
     try:
-        return Actuators.from_columns(system, columns, limits)
+        return Actuators.from_columns(system, columns, limits, units)
     except ValueError as error:
         raise reader.error("actuators", str(error)) from None
 

@@ -21,7 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from .._display import clip, fmt, html_grid, one_line, short_names
 from .._limits import check_memory
+from .._progress import QUIET
 from ..designs import ComparisonSpec, Design
 from ..errors import ArgumentTypeError, DesignFileError, ResourceLimitError
 from ..laws import (
@@ -320,13 +322,47 @@ class Comparison:
         """Closed-loop pole table of each linear design."""
         return {name: item.pole_table() for name, item in self.designs.items() if item.is_linear}
 
+    def _best(self, column, unit=""):
+        """``"lqr (2.011 s)"``: the design with the least `column`, and its value."""
+        values = self.metrics[column]
+        if not values.notna().any():
+            return "none"
+        best = values.idxmin()
+        return f"{clip(best, 32)} ({fmt(values[best])}{unit})"
+
+    def _headline(self):
+        return [
+            f"fastest to settle: {self._best('settling time [s]', ' s')}",
+            f"least fuel: {self._best('fuel')}",
+        ]
+
     def __repr__(self):
-        settled = self.metrics["settling time [s]"]
-        fastest = settled.idxmin() if settled.notna().any() else "none"
-        return (
-            f"Comparison({len(self.designs)} designs: {', '.join(self.designs)}; "
-            f"fastest to settle: {fastest})"
+        listed = short_names(self.designs, limit=4, width=28, count=False)
+        return one_line("Comparison", [f"{len(self.designs)} designs: {listed}", *self._headline()])
+
+    def _repr_html_(self):
+        columns = {
+            "settling time [s]": "settling [s]",
+            "control energy": "energy",
+            "fuel": "fuel",
+            "peak force / limit": "peak force / limit",
+            "max real part": "max real part",
+        }
+        metrics = self.metrics
+        missing = {"settling time [s]": "not settled", "max real part": "n/a (relay)"}
+
+        def cell(name, column):
+            value = float(metrics.at[name, column])
+            return missing.get(column, "nan") if np.isnan(value) else value
+
+        rows = [
+            [clip(name, 40), *(cell(name, column) for column in columns)] for name in metrics.index
+        ]
+        band = (
+            "" if self.spec is None or self.spec.band is None else f"; band {fmt(self.spec.band)}"
         )
+        caption = f"Comparison of {len(self.designs)} designs: {'; '.join(self._headline())}{band}"
+        return html_grid(["design", *columns.values()], rows, caption=caption)
 
 
 def _robustness(design, designs):
@@ -350,7 +386,7 @@ def _robustness(design, designs):
     return pd.DataFrame(rows, columns=["design", "spin rate error", "max real part"])
 
 
-def compare(design, modes=None):
+def compare(design, modes=None, progress=QUIET):
     """Run and measure every design of `comparison_designs`.
 
     Parameters
@@ -360,6 +396,9 @@ def compare(design, modes=None):
         and ``[comparison]`` decide which designs are compared.
     modes : ModalBasis, optional
         The design's modal analysis, if already computed.
+    progress : Progress, optional
+        Shows the stages (designs, runs, robustness, spillover) on a
+        terminal (`workbench._progress.Progress`); quiet by default.
 
     Returns
     -------
@@ -374,6 +413,7 @@ def compare(design, modes=None):
     """
     check_design(design)
     modes = design.modes() if modes is None else modes
+    progress("comparison: designs")
     designs, times = comparison_designs(design, modes)
     spec = settings(design, modes)
     check_size(design, modes, len(designs))
@@ -381,21 +421,26 @@ def compare(design, modes=None):
     x0 = np.asarray(simulation.initial_state, dtype=float)
     timepts = simulation.timepts()
     responses, rows = {}, []
+    progress("comparison: runs", total=len(designs), unit="design")
     for name, item in designs.items():
         with design.keyed(name):
             responses[name] = item.respond(x0, timepts, spec.sample_time, spec.band)
         rows.append({"design": name, **_row(item, responses[name], actuators, times[name])})
+        progress.advance()
     metrics = pd.DataFrame(rows, columns=["design", *METRIC_COLUMNS]).set_index("design")
     reduced = pd.DataFrame(columns=REDUCED_COLUMNS)
+    progress("comparison: robustness and spillover")
     if spec.designed_modes is not None and spec.designed_modes < modes.n:
         proportional, _ = _first_law(design, "modal_damping", modes)
         with design.keyed("comparison.designed_modes"):
             reduced = reduced_study(modes, actuators, spec, proportional, design.observer)
+    robustness = _robustness(design, designs)
+    progress.close()
     return Comparison(
         designs=designs,
         responses=responses,
         metrics=metrics,
-        robustness=_robustness(design, designs),
+        robustness=robustness,
         reduced=reduced,
         realization=realization_table(modes, actuators),
         spec=spec,

@@ -3,6 +3,11 @@
 Each function returns a `matplotlib.figure.Figure` built without pyplot,
 so it works in scripts, notebooks and headless runs alike; the data of
 every line are the arrays of the `SimulationResult` it was given.
+
+`place_legend` puts every legend of these figures and of `.plots` where it
+hides no data: in the corner of the axes that holds the fewest plotted
+points, or outside the axes (right of them) when the legend is long or
+every corner is busy.
 """
 
 import re
@@ -16,6 +21,7 @@ __all__ = [
     "draw_deadband",
     "observer_figure",
     "phase_plane_figure",
+    "place_legend",
     "response_figure",
     "signal_label",
 ]
@@ -26,14 +32,18 @@ _STYLES = {"uncontrolled": "--"}
 _MODAL = re.compile(r"^(xi|eta)(\d+)$")
 
 
-def signal_label(name, system=None):
+def signal_label(name, system=None, actuators=None):
     """Axis label with its unit for a signal name.
 
     Modal coordinates ``xi<r>, eta<r>`` are in the energy norm (shown as
     ``[energy norm]``); a coordinate or its velocity ``<q>_dot`` takes the
     plant's unit for it (`GyroscopicSystem.units`, per second for a
-    velocity), ``[model units]`` where the plant gives none.
+    velocity), ``[model units]`` where the plant gives none; an actuator's
+    force (a name of `actuators`) takes `Actuators.unit_of`, ``[force
+    units]`` where it is unknown.
     """
+    if actuators is not None and name in actuators.names:
+        return f"{name} [{actuators.unit_of(name) or 'force units'}]"
     modal = _MODAL.match(name)
     if modal:
         greek = "ξ" if modal.group(1) == "xi" else "η"
@@ -53,17 +63,167 @@ def draw_deadband(axes, deadband, reach, style):
     if deadband <= 10.0 * max(reach, np.finfo(float).tiny):
         for edge in (deadband, -deadband):
             axes.axhline(edge, color="gray", linestyle=style, linewidth=1.0)
-        axes.plot([], [], color="gray", linestyle=style, label=f"deadband ±{deadband:.3g}")
+        axes.plot([], [], color="gray", linestyle=style, label=f"deadband ±{deadband:.4g}")
     else:
         axes.plot(
-            [], [], color="gray", linestyle=style, label=f"deadband ±{deadband:.3g} (off the plot)"
+            [], [], color="gray", linestyle=style, label=f"deadband ±{deadband:.4g} (off the plot)"
         )
+
+
+#: The corners `place_legend` tries, in order of preference on a tie.
+CORNERS = ("upper right", "upper left", "lower left", "lower right")
+
+#: A legend with more entries than this goes outside the axes.
+MAX_INSIDE_ENTRIES = 5
+
+#: A corner holding more than this share of the plotted points is not free.
+FREE_SHARE = 0.01
+
+#: Spacing [axes fraction] at which drawn lines are sampled for `plotted_points`.
+_SPACING = 0.005
+
+
+def _drawn(value):
+    return value not in (None, "None", "none", "", " ")
+
+
+def _inside(points):
+    keep = np.isfinite(points).all(axis=1) & (points >= 0).all(axis=1) & (points <= 1).all(axis=1)
+    return points[keep]
+
+
+def plotted_points(axes):
+    """The plotted points of `axes` in axes coordinates, inside the axes:
+    ``(line points, marker points)``, two arrays (N, 2).
+
+    Line points: the vertices of every drawn line, and the data lines
+    (more than two vertices) also sampled along their length every 0.5 %
+    of the axes, so that a stretch with few vertices (a coarse locus
+    branch) counts for the ink it puts down; helper lines of two vertices
+    (``axhline``, ``axvline``) count their two ends only: a legend may
+    cover part of them. Marker points: the vertices of lines drawn with a
+    marker and the offsets of collections (scatter). The axes must have
+    been drawn (`Figure.draw_without_rendering`) for the limits and the
+    layout to be final.
+    """
+    to_axes = axes.transAxes.inverted()
+    lines, markers = [np.empty((0, 2))], [np.empty((0, 2))]
+    for line in axes.get_lines():
+        if not line.get_visible():
+            continue
+        x = np.ma.filled(np.ma.asarray(line.get_xdata(), dtype=float), np.nan)
+        y = np.ma.filled(np.ma.asarray(line.get_ydata(), dtype=float), np.nan)
+        if not len(x):
+            continue
+        with np.errstate(all="ignore"):
+            points = to_axes.transform(line.get_transform().transform(np.column_stack([x, y])))
+        points = points[np.isfinite(points).all(axis=1)]
+        if _drawn(line.get_marker()):
+            markers.append(points)
+        if not _drawn(line.get_linestyle()):
+            continue
+        lines.append(points)
+        if len(points) <= 2:
+            continue
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+        if arc[-1] > 0:
+            samples = np.linspace(0.0, arc[-1], int(np.ceil(arc[-1] / _SPACING)) + 1)
+            lines.append(
+                np.column_stack(
+                    [np.interp(samples, arc, points[:, 0]), np.interp(samples, arc, points[:, 1])]
+                )
+            )
+    for collection in axes.collections:
+        offsets = np.ma.filled(np.ma.asarray(collection.get_offsets(), dtype=float), np.nan)
+        if collection.get_visible() and len(offsets):
+            with np.errstate(all="ignore"):
+                markers.append(
+                    to_axes.transform(collection.get_offset_transform().transform(offsets))
+                )
+    return _inside(np.vstack(lines)), _inside(np.vstack(markers))
+
+
+def _corner_box(corner, width, height):
+    """``(x0, y0, x1, y1)`` of a `width` x `height` box in `corner` (axes fraction)."""
+    x0, x1 = (1.0 - width, 1.0) if corner.endswith("right") else (0.0, width)
+    y0, y1 = (1.0 - height, 1.0) if corner.startswith("upper") else (0.0, height)
+    return x0, y0, x1, y1
+
+
+def _count(points, box):
+    x0, y0, x1, y1 = box
+    x, y = points[:, 0], points[:, 1]
+    return int(((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)).sum())
+
+
+def corner_counts(axes, legend):
+    """What a box the size of `legend` (with its padding from the axes'
+    edge) would cover in each of the four corners: ``({corner: (markers,
+    line points)}, line points in all)`` of `plotted_points`. A legend
+    wider or taller than 60 % of the axes fits no corner: it covers all.
+    The figure must have been drawn."""
+    box, frame = legend.get_window_extent(), axes.bbox
+    pad = legend.borderaxespad * legend.prop.get_size_in_points() * axes.figure.dpi / 72.0
+    width = (box.width + 2 * pad) / frame.width
+    height = (box.height + 2 * pad) / frame.height
+    lines, markers = plotted_points(axes)
+    if width > 0.6 or height > 0.6:
+        return dict.fromkeys(CORNERS, (len(markers), len(lines))), len(lines)
+    counts = {}
+    for corner in CORNERS:
+        corner_box = _corner_box(corner, width, height)
+        counts[corner] = (_count(markers, corner_box), _count(lines, corner_box))
+    return counts, len(lines)
+
+
+def place_legend(axes, *, fontsize="small", outside=None, **kwargs):
+    """The legend of `axes` where it hides no data; returns the legend.
+
+    Inside the axes, in the corner covering the fewest markers, then the
+    fewest line points (`corner_counts`, ties in the order of `CORNERS`),
+    as long as that corner holds no marker and at most `FREE_SHARE` of the
+    line points; otherwise, or with more than `MAX_INSIDE_ENTRIES` entries,
+    or if `outside` is true, outside the axes on their right
+    (``loc="upper left", bbox_to_anchor=(1.02, 1)``; the figure's
+    constrained layout leaves room for it). Call it after
+    everything is plotted in the figure: it draws the figure (without
+    rendering) to measure. No legend (None) if nothing has a label.
+    """
+    handles, labels = axes.get_legend_handles_labels()
+    if not handles:
+        return None
+    if outside is None and len(handles) > MAX_INSIDE_ENTRIES:
+        outside = True
+    if not outside:
+        legend = axes.legend(handles, labels, loc="upper right", fontsize=fontsize, **kwargs)
+        axes.figure.draw_without_rendering()
+        counts, total = corner_counts(axes, legend)
+        corner = min(CORNERS, key=lambda name: (*counts[name], CORNERS.index(name)))
+        markers, points = counts[corner]
+        if markers == 0 and points <= FREE_SHARE * max(total, 1):
+            legend.set_loc(corner)
+            return legend
+    return axes.legend(
+        handles,
+        labels,
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        borderaxespad=0.0,
+        fontsize=fontsize,
+        **kwargs,
+    )
 
 
 def _system_of(results):
     """The plant of the first result (for the units of the labels)."""
     results = [results] if hasattr(results, "loop") else list(results)
     return results[0].loop.modes.system if results else None
+
+
+def _actuators_of(results):
+    """The `Actuators` of the first result's law, if it acts through some."""
+    results = [results] if hasattr(results, "loop") else list(results)
+    return getattr(results[0].loop.law, "actuators", None) if results else None
 
 
 def response_figure(results, signal, *, title=None):
@@ -92,11 +252,11 @@ def response_figure(results, signal, *, title=None):
             linewidth=1.2,
         )
     axes.set_xlabel("time [s]")
-    axes.set_ylabel(signal_label(signal, _system_of(results)))
+    axes.set_ylabel(signal_label(signal, _system_of(results), _actuators_of(results)))
     laws = " and ".join(dict.fromkeys(result.law for result in results))
     axes.set_title(title or f"{signal_label(signal).split(' [')[0]}: {laws}")
     axes.grid(True, alpha=0.3)
-    axes.legend(loc="upper right")
+    place_legend(axes, fontsize="medium")
     return figure
 
 
@@ -125,7 +285,7 @@ def observer_figure(result, signal, *, title=None):
         title or f"{signal_label(signal).split(' [')[0]}: {result.law} through the observer"
     )
     axes.grid(True, alpha=0.3)
-    axes.legend(loc="upper right")
+    place_legend(axes, fontsize="medium")
     return figure
 
 
@@ -177,5 +337,5 @@ def phase_plane_figure(result, mode, *, title=None):
     axes.set_ylabel(f"η{mode} [energy norm]")
     axes.set_title(title or f"Phase plane of mode {mode}: ξ{mode}-η{mode}")
     axes.grid(True, alpha=0.3)
-    axes.legend(loc="best", fontsize="small")
+    place_legend(axes)
     return figure

@@ -16,9 +16,13 @@ import numpy as np
 import pandas as pd
 
 from .._checks import as_real_array, read_only
+from .._display import fmt, html_table, one_line, short_names
 from ..errors import ArgumentError
 
-__all__ = ["FrequencyResult", "frequency_responses"]
+__all__ = ["PHASE_TOLERANCE", "FrequencyResult", "frequency_responses", "wrapped_phase"]
+
+#: Phases within this many degrees of +-180 are given as -180 (see `wrapped_phase`).
+PHASE_TOLERANCE = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,8 +52,53 @@ class FrequencyResult:
     def magnitude(self, key):
         return np.abs(self.responses[key])
 
+    def _figures(self):
+        """Key figures as text: the grid, the systems and the input/output pairs."""
+        systems = list(dict.fromkeys(name for name, _, _ in self.responses))
+        pairs = list(dict.fromkeys(f"{source}->{target}" for _, source, target in self.responses))
+        omega = self.omega
+        return {
+            "frequencies": f"{fmt(omega.min())} to {fmt(omega.max())} rad/s, {omega.size} points"
+            if omega.size
+            else "none",
+            "systems": systems,
+            "pairs": pairs,
+        }
+
+    def __repr__(self):
+        figures = self._figures()
+        systems, pairs = figures["systems"], figures["pairs"]
+        return one_line(
+            "FrequencyResult",
+            [
+                figures["frequencies"],
+                f"{len(systems)} systems: {short_names(systems, limit=3, width=24, count=False)}",
+                f"{len(pairs)} pairs: {short_names(pairs, limit=3, width=28, count=False)}",
+            ],
+        )
+
+    def _repr_html_(self):
+        figures = self._figures()
+        systems, pairs = figures["systems"], figures["pairs"]
+        observed = sorted(self.through_observer)
+        return html_table(
+            [
+                ("frequencies", figures["frequencies"]),
+                ("systems", f"{len(systems)}: {short_names(systems, limit=10, width=32)}"),
+                ("pairs", f"{len(pairs)}: {short_names(pairs, limit=10, width=40)}"),
+                (
+                    "through an observer",
+                    short_names(observed, limit=10, width=32) if observed else "none",
+                ),
+                ("modal frequencies marked", self.modal_frequencies.size),
+            ],
+            caption="FrequencyResult",
+        )
+
     def to_pandas(self):
-        """Tidy: omega, system, input, output, magnitude, phase [deg]."""
+        """Tidy: omega, system, input, output, magnitude, phase [deg].
+
+        The phase is `wrapped_phase`, in [-180, 180) as on `bode_figure`."""
         frames = []
         for (name, source, target), values in self.responses.items():
             frames.append(
@@ -60,11 +109,26 @@ class FrequencyResult:
                         "input": source,
                         "output": target,
                         "magnitude": np.abs(values),
-                        "phase [deg]": np.degrees(np.unwrap(np.angle(values))),
+                        "phase [deg]": wrapped_phase(values),
                     }
                 )
             )
         return pd.concat(frames, ignore_index=True)
+
+
+def wrapped_phase(values):
+    """The phase of complex `values` in degrees, wrapped to [-180, 180).
+
+    A phase within `PHASE_TOLERANCE` (0.1 degree, less than a line's width
+    on the figures) of +-180 is drawn at -180: a lightly damped path whose
+    phase settles on -180 from either side, or an undamped one whose
+    response is real (0 or -180 by a rounding-size imaginary part), then
+    stays on one side of the plot instead of flickering between its top
+    and bottom. [-180, 180), as python-control's ``wrap_phase``: a lag of
+    180 degrees, the usual one of mechanical paths, is -180.
+    """
+    degrees = np.degrees(np.angle(values))
+    return np.where(np.abs(degrees) >= 180.0 - PHASE_TOLERANCE, -180.0, degrees)
 
 
 def default_omega(frequencies, points=2000):

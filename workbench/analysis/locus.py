@@ -26,6 +26,7 @@ import pandas as pd
 import scipy.optimize
 
 from .._checks import read_only
+from .._display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError
 from ..laws import ModalDamping, ObserverDesign
 
@@ -68,6 +69,48 @@ class LocusResult:
     def largest_jump(self):
         """Largest step of any branch between neighbouring parameter values."""
         return float(np.abs(np.diff(self.branches, axis=0)).max()) if self.values.size > 1 else 0.0
+
+    def _figures(self):
+        """Key figures as text: range, sizes, the rightmost point and where."""
+        count, k = self.branches.shape
+        figures = {
+            "parameter": clip(self.parameter, 40),
+            "range": f"{fmt(self.values[0])} to {fmt(self.values[-1])}" if count else "empty",
+            "points": count,
+            "branches": k,
+        }
+        if count and k:
+            real = self.branches.real
+            # of real parts equal to rounding, the first in the upper half-plane
+            tied = real >= real.max() - 1e-9 * np.abs(self.branches).max()
+            upper = tied & (self.branches.imag >= 0)
+            step, branch = np.argwhere(upper if upper.any() else tied)[0]
+            figures["largest real part"] = fmt(real[step, branch])
+            figures["at"] = (
+                f"{figures['parameter']} = {fmt(self.values[step])} "
+                f"(pole {fmt(self.branches[step, branch])}, branch {branch + 1})"
+            )
+        return figures
+
+    def __repr__(self):
+        figures = self._figures()
+        parts = [
+            f"{figures['parameter']!r} from {figures['range']}, {figures['points']} points, "
+            f"{figures['branches']} branches"
+        ]
+        if self.name:
+            parts[0] = f"{clip(self.name, 40)}: {parts[0]}"
+        if "at" in figures:
+            parts.append(f"largest real part {figures['largest real part']} at {figures['at']}")
+        return one_line("LocusResult", parts)
+
+    def _repr_html_(self):
+        figures = self._figures()
+        rows = [("of", clip(self.name, 80) or "-")]
+        rows += [
+            (key, value if isinstance(value, str) else fmt(value)) for key, value in figures.items()
+        ]
+        return html_table(rows, caption="LocusResult")
 
     def to_pandas(self):
         """Tidy: one row per parameter value and branch (re, im)."""

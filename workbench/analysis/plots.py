@@ -4,15 +4,25 @@ Bode plots, parameter loci and the Campbell diagram.
 Compute, then plot: each function takes a result object (`Comparison`,
 `FrequencyResult`, `LocusResult`) and returns a `matplotlib.figure.Figure`
 built without pyplot. Every axis is labelled with its unit, every figure
-has a legend.
+has a legend, placed by `figures.place_legend` where it hides no data.
+
+The comparison's figures are small multiples: one panel per design family
+(``kind``: modal designs left, coupled designs right; a family of more than
+`MAX_CURVES` designs split further), within a panel the designs acting
+through an observer dashed, the others solid. A design keeps its colour in
+every figure (its place in ``comparison.designs``). Designs are told apart
+by their interface (``kind``, ``is_linear``, ``uses_observer``), never by
+their names.
 """
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from .figures import draw_deadband, signal_label
+from .figures import draw_deadband, place_legend, signal_label
+from .frequency import wrapped_phase
 
 __all__ = [
+    "MAX_CURVES",
     "bode_figure",
     "campbell_figure",
     "comparison_phase_plane_figure",
@@ -20,132 +30,283 @@ __all__ = [
     "locus_figure",
 ]
 
+#: At most this many designs share one axes.
+MAX_CURVES = 5
+
+#: Design families in the order of the panels; other kinds follow.
+_KIND_ORDER = ("modal", "coupled")
+
 
 def _style(through_observer):
     return "--" if through_observer else "-"
 
 
+def _colors(names):
+    """A colour per design name, by its place in `names` (C0, C1, ...)."""
+    return {name: f"C{number % 10}" for number, name in enumerate(names)}
+
+
+def _chunks(title, names):
+    """`names` in panels of at most `MAX_CURVES`, numbered if more than one."""
+    parts = [names[start : start + MAX_CURVES] for start in range(0, len(names), MAX_CURVES)]
+    if len(parts) == 1:
+        return [(title, parts[0])]
+    return [(f"{title} ({number}/{len(parts)})", part) for number, part in enumerate(parts, 1)]
+
+
+def families(designs, names=None):
+    """The panels of a comparison figure: ``[(title, [design names])]``.
+
+    One panel per design ``kind`` (modal, then coupled, then any other, in
+    order of appearance), each of at most `MAX_CURVES` designs: a larger
+    family is split into its linear designs and its relays (``is_linear``),
+    then into numbered chunks.
+
+    Parameters
+    ----------
+    designs : mapping
+        ``name -> design`` (``kind``, ``is_linear``).
+    names : sequence of str, optional
+        The designs to place (default: all of `designs`), in their order.
+    """
+    names = list(designs) if names is None else list(names)
+    kinds = list(dict.fromkeys(designs[name].kind for name in names))
+    kinds.sort(
+        key=lambda kind: _KIND_ORDER.index(kind) if kind in _KIND_ORDER else len(_KIND_ORDER)
+    )
+    panels = []
+    for kind in kinds:
+        members = [name for name in names if designs[name].kind == kind]
+        title = f"{kind} designs"
+        if len(members) <= MAX_CURVES:
+            panels.append((title, members))
+            continue
+        for linear, what in ((True, "linear"), (False, "relays")):
+            part = [name for name in members if bool(designs[name].is_linear) is linear]
+            if part:
+                panels.extend(_chunks(f"{title}, {what}", part))
+    return panels
+
+
 def comparison_response_figure(comparison, signal):
-    """One signal of every design, modal designs left, coupled right, shared axes.
+    """One signal of every design: one panel per design family (modal left,
+    coupled right; `families`), shared axes, through an observer dashed.
 
     Parameters
     ----------
     comparison : Comparison
     signal : str
-        A state name (``q1``, ``q2_dot``, ...), an actuator name, or a modal
-        coordinate (``xi1``, ``eta3``, ...).
+        A state name (``q1``, ``q2_dot``, ...), an actuator name (its force,
+        labelled with `Actuators.unit_of`), or a modal coordinate (``xi1``,
+        ``eta3``, ...).
     """
-    figure = Figure(figsize=(10.0, 3.8), layout="constrained")
-    left, right = figure.subplots(1, 2, sharex=True, sharey=True)
-    any_design = next(iter(comparison.designs.values()))
+    designs = comparison.designs
+    panels = families(designs, list(comparison.responses))
+    colors = _colors(designs)
+    figure = Figure(figsize=(5.0 * len(panels), 3.8), layout="constrained")
+    grid = figure.subplots(1, len(panels), sharex=True, sharey=True, squeeze=False)[0]
+    any_design = next(iter(designs.values()))
     state_names = list(any_design.system.state_names)
-    actuator_names = list(any_design.actuators.names)
-    for name, response in comparison.responses.items():
-        if signal in state_names:
-            values = response.x[state_names.index(signal)]
-        elif signal in actuator_names:
-            values = response.forces[actuator_names.index(signal)]
-        else:
-            kind, index = ("xi", 0) if signal.startswith("xi") else ("eta", 1)
-            values = response.w[2 * (int(signal[len(kind) :]) - 1) + index]
-        item = comparison.designs[name]
-        axes = left if item.kind == "modal" else right
-        axes.plot(response.time, values, _style(item.uses_observer), linewidth=1.0, label=name)
-    label = (
-        signal_label(signal, any_design.system)
-        if signal not in actuator_names
-        else f"{signal} [force units]"
-    )
-    for axes, title in ((left, "modal designs"), (right, "coupled designs")):
+    actuators = any_design.actuators
+    for axes, (title, names) in zip(grid, panels, strict=True):
+        for name in names:
+            response = comparison.responses[name]
+            if signal in state_names:
+                values = response.x[state_names.index(signal)]
+            elif signal in actuators.names:
+                values = response.forces[actuators.names.index(signal)]
+            else:
+                kind, index = ("xi", 0) if signal.startswith("xi") else ("eta", 1)
+                values = response.w[2 * (int(signal[len(kind) :]) - 1) + index]
+            axes.plot(
+                response.time,
+                values,
+                _style(designs[name].uses_observer),
+                color=colors[name],
+                linewidth=1.0,
+                label=name,
+            )
         axes.set_xlabel("time [s]")
         axes.set_title(title)
         axes.grid(True, alpha=0.3)
-        axes.legend(loc="upper right", fontsize="small")
-    left.set_ylabel(label)
+    grid[0].set_ylabel(signal_label(signal, any_design.system, actuators))
+    for axes in grid:
+        place_legend(axes)
     return figure
 
 
 def comparison_phase_plane_figure(comparison, mode, deadband=None):
-    """Phase plane ``(xi_r, eta_r)`` of every design, with the deadband and
-    the relay switching points."""
-    figure = Figure(figsize=(6.4, 5.4), layout="constrained")
-    axes = figure.subplots()
-    for number, (name, response) in enumerate(comparison.responses.items()):
-        xi, eta = response.w[2 * mode - 2], response.w[2 * mode - 1]
-        axes.plot(
-            xi,
-            eta,
-            _style(comparison.designs[name].uses_observer),
-            linewidth=0.9,
-            color=f"C{number}",
-            label=name,
-        )
-        points = response.switch_points
-        if points is not None and len(points):
-            chosen = points[points["mode"] == mode]
-            axes.plot(
-                chosen["xi"],
-                chosen["eta"],
-                ".",
-                color=f"C{number}",
-                markersize=4,
-                label=f"{name}: switches ({len(chosen)})",
-            )
+    """Phase plane ``(xi_r, eta_r)`` of every design, one panel per design
+    family (modal left, coupled right; `families`), shared axes: through an
+    observer dashed, the start marked in every panel, the relays' switching
+    points as dots of their design's colour and, in the panels holding a
+    relay (``not is_linear``), the deadband ``eta = +-deadband``."""
+    designs = comparison.designs
+    panels = families(designs, list(comparison.responses))
+    colors = _colors(designs)
+    figure = Figure(figsize=(5.6 * len(panels) + 1.6, 5.4), layout="constrained")
+    grid = figure.subplots(1, len(panels), sharex=True, sharey=True, squeeze=False)[0]
     first = next(iter(comparison.responses.values()))
-    axes.plot(first.w[2 * mode - 2, :1], first.w[2 * mode - 1, :1], "ks", label="start")
-    if deadband is not None:
-        reach = max(
-            float(np.abs(response.w[2 * mode - 1]).max())
-            for response in comparison.responses.values()
-        )
-        draw_deadband(axes, deadband, reach, ":")
-    axes.set_xlabel(f"ξ{mode} [energy norm]")
-    axes.set_ylabel(f"η{mode} [energy norm]")
-    axes.set_title(f"Phase plane of mode {mode}")
-    axes.grid(True, alpha=0.3)
-    axes.legend(loc="best", fontsize="x-small")
+    reach = max(
+        float(np.abs(response.w[2 * mode - 1]).max()) for response in comparison.responses.values()
+    )
+    relays = [any(not designs[name].is_linear for name in names) for _, names in panels]
+    for axes, (title, names), relay in zip(grid, panels, relays, strict=True):
+        for name in names:
+            response = comparison.responses[name]
+            axes.plot(
+                response.w[2 * mode - 2],
+                response.w[2 * mode - 1],
+                _style(designs[name].uses_observer),
+                linewidth=0.9,
+                color=colors[name],
+                label=name,
+            )
+            points = response.switch_points
+            if points is not None and len(points):
+                chosen = points[points["mode"] == mode]
+                axes.scatter(
+                    chosen["xi"],
+                    chosen["eta"],
+                    s=10,
+                    marker="o",
+                    color=colors[name],
+                    edgecolors="k",
+                    linewidths=0.3,
+                    zorder=3,
+                    label=f"{name}: switches ({len(chosen)})",
+                )
+        axes.plot(first.w[2 * mode - 2, :1], first.w[2 * mode - 1, :1], "ks", label="start")
+        if deadband is not None and (relay or not any(relays)):
+            draw_deadband(axes, deadband, reach, ":")
+        axes.set_xlabel(f"ξ{mode} [energy norm]")
+        axes.set_title(title)
+        axes.grid(True, alpha=0.3)
+    grid[0].set_ylabel(f"η{mode} [energy norm]")
+    figure.suptitle(f"Phase plane of mode {mode}")
+    for axes in grid:
+        place_legend(axes, fontsize="x-small")
     return figure
 
 
-def bode_figure(result, source, target):
-    """Magnitude and phase from `source` to `target` for every system in
-    `result`, the modal frequencies dotted."""
-    figure = Figure(figsize=(7.5, 5.6), layout="constrained")
-    magnitude_axes, phase_axes = figure.subplots(2, 1, sharex=True)
-    for (name, s, t), values in result.responses.items():
-        if (s, t) != (source, target):
-            continue
-        style = "k-" if name == "open loop" else _style(name in result.through_observer)
-        magnitude_axes.loglog(result.omega, np.abs(values), style, linewidth=1.0, label=name)
-        phase_axes.semilogx(
-            result.omega, np.degrees(np.unwrap(np.angle(values))), style, linewidth=1.0, label=name
-        )
-    for number, frequency in enumerate(result.modal_frequencies):
-        for axes in (magnitude_axes, phase_axes):
-            axes.axvline(
-                frequency,
-                color="gray",
-                linestyle=":",
-                linewidth=0.8,
-                label="modal frequencies" if number == 0 and axes is magnitude_axes else None,
+def _broken_at_wraps(values):
+    """`wrapped_phase` of `values`, masked just after each wrap (a jump of more
+    than 200 degrees) so that the line breaks there instead of crossing the
+    axes; the jumps of 180 degrees of an undamped path stay drawn."""
+    phase = wrapped_phase(values)
+    wraps = np.concatenate([[False], np.abs(np.diff(phase)) > 200.0])
+    return np.ma.masked_array(phase, mask=wraps)
+
+
+def _bode_panels(result, names, designs):
+    """``[(title, names)]`` of the closed loops: by family with `designs`,
+    else direct feedback and through an observer (`result.through_observer`)."""
+    if designs is not None:
+        known = [name for name in names if name in designs]
+        panels = families(designs, known)
+        other = [name for name in names if name not in designs]
+        return panels + (_chunks("other systems", other) if other else [])
+    direct = [name for name in names if name not in result.through_observer]
+    observed = [name for name in names if name in result.through_observer]
+    panels = _chunks("direct feedback", direct) if direct else []
+    return panels + (_chunks("through an observer", observed) if observed else [])
+
+
+def bode_figure(result, source, target, *, designs=None, actuators=None):
+    """Magnitude and phase from `source` to `target`, the open loop (black)
+    in every column, the closed loops in small multiples, the modal
+    frequencies dotted.
+
+    The phase is wrapped to [-180°, 180°) (`wrapped_phase`; the axis label
+    says so), its line broken where it wraps: an undamped collocated path
+    stays at 0 or -180° instead of climbing by 180° at every resonance as
+    the phase unwrapped from the lowest frequency does.
+    (`FrequencyResult.to_pandas` gives the same wrapped phase.)
+
+    Parameters
+    ----------
+    result : FrequencyResult
+    source, target : str
+        An input and an output of `result`.
+    designs : mapping, optional
+        ``name -> design`` of the closed loops (``comparison.designs``): one
+        column per design family (modal, coupled; `families`), through an
+        observer dashed, each design in its colour of the other figures.
+        Without it: the direct feedbacks in one column, those through an
+        observer in another.
+    actuators : Actuators, optional
+        For the unit of an actuator `source` (`Actuators.unit_of`; default:
+        the actuators of `designs`); ``per force unit`` where it is unknown.
+    """
+    chosen = {
+        name: values
+        for (name, s, t), values in result.responses.items()
+        if (s, t) == (source, target)
+    }
+    closed = [name for name in chosen if name != "open loop"]
+    panels = _bode_panels(result, closed, designs) or [("open loop", [])]
+    colors = _colors(designs if designs is not None else closed)
+    figure = Figure(figsize=(4.6 * len(panels) + 2.4, 5.8), layout="constrained")
+    grid = figure.subplots(2, len(panels), sharex=True, sharey="row", squeeze=False)
+    for column, (title, names) in enumerate(panels):
+        magnitude_axes, phase_axes = grid[0, column], grid[1, column]
+        lines = [("open loop", "-", "k")] if "open loop" in chosen else []
+        for name in names:
+            through = (
+                designs[name].uses_observer
+                if designs is not None and name in designs
+                else name in result.through_observer
             )
+            lines.append((name, _style(through), colors.get(name, "C9")))
+        for name, style, color in lines:
+            width = 0.8 if name == "open loop" else 1.1
+            values = chosen[name]
+            magnitude_axes.loglog(
+                result.omega, np.abs(values), style, color=color, linewidth=width, label=name
+            )
+            phase_axes.semilogx(
+                result.omega, _broken_at_wraps(values), style, color=color, linewidth=width
+            )
+        for number, frequency in enumerate(result.modal_frequencies):
+            for axes in (magnitude_axes, phase_axes):
+                axes.axvline(
+                    frequency,
+                    color="gray",
+                    linestyle=":",
+                    linewidth=0.8,
+                    label="modal frequencies" if number == 0 and axes is magnitude_axes else None,
+                )
+        magnitude_axes.set_title(title)
+        phase_axes.set_xlabel("ω [rad/s]")
+        phase_axes.set_ylim(-200.0, 200.0)
+        phase_axes.set_yticks(np.arange(-180.0, 181.0, 90.0))
+        for axes in (magnitude_axes, phase_axes):
+            axes.grid(True, which="both", alpha=0.3)
+    if actuators is None and designs is not None:
+        actuators = next(
+            (item.actuators for item in designs.values() if getattr(item, "actuators", None)), None
+        )
+    input_unit = None
+    if actuators is not None and source in actuators.names:
+        input_unit = actuators.unit_of(source)
+    input_unit = input_unit or result.units.get(source) or "force unit"
     unit = result.units.get(target) or (
         "model units/s" if target.endswith("_dot") else "model units"
     )
-    magnitude_axes.set_ylabel(f"|{target} / {source}| [{unit} per force unit]")
-    phase_axes.set_ylabel("phase [deg]")
-    phase_axes.set_xlabel("ω [rad/s]")
-    magnitude_axes.set_title(f"Frequency response {source} → {target}")
-    for axes in (magnitude_axes, phase_axes):
-        axes.grid(True, which="both", alpha=0.3)
-    magnitude_axes.legend(loc="lower left", fontsize="x-small")
+    grid[0, 0].set_ylabel(f"|{target} / {source}|\n[{unit} per {input_unit}]")
+    grid[1, 0].set_ylabel("phase [deg] (−180° ≤ φ < 180°)")
+    figure.suptitle(f"Frequency response {source} → {target}")
+    for axes in grid[0]:
+        place_legend(axes, fontsize="x-small")
     return figure
 
 
 def locus_figure(results, title=None):
-    """Branches of one or more `LocusResult` in the complex plane: start ×, end ○."""
+    """Branches of one or more `LocusResult` in the complex plane: start ×,
+    end ○, one colour per result; the parameter values in the legend to
+    four significant digits."""
     results = [results] if hasattr(results, "branches") else list(results)
-    figure = Figure(figsize=(7.0, 5.4), layout="constrained")
+    figure = Figure(figsize=(7.6, 5.4), layout="constrained")
     axes = figure.subplots()
     for number, result in enumerate(results):
         color = f"C{number}"
@@ -156,7 +317,7 @@ def locus_figure(results, title=None):
             result.start.imag,
             "x",
             color=color,
-            label=f"{result.name}: {result.parameter} = {result.values[0]:g}",
+            label=f"{result.name}: {result.parameter} = {result.values[0]:.4g}",
         )
         axes.plot(
             result.branches[-1].real,
@@ -164,20 +325,21 @@ def locus_figure(results, title=None):
             "o",
             color=color,
             markerfacecolor="none",
-            label=f"{result.name}: {result.parameter} = {result.values[-1]:g}",
+            label=f"{result.name}: {result.parameter} = {result.values[-1]:.4g}",
         )
     axes.axvline(0.0, color="gray", linewidth=0.8)
     axes.set_xlabel("real part [1/s]")
     axes.set_ylabel("imaginary part [rad/s]")
     axes.set_title(title or f"Locus over {results[0].parameter}")
     axes.grid(True, alpha=0.3)
-    axes.legend(loc="best", fontsize="x-small")
+    place_legend(axes, fontsize="x-small")
     return figure
 
 
 def campbell_figure(result, nominal=None):
     """The Campbell diagram: natural frequencies (positive imaginary parts)
-    against the spin rate, from an open-loop `spin_rate_locus`."""
+    against the spin rate, from an open-loop `spin_rate_locus`; every
+    branch in one colour (one legend entry)."""
     figure = Figure(figsize=(7.0, 4.6), layout="constrained")
     axes = figure.subplots()
     imaginary = result.branches.imag
@@ -187,6 +349,7 @@ def campbell_figure(result, nominal=None):
             result.values,
             imaginary[:, column],
             "-",
+            color="C0",
             linewidth=1.0,
             label="natural frequencies" if number == 0 else None,
         )
@@ -196,5 +359,5 @@ def campbell_figure(result, nominal=None):
     axes.set_ylabel("ω [rad/s]")
     axes.set_title("Campbell diagram of the open loop")
     axes.grid(True, alpha=0.3)
-    axes.legend(loc="best", fontsize="small")
+    place_legend(axes)
     return figure

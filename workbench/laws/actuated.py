@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
+from .._display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..numerics.metrics import RunMetrics, linear_run
 from ..plant import Actuators, GyroscopicSystem
@@ -146,10 +147,37 @@ class Trajectory:
     def __repr__(self):
         settled = self.settling_time
         when = "not settled" if np.isnan(settled) else f"settles at {settled:.4g} s"
-        return (
-            f"Trajectory({self.name}: {self.time.size} points to {self.time[-1]:g} s, {when}, "
-            f"energy {self.metrics.energy:.4g}, fuel {self.metrics.fuel.sum():.4g})"
+        switches = f", {self.switches} switches" if self.switches else ""
+        return one_line(
+            "Trajectory",
+            [
+                f"{clip(self.name, 40)}: {self.time.size} points to {self.time[-1]:g} s, {when}, "
+                f"energy {self.metrics.energy:.4g}, fuel {self.metrics.fuel.sum():.4g}{switches}"
+            ],
         )
+
+    def _repr_html_(self):
+        metrics = self.metrics
+        settled = self.settling_time
+        peak = metrics.peak_force
+        rows = [
+            ("points", f"{self.time.size}, {fmt(self.time[0])} to {fmt(self.time[-1])} s"),
+            ("settling time", "not settled" if np.isnan(settled) else f"{fmt(settled)} s"),
+            ("control energy", fmt(metrics.energy)),
+            ("fuel", fmt(float(metrics.fuel.sum()))),
+            (
+                "peak force",
+                f"{fmt(float(peak.max()))} (actuator {int(np.argmax(peak)) + 1} of {peak.size})"
+                if peak.size
+                else "none",
+            ),
+            ("switches", self.switches),
+        ]
+        if not np.isnan(self.realization_residual):
+            rows.append(("realization residual", fmt(self.realization_residual)))
+        if not np.isnan(self.spillover):
+            rows.append(("spillover", fmt(self.spillover)))
+        return html_table(rows, caption=f"Trajectory {clip(self.name, 80)}")
 
 
 def no_switches():

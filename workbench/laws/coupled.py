@@ -21,6 +21,16 @@ import numpy as np
 import scipy.linalg
 
 from .._checks import read_only
+from .._display import (
+    clip,
+    fmt,
+    fmt_pole,
+    html_table,
+    one_line,
+    pole_figures,
+    poles_summary,
+    short_names,
+)
 from ..errors import (
     ArgumentError,
     NumericalError,
@@ -127,6 +137,24 @@ class StateFeedbackDesign(ActuatedDesign):
         """Closed-loop poles (and the requested ones) as a `pandas.DataFrame`."""
         return pole_table(self.requested, self.poles)
 
+    @property
+    def max_pole_error(self):
+        """``max |poles - requested|`` (pole placement); None without requested poles."""
+        if self.requested is None:
+            return None
+        return float(np.abs(self.poles - self.requested).max())
+
+    def __repr__(self):
+        return one_line(
+            "StateFeedbackDesign",
+            _design_parts(self.name, self.actuators, self.poles, self.max_pole_error),
+        )
+
+    def _repr_html_(self):
+        return _design_html(
+            "StateFeedbackDesign", self.name, self.actuators, self.poles, self.max_pole_error
+        )
+
     def cost(self, x0, state_weight=None, control_weight=None):
         """``J = x_0^T P_K x_0`` on the given weights (default: the design's)."""
         state_weight = self.state_weight if state_weight is None else state_weight
@@ -137,6 +165,30 @@ class StateFeedbackDesign(ActuatedDesign):
         b = self.actuators.input_matrix(self.system)
         x0 = np.asarray(x0, dtype=float)
         return float(x0 @ quadratic_cost(a, b, self.gain, state_weight, control_weight) @ x0)
+
+
+def _design_parts(name, actuators, poles, error, extra=()):
+    """The repr parts of a linear design: name, actuators, poles, pole error."""
+    parts = [f"{clip(name, 40)!r}: {actuators.p} actuators", *extra]
+    parts.append(poles_summary(poles))
+    if error is not None:
+        parts.append(f"max pole error {fmt(error, 2)}")
+    return parts
+
+
+def _design_html(kind, name, actuators, poles, error, extra=()):
+    """The HTML summary of a linear design (see `_design_parts`)."""
+    slowest, damping = pole_figures(poles)
+    rows = [
+        ("name", name),
+        ("actuators", f"{actuators.p}: {short_names(actuators.names, limit=10)}"),
+        *extra,
+        ("slowest pole", "none" if slowest is None else fmt_pole(slowest)),
+        ("worst damping ratio", fmt(damping, 3)),
+    ]
+    if error is not None:
+        rows.append(("max pole error", fmt(error, 2)))
+    return html_table(rows, caption=kind)
 
 
 def design_lqr(system, actuators, state_weight=None, control_weight=None, *, modes=None):
@@ -343,6 +395,30 @@ class CoupledObserverDesign:
     def pole_table(self):
         return pole_table(self.requested, self.achieved)
 
+    def __repr__(self):
+        return one_line(
+            "CoupledObserverDesign",
+            [
+                f"{len(self.sensors)} sensors: {short_names(self.sensors, count=False)}",
+                f"{self.actuators.p} actuators, n={self.system.n}",
+                f"max pole error {fmt(self.max_pole_error, 2)}, {poles_summary(self.achieved)}",
+            ],
+        )
+
+    def _repr_html_(self):
+        slowest, damping = pole_figures(self.achieved)
+        return html_table(
+            [
+                ("sensors", f"{len(self.sensors)}: {short_names(self.sensors, limit=10)}"),
+                ("actuators", f"{self.actuators.p}: {short_names(self.actuators.names, limit=10)}"),
+                ("n", self.system.n),
+                ("max pole error", fmt(self.max_pole_error, 2)),
+                ("slowest pole", "none" if slowest is None else fmt_pole(slowest)),
+                ("worst damping ratio", fmt(damping, 3)),
+            ],
+            caption="CoupledObserverDesign",
+        )
+
 
 def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable=False, modes=None):
     """Place ``eig(A - L C_y)`` for velocity sensors by `control.place`.
@@ -472,3 +548,30 @@ class ObserverBasedDesign(ActuatedDesign):
 
     def pole_table(self):
         return pole_table(None, self.poles)
+
+    @property
+    def max_pole_error(self):
+        """``max |poles - requested|`` over the feedback's requested poles and
+        the observer's (separation); None if the feedback requested none (LQR)."""
+        if self.feedback.requested is None:
+            return None
+        requested = np.concatenate([self.feedback.requested, self.observer.requested])
+        return float(np.abs(self.poles - requested).max())
+
+    def __repr__(self):
+        sensors = f"{len(self.observer.sensors)} sensors"
+        return one_line(
+            "ObserverBasedDesign",
+            _design_parts(self.name, self.actuators, self.poles, self.max_pole_error, [sensors]),
+        )
+
+    def _repr_html_(self):
+        sensors = self.observer.sensors
+        return _design_html(
+            "ObserverBasedDesign",
+            self.name,
+            self.actuators,
+            self.poles,
+            self.max_pole_error,
+            [("sensors", f"{len(sensors)}: {short_names(sensors, limit=10)}")],
+        )

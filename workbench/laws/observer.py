@@ -20,6 +20,7 @@ import control
 import numpy as np
 
 from .._checks import read_only
+from .._display import fmt, fmt_pole, html_table, one_line, pole_figures, poles_summary, short_names
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from ..plant import ModalBasis
 from .gains import robust_place, sylvester_gain
@@ -102,6 +103,30 @@ class ObserverDesign:
     def max_pole_error(self):
         """``max |achieved - requested|``."""
         return float(np.abs(self.achieved - self.requested).max())
+
+    def __repr__(self):
+        sensors = self.sensors
+        return one_line(
+            "ObserverDesign",
+            [
+                f"{len(sensors)} sensors: {short_names(sensors, count=False)}",
+                f"n={self.modes.n}, max pole error {fmt(self.max_pole_error, 2)}, "
+                f"{poles_summary(self.achieved)}",
+            ],
+        )
+
+    def _repr_html_(self):
+        slowest, damping = pole_figures(self.achieved)
+        return html_table(
+            [
+                ("sensors", f"{len(self.sensors)}: {short_names(self.sensors, limit=10)}"),
+                ("n", self.modes.n),
+                ("max pole error", fmt(self.max_pole_error, 2)),
+                ("slowest pole", "none" if slowest is None else fmt_pole(slowest)),
+                ("worst damping ratio", fmt(damping, 3)),
+            ],
+            caption="ObserverDesign",
+        )
 
     def pole_table(self):
         """Requested and achieved poles, error, natural frequency, damping.

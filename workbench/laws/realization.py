@@ -24,6 +24,16 @@ import pandas as pd
 import scipy.linalg
 
 from .._checks import read_only
+from .._display import (
+    clip,
+    fmt,
+    fmt_pole,
+    html_table,
+    one_line,
+    pole_figures,
+    poles_summary,
+    short_names,
+)
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..numerics.metrics import held_run
 from ..plant import Actuators, ModalBasis
@@ -418,6 +428,74 @@ class ModalRealization(ActuatedDesign):
         """Intended and obtained closed-loop poles as a `pandas.DataFrame`."""
         full = self.designed_modes == self.modes.n
         return pole_table(self.intended_poles if full else None, self.poles)
+
+    def _law_summary(self):
+        """``"proportional, rates 0.4"``, ``"relay, gains 0.0056 to 0.07, deadbands 0.001"``."""
+
+        def spread(values):
+            values = np.asarray(values, dtype=float)
+            shown = values[values != 0] if np.any(values != 0) else values
+            low, high = shown.min(), shown.max()
+            return fmt(low) if low == high else f"{fmt(low)} to {fmt(high)}"
+
+        n = self.modes.n
+        if isinstance(self.law, ModalDamping):
+            return f"{self.law.name}, rates {spread(self.law.rates_for(n))}"
+        return (
+            f"{self.law.name}, gains {spread(self.law.gains_for(n))}, "
+            f"deadbands {spread(self.law.deadbands_for(n))}"
+        )
+
+    def _figures(self):
+        """Key figures as text, for `__repr__` and `_repr_html_`."""
+        figures = {
+            "law": self._law_summary(),
+            "actuators": f"{self.actuators.p} actuators",
+            "designed modes": f"{self.designed_modes} of {self.modes.n} modes designed",
+            "observer": None
+            if self.observer is None
+            else f"through an observer of {len(self.observer.sensors)} sensors",
+        }
+        if self.is_linear:
+            figures["residual"] = fmt(self.residual)
+            figures["spillover"] = fmt(self.spillover)
+            figures["poles"] = self.poles
+        return figures
+
+    def __repr__(self):
+        figures = self._figures()
+        parts = [
+            f"{clip(self.name, 40)!r}: {figures['law']}",
+            f"{figures['actuators']}, {figures['designed modes']}",
+            figures["observer"],
+        ]
+        if self.is_linear:
+            parts.append(f"residual {figures['residual']}, spillover {figures['spillover']}")
+            parts.append(poles_summary(figures["poles"]))
+        else:
+            parts.append("relay: residual and spillover per run")
+        return one_line("ModalRealization", parts)
+
+    def _repr_html_(self):
+        figures = self._figures()
+        rows = [
+            ("name", self.name),
+            ("law", figures["law"]),
+            ("actuators", f"{self.actuators.p}: {short_names(self.actuators.names, limit=10)}"),
+            ("designed modes", f"{self.designed_modes} of {self.modes.n}"),
+            ("observer", "none" if figures["observer"] is None else figures["observer"]),
+        ]
+        if self.is_linear:
+            slowest, damping = pole_figures(figures["poles"])
+            rows += [
+                ("realization residual", figures["residual"]),
+                ("spillover", figures["spillover"]),
+                ("slowest pole", "none" if slowest is None else fmt_pole(slowest)),
+                ("worst damping ratio", fmt(damping, 3)),
+            ]
+        else:
+            rows.append(("realization residual, spillover", "per run (relay law)"))
+        return html_table(rows, caption="ModalRealization")
 
 
 def realize(modes, actuators, law, *, observer=None, designed_modes=None):

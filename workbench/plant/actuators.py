@@ -26,6 +26,38 @@ __all__ = ["Actuators"]
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
+def _units(units, names):
+    """`units` checked: None, or one unit (a string, or None for unknown) per actuator."""
+    if units is None:
+        return None
+    if isinstance(units, str):
+        raise ArgumentTypeError(
+            f"units must be a sequence of one unit per actuator (or None); got the string {units!r}"
+        )
+    try:
+        units = tuple(units)
+    except TypeError:
+        raise ArgumentTypeError(
+            f"units must be a sequence of one unit per actuator (or None); "
+            f"got {type(units).__name__}"
+        ) from None
+    if len(units) != len(names):
+        raise DimensionError(f"units has {len(units)} entries; expected {len(names)}")
+    for name, unit in zip(names, units, strict=True):
+        if unit is None:
+            continue
+        if not isinstance(unit, str):
+            raise ArgumentTypeError(
+                f"units: the unit of {name!r} must be a string or None; got {type(unit).__name__}"
+            )
+        if not unit.strip() or not unit.isprintable():
+            raise ArgumentError(
+                f"units: the unit of {name!r} must be a non-blank string of printable "
+                f"characters; got {unit!r:.40}"
+            )
+    return units
+
+
 @dataclass(frozen=True, eq=False)
 class Actuators:
     r"""p named actuators and their generalized-force influence ``B_q``.
@@ -40,6 +72,9 @@ class Actuators:
     limits : array_like, shape (p,), optional
         Force limits ``|F_j| <= limit_j`` [force units]; ``inf`` for none.
         They are reported against, not enforced.
+    units : sequence of str or None, shape (p,), optional
+        The unit of each actuator's force (``"N"``, ``"N·m"``), for the
+        figures' labels; an entry None (or `units` None) for unknown.
 
     Examples
     --------
@@ -47,11 +82,14 @@ class Actuators:
     >>> actuators = Actuators(["torque1", "torque2"], [[1.0, 0.0], [0.0, 1.0], [0.0, 0.5]])
     >>> actuators.p, actuators.n
     (2, 3)
+    >>> Actuators(["torque"], [[1.0]], units=["N·m"]).unit_of("torque")
+    'N·m'
     """
 
     names: tuple
     influence: np.ndarray
     limits: np.ndarray | None = field(default=None)
+    units: tuple | None = field(default=None)
 
     def __post_init__(self):
         if isinstance(self.names, str):
@@ -83,9 +121,10 @@ class Actuators:
         object.__setattr__(self, "names", names)
         object.__setattr__(self, "influence", read_only(influence))
         object.__setattr__(self, "limits", read_only(limits))
+        object.__setattr__(self, "units", _units(self.units, names))
 
     @classmethod
-    def from_columns(cls, system, columns, limits=None):
+    def from_columns(cls, system, columns, limits=None, units=None):
         """Actuators from ``{name: {coordinate: influence}}`` (zeros omitted).
 
         Parameters
@@ -96,6 +135,8 @@ class Actuators:
             For each actuator, its generalized force by coordinate name.
         limits : mapping, optional
             ``{name: limit}`` for the limited actuators.
+        units : mapping, optional
+            ``{name: unit}`` for the actuators whose unit is known.
         """
         coordinates = system.coordinates
         influence = np.zeros((system.n, len(columns)))
@@ -107,11 +148,17 @@ class Actuators:
                         f"(known: {', '.join(coordinates)})"
                     )
                 influence[coordinates.index(coordinate), j] = value
-        limits = limits or {}
-        unknown = sorted(set(limits) - set(columns))
-        if unknown:
-            raise ArgumentError(f"limits name unknown actuator(s): {', '.join(unknown)}")
-        return cls(tuple(columns), influence, [limits.get(name, np.inf) for name in columns])
+        limits, units = limits or {}, units or {}
+        for what, given in (("limits", limits), ("units", units)):
+            unknown = sorted(set(given) - set(columns))
+            if unknown:
+                raise ArgumentError(f"{what} name unknown actuator(s): {', '.join(unknown)}")
+        return cls(
+            tuple(columns),
+            influence,
+            [limits.get(name, np.inf) for name in columns],
+            [units.get(name) for name in columns] if units else None,
+        )
 
     @property
     def p(self):
@@ -122,6 +169,14 @@ class Actuators:
     def n(self):
         """Number of generalized coordinates acted on."""
         return self.influence.shape[0]
+
+    def unit_of(self, name):
+        """The unit of actuator `name`'s force (``"N·m"``), or None if unknown."""
+        if name not in self.names:
+            raise ArgumentError(
+                f"name must be one of the actuators ({', '.join(self.names)}); got {name!r}"
+            )
+        return None if self.units is None else self.units[self.names.index(name)]
 
     def _check(self, system):
         if not isinstance(system, GyroscopicSystem):

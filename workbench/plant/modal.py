@@ -37,6 +37,7 @@ import pandas as pd
 import scipy.linalg
 
 from .._checks import as_real_array, read_only
+from .._display import fmt, html_grid, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from .gyroscopic import GyroscopicSystem
 
@@ -57,6 +58,9 @@ _CIRCULAR_RTOL = 1e-8
 
 #: Names of the phase conventions for the rotation of each pair.
 PHASE_CONVENTIONS = ("realizable", "largest")
+
+#: Largest n whose repr computes the residuals (O(n^3), a few ms at this size).
+_REPR_RESIDUALS_MAX_N = 500
 
 
 def _lower_inverse(factor):
@@ -517,16 +521,32 @@ class ModalBasis:
             index=pd.RangeIndex(1, self.n + 1, name="mode"),
         )
 
+    def _summary(self):
+        """Frequency range and residuals, one line (for `__repr__` and the HTML caption)."""
+        parts = [f"n={self.n}, route={self.route!r}, phase={self.phase!r}"]
+        if self.n:
+            parts.append(
+                f"frequencies {fmt(self.frequencies[0])} to {fmt(self.frequencies[-1])} rad/s"
+            )
+        if self.n <= _REPR_RESIDUALS_MAX_N:
+            residuals = self.residuals()
+            parts.append(
+                f"residuals: orthonormality {fmt(residuals.orthonormality, 2)}, "
+                f"decoupling {fmt(residuals.decoupling, 2)}"
+            )
+        return ", ".join(parts)
+
     def _repr_html_(self):
-        return self.to_pandas().to_html(float_format=lambda v: f"{v:.6g}")
+        frame = self.to_pandas()
+        columns = ["mode", *frame.columns]
+        rows = [
+            (index, *values)
+            for index, values in zip(frame.index, frame.to_numpy().tolist(), strict=True)
+        ]
+        return html_grid(columns, rows, caption=f"ModalBasis({self._summary()})")
 
     def __repr__(self):
-        shown = ", ".join(f"{w:.6g}" for w in self.frequencies[:8])
-        more = ", ..." if self.n > 8 else ""
-        return (
-            f"ModalBasis(n={self.n}, route={self.route!r}, phase={self.phase!r}, "
-            f"frequencies=[{shown}{more}] rad/s)"
-        )
+        return one_line("ModalBasis", [self._summary()])
 
 
 def modal_analysis(system, *, phase="realizable"):

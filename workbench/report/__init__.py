@@ -17,6 +17,7 @@ import numpy as np
 
 from .. import __version__
 from .._output import publish_folder
+from .._progress import QUIET
 from ..analysis.comparison import check_size, compare
 from ..designs import Design, load_design
 from .blocks import Figure, Heading, Report, Table, Text, md_escape
@@ -40,11 +41,7 @@ __all__ = [
 ]
 
 
-def _quiet(message):
-    pass
-
-
-def build_report(design, progress=_quiet, *, timings=None):
+def build_report(design, progress=QUIET, *, timings=None):
     """Compute every section of the report for `design`.
 
     Parameters
@@ -53,8 +50,9 @@ def build_report(design, progress=_quiet, *, timings=None):
         Any valid design: the sections it cannot fill are left out (no
         comparison without ``[actuators]`` and ``[simulation]``, no Campbell
         diagram without a spin rate, ...).
-    progress : callable, optional
-        Called with a short message before each long step.
+    progress : Progress, optional
+        Shows each stage and its duration on a terminal
+        (`workbench._progress.Progress`); quiet by default.
     timings : bool, optional
         Include machine timings (overrides ``[report] timings``).
 
@@ -72,8 +70,7 @@ def build_report(design, progress=_quiet, *, timings=None):
     progress("modal analysis")
     comparison = None
     if runs:
-        progress("comparison: designs and runs")
-        comparison = compare(design, modes)
+        comparison = compare(design, modes, progress)
     settings = report_settings(design, modes, comparison, timings=timings)
     report = Report(title=f"Modal against coupled control: {design.name}")
     context = Context(
@@ -85,9 +82,11 @@ def build_report(design, progress=_quiet, *, timings=None):
         timings=report.timings,
     )
     for stage, section in SECTIONS:
-        if stage in ("frequency responses", "root loci", "design cost"):
-            progress(stage)
-        report.extend(section(context))
+        progress(stage)
+        blocks = section(context)
+        if not blocks:  # a section left out: no line for it
+            progress.discard()
+        report.extend(blocks)
     report.data.update(switch_points(context))
     report.summary.update(
         {
@@ -106,10 +105,11 @@ def build_report(design, progress=_quiet, *, timings=None):
             for name, row in metrics.iterrows()
         }
     report.timings["report [s]"] = time.perf_counter() - started
+    progress.close()
     return report
 
 
-def write_report(design, out, progress=_quiet, *, force=False, timings=None):
+def write_report(design, out, progress=QUIET, *, force=False, timings=None):
     """Build the report for `design` and write it to the folder `out`, atomically.
 
     The folder is built beside `out` under a hidden name and swapped in

@@ -10,7 +10,9 @@ from dataclasses import dataclass, field
 import pandas as pd
 from matplotlib.figure import Figure as MatplotlibFigure
 
-__all__ = ["Figure", "Heading", "Report", "Table", "Text", "md_escape"]
+from .._display import clip, html_grid, one_line
+
+__all__ = ["Data", "Figure", "Heading", "Report", "Table", "Text", "md_escape"]
 
 _MARKDOWN_SPECIAL = set("\\`*_{}[]()#+-.!|<>~&")
 
@@ -39,11 +41,23 @@ class Text:
 
 @dataclass(frozen=True, eq=False)
 class Table:
-    """A table, written as ``data/<name>.csv`` and shown with `caption`."""
+    """A table, written as ``data/<name>.csv`` and shown with `caption`
+    (`folded`: behind a summary line the reader opens; numbers with `digits`
+    significant figures)."""
 
     name: str
     frame: pd.DataFrame = field(repr=False)
     caption: str
+    folded: bool = False
+    digits: int = 4
+
+
+@dataclass(frozen=True, eq=False)
+class Data:
+    """A table written as ``data/<name>.csv`` only, not shown."""
+
+    name: str
+    frame: pd.DataFrame = field(repr=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,8 +98,10 @@ class Report:
     @property
     def tables(self):
         """Name to DataFrame of every table, shown or not."""
-        shown = {block.name: block.frame for block in self.blocks if isinstance(block, Table)}
-        return {**shown, **self.data}
+        written = {
+            block.name: block.frame for block in self.blocks if isinstance(block, (Table, Data))
+        }
+        return {**written, **self.data}
 
     @property
     def figures(self):
@@ -104,7 +120,36 @@ class Report:
         self.blocks.extend(blocks)
 
     def __repr__(self):
-        return (
-            f"Report({self.title!r}: {len(self.headings)} sections, {len(self.tables)} "
-            f"tables, {len(self.figures)} figures)"
+        return one_line(
+            "Report",
+            [
+                f"{clip(self.title, 60)!r}: {len(self.headings)} sections, {len(self.tables)} "
+                f"tables, {len(self.figures)} figures"
+            ],
         )
+
+    def _sections(self):
+        """``[(heading, tables, figures), ...]`` in reading order (blocks
+        before the first heading under ``"(top)"``)."""
+        sections = []
+        for block in self.blocks:
+            if isinstance(block, Heading):
+                sections.append([block.text, 0, 0])
+                continue
+            if not sections:
+                sections.append(["(top)", 0, 0])
+            if isinstance(block, Table):
+                sections[-1][1] += 1
+            elif isinstance(block, Figure):
+                sections[-1][2] += 1
+        if sections and sections[0][0] == "(top)" and sections[0][1:] == [0, 0]:
+            del sections[0]  # text before the first heading: nothing to count
+        return [tuple(section) for section in sections]
+
+    def _repr_html_(self):
+        rows = [[clip(text, 80), tables, figures] for text, tables, figures in self._sections()]
+        caption = (
+            f"Report {clip(self.title, 80)}: {len(self.headings)} sections, "
+            f"{len(self.tables)} tables, {len(self.figures)} figures"
+        )
+        return html_grid(["section", "tables shown", "figures"], rows, caption=caption, limit=30)

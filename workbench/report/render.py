@@ -3,6 +3,13 @@
 `render_markdown` and `render_html` read the same blocks; `write_folder`
 writes ``report.md``, ``report.html``, ``figures/*.png``, ``data/*.csv``
 and ``summary.json`` into a folder (`write_report` publishes it atomically).
+
+The HTML page is one file with no outside loads: a table of contents, text
+rendered from Markdown by markdown-it (raw HTML disabled), tables formatted
+by `workbench.report.tables` (four significant figures, one notation per
+column, wide tables split into column groups, each scrolled inside its own
+box with the first column kept visible, never widening the page), figures
+embedded as PNG, and a print style sheet.
 """
 
 import base64
@@ -10,18 +17,20 @@ import html
 import io
 import json
 import math
+import re
 
 from markdown_it import MarkdownIt
 
 from .. import __version__
 from .blocks import Figure, Heading, Table, Text, md_escape
+from .tables import column_groups, format_table
 
 __all__ = ["figure_png", "render_html", "render_markdown", "write_folder"]
 
 _MARKDOWN = MarkdownIt("commonmark", {"html": False})
 
-#: Resolution of the PNG figures.
-DPI = 110
+#: Resolution of the PNG figures [dots per inch].
+DPI = 150
 
 
 def figure_png(figure):
@@ -29,6 +38,15 @@ def figure_png(figure):
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
     return buffer.getvalue()
+
+
+def _slug(text, taken):
+    base = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "section"
+    slug, number = base, 2
+    while slug in taken:
+        slug, number = f"{base}-{number}", number + 1
+    taken.add(slug)
+    return slug
 
 
 def _numbered(report):
@@ -45,6 +63,24 @@ def _numbered(report):
         yield block, label
 
 
+def _markdown_cell(text):
+    return text.replace("|", "\\|")
+
+
+def _markdown_table(frame, digits):
+    lines = []
+    formatted = format_table(frame, digits)
+    for group in column_groups(formatted):
+        lines.append("| " + " | ".join(_markdown_cell(cell) for cell in group.header) + " |")
+        lines.append("|" + "|".join("---:" if number else "---" for number in group.numeric) + "|")
+        lines += [
+            "| " + " | ".join(_markdown_cell(cell) for cell in row) + " |" for row in group.rows
+        ]
+        lines.append("")
+    lines += [f"{note}" for note in formatted.footnotes]
+    return lines
+
+
 def render_markdown(report):
     """The report as Markdown (figures linked from ``figures/``)."""
     lines = [f"# {md_escape(report.title)}", ""]
@@ -54,47 +90,116 @@ def render_markdown(report):
         elif isinstance(block, Text):
             lines += [block.markdown, ""]
         elif isinstance(block, Table):
-            lines += [f"*{label}*", "", block.frame.to_markdown(floatfmt=".5g"), ""]
-        else:
+            lines += [f"*{label}*", "", *_markdown_table(block.frame, block.digits), ""]
+        elif isinstance(block, Figure):
             lines += [f"![{block.caption}](figures/{block.name}.png)", "", f"*{label}*", ""]
     return "\n".join(lines)
 
 
-_STYLE = (
-    "body{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}"
-    "table{border-collapse:collapse;font-size:0.85em}td,th{padding:2px 8px;"
-    "border-bottom:1px solid #ddd;text-align:right}img{max-width:100%}"
-    "figcaption{font-style:italic;margin:0.3em 0}"
-)
+_STYLE = """
+body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;max-width:60rem;margin:2rem auto;
+padding:0 1rem;line-height:1.45;color:#222}
+h1{font-size:1.7rem;margin-bottom:.3rem}h2{margin-top:2.2rem;border-bottom:1px solid #ddd}
+nav.toc{background:#f6f7f9;border:1px solid #e2e4e8;padding:.5rem 1rem;margin:1rem 0}
+nav.toc ol{margin:.2rem 0;padding-left:1.4rem;columns:2}
+figure{margin:1.2rem 0}figcaption{font-style:italic;font-size:.92rem;margin:.3rem 0}
+img{max-width:100%;height:auto;display:block}
+.scroll{overflow-x:auto;max-width:100%;display:inline-block;vertical-align:top;
+border:1px solid #eee;margin:0 0 .5rem}
+table{border-collapse:collapse;font-size:.85rem;font-variant-numeric:tabular-nums}
+th,td{padding:.2rem .55rem;border-bottom:1px solid #e6e6e6;white-space:nowrap;text-align:left}
+th{white-space:normal;max-width:8rem;vertical-align:bottom}
+td.num,th.num{text-align:right}
+thead th{background:#f6f7f9;position:sticky;top:0}
+th:first-child,td:first-child{position:sticky;left:0;background:#fff;text-align:left;
+border-right:1px solid #e6e6e6}
+thead th:first-child{background:#f6f7f9}
+.notes{font-size:.85rem;color:#555;margin:.2rem 0}
+details{margin:.8rem 0}summary{cursor:pointer;font-style:italic}
+code{font-size:.9em;background:#f3f3f3;padding:0 .2em;border-radius:3px}
+@media print{body{max-width:none}nav.toc ol{columns:1}.scroll{overflow:visible;border:none}
+th:first-child,td:first-child,thead th{position:static}figure{break-inside:avoid}}
+"""
+
+
+def _breakable(markup):
+    """`markup` with a line-break opportunity (``<wbr>``) after each
+    underscore of its text: a header ``modal_proportional_observer`` wraps
+    between its words, never inside one."""
+    parts = re.split(r"(<[^>]*>)", markup)
+    return "".join(part if part.startswith("<") else part.replace("_", "_<wbr>") for part in parts)
+
+
+def _html_cell(cell, number, tag):
+    """A cell: numbers as text, words as inline Markdown (code spans);
+    headers break only between words (`_breakable`)."""
+    text = html.escape(cell) if number else _MARKDOWN.renderInline(cell)
+    if tag == "th":
+        text = _breakable(text)
+    return f'<{tag} class="num">{text}</{tag}>' if number else f"<{tag}>{text}</{tag}>"
+
+
+def _html_table(frame, digits):
+    formatted = format_table(frame, digits)
+    parts = []
+    for group in column_groups(formatted):
+        head = "".join(
+            _html_cell(cell, number, "th")
+            for cell, number in zip(group.header, group.numeric, strict=True)
+        )
+        rows = [
+            "<tr>"
+            + "".join(
+                _html_cell(cell, number, "td")
+                for cell, number in zip(row, group.numeric, strict=True)
+            )
+            + "</tr>"
+            for row in group.rows
+        ]
+        parts.append(
+            f'<div class="scroll"><table><thead><tr>{head}</tr></thead><tbody>'
+            + "".join(rows)
+            + "</tbody></table></div>"
+        )
+    notes = "".join(f'<p class="notes">{html.escape(note)}</p>' for note in formatted.footnotes)
+    return "".join(parts) + notes
+
+
+def _inline(text):
+    """A caption (Markdown: code spans, escapes) as inline HTML."""
+    return _MARKDOWN.renderInline(text)
 
 
 def render_html(report, pngs):
-    """One self-contained HTML page: figures embedded, no outside loads.
-
-    Text blocks are Markdown rendered by markdown-it with raw HTML disabled;
-    everything else is escaped.
-    """
-    body = [f"<h1>{html.escape(report.title)}</h1>"]
+    """One self-contained HTML page (see the module)."""
+    taken, toc, body = set(), [], []
     for block, label in _numbered(report):
         if isinstance(block, Heading):
-            body.append(f"<h{block.level}>{html.escape(block.text)}</h{block.level}>")
+            slug = _slug(block.text, taken)
+            toc.append(f'<li><a href="#{slug}">{html.escape(block.text)}</a></li>')
+            body.append(f'<h{block.level} id="{slug}">{html.escape(block.text)}</h{block.level}>')
         elif isinstance(block, Text):
             body.append(_MARKDOWN.render(block.markdown).strip())
         elif isinstance(block, Table):
-            table = block.frame.to_html(float_format=lambda v: f"{v:.5g}", border=0)
-            body.append(f"<figure><figcaption>{html.escape(label)}</figcaption>{table}</figure>")
-        else:
+            table = _html_table(block.frame, block.digits)
+            if block.folded:
+                body.append(f"<details><summary>{_inline(label)}</summary>{table}</details>")
+            else:
+                body.append(f"<figure><figcaption>{_inline(label)}</figcaption>{table}</figure>")
+        elif isinstance(block, Figure):
             encoded = base64.b64encode(pngs[block.name]).decode("ascii")
+            alt = html.escape(re.sub(r"[`*\\]", "", block.caption), quote=True)
             body.append(
-                f'<figure><img alt="{html.escape(block.caption)}" '
-                f'src="data:image/png;base64,{encoded}"><figcaption>'
-                f"{html.escape(label)}</figcaption></figure>"
+                f'<figure><img alt="{alt}" src="data:image/png;base64,{encoded}">'
+                f"<figcaption>{_inline(label)}</figcaption></figure>"
             )
+    nav = f'<nav class="toc"><strong>Contents</strong><ol>{"".join(toc)}</ol></nav>' if toc else ""
+    title = html.escape(report.title)
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-        f"<title>{html.escape(report.title)}</title><style>{_STYLE}</style></head><body>\n"
-        + "\n".join(body)
-        + "\n</body></html>\n"
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<title>{title}</title><style>{_STYLE}</style></head><body>\n"
+        f"<h1>{title}</h1>\n{nav}\n" + "\n".join(body) + "\n</body></html>\n"
     )
 
 
@@ -113,11 +218,12 @@ def write_folder(report, folder, progress):
     (folder / "data").mkdir()
     pngs = {}
     figures = report.figures
-    progress(f"writing {len(figures)} figures")
+    progress("writing", total=len(figures), unit="figure")
     for name, (figure, data) in figures.items():
         pngs[name] = figure_png(figure)
         (folder / "figures" / f"{name}.png").write_bytes(pngs[name])
         data.to_csv(folder / "data" / f"figure_{name}.csv", index=False)
+        progress.advance()
     for name, frame in report.tables.items():
         frame.to_csv(folder / "data" / f"{name}.csv")
     (folder / "report.md").write_text(render_markdown(report), encoding="utf-8")
@@ -126,3 +232,4 @@ def write_folder(report, folder, progress):
     (folder / "summary.json").write_text(
         json.dumps(summary, indent=2, default=plain), encoding="utf-8"
     )
+    progress.close()

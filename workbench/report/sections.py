@@ -30,11 +30,12 @@ from ..analysis.plots import (
     comparison_response_figure,
     locus_figure,
 )
-from ..laws.poles import format_poles
+from ..laws.poles import format_poles, matched
 from ..numerics.stability import unstable_poles
 from ..plant import paper_1979
-from .blocks import Figure, Heading, Table, Text, md_escape
+from .blocks import Data, Figure, Heading, Table, Text, md_escape
 from .settings import ReportSettings
+from .tables import pole_text
 
 __all__ = ["Context", "SECTIONS"]
 
@@ -117,6 +118,7 @@ def plant(context):
             "modes",
             modes.to_pandas(),
             "Natural frequencies and the dominant coordinate of each mode (energy shares).",
+            digits=7,
         ),
     ]
     if design.spin_rate is not None:
@@ -159,6 +161,93 @@ def _describe(name, item):
     return f"`{name}`: control.place at the modal damping law's poles"
 
 
+def _feedback_of(item, items):
+    """The design whose feedback `item` closes through an observer (or None)."""
+    if item.kind == "coupled":
+        return item.feedback
+    return next(
+        (
+            other
+            for other in items.values()
+            if other.kind == "modal" and other.observer is None and other.law is item.law
+        ),
+        None,
+    )
+
+
+def _pairs(poles):
+    """One pole per conjugate pair (upper half-plane, and real ones), by frequency."""
+    poles = np.asarray(poles, dtype=complex)
+    chosen = poles[poles.imag >= 0]
+    return chosen[np.lexsort((chosen.real, np.abs(chosen)))]
+
+
+def _pole_blocks(comparison):
+    """One compact table of closed-loop pole pairs, a column per design or
+    observer; a design through an observer whose poles are its feedback's
+    and its observer's (the separation principle, checked here to 1e-6) is
+    not repeated. The full per-design tables are written as data, and shown
+    folded."""
+    items, columns, merged = comparison.designs, {}, []
+    observers = {}
+    for name, item in items.items():
+        if not item.is_linear:
+            continue
+        if item.observer is not None:
+            observers.setdefault(id(item.observer), (f"{item.kind} observer", item.observer))
+            feedback = _feedback_of(item, items)
+            if feedback is not None:
+                union = np.concatenate([feedback.poles, item.observer.achieved])
+                gap = np.abs(matched(union, item.poles) - union).max()
+                if gap <= 1e-6 * max(np.abs(union).max(), 1.0):
+                    merged.append((name, feedback.name))
+                    continue
+        columns[name] = _pairs(item.poles)
+    for label, observer in observers.values():
+        columns[label] = _pairs(observer.achieved)
+    if not columns:
+        return []
+    length = max(values.size for values in columns.values())
+    frame = pd.DataFrame(
+        {
+            name: [pole_text(v) for v in values] + [""] * (length - values.size)
+            for name, values in columns.items()
+        },
+        index=pd.RangeIndex(1, length + 1, name="pair"),
+    )
+    note = (
+        ""
+        if not merged
+        else " Not repeated: "
+        + "; ".join(
+            f"`{name}` has the poles of `{feedback}` and of its observer"
+            for name, feedback in merged
+        )
+        + " (the separation principle, checked to 1e-6)."
+    )
+    blocks = [
+        Table(
+            "poles",
+            frame,
+            "Closed-loop poles, one per conjugate pair (re ± im j), "
+            "lowest frequency first; the observers' eigenvalues as "
+            f"achieved.{note}",
+        )
+    ]
+    for name, table in comparison.pole_tables().items():
+        blocks.append(Data(f"poles_{name}", table))
+    for label, observer in observers.values():
+        blocks.append(
+            Table(
+                f"{label.replace(' ', '_')}_poles",
+                observer.pole_table(),
+                f"The {label}'s eigenvalues requested and achieved, with the error.",
+                folded=True,
+            )
+        )
+    return blocks
+
+
 def designs(context):
     comparison = context.comparison
     if comparison is None:
@@ -168,33 +257,12 @@ def designs(context):
         Heading("The designs"),
         Text(
             f"All designs act through the same physical actuators "
-            f"({_names(context.design.actuators.names)}): "
-            + "; ".join(_describe(name, item) for name, item in items.items())
-            + f". Relay laws run as digital relays sampled every "
-            f"{comparison.spec.sample_time:g} s."
+            f"({_names(context.design.actuators.names)}); relay laws run as digital relays "
+            f"sampled every {comparison.spec.sample_time:g} s.\n\n"
+            + "\n".join(f"- {_describe(name, item)}" for name, item in items.items())
         ),
     ]
-    for name, table in comparison.pole_tables().items():
-        blocks.append(
-            Table(
-                f"poles_{name}",
-                table,
-                f"Closed-loop poles of {name}"
-                + (" (requested where given)." if "requested re" in table else "."),
-            )
-        )
-    shown = set()
-    for item in items.values():
-        observer = item.observer
-        if observer is None or id(observer) in shown:
-            continue
-        shown.add(id(observer))
-        what = (
-            "Decoupled observer: eigenvalues of A0 requested and achieved (Sec. VII.C)."
-            if item.kind == "modal"
-            else "Coupled observer: eigenvalues of A − LC requested and achieved."
-        )
-        blocks.append(Table(f"{item.kind}_observer_poles", observer.pole_table(), what))
+    blocks += _pole_blocks(comparison)
     return blocks
 
 
@@ -327,7 +395,7 @@ def frequency(context):
         blocks.append(
             Figure(
                 f"bode_{source}_{target}",
-                bode_figure(result, source, target),
+                bode_figure(result, source, target, designs=designs),
                 chosen,
                 f"Frequency response from {md_escape(source)} to "
                 f"{md_escape(target)}: the open loop and every linear "
@@ -445,11 +513,10 @@ def comparison_tables(context):
             metrics,
             f"Every design from the same initial state over "
             f"{context.design.simulation.duration:g} s; settling into the band "
-            f"{comparison.spec.band:.3g} on every mode's amplitude (NaN: not settled); "
+            f"{comparison.spec.band:.3g} on every mode's amplitude; "
             "energy ∫FᵀF dt, fuel ∫Σ|F_j| dt; spin-rate robustness and spillover columns as in "
             "docs/comparison.md.",
         ),
-        Text(findings(metrics, comparison.robustness, comparison.reduced)),
         Table(
             "realization",
             comparison.realization,
@@ -490,6 +557,12 @@ def findings(metrics, robustness, reduced=None):
             f"Fastest into the band: `{settled.idxmin()}` ({settled.min():.3g} s); "
             f"slowest: `{settled.idxmax()}` ({settled.max():.3g} s)."
         )
+    modal = metrics.index[metrics["kind"] == "modal"]
+    if len(settled) and len(modal) and settled.idxmin() not in modal:
+        fastest, reference = settled.idxmin(), modal[0]
+        ratio = metrics.loc[reference, "fuel"] / metrics.loc[fastest, "fuel"]
+        more = f"{ratio:.3g}× less fuel" if ratio >= 1 else f"{1 / ratio:.3g}× more fuel"
+        sentences.append(f"The fastest, `{fastest}`, uses {more} than `{reference}`.")
     never = list(metrics.index[metrics["settling time [s]"].isna()])
     if never:
         sentences.append(
@@ -537,7 +610,15 @@ def findings(metrics, robustness, reduced=None):
                 )
                 + "."
             )
-    return " ".join(sentences)
+    return "\n".join(f"- {sentence}" for sentence in sentences)
+
+
+def findings_section(context):
+    comparison = context.comparison
+    if comparison is None:
+        return []
+    metrics = comparison.metrics.drop(columns=["design time [s]"])
+    return [Heading("Findings"), Text(findings(metrics, comparison.robustness, comparison.reduced))]
 
 
 def design_cost(context):
@@ -585,6 +666,7 @@ SECTIONS = (
     ("frequency responses", frequency),
     ("root loci", loci),
     ("comparison", comparison_tables),
+    ("findings", findings_section),
     ("design cost", design_cost),
     ("the paper's notes", paper_notes),
 )

@@ -8,6 +8,7 @@ import pandas as pd
 import scipy.linalg
 
 from .._checks import as_real_array, as_vector, read_only
+from .._display import clip, fmt, html_grid, one_line, short_names
 from .._limits import MAX_MEMORY, check_memory
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..laws import RelayControl
@@ -107,12 +108,45 @@ class SimulationResult:
             raise ArgumentError(f"no signal {name!r}; known: {', '.join(names)}")
         return self._rows()[names.index(name)]
 
+    def _slowest_mode(self):
+        """``"mode 3 in band at 12.3 s"`` (the last mode to enter its band),
+        or the modes never in band."""
+        in_band = self.metrics["time_in_band [s]"].to_numpy(dtype=float)
+        if in_band.size == 0:
+            return "no modes"
+        never = np.flatnonzero(np.isnan(in_band)) + 1
+        if never.size:
+            listed = short_names([str(mode) for mode in never], limit=4)
+            return f"mode{'s' if never.size > 1 else ''} {listed} not in band by the end"
+        slowest = int(np.argmax(in_band))
+        return f"slowest mode {slowest + 1} in band at {fmt(in_band[slowest])} s"
+
     def __repr__(self):
-        return (
-            f"SimulationResult(law={self.law!r}, method={self.method!r}, "
-            f"t=[{self.time[0]:g}, {self.time[-1]:g}] s, {self.time.size} points, "
-            f"{len(self.events)} events)"
+        return one_line(
+            "SimulationResult",
+            [
+                f"law={clip(self.law, 32)!r}, method={self.method!r}, "
+                f"t=[{self.time[0]:g}, {self.time[-1]:g}] s, {self.time.size} points, "
+                f"{len(self.events)} events",
+                self._slowest_mode(),
+                f"realizability {fmt(self.realizability)}",
+            ],
         )
+
+    def _repr_html_(self):
+        frame = self.metrics
+        columns = ["mode", *frame.columns]
+        rows = [
+            (mode, *values)
+            for mode, values in zip(frame.index, frame.to_numpy().tolist(), strict=True)
+        ]
+        caption = (
+            f"SimulationResult: {clip(self.law, 32)} ({self.method}), "
+            f"t = {self.time[0]:g} to {self.time[-1]:g} s, {self.time.size} points, "
+            f"{len(self.events)} events; {self._slowest_mode()}; "
+            f"realizability {fmt(self.realizability)}"
+        )
+        return html_grid(columns, rows, caption=caption)
 
 
 def _check_times(timepts):

@@ -1,0 +1,168 @@
+"""Short summaries of result objects: their ``__repr__`` and ``_repr_html_``.
+
+At an IPython prompt or in Jupyter a result should say what it is in a line
+or two -- its key figures, never its arrays. These helpers format numbers
+to four significant figures, shorten long lists of names
+(``x1, y1, ..., y15 (30)``), summarize poles ("slowest pole
+-0.124±1.66j, worst damping ratio 0.074") and build small HTML tables
+whose every cell is escaped (`html.escape`): no scripts, no style sheets.
+"""
+
+import html
+import math
+
+import numpy as np
+
+__all__ = [
+    "MAX_REPR",
+    "MAX_ROWS",
+    "clip",
+    "fmt",
+    "fmt_pole",
+    "html_grid",
+    "html_table",
+    "one_line",
+    "pole_figures",
+    "poles_summary",
+    "short_names",
+]
+
+#: Rows of a table shown before the rest is summed up as "... k more".
+MAX_ROWS = 20
+
+#: Real parts closer than this fraction of the largest pole are equal
+#: (`pole_figures`).
+_TIE_RTOL = 1e-9
+
+#: Longest one-line summary (`one_line`) [characters].
+MAX_REPR = 300
+
+
+def clip(text, width=40):
+    """`text` (any value, as a string on one line) cut to `width` characters."""
+    text = " ".join(str(text).split())
+    return text if len(text) <= width else text[: max(width - 3, 1)] + "..."
+
+
+def fmt(value, digits=4):
+    """A number to `digits` significant figures (``"0.01207"``, ``"3.837e-05"``).
+
+    None is ``"none"``, NaN ``"nan"``; integers and booleans print whole,
+    complex numbers as ``re+imj``; anything else as its clipped text.
+    """
+    if value is None:
+        return "none"
+    if isinstance(value, (bool, np.bool_)):
+        return str(bool(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (complex, np.complexfloating)):
+        value = complex(value)
+        if value.imag == 0:
+            return fmt(value.real, digits)
+        sign = "-" if value.imag < 0 else "+"
+        return f"{fmt(value.real, digits)}{sign}{fmt(abs(value.imag), digits)}j"
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return clip(value)
+    if math.isnan(number):
+        return "nan"
+    return f"{number:.{digits}g}"
+
+
+def fmt_pole(pole, digits=4):
+    """A pole of a conjugate pair as ``re±imj`` (a real pole as ``re``)."""
+    pole = complex(pole)
+    if pole.imag == 0:
+        return fmt(pole.real, digits)
+    return f"{fmt(pole.real, digits)}±{fmt(abs(pole.imag), digits)}j"
+
+
+def short_names(items, limit=4, width=16, count=True):
+    """Names joined, shortened beyond `limit`: ``"x1, y1, ..., y15 (30)"``
+    (without the count in parentheses if not `count`)."""
+    items = [clip(item, width) for item in items]
+    if len(items) <= limit:
+        return ", ".join(items)
+    return f"{items[0]}, {items[1]}, ..., {items[-1]}" + (f" ({len(items)})" if count else "")
+
+
+def one_line(head, parts, limit=MAX_REPR):
+    """``head(part; part; ...)`` on one line of at most `limit` characters
+    (the parts cut short if they would make it longer)."""
+    body = " ".join("; ".join(part for part in parts if part).split())
+    room = max(limit - len(head) - 2, 4)
+    return f"{head}({clip(body, room)})"
+
+
+def pole_figures(poles):
+    """``(slowest pole, worst damping ratio)`` of `poles`, or ``(None, None)``.
+
+    The slowest pole is the one with the largest real part (the upper one
+    of a pair; of real parts equal to rounding, the lowest frequency);
+    damping ratios are ``-Re p / |p|`` (0 at the origin).
+    """
+    poles = np.asarray(poles, dtype=complex).ravel()
+    if poles.size == 0:
+        return None, None
+    magnitude = np.abs(poles)
+    tied = poles[poles.real >= poles.real.max() - _TIE_RTOL * magnitude.max()]
+    slowest = tied[np.lexsort((-tied.imag, np.abs(tied.imag)))][0]
+    damping = -poles.real / np.where(magnitude > 0, magnitude, 1.0)
+    return complex(slowest), float(damping.min()) + 0.0  # no -0
+
+
+def poles_summary(poles):
+    """``"slowest pole -0.124±1.66j, worst damping ratio 0.074"``."""
+    slowest, damping = pole_figures(poles)
+    if slowest is None:
+        return "no poles"
+    return f"slowest pole {fmt_pole(slowest)}, worst damping ratio {fmt(damping, 3)}"
+
+
+def _caption(caption):
+    return "" if caption is None else f"<caption>{html.escape(str(caption))}</caption>"
+
+
+def html_table(rows, caption=None):
+    """A two-column key/value HTML table; every key and value escaped.
+
+    Parameters
+    ----------
+    rows : iterable of (key, value)
+        Values that are not strings are formatted by `fmt`.
+    caption : str, optional
+    """
+    body = "".join(
+        f'<tr><th style="text-align:left">{html.escape(str(key))}</th>'
+        f"<td>{html.escape(value if isinstance(value, str) else fmt(value))}</td></tr>"
+        for key, value in rows
+    )
+    return f"<table>{_caption(caption)}{body}</table>"
+
+
+def html_grid(columns, rows, caption=None, limit=MAX_ROWS):
+    """An HTML table with a header row, at most `limit` rows then "... k more".
+
+    Parameters
+    ----------
+    columns : sequence of str
+    rows : sequence of sequences
+        One cell per column; cells that are not strings are formatted by `fmt`.
+    caption : str, optional
+    limit : int
+    """
+    rows = list(rows)
+    head = "".join(f"<th>{html.escape(str(column))}</th>" for column in columns)
+    body = "".join(
+        "<tr>"
+        + "".join(
+            f"<td>{html.escape(cell if isinstance(cell, str) else fmt(cell))}</td>" for cell in row
+        )
+        + "</tr>"
+        for row in rows[:limit]
+    )
+    if len(rows) > limit:
+        body += f'<tr><td colspan="{len(columns)}">... {len(rows) - limit} more</td></tr>'
+    return f"<table>{_caption(caption)}<tr>{head}</tr>{body}</table>"
