@@ -1,9 +1,10 @@
 """Short reprs and compact HTML tables of the result objects (workbench/_display.py).
 
 len(repr(x)) before -> after this change (paper's design unless "chain";
-measured with the same objects, before any edit and after):
+measured with the same objects at be91d14, before any edit, and after;
+the Design's length depends on the path it was loaded from):
 
-    Design (paper)                      1950 -> 235    (6 lines -> 1)
+    Design (paper)                      1660 -> 235    (6 lines -> 1)
     Design (chain)                      3359 -> 184    (34 lines -> 1)
     ModalBasis (paper / chain)      147, 153 -> 144, 145
     ObserverDesign (paper / chain)    98, 56 -> 134, 125
@@ -16,7 +17,7 @@ measured with the same objects, before any edit and after):
     CoupledObserverDesign                138 -> 154
     ObserverBasedDesign                  252 -> 148
     Trajectory (lqr / modal_relay)    88, 91 -> 88, 105
-    Comparison                           175 -> 145
+    Comparison                         21859 -> 145   (328 lines -> 1)
     SimulationResult (relay)              82 -> 138
     LocusResult (21 points, 16 branches) 8306 -> 149   (127 lines -> 1)
     FrequencyResult (200 points, 2 x 3) 47402 -> 132   (645 lines -> 1)

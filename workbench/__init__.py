@@ -10,7 +10,7 @@ The public names below are imported on first use (PEP 562), so that
 until a name is needed; ``from workbench import compare`` works as usual.
 """
 
-from importlib import import_module
+from importlib import import_module as _import_module
 
 from ._version import __version__
 
@@ -83,7 +83,7 @@ __all__ = ["__version__", *sorted(_EXPORTS)]
 def __getattr__(name):
     if name not in _EXPORTS:
         raise AttributeError(f"module 'workbench' has no attribute {name!r}")
-    value = getattr(import_module(_EXPORTS[name], __name__), name)
+    value = getattr(_import_module(_EXPORTS[name], __name__), name)
     globals()[name] = value  # later look-ups skip this function
     return value
 
