@@ -24,6 +24,7 @@ from workbench.cli import main
 DESIGNS = [
     "dual_spin_1979",
     "dual_spin_actuators",
+    "dual_spin_panels",
     "rotor",
     "spinning_chain",
     "shear_building",
@@ -149,8 +150,11 @@ def test_report(name, capsys, tmp_path):
     comparison = pd.read_csv(out / "data" / "comparison.csv", index_col=0)
     for design in comparison.index:  # the report names every design of the comparison
         assert design in markdown, design
-    paper = name.startswith("dual_spin")
+    paper = name in ("dual_spin_1979", "dual_spin_actuators")  # the paper's own plant
     assert ("The paper's misprints" in markdown) == paper
+    assert ("## Actuator placement" in markdown) == (
+        load_design(path_of(name)).placement is not None
+    )
     assert "Design cost" not in markdown  # no timings unless asked
     for figure in (out / "figures").glob("response_*.png"):  # each figure has its signals
         signal = figure.stem.removeprefix("response_")
@@ -160,11 +164,29 @@ def test_report(name, capsys, tmp_path):
     assert len(list((out / "figures").glob("*.png"))) >= 4
 
 
+@pytest.mark.parametrize("name", DESIGNS)
+def test_place(name, capsys):
+    design = load_design(path_of(name))
+    status, out, err = run(capsys, "place", path_of(name), "--json")
+    if design.placement is None:
+        assert status == 2 and err.count("\n") == 1 and "needs a [placement] table" in err
+        return
+    assert status == 0, err
+    record = json.loads(out)
+    assert record["count"] == design.placement.count
+    assert all(len(best["actuators"]) == record["count"] for best in record["best"])
+    assert set(record["best"][0]["actuators"]) <= set(design.placement.candidates.names)
+
+
 def test_nothing_outside_the_papers_modules_names_its_coordinates():
-    """The package names the paper's coordinates only in plant/spacecraft.py
-    and plant/paper_1979.py (and the paper's design files)."""
+    """The package names the paper's coordinates only in its modules of the
+    dual-spin spacecraft (Secs. V-VII: plant/spacecraft.py, plant/panel.py,
+    plant/locations.py, plant/paper_1979.py) and the paper's design files."""
     package = ROOT / "workbench"
-    allowed = {package / "plant" / "spacecraft.py", package / "plant" / "paper_1979.py"}
+    allowed = {
+        package / "plant" / name
+        for name in ("spacecraft.py", "paper_1979.py", "panel.py", "locations.py")
+    }
     found = [
         f"{path.relative_to(ROOT)}:{number}"
         for path in package.rglob("*.py")

@@ -4,10 +4,13 @@ Each checker converts what it can, and raises a workbench error whose
 message names the argument, what was expected and what came.
 """
 
+import math
+
 import numpy as np
 import scipy.linalg
 
 from .errors import (
+    ArgumentError,
     ArgumentTypeError,
     DimensionError,
     NonFiniteError,
@@ -24,6 +27,15 @@ SYMMETRY_RTOL = 1e-8
 #: ``SINGULARITY_RTOL * n * eps * largest eigenvalue`` is singular to
 #: working precision.
 SINGULARITY_RTOL = 100.0
+
+
+def positive_number(value, name):
+    """`value` as a float, checked to be a real number, positive and finite."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise ArgumentTypeError(f"{name} must be a real number; got {type(value).__name__}")
+    if not math.isfinite(value) or value <= 0:
+        raise ArgumentError(f"{name} must be positive and finite; got {value!r}")
+    return float(value)
 
 
 def as_real_array(value, name, ndim):

@@ -18,6 +18,10 @@
     Modal against coupled control through the design's ``[actuators]``:
     one row per design (metrics, spin-rate robustness, spillover), and the
     realization table of the actuators; ``--json`` one record per design.
+``workbench place DESIGN [--count K] [--criterion C] [--curve] [--json]``
+    Choose K actuators among the design's ``[placement]`` candidates by a
+    criterion (docs/placement.md): the best sets and their scores; with
+    ``--curve`` the best score for every k from 1 to K.
 ``workbench report DESIGN --out DIR [--force] [--timings]``
     The full comparison report: report.md, a self-contained report.html,
     figures/*.png, data/*.csv and summary.json, written atomically;
@@ -43,6 +47,9 @@ EXIT_USAGE = 2
 
 #: The solver routes of ``simulate --method`` (workbench.simulation.METHODS).
 METHODS = ("exact", "python-control")
+
+#: The placement criteria (workbench.analysis.placement.CRITERIA).
+CRITERIA = ("realization", "reach", "gramian", "max_real_part")
 
 
 class _Terminated(KeyboardInterrupt):
@@ -110,6 +117,22 @@ def _parser():
         "--force",
         action="store_true",
         help="overwrite files in --out that the workbench did not write",
+    )
+    command.add_argument("--json", action="store_true", help="print JSON")
+    _quiet_option(command)
+    command = _design_command(
+        commands, "place", "choose actuators among the [placement] candidates", "place"
+    )
+    command.add_argument(
+        "--count", type=int, metavar="K", help="actuators to choose (default: [placement] count)"
+    )
+    command.add_argument(
+        "--criterion",
+        choices=CRITERIA,
+        help="score of a set (default: [placement] criterion)",
+    )
+    command.add_argument(
+        "--curve", action="store_true", help="also the best score for every k from 1 to K"
     )
     command.add_argument("--json", action="store_true", help="print JSON")
     _quiet_option(command)

@@ -18,13 +18,22 @@ from ._output import write_files
 from ._progress import Progress
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
+from .analysis.placement import CRITERIA, placement_curve, placement_problem, search_placement
 from .designs import load_design
 from .errors import DesignFileError
 from .plant import modal_analysis
 from .report import write_report
 from .simulation import simulate
 
-__all__ = ["calibrate", "compare_designs", "modes", "observe", "report", "simulate_law"]
+__all__ = [
+    "calibrate",
+    "compare_designs",
+    "modes",
+    "observe",
+    "place",
+    "report",
+    "simulate_law",
+]
 
 
 def modes(args):
@@ -265,6 +274,68 @@ def compare_designs(args):
     print()
     print("Realization of a unit Z_r force on each mode by the actuators (least squares):")
     print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
+
+
+def place(args):
+    design = load_design(args.design)
+    spec = design.placement
+    if spec is None:
+        raise DesignFileError(
+            f"{design.path}: workbench place needs a [placement] table of candidate "
+            "actuators (docs/placement.md)"
+        )
+    count = spec.count if args.count is None else args.count
+    criterion = spec.criterion if args.criterion is None else args.criterion
+    with _progress(args, "workbench place") as progress:
+        progress("placement: modal analysis and candidates")
+        problem = placement_problem(design)
+        if not 1 <= count <= problem.candidates.p:
+            raise DesignFileError(
+                f"--count must be in 1..{problem.candidates.p} (the candidates); got {count}"
+            )
+        result = search_placement(
+            problem,
+            count,
+            criterion,
+            exhaustive_limit=spec.exhaustive_limit,
+            progress=progress,
+        )
+        curve = (
+            placement_curve(design, range(1, count + 1), criterion, problem=problem)
+            if args.curve
+            else None
+        )
+    if args.json:
+        record = result.to_json()
+        if curve is not None:
+            record["curve"] = [
+                {
+                    "count": int(k),
+                    "score": float(row[criterion]),
+                    "actuators": row["best set"].split(", "),
+                    "method": row["search"],
+                    "tried": int(row["sets tried"]),
+                }
+                for k, row in curve.iterrows()
+            ]
+        print(json.dumps(record, indent=2))
+        return
+    goal, meaning = CRITERIA[criterion]
+    print(
+        f"{design.name}: {count} of {problem.candidates.p} candidates "
+        f"({_shortened(problem.names, limit=4)}), {problem.designed_modes} designed modes"
+    )
+    print(f"criterion {criterion} ({meaning}; {goal}imize)")
+    print(
+        f"{result.method}: {result.tried} of {result.combinations} sets scored "
+        f"in {result.seconds:.3g} s"
+    )
+    print(result.to_pandas().to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
+    if curve is not None:
+        print()
+        print(f"best {criterion} against the number of actuators:")
+        shown = curve[[criterion, "best set", "search"]]
+        print(shown.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
 
 
 def _shortened(names, limit=6):

@@ -23,6 +23,7 @@ from .schema import (
     ComparisonSpec,
     LawSpec,
     ObserverSpec,
+    PlacementSpec,
     ReportSpec,
     SimulationSpec,
     read_actuators,
@@ -30,6 +31,7 @@ from .schema import (
     read_comparison,
     read_laws,
     read_observer,
+    read_placement,
     read_report,
     read_simulation,
     whole_steps,
@@ -41,6 +43,7 @@ __all__ = [
     "Design",
     "LawSpec",
     "ObserverSpec",
+    "PlacementSpec",
     "ReportSpec",
     "SimulationSpec",
     "load_design",
@@ -59,6 +62,8 @@ class Design:
         The physical parameters (``model = "dual_spin"``) or the matrices
         themselves (``model = "matrices"``).
     calibration : CalibrationSpec or None
+    placement : PlacementSpec or None
+        Candidate actuators and the search's defaults (``[placement]``).
     path : pathlib.Path or None
         The file it came from.
     allow_unstable : bool
@@ -78,6 +83,7 @@ class Design:
     observer: ObserverSpec | None = None
     actuators: Actuators | None = None
     comparison: ComparisonSpec | None = None
+    placement: PlacementSpec | None = None
     report: ReportSpec = field(default_factory=ReportSpec)
     path: Path | None = None
     allow_unstable: bool = False
@@ -333,6 +339,7 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
             "observer",
             "actuators",
             "comparison",
+            "placement",
             "report",
             "allow_unstable",
             "limits",
@@ -373,7 +380,12 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
         if "observer" in data
         else None
     )
-    actuators = read_actuators(reader, data["actuators"], system) if "actuators" in data else None
+    actuators = (
+        read_actuators(reader, data["actuators"], system, plant) if "actuators" in data else None
+    )
+    placement = (
+        read_placement(reader, data["placement"], system, plant) if "placement" in data else None
+    )
     comparison = (
         read_comparison(reader, data["comparison"], n, actuators, simulation)
         if "comparison" in data
@@ -392,6 +404,7 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
         observer=observer,
         actuators=actuators,
         comparison=comparison,
+        placement=placement,
         report=report,
         path=Path(path),
         allow_unstable=allow_unstable,

@@ -16,13 +16,16 @@ from .laws import ModalDamping, RelayControl
 from .laws.poles import check_poles
 from .loops import PLANTS
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem
+from .plant.locations import ForceAt, TorqueOn, influence_column
 from .plant.modal import PHASE_CONVENTIONS
+from .plant.panel import CantileverPanel, ShapeTable
 
 __all__ = [
     "CalibrationSpec",
     "ComparisonSpec",
     "LawSpec",
     "ObserverSpec",
+    "PlacementSpec",
     "ReportSpec",
     "SimulationSpec",
     "whole_steps",
@@ -170,6 +173,35 @@ class ComparisonSpec:
 
 
 @dataclass(frozen=True, eq=False)
+class PlacementSpec:
+    """Candidate actuators and the placement search (``[placement]``).
+
+    Attributes
+    ----------
+    candidates : Actuators
+        Every candidate, one column of ``B_q`` each.
+    locations : tuple
+        Per candidate its `TorqueOn` or `ForceAt` (None for a raw
+        ``influence``).
+    count : int
+        Default number of actuators to choose (``workbench place``).
+    criterion : str
+        Default criterion (docs/placement.md).
+    designed_modes : int or None
+        The modes the criteria look at (the lowest r; None: all).
+    exhaustive_limit : int
+        Search every combination up to this many; greedy + swap beyond.
+    """
+
+    candidates: Actuators
+    locations: tuple
+    count: int = 1
+    criterion: str = "realization"
+    designed_modes: int | None = None
+    exhaustive_limit: int = 20000
+
+
+@dataclass(frozen=True, eq=False)
 class ReportSpec:
     """What the report shows (``[report]``); None: derived from the plant.
 
@@ -197,12 +229,25 @@ class ReportSpec:
     timings: bool = False
 
 
+_PANEL_KEYS = (
+    "length",
+    "width",
+    "mass",
+    "root_radius",
+    "out_of_plane_rigidity",
+    "in_plane_rigidity",
+    "torsional_rigidity",
+)
+
+
 def read_dual_spin(reader, plant):
+    if "panel" in plant:
+        return _read_panel_craft(reader, plant)
     reader.table(
         plant,
         "plant",
         required=("model", *_DUAL_SPIN_NUMBERS, *_DUAL_SPIN_VECTORS),
-        optional=("modal_masses", "stiffness_normalization"),
+        optional=("modal_masses", "stiffness_normalization", "shapes"),
     )
     values = {
         name: reader.number(
@@ -233,15 +278,77 @@ def read_dual_spin(reader, plant):
             plant["stiffness_normalization"], "plant.stiffness_normalization", positive=True
         )
         values["modal_masses"] = normalization / values["appendage_frequencies"] ** 2
+    if "shapes" in plant:
+        values["shapes"] = _read_shape_table(reader, plant["shapes"])
     try:
         craft = DualSpinSpacecraft(**values)
     except WorkbenchError as error:
-        raise reader.error("plant", str(error)) from None
+        key = "plant.shapes" if str(error).startswith("shapes") else "plant"
+        raise reader.error(key, str(error)) from None
+    return _checked_craft(reader, craft)
+
+
+def _checked_craft(reader, craft):
     try:
         craft.system()
     except WorkbenchError as error:
         raise reader.error("plant", _dual_spin_context(str(error), craft)) from None
     return craft
+
+
+def _read_panel_craft(reader, plant):
+    """``[plant]`` with ``[plant.panel]``: Lambda_i, m_i, a_i, b_i from the panel."""
+    reader.table(plant, "plant", required=("model", *_DUAL_SPIN_NUMBERS, "inertia", "panel"))
+    table = reader.table(plant["panel"], "plant.panel", required=_PANEL_KEYS)
+    panel_values = {
+        name: reader.number(table[name], f"plant.panel.{name}", positive=name != "root_radius")
+        for name in _PANEL_KEYS
+    }
+    if panel_values["root_radius"] < 0:
+        raise reader.error(
+            "plant.panel.root_radius",
+            f"expected a number >= 0; got {panel_values['root_radius']:g}",
+        )
+    values = {
+        name: reader.number(
+            plant[name], f"plant.{name}", positive=name != "spin_rate", nonzero=True
+        )
+        for name in _DUAL_SPIN_NUMBERS
+    }
+    values["inertia"] = reader.numbers(plant["inertia"], "plant.inertia", 3, positive=True)
+    try:
+        panel = CantileverPanel(**panel_values)
+        craft = DualSpinSpacecraft.from_panel(panel, **values)
+    except WorkbenchError as error:
+        raise reader.error("plant", str(error)) from None
+    return _checked_craft(reader, craft)
+
+
+def _read_shape_table(reader, table):
+    """``[plant.shapes]``: the panel modes as data at nodes (`ShapeTable`)."""
+    reader.table(
+        table,
+        "plant.shapes",
+        required=("points", "masses", "u_y", "u_z"),
+        optional=("root_radius", "tolerance"),
+    )
+    points = reader.matrix(table["points"], "plant.shapes.points")
+    masses = reader.numbers(table["masses"], "plant.shapes.masses", positive=True)
+    shapes = {name: reader.matrix(table[name], f"plant.shapes.{name}") for name in ("u_y", "u_z")}
+    radius = (
+        reader.number(table["root_radius"], "plant.shapes.root_radius")
+        if "root_radius" in table
+        else 0.0
+    )
+    tolerance = (
+        reader.number(table["tolerance"], "plant.shapes.tolerance", positive=True)
+        if "tolerance" in table
+        else 1e-6
+    )
+    try:
+        return ShapeTable(points, masses, shapes["u_y"], shapes["u_z"], radius, tolerance)
+    except WorkbenchError as error:
+        raise reader.error("plant.shapes", str(error)) from None
 
 
 def _dual_spin_context(message, craft):
@@ -461,20 +568,17 @@ def read_observer(reader, table, coordinates, simulation, allow_unstable):
     return ObserverSpec(sensors=sensors, poles=np.array(poles), dt=dt)
 
 
-def read_actuators(reader, table, system):
+def read_actuators(reader, table, system, plant=None):
     if not isinstance(table, dict) or not table:
         raise reader.error("actuators", "expected a table of actuator tables by name")
     columns, limits, units = {}, {}, {}
     for name, spec in table.items():
         key = f"actuators.{name}"
-        reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
-        influence = reader.table(spec["influence"], f"{key}.influence", optional=system.coordinates)
-        if not influence:
-            raise reader.error(f"{key}.influence", "expected at least one coordinate")
-        columns[name] = {
-            coordinate: reader.number(value, f"{key}.influence.{coordinate}")
-            for coordinate, value in influence.items()
-        }
+        if isinstance(spec, dict) and "kind" in spec:
+            columns[name], units[name], _ = _located_actuator(reader, spec, key, system, plant)
+        else:
+            reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
+            columns[name] = _influence_table(reader, spec["influence"], f"{key}.influence", system)
         if "limit" in spec:
             limits[name] = reader.number(spec["limit"], f"{key}.limit", positive=True)
         if "unit" in spec:
@@ -482,6 +586,7 @@ def read_actuators(reader, table, system):
             if not unit.strip():
                 raise reader.error(f"{key}.unit", 'expected a unit ("N", "N·m"); got ""')
             units[name] = unit
+    units = {name: unit for name, unit in units.items() if unit is not None}
     clash = sorted(set(columns) & set(system.state_names))
     if clash:
         raise reader.error(
@@ -491,6 +596,73 @@ def read_actuators(reader, table, system):
         return Actuators.from_columns(system, columns, limits, units)
     except ValueError as error:
         raise reader.error("actuators", str(error)) from None
+
+
+def _influence_table(reader, table, key, system):
+    """``influence = { coordinate = value, ... }``: one column of ``B_q``."""
+    influence = reader.table(table, key, optional=system.coordinates)
+    if not influence:
+        raise reader.error(key, "expected at least one coordinate")
+    return {
+        coordinate: reader.number(value, f"{key}.{coordinate}")
+        for coordinate, value in influence.items()
+    }
+
+
+#: Default units of located actuators (SI; ``unit`` overrides them).
+LOCATED_UNITS = {"torque": "N·m", "force": "N"}
+
+
+def _located_actuator(reader, spec, key, system, plant):
+    """An actuator given by ``kind`` (Sec. V, Eqs. 50): its column, default unit and location."""
+    kind = reader.string(spec["kind"], f"{key}.kind")
+    if kind == "torque":
+        reader.table(spec, key, required=("kind", "axis"), optional=("limit", "unit"))
+        actuator = TorqueOn(_choice(reader, spec["axis"], f"{key}.axis", ("x", "y")))
+    elif kind == "force":
+        reader.table(spec, key, required=("kind", "point", "direction"), optional=("limit", "unit"))
+        point = reader.numbers(spec["point"], f"{key}.point", 2)
+        direction = _direction(reader, spec["direction"], f"{key}.direction")
+        actuator = ForceAt(tuple(point), direction)
+    else:
+        raise reader.error(
+            f"{key}.kind",
+            f'expected "torque" (on the platform) or "force" (at a panel point); got {kind!r}',
+        )
+    if not isinstance(plant, DualSpinSpacecraft):
+        raise reader.error(
+            f"{key}.kind",
+            "actuators by location need a dual_spin plant (Sec. V); give this one's "
+            "influence instead",
+        )
+    if kind == "force" and plant.shapes is None:
+        raise reader.error(
+            f"{key}.point",
+            "a force at a panel point needs the panels' mode shapes: give [plant.panel] "
+            "or [plant.shapes]",
+        )
+    try:
+        column = influence_column(actuator, plant)
+    except WorkbenchError as error:
+        raise reader.error(f"{key}.point", str(error)) from None
+    return dict(zip(system.coordinates, column, strict=True)), LOCATED_UNITS[kind], actuator
+
+
+def _direction(reader, value, key):
+    """A force direction: "y", "z", "yz" or ``[c_y, c_z]``."""
+    if isinstance(value, list):
+        pair = reader.numbers(value, key, 2)
+        if not pair.any():
+            raise reader.error(key, "expected a nonzero [c_y, c_z]; got [0, 0]")
+        return (float(pair[0]), float(pair[1]))
+    return _choice(reader, value, key, ("y", "z", "yz"))
+
+
+def _choice(reader, value, key, choices):
+    text = reader.string(value, key)
+    if text not in choices:
+        raise reader.error(key, f"expected one of {', '.join(map(repr, choices))}; got {text!r}")
+    return text
 
 
 def read_comparison(reader, table, n, actuators, simulation):
@@ -634,4 +806,165 @@ def read_report(reader, table, system, actuators):
         damping_rates=_range(reader, table, "damping_rates"),
         spin_rate_factors=_range(reader, table, "spin_rate_factors", positive_low=True),
         timings=timings,
+    )
+
+
+#: Most placement candidates a design may have (their Gram matrices are c x c).
+MAX_CANDIDATES = 2000
+
+#: The placement criteria (workbench/analysis/placement.py documents each).
+PLACEMENT_CRITERIA = ("realization", "reach", "gramian", "max_real_part")
+
+
+def read_placement(reader, table, system, plant):
+    """``[placement]``: candidates (a panel grid, platform torques, a table) and defaults."""
+    reader.table(
+        table,
+        "placement",
+        optional=(
+            "count",
+            "criterion",
+            "designed_modes",
+            "exhaustive_limit",
+            "grid",
+            "directions",
+            "torques",
+            "candidates",
+            "torque_unit",
+            "force_unit",
+        ),
+    )
+    columns, locations, limits = {}, {}, {}
+    located_units = dict(LOCATED_UNITS)
+    for kind in ("torque", "force"):
+        if f"{kind}_unit" in table:
+            located_units[kind] = reader.string(table[f"{kind}_unit"], f"placement.{kind}_unit")
+    shapes = getattr(plant, "shapes", None)
+    if "grid" in table:
+        if shapes is None:
+            raise reader.error(
+                "placement.grid",
+                "a grid of candidate points needs the panels' mode shapes: give "
+                "[plant.panel] or [plant.shapes] of a dual_spin plant",
+            )
+        grid = table["grid"]
+        if not isinstance(grid, list) or len(grid) != 2:
+            raise reader.error(
+                "placement.grid", f"expected [along, across], two integers; got {grid!r:.40}"
+            )
+        along = reader.integer(grid[0], "placement.grid[0]", 1, 200)
+        across = reader.integer(grid[1], "placement.grid[1]", 1, 200)
+        directions = (
+            reader.strings(table["directions"], "placement.directions")
+            if "directions" in table
+            else ("y", "z")
+        )
+        for direction in directions:
+            if direction not in ("y", "z", "yz"):
+                raise reader.error(
+                    "placement.directions", f'expected some of "y", "z", "yz"; got {direction!r}'
+                )
+        if along * across * len(directions) > MAX_CANDIDATES:
+            raise reader.error(
+                "placement.grid",
+                f"{along} x {across} points x {len(directions)} directions = "
+                f"{along * across * len(directions)} candidates; at most {MAX_CANDIDATES}",
+            )
+        points = shapes.grid(along, across)
+        for index, point in enumerate(points):
+            for direction in directions:
+                name = f"F{direction}_{index + 1}"
+                locations[name] = ForceAt(tuple(point), direction)
+    elif "directions" in table:
+        raise reader.error("placement.directions", "needs placement.grid")
+    if "torques" in table:
+        if not isinstance(plant, DualSpinSpacecraft):
+            raise reader.error("placement.torques", "platform torques need a dual_spin plant")
+        for axis in reader.strings(table["torques"], "placement.torques"):
+            if axis not in ("x", "y"):
+                raise reader.error("placement.torques", f'expected "x" and/or "y"; got {axis!r}')
+            locations[f"T{axis}"] = TorqueOn(axis)
+    for name, location in locations.items():
+        try:
+            columns[name] = dict(
+                zip(system.coordinates, influence_column(location, plant), strict=True)
+            )
+        except WorkbenchError as error:
+            raise reader.error("placement", f"candidate {name}: {error}") from None
+    units = {name: located_units[location.kind] for name, location in locations.items()}
+    if "candidates" in table:
+        given = table["candidates"]
+        if not isinstance(given, dict) or not given:
+            raise reader.error(
+                "placement.candidates", "expected a table of candidate tables by name"
+            )
+        for name, spec in given.items():
+            key = f"placement.candidates.{name}"
+            if name in columns:
+                raise reader.error(key, f"the name {name} is taken by a grid or torque candidate")
+            if isinstance(spec, dict) and "kind" in spec:
+                columns[name], _, locations[name] = _located_actuator(
+                    reader, spec, key, system, plant
+                )
+                units[name] = located_units[locations[name].kind]
+                if "unit" in spec:
+                    units[name] = reader.string(spec["unit"], f"{key}.unit")
+            else:
+                reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
+                columns[name] = _influence_table(
+                    reader, spec["influence"], f"{key}.influence", system
+                )
+                if "unit" in spec:
+                    units[name] = reader.string(spec["unit"], f"{key}.unit")
+                locations[name] = None
+            if "limit" in spec:
+                limits[name] = reader.number(spec["limit"], f"{key}.limit", positive=True)
+    if not columns:
+        raise reader.error(
+            "placement",
+            "no candidates: give grid (with [plant.panel] or [plant.shapes]), torques, "
+            "or [placement.candidates.<name>] tables",
+        )
+    clash = sorted(set(columns) & set(system.state_names))
+    if clash:
+        raise reader.error(
+            "placement", f"candidate names must differ from the state names; got {', '.join(clash)}"
+        )
+    if len(columns) > MAX_CANDIDATES:
+        raise reader.error(
+            "placement",
+            f"{len(columns)} candidates; at most {MAX_CANDIDATES} (a coarser grid, fewer "
+            "directions or fewer [placement.candidates])",
+        )
+    try:
+        candidates = Actuators.from_columns(system, columns, limits, units or None)
+    except WorkbenchError as error:
+        raise reader.error("placement", str(error)) from None
+    located = [locations.get(name) for name in candidates.names]
+    count_limit = min(candidates.p, 64)
+    count = (
+        reader.integer(table["count"], "placement.count", 1, count_limit) if "count" in table else 1
+    )
+    criterion = (
+        _choice(reader, table["criterion"], "placement.criterion", PLACEMENT_CRITERIA)
+        if "criterion" in table
+        else "realization"
+    )
+    designed = (
+        reader.integer(table["designed_modes"], "placement.designed_modes", 1, system.n)
+        if "designed_modes" in table
+        else None
+    )
+    limit = (
+        reader.integer(table["exhaustive_limit"], "placement.exhaustive_limit", 1, 10**7)
+        if "exhaustive_limit" in table
+        else 20000
+    )
+    return PlacementSpec(
+        candidates=candidates,
+        locations=tuple(located),
+        count=count,
+        criterion=criterion,
+        designed_modes=designed,
+        exhaustive_limit=limit,
     )

@@ -5,12 +5,17 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from .._checks import as_vector, read_only
+from .._checks import as_vector, positive_number, read_only
 from ..errors import ArgumentError, ArgumentTypeError
 from . import paper_1979
 from .gyroscopic import GyroscopicSystem
+from .panel import CantileverPanel, ShapeTable
 
 __all__ = ["DualSpinSpacecraft", "COORDINATES"]
+
+#: Relative agreement required between a `CantileverPanel`'s integrals and
+#: the plant's coefficients (they are computed from it: only rounding).
+SHAPE_TOLERANCE = 1e-9
 
 #: Configuration vector of Eq. (65).
 COORDINATES = ("theta1", "theta2", "zeta1", "zeta2", "zeta3", "zeta4", "zeta5", "zeta6")
@@ -25,14 +30,6 @@ _ZERO_A, _ZERO_B = (2, 5), (0, 1, 3, 4)
 
 #: Modes of Eq. (61) with in-plane displacement ``u_y`` (zeta2, zeta5).
 _IN_PLANE = (1, 4)
-
-
-def _positive(value, name):
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
-        raise ArgumentTypeError(f"{name} must be a real number; got {type(value).__name__}")
-    if not math.isfinite(value) or value <= 0:
-        raise ArgumentError(f"{name} must be positive and finite; got {value!r}")
-    return float(value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,6 +59,11 @@ class DualSpinSpacecraft:
     a, b : sequence of 6 float
         ``a_i = int (R + x) phi_i dm_E`` and ``b_i = int y phi_i dm_E`` of
         Eq. (62) [kg cm]; ``a3 = a6 = b1 = b2 = b4 = b5 = 0``.
+    shapes : CantileverPanel or ShapeTable, optional
+        The panels' mode shapes, for actuators at panel points (Sec. V,
+        `workbench.plant.locations`). Their integrals must give `a`, `b`
+        and `modal_masses` (relative tolerance `shapes.tolerance`, or 1e-9
+        for a `CantileverPanel`; see `from_panel`).
 
     Examples
     --------
@@ -79,10 +81,11 @@ class DualSpinSpacecraft:
     modal_masses: np.ndarray = field(repr=False)
     a: np.ndarray = field(repr=False)
     b: np.ndarray = field(repr=False)
+    shapes: CantileverPanel | ShapeTable | None = field(default=None, repr=False)
 
     def __post_init__(self):
-        a_r = _positive(self.rotor_transverse_inertia, "rotor_transverse_inertia")
-        c_r = _positive(self.rotor_axial_inertia, "rotor_axial_inertia")
+        a_r = positive_number(self.rotor_transverse_inertia, "rotor_transverse_inertia")
+        c_r = positive_number(self.rotor_axial_inertia, "rotor_axial_inertia")
         if c_r <= a_r:
             raise ArgumentError(
                 f"rotor_axial_inertia (C_R = {c_r:g}) must exceed "
@@ -91,7 +94,7 @@ class DualSpinSpacecraft:
             )
         inertia = as_vector(self.inertia, "inertia", length=3)
         for label, value in zip("ABC", inertia, strict=False):
-            _positive(float(value), f"inertia ({label})")
+            positive_number(float(value), f"inertia ({label})")
         spin_rate = self.spin_rate
         if not isinstance(spin_rate, (int, float)) or isinstance(spin_rate, bool):
             raise ArgumentTypeError(
@@ -125,6 +128,46 @@ class DualSpinSpacecraft:
         object.__setattr__(self, "spin_rate", float(spin_rate))
         for name, value in vectors.items():
             object.__setattr__(self, name, read_only(value))
+        if self.shapes is not None:
+            self._check_shapes()
+
+    def _check_shapes(self):
+        """The shapes' integrals of Eq. (62) against `a`, `b` and `modal_masses`."""
+        shapes = self.shapes
+        if not isinstance(shapes, (CantileverPanel, ShapeTable)):
+            raise ArgumentTypeError(
+                f"shapes must be a CantileverPanel or a ShapeTable; got {type(shapes).__name__}"
+            )
+        tolerance = getattr(shapes, "tolerance", SHAPE_TOLERANCE)
+        integrals = shapes.integrals()
+        for name, given, computed in (
+            ("modal_masses", self.modal_masses, integrals.modal_masses),
+            ("a", self.a, integrals.a),
+            ("b", self.b, integrals.b),
+        ):
+            scale = max(np.abs(given).max(), np.abs(computed).max(), 1e-300)
+            error = np.abs(given - computed) / scale
+            worst = int(error.argmax())
+            if error[worst] > tolerance:
+                symbol = "m" if name == "modal_masses" else name
+                raise ArgumentError(
+                    f"shapes: their integrals of Eq. (62) disagree with the plant's {name}: "
+                    f"{symbol}{worst + 1} is {given[worst]:.6g} in the plant and "
+                    f"{computed[worst]:.6g} from the shapes (relative difference "
+                    f"{error[worst]:.2g}, tolerance {tolerance:g})"
+                )
+        if isinstance(shapes, ShapeTable):
+            cross = shapes.cross_masses()
+            off = np.abs(cross - np.diag(np.diag(cross))).max() / np.abs(np.diag(cross)).max()
+            if off > tolerance:
+                i, j = np.unravel_index(
+                    np.abs(cross - np.diag(np.diag(cross))).argmax(), cross.shape
+                )
+                raise ArgumentError(
+                    f"shapes: modes zeta{i + 1} and zeta{j + 1} are not orthogonal in mass "
+                    f"(int phi_i phi_j dm = {cross[i, j]:.3g}, {off:.2g} of the largest m_i; "
+                    f"tolerance {tolerance:g}); Eq. (62) takes int phi_i phi_j dm = m_i delta_ij"
+                )
 
     def mass_matrix(self):
         """The mass matrix m of Eqs. (66)-(67a)."""
@@ -176,6 +219,33 @@ class DualSpinSpacecraft:
             raise ArgumentTypeError(f"unknown parameter(s): {', '.join(unknown)}")
         values.update(changes)
         return type(self)(**values)
+
+    @classmethod
+    def from_panel(
+        cls, panel, *, rotor_transverse_inertia, rotor_axial_inertia, inertia, spin_rate
+    ):
+        """The spacecraft whose panels are `panel` (a `CantileverPanel`).
+
+        The frequencies ``Lambda_i`` come from the panel's rigidities, the
+        coefficients ``m_i``, ``a_i``, ``b_i`` of Eq. (62) from its shapes
+        (`CantileverPanel.integrals`); the inertias and the spin rate are
+        given. ``J`` of Eq. (54) is taken as given, as in the paper (it is
+        not recomputed from the panel's mass).
+        """
+        if not isinstance(panel, CantileverPanel):
+            raise ArgumentTypeError(f"panel must be a CantileverPanel; got {type(panel).__name__}")
+        integrals = panel.integrals()
+        return cls(
+            rotor_transverse_inertia=rotor_transverse_inertia,
+            rotor_axial_inertia=rotor_axial_inertia,
+            inertia=inertia,
+            spin_rate=spin_rate,
+            appendage_frequencies=panel.frequencies(),
+            modal_masses=integrals.modal_masses,
+            a=integrals.a,
+            b=integrals.b,
+            shapes=panel,
+        )
 
     @classmethod
     def paper_1979(cls):

@@ -34,6 +34,7 @@ from ..laws.poles import format_poles, matched
 from ..numerics.stability import unstable_poles
 from ..plant import paper_1979
 from .blocks import Data, Figure, Heading, Table, Text, md_escape
+from .placement_section import placement_section
 from .settings import ReportSettings
 from .tables import pole_text
 
@@ -667,6 +668,7 @@ SECTIONS = (
     ("root loci", loci),
     ("comparison", comparison_tables),
     ("findings", findings_section),
+    ("actuator placement", placement_section),
     ("design cost", design_cost),
     ("the paper's notes", paper_notes),
 )

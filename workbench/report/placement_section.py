@@ -1,0 +1,203 @@
+"""The report's "Actuator placement" section (designs with ``[placement]``).
+
+The best set for every k from 1 to `MAX_COUNT` by two criteria (the
+realization residual of the paper's question, and the damped gramian), the
+panel map of the candidates, the closed-loop results through the best
+single actuator and the best set of ``[placement] count``, and the
+sentences read off them (docs/placement.md).
+"""
+
+import numpy as np
+import pandas as pd
+
+from ..analysis.placement import (
+    evaluate_placement,
+    placement_curve,
+    placement_problem,
+    search_placement,
+)
+from ..analysis.placement_figures import panel_map_figure, placement_curve_figure
+from ..plant.locations import ForceAt
+from .blocks import Figure, Heading, Table, Text, md_escape
+
+__all__ = ["placement_section"]
+
+#: The curve runs k = 1 .. MAX_COUNT (or the number of candidates).
+MAX_COUNT = 6
+
+#: The criteria of the curve: the paper's question, and controllability.
+CURVE_CRITERIA = ("realization", "gramian")
+
+
+def _location_text(location):
+    if location is None:
+        return "given as data"
+    if isinstance(location, ForceAt):
+        x, y = location.point
+        return f"force {location.direction} at ({x:g}, {y:g})"
+    return f"torque about {location.axis}"
+
+
+def _map_data(placement, locations):
+    rows = []
+    for name, location in zip(placement.single.index, locations, strict=True):
+        point = location.point if isinstance(location, ForceAt) else (np.nan, np.nan)
+        rows.append(
+            {
+                "candidate": name,
+                "where": _location_text(location),
+                "x": point[0],
+                "y": point[1],
+                f"{placement.criterion} alone": placement.single[name],
+                "chosen": name in placement.actuators,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _evaluations(design, problem, sets):
+    frames = []
+    for label, names in sets:
+        frame = evaluate_placement(design, names, problem=problem)
+        frame.index = [f"{label}: {design_name}" for design_name in frame.index]
+        frame.insert(0, "actuators", ", ".join(names))
+        frames.append(frame)
+    table = pd.concat(frames)
+    table.index.name = "set: design"
+    return table
+
+
+def _settles(row):
+    value = row["settling time [s]"]
+    return "does not settle" if not np.isfinite(value) else f"settles in {value:.3g} s"
+
+
+def _answer(problem, curves, evaluation, fewest):
+    """The single actuator's answer to the paper's question, in numbers."""
+    curve = curves["realization"]
+    residual = float(curve.loc[fewest, "realization"])
+    r = problem.designed_modes
+    bound = np.sqrt(max(1.0 - fewest / r, 0.0))
+    ideal = -0.5 * float(problem.law.rates_for(problem.modes.n)[:r].min())
+    name = curve.loc[fewest, "best set"]
+    if fewest == 1:
+        sentences = [
+            f"One actuator can realize at most one of the {r} designed modal forces of an "
+            f"equal-rate law (residual ≥ √(1 − 1/{r}) = {bound:.3g}); the best single "
+            f"candidate, `{name}`, realizes {1 - residual**2:.1%} of their ‖K‖² (residual "
+            f"{residual:.4g})."
+        ]
+    else:
+        sentences = [
+            f"No single candidate reaches every designed mode; the fewest that do are "
+            f"{fewest}, and the best of them, `{name}`, realize {1 - residual**2:.1%} of the "
+            f"ideal modal forces' ‖K‖² (residual {residual:.4g}, bound {bound:.3g})."
+        ]
+    for criterion in CURVE_CRITERIA:
+        label = f"k = {fewest}, {criterion}"
+        if f"{label}: lqr" not in evaluation.index:
+            continue
+        modal, lqr = evaluation.loc[f"{label}: modal_proportional"], evaluation.loc[f"{label}: lqr"]
+        through = f"Through `{modal['actuators']}` (best by {criterion})"
+        if np.isfinite(modal["max real part"]):
+            sentences.append(
+                f"{through} the realized modal law's slowest pole has real part "
+                f"{modal['max real part']:.3g} against {ideal:.3g} for the ideal modal forces "
+                f"(Eq. 17), and it {_settles(modal)}"
+                + (
+                    f"; LQR {_settles(lqr)} (slowest pole {lqr['max real part']:.3g}, fuel "
+                    f"{lqr['fuel']:.3g})."
+                    if np.isfinite(lqr["max real part"])
+                    else "."
+                )
+            )
+    notes = [row["note"] for _, row in evaluation.iterrows() if row["note"]]
+    if notes:
+        sentences.append("Not made: " + "; ".join(md_escape(note) for note in notes) + ".")
+    return " ".join(sentences)
+
+
+def placement_section(context):
+    design = context.design
+    spec = design.placement
+    if spec is None:
+        return []
+    problem = placement_problem(design, modes=context.modes)
+    counts = range(1, min(MAX_COUNT, problem.candidates.p) + 1)
+    curves = {
+        criterion: placement_curve(design, counts, criterion, problem=problem)
+        for criterion in CURVE_CRITERIA
+    }
+    table = pd.concat(
+        [
+            curves[criterion][[criterion, "best set"]].rename(
+                columns={"best set": f"best set ({criterion})"}
+            )
+            for criterion in CURVE_CRITERIA
+        ],
+        axis=1,
+    )
+    table["search"] = curves[CURVE_CRITERIA[0]]["search"]
+    count = min(spec.count, problem.candidates.p)
+    chosen = search_placement(
+        problem, count, spec.criterion, exhaustive_limit=spec.exhaustive_limit
+    )
+    blocks = [
+        Heading("Actuator placement"),
+        Text(
+            f"{problem.candidates.p} candidate actuators; the criteria look at the lowest "
+            f"{problem.designed_modes} modes, with the design's modal damping law as the "
+            "ideal modal forces (docs/placement.md: realization = the share of those forces "
+            "lost by least squares, gramian = the smallest eigenvalue of the controllability "
+            "gramian of the damped modes; sets that leave a designed mode untouched do not "
+            "compete)."
+        ),
+        Table(
+            "placement_curve",
+            table,
+            "The best set of k candidates for each k, by each criterion "
+            "(exhaustive search up to "
+            f"{spec.exhaustive_limit} combinations, greedy + swap beyond).",
+        ),
+        Figure(
+            "placement_curve",
+            placement_curve_figure(curves, ideal={"realization": 0.0}),
+            table.reset_index(),
+            "The best score against the number of actuators (filled: exhaustive; open: "
+            "greedy + swap).",
+        ),
+    ]
+    shapes = getattr(design.plant, "shapes", None)
+    if shapes is not None:
+        blocks.append(
+            Figure(
+                "panel_map",
+                panel_map_figure(chosen, spec.locations, shapes.outline()),
+                _map_data(chosen, spec.locations),
+                f"The candidates on the panel coloured by their {chosen.criterion} alone, "
+                f"and the best set of {count} ringed: {md_escape(', '.join(chosen.actuators))}.",
+            )
+        )
+    valid = curves["realization"]["realization"].dropna()
+    if design.simulation is not None and len(valid):
+        fewest = int(valid.index[0])
+        sets = {}
+        for criterion in CURVE_CRITERIA:
+            names = curves[criterion].loc[fewest, "best set"].split(", ")
+            sets.setdefault(tuple(names), f"k = {fewest}, {criterion}")
+        if count > fewest:
+            sets.setdefault(tuple(chosen.actuators), f"k = {count}, {chosen.criterion}")
+        evaluation = _evaluations(
+            design, problem, [(label, list(names)) for names, label in sets.items()]
+        )
+        blocks.append(
+            Table(
+                "placement_evaluation",
+                evaluation.drop(columns="note"),
+                "Closed loops through the best sets: the realized modal damping law and LQR, "
+                "from the design's initial state over its horizon (set: k and the criterion "
+                "that chose it).",
+            )
+        )
+        blocks.append(Text(_answer(problem, curves, evaluation, fewest)))
+    return blocks
