@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DESIGNS = [
     "dual_spin_1979",
     "dual_spin_actuators",
+    "dual_spin_panels",
     "rotor",
     "spinning_chain",
     "shear_building",
@@ -57,6 +58,7 @@ def _commands(design, data, out):
     if relay is not None:
         yield "simulate relay --observer", ["simulate", design, "--law", relay, "--observer"]
     yield "compare", ["compare", design]
+    yield "place", ["place", design]
     yield "report", ["report", design, "--out", out / "report"]
 
 

@@ -395,3 +395,33 @@ def test_report_folder_has_the_umask_mode(tmp_path, monkeypatch):
     umask = os.umask(0)
     os.umask(umask)
     assert (tmp_path / "r").stat().st_mode & 0o777 == 0o777 & ~umask
+
+
+@pytest.mark.parametrize(
+    ("argv", "stage"),
+    [
+        (["compare", str(ROTOR_DESIGN)], "workbench compare: comparison: runs (7 designs): "),
+        (
+            ["place", str(ROOT / "designs" / "dual_spin_panels.toml"), "--count", "4"],
+            "workbench place: placement: swaps (33 starts): ",
+        ),
+    ],
+)
+def test_compare_and_place_show_progress_only_at_a_terminal(argv, stage):
+    """At a terminal the stages end in lines with their durations; piped, or
+    with --quiet, stderr stays empty and stdout is the same table."""
+    command = [sys.executable, "-m", "workbench", *argv]
+    process, lines = start_in_terminal(command)
+    seen = list(lines)
+    out = process.communicate(timeout=300)[0]
+    assert process.returncode == 0
+    assert any(line.startswith(stage) and re.search(r": \d+\.\d s$", line) for line in seen), seen
+    for extra in ([], ["--quiet"]):
+        piped = subprocess.run(
+            command + extra, capture_output=True, text=True, timeout=300, check=False
+        )
+        assert piped.returncode == 0 and piped.stderr == ""
+        assert piped.stdout.splitlines()[0] == out.splitlines()[0]
+    quiet, quiet_lines = start_in_terminal(command + ["--quiet"])
+    assert [line for line in quiet_lines if line] == []
+    quiet.communicate(timeout=300)
