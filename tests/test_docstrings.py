@@ -12,6 +12,7 @@ MODULES = [
     "workbench.plant.calibration",
     "workbench.plant.structures",
     "workbench.plant.actuators",
+    "workbench.plant.panel",
     "workbench.laws.coupled",
     "workbench.designs",
     "workbench.laws.modal",

@@ -332,7 +332,7 @@ def test_design_file_with_shapes_as_data(tmp_path):
     )
     assert design.placement.candidates.names == ("Tx", "Ty", "F_node")
     bad, _ = _shape_design(tmp_path, scale_a=1.001)
-    with pytest.raises(DesignFileError, match=r"plant.shapes: shapes: their integrals .* a1"):
+    with pytest.raises(DesignFileError, match=r"plant.shapes: their integrals .* a1"):
         wb.load_design(bad)
 
 
@@ -550,4 +550,73 @@ def test_too_many_candidates_are_refused_before_any_work(tmp_path):
     path = tmp_path / "big.toml"
     path.write_text(PANEL_DESIGN.read_text().replace("grid = [6, 3]", "grid = [200, 200]"))
     with pytest.raises(DesignFileError, match=r"placement.grid: 200 x 200 points x 3 directions"):
+        wb.load_design(path)
+
+
+@pytest.mark.parametrize(
+    "placement, message",
+    [
+        ("grid = [6, 3]\ndirections = []", "placement.directions: expected at least one of"),
+        ('grid = [6, 3]\ndirections = ["y", "y"]', "placement.directions: repeated: 'y'"),
+        ('torques = ["x", "x"]', "placement.torques: repeated: 'x'"),
+        ('torques = ["z"]', "placement.torques: expected some of 'x', 'y'; got 'z'"),
+        ('torques = ["x"]\nforce_unit = " "', "placement.force_unit: expected a unit"),
+        ('grid = [6, 3]\ndirections = ["x"]', "placement.directions: expected some of"),
+    ],
+)
+def test_bad_placement_tables(tmp_path, placement, message):
+    text = PANEL_DESIGN.read_text()
+    path = tmp_path / "bad.toml"
+    path.write_text(text[: text.index("[placement]")] + "[placement]\n" + placement + "\n")
+    with pytest.raises(DesignFileError, match=message) as caught:
+        wb.load_design(path)
+    assert "\n" not in str(caught.value)
+
+
+def test_gramian_of_an_undamped_designed_mode_is_refused(tmp_path, capsys):
+    path = tmp_path / "undamped.toml"
+    path.write_text(
+        PANEL_DESIGN.read_text().replace(
+            "rates = 0.4 ", "rates = [0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.0] "
+        )
+    )
+    status = main(["place", str(path), "--criterion", "gramian"])
+    _, err = capsys.readouterr()
+    assert status == 2 and err.count("\n") == 1
+    assert "mode 8 has rate 2 zeta w = 0, so its gramian is unbounded" in err
+    status = main(["place", str(path), "--criterion", "realization"])  # the others still work
+    assert status == 0
+
+
+def test_scores_check_their_sets(panel_problem):
+    with pytest.raises(ArgumentError, match="must not repeat a candidate"):
+        panel_problem.scores(np.array([[1, 1]]))
+    with pytest.raises(ArgumentError, match=r"candidate indices in 0..55"):
+        panel_problem.scores(np.array([[0, 56]]))
+    with pytest.raises(ArgumentError, match="integer array"):
+        panel_problem.scores(np.array([[0.0, 1.0]]))
+
+
+def test_unreachable_error_names_the_widest_candidate(panel_problem):
+    """y and z forces only: no single one reaches all 8 modes; the message says
+    how many the best one reaches."""
+    keep = [i for i, name in enumerate(panel_problem.names) if not name.startswith("Fyz")]
+    candidates = wb.Actuators(
+        [panel_problem.names[i] for i in keep], panel_problem.candidates.influence[:, keep]
+    )
+    problem = placement_problem(wb.load_design(PANEL_DESIGN), candidates)
+    with pytest.raises(ArgumentError, match=r"one candidate reaches at most 6 of the 8, Fz_"):
+        search_placement(problem, 1)
+
+
+def test_shape_table_errors_name_their_key(tmp_path):
+    path, _ = _shape_design(tmp_path)
+    text = path.read_text()
+    path.write_text(text.replace("\nmasses = [", "\nmasses = [1.0, ", 1))
+    with pytest.raises(DesignFileError, match=r"plant.shapes.masses: masses has 91 entries"):
+        wb.load_design(path)
+    path.write_text(text.replace("point = [", "point = [12.3456, 0.1] #", 1))
+    with pytest.raises(
+        DesignFileError, match=r"actuators.F.point: the point \(12.3456, 0.1\) is not"
+    ):
         wb.load_design(path)

@@ -283,8 +283,10 @@ def read_dual_spin(reader, plant):
     try:
         craft = DualSpinSpacecraft(**values)
     except WorkbenchError as error:
-        key = "plant.shapes" if str(error).startswith("shapes") else "plant"
-        raise reader.error(key, str(error)) from None
+        message = str(error)
+        if message.startswith("shapes: "):
+            raise reader.error("plant.shapes", message.removeprefix("shapes: ")) from None
+        raise reader.error("plant", message) from None
     return _checked_craft(reader, craft)
 
 
@@ -348,7 +350,13 @@ def _read_shape_table(reader, table):
     try:
         return ShapeTable(points, masses, shapes["u_y"], shapes["u_z"], radius, tolerance)
     except WorkbenchError as error:
-        raise reader.error("plant.shapes", str(error)) from None
+        message = str(error)
+        field = next(
+            (name for name in ("points", "masses", "u_y", "u_z") if message.startswith(name)),
+            None,
+        )
+        key = "plant.shapes" if field is None else f"plant.shapes.{field}"
+        raise reader.error(key, message) from None
 
 
 def _dual_spin_context(message, craft):
@@ -658,6 +666,22 @@ def _direction(reader, value, key):
     return _choice(reader, value, key, ("y", "z", "yz"))
 
 
+def _distinct_choices(reader, value, key, choices):
+    """A nonempty list of distinct strings, each one of `choices`."""
+    given = reader.strings(value, key)
+    if not given:
+        raise reader.error(key, f"expected at least one of {', '.join(map(repr, choices))}")
+    for item in given:
+        if item not in choices:
+            raise reader.error(
+                key, f"expected some of {', '.join(map(repr, choices))}; got {item!r}"
+            )
+    repeated = sorted({item for item in given if given.count(item) > 1})
+    if repeated:
+        raise reader.error(key, f"repeated: {', '.join(map(repr, repeated))}")
+    return given
+
+
 def _choice(reader, value, key, choices):
     text = reader.string(value, key)
     if text not in choices:
@@ -838,7 +862,10 @@ def read_placement(reader, table, system, plant):
     located_units = dict(LOCATED_UNITS)
     for kind in ("torque", "force"):
         if f"{kind}_unit" in table:
-            located_units[kind] = reader.string(table[f"{kind}_unit"], f"placement.{kind}_unit")
+            unit = reader.string(table[f"{kind}_unit"], f"placement.{kind}_unit")
+            if not unit.strip():
+                raise reader.error(f"placement.{kind}_unit", 'expected a unit ("N", "N·m"); got ""')
+            located_units[kind] = unit
     shapes = getattr(plant, "shapes", None)
     if "grid" in table:
         if shapes is None:
@@ -855,15 +882,10 @@ def read_placement(reader, table, system, plant):
         along = reader.integer(grid[0], "placement.grid[0]", 1, 200)
         across = reader.integer(grid[1], "placement.grid[1]", 1, 200)
         directions = (
-            reader.strings(table["directions"], "placement.directions")
+            _distinct_choices(reader, table["directions"], "placement.directions", ("y", "z", "yz"))
             if "directions" in table
             else ("y", "z")
         )
-        for direction in directions:
-            if direction not in ("y", "z", "yz"):
-                raise reader.error(
-                    "placement.directions", f'expected some of "y", "z", "yz"; got {direction!r}'
-                )
         if along * across * len(directions) > MAX_CANDIDATES:
             raise reader.error(
                 "placement.grid",
@@ -880,9 +902,7 @@ def read_placement(reader, table, system, plant):
     if "torques" in table:
         if not isinstance(plant, DualSpinSpacecraft):
             raise reader.error("placement.torques", "platform torques need a dual_spin plant")
-        for axis in reader.strings(table["torques"], "placement.torques"):
-            if axis not in ("x", "y"):
-                raise reader.error("placement.torques", f'expected "x" and/or "y"; got {axis!r}')
+        for axis in _distinct_choices(reader, table["torques"], "placement.torques", ("x", "y")):
             locations[f"T{axis}"] = TorqueOn(axis)
     for name, location in locations.items():
         try:

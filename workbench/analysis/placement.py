@@ -179,6 +179,14 @@ class PlacementProblem:
         per pair of modes, for all candidates at once.
         """
         rows, modes = 2 * self.designed_modes, self.designed_modes
+        rates = self.law.rates_for(self.modes.n)[:modes]
+        if (rates <= 0).any():
+            undamped = int(np.flatnonzero(rates <= 0)[0]) + 1
+            raise ArgumentError(
+                f"the gramian criterion needs every designed mode damped by the modal law: "
+                f"mode {undamped} has rate 2 zeta w = 0, so its gramian is unbounded (give it a "
+                "positive rate, or design on fewer modes: designed_modes)"
+            )
         closed = (self.modes.A + self.law.gain(self.modes.n))[:rows, :rows]
         need = 8.0 * 1.5 * self.candidates.p * rows * rows  # the gramians, a chunk's temporaries
         if need > MAX_MEMORY:
@@ -230,9 +238,18 @@ class PlacementProblem:
     def scores(self, sets, criterion="realization"):
         """Scores of many sets of the same size: `sets` (N, k) of candidate indices."""
         _check_criterion(criterion)
-        sets = np.asarray(sets, dtype=int)
-        if sets.ndim != 2 or sets.shape[1] < 1:
-            raise ArgumentError(f"sets must have shape (N, k), k >= 1; got {sets.shape}")
+        sets = np.asarray(sets)
+        if sets.ndim != 2 or sets.shape[1] < 1 or sets.dtype.kind not in "iu":
+            raise ArgumentError(
+                f"sets must be an integer array of shape (N, k), k >= 1; got {sets.dtype} "
+                f"of shape {sets.shape}"
+            )
+        c = self.candidates.p
+        if sets.size and (sets.min() < 0 or sets.max() >= c):
+            raise ArgumentError(f"sets must hold candidate indices in 0..{c - 1}")
+        ordered = np.sort(sets, axis=1)
+        if (ordered[:, 1:] == ordered[:, :-1]).any():
+            raise ArgumentError("sets must not repeat a candidate within a set")
         k, rows = sets.shape[1], 2 * self.designed_modes
         per_set = {
             "realization": k * k + k * rows,
@@ -302,6 +319,12 @@ class PlacementProblem:
         pairs = self._parts["pairs"]
         floor = REACH_RTOL**2 * max(float(pairs.max()), 1e-300)
         return pairs[:, np.asarray(sets, dtype=int)].sum(axis=2).min(axis=0) > floor
+
+    def modes_reached(self):
+        """How many designed modes each candidate alone reaches (c,)."""
+        pairs = self._parts["pairs"]
+        floor = REACH_RTOL**2 * max(float(pairs.max()), 1e-300)
+        return (pairs > floor).sum(axis=0)
 
     def single_scores(self, criterion="realization"):
         """Each candidate's score alone, as a `pandas.Series` by name."""
@@ -610,11 +633,13 @@ def search_placement(
     seconds = time.perf_counter() - start
     progress.close()
     if not any(math.isfinite(loss) for _, loss in best.top()):
-        weakest = problem.single_scores("reach").idxmax()
+        reached = problem.modes_reached()
+        widest = int(np.argmax(reached))
         raise ArgumentError(
             f"no set of {count} of the {c} candidates reaches every designed mode "
-            f"(the {method} search scored {tried} sets; the candidate reaching the most "
-            f"is {weakest}); try more actuators, other candidates or fewer designed modes"
+            f"(the {method} search scored {tried} sets; one candidate reaches at most "
+            f"{reached[widest]} of the {problem.designed_modes}, {problem.names[widest]}); "
+            "try more actuators, other candidates or fewer designed modes"
         )
     sign = 1.0 if CRITERIA[criterion][0] == "min" else -1.0
     ranked = tuple(

@@ -148,7 +148,7 @@ class CantileverPanel:
     Examples
     --------
     >>> panel = CantileverPanel(60.0, 20.0, 1.0, 20.0, 7.0e4, 1.9e5, 4.3e4)
-    >>> panel.integrals().a[2], panel.integrals().b[0]  # torsion, bending
+    >>> float(panel.integrals().a[2]), float(panel.integrals().b[0])  # torsion, bending
     (0.0, 0.0)
     """
 
@@ -279,7 +279,9 @@ class CantileverPanel:
         )
 
     def grid(self, along, across):
-        """``along x across`` candidate points, cell centres of the panel (p, 2)."""
+        """``along x across`` candidate points (p, 2): x at ``L i / along``
+        (i = 1..along, the last row at the tip; the root, where every shape
+        vanishes, left out), y at the centres of `across` strips of the width."""
         for name, count in (("along", along), ("across", across)):
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
                 raise ArgumentError(f"{name} must be a positive integer; got {count!r}")
@@ -299,7 +301,7 @@ def check_points(points, length=None, width=None, name="points"):
         if outside.any():
             x, y = points[np.flatnonzero(outside)[0]]
             raise ArgumentError(
-                f"{name}: the point ({x:g}, {y:g}) is off the panel "
+                f"the point ({x:g}, {y:g}) is off the panel "
                 f"(0 <= x <= {length:g}, |y| <= {width / 2.0:g})"
             )
     return points
@@ -397,7 +399,7 @@ class ShapeTable:
             nearest = int(distance.argmin())
             if distance[nearest] > 1e-9 * scale:
                 raise ArgumentError(
-                    f"points: ({x:g}, {y:g}) is not a node of the shape table (the nearest is "
+                    f"the point ({x:g}, {y:g}) is not a node of the shape table (the nearest is "
                     f"({self.points[nearest, 0]:g}, {self.points[nearest, 1]:g})); with shapes "
                     "as data, actuators sit at nodes"
                 )
