@@ -19,6 +19,7 @@ MODULES = [
     "workbench.laws.observer",
     "workbench.loops",
     "workbench.simulation.simulate",
+    "workbench.studies.store",
 ]
 
 
