@@ -219,6 +219,10 @@ class Design:
                 table
                 for table, present in (
                     ("[comparison]", self.comparison is not None),
+                    (
+                        f"[placement] ({self.placement.candidates.p} candidates)",
+                        self.placement is not None,
+                    ),
                     ("[report]", has_report),
                 )
                 if present
