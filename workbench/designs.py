@@ -202,6 +202,11 @@ class Design:
             )
         )
         observer = self.observer
+        placement = (
+            None
+            if self.placement is None
+            else f"[placement] ({self.placement.candidates.p} candidates)"
+        )
         return {
             "model": model,
             "n": self.system().n,
@@ -219,10 +224,7 @@ class Design:
                 table
                 for table, present in (
                     ("[comparison]", self.comparison is not None),
-                    (
-                        f"[placement] ({self.placement.candidates.p} candidates)",
-                        self.placement is not None,
-                    ),
+                    (placement, self.placement is not None),
                     ("[report]", has_report),
                 )
                 if present
