@@ -620,3 +620,12 @@ def test_shape_table_errors_name_their_key(tmp_path):
         DesignFileError, match=r"actuators.F.point: the point \(12.3456, 0.1\) is not"
     ):
         wb.load_design(path)
+
+
+def test_curve_refuses_a_bad_argument_rather_than_reporting_no_set(panel_problem):
+    """Only "no set reaches every mode" becomes a NaN row; other errors surface."""
+    design = wb.load_design(PANEL_DESIGN)
+    with pytest.raises(ArgumentError, match="criterion must be one of"):
+        placement_curve(design, range(1, 3), "fuel", problem=panel_problem)
+    with pytest.raises(ArgumentError, match="exhaustive_limit must be a positive integer"):
+        placement_curve(design, range(1, 3), "gramian", problem=panel_problem, exhaustive_limit=0)

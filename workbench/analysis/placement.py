@@ -66,10 +66,12 @@ from ..errors import (
     ArgumentTypeError,
     DesignFileError,
     ResourceLimitError,
+    UncontrollableError,
     WorkbenchError,
 )
 from ..laws import ModalDamping, design_lqr, realize
 from ..plant import Actuators, ModalBasis
+from ..schema import PlacementSpec
 from .comparison import _first_law, _row, settings
 
 __all__ = [
@@ -161,12 +163,14 @@ class PlacementProblem:
     def _parts(self):
         rows = 2 * self.designed_modes
         designed, rest = self.influence[:rows], self.influence[rows:]
+        pairs = (designed**2).reshape(self.designed_modes, 2, -1).sum(axis=1)  # r x c
         return {
             "gram_designed": designed.T @ designed,
             "gram_rest": rest.T @ rest,
             "cross": designed.T @ self.gain,  # c x 2r
             "gain_norm2": float(np.sum(self.gain**2)),
-            "pairs": (designed**2).reshape(self.designed_modes, 2, -1).sum(axis=1),  # r x c
+            "pairs": pairs,
+            "reach_floor": REACH_RTOL**2 * max(float(pairs.max()), 1e-300),
         }
 
     @cached_property
@@ -273,21 +277,23 @@ class PlacementProblem:
         inverse = np.where(kept, 1.0 / np.where(kept, values, 1.0), 0.0)
         return vectors, inverse
 
-    def _solved(self, sets):
-        """``X = G^+ H`` (N, k, 2r) and ``Y = V^T H`` with its inverse eigenvalues."""
+    def _rotated(self, sets):
+        """``V``, the inverse kept eigenvalues of G, and ``V^T H`` (N, k, 2r)."""
         vectors, inverse = self._eigen(sets)
-        rotated = np.einsum("nlk,nlr->nkr", vectors, self._parts["cross"][sets])  # V^T H
-        solved = np.einsum("nkl,nl,nlr->nkr", vectors, inverse, rotated)  # V L^+ V^T H
-        return solved, rotated, inverse
+        return vectors, inverse, np.einsum("nlk,nlr->nkr", vectors, self._parts["cross"][sets])
+
+    @staticmethod
+    def _solve(vectors, inverse, rotated):
+        """``X = G^+ H = V L^+ V^T H`` (N, k, 2r)."""
+        return np.einsum("nkl,nl,nlr->nkr", vectors, inverse, rotated)
 
     def _realization(self, sets):
         parts = self._parts
-        vectors, inverse = self._eigen(sets)
-        rotated = np.einsum("nlk,nlr->nkr", vectors, parts["cross"][sets])  # V^T H
+        vectors, inverse, rotated = self._rotated(sets)
         kept = np.einsum("nkr,nk->n", rotated**2, inverse)  # tr(H^T G^+ H)
         lost = np.maximum(parts["gain_norm2"] - kept, 0.0)
         if self.designed_modes < self.modes.n:  # what lands on the other modes
-            solved = np.einsum("nkl,nl,nlr->nkr", vectors, inverse, rotated)
+            solved = self._solve(vectors, inverse, rotated)
             rest = parts["gram_rest"][sets[:, :, None], sets[:, None, :]]
             lost = lost + np.einsum("nkr,nkl,nlr->n", solved, rest, solved)
         return np.sqrt(lost / parts["gain_norm2"])
@@ -305,7 +311,7 @@ class PlacementProblem:
         return np.maximum(smallest, 0.0)  # a gramian is positive semidefinite: no rounding below 0
 
     def _max_real_part(self, sets):
-        solved, _, _ = self._solved(sets)
+        solved = self._solve(*self._rotated(sets))
         rows = 2 * self.designed_modes
         realized = self.influence[:, sets].transpose(1, 0, 2) @ solved  # N x 2n x 2r
         closed = np.broadcast_to(self.modes.A, (len(sets), *self.modes.A.shape)).copy()
@@ -316,15 +322,13 @@ class PlacementProblem:
         """Whether each set moves every designed mode (N,): some actuator has a
         nonzero modal force on it (for distinct frequencies, PBH controllability
         of the designed modes)."""
-        pairs = self._parts["pairs"]
-        floor = REACH_RTOL**2 * max(float(pairs.max()), 1e-300)
-        return pairs[:, np.asarray(sets, dtype=int)].sum(axis=2).min(axis=0) > floor
+        parts = self._parts
+        reach = parts["pairs"][:, np.asarray(sets, dtype=int)].sum(axis=2).min(axis=0)
+        return reach > parts["reach_floor"]
 
     def modes_reached(self):
         """How many designed modes each candidate alone reaches (c,)."""
-        pairs = self._parts["pairs"]
-        floor = REACH_RTOL**2 * max(float(pairs.max()), 1e-300)
-        return (pairs > floor).sum(axis=0)
+        return (self._parts["pairs"] > self._parts["reach_floor"]).sum(axis=0)
 
     def single_scores(self, criterion="realization"):
         """Each candidate's score alone, as a `pandas.Series` by name."""
@@ -516,9 +520,10 @@ def _exhaustive(problem, count, criterion, best, progress, reach_all):
     return tried
 
 
-def _swap(problem, chosen, criterion, best, reach_all, progress):
+def _swap(problem, chosen, criterion, best, reach_all):
     """Swap refinement from `chosen`: the best improving swap of a member for
-    a non-member, until none improves. Returns ``(loss, chosen, tried)``."""
+    a non-member, until none improves (every set scored goes to `best`).
+    Returns the number of sets scored."""
     c, count, tried = problem.candidates.p, len(chosen), 0
     current = float(_losses(problem, np.array([chosen]), criterion, reach_all)[0])
     for _ in range(10 * count + 10):
@@ -542,8 +547,7 @@ def _swap(problem, chosen, criterion, best, reach_all, progress):
         if not improves:
             break
         current, chosen = float(losses[index]), [int(i) for i in sets[index]]
-        progress.advance()
-    return current, chosen, tried
+    return tried
 
 
 def _greedy_swap(problem, count, criterion, best, progress, reach_all, restarts=RESTARTS):
@@ -568,7 +572,7 @@ def _greedy_swap(problem, count, criterion, best, progress, reach_all, restarts=
         [int(i) for i in generator.choice(c, count, replace=False)] for _ in range(restarts)
     ]
     for start in starts:
-        tried += _swap(problem, start, criterion, best, reach_all, QUIET)[2] + 1
+        tried += _swap(problem, start, criterion, best, reach_all) + 1
         progress.advance()
     return tried
 
@@ -607,7 +611,7 @@ def search_placement(
 
     Raises
     ------
-    ArgumentError
+    UncontrollableError
         If `reach_all` and no set of `count` candidates reaches every
         designed mode.
     """
@@ -635,7 +639,7 @@ def search_placement(
     if not any(math.isfinite(loss) for _, loss in best.top()):
         reached = problem.modes_reached()
         widest = int(np.argmax(reached))
-        raise ArgumentError(
+        raise UncontrollableError(
             f"no set of {count} of the {c} candidates reaches every designed mode "
             f"(the {method} search scored {tried} sets; one candidate reaches at most "
             f"{reached[widest]} of the {problem.designed_modes}, {problem.names[widest]}); "
@@ -657,6 +661,15 @@ def search_placement(
         combinations=total,
         single=problem.single_scores(criterion),
     )
+
+
+def _setting(design, name, given):
+    """`given`, else the design's ``[placement]`` value, else `PlacementSpec`'s default."""
+    if given is not None:
+        return given
+    if design.placement is not None:
+        return getattr(design.placement, name)
+    return PlacementSpec.__dataclass_fields__[name].default
 
 
 def place_actuators(
@@ -698,23 +711,13 @@ def place_actuators(
     >>> wb.place_actuators(design, 2, "gramian").actuators  # doctest: +SKIP
     ('Fz_16', 'Fyz_16')
     """
-    spec = design.placement
     problem = placement_problem(design, candidates, designed_modes)
-    count = (spec.count if spec is not None else 1) if count is None else count
-    criterion = (
-        (spec.criterion if spec is not None else "realization") if criterion is None else criterion
-    )
-    limit = (
-        (spec.exhaustive_limit if spec is not None else 20000)
-        if exhaustive_limit is None
-        else exhaustive_limit
-    )
     return search_placement(
         problem,
-        count,
-        criterion,
+        _setting(design, "count", count),
+        _setting(design, "criterion", criterion),
         method=method,
-        exhaustive_limit=limit,
+        exhaustive_limit=_setting(design, "exhaustive_limit", exhaustive_limit),
         keep=keep,
         reach_all=reach_all,
         progress=progress,
@@ -722,7 +725,13 @@ def place_actuators(
 
 
 def placement_curve(
-    design, counts=range(1, 7), criterion=None, *, problem=None, reach_all=True, **options
+    design,
+    counts=range(1, 7),
+    criterion=None,
+    *,
+    problem=None,
+    exhaustive_limit=None,
+    reach_all=True,
 ):
     """The best score against the number of actuators k (the paper's question).
 
@@ -732,13 +741,9 @@ def placement_curve(
         One row per k: the best set, its score, the method, sets tried, seconds
         (NaN and "none reaches every mode" for a k too small to reach them).
     """
-    criterion = (
-        (design.placement.criterion if design.placement is not None else "realization")
-        if criterion is None
-        else criterion
-    )
+    criterion = _check_criterion(_setting(design, "criterion", criterion))
+    limit = _setting(design, "exhaustive_limit", exhaustive_limit)
     problem = placement_problem(design) if problem is None else problem
-    limit = design.placement.exhaustive_limit if design.placement is not None else 20000
     rows = []
     for count in counts:
         if count > problem.candidates.p:
@@ -748,10 +753,10 @@ def placement_curve(
                 problem,
                 count,
                 criterion,
-                exhaustive_limit=options.get("exhaustive_limit", limit),
+                exhaustive_limit=limit,
                 reach_all=reach_all,
             )
-        except ArgumentError:  # no set of this size reaches every designed mode
+        except UncontrollableError:  # no set of this size reaches every designed mode
             rows.append(
                 {"actuators (k)": count, criterion: np.nan, "best set": "none reaches every mode"}
             )
