@@ -629,3 +629,12 @@ def test_curve_refuses_a_bad_argument_rather_than_reporting_no_set(panel_problem
         placement_curve(design, range(1, 3), "fuel", problem=panel_problem)
     with pytest.raises(ArgumentError, match="exhaustive_limit must be a positive integer"):
         placement_curve(design, range(1, 3), "gramian", problem=panel_problem, exhaustive_limit=0)
+
+
+def test_the_criteria_lists_agree():
+    """The design-file schema, the analysis and the command line (which
+    imports only the standard library) name the same criteria."""
+    from workbench import cli, schema
+    from workbench.analysis import placement
+
+    assert schema.PLACEMENT_CRITERIA == tuple(placement.CRITERIA) == cli.CRITERIA

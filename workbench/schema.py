@@ -581,20 +581,13 @@ def read_actuators(reader, table, system, plant=None):
         raise reader.error("actuators", "expected a table of actuator tables by name")
     columns, limits, units = {}, {}, {}
     for name, spec in table.items():
-        key = f"actuators.{name}"
-        if isinstance(spec, dict) and "kind" in spec:
-            columns[name], units[name], _ = _located_actuator(reader, spec, key, system, plant)
-        else:
-            reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
-            columns[name] = _influence_table(reader, spec["influence"], f"{key}.influence", system)
-        if "limit" in spec:
-            limits[name] = reader.number(spec["limit"], f"{key}.limit", positive=True)
-        if "unit" in spec:
-            unit = reader.string(spec["unit"], f"{key}.unit")
-            if not unit.strip():
-                raise reader.error(f"{key}.unit", 'expected a unit ("N", "N·m"); got ""')
+        columns[name], unit, limit, _ = _actuator_entry(
+            reader, spec, f"actuators.{name}", system, plant, LOCATED_UNITS
+        )
+        if unit is not None:
             units[name] = unit
-    units = {name: unit for name, unit in units.items() if unit is not None}
+        if limit is not None:
+            limits[name] = limit
     clash = sorted(set(columns) & set(system.state_names))
     if clash:
         raise reader.error(
@@ -604,6 +597,26 @@ def read_actuators(reader, table, system, plant=None):
         return Actuators.from_columns(system, columns, limits, units)
     except ValueError as error:
         raise reader.error("actuators", str(error)) from None
+
+
+def _actuator_entry(reader, spec, key, system, plant, located_units):
+    """One actuator table (``[actuators.<name>]``, ``[placement.candidates.<name>]``):
+    ``(column, unit, limit, location)``, the column by coordinate name; unit,
+    limit and location None where not given (a raw ``influence`` has no
+    location, and no unit unless it says one)."""
+    if isinstance(spec, dict) and "kind" in spec:
+        column, location = _located_actuator(reader, spec, key, system, plant)
+        unit = located_units[location.kind]
+    else:
+        reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
+        column = _influence_table(reader, spec["influence"], f"{key}.influence", system)
+        unit = location = None
+    limit = reader.number(spec["limit"], f"{key}.limit", positive=True) if "limit" in spec else None
+    if "unit" in spec:
+        unit = reader.string(spec["unit"], f"{key}.unit")
+        if not unit.strip():
+            raise reader.error(f"{key}.unit", 'expected a unit ("N", "N·m"); got ""')
+    return column, unit, limit, location
 
 
 def _influence_table(reader, table, key, system):
@@ -622,7 +635,7 @@ LOCATED_UNITS = {"torque": "N·m", "force": "N"}
 
 
 def _located_actuator(reader, spec, key, system, plant):
-    """An actuator given by ``kind`` (Sec. V, Eqs. 50): its column, default unit and location."""
+    """An actuator given by ``kind`` (Sec. V, Eqs. 50): its column and location."""
     kind = reader.string(spec["kind"], f"{key}.kind")
     if kind == "torque":
         reader.table(spec, key, required=("kind", "axis"), optional=("limit", "unit"))
@@ -653,7 +666,7 @@ def _located_actuator(reader, spec, key, system, plant):
         column = influence_column(actuator, plant)
     except WorkbenchError as error:
         raise reader.error(f"{key}.point", str(error)) from None
-    return dict(zip(system.coordinates, column, strict=True)), LOCATED_UNITS[kind], actuator
+    return dict(zip(system.coordinates, column, strict=True)), actuator
 
 
 def _direction(reader, value, key):
@@ -922,23 +935,13 @@ def read_placement(reader, table, system, plant):
             key = f"placement.candidates.{name}"
             if name in columns:
                 raise reader.error(key, f"the name {name} is taken by a grid or torque candidate")
-            if isinstance(spec, dict) and "kind" in spec:
-                columns[name], _, locations[name] = _located_actuator(
-                    reader, spec, key, system, plant
-                )
-                units[name] = located_units[locations[name].kind]
-                if "unit" in spec:
-                    units[name] = reader.string(spec["unit"], f"{key}.unit")
-            else:
-                reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
-                columns[name] = _influence_table(
-                    reader, spec["influence"], f"{key}.influence", system
-                )
-                if "unit" in spec:
-                    units[name] = reader.string(spec["unit"], f"{key}.unit")
-                locations[name] = None
-            if "limit" in spec:
-                limits[name] = reader.number(spec["limit"], f"{key}.limit", positive=True)
+            columns[name], unit, limit, locations[name] = _actuator_entry(
+                reader, spec, key, system, plant, located_units
+            )
+            if unit is not None:
+                units[name] = unit
+            if limit is not None:
+                limits[name] = limit
     if not columns:
         raise reader.error(
             "placement",
@@ -961,30 +964,21 @@ def read_placement(reader, table, system, plant):
     except WorkbenchError as error:
         raise reader.error("placement", str(error)) from None
     located = [locations.get(name) for name in candidates.names]
-    count_limit = min(candidates.p, 64)
-    count = (
-        reader.integer(table["count"], "placement.count", 1, count_limit) if "count" in table else 1
-    )
-    criterion = (
-        _choice(reader, table["criterion"], "placement.criterion", PLACEMENT_CRITERIA)
-        if "criterion" in table
-        else "realization"
-    )
-    designed = (
-        reader.integer(table["designed_modes"], "placement.designed_modes", 1, system.n)
-        if "designed_modes" in table
-        else None
-    )
-    limit = (
-        reader.integer(table["exhaustive_limit"], "placement.exhaustive_limit", 1, 10**7)
-        if "exhaustive_limit" in table
-        else 20000
-    )
-    return PlacementSpec(
-        candidates=candidates,
-        locations=tuple(located),
-        count=count,
-        criterion=criterion,
-        designed_modes=designed,
-        exhaustive_limit=limit,
-    )
+    settings = {}  # the keys given; PlacementSpec's defaults for the others
+    if "count" in table:
+        settings["count"] = reader.integer(
+            table["count"], "placement.count", 1, min(candidates.p, 64)
+        )
+    if "criterion" in table:
+        settings["criterion"] = _choice(
+            reader, table["criterion"], "placement.criterion", PLACEMENT_CRITERIA
+        )
+    if "designed_modes" in table:
+        settings["designed_modes"] = reader.integer(
+            table["designed_modes"], "placement.designed_modes", 1, system.n
+        )
+    if "exhaustive_limit" in table:
+        settings["exhaustive_limit"] = reader.integer(
+            table["exhaustive_limit"], "placement.exhaustive_limit", 1, 10**7
+        )
+    return PlacementSpec(candidates=candidates, locations=tuple(located), **settings)
