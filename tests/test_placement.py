@@ -638,3 +638,38 @@ def test_the_criteria_lists_agree():
     from workbench.analysis import placement
 
     assert schema.PLACEMENT_CRITERIA == tuple(placement.CRITERIA) == cli.CRITERIA
+
+
+@pytest.mark.parametrize(
+    "edits, expected",
+    [
+        (  # no single y or z force reaches every mode: [placement] count = 1 has no set
+            [
+                ('directions = ["y", "z", "yz"]', 'directions = ["y", "z"]'),
+                ("count = 2", "count = 1"),
+            ],
+            "No best set of 1 (`[placement] count`): no set of 1 of the 38 candidates",
+        ),
+        (  # an undamped designed mode: the gramian has no value
+            [
+                ("rates = 0.4 ", "rates = [0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.4, 0.0] "),
+                ('name = "dual_spin_panels"', 'name = "dual_spin_panels"\nallow_unstable = true'),
+            ],
+            "The gramian criterion is left out",
+        ),
+    ],
+)
+def test_report_section_says_what_it_cannot_show(tmp_path, edits, expected):
+    """A valid design whose placement has no answer for some question still
+    gets its report, which says so (it used to fail with one line)."""
+    from workbench.report import build_report
+
+    text = PANEL_DESIGN.read_text()
+    for old, new in edits:
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / "design.toml"
+    path.write_text(text)
+    report = build_report(wb.load_design(path))
+    texts = [block.markdown for block in report.blocks if hasattr(block, "markdown")]
+    assert any(expected in markdown for markdown in texts), texts[-3:]

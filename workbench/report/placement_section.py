@@ -17,6 +17,7 @@ from ..analysis.placement import (
     search_placement,
 )
 from ..analysis.placement_figures import panel_map_figure, placement_curve_figure
+from ..errors import UncontrollableError
 from ..plant.locations import ForceAt
 from .blocks import Figure, Heading, Table, Text, md_escape
 
@@ -93,7 +94,7 @@ def _answer(problem, curves, evaluation, fewest):
             f"{fewest}, and the best of them, `{name}`, realize {1 - residual**2:.1%} of the "
             f"ideal modal forces' ‖K‖² (residual {residual:.4g}, bound {bound:.3g})."
         ]
-    for criterion in CURVE_CRITERIA:
+    for criterion in curves:
         label = f"k = {fewest}, {criterion}"
         if f"{label}: lqr" not in evaluation.index:
             continue
@@ -124,24 +125,40 @@ def placement_section(context):
         return []
     problem = placement_problem(design, modes=context.modes)
     counts = range(1, min(MAX_COUNT, problem.candidates.p) + 1)
+    rates = problem.law.rates_for(problem.modes.n)[: problem.designed_modes]
+    damped = bool((rates > 0).all())  # else the gramian is unbounded
+    notes = (
+        []
+        if damped
+        else [
+            "The gramian criterion is left out: the modal damping law leaves a designed mode "
+            "undamped, so its gramian is unbounded."
+        ]
+    )
+    criteria = [c for c in CURVE_CRITERIA if damped or c != "gramian"]
     curves = {
         criterion: placement_curve(design, counts, criterion, problem=problem)
-        for criterion in CURVE_CRITERIA
+        for criterion in criteria
     }
     table = pd.concat(
         [
             curves[criterion][[criterion, "best set"]].rename(
                 columns={"best set": f"best set ({criterion})"}
             )
-            for criterion in CURVE_CRITERIA
+            for criterion in criteria
         ],
         axis=1,
     )
-    table["search"] = curves[CURVE_CRITERIA[0]]["search"]
+    table["search"] = curves[criteria[0]]["search"]
     count = min(spec.count, problem.candidates.p)
-    chosen = search_placement(
-        problem, count, spec.criterion, exhaustive_limit=spec.exhaustive_limit
-    )
+    chosen = None
+    if damped or spec.criterion != "gramian":
+        try:
+            chosen = search_placement(
+                problem, count, spec.criterion, exhaustive_limit=spec.exhaustive_limit
+            )
+        except UncontrollableError as error:
+            notes.append(f"No best set of {count} (`[placement] count`): {md_escape(str(error))}.")
     blocks = [
         Heading("Actuator placement"),
         Text(
@@ -150,7 +167,7 @@ def placement_section(context):
             "ideal modal forces (docs/placement.md: realization = the share of those forces "
             "lost by least squares, gramian = the smallest eigenvalue of the controllability "
             "gramian of the damped modes; sets that leave a designed mode untouched do not "
-            "compete)."
+            "compete)." + "".join(f" {note}" for note in notes)
         ),
         Table(
             "placement_curve",
@@ -168,7 +185,7 @@ def placement_section(context):
         ),
     ]
     shapes = getattr(design.plant, "shapes", None)
-    if shapes is not None:
+    if shapes is not None and chosen is not None:
         blocks.append(
             Figure(
                 "panel_map",
@@ -182,10 +199,10 @@ def placement_section(context):
     if design.simulation is not None and len(valid):
         fewest = int(valid.index[0])
         sets = {}
-        for criterion in CURVE_CRITERIA:
+        for criterion in curves:
             names = curves[criterion].loc[fewest, "best set"].split(", ")
             sets.setdefault(tuple(names), f"k = {fewest}, {criterion}")
-        if count > fewest:
+        if chosen is not None and count > fewest:
             sets.setdefault(tuple(chosen.actuators), f"k = {count}, {chosen.criterion}")
         evaluation = _evaluations(
             design, problem, [(label, list(names)) for names, label in sets.items()]
