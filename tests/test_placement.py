@@ -673,3 +673,15 @@ def test_report_section_says_what_it_cannot_show(tmp_path, edits, expected):
     report = build_report(wb.load_design(path))
     texts = [block.markdown for block in report.blocks if hasattr(block, "markdown")]
     assert any(expected in markdown for markdown in texts), texts[-3:]
+
+
+def test_the_entry_points_want_a_design():
+    from workbench.errors import ArgumentTypeError
+
+    for call in (
+        lambda: wb.place_actuators("designs/dual_spin_panels.toml", 2),
+        lambda: wb.placement_problem({"plant": None}),
+        lambda: wb.placement_curve(None),
+    ):
+        with pytest.raises(ArgumentTypeError, match="design must be a Design"):
+            call()

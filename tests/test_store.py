@@ -139,3 +139,17 @@ def test_a_kill_during_writes_leaves_a_sound_store(tmp_path):
         assert frame["i"].is_unique
         assert set(range(committed + 1)) <= set(frame["i"])
         assert (frame["metric.value"] == frame["i"]).all()
+
+
+def test_csv_export_is_new_and_whole(tmp_path):
+    with ResultStore(tmp_path / "s.sqlite", "mc") as store:
+        with store.writer():
+            store.record({"a": 1}, {"m": 2.0})
+        out = store.to_csv(tmp_path / "results.csv")
+        assert out.read_text().splitlines()[0] == "key,a,metric.m,status,error,seconds"
+        mine = tmp_path / "mine.csv"
+        mine.write_text("my data\n")
+        with pytest.raises(OutputError, match="exists; the workbench does not overwrite it"):
+            store.to_csv(mine)
+        assert mine.read_text() == "my data\n"
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []

@@ -61,6 +61,7 @@ from .._checks import read_only
 from .._display import fmt, html_table, one_line, short_names
 from .._limits import MAX_MEMORY, format_bytes
 from .._progress import QUIET
+from ..designs import Design
 from ..errors import (
     ArgumentError,
     ArgumentTypeError,
@@ -108,6 +109,13 @@ RESTARTS = 32
 
 #: Elements of the stacked per-set arrays scored at once.
 _BATCH_ELEMENTS = 4_000_000
+
+
+def _check_design(design):
+    if not isinstance(design, Design):
+        raise ArgumentTypeError(
+            f"design must be a Design (load_design); got {type(design).__name__}"
+        )
 
 
 def _check_criterion(criterion):
@@ -359,6 +367,7 @@ def placement_problem(design, candidates=None, designed_modes=None, modes=None):
     modes : ModalBasis, optional
         The design's modal analysis, if already computed.
     """
+    _check_design(design)
     spec = design.placement
     if candidates is None:
         if spec is None:
@@ -667,6 +676,7 @@ def _setting(design, name, given):
     """`given`, else the design's ``[placement]`` value, else `PlacementSpec`'s default."""
     if given is not None:
         return given
+    _check_design(design)
     if design.placement is not None:
         return getattr(design.placement, name)
     return PlacementSpec.__dataclass_fields__[name].default

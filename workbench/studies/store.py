@@ -260,9 +260,17 @@ class ResultStore:
         return self._connection.execute("PRAGMA integrity_check").fetchone()[0]
 
     def to_csv(self, path):
-        """Write this study's results as CSV (a new file; an existing one is refused)."""
+        """Write this study's results as CSV: a new file, whole or not at all
+        (written beside it, then linked in; an existing file is refused)."""
         path = Path(path)
         if path.exists():
             raise OutputError(f"{path}: exists; the workbench does not overwrite it")
-        self.results().to_csv(path)
+        partial = path.with_name(f".{path.name}.partial-{os.getpid()}")
+        try:
+            self.results().to_csv(partial)
+            os.link(partial, path)  # fails if the file appeared meanwhile: nothing overwritten
+        except FileExistsError:
+            raise OutputError(f"{path}: exists; the workbench does not overwrite it") from None
+        finally:
+            partial.unlink(missing_ok=True)
         return path
