@@ -63,6 +63,15 @@ BEAM_ROOTS = (1.8751040687119611, 4.6940911329741746)
 PANELS = 2
 
 
+def _root_radius(value):
+    """``R`` checked: a real number, finite, >= 0."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ArgumentTypeError(f"root_radius must be a real number; got {type(value).__name__}")
+    if not math.isfinite(value) or value < 0:
+        raise ArgumentError(f"root_radius must be >= 0 and finite; got {value!r}")
+    return float(value)
+
+
 @dataclass(frozen=True)
 class PanelIntegrals:
     """The coefficients of Eq. (62) over both panels.
@@ -170,14 +179,7 @@ class CantileverPanel:
             "torsional_rigidity",
         ):
             object.__setattr__(self, name, positive_number(getattr(self, name), name))
-        radius = self.root_radius
-        if not isinstance(radius, (int, float)) or isinstance(radius, bool):
-            raise ArgumentTypeError(
-                f"root_radius must be a real number; got {type(radius).__name__}"
-            )
-        if not math.isfinite(radius) or radius < 0:
-            raise ArgumentError(f"root_radius must be >= 0 and finite; got {radius!r}")
-        object.__setattr__(self, "root_radius", float(radius))
+        object.__setattr__(self, "root_radius", _root_radius(self.root_radius))
 
     @property
     def _mu(self):
@@ -187,6 +189,10 @@ class CantileverPanel:
     def _polar(self):
         """Polar mass moment per length about the panel's x axis."""
         return self._mu * self.width**2 / 12.0
+
+    def _bending_rigidity(self, family):
+        """``EI`` of the bending family (``u_z`` out of plane, ``u_y`` in plane)."""
+        return self.out_of_plane_rigidity if family == "out_of_plane" else self.in_plane_rigidity
 
     def _wavenumber(self, index):
         """``gamma_n = (2n - 1) pi / (2 L)`` of the n-th torsion function."""
@@ -200,11 +206,7 @@ class CantileverPanel:
                 gamma = self._wavenumber(index)
                 values.append(gamma * math.sqrt(self.torsional_rigidity / self._polar))
             else:
-                rigidity = (
-                    self.out_of_plane_rigidity
-                    if family == "out_of_plane"
-                    else self.in_plane_rigidity
-                )
+                rigidity = self._bending_rigidity(family)
                 beta_l = BEAM_ROOTS[index - 1]
                 values.append(beta_l**2 * math.sqrt(rigidity / (self._mu * self.length**4)))
         return read_only(np.array(values))
@@ -218,11 +220,7 @@ class CantileverPanel:
                 # GJ int (c gamma cos)^2 dx = c^2 GJ gamma^2 L / 2 = 1
                 scales.append(math.sqrt(2.0 / (self.torsional_rigidity * gamma**2 * self.length)))
             else:
-                rigidity = (
-                    self.out_of_plane_rigidity
-                    if family == "out_of_plane"
-                    else self.in_plane_rigidity
-                )
+                rigidity = self._bending_rigidity(family)
                 beta = BEAM_ROOTS[index - 1] / self.length
                 # EI int (c phi'')^2 dx = c^2 EI beta^4 L = 1 (mean square of phi 1)
                 scales.append(1.0 / math.sqrt(rigidity * beta**4 * self.length))
@@ -365,18 +363,11 @@ class ShapeTable:
                     f"{'u_y' if wrong == 'u_z' else 'u_z'} only (Eq. 61); its {wrong} reaches "
                     f"{np.abs(shapes[wrong][i]).max():.3g}"
                 )
-        radius = self.root_radius
-        if isinstance(radius, bool) or not isinstance(radius, (int, float)):
-            raise ArgumentTypeError(
-                f"root_radius must be a real number; got {type(radius).__name__}"
-            )
-        if not math.isfinite(radius) or radius < 0:
-            raise ArgumentError(f"root_radius must be >= 0 and finite; got {radius!r}")
         object.__setattr__(self, "points", read_only(points))
         object.__setattr__(self, "masses", read_only(masses))
         object.__setattr__(self, "u_y", read_only(shapes["u_y"]))
         object.__setattr__(self, "u_z", read_only(shapes["u_z"]))
-        object.__setattr__(self, "root_radius", float(radius))
+        object.__setattr__(self, "root_radius", _root_radius(self.root_radius))
         tolerance = self.tolerance
         if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)):
             raise ArgumentTypeError(
