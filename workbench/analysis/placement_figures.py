@@ -52,11 +52,8 @@ def panel_map_figure(placement, locations, outline):
     others = [name for name in names if name not in forces]
     directions = []
     for location in forces.values():
-        key = (
-            location.direction if isinstance(location.direction, str) else tuple(location.direction)
-        )
-        if key not in directions:
-            directions.append(key)
+        if location.direction not in directions:  # a name, or a normalized (c_y, c_z) tuple
+            directions.append(location.direction)
     panels = max(len(directions) + (1 if others else 0), 1)
     heights = [1.0] * len(directions) + ([0.35 + 0.12 * len(others)] if others else [])
     figure = Figure(figsize=(7.6, 0.9 + sum(1.75 * h for h in heights)), layout="constrained")
@@ -72,16 +69,7 @@ def panel_map_figure(placement, locations, outline):
     goal, meaning = CRITERIA[placement.criterion]
     for axes, direction in zip(axes_list, directions, strict=False):
         axes.plot(outline[:, 0], outline[:, 1], color="0.3", linewidth=1.0)
-        members = [
-            name
-            for name, location in forces.items()
-            if (
-                location.direction
-                if isinstance(location.direction, str)
-                else tuple(location.direction)
-            )
-            == direction
-        ]
+        members = [name for name, location in forces.items() if location.direction == direction]
         points = np.array([forces[name].point for name in members])
         values = np.array([placement.single[name] for name in members])
         axes.scatter(
