@@ -380,3 +380,17 @@ def test_reprs_stay_short_for_long_names(tmp_path):
     rendered, markup = check_display(load_design(path))
     assert rendered.startswith("Design('" + "n" * 37 + "...'")
     assert html.escape("n" * 77 + "...") in markup
+
+
+def test_study_objects(tmp_path):
+    import workbench as wb
+
+    study = wb.Study.from_file(ROOT / "designs" / "studies" / "dual_spin_monte_carlo.toml")
+    text, markup = check_display(study)
+    assert text.startswith("Study('dual_spin_monte_carlo': 1,000 cases; varies plant.inertia[0]")
+    assert "+3" in text and "plant.spin_rate" in markup  # six parameters: three named, all listed
+    spec = repr(study.spec)
+    assert len(spec) <= 300 and spec.startswith("StudySpec('dual_spin_monte_carlo': 1,000 cases")
+    placement = ROOT / "designs" / "studies" / "panel_placement.toml"
+    run = wb.Study.from_file(placement, store=tmp_path / "s.sqlite").head(1).run(workers=0)
+    assert len(repr(run)) <= 300 and "computed=1" in repr(run)

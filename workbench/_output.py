@@ -31,7 +31,7 @@ from pathlib import Path, PurePosixPath
 
 from .errors import ArgumentTypeError, OutputError
 
-__all__ = ["MANIFEST", "publish_folder", "write_files", "foreign_files"]
+__all__ = ["MANIFEST", "check_folder", "foreign_files", "publish_folder", "write_files"]
 
 MANIFEST = ".workbench-manifest.json"
 
@@ -697,6 +697,16 @@ def _finish_staging(label, staging, path, force, version):
     for rel in foreign:
         if rel != MANIFEST:
             _carry(label, path, staging, rel)
+
+
+def check_folder(out, *, force=False):
+    """Refuse `out` now, as `publish_folder` would, before a long computation
+    whose result it will hold (`OutputError`); nothing is changed."""
+    label = _label(out)
+    path = Path(label).absolute()
+    _check_out(label, path)
+    if not force and (foreign := _foreign_or_refuse(label, path)):
+        _refuse_foreign(label, foreign)
 
 
 def publish_folder(out, write, *, force=False, version=""):

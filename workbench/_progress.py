@@ -63,6 +63,11 @@ class Progress:
         if self._bar is not None:
             self._bar.update(steps)
 
+    def note(self, text):
+        """Show `text` after the running stage's bar (say, ``"3 failed"``)."""
+        if self._bar is not None:
+            self._bar.set_postfix_str(text, refresh=False)
+
     def discard(self):
         """End the running stage without a line (it had nothing to do)."""
         if self._bar is not None:
@@ -101,6 +106,9 @@ class _Quiet:
         pass
 
     def advance(self, steps=1):
+        pass
+
+    def note(self, text):
         pass
 
     def discard(self):

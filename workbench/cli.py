@@ -22,6 +22,11 @@
     Choose K actuators among the design's ``[placement]`` candidates by a
     criterion (docs/placement.md): the best sets and their scores; with
     ``--curve`` the best score for every k from 1 to K.
+``workbench study STUDY [--workers N | --scheduler ADDRESS] [--store PATH] [--report DIR] [--json]``
+    Run a design study (docs/studies.md): the cases its results store
+    lacks, on a local Dask cluster (``--workers 0``: in this process) or a
+    running one; ``--report`` writes the study report, ``--csv`` and
+    ``--parquet`` export the results, ``--from-store`` skips the run.
 ``workbench report DESIGN --out DIR [--force] [--timings]``
     The full comparison report: report.md, a self-contained report.html,
     figures/*.png, data/*.csv and summary.json, written atomically;
@@ -154,7 +159,60 @@ def _parser():
         "--timings", action="store_true", help="include machine timings (the design-cost table)"
     )
     _quiet_option(command)
+    command = commands.add_parser(
+        "study", help="run a design study", description="Run a design study (docs/studies.md)."
+    )
+    command.add_argument("study", metavar="STUDY", help="study file (TOML)")
+    command.set_defaults(run="study")
+    where = command.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=_count,
+        metavar="N",
+        help="local Dask worker processes (default: this machine's cores; 0: in this process)",
+    )
+    where.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://host:8786)"
+    )
+    command.add_argument(
+        "--store", metavar="PATH", help="results store (SQLite; default ./<name>.sqlite)"
+    )
+    command.add_argument("--batch", type=_positive, metavar="N", help="cases per task")
+    command.add_argument("--report", metavar="DIR", help="write the study report here")
+    command.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an earlier report even if the folder holds other files (they are kept)",
+    )
+    command.add_argument("--csv", metavar="PATH", help="export the results as CSV (a new file)")
+    command.add_argument(
+        "--parquet", metavar="PATH", help="export the results as Parquet (a new file)"
+    )
+    command.add_argument(
+        "--from-store",
+        action="store_true",
+        help="compute nothing: the report and exports from the store as it is",
+    )
+    command.add_argument("--json", action="store_true", help="print JSON")
+    _quiet_option(command)
     return parser
+
+
+def _count(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0; got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0; got {value}")
+    return value
+
+
+def _positive(text):
+    value = _count(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("expected an integer >= 1; got 0")
+    return value
 
 
 def main(argv=None):

@@ -8,6 +8,7 @@ for importing python-control and matplotlib.
 import io
 import json
 import math
+import os
 import time
 
 import numpy as np
@@ -20,7 +21,7 @@ from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
 from .analysis.placement import CRITERIA, placement_curve, placement_problem, search_placement
 from .designs import load_design
-from .errors import DesignFileError
+from .errors import ArgumentError, DesignFileError, OutputError
 from .plant import modal_analysis
 from .report import write_report
 from .simulation import simulate
@@ -33,6 +34,7 @@ __all__ = [
     "place",
     "report",
     "simulate_law",
+    "study",
 ]
 
 
@@ -358,3 +360,56 @@ def report(args):
         f"{len(report.figures)} figures, {len(report.tables) + len(report.figures)} data files) "
         f"in {time.perf_counter() - started:.1f} s"
     )
+
+
+def study(args):
+    from ._output import check_folder
+    from .report.study_report import write_study_report
+    from .studies import Study
+
+    started = time.perf_counter()
+    item = Study.from_file(args.study, store=args.store)
+    for name, value in (("--csv", args.csv), ("--parquet", args.parquet)):
+        if value is not None and os.path.lexists(value):
+            raise OutputError(f"{name} {value}: exists; the workbench does not overwrite it")
+    if args.report is not None:
+        check_folder(args.report, force=args.force)
+    if args.from_store:
+        if args.report is None and args.csv is None and args.parquet is None:
+            raise ArgumentError("--from-store writes --report, --csv or --parquet; none given")
+        if not item.store_path.exists():
+            raise OutputError(f"--store {item.store_path}: no such results store")
+        run = item.summary()
+    else:
+        with _progress(args, "workbench study") as progress:
+            run = item.run(
+                workers=args.workers,
+                scheduler=args.scheduler,
+                batch=args.batch,
+                progress=progress,
+            )
+    record = run.to_json()
+    results = None
+    if args.csv or args.parquet:
+        results = item.results()
+        with item.store() as store:
+            if args.csv:
+                store.to_csv(args.csv, results)
+            if args.parquet:
+                store.to_parquet(args.parquet, results)
+    if args.report is not None:
+        with _progress(args, "workbench study") as progress:
+            write_study_report(item, args.report, progress, force=args.force)
+        record["report"] = str(args.report)
+    if args.json:
+        print(json.dumps(record, indent=2))
+        return
+    elapsed = time.perf_counter() - started
+    print(
+        f"{item.name}: {run.cases:,} cases; {run.done:,} done, {run.failed:,} failed; "
+        f"{run.computed:,} computed by this run in {elapsed:.1f} s; store {run.store}"
+    )
+    if run.failed:
+        print("the failed cases' errors: in the store (--csv, --report)")
+    if args.report is not None:
+        print(f"report written to {args.report}/ (report.md, report.html)")

@@ -12,8 +12,8 @@ from pathlib import Path
 
 from ._display import clip, fmt, html_table, one_line, short_names
 from ._limits import MAX_MEMORY, check_memory
-from ._reader import MAX_FILE_BYTES, read_toml
-from .errors import DesignFileError, WorkbenchError
+from ._reader import MAX_FILE_BYTES, Reader, read_toml
+from .errors import ArgumentTypeError, DesignFileError, WorkbenchError
 from .laws import design_observer
 from .loops import closed_loop
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
@@ -46,6 +46,7 @@ __all__ = [
     "PlacementSpec",
     "ReportSpec",
     "SimulationSpec",
+    "design_from_data",
     "load_design",
     "whole_steps",
 ]
@@ -333,6 +334,34 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
     2
     """
     data, reader = read_toml(path, max_bytes)
+    return _design(data, reader, Path(path))
+
+
+def design_from_data(data, path):
+    """Check design data already parsed (a dict, as `tomllib` gives it).
+
+    The route of `load_design` after parsing, for data made by a program:
+    a study's case is its base design's data with the case's values set
+    (`workbench.studies`). Errors name `path` and the key, as for a file.
+
+    Parameters
+    ----------
+    data : dict
+        The design's tables, as in a design file.
+    path : str or os.PathLike
+        The file the data stands for (relative paths in it are not read;
+        it names the design in errors and results).
+
+    Returns
+    -------
+    Design
+    """
+    if not isinstance(data, dict):
+        raise ArgumentTypeError(f"data must be a dict of design tables; got {type(data).__name__}")
+    return _design(data, Reader(Path(path)), Path(path))
+
+
+def _design(data, reader, path):
     reader.table(
         data,
         None,
@@ -412,7 +441,7 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
         comparison=comparison,
         placement=placement,
         report=report,
-        path=Path(path),
+        path=path,
         allow_unstable=allow_unstable,
         max_memory=max_memory,
     )

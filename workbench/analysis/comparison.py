@@ -25,7 +25,7 @@ from .._display import clip, fmt, html_grid, one_line, short_names
 from .._limits import check_memory
 from .._progress import QUIET
 from ..designs import ComparisonSpec, Design
-from ..errors import ArgumentTypeError, DesignFileError, ResourceLimitError
+from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, ResourceLimitError
 from ..laws import (
     ObserverBasedDesign,
     design_coupled_observer,
@@ -38,7 +38,14 @@ from ..laws.poles import check_stable
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
 from .spillover import REDUCED_COLUMNS, reduced_study
 
-__all__ = ["Comparison", "check_design", "check_size", "compare", "comparison_designs"]
+__all__ = [
+    "DESIGN_NAMES",
+    "Comparison",
+    "check_design",
+    "check_size",
+    "compare",
+    "comparison_designs",
+]
 
 #: The columns of `Comparison.metrics`, in order.
 METRIC_COLUMNS = [
@@ -117,7 +124,19 @@ def _first_law(design, kind, modes):
     return (None, None) if name is None else (design.law(name, modes), f"laws.{name}")
 
 
-def comparison_designs(design, modes=None):
+#: Every design `comparison_designs` can build, in its order.
+DESIGN_NAMES = (
+    "modal_proportional",
+    "modal_relay",
+    "modal_proportional_observer",
+    "modal_relay_observer",
+    "lqr",
+    "pole_placement",
+    "pole_placement_observer",
+)
+
+
+def comparison_designs(design, modes=None, only=None):
     """The designs compared, by name, all through the design's actuators.
 
     ``modal_proportional`` and ``modal_relay`` (the design's first
@@ -127,7 +146,8 @@ def comparison_designs(design, modes=None):
     the modal damping law's poles) and ``pole_placement_observer`` (through
     a coupled observer at the modal observer's poles): those the design has
     the laws and tables for. Every linear design must be asymptotically
-    stable unless the design allows unstable ones.
+    stable unless the design allows unstable ones. With `only` (names), the
+    others are not built (nor the observers only they need).
 
     Returns
     -------
@@ -138,6 +158,12 @@ def comparison_designs(design, modes=None):
         analysis, the allocation and, if used, the observer).
     """
     check_design(design)
+    wanted = set(DESIGN_NAMES if only is None else only)
+    unknown = sorted(wanted - set(DESIGN_NAMES))
+    if unknown:
+        raise ArgumentError(
+            f"only must name designs among {', '.join(DESIGN_NAMES)}; got {', '.join(unknown)}"
+        )
     start = time.perf_counter()
     modes = design.modes() if modes is None else modes
     analysis_time = time.perf_counter() - start
@@ -151,31 +177,37 @@ def comparison_designs(design, modes=None):
     ]
     designs, observer, observer_time = {}, None, 0.0
     for law, key in laws:
-        with design.keyed(f"{key} (through [actuators])"):
-            designs[f"modal_{law.name}"] = realize(modes, actuators, law)
-    if design.observer is not None and laws:
+        if f"modal_{law.name}" in wanted:
+            with design.keyed(f"{key} (through [actuators])"):
+                designs[f"modal_{law.name}"] = realize(modes, actuators, law)
+    observed = [law for law, _ in laws if f"modal_{law.name}_observer" in wanted]
+    if design.observer is not None and observed:
         start = time.perf_counter()
         observer = design.design_observer(modes)
         observer_time = time.perf_counter() - start
-        for law, _ in laws:
+        for law in observed:
             designs[f"modal_{law.name}_observer"] = realize(
                 modes, actuators, law, observer=observer
             )
     unstable = design.allow_unstable
-    with design.keyed("comparison.state_weight, comparison.control_weight"):
-        designs["lqr"] = design_lqr(
-            system, actuators, spec.state_weight, spec.control_weight, modes=modes
-        )
-    if proportional is not None:
+    if "lqr" in wanted:
+        with design.keyed("comparison.state_weight, comparison.control_weight"):
+            designs["lqr"] = design_lqr(
+                system, actuators, spec.state_weight, spec.control_weight, modes=modes
+            )
+    placed = wanted & {"pole_placement", "pole_placement_observer"}
+    if proportional is not None and placed:
         with design.keyed(f"{proportional_key} (pole_placement at its poles)"):
-            designs["pole_placement"] = design_pole_placement(
+            placement = design_pole_placement(
                 system,
                 actuators,
                 proportional.poles(modes.frequencies),
                 allow_unstable=unstable,
                 modes=modes,
             )
-        if design.observer is not None:
+        if "pole_placement" in wanted:
+            designs["pole_placement"] = placement
+        if design.observer is not None and "pole_placement_observer" in wanted:
             with design.keyed("observer.poles (coupled observer)"):
                 coupled = design_coupled_observer(
                     system,
@@ -185,9 +217,7 @@ def comparison_designs(design, modes=None):
                     allow_unstable=unstable,
                     modes=modes,
                 )
-            designs["pole_placement_observer"] = ObserverBasedDesign(
-                designs["pole_placement"], coupled
-            )
+            designs["pole_placement_observer"] = ObserverBasedDesign(placement, coupled)
     for name, item in designs.items():
         if item.is_linear:
             with design.keyed(name):
@@ -386,7 +416,7 @@ def _robustness(design, designs):
     return pd.DataFrame(rows, columns=["design", "spin rate error", "max real part"])
 
 
-def compare(design, modes=None, progress=QUIET):
+def compare(design, modes=None, progress=QUIET, *, only=None):
     """Run and measure every design of `comparison_designs`.
 
     Parameters
@@ -399,6 +429,8 @@ def compare(design, modes=None, progress=QUIET):
     progress : Progress, optional
         Shows the stages (designs, runs, robustness, spillover) on a
         terminal (`workbench._progress.Progress`); quiet by default.
+    only : iterable of str, optional
+        Build and run only these designs (names of `DESIGN_NAMES`).
 
     Returns
     -------
@@ -414,7 +446,7 @@ def compare(design, modes=None, progress=QUIET):
     check_design(design)
     modes = design.modes() if modes is None else modes
     progress("comparison: designs")
-    designs, times = comparison_designs(design, modes)
+    designs, times = comparison_designs(design, modes, only)
     spec = settings(design, modes)
     check_size(design, modes, len(designs))
     simulation, actuators = design.simulation, design.actuators

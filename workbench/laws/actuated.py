@@ -243,13 +243,16 @@ class ActuatedDesign:
         """``P^T M`` of the design plant's modal analysis (``w = P^T M x``)."""
         return self.modes.P.T @ self.system.M
 
-    def respond(self, x0, timepts, sample_time=None, band=1e-3):
+    def respond(self, x0, timepts, sample_time=None, band=1e-3, plant=None):
         """The run from the physical initial state `x0` over `timepts`.
 
         Linear designs are propagated exactly on the output times
         (``s_{k+1} = e^{A_cl h} s_k``, the loop's other states starting at 0)
         and measured on the solution itself (`linear_run`); `sample_time` is
-        used by sampled (relay) designs only.
+        used by sampled (relay) designs only. With `plant`, the same
+        controller runs on another plant (the true one of a robustness
+        study), the modes still measured in the design plant's modal
+        coordinates ``w = P^T M x``, which the band refers to.
 
         Parameters
         ----------
@@ -260,12 +263,15 @@ class ActuatedDesign:
             Relay designs: the interval at which the law is computed and held.
         band : float or array_like
             The settling band on every mode's amplitude.
+        plant : GyroscopicSystem, optional
+            The plant the loop is closed on (default: the design plant).
 
         Returns
         -------
         Trajectory
         """
-        loop, n = self.closed_loop, self.system.n
+        loop = self.closed_loop if plant is None else self.closed_loop_on(plant)
+        n = self.system.n
         x0 = np.asarray(x0, dtype=float)
         state0 = np.zeros(loop.nstates)
         state0[: x0.size] = x0  # the plant's states come first in every loop

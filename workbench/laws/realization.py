@@ -37,7 +37,7 @@ from .._display import (
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..numerics.metrics import held_run
 from ..plant import Actuators, ModalBasis
-from .actuated import ActuatedDesign, Trajectory, actuated_loop
+from .actuated import ActuatedDesign, Trajectory, actuated_loop, check_plant
 from .modal import ModalDamping, RelayControl, modal_force_names, static_gain
 from .observer import ObserverDesign
 from .poles import matched, pole_table, sorted_poles
@@ -267,8 +267,10 @@ class ModalRealization(ActuatedDesign):
             dt=dt,
         )
 
-    def sampled_response(self, x0, dt, steps):
-        """Exact run of `sampled_closed_loop` (held forces, exact between samples).
+    def sampled_response(self, x0, dt, steps, plant=None):
+        """Exact run of `sampled_closed_loop` (held forces, exact between samples),
+        on the design plant or on another `plant` (the law still reading the
+        design's modal coordinates).
 
         Returns
         -------
@@ -280,8 +282,9 @@ class ModalRealization(ActuatedDesign):
             The modal state the law acted on (``w`` or the estimate).
         """
         modes, system, n = self.modes, self.modes.system, self.modes.n
-        a, _ = system.state_matrices("Q")
-        transition, held = _zoh(a, self.actuators.input_matrix(system), dt)
+        true = system if plant is None else plant
+        a, _ = true.state_matrices("Q")
+        transition, held = _zoh(a, self.actuators.input_matrix(true), dt)
         to_modal = modes.P.T @ system.M
         x = np.empty((2 * n, steps + 1))
         seen = np.empty((2 * n, steps + 1))
@@ -319,8 +322,9 @@ class ModalRealization(ActuatedDesign):
         gain = allocation @ self.law.gain(n)
         return lambda w: gain @ w
 
-    def respond(self, x0, timepts, sample_time=None, band=1e-3):
-        """The run from `x0` (see `ActuatedDesign.respond`).
+    def respond(self, x0, timepts, sample_time=None, band=1e-3, plant=None):
+        """The run from `x0` (see `ActuatedDesign.respond`), on the design
+        plant or on another `plant`.
 
         A relay law runs as a digital relay: computed every `sample_time` [s]
         (which must divide the output step) and held, the plant and observer
@@ -330,7 +334,7 @@ class ModalRealization(ActuatedDesign):
         residual and spillover are those of the whole force history.
         """
         if self.is_linear:
-            return super().respond(x0, timepts, sample_time, band)
+            return super().respond(x0, timepts, sample_time, band, plant)
         if sample_time is None:
             raise ArgumentError("a relay design needs sample_time (the digital relay's interval)")
         step = timepts[1] - timepts[0]
@@ -339,9 +343,12 @@ class ModalRealization(ActuatedDesign):
             raise ArgumentError(
                 f"sample_time ({sample_time:g} s) must divide the output step ({step:g} s)"
             )
-        system, n = self.system, self.modes.n
+        n = self.modes.n
+        if plant is not None:
+            check_plant(plant, self.actuators)
+        system = self.system if plant is None else plant
         fine_x, fine_forces, fine_seen = self.sampled_response(
-            x0, sample_time, (timepts.size - 1) * every
+            x0, sample_time, (timepts.size - 1) * every, plant
         )
         a, _ = system.state_matrices("Q")
         to_modal = self.to_modal_matrix()

@@ -124,10 +124,14 @@ th:first-child,td:first-child,thead th{position:static}figure{break-inside:avoid
 
 def _breakable(markup):
     """`markup` with a line-break opportunity (``<wbr>``) after each
-    underscore of its text: a header ``modal_proportional_observer`` wraps
-    between its words, never inside one."""
+    underscore of its text, and each dot before a letter: a header
+    ``modal_proportional_observer`` or ``metric.lqr.fuel`` wraps between its
+    words, never inside one (nor inside a number such as 0.05)."""
     parts = re.split(r"(<[^>]*>)", markup)
-    return "".join(part if part.startswith("<") else part.replace("_", "_<wbr>") for part in parts)
+    return "".join(
+        part if part.startswith("<") else re.sub(r"(_|\.(?=[A-Za-z]))", r"\1<wbr>", part)
+        for part in parts
+    )
 
 
 def _html_cell(cell, number, tag):

@@ -1,5 +1,17 @@
-"""Design studies: the results store (more to come: study files, Dask runs)."""
+"""Design studies: study files, their runs (in one process or on Dask) and
+their results store (`workbench.studies.study`, docs/studies.md)."""
 
+from .spec import Parameter, StudySpec, read_study
 from .store import ResultStore, StoreBusyError, case_key
+from .study import Study, StudyRun
 
-__all__ = ["ResultStore", "StoreBusyError", "case_key"]
+__all__ = [
+    "Parameter",
+    "ResultStore",
+    "StoreBusyError",
+    "Study",
+    "StudyRun",
+    "StudySpec",
+    "case_key",
+    "read_study",
+]

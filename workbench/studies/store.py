@@ -220,6 +220,26 @@ class ResultStore:
         )
         return cursor.rowcount == 1
 
+    @contextmanager
+    def transaction(self):
+        """Record several cases in one transaction: all of them or none."""
+        if self._lock is None:
+            raise OutputError(f"{self.path}: transaction needs the writer lock (store.writer())")
+        self._connection.execute("BEGIN IMMEDIATE")
+        try:
+            yield self
+        except BaseException:
+            self._connection.execute("ROLLBACK")
+            raise
+        self._connection.execute("COMMIT")
+
+    def statuses(self):
+        """``{key: status}`` of this study's recorded cases."""
+        rows = self._connection.execute(
+            "SELECT key, status FROM cases WHERE study = ?", (self.study,)
+        )
+        return dict(rows)
+
     def done_keys(self):
         """Keys of this study's recorded cases (done or failed)."""
         rows = self._connection.execute("SELECT key FROM cases WHERE study = ?", (self.study,))
@@ -259,18 +279,39 @@ class ResultStore:
         """SQLite's ``PRAGMA integrity_check``: ``"ok"`` for a sound store."""
         return self._connection.execute("PRAGMA integrity_check").fetchone()[0]
 
-    def to_csv(self, path):
-        """Write this study's results as CSV: a new file, whole or not at all
-        (written beside it, then linked in; an existing file is refused)."""
-        path = Path(path)
-        if path.exists():
-            raise OutputError(f"{path}: exists; the workbench does not overwrite it")
-        partial = path.with_name(f".{path.name}.partial-{os.getpid()}")
-        try:
-            self.results().to_csv(partial)
-            os.link(partial, path)  # fails if the file appeared meanwhile: nothing overwritten
-        except FileExistsError:
-            raise OutputError(f"{path}: exists; the workbench does not overwrite it") from None
-        finally:
-            partial.unlink(missing_ok=True)
-        return path
+    def to_csv(self, path, results=None):
+        """Write this study's results (or `results`, a table of them) as CSV:
+        a new file, whole or not at all (written beside it, then linked in;
+        an existing file is refused)."""
+        return _export(path, self.results() if results is None else results, "csv")
+
+    def to_parquet(self, path, results=None):
+        """As `to_csv`, in Parquet (through pyarrow); metrics of mixed kinds
+        (numbers and text) are written as text."""
+        return _export(path, self.results() if results is None else results, "parquet")
+
+
+def _export(path, table, kind):
+    path = Path(path)
+    if path.exists():
+        raise OutputError(f"{path}: exists; the workbench does not overwrite it")
+    partial = path.with_name(f".{path.name}.partial-{os.getpid()}")
+    try:
+        if kind == "csv":
+            table.to_csv(partial)
+        else:
+            table = table.copy()
+            for column in table.columns:
+                if table[column].dtype == object:
+                    kinds = {type(v) for v in table[column] if v is not None}
+                    if len(kinds) > 1:
+                        table[column] = table[column].map(lambda v: None if v is None else str(v))
+            table.to_parquet(partial)
+        os.link(partial, path)  # fails if the file appeared meanwhile: nothing overwritten
+    except FileExistsError:
+        raise OutputError(f"{path}: exists; the workbench does not overwrite it") from None
+    except OSError as error:
+        raise OutputError(f"{path}: cannot write it: {error.strerror or error}") from None
+    finally:
+        partial.unlink(missing_ok=True)
+    return path

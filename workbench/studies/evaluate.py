@@ -1,0 +1,264 @@
+"""One study case, computed: what a worker runs.
+
+`evaluate_batch` is the task a Dask worker (or the serial loop) runs on a
+batch of cases. A `Plan` carries all a worker needs -- the base design's
+data, not its file, so that workers on other machines need no shared files.
+What does not change from case to case is computed once per process and
+kept (`_base`): the base design's modal analysis when no parameter touches
+the plant, and, for robustness studies, the base design's controllers.
+
+A case that raises is returned as failed with its error text; the others
+of the batch go on. Metrics are plain JSON values: a number that is not
+finite (say, the settling time of a run that does not settle) is ``None``.
+
+Setting the environment variable ``WORKBENCH_STUDY_TRACE`` to a file name
+makes every process append ``start <key> <pid> <time>`` and ``end <key>
+<pid> <time>`` lines to it around each case (Unix time; a diagnostic: it
+counts the computations of a run spread over processes and machines, and
+the gaps between a worker's cases are the run's per-case overhead).
+"""
+
+import math
+import os
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import NumericalError
+from .spec import apply_case
+
+__all__ = ["Plan", "evaluate_batch", "evaluate_case"]
+
+#: ``[compute] comparison`` metric names and their `Comparison.metrics` columns.
+COMPARISON_COLUMNS = {
+    "settling_time": "settling time [s]",
+    "peak_amplitude": "peak amplitude",
+    "final_amplitude": "final amplitude",
+    "control_energy": "control energy",
+    "fuel": "fuel",
+    "peak_force": "peak force",
+    "peak_force_ratio": "peak force / limit",
+    "switches": "switches",
+    "max_real_part": "max real part",
+    "realization_residual": "realization residual",
+    "spillover": "spillover",
+}
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What a worker needs to compute a study's cases (small, picklable).
+
+    Attributes
+    ----------
+    fingerprint : str
+        The study's (`StudySpec.fingerprint`): the key of the per-process cache.
+    design_data : dict
+        The base design's data.
+    design_path : str
+        The base design file's name (for messages; not read).
+    compute : dict
+        `StudySpec.compute`.
+    relative : tuple of str
+        The keys whose values multiply the base design's.
+    plant_fixed : bool
+        No parameter changes the plant or its modal analysis: the base
+        design's modes serve every case.
+    """
+
+    fingerprint: str
+    design_data: dict
+    design_path: str
+    compute: dict
+    relative: tuple = ()
+    plant_fixed: bool = False
+
+
+_BASES: dict = {}
+
+
+@dataclass(frozen=True, eq=False)
+class _Base:
+    design: object
+    modes: object
+    robust: dict | None  # name -> ActuatedDesign, for robustness
+    settings: object
+
+
+def _base(plan):
+    """The base design and what every case shares, once per process."""
+    base = _BASES.get(plan.fingerprint)
+    if base is not None:
+        return base
+    from ..analysis.comparison import comparison_designs, settings
+    from ..designs import design_from_data
+
+    design = design_from_data(plan.design_data, plan.design_path)
+    modes = design.modes()
+    robust = spec = None
+    if "robustness" in plan.compute:
+        only = plan.compute["robustness"].get("designs")
+        robust, _ = comparison_designs(design, modes, only)
+        spec = settings(design, modes)
+    base = _Base(design=design, modes=modes, robust=robust, settings=spec)
+    if len(_BASES) >= 4:
+        _BASES.clear()
+    _BASES[plan.fingerprint] = base
+    return base
+
+
+def _plain(value):
+    """A JSON value: finite floats, ints, strings; None for NaN and inf."""
+    if isinstance(value, (bool, np.bool_)):
+        return float(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def _comparison(design, modes, entry):
+    from ..analysis.comparison import compare
+
+    comparison = compare(design, modes, only=entry.get("designs"))
+    names = entry.get("designs") or list(comparison.metrics.index)
+    metrics = {}
+    for name in names:
+        if name not in comparison.metrics.index:
+            raise NumericalError(f"the design has no {name} (its laws or tables do not make one)")
+        row = comparison.metrics.loc[name]
+        for metric in entry["metrics"]:
+            metrics[f"{name}.{metric}"] = _plain(row[COMPARISON_COLUMNS[metric]])
+    return metrics
+
+
+def _robustness(base, design, entry):
+    """The base design's controllers on the case's plant."""
+    true = design.system()
+    simulation, spec = base.design.simulation, base.settings
+    x0 = np.asarray(simulation.initial_state, dtype=float)
+    timepts = simulation.timepts()
+    metrics = {}
+    for name, item in base.robust.items():
+        values = dict.fromkeys(entry["metrics"])
+        max_real = None
+        if item.is_linear:
+            max_real = float(np.linalg.eigvals(item.closed_loop_matrix_on(true)).real.max())
+        run = None
+        if max_real is None or max_real < 0:
+            try:
+                run = item.respond(x0, timepts, spec.sample_time, spec.band, plant=true)
+            except NumericalError:  # the response overflows: not stable, not settled
+                run = None
+        settling = np.nan if run is None else run.settling_time
+        found = {
+            "stable": None if max_real is None else max_real < 0,
+            "settled": math.isfinite(settling),
+            "max_real_part": max_real,
+            "settling_time": settling,
+        }
+        if run is not None:
+            found.update(
+                peak_amplitude=run.metrics.peak_amplitude,
+                final_amplitude=run.metrics.final_amplitude,
+                control_energy=run.metrics.energy,
+                fuel=float(run.metrics.fuel.sum()),
+                switches=run.switches,
+            )
+        for metric in values:
+            metrics[f"{name}.{metric}"] = _plain(found.get(metric))
+    return metrics
+
+
+def _simulation(design, modes, entry):
+    from ..simulation import simulate
+
+    result = simulate(design, law=entry["law"])
+    table = result.metrics
+    in_band = table["time_in_band [s]"].to_numpy(dtype=float)
+    found = {
+        "settling_time": float(in_band.max()) if np.isfinite(in_band).all() else None,
+        "fuel": float(table["fuel"].sum()),
+        "energy": float(table["energy"].sum()),
+        "switches": int(table["switches"].sum()),
+        "peak": float(table["peak"].max()),
+    }
+    return {f"simulation.{metric}": _plain(found[metric]) for metric in entry["metrics"]}
+
+
+def _placement(design, modes, entry):
+    from ..analysis.placement import place_actuators
+
+    placement = place_actuators(design)
+    found = {
+        "score": placement.score,
+        "actuators": ", ".join(placement.actuators),
+        "tried": placement.tried,
+    }
+    return {f"placement.{metric}": _plain(found[metric]) for metric in entry["metrics"]}
+
+
+def evaluate_case(plan, parameters):
+    """The metrics of one case (a dict); raises what the case raises."""
+    from ..designs import design_from_data
+
+    base = _base(plan)
+    case = {
+        key: ("relative", value) if key in plan.relative else value
+        for key, value in parameters.items()
+    }
+    design = design_from_data(
+        apply_case(plan.design_data, case, plan.design_path), plan.design_path
+    )
+    compute = plan.compute
+    modes = None
+    if any(kind in compute for kind in ("modes", "comparison", "placement")):
+        modes = base.modes if plan.plant_fixed else design.modes()
+    metrics = {}
+    if "modes" in compute:
+        for r, frequency in enumerate(modes.frequencies, start=1):
+            metrics[f"frequency.{r}"] = _plain(frequency)
+    if "comparison" in compute:
+        metrics.update(_comparison(design, modes, compute["comparison"]))
+    if "robustness" in compute:
+        metrics.update(_robustness(base, design, compute["robustness"]))
+    if "simulation" in compute:
+        metrics.update(_simulation(design, modes, compute["simulation"]))
+    if "placement" in compute:
+        metrics.update(_placement(design, modes, compute["placement"]))
+    return metrics
+
+
+def _trace(event, key):
+    path = os.environ.get("WORKBENCH_STUDY_TRACE")
+    if path:
+        descriptor = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(descriptor, f"{event} {key} {os.getpid()} {time.time():.6f}\n".encode())
+        finally:
+            os.close(descriptor)
+
+
+def evaluate_batch(plan, cases):
+    """Compute `cases` (``[(key, parameters), ...]``) under `plan`.
+
+    Returns
+    -------
+    list of tuple
+        ``(key, parameters, metrics, error, seconds)`` per case: metrics a
+        dict and error None, or metrics None and the error's text.
+    """
+    results = []
+    for key, parameters in cases:
+        _trace("start", key)
+        started = time.perf_counter()
+        try:
+            metrics, error = evaluate_case(plan, parameters), None
+        except Exception as raised:  # a failing case is recorded; the study goes on
+            metrics, error = None, f"{type(raised).__name__}: {raised}"
+        seconds = time.perf_counter() - started
+        _trace("end", key)
+        results.append((key, parameters, metrics, error, seconds))
+    return results

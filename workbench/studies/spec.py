@@ -1,0 +1,646 @@
+"""Study files: a base design, the parameters to vary and what to compute.
+
+A study file is TOML data, read and checked like a design file
+(`workbench._reader`): nothing in it is executed, every error names the
+file and the key. Schema (docs/studies.md)::
+
+    name = "dual_spin_monte_carlo"
+    design = "../dual_spin_1979.toml"     # the base design, relative to this file
+    samples = 1000                        # random draws (with random parameters)
+    seed = 1979
+
+    [parameters."plant.inertia[0]"]       # a key path into the design's data
+    distribution = "uniform"              # grid, list, uniform, normal, log_uniform
+    low = 0.9
+    high = 1.1
+    relative = true                       # the value multiplies the base design's
+
+    [compute]
+    robustness = { designs = ["lqr"], metrics = ["stable", "settling_time"] }
+
+The cases are the Cartesian product of the grid and list parameters (in the
+file's order), times `samples` draws of the random ones (drawn once, in the
+file's order, from ``numpy.random.default_rng(seed)``): the same file gives
+the same cases on every machine.
+"""
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .._display import clip, one_line
+from .._reader import MAX_FILE_BYTES, kind_of, read_toml
+from ..errors import DesignFileError
+
+__all__ = [
+    "COMPUTE_METRICS",
+    "DISTRIBUTIONS",
+    "MAX_CASES",
+    "Parameter",
+    "StudySpec",
+    "apply_case",
+    "case_values",
+    "read_study",
+]
+
+#: The distributions a parameter may follow.
+DISTRIBUTIONS = ("grid", "list", "uniform", "normal", "log_uniform")
+
+#: A study holds at most this many cases.
+MAX_CASES = 10_000_000
+
+#: What ``[compute]`` may ask for, and the metrics of each.
+COMPARISON_METRICS = (
+    "settling_time",
+    "peak_amplitude",
+    "final_amplitude",
+    "control_energy",
+    "fuel",
+    "peak_force",
+    "peak_force_ratio",
+    "switches",
+    "max_real_part",
+    "realization_residual",
+    "spillover",
+)
+ROBUSTNESS_METRICS = (
+    "stable",
+    "settled",
+    "max_real_part",
+    "settling_time",
+    "peak_amplitude",
+    "final_amplitude",
+    "control_energy",
+    "fuel",
+    "switches",
+)
+SIMULATION_METRICS = ("settling_time", "fuel", "energy", "switches", "peak")
+PLACEMENT_METRICS = ("score", "actuators", "tried")
+COMPUTE_METRICS = {
+    "comparison": COMPARISON_METRICS,
+    "robustness": ROBUSTNESS_METRICS,
+    "simulation": SIMULATION_METRICS,
+    "placement": PLACEMENT_METRICS,
+}
+
+_PATH = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*(\[\d+\])*$")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One varied parameter of a study (``[parameters."<key>"]``).
+
+    Attributes
+    ----------
+    key : str
+        Its path in the design's data: tables by dots, list items by
+        ``[i]`` (``"plant.inertia[0]"``, ``"laws.relay.deadbands"``); the
+        key ``"actuators"`` takes lists of actuator names, chosen from the
+        base design's ``[actuators]`` and ``[placement.candidates]``.
+    distribution : str
+        One of `DISTRIBUTIONS`.
+    values : tuple
+        The values of a grid or a list (empty for random parameters).
+    low, high : float or None
+        Bounds of a random parameter (a normal one is truncated to them).
+    mean, std : float or None
+        A normal parameter's.
+    relative : bool
+        The value multiplies the base design's value (every number of it).
+    log : bool
+        Spaced on a log scale (a log grid, a log-uniform draw): drawn so.
+    """
+
+    key: str
+    distribution: str
+    values: tuple = ()
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    std: float | None = None
+    relative: bool = False
+    log: bool = False
+
+    @property
+    def is_random(self):
+        return self.distribution in ("uniform", "normal", "log_uniform")
+
+    def draw(self, rng, count):
+        """`count` values of a random parameter from `rng`."""
+        if self.distribution == "uniform":
+            return rng.uniform(self.low, self.high, count)
+        if self.distribution == "log_uniform":
+            return np.exp(rng.uniform(math.log(self.low), math.log(self.high), count))
+        import scipy.stats
+
+        low = -np.inf if self.low is None else (self.low - self.mean) / self.std
+        high = np.inf if self.high is None else (self.high - self.mean) / self.std
+        return scipy.stats.truncnorm.rvs(
+            low, high, loc=self.mean, scale=self.std, size=count, random_state=rng
+        )
+
+    def describe(self):
+        """The parameter's settings in a few words (for tables)."""
+        scale = " (× base)" if self.relative else ""
+        if self.distribution == "grid" or self.distribution == "list":
+            shown = ", ".join(_short(v) for v in self.values[:6])
+            more = f", ... ({len(self.values)} values)" if len(self.values) > 6 else ""
+            return f"{self.distribution}: {shown}{more}{scale}"
+        if self.distribution == "normal":
+            bounds = "" if self.low is None else f" in [{self.low:g}, {self.high:g}]"
+            return f"normal: mean {self.mean:g}, std {self.std:g}{bounds}{scale}"
+        return f"{self.distribution} in [{self.low:g}, {self.high:g}]{scale}"
+
+
+def _short(value):
+    text = f"{value:g}" if isinstance(value, float) else json.dumps(value)
+    return text if len(text) <= 24 else text[:21] + "..."
+
+
+@dataclass(frozen=True, eq=False)
+class StudySpec:
+    """A study file, read and checked (`read_study`).
+
+    Attributes
+    ----------
+    name, description : str
+    path : pathlib.Path
+        The study file.
+    design_path : pathlib.Path
+        The base design file.
+    design_data : dict
+        The base design's data, as parsed (each case sets its values in a
+        copy).
+    parameters : tuple of Parameter
+    samples : int
+        Random draws (1 without random parameters).
+    seed : int or None
+    compute : dict
+        What to compute per case: ``{"modes": True, "comparison":
+        {"designs": [...], "metrics": [...]}, ...}``.
+    batch : int or None
+        Cases per task (None: chosen by the run).
+    report : dict
+        ``[report]`` settings of the study report (``pareto``).
+    fingerprint : str
+        SHA-256 of the base design's data and ``[compute]``: a case's key
+        changes with them, so an edited base design is recomputed.
+    """
+
+    name: str
+    description: str
+    path: Path
+    design_path: Path
+    design_data: dict = field(repr=False)
+    parameters: tuple
+    samples: int
+    seed: int | None
+    compute: dict
+    batch: int | None
+    report: dict
+    fingerprint: str
+
+    def cases(self):
+        """Every case, in order: a list of ``{key: value}`` dicts."""
+        fixed = [p for p in self.parameters if not p.is_random]
+        random = [p for p in self.parameters if p.is_random]
+        draws = {}
+        if random:
+            rng = np.random.default_rng(self.seed)
+            draws = {p.key: p.draw(rng, self.samples) for p in random}
+        cases = []
+        for point in itertools.product(*(p.values for p in fixed)):
+            for sample in range(self.samples if random else 1):
+                case = {p.key: value for p, value in zip(fixed, point, strict=True)}
+                case.update({key: float(values[sample]) for key, values in draws.items()})
+                cases.append({p.key: case[p.key] for p in self.parameters})
+        return cases
+
+    def __repr__(self):
+        keys = ", ".join(clip(p.key, 24) for p in self.parameters[:3])
+        more = f" +{len(self.parameters) - 3}" if len(self.parameters) > 3 else ""
+        return one_line(
+            "StudySpec",
+            [
+                f"{clip(self.name, 40)!r}: {self.count:,} cases of "
+                + clip(self.design_path.name, 32),
+                f"varies {keys}{more}",
+                "computes " + ", ".join(self.compute),
+            ],
+        )
+
+    @property
+    def count(self):
+        """The number of cases."""
+        count = self.samples if any(p.is_random for p in self.parameters) else 1
+        for p in self.parameters:
+            if not p.is_random:
+                count *= len(p.values)
+        return count
+
+
+def _read_parameter(reader, key, table):
+    where = f'parameters."{key}"'
+    if not _PATH.match(key):
+        raise reader.error(
+            where,
+            "a parameter's key is a path into the design's data: names joined by dots, "
+            'list items as [i] (say "plant.inertia[0]" or "laws.relay.deadbands")',
+        )
+    reader.table(
+        table,
+        where,
+        required=("distribution",),
+        optional=("values", "start", "stop", "count", "spacing", "low", "high", "mean", "std")
+        + ("relative",),
+    )
+    distribution = reader.string(table["distribution"], f"{where}.distribution")
+    if distribution not in DISTRIBUTIONS:
+        raise reader.error(
+            f"{where}.distribution",
+            f"unknown distribution {distribution!r} (known: {', '.join(DISTRIBUTIONS)})",
+        )
+    allowed = {
+        "grid": {"start", "stop", "count", "spacing"},
+        "list": {"values"},
+        "uniform": {"low", "high"},
+        "log_uniform": {"low", "high"},
+        "normal": {"mean", "std", "low", "high"},
+    }[distribution] | {"distribution", "relative"}
+    extra = sorted(set(table) - allowed)
+    if extra:
+        raise reader.error(
+            where,
+            f"{', '.join(extra)} not used by a {distribution} parameter "
+            f"(it takes {', '.join(sorted(allowed - {'distribution'}))})",
+        )
+    relative = reader.boolean(table.get("relative", False), f"{where}.relative")
+    number = reader.number
+    if distribution == "grid":
+        reader.table(
+            table,
+            where,
+            required=("distribution", "start", "stop", "count"),
+            optional=("spacing", "relative"),
+        )
+        start = number(table["start"], f"{where}.start")
+        stop = number(table["stop"], f"{where}.stop")
+        count = reader.integer(table["count"], f"{where}.count", 1, 100_000)
+        spacing = reader.string(table.get("spacing", "linear"), f"{where}.spacing")
+        if spacing not in ("linear", "log"):
+            raise reader.error(f"{where}.spacing", f"expected linear or log; got {spacing!r}")
+        if spacing == "log" and (start <= 0 or stop <= 0):
+            raise reader.error(where, "a log grid needs start and stop > 0")
+        if count > 1 and start == stop:
+            raise reader.error(where, f"start and stop are equal ({start:g}): the grid repeats")
+        grid = np.geomspace if spacing == "log" else np.linspace
+        values = tuple(float(v) for v in grid(start, stop, count))
+        return Parameter(key, distribution, values=values, relative=relative, log=spacing == "log")
+    if distribution == "list":
+        reader.table(table, where, required=("distribution", "values"), optional=("relative",))
+        values = table["values"]
+        if not isinstance(values, list) or not values:
+            raise reader.error(
+                f"{where}.values", f"expected a nonempty array; got {kind_of(values)}"
+            )
+        texts = [json.dumps(v, sort_keys=True, default=str) for v in values]
+        if len(set(texts)) != len(texts):
+            raise reader.error(f"{where}.values", "values repeat: each case must differ")
+        for i, value in enumerate(values):
+            _check_value(reader, value, f"{where}.values[{i}]", relative)
+        return Parameter(key, distribution, values=tuple(values), relative=relative)
+    if distribution == "normal":
+        reader.table(
+            table,
+            where,
+            required=("distribution", "mean", "std"),
+            optional=("low", "high", "relative"),
+        )
+        mean = number(table["mean"], f"{where}.mean")
+        std = number(table["std"], f"{where}.std", positive=True)
+        if ("low" in table) != ("high" in table):
+            raise reader.error(where, "give both low and high, or neither")
+        low = high = None
+        if "low" in table:
+            low, high = number(table["low"], f"{where}.low"), number(table["high"], f"{where}.high")
+            if not low < mean < high:
+                raise reader.error(
+                    where, f"expected low < mean < high; got {low:g}, {mean:g}, {high:g}"
+                )
+        return Parameter(
+            key, distribution, low=low, high=high, mean=mean, std=std, relative=relative
+        )
+    reader.table(table, where, required=("distribution", "low", "high"), optional=("relative",))
+    low, high = number(table["low"], f"{where}.low"), number(table["high"], f"{where}.high")
+    if not low < high:
+        raise reader.error(where, f"expected low < high; got {low:g} and {high:g}")
+    if distribution == "log_uniform" and low <= 0:
+        raise reader.error(f"{where}.low", f"a log_uniform parameter needs low > 0; got {low:g}")
+    return Parameter(
+        key, distribution, low=low, high=high, relative=relative, log=distribution == "log_uniform"
+    )
+
+
+def _check_value(reader, value, key, relative):
+    """A list value: TOML data; a number if `relative`."""
+    if relative and (isinstance(value, bool) or not isinstance(value, (int, float))):
+        raise reader.error(key, f"a relative parameter's values are numbers; got {kind_of(value)}")
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        reader.number(value, key)
+
+
+def _names(reader, value, key, known, what):
+    """A nonempty list of names among `known`, without repeats, in order."""
+    names = reader.strings(value, key)
+    unknown = sorted(set(names) - set(known))
+    if unknown or not names:
+        raise reader.error(
+            key,
+            f"unknown {what}(s) {', '.join(unknown) or '(none given)'}; known: " + ", ".join(known),
+        )
+    return list(dict.fromkeys(names))
+
+
+def _read_compute(reader, table, has_placement):
+    reader.table(table, "compute", optional=("modes", *COMPUTE_METRICS))
+    if not table:
+        raise reader.error(
+            "compute", f"asks for nothing; give one or more of modes, {', '.join(COMPUTE_METRICS)}"
+        )
+    compute = {}
+    if "modes" in table:
+        if reader.boolean(table["modes"], "compute.modes"):
+            compute["modes"] = True
+    for kind, metrics in COMPUTE_METRICS.items():
+        if kind not in table:
+            continue
+        where = f"compute.{kind}"
+        required = {"simulation": ("law",)}.get(kind, ())
+        optional = ("metrics",) + (("designs",) if kind in ("comparison", "robustness") else ())
+        entry = reader.table(table[kind], where, required=required, optional=optional)
+        value = {
+            "metrics": _names(
+                reader, entry.get("metrics", list(metrics)), f"{where}.metrics", metrics, "metric"
+            )
+        }
+        if "designs" in entry:
+            from ..analysis.comparison import DESIGN_NAMES
+
+            value["designs"] = _names(
+                reader, entry["designs"], f"{where}.designs", DESIGN_NAMES, "design"
+            )
+        if kind == "simulation":
+            value["law"] = reader.string(entry["law"], f"{where}.law")
+        if kind == "placement" and not has_placement:
+            raise reader.error(where, "the base design has no [placement] table to search")
+        compute[kind] = value
+    if not compute:
+        raise reader.error("compute", "asks for nothing (modes = false and no other table)")
+    return compute
+
+
+def _fingerprint(design_data, compute):
+    text = json.dumps(
+        {"design": design_data, "compute": compute},
+        sort_keys=True,
+        separators=(",", ":"),
+        default=str,
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _split(key):
+    """``"plant.inertia[0]"`` -> ``["plant", "inertia", 0]``."""
+    parts = []
+    for name in key.split("."):
+        base, *indices = name.split("[")
+        parts.append(base)
+        parts.extend(int(index.rstrip("]")) for index in indices)
+    return parts
+
+
+def _scaled(base, factor, key):
+    """Every number of `base` (a number or nested lists) times `factor`."""
+    if isinstance(base, bool):
+        raise DesignFileError(f"{key}: a relative parameter scales numbers; the base is a boolean")
+    if isinstance(base, (int, float)):
+        return base * factor
+    if isinstance(base, list):
+        return [_scaled(item, factor, key) for item in base]
+    raise DesignFileError(
+        f"{key}: a relative parameter scales numbers; the base design holds {kind_of(base)}"
+    )
+
+
+def _select_actuators(data, names, key):
+    pool = {**data.get("actuators", {}), **data.get("placement", {}).get("candidates", {})}
+    if not isinstance(names, list) or not all(isinstance(name, str) for name in names):
+        raise DesignFileError(f"{key}: expected a list of actuator names; got {kind_of(names)}")
+    missing = [name for name in names if name not in pool]
+    if missing:
+        raise DesignFileError(
+            f"{key}: no actuator or placement candidate {', '.join(missing)} in the base design"
+        )
+    return {name: pool[name] for name in names}
+
+
+def apply_case(design_data, case, design_path="design"):
+    """A copy of `design_data` with the values of `case` set (``{key: value}``).
+
+    Raises
+    ------
+    DesignFileError
+        If a key's path does not lead to a value of the base design (naming
+        the first part missing), or a relative value scales no number.
+    """
+    data = json.loads(json.dumps(design_data, default=str))  # a deep copy of plain data
+    for key, value in case.items():
+        where = f'{design_path}: parameters."{key}"'
+        if key == "actuators":
+            data["actuators"] = _select_actuators(data, value, where)
+            continue
+        parts = _split(key)
+        node = data
+        for depth, part in enumerate(parts[:-1]):
+            node = _step(node, part, parts[: depth + 1], key, design_path)
+        last = parts[-1]
+        present = (isinstance(node, dict) and last in node) or (
+            isinstance(node, list) and isinstance(last, int) and last < len(node)
+        )
+        if isinstance(value, tuple):  # a relative parameter: ("relative", factor)
+            if not present:
+                raise DesignFileError(
+                    f"{where}: the base design has no {key} to scale (a relative parameter "
+                    "multiplies the base design's value)"
+                )
+            node[last] = _scaled(node[last], value[1], where)
+        elif isinstance(node, dict) and isinstance(last, str):
+            node[last] = value
+        elif present:
+            node[last] = value
+        else:
+            raise DesignFileError(f"{where}: the base design has no item {last} to set")
+    return data
+
+
+def _step(node, part, path, key, design_path):
+    shown = ".".join(str(p) for p in path)
+    if isinstance(node, dict) and isinstance(part, str):
+        if part not in node:
+            raise DesignFileError(
+                f'{design_path}: parameters."{key}": the base design has no {shown}'
+                + (f" (it has: {', '.join(sorted(map(str, node)))})" if node else "")
+            )
+        return node[part]
+    if isinstance(node, list) and isinstance(part, int):
+        if part >= len(node):
+            raise DesignFileError(
+                f'{design_path}: parameters."{key}": {shown} is past the end ({len(node)} items)'
+            )
+        return node[part]
+    raise DesignFileError(
+        f'{design_path}: parameters."{key}": {shown} is not '
+        + ("a table" if isinstance(part, str) else "a list")
+    )
+
+
+def case_values(spec, case):
+    """`case` with each relative value marked for `apply_case` (``("relative", f)``)."""
+    relative = {p.key for p in spec.parameters if p.relative}
+    return {key: ("relative", value) if key in relative else value for key, value in case.items()}
+
+
+def read_study(path, *, max_bytes=MAX_FILE_BYTES):
+    """Read and check a study file (see the module): a `StudySpec`.
+
+    The base design is read and checked as `load_design` does, and the
+    first case is set into it and checked too, so that a key that leads
+    nowhere or a value the schema refuses is reported now, naming the key,
+    rather than as every case's failure.
+
+    Raises
+    ------
+    DesignFileError
+        Naming the file and the key.
+    """
+    from ..designs import design_from_data, load_design
+
+    data, reader = read_toml(path, max_bytes, what="study file")
+    path = Path(path)
+    reader.table(
+        data,
+        None,
+        required=("name", "design", "parameters", "compute"),
+        optional=("description", "samples", "seed", "batch", "report"),
+    )
+    name = reader.string(data["name"], "name")
+    if not re.match(r"^[A-Za-z0-9_.-]{1,80}$", name):
+        raise reader.error("name", f"expected letters, digits, _ . - (up to 80); got {name!r:.40}")
+    description = reader.string(data.get("description", ""), "description", text=True)
+    design_name = reader.string(data["design"], "design")
+    design_path = Path(os.path.normpath(path.parent / design_name))
+    base = load_design(design_path)  # checked as a design file, errors naming it
+    design_data, _ = read_toml(design_path)
+    table = reader.table(
+        data["parameters"],
+        "parameters",
+        optional=tuple(data["parameters"]) if isinstance(data["parameters"], dict) else (),
+    )
+    if not table:
+        raise reader.error("parameters", "varies nothing; give at least one parameter")
+    parameters = tuple(_read_parameter(reader, key, value) for key, value in table.items())
+    random = any(p.is_random for p in parameters)
+    if random:
+        for required in ("samples", "seed"):
+            if required not in data:
+                raise reader.error(
+                    required, "required with random parameters (uniform, normal, log_uniform)"
+                )
+        samples = reader.integer(data["samples"], "samples", 1, MAX_CASES)
+        seed = reader.integer(data["seed"], "seed", 0, 2**63 - 1)
+    else:
+        for unused in ("samples", "seed"):
+            if unused in data:
+                raise reader.error(unused, "only used with random parameters; none is random")
+        samples, seed = 1, None
+    batch = reader.integer(data["batch"], "batch", 1, 10_000) if "batch" in data else None
+    compute = _read_compute(reader, data["compute"], base.placement is not None)
+    if "robustness" in compute:
+        if base.actuators is None or base.simulation is None:
+            raise reader.error(
+                "compute.robustness",
+                "needs a base design with [actuators] and [simulation] (its designs run)",
+            )
+        others = [p.key for p in parameters if not p.key.startswith("plant.")]
+        if others:
+            raise reader.error(
+                "compute.robustness",
+                "the designs are the base design's, run on each case's plant: only plant "
+                f"parameters may vary (got {', '.join(others)})",
+            )
+    if "comparison" in compute and (base.actuators is None or base.simulation is None):
+        raise reader.error(
+            "compute.comparison", "needs a base design with [actuators] and [simulation]"
+        )
+    if "simulation" in compute:
+        law = compute["simulation"]["law"]
+        if law not in base.laws:
+            raise reader.error(
+                "compute.simulation.law",
+                f"no law {law!r} in the base design (known: {', '.join(base.laws) or 'none'})",
+            )
+        if base.simulation is None:
+            raise reader.error("compute.simulation", "needs a base design with [simulation]")
+    report = {}
+    if "report" in data:
+        entry = reader.table(data["report"], "report", optional=("pareto",))
+        if "pareto" in entry:
+            pareto = reader.strings(entry["pareto"], "report.pareto")
+            if len(pareto) != 2 or pareto[0] == pareto[1]:
+                raise reader.error("report.pareto", "expected two different metric names")
+            known = sorted(
+                {
+                    m
+                    for entry in compute.values()
+                    if isinstance(entry, dict)
+                    for m in entry["metrics"]
+                }
+            )
+            if not set(pareto) <= set(known):
+                raise reader.error(
+                    "report.pareto", f"expected two of the computed metrics ({', '.join(known)})"
+                )
+            report["pareto"] = list(pareto)
+    spec = StudySpec(
+        name=name,
+        description=description,
+        path=path,
+        design_path=design_path,
+        design_data=design_data,
+        parameters=parameters,
+        samples=samples,
+        seed=seed,
+        compute=compute,
+        batch=batch,
+        report=report,
+        fingerprint=_fingerprint(design_data, compute),
+    )
+    if spec.count > MAX_CASES:
+        raise reader.error("parameters", f"make {spec.count:,} cases; the limit is {MAX_CASES:,}")
+    first = spec.cases()[0] if spec.count <= 100_000 else None
+    if first is not None:
+        data = apply_case(design_data, case_values(spec, first), path)
+        try:
+            design_from_data(data, design_path)
+        except DesignFileError as error:
+            raise DesignFileError(
+                f"{path}: parameters: the first case does not make a valid design: {error}"
+            ) from None
+    return spec

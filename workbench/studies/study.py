@@ -1,0 +1,427 @@
+"""A design study: its cases, run in one process or on Dask, into a store.
+
+`Study.from_file` reads a study file (`workbench.studies.spec`); `Study.run`
+computes the cases its store does not hold yet -- in this process
+(``workers=0``), on a local `dask.distributed` cluster of this machine's
+cores (the default), or on a running Dask cluster (`client`, or the
+scheduler's address) -- and records each as it arrives; `Study.results`
+reads the store.
+
+The store (`ResultStore`) is written by this process only, the one that
+holds its writer lock; workers compute and send their results back. A
+case's key is the hash of its parameters, the base design's data and
+``[compute]`` (`StudySpec.fingerprint`) and the workbench version, so a run
+stopped at any point and started again computes only the missing cases, and
+an edited base design or a new version computes them all again.
+"""
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from .._display import clip, html_table, one_line
+from .._progress import QUIET
+from ..errors import ArgumentError, ArgumentTypeError, OutputError
+from .evaluate import Plan, evaluate_batch
+from .spec import StudySpec, read_study
+from .store import ResultStore, case_key
+
+__all__ = ["Study", "StudyRun"]
+
+#: Largest batch the run makes by itself (cases per task).
+MAX_BATCH = 256
+
+#: The seconds of compute a task aims at when the run sizes the batches.
+TASK_SECONDS = 1.0
+
+#: Seconds to wait for a worker on a cluster that has none.
+WORKER_WAIT = 30.0
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    """What `Study.run` did.
+
+    Attributes
+    ----------
+    cases : int
+        The study's cases.
+    done, failed : int
+        Cases of the study in the store now, computed and failed.
+    computed : int
+        Cases computed by this run.
+    store : pathlib.Path
+    """
+
+    cases: int
+    done: int
+    failed: int
+    computed: int
+    store: Path
+
+    def to_json(self):
+        return {
+            "cases": self.cases,
+            "done": self.done,
+            "failed": self.failed,
+            "computed": self.computed,
+            "store": str(self.store),
+        }
+
+
+def _default_store(spec):
+    return Path(f"{spec.name}.sqlite")
+
+
+class Study:
+    """A study: a `StudySpec` and its results store.
+
+    Parameters
+    ----------
+    spec : StudySpec
+        From `read_study` (or use `Study.from_file`).
+    store : str or os.PathLike, optional
+        The SQLite store; default ``<name>.sqlite`` in the working folder.
+    """
+
+    def __init__(self, spec, store=None):
+        if not isinstance(spec, StudySpec):
+            raise ArgumentTypeError(
+                f"spec must be a StudySpec (read_study); got {type(spec).__name__}"
+            )
+        self.spec = spec
+        self.store_path = _default_store(spec) if store is None else Path(store)
+        self._cases = None
+
+    @classmethod
+    def from_file(cls, path, store=None):
+        """Read the study file `path` (see `read_study`)."""
+        return cls(read_study(path), store)
+
+    @property
+    def name(self):
+        return self.spec.name
+
+    def cases(self):
+        """``[(key, parameters), ...]``: every case, in order."""
+        if self._cases is None:
+            self._cases = [
+                (case_key({"case": case, "study": self.spec.fingerprint}), case)
+                for case in self.spec.cases()
+            ]
+        return self._cases
+
+    def head(self, count):
+        """The same study limited to its first `count` cases (a trial run;
+        the same keys, so a full run later reuses them)."""
+        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+            raise ArgumentError(f"count must be a positive integer; got {count!r}")
+        trial = Study(self.spec, self.store_path)
+        trial._cases = self.cases()[:count]
+        return trial
+
+    def plan(self):
+        """What a worker needs (`Plan`)."""
+        spec = self.spec
+        plant_keys = ("plant.", "simulation.phase")
+        return Plan(
+            fingerprint=spec.fingerprint,
+            design_data=spec.design_data,
+            design_path=str(spec.design_path),
+            compute=spec.compute,
+            relative=tuple(p.key for p in spec.parameters if p.relative),
+            plant_fixed=not any(
+                p.key == "plant" or p.key.startswith(plant_keys) for p in spec.parameters
+            ),
+        )
+
+    def store(self):
+        """The study's `ResultStore` (opened; close it when done)."""
+        return ResultStore(self.store_path, self.spec.name)
+
+    def missing(self, store):
+        """The cases `store` does not hold yet, in order."""
+        recorded = store.done_keys()
+        return [(key, case) for key, case in self.cases() if key not in recorded]
+
+    def run(self, client=None, *, workers=None, scheduler=None, batch=None, progress=QUIET):
+        """Compute the cases the store lacks and record them.
+
+        Parameters
+        ----------
+        client : distributed.Client, optional
+            Run on this client's cluster.
+        workers : int, optional
+            Without `client` or `scheduler`: 0 runs in this process; N > 0
+            starts a local cluster of N single-threaded worker processes
+            (default: this machine's cores), closed at the end.
+        scheduler : str, optional
+            The address of a running Dask scheduler (``tcp://host:8786``).
+        batch : int, optional
+            Cases per task; default the study file's ``batch``, else sized
+            as the run goes: one case first, then about a second of compute
+            per task at the cost measured so far (at most 256 cases), smaller
+            towards the end so that the workers finish together.
+        progress : Progress, optional
+            A bar of cases (done, failed, rate, time left) on a terminal.
+
+        Returns
+        -------
+        StudyRun
+
+        Raises
+        ------
+        StoreBusyError
+            If another process is writing the store.
+        OutputError
+            If a Dask cluster cannot be started or reached.
+        """
+        if sum(x is not None for x in (client, workers, scheduler)) > 1:
+            raise ArgumentError("give at most one of client, workers and scheduler")
+        if workers is not None and (
+            isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
+        ):
+            raise ArgumentError(f"workers must be an integer >= 0; got {workers!r}")
+        if batch is not None and (
+            isinstance(batch, bool) or not isinstance(batch, int) or batch < 1
+        ):
+            raise ArgumentError(f"batch must be a positive integer; got {batch!r}")
+        created = not self.store_path.exists()
+        with self.store() as store, store.writer():
+            try:
+                computed, counts = self._run(store, client, workers, scheduler, batch, progress)
+            except BaseException:
+                if created and not store.statuses():
+                    self._remove(store)
+                raise
+        return StudyRun(
+            cases=len(self.cases()),
+            done=counts["done"],
+            failed=counts["failed"],
+            computed=computed,
+            store=self.store_path,
+        )
+
+    def _remove(self, store):
+        """Remove the empty store this run created, its lock still held (the
+        run failed before its first case): nothing half-written is left."""
+        store.close()
+        for suffix in ("", "-wal", "-shm"):
+            Path(f"{self.store_path}{suffix}").unlink(missing_ok=True)
+
+    def _run(self, store, client, workers, scheduler, batch, progress):
+        computed = 0
+        todo = self.missing(store)
+        counts = self._counts(store)
+        progress("cases", total=len(self.cases()), unit="case")
+        progress.advance(counts["done"] + counts["failed"])
+        failed = counts["failed"]
+        if failed:
+            progress.note(f"{failed} failed")
+        if todo:
+            if client is None and scheduler is None and workers == 0:
+                computed = self._record(store, self._serial(todo, batch), progress, failed)
+            else:
+                computed = self._run_dask(
+                    store, todo, client, workers, scheduler, batch, progress, failed
+                )
+        counts = self._counts(store)
+        progress.close()
+        return computed, counts
+
+    def summary(self):
+        """The study's counts in its store as they are (a `StudyRun` that
+        computed nothing)."""
+        counts = {"done": 0, "failed": 0}
+        if self.store_path.exists():
+            with self.store() as store:
+                counts = self._counts(store)
+        return StudyRun(
+            cases=len(self.cases()),
+            done=counts["done"],
+            failed=counts["failed"],
+            computed=0,
+            store=self.store_path,
+        )
+
+    def _counts(self, store):
+        keys = {key for key, _ in self.cases()}
+        table = store.statuses()
+        counts = {"done": 0, "failed": 0}
+        for key, status in table.items():
+            if key in keys:
+                counts[status] += 1
+        return counts
+
+    def _serial(self, todo, batch):
+        """Each batch's results, computed in this process."""
+        plan, sizes = self.plan(), _Sizes(len(todo), 1, batch or self.spec.batch)
+        position = 0
+        while position < len(todo):
+            cases = todo[position : position + sizes.next(position)]
+            position += len(cases)
+            results = evaluate_batch(plan, cases)
+            sizes.observe(results)
+            yield results
+
+    def _record(self, store, results, progress, failed):
+        computed = 0
+        for batch in results:
+            with store.transaction():
+                for key, parameters, metrics, error, seconds in batch:
+                    store.record(parameters, metrics, error=error, seconds=seconds, key=key)
+            computed += len(batch)
+            failed += sum(error is not None for *_, error, _ in batch)
+            progress.advance(len(batch))
+            if failed:
+                progress.note(f"{failed} failed")
+        return computed
+
+    def _run_dask(self, store, todo, client, workers, scheduler, batch, progress, failed):
+        import logging
+
+        from distributed import Client, LocalCluster
+
+        cluster = own = None
+        try:
+            if client is None and scheduler is not None:
+                try:
+                    client = own = Client(scheduler, timeout="10s")
+                except (OSError, TimeoutError) as error:
+                    raise OutputError(
+                        f"cannot reach the Dask scheduler at {scheduler}: {error}"
+                    ) from None
+            elif client is None:
+                count = workers or os.cpu_count() or 1
+                cluster = LocalCluster(
+                    n_workers=count,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",
+                    silence_logs=logging.ERROR,
+                )
+                client = own = Client(cluster)
+            if not client.scheduler_info().get("workers"):
+                try:
+                    client.wait_for_workers(1, timeout=WORKER_WAIT)
+                except TimeoutError:
+                    raise OutputError(
+                        f"the Dask scheduler at {client.scheduler.address} has no workers "
+                        f"(waited {WORKER_WAIT:g} s); start some with `dask worker ADDRESS`"
+                    ) from None
+            count = len(client.scheduler_info().get("workers", {})) or 1
+            plan = client.scatter(self.plan(), broadcast=True, hash=False)
+            sizes = _Sizes(len(todo), count, batch or self.spec.batch)
+            return self._record(
+                store, _dispatched(client, plan, todo, sizes, count), progress, failed
+            )
+        finally:
+            if own is not None:
+                own.close()
+            if cluster is not None:
+                cluster.close()
+
+    def results(self):
+        """The study's cases in its store: a `pandas.DataFrame` (see
+        `ResultStore.results`), in the study's order, rows of other runs of
+        the same name (another base design, version or ``[compute]``) left out."""
+        if not self.store_path.exists():
+            return pd.DataFrame()
+        with self.store() as store:
+            table = store.results()
+        if table.empty:
+            return table
+        order = [key for key, _ in self.cases() if key in table.index]
+        parameters = [p.key for p in self.spec.parameters]
+        metrics = [column for column in table.columns if column.startswith("metric.")]
+        rest = [c for c in table.columns if c not in parameters and c not in metrics]
+        return table.loc[order, [*parameters, *metrics, *rest]]
+
+    def __repr__(self):
+        spec = self.spec
+        parameters = ", ".join(clip(p.key, 24) for p in spec.parameters[:3])
+        more = f" +{len(spec.parameters) - 3}" if len(spec.parameters) > 3 else ""
+        return one_line(
+            "Study",
+            [
+                f"{clip(spec.name, 40)!r}: {spec.count:,} cases",
+                f"varies {parameters}{more}",
+                "computes " + ", ".join(spec.compute),
+                f"store {clip(str(self.store_path), 40)}",
+            ],
+        )
+
+    def _repr_html_(self):
+        spec = self.spec
+        rows = [
+            ("base design", clip(str(spec.design_path), 80)),
+            ("cases", f"{spec.count:,}"),
+            *((clip(p.key, 40), clip(p.describe(), 80)) for p in spec.parameters[:12]),
+            ("computes", ", ".join(spec.compute)),
+            ("store", clip(str(self.store_path), 80)),
+        ]
+        return html_table(rows, caption=f"Study {clip(spec.name, 80)}")
+
+
+class _Sizes:
+    """Batch sizes: `fixed` if given; otherwise one case first, then as many
+    cases as make about `TASK_SECONDS` of compute at the cost measured so far
+    (at most `MAX_BATCH`), and never more than a share of what is left that
+    gives every worker two more tasks, so that the run ends evenly."""
+
+    def __init__(self, total, workers, fixed=None):
+        self.total, self.workers, self.fixed = total, workers, fixed
+        self.per_case = None
+
+    def next(self, position):
+        if self.fixed is not None:
+            return self.fixed
+        if self.per_case is None:
+            return 1
+        target = round(TASK_SECONDS / max(self.per_case, 1e-6))
+        share = math.ceil((self.total - position) / (2 * self.workers))
+        return max(1, min(MAX_BATCH, target, share))
+
+    def observe(self, results):
+        """Learn the cost per case from a finished batch's own seconds."""
+        if not results:
+            return
+        seconds = sum(row[4] for row in results) / len(results)
+        self.per_case = seconds if self.per_case is None else 0.7 * self.per_case + 0.3 * seconds
+
+
+def _dispatched(client, plan, todo, sizes, workers):
+    """Each finished batch's results, batches submitted as others finish
+    (two per worker in flight); a batch whose workers kept dying
+    (``KilledWorker``) comes back as failed cases, and the rest go on."""
+    from distributed import KilledWorker, as_completed
+
+    completed, in_flight, position = as_completed(), {}, 0
+
+    def submit():
+        nonlocal position
+        cases = todo[position : position + sizes.next(position)]
+        position += len(cases)
+        future = client.submit(evaluate_batch, plan, cases, pure=False)
+        in_flight[future] = cases
+        completed.add(future)
+
+    while position < len(todo) and len(in_flight) < 2 * workers:
+        submit()
+    for future in completed:
+        cases = in_flight.pop(future)
+        try:
+            results = future.result()
+        except KilledWorker as error:
+            results = [
+                (key, parameters, None, f"KilledWorker: the workers running it died ({error})", 0.0)
+                for key, parameters in cases
+            ]
+        else:
+            sizes.observe(results)
+        if position < len(todo):
+            submit()
+        yield results
