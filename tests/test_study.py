@@ -249,32 +249,36 @@ def test_a_run_again_computes_nothing_and_an_edited_base_everything(tmp_path):
 
 
 def test_a_failing_case_is_recorded_and_the_rest_complete(tmp_path):
+    # each value is a valid design (checked when the file is read); a 1e5 s run
+    # is refused by the memory limit only when it is about to run
     text = f"""
     name = "fails"
     design = "{DESIGNS / "rotor.toml"}"
-    [parameters."plant.g[0][1]"]      # breaks the skew symmetry of g unless 4
+    [parameters."simulation.duration"]
     distribution = "list"
-    values = [4.0, 5.0, 4.0000001]
+    values = [20.0, 100000.0, 10.0]
     [parameters."laws.damp.rates"]
     distribution = "list"
     values = [0.4, 0.8]
     [compute]
     modes = true
+    simulation = {{ law = "damp", metrics = ["settling_time"] }}
     """
     study = wb.Study.from_file(_write(tmp_path, text), store=tmp_path / "s.sqlite")
     run = study.run(workers=0)
-    assert (run.cases, run.done, run.failed, run.computed) == (6, 2, 4, 6)
+    assert (run.cases, run.done, run.failed, run.computed) == (6, 4, 2, 6)
     results = study.results()
     failed = results[results["status"] == "failed"]
-    assert set(failed["plant.g[0][1]"]) == {5.0, 4.0000001}
-    assert failed["error"].str.contains("skew").all()
+    assert set(failed["simulation.duration"]) == {100000.0}
+    assert failed["error"].str.startswith("ResourceLimitError: ").all()
+    assert failed["error"].str.contains("the limit is 500 MB").all()
     assert results.loc[results["status"] == "done", "metric.frequency.1"].notna().all()
     from workbench.report.study_report import write_study_report
 
     report = write_study_report(study, tmp_path / "report")
     text = (tmp_path / "report" / "report.md").read_text()
-    assert "4 of 6 cases (66.7 %) raised an error" in text
-    assert report.tables["failures"]["cases"].sum() == 4
+    assert "2 of the 6 computed cases (33.3 %) raised an error" in text
+    assert report.tables["failures"]["cases"].sum() == 2
 
 
 def _stored(path):
@@ -512,6 +516,7 @@ def test_the_report_from_a_partial_store_says_what_is_missing(tmp_path):
     assert json.loads(result.stdout)["computed"] == 0
     text = (tmp_path / "out" / "report.md").read_text()
     assert "12 cases, of which 5 computed and 0 failed are in the store; 7 not computed yet" in text
+    assert "the rest not computed yet" in text
 
 
 def test_an_unreachable_scheduler_is_one_line_and_leaves_no_store(tmp_path):
@@ -529,3 +534,175 @@ def test_an_unreachable_scheduler_is_one_line_and_leaves_no_store(tmp_path):
         f"workbench: error: cannot reach the Dask scheduler at tcp://127.0.0.1:{port}"
     )
     assert not list(tmp_path.glob("s.sqlite*"))
+
+
+# --- found in review: wrong numbers that must not be stored, and refusals -------------
+
+
+def _refused(tmp_path, text, *parts):
+    path = _write(tmp_path, text, name="refused.toml")
+    with pytest.raises(DesignFileError) as raised:
+        read_study(path)
+    for part in parts:
+        assert part in str(raised.value), str(raised.value)
+
+
+def test_toggling_relative_computes_again(tmp_path):
+    text = f"""
+    name = "rel"
+    design = "{DESIGNS / "rotor.toml"}"
+    [parameters."plant.k[0][0]"]
+    distribution = "list"
+    values = [0.9, 1.1]
+    relative = true
+    [compute]
+    modes = true
+    """
+    store = tmp_path / "s.sqlite"
+    scaled = wb.Study.from_file(_write(tmp_path, text), store=store)
+    assert scaled.run(workers=0).computed == 2
+    plain = wb.Study.from_file(
+        _write(tmp_path, text.replace("relative = true", "relative = false")), store=store
+    )
+    assert plain.run(workers=0).computed == 2
+    frequencies = plain.results()["metric.frequency.1"].to_numpy()
+    base = wb.load_design(DESIGNS / "rotor.toml").system()
+    expected = []
+    for value in (0.9, 1.1):  # k[0][0] set to the value itself: the state matrix's eigenvalues
+        k = base.k.copy()
+        k[0, 0] = value
+        a = np.block(
+            [
+                [-np.linalg.solve(base.m, base.g), -np.linalg.solve(base.m, k)],
+                [np.eye(2), np.zeros((2, 2))],
+            ]
+        )
+        expected.append(np.sort(np.abs(np.linalg.eigvals(a).imag))[0])
+    assert frequencies == pytest.approx(expected, rel=1e-9)
+    assert "metric.frequency.1" in scaled.results()  # the earlier rows are kept apart
+
+
+def test_results_hold_only_the_current_rows_columns(tmp_path):
+    store = tmp_path / "s.sqlite"
+    first = _write(tmp_path, ROTOR_STUDY)
+    wb.Study.from_file(first, store=store).run(workers=0)
+    other = ROTOR_STUDY.replace('[parameters."plant.g"]', '[parameters."plant.k[1][1]"]')
+    other = other.replace("comparison = {", "# comparison = {")
+    study = wb.Study.from_file(_write(tmp_path, other, name="other.toml"), store=store)
+    summary = study.summary()
+    assert (summary.done, summary.failed) == (0, 0) and study.results().empty
+    result = _cli(
+        "study",
+        tmp_path / "other.toml",
+        "--store",
+        store,
+        "--from-store",
+        "--csv",
+        tmp_path / "r.csv",
+    )
+    assert result.returncode == 0, result.stderr
+    study.run(workers=0)
+    columns = study.results().columns
+    assert "plant.k[1][1]" in columns and "plant.g" not in columns
+    assert not any(column.startswith("metric.lqr") for column in columns)
+
+
+def test_study_files_refused_when_read(tmp_path):
+    rotor = DESIGNS / "rotor.toml"
+    head = f'name = "x"\ndesign = "{rotor}"\n'
+    modes = "[compute]\nmodes = true\n"
+    _refused(
+        tmp_path,
+        head + '[parameters."plant.k[0][0]\\n"]\ndistribution = "list"\nvalues = [1.0]\n' + modes,
+        "a parameter's key is a path",
+    )
+    _refused(
+        tmp_path,
+        head
+        + '[parameters."plant.k[0][0]"]\ndistribution = "list"\nvalues = [100.0, "abc"]\n'
+        + modes,
+        "parameters.\"plant.k[0][0]\" = 'abc' does not make a valid design",
+    )
+    _refused(
+        tmp_path,
+        head + '[parameters."plant.k[0][0]"]\ndistribution = "list"\nvalues = [50.0]\n'
+        '[parameters."plant.k[0][00]"]\ndistribution = "list"\nvalues = [60.0]\n' + modes,
+        "sets the same value as",
+    )
+    _refused(
+        tmp_path,
+        head + '[parameters."plant.k"]\ndistribution = "grid"\nstart = 1.0\nstop = 2.0\n'
+        'count = 2\nrelative = true\n[parameters."plant.k[0][0]"]\ndistribution = "list"\n'
+        "values = [60.0]\n" + modes,
+        "overlaps",
+    )
+    _refused(
+        tmp_path,
+        head + '[parameters."plant.k[0][0]"]\ndistribution = "grid"\nstart = 100.0\n'
+        "stop = 100.00000000000003\ncount = 6\n" + modes,
+        "values repeat",
+    )
+    _refused(
+        tmp_path,
+        head + '[parameters."plant.k[0][0]"]\ndistribution = "list"\nvalues = [1, 1.0]\n' + modes,
+        "values repeat",
+    )
+    _refused(
+        tmp_path,
+        head + '[parameters."name.x"]\ndistribution = "list"\nvalues = ["a"]\n' + modes,
+        "name is a string",
+    )
+    _refused(
+        tmp_path,
+        head + '[parameters."plant.k[0][0]"]\ndistribution = "list"\nvalues = [1.0]\n'
+        "[compute.comparison]\n[compute.robustness]\n",
+        "run them as two studies",
+    )
+    oscillator = f'name = "x"\ndesign = "{DESIGNS / "oscillator.toml"}"\n'
+    _refused(
+        tmp_path,
+        oscillator + '[parameters."plant.k[0][0]"]\ndistribution = "list"\nvalues = [1.0]\n'
+        '[compute.robustness]\ndesigns = ["lqr", "modal_proportional_observer"]\n',
+        "compute.robustness.designs: the base design makes no modal_proportional_observer",
+    )
+    _refused(
+        tmp_path,
+        'name = "x"\ndesign = "nope.toml"\n[parameters."a"]\n'
+        'distribution = "list"\nvalues = [1]\n' + modes,
+        "refused.toml: design: ",
+    )
+
+
+def test_an_integer_grid_gives_integers(tmp_path):
+    text = f"""
+    name = "counts"
+    design = "{DESIGNS / "dual_spin_panels.toml"}"
+    [parameters."placement.count"]
+    distribution = "grid"
+    start = 1
+    stop = 3
+    count = 3
+    [compute.placement]
+    metrics = ["score"]
+    """
+    spec = read_study(_write(tmp_path, text))
+    assert [case["placement.count"] for case in spec.cases()] == [1, 2, 3]
+    assert all(type(case["placement.count"]) is int for case in spec.cases())
+
+
+def test_exports_are_refused_before_the_run(tmp_path):
+    path = _write(tmp_path, ROTOR_STUDY)
+    store = tmp_path / "s.sqlite"
+    for args, message in (
+        (("--csv", tmp_path / "missing" / "r.csv"), "its folder does not exist"),
+        (("--csv", tmp_path / "r.out", "--parquet", tmp_path / "r.out"), "the same file"),
+        (("--csv", store), "is the results store"),
+    ):
+        result = _cli("study", path, "--workers", "0", "--store", store, *args)
+        assert result.returncode == 2 and message in result.stderr, result.stderr
+        assert not store.exists()  # refused before the run made it
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("mine")
+    result = _cli("study", path, "--workers", "0", "--store", store, "--report", tmp_path / "mine")
+    assert result.returncode == 2 and result.stderr.startswith("workbench: error: --report ")
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "mine" and not store.exists()

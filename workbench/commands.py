@@ -10,6 +10,7 @@ import json
 import math
 import os
 import time
+from contextlib import contextmanager
 
 import numpy as np
 import pandas as pd
@@ -369,11 +370,21 @@ def study(args):
 
     started = time.perf_counter()
     item = Study.from_file(args.study, store=args.store)
-    for name, value in (("--csv", args.csv), ("--parquet", args.parquet)):
-        if value is not None and os.path.lexists(value):
+    given = (("--csv", args.csv), ("--parquet", args.parquet))
+    exports = [(name, value) for name, value in given if value is not None]
+    for name, value in exports:
+        target = os.path.abspath(value)
+        if os.path.lexists(value):
             raise OutputError(f"{name} {value}: exists; the workbench does not overwrite it")
+        if not os.path.isdir(os.path.dirname(target)):
+            raise OutputError(f"{name} {value}: its folder does not exist")
+        if target == os.path.abspath(item.store_path):
+            raise OutputError(f"{name} {value}: is the results store (--store)")
+    if len({os.path.abspath(value) for _, value in exports}) < len(exports):
+        raise OutputError("--csv and --parquet name the same file")
     if args.report is not None:
-        check_folder(args.report, force=args.force)
+        with _report_option():
+            check_folder(args.report, force=args.force)
     if args.from_store:
         if args.report is None and args.csv is None and args.parquet is None:
             raise ArgumentError("--from-store writes --report, --csv or --parquet; none given")
@@ -398,7 +409,7 @@ def study(args):
             if args.parquet:
                 store.to_parquet(args.parquet, results)
     if args.report is not None:
-        with _progress(args, "workbench study") as progress:
+        with _progress(args, "workbench study") as progress, _report_option():
             write_study_report(item, args.report, progress, force=args.force)
         record["report"] = str(args.report)
     if args.json:
@@ -413,3 +424,15 @@ def study(args):
         print("the failed cases' errors: in the store (--csv, --report)")
     if args.report is not None:
         print(f"report written to {args.report}/ (report.md, report.html)")
+
+
+@contextmanager
+def _report_option():
+    """Output-folder errors name ``--report``, the option `workbench study` has for ``--out``."""
+    try:
+        yield
+    except OutputError as error:
+        text = str(error)
+        if text.startswith("--out "):
+            raise OutputError("--report " + text.removeprefix("--out ")) from None
+        raise

@@ -41,6 +41,7 @@ from .spillover import REDUCED_COLUMNS, reduced_study
 __all__ = [
     "DESIGN_NAMES",
     "Comparison",
+    "available_designs",
     "check_design",
     "check_size",
     "compare",
@@ -134,6 +135,22 @@ DESIGN_NAMES = (
     "pole_placement",
     "pole_placement_observer",
 )
+
+
+def available_designs(design):
+    """The names `comparison_designs` builds for `design`, read off its tables
+    alone (its laws' kinds, ``[observer]``), in `DESIGN_NAMES` order."""
+    kinds = {spec.kind for spec in design.laws.values()}
+    pairs = (("modal_damping", "modal_proportional"), ("relay", "modal_relay"))
+    laws = [name for kind, name in pairs if kind in kinds]
+    names = {*laws, "lqr"}
+    if design.observer is not None:
+        names.update(f"{name}_observer" for name in laws)
+    if "modal_damping" in kinds:
+        names.add("pole_placement")
+        if design.observer is not None:
+            names.add("pole_placement_observer")
+    return [name for name in DESIGN_NAMES if name in names]
 
 
 def comparison_designs(design, modes=None, only=None):

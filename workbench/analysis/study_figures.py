@@ -235,5 +235,7 @@ def histogram_figure(results, quantity, series, cases):
         axes.tick_params(labelsize="small")
     for axes in axes_grid[len(series) :]:
         axes.set_visible(False)
-    figure.suptitle(f"{quantity.replace('_', ' ')} over {cases:,} cases", fontsize="medium")
+    figure.suptitle(
+        f"{quantity.replace('_', ' ')} over {cases:,} computed cases", fontsize="medium"
+    )
     return figure

@@ -140,14 +140,16 @@ def build_study_report(study, progress=QUIET):
         report.extend([Text("No case of the study has been computed yet.")])
         progress.close()
         return report
+    computed = done + failed
     failures = _failures(results)
     if failures is not None:
         report.extend(
             [
                 Heading("Failures"),
                 Text(
-                    f"{failed:,} of {cases:,} cases ({100 * failed / cases:.1f} %) raised an "
-                    "error; each is recorded with its error and the rest of the study went on."
+                    f"{failed:,} of the {computed:,} computed cases "
+                    f"({100 * failed / computed:.1f} %) raised an error; each is recorded with "
+                    "its error and the rest of the study went on."
                 ),
                 Table("failures", failures, "Failed cases by error"),
             ]
@@ -156,10 +158,11 @@ def build_study_report(study, progress=QUIET):
         progress.close()
         return report
     ok = results[results["status"] == "done"]
+    partial = "" if computed == cases else f" (of the study's {cases:,}; the rest not computed yet)"
     names = numeric_metrics(ok)
     groups = metric_groups(names)
     report.extend([Heading("Outcomes")])
-    shares = _shares(ok, groups, cases)
+    shares = _shares(ok, groups, computed)
     if shares is not None:
         report.summary["shares [%]"] = {
             name: {key: (None if np.isnan(v) else float(v)) for key, v in row.items()}
@@ -168,16 +171,23 @@ def build_study_report(study, progress=QUIET):
         report.extend(
             [
                 Text(
-                    f"Share of all {cases:,} cases in which each design is stable (linear "
-                    "designs: every closed-loop pole in the open left half-plane) and settles "
-                    "within its band over the run (failed cases count as neither)."
+                    f"Share of the {computed:,} computed cases{partial} in which each design is "
+                    "stable (linear designs: every closed-loop pole in the open left "
+                    "half-plane) and settles within its band over the run (failed cases count "
+                    "as neither)."
                 ),
                 Table("shares", shares, "Cases kept stable and settled, per design"),
             ]
         )
     drawn = [name for name in names if metric_groups([name]).keys() - set(SHARES)]
     report.extend(
-        [Table("summary", _summary(ok, drawn), f"Every metric over the {done:,} computed cases")]
+        [
+            Table(
+                "summary",
+                _summary(ok, drawn),
+                f"Every metric over the {done:,} computed cases{partial}",
+            )
+        ]
     )
     quantities = sorted(
         (q for q in groups if q not in SHARES),
@@ -235,7 +245,7 @@ def build_study_report(study, progress=QUIET):
             blocks.append(
                 Figure(
                     f"histogram_{quantity}",
-                    histogram_figure(ok, quantity, series, cases),
+                    histogram_figure(ok, quantity, series, computed),
                     ok[[f"metric.{n}" for n in series.values()]].reset_index(drop=True),
                     f"{quantity.replace('_', ' ')} over the cases, per design; each title "
                     "gives the share of cases without a value (failed or, for a settling "

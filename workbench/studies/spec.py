@@ -53,8 +53,9 @@ __all__ = [
 #: The distributions a parameter may follow.
 DISTRIBUTIONS = ("grid", "list", "uniform", "normal", "log_uniform")
 
-#: A study holds at most this many cases.
-MAX_CASES = 10_000_000
+#: A study holds at most this many cases (its cases and keys are held in
+#: memory: 600 MB for 10^6, docs/studies.md).
+MAX_CASES = 1_000_000
 
 #: What ``[compute]`` may ask for, and the metrics of each.
 COMPARISON_METRICS = (
@@ -90,7 +91,7 @@ COMPUTE_METRICS = {
     "placement": PLACEMENT_METRICS,
 }
 
-_PATH = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*(\[\d+\])*$")
+_PATH = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*(\[\d+\])*")
 
 
 @dataclass(frozen=True)
@@ -248,7 +249,7 @@ class StudySpec:
 
 def _read_parameter(reader, key, table):
     where = f'parameters."{key}"'
-    if not _PATH.match(key):
+    if not _PATH.fullmatch(key):
         raise reader.error(
             where,
             "a parameter's key is a path into the design's data: names joined by dots, "
@@ -300,8 +301,20 @@ def _read_parameter(reader, key, table):
             raise reader.error(where, "a log grid needs start and stop > 0")
         if count > 1 and start == stop:
             raise reader.error(where, f"start and stop are equal ({start:g}): the grid repeats")
+        if count == 1:
+            raise reader.error(
+                f"{where}.count", "a grid of one value; give it as a list (values = [...])"
+            )
         grid = np.geomspace if spacing == "log" else np.linspace
         values = tuple(float(v) for v in grid(start, stop, count))
+        integers = all(
+            isinstance(table[end], int) and not isinstance(table[end], bool)
+            for end in ("start", "stop")
+        )
+        if integers and spacing == "linear" and all(v == round(v) for v in values):
+            values = tuple(int(round(v)) for v in values)  # an integer key: 1, 2, 3
+        if len(set(values)) != len(values):
+            raise reader.error(where, f"the grid's {count} values repeat: each case must differ")
         return Parameter(key, distribution, values=values, relative=relative, log=spacing == "log")
     if distribution == "list":
         reader.table(table, where, required=("distribution", "values"), optional=("relative",))
@@ -310,11 +323,13 @@ def _read_parameter(reader, key, table):
             raise reader.error(
                 f"{where}.values", f"expected a nonempty array; got {kind_of(values)}"
             )
-        texts = [json.dumps(v, sort_keys=True, default=str) for v in values]
-        if len(set(texts)) != len(texts):
-            raise reader.error(f"{where}.values", "values repeat: each case must differ")
         for i, value in enumerate(values):
             _check_value(reader, value, f"{where}.values[{i}]", relative)
+            if key == "actuators":
+                _check_actuator_set(reader, value, f"{where}.values[{i}]")
+        texts = [_same_value(v) for v in values]
+        if len(set(texts)) != len(texts):
+            raise reader.error(f"{where}.values", "values repeat: each case must differ")
         return Parameter(key, distribution, values=tuple(values), relative=relative)
     if distribution == "normal":
         reader.table(
@@ -346,6 +361,33 @@ def _read_parameter(reader, key, table):
     return Parameter(
         key, distribution, low=low, high=high, relative=relative, log=distribution == "log_uniform"
     )
+
+
+def _same_value(value):
+    """Canonical text of a value, numbers as floats (1 and 1.0 are one value)."""
+
+    def plain(item):
+        if isinstance(item, bool):
+            return item
+        if isinstance(item, (int, float)):
+            return float(item)
+        if isinstance(item, list):
+            return [plain(v) for v in item]
+        if isinstance(item, dict):
+            return {k: plain(v) for k, v in item.items()}
+        return item
+
+    return json.dumps(plain(value), sort_keys=True, default=str)
+
+
+def _check_actuator_set(reader, value, key):
+    """A value of the ``actuators`` key: a nonempty list of distinct names."""
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        raise reader.error(
+            key, f"expected a nonempty array of actuator names; got {kind_of(value)}"
+        )
+    if len(set(value)) != len(value):
+        raise reader.error(key, "an actuator is named twice")
 
 
 def _check_value(reader, value, key, relative):
@@ -414,6 +456,24 @@ def _fingerprint(design_data, compute):
         default=str,
     )
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _check_distinct(reader, parameters):
+    """Refuse two keys for one value (``k[0][0]`` and ``k[0][00]``) or one
+    inside another (``plant.k`` and ``plant.k[0][0]``)."""
+    paths = {}
+    for parameter in parameters:
+        path = tuple(_split(parameter.key))
+        for other, key in paths.items():
+            shorter, longer = sorted((path, other), key=len)
+            if longer[: len(shorter)] == shorter:
+                raise reader.error(
+                    f'parameters."{parameter.key}"',
+                    f'sets the same value as parameters."{key}"'
+                    if len(path) == len(other)
+                    else f'overlaps parameters."{key}" (one is inside the other)',
+                )
+        paths[path] = parameter.key
 
 
 def _split(key):
@@ -485,6 +545,9 @@ def apply_case(design_data, case, design_path="design"):
             node[last] = value
         elif present:
             node[last] = value
+        elif not isinstance(node, (dict, list)):
+            shown = ".".join(str(p) for p in parts[:-1])
+            raise DesignFileError(f"{where}: {shown} is {kind_of(node)}, not a table or a list")
         else:
             raise DesignFileError(f"{where}: the base design has no item {last} to set")
     return data
@@ -517,20 +580,59 @@ def case_values(spec, case):
     return {key: ("relative", value) if key in relative else value for key, value in case.items()}
 
 
+#: Values of one list parameter checked against the schema when the file is read.
+CHECKED_VALUES = 1000
+
+
+def _probes(parameter):
+    """The values of `parameter` checked when the file is read: every value of
+    a list (up to `CHECKED_VALUES`), a grid's ends, a random one's bounds (its
+    mean if unbounded)."""
+    if parameter.distribution == "list":
+        return parameter.values[:CHECKED_VALUES]
+    if parameter.distribution == "grid":
+        return (parameter.values[0], parameter.values[-1])
+    if parameter.low is not None:
+        return (parameter.low, parameter.high)
+    return (parameter.mean,)
+
+
+def _check_values(spec, path):
+    """Set each parameter's `_probes`, the others at their first, into the
+    base design and check it: a key that leads nowhere or a value the schema
+    refuses is reported now, naming the key, not as every case's failure."""
+    from ..designs import design_from_data
+
+    first = {p.key: _probes(p)[0] for p in spec.parameters}
+    for parameter in spec.parameters:
+        for value in _probes(parameter):
+            case = {**first, parameter.key: value}
+            data = apply_case(spec.design_data, case_values(spec, case), path)
+            try:
+                design_from_data(data, spec.design_path)
+            except DesignFileError as error:
+                shown = _short(value) if not isinstance(value, str) else repr(value)
+                raise DesignFileError(
+                    f'{path}: parameters."{parameter.key}" = {shown} does not make a valid '
+                    f"design: {error}"
+                ) from None
+
+
 def read_study(path, *, max_bytes=MAX_FILE_BYTES):
     """Read and check a study file (see the module): a `StudySpec`.
 
-    The base design is read and checked as `load_design` does, and the
-    first case is set into it and checked too, so that a key that leads
-    nowhere or a value the schema refuses is reported now, naming the key,
-    rather than as every case's failure.
+    The base design is read and checked as `load_design` does, and each
+    parameter's values (`_probes`: every value of a list, a grid's ends, a
+    random parameter's bounds) are set into it and checked too, so that a
+    key that leads nowhere or a value the schema refuses is reported now,
+    naming the key, rather than as every case's failure.
 
     Raises
     ------
     DesignFileError
         Naming the file and the key.
     """
-    from ..designs import design_from_data, load_design
+    from ..designs import load_design
 
     data, reader = read_toml(path, max_bytes, what="study file")
     path = Path(path)
@@ -545,9 +647,14 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
         raise reader.error("name", f"expected letters, digits, _ . - (up to 80); got {name!r:.40}")
     description = reader.string(data.get("description", ""), "description", text=True)
     design_name = reader.string(data["design"], "design")
+    if not design_name.strip():
+        raise reader.error("design", "expected the base design file's name; got an empty string")
     design_path = Path(os.path.normpath(path.parent / design_name))
-    base = load_design(design_path)  # checked as a design file, errors naming it
-    design_data, _ = read_toml(design_path)
+    try:
+        base = load_design(design_path)  # checked as a design file, errors naming it
+        design_data, _ = read_toml(design_path)
+    except DesignFileError as error:
+        raise reader.error("design", f"the base design: {error}") from None
     table = reader.table(
         data["parameters"],
         "parameters",
@@ -556,6 +663,7 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
     if not table:
         raise reader.error("parameters", "varies nothing; give at least one parameter")
     parameters = tuple(_read_parameter(reader, key, value) for key, value in table.items())
+    _check_distinct(reader, parameters)
     random = any(p.is_random for p in parameters)
     if random:
         for required in ("samples", "seed"):
@@ -572,6 +680,13 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
         samples, seed = 1, None
     batch = reader.integer(data["batch"], "batch", 1, 10_000) if "batch" in data else None
     compute = _read_compute(reader, data["compute"], base.placement is not None)
+    if "robustness" in compute and "comparison" in compute:
+        raise reader.error(
+            "compute",
+            "comparison (designs made on each case's plant) and robustness (the base "
+            "design's, run on each case's plant) name their metrics alike; run them as two "
+            "studies",
+        )
     if "robustness" in compute:
         if base.actuators is None or base.simulation is None:
             raise reader.error(
@@ -589,6 +704,18 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
         raise reader.error(
             "compute.comparison", "needs a base design with [actuators] and [simulation]"
         )
+    for kind in ("comparison", "robustness"):
+        if kind in compute:
+            from ..analysis.comparison import available_designs
+
+            made = available_designs(base)
+            missing = [name for name in compute[kind].get("designs", ()) if name not in made]
+            if missing:
+                raise reader.error(
+                    f"compute.{kind}.designs",
+                    f"the base design makes no {', '.join(missing)} (its laws and [observer] "
+                    f"make {', '.join(made)})",
+                )
     if "simulation" in compute:
         law = compute["simulation"]["law"]
         if law not in base.laws:
@@ -634,13 +761,5 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
     )
     if spec.count > MAX_CASES:
         raise reader.error("parameters", f"make {spec.count:,} cases; the limit is {MAX_CASES:,}")
-    first = spec.cases()[0] if spec.count <= 100_000 else None
-    if first is not None:
-        data = apply_case(design_data, case_values(spec, first), path)
-        try:
-            design_from_data(data, design_path)
-        except DesignFileError as error:
-            raise DesignFileError(
-                f"{path}: parameters: the first case does not make a valid design: {error}"
-            ) from None
+    _check_values(spec, path)
     return spec

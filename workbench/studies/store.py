@@ -254,8 +254,9 @@ class ResultStore:
         counts.update(dict(rows))
         return counts
 
-    def results(self):
-        """This study's cases as a `pandas.DataFrame`, one row per case.
+    def results(self, keys=None):
+        """This study's cases as a `pandas.DataFrame`, one row per case (those
+        of `keys` only, if given: the columns are those of these rows).
 
         Columns: the parameters, the metrics (``metric.<name>``), status,
         error, seconds; indexed by key.
@@ -267,6 +268,8 @@ class ResultStore:
         ).fetchall()
         records = []
         for key, parameters, metrics, status, error, seconds in rows:
+            if keys is not None and key not in keys:
+                continue
             record = {"key": key, **json.loads(parameters)}
             for name, value in (json.loads(metrics) if metrics else {}).items():
                 record[f"metric.{name}"] = value

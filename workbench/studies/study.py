@@ -108,8 +108,12 @@ class Study:
     def cases(self):
         """``[(key, parameters), ...]``: every case, in order."""
         if self._cases is None:
+            relative = sorted(p.key for p in self.spec.parameters if p.relative)
             self._cases = [
-                (case_key({"case": case, "study": self.spec.fingerprint}), case)
+                (
+                    case_key({"case": case, "relative": relative, "study": self.spec.fingerprint}),
+                    case,
+                )
                 for case in self.spec.cases()
             ]
         return self._cases
@@ -330,11 +334,12 @@ class Study:
         the same name (another base design, version or ``[compute]``) left out."""
         if not self.store_path.exists():
             return pd.DataFrame()
+        keys = [key for key, _ in self.cases()]
         with self.store() as store:
-            table = store.results()
+            table = store.results(keys=set(keys))
         if table.empty:
             return table
-        order = [key for key, _ in self.cases() if key in table.index]
+        order = [key for key in keys if key in table.index]
         parameters = [p.key for p in self.spec.parameters]
         metrics = [column for column in table.columns if column.startswith("metric.")]
         rest = [c for c in table.columns if c not in parameters and c not in metrics]
