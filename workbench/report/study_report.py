@@ -65,18 +65,19 @@ def _shares(results, groups, cases):
 
 
 def _summary(results, names):
+    """Per metric with a value in some case: how many, and its quantiles."""
     rows = {}
     for name in names:
         values = pd.to_numeric(results[f"metric.{name}"], errors="coerce").dropna()
-        rows[name] = {
-            "cases with a value": int(values.size),
-            "mean": values.mean() if values.size else np.nan,
-            "min": values.min() if values.size else np.nan,
-            "5 %": values.quantile(0.05) if values.size else np.nan,
-            "median": values.median() if values.size else np.nan,
-            "95 %": values.quantile(0.95) if values.size else np.nan,
-            "max": values.max() if values.size else np.nan,
-        }
+        if values.size:
+            rows[name] = {
+                "values": int(values.size),
+                "min": values.min(),
+                "5 %": values.quantile(0.05),
+                "median": values.median(),
+                "95 %": values.quantile(0.95),
+                "max": values.max(),
+            }
     table = pd.DataFrame.from_dict(rows, orient="index")
     table.index.name = "metric"
     return table
@@ -180,15 +181,15 @@ def build_study_report(study, progress=QUIET):
             ]
         )
     drawn = [name for name in names if metric_groups([name]).keys() - set(SHARES)]
+    summary = _summary(ok, drawn)
+    empty = [name for name in drawn if name not in summary.index]
     report.extend(
-        [
-            Table(
-                "summary",
-                _summary(ok, drawn),
-                f"Every metric over the {done:,} computed cases{partial}",
-            )
-        ]
+        [Table("summary", summary, f"Every metric over the {done:,} computed cases{partial}")]
     )
+    if empty:
+        report.extend(
+            [Text(f"Without a value in any case (left out): {md_escape(', '.join(empty))}.")]
+        )
     quantities = sorted(
         (q for q in groups if q not in SHARES),
         key=lambda q: FIRST.index(q) if q in FIRST else len(FIRST),
