@@ -245,13 +245,27 @@ def foreign_files(folder):
 # ------------------------------------------------------------------- the checks
 
 
-def _label(out):
+class _Label(str):
+    """The user's spelling of an output path, and the option that gave it
+    (``--out``, ``--report``): every message names both."""
+
+    option = "--out"
+
+    @property
+    def shown(self):
+        """``--out report``: the option and the path, for messages."""
+        return f"{self.option} {self}"
+
+
+def _label(out, option="--out"):
     """The user's spelling of `out`, as a string (for messages and the checks)."""
     try:
         raw = os.fspath(out)
     except TypeError:
-        raise ArgumentTypeError(f"--out: expected a path, got {type(out).__name__}") from None
-    return os.fsdecode(raw)
+        raise ArgumentTypeError(f"{option}: expected a path, got {type(out).__name__}") from None
+    label = _Label(os.fsdecode(raw))
+    label.option = option
+    return label
 
 
 def _check_name(label):
@@ -259,7 +273,7 @@ def _check_name(label):
     last = label.rstrip("/").rsplit("/", 1)[-1]
     if last in ("", ".", ".."):
         raise OutputError(
-            f"--out {label}: name the output folder itself (a new name such as "
+            f"{label.shown}: name the output folder itself (a new name such as "
             "report), not '.', '..' or '/'"
         )
 
@@ -269,18 +283,18 @@ def _check_parent(label, parent):
         info = os.stat(parent)
     except FileNotFoundError:
         raise OutputError(
-            f"--out {label}: its parent folder {parent} does not exist; "
+            f"{label.shown}: its parent folder {parent} does not exist; "
             "create it first or choose another folder"
         ) from None
     except OSError as error:
         raise OutputError(
-            f"--out {label}: cannot reach its parent folder {parent}: {_reason(error)}"
+            f"{label.shown}: cannot reach its parent folder {parent}: {_reason(error)}"
         ) from None
     if not stat.S_ISDIR(info.st_mode):
-        raise OutputError(f"--out {label}: {parent} is not a folder; choose another folder")
+        raise OutputError(f"{label.shown}: {parent} is not a folder; choose another folder")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputError(
-            f"--out {label}: its parent folder {parent} is not writable; choose another folder"
+            f"{label.shown}: its parent folder {parent} is not writable; choose another folder"
         )
 
 
@@ -309,19 +323,19 @@ def _check_out(label, path):
     except FileNotFoundError:
         return
     except OSError as error:
-        raise OutputError(f"--out {label}: cannot read it: {_reason(error)}") from None
+        raise OutputError(f"{label.shown}: cannot read it: {_reason(error)}") from None
     if stat.S_ISLNK(info.st_mode):
         raise OutputError(
-            f"--out {label}: is a symbolic link; give the folder it points to, or another folder"
+            f"{label.shown}: is a symbolic link; give the folder it points to, or another folder"
         )
     if not stat.S_ISDIR(info.st_mode):
-        raise OutputError(f"--out {label}: exists and is not a folder; choose another name")
+        raise OutputError(f"{label.shown}: exists and is not a folder; choose another name")
     if _is_cwd_or_ancestor(info):
         raise OutputError(
-            f"--out {label}: is the working folder or holds it; name a folder inside it instead"
+            f"{label.shown}: is the working folder or holds it; name a folder inside it instead"
         )
     if not os.access(path, os.R_OK | os.X_OK):
-        raise OutputError(f"--out {label}: cannot read it; choose another folder")
+        raise OutputError(f"{label.shown}: cannot read it; choose another folder")
 
 
 def _foreign_or_refuse(label, path):
@@ -339,7 +353,7 @@ def _refusal(label, verb, paths, forced):
     count = len(paths)
     them = _plural(count, "it", "them")
     return OutputError(
-        f"--out {label}: {verb} {count} {_plural(count, 'file', 'files')} the workbench did not "
+        f"{label.shown}: {verb} {count} {_plural(count, 'file', 'files')} the workbench did not "
         f"write ({_names(paths)}); move {them} away, choose another folder, or pass --force "
         f"to {forced.format(them=them)}"
     )
@@ -533,7 +547,7 @@ def _swap_by_renames(label, staging, path):
         if not isinstance(error, Exception):
             raise
         raise OutputError(
-            f"--out {label}: something appeared there during the run; the "
+            f"{label.shown}: something appeared there during the run; the "
             f"earlier folder is kept in {kept}"
         ) from None
     return retired
@@ -554,7 +568,7 @@ def _swap(label, staging, path):
 
 def _in_the_way(label, rel):
     return OutputError(
-        f"--out {label}: {rel} is in the way of the workbench's new files; "
+        f"{label.shown}: {rel} is in the way of the workbench's new files; "
         "move it away and run again"
     )
 
@@ -682,7 +696,7 @@ def _finish_staging(label, staging, path, force, version):
     entries = _hash_tree(staging)
     manifest = staging / MANIFEST
     if os.path.isdir(manifest) and not os.path.islink(manifest):
-        raise OutputError(f"--out {label}: the new folder has a folder at {MANIFEST}")
+        raise OutputError(f"{label.shown}: the new folder has a folder at {MANIFEST}")
     manifest.unlink(missing_ok=True)  # what `write` may have put there (even a link)
     manifest.write_bytes(_manifest_bytes(entries, version))
     try:  # the earlier folder's permissions (a private report stays private), else the umask's
@@ -699,17 +713,17 @@ def _finish_staging(label, staging, path, force, version):
             _carry(label, path, staging, rel)
 
 
-def check_folder(out, *, force=False):
+def check_folder(out, *, force=False, option="--out"):
     """Refuse `out` now, as `publish_folder` would, before a long computation
     whose result it will hold (`OutputError`); nothing is changed."""
-    label = _label(out)
+    label = _label(out, option)
     path = Path(label).absolute()
     _check_out(label, path)
     if not force and (foreign := _foreign_or_refuse(label, path)):
         _refuse_foreign(label, foreign)
 
 
-def publish_folder(out, write, *, force=False, version=""):
+def publish_folder(out, write, *, force=False, version="", option="--out"):
     """Build a folder with `write` and put it at `out` atomically, losing no user file.
 
     The folder is built in a hidden sibling ``.{name}.new-{pid}-{random}``
@@ -740,6 +754,8 @@ def publish_folder(out, write, *, force=False, version=""):
         copies); the workbench's new files replace what is at their paths.
     version : str, optional
         Recorded in the manifest (the workbench's version).
+    option : str, optional
+        The command-line option that named `out`, for messages (``--out``).
 
     Returns
     -------
@@ -757,7 +773,7 @@ def publish_folder(out, write, *, force=False, version=""):
         be moved into the new one: the earlier folder is then kept, visible,
         as ``{name}.earlier-{random}`` beside `out`.
     """
-    label = _label(out)
+    label = _label(out, option)
     path = Path(label).absolute()
     _check_out(label, path)
     _heal(path)
@@ -779,7 +795,7 @@ def publish_folder(out, write, *, force=False, version=""):
             shutil.rmtree(staging, ignore_errors=True)  # the earlier folder after an exchange
     if kept is not None:
         raise OutputError(
-            f"--out {label}: the new folder is in place, but files were added to "
+            f"{label.shown}: the new folder is in place, but files were added to "
             f"the earlier one during the run; it is kept in {kept}"
         )
     return Path(out)
@@ -802,7 +818,7 @@ def _make_staging(label, path):
         return Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.new-{os.getpid()}-"))
     except OSError as error:
         raise OutputError(
-            f"--out {label}: cannot write in {path.parent}: {_reason(error)}"
+            f"{label.shown}: cannot write in {path.parent}: {_reason(error)}"
         ) from None
 
 
@@ -816,7 +832,7 @@ def _publish(label, staging, path, force):
         retired = _swap(label, staging, path)
     except FileExistsError:
         raise OutputError(
-            f"--out {label}: appeared during the run; look at it, then run again"
+            f"{label.shown}: appeared during the run; look at it, then run again"
         ) from None
     if retired is None:
         return None
@@ -831,7 +847,7 @@ def _output_error(label, error, what):
     if isinstance(error, OutputError):
         return error
     where = f" ({error.filename})" if error.filename else ""
-    return OutputError(f"--out {label}: {what}{where}: {_reason(error)}")
+    return OutputError(f"{label.shown}: {what}{where}: {_reason(error)}")
 
 
 # ---------------------------------------------------------------- adding files
@@ -854,16 +870,16 @@ def _check_files(label, files):
         rel = _safe_relative(name)
         if rel is None or rel == MANIFEST:
             raise OutputError(
-                f"--out {label}: cannot write {name!r}: expected a relative path "
+                f"{label.shown}: cannot write {name!r}: expected a relative path "
                 f"inside the folder (no '..', not absolute, not {MANIFEST})"
             )
         if not isinstance(data, (bytes, bytearray, memoryview)):
             raise ArgumentTypeError(f"files[{name!r}]: expected bytes, got {type(data).__name__}")
         if rel in checked:
-            raise OutputError(f"--out {label}: {name!r} is given twice")
+            raise OutputError(f"{label.shown}: {name!r} is given twice")
         checked[rel] = bytes(data)
     if clash := sorted(set(checked) & _ancestors(checked)):
-        raise OutputError(f"--out {label}: {clash[0]!r} is given both as a file and as a folder")
+        raise OutputError(f"{label.shown}: {clash[0]!r} is given both as a file and as a folder")
     return checked
 
 
@@ -877,20 +893,20 @@ def _check_target(label, folder, rel):
         except FileNotFoundError:
             return "new"
         except OSError as error:
-            raise OutputError(f"--out {label}: cannot check {sub}: {_reason(error)}") from None
+            raise OutputError(f"{label.shown}: cannot check {sub}: {_reason(error)}") from None
         last = depth == len(parts)
         if stat.S_ISLNK(info.st_mode):
             raise OutputError(
-                f"--out {label}: {sub} is a symbolic link; move it away or choose another folder"
+                f"{label.shown}: {sub} is a symbolic link; move it away or choose another folder"
             )
         if last and not stat.S_ISREG(info.st_mode):
             raise OutputError(
-                f"--out {label}: {sub} exists and is not a file; move it away "
+                f"{label.shown}: {sub} exists and is not a file; move it away "
                 "or choose another folder"
             )
         if not last and not stat.S_ISDIR(info.st_mode):
             raise OutputError(
-                f"--out {label}: {sub} is not a folder; move it away or choose another folder"
+                f"{label.shown}: {sub} is not a folder; move it away or choose another folder"
             )
     return "taken"
 
@@ -977,9 +993,9 @@ def write_files(out, files, *, force=False, version=""):
     except FileNotFoundError:
         info = None
     except OSError as error:
-        raise OutputError(f"--out {label}: cannot read it: {_reason(error)}") from None
+        raise OutputError(f"{label.shown}: cannot read it: {_reason(error)}") from None
     if info is not None and not stat.S_ISDIR(info.st_mode):
-        raise OutputError(f"--out {label}: exists and is not a folder; choose another name")
+        raise OutputError(f"{label.shown}: exists and is not a folder; choose another name")
     entries = _read_manifest(folder) if info is not None else {}
     states = _conflicts(label, folder, files, entries, force)
     try:
@@ -987,7 +1003,7 @@ def write_files(out, files, *, force=False, version=""):
         _rename_all(temporaries, states)
     except FileExistsError as error:
         raise OutputError(
-            f"--out {label}: {error.filename} appeared during the run; look at it, then run again"
+            f"{label.shown}: {error.filename} appeared during the run; look at it, then run again"
         ) from None
     except OSError as error:
         raise _output_error(label, error, "cannot write") from None

@@ -10,7 +10,6 @@ import json
 import math
 import os
 import time
-from contextlib import contextmanager
 
 import numpy as np
 import pandas as pd
@@ -383,8 +382,7 @@ def study(args):
     if len({os.path.abspath(value) for _, value in exports}) < len(exports):
         raise OutputError("--csv and --parquet name the same file")
     if args.report is not None:
-        with _report_option():
-            check_folder(args.report, force=args.force)
+        check_folder(args.report, force=args.force, option="--report")
     if args.from_store:
         if args.report is None and args.csv is None and args.parquet is None:
             raise ArgumentError("--from-store writes --report, --csv or --parquet; none given")
@@ -409,7 +407,7 @@ def study(args):
             if args.parquet:
                 store.to_parquet(args.parquet, results)
     if args.report is not None:
-        with _progress(args, "workbench study") as progress, _report_option():
+        with _progress(args, "workbench study") as progress:
             write_study_report(item, args.report, progress, force=args.force)
         record["report"] = str(args.report)
     if args.json:
@@ -424,15 +422,3 @@ def study(args):
         print("the failed cases' errors: in the store (--csv, --report)")
     if args.report is not None:
         print(f"report written to {args.report}/ (report.md, report.html)")
-
-
-@contextmanager
-def _report_option():
-    """Output-folder errors name ``--report``, the option `workbench study` has for ``--out``."""
-    try:
-        yield
-    except OutputError as error:
-        text = str(error)
-        if text.startswith("--out "):
-            raise OutputError("--report " + text.removeprefix("--out ")) from None
-        raise

@@ -272,7 +272,8 @@ def build_study_report(study, progress=QUIET):
 
 def write_study_report(study, out, progress=QUIET, *, force=False):
     """Build the study's report and publish it in the folder `out`, atomically
-    (`workbench._output.publish_folder`, as `write_report`)."""
+    (`workbench._output.publish_folder`, as `write_report`; errors name the
+    folder as ``workbench study --report`` does)."""
     built = []
 
     def write(folder):
@@ -280,5 +281,5 @@ def write_study_report(study, out, progress=QUIET, *, force=False):
         write_folder(report, folder, progress)
         built.append(report)
 
-    publish_folder(out, write, force=force, version=__version__)
+    publish_folder(out, write, force=force, version=__version__, option="--report")
     return built[0]
