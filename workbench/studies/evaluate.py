@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import NumericalError
-from .spec import apply_case
+from .spec import apply_case, marked
 
 __all__ = ["Plan", "evaluate_batch", "evaluate_case"]
 
@@ -142,7 +142,6 @@ def _robustness(base, design, entry):
     timepts = simulation.timepts()
     metrics = {}
     for name, item in base.robust.items():
-        values = dict.fromkeys(entry["metrics"])
         max_real = None
         if item.is_linear:
             max_real = float(np.linalg.eigvals(item.closed_loop_matrix_on(true)).real.max())
@@ -167,12 +166,12 @@ def _robustness(base, design, entry):
                 fuel=float(run.metrics.fuel.sum()),
                 switches=run.switches,
             )
-        for metric in values:
+        for metric in entry["metrics"]:
             metrics[f"{name}.{metric}"] = _plain(found.get(metric))
     return metrics
 
 
-def _simulation(design, modes, entry):
+def _simulation(design, entry):
     from ..simulation import simulate
 
     result = simulate(design, law=entry["law"])
@@ -188,7 +187,7 @@ def _simulation(design, modes, entry):
     return {f"simulation.{metric}": _plain(found[metric]) for metric in entry["metrics"]}
 
 
-def _placement(design, modes, entry):
+def _placement(design, entry):
     from ..analysis.placement import place_actuators
 
     placement = place_actuators(design)
@@ -205,16 +204,13 @@ def evaluate_case(plan, parameters):
     from ..designs import design_from_data
 
     base = _base(plan)
-    case = {
-        key: ("relative", value) if key in plan.relative else value
-        for key, value in parameters.items()
-    }
+    case = marked(parameters, plan.relative)
     design = design_from_data(
         apply_case(plan.design_data, case, plan.design_path), plan.design_path
     )
     compute = plan.compute
     modes = None
-    if any(kind in compute for kind in ("modes", "comparison", "placement")):
+    if "modes" in compute or "comparison" in compute:  # what takes a modal analysis
         modes = base.modes if plan.plant_fixed else design.modes()
     metrics = {}
     if "modes" in compute:
@@ -225,9 +221,9 @@ def evaluate_case(plan, parameters):
     if "robustness" in compute:
         metrics.update(_robustness(base, design, compute["robustness"]))
     if "simulation" in compute:
-        metrics.update(_simulation(design, modes, compute["simulation"]))
+        metrics.update(_simulation(design, compute["simulation"]))
     if "placement" in compute:
-        metrics.update(_placement(design, modes, compute["placement"]))
+        metrics.update(_placement(design, compute["placement"]))
     return metrics
 
 

@@ -47,6 +47,7 @@ __all__ = [
     "StudySpec",
     "apply_case",
     "case_values",
+    "marked",
     "read_study",
 ]
 
@@ -236,6 +237,11 @@ class StudySpec:
                 "computes " + ", ".join(self.compute),
             ],
         )
+
+    @property
+    def relative(self):
+        """The keys of the relative parameters, in the file's order."""
+        return tuple(p.key for p in self.parameters if p.relative)
 
     @property
     def count(self):
@@ -574,10 +580,15 @@ def _step(node, part, path, key, design_path):
     )
 
 
-def case_values(spec, case):
-    """`case` with each relative value marked for `apply_case` (``("relative", f)``)."""
-    relative = {p.key for p in spec.parameters if p.relative}
+def marked(case, relative):
+    """`case` with the values of the keys in `relative` marked for
+    `apply_case` as factors (``("relative", f)``)."""
     return {key: ("relative", value) if key in relative else value for key, value in case.items()}
+
+
+def case_values(spec, case):
+    """`case` with each relative value of `spec` marked (`marked`)."""
+    return marked(case, spec.relative)
 
 
 #: Values of one list parameter checked against the schema when the file is read.

@@ -108,7 +108,7 @@ class Study:
     def cases(self):
         """``[(key, parameters), ...]``: every case, in order."""
         if self._cases is None:
-            relative = sorted(p.key for p in self.spec.parameters if p.relative)
+            relative = sorted(self.spec.relative)
             self._cases = [
                 (
                     case_key({"case": case, "relative": relative, "study": self.spec.fingerprint}),
@@ -136,7 +136,7 @@ class Study:
             design_data=spec.design_data,
             design_path=str(spec.design_path),
             compute=spec.compute,
-            relative=tuple(p.key for p in spec.parameters if p.relative),
+            relative=spec.relative,
             plant_fixed=not any(
                 p.key == "plant" or p.key.startswith(plant_keys) for p in spec.parameters
             ),
