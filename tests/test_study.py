@@ -281,6 +281,15 @@ def test_a_failing_case_is_recorded_and_the_rest_complete(tmp_path):
     assert report.tables["failures"]["cases"].sum() == 2
 
 
+def _alive(pid):
+    """Whether process `pid` still runs (a zombie, ended but not reaped, does not)."""
+    try:
+        state = Path(f"/proc/{int(pid)}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError, IndexError):
+        return False
+    return state != "Z"
+
+
 def _stored(path):
     """Rows in the store at `path` now (0 if it is not there yet)."""
     if not path.exists():
@@ -331,6 +340,9 @@ def test_sigkill_mid_run_then_again_computes_each_case_once(tmp_path, workers):
         assert opened.integrity() == "ok"
         kept = opened.done_keys()
     assert 3 <= len(kept) < 40
+    # the killed run's worker processes may finish the case they hold: wait until
+    # they are gone, so that every trace line after this point is the new run's
+    _wait(lambda: not any(_alive(pid) for _, _, pid in _trace(trace)), "the old workers to end")
     first = len(_trace(trace))
     result = _cli("study", path, "--workers", workers, "--store", store, "--json", env=env)
     assert result.returncode == 0, result.stderr
