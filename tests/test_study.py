@@ -718,3 +718,14 @@ def test_exports_are_refused_before_the_run(tmp_path):
     result = _cli("study", path, "--workers", "0", "--store", store, "--report", tmp_path / "mine")
     assert result.returncode == 2 and result.stderr.startswith("workbench: error: --report ")
     assert (tmp_path / "mine" / "notes.txt").read_text() == "mine" and not store.exists()
+
+
+@pytest.mark.parametrize(
+    "name", ["rotor", "oscillator", "shear_building", "dual_spin_panels", "dual_spin_1979"]
+)
+def test_the_designs_a_study_may_name_are_those_the_comparison_builds(name):
+    """`available_designs` reads off the tables what `comparison_designs` builds."""
+    from workbench.analysis.comparison import available_designs, comparison_designs
+
+    design = wb.load_design(DESIGNS / f"{name}.toml")
+    assert available_designs(design) == list(comparison_designs(design)[0])
