@@ -1,16 +1,24 @@
 """The linear gyroscopic plant ``m q'' + g q' + k q = Q`` of Eq. (1)."""
 
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 
 import control
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 
 from .._checks import as_square_matrix, cholesky_factor, read_only, symmetrized
-from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from .._sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
 
-__all__ = ["GyroscopicSystem"]
+__all__ = ["DENSE_LIMIT", "GyroscopicSystem"]
+
+#: Largest order n of a sparse plant whose dense forms (state matrices,
+#: StateSpace, full modal analysis) are built; beyond it they are refused
+#: (2n x 2n dense matrices of 2n = 4000 already take 128 MB).
+DENSE_LIMIT = 2000
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -31,7 +39,7 @@ def _coordinate_names(coordinates, n):
                 "coordinates must be identifiers (letters, digits, '_'; not "
                 f"starting with a digit); got {name!r}"
             )
-    duplicates = sorted({name for name in names if names.count(name) > 1})
+    duplicates = sorted(name for name, times in Counter(names).items() if times > 1)
     if duplicates:
         raise ArgumentError(f"coordinates must be unique; repeated: {', '.join(duplicates)}")
     return names
@@ -66,10 +74,14 @@ class GyroscopicSystem:
 
     Parameters
     ----------
-    m, g, k : array_like, shape (n, n)
+    m, g, k : array_like or scipy.sparse matrix, shape (n, n)
         Mass, gyroscopic and stiffness matrices. They are copied; entries
         within a relative defect of 1e-8 of (skew-)symmetry are
-        symmetrized, larger defects are rejected.
+        symmetrized, larger defects are rejected. If any of them is a
+        `scipy.sparse` matrix the system is sparse (all three stored as
+        CSR, definiteness checked by a sparse Cholesky factorization):
+        its lowest modes come from ``modal_analysis(system, count=r)``
+        and its dense forms are refused above `DENSE_LIMIT`.
     coordinates : sequence of str, optional
         Names of the n generalized coordinates (identifiers); default
         ``q1 .. qn``.
@@ -113,6 +125,9 @@ class GyroscopicSystem:
     _k_factor: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
+        if any(is_sparse(value) for value in (self.m, self.g, self.k)):
+            self._sparse_init()
+            return
         m = as_square_matrix(self.m, "m")
         n = m.shape[0]
         g = as_square_matrix(self.g, "g", size=n, size_from="m")
@@ -136,26 +151,90 @@ class GyroscopicSystem:
                 read_only(value)
             object.__setattr__(self, name, value)
 
+    def _sparse_init(self):
+        def sparse(value, name, size=None):
+            if not is_sparse(value):
+                value = scipy.sparse.csr_array(
+                    as_square_matrix(value, name, size=size, size_from="m")
+                )
+            return as_sparse_square(value, name, size=size, size_from="m")
+
+        m = sparse(self.m, "m")
+        n = m.shape[0]
+        g = sparse_symmetrized(sparse(self.g, "g", n), "g", skew=True)
+        k = sparse_symmetrized(sparse(self.k, "k", n), "k")
+        m = sparse_symmetrized(m, "m")
+        values = {
+            "m": m,
+            "g": g,
+            "k": k,
+            "coordinates": _coordinate_names(self.coordinates, n),
+            "units": _units(self.units, n),
+            "_m_factor": SparseCholesky(m, "m"),
+            "_k_factor": SparseCholesky(k, "k", stiffness=True),
+        }
+        for matrix in (m, g, k):
+            for part in (matrix.data, matrix.indices, matrix.indptr):
+                read_only(part)
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
+
     @property
     def n(self):
         """Number of generalized coordinates."""
         return self.m.shape[0]
 
     @property
+    def is_sparse(self):
+        """True if `m`, `g` and `k` are stored as `scipy.sparse` matrices."""
+        return is_sparse(self.m)
+
+    @property
     def is_gyroscopic(self):
         """True unless the gyroscopic matrix `g` is exactly zero."""
+        if self.is_sparse:
+            return bool(self.g.nnz)
         return bool(np.any(self.g))
 
     @property
     def M(self):
-        """The 2n x 2n symmetric positive definite matrix of Eq. (3)."""
+        """The 2n x 2n symmetric positive definite matrix of Eq. (3)
+        (sparse for a sparse system)."""
+        if self.is_sparse:
+            return scipy.sparse.block_diag([self.m, self.k], format="csr")
         return read_only(scipy.linalg.block_diag(self.m, self.k))
 
     @property
     def G(self):
-        """The 2n x 2n skew-symmetric matrix of Eq. (3)."""
+        """The 2n x 2n skew-symmetric matrix of Eq. (3) (sparse for a sparse system)."""
+        if self.is_sparse:
+            return scipy.sparse.bmat([[self.g, self.k], [-self.k, None]], format="csr")
         zero = np.zeros_like(self.k)
         return read_only(np.block([[self.g, self.k], [-self.k, zero]]))
+
+    def dense(self):
+        """This system with dense matrices (itself if it is dense).
+
+        Raises
+        ------
+        ResourceLimitError
+            For a sparse system of order above `DENSE_LIMIT`.
+        """
+        if not self.is_sparse:
+            return self
+        if self.n > DENSE_LIMIT:
+            raise ResourceLimitError(
+                f"the plant has n = {self.n} coordinates, stored sparse; its dense "
+                f"2n x 2n forms are built only up to n = {DENSE_LIMIT}: use its lowest "
+                "modes (modal_analysis(system, count=r)) instead"
+            )
+        return GyroscopicSystem(
+            self.m.toarray(),
+            self.g.toarray(),
+            self.k.toarray(),
+            coordinates=self.coordinates,
+            units=self.units,
+        )
 
     def unit_of(self, name):
         """The unit of a coordinate or state name (``<q>_dot``: per second),
@@ -189,8 +268,11 @@ class GyroscopicSystem:
 
         ``A = -M^{-1} G = [[-m^{-1} g, -m^{-1} k], [I, 0]]``; for
         ``inputs="Q"`` ``B = [m^{-1}; 0]`` (n columns), for ``inputs="U"``
-        ``B = M^{-1}`` (2n columns, Eq. 14).
+        ``B = M^{-1}`` (2n columns, Eq. 14). A sparse system is converted
+        by `dense` (refused above `DENSE_LIMIT`).
         """
+        if self.is_sparse:
+            return self.dense().state_matrices(inputs)
         n = self.n
         m_inv_g, m_inv_k, m_inv = np.hsplit(
             scipy.linalg.cho_solve((self._m_factor, True), np.hstack([self.g, self.k, np.eye(n)])),
@@ -239,5 +321,7 @@ class GyroscopicSystem:
 
     def __repr__(self):
         kind = "gyroscopic" if self.is_gyroscopic else "nongyroscopic"
+        if self.is_sparse:
+            kind += ", sparse"
         names = ", ".join(self.coordinates[:4]) + (", ..." if self.n > 4 else "")
         return f"GyroscopicSystem(n={self.n}, {kind}, coordinates=({names}))"

@@ -46,6 +46,7 @@ from ._skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     _nongyroscopic_modes,
 )
 from .gyroscopic import GyroscopicSystem
+from .sparse_modes import lowest_pairs, pair_residuals
 
 __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]
 
@@ -78,17 +79,38 @@ def _rotate_pairs(p, angles, signs, chunk=64):
     return p
 
 
-def _phase(p, modal, k_diagonal, convention):
-    """Angles and signs of a phase convention (see `modal_analysis`)."""
+def _energy_gram(y_energy, z_energy):
+    """``(|y|^2, |z|^2, y.z)`` of each pair's columns, for `_phase`."""
+    return (
+        np.einsum("ij,ij->j", y_energy, y_energy),
+        np.einsum("ij,ij->j", z_energy, z_energy),
+        np.einsum("ij,ij->j", y_energy, z_energy),
+    )
+
+
+def _stiffness_gram(k, p):
+    """`_energy_gram` in the stiffness inner product of the displacements of `p`."""
+    n = k.shape[0]
+    k_q = k @ p[n:]
+    q = p[n:]
+    return (
+        np.einsum("ij,ij->j", q[:, 0::2], k_q[:, 0::2]),
+        np.einsum("ij,ij->j", q[:, 1::2], k_q[:, 1::2]),
+        np.einsum("ij,ij->j", q[:, 0::2], k_q[:, 1::2]),
+    )
+
+
+def _phase(p, energy, k_diagonal, convention):
+    """Angles and signs of a phase convention (see `modal_analysis`).
+
+    `energy` is ``(y_q^T k y_q, z_q^T k z_q, y_q^T k z_q)`` per pair.
+    """
     n = k_diagonal.size
     scale = np.sqrt(k_diagonal)[:, None]
     y_displacement, z_displacement = p[n:, 0::2] * scale, p[n:, 1::2] * scale
     columns = np.arange(y_displacement.shape[1])
     if convention == "realizable":
-        y_energy, z_energy = modal[n:, 0::2], modal[n:, 1::2]  # L_k^T q: energy norm
-        w11 = np.einsum("ij,ij->j", y_energy, y_energy)
-        w22 = np.einsum("ij,ij->j", z_energy, z_energy)
-        w12 = np.einsum("ij,ij->j", y_energy, z_energy)
+        w11, w22, w12 = energy
         angles = 0.5 * np.arctan2(2.0 * w12, w11 - w22)
         largest = np.flatnonzero(np.hypot(w11 - w22, 2.0 * w12) <= _CIRCULAR_RTOL * (w11 + w22))
     else:
@@ -149,13 +171,14 @@ class ModalBasis:
         The analysed system.
     frequencies : ndarray, shape (n,)
         Natural frequencies ``w_r`` [rad/s], ascending.
-    P : ndarray, shape (2n, 2n)
+    P : ndarray, shape (2n, 2n), or (2n, 2r) for a truncated basis
         Modal matrix ``[y1 z1 ... yn zn]`` (Eq. 8), M-orthonormal.
     phase : str
         The phase convention fixing the rotation of each pair.
     route : str
-        ``"gyroscopic"`` (2n symmetric eigenproblem) or
-        ``"nongyroscopic"`` (n x n singular value decomposition).
+        ``"gyroscopic"`` (2n symmetric eigenproblem),
+        ``"nongyroscopic"`` (n x n singular value decomposition) or
+        ``"sparse"`` (shift-invert Lanczos for the lowest pairs).
     """
 
     system: GyroscopicSystem
@@ -183,11 +206,17 @@ class ModalBasis:
         """Names of the modal state ``w = [xi1, eta1, ...]``, Eq. (7)."""
         return tuple(name for r in range(1, self.n + 1) for name in (f"xi{r}", f"eta{r}"))
 
-    def _as_states(self, value, name):
+    @property
+    def truncated(self):
+        """True if the basis holds fewer pairs than the system has coordinates
+        (``modal_analysis(..., count=r)``)."""
+        return self.n < self.system.n
+
+    def _as_states(self, value, name, size):
         array = as_real_array(value, name, ndim=np.ndim(value))
-        if array.ndim not in (1, 2) or array.shape[0] != 2 * self.n:
+        if array.ndim not in (1, 2) or array.shape[0] != size:
             raise DimensionError(
-                f"{name} has shape {array.shape}; expected ({2 * self.n},) or ({2 * self.n}, N)"
+                f"{name} has shape {array.shape}; expected ({size},) or ({size}, N)"
             )
         return array
 
@@ -197,10 +226,11 @@ class ModalBasis:
         Parameters
         ----------
         x : array_like, shape (2n,) or (2n, N)
-            States ``[q'; q]``, one column per time point.
+            States ``[q'; q]``, one column per time point. For a truncated
+            basis, the projection on its r pairs (2r rows).
         """
-        x = self._as_states(x, "x")
-        n = self.n
+        n = self.system.n
+        x = self._as_states(x, "x", 2 * n)
         mx = np.concatenate([self.system.m @ x[:n], self.system.k @ x[n:]])
         return self.P.T @ mx
 
@@ -211,11 +241,19 @@ class ModalBasis:
         ----------
         w : array_like, shape (2n,) or (2n, N)
         """
-        return self.P @ self._as_states(w, "w")
+        return self.P @ self._as_states(w, "w", 2 * self.n)
+
+    def pair_residuals(self):
+        """Relative residual of each pair as an eigenpair of ``(G, M)``, shape (r,).
+
+        ``||G v_r + i w_r M v_r|| / (||G v_r|| + w_r ||M v_r||)`` for
+        ``v_r = y_r + i z_r`` (`workbench.plant.sparse_modes.pair_residuals`).
+        """
+        return pair_residuals(self.system, self.frequencies, self.P)
 
     def residuals(self):
         """Residuals of ``P^T M P = I`` and ``P^T G P = -A``, Eq. (10)."""
-        system, n = self.system, self.n
+        system, n = self.system, self.system.n
         top, bottom = self.P[:n], self.P[n:]
         k_bottom = system.k @ bottom
         gram = top.T @ (system.m @ top) + bottom.T @ k_bottom
@@ -225,7 +263,7 @@ class ModalBasis:
         gram_scale = np.einsum("ij,ij->j", abs_top, np.abs(system.m) @ abs_top) + np.einsum(
             "ij,ij->j", abs_bottom, abs_k_bottom
         )
-        gram_error = np.abs(gram - np.eye(2 * n))
+        gram_error = np.abs(gram - np.eye(2 * self.n))
         gyro_error = np.abs(gyro + self.A)
         tiny = np.finfo(float).tiny
         return ModalResiduals(
@@ -249,7 +287,7 @@ class ModalBasis:
         name : str
             System name for `control.interconnect`.
         """
-        n, system = self.n, self.system
+        n, system = self.system.n, self.system
         if inputs == "Q":
             b, input_names = self.P[:n].T, system.force_names
         elif inputs == "U":
@@ -298,14 +336,15 @@ class ModalBasis:
     def energy_shares(self):
         """Share of each coordinate in each mode's energy, shape (n, n).
 
-        Entry ``[j, r]`` is ``(m_jj |v_j|^2 + k_jj |q_j|^2) / sum`` for the
-        complex mode ``y_r + i z_r = [v; q]``; columns sum to one.
+        For a truncated basis, shape (n, r). Entry ``[j, r]`` is
+        ``(m_jj |v_j|^2 + k_jj |q_j|^2) / sum`` for the complex mode
+        ``y_r + i z_r = [v; q]``; columns sum to one.
         """
-        n, system = self.n, self.system
+        n, system = self.system.n, self.system
         complex_modes = self.P[:, 0::2] + 1j * self.P[:, 1::2]
         energy = (
-            np.diag(system.m)[:, None] * np.abs(complex_modes[:n]) ** 2
-            + np.diag(system.k)[:, None] * np.abs(complex_modes[n:]) ** 2
+            system.m.diagonal()[:, None] * np.abs(complex_modes[:n]) ** 2
+            + system.k.diagonal()[:, None] * np.abs(complex_modes[n:]) ** 2
         )
         return energy / energy.sum(axis=0)
 
@@ -326,12 +365,15 @@ class ModalBasis:
 
     def _summary(self):
         """Frequency range and residuals, one line (for `__repr__` and the HTML caption)."""
-        parts = [f"n={self.n}, route={self.route!r}, phase={self.phase!r}"]
+        size = f"{self.n} of n={self.system.n} pairs" if self.truncated else f"n={self.n}"
+        parts = [f"{size}, route={self.route!r}, phase={self.phase!r}"]
         if self.n:
             parts.append(
                 f"frequencies {fmt(self.frequencies[0])} to {fmt(self.frequencies[-1])} rad/s"
             )
-        if self.n <= _REPR_RESIDUALS_MAX_N:
+        if self.system.n <= _REPR_RESIDUALS_MAX_N or (
+            self.truncated and self.n <= _REPR_RESIDUALS_MAX_N
+        ):
             residuals = self.residuals()
             parts.append(
                 f"residuals: orthonormality {fmt(residuals.orthonormality, 2)}, "
@@ -352,7 +394,44 @@ class ModalBasis:
         return one_line("ModalBasis", [self._summary()])
 
 
-def modal_analysis(system, *, phase="realizable"):
+def _pair_count(count, n):
+    """`count` checked: None or an integer from 1 to n."""
+    if count is None:
+        return None
+    if not isinstance(count, (int, np.integer)) or isinstance(count, bool):
+        raise ArgumentTypeError(f"count must be an integer number of pairs; got {count!r:.40}")
+    if not 1 <= count <= n:
+        raise ArgumentError(f"count must be between 1 and n = {n} pairs; got {count}")
+    return int(count)
+
+
+def _sparse_count_limit(n):
+    """Largest pair count taken by the Lanczos route (beyond it, dense is cheaper)."""
+    return (n - 1) // 4 if n > 200 else 0
+
+
+def _dense_pairs(system):
+    """The full dense analysis: frequencies, P (not yet phased), energy Gram, route."""
+    n = system.n
+    m_inverse = _lower_inverse(system._m_factor)
+    if system.is_gyroscopic:
+        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, system.g)
+        route = "gyroscopic"
+    else:
+        frequencies, modal = _nongyroscopic_modes(m_inverse, system._k_factor)
+        route = "nongyroscopic"
+    order = np.argsort(frequencies, kind="stable")
+    if np.any(order != np.arange(n)):
+        columns = np.column_stack([2 * order, 2 * order + 1]).ravel()
+        frequencies, modal = frequencies[order], modal[:, columns]
+    p = np.empty_like(modal)
+    p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)
+    p[n:] = _lower_times(_lower_inverse(system._k_factor), modal[n:], transpose=True)
+    energy = _energy_gram(modal[n:, 0::2], modal[n:, 1::2])  # L_k^T q: energy norm
+    return frequencies, p, energy, route
+
+
+def modal_analysis(system, *, phase="realizable", count=None):
     """Meirovitch's gyroscopic modal analysis of `system`, Sec. II.
 
     Parameters
@@ -360,6 +439,8 @@ def modal_analysis(system, *, phase="realizable"):
     system : GyroscopicSystem
         The plant; `m` and `k` positive definite (checked at its
         construction).
+    count : int, optional
+        Number r of lowest pairs wanted (default: all n).
     phase : {'realizable', 'largest'}
         Convention for the rotation of each pair ``(y_r, z_r)`` in its own
         plane, which leaves ``P`` M-orthonormal and ``A`` unchanged
@@ -386,13 +467,18 @@ def modal_analysis(system, *, phase="realizable"):
     -------
     ModalBasis
         Frequencies (ascending), ``P`` (Eq. 8) and ``A`` (Eq. 11), with
-        ``P^T M P = I`` and ``P^T G P = -A`` (Eq. 10).
+        ``P^T M P = I`` and ``P^T G P = -A`` (Eq. 10); with `count`, the
+        lowest r pairs (``P`` of shape 2n x 2r, a truncated basis).
 
     Notes
     -----
     For ``g != 0`` the cost is one symmetric eigendecomposition of order
     2n plus a few n x n matrix products; for ``g = 0``, one n x n singular
     value decomposition. See the module docstring and docs/theory.md.
+    A sparse system with `count` (below about n/4, n > 200) takes the
+    shift-invert Lanczos route of `workbench.plant.sparse_modes` (route
+    ``"sparse"``), which never forms a dense 2n x 2n matrix; without
+    `count` it is analysed densely (refused above `DENSE_LIMIT`).
 
     Examples
     --------
@@ -415,22 +501,21 @@ def modal_analysis(system, *, phase="realizable"):
         raise ArgumentError(
             f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; got {phase!r}"
         )
-    n = system.n
-    m_inverse = _lower_inverse(system._m_factor)
-    if system.is_gyroscopic:
-        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, system.g)
-        route = "gyroscopic"
+    count = _pair_count(count, system.n)
+    if system.is_sparse and count is not None and count <= _sparse_count_limit(system.n):
+        frequencies, p = lowest_pairs(system, count)
+        energy = _stiffness_gram(system.k, p)
+        k_diagonal = system.k.diagonal()
+        route = "sparse"
     else:
-        frequencies, modal = _nongyroscopic_modes(m_inverse, system._k_factor)
-        route = "nongyroscopic"
-    order = np.argsort(frequencies, kind="stable")
-    if np.any(order != np.arange(n)):
-        columns = np.column_stack([2 * order, 2 * order + 1]).ravel()
-        frequencies, modal = frequencies[order], modal[:, columns]
-    p = np.empty_like(modal)
-    p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)
-    p[n:] = _lower_times(_lower_inverse(system._k_factor), modal[n:], transpose=True)
-    angles, signs = _phase(p, modal, np.diag(system.k), phase)
+        dense = system.dense()
+        frequencies, p, energy, route = _dense_pairs(dense)
+        k_diagonal = np.diag(dense.k)
+        if count is not None:
+            columns = slice(0, 2 * count)
+            frequencies, p = frequencies[:count], np.ascontiguousarray(p[:, columns])
+            energy = tuple(part[:count] for part in energy)
+    angles, signs = _phase(p, energy, k_diagonal, phase)
     _rotate_pairs(p, angles, signs)
     return ModalBasis(
         system=system,

@@ -1,10 +1,11 @@
 """Synthetic gyroscopic plants for scaling studies and benchmarks."""
 
 import numpy as np
+import scipy.sparse
 
 from .gyroscopic import GyroscopicSystem
 
-__all__ = ["random_system"]
+__all__ = ["random_system", "spinning_lattice"]
 
 
 def _spd(rng, n, condition):
@@ -30,3 +31,57 @@ def random_system(n, seed=0, *, mass_condition=10.0, stiffness_condition=100.0):
     c = rng.standard_normal((n, n))
     k = _spd(rng, n, stiffness_condition)
     return GyroscopicSystem(m, (c - c.T) / np.sqrt(2 * n), k)
+
+
+def _path_laplacian(size):
+    """Stiffness of `size` unit springs in a line, both ends held (Dirichlet)."""
+    return scipy.sparse.diags_array(
+        [2.0 * np.ones(size), -np.ones(size - 1), -np.ones(size - 1)], offsets=[0, 1, -1]
+    )
+
+
+def spinning_lattice(rows, cols, *, spin_rate=None, stiffness=1.0e4, anisotropy=0.05, seed=0):
+    r"""A sparse FE-like gyroscopic model: a spinning lattice of point masses.
+
+    ``rows x cols`` point masses on a rectangular lattice in the plane of
+    the spin, each with in-plane coordinates ``x, y`` [m] (n = 2 rows cols),
+    joined to their four neighbours and, along the border, to a rigid
+    spinning frame by springs of `stiffness` [N/m] in x and
+    ``stiffness (1 + anisotropy)`` in y; masses ``1 + 0.2 u`` [kg], u
+    uniform on [0, 1) (seeded). Written in the frame spinning at ``Omega``
+    (as `workbench.plant.structures.spinning_chain`, of which it is the
+    two-dimensional version):
+
+    .. math:: m \ddot q + 2 \Omega\, \mathrm{blockdiag}(m_i J)\, \dot q
+              + (K - \Omega^2 m) q = Q .
+
+    By default ``Omega`` is half the lowest non-spinning frequency's lower
+    bound ``sqrt(stiffness lambda_1 / max m_i)``, ``lambda_1 = 4 sin^2(pi /
+    (2 (rows + 1))) + 4 sin^2(pi / (2 (cols + 1)))`` the lowest eigenvalue
+    of the grid's Laplacian, so that ``k`` stays positive definite.
+
+    The matrices are `scipy.sparse` (5 nonzeros per row of ``K``), the
+    stiffness condition number grows as ``(rows^2 + cols^2)``: the scaling
+    of a second-order FE discretization, without the ill-conditioning of a
+    finely meshed beam.
+
+    Examples
+    --------
+    >>> from workbench.plant.synthetic import spinning_lattice
+    >>> lattice = spinning_lattice(20, 25)
+    >>> lattice.n, lattice.is_sparse, lattice.is_gyroscopic
+    (1000, True, True)
+    """
+    nodes = rows * cols
+    mass = 1.0 + 0.2 * np.random.default_rng(seed).random(nodes)
+    if spin_rate is None:
+        lowest = sum(4.0 * np.sin(np.pi / (2.0 * (size + 1))) ** 2 for size in (rows, cols))
+        spin_rate = 0.5 * np.sqrt(stiffness * lowest / mass.max())
+    grid = scipy.sparse.kronsum(_path_laplacian(cols), _path_laplacian(rows), format="csr")
+    directions = scipy.sparse.diags_array([1.0, 1.0 + anisotropy])
+    rotation = scipy.sparse.csr_array(np.array([[0.0, -1.0], [1.0, 0.0]]))
+    m = scipy.sparse.kron(scipy.sparse.diags_array(mass), scipy.sparse.eye_array(2), format="csr")
+    k = scipy.sparse.kron(stiffness * grid, directions, format="csr") - spin_rate**2 * m
+    g = scipy.sparse.kron(scipy.sparse.diags_array(2.0 * spin_rate * mass), rotation, format="csr")
+    coordinates = [f"{axis}{i}" for i in range(1, nodes + 1) for axis in "xy"]
+    return GyroscopicSystem(m, g, k, coordinates=coordinates)

@@ -1,0 +1,179 @@
+"""Checks and factorizations of sparse matrices at the public boundary.
+
+The sparse counterparts of `workbench._checks`: a `scipy.sparse` matrix is
+checked for shape, finiteness and (skew-)symmetry, and a symmetric one for
+positive definiteness by a sparse Cholesky attempt (`SparseCholesky`).
+"""
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
+
+from ._checks import SINGULARITY_RTOL, SYMMETRY_RTOL
+from .errors import (
+    ArgumentTypeError,
+    DimensionError,
+    NonFiniteError,
+    NotPositiveDefiniteError,
+    NotSymmetricError,
+    SingularStiffnessError,
+)
+
+__all__ = ["SparseCholesky", "as_sparse_square", "is_sparse", "sparse_symmetrized"]
+
+
+def is_sparse(value):
+    """True for a `scipy.sparse` matrix or array."""
+    return scipy.sparse.issparse(value)
+
+
+def as_sparse_square(value, name, size=None, size_from=None):
+    """`value` (a scipy.sparse matrix) as a new finite, square float CSR matrix.
+
+    Parameters
+    ----------
+    value : scipy.sparse matrix or array
+    name : str
+        Argument name used in error messages.
+    size : int, optional
+        Required size n of an (n, n) matrix.
+    size_from : str, optional
+        Name of the argument that fixed `size`, for the message.
+    """
+    if value.dtype.kind == "c":
+        raise ArgumentTypeError(f"{name} must be real; got a complex sparse matrix")
+    if value.dtype.kind not in "fiu":
+        raise ArgumentTypeError(
+            f"{name} must be a sparse matrix of real numbers; got dtype {value.dtype}"
+        )
+    if value.ndim != 2:
+        raise DimensionError(f"{name} has shape {value.shape}; expected a 2-D matrix")
+    matrix = scipy.sparse.csr_array(value, dtype=float, copy=True)
+    matrix.sum_duplicates()
+    rows, cols = matrix.shape
+    if rows != cols:
+        raise DimensionError(f"{name} has shape {matrix.shape}; expected a square (n, n) matrix")
+    if size is not None and rows != size:
+        origin = f" to match {size_from}" if size_from else ""
+        raise DimensionError(f"{name} has shape {matrix.shape}; expected ({size}, {size}){origin}")
+    if rows == 0:
+        raise DimensionError(f"{name} is empty; expected at least a (1, 1) matrix")
+    if not np.all(np.isfinite(matrix.data)):
+        coo = matrix.tocoo()
+        bad = np.flatnonzero(~np.isfinite(coo.data))[0]
+        raise NonFiniteError(
+            f"{name} contains non-finite entries ({coo.data[bad]} at "
+            f"[{int(coo.row[bad])}, {int(coo.col[bad])}])"
+        )
+    matrix.eliminate_zeros()
+    return matrix
+
+
+def sparse_symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
+    """The (skew-)symmetric part of a sparse `matrix`, rejecting far-off input.
+
+    As `workbench._checks.symmetrized`: the relative asymmetry
+    ``||a -+ a.T||_F / (2 ||a||_F)`` must not exceed `rtol`.
+    """
+    partner = -matrix.T if skew else matrix.T
+    scale = scipy.sparse.linalg.norm(matrix)
+    if scale == 0.0:
+        return matrix
+    defect = scipy.sparse.linalg.norm(matrix - partner) / (2.0 * scale)
+    if defect > rtol:
+        kind = "skew-symmetric" if skew else "symmetric"
+        raise NotSymmetricError(
+            f"{name} is not {kind} (relative defect {defect:.1e}; tolerance {rtol:.0e})"
+        )
+    if defect == 0.0:
+        return matrix
+    result = scipy.sparse.csr_array(0.5 * (matrix + partner))
+    result.eliminate_zeros()
+    return result
+
+
+class SparseCholesky:
+    r"""Sparse factorization ``a = P^T L D L^T P`` of a symmetric positive
+    definite matrix, and solves with it.
+
+    SuperLU (`scipy.sparse.linalg.splu`) with a symmetric fill-reducing
+    ordering and diagonal pivots only: for a symmetric matrix, elimination
+    without pivoting succeeds with positive pivots ``D`` exactly when the
+    matrix is positive definite, so the factorization is the definiteness
+    check. A pivot below ``SINGULARITY_RTOL n eps`` of its own diagonal
+    entry means the matrix is singular to working precision, whatever the
+    scales of its coordinates: the pivots of the Jacobi-scaled matrix
+    ``diag(a)^{-1/2} a diag(a)^{-1/2}`` are ``D_i / a_ii``, and its
+    smallest eigenvalue is below the smallest of them (its largest is at
+    least 1).
+
+    Parameters
+    ----------
+    matrix : scipy.sparse array, shape (n, n)
+        Symmetric (as `sparse_symmetrized` returns it).
+    name : str
+        Argument name for the messages.
+    stiffness : bool
+        If true, a singular matrix raises `SingularStiffnessError` with a
+        message on rigid-body modes.
+
+    Raises
+    ------
+    NotPositiveDefiniteError
+        A zero, negative or off-diagonal pivot, or a pivot below the limit.
+    """
+
+    def __init__(self, matrix, name, stiffness=False):
+        n = matrix.shape[0]
+        note = (
+            "; the undamped gyroscopic modal analysis needs k positive definite"
+            if stiffness
+            else ""
+        )
+        try:
+            lu = scipy.sparse.linalg.splu(
+                scipy.sparse.csc_array(matrix),
+                permc_spec="MMD_AT_PLUS_A",
+                diag_pivot_thresh=0.0,
+                options={"SymmetricMode": True},
+            )
+        except RuntimeError:  # an exactly zero pivot
+            raise (SingularStiffnessError if stiffness else NotPositiveDefiniteError)(
+                f"{name} is singular (a zero pivot in its sparse Cholesky factorization)"
+                + (
+                    ": the system has rigid-body, zero-frequency modes; constrain or "
+                    "remove those coordinates first"
+                    if stiffness
+                    else "; expected positive definite"
+                )
+            ) from None
+        pivots = lu.U.diagonal()
+        if not np.array_equal(lu.perm_r, lu.perm_c) or np.any(pivots <= 0.0):
+            worst = float(pivots.min())
+            raise NotPositiveDefiniteError(
+                f"{name} is not positive definite (its sparse Cholesky factorization "
+                f"meets the pivot {worst:.1e}){note}"
+            )
+        diagonal = np.empty(n)  # each pivot's own diagonal entry (Pr a Pc = L U)
+        diagonal[lu.perm_c] = matrix.diagonal()
+        scaled = pivots / diagonal
+        ratio = float(scaled.min())
+        limit = SINGULARITY_RTOL * n * np.finfo(float).eps
+        if ratio < limit:
+            raise (SingularStiffnessError if stiffness else NotPositiveDefiniteError)(
+                f"{name} is singular to working precision: a pivot of its sparse Cholesky "
+                f"factorization is {ratio:.1e} of its diagonal entry (below the limit "
+                f"{limit:.1e}); either the system has (nearly) rigid-body, zero-frequency "
+                "modes, or coordinates that depend on others"
+            )
+        self._lu = lu
+        self.n = n
+
+    def solve(self, rhs):
+        """``a^{-1} rhs`` for a vector or a matrix of columns."""
+        return self._lu.solve(np.asarray(rhs, dtype=float))
+
+    @property
+    def nnz(self):
+        """Number of stored entries of the factors (the fill)."""
+        return int(self._lu.L.nnz + self._lu.U.nnz)
