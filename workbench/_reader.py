@@ -36,6 +36,10 @@ MAX_MAGNITUDE = 1e30
 MIN_MAGNITUDE = 1e-30
 
 
+#: Allowed keys listed in an unknown-key message; more are counted, not listed.
+_LISTED_KEYS = 12
+
+
 def _file_kind(mode):
     kinds = (
         (stat.S_ISDIR, "a folder"),
@@ -156,9 +160,10 @@ class Reader:
             for name in unknown:
                 close = difflib.get_close_matches(str(name), allowed, n=1)
                 hints.append(f"{name}" + (f" (did you mean {close[0]}?)" if close else ""))
-            problems.append(
-                f"unknown key(s): {', '.join(hints)}; allowed: {', '.join(sorted(allowed))}"
-            )
+            names = sorted(allowed)
+            if len(names) > _LISTED_KEYS:  # a table by coordinate of a large plant
+                names = [*names[:_LISTED_KEYS], f"... ({len(allowed)} in all)"]
+            problems.append(f"unknown key(s): {', '.join(hints[:10])}; allowed: {', '.join(names)}")
         if missing:
             problems.append(f"missing required key(s): {', '.join(missing)}")
         if problems:

@@ -42,6 +42,8 @@ def modes(args):
     design = load_design(args.design)
     basis = modal_analysis(design.system())
     residuals = basis.residuals()
+    reduction = design.reduction
+    accuracy = None if reduction is None else reduction.accuracy()
     if args.json:
         record = {
             "design": design.name,
@@ -50,6 +52,13 @@ def modes(args):
             "orthonormality_residual": residuals.orthonormality,
             "decoupling_residual": residuals.decoupling,
         }
+        if accuracy is not None:
+            record["reduction"] = {
+                "full_n": reduction.full.n,
+                "retained": [reduction.full.coordinates[j] for j in reduction.retained],
+                "interior_modes": int(reduction.interior_frequencies.size),
+                "full_frequencies": accuracy["full model [rad/s]"].tolist(),
+            }
         print(json.dumps(record, indent=2))
         return
     table = basis.to_pandas()
@@ -61,6 +70,14 @@ def modes(args):
     )
     with pd.option_context("display.width", 120, "display.max_rows", 200):
         print(table.to_string(float_format=lambda v: f"{v:.6f}"))
+    if accuracy is not None:
+        print(
+            f"\nreduced from n = {reduction.full.n}: {len(reduction.retained)} retained "
+            f"coordinates and {reduction.interior_frequencies.size} fixed-interface modes "
+            "([reduction]); against the full model's lowest pairs (sparse route):"
+        )
+        with pd.option_context("display.width", 120, "display.max_rows", 200):
+            print(accuracy.to_string(float_format=lambda v: f"{v:.6g}"))
 
 
 def calibrate(args):

@@ -17,6 +17,9 @@ from .errors import ArgumentTypeError, DesignFileError, WorkbenchError
 from .laws import design_observer
 from .loops import closed_loop
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
+from .plant.gyroscopic import DENSE_LIMIT
+from .plant.model_files import FilesModel
+from .plant.reduction import ReducedModel
 from .schema import (
     PLANT_MODELS,
     CalibrationSpec,
@@ -32,6 +35,7 @@ from .schema import (
     read_laws,
     read_observer,
     read_placement,
+    read_reduction,
     read_report,
     read_simulation,
     whole_steps,
@@ -73,6 +77,9 @@ class Design:
     max_memory : int
         Limit on the memory a run's trajectories may take [bytes]
         (``[limits] memory_mb``).
+    reduction : ReducedModel or None
+        ``[reduction]``: the Craig-Bampton model every command designs on
+        and runs (`system` returns its plant); None: the plant itself.
     """
 
     name: str
@@ -89,16 +96,40 @@ class Design:
     path: Path | None = None
     allow_unstable: bool = False
     max_memory: int = MAX_MEMORY
+    reduction: ReducedModel | None = None
 
     def system(self, spin_rate=None):
-        """The plant as a `GyroscopicSystem` (optionally at another spin rate [rad/s])."""
+        """The plant as a `GyroscopicSystem` (optionally at another spin rate [rad/s]);
+        with a ``[reduction]``, the reduced plant."""
         if spin_rate is not None:
-            if isinstance(self.plant, GyroscopicSystem):
-                raise DesignFileError(f"{self.path}: a matrices plant has no spin rate to vary")
-            return self.plant.replace(spin_rate=spin_rate).system()
+            if isinstance(self.plant, GyroscopicSystem) or self.spin_rate is None:
+                raise DesignFileError(
+                    f"{self.path}: a {self._model()} plant without a spin rate has no spin "
+                    "rate to vary"
+                )
+            full = self.plant.replace(spin_rate=spin_rate).system()
+            return full if self.reduction is None else self.reduction.reduce(full)
+        if self.reduction is not None:
+            return self.reduction.system
         if isinstance(self.plant, GyroscopicSystem):
             return self.plant
         return self.plant.system()
+
+    def full_system(self):
+        """The plant as given, before any ``[reduction]``."""
+        if self.reduction is not None:
+            return self.reduction.full
+        return self.system()
+
+    def _model(self):
+        """The plant's model name, as in ``plant.model``."""
+        if isinstance(self.plant, GyroscopicSystem):
+            return "matrices"
+        if isinstance(self.plant, DualSpinSpacecraft):
+            return "dual_spin"
+        if isinstance(self.plant, FilesModel):
+            return "files"
+        return type(self.plant).__name__
 
     @property
     def spin_rate(self):
@@ -185,12 +216,7 @@ class Design:
 
     def _figures(self):
         """The key figures of the design, as text: for `__repr__` and `_repr_html_`."""
-        if isinstance(self.plant, GyroscopicSystem):
-            model = "matrices"
-        elif isinstance(self.plant, DualSpinSpacecraft):
-            model = "dual_spin"
-        else:
-            model = type(self.plant).__name__
+        model = self._model()
         report = self.report
         has_report = report.timings or any(
             value is not None
@@ -210,7 +236,9 @@ class Design:
         )
         return {
             "model": model,
-            "n": self.system().n,
+            "n": self.system().n
+            if self.reduction is None
+            else f"{self.reduction.n} (reduced from {self.reduction.full.n})",
             "spin rate": None if self.spin_rate is None else f"{fmt(self.spin_rate)} rad/s",
             "laws": [f"{clip(name, 16)} ({spec.kind})" for name, spec in self.laws.items()],
             "observer": None
@@ -376,6 +404,7 @@ def _design(data, reader, path):
             "comparison",
             "placement",
             "report",
+            "reduction",
             "allow_unstable",
             "limits",
         ),
@@ -407,9 +436,22 @@ def _design(data, reader, path):
     if "calibration" in data:
         calibration = read_calibration(reader, data["calibration"], plant)
     system = plant if isinstance(plant, GyroscopicSystem) else plant.system()
+    reduction = None
+    if "reduction" in data:
+        reduction = read_reduction(reader, data, system, plant)
+        system = reduction.system
+    elif system.n > DENSE_LIMIT:
+        raise reader.error(
+            "plant",
+            f"the plant has n = {system.n} coordinates, above the {DENSE_LIMIT} that the "
+            "dense design routes take: add a [reduction] table (docs/designs.md) to design "
+            "on a reduced model",
+        )
     n = system.n
     laws = read_laws(reader, data["laws"], n) if "laws" in data else {}
-    simulation = read_simulation(reader, data["simulation"], n) if "simulation" in data else None
+    simulation = (
+        read_simulation(reader, data["simulation"], n, reduction) if "simulation" in data else None
+    )
     observer = (
         read_observer(reader, data["observer"], system.coordinates, simulation, allow_unstable)
         if "observer" in data
@@ -444,4 +486,5 @@ def _design(data, reader, path):
         path=path,
         allow_unstable=allow_unstable,
         max_memory=max_memory,
+        reduction=reduction,
     )

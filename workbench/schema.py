@@ -7,6 +7,7 @@ key path) and returns the plant or a frozen ``*Spec`` value; `load_design`
 every key.
 """
 
+import difflib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,7 +19,9 @@ from .loops import PLANTS
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem
 from .plant.locations import ForceAt, TorqueOn, influence_column
 from .plant.modal import PHASE_CONVENTIONS
+from .plant.model_files import FilesModel
 from .plant.panel import CantileverPanel, ShapeTable
+from .plant.reduction import craig_bampton
 
 __all__ = [
     "CalibrationSpec",
@@ -400,7 +403,86 @@ def read_matrices(reader, plant):
         raise reader.error("plant", str(error)) from None
 
 
-PLANT_MODELS = {"dual_spin": read_dual_spin, "matrices": read_matrices}
+def _file_key(reader, value, key):
+    """A path of a file named by a design key (relative to the design file)."""
+    path = reader.string(value, key)
+    if not path.strip():
+        raise reader.error(key, 'expected a file path ("rotor_k.npz"); got ""')
+    return path
+
+
+def _units_value(reader, value, key):
+    """``units``: one string for all, or an array of strings."""
+    return reader.string(value, key) if isinstance(value, str) else reader.strings(value, key)
+
+
+def read_files(reader, plant):
+    """``model = "files"``: m, g, k (and actuator columns) from matrix files.
+
+    Paths are relative to the design file's folder; the files are read
+    by `workbench.plant.model_files` (docs/designs.md, the ``files`` model).
+    """
+    reader.table(
+        plant,
+        "plant",
+        required=("model", "m", "k"),
+        optional=("g", "spin_rate", "coordinates", "units", "columns"),
+    )
+    files = {
+        name: _file_key(reader, plant[name], f"plant.{name}") for name in "mgk" if name in plant
+    }
+    spin_rate = None
+    if "spin_rate" in plant:
+        spin_rate = reader.number(plant["spin_rate"], "plant.spin_rate", nonzero=True)
+        if "g" not in plant:
+            raise reader.error(
+                "plant.spin_rate",
+                "a spin rate scales the gyroscopic matrix per unit spin rate (g = spin_rate x "
+                "the g file): give plant.g too",
+            )
+    coordinates = units = None
+    if "coordinates" in plant:
+        value = plant["coordinates"]
+        coordinates = (
+            _file_key(reader, value, "plant.coordinates")
+            if isinstance(value, str)
+            else reader.strings(value, "plant.coordinates")
+        )
+    if "units" in plant:
+        units = _units_value(reader, plant["units"], "plant.units")
+    columns = {}
+    if "columns" in plant:
+        table = reader.table(
+            plant["columns"], "plant.columns", required=("file",), optional=("names", "units")
+        )
+        columns["columns"] = _file_key(reader, table["file"], "plant.columns.file")
+        if "names" in table:
+            value = table["names"]
+            columns["column_names"] = (
+                _file_key(reader, value, "plant.columns.names")
+                if isinstance(value, str)
+                else reader.strings(value, "plant.columns.names")
+            )
+        if "units" in table:
+            columns["column_units"] = _units_value(reader, table["units"], "plant.columns.units")
+    base = None if reader.path is None else reader.path.parent
+    try:
+        return FilesModel.from_files(
+            files["m"],
+            files["k"],
+            files.get("g"),
+            spin_rate=spin_rate,
+            coordinates=coordinates,
+            units=units,
+            base=base,
+            prefix="plant.",
+            **columns,
+        ).check()
+    except WorkbenchError as error:
+        raise reader.error(None, str(error)) from None
+
+
+PLANT_MODELS = {"dual_spin": read_dual_spin, "matrices": read_matrices, "files": read_files}
 
 
 def read_calibration(reader, table, plant):
@@ -504,14 +586,77 @@ def _check_divides(reader, key, step, total_key, total):
         )
 
 
-def read_simulation(reader, table, n):
+def read_reduction(reader, data, system, plant):
+    """``[reduction]``: the Craig-Bampton model of a large plant
+    (`workbench.plant.reduction`), keeping every coordinate the actuators,
+    the placement candidates and the sensors name, and ``retain``."""
+    table = data["reduction"]
+    reader.table(table, "reduction", required=("modes",), optional=("retain",))
+    coordinates = system.coordinates
+
+    def known(value, key):
+        names = reader.strings(value, key)
+        unknown = [name for name in names if name not in set(coordinates)]
+        if unknown:
+            raise reader.error(key, f"not coordinates of the plant: {', '.join(unknown[:5])}")
+        return names
+
+    retained = set()
+    if "retain" in table:
+        retained.update(known(table["retain"], "reduction.retain"))
+    influences = []
+    if "actuators" in data:
+        influences.append(read_actuators(reader, data["actuators"], system, plant).influence)
+    if "placement" in data:
+        placement = read_placement(reader, data["placement"], system, plant)
+        influences.append(placement.candidates.influence)
+    for influence in influences:
+        retained.update(coordinates[j] for j in np.flatnonzero(np.any(influence != 0, axis=1)))
+    observer = data.get("observer")
+    if isinstance(observer, dict) and "sensors" in observer:
+        retained.update(known(observer["sensors"], "observer.sensors"))
+    if not retained:
+        raise reader.error(
+            "reduction",
+            "nothing to retain: name coordinates in reduction.retain, or give actuators "
+            "or observer sensors",
+        )
+    order = {name: index for index, name in enumerate(coordinates)}
+    retained = sorted(retained, key=order.__getitem__)
+    modes = reader.integer(
+        table["modes"], "reduction.modes", 1, max(1, system.n - len(retained) - 1)
+    )
+    try:
+        return craig_bampton(system, retained, modes)
+    except WorkbenchError as error:
+        raise reader.error("reduction", str(error)) from None
+
+
+def read_simulation(reader, table, n, reduction=None):
     reader.table(
         table,
         "simulation",
         required=("initial_state", "duration", "time_step"),
         optional=("band", "phase", "plant"),
     )
-    state = reader.numbers(table["initial_state"], "simulation.initial_state", length=2 * n)
+    given = table["initial_state"]
+    if reduction is not None and isinstance(given, list) and len(given) == 2 * reduction.full.n:
+        # a state of the full model: its projection on the reduced coordinates
+        full = reader.numbers(given, "simulation.initial_state", length=2 * reduction.full.n)
+        state = reduction.reduce_state(full)
+    else:
+        expected = (
+            f"{2 * n} (the reduced model) or {2 * reduction.full.n} (the full model)"
+            if reduction is not None
+            else None
+        )
+        if expected is not None and not (isinstance(given, list) and len(given) == 2 * n):
+            raise reader.error(
+                "simulation.initial_state",
+                f"expected {expected} numbers; got "
+                f"{len(given) if isinstance(given, list) else type(given).__name__}",
+            )
+        state = reader.numbers(given, "simulation.initial_state", length=2 * n)
     duration = reader.number(table["duration"], "simulation.duration", positive=True)
     step = reader.number(table["time_step"], "simulation.time_step", positive=True)
     _check_divides(reader, "simulation.time_step", step, "simulation.duration", duration)
@@ -607,6 +752,10 @@ def _actuator_entry(reader, spec, key, system, plant, located_units):
     if isinstance(spec, dict) and "kind" in spec:
         column, location = _located_actuator(reader, spec, key, system, plant)
         unit = located_units[location.kind]
+    elif isinstance(spec, dict) and "column" in spec:
+        reader.table(spec, key, required=("column",), optional=("limit", "unit"))
+        column, unit = _file_column(reader, spec["column"], f"{key}.column", plant)
+        location = None
     else:
         reader.table(spec, key, required=("influence",), optional=("limit", "unit"))
         column = _influence_table(reader, spec["influence"], f"{key}.influence", system)
@@ -617,6 +766,29 @@ def _actuator_entry(reader, spec, key, system, plant, located_units):
         if not unit.strip():
             raise reader.error(f"{key}.unit", 'expected a unit ("N", "N·m"); got ""')
     return column, unit, limit, location
+
+
+def _file_column(reader, value, key, plant):
+    """``column = "<name>"``: a column of a files plant's ``[plant.columns]``."""
+    name = reader.string(value, key)
+    if not isinstance(plant, FilesModel) or not plant.p:
+        raise reader.error(
+            key,
+            "a column needs a files plant with [plant.columns] (a columns file); give this "
+            "actuator's influence instead",
+        )
+    if name not in plant.column_names:
+        close = difflib.get_close_matches(name, plant.column_names, n=1)
+        known = ", ".join(plant.column_names[:12]) + (
+            " ..." if len(plant.column_names) > 12 else ""
+        )
+        raise reader.error(
+            key,
+            f"no column {name!r} in {plant.paths['columns']}"
+            + (f" (did you mean {close[0]}?)" if close else "")
+            + f"; known: {known}",
+        )
+    return plant.column(name), plant.column_unit(name)
 
 
 def _influence_table(reader, table, key, system):
@@ -942,11 +1114,17 @@ def read_placement(reader, table, system, plant):
                 units[name] = unit
             if limit is not None:
                 limits[name] = limit
+    if not columns and isinstance(plant, FilesModel) and plant.p:
+        # a files plant's [plant.columns] are the default candidates
+        for name in plant.column_names:
+            columns[name] = plant.column(name)
+            if plant.column_unit(name) is not None:
+                units[name] = plant.column_unit(name)
     if not columns:
         raise reader.error(
             "placement",
             "no candidates: give grid (with [plant.panel] or [plant.shapes]), torques, "
-            "or [placement.candidates.<name>] tables",
+            "[placement.candidates.<name>] tables, or a files plant's [plant.columns]",
         )
     clash = sorted(set(columns) & set(system.state_names))
     if clash:

@@ -36,7 +36,7 @@ from ..laws import (
 )
 from ..laws.poles import check_stable
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
-from .spillover import REDUCED_COLUMNS, reduced_study
+from .spillover import REDUCED_COLUMNS, reduced_study, spillover_by_mode
 
 __all__ = [
     "DESIGN_NAMES",
@@ -342,6 +342,9 @@ class Comparison:
         `realization_table` of the actuators.
     spec : ComparisonSpec
         The settings used, defaults resolved (`settings`).
+    spillover : pandas.DataFrame or None
+        Per mode, the closed-loop real part under the designs on the lowest
+        r modes (`spillover_by_mode`); None without ``designed_modes``.
     """
 
     designs: dict
@@ -351,6 +354,7 @@ class Comparison:
     reduced: pd.DataFrame
     realization: pd.DataFrame
     spec: ComparisonSpec | None = None
+    spillover: pd.DataFrame | None = None
 
     def to_pandas(self):
         """All of it in one tidy table, one row per design."""
@@ -478,11 +482,13 @@ def compare(design, modes=None, progress=QUIET, *, only=None):
         progress.advance()
     metrics = pd.DataFrame(rows, columns=["design", *METRIC_COLUMNS]).set_index("design")
     reduced = pd.DataFrame(columns=REDUCED_COLUMNS)
+    by_mode = None
     progress("comparison: robustness and spillover")
     if spec.designed_modes is not None and spec.designed_modes < modes.n:
         proportional, _ = _first_law(design, "modal_damping", modes)
         with design.keyed("comparison.designed_modes"):
             reduced = reduced_study(modes, actuators, spec, proportional, design.observer)
+            by_mode = spillover_by_mode(modes, actuators, spec, proportional, design.observer)
     robustness = _robustness(design, designs)
     progress.close()
     return Comparison(
@@ -493,4 +499,5 @@ def compare(design, modes=None, progress=QUIET, *, only=None):
         reduced=reduced,
         realization=realization_table(modes, actuators),
         spec=spec,
+        spillover=by_mode,
     )

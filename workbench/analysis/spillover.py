@@ -12,7 +12,7 @@ import pandas as pd
 from ..laws import place, realize
 from ..laws.gains import weight_matrix
 
-__all__ = ["REDUCED_COLUMNS", "reduced_study"]
+__all__ = ["REDUCED_COLUMNS", "reduced_study", "spillover_by_mode"]
 
 #: Columns of `reduced_study`'s table.
 REDUCED_COLUMNS = [
@@ -79,37 +79,96 @@ def reduced_study(modes, actuators, spec, proportional=None, observer=None):
         One row per design: the largest real part of the reduced model's
         own loop, through the modal filter, and through the reduced observer.
     """
-    r, n = spec.designed_modes, modes.n
-    a_r, b_r, gains = _reduced_gains(modes, actuators, r, spec, proportional)
-    system = modes.system
-    a, _ = system.state_matrices("Q")
-    b = actuators.input_matrix(system)
-    p_r = modes.P[:, : 2 * r]
-    observer_gain = None
-    if observer is not None:
-        rows = [system.coordinates.index(name) for name in observer.sensors]
-        c_y = np.eye(2 * n)[rows]
-        poles = observer.poles[: 2 * r]
-        observer_gain = place(a_r.T, (c_y @ p_r).T, poles).T
+    loops = _ReducedLoops(modes, actuators, spec, proportional, observer)
     rows = []
-    for name, gain in gains.items():
-        filtered = np.linalg.eigvals(a - b @ gain @ p_r.T @ system.M)
+    for name, gain in loops.gains.items():
         row = {
             "design": name,
-            "designed modes": r,
-            "max Re, designed modes": float(np.linalg.eigvals(a_r - b_r @ gain).real.max()),
-            "max Re, reduced design": float(filtered.real.max()),
+            "designed modes": loops.r,
+            "max Re, designed modes": float(
+                np.linalg.eigvals(loops.a_r - loops.b_r @ gain).real.max()
+            ),
+            "max Re, reduced design": float(np.linalg.eigvals(loops.filtered(gain)).real.max()),
             "max Re, reduced design + reduced observer": np.nan,
         }
-        if observer_gain is not None:
-            loop = np.block(
-                [
-                    [a, -b @ gain],
-                    [observer_gain @ c_y, a_r - b_r @ gain - observer_gain @ c_y @ p_r],
-                ]
-            )
+        if loops.observer_gain is not None:
             row["max Re, reduced design + reduced observer"] = float(
-                np.linalg.eigvals(loop).real.max()
+                np.linalg.eigvals(loops.observed(gain)).real.max()
             )
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+class _ReducedLoops:
+    """The designs of `reduced_study` and the loops they close around the plant."""
+
+    def __init__(self, modes, actuators, spec, proportional, observer):
+        self.r, n = spec.designed_modes, modes.n
+        self.a_r, self.b_r, self.gains = _reduced_gains(
+            modes, actuators, self.r, spec, proportional
+        )
+        self.system = system = modes.system
+        self.a, _ = system.state_matrices("Q")
+        self.b = actuators.input_matrix(system)
+        self.p_r = modes.P[:, : 2 * self.r]
+        self.observer_gain = None
+        if observer is not None:
+            rows = [system.coordinates.index(name) for name in observer.sensors]
+            self.c_y = np.eye(2 * n)[rows]
+            poles = observer.poles[: 2 * self.r]
+            self.observer_gain = place(self.a_r.T, (self.c_y @ self.p_r).T, poles).T
+
+    def filtered(self, gain):
+        """The loop through the modal filter ``P_r^T M x``."""
+        return self.a - self.b @ gain @ self.p_r.T @ self.system.M
+
+    def observed(self, gain):
+        """The loop through the reduced observer (plant and observer states)."""
+        lower = self.observer_gain @ self.c_y
+        return np.block(
+            [
+                [self.a, -self.b @ gain],
+                [lower, self.a_r - self.b_r @ gain - lower @ self.p_r],
+            ]
+        )
+
+
+def _mode_of_each_pole(vectors, modes):
+    """The mode whose modal coordinates carry most of each closed-loop eigenvector
+    (its plant part ``x``: the energy ``|w_r|^2`` of ``w = P^T M x`` by pair)."""
+    system = modes.system
+    content = np.abs(modes.P.T @ (system.M @ vectors[: 2 * system.n])) ** 2
+    return np.argmax(content[0::2] + content[1::2], axis=0)
+
+
+def spillover_by_mode(modes, actuators, spec, proportional=None, observer=None):
+    """Closed-loop real part of every mode under designs on the lowest r modes.
+
+    The designs of `reduced_study` (r = ``spec.designed_modes``) closed
+    around the whole plant, read through the reduced observer where the
+    design has one (observation spillover), else through the modal filter;
+    each closed-loop pole is given to the mode that carries most of its
+    eigenvector. The designed modes' real parts show the control, the
+    others' what spilled into them (0: untouched, > 0: destabilized).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per mode (index ``mode``): ``frequency [rad/s]``,
+        ``designed`` (bool) and, per design, ``Re <design>`` [1/s], the
+        largest real part among its poles.
+    """
+    loops = _ReducedLoops(modes, actuators, spec, proportional, observer)
+    n = modes.n
+    table = pd.DataFrame(
+        {"frequency [rad/s]": modes.frequencies, "designed": np.arange(n) < loops.r},
+        index=pd.RangeIndex(1, n + 1, name="mode"),
+    )
+    for name, gain in loops.gains.items():
+        through = loops.filtered if loops.observer_gain is None else loops.observed
+        values, vectors = np.linalg.eig(through(gain))
+        owner = _mode_of_each_pole(vectors, modes)
+        largest = np.full(n, -np.inf)
+        np.maximum.at(largest, owner, values.real)
+        table[f"Re {name}"] = np.where(np.isfinite(largest), largest, np.nan)
+    return table

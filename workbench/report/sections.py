@@ -111,7 +111,8 @@ def plant(context):
     blocks = [
         Heading("The plant and its modes"),
         Text(
-            f"{modes.n} coordinates ({_names(modes.system.coordinates)}), {kind}; {spin}. "
+            ("The reduced model: " if design.reduction is not None else "")
+            + f"{modes.n} coordinates ({_names(modes.system.coordinates)}), {kind}; {spin}. "
             f"Modal analysis residuals: |PᵀMP − I| = {residuals.orthonormality:.1e}, "
             f"|PᵀGP + A|/ω_max = {residuals.decoupling:.1e}."
         ),
@@ -122,6 +123,30 @@ def plant(context):
             digits=7,
         ),
     ]
+    reduction = design.reduction
+    if reduction is not None:
+        accuracy = reduction.accuracy()
+        context.summary["reduction"] = {
+            "full_n": reduction.full.n,
+            "largest_relative_difference": float(accuracy["relative difference"].abs().max()),
+        }
+        blocks += [
+            Text(
+                f"The design runs on a reduced model ([reduction]) of the {reduction.full.n}-"
+                f"coordinate plant: {len(reduction.retained)} retained coordinates (where the "
+                "actuators push and the sensors read) and "
+                f"{reduction.interior_frequencies.size} fixed-interface modes (Craig-Bampton). "
+                "Its frequencies against the full model's lowest pairs, computed on the "
+                "sparse model (shift-invert Arnoldi):"
+            ),
+            Table(
+                "reduction",
+                accuracy,
+                "The reduced model's frequencies lie above the full model's (Rayleigh-Ritz); "
+                "the difference grows with the mode.",
+                digits=7,
+            ),
+        ]
     if design.spin_rate is not None:
         low, high = context.settings.campbell_factors
         nominal = design.spin_rate
@@ -544,6 +569,19 @@ def comparison_tables(context):
                 "Designs on the lowest modes closed around the full plant: through "
                 "the modal filter and through a reduced observer of the velocity "
                 "sensors.",
+            )
+        )
+    if comparison.spillover is not None:
+        has_observer = context.design.observer is not None
+        through = "the reduced observer" if has_observer else "the modal filter"
+        blocks.append(
+            Table(
+                "spillover-by-mode",
+                comparison.spillover,
+                f"Every mode's largest closed-loop real part [1/s] under the designs on the "
+                f"lowest {int(comparison.spillover['designed'].sum())} modes, read through "
+                f"{through}: the designed modes show the control, the next ones what spilled "
+                "into them (0: untouched; above 0: destabilized).",
             )
         )
     return blocks

@@ -1,0 +1,234 @@
+r"""Reduced models of large structures: Craig-Bampton with retained coordinates.
+
+Modal control of a large FE model is designed on a small model that keeps
+the coordinates the actuators push and the sensors read, and the lowest
+modes of the rest. With the coordinates split into retained ``b`` and
+interior ``i``,
+
+.. math:: q = T \begin{bmatrix} q_b \\ \eta \end{bmatrix}, \qquad
+          T = \begin{bmatrix} I & 0 \\ \Psi & \Phi \end{bmatrix}, \qquad
+          \Psi = -k_{ii}^{-1} k_{ib},
+
+``Psi`` the static (constraint) modes and ``Phi`` the lowest N modes of
+``k_ii phi = w^2 m_ii phi`` with the retained coordinates held
+(fixed-interface modes, mass-normalized). The reduced plant
+``T^T m T, T^T g T, T^T k T`` is again gyroscopic (congruences keep
+symmetry, skew-symmetry and definiteness), of order ``b + N``, dense and
+small: every command runs on it unchanged, its coordinates the retained
+physical ones (sensors and actuators keep their names) and ``eta1 ..
+etaN``. A force on retained coordinates enters it exactly (``T^T B =
+[B_b; 0]``). Its modes approximate the full model's from above in
+frequency (Rayleigh-Ritz); `ReducedModel.accuracy` compares its lowest
+frequencies with the full model's exact lowest pairs
+(`modal_analysis(full, count=r)`, the sparse route), the second route.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+
+from .._sparse import SparseCholesky
+from ..errors import ArgumentError, NumericalError
+from .gyroscopic import GyroscopicSystem
+
+__all__ = ["ReducedModel", "craig_bampton"]
+
+
+@dataclass(frozen=True, eq=False)
+class ReducedModel:
+    """A Craig-Bampton reduced model of a large `GyroscopicSystem`.
+
+    Attributes
+    ----------
+    full : GyroscopicSystem
+        The large (usually sparse) model.
+    system : GyroscopicSystem
+        The reduced plant, order ``b + N``; coordinates: the retained ones,
+        then ``eta1 .. etaN``.
+    basis : ndarray, shape (n, b + N)
+        ``T``: full displacements ``q = T q_r``.
+    retained : tuple of int
+        Indices of the retained coordinates in the full model.
+    interior_frequencies : ndarray, shape (N,)
+        Frequencies of the fixed-interface modes [rad/s].
+    """
+
+    full: GyroscopicSystem
+    system: GyroscopicSystem
+    basis: np.ndarray
+    retained: tuple
+    interior_frequencies: np.ndarray
+
+    @property
+    def n(self):
+        """Order of the reduced plant."""
+        return self.system.n
+
+    def reduce(self, full):
+        """The reduced plant of another full system with the same `m` and `k`
+        (the same structure at another spin rate: ``g`` changes)."""
+        for name in "mk":
+            mine, theirs = getattr(self.full, name), getattr(full, name)
+            if mine is not theirs and abs(mine - theirs).max() != 0:
+                raise ArgumentError(
+                    f"full has another {name} than the reduced model's: reduce it anew "
+                    "(craig_bampton)"
+                )
+        basis = self.basis
+        return GyroscopicSystem(
+            self.system.m,
+            basis.T @ (full.g @ basis),
+            self.system.k,
+            coordinates=self.system.coordinates,
+        )
+
+    def reduce_state(self, x):
+        """Reduced state ``[q_r'; q_r]`` closest to a full state ``[q'; q]``.
+
+        Velocities in the kinetic and displacements in the strain energy
+        norm: ``q_r = (T^T k T)^{-1} T^T k q`` (exact for any q the basis
+        holds, a static deflection under forces on retained coordinates
+        among them).
+        """
+        x = np.asarray(x, dtype=float)
+        n, basis = self.full.n, self.basis
+        if x.shape != (2 * n,):
+            raise ArgumentError(f"x has shape {x.shape}; expected ({2 * n},)")
+        velocity = np.linalg.solve(self.system.m, basis.T @ (self.full.m @ x[:n]))
+        displacement = np.linalg.solve(self.system.k, basis.T @ (self.full.k @ x[n:]))
+        return np.concatenate([velocity, displacement])
+
+    def accuracy(self, count=None, full_modes=None):
+        """The reduced plant's lowest frequencies against the full model's.
+
+        Parameters
+        ----------
+        count : int, optional
+            Pairs compared (default: all of the reduced plant, at most
+            ``n_full - 1``).
+        full_modes : ModalBasis, optional
+            The full model's lowest pairs, if already computed.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per mode: both frequencies [rad/s] and their relative
+            difference.
+        """
+        from .modal import modal_analysis  # modal imports this module's siblings
+
+        reduced = modal_analysis(self.system).frequencies
+        count = min(reduced.size, self.full.n - 1) if count is None else count
+        if full_modes is None or full_modes.n < count:
+            full_modes = modal_analysis(self.full, count=count)
+        exact = full_modes.frequencies[:count]
+        return pd.DataFrame(
+            {
+                "full model [rad/s]": exact,
+                "reduced model [rad/s]": reduced[:count],
+                "relative difference": reduced[:count] / exact - 1.0,
+            },
+            index=pd.RangeIndex(1, count + 1, name="mode"),
+        )
+
+    def __repr__(self):
+        return (
+            f"ReducedModel(n={self.n} of {self.full.n}: {len(self.retained)} retained "
+            f"coordinates + {self.interior_frequencies.size} fixed-interface modes)"
+        )
+
+
+def _fixed_interface_modes(m_ii, k_ii, count):
+    """The lowest `count` mass-normalized modes of ``(k_ii, m_ii)``."""
+    size = k_ii.shape[0]
+    if count >= size - 1 or size <= 200:
+        values, vectors = scipy.linalg.eigh(k_ii.toarray(), m_ii.toarray())
+        return values[:count], vectors[:, :count]
+    factor = SparseCholesky(k_ii, "k (interior coordinates)", stiffness=True)
+    operator = scipy.sparse.linalg.LinearOperator(
+        (size, size), matvec=factor.solve, matmat=factor.solve, dtype=float
+    )
+    start = np.random.default_rng(0).standard_normal(size)
+    try:
+        values, vectors = scipy.sparse.linalg.eigsh(
+            k_ii, k=count, M=m_ii, sigma=0.0, OPinv=operator, which="LM", v0=start
+        )
+    except scipy.sparse.linalg.ArpackNoConvergence:
+        raise NumericalError("the fixed-interface modes did not converge") from None
+    order = np.argsort(values)
+    vectors = vectors[:, order]
+    vectors /= np.sqrt(np.einsum("ij,ij->j", vectors, m_ii @ vectors))
+    return values[order], vectors
+
+
+def craig_bampton(system, retained, modes):
+    """Reduce `system`, keeping the `retained` coordinates and `modes` interior modes.
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        The full model (sparse or dense).
+    retained : sequence of str
+        Coordinate names kept as they are (where actuators push and
+        sensors read); at least one.
+    modes : int
+        Number N of fixed-interface modes, ``1 <= N < n - b``.
+
+    Returns
+    -------
+    ReducedModel
+
+    Raises
+    ------
+    ArgumentError
+        Unknown or repeated coordinates, or a number of modes out of range.
+    """
+    names = system.coordinates
+    index = {name: position for position, name in enumerate(names)}
+    unknown = [name for name in retained if name not in index]
+    if unknown:
+        raise ArgumentError(f"retained coordinates not in the plant: {', '.join(unknown[:5])}")
+    b = sorted({index[name] for name in retained})
+    if not b:
+        raise ArgumentError("retained must name at least one coordinate")
+    n = system.n
+    interior = np.setdiff1d(np.arange(n), b)
+    if not isinstance(modes, (int, np.integer)) or not 1 <= modes < interior.size:
+        raise ArgumentError(
+            f"modes must be an integer from 1 to {interior.size - 1} (the interior "
+            f"coordinates less one); got {modes!r}"
+        )
+    m, g, k = (
+        scipy.sparse.csr_array(matrix) if not scipy.sparse.issparse(matrix) else matrix
+        for matrix in (system.m, system.g, system.k)
+    )
+    k_ii, k_ib = k[interior][:, interior], k[interior][:, b]
+    m_ii = m[interior][:, interior]
+    factor = SparseCholesky(scipy.sparse.csr_array(k_ii), "k (interior coordinates)")
+    constraint = -factor.solve(k_ib.toarray())
+    squares, shapes = _fixed_interface_modes(
+        scipy.sparse.csr_array(m_ii), scipy.sparse.csr_array(k_ii), int(modes)
+    )
+    basis = np.zeros((n, len(b) + int(modes)))
+    basis[b, np.arange(len(b))] = 1.0
+    basis[np.ix_(interior, np.arange(len(b)))] = constraint
+    basis[interior, len(b) :] = shapes
+
+    def congruence(matrix):
+        return basis.T @ (matrix @ basis)
+
+    coordinates = [names[j] for j in b] + [f"eta{r}" for r in range(1, int(modes) + 1)]
+    reduced = GyroscopicSystem(  # units: the eta are modal, mass-normalized
+        congruence(m), congruence(g), congruence(k), coordinates=coordinates
+    )
+    return ReducedModel(
+        full=system,
+        system=reduced,
+        basis=basis,
+        retained=tuple(b),
+        interior_frequencies=np.sqrt(np.maximum(squares, 0.0)),
+    )
