@@ -131,3 +131,14 @@ def test_a_large_plant_without_reduction_is_refused(tmp_path):
     )
     with pytest.raises(DesignFileError, match=r"plant: the plant has n = 2400 .*\[reduction\]"):
         load_design(tmp_path / "big.toml")
+
+
+def test_the_report_lists_the_reduction_and_the_spillover_by_mode(design, tmp_path):
+    out = tmp_path / "report"
+    assert main(["report", str(design.path), "--out", str(out)]) == 0
+    html = (out / "report.html").read_text(encoding="utf-8")
+    assert "reduced model ([reduction]) of the 160-coordinate plant" in html
+    reduction = (out / "data" / "reduction.csv").read_text().splitlines()
+    spillover = (out / "data" / "spillover-by-mode.csv").read_text().splitlines()
+    assert len(reduction) == 1 + 10 and len(spillover) == 1 + 10  # never 2n rows
+    assert spillover[0].startswith("mode,frequency [rad/s],designed,Re ")
