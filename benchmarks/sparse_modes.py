@@ -3,10 +3,13 @@
 For FE-like sparse models of n = 10^3, 10^4, 10^5 coordinates, times in
 one run, side by side:
 
-- ``workbench``: ``modal_analysis(system, count=r)`` (shift-invert Arnoldi
-  on ``T = G^{-1} M``, one solve with the sparse factor of ``k`` per step),
-  and separately the system's construction (checks and sparse Cholesky
-  factorizations of ``m`` and ``k``);
+- ``workbench``: ``modal_analysis(system, count=r)`` (the default sparse
+  route, a Krylov iteration on ``T = G^{-1} M`` on n-size vectors, one
+  solve with the sparse factor of ``k`` per step), and separately the
+  system's construction (checks and sparse Cholesky factorizations of
+  ``m`` and ``k``);
+- ``arnoldi``: `workbench.plant.sparse_modes.lowest_pairs`, the second
+  route (ARPACK's Arnoldi on the same ``T``, 2n-vectors);
 - ``eigs``: `scipy.sparse.linalg.eigs` shift-invert about 0 on the first-
   order linearization ``-G x = lambda M x`` (2n x 2n, sparse; its LU of
   ``G`` included), for the same 2r eigenvalues ``+-i w``;
@@ -33,7 +36,7 @@ import scipy.sparse.linalg
 
 from workbench import modal_analysis
 from workbench.plant.fe_rotor import fe_rotor
-from workbench.plant.sparse_modes import pair_residuals
+from workbench.plant.sparse_modes import lowest_pairs, pair_residuals
 from workbench.plant.synthetic import spinning_lattice
 
 
@@ -72,8 +75,9 @@ def main():
     parser.add_argument("--repeats", type=int, default=3)
     arguments = parser.parse_args()
     header = (
-        f"{'n':>7} {'build [s]':>9} {'workbench [s]':>13} {'eigs [s]':>9} {'ratio':>6} "
-        f"{'residual wb':>11} {'residual eigs':>13} {'freq diff':>9}"
+        f"{'n':>7} {'build [s]':>9} {'workbench [s]':>13} {'arnoldi [s]':>11} {'eigs [s]':>9} "
+        f"{'ratio':>6} {'residual wb':>11} {'res. arnoldi':>12} {'residual eigs':>13} "
+        f"{'freq diff':>9}"
     )
     print(f"model {arguments.model}, lowest {arguments.count} pairs")
     print(header)
@@ -81,19 +85,27 @@ def main():
         repeats = 1 if size >= 50_000 else arguments.repeats
         build_time, system = best(lambda size=size: build(arguments.model, size), 1)
         ours, modes = best(lambda s=system: modal_analysis(s, count=arguments.count), repeats)
+        second, (arnoldi, p_arnoldi) = best(
+            lambda s=system: lowest_pairs(s, arguments.count), repeats
+        )
         theirs, (frequencies, p) = best(
             lambda s=system: arpack_reference(s, arguments.count), repeats
         )
-        difference = np.abs(frequencies / modes.frequencies - 1.0).max()
+        difference = max(
+            np.abs(frequencies / modes.frequencies - 1.0).max(),
+            np.abs(arnoldi / modes.frequencies - 1.0).max(),
+        )
         print(
-            f"{system.n:>7} {build_time:>9.2f} {ours:>13.2f} {theirs:>9.2f} "
+            f"{system.n:>7} {build_time:>9.2f} {ours:>13.2f} {second:>11.2f} {theirs:>9.2f} "
             f"{theirs / ours:>6.2f} {modes.pair_residuals().max():>11.1e} "
+            f"{pair_residuals(system, arnoldi, p_arnoldi).max():>12.1e} "
             f"{pair_residuals(system, frequencies, p).max():>13.1e} {difference:>9.1e}",
             flush=True,
         )
     print(
         "ratio: eigs time over workbench time in the same run; residuals: "
-        "w ||T v - (i/w) v||_M / ||v||_M, the largest over the pairs"
+        "w ||T v - (i/w) v||_M / ||v||_M, the largest over the pairs; freq diff: the "
+        "largest relative difference of the other two routes' frequencies from the workbench's"
     )
 
 

@@ -20,6 +20,8 @@ MODULES = [
     "workbench.loops",
     "workbench.simulation.simulate",
     "workbench.studies.store",
+    "workbench.plant.synthetic",
+    "workbench.analysis.campbell",
 ]
 
 

@@ -15,6 +15,14 @@ Ready-made loci: the modal damping gain (`damping_gain_locus`), the observer
 gain scale ``B_0 -> kappa B_0`` (`observer_gain_locus`) and the spin rate
 (`spin_rate_locus`: for the open loop the Campbell diagram, for a closed
 loop a fixed design evaluated over ``Omega``).
+
+The open-loop Campbell diagram of a plant whose `m` and `k` do not depend
+on the spin rate and whose `g` is proportional to it (checked at every
+grid value) takes the batched route of `workbench.analysis.campbell`: one
+symmetric eigenvalue problem per speed, all speeds in one stacked LAPACK
+call, and the branches followed by the same predictor and matching (in one
+dimension, where the least-distance assignment is the matching in sorted
+order); `campbell_locus` is that route for given ``(m, g_unit, k)``.
 """
 
 import warnings
@@ -24,14 +32,18 @@ import control
 import numpy as np
 import pandas as pd
 import scipy.optimize
+import scipy.sparse
 
 from .._checks import read_only
 from .._display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError
 from ..laws import ModalDamping, ObserverDesign
+from ..plant.gyroscopic import DENSE_LIMIT
+from .campbell import campbell_problem
 
 __all__ = [
     "LocusResult",
+    "campbell_locus",
     "siso_damping_check",
     "damping_gain_locus",
     "observer_gain_locus",
@@ -125,6 +137,18 @@ class LocusResult:
         )
 
 
+def _grid(values, name="values"):
+    """`values` as a finite, strictly monotonic 1-D float array."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
+        raise ArgumentError(
+            f"{name} must be a 1-D array of finite numbers; got shape {values.shape}"
+        )
+    if values.size > 1 and not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
+        raise ArgumentError(f"{name} must be strictly monotonic")
+    return values
+
+
 def _track(previous, current):
     distance = np.abs(previous[:, None] - current[None, :])
     _, order = scipy.optimize.linear_sum_assignment(distance)
@@ -152,13 +176,7 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     -------
     LocusResult
     """
-    values = np.asarray(values, dtype=float)
-    if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
-        raise ArgumentError(
-            f"values must be a 1-D array of finite numbers; got shape {values.shape}"
-        )
-    if values.size > 1 and not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
-        raise ArgumentError("values must be strictly monotonic")
+    values = _grid(values)
     first = np.linalg.eigvals(matrix(values[0]))
     first = first[np.lexsort((first.real, first.imag))]
     branches = [first]
@@ -242,6 +260,138 @@ def observer_gain_locus(observer, scales):
     )
 
 
+#: Entrywise relative difference (with the same floor relative to the
+#: largest entry) below which `m`, `k` count as the same at two spin rates
+#: and `g` as proportional to the spin rate: rounding, not physics.
+LINEAR_SPIN_RTOL = 64 * np.finfo(float).eps
+
+
+def _close(a, b, rtol=LINEAR_SPIN_RTOL):
+    if np.array_equal(a, b):
+        return True
+    scale = np.abs(b)
+    return bool(np.all(np.abs(a - b) <= rtol * (scale + scale.max())))
+
+
+def _dense_matrices(system):
+    """``(m, g, k)`` of a system as dense arrays; None if it has none, or is
+    sparse beyond the dense limit (left to the general route and its message)."""
+    if not all(hasattr(system, name) for name in ("m", "g", "k")):
+        return None
+    matrices = (system.m, system.g, system.k)
+    if any(scipy.sparse.issparse(a) for a in matrices):
+        if system.m.shape[0] > DENSE_LIMIT:
+            return None
+        matrices = tuple(a.toarray() if scipy.sparse.issparse(a) else a for a in matrices)
+    return tuple(np.asarray(a) for a in matrices)
+
+
+def _linear_in_spin(systems, rates):
+    """``(m, g_unit, k)`` if `m`, `k` are fixed and ``g = rate g_unit``, else None."""
+    matrices = []
+    for system in systems:
+        dense = _dense_matrices(system)
+        if dense is None:
+            return None
+        matrices.append(dense)
+    m0, _, k0 = matrices[0]
+    reference = int(np.argmax(np.abs(rates)))
+    top = rates[reference]
+    g_unit = np.zeros_like(m0) if top == 0 else matrices[reference][1] / top
+    for (m, g, k), rate in zip(matrices, rates, strict=True):
+        if m.shape != m0.shape or g.shape != m0.shape or k.shape != m0.shape:
+            return None
+        if not (_close(m, m0) and _close(k, k0) and _close(g, rate * g_unit)):
+            return None
+    return m0, g_unit, k0
+
+
+def _match_sorted(predicted, current):
+    """The least-distance matching of real values: in sorted order."""
+    matched = np.empty_like(current)
+    matched[np.argsort(predicted, kind="stable")] = np.sort(current)
+    return matched
+
+
+def campbell_locus(m, g_unit, k, spin_rates, *, name="open loop", refine=8, method="auto"):
+    """The Campbell diagram of ``m q'' + Omega g_unit q' + k q = Q``, batched.
+
+    The open-loop eigenvalues ``+- i w_r(Omega)`` of `spin_rate_locus`, for
+    fixed `m` and `k` and a gyroscopic matrix proportional to the spin
+    rate, from `workbench.analysis.campbell` (one symmetric eigenvalue
+    problem per speed, stacked), the branches followed as in
+    `parameter_locus` (a linear predictor, the least-distance matching,
+    steps subdivided up to `refine` halvings where a branch would jump by
+    more than a tenth of the spread).
+
+    Parameters
+    ----------
+    m, g_unit, k : array_like, shape (n, n)
+        Mass, gyroscopic matrix at unit spin rate and stiffness.
+    spin_rates : array_like, shape (N,)
+        Strictly monotonic [rad/s].
+    name : str
+        Label of the result.
+    refine : int
+        See `parameter_locus`.
+    method : {'auto', 'planes', 'general'}
+        See `workbench.analysis.campbell.campbell_problem`.
+
+    Returns
+    -------
+    LocusResult
+        Branches ``(N, 2n)``: ``-i w_n .. -i w_1, +i w_1 .. +i w_n`` at the
+        first spin rate (the order of `parameter_locus`), real parts zero.
+    """
+    values = _grid(spin_rates, "spin_rates")
+    problem = campbell_problem(
+        m, g_unit, k, method=method, max_spin_rate=float(np.abs(values).max())
+    )
+    grid = problem.frequencies(values)
+    spread = 2.0 * grid[0].max()
+    tracked = [grid[0]]
+    previous, before = (values[0], grid[0]), None
+    for index in range(1, values.size):
+        low, high = values[index - 1], values[index]
+        steps = 1
+        while True:  # as in parameter_locus, on the positive frequencies
+            points = low + np.linspace(0, 1, steps + 1)[1:] * (high - low)
+            batch = grid[index : index + 1] if steps == 1 else problem.frequencies(points)
+            last, earlier, ok = previous, before, True
+            for value, current in zip(points, batch, strict=True):
+                predicted = (
+                    last[1]
+                    if earlier is None
+                    else last[1]
+                    + (last[1] - earlier[1]) * ((value - last[0]) / (last[0] - earlier[0]))
+                )
+                nxt = _match_sorted(predicted, current)
+                if np.abs(nxt - last[1]).max() > 0.1 * spread:
+                    if steps < 2**refine:
+                        ok = False
+                        break
+                    warnings.warn(
+                        f"campbell_locus: a branch jumps by "
+                        f"{np.abs(nxt - last[1]).max():.3g} near {value:g} even "
+                        f"after {refine} halvings; use a finer grid there",
+                        stacklevel=2,
+                    )
+                last, earlier = (value, nxt), last
+            if ok:
+                break
+            steps *= 2
+        previous, before = last, earlier
+        tracked.append(last[1])
+    upper = np.array(tracked)
+    branches = np.hstack([-1j * upper[:, ::-1], 1j * upper])
+    return LocusResult(
+        parameter="spin rate [rad/s]",
+        values=read_only(values),
+        branches=read_only(branches),
+        name=name,
+    )
+
+
 def spin_rate_locus(system_at, spin_rates, design=None):
     """Open-loop or closed-loop eigenvalues over the spin rate.
 
@@ -256,11 +406,30 @@ def spin_rate_locus(system_at, spin_rates, design=None):
         Its controller, fixed, closed around each plant
         (`closed_loop_matrix_on`); None: the open loop, whose eigenvalues
         ``+- i w_r(Omega)`` are the Campbell diagram.
+
+    Notes
+    -----
+    For the open loop, `system_at` is evaluated at every grid value; if
+    `m` and `k` are the same at all of them and `g` is proportional to the
+    spin rate (to rounding, `LINEAR_SPIN_RTOL`), the batched route of
+    `campbell_locus` is taken, else `parameter_locus` of the state
+    matrices.
     """
     if design is None:
+        values = _grid(spin_rates, "spin_rates")
+        systems = [system_at(rate) for rate in values]
+        structure = _linear_in_spin(systems, values)
+        if structure is not None:
+            return campbell_locus(*structure, values)
+        known = dict(zip(values.tolist(), systems, strict=True))
+
+        def system(rate):
+            found = known.get(float(rate))
+            return system_at(rate) if found is None else found
+
         return parameter_locus(
-            lambda rate: system_at(rate).state_matrices("Q")[0],
-            spin_rates,
+            lambda rate: system(rate).state_matrices("Q")[0],
+            values,
             parameter="spin rate [rad/s]",
             name="open loop",
         )

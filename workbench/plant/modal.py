@@ -46,7 +46,8 @@ from ._skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     _nongyroscopic_modes,
 )
 from .gyroscopic import GyroscopicSystem
-from .sparse_modes import lowest_pairs, pair_residuals
+from ._quadratic_modes import lowest_pairs_quadratic
+from .sparse_modes import pair_residuals
 
 __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]
 
@@ -476,9 +477,10 @@ def modal_analysis(system, *, phase="realizable", count=None):
     2n plus a few n x n matrix products; for ``g = 0``, one n x n singular
     value decomposition. See the module docstring and docs/theory.md.
     A sparse system with `count` (below about n/4, n > 200) takes the
-    shift-invert Lanczos route of `workbench.plant.sparse_modes` (route
-    ``"sparse"``), which never forms a dense 2n x 2n matrix; without
-    `count` it is analysed densely (refused above `DENSE_LIMIT`).
+    sparse route (``"sparse"``): a Krylov iteration on ``T = G^{-1} M`` that
+    keeps n-size vectors only (`workbench.plant._quadratic_modes`), which
+    never forms a dense 2n x 2n matrix; without `count` it is analysed
+    densely (refused above `DENSE_LIMIT`).
 
     Examples
     --------
@@ -503,7 +505,7 @@ def modal_analysis(system, *, phase="realizable", count=None):
         )
     count = _pair_count(count, system.n)
     if system.is_sparse and count is not None and count <= _sparse_count_limit(system.n):
-        frequencies, p = lowest_pairs(system, count)
+        frequencies, p = lowest_pairs_quadratic(system, count)
         energy = _stiffness_gram(system.k, p)
         k_diagonal = system.k.diagonal()
         route = "sparse"

@@ -1,0 +1,256 @@
+r"""The lowest mode pairs of a sparse gyroscopic system, on n-size vectors.
+
+A two-level (TOAR-like) Krylov method for ``T = G^{-1} M`` (Eq. 3,
+``T [a; b] = [-b; k^{-1} (m a + g b)]``) that never stores 2n-vectors:
+every Krylov vector is ``[V a; V b]`` with one real n x p basis ``V``,
+k-orthonormal, so the 2n projection space is ``blockdiag(V, V)`` (twice
+the Krylov dimension, and a real basis that holds both the real and the
+imaginary parts of the modes ``q``). On it the M-Galerkin projection of
+``T`` needs no inverse: ``M G^{-1} M = [[0, -m], [m, g]]``, so with
+``V^T k V = I`` and ``V^T m V = L L^T`` the projected skew matrix is
+``K = [[0, -L^T], [L, V^T g V]]``, whose eigenvalues ``+-i / w`` are the
+Ritz frequencies of the projected gyroscopic system ``(V^T m V, V^T g V,
+V^T k V)`` -- by the min-max principle of gyroscopic systems with
+``k > 0`` they lie above the true ones and converge from above: no
+spurious low values. Each step costs one solve with the sparse factor of
+``k`` and BLAS-2 work on n-vectors.
+
+Accuracy: the k-inner products are never formed from ``k @ v`` (which
+cancels for the smooth low modes of a finely meshed beam); each column
+of ``V`` is stored with its force ``r = k v``, directions are projected
+at force level (``f - R V^T f``, twice) and then solved, so ``R = k V``
+holds to the solver's accuracy with no drift. After the Ritz values
+settle, the residual forces of the wanted Ritz vectors are solved (a
+Davidson / nonlinear-Arnoldi step, ``t = k^{-1} Q(w) q``): their k-norms
+are the exact relative residuals (`pair_residuals`' measure) and they
+expand the basis until the residuals are below `tol`.
+"""
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import NumericalError
+from ._skew_modes import _skew_modes
+
+__all__ = ["lowest_pairs_quadratic"]
+
+_DROP_RTOL = 1e-12
+
+
+class _Basis:
+    """k-orthonormal n-size basis ``V`` with ``R = k V`` (forces), ``V^T m V``, ``V^T g V``.
+
+    Every column is a solve of its stored force: directions are projected
+    at force level (``f - R V^T f``, twice) before the solve, so ``R = k V``
+    holds to the solver's accuracy without drift.
+    """
+
+    def __init__(self, system, capacity):
+        self.system = system
+        n = system.n
+        self._v = np.empty((n, capacity), order="F")
+        self._r = np.empty((n, capacity), order="F")
+        self._size = 0
+        self.m_r = np.empty((0, 0))
+        self.g_r = np.empty((0, 0))
+        self.solves = 0
+
+    @property
+    def size(self):
+        return self._size
+
+    @property
+    def v(self):
+        return self._v[:, : self._size]
+
+    @property
+    def r(self):
+        return self._r[:, : self._size]
+
+    def extend(self, force):
+        """Add ``k^{-1} force`` (k-orthogonalized); returns (c, s) with
+        ``k^{-1} force = V_old c + V_new s``."""
+        c = self.v.T @ force
+        f = force - self.r @ c
+        c2 = self.v.T @ f
+        f -= self.r @ c2
+        c += c2
+        t = self.system._k_factor.solve(f)
+        self.solves += f.shape[1]
+        gram = t.T @ f
+        values, rotation = scipy.linalg.eigh(0.5 * (gram + gram.T))
+        keep = values > _DROP_RTOL * max(values[-1], np.finfo(float).tiny)
+        scale = rotation[:, keep] / np.sqrt(values[keep])
+        new, k_new = t @ scale, f @ scale
+        s = (rotation[:, keep] * np.sqrt(values[keep])).T
+        m, g = self.system.m, self.system.g
+        m_new, g_new = m @ new, g @ new
+        vm, vg = self.v.T @ m_new, self.v.T @ g_new
+        self.m_r = np.block([[self.m_r, vm], [vm.T, new.T @ m_new]])
+        self.g_r = np.block([[self.g_r, vg], [-vg.T, new.T @ g_new]])
+        stop = self._size + new.shape[1]
+        if stop > self._v.shape[1]:
+            grow = max(stop, 2 * self._v.shape[1])
+            self._v = np.asfortranarray(
+                np.hstack([self.v, np.empty((self._v.shape[0], grow - self._size))])
+            )
+            self._r = np.asfortranarray(
+                np.hstack([self.r, np.empty((self._r.shape[0], grow - self._size))])
+            )
+        self._v[:, self._size : stop] = new
+        self._r[:, self._size : stop] = k_new
+        self._size = stop
+        return c, s
+
+    def ritz(self, columns):
+        """The `columns` real Ritz vectors of the largest ``1/w`` (pair planes)."""
+        p = self.size
+        d, u = scipy.linalg.eigh(0.5 * (self.m_r + self.m_r.T))
+        keep = d > _DROP_RTOL * d[-1]
+        lower = u[:, keep] * np.sqrt(d[keep])  # m_r = L L^T
+        q = lower.shape[1]
+        size = q + p
+        skew = np.zeros((size, size))
+        skew[:q, q:] = -lower.T
+        skew[q:, :q] = lower
+        skew[q:, q:] = 0.5 * (self.g_r - self.g_r.T)
+        columns = min(columns, size)
+        squared, vectors = scipy.linalg.eigh(
+            skew.T @ skew, subset_by_index=[size - columns, size - 1], driver="evr"
+        )
+        squared, vectors = squared[::-1], vectors[:, ::-1]
+        return squared, vectors, skew @ vectors, q
+
+    def residual_forces(self, squared, vectors, kv, q):
+        velocity = kv[q:] / squared
+        displacement = vectors[q:]
+        m, g = self.system.m, self.system.g
+        return m @ (self.v @ velocity) + g @ (self.v @ displacement) - self.r @ kv[q:]
+
+
+def lowest_pairs_quadratic(
+    system,
+    count,
+    *,
+    tol=1e-10,
+    guard=None,
+    block=1,
+    check=10,
+    max_basis=None,
+    seed=0,
+    settle=1e-12,
+    stats=None,
+):
+    """Frequencies and modal pairs of the `count` lowest pairs (module docstring).
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        Sparse, ``k`` positive definite.
+    count : int
+        Number r of pairs.
+    tol : float
+        Largest accepted relative residual (`pair_residuals`' measure).
+    guard : int, optional
+        Extra pairs kept in the Ritz problem (default ``max(4, r // 4)``).
+    block, check, max_basis, seed, settle
+        Krylov block size, steps between Ritz checks, basis cap, seed of
+        the random start, relative change of the Ritz values at which the
+        Krylov phase stops.
+    stats : list, optional
+        Appended with (phase, steps/basis size, residual, solves) records.
+
+    Returns
+    -------
+    frequencies : ndarray, shape (r,)
+        Ascending.
+    p : ndarray, shape (2n, 2r)
+        Columns ``y_1, z_1, ...``, ``G y_r = w_r M z_r``, M-orthonormal.
+    """
+    n, m, g = system.n, system.m, system.g
+    if guard is None:
+        guard = max(4, count // 4)
+    wanted = min(count + guard, n // 2)
+    if max_basis is None:
+        max_basis = min(n, 400)
+    basis = _Basis(system, min(n, 4 * wanted + 80))
+    rng = np.random.default_rng(seed)
+    c, s = basis.extend(m @ rng.standard_normal((n, block)))
+    # Arnoldi block of the 2n Krylov space, as coefficients on V (velocity, displacement)
+    a_blk = np.zeros((basis.size, s.shape[0]))
+    b_blk = np.eye(basis.size)
+    arnoldi_a, arnoldi_b = [a_blk], [b_blk]
+    previous, last_change = None, np.inf
+    step = 0
+    while True:
+        step += 1
+        # T [V a; V b] = [-V b; k^{-1} (m V a + g V b)]
+        force = m @ (basis.v @ a_blk) + g @ (basis.v @ b_blk)
+        old = basis.size
+        c, s = basis.extend(force)
+        p = basis.size
+        new_a = np.zeros((p, b_blk.shape[1]))
+        new_a[:old] = -b_blk
+        new_b = np.zeros((p, b_blk.shape[1]))
+        new_b[:old] = c
+        new_b[old:] = s
+        arnoldi_a = [np.vstack([x, np.zeros((p - x.shape[0], x.shape[1]))]) for x in arnoldi_a]
+        arnoldi_b = [np.vstack([x, np.zeros((p - x.shape[0], x.shape[1]))]) for x in arnoldi_b]
+        qa, qb = np.hstack(arnoldi_a), np.hstack(arnoldi_b)
+        for _ in range(2):
+            h = qa.T @ (basis.m_r @ new_a) + qb.T @ new_b
+            new_a -= qa @ h
+            new_b -= qb @ h
+        gram = new_a.T @ (basis.m_r @ new_a) + new_b.T @ new_b
+        values, rotation = scipy.linalg.eigh(0.5 * (gram + gram.T))
+        keep = values > 1e-20 * max(values[-1], 1e-300)
+        if not keep.any():
+            break
+        scale = rotation[:, keep] / np.sqrt(values[keep])
+        a_blk, b_blk = new_a @ scale, new_b @ scale
+        arnoldi_a.append(a_blk)
+        arnoldi_b.append(b_blk)
+        if p >= 2 * wanted and step % check == 0:
+            squared, _, _, _ = basis.ritz(2 * wanted)
+            current = squared[: 2 * count]
+            if previous is not None:
+                change = np.abs(current / previous[: current.size] - 1).max()
+                # settled, or stagnating at the model's rounding floor
+                if change < settle or (change < 1e-9 and change > 0.5 * last_change):
+                    break
+                last_change = change
+            previous = squared
+        if p >= max_basis:
+            break
+    if stats is not None:
+        stats.append(("krylov", step, basis.size, basis.solves))
+    # refinement and check: residual solves of the wanted Ritz vectors
+    for _ in range(20):
+        squared, vectors, kv, q = basis.ritz(2 * wanted)
+        forces = basis.residual_forces(squared, vectors, kv, q)
+        old = basis.size
+        c, s = basis.extend(forces)
+        # residual of column j: ||k^{-1} f_j - V V^T R ... ||_k (f projected then solved)
+        t_new = basis.v[:, old:] @ s
+        norms = np.sqrt(np.maximum(np.sum(t_new * (basis.r[:, old:] @ s), axis=0), 0.0))
+        residual = norms / np.sqrt(squared)
+        if stats is not None:
+            stats.append(("refine", basis.size, residual[: 2 * count].max(), basis.solves))
+        if residual[: 2 * count].max() <= tol:
+            break
+    else:
+        raise NumericalError("no convergence")
+    projected = vectors.T @ kv
+    frequencies_inv, modal = _skew_modes(0.5 * (projected - projected.T))
+    frequencies = 1.0 / frequencies_inv
+    swapped = np.empty_like(modal)
+    swapped[:, 0::2], swapped[:, 1::2] = modal[:, 1::2], modal[:, 0::2]
+    order = np.argsort(frequencies, kind="stable")[:count]
+    cols = np.column_stack([2 * order, 2 * order + 1]).ravel()
+    frequencies = frequencies[order]
+    coeff = vectors @ swapped[:, cols]
+    k_coeff = kv @ swapped[:, cols]
+    theta2 = np.repeat(1.0 / frequencies**2, 2)
+    v_old = basis.v[:, : coeff.shape[0] - q]
+    p_out = np.vstack([v_old @ (k_coeff[q:] / theta2), v_old @ coeff[q:]])
+    return frequencies, p_out
