@@ -37,6 +37,13 @@ __all__ = ["lowest_pairs_quadratic"]
 _DROP_RTOL = 1e-12
 
 
+def _grown(array, size):
+    """A zero-padded copy of the square `array` of order `size`."""
+    grown = np.zeros((size, size))
+    grown[: array.shape[0], : array.shape[1]] = array
+    return grown
+
+
 class _Basis:
     """k-orthonormal n-size basis ``V`` with ``R = k V`` (forces), ``V^T m V``, ``V^T g V``.
 
@@ -51,8 +58,8 @@ class _Basis:
         self._v = np.empty((n, capacity), order="F")
         self._r = np.empty((n, capacity), order="F")
         self._size = 0
-        self.m_r = np.empty((0, 0))
-        self.g_r = np.empty((0, 0))
+        self._m_r = np.empty((capacity, capacity))
+        self._g_r = np.empty((capacity, capacity))
         self.solves = 0
 
     @property
@@ -66,6 +73,16 @@ class _Basis:
     @property
     def r(self):
         return self._r[:, : self._size]
+
+    @property
+    def m_r(self):
+        """``V^T m V``."""
+        return self._m_r[: self._size, : self._size]
+
+    @property
+    def g_r(self):
+        """``V^T g V``."""
+        return self._g_r[: self._size, : self._size]
 
     def extend(self, force):
         """Add ``k^{-1} force`` (k-orthogonalized); returns (c, s) with
@@ -86,9 +103,7 @@ class _Basis:
         m, g = self.system.m, self.system.g
         m_new, g_new = m @ new, g @ new
         vm, vg = self.v.T @ m_new, self.v.T @ g_new
-        self.m_r = np.block([[self.m_r, vm], [vm.T, new.T @ m_new]])
-        self.g_r = np.block([[self.g_r, vg], [-vg.T, new.T @ g_new]])
-        stop = self._size + new.shape[1]
+        old, stop = self._size, self._size + new.shape[1]
         if stop > self._v.shape[1]:
             grow = max(stop, 2 * self._v.shape[1])
             self._v = np.asfortranarray(
@@ -97,6 +112,11 @@ class _Basis:
             self._r = np.asfortranarray(
                 np.hstack([self.r, np.empty((self._r.shape[0], grow - self._size))])
             )
+            self._m_r, self._g_r = _grown(self._m_r, grow), _grown(self._g_r, grow)
+        self._m_r[:old, old:stop], self._m_r[old:stop, :old] = vm, vm.T
+        self._m_r[old:stop, old:stop] = new.T @ m_new
+        self._g_r[:old, old:stop], self._g_r[old:stop, :old] = vg, -vg.T
+        self._g_r[old:stop, old:stop] = new.T @ g_new
         self._v[:, self._size : stop] = new
         self._r[:, self._size : stop] = k_new
         self._size = stop
@@ -179,7 +199,10 @@ def lowest_pairs_quadratic(
     # Arnoldi block of the 2n Krylov space, as coefficients on V (velocity, displacement)
     a_blk = np.zeros((basis.size, s.shape[0]))
     b_blk = np.eye(basis.size)
-    arnoldi_a, arnoldi_b = [a_blk], [b_blk]
+    capacity = basis._v.shape[1] + 8 * block
+    qa_all, qb_all = np.zeros((capacity, capacity)), np.zeros((capacity, capacity))
+    width = a_blk.shape[1]
+    qa_all[: basis.size, :width], qb_all[: basis.size, :width] = a_blk, b_blk
     previous, last_change = None, np.inf
     step = 0
     while True:
@@ -194,9 +217,10 @@ def lowest_pairs_quadratic(
         new_b = np.zeros((p, b_blk.shape[1]))
         new_b[:old] = c
         new_b[old:] = s
-        arnoldi_a = [np.vstack([x, np.zeros((p - x.shape[0], x.shape[1]))]) for x in arnoldi_a]
-        arnoldi_b = [np.vstack([x, np.zeros((p - x.shape[0], x.shape[1]))]) for x in arnoldi_b]
-        qa, qb = np.hstack(arnoldi_a), np.hstack(arnoldi_b)
+        if p > qa_all.shape[0] or width + b_blk.shape[1] > qa_all.shape[1]:
+            size = 2 * max(p, width + b_blk.shape[1])
+            qa_all, qb_all = _grown(qa_all, size), _grown(qb_all, size)
+        qa, qb = qa_all[:p, :width], qb_all[:p, :width]
         for _ in range(2):
             h = qa.T @ (basis.m_r @ new_a) + qb.T @ new_b
             new_a -= qa @ h
@@ -208,8 +232,9 @@ def lowest_pairs_quadratic(
             break
         scale = rotation[:, keep] / np.sqrt(values[keep])
         a_blk, b_blk = new_a @ scale, new_b @ scale
-        arnoldi_a.append(a_blk)
-        arnoldi_b.append(b_blk)
+        qa_all[:p, width : width + a_blk.shape[1]] = a_blk
+        qb_all[:p, width : width + b_blk.shape[1]] = b_blk
+        width += a_blk.shape[1]
         if p >= 2 * wanted and step % check == 0:
             squared, _, _, _ = basis.ritz(2 * wanted)
             current = squared[: 2 * count]
