@@ -1,5 +1,10 @@
 r"""The lowest mode pairs of a sparse gyroscopic system, by shift-invert Arnoldi.
 
+The second route (`modal_analysis(system, count=r)` takes
+`workbench.plant._quadratic_modes`); the tests and
+``benchmarks/sparse_modes.py`` check one against the other. Here also
+`pair_residuals`, the residual both are measured by.
+
 For ``M x' + G x = 0`` (Eq. 2) the pairs satisfy ``G y_r = w_r M z_r`` and
 ``G z_r = -w_r M y_r`` (Eq. 10 column by column): the complex mode
 ``v_r = y_r + i z_r`` has ``G v_r = -i w_r M v_r``. Shift-invert about 0
