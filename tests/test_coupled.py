@@ -1,6 +1,8 @@
 """Actuators, coupled comparators (LQR, pole placement, coupled observer) and
 modal laws realized through the actuators."""
 
+import warnings
+
 import control
 import numpy as np
 import pytest
@@ -21,6 +23,7 @@ from workbench import (
     UnobservableError,
     design_coupled_observer,
     design_lqr,
+    design_observer,
     design_pole_placement,
     load_design,
     modal_analysis,
@@ -287,3 +290,112 @@ def test_realize_rejects_bad_designed_modes(paper, designed):
 def test_actuators_reject_non_finite_influence():
     with pytest.raises(NonFiniteError, match="influence contains non-finite"):
         Actuators(["a"], [[np.nan]])
+
+
+# -- the placement of the coupled comparators: modal by default, YT as an option ------------
+
+
+def relative_errors(achieved, requested):
+    return np.abs(np.asarray(achieved) - np.asarray(requested)) / np.abs(requested)
+
+
+def test_coupled_placements_two_methods_checked_by_eigvals(paper):
+    design, modes, system, actuators = paper
+    a, _ = system.state_matrices("Q")
+    b = actuators.input_matrix(system)
+    poles = design.law("proportional", modes).poles(modes.frequencies)
+    gains = {}
+    for method in ("modal", "place"):
+        placed = design_pole_placement(system, actuators, poles, modes=modes, method=method)
+        again = scipy.optimize.linear_sum_assignment(
+            np.abs(placed.requested[:, None] - np.linalg.eigvals(a - b @ placed.gain)[None, :])
+        )
+        eigenvalues = np.linalg.eigvals(a - b @ placed.gain)[again[1]]
+        assert relative_errors(eigenvalues, placed.requested).max() <= 1e-12
+        assert relative_errors(placed.poles, placed.requested).max() <= 1e-12
+        gains[method] = np.abs(placed.gain).max()
+        observer = design_coupled_observer(
+            system, actuators, design.observer.sensors, design.observer.poles, method=method
+        )
+        achieved = np.linalg.eigvals(a - observer.L @ observer.C)
+        assert_same_poles(achieved, observer.requested, atol=1e-12 * 20)
+        assert relative_errors(observer.achieved, observer.requested).max() <= 1e-12
+    # the modal route's eigenvectors stay near the modes: a far smaller gain
+    # than YT's for the same poles (32 against 1.1e4 on the paper's case)
+    assert gains["modal"] < 1e-2 * gains["place"]
+
+
+def test_coupled_observer_is_the_modal_observer_in_physical_coordinates(paper):
+    """``eig(A - L C_y) = eig(A_w - (P^{-1} L)(C A))``: L = P B0."""
+    design, modes, system, actuators = paper
+    coupled = design_coupled_observer(
+        system,
+        actuators,
+        design.observer.sensors,
+        design.observer.poles,
+        modes=modes,
+        method="modal",
+    )
+    modal = design_observer(modes, design.observer.sensors, design.observer.poles, method="modal")
+    np.testing.assert_allclose(coupled.L, modes.P @ modal.B0, rtol=0, atol=1e-9)
+
+
+def test_coupled_placement_with_dependent_actuators_and_a_truncated_basis(paper):
+    _, modes, system, _ = paper
+    poles = [complex(-0.3, s * w) for w in modes.frequencies for s in (1, -1)]
+    # one actuator per coordinate and a second on theta1: dependent columns
+    full = Actuators(
+        [f"F_{q}" for q in system.coordinates] + ["F_extra"],
+        np.hstack([np.eye(8), np.eye(8)[:, :1]]),
+    )
+    placed = design_pole_placement(system, full, poles, modes=modes, method="modal")
+    assert relative_errors(placed.poles, placed.requested).max() <= 1e-12
+    # a truncated basis cannot carry the modal route: YT places the poles
+    truncated = modal_analysis(system, count=4)
+    placed = design_pole_placement(system, full, poles, modes=truncated, method="modal")
+    assert relative_errors(placed.poles, placed.requested).max() <= 1e-8
+    with pytest.raises(ValueError, match="method must be one of 'auto', 'modal', 'place'"):
+        design_pole_placement(system, full, poles, method="ackermann")
+    with pytest.raises(ValueError, match="method must be one of 'auto', 'modal', 'place'"):
+        design_coupled_observer(system, full, ["theta1"], poles, method="varga")
+
+
+def test_no_library_warning_in_the_comparison_designs():
+    """The shipped chain (n = 30, three actuators, five sensors): every
+    design of the comparison, with warnings as errors."""
+    from workbench.analysis.comparison import comparison_designs
+
+    design = load_design(PAPER_DESIGN.parent / "spinning_chain.toml")
+    modes = design.modes()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        designs, _ = comparison_designs(design, modes)
+    placed = designs["pole_placement"]
+    assert relative_errors(placed.poles, placed.requested).max() <= 1e-12
+    observer = designs["pole_placement_observer"].observer
+    assert relative_errors(observer.achieved, observer.requested).max() <= 1e-12
+    assert (
+        relative_errors(
+            designs["pole_placement_observer"].poles,
+            np.concatenate([placed.poles, observer.achieved]),
+        ).max()
+        <= 1e-8
+    )
+
+
+def test_yt_warning_is_silenced_and_its_poles_checked():
+    """YT does not converge on this chain's coupled observer ('Convergence
+    was not reached'); the warning does not reach the user."""
+    from workbench.plant.structures import spinning_chain
+
+    system = spinning_chain(masses=8)
+    modes = modal_analysis(system)
+    actuators = Actuators(["F_x3", "F_y5"], np.eye(16)[:, [4, 9]])
+    poles = [complex(-1.0, s * 1.05 * w) for w in modes.frequencies for s in (1, -1)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for method in ("auto", "modal", "place"):
+            observer = design_coupled_observer(
+                system, actuators, ["x2", "y3"], poles, modes=modes, method=method
+            )
+            assert relative_errors(observer.achieved, observer.requested).max() <= 1e-8

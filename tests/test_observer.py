@@ -1,6 +1,7 @@
 """The decoupled observer: the paper's poles, infeasible requests, Eq. (28)."""
 
 import json
+import warnings
 
 import control
 import numpy as np
@@ -20,6 +21,8 @@ from workbench import (
 )
 from workbench.analysis import observer_figure
 from workbench.cli import main
+from workbench.laws import poles as observer_poles
+from workbench.laws import sensor_matrix as observer_module_sensor_matrix
 
 # Sec. VII.C: the printed eigenvalues of A0, each -1.0 -+ i w.
 PAPER_OBSERVER_POLES = [1.8145, 3.4585, 4.1234, 6.2511, 8.8378, 14.4324, 15.2690, 19.6128]
@@ -168,7 +171,9 @@ def test_sylvester_placement_matches(paper):
     _, modes, observer = paper
     other = design_observer(modes, observer.sensors, observer.requested, method="sylvester")
     assert other.max_pole_error <= 1e-8
-    with pytest.raises(ValueError, match="method must be one of 'place', 'sylvester'"):
+    with pytest.raises(
+        ValueError, match="method must be one of 'auto', 'modal', 'place', 'sylvester'"
+    ):
         design_observer(modes, observer.sensors, observer.requested, method="ackermann")
 
 
@@ -211,8 +216,13 @@ def test_sampled_relay_loop_two_routes_agree(sampled):
     np.testing.assert_allclose(exact.events["time"], numeric.events["time"], atol=1e-12)
 
 
-def test_relay_through_the_observer_reaches_the_deadbands(sampled):
-    """Sec. VII.D: the first five modes end inside their deadbands."""
+def test_relay_through_the_observer_reaches_the_deadbands(sampled, paper):
+    """Sec. VII.D: the first five modes end inside their deadbands.
+
+    How soon depends on the observer's eigenvectors, which the poles leave
+    free: 4.0 s at the latest with YT's gain (the default at n = 8), 7.7 s
+    with the modal placement's (docs/observer.md).
+    """
     design, loop = sampled
     result = simulate(loop, design.simulation.initial_state, np.arange(30001) * 0.001)
     amplitude = np.hypot(result.w[0::2, -1], result.w[1::2, -1])
@@ -220,6 +230,15 @@ def test_relay_through_the_observer_reaches_the_deadbands(sampled):
     assert np.all(result.metrics["time_in_band [s]"].iloc[:5] < 5.0)
     # the estimate has converged onto the plant by then
     assert np.abs(result.w[:, -1] - result.estimate[:16, -1]).max() < 1e-3 * np.abs(result.w).max()
+    _, modes, observer = paper
+    modal = design_observer(modes, observer.sensors, observer.requested, method="modal")
+    loop = closed_loop(modes, design.law("relay", modes), observer=modal, dt=0.001)
+    result = simulate(loop, design.simulation.initial_state, np.arange(30001) * 0.001)
+    assert np.all(np.hypot(result.w[0:10:2, -1], result.w[1:10:2, -1]) <= 1e-3)
+    assert np.all(result.metrics["time_in_band [s]"].iloc[:5] < 10.0)
+    # the modal gain keeps the estimate of mode 2 (at rest, seen by zeta2, zeta5 only) at
+    # rest too, to rounding (YT's gain moves it by 1e-3 before it converges)
+    assert np.abs(result.estimate[2:4]).max() <= 1e-12
 
 
 def test_sampled_loop_arguments(paper, sampled):
@@ -283,3 +302,142 @@ def test_relay_through_the_continuous_observer(paper):
     assert result.estimate.shape == (32, 301)
     with pytest.raises(ValueError, match="continuous loop through an observer"):
         simulate(loop, design.simulation.initial_state, np.linspace(0, 3, 301))
+
+
+# -- the placement methods: the modal default, its check, the old routes --------------------
+
+
+def relative_errors(achieved, requested):
+    return np.abs(np.asarray(achieved) - requested) / np.abs(requested)
+
+
+def eigvals_paired(observer):
+    """The second route: `numpy.linalg.eigvals` of the computed A0, paired."""
+    return observer_poles.matched(observer.requested, np.linalg.eigvals(observer.A0))
+
+
+def scaled_paper_poles(paper_modes, modes):
+    """The paper's pattern (real parts, imaginary parts / frequencies) on `modes`."""
+    design = load_design(PAPER_DESIGN)
+    printed = np.asarray(design.observer.poles)
+    upper = printed[printed.imag > 0]
+    upper = upper[np.argsort(upper.imag)]
+    factor = upper.imag / paper_modes.frequencies
+    k = np.arange(modes.n) % 8
+    return np.array(
+        [
+            complex(upper.real[i], s * factor[i] * w)
+            for w, i in zip(modes.frequencies, k, strict=True)
+            for s in (1, -1)
+        ]
+    )
+
+
+def test_placement_methods_checked_by_eigvals(paper):
+    """'auto' is YT at the paper's n = 8; every method's poles are those
+    of its A0, and the modal placement's certificate holds."""
+    _, modes, observer = paper
+    assert observer.method == "place" and observer.pole_error_bound is None
+    for method in ("modal", "place", "sylvester"):
+        placed = design_observer(modes, observer.sensors, observer.requested, method=method)
+        assert placed.method == method
+        again = eigvals_paired(placed)
+        np.testing.assert_allclose(placed.achieved, again, rtol=1e-13, atol=0)
+        assert relative_errors(placed.achieved, placed.requested).max() <= 1e-12
+        if method == "modal":
+            assert np.abs(again - placed.requested).max() <= placed.pole_error_bound <= 1e-10
+        else:
+            assert placed.pole_error_bound is None
+
+
+@pytest.mark.parametrize("n", [30, 110])
+def test_modal_placement_on_a_synthetic_plant_two_routes(paper, n):
+    """Every velocity sensed, the paper's pattern scaled; 'auto' is the modal
+    placement there. At n = 110 (220 states) the poles come from the
+    similarity check, not from eigvals."""
+    from workbench.plant import modal_analysis
+    from workbench.plant.synthetic import random_system
+
+    _, paper_modes, _ = paper
+    modes = modal_analysis(random_system(n))
+    poles = scaled_paper_poles(paper_modes, modes)
+    observer = design_observer(modes, modes.system.coordinates, poles)
+    assert observer.method == "modal"
+    again = eigvals_paired(observer)
+    assert relative_errors(observer.achieved, poles).max() <= 1e-12
+    assert relative_errors(again, poles).max() <= 1e-12
+    np.testing.assert_allclose(observer.achieved, again, rtol=1e-12, atol=0)
+    assert np.abs(again - poles).max() <= observer.pole_error_bound
+    assert observer.pole_error_bound <= 1e-8 * np.abs(poles).min()
+
+
+def test_similarity_check_against_eigvals(paper, monkeypatch):
+    """The check alone (eigvals skipped at every order) on a chain with five
+    sensors, and its refusal to pair overlapping discs (repeated poles)."""
+    from workbench.laws import observer as observer_module
+
+    monkeypatch.setattr(observer_module, "EIGVALS_STATES", 0)
+    design = load_design(PAPER_DESIGN.parent / "spinning_chain.toml")
+    modes = design.modes()
+    observer = design.design_observer(modes)
+    again = eigvals_paired(observer)
+    assert observer.method == "modal"
+    np.testing.assert_allclose(observer.achieved, again, rtol=1e-12, atol=0)
+    assert np.abs(again - observer.requested).max() <= observer.pole_error_bound <= 1e-8
+    # real poles too (two on a mode, in real rows of Z)
+    _, paper_modes, paper_observer = paper
+    poles = list(paper_observer.requested[:8]) + [-0.5, -0.7, -1.5, -2.0, -2.5, -3.0, -4.0, -6.0]
+    real = design_observer(paper_modes, paper_observer.sensors, poles, method="modal")
+    again = eigvals_paired(real)
+    np.testing.assert_allclose(real.achieved, again, rtol=1e-10, atol=0)
+    assert np.abs(again - real.requested).max() <= real.pole_error_bound <= 1e-8
+    # a pole requested twice: the discs overlap, eigvals gives the poles
+    poles = np.array(paper_observer.requested)
+    poles[2:4] = poles[0:2]
+    twice = design_observer(paper_modes, paper_observer.sensors, poles, method="modal")
+    assert twice.pole_error_bound is None
+    assert relative_errors(twice.achieved, poles).max() <= 1e-10
+
+
+def test_modal_placement_of_real_and_repeated_poles(paper):
+    _, modes, observer = paper
+    sensors = observer.sensors
+    # four modes' pairs replaced by eight real poles, two of them equal
+    poles = list(observer.requested[:8]) + [-0.5, -0.5, -1.5, -2.0, -2.5, -3.0, -4.0, -6.0]
+    placed = design_observer(modes, sensors, poles, method="modal")
+    assert relative_errors(placed.achieved, placed.requested).max() <= 1e-9
+    np.testing.assert_allclose(placed.achieved, eigvals_paired(placed), rtol=1e-9, atol=0)
+    # the same complex pair on two modes (two sensors suffice for multiplicity 2)
+    poles = [complex(-1.0, s * 3.0) for s in (1, -1)] * 2 + list(observer.requested[4:])
+    placed = design_observer(modes, sensors, poles, method="modal")
+    assert relative_errors(placed.achieved, placed.requested).max() <= 1e-9
+
+
+def test_modal_placement_falls_back_at_an_eigenvalue_of_a(paper):
+    """A requested pole at +-i w_r (an unstable study) has no closed form:
+    YT places it."""
+    _, modes, observer = paper
+    poles = np.array(observer.requested)
+    poles[0:2] = [1j * modes.frequencies[0], -1j * modes.frequencies[0]]
+    placed = design_observer(modes, observer.sensors, poles, allow_unstable=True, method="modal")
+    assert placed.method == "place"
+    assert np.abs(placed.achieved - placed.requested).max() <= 1e-8
+
+
+def test_no_library_warning_reaches_the_user():
+    """YT does not converge on this chain ('Convergence was not reached'):
+    silenced, its poles checked; the default route does not call it."""
+    from workbench.plant import modal_analysis
+    from workbench.plant.structures import spinning_chain
+
+    modes = modal_analysis(spinning_chain(masses=8))
+    poles = [complex(-1.0, s * 1.05 * w) for w in modes.frequencies for s in (1, -1)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for method in ("auto", "modal", "place", "sylvester"):
+            placed = design_observer(modes, ["x2", "y3"], poles, method=method)
+            assert relative_errors(placed.achieved, placed.requested).max() <= 1e-8
+    # python-control itself does warn here
+    c = observer_module_sensor_matrix(modes, ["x2", "y3"])
+    with pytest.warns(UserWarning, match="Convergence was not reached"):
+        control.place(modes.A.T, (c @ modes.A).T, poles)

@@ -26,8 +26,8 @@ def time_modal_route(system, actuators, rate=0.4):
         `modal_analysis` + the per-mode gains (`ModalDamping`) + the
         least-squares allocation ``B_w^+``.
     observer_time : float
-        The decoupled observer on every velocity (`design_observer`,
-        Sylvester placement at ``-1 +- i w_r``).
+        The decoupled observer on every velocity (`design_observer`, its
+        default placement at ``-1 +- i w_r``).
     observer_error : float
         Its largest pole error.
     modes, law
@@ -40,7 +40,7 @@ def time_modal_route(system, actuators, rate=0.4):
     np.linalg.pinv(actuators.modal_influence(modes))
     middle = time.perf_counter()
     poles = [complex(-1.0, s * w) for w in modes.frequencies for s in (1, -1)]
-    observer = design_observer(modes, system.coordinates, poles, method="sylvester")
+    observer = design_observer(modes, system.coordinates, poles)
     end = time.perf_counter()
     return middle - start, end - middle, observer.max_pole_error, modes, law
 

@@ -37,9 +37,9 @@ from ..errors import (
 )
 from ..plant import Actuators, GyroscopicSystem, ModalBasis, modal_analysis
 from .actuated import ActuatedDesign, actuated_loop, check_plant
-from .gains import energy_coordinates, place, weight_matrix
+from .gains import energy_coordinates, modal_feedback_gain, modal_gain, place, weight_matrix
 from .modal import static_gain
-from .observer import sensor_matrix
+from .observer import resolved_method, sensor_matrix
 from .poles import (
     check_placed,
     check_poles,
@@ -267,12 +267,23 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     )
 
 
-def design_pole_placement(system, actuators, poles, *, allow_unstable=False, modes=None):
-    """Full-state feedback placing ``eig(A - B K)`` by `control.place`.
+def design_pole_placement(
+    system, actuators, poles, *, allow_unstable=False, modes=None, method="auto"
+):
+    """Full-state feedback placing ``eig(A - B K)``.
 
-    The placement runs in the energy coordinates ``x~ = L^T x``
-    (``M = L L^T``), where YT's robustness measure is physical; the gain is
-    returned for ``x``.
+    With ``method='modal'``, in the modal coordinates ``w = P^{-1} x``,
+    where ``A`` is the block-diagonal ``blockdiag(w_r J)`` and the input
+    matrix the modal influence ``B_w = P^{-1} B = P^T [B_q; 0]``: the
+    structured placement `gains.modal_feedback_gain` (each requested pair
+    assigned to a mode, O(n^3)) gives ``K_w`` with ``eig(A_w - B_w K_w) =
+    poles``, and ``K = K_w P^{-1}``. With ``method='place'``, `control.place`
+    (the YT method) in the energy coordinates ``x~ = L^T x`` (``M = L L^T``),
+    where YT's robustness measure is physical (0.2 s for the paper's 8
+    modes, 3 s for 40 modes and three actuators, minutes beyond). ``method='auto'`` (the
+    default) is ``'place'`` up to `observer.AUTO_PLACE_MODES` modes,
+    ``'modal'`` beyond. Either way the achieved poles are ``eig(A - B K)``,
+    checked.
 
     Parameters
     ----------
@@ -287,6 +298,8 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False, mod
         default.
     modes : ModalBasis, optional
         The plant's modal analysis, if already computed.
+    method : {'auto', 'modal', 'place'}
+        The placement (above); a truncated modal basis uses ``'place'``.
 
     Returns
     -------
@@ -304,6 +317,7 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False, mod
         many times repeated, or not 2n of them.
     """
     check_plant(system, actuators)
+    _check_method(method)
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
     requested = check_poles(poles, system.n, np.linalg.matrix_rank(b), what="actuator")
@@ -311,11 +325,16 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False, mod
     modes = _modes_of(system, modes)
     check_controllable(modes, actuators)
     start = time.perf_counter()
-    to_energy, from_energy = energy_coordinates(system)
-    gain = _placed(
-        lambda: place(to_energy @ a @ from_energy, to_energy @ b, requested) @ to_energy,
-        "pole placement",
-    )
+
+    def modal():
+        gain = modal_feedback_gain(modes.frequencies, actuators.modal_influence(modes), requested)
+        return _from_modal_right(gain, modes)
+
+    def robust():
+        to_energy, from_energy = energy_coordinates(system)
+        return place(to_energy @ a @ from_energy, to_energy @ b, requested) @ to_energy
+
+    gain = _placed(_with_fallback(method, modes, modal, robust), "pole placement")
     elapsed = time.perf_counter() - start
     check_placed(requested, np.linalg.eigvals(a - b @ gain), "pole placement", allow_unstable)
     return StateFeedbackDesign(
@@ -327,6 +346,41 @@ def design_pole_placement(system, actuators, poles, *, allow_unstable=False, mod
         design_time=elapsed,
         modes=modes,
     )
+
+
+#: The placement methods of the coupled comparators, the default first
+#: (``'auto'``: YT up to `AUTO_PLACE_MODES` modes, the modal placement beyond).
+COUPLED_METHODS = ("auto", "modal", "place")
+
+
+def _check_method(method):
+    if method not in COUPLED_METHODS:
+        raise ArgumentError(
+            f"method must be one of {', '.join(map(repr, COUPLED_METHODS))}; got {method!r}"
+        )
+
+
+def _with_fallback(method, modes, modal, robust):
+    """The placement to run: `modal` (falling back on `robust` where the
+    modal route cannot: a truncated basis, a requested pole at an
+    eigenvalue of the plant) or `robust` (``'place'``; ``'auto'`` up to
+    `AUTO_PLACE_MODES` modes)."""
+    if resolved_method(method, modes.system.n) == "place" or modes.truncated:
+        return robust
+
+    def compute():
+        try:
+            return modal()
+        except NumericalError:
+            return robust()
+
+    return compute
+
+
+def _from_modal_right(gain, modes):
+    """``K = K_w P^{-1}`` for a modal gain ``K_w``: ``P^{-1} = P^T M``
+    (``M`` symmetric, dense or sparse)."""
+    return np.asarray(modes.system.M @ (modes.P @ gain.T)).T
 
 
 def _modes_of(system, modes):
@@ -371,7 +425,7 @@ class CoupledObserverDesign:
     requested, achieved : ndarray of complex
         Eigenvalues of ``A - L C_y`` asked for and obtained, paired.
     design_time : float
-        Seconds in `control.place`.
+        Seconds spent computing the gain.
     """
 
     system: GyroscopicSystem = field(repr=False)
@@ -420,10 +474,20 @@ class CoupledObserverDesign:
         )
 
 
-def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable=False, modes=None):
-    """Place ``eig(A - L C_y)`` for velocity sensors by `control.place`.
+def design_coupled_observer(
+    system, actuators, sensors, poles, *, allow_unstable=False, modes=None, method="auto"
+):
+    """Place ``eig(A - L C_y)`` for velocity sensors.
 
-    As `design_pole_placement`, in the energy coordinates ``L^T x``.
+    In modal coordinates the velocity sensors see ``C_y P = C A`` (``C`` the
+    modal observer's Eq. 23, ``A`` the modal matrix), so ``eig(A - L C_y) =
+    eig(A_w - (P^{-1} L)(C A))``: the coupled observer is the modal
+    observer's gain in physical coordinates, ``L = P B0``. By default
+    (``method='modal'``) ``B0`` comes from the structured placement
+    `gains.modal_gain` (as `design_observer`'s default); with
+    ``method='place'`` `control.place` runs as `design_pole_placement`'s, in
+    the energy coordinates ``L^T x``. The achieved poles are ``eig(A - L
+    C_y)``, checked.
 
     Parameters
     ----------
@@ -437,6 +501,10 @@ def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable
     allow_unstable : bool
         Accept requested poles in the closed right half-plane; refused by
         default.
+    modes : ModalBasis, optional
+        The plant's modal analysis, if already computed.
+    method : {'auto', 'modal', 'place'}
+        The placement (above); a truncated modal basis uses ``'place'``.
 
     Returns
     -------
@@ -448,6 +516,7 @@ def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable
         As `design_observer`.
     """
     check_plant(system, actuators)
+    _check_method(method)
     modes = _modes_of(system, modes)
     # the modal observer's test: velocity sensors see w through C_y P = C A
     # (in free motion d/dt q = q'), so (A, C_y) and (A, C A) agree
@@ -459,13 +528,18 @@ def design_coupled_observer(system, actuators, sensors, poles, *, allow_unstable
     c = np.eye(2 * system.n)[rows]
     a, _ = system.state_matrices("Q")
     start = time.perf_counter()
-    to_energy, from_energy = energy_coordinates(system)
-    gain = _placed(
-        lambda: (
+
+    def modal():
+        # C_y P: the velocity rows of P
+        return modes.P @ modal_gain(modes.frequencies, modes.P[rows], requested).gain
+
+    def robust():
+        to_energy, from_energy = energy_coordinates(system)
+        return (
             from_energy @ place((to_energy @ a @ from_energy).T, (c @ from_energy).T, requested).T
-        ),
-        "coupled observer placement",
-    )
+        )
+
+    gain = _placed(_with_fallback(method, modes, modal, robust), "coupled observer placement")
     elapsed = time.perf_counter() - start
     achieved = matched(requested, np.linalg.eigvals(a - gain @ c))
     check_placed(requested, achieved, "coupled observer", allow_unstable)

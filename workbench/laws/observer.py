@@ -10,8 +10,14 @@ of Eq. (24),
           A_0 = (I - B_0 C) A = A - B_0 (C A), \quad N_0 = I - B_0 C,
 
 (Eqs. 27a-b) has the estimation error ``e' = A_0 e`` (Eq. 28), so
-``B_0`` is found by placing the eigenvalues of ``A - B_0 (C A)``: the dual
-problem ``place(A^T, (C A)^T)``.
+``B_0`` is found by placing the eigenvalues of ``A - B_0 (C A)``: on the
+block-diagonal modal ``A`` itself, each requested pair assigned to a mode
+(`gains.modal_gain`, O(n^3)), or by `control.place` on the dual pair
+``(A^T, (C A)^T)`` (YT, robust eigenvectors but slow beyond a few dozen
+modes), or by a Sylvester placement with a random free parameter; by
+default YT up to `AUTO_PLACE_MODES` modes, the modal placement beyond
+(``method``). The achieved poles are always checked on the computed
+``A0``.
 """
 
 from dataclasses import dataclass, field
@@ -23,8 +29,15 @@ from .._checks import read_only
 from .._display import fmt, fmt_pole, html_table, one_line, pole_figures, poles_summary, short_names
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from ..plant import ModalBasis
-from .gains import robust_place, sylvester_gain
-from .poles import check_placed, check_poles, check_stable, matched, pole_table
+from .gains import modal_gain, robust_place, sylvester_gain
+from .poles import (
+    check_placed,
+    check_poles,
+    check_stable,
+    matched,
+    pole_table,
+    similarity_poles,
+)
 from .structure import check_observable
 
 __all__ = ["ObserverDesign", "design_observer", "sensor_matrix"]
@@ -82,7 +95,18 @@ class ObserverDesign:
         Eqs. (27a)-(27b).
     requested, achieved : ndarray, shape (2n,)
         Requested eigenvalues of ``A0`` and those of the computed ``A0``,
-        paired.
+        paired (by `numpy.linalg.eigvals`, or for more than
+        `EIGVALS_STATES` states by the similarity check of
+        `poles.similarity_poles`, within `pole_error_bound` of them).
+    pole_error_bound : float or None
+        The modal placement's certificate: every eigenvalue of the
+        computed ``A0`` lies within this distance of its requested pole
+        (Gershgorin discs of ``Z A0 Z^{-1}``, ``Z`` the left eigenvectors
+        the placement built); None for the other methods, or if the discs
+        overlap (then `achieved` is `numpy.linalg.eigvals`' alone).
+    method : str
+        The placement that computed ``B0``: ``'modal'``, ``'place'`` or
+        ``'sylvester'`` (``'auto'`` resolved).
     """
 
     modes: ModalBasis = field(repr=False)
@@ -93,6 +117,8 @@ class ObserverDesign:
     N0: np.ndarray = field(repr=False)
     requested: np.ndarray = field(repr=False)
     achieved: np.ndarray = field(repr=False)
+    pole_error_bound: float | None = field(default=None, repr=False)
+    method: str = field(default="modal", repr=False)
 
     @property
     def rate_names(self):
@@ -179,10 +205,78 @@ class ObserverDesign:
         )
 
 
-PLACEMENT_METHODS = ("place", "sylvester")
+#: The placement methods of `design_observer`, the default first.
+PLACEMENT_METHODS = ("auto", "modal", "place", "sylvester")
+
+#: ``method="auto"`` (the default of `design_observer` and of the coupled
+#: comparators) runs YT (`control.place`) up to this many modes, where it
+#: takes a tenth of a second (the paper's n = 8: 0.07 s; 0.6 s at n = 20,
+#: seconds at 30, minutes at 50), and the modal placement beyond.
+AUTO_PLACE_MODES = 10
+
+#: Up to this many states (2n) the achieved poles are `numpy.linalg.eigvals`'
+#: (0.01 s at 200 states); beyond, the modal placement's similarity check
+#: gives them (eigvals takes 1.5 to 4 s at 1000 states on our machine,
+#: several times the placement itself), falling back to eigvals if its
+#: Gershgorin discs overlap.
+EIGVALS_STATES = 200
 
 
-def design_observer(modes, sensors, poles, *, method="place", allow_unstable=False):
+def _modal_times(a, c):
+    """``C A`` for the block-diagonal modal ``A`` (any ``C`` of 2n columns):
+    columns swapped and scaled, one rounding an entry."""
+    w = np.diag(a, 1)[0::2]
+    h = np.empty_like(c)
+    h[:, 0::2] = -c[:, 1::2] * w
+    h[:, 1::2] = c[:, 0::2] * w
+    return h
+
+
+def _placed_gain(a, c, requested, method):
+    """``(B0, placement)``: the gain of `design_observer` and, for the modal
+    method, its `ModalPlacement` (None otherwise)."""
+    h = _modal_times(a, c)
+    if method == "modal":
+        try:
+            placement = modal_gain(np.diag(a, 1)[0::2], h, requested)
+        except NumericalError:
+            # a requested pole at an eigenvalue of A (allow_unstable): YT copes
+            return robust_place(a.T, h.T, requested).T, None
+        return placement.gain, placement
+    if method == "place":
+        return robust_place(a.T, h.T, requested).T, None
+    return sylvester_gain(a, h, requested), None
+
+
+def achieved_poles(a0, requested, placement):
+    """``(achieved, bound)``: the eigenvalues of `a0` paired with
+    `requested`, and the similarity check's bound (None without one).
+
+    With a `ModalPlacement` the similarity check (`similarity_poles`) runs
+    first; `numpy.linalg.eigvals` gives the poles up to `EIGVALS_STATES`
+    states, or whenever the check cannot pair them.
+    """
+    estimates = bound = None
+    if placement is not None:
+        with np.errstate(all="ignore"):  # an overflow only fails the check
+            estimates, bounds = similarity_poles(
+                a0, placement.left, placement.factor, placement.placed
+            )
+        if estimates is not None:
+            bound = float(bounds.max())
+    if estimates is None or a0.shape[0] <= EIGVALS_STATES:
+        estimates = np.linalg.eigvals(a0)
+    return matched(requested, estimates), bound
+
+
+def resolved_method(method, n):
+    """``'auto'`` made ``'place'`` (up to `AUTO_PLACE_MODES` modes) or ``'modal'``."""
+    if method != "auto":
+        return method
+    return "place" if n <= AUTO_PLACE_MODES else "modal"
+
+
+def design_observer(modes, sensors, poles, *, method="auto", allow_unstable=False):
     """Place the eigenvalues of ``A0 = (I - B0 C) A``, Eqs. (24)-(28).
 
     Parameters
@@ -192,12 +286,23 @@ def design_observer(modes, sensors, poles, *, method="place", allow_unstable=Fal
         Coordinates whose velocities are measured (Eq. 23).
     poles : array_like of complex, shape (2n,)
         Requested observer eigenvalues, in conjugate pairs.
-    method : {'place', 'sylvester'}
-        ``'place'``: `control.place` on ``(A^T, (C A)^T)`` (the YT method,
-        robust but slow beyond a few dozen modes: 150 s for 50 modes on
-        our machine); ``'sylvester'``: a Sylvester-equation placement,
-        O(n^3) (0.2 s for 200 modes), whose accuracy follows the condition
-        of its eigenvector matrix (check ``max_pole_error``).
+    method : {'auto', 'modal', 'place', 'sylvester'}
+        ``'modal'``: the placement on the block-diagonal modal ``A``, each
+        requested pair assigned to a mode (`gains.modal_gain`:
+        closed-form eigenvector rows, one O(n^3) solve; 0.3 s for 500
+        modes with every velocity sensed, poles to 1e-14 relative),
+        checked by similarity beyond `EIGVALS_STATES` states; ``'place'``:
+        `control.place` on ``(A^T, (C A)^T)`` (the YT method, robust
+        eigenvectors but slow beyond a few dozen modes: 0.07 s for the
+        paper's 8 modes, 3 s for 40 with five sensors, over a minute for 50
+        with every velocity sensed); ``'sylvester'``: a
+        Sylvester-equation placement with a random free parameter, O(n^3)
+        with a large constant, whose accuracy follows the condition of its
+        eigenvector matrix (check ``max_pole_error``); ``'auto'`` (the
+        default): ``'place'`` up to `AUTO_PLACE_MODES` modes, ``'modal'``
+        beyond. `ObserverDesign.method` is the one that ran (``'modal'``
+        falls back on ``'place'`` for a pole requested at an eigenvalue
+        ``+-i w_r`` of ``A``).
     allow_unstable : bool
         Accept requested poles in the closed right half-plane (for studies
         of unstable observers); refused by default.
@@ -240,16 +345,14 @@ def design_observer(modes, sensors, poles, *, method="place", allow_unstable=Fal
         raise ArgumentError(
             f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; got {method!r}"
         )
+    method = resolved_method(method, n)
     a = modes.A
     try:
         with np.errstate(over="raise", invalid="raise"):
-            if method == "place":
-                b0 = robust_place(a.T, (c @ a).T, requested).T
-            else:
-                b0 = sylvester_gain(a, c @ a, requested)
+            b0, placement = _placed_gain(a, c, requested, method)
             n0 = np.eye(2 * n) - b0 @ c
-            a0 = n0 @ a
-        achieved = matched(requested, np.linalg.eigvals(a0))
+            a0 = _modal_times(a, n0)  # N0 A, A block diagonal
+        achieved, bound = achieved_poles(a0, requested, placement)
     except (ArithmeticError, np.linalg.LinAlgError, ValueError) as error:
         raise NumericalError(f"observer placement failed numerically: {error}") from None
     check_placed(requested, achieved, "observer", allow_unstable)
@@ -262,4 +365,6 @@ def design_observer(modes, sensors, poles, *, method="place", allow_unstable=Fal
         N0=read_only(n0),
         requested=read_only(requested),
         achieved=read_only(achieved),
+        pole_error_bound=bound,
+        method=method if placement is not None or method != "modal" else "place",
     )

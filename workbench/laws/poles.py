@@ -9,6 +9,8 @@ the caller allows unstable designs explicitly.
 
 import numpy as np
 import pandas as pd
+import scipy.linalg
+import scipy.linalg.lapack
 import scipy.optimize
 
 from ..errors import (
@@ -28,6 +30,7 @@ __all__ = [
     "format_poles",
     "matched",
     "pole_table",
+    "similarity_poles",
     "sorted_poles",
     "unstable_poles",
 ]
@@ -163,3 +166,103 @@ def check_placed(requested, achieved, what, allow_unstable=False):
             f"in the closed right half-plane{error}"
         )
     return achieved
+
+
+def _pair_blocks(matrix, placed):
+    """The 2 x 2 diagonal blocks of `matrix` in the complex basis of `placed`.
+
+    Rows ``2r, 2r + 1`` hold a mode's poles (`gains.ModalPlacement`): a
+    complex pair ``lambda, conj(lambda)`` in real form, brought to
+    ``diag(lambda, conj(lambda))`` by ``Q = [[1, 1], [-i, i]] / sqrt 2``
+    (``Q^H [[a, -b], [b, a]] Q = diag(a + ib, a - ib)``), or two real poles
+    (``Q = I``). Returns the blocks ``Q^H M_rr Q``, shape (n, 2, 2).
+    """
+    size = matrix.shape[0]
+    index = np.arange(0, size, 2)
+    blocks = np.empty((index.size, 2, 2), dtype=complex)
+    for row in range(2):
+        for column in range(2):
+            blocks[:, row, column] = matrix[index + row, index + column]
+    pair = placed[index].imag > 0
+    q = np.array([[1.0, 1.0], [-1j, 1j]]) * np.sqrt(0.5)
+    blocks[pair] = q.conj().T @ blocks[pair] @ q
+    return blocks
+
+
+def similarity_poles(matrix, left, factor, placed):
+    r"""Eigenvalues of `matrix` and a bound on their error, by similarity.
+
+    A placement that knows the left eigenvectors it built (`left` = ``Z``,
+    real; `placed` the pole of each row, as `gains.ModalPlacement`) checks
+    the matrix it produced without an eigenvalue solver: ``T = Z A0 Z^{-1}
+    = Lambda + E`` with ``E = (Z A0 - Lambda Z) Z^{-1}`` (one product and
+    one solve with ``Z``'s LU `factor`, a fraction of `numpy.linalg.eigvals`'s
+    cost), brought to complex diagonal form pair by pair (``Q``, unitary 2 x
+    2 blocks). By Gershgorin's theorem every eigenvalue of ``A0`` lies in a
+    disc about ``lambda_j + (Q^H E Q)_jj`` of radius ``sum_{k != j}
+    |(Q^H E Q)_jk|``; when the discs are disjoint, each holds exactly one.
+    The radius outside the pole's own 2 x 2 block is bounded, without
+    forming ``Q^H E Q``, by the absolute sum of the block's two real rows of
+    ``E`` outside the block (a pair; ``sqrt 2`` times its own row for a real
+    pole), and widened by the rounding of the
+    check itself: ``2 N eps (|Z| |A0|)_c ||Z^{-1}||_inf`` on each row c
+    (``N = 2n``, ``||Z^{-1}||`` from LAPACK's condition estimate) plus the
+    solve's ``2 N eps cond(Z) ||E||_inf``.
+
+    Parameters
+    ----------
+    matrix : ndarray, shape (N, N)
+        ``A0``.
+    left, factor, placed
+        As in `workbench.laws.gains.ModalPlacement`.
+
+    Returns
+    -------
+    estimates : ndarray of complex, shape (N,), or None
+        ``lambda_j + (Q^H E Q)_jj``, in the order of `placed`; None if the
+        discs are not disjoint (the check cannot pair the eigenvalues: use
+        `numpy.linalg.eigvals`).
+    bounds : ndarray, shape (N,), or None
+        ``|eigenvalue - placed_j|`` is at most ``bounds[j]`` for the
+        eigenvalue in disc j.
+    """
+    size = matrix.shape[0]
+    pairs = np.flatnonzero(placed.imag > 0)
+    shifted = placed.real[:, None] * left  # Lambda Z, pair by pair
+    imaginary = placed.imag[pairs][:, None]
+    shifted[pairs] -= imaginary * left[pairs + 1]
+    shifted[pairs + 1] += imaginary * left[pairs]
+    residual = left @ matrix - shifted
+    error = scipy.linalg.lu_solve(factor, residual.T, trans=1, check_finite=False).T
+    magnitude = np.abs(error)
+    row_sums = magnitude.sum(axis=1)
+    # the rounding of the check itself, row by row
+    gamma = 2.0 * size * np.finfo(float).eps
+    left_norm = np.abs(left).sum(axis=1).max()
+    rcond, _ = scipy.linalg.lapack.dgecon(factor[0], left_norm, norm="I")
+    inverse_norm = 1.0 / max(rcond * left_norm, np.finfo(float).tiny)
+    products = np.abs(left) @ np.abs(matrix).sum(axis=1)
+    rounding = gamma * inverse_norm * (products + left_norm * row_sums.max())
+    # the diagonal blocks exactly, the rest bounded by the real rows
+    blocks = _pair_blocks(error, placed)
+    index = np.arange(0, size, 2)
+    in_block = np.empty(size)
+    in_block[index] = magnitude[index, index] + magnitude[index, index + 1]
+    in_block[index + 1] = magnitude[index + 1, index] + magnitude[index + 1, index + 1]
+    outside = row_sums - in_block + rounding
+    pair = placed[index].imag > 0
+    both = outside[index] + outside[index + 1]
+    # |Q| entries: 1/sqrt 2 on a pair's rows, 1 on a real pole's; a column
+    # block sums its |Q| to sqrt 2 (pair) or 1 (real pole)
+    radii = np.where(np.repeat(pair, 2), np.repeat(both, 2), np.sqrt(2.0) * outside)
+    radii[index] += np.abs(blocks[:, 0, 1])
+    radii[index + 1] += np.abs(blocks[:, 1, 0])
+    diagonal = np.empty(size, dtype=complex)
+    diagonal[index], diagonal[index + 1] = blocks[:, 0, 0], blocks[:, 1, 1]
+    centres = placed + diagonal
+    gaps = np.abs(centres[:, None] - centres[None, :]) - (radii[:, None] + radii[None, :])
+    np.fill_diagonal(gaps, np.inf)
+    finite = np.all(np.isfinite(radii)) and np.all(np.isfinite(centres))
+    if not finite or gaps.min() <= 0:
+        return None, None
+    return centres, np.abs(diagonal) + radii

@@ -38,6 +38,7 @@ import pandas as pd
 from .._checks import as_real_array, read_only
 from .._display import fmt, html_grid, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from ._quadratic_modes import lowest_pairs_quadratic
 from ._skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     CLUSTER_RTOL,
     _gyroscopic_modes,
@@ -46,7 +47,6 @@ from ._skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     _nongyroscopic_modes,
 )
 from .gyroscopic import GyroscopicSystem
-from ._quadratic_modes import lowest_pairs_quadratic
 from .sparse_modes import pair_residuals
 
 __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]

@@ -184,7 +184,7 @@ def _describe(name, item):
         )
     if item.requested is None:
         return f"`{name}`: control.lqr on the coupled plant"
-    return f"`{name}`: control.place at the modal damping law's poles"
+    return f"`{name}`: pole placement at the modal damping law's poles"
 
 
 def _feedback_of(item, items):
