@@ -1,7 +1,7 @@
 """Modal analysis cost against the LAPACK floor and the alternatives.
 
-For seeded random gyroscopic systems of order n (state dimension 2n),
-times in one run:
+For seeded gyroscopic systems of order n (state dimension 2n), times in
+one run:
 
 - ``workbench``: ``modal_analysis(GyroscopicSystem(m, g, k))``,
   construction and validation included;
@@ -15,12 +15,32 @@ times in one run:
 
 and prints the times, the ratios to the floor, and the residuals of
 ``P^T M P = I`` and ``P^T G P = -A`` with the largest relative frequency
-difference to ``scipy.linalg.eig``. Each time is the best of a few
-repeats taken in interleaved rounds, so that a slow spell of the machine
-touches all columns alike; ``paired`` is the median over the rounds of
-the workbench's time over the floor's in the same round.
+difference to ``scipy.linalg.eig`` of the state matrix (``freq diff``)
+and, for the lowest tenth of the frequencies, to ``1 / |lambda|`` of the
+eigenvalues of the inverse state matrix ``-G^-1 M`` (``low diff``), which
+``eig`` resolves relative to the low frequencies themselves. Each time is
+the best of a few repeats taken in interleaved rounds, so that a slow
+spell of the machine touches all columns alike; ``paired`` is the median
+over the rounds of the workbench's time over the floor's in the same
+round. Each timed call starts after a pause (``--pause``, 0.2 s): numpy
+and scipy link two OpenBLAS libraries whose threads keep spinning for a
+while after a call, so that a call made right after one of the other
+library's competes with them for the cores (on this 2-core machine a
+product of milliseconds then takes tens of them).
 
-Run:  python benchmarks/modal_analysis.py [--sizes 100 250 500 1000]
+The cases (``--cases``, each at its default sizes unless ``--sizes``):
+
+- ``weak``: Wishart-like m, k (plus I) and a dense skew g of comparable
+  size (n = 1000, 600);
+- ``g10``, ``g1000``: the same m, k with g scaled to ten and a thousand
+  times the larger of ``||m||_2, ||k||_2`` (slow precession modes far
+  below the nutation modes; n = 600, 1000);
+- ``cluster``: n/2 identical isotropic rotors hidden by a random
+  orthogonal congruence, so that each of the two rotor frequencies is
+  n/2-fold (250-fold at the default n = 500).
+
+Run:  python benchmarks/modal_analysis.py [--cases weak g10 g1000 cluster]
+      [--sizes 600 1000] [--repeats 5] [--pause 0.2] [--no-alternatives]
 """
 
 import argparse
@@ -32,35 +52,77 @@ import scipy.linalg
 
 from workbench import GyroscopicSystem, modal_analysis
 
+#: Default sizes of each case.
+CASES = {"weak": (1000, 600), "g10": (600, 1000), "g1000": (600, 1000), "cluster": (500,)}
 
-def random_gyroscopic(n, seed):
-    """Seeded random system: Wishart-like m, k (plus I), skew g ~ ||m||."""
+#: ``||g||_2 / max(||m||_2, ||k||_2)`` of the strongly gyroscopic cases.
+GYROSCOPIC_RATIO = {"g10": 10.0, "g1000": 1000.0}
+
+
+def random_gyroscopic(n, seed, ratio=None):
+    """Seeded random system: Wishart-like m, k (plus I), skew g ~ ||m||.
+
+    With `ratio`, g is scaled to ``ratio * max(||m||_2, ||k||_2)``.
+    """
     rng = np.random.default_rng(seed)
     a, b, c = (rng.standard_normal((n, n)) for _ in range(3))
     m = a @ a.T / n + np.eye(n)
     k = b @ b.T / n + np.eye(n)
     g = (c - c.T) / np.sqrt(n)
+    if ratio is not None:
+        largest = max(np.linalg.eigvalsh(m)[-1], np.linalg.eigvalsh(k)[-1])
+        g *= ratio * largest / np.abs(np.linalg.eigvals(g)).max()
     return m, g, k
 
 
-def best_time(function, repeats):
+def repeated_rotors(n, seed, inertia=2.0, momentum=1.0, stiffness=3.0):
+    """n/2 identical isotropic rotors in coordinates ``q = Q q'``, Q random orthogonal."""
+    rng = np.random.default_rng(seed)
+    spin = np.array([[0.0, momentum], [-momentum, 0.0]])
+    g = np.kron(np.eye(n // 2), spin)
+    q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    return inertia * np.eye(n), q.T @ g @ q, stiffness * np.eye(n)
+
+
+def case_system(case, n):
+    if case == "cluster":
+        return repeated_rotors(n, seed=n)
+    return random_gyroscopic(n, seed=n, ratio=GYROSCOPIC_RATIO.get(case))
+
+
+def best_time(function, repeats, pause=0.0):
     best = np.inf
     for _ in range(repeats):
+        time.sleep(pause)  # let the other BLAS library's threads go idle
         start = time.perf_counter()
         function()
         best = min(best, time.perf_counter() - start)
     return best
 
 
-def measure(n, repeats, slow_repeats):
-    m, g, k = random_gyroscopic(n, seed=n)
+def reference_differences(system, frequencies):
+    """Largest relative differences to ``eig`` of the state matrix and, for
+    the lowest tenth, to the inverse state matrix."""
+    n = system.n
+    state_matrix = system.state_matrices()[0]
+    reference = np.sort(np.abs(scipy.linalg.eigvals(state_matrix).imag))[::2]
+    inverse_state = -scipy.linalg.solve(system.G, system.M)
+    low = np.sort(1.0 / np.abs(scipy.linalg.eigvals(inverse_state).imag))[::2]
+    count = max(1, n // 10)
+    return (
+        float(np.max(np.abs(frequencies - reference) / reference)),
+        float(np.max(np.abs(frequencies[:count] - low[:count]) / low[:count])),
+    )
+
+
+def measure(case, n, repeats, alternatives, pause):
+    m, g, k = case_system(case, n)
     rng = np.random.default_rng(n + 1)
     x = rng.standard_normal((2 * n, 2 * n))
     symmetric = x + x.T
     system = GyroscopicSystem(m, g, k)
     big_m, big_g = system.M, system.G
     state_matrix = system.state_matrices()[0]
-    plant = system.to_statespace()
 
     def textbook():
         k_star = big_g.T @ scipy.linalg.solve(big_m, big_g, assume_a="pos")
@@ -69,58 +131,109 @@ def measure(n, repeats, slow_repeats):
     fast = {
         "workbench": lambda: modal_analysis(GyroscopicSystem(m, g, k)),
         "floor": lambda: np.linalg.eigh(symmetric),
-        "textbook": textbook,
-        "scipy eig": lambda: scipy.linalg.eig(state_matrix, right=True),
     }
+    if alternatives:
+        fast["textbook"] = textbook
+        fast["scipy eig"] = lambda: scipy.linalg.eig(state_matrix, right=True)
     rounds = {name: [] for name in fast}
     for _ in range(repeats):
         for name, function in fast.items():
-            rounds[name].append(best_time(function, 1))
+            rounds[name].append(best_time(function, 1, pause))
     times = {name: min(values) for name, values in rounds.items()}
     # the same round's floor is the fairest baseline on a machine whose speed drifts
     times["paired ratio"] = float(
         np.median(np.array(rounds["workbench"]) / np.array(rounds["floor"]))
     )
-    times["modal_form"] = best_time(lambda: control.modal_form(plant), slow_repeats)
+    if alternatives:
+        plant = system.to_statespace()
+        slow_repeats = repeats if n <= 250 else 1
+        times["modal_form"] = best_time(lambda: control.modal_form(plant), slow_repeats, pause)
 
     modes = modal_analysis(system)
     residuals = modes.residuals()
-    eigenvalues = scipy.linalg.eigvals(state_matrix)
-    reference = np.sort(np.abs(eigenvalues.imag))[::2]
-    frequency_error = np.max(np.abs(modes.frequencies - reference) / reference)
-    return times, residuals, frequency_error
+    differences = reference_differences(system, modes.frequencies)
+    return times, residuals, differences, modes.frequencies
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[100, 250, 500, 1000])
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args(argv)
-    header = (
-        f"{'n':>5} {'workbench':>10} {'floor':>8} {'ratio':>6} {'paired':>7} {'textbook':>9} "
-        f"{'ratio':>6} {'scipy eig':>10} {'ratio':>6} {'modal_form':>11} "
-        f"{'speedup':>8} {'P^T M P - I':>12} {'P^T G P + A':>12} {'freq diff':>10}"
+    parser.add_argument(
+        "--cases", nargs="+", choices=sorted(CASES), default=list(CASES), metavar="CASE"
     )
+    parser.add_argument(
+        "--sizes", type=int, nargs="+", help="sizes n for every case (default: per case)"
+    )
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument(
+        "--pause", type=float, default=0.2, help="seconds of rest before each timed call"
+    )
+    parser.add_argument(
+        "--no-alternatives",
+        dest="alternatives",
+        action="store_false",
+        help="time only the workbench and the floor",
+    )
+    args = parser.parse_args(argv)
+    columns = [
+        ("case", 8),
+        ("n", 5),
+        ("w range", 17),
+        ("workbench", 10),
+        ("floor", 8),
+        ("ratio", 6),
+        ("paired", 7),
+    ]
+    if args.alternatives:
+        columns += [
+            ("textbook", 9),
+            ("ratio", 6),
+            ("scipy eig", 10),
+            ("ratio", 6),
+            ("modal_form", 11),
+            ("speedup", 8),
+        ]
+    columns += [("P^T M P - I", 12), ("P^T G P + A", 12), ("freq diff", 10), ("low diff", 9)]
     print(
         "times [s] best of repeats; ratio = time / floor; paired = median over rounds of "
         "workbench / floor of the same round; speedup = modal_form / workbench"
     )
-    print(header)
-    for n in args.sizes:
-        slow_repeats = args.repeats if n <= 250 else 1
-        times, residuals, frequency_error = measure(n, args.repeats, slow_repeats)
-        floor = times["floor"]
-        print(
-            f"{n:>5} {times['workbench']:>10.3f} {floor:>8.3f} "
-            f"{times['workbench'] / floor:>6.2f} {times['paired ratio']:>7.2f} "
-            f"{times['textbook']:>9.3f} "
-            f"{times['textbook'] / floor:>6.2f} {times['scipy eig']:>10.3f} "
-            f"{times['scipy eig'] / floor:>6.2f} {times['modal_form']:>11.3f} "
-            f"{times['modal_form'] / times['workbench']:>8.1f} "
-            f"{residuals.orthonormality:>12.1e} {residuals.decoupling:>12.1e} "
-            f"{frequency_error:>10.1e}",
-            flush=True,
-        )
+    print(" ".join(f"{name:>{width}}" for name, width in columns))
+    for case in args.cases:
+        for n in args.sizes or CASES[case]:
+            times, residuals, differences, frequencies = measure(
+                case, n, args.repeats, args.alternatives, args.pause
+            )
+            floor = times["floor"]
+            values = [
+                case,
+                n,
+                f"{frequencies[0]:.1e}-{frequencies[-1]:.1e}",
+                f"{times['workbench']:.3f}",
+                f"{floor:.3f}",
+                f"{times['workbench'] / floor:.2f}",
+                f"{times['paired ratio']:.2f}",
+            ]
+            if args.alternatives:
+                values += [
+                    f"{times['textbook']:.3f}",
+                    f"{times['textbook'] / floor:.2f}",
+                    f"{times['scipy eig']:.3f}",
+                    f"{times['scipy eig'] / floor:.2f}",
+                    f"{times['modal_form']:.3f}",
+                    f"{times['modal_form'] / times['workbench']:.1f}",
+                ]
+            values += [
+                f"{residuals.orthonormality:.1e}",
+                f"{residuals.decoupling:.1e}",
+                f"{differences[0]:.1e}",
+                f"{differences[1]:.1e}",
+            ]
+            print(
+                " ".join(
+                    f"{value:>{width}}" for value, (_, width) in zip(values, columns, strict=True)
+                ),
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ from conftest import (
     block_diagonal,
     congruence,
     random_gyroscopic,
+    random_skew,
     random_spd,
     rotor_block,
     rotor_frequencies,
@@ -70,6 +71,103 @@ def test_strongly_gyroscopic_system_with_slow_and_fast_modes():
     modes = modal_analysis(system)
     assert modes.frequencies.max() / modes.frequencies.min() > 1e4
     assert_modal_relations(modes)
+
+
+def stable_rotor_frequencies(inertia, momentum, stiffness):
+    """`rotor_frequencies` without the cancellation of its lower root."""
+    root = np.sqrt(momentum**2 + 4.0 * inertia * stiffness)
+    return np.array(
+        [2.0 * stiffness / (root + abs(momentum)), (root + abs(momentum)) / (2 * inertia)]
+    )
+
+
+def two_route_frequencies(system):
+    """Independent reference for wide spectra: ``eig`` of the state matrix
+    above the geometric middle of the frequencies, and below it ``1 / |mu|``
+    for the eigenvalues ``mu`` of the inverse state matrix ``-G^{-1} M``,
+    which ``eig`` resolves relative to the low frequencies themselves."""
+    direct = state_frequencies(system)
+    inverse_state = -scipy.linalg.solve(system.G, system.M)
+    inverse = np.sort(1.0 / np.abs(scipy.linalg.eigvals(inverse_state).imag))[::2]
+    return np.where(direct < np.sqrt(direct[0] * direct[-1]), inverse, direct)
+
+
+@pytest.mark.parametrize(("ratio", "spread"), [(10.0, 1e3), (1000.0, 1e7)])
+def test_strong_dense_gyroscopic_coupling_matches_two_state_routes(ratio, spread):
+    """A dense skew g of ``ratio`` times ``||m||, ||k||``: precession modes
+    far below the nutation modes, every one relatively accurate."""
+    n = 40
+    rng = np.random.default_rng(n)
+    m, k = random_spd(rng, n), random_spd(rng, n)
+    g = random_skew(rng, n)
+    g *= ratio * max(np.linalg.norm(m, 2), np.linalg.norm(k, 2)) / np.linalg.norm(g, 2)
+    system = GyroscopicSystem(m, g, k)
+    modes = modal_analysis(system)
+    assert modes.frequencies[-1] / modes.frequencies[0] > spread
+    assert_modal_relations(modes, tol=1e-12)
+    np.testing.assert_allclose(modes.frequencies, two_route_frequencies(system), rtol=1e-12)
+
+
+@pytest.mark.parametrize("momentum", [1e3, 1e4])
+def test_precession_frequencies_are_relatively_accurate(momentum):
+    """Strongly spinning rotors (closed form), hidden by an orthogonal
+    congruence: the precession frequencies ``~ kappa / h``, 1e6 to 1e8 below
+    the nutation ones, to a few ulps (``eig`` of the state matrix resolves
+    them only to about ``eps w_max / w``)."""
+    count = 12
+    inertia, stiffness = np.linspace(1.0, 1.5, count), np.linspace(1.0, 3.0, count)
+    spin = momentum * np.linspace(1.0, 2.0, count)
+    blocks = [rotor_block(*values) for values in zip(inertia, spin, stiffness, strict=True)]
+    expected = np.sort(
+        np.concatenate(
+            [
+                stable_rotor_frequencies(*values)
+                for values in zip(inertia, spin, stiffness, strict=True)
+            ]
+        )
+    )
+    q, _ = np.linalg.qr(np.random.default_rng(4).standard_normal((2 * count, 2 * count)))
+    modes = modal_analysis(GyroscopicSystem(*congruence(block_diagonal(blocks), q)))
+    assert expected[-1] / expected[0] > momentum**2
+    assert_modal_relations(modes, tol=1e-13)
+    np.testing.assert_allclose(modes.frequencies, expected, rtol=1e-14)
+
+
+def test_250_fold_repeated_frequencies():
+    """250 identical rotors (n = 500): each rotor frequency 250-fold, resolved
+    without an eigensolver (probe ``K^T K = w^2 I``, pivoted pairing)."""
+    copies = 250
+    q, _ = np.linalg.qr(np.random.default_rng(1).standard_normal((2 * copies, 2 * copies)))
+    system = GyroscopicSystem(*congruence(block_diagonal([rotor_block(2.0, 1.0, 3.0)] * copies), q))
+    modes = modal_analysis(system)
+    expected = np.repeat(stable_rotor_frequencies(2.0, 1.0, 3.0), copies)
+    np.testing.assert_allclose(modes.frequencies, expected, rtol=1e-14)
+    assert_modal_relations(modes, tol=1e-13)
+
+
+def test_repeated_precession_frequency_of_identical_spinning_rotors():
+    """20 identical strongly spinning rotors: a 20-fold frequency 1e6 below
+    a 20-fold nutation frequency (the low one from the inverse)."""
+    copies = 20
+    q, _ = np.linalg.qr(np.random.default_rng(2).standard_normal((2 * copies, 2 * copies)))
+    blocks = [rotor_block(2.0, 1e3, 3.0)] * copies
+    modes = modal_analysis(GyroscopicSystem(*congruence(block_diagonal(blocks), q)))
+    expected = np.repeat(stable_rotor_frequencies(2.0, 1e3, 3.0), copies)
+    np.testing.assert_allclose(modes.frequencies, expected, rtol=1e-14)
+    assert_modal_relations(modes, tol=1e-13)
+
+
+def test_repeated_frequencies_inside_a_random_plant():
+    """Ten identical rotors coupled by a congruence with a random plant."""
+    rng = np.random.default_rng(9)
+    plant = random_gyroscopic(rng, 20)
+    blocks = [plant] + [rotor_block(2.0, 1.0, 3.0)] * 10
+    q, _ = np.linalg.qr(rng.standard_normal((40, 40)))
+    modes = modal_analysis(GyroscopicSystem(*congruence(block_diagonal(blocks), q)))
+    rotors = np.repeat(stable_rotor_frequencies(2.0, 1.0, 3.0), 10)
+    expected = np.sort(np.concatenate([state_frequencies(GyroscopicSystem(*plant)), rotors]))
+    np.testing.assert_allclose(modes.frequencies, expected, rtol=1e-13)
+    assert_modal_relations(modes, tol=1e-13)
 
 
 @pytest.mark.parametrize("spread", [1e2, 1e4])

@@ -2,9 +2,28 @@ r"""Dense eigensolvers of Meirovitch's real-symmetric modal analysis.
 
 The numerical core of `workbench.plant.modal` (whose docstring and
 docs/theory.md describe the method): the modal pairs of the real
-skew-symmetric ``S = L^{-1} G L^{-T}`` from the symmetric ``S^T S``
-(``g != 0``) or from the singular value decomposition of
+skew-symmetric ``S = L^{-1} G L^{-T}`` from one symmetric eigenproblem of
+order 2n (``g != 0``) or from the singular value decomposition of
 ``B = L_m^{-1} L_k`` (``g = 0``).
+
+The symmetric problem is ``S^T S`` (eigenvalues ``w^2``, each twice) when
+the ``w^2`` span less than `WIDE_SPREAD` (estimated by a few power
+iterations with ``S`` and ``S^{-1}``). For a wider spectrum (strongly
+gyroscopic systems: slow precession modes far below the nutation modes) it
+is ``F = S^T S / L - l (S^T S)^{-1}`` with ``L`` and ``l`` the estimates of
+the largest and smallest ``w^2``: the same eigenvectors, eigenvalues
+``phi = w^2 / L - l / w^2`` (each twice) increasing with ``w``, so that the
+low ``w^2`` are resolved relative to themselves (``S^T S`` alone resolves
+them only to ``eps L``) and the high ones as before. The inverse is
+structured like ``S``:
+
+.. math:: S^{-1} = \begin{bmatrix} 0 & -B^{-T} \\ B^{-1} & L_k^{-1} g L_k^{-T}
+          \end{bmatrix}, \qquad B^{-1} = L_k^{-1} L_m .
+
+A cluster of eigenvalues (close or repeated frequencies) is resolved on the
+projections of ``S`` (and ``S^{-1}``) on its basis: directly when all its
+frequencies are equal (`_repeated_pairs`, no eigensolver), else recursively,
+down to the Hermitian eigenproblem of ``i K``.
 """
 
 import numpy as np
@@ -12,76 +31,270 @@ import scipy.linalg
 
 from ..errors import NumericalError
 
-#: Eigenvalues ``w^2`` of ``S^T S`` closer than this fraction of the
-#: largest are resolved together (a cluster), by a projected Hermitian
-#: eigenproblem; pairs farther apart are accurate to ``eps / CLUSTER_RTOL``.
+#: Eigenvalues of the symmetric problem closer than this fraction of the
+#: largest are resolved together (a cluster), by a projected problem;
+#: pairs farther apart are accurate to ``eps / CLUSTER_RTOL``.
 CLUSTER_RTOL = 1e-5
 
-#: Isolated pairs with ``w^2`` below this fraction of the largest take the
-#: frequency from a Rayleigh quotient of ``S`` instead of the eigenvalue.
+#: Isolated pairs whose frequency the eigenvalue gives only to more than
+#: ``eps / _RAYLEIGH_RTOL`` relative take it from a Rayleigh quotient of
+#: ``S`` (or of ``S^{-1}`` for the low branch of ``F``) instead.
 _RAYLEIGH_RTOL = 1e-2
+
+#: Estimated ratio of the largest to the smallest ``w^2`` above which the
+#: symmetric problem includes the inverse (see the module docstring).
+WIDE_SPREAD = 1e4
+
+#: A cluster is a repeated frequency (resolved without an eigensolver) when
+#: ``K^T K x = w^2 x`` to this relative residual for probe vectors ``x``
+#: (about 2e-15 for 250 identical rotors).
+_DEGENERATE_RTOL = 3e-14
+
+_BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
+
+#: Steps and block size of the power iterations that estimate the extremes.
+_POWER_STEPS, _POWER_BLOCK = 3, 2
 
 
 def _lower_inverse(factor):
     """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``)."""
-    inverse, info = scipy.linalg.lapack.dtrtri(factor, lower=1)
+    inverse, info = _LAPACK.dtrtri(factor, lower=1)
     if info != 0:  # cannot happen for a factor that passed the checks
         raise NumericalError(f"triangular inverse failed (info={info})")
     return inverse
 
 
-def _lower_times(lower, matrix, transpose=False, right=False):
+def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0):
     """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``."""
-    return scipy.linalg.blas.dtrmm(
-        1.0, lower, matrix, side=int(right), lower=1, trans_a=int(transpose)
-    )
+    return _BLAS.dtrmm(alpha, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
+
+
+def _product(a, b, alpha=1.0, transpose_a=False):
+    """``alpha op(a) @ b`` by scipy's BLAS ``gemm``, F-ordered.
+
+    All products of the solver go to scipy's BLAS, which also runs the
+    eigensolver: numpy's ``@`` calls numpy's own OpenBLAS, whose threads
+    then compete with scipy's (still spinning after the previous call) for
+    the cores, a stall of milliseconds per product.
+    """
+    if not a.flags.f_contiguous and a.flags.c_contiguous:
+        a, transpose_a = a.T, not transpose_a
+    transpose_b = False
+    if not b.flags.f_contiguous and b.flags.c_contiguous:
+        b, transpose_b = b.T, True
+    return _BLAS.dgemm(alpha, a, b, trans_a=int(transpose_a), trans_b=int(transpose_b))
 
 
 def _skew_blocks(m_inverse, k_factor, g):
     """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k``."""
     s_g = _lower_times(m_inverse, _lower_times(m_inverse, g), transpose=True, right=True)
-    return s_g, _lower_times(m_inverse, k_factor)  # s_g is skew to rounding; H uses syrk
+    return s_g, _lower_times(m_inverse, k_factor)  # s_g is skew to rounding: only syrk reads it
 
 
-class _StructuredSkew:
-    """``S = [[S_g, B], [-B^T, 0]]`` applied through its blocks."""
+def _power_estimate(apply, size):
+    """Estimate (from below, within a small factor) of ``||K||_2^2``.
 
-    def __init__(self, s_g, b):
-        self.s_g, self.b = s_g, b
+    `apply(v)` returns ``K v`` for a block of vectors; a few steps of block
+    power iteration on ``K^T K = -K K`` from fixed start vectors.
+    """
+    vectors = np.cos(np.outer(np.arange(size) + 0.5, np.arange(1, _POWER_BLOCK + 1)))
+    estimate = 0.0
+    for _ in range(_POWER_STEPS):
+        vectors /= np.linalg.norm(vectors, axis=0)
+        image = apply(vectors)
+        estimate = max(estimate, float(np.max(np.einsum("ij,ij->j", image, image))))
+        vectors = apply(image)
+    return estimate
+
+
+class _SkewBlocks:
+    """``K = [[X, Y], [-Y^T, Z]]`` applied through its n x n blocks.
+
+    ``X`` and ``Z`` are skew (``None`` for zero); ``Y = sign op(T)`` with
+    ``T`` lower triangular and ``op`` the transpose if `transposed`.
+    ``S`` is ``(S_g, B, None)``, ``S^{-1}`` is ``(None, -B^{-T}, S_g')``.
+    """
+
+    def __init__(self, x, t, z, transposed=False, sign=1.0):
+        self.x, self.t, self.z = x, t, z
+        self.transposed, self.sign = transposed, sign
+        self.n = t.shape[0]
+
+    def _y(self, vectors, transpose=False, right=False, alpha=1.0):
+        """``Y v``, ``Y^T v`` (`transpose`) or ``v Y`` / ``v Y^T`` (`right`)."""
+        return _lower_times(
+            self.t,
+            vectors,
+            transpose=self.transposed != transpose,
+            right=right,
+            alpha=alpha * self.sign,
+        )
 
     def __matmul__(self, vectors):
-        n = self.b.shape[0]
+        n = self.n
         top, bottom = vectors[:n], vectors[n:]
-        return np.vstack([self.s_g @ top + self.b @ bottom, -(self.b.T @ top)])
+        result = np.empty((2 * n, vectors.shape[1]))
+        result[:n] = self._y(bottom)
+        result[n:] = self._y(top, transpose=True, alpha=-1.0)
+        if self.x is not None:
+            result[:n] += _product(self.x, top)
+        if self.z is not None:
+            result[n:] += _product(self.z, bottom)
+        return result
+
+    def _y_column(self, index):
+        """``Y[:, index]``."""
+        t = self.t[index] if self.transposed else self.t[:, index].T
+        return self.sign * t.T
+
+    def _y_row(self, index):
+        """``Y[index, :]`` as columns: ``Y^T[:, index]``."""
+        t = self.t[:, index].T if self.transposed else self.t[index]
+        return self.sign * t.T
 
     def columns(self, index):
-        """``S[:, index]``."""
-        n = self.b.shape[0]
+        """``K[:, index]``."""
+        n = self.n
         upper = index < n
         result = np.zeros((2 * n, index.size))
         first, second = np.flatnonzero(upper), np.flatnonzero(~upper)
-        result[:n, first] = self.s_g[:, index[first]]
-        result[n:, first] = -self.b[index[first]].T
-        result[:n, second] = self.b[:, index[second] - n]
+        if first.size:
+            if self.x is not None:
+                result[:n, first] = self.x[:, index[first]]
+            result[n:, first] = -self._y_row(index[first])
+        if second.size:
+            result[:n, second] = self._y_column(index[second] - n)
+            if self.z is not None:
+                result[n:, second] = self.z[:, index[second] - n]
         return result
+
+    def add_squared(self, h, alpha, accumulate=True):
+        """``h (+)= alpha K^T K`` on the lower triangle of the 2n x 2n `h`.
+
+        ``K^T K = [[X^T X + Y Y^T, .], [Y^T X + Z Y^T, Y^T Y + Z^T Z]]``
+        by ``syrk`` and ``trmm`` (products with ``Y``). (LAPACK ``lauum``
+        would give ``T^T T`` in a third of the work, but OpenBLAS's threaded
+        ``lauum``, like its ``trtri`` and ``potrf``, stalls for up to seconds
+        when another process holds one of the cores.) Without `accumulate`,
+        `h` is overwritten.
+        """
+        n, syrk, t = self.n, _BLAS.dsyrk, self.t
+        t_tt = syrk(alpha, t, lower=1)  # T T^T
+        tt_t = syrk(alpha, t, trans=1, lower=1)  # T^T T
+        top_left, bottom_right = (tt_t, t_tt) if self.transposed else (t_tt, tt_t)
+        if self.x is not None:
+            top_left = syrk(alpha, self.x, trans=1, beta=1.0, c=top_left, lower=1)
+        if self.z is not None:
+            bottom_right = syrk(alpha, self.z, trans=1, beta=1.0, c=bottom_right, lower=1)
+        # Y^T X, Z Y^T: one of X, Z is present in S and in S^{-1}
+        side = self.x if self.x is not None else self.z
+        bottom_left = self._y(side, transpose=True, right=self.x is None, alpha=alpha)
+        if self.x is not None and self.z is not None:
+            bottom_left += self._y(self.z, transpose=True, right=True, alpha=alpha)
+        if accumulate:
+            h[:n, :n] += top_left
+            h[n:, :n] += bottom_left
+            h[n:, n:] += bottom_right
+        else:
+            h[:n, :n] = top_left
+            h[n:, :n] = bottom_left
+            h[n:, n:] = bottom_right
+
+    def project(self, basis):
+        """``U^T K U`` (exactly skew) for an orthonormal basis ``U``.
+
+        ``U^T K U`` is the skew part of ``U_1^T (X U_1 + 2 Y U_2) - (Z U_2)^T U_2``.
+        """
+        n = self.n
+        top, bottom = basis[:n], basis[n:]
+        left = self._y(bottom, alpha=2.0)
+        if self.x is not None:
+            left += _product(self.x, top)
+        product = _product(top, left, transpose_a=True)
+        if self.z is not None:
+            product -= _product(_product(self.z, bottom), bottom, transpose_a=True)
+        return 0.5 * (product - product.T)
+
+    def norm_estimate(self):
+        """Estimate of ``||K||_2^2``, the largest eigenvalue of ``K^T K``."""
+        return _power_estimate(self.__matmul__, 2 * self.n)
 
 
 class _DenseSkew:
-    """A dense skew matrix with the interface of `_StructuredSkew`."""
+    """A dense skew matrix with the interface of `_SkewBlocks`."""
 
     def __init__(self, matrix):
         self.matrix = 0.5 * (matrix - matrix.T)
 
     def __matmul__(self, vectors):
-        return self.matrix @ vectors
+        return _product(self.matrix, vectors)
 
     def columns(self, index):
         return self.matrix[:, index]
 
+    def add_squared(self, h, alpha, accumulate=True):
+        squared = _BLAS.dsyrk(alpha, self.matrix, trans=1, lower=1)
+        if accumulate:
+            h += squared
+        else:
+            h[...] = squared
+
+    def project(self, basis):
+        product = _product(basis, _product(self.matrix, basis), transpose_a=True)
+        return 0.5 * (product - product.T)
+
+    def norm_estimate(self):
+        return _power_estimate(self.__matmul__, self.matrix.shape[0])
+
+
+class _Weights:
+    """The symmetric problem ``F = a K^T K - beta K^{-T} K^{-1}``.
+
+    Its eigenvalues ``phi = a w^2 - beta / w^2`` increase with ``w``;
+    ``beta = 0`` is the plain squared problem.
+    """
+
+    def __init__(self, a=1.0, beta=0.0):
+        self.a, self.beta = a, beta
+
+    def squares(self, phi):
+        """The root ``w^2 > 0`` of ``a w^2 - beta / w^2 = phi``."""
+        if self.beta == 0.0:
+            return np.maximum(phi, 0.0) / self.a
+        root = np.sqrt(phi * phi + 4.0 * self.a * self.beta)
+        # (phi + root) / 2a for phi > 0 and 2 beta / (root - phi) otherwise: no cancellation
+        return np.where(
+            phi > 0, (np.abs(phi) + root) / (2.0 * self.a), 2.0 * self.beta / (root + np.abs(phi))
+        )
+
+    def condition(self, squares, largest):
+        """Relative sensitivity of ``w^2`` to an error ``eps largest`` in ``phi``."""
+        slope = self.a * squares + self.beta / np.maximum(squares, np.finfo(float).tiny)
+        return largest / np.maximum(slope, np.finfo(float).tiny)
+
+    @property
+    def middle(self):
+        """``w^2`` below which ``beta / w^2`` dominates ``phi`` (the low branch)."""
+        return np.sqrt(self.beta / self.a)
+
+
+def _weights(skew, inverse):
+    """The `_Weights` for `skew` and its `inverse` (None: the plain problem)."""
+    if inverse is None:
+        return _Weights()
+    largest = skew.norm_estimate()
+    if largest == 0.0:
+        return _Weights()
+    inverse_largest = inverse.norm_estimate()
+    if largest * inverse_largest <= WIDE_SPREAD:
+        return _Weights()
+    return _Weights(1.0 / largest, 1.0 / inverse_largest)
+
 
 def _clusters(eigenvalues):
-    """Index ranges of clusters of the doubled eigenvalues ``w^2``."""
-    tolerance = CLUSTER_RTOL * max(eigenvalues[-1], np.finfo(float).tiny)
+    """Index ranges of clusters of the doubled eigenvalues."""
+    scale = max(eigenvalues[-1], -eigenvalues[0], np.finfo(float).tiny)
+    tolerance = CLUSTER_RTOL * scale
     cuts = np.flatnonzero(np.diff(eigenvalues) > tolerance) + 1
     bounds = [0, *cuts.tolist(), eigenvalues.size]
     ranges, start = [], 0
@@ -94,114 +307,249 @@ def _clusters(eigenvalues):
     return ranges
 
 
-def _orient_pairs(eigenvalues, vectors, pairs, skew):
-    """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
-
-    For a pair ``(y, z)`` of eigenvectors of ``K^T K``, ``K y = +-w z``.
-    Pairs with ``w^2`` at least `_RAYLEIGH_RTOL` of the largest take ``w``
-    from the eigenvalue and the sign from one row of ``K y`` (where ``z``
-    is largest); lower pairs, whose ``w`` the squared problem resolves
-    only to ``eps w_max^2 / w``, take ``w`` and the sign from the full
-    Rayleigh quotient ``z^T K y``.
-    """
-    frequencies = np.sqrt(np.maximum(eigenvalues[pairs + 1], 0.0))
-    low = eigenvalues[pairs + 1] < _RAYLEIGH_RTOL * eigenvalues[-1]
-    signs = np.ones(pairs.size)
-    if np.any(low):
-        first = pairs[low]
-        kappa = np.einsum("ij,ij->j", vectors[:, first + 1], skew @ vectors[:, first])
-        signs[low] = np.sign(kappa + (kappa == 0))
-        frequencies[low] = np.abs(kappa)
-    high = np.flatnonzero(~low)
-    if high.size:
-        first = pairs[high]
-        rows = np.argmax(np.abs(vectors[:, first + 1]), axis=0)
-        # (K y)_i = e_i^T K y = -(K e_i)^T y for skew K
-        component = -np.einsum("ij,ij->j", skew.columns(rows), vectors[:, first])
-        signs[high] = np.sign(component * vectors[rows, first + 1])
-    flip = pairs[signs < 0] + 1
+def _flip_where(vectors, columns, negative):
+    flip = columns[negative]
     if flip.size:
         vectors[:, flip] = -vectors[:, flip]
+
+
+def _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights):
+    """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
+
+    For a pair ``(y, z)`` of eigenvectors of the symmetric problem,
+    ``K y = +-w z``. Where the root ``w^2`` of the eigenvalue ``phi`` is
+    accurate to better than ``eps / _RAYLEIGH_RTOL`` relative, ``w`` is the
+    root and the sign that of one row of ``K y`` (where ``z`` is largest)
+    or, on the low branch (``beta / w^2 > a w^2``), of ``K^{-1} z = y / w``
+    (where ``y`` is largest). Other pairs take ``w`` and the sign from the
+    Rayleigh quotient ``z^T K y``, or ``y^T K^{-1} z = 1 / w`` on the low
+    branch.
+    """
+    phi = 0.5 * (eigenvalues[pairs] + eigenvalues[pairs + 1])
+    largest = max(eigenvalues[-1], -eigenvalues[0], np.finfo(float).tiny)
+    squares = weights.squares(phi)
+    frequencies = np.sqrt(squares)
+    low = squares < weights.middle if weights.beta > 0.0 else np.zeros(pairs.size, dtype=bool)
+    rayleigh = weights.condition(squares, largest) > 1.0 / _RAYLEIGH_RTOL
+    high_sign = np.flatnonzero(~low & ~rayleigh)
+    if high_sign.size:
+        columns = pairs[high_sign]
+        rows = np.argmax(np.abs(vectors[:, columns + 1]), axis=0)
+        # (K y)_i = e_i^T K y = -(K e_i)^T y for skew K
+        component = -np.einsum("ij,ij->j", skew.columns(rows), vectors[:, columns])
+        _flip_where(vectors, columns + 1, component * vectors[rows, columns + 1] < 0)
+    low_sign = np.flatnonzero(low & ~rayleigh)
+    if low_sign.size:
+        columns = pairs[low_sign]
+        inverse_rows = np.argmax(np.abs(vectors[:, columns]), axis=0)
+        # (K^{-1} z)_i = -(K^{-1} e_i)^T z should have the sign of y_i
+        inverse_component = -np.einsum(
+            "ij,ij->j", inverse.columns(inverse_rows), vectors[:, columns + 1]
+        )
+        negative = inverse_component * vectors[inverse_rows, columns] < 0
+        _flip_where(vectors, columns + 1, negative)
+    for branch, operator in ((~low, skew), (low, inverse)):
+        chosen = np.flatnonzero(branch & rayleigh)
+        if not chosen.size:
+            continue
+        columns = pairs[chosen]
+        y, z = vectors[:, columns], vectors[:, columns + 1]
+        if operator is skew:
+            kappa = np.einsum("ij,ij->j", z, skew @ y)
+            frequencies[chosen] = np.abs(kappa)
+        else:
+            kappa = np.einsum("ij,ij->j", y, inverse @ z)
+            frequencies[chosen] = 1.0 / np.maximum(np.abs(kappa), np.finfo(float).tiny)
+        _flip_where(vectors, columns + 1, kappa < 0)
     return frequencies
 
 
-def _pairs_from_squared(eigenvalues, vectors, skew):
-    """Modal pairs of a skew matrix ``K`` from the eigenpairs of ``K^T K``.
+def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
+    """Modal pairs of a skew matrix ``K`` from the eigenpairs of ``F``.
 
     Parameters
     ----------
     eigenvalues, vectors : ndarray
-        Ascending eigenvalues (each ``w^2`` twice) and orthonormal
-        eigenvectors of ``K^T K``.
-    skew : _StructuredSkew or _DenseSkew
+        Ascending eigenvalues (each twice) and orthonormal eigenvectors of
+        ``F = a K^T K - beta K^{-T} K^{-1}`` (`weights`; default ``K^T K``).
+    skew : _SkewBlocks or _DenseSkew
         The matrix ``K``.
+    inverse : _SkewBlocks or _DenseSkew, optional
+        ``K^{-1}`` (needed when ``beta > 0``).
 
     Returns
     -------
     frequencies : ndarray
-        The ``w_r``, from Rayleigh quotients of ``K`` (not of its square).
+        The ``w_r``, from the roots of ``phi`` or Rayleigh quotients of
+        ``K`` or ``K^{-1}`` (not of their squares).
     modal : ndarray
         Columns ``y_1, z_1, ...`` with ``K y_r = w_r z_r``.
     """
+    weights = weights or _Weights()
     size = eigenvalues.size
     ranges = _clusters(eigenvalues)
     if len(ranges) == 1 and size > 2:
-        return _hermitian_pairs(skew @ vectors, vectors)
+        low = weights.beta > 0.0 and weights.squares(eigenvalues[-1:])[0] < weights.middle
+        return _hermitian_pairs(skew, inverse, vectors, low)
     pairs = np.array([start for start, stop in ranges if stop - start == 2], dtype=int)
     frequencies = np.empty(size // 2)
     modal = vectors  # oriented in place
     if pairs.size:
-        frequencies[pairs // 2] = _orient_pairs(eigenvalues, vectors, pairs, skew)
+        frequencies[pairs // 2] = _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights)
     for start, stop in ranges:
         if stop - start == 2:
             continue
         basis = vectors[:, start:stop]
-        inner_frequencies, inner_modal = _skew_modes(basis.T @ (skew @ basis))
-        modal[:, start:stop] = basis @ inner_modal
+        projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
+        inner_frequencies, inner_modal = _skew_modes(skew.project(basis), projected_inverse)
+        modal[:, start:stop] = _BLAS.dgemm(1.0, basis, inner_modal)  # F-ordered, as `modal`
         frequencies[start // 2 : stop // 2] = inner_frequencies
     return frequencies, modal
 
 
-def _skew_modes(skew):
-    """Modal pairs of a small dense skew matrix (a projected cluster)."""
+def _skew_modes(skew, inverse=None):
+    """Modal pairs of a small dense skew matrix (a projected cluster).
+
+    `inverse`, if given, is the projection of the full problem's inverse
+    on the same basis, used when the cluster's frequencies spread widely.
+    """
+    repeated = _repeated_pairs(0.5 * (skew - skew.T))
+    if repeated is None and inverse is not None:  # a low repeated frequency
+        repeated = _repeated_pairs(0.5 * (inverse - inverse.T))
+        if repeated is not None:  # K^{-1} y' = mu z' gives K z' = y' / mu
+            values, swapped = repeated
+            modal = np.empty_like(swapped)
+            modal[:, 0::2], modal[:, 1::2] = swapped[:, 1::2], swapped[:, 0::2]
+            repeated = 1.0 / values, modal
+    if repeated is not None:
+        return repeated
     skew = _DenseSkew(skew)
+    inverse = None if inverse is None else _DenseSkew(inverse)
+    weights = _weights(skew, inverse)
+    size = skew.matrix.shape[0]
+    h = np.empty((size, size), order="F")
+    skew.add_squared(h, weights.a, accumulate=False)
+    if weights.beta > 0.0:
+        inverse.add_squared(h, -weights.beta)
     eigenvalues, vectors = scipy.linalg.eigh(
-        skew.matrix.T @ skew.matrix, overwrite_a=True, check_finite=False, driver="evd"
+        h, lower=True, overwrite_a=True, check_finite=False, driver="evd"
     )
-    return _pairs_from_squared(eigenvalues, vectors, skew)
+    return _pairs_from_squared(eigenvalues, vectors, skew, inverse, weights)
 
 
-def _hermitian_pairs(images, basis):
+def _repeated_pairs(skew):
+    """Pairs of a skew ``K`` whose frequencies are all equal, or None.
+
+    If ``K^T K = w^2 I`` (checked on two probe vectors), ``J = K / w`` is a
+    complex structure (``J^2 = -I``) and any orthonormal ``y_r``,
+    ``z_r = J y_r`` are pairs. The pivoted Cholesky factorization (LAPACK
+    ``pstrf``) of the projector ``(I - i J) / 2`` on the eigenspace ``J q = i q``
+    gives an orthonormal basis ``q_r = a_r + i b_r`` of it (``J b = a``,
+    ``J a = -b``), so ``y_r = sqrt 2 b_r``, ``z_r = sqrt 2 a_r``; one
+    Newton-Schulz step ``W (3 I - W^T W) / 2``, which keeps the pairing,
+    makes the real columns orthonormal to rounding.
+    """
+    size = skew.shape[0]
+    if size < 4 or size % 2:
+        return None
+    probes = np.cos(np.outer(np.arange(size) + 0.5, [1.0, np.sqrt(2.0)]))
+    images = _product(skew, probes)
+    square = np.sum(images * images) / np.sum(probes * probes)
+    if square == 0.0:
+        return None
+    residual = _product(skew, images, transpose_a=True) - square * probes
+    if np.sqrt(np.sum(residual * residual)) > _DEGENERATE_RTOL * square * np.sqrt(
+        np.sum(probes * probes)
+    ):
+        return None
+    frequency = np.sqrt(np.sum(skew * skew) / size)
+    half = size // 2
+    projector = skew * (-0.5j / frequency)
+    projector[np.diag_indices(size)] = 0.5
+    factor, pivots, rank, _ = _LAPACK.zpstrf(projector, lower=1, overwrite_a=1)
+    if rank != half:
+        return None
+    basis = np.empty((size, half), dtype=complex)
+    basis[pivots - 1] = np.tril(factor[:, :half])
+    modal = np.empty((size, size), order="F")
+    modal[:, 0::2] = np.sqrt(2.0) * basis.imag
+    modal[:, 1::2] = np.sqrt(2.0) * basis.real
+    gram = _BLAS.dsyrk(1.0, modal, trans=1, lower=1)  # W^T W - I, lower triangle
+    gram[np.diag_indices(size)] -= 1.0
+    correction = _BLAS.dsymm(-0.5, gram, modal, side=1, lower=1)  # - W (W^T W - I) / 2
+    return np.full(half, frequency), modal + correction
+
+
+def _hermitian_pairs(skew, inverse, basis, low=False):
     """Pairs of one cluster from the Hermitian eigenproblem of ``i K``.
 
-    ``images = K @ basis``. An eigenvector ``a + i b`` of ``i K`` for
-    ``w > 0`` has ``K a = w b``, ``K b = -w a`` and ``|a| = |b| = 1/sqrt 2``.
+    An eigenvector ``a + i b`` of ``i K`` for ``w > 0`` has ``K a = w b``,
+    ``K b = -w a`` and ``|a| = |b| = 1/sqrt 2``. With `low`, from ``i K^{-1}``
+    instead (eigenvalue ``1 / w``, ``y = b``, ``z = a`` swapped).
     """
-    projected = basis.T @ images
-    projected = 0.5 * (projected - projected.T)
+    operator = inverse if low else skew
+    projected = operator.project(basis)
     values, vectors = scipy.linalg.eigh(1j * projected, check_finite=False)
     half = values.size // 2
     positive = vectors[:, half:] * np.sqrt(2.0)
     modal = np.empty((basis.shape[0], 2 * half))
-    modal[:, 0::2] = basis @ positive.real
-    modal[:, 1::2] = basis @ positive.imag
-    return values[half:], modal
+    first, second = (positive.imag, positive.real) if low else (positive.real, positive.imag)
+    modal[:, 0::2] = _product(basis, first)
+    modal[:, 1::2] = _product(basis, second)
+    frequencies = 1.0 / values[half:] if low else values[half:]
+    return frequencies, modal
+
+
+def _inverse_blocks(b, k_factor, g):
+    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` and ``L_k^{-1} g L_k^{-T}`` by ``trsm``.
+
+    (Not ``trtri`` for ``B^{-1}``: see `_SkewBlocks.add_squared`.)
+    """
+    solve = _BLAS.dtrsm
+    s_k = solve(1.0, k_factor, solve(1.0, k_factor, g, lower=1), side=1, lower=1, trans_a=1)
+    b_inverse = solve(1.0, b, np.eye(b.shape[0], order="F"), lower=1)
+    return _SkewBlocks(None, b_inverse, s_k, transposed=True, sign=-1.0)
+
+
+def _inverse_norm_estimate(s_g, b):
+    """Estimate of ``||S^{-1}||_2^2`` through solves with the triangular ``B``.
+
+    ``S^{-1} v = [-B^{-T} v_2; B^{-1} (v_1 + S_g B^{-T} v_2)]``.
+    """
+    n = b.shape[0]
+    solve = _BLAS.dtrsm
+
+    def apply(vectors):
+        top, bottom = vectors[:n], vectors[n:]
+        w = solve(1.0, b, bottom, lower=1, trans_a=1)
+        result = np.empty_like(vectors)
+        result[:n] = -w
+        result[n:] = solve(1.0, b, top + _product(s_g, w), lower=1)
+        return result
+
+    return _power_estimate(apply, 2 * n)
 
 
 def _gyroscopic_modes(m_inverse, k_factor, g):
     """Frequencies and modal vectors ``V`` in ``v = L^T x`` (``g != 0``)."""
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
-    syrk = scipy.linalg.blas.dsyrk
-    h = np.empty((2 * n, 2 * n), order="F")  # S^T S, lower triangle only
-    h[:n, :n] = syrk(1.0, s_g, trans=1, beta=1.0, c=syrk(1.0, b, lower=1), lower=1)
-    h[n:, :n] = b.T @ s_g
-    h[n:, n:] = syrk(1.0, b, trans=1, lower=1)
+    skew = _SkewBlocks(s_g, b, None)
+    largest = skew.norm_estimate()
+    inverse_largest = _inverse_norm_estimate(s_g, b)
+    inverse, weights = None, _Weights()
+    if largest * inverse_largest > WIDE_SPREAD:
+        inverse = _inverse_blocks(b, k_factor, g)
+        weights = _Weights(1.0 / largest, 1.0 / inverse_largest)
+    h = np.empty((2 * n, 2 * n), order="F")  # F, lower triangle only
+    skew.add_squared(h, weights.a, accumulate=False)
+    if inverse is not None:
+        inverse.add_squared(h, -weights.beta)
     eigenvalues, vectors = scipy.linalg.eigh(
         h, lower=True, overwrite_a=True, check_finite=False, driver="evd"
     )
     del h
-    return _pairs_from_squared(eigenvalues, vectors, _StructuredSkew(s_g, b))
+    return _pairs_from_squared(eigenvalues, vectors, skew, inverse, weights)
 
 
 def _nongyroscopic_modes(m_inverse, k_factor):
