@@ -275,7 +275,7 @@ def lowest_pairs_quadratic(
     frequencies = frequencies[order]
     coeff = vectors @ swapped[:, cols]
     k_coeff = kv @ swapped[:, cols]
-    theta2 = np.repeat(1.0 / frequencies**2, 2)
+    inverse_squares = np.repeat(1.0 / frequencies**2, 2)
     v_old = basis.v[:, : coeff.shape[0] - q]
-    p_out = np.vstack([v_old @ (k_coeff[q:] / theta2), v_old @ coeff[q:]])
+    p_out = np.vstack([v_old @ (k_coeff[q:] / inverse_squares), v_old @ coeff[q:]])
     return frequencies, p_out
