@@ -35,11 +35,14 @@ The cases (``--cases``, each at its default sizes unless ``--sizes``):
 - ``g10``, ``g1000``: the same m, k with g scaled to ten and a thousand
   times the larger of ``||m||_2, ||k||_2`` (slow precession modes far
   below the nutation modes; n = 600, 1000);
-- ``cluster``: n/2 identical isotropic rotors hidden by a random
-  orthogonal congruence, so that each of the two rotor frequencies is
-  n/2-fold (250-fold at the default n = 500).
+- ``cluster``: n/2 identical undamped oscillators (``m = 1``, ``g = 0``,
+  ``k = 1``) and a ``weak`` plant of order n/2, coupled by a random
+  orthogonal congruence: the frequency 1 rad/s is n/2-fold (250-fold at
+  the default n = 500), inside the plant's spectrum;
+- ``rotors``: n/2 identical isotropic spinning rotors, coupled likewise:
+  each of the two rotor frequencies is n/2-fold (not in the default run).
 
-Run:  python benchmarks/modal_analysis.py [--cases weak g10 g1000 cluster]
+Run:  python benchmarks/modal_analysis.py [--cases weak g10 g1000 cluster rotors]
       [--sizes 600 1000] [--repeats 5] [--pause 0.2] [--no-alternatives]
 """
 
@@ -53,7 +56,16 @@ import scipy.linalg
 from workbench import GyroscopicSystem, modal_analysis
 
 #: Default sizes of each case.
-CASES = {"weak": (1000, 600), "g10": (600, 1000), "g1000": (600, 1000), "cluster": (500,)}
+CASES = {
+    "weak": (1000, 600),
+    "g10": (600, 1000),
+    "g1000": (600, 1000),
+    "cluster": (500,),
+    "rotors": (500,),
+}
+
+#: Cases of the default run.
+DEFAULT_CASES = ("weak", "g10", "g1000", "cluster")
 
 #: ``||g||_2 / max(||m||_2, ||k||_2)`` of the strongly gyroscopic cases.
 GYROSCOPIC_RATIO = {"g10": 10.0, "g1000": 1000.0}
@@ -75,17 +87,39 @@ def random_gyroscopic(n, seed, ratio=None):
     return m, g, k
 
 
+def congruence(blocks, seed):
+    """``(Q^T m Q, Q^T g Q, Q^T k Q)`` of the block-diagonal ``blocks``, Q random orthogonal.
+
+    Made exactly (skew-)symmetric, like the random cases, so that the time
+    is that of the modal analysis, not of the symmetrization of the input.
+    """
+    m, g, k = (scipy.linalg.block_diag(*parts) for parts in zip(*blocks, strict=True))
+    q, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal(m.shape))
+    m, g, k = (q.T @ a @ q for a in (m, g, k))
+    return 0.5 * (m + m.T), 0.5 * (g - g.T), 0.5 * (k + k.T)
+
+
+def repeated_frequency(n, seed):
+    """n/2 identical oscillators (w = 1, n/2-fold) coupled with a random plant."""
+    count = n // 2
+    oscillators = (np.eye(count), np.zeros((count, count)), np.eye(count))
+    return congruence([random_gyroscopic(n - count, seed), oscillators], seed)
+
+
 def repeated_rotors(n, seed, inertia=2.0, momentum=1.0, stiffness=3.0):
-    """n/2 identical isotropic rotors in coordinates ``q = Q q'``, Q random orthogonal."""
-    rng = np.random.default_rng(seed)
-    spin = np.array([[0.0, momentum], [-momentum, 0.0]])
-    g = np.kron(np.eye(n // 2), spin)
-    q, _ = np.linalg.qr(rng.standard_normal((n, n)))
-    return inertia * np.eye(n), q.T @ g @ q, stiffness * np.eye(n)
+    """n/2 identical isotropic rotors: each rotor frequency n/2-fold."""
+    rotor = (
+        inertia * np.eye(2),
+        np.array([[0.0, momentum], [-momentum, 0.0]]),
+        stiffness * np.eye(2),
+    )
+    return congruence([rotor] * (n // 2), seed)
 
 
 def case_system(case, n):
     if case == "cluster":
+        return repeated_frequency(n, seed=n)
+    if case == "rotors":
         return repeated_rotors(n, seed=n)
     return random_gyroscopic(n, seed=n, ratio=GYROSCOPIC_RATIO.get(case))
 
@@ -158,7 +192,7 @@ def measure(case, n, repeats, alternatives, pause):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        "--cases", nargs="+", choices=sorted(CASES), default=list(CASES), metavar="CASE"
+        "--cases", nargs="+", choices=list(CASES), default=list(DEFAULT_CASES), metavar="CASE"
     )
     parser.add_argument(
         "--sizes", type=int, nargs="+", help="sizes n for every case (default: per case)"

@@ -7,8 +7,9 @@ order 2n (``g != 0``) or from the singular value decomposition of
 ``B = L_m^{-1} L_k`` (``g = 0``).
 
 The symmetric problem is ``S^T S`` (eigenvalues ``w^2``, each twice) when
-the ``w^2`` span less than `WIDE_SPREAD` (estimated by a few power
-iterations with ``S`` and ``S^{-1}``). For a wider spectrum (strongly
+the ``w^2`` span less than `WIDE_SPREAD` (the largest from the diagonal of
+``S^T S``, the smallest by a few power iterations with ``S^{-1}``). For a
+wider spectrum (strongly
 gyroscopic systems: slow precession modes far below the nutation modes) it
 is ``F = S^T S / L - l (S^T S)^{-1}`` with ``L`` and ``l`` the estimates of
 the largest and smallest ``w^2``: the same eigenvectors, eigenvalues
@@ -85,6 +86,16 @@ def _product(a, b, alpha=1.0, transpose_a=False):
     return _BLAS.dgemm(alpha, a, b, trans_a=int(transpose_a), trans_b=int(transpose_b))
 
 
+def _syrk(alpha, matrix, transpose, accumulated=None):
+    """``alpha A^T A`` (`transpose`) or ``alpha A A^T``, lower triangle, plus
+    `accumulated` (overwritten) if given."""
+    if accumulated is None:
+        return _BLAS.dsyrk(alpha, matrix, trans=transpose, lower=1)
+    return _BLAS.dsyrk(
+        alpha, matrix, trans=transpose, beta=1.0, c=accumulated, lower=1, overwrite_c=1
+    )
+
+
 def _skew_blocks(m_inverse, k_factor, g):
     """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k``."""
     s_g = _lower_times(m_inverse, _lower_times(m_inverse, g), transpose=True, right=True)
@@ -152,53 +163,56 @@ class _SkewBlocks:
         t = self.t[:, index].T if self.transposed else self.t[index]
         return self.sign * t.T
 
-    def columns(self, index):
-        """``K[:, index]``."""
+    def column_dots(self, index, vectors):
+        """``K[:, index[j]] . vectors[:, j]`` for each j, without forming the columns."""
         n = self.n
+        top, bottom = vectors[:n], vectors[n:]
+        result = np.empty(index.size)
         upper = index < n
-        result = np.zeros((2 * n, index.size))
         first, second = np.flatnonzero(upper), np.flatnonzero(~upper)
-        if first.size:
+        if first.size:  # K[:, i] = [X[:, i]; -Y^T[:, i]]
+            rows = index[first]
+            dots = -np.einsum("ij,ij->j", self._y_row(rows), bottom[:, first])
             if self.x is not None:
-                result[:n, first] = self.x[:, index[first]]
-            result[n:, first] = -self._y_row(index[first])
-        if second.size:
-            result[:n, second] = self._y_column(index[second] - n)
+                dots += np.einsum("ij,ij->j", self.x[:, rows], top[:, first])
+            result[first] = dots
+        if second.size:  # K[:, n + i] = [Y[:, i]; Z[:, i]]
+            rows = index[second] - n
+            dots = np.einsum("ij,ij->j", self._y_column(rows), top[:, second])
             if self.z is not None:
-                result[n:, second] = self.z[:, index[second] - n]
+                dots += np.einsum("ij,ij->j", self.z[:, rows], bottom[:, second])
+            result[second] = dots
         return result
 
-    def add_squared(self, h, alpha, accumulate=True):
-        """``h (+)= alpha K^T K`` on the lower triangle of the 2n x 2n `h`.
+    def squared_blocks(self, alpha, blocks=None):
+        """The blocks of ``alpha K^T K`` (lower triangles), added to `blocks`.
 
         ``K^T K = [[X^T X + Y Y^T, .], [Y^T X + Z Y^T, Y^T Y + Z^T Z]]``
-        by ``syrk`` and ``trmm`` (products with ``Y``). (LAPACK ``lauum``
-        would give ``T^T T`` in a third of the work, but OpenBLAS's threaded
-        ``lauum``, like its ``trtri`` and ``potrf``, stalls for up to seconds
-        when another process holds one of the cores.) Without `accumulate`,
-        `h` is overwritten.
+        by ``syrk`` (accumulating in place) and ``trmm`` (products with
+        ``Y``). (LAPACK ``lauum`` would give ``T^T T`` in a third of the
+        work, but OpenBLAS's threaded ``lauum``, like its ``trtri`` and
+        ``potrf``, stalls for up to seconds while another process holds one
+        of the cores.) `blocks` is ``[top_left, bottom_left, bottom_right]``
+        or None.
         """
-        n, syrk, t = self.n, _BLAS.dsyrk, self.t
-        t_tt = syrk(alpha, t, lower=1)  # T T^T
-        tt_t = syrk(alpha, t, trans=1, lower=1)  # T^T T
-        top_left, bottom_right = (tt_t, t_tt) if self.transposed else (t_tt, tt_t)
+        t = self.t
+        top = [(t, self.transposed)] + ([(self.x, True)] if self.x is not None else [])
+        bottom = [(t, not self.transposed)] + ([(self.z, True)] if self.z is not None else [])
+        blocks = blocks or [None, None, None]
+        for index, terms in ((0, top), (2, bottom)):
+            for matrix, transpose in terms:  # A^T A (transpose) or A A^T
+                blocks[index] = _syrk(alpha, matrix, int(transpose), blocks[index])
+        lefts = []  # Y^T X and Z Y^T
         if self.x is not None:
-            top_left = syrk(alpha, self.x, trans=1, beta=1.0, c=top_left, lower=1)
+            lefts.append(self._y(self.x, transpose=True, alpha=alpha))
         if self.z is not None:
-            bottom_right = syrk(alpha, self.z, trans=1, beta=1.0, c=bottom_right, lower=1)
-        # Y^T X, Z Y^T: one of X, Z is present in S and in S^{-1}
-        side = self.x if self.x is not None else self.z
-        bottom_left = self._y(side, transpose=True, right=self.x is None, alpha=alpha)
-        if self.x is not None and self.z is not None:
-            bottom_left += self._y(self.z, transpose=True, right=True, alpha=alpha)
-        if accumulate:
-            h[:n, :n] += top_left
-            h[n:, :n] += bottom_left
-            h[n:, n:] += bottom_right
-        else:
-            h[:n, :n] = top_left
-            h[n:, :n] = bottom_left
-            h[n:, n:] = bottom_right
+            lefts.append(self._y(self.z, transpose=True, right=True, alpha=alpha))
+        for left in lefts:
+            if blocks[1] is None:
+                blocks[1] = left
+            else:
+                blocks[1] += left
+        return blocks
 
     def project(self, basis):
         """``U^T K U`` (exactly skew) for an orthonormal basis ``U``.
@@ -229,15 +243,12 @@ class _DenseSkew:
     def __matmul__(self, vectors):
         return _product(self.matrix, vectors)
 
-    def columns(self, index):
-        return self.matrix[:, index]
+    def column_dots(self, index, vectors):
+        return np.einsum("ij,ij->j", self.matrix[:, index], vectors)
 
-    def add_squared(self, h, alpha, accumulate=True):
-        squared = _BLAS.dsyrk(alpha, self.matrix, trans=1, lower=1)
-        if accumulate:
-            h += squared
-        else:
-            h[...] = squared
+    def squared(self, alpha, h=None):
+        """``alpha K^T K (+ h)``, lower triangle (``syrk``)."""
+        return _syrk(alpha, self.matrix, 1, h)
 
     def project(self, basis):
         product = _product(basis, _product(self.matrix, basis), transpose_a=True)
@@ -336,16 +347,14 @@ def _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights):
         columns = pairs[high_sign]
         rows = np.argmax(np.abs(vectors[:, columns + 1]), axis=0)
         # (K y)_i = e_i^T K y = -(K e_i)^T y for skew K
-        component = -np.einsum("ij,ij->j", skew.columns(rows), vectors[:, columns])
+        component = -skew.column_dots(rows, vectors[:, columns])
         _flip_where(vectors, columns + 1, component * vectors[rows, columns + 1] < 0)
     low_sign = np.flatnonzero(low & ~rayleigh)
     if low_sign.size:
         columns = pairs[low_sign]
         inverse_rows = np.argmax(np.abs(vectors[:, columns]), axis=0)
         # (K^{-1} z)_i = -(K^{-1} e_i)^T z should have the sign of y_i
-        inverse_component = -np.einsum(
-            "ij,ij->j", inverse.columns(inverse_rows), vectors[:, columns + 1]
-        )
+        inverse_component = -inverse.column_dots(inverse_rows, vectors[:, columns + 1])
         negative = inverse_component * vectors[inverse_rows, columns] < 0
         _flip_where(vectors, columns + 1, negative)
     for branch, operator in ((~low, skew), (low, inverse)):
@@ -426,11 +435,9 @@ def _skew_modes(skew, inverse=None):
     skew = _DenseSkew(skew)
     inverse = None if inverse is None else _DenseSkew(inverse)
     weights = _weights(skew, inverse)
-    size = skew.matrix.shape[0]
-    h = np.empty((size, size), order="F")
-    skew.add_squared(h, weights.a, accumulate=False)
+    h = skew.squared(weights.a)
     if weights.beta > 0.0:
-        inverse.add_squared(h, -weights.beta)
+        h = inverse.squared(-weights.beta, h)
     eigenvalues, vectors = scipy.linalg.eigh(
         h, lower=True, overwrite_a=True, check_finite=False, driver="evd"
     )
@@ -503,7 +510,7 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
 def _inverse_blocks(b, k_factor, g):
     """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` and ``L_k^{-1} g L_k^{-T}`` by ``trsm``.
 
-    (Not ``trtri`` for ``B^{-1}``: see `_SkewBlocks.add_squared`.)
+    (Not ``trtri`` for ``B^{-1}``: see `_SkewBlocks.squared_blocks`.)
     """
     solve = _BLAS.dtrsm
     s_k = solve(1.0, k_factor, solve(1.0, k_factor, g, lower=1), side=1, lower=1, trans_a=1)
@@ -535,16 +542,18 @@ def _gyroscopic_modes(m_inverse, k_factor, g):
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
     skew = _SkewBlocks(s_g, b, None)
-    largest = skew.norm_estimate()
+    blocks = skew.squared_blocks(1.0)
+    # the largest column norm of S (diagonal of S^T S) for w_max^2
+    largest = max(np.max(np.diagonal(blocks[0])), np.max(np.diagonal(blocks[2])))
     inverse_largest = _inverse_norm_estimate(s_g, b)
     inverse, weights = None, _Weights()
     if largest * inverse_largest > WIDE_SPREAD:
         inverse = _inverse_blocks(b, k_factor, g)
-        weights = _Weights(1.0 / largest, 1.0 / inverse_largest)
+        weights = _Weights(1.0, largest / inverse_largest)  # S^T S / L - l (S^T S)^{-1}, times L
+        blocks = inverse.squared_blocks(-weights.beta, blocks)
     h = np.empty((2 * n, 2 * n), order="F")  # F, lower triangle only
-    skew.add_squared(h, weights.a, accumulate=False)
-    if inverse is not None:
-        inverse.add_squared(h, -weights.beta)
+    h[:n, :n], h[n:, :n], h[n:, n:] = blocks
+    del blocks
     eigenvalues, vectors = scipy.linalg.eigh(
         h, lower=True, overwrite_a=True, check_finite=False, driver="evd"
     )
