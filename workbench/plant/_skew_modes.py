@@ -229,10 +229,6 @@ class _SkewBlocks:
             product -= _product(_product(self.z, bottom), bottom, transpose_a=True)
         return 0.5 * (product - product.T)
 
-    def norm_estimate(self):
-        """Estimate of ``||K||_2^2``, the largest eigenvalue of ``K^T K``."""
-        return _power_estimate(self.__matmul__, 2 * self.n)
-
 
 class _DenseSkew:
     """A dense skew matrix with the interface of `_SkewBlocks`."""
@@ -255,6 +251,7 @@ class _DenseSkew:
         return 0.5 * (product - product.T)
 
     def norm_estimate(self):
+        """Estimate of ``||K||_2^2``, the largest eigenvalue of ``K^T K``."""
         return _power_estimate(self.__matmul__, self.matrix.shape[0])
 
 
