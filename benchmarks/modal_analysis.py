@@ -19,8 +19,9 @@ difference to ``scipy.linalg.eig`` of the state matrix (``freq diff``)
 and, for the lowest tenth of the frequencies, to ``1 / |lambda|`` of the
 eigenvalues of the inverse state matrix ``-G^-1 M`` (``low diff``), which
 ``eig`` resolves relative to the low frequencies themselves. Each time is
-the best of a few repeats taken in interleaved rounds, so that a slow
-spell of the machine touches all columns alike; ``paired`` is the median
+the best of a few repeats taken in interleaved rounds (``textbook`` and
+``scipy eig`` in the first two only), so that a slow spell of the machine
+touches all columns alike; ``paired`` is the median
 over the rounds of the workbench's time over the floor's in the same
 round. Each timed call starts after a pause (``--pause``, 0.2 s): numpy
 and scipy link two OpenBLAS libraries whose threads keep spinning for a
@@ -67,6 +68,9 @@ CASES = {
 #: Cases of the default run.
 DEFAULT_CASES = ("weak", "g10", "g1000", "cluster")
 
+#: Rounds (of the repeats) that also time ``textbook`` and ``scipy eig``.
+ALTERNATIVE_ROUNDS = 2
+
 #: ``||g||_2 / max(||m||_2, ||k||_2)`` of the strongly gyroscopic cases.
 GYROSCOPIC_RATIO = {"g10": 10.0, "g1000": 1000.0}
 
@@ -83,7 +87,7 @@ def random_gyroscopic(n, seed, ratio=None):
     g = (c - c.T) / np.sqrt(n)
     if ratio is not None:
         largest = max(np.linalg.eigvalsh(m)[-1], np.linalg.eigvalsh(k)[-1])
-        g *= ratio * largest / np.abs(np.linalg.eigvals(g)).max()
+        g *= ratio * largest / np.sqrt(np.linalg.eigvalsh(g @ g.T)[-1])
     return m, g, k
 
 
@@ -170,9 +174,10 @@ def measure(case, n, repeats, alternatives, pause):
         fast["textbook"] = textbook
         fast["scipy eig"] = lambda: scipy.linalg.eig(state_matrix, right=True)
     rounds = {name: [] for name in fast}
-    for _ in range(repeats):
+    for index in range(repeats):
         for name, function in fast.items():
-            rounds[name].append(best_time(function, 1, pause))
+            if name in ("workbench", "floor") or index < ALTERNATIVE_ROUNDS:
+                rounds[name].append(best_time(function, 1, pause))
     times = {name: min(values) for name, values in rounds.items()}
     # the same round's floor is the fairest baseline on a machine whose speed drifts
     times["paired ratio"] = float(
