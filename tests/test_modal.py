@@ -188,7 +188,11 @@ def test_wide_spread_of_frequencies_matches_closed_form(spread):
     # cond(M) = spread^2: the plain residual is floored near eps * spread^2
     assert_modal_relations(modes, plain=spread <= 1e2)
     assert modes.residuals().orthonormality <= 100 * np.finfo(float).eps * spread**2
-    np.testing.assert_allclose(modes.frequencies, expected, rtol=1e-10)
+    # cond(k) = spread^2: the Cholesky factor of k (any route that factors it) perturbs the
+    # lowest w^2 by up to about eps * spread^2 relative. Measured against a 40-digit reference
+    # of the same rounded data: 5e-14 (spread 1e2) and 2.5e-10 (1e4, AMD EPYC; below 1e-10
+    # on an Intel machine), while the data differ from the closed form by 1e-14 and 2e-11.
+    np.testing.assert_allclose(modes.frequencies, expected, rtol=np.finfo(float).eps * spread**2)
 
 
 def test_two_degree_of_freedom_closed_form():

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import NumericalError
+from ._triangular import lower_gram, lower_solve
 
 #: Eigenvalues of the symmetric problem closer than this fraction of the
 #: largest are resolved together (a cluster), by a projected problem;
@@ -53,16 +54,12 @@ _DEGENERATE_RTOL = 3e-14
 
 _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 
+#: Clusters up to this many columns share one product with ``K`` (and
+#: ``K^{-1}``) with the Rayleigh pairs; wider ones are projected one by one.
+_BATCHED_WIDTH = 32
+
 #: Steps and block size of the power iterations that estimate the extremes.
 _POWER_STEPS, _POWER_BLOCK = 3, 2
-
-
-def _lower_inverse(factor):
-    """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``)."""
-    inverse, info = _LAPACK.dtrtri(factor, lower=1)
-    if info != 0:  # cannot happen for a factor that passed the checks
-        raise NumericalError(f"triangular inverse failed (info={info})")
-    return inverse
 
 
 def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0):
@@ -96,8 +93,22 @@ def _syrk(alpha, matrix, transpose, accumulated=None):
     )
 
 
+def _lower_inverse(factor):
+    """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``).
+
+    ``S`` and the back transformation ``x = L^{-T} v`` use the same computed
+    inverse, so that their rounding errors cancel in ``P^T G P``: with
+    triangular solves instead, ``P^T G P + A`` is 3 to 5 times larger
+    (measured at n = 600).
+    """
+    inverse, info = _LAPACK.dtrtri(factor, lower=1)
+    if info != 0:  # cannot happen for a factor that passed the checks
+        raise NumericalError(f"triangular inverse failed (info={info})")
+    return inverse
+
+
 def _skew_blocks(m_inverse, k_factor, g):
-    """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k``."""
+    """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k`` (lower triangular)."""
     s_g = _lower_times(m_inverse, _lower_times(m_inverse, g), transpose=True, right=True)
     return s_g, _lower_times(m_inverse, k_factor)  # s_g is skew to rounding: only syrk reads it
 
@@ -188,12 +199,11 @@ class _SkewBlocks:
         """The blocks of ``alpha K^T K`` (lower triangles), added to `blocks`.
 
         ``K^T K = [[X^T X + Y Y^T, .], [Y^T X + Z Y^T, Y^T Y + Z^T Z]]``
-        by ``syrk`` (accumulating in place) and ``trmm`` (products with
-        ``Y``). (LAPACK ``lauum`` would give ``T^T T`` in a third of the
-        work, but OpenBLAS's threaded ``lauum``, like its ``trtri`` and
-        ``potrf``, stalls for up to seconds while another process holds one
-        of the cores.) `blocks` is ``[top_left, bottom_left, bottom_right]``
-        or None.
+        by ``syrk`` (accumulating in place), ``trmm`` (products with
+        ``Y``) and, for ``Y Y^T`` and ``Y^T Y``, the triangular Gram matrix
+        of `workbench.plant._triangular` (``lauum``: a third of
+        ``syrk``'s work).
+        `blocks` is ``[top_left, bottom_left, bottom_right]`` or None.
         """
         t = self.t
         top = [(t, self.transposed)] + ([(self.x, True)] if self.x is not None else [])
@@ -201,7 +211,14 @@ class _SkewBlocks:
         blocks = blocks or [None, None, None]
         for index, terms in ((0, top), (2, bottom)):
             for matrix, transpose in terms:  # A^T A (transpose) or A A^T
-                blocks[index] = _syrk(alpha, matrix, int(transpose), blocks[index])
+                if matrix is t:  # triangular: a third of the work
+                    gram = lower_gram(t, transpose, alpha)
+                    if blocks[index] is None:
+                        blocks[index] = gram
+                    else:
+                        blocks[index] += gram
+                else:
+                    blocks[index] = _syrk(alpha, matrix, int(transpose), blocks[index])
         lefts = []  # Y^T X and Z Y^T
         if self.x is not None:
             lefts.append(self._y(self.x, transpose=True, alpha=alpha))
@@ -315,59 +332,87 @@ def _clusters(eigenvalues):
     return ranges
 
 
+def _columns(vectors, columns):
+    """``vectors[:, columns]``: a view where `columns` step by 2, else a copy.
+
+    `columns` is ascending with steps of at least 2 (pair starts), so a span
+    of ``2 (size - 1)`` means every step is 2.
+    """
+    if columns.size > 1 and columns[-1] - columns[0] == 2 * (columns.size - 1):
+        return vectors[:, columns[0] : columns[-1] + 1 : 2]
+    return vectors[:, columns]
+
+
 def _flip_where(vectors, columns, negative):
     flip = columns[negative]
     if flip.size:
         vectors[:, flip] = -vectors[:, flip]
 
 
-def _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights):
-    """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
+def _pair_branches(eigenvalues, pairs, weights):
+    """``w`` from the roots of ``phi``, the low branch, and the pairs needing Rayleigh quotients.
 
-    For a pair ``(y, z)`` of eigenvectors of the symmetric problem,
-    ``K y = +-w z``. Where the root ``w^2`` of the eigenvalue ``phi`` is
-    accurate to better than ``eps / _RAYLEIGH_RTOL`` relative, ``w`` is the
-    root and the sign that of one row of ``K y`` (where ``z`` is largest)
-    or, on the low branch (``beta / w^2 > a w^2``), of ``K^{-1} z = y / w``
-    (where ``y`` is largest). Other pairs take ``w`` and the sign from the
-    Rayleigh quotient ``z^T K y``, or ``y^T K^{-1} z = 1 / w`` on the low
-    branch.
+    Where the root ``w^2`` of the eigenvalue ``phi`` is accurate to better
+    than ``eps / _RAYLEIGH_RTOL`` relative, ``w`` is the root; other pairs take
+    it from a Rayleigh quotient (`_orient_pairs`). The low branch is where
+    ``beta / w^2 > a w^2``.
     """
     phi = 0.5 * (eigenvalues[pairs] + eigenvalues[pairs + 1])
     largest = max(eigenvalues[-1], -eigenvalues[0], np.finfo(float).tiny)
     squares = weights.squares(phi)
-    frequencies = np.sqrt(squares)
     low = squares < weights.middle if weights.beta > 0.0 else np.zeros(pairs.size, dtype=bool)
     rayleigh = weights.condition(squares, largest) > 1.0 / _RAYLEIGH_RTOL
+    return np.sqrt(squares), low, rayleigh
+
+
+def _orient_pairs(vectors, pairs, branches, skew, inverse, images):
+    """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
+
+    For a pair ``(y, z)`` of eigenvectors of the symmetric problem,
+    ``K y = +-w z``. Where the root of the eigenvalue is accurate
+    (`_pair_branches`), the sign is that of one row of ``K y`` (where ``z``
+    is largest) or, on the low branch, of ``K^{-1} z = y / w`` (where ``y``
+    is largest). Other pairs take ``w`` and the sign from the Rayleigh
+    quotient ``z^T K y``, or ``y^T K^{-1} z = 1 / w`` on the low branch, with
+    ``K y`` and ``K^{-1} z`` given in `images` (``(K Y, K^{-1} Z)`` of those
+    pairs, high branch then low).
+    """
+    frequencies, low, rayleigh = branches
+    frequencies = frequencies.copy()
     high_sign = np.flatnonzero(~low & ~rayleigh)
     if high_sign.size:
         columns = pairs[high_sign]
-        rows = np.argmax(np.abs(vectors[:, columns + 1]), axis=0)
+        rows = np.argmax(np.abs(_columns(vectors, columns + 1)), axis=0)
         # (K y)_i = e_i^T K y = -(K e_i)^T y for skew K
-        component = -skew.column_dots(rows, vectors[:, columns])
+        component = -skew.column_dots(rows, _columns(vectors, columns))
         _flip_where(vectors, columns + 1, component * vectors[rows, columns + 1] < 0)
     low_sign = np.flatnonzero(low & ~rayleigh)
     if low_sign.size:
         columns = pairs[low_sign]
-        inverse_rows = np.argmax(np.abs(vectors[:, columns]), axis=0)
+        inverse_rows = np.argmax(np.abs(_columns(vectors, columns)), axis=0)
         # (K^{-1} z)_i = -(K^{-1} e_i)^T z should have the sign of y_i
-        inverse_component = -inverse.column_dots(inverse_rows, vectors[:, columns + 1])
+        inverse_component = -inverse.column_dots(inverse_rows, _columns(vectors, columns + 1))
         negative = inverse_component * vectors[inverse_rows, columns] < 0
         _flip_where(vectors, columns + 1, negative)
-    for branch, operator in ((~low, skew), (low, inverse)):
+    for branch, image, on_skew in ((~low, images[0], True), (low, images[1], False)):
         chosen = np.flatnonzero(branch & rayleigh)
         if not chosen.size:
             continue
         columns = pairs[chosen]
-        y, z = vectors[:, columns], vectors[:, columns + 1]
-        if operator is skew:
-            kappa = np.einsum("ij,ij->j", z, skew @ y)
+        if on_skew:  # z^T K y = w
+            kappa = np.einsum("ij,ij->j", vectors[:, columns + 1], image)
             frequencies[chosen] = np.abs(kappa)
-        else:
-            kappa = np.einsum("ij,ij->j", y, inverse @ z)
+        else:  # y^T K^{-1} z = 1 / w
+            kappa = np.einsum("ij,ij->j", vectors[:, columns], image)
             frequencies[chosen] = 1.0 / np.maximum(np.abs(kappa), np.finfo(float).tiny)
         _flip_where(vectors, columns + 1, kappa < 0)
     return frequencies
+
+
+def _skew_part_of_projection(basis, image):
+    """``U^T K U`` made exactly skew, from ``K U`` (`image`)."""
+    product = _product(basis, image, transpose_a=True)
+    return 0.5 * (product - product.T)
 
 
 def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
@@ -390,6 +435,13 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
         ``K`` or ``K^{-1}`` (not of their squares).
     modal : ndarray
         Columns ``y_1, z_1, ...`` with ``K y_r = w_r z_r``.
+
+    Notes
+    -----
+    ``K`` and ``K^{-1}`` are applied once each to all the columns that need
+    them (the Rayleigh pairs' and every cluster's up to `_BATCHED_WIDTH`
+    columns): applied cluster by cluster, each product would read the whole
+    n x n blocks for a few columns.
     """
     weights = weights or _Weights()
     size = eigenvalues.size
@@ -398,16 +450,45 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
         low = weights.beta > 0.0 and weights.squares(eigenvalues[-1:])[0] < weights.middle
         return _hermitian_pairs(skew, inverse, vectors, low)
     pairs = np.array([start for start, stop in ranges if stop - start == 2], dtype=int)
+    clusters = [(start, stop) for start, stop in ranges if stop - start != 2]
+    branches = _pair_branches(eigenvalues, pairs, weights)
+    _, low, rayleigh = branches
+    # a wide cluster is projected by itself (`project`: fewer operations than U^T (K U))
+    batched = [(start, stop) for start, stop in clusters if stop - start <= _BATCHED_WIDTH]
+    cluster_columns = [np.arange(start, stop) for start, stop in batched]
+    high_columns, low_columns = pairs[~low & rayleigh], pairs[low & rayleigh] + 1
+    skew_columns = np.concatenate([high_columns, *cluster_columns])
+    skew_images = skew @ vectors[:, skew_columns] if skew_columns.size else None
+    inverse_images = None
+    if weights.beta > 0.0:
+        inverse_columns = np.concatenate([low_columns, *cluster_columns])
+        if inverse_columns.size:
+            inverse_images = inverse @ vectors[:, inverse_columns]
     frequencies = np.empty(size // 2)
     modal = vectors  # oriented in place
     if pairs.size:
-        frequencies[pairs // 2] = _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights)
-    for start, stop in ranges:
-        if stop - start == 2:
-            continue
+        images = (
+            None if skew_images is None else skew_images[:, : high_columns.size],
+            None if inverse_images is None else inverse_images[:, : low_columns.size],
+        )
+        frequencies[pairs // 2] = _orient_pairs(vectors, pairs, branches, skew, inverse, images)
+    skew_offset, inverse_offset = high_columns.size, low_columns.size
+    for start, stop in clusters:
         basis = vectors[:, start:stop]
-        projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
-        inner_frequencies, inner_modal = _skew_modes(skew.project(basis), projected_inverse)
+        width = stop - start
+        if width > _BATCHED_WIDTH:
+            projected = skew.project(basis)
+            projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
+        else:
+            projected = _skew_part_of_projection(
+                basis, skew_images[:, skew_offset : skew_offset + width]
+            )
+            projected_inverse = None
+            if inverse_images is not None:
+                block = inverse_images[:, inverse_offset : inverse_offset + width]
+                projected_inverse = _skew_part_of_projection(basis, block)
+            skew_offset, inverse_offset = skew_offset + width, inverse_offset + width
+        inner_frequencies, inner_modal = _skew_modes(projected, projected_inverse)
         modal[:, start:stop] = _BLAS.dgemm(1.0, basis, inner_modal)  # F-ordered, as `modal`
         frequencies[start // 2 : stop // 2] = inner_frequencies
     return frequencies, modal
@@ -505,13 +586,9 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
 
 
 def _inverse_blocks(b, k_factor, g):
-    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` and ``L_k^{-1} g L_k^{-T}`` by ``trsm``.
-
-    (Not ``trtri`` for ``B^{-1}``: see `_SkewBlocks.squared_blocks`.)
-    """
-    solve = _BLAS.dtrsm
-    s_k = solve(1.0, k_factor, solve(1.0, k_factor, g, lower=1), side=1, lower=1, trans_a=1)
-    b_inverse = solve(1.0, b, np.eye(b.shape[0], order="F"), lower=1)
+    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` and ``L_k^{-1} g L_k^{-T}`` by ``trsm``."""
+    s_k = lower_solve(k_factor, lower_solve(k_factor, g), transpose=True, right=True)
+    b_inverse = lower_solve(b, np.eye(b.shape[0], order="F"))
     return _SkewBlocks(None, b_inverse, s_k, transposed=True, sign=-1.0)
 
 

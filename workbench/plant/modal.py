@@ -17,13 +17,17 @@ skew-symmetric
 
 ``S^T S`` is Meirovitch's real symmetric matrix (``G^T M^{-1} G`` against
 ``M``) in standard form: its eigenvalues are the ``w_r^2``, each twice,
-and every eigenvector ``y`` gives its partner ``z = S y / w``. The
-eigenvalues are grouped into clusters separated by relative gaps above
-`CLUSTER_RTOL`. A cluster that is a single pair is oriented by one row
-of ``S y`` (low pairs by the Rayleigh quotient ``z^T S y``, which gives
-``w_r`` from ``S`` rather than from its square); a larger cluster
-(repeated or close frequencies) is resolved recursively on ``S``
-projected on it, down to the Hermitian eigenproblem of ``i S``. For
+and every eigenvector ``y`` gives its partner ``z = S y / w``. Where the
+``w_r^2`` spread widely (strongly gyroscopic systems) the symmetric
+problem is ``F = S^T S / L - l (S^T S)^{-1}`` instead, whose eigenvalues
+resolve the low frequencies relative to themselves. The eigenvalues are
+grouped into clusters separated by relative gaps above `CLUSTER_RTOL`. A
+cluster that is a single pair is oriented by one row of ``S y`` (or of
+``S^{-1} z``), or by a Rayleigh quotient where the eigenvalue gives ``w_r``
+poorly; a larger cluster (repeated or close frequencies) is resolved on
+``S`` projected on it: in closed form when its frequencies are equal,
+else recursively, down to the Hermitian eigenproblem of ``i S``
+(`workbench.plant._skew_modes`). For
 ``g = 0`` the singular value decomposition of ``B`` (n x n) gives
 everything: ``w_r = sigma_r``, ``y_r = [0; L_k^{-T} w_r]``,
 ``z_r = [L_m^{-T} u_r; 0]``.
@@ -72,11 +76,11 @@ def _rotate_pairs(p, angles, signs, chunk=64):
         pairs = slice(start, start + chunk)
         y = p[:, 2 * start : 2 * (start + chunk) : 2]
         z = p[:, 2 * start + 1 : 2 * (start + chunk) : 2]
-        new_y = y * cos[pairs]
-        new_y += z * sin[pairs]
+        z_sin = z * sin[pairs]
         z *= cos[pairs]
-        z -= y * sin[pairs]
-        y[...] = new_y
+        z -= np.multiply(y, sin[pairs], out=np.empty_like(z_sin))
+        y *= cos[pairs]
+        y += z_sin
     return p
 
 
@@ -121,8 +125,11 @@ def _phase(p, energy, k_diagonal, convention):
         modulus = np.hypot(y_displacement[:, largest], z_displacement[:, largest])
         rows = np.argmax(modulus, axis=0)
         angles[largest] = np.arctan2(z_displacement[rows, largest], y_displacement[rows, largest])
-    rotated = y_displacement * np.cos(angles) + z_displacement * np.sin(angles)
-    top = rotated[np.argmax(np.abs(rotated), axis=0), columns]
+    rotated = y_displacement  # y cos + z sin, in place
+    rotated *= np.cos(angles)
+    z_displacement *= np.sin(angles)
+    rotated += z_displacement
+    top = rotated[np.argmax(np.abs(rotated, out=z_displacement), axis=0), columns]
     return angles, np.where(top < 0, -1.0, 1.0)
 
 
@@ -426,7 +433,7 @@ def _dense_pairs(system):
         columns = np.column_stack([2 * order, 2 * order + 1]).ravel()
         frequencies, modal = frequencies[order], modal[:, columns]
     p = np.empty_like(modal)
-    p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)
+    p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)  # x = L^{-T} v
     p[n:] = _lower_times(_lower_inverse(system._k_factor), modal[n:], transpose=True)
     energy = _energy_gram(modal[n:, 0::2], modal[n:, 1::2])  # L_k^T q: energy norm
     return frequencies, p, energy, route

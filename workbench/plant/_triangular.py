@@ -1,0 +1,40 @@
+r"""Triangular kernels of the dense modal analysis.
+
+`workbench.plant._skew_modes` forms the Gram matrices ``B B^T``, ``B^T B``,
+``B^{-T} B^{-1}`` and ``B^{-1} B^{-T}`` of the lower triangular
+``B = L_m^{-1} L_k`` and its inverse. They come from LAPACK ``lauum``
+(``L^T L`` in a third of the work of ``syrk``, which treats the triangle as
+dense: 2.7 ms against 5.7 ms at n = 600 on this 2-core machine, and no
+stall with another process holding a core); ``T T^T`` is ``lauum`` of the
+flipped matrix ``(J T J)^T`` (lower triangular, with ``J`` the exchange
+matrix), whose ``L^T L`` is ``J T T^T J``.
+"""
+
+import scipy.linalg
+
+_BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
+
+
+def lower_gram(t, transpose=False, alpha=1.0):
+    """``alpha T T^T`` (or ``alpha T^T T`` with `transpose`) of a lower triangular `T`.
+
+    Only the lower triangle of the result is meaningful; `T` is read in its
+    lower triangle only.
+    """
+    if transpose:
+        gram, info = _LAPACK.dlauum(t, lower=1)
+    else:
+        flipped, info = _LAPACK.dlauum(t[::-1, ::-1].T, lower=1)  # (J T J)^T is lower
+        # lauum gives (J T J)^T^T (J T J)^T = J T T^T J in the lower triangle of `flipped`;
+        # its transpose flipped back holds T T^T in the lower triangle
+        gram = flipped[::-1, ::-1].T.copy(order="F")
+    if info != 0:  # only an illegal argument: cannot happen here
+        raise ValueError(f"lauum failed (info={info})")
+    if alpha != 1.0:
+        gram *= alpha
+    return gram
+
+
+def lower_solve(a, b, transpose=False, right=False):
+    """``op(A)^{-1} B`` (or ``B op(A)^{-1}`` with `right`) for lower triangular `A`, ``trsm``."""
+    return _BLAS.dtrsm(1.0, a, b, side=int(right), lower=1, trans_a=int(transpose))
