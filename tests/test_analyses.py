@@ -218,3 +218,14 @@ def test_frequency_responses_reject_unknown_signals(paper):
 def test_locus_rejects_bad_grids(values):
     with pytest.raises(ValueError, match="values must be"):
         parameter_locus(lambda p: np.eye(2) * p, values)
+
+
+def test_locus_warns_where_a_branch_jumps_after_every_halving():
+    """A discontinuous branch: subdivision cannot make the step small; the caller is named."""
+    message = r"^parameter_locus: a branch jumps by 9 near 0\.53"
+    with pytest.warns(UserWarning, match=message) as got:
+        result = parameter_locus(
+            lambda p: np.diag([0.0, 10.0 if p > 0.5 else 1.0]), np.linspace(0, 1, 5), refine=3
+        )
+    assert got[0].filename == __file__  # points at the caller's line
+    np.testing.assert_array_equal(result.branches[:, 1], [1.0, 1.0, 1.0, 10.0, 10.0])

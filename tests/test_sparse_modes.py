@@ -131,3 +131,23 @@ def test_count_is_checked_and_a_dense_system_is_truncated(lattice):
     truncated = modal_analysis(dense, count=3)
     assert truncated.route == "gyroscopic" and truncated.n == 3
     np.testing.assert_array_equal(truncated.P, modal_analysis(dense).P[:, :6])
+
+
+@pytest.mark.parametrize(
+    ("arguments", "error", "message"),
+    [
+        ((0, 3), ArgumentError, r"^rows must be in 1\.\.2500000; got 0"),
+        ((3, -1), ArgumentError, r"^cols must be in 1\.\.2500000; got -1"),
+        ((2.5, 3), TypeError, r"^rows must be an integer; got float"),
+        ((True, 3), TypeError, r"^rows must be an integer; got bool"),
+        ((2000, 2000), ArgumentError, r"^rows \* cols must be at most 2500000 .* = 4000000"),
+        ((3, 3, {"stiffness": -1.0}), ArgumentError, r"^stiffness must be positive"),
+        ((3, 3, {"anisotropy": -2.0}), ArgumentError, r"^anisotropy must be above -1"),
+        ((3, 3, {"spin_rate": float("nan")}), ArgumentError, r"^spin_rate must be finite"),
+        ((3, 3, {"spin_rate": "fast"}), TypeError, r"^spin_rate must be a real number; got str"),
+    ],
+)
+def test_spinning_lattice_names_a_bad_argument(arguments, error, message):
+    *sizes, options = arguments if isinstance(arguments[-1], dict) else (*arguments, {})
+    with pytest.raises(error, match=message):
+        spinning_lattice(*sizes, **options)

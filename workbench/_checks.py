@@ -38,6 +38,24 @@ def positive_number(value, name):
     return float(value)
 
 
+def integer_in_range(value, name, low, high):
+    """`value` as an int, checked to be an integer (not a bool) from `low` to `high`."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ArgumentTypeError(f"{name} must be an integer; got {type(value).__name__}")
+    if not low <= value <= high:
+        raise ArgumentError(f"{name} must be in {low}..{high}; got {value}")
+    return int(value)
+
+
+def real_number(value, name):
+    """`value` as a float, checked to be a finite real number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ArgumentTypeError(f"{name} must be a real number; got {type(value).__name__}")
+    if not math.isfinite(value):
+        raise ArgumentError(f"{name} must be finite; got {value!r}")
+    return float(value)
+
+
 def as_real_array(value, name, ndim):
     """Return `value` as a new float array with `ndim` dimensions."""
     if np.iscomplexobj(value):
@@ -126,6 +144,33 @@ def symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
     return 0.5 * (matrix + partner)
 
 
+#: Appended to "not positive definite" for the stiffness matrix.
+_STIFFNESS_NOTE = "; the undamped gyroscopic modal analysis needs k positive definite"
+
+#: Why a matrix can be singular to working precision (both factorizations).
+NEAR_SINGULAR_CAUSES = (
+    "either the system has (nearly) rigid-body, zero-frequency modes, or its scales differ too "
+    "much for double precision"
+)
+
+#: What to do with an exactly singular stiffness matrix.
+RIGID_BODY_ADVICE = (
+    "the system has rigid-body, zero-frequency modes, and the undamped gyroscopic modal analysis "
+    "needs k positive definite; remove the rigid-body coordinates (constrain them or eliminate "
+    "ignorable ones) first"
+)
+
+
+def definiteness_note(stiffness):
+    """The note after "is not positive definite (...)" (`stiffness`: the matrix is k)."""
+    return _STIFFNESS_NOTE if stiffness else ""
+
+
+def singular_error(stiffness):
+    """The error type for a singular matrix: `SingularStiffnessError` for k."""
+    return SingularStiffnessError if stiffness else NotPositiveDefiniteError
+
+
 def cholesky_factor(matrix, name, stiffness=False):
     """Lower Cholesky factor of a symmetric positive definite `matrix`.
 
@@ -157,28 +202,20 @@ def cholesky_factor(matrix, name, stiffness=False):
     smallest, largest = eigenvalues[0], eigenvalues[-1]
     threshold = SINGULARITY_RTOL * n * np.finfo(float).eps * max(abs(largest), 1e-300)
     if smallest < -threshold or largest <= 0.0:
-        note = (
-            "; the undamped gyroscopic modal analysis needs k positive definite"
-            if stiffness
-            else ""
-        )
         raise NotPositiveDefiniteError(
-            f"{name} is not positive definite (smallest eigenvalue {smallest:.1e}){note}"
+            f"{name} is not positive definite (smallest eigenvalue {smallest:.1e})"
+            + definiteness_note(stiffness)
         )
     if smallest > 0:
-        raise (SingularStiffnessError if stiffness else NotPositiveDefiniteError)(
+        raise singular_error(stiffness)(
             f"{name} is singular to working precision: its eigenvalues range from "
             f"{smallest:.2g} to {largest:.2g} (ratio {smallest / largest:.1e}, below the limit "
-            f"{threshold / largest:.1e}); either the system has (nearly) rigid-body, "
-            "zero-frequency modes, or its scales differ too much for double precision"
+            f"{threshold / largest:.1e}); {NEAR_SINGULAR_CAUSES}"
         )
     if stiffness:
         raise SingularStiffnessError(
             f"{name} is singular (smallest eigenvalue {smallest:.1e}, largest "
-            f"{largest:.1e}): the system has rigid-body, zero-frequency modes, and "
-            "the undamped gyroscopic modal analysis needs k positive definite; "
-            "remove the rigid-body coordinates (constrain them or eliminate "
-            "ignorable ones) first"
+            f"{largest:.1e}): {RIGID_BODY_ADVICE}"
         )
     raise NotPositiveDefiniteError(
         f"{name} is singular (smallest eigenvalue {smallest:.1e}, largest "

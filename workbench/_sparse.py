@@ -9,14 +9,20 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-from ._checks import SINGULARITY_RTOL, SYMMETRY_RTOL
+from ._checks import (
+    NEAR_SINGULAR_CAUSES,
+    RIGID_BODY_ADVICE,
+    SINGULARITY_RTOL,
+    SYMMETRY_RTOL,
+    definiteness_note,
+    singular_error,
+)
 from .errors import (
     ArgumentTypeError,
     DimensionError,
     NonFiniteError,
     NotPositiveDefiniteError,
     NotSymmetricError,
-    SingularStiffnessError,
 )
 
 __all__ = ["SparseCholesky", "as_sparse_square", "is_sparse", "sparse_symmetrized"]
@@ -125,11 +131,6 @@ class SparseCholesky:
 
     def __init__(self, matrix, name, stiffness=False):
         n = matrix.shape[0]
-        note = (
-            "; the undamped gyroscopic modal analysis needs k positive definite"
-            if stiffness
-            else ""
-        )
         try:
             lu = scipy.sparse.linalg.splu(
                 scipy.sparse.csc_array(matrix),
@@ -138,21 +139,16 @@ class SparseCholesky:
                 options={"SymmetricMode": True},
             )
         except RuntimeError:  # an exactly zero pivot
-            raise (SingularStiffnessError if stiffness else NotPositiveDefiniteError)(
+            raise singular_error(stiffness)(
                 f"{name} is singular (a zero pivot in its sparse Cholesky factorization)"
-                + (
-                    ": the system has rigid-body, zero-frequency modes; constrain or "
-                    "remove those coordinates first"
-                    if stiffness
-                    else "; expected positive definite"
-                )
+                + (f": {RIGID_BODY_ADVICE}" if stiffness else "; expected positive definite")
             ) from None
         pivots = lu.U.diagonal()
         if not np.array_equal(lu.perm_r, lu.perm_c) or np.any(pivots <= 0.0):
             worst = float(pivots.min())
             raise NotPositiveDefiniteError(
                 f"{name} is not positive definite (its sparse Cholesky factorization "
-                f"meets the pivot {worst:.1e}){note}"
+                f"meets the pivot {worst:.1e}){definiteness_note(stiffness)}"
             )
         diagonal = np.empty(n)  # each pivot's own diagonal entry (Pr a Pc = L U)
         diagonal[lu.perm_c] = matrix.diagonal()
@@ -160,11 +156,10 @@ class SparseCholesky:
         ratio = float(scaled.min())
         limit = SINGULARITY_RTOL * n * np.finfo(float).eps
         if ratio < limit:
-            raise (SingularStiffnessError if stiffness else NotPositiveDefiniteError)(
+            raise singular_error(stiffness)(
                 f"{name} is singular to working precision: a pivot of its sparse Cholesky "
                 f"factorization is {ratio:.1e} of its diagonal entry (below the limit "
-                f"{limit:.1e}); either the system has (nearly) rigid-body, zero-frequency "
-                "modes, or coordinates that depend on others"
+                f"{limit:.1e}); {NEAR_SINGULAR_CAUSES}"
             )
         self._lu = lu
         self.n = n

@@ -36,7 +36,7 @@ from ..laws import (
 )
 from ..laws.poles import check_stable
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
-from .spillover import REDUCED_COLUMNS, reduced_study, spillover_by_mode
+from .spillover import REDUCED_COLUMNS, reduced_tables
 
 __all__ = [
     "DESIGN_NAMES",
@@ -487,8 +487,7 @@ def compare(design, modes=None, progress=QUIET, *, only=None):
     if spec.designed_modes is not None and spec.designed_modes < modes.n:
         proportional, _ = _first_law(design, "modal_damping", modes)
         with design.keyed("comparison.designed_modes"):
-            reduced = reduced_study(modes, actuators, spec, proportional, design.observer)
-            by_mode = spillover_by_mode(modes, actuators, spec, proportional, design.observer)
+            reduced, by_mode = reduced_tables(modes, actuators, spec, proportional, design.observer)
     robustness = _robustness(design, designs)
     progress.close()
     return Comparison(

@@ -155,6 +155,53 @@ def _track(previous, current):
     return current[order]
 
 
+def _follow_branches(values, first, evaluate, match, spread, refine, caller):
+    """Branches over the grid `values`, matched step by step from `first`.
+
+    `evaluate(index, points)` gives the eigenvalues (or frequencies) at the
+    `points` between ``values[index - 1]`` and ``values[index]`` (an
+    iterable, consumed in order); `match(predicted, current)` orders
+    `current` as the branches of `predicted` (a linear prediction from the
+    last two accepted points). Where a branch would move by more than a
+    tenth of `spread` in a step, the interval is subdivided, up to `refine`
+    halvings, then a warning names `caller`. Returns the list of the
+    branches at each grid value.
+    """
+    tracked = [first]
+    # the last accepted point (p, eigenvalues) and the one before, for the predictor
+    previous, before = (values[0], first), None
+    for index in range(1, values.size):
+        low, high = values[index - 1], values[index]
+        steps = 1
+        while True:  # subdivide until every branch moves by a small amount
+            points = low + np.linspace(0, 1, steps + 1)[1:] * (high - low)
+            last, earlier, ok = previous, before, True
+            for value, current in zip(points, evaluate(index, points), strict=False):
+                predicted = (
+                    last[1]
+                    if earlier is None
+                    else last[1]
+                    + (last[1] - earlier[1]) * ((value - last[0]) / (last[0] - earlier[0]))
+                )
+                nxt = match(predicted, current)
+                if np.abs(nxt - last[1]).max() > 0.1 * spread:
+                    if steps < 2**refine:
+                        ok = False
+                        break
+                    warnings.warn(
+                        f"{caller}: a branch jumps by {np.abs(nxt - last[1]).max():.3g} near "
+                        f"{value:g} even after {refine} halvings; use a finer grid there",
+                        stacklevel=3,
+                    )
+                last, earlier = (value, nxt), last
+            if ok:
+                break
+            steps *= 2
+        previous, before = last, earlier
+        tracked.append(last[1])
+    return tracked
+
+
 def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8):
     """Eigenvalues of ``matrix(p)`` for p over `values`, branch by branch.
 
@@ -179,39 +226,14 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     values = _grid(values)
     first = np.linalg.eigvals(matrix(values[0]))
     first = first[np.lexsort((first.real, first.imag))]
-    branches = [first]
     spread = max(np.ptp(first.real) + np.ptp(first.imag), 1e-12)
-    # the last accepted point (p, eigenvalues) and the one before, for the predictor
-    previous, before = (values[0], first), None
-    for low, high in zip(values[:-1], values[1:], strict=False):
-        steps = 1
-        while True:  # subdivide until every branch moves by a small amount
-            last, earlier, ok = previous, before, True
-            for fraction in np.linspace(0, 1, steps + 1)[1:]:
-                value = low + fraction * (high - low)
-                predicted = (
-                    last[1]
-                    if earlier is None
-                    else last[1]
-                    + (last[1] - earlier[1]) * ((value - last[0]) / (last[0] - earlier[0]))
-                )
-                nxt = _track(predicted, np.linalg.eigvals(matrix(value)))
-                if np.abs(nxt - last[1]).max() > 0.1 * spread:
-                    if steps < 2**refine:
-                        ok = False
-                        break
-                    warnings.warn(
-                        f"parameter_locus: a branch jumps by "
-                        f"{np.abs(nxt - last[1]).max():.3g} near {value:g} even "
-                        f"after {refine} halvings; use a finer grid there",
-                        stacklevel=2,
-                    )
-                last, earlier = (value, nxt), last
-            if ok:
-                break
-            steps *= 2
-        previous, before = last, earlier
-        branches.append(last[1])
+
+    def eigenvalues(_, points):  # lazily: a jump stops the evaluations of a subdivision
+        return (np.linalg.eigvals(matrix(value)) for value in points)
+
+    branches = _follow_branches(
+        values, first, eigenvalues, _track, spread, refine, "parameter_locus"
+    )
     return LocusResult(
         parameter=parameter,
         values=read_only(values),
@@ -348,40 +370,13 @@ def campbell_locus(m, g_unit, k, spin_rates, *, name="open loop", refine=8, meth
         m, g_unit, k, method=method, max_spin_rate=float(np.abs(values).max())
     )
     grid = problem.frequencies(values)
-    spread = 2.0 * grid[0].max()
-    tracked = [grid[0]]
-    previous, before = (values[0], grid[0]), None
-    for index in range(1, values.size):
-        low, high = values[index - 1], values[index]
-        steps = 1
-        while True:  # as in parameter_locus, on the positive frequencies
-            points = low + np.linspace(0, 1, steps + 1)[1:] * (high - low)
-            batch = grid[index : index + 1] if steps == 1 else problem.frequencies(points)
-            last, earlier, ok = previous, before, True
-            for value, current in zip(points, batch, strict=True):
-                predicted = (
-                    last[1]
-                    if earlier is None
-                    else last[1]
-                    + (last[1] - earlier[1]) * ((value - last[0]) / (last[0] - earlier[0]))
-                )
-                nxt = _match_sorted(predicted, current)
-                if np.abs(nxt - last[1]).max() > 0.1 * spread:
-                    if steps < 2**refine:
-                        ok = False
-                        break
-                    warnings.warn(
-                        f"campbell_locus: a branch jumps by "
-                        f"{np.abs(nxt - last[1]).max():.3g} near {value:g} even "
-                        f"after {refine} halvings; use a finer grid there",
-                        stacklevel=2,
-                    )
-                last, earlier = (value, nxt), last
-            if ok:
-                break
-            steps *= 2
-        previous, before = last, earlier
-        tracked.append(last[1])
+
+    def frequencies(index, points):  # the grid's own values are computed once, batched
+        return grid[index : index + 1] if points.size == 1 else problem.frequencies(points)
+
+    tracked = _follow_branches(
+        values, grid[0], frequencies, _match_sorted, 2.0 * grid[0].max(), refine, "campbell_locus"
+    )
     upper = np.array(tracked)
     branches = np.hstack([-1j * upper[:, ::-1], 1j * upper])
     return LocusResult(

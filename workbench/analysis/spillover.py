@@ -12,7 +12,7 @@ import pandas as pd
 from ..laws import place, realize
 from ..laws.gains import weight_matrix
 
-__all__ = ["REDUCED_COLUMNS", "reduced_study", "spillover_by_mode"]
+__all__ = ["REDUCED_COLUMNS", "reduced_study", "reduced_tables", "spillover_by_mode"]
 
 #: Columns of `reduced_study`'s table.
 REDUCED_COLUMNS = [
@@ -79,7 +79,22 @@ def reduced_study(modes, actuators, spec, proportional=None, observer=None):
         One row per design: the largest real part of the reduced model's
         own loop, through the modal filter, and through the reduced observer.
     """
+    return _study_table(_ReducedLoops(modes, actuators, spec, proportional, observer))
+
+
+def reduced_tables(modes, actuators, spec, proportional=None, observer=None):
+    """`reduced_study` and `spillover_by_mode` from one design of the reduced loops.
+
+    Returns
+    -------
+    (pandas.DataFrame, pandas.DataFrame)
+    """
     loops = _ReducedLoops(modes, actuators, spec, proportional, observer)
+    return _study_table(loops), _spillover_table(loops, modes)
+
+
+def _study_table(loops):
+    """The table of `reduced_study`."""
     rows = []
     for name, gain in loops.gains.items():
         row = {
@@ -158,7 +173,11 @@ def spillover_by_mode(modes, actuators, spec, proportional=None, observer=None):
         ``designed`` (bool) and, per design, ``Re <design>`` [1/s], the
         largest real part among its poles.
     """
-    loops = _ReducedLoops(modes, actuators, spec, proportional, observer)
+    return _spillover_table(_ReducedLoops(modes, actuators, spec, proportional, observer), modes)
+
+
+def _spillover_table(loops, modes):
+    """The table of `spillover_by_mode`."""
     n = modes.n
     table = pd.DataFrame(
         {"frequency [rad/s]": modes.frequencies, "designed": np.arange(n) < loops.r},

@@ -12,6 +12,8 @@ matrix), whose ``L^T L`` is ``J T T^T J``.
 
 import scipy.linalg
 
+from ..errors import NumericalError
+
 _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 
 
@@ -29,7 +31,7 @@ def lower_gram(t, transpose=False, alpha=1.0):
         # its transpose flipped back holds T T^T in the lower triangle
         gram = flipped[::-1, ::-1].T.copy(order="F")
     if info != 0:  # only an illegal argument: cannot happen here
-        raise ValueError(f"lauum failed (info={info})")
+        raise NumericalError(f"lauum failed (info={info})")
     if alpha != 1.0:
         gram *= alpha
     return gram

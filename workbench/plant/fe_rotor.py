@@ -38,8 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse
 
-from .._checks import positive_number
-from ..errors import ArgumentError, ArgumentTypeError
+from .._checks import integer_in_range, positive_number
+from ..errors import ArgumentError
 
 __all__ = ["Bearing", "Disk", "FERotor", "Station", "beam_element", "fe_rotor"]
 
@@ -310,11 +310,7 @@ def fe_rotor(
     >>> abs(rotor.G + rotor.G.T).max()
     np.float64(0.0)
     """
-    if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)):
-        raise ArgumentTypeError(f"elements must be an integer; got {type(elements).__name__}")
-    if not 1 <= elements <= MAX_ELEMENTS:
-        raise ArgumentError(f"elements must be in 1..{MAX_ELEMENTS}; got {elements}")
-    elements = int(elements)
+    elements = integer_in_range(elements, "elements", 1, MAX_ELEMENTS)
     length = positive_number(length, "length")
     diameter = positive_number(diameter, "diameter")
     density = positive_number(density, "density")

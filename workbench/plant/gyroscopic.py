@@ -135,8 +135,11 @@ class GyroscopicSystem:
         m = symmetrized(m, "m")
         k = symmetrized(k, "k")
         g = symmetrized(g, "g", skew=True)
-        m_factor = cholesky_factor(m, "m")
-        k_factor = cholesky_factor(k, "k", stiffness=True)
+        self._store(m, g, k, cholesky_factor(m, "m"), cholesky_factor(k, "k", stiffness=True))
+
+    def _store(self, m, g, k, m_factor, k_factor):
+        """Set the checked matrices, names and factors, arrays read-only."""
+        n = m.shape[0]
         values = {
             "m": m,
             "g": g,
@@ -149,6 +152,9 @@ class GyroscopicSystem:
         for name, value in values.items():
             if isinstance(value, np.ndarray):
                 read_only(value)
+            elif is_sparse(value):
+                for part in (value.data, value.indices, value.indptr):
+                    read_only(part)
             object.__setattr__(self, name, value)
 
     def _sparse_init(self):
@@ -164,20 +170,7 @@ class GyroscopicSystem:
         g = sparse_symmetrized(sparse(self.g, "g", n), "g", skew=True)
         k = sparse_symmetrized(sparse(self.k, "k", n), "k")
         m = sparse_symmetrized(m, "m")
-        values = {
-            "m": m,
-            "g": g,
-            "k": k,
-            "coordinates": _coordinate_names(self.coordinates, n),
-            "units": _units(self.units, n),
-            "_m_factor": SparseCholesky(m, "m"),
-            "_k_factor": SparseCholesky(k, "k", stiffness=True),
-        }
-        for matrix in (m, g, k):
-            for part in (matrix.data, matrix.indices, matrix.indptr):
-                read_only(part)
-        for name, value in values.items():
-            object.__setattr__(self, name, value)
+        self._store(m, g, k, SparseCholesky(m, "m"), SparseCholesky(k, "k", stiffness=True))
 
     @property
     def n(self):

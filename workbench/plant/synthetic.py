@@ -3,7 +3,12 @@
 import numpy as np
 import scipy.sparse
 
+from .._checks import integer_in_range, positive_number, real_number
+from ..errors import ArgumentError
 from .gyroscopic import GyroscopicSystem
+
+#: Largest number of lattice masses (n = 2 rows cols coordinates) `spinning_lattice` builds.
+MAX_LATTICE_NODES = 2_500_000
 
 __all__ = ["random_system", "spinning_lattice"]
 
@@ -72,7 +77,19 @@ def spinning_lattice(rows, cols, *, spin_rate=None, stiffness=1.0e4, anisotropy=
     >>> lattice.n, lattice.is_sparse, lattice.is_gyroscopic
     (1000, True, True)
     """
+    rows = integer_in_range(rows, "rows", 1, MAX_LATTICE_NODES)
+    cols = integer_in_range(cols, "cols", 1, MAX_LATTICE_NODES)
     nodes = rows * cols
+    if nodes > MAX_LATTICE_NODES:
+        raise ArgumentError(
+            f"rows * cols must be at most {MAX_LATTICE_NODES} masses; got {rows} x {cols} = {nodes}"
+        )
+    stiffness = positive_number(stiffness, "stiffness")
+    anisotropy = real_number(anisotropy, "anisotropy")
+    if anisotropy <= -1.0:
+        raise ArgumentError(f"anisotropy must be above -1 (positive y springs); got {anisotropy}")
+    if spin_rate is not None:
+        spin_rate = real_number(spin_rate, "spin_rate")
     mass = 1.0 + 0.2 * np.random.default_rng(seed).random(nodes)
     if spin_rate is None:
         lowest = sum(4.0 * np.sin(np.pi / (2.0 * (size + 1))) ** 2 for size in (rows, cols))
