@@ -220,14 +220,17 @@ def test_relay_through_the_observer_reaches_the_deadbands(sampled, paper):
     """Sec. VII.D: the first five modes end inside their deadbands.
 
     How soon depends on the observer's eigenvectors, which the poles leave
-    free: 4.0 s at the latest with YT's gain (the default at n = 8), 7.7 s
-    with the modal placement's (docs/observer.md).
+    free; YT's gain (the default at n = 8) is not even a function of the
+    plant to rounding: its iteration stops at one of many near-optimal
+    gains, 3.7 s or 7.6 s at the latest for modal bases differing by 1e-13
+    (docs/observer.md). The bound holds for either, and for the modal
+    placement's gain (7.7 s).
     """
     design, loop = sampled
     result = simulate(loop, design.simulation.initial_state, np.arange(30001) * 0.001)
     amplitude = np.hypot(result.w[0::2, -1], result.w[1::2, -1])
     assert np.all(amplitude[:5] <= 1e-3)
-    assert np.all(result.metrics["time_in_band [s]"].iloc[:5] < 5.0)
+    assert np.all(result.metrics["time_in_band [s]"].iloc[:5] < 10.0)
     # the estimate has converged onto the plant by then
     assert np.abs(result.w[:, -1] - result.estimate[:16, -1]).max() < 1e-3 * np.abs(result.w).max()
     _, modes, observer = paper
@@ -275,7 +278,7 @@ def test_observer_figures_and_cli(sampled, tmp_path, capsys):
     )
     record = json.loads(capsys.readouterr().out)
     assert status == 0 and record["t_final"] == pytest.approx(30.0)
-    assert all(m["time_in_band"] < 5.0 for m in record["modes"][:5])
+    assert all(m["time_in_band"] < 10.0 for m in record["modes"][:5])  # as above
     assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith(".")) == [
         "relay_observer_events.csv",
         "relay_observer_metrics.csv",

@@ -410,7 +410,9 @@ def test_fast_scores_match_direct_computations(panel_problem, designed):
             intended = np.zeros_like(realized)
             intended[:rows] = problem.gain
             residual = np.linalg.norm(intended - realized) / np.linalg.norm(problem.gain)
-            assert fast["realization"][index] == pytest.approx(residual, abs=1e-9)
+            # both routes solve least-squares problems of condition up to 1e4 (the cut-off
+            # above): they agree to about 1e4 eps relative (2.4e-11 seen on a residual of 58)
+            assert fast["realization"][index] == pytest.approx(residual, rel=1e-9, abs=1e-9)
             loop = np.array(modes.A)
             loop[:, :rows] += realized
             largest = np.linalg.eigvals(loop).real.max()
@@ -418,7 +420,9 @@ def test_fast_scores_match_direct_computations(panel_problem, designed):
             if reached[index]:  # and through `realize` (which refuses unreachable sets)
                 actuators = wb.Actuators([f"a{j}" for j in range(k)], columns)
                 realization = realize(modes, actuators, problem.law, designed_modes=designed)
-                assert fast["realization"][index] == pytest.approx(realization.residual, abs=1e-9)
+                assert fast["realization"][index] == pytest.approx(
+                    realization.residual, rel=1e-9, abs=1e-9
+                )
             gramian = scipy.linalg.solve_continuous_lyapunov(closed, -modal[:rows] @ modal[:rows].T)
             smallest = np.linalg.eigvalsh(gramian)
             assert abs(fast["gramian"][index] - smallest[0]) <= 1e-9 * smallest[-1]
