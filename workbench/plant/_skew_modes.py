@@ -31,7 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import NumericalError
-from ._triangular import lower_gram, lower_solve
+from ._triangular import lower_gram
 
 #: Eigenvalues of the symmetric problem closer than this fraction of the
 #: largest are resolved together (a cluster), by a projected problem;
@@ -54,10 +54,6 @@ _DEGENERATE_RTOL = 3e-14
 
 _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 
-#: Clusters up to this many columns share one product with ``K`` (and
-#: ``K^{-1}``) with the Rayleigh pairs; wider ones are projected one by one.
-_BATCHED_WIDTH = 32
-
 #: Steps and block size of the power iterations that estimate the extremes.
 _POWER_STEPS, _POWER_BLOCK = 3, 2
 
@@ -65,6 +61,11 @@ _POWER_STEPS, _POWER_BLOCK = 3, 2
 def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0):
     """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``."""
     return _BLAS.dtrmm(alpha, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
+
+
+def _lower_solve(lower, matrix, transpose=False, right=False):
+    """``op(lower)^{-1} matrix`` (or ``matrix op(lower)^{-1}``), BLAS ``trsm``."""
+    return _BLAS.dtrsm(1.0, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
 
 
 def _product(a, b, alpha=1.0, transpose_a=False):
@@ -349,36 +350,24 @@ def _flip_where(vectors, columns, negative):
         vectors[:, flip] = -vectors[:, flip]
 
 
-def _pair_branches(eigenvalues, pairs, weights):
-    """``w`` from the roots of ``phi``, the low branch, and the pairs needing Rayleigh quotients.
+def _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights):
+    """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
 
-    Where the root ``w^2`` of the eigenvalue ``phi`` is accurate to better
-    than ``eps / _RAYLEIGH_RTOL`` relative, ``w`` is the root; other pairs take
-    it from a Rayleigh quotient (`_orient_pairs`). The low branch is where
-    ``beta / w^2 > a w^2``.
+    For a pair ``(y, z)`` of eigenvectors of the symmetric problem,
+    ``K y = +-w z``. Where the root ``w^2`` of the eigenvalue ``phi`` is
+    accurate to better than ``eps / _RAYLEIGH_RTOL`` relative, ``w`` is the
+    root and the sign that of one row of ``K y`` (where ``z`` is largest)
+    or, on the low branch (``beta / w^2 > a w^2``), of ``K^{-1} z = y / w``
+    (where ``y`` is largest). Other pairs take ``w`` and the sign from the
+    Rayleigh quotient ``z^T K y``, or ``y^T K^{-1} z = 1 / w`` on the low
+    branch.
     """
     phi = 0.5 * (eigenvalues[pairs] + eigenvalues[pairs + 1])
     largest = max(eigenvalues[-1], -eigenvalues[0], np.finfo(float).tiny)
     squares = weights.squares(phi)
+    frequencies = np.sqrt(squares)
     low = squares < weights.middle if weights.beta > 0.0 else np.zeros(pairs.size, dtype=bool)
     rayleigh = weights.condition(squares, largest) > 1.0 / _RAYLEIGH_RTOL
-    return np.sqrt(squares), low, rayleigh
-
-
-def _orient_pairs(vectors, pairs, branches, skew, inverse, images):
-    """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
-
-    For a pair ``(y, z)`` of eigenvectors of the symmetric problem,
-    ``K y = +-w z``. Where the root of the eigenvalue is accurate
-    (`_pair_branches`), the sign is that of one row of ``K y`` (where ``z``
-    is largest) or, on the low branch, of ``K^{-1} z = y / w`` (where ``y``
-    is largest). Other pairs take ``w`` and the sign from the Rayleigh
-    quotient ``z^T K y``, or ``y^T K^{-1} z = 1 / w`` on the low branch, with
-    ``K y`` and ``K^{-1} z`` given in `images` (``(K Y, K^{-1} Z)`` of those
-    pairs, high branch then low).
-    """
-    frequencies, low, rayleigh = branches
-    frequencies = frequencies.copy()
     high_sign = np.flatnonzero(~low & ~rayleigh)
     if high_sign.size:
         columns = pairs[high_sign]
@@ -394,25 +383,20 @@ def _orient_pairs(vectors, pairs, branches, skew, inverse, images):
         inverse_component = -inverse.column_dots(inverse_rows, _columns(vectors, columns + 1))
         negative = inverse_component * vectors[inverse_rows, columns] < 0
         _flip_where(vectors, columns + 1, negative)
-    for branch, image, on_skew in ((~low, images[0], True), (low, images[1], False)):
+    for branch, operator in ((~low, skew), (low, inverse)):
         chosen = np.flatnonzero(branch & rayleigh)
         if not chosen.size:
             continue
         columns = pairs[chosen]
-        if on_skew:  # z^T K y = w
-            kappa = np.einsum("ij,ij->j", vectors[:, columns + 1], image)
+        y, z = vectors[:, columns], vectors[:, columns + 1]
+        if operator is skew:
+            kappa = np.einsum("ij,ij->j", z, skew @ y)
             frequencies[chosen] = np.abs(kappa)
-        else:  # y^T K^{-1} z = 1 / w
-            kappa = np.einsum("ij,ij->j", vectors[:, columns], image)
+        else:
+            kappa = np.einsum("ij,ij->j", y, inverse @ z)
             frequencies[chosen] = 1.0 / np.maximum(np.abs(kappa), np.finfo(float).tiny)
         _flip_where(vectors, columns + 1, kappa < 0)
     return frequencies
-
-
-def _skew_part_of_projection(basis, image):
-    """``U^T K U`` made exactly skew, from ``K U`` (`image`)."""
-    product = _product(basis, image, transpose_a=True)
-    return 0.5 * (product - product.T)
 
 
 def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
@@ -435,13 +419,6 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
         ``K`` or ``K^{-1}`` (not of their squares).
     modal : ndarray
         Columns ``y_1, z_1, ...`` with ``K y_r = w_r z_r``.
-
-    Notes
-    -----
-    ``K`` and ``K^{-1}`` are applied once each to all the columns that need
-    them (the Rayleigh pairs' and every cluster's up to `_BATCHED_WIDTH`
-    columns): applied cluster by cluster, each product would read the whole
-    n x n blocks for a few columns.
     """
     weights = weights or _Weights()
     size = eigenvalues.size
@@ -450,45 +427,16 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
         low = weights.beta > 0.0 and weights.squares(eigenvalues[-1:])[0] < weights.middle
         return _hermitian_pairs(skew, inverse, vectors, low)
     pairs = np.array([start for start, stop in ranges if stop - start == 2], dtype=int)
-    clusters = [(start, stop) for start, stop in ranges if stop - start != 2]
-    branches = _pair_branches(eigenvalues, pairs, weights)
-    _, low, rayleigh = branches
-    # a wide cluster is projected by itself (`project`: fewer operations than U^T (K U))
-    batched = [(start, stop) for start, stop in clusters if stop - start <= _BATCHED_WIDTH]
-    cluster_columns = [np.arange(start, stop) for start, stop in batched]
-    high_columns, low_columns = pairs[~low & rayleigh], pairs[low & rayleigh] + 1
-    skew_columns = np.concatenate([high_columns, *cluster_columns])
-    skew_images = skew @ vectors[:, skew_columns] if skew_columns.size else None
-    inverse_images = None
-    if weights.beta > 0.0:
-        inverse_columns = np.concatenate([low_columns, *cluster_columns])
-        if inverse_columns.size:
-            inverse_images = inverse @ vectors[:, inverse_columns]
     frequencies = np.empty(size // 2)
     modal = vectors  # oriented in place
     if pairs.size:
-        images = (
-            None if skew_images is None else skew_images[:, : high_columns.size],
-            None if inverse_images is None else inverse_images[:, : low_columns.size],
-        )
-        frequencies[pairs // 2] = _orient_pairs(vectors, pairs, branches, skew, inverse, images)
-    skew_offset, inverse_offset = high_columns.size, low_columns.size
-    for start, stop in clusters:
+        frequencies[pairs // 2] = _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights)
+    for start, stop in ranges:
+        if stop - start == 2:
+            continue
         basis = vectors[:, start:stop]
-        width = stop - start
-        if width > _BATCHED_WIDTH:
-            projected = skew.project(basis)
-            projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
-        else:
-            projected = _skew_part_of_projection(
-                basis, skew_images[:, skew_offset : skew_offset + width]
-            )
-            projected_inverse = None
-            if inverse_images is not None:
-                block = inverse_images[:, inverse_offset : inverse_offset + width]
-                projected_inverse = _skew_part_of_projection(basis, block)
-            skew_offset, inverse_offset = skew_offset + width, inverse_offset + width
-        inner_frequencies, inner_modal = _skew_modes(projected, projected_inverse)
+        projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
+        inner_frequencies, inner_modal = _skew_modes(skew.project(basis), projected_inverse)
         modal[:, start:stop] = _BLAS.dgemm(1.0, basis, inner_modal)  # F-ordered, as `modal`
         frequencies[start // 2 : stop // 2] = inner_frequencies
     return frequencies, modal
@@ -587,8 +535,8 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
 
 def _inverse_blocks(b, k_factor, g):
     """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` and ``L_k^{-1} g L_k^{-T}`` by ``trsm``."""
-    s_k = lower_solve(k_factor, lower_solve(k_factor, g), transpose=True, right=True)
-    b_inverse = lower_solve(b, np.eye(b.shape[0], order="F"))
+    s_k = _lower_solve(k_factor, _lower_solve(k_factor, g), transpose=True, right=True)
+    b_inverse = _lower_solve(b, np.eye(b.shape[0], order="F"))
     return _SkewBlocks(None, b_inverse, s_k, transposed=True, sign=-1.0)
 
 
@@ -598,14 +546,13 @@ def _inverse_norm_estimate(s_g, b):
     ``S^{-1} v = [-B^{-T} v_2; B^{-1} (v_1 + S_g B^{-T} v_2)]``.
     """
     n = b.shape[0]
-    solve = _BLAS.dtrsm
 
     def apply(vectors):
         top, bottom = vectors[:n], vectors[n:]
-        w = solve(1.0, b, bottom, lower=1, trans_a=1)
+        w = _lower_solve(b, bottom, transpose=True)
         result = np.empty_like(vectors)
         result[:n] = -w
-        result[n:] = solve(1.0, b, top + _product(s_g, w), lower=1)
+        result[n:] = _lower_solve(b, top + _product(s_g, w))
         return result
 
     return _power_estimate(apply, 2 * n)

@@ -14,7 +14,7 @@ import scipy.linalg
 
 from ..errors import NumericalError
 
-_BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
+_LAPACK = scipy.linalg.lapack
 
 
 def lower_gram(t, transpose=False, alpha=1.0):
@@ -35,8 +35,3 @@ def lower_gram(t, transpose=False, alpha=1.0):
     if alpha != 1.0:
         gram *= alpha
     return gram
-
-
-def lower_solve(a, b, transpose=False, right=False):
-    """``op(A)^{-1} B`` (or ``B op(A)^{-1}`` with `right`) for lower triangular `A`, ``trsm``."""
-    return _BLAS.dtrsm(1.0, a, b, side=int(right), lower=1, trans_a=int(transpose))

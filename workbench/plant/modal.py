@@ -78,7 +78,7 @@ def _rotate_pairs(p, angles, signs, chunk=64):
         z = p[:, 2 * start + 1 : 2 * (start + chunk) : 2]
         z_sin = z * sin[pairs]
         z *= cos[pairs]
-        z -= np.multiply(y, sin[pairs], out=np.empty_like(z_sin))
+        z -= y * sin[pairs]
         y *= cos[pairs]
         y += z_sin
     return p
