@@ -533,11 +533,14 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
     return frequencies, modal
 
 
-def _inverse_blocks(b, k_factor, g):
-    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` and ``L_k^{-1} g L_k^{-T}`` by ``trsm``."""
-    s_k = _lower_solve(k_factor, _lower_solve(k_factor, g), transpose=True, right=True)
-    b_inverse = _lower_solve(b, np.eye(b.shape[0], order="F"))
-    return _SkewBlocks(None, b_inverse, s_k, transposed=True, sign=-1.0)
+def _inverse_blocks(b, k_inverse, g):
+    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``L_k^{-1} g L_k^{-T}``.
+
+    `k_inverse` is the ``L_k^{-1}`` of the back transformation (see
+    `_lower_inverse`).
+    """
+    s_k = _lower_times(k_inverse, _lower_times(k_inverse, g), transpose=True, right=True)
+    return _SkewBlocks(None, _lower_inverse(b), s_k, transposed=True, sign=-1.0)
 
 
 def _inverse_norm_estimate(s_g, b):
@@ -558,8 +561,12 @@ def _inverse_norm_estimate(s_g, b):
     return _power_estimate(apply, 2 * n)
 
 
-def _gyroscopic_modes(m_inverse, k_factor, g):
-    """Frequencies and modal vectors ``V`` in ``v = L^T x`` (``g != 0``)."""
+def _gyroscopic_modes(m_inverse, k_factor, k_inverse, g):
+    """Frequencies and modal vectors ``V`` in ``v = L^T x`` (``g != 0``).
+
+    `m_inverse` and `k_inverse` are the ``L_m^{-1}``, ``L_k^{-1}`` of the
+    back transformation (`_lower_inverse`).
+    """
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
     skew = _SkewBlocks(s_g, b, None)
@@ -569,7 +576,7 @@ def _gyroscopic_modes(m_inverse, k_factor, g):
     inverse_largest = _inverse_norm_estimate(s_g, b)
     inverse, weights = None, _Weights()
     if largest * inverse_largest > WIDE_SPREAD:
-        inverse = _inverse_blocks(b, k_factor, g)
+        inverse = _inverse_blocks(b, k_inverse, g)
         weights = _Weights(1.0, largest / inverse_largest)  # S^T S / L - l (S^T S)^{-1}, times L
         blocks = inverse.squared_blocks(-weights.beta, blocks)
     h = np.empty((2 * n, 2 * n), order="F")  # F, lower triangle only

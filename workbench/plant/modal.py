@@ -422,8 +422,9 @@ def _dense_pairs(system):
     """The full dense analysis: frequencies, P (not yet phased), energy Gram, route."""
     n = system.n
     m_inverse = _lower_inverse(system._m_factor)
+    k_inverse = _lower_inverse(system._k_factor)
     if system.is_gyroscopic:
-        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, system.g)
+        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, k_inverse, system.g)
         route = "gyroscopic"
     else:
         frequencies, modal = _nongyroscopic_modes(m_inverse, system._k_factor)
@@ -434,7 +435,7 @@ def _dense_pairs(system):
         frequencies, modal = frequencies[order], modal[:, columns]
     p = np.empty_like(modal)
     p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)  # x = L^{-T} v
-    p[n:] = _lower_times(_lower_inverse(system._k_factor), modal[n:], transpose=True)
+    p[n:] = _lower_times(k_inverse, modal[n:], transpose=True)
     energy = _energy_gram(modal[n:, 0::2], modal[n:, 1::2])  # L_k^T q: energy norm
     return frequencies, p, energy, route
 
