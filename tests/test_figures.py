@@ -82,3 +82,40 @@ def test_legends_sit_clear_of_the_data(runs):
         figure.set_dpi(150)
         for title, under, total, markers in legend_cover(figure):
             assert under <= 0.02 * total and markers == 0, (title, under, total, markers)
+
+
+def test_legends_of_one_figure_are_placed_with_one_draw(monkeypatch):
+    """`place_legends` measures every axes of a figure in one draw and puts
+    each legend where `place_legend` would: clear of the data inside, or
+    outside for a long legend or when every corner is busy."""
+    from matplotlib.figure import Figure
+
+    from workbench.analysis.figures import corner_counts, place_legends
+
+    figure = Figure(figsize=(14.0, 3.5), layout="constrained")
+    rising, long, busy, empty = figure.subplots(1, 4)
+    x = np.linspace(0.0, 1.0, 200)
+    rising.plot(x, x**4, label="rising")  # upper left and lower right free
+    for number in range(6):  # more entries than MAX_INSIDE_ENTRIES
+        long.plot(x, x + number, label=f"line {number}")
+    busy.scatter(*np.meshgrid(x[::10], x[::10]), label="everywhere")
+    empty.plot(x, x)  # no label: no legend
+    draws = []
+    original = Figure.draw_without_rendering
+    monkeypatch.setattr(
+        Figure, "draw_without_rendering", lambda self: draws.append(1) or original(self)
+    )
+    legends = place_legends([rising, long, busy, empty])
+    assert len(draws) == 1
+    assert legends[3] is None and empty.get_legend() is None
+    original(figure)  # the final layout
+    outside = [legend.get_window_extent().x0 >= legend.axes.bbox.x1 for legend in legends[:3]]
+    assert outside == [False, True, True]
+    counts, total = corner_counts(rising, legends[0])  # the inside legend covers no data
+    box, frame = legends[0].get_window_extent(), rising.bbox
+    corner = ("upper" if box.y1 > frame.y0 + 0.5 * frame.height else "lower") + (
+        " right" if box.x1 > frame.x0 + 0.5 * frame.width else " left"
+    )
+    assert corner in ("upper left", "lower right")
+    markers, points = counts[corner]
+    assert markers == 0 and points <= 0.01 * total

@@ -22,6 +22,7 @@ __all__ = [
     "observer_figure",
     "phase_plane_figure",
     "place_legend",
+    "place_legends",
     "response_figure",
     "signal_label",
 ]
@@ -188,30 +189,56 @@ def place_legend(axes, *, fontsize="small", outside=None, **kwargs):
     constrained layout leaves room for it). Call it after
     everything is plotted in the figure: it draws the figure (without
     rendering) to measure. No legend (None) if nothing has a label.
+    For several axes of one figure, `place_legends` draws it once for all.
     """
-    handles, labels = axes.get_legend_handles_labels()
-    if not handles:
-        return None
-    if outside is None and len(handles) > MAX_INSIDE_ENTRIES:
-        outside = True
-    if not outside:
-        legend = axes.legend(handles, labels, loc="upper right", fontsize=fontsize, **kwargs)
-        axes.figure.draw_without_rendering()
+    return place_legends([axes], fontsize=fontsize, outside=outside, **kwargs)[0]
+
+
+def place_legends(axes_list, *, fontsize="small", outside=None, **kwargs):
+    """`place_legend` for each of `axes_list` (axes of one figure), with one
+    draw of the figure for all of them; returns the legends (None where
+    nothing has a label).
+
+    Each legend is measured in the layout with every legend in its
+    upper right corner; those that then go outside move the constrained
+    layout a little, as a later `place_legend` call would.
+    """
+    axes_list = list(axes_list)
+    entries = [axes.get_legend_handles_labels() for axes in axes_list]
+    legends = [None] * len(axes_list)
+    inside = []
+    for index, (axes, (handles, labels)) in enumerate(zip(axes_list, entries, strict=True)):
+        if not handles:
+            continue
+        if outside or (outside is None and len(handles) > MAX_INSIDE_ENTRIES):
+            continue
+        legends[index] = axes.legend(
+            handles, labels, loc="upper right", fontsize=fontsize, **kwargs
+        )
+        inside.append(index)
+    if inside:
+        axes_list[inside[0]].figure.draw_without_rendering()
+    placed = set()
+    for index in inside:
+        axes, legend = axes_list[index], legends[index]
         counts, total = corner_counts(axes, legend)
         corner = min(CORNERS, key=lambda name: (*counts[name], CORNERS.index(name)))
         markers, points = counts[corner]
         if markers == 0 and points <= FREE_SHARE * max(total, 1):
             legend.set_loc(corner)
-            return legend
-    return axes.legend(
-        handles,
-        labels,
-        loc="upper left",
-        bbox_to_anchor=(1.02, 1.0),
-        borderaxespad=0.0,
-        fontsize=fontsize,
-        **kwargs,
-    )
+            placed.add(index)
+    for index, (axes, (handles, labels)) in enumerate(zip(axes_list, entries, strict=True)):
+        if handles and index not in placed:
+            legends[index] = axes.legend(
+                handles,
+                labels,
+                loc="upper left",
+                bbox_to_anchor=(1.02, 1.0),
+                borderaxespad=0.0,
+                fontsize=fontsize,
+                **kwargs,
+            )
+    return legends
 
 
 def _system_of(results):

@@ -14,7 +14,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from ..plant.locations import ForceAt
-from .figures import place_legend
+from .figures import place_legend, place_legends
 from .placement import CRITERIA
 
 __all__ = ["panel_map_figure", "placement_curve_figure"]
@@ -189,6 +189,6 @@ def placement_curve_figure(curves, ideal=None):
         axes.set_ylabel(f"best {criterion} ({goal}imize)")
         axes.set_xticks(counts)
         axes.grid(True, alpha=0.3)
-        place_legend(axes, fontsize="x-small")
+    place_legends(axes_list, fontsize="x-small")
     figure.suptitle("How good a job k actuators can do", fontsize="medium")
     return figure

@@ -18,7 +18,7 @@ their names.
 import numpy as np
 from matplotlib.figure import Figure
 
-from .figures import draw_deadband, place_legend, signal_label
+from .figures import draw_deadband, place_legend, place_legends, signal_label
 from .frequency import wrapped_phase
 
 __all__ = [
@@ -130,8 +130,7 @@ def comparison_response_figure(comparison, signal):
         axes.set_title(title)
         axes.grid(True, alpha=0.3)
     grid[0].set_ylabel(signal_label(signal, any_design.system, actuators))
-    for axes in grid:
-        place_legend(axes)
+    place_legends(grid)
     return figure
 
 
@@ -184,8 +183,7 @@ def comparison_phase_plane_figure(comparison, mode, deadband=None):
         axes.grid(True, alpha=0.3)
     grid[0].set_ylabel(f"η{mode} [energy norm]")
     figure.suptitle(f"Phase plane of mode {mode}")
-    for axes in grid:
-        place_legend(axes, fontsize="x-small")
+    place_legends(grid, fontsize="x-small")
     return figure
 
 
@@ -296,8 +294,7 @@ def bode_figure(result, source, target, *, designs=None, actuators=None):
     grid[0, 0].set_ylabel(f"|{target} / {source}|\n[{unit} per {input_unit}]")
     grid[1, 0].set_ylabel("phase [deg] (−180° ≤ φ < 180°)")
     figure.suptitle(f"Frequency response {source} → {target}")
-    for axes in grid[0]:
-        place_legend(axes, fontsize="x-small")
+    place_legends(grid[0], fontsize="x-small")
     return figure
 
 
