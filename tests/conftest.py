@@ -1,5 +1,12 @@
 """Shared fixtures and system generators for the tests."""
 
+import os
+
+if os.environ.get("PYTEST_XDIST_WORKER"):  # before numpy and scipy load OpenBLAS
+    # The suite runs on as many workers as cores (pyproject.toml): one BLAS
+    # thread each, so that the workers' BLAS threads do not compete for the cores.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 from pathlib import Path
 
 import numpy as np
