@@ -143,6 +143,13 @@ def test_coordinates_are_checked(matrices):
         GyroscopicSystem(m, g, k, coordinates=("a", "b c", "c", "d", "e"))
     with pytest.raises(TypeError, match="sequence of 5 names"):
         GyroscopicSystem(m, g, k, coordinates="abcde")
+    # names the loops give other signals: modal coordinates, velocities, estimates
+    for clash in (("eta2",), ("xi10",), ("xi1_hat",), ("a_dot", "a"), ("a_hat", "a")):
+        names = (*clash, *"vwxyz")[:5]
+        with pytest.raises(ValueError, match=f"coordinates must differ.*got {clash[0]}$"):
+            GyroscopicSystem(m, g, k, coordinates=names)
+    # a name that only looks derived is fine
+    GyroscopicSystem(m, g, k, coordinates=("eta", "xi_1", "b_dot", "theta1", "e"))
 
 
 def test_statespace_reproduces_eq1(matrices):

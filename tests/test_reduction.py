@@ -34,7 +34,7 @@ def test_the_reduced_plant_is_the_congruence_with_the_basis(rotor):
     np.testing.assert_array_equal(t[list(reduced.retained), :b], np.eye(b))
     np.testing.assert_allclose(reduced.system.m[b:, b:], np.eye(10), atol=1e-10)
     assert reduced.system.coordinates[:b] == tuple(_retained(rotor))
-    assert reduced.system.coordinates[b:] == tuple(f"eta{r}" for r in range(1, 11))
+    assert reduced.system.coordinates[b:] == tuple(f"cb{r}" for r in range(1, 11))
 
 
 def test_reduced_frequencies_approach_the_full_ones_from_above(rotor):

@@ -22,6 +22,18 @@ DENSE_LIMIT = 2000
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
+#: Signal names the workbench gives the loops besides the coordinates: the
+#: modal coordinates ``xi<r>``, ``eta<r>`` and the estimates ``<name>_hat``.
+_MODAL_SIGNAL = re.compile(r"^(xi|eta)[0-9]+(_hat)?$")
+
+
+def _signal_clashes(names):
+    """Coordinate names that are also a signal name of the loops: a modal
+    coordinate (``xi<r>``, ``eta<r>``) or estimate, or the velocity or estimate
+    name (``<q>_dot``, ``<q>_hat``, ``<q>_dot_hat``) of a coordinate."""
+    derived = {f"{name}{suffix}" for name in names for suffix in ("_dot", "_hat", "_dot_hat")}
+    return [name for name in names if _MODAL_SIGNAL.match(name) or name in derived]
+
 
 def _coordinate_names(coordinates, n):
     if coordinates is None:
@@ -42,6 +54,14 @@ def _coordinate_names(coordinates, n):
     duplicates = sorted(name for name, times in Counter(names).items() if times > 1)
     if duplicates:
         raise ArgumentError(f"coordinates must be unique; repeated: {', '.join(duplicates)}")
+    clashes = _signal_clashes(names)
+    if clashes:
+        raise ArgumentError(
+            "coordinates must differ from the signal names the workbench derives (xi<r>, eta<r>: "
+            "the modal coordinates; <q>_dot, <q>_hat: velocities and estimates); got "
+            + ", ".join(clashes[:5])
+            + (f" and {len(clashes) - 5} more" if len(clashes) > 5 else "")
+        )
     return names
 
 

@@ -15,9 +15,10 @@ interior ``i``,
 ``T^T m T, T^T g T, T^T k T`` is again gyroscopic (congruences keep
 symmetry, skew-symmetry and definiteness), of order ``b + N``, dense and
 small: every command runs on it unchanged, its coordinates the retained
-physical ones (sensors and actuators keep their names) and ``eta1 ..
-etaN``. A force on retained coordinates enters it exactly (``T^T B =
-[B_b; 0]``). Its modes approximate the full model's from above in
+physical ones (sensors and actuators keep their names) and ``cb1 ..
+cbN``, the amplitudes of the fixed-interface modes (not ``eta<r>``: the
+workbench's name of a modal coordinate). A force on retained coordinates
+enters it exactly (``T^T B = [B_b; 0]``). Its modes approximate the full model's from above in
 frequency (Rayleigh-Ritz); `ReducedModel.accuracy` compares its lowest
 frequencies with the full model's exact lowest pairs
 (`modal_analysis(full, count=r)`, the sparse route), the second route.
@@ -48,7 +49,7 @@ class ReducedModel:
         The large (usually sparse) model.
     system : GyroscopicSystem
         The reduced plant, order ``b + N``; coordinates: the retained ones,
-        then ``eta1 .. etaN``.
+        then ``cb1 .. cbN``.
     basis : ndarray, shape (n, b + N)
         ``T``: full displacements ``q = T q_r``.
     retained : tuple of int
@@ -221,7 +222,7 @@ def craig_bampton(system, retained, modes):
     def congruence(matrix):
         return basis.T @ (matrix @ basis)
 
-    coordinates = [names[j] for j in b] + [f"eta{r}" for r in range(1, int(modes) + 1)]
+    coordinates = [names[j] for j in b] + [f"cb{r}" for r in range(1, int(modes) + 1)]
     reduced = GyroscopicSystem(  # units: the eta are modal, mass-normalized
         congruence(m), congruence(g), congruence(k), coordinates=coordinates
     )
