@@ -84,7 +84,7 @@ def test_the_design_runs_on_the_reduced_model(design):
 def test_every_law_simulates_on_the_reduced_model(design, capsys):
     """The interior coordinates are named apart from the modal coordinates
     (cb<r>, not eta<r>): every signal of a closed loop has its own name, and
-    `workbench simulate` runs the law."""
+    `workbench simulate` runs the law; `workbench observe` designs the observer."""
     assert design.system().coordinates[4:] == tuple(f"cb{r}" for r in range(1, 7))
     labels = design.closed_loop("damp").system.output_labels
     assert len(set(labels)) == len(labels)
@@ -92,6 +92,7 @@ def test_every_law_simulates_on_the_reduced_model(design, capsys):
     record = json.loads(capsys.readouterr().out)
     assert len(record["w_final"]) == 20  # the 10 modes of the reduced model
     assert [mode["mode"] for mode in record["modes"]] == list(range(1, 11))
+    assert main(["observe", str(design.path)]) == 0
 
 
 def test_compare_shows_the_spillover_into_the_modes_not_designed(design):
