@@ -255,9 +255,14 @@ def test_coupled_observer_rejects_blind_sensors():
 
 
 def test_actuator_names_must_not_clash_with_states(paper):
+    """Nor with the other signals of the loops: the modal coordinates and the
+    estimates (an actuator named eta1 would be hidden behind the modal eta1)."""
     _, _, system, _ = paper
-    with pytest.raises(ValueError, match="differ from the plant's state names"):
+    with pytest.raises(ValueError, match="differ from the state names.*got theta1, theta2"):
         design_lqr(system, Actuators(system.coordinates, np.eye(8)))
+    for names in (["eta1"], ["xi8"], ["theta1_dot_hat"], ["xi2_hat"]):
+        with pytest.raises(ValueError, match=f"actuator names must differ.*got {names[0]}$"):
+            design_lqr(system, Actuators(names, np.eye(8)[:, :1]))
 
 
 def test_closed_loop_matrix_matches_the_interconnection(paper):

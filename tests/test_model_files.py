@@ -563,6 +563,11 @@ def test_design_coordinates_file(small):
             "[placement]\n",
             "candidate names must differ from the state names",
         ),
+        (
+            PLANT,
+            '[actuators.eta2]\ncolumn = "Fa"\n',
+            "actuators: actuator names must differ from .*modal coordinates.*got eta2",
+        ),
         (PLANT.replace('"Fc"]', '"Fc", "Fd"]'), "", "plant.columns.names: expected 3 names"),
     ],
 )

@@ -17,6 +17,7 @@ from .laws import ModalDamping, RelayControl
 from .laws.poles import check_poles
 from .loops import PLANTS
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem
+from .plant.gyroscopic import SIGNAL_NAMES, signal_clashes
 from .plant.locations import ForceAt, TorqueOn, influence_column
 from .plant.modal import PHASE_CONVENTIONS
 from .plant.model_files import FilesModel
@@ -733,10 +734,10 @@ def read_actuators(reader, table, system, plant=None):
             units[name] = unit
         if limit is not None:
             limits[name] = limit
-    clash = sorted(set(columns) & set(system.state_names))
+    clash = signal_clashes(columns, system)
     if clash:
         raise reader.error(
-            "actuators", f"actuator names must differ from the state names; got {', '.join(clash)}"
+            "actuators", f"actuator names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}"
         )
     try:
         return Actuators.from_columns(system, columns, limits, units)
@@ -1126,10 +1127,10 @@ def read_placement(reader, table, system, plant):
             "no candidates: give grid (with [plant.panel] or [plant.shapes]), torques, "
             "[placement.candidates.<name>] tables, or a files plant's [plant.columns]",
         )
-    clash = sorted(set(columns) & set(system.state_names))
+    clash = signal_clashes(columns, system)
     if clash:
         raise reader.error(
-            "placement", f"candidate names must differ from the state names; got {', '.join(clash)}"
+            "placement", f"candidate names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}"
         )
     if len(columns) > MAX_CANDIDATES:
         raise reader.error(

@@ -31,6 +31,7 @@ from .._display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..numerics.metrics import RunMetrics, linear_run
 from ..plant import Actuators, GyroscopicSystem
+from ..plant.gyroscopic import SIGNAL_NAMES, signal_clashes
 
 __all__ = ["ActuatedDesign", "Trajectory", "actuated_loop", "check_plant"]
 
@@ -47,10 +48,10 @@ def check_plant(system, actuators):
         raise DimensionError(
             f"the actuators act on {actuators.n} coordinates; the system has {system.n}"
         )
-    clash = sorted(set(actuators.names) & set(system.state_names))
+    clash = signal_clashes(actuators.names, system)
     if clash:
         raise ArgumentError(
-            f"actuator names must differ from the plant's state names; both have {', '.join(clash)}"
+            f"actuator names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}"
         )
 
 

@@ -35,6 +35,18 @@ def _signal_clashes(names):
     return [name for name in names if _MODAL_SIGNAL.match(name) or name in derived]
 
 
+def signal_clashes(names, system):
+    """Those of `names` (actuators, candidates) that are already a signal of
+    `system`'s loops: a state name (``<q>``, ``<q>_dot``), a modal coordinate
+    (``xi<r>``, ``eta<r>``) or an estimate of either (``_hat``)."""
+    taken = set(system.state_names) | {f"{name}_hat" for name in system.state_names}
+    return sorted(name for name in set(names) if name in taken or _MODAL_SIGNAL.match(name))
+
+
+#: What `signal_clashes` refuses, for the messages.
+SIGNAL_NAMES = "the state names <q>, <q>_dot, the modal coordinates xi<r>, eta<r> and their _hat"
+
+
 def _coordinate_names(coordinates, n):
     if coordinates is None:
         return tuple(f"q{i + 1}" for i in range(n))
