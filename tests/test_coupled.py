@@ -404,3 +404,46 @@ def test_yt_warning_is_silenced_and_its_poles_checked():
                 system, actuators, ["x2", "y3"], poles, modes=modes, method=method
             )
             assert relative_errors(observer.achieved, observer.requested).max() <= 1e-8
+
+
+@pytest.mark.parametrize("name", ["dual_spin_1979", "shear_building", "spinning_chain"])
+def test_lqr_solves_its_riccati_equation_to_rounding(name):
+    """The Riccati matrix and gain satisfy the CARE and K = R^-1 B^T X to
+    rounding, measured in the energy coordinates where every term has the
+    size of the modal frequencies (the route solves it there: in x = [q'; q]
+    control.lqr leaves residuals of 1e-10 on the paper's plant, 1e-7 on the
+    building, docs/comparison.md); the poles are those of A - B K."""
+    from conftest import ROOT
+
+    from workbench.laws.gains import energy_coordinates
+
+    design = load_design(ROOT / "designs" / f"{name}.toml")
+    system = design.system()
+    lqr = design_lqr(system, design.actuators)
+    to_energy, from_energy = energy_coordinates(system)
+    a, _ = system.state_matrices("Q")
+    a, b = to_energy @ a @ from_energy, to_energy @ design.actuators.input_matrix(system)
+    x = from_energy.T @ lqr.riccati @ from_energy  # X~ = L^-1 X L^-T
+    q = from_energy.T @ lqr.state_weight @ from_energy
+    r = lqr.control_weight
+    residual = a.T @ x + x @ a - x @ b @ np.linalg.solve(r, b.T @ x) + q
+    scale = max(np.abs(a.T @ x).max(), np.abs(q).max())
+    assert np.abs(residual).max() <= 1e-12 * scale
+    gain = lqr.gain @ from_energy  # K~ = K L^-T
+    np.testing.assert_allclose(
+        gain, np.linalg.solve(r, b.T @ x), rtol=0, atol=1e-12 * np.abs(gain).max()
+    )
+    closed = np.sort_complex(np.linalg.eigvals(a - b @ gain))
+    np.testing.assert_allclose(np.sort_complex(lqr.poles), closed, rtol=1e-9)
+
+
+def test_a_design_without_requested_poles_is_refused_on_the_axis():
+    """LQR's check: a pole undamped to rounding (real part above -1e-9 |pole|)
+    is refused as such, not as a missed placement."""
+    from workbench.errors import NumericalError
+    from workbench.laws.poles import check_placed
+
+    stable = np.array([-1.0 + 2.0j, -1.0 - 2.0j, -1e-8 + 4e5j, -1e-8 - 4e5j])
+    with pytest.raises(NumericalError, match=r"lqr: the closed loop has .*4e\+05j.* to rounding"):
+        check_placed(None, stable, "lqr")
+    assert check_placed(None, stable[:2], "lqr").size == 2

@@ -14,7 +14,7 @@ import scipy.io
 import scipy.linalg
 import scipy.sparse
 
-from workbench import load_design
+from workbench import design_lqr, load_design
 from workbench.errors import (
     DesignFileError,
     NotPositiveDefiniteError,
@@ -756,6 +756,9 @@ def test_script_writes_a_design(script, tmp_path, fmt):
     np.testing.assert_allclose(dense(design.system().g), 250.0 * rotor.G.toarray(), rtol=1e-15)
     np.testing.assert_allclose(dense(design.system().k), rotor.k.toarray(), rtol=1e-15)
     assert "[reduction]" not in (out / "large_rotor.toml").read_text()  # n = 28: none
+    # read sparse, designed dense (no reduction): the comparison's LQR takes it
+    assert scipy.sparse.issparse(design.plant.system().k) and not design.system().is_sparse
+    assert design_lqr(design.system(), design.actuators).poles.real.max() < 0
 
 
 def test_script_writes_a_reduced_design_that_every_command_takes(script, tmp_path):

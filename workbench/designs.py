@@ -6,6 +6,7 @@ by key against the schema of docs/designs.md (workbench/schema.py);
 nothing in it is executed. Every error names the file and the key path.
 """
 
+import functools
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -99,8 +100,13 @@ class Design:
     reduction: ReducedModel | None = None
 
     def system(self, spin_rate=None):
-        """The plant as a `GyroscopicSystem` (optionally at another spin rate [rad/s]);
-        with a ``[reduction]``, the reduced plant."""
+        """The plant as a dense `GyroscopicSystem` (optionally at another spin
+        rate [rad/s]); with a ``[reduction]``, the reduced plant.
+
+        A ``files`` plant read sparse is converted (`GyroscopicSystem.dense`):
+        without a reduction every design route is dense, and the plant has at
+        most `DENSE_LIMIT` coordinates (checked on reading).
+        """
         if spin_rate is not None:
             if isinstance(self.plant, GyroscopicSystem) or self.spin_rate is None:
                 raise DesignFileError(
@@ -108,12 +114,15 @@ class Design:
                     "rate to vary"
                 )
             full = self.plant.replace(spin_rate=spin_rate).system()
-            return full if self.reduction is None else self.reduction.reduce(full)
+            return full.dense() if self.reduction is None else self.reduction.reduce(full)
         if self.reduction is not None:
             return self.reduction.system
-        if isinstance(self.plant, GyroscopicSystem):
-            return self.plant
-        return self.plant.system()
+        return self._dense_plant
+
+    @functools.cached_property
+    def _dense_plant(self):
+        plant = self.plant if isinstance(self.plant, GyroscopicSystem) else self.plant.system()
+        return plant.dense()
 
     def full_system(self):
         """The plant as given, before any ``[reduction]``."""

@@ -194,7 +194,10 @@ def _design_html(kind, name, actuators, poles, error, extra=()):
 def design_lqr(system, actuators, state_weight=None, control_weight=None, *, modes=None):
     r"""LQR on the coupled plant: ``control.lqr(A, B, Q, R)``.
 
-    Minimizes ``J = \int x^T Q x + F^T R F dt``.
+    Minimizes ``J = \int x^T Q x + F^T R F dt``. The Riccati equation is
+    solved in the energy coordinates ``x~ = L^T x`` (``M = L L^T``; ``A~`` is
+    skew there and the default ``Q~`` is I), the gain and the Riccati matrix
+    returned in ``x = [q'; q]``.
 
     Parameters
     ----------
@@ -238,9 +241,19 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
     start = time.perf_counter()
+    # The Riccati equation in the energy coordinates x~ = L^T x (M = L L^T):
+    # A~ = L^T A L^-T is skew, Q~ = L^-1 Q L^-T is I for the default Q = M;
+    # in x = [q'; q] a stiff plant's Hamiltonian is too badly scaled to solve
+    # (docs/comparison.md: residuals 1e-10 to 4e-4 there, 1e-15 to 1e-11 here).
+    to_energy, from_energy = energy_coordinates(system)
+    a_energy, b_energy = to_energy @ a @ from_energy, to_energy @ b
+    q_energy = from_energy.T @ q @ from_energy
     try:
         with np.errstate(over="raise", invalid="raise"):
-            gain, riccati, _ = control.lqr(a, b, q, r)
+            gain, riccati, _ = control.lqr(a_energy, b_energy, 0.5 * (q_energy + q_energy.T), r)
+        gain_energy = np.asarray(gain)
+        gain = gain_energy @ to_energy  # F = -K~ x~ = -K~ L^T x
+        riccati = to_energy.T @ np.asarray(riccati) @ to_energy  # x^T X x = x~^T X~ x~
     except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
         raise NumericalError(
             f"control.lqr failed ({' '.join(str(error).split())[:160]}): state_weight must make "
@@ -253,7 +266,8 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
             "control.lqr returned a non-finite gain: the weights are too far "
             "apart in size (state_weight, control_weight)"
         )
-    check_placed(None, np.linalg.eigvals(a - b @ np.asarray(gain)), "lqr")
+    # the poles where the closed loop is well scaled (see above)
+    check_placed(None, np.linalg.eigvals(a_energy - b_energy @ gain_energy), "lqr")
     return StateFeedbackDesign(
         name="lqr",
         system=system,

@@ -156,14 +156,16 @@ def check_placed(requested, achieved, what, allow_unstable=False):
     expected_stable = requested is None or not unstable_poles(requested).size
     bad = unstable_poles(achieved)
     if bad.size and expected_stable and not allow_unstable:
-        error = (
-            ""
-            if requested is None
-            else f" (largest error {np.abs(achieved - np.asarray(requested)).max():.3g})"
-        )
+        if requested is None:
+            raise NumericalError(
+                f"{what}: the closed loop has {format_poles(bad)} in the closed right "
+                f"half-plane (real part at or above -{MARGINAL_RTOL:.0e} |pole|: undamped to "
+                "rounding, or unstable)"
+            )
+        error = np.abs(achieved - np.asarray(requested)).max()
         raise NumericalError(
             f"{what}: the design missed its poles and left {format_poles(bad)} "
-            f"in the closed right half-plane{error}"
+            f"in the closed right half-plane (largest error {error:.3g})"
         )
     return achieved
 
