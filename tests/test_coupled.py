@@ -447,3 +447,23 @@ def test_a_design_without_requested_poles_is_refused_on_the_axis():
     with pytest.raises(NumericalError, match=r"lqr: the closed loop has .*4e\+05j.* to rounding"):
         check_placed(None, stable, "lqr")
     assert check_placed(None, stable[:2], "lqr").size == 2
+
+
+def test_coupled_designs_name_a_sparse_plant(paper):
+    """A plant stored sparse gets one clear error from each coupled design
+    (its dense form passes)."""
+    import scipy.sparse
+
+    _, _, system, actuators = paper
+    sparse = GyroscopicSystem(
+        *(scipy.sparse.csr_array(matrix) for matrix in (system.m, system.g, system.k)),
+        coordinates=system.coordinates,
+    )
+    for design in (
+        lambda plant: design_lqr(plant, actuators),
+        lambda plant: design_pole_placement(plant, actuators, []),
+        lambda plant: design_coupled_observer(plant, actuators, ["theta1"], []),
+    ):
+        with pytest.raises(ValueError, match=r"stored sparse \(n = 8\).*system.dense\(\)"):
+            design(sparse)
+    assert design_lqr(sparse.dense(), actuators).poles.real.max() < 0

@@ -38,10 +38,16 @@ __all__ = ["ActuatedDesign", "Trajectory", "actuated_loop", "check_plant"]
 _SWITCH_COLUMNS = ["time", "mode", "level", "xi", "eta"]
 
 
-def check_plant(system, actuators):
-    """Refuse a system and actuators that do not belong together."""
+def check_plant(system, actuators, dense=False):
+    """Refuse a system and actuators that do not belong together (and, with
+    `dense`, a system stored sparse: the coupled designs are dense)."""
     if not isinstance(system, GyroscopicSystem):
         raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+    if dense and system.is_sparse:
+        raise ArgumentError(
+            f"system is stored sparse (n = {system.n}); the coupled designs work on dense "
+            "matrices: pass system.dense() (and its modal analysis)"
+        )
     if not isinstance(actuators, Actuators):
         raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
     if actuators.n != system.n:

@@ -233,7 +233,7 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     >>> bool(lqr.poles.real.max() < 0)
     True
     """
-    check_plant(system, actuators)
+    check_plant(system, actuators, dense=True)
     q = weight_matrix(state_weight, "state_weight", system.M, semidefinite=True)
     r = weight_matrix(control_weight, "control_weight", np.eye(actuators.p), semidefinite=False)
     modes = _modes_of(system, modes)
@@ -330,7 +330,7 @@ def design_pole_placement(
         Uncontrollable modes (named); poles not in conjugate pairs, too
         many times repeated, or not 2n of them.
     """
-    check_plant(system, actuators)
+    check_plant(system, actuators, dense=True)
     _check_method(method)
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
@@ -529,7 +529,7 @@ def design_coupled_observer(
     UnobservableError, UnstableDesignError, NumericalError, ArgumentError
         As `design_observer`.
     """
-    check_plant(system, actuators)
+    check_plant(system, actuators, dense=True)
     _check_method(method)
     modes = _modes_of(system, modes)
     # the modal observer's test: velocity sensors see w through C_y P = C A
