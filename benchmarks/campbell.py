@@ -40,7 +40,11 @@ is run there: once to export the lateral matrices to the ``--ross`` file,
 then once a round per ROSS rotor, so that ROSS's time is interleaved with
 the others. Without it, the matrices and ROSS times of an existing
 ``--ross`` file are used (the times then from another run); without the
-file, the generated rotors only. By hand, in ROSS's environment:
+file, the generated rotors only. ROSS's environment (ROSS 2.3.0 does not
+import with plotly 6):
+      python3 -m venv ross-venv
+      ross-venv/bin/pip install ross-rotordynamics 'plotly<6'
+By hand, in ROSS's environment:
       /path/to/ross-venv/bin/python benchmarks/campbell.py ross
           --out /work/results/ross_campbell.npz
 """
