@@ -244,7 +244,7 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     # The Riccati equation in the energy coordinates x~ = L^T x (M = L L^T):
     # A~ = L^T A L^-T is skew, Q~ = L^-1 Q L^-T is I for the default Q = M;
     # in x = [q'; q] a stiff plant's Hamiltonian is too badly scaled to solve
-    # (docs/comparison.md: residuals 1e-10 to 4e-4 there, 1e-15 to 1e-11 here).
+    # (docs/comparison.md: CARE residuals 1e-10 to 1e-5 there, 4e-15 to 8e-11 here).
     to_energy, from_energy = energy_coordinates(system)
     a_energy, b_energy = to_energy @ a @ from_energy, to_energy @ b
     q_energy = from_energy.T @ q @ from_energy

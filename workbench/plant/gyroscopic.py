@@ -10,6 +10,7 @@ import scipy.linalg
 import scipy.sparse
 
 from .._checks import as_square_matrix, cholesky_factor, read_only, symmetrized
+from .._display import short_names
 from .._sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
 
@@ -27,19 +28,17 @@ _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _MODAL_SIGNAL = re.compile(r"^(xi|eta)[0-9]+(_hat)?$")
 
 
-def _signal_clashes(names):
-    """Coordinate names that are also a signal name of the loops: a modal
-    coordinate (``xi<r>``, ``eta<r>``) or estimate, or the velocity or estimate
-    name (``<q>_dot``, ``<q>_hat``, ``<q>_dot_hat``) of a coordinate."""
-    derived = {f"{name}{suffix}" for name in names for suffix in ("_dot", "_hat", "_dot_hat")}
-    return [name for name in names if _MODAL_SIGNAL.match(name) or name in derived]
+def _derived_signals(coordinates):
+    """The velocity and estimate names of `coordinates`: ``<q>_dot``,
+    ``<q>_hat``, ``<q>_dot_hat``."""
+    return {f"{name}{suffix}" for name in coordinates for suffix in ("_dot", "_hat", "_dot_hat")}
 
 
 def signal_clashes(names, system):
     """Those of `names` (actuators, candidates) that are already a signal of
     `system`'s loops: a state name (``<q>``, ``<q>_dot``), a modal coordinate
     (``xi<r>``, ``eta<r>``) or an estimate of either (``_hat``)."""
-    taken = set(system.state_names) | {f"{name}_hat" for name in system.state_names}
+    taken = set(system.coordinates) | _derived_signals(system.coordinates)
     return sorted(name for name in set(names) if name in taken or _MODAL_SIGNAL.match(name))
 
 
@@ -66,13 +65,13 @@ def _coordinate_names(coordinates, n):
     duplicates = sorted(name for name, times in Counter(names).items() if times > 1)
     if duplicates:
         raise ArgumentError(f"coordinates must be unique; repeated: {', '.join(duplicates)}")
-    clashes = _signal_clashes(names)
+    derived = _derived_signals(names)
+    clashes = [name for name in names if _MODAL_SIGNAL.match(name) or name in derived]
     if clashes:
         raise ArgumentError(
             "coordinates must differ from the signal names the workbench derives (xi<r>, eta<r>: "
             "the modal coordinates; <q>_dot, <q>_hat: velocities and estimates); got "
-            + ", ".join(clashes[:5])
-            + (f" and {len(clashes) - 5} more" if len(clashes) > 5 else "")
+            + short_names(clashes)
         )
     return names
 

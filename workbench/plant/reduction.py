@@ -18,9 +18,9 @@ small: every command runs on it unchanged, its coordinates the retained
 physical ones (sensors and actuators keep their names) and ``cb1 ..
 cbN``, the amplitudes of the fixed-interface modes (not ``eta<r>``: the
 workbench's name of a modal coordinate). A force on retained coordinates
-enters it exactly (``T^T B = [B_b; 0]``). Its modes approximate the full model's from above in
-frequency (Rayleigh-Ritz); `ReducedModel.accuracy` compares its lowest
-frequencies with the full model's exact lowest pairs
+enters it exactly (``T^T B = [B_b; 0]``). Its modes approximate the full
+model's from above in frequency (Rayleigh-Ritz); `ReducedModel.accuracy`
+compares its lowest frequencies with the full model's exact lowest pairs
 (`modal_analysis(full, count=r)`, the sparse route), the second route.
 """
 
@@ -223,7 +223,7 @@ def craig_bampton(system, retained, modes):
         return basis.T @ (matrix @ basis)
 
     coordinates = [names[j] for j in b] + [f"cb{r}" for r in range(1, int(modes) + 1)]
-    reduced = GyroscopicSystem(  # units: the eta are modal, mass-normalized
+    reduced = GyroscopicSystem(  # units: the cb are modal, mass-normalized
         congruence(m), congruence(g), congruence(k), coordinates=coordinates
     )
     return ReducedModel(
