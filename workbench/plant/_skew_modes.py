@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import NumericalError
+from ._symmetric_eigen import eigh_lower
 from ._triangular import lower_gram
 
 #: Eigenvalues of the symmetric problem closer than this fraction of the
@@ -582,9 +583,7 @@ def _gyroscopic_modes(m_inverse, k_factor, k_inverse, g):
     h = np.empty((2 * n, 2 * n), order="F")  # F, lower triangle only
     h[:n, :n], h[n:, :n], h[n:, n:] = blocks
     del blocks
-    eigenvalues, vectors = scipy.linalg.eigh(
-        h, lower=True, overwrite_a=True, check_finite=False, driver="evd"
-    )
+    eigenvalues, vectors = eigh_lower(h)
     del h
     return _pairs_from_squared(eigenvalues, vectors, skew, inverse, weights)
 

@@ -1,0 +1,100 @@
+r"""Symmetric eigendecomposition with a blocked back transformation.
+
+LAPACK ``syevd`` reduces ``H`` to tridiagonal form ``T = Q^T H Q``
+(``sytrd``), finds the eigenvectors ``Z`` of ``T`` by divide and conquer
+(``stedc``) and forms ``V = Q Z`` with ``ormtr``, which applies the
+Householder reflectors of ``Q`` 32 at a time, in a workspace of ``2 N^2``
+numbers allocated afresh at each call. `eigh_lower` makes the same three
+steps (``stedc`` through ``stevd``, whose workspace is half as large), the
+last one with blocks of `BLOCK` reflectors in the compact WY form
+``Q_b = I - W T_b W^T``, whose triangular factor comes from the UT
+transform (Joffrain, Low, Quintana-Orti, van de Geijn, van Zee,
+"Accumulating Householder transformations, revisited", ACM TOMS 32, 2006):
+
+.. math:: T_b^{-1} = \operatorname{striu}(W^T W) + \operatorname{diag}(1 / \tau_i).
+
+`benchmarks/symmetric_eigen.py` prints both, stage by stage. On this
+2-core machine, order 2000, each eigenvalue twice (the modal analysis's
+case): ``syevd`` 819 ms, `eigh_lower` 775 ms, the back transformation 266 ms
+against about 366 ms inside ``syevd``; in `modal_analysis` at n = 1000 the
+time over the floor went from 1.15-1.41 to 1.09-1.15 (medians of 9 rounds,
+old and new alternating). Eigenvalues are those of ``stedc``; the residual
+``||H V - V diag(w)||`` and ``||V^T V - I||`` are ``syevd``'s to a few
+percent (the benchmark; tests/test_symmetric_eigen.py).
+"""
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import NumericalError
+
+_BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
+
+#: Householder reflectors applied together in the back transformation:
+#: 128 measured fastest of 64 to 512 at orders 1200 and 2000.
+BLOCK = 128
+
+
+def _apply_reflectors(reduced, tau, vectors_t, block=BLOCK):
+    """``V^T = Z^T Q^T`` in place in `vectors_t` (``Z^T``, F-ordered).
+
+    `reduced` and `tau` are ``sytrd``'s (lower): reflector ``i`` is
+    ``H_i = I - tau_i w_i w_i^T`` with ``w_i = [0_{i+1}; 1; reduced[i+2:, i]]``
+    and ``Q = H_0 H_1 ... H_{N-2}``, so that ``V^T = Z^T H_{N-2} ... H_0``:
+    the last block first.
+    """
+    size = reduced.shape[0]
+    count = size - 1
+    for start in reversed(range(0, count, block)):
+        stop = min(start + block, count)
+        width = stop - start
+        diagonal = np.arange(width)
+        w = np.tril(reduced[start + 1 :, start:stop], -1)  # rows start + 1 ..
+        w[diagonal, diagonal] = 1.0
+        taus = tau[start:stop]
+        identity = taus == 0.0  # H_i = I: its column of W is zero
+        if identity.any():
+            w[:, identity] = 0.0
+        t_inverse = np.triu(_BLAS.dsyrk(1.0, w, trans=1), 1)  # upper triangle of W^T W
+        t_inverse[diagonal, diagonal] = 1.0 / np.where(identity, 1.0, taus)
+        w_t = _BLAS.dtrsm(1.0, t_inverse, w, side=1, lower=0)  # W T_b
+        rows = vectors_t[:, start + 1 :]  # F-contiguous: columns of V^T
+        product = _BLAS.dgemm(1.0, rows, w)  # Z^T W
+        _BLAS.dgemm(-1.0, product, w_t, beta=1.0, c=rows, trans_b=1, overwrite_c=1)
+    return vectors_t
+
+
+def eigh_lower(h, block=BLOCK):
+    """Eigenvalues (ascending) and eigenvectors of a symmetric `h`.
+
+    Parameters
+    ----------
+    h : ndarray
+        F-ordered square matrix whose lower triangle holds the symmetric
+        matrix; overwritten.
+
+    Returns
+    -------
+    eigenvalues : ndarray
+    vectors : ndarray
+        The eigenvectors as columns, F-ordered (formed transposed, where
+        the blocks of ``V^T`` that the reflectors change are contiguous
+        columns, and transposed back: 2 % of the time at order 1200).
+    """
+    size = h.shape[0]
+    if size == 1:
+        return h[0].copy(), np.ones((1, 1), order="F")
+    lwork = int(_LAPACK.dsytrd_lwork(size, lower=1)[0])
+    reduced, diagonal, off_diagonal, tau, info = _LAPACK.dsytrd(
+        h, lower=1, lwork=lwork, overwrite_a=1
+    )
+    if info != 0:  # only an illegal argument: cannot happen here
+        raise NumericalError(f"tridiagonal reduction failed (info={info})")
+    eigenvalues, z, info = _LAPACK.dstevd(
+        diagonal, off_diagonal, compute_v=1, overwrite_d=1, overwrite_e=1
+    )
+    if info != 0:
+        raise NumericalError(f"tridiagonal eigensolver failed to converge (info={info})")
+    vectors_t = _apply_reflectors(reduced, tau, np.asfortranarray(z.T), block)
+    del z
+    return eigenvalues, np.asfortranarray(vectors_t.T)
