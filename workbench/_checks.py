@@ -123,15 +123,26 @@ def as_vector(value, name, length=None):
     return vector
 
 
+def _equals_transpose(matrix, sign, strip=128):
+    """Whether ``matrix == sign * matrix.T`` exactly, a strip of rows at a time
+    (no temporary of the matrix's size)."""
+    for start in range(0, matrix.shape[0], strip):
+        rows = matrix[start : start + strip]
+        columns = matrix[:, start : start + strip].T
+        if not np.array_equal(rows, columns if sign > 0 else -columns):
+            return False
+    return True
+
+
 def symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
     """Return the (skew-)symmetric part of `matrix`, rejecting far-off input.
 
     The relative asymmetry ``||a -+ a.T||_F / (2 ||a||_F)`` must not
     exceed `rtol`; within it, the input is symmetrized.
     """
-    partner = -matrix.T if skew else matrix.T
-    if np.array_equal(matrix, partner):
+    if _equals_transpose(matrix, -1.0 if skew else 1.0):
         return matrix
+    partner = -matrix.T if skew else matrix.T
     scale = np.linalg.norm(matrix)
     if scale == 0.0:
         return matrix
@@ -194,7 +205,7 @@ def cholesky_factor(matrix, name, stiffness=False):
     # matrix.T is Fortran-ordered and, the matrix being symmetric, equal to it
     factor, info = scipy.linalg.lapack.dpotrf(matrix.T, lower=1, clean=1)
     if info == 0:
-        anorm = np.abs(matrix).sum(axis=0).max()
+        anorm = scipy.linalg.lapack.dlange("1", matrix.T)  # = the 1-norm of the symmetric matrix
         rcond, info = scipy.linalg.lapack.dpocon(factor, anorm, uplo="L")
         if info == 0 and rcond > SINGULARITY_RTOL * n * np.finfo(float).eps:
             return factor

@@ -59,9 +59,33 @@ _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 _POWER_STEPS, _POWER_BLOCK = 3, 2
 
 
-def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0):
-    """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``."""
-    return _BLAS.dtrmm(alpha, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
+def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0, overwrite=False):
+    """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``.
+
+    With `overwrite`, in place in `matrix` if it is F-contiguous.
+    """
+    return _BLAS.dtrmm(
+        alpha,
+        lower,
+        matrix,
+        side=int(right),
+        lower=1,
+        trans_a=int(transpose),
+        overwrite_b=int(overwrite),
+    )
+
+
+def _skew_congruence(lower, g):
+    """``T g T^T`` of a lower triangular ``T`` (`lower`) and the skew `g`.
+
+    A C-ordered `g` is read as its transpose, the F-ordered ``-g``, and the
+    second product is made in place in the first.
+    """
+    if g.flags.c_contiguous and not g.flags.f_contiguous:
+        first = _lower_times(lower, g.T, alpha=-1.0)
+    else:
+        first = _lower_times(lower, g)
+    return _lower_times(lower, first, transpose=True, right=True, overwrite=True)
 
 
 def _lower_solve(lower, matrix, transpose=False, right=False):
@@ -111,8 +135,8 @@ def _lower_inverse(factor):
 
 def _skew_blocks(m_inverse, k_factor, g):
     """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k`` (lower triangular)."""
-    s_g = _lower_times(m_inverse, _lower_times(m_inverse, g), transpose=True, right=True)
-    return s_g, _lower_times(m_inverse, k_factor)  # s_g is skew to rounding: only syrk reads it
+    s_g = _skew_congruence(m_inverse, g)  # skew to rounding: only syrk reads it
+    return s_g, _lower_times(m_inverse, k_factor)
 
 
 def _power_estimate(apply, size):
@@ -540,7 +564,7 @@ def _inverse_blocks(b, k_inverse, g):
     `k_inverse` is the ``L_k^{-1}`` of the back transformation (see
     `_lower_inverse`).
     """
-    s_k = _lower_times(k_inverse, _lower_times(k_inverse, g), transpose=True, right=True)
+    s_k = _skew_congruence(k_inverse, g)
     return _SkewBlocks(None, _lower_inverse(b), s_k, transposed=True, sign=-1.0)
 
 

@@ -6,10 +6,11 @@ r"""Triangular kernels of the dense modal analysis.
 (``L^T L`` in a third of the work of ``syrk``, which treats the triangle as
 dense: 2.7 ms against 5.7 ms at n = 600 on this 2-core machine, and no
 stall with another process holding a core); ``T T^T`` is ``lauum`` of the
-flipped matrix ``(J T J)^T`` (lower triangular, with ``J`` the exchange
-matrix), whose ``L^T L`` is ``J T T^T J``.
+flipped matrix ``J T J`` (upper triangular, with ``J`` the exchange matrix),
+whose ``U U^T`` is ``J T T^T J``.
 """
 
+import numpy as np
 import scipy.linalg
 
 from ..errors import NumericalError
@@ -26,10 +27,11 @@ def lower_gram(t, transpose=False, alpha=1.0):
     if transpose:
         gram, info = _LAPACK.dlauum(t, lower=1)
     else:
-        flipped, info = _LAPACK.dlauum(t[::-1, ::-1].T, lower=1)  # (J T J)^T is lower
-        # lauum gives (J T J)^T^T (J T J)^T = J T T^T J in the lower triangle of `flipped`;
-        # its transpose flipped back holds T T^T in the lower triangle
-        gram = flipped[::-1, ::-1].T.copy(order="F")
+        # J T J is upper triangular (U); lauum gives U U^T = J T T^T J in the upper triangle,
+        # which flipped back is T T^T in the lower triangle. Both flips are reversed copies of
+        # contiguous memory (a transposed flip would be a strided, cache-hostile copy)
+        flipped, info = _LAPACK.dlauum(t[::-1, ::-1], lower=0)
+        gram = np.asfortranarray(flipped[::-1, ::-1])
     if info != 0:  # only an illegal argument: cannot happen here
         raise NumericalError(f"lauum failed (info={info})")
     if alpha != 1.0:
