@@ -119,3 +119,26 @@ def test_legends_of_one_figure_are_placed_with_one_draw(monkeypatch):
     assert corner in ("upper left", "lower right")
     markers, points = counts[corner]
     assert markers == 0 and points <= 0.01 * total
+
+
+def test_place_legends_refuses_what_it_cannot_measure():
+    """Anything but axes, or axes of two figures (one draw measures one), is
+    refused at the call with the argument named, before any legend is made."""
+    from matplotlib.figure import Figure
+
+    from workbench.analysis.figures import place_legend, place_legends
+    from workbench.errors import ArgumentError, ArgumentTypeError
+
+    first, second = Figure().subplots(), Figure().subplots()
+    first.plot([0, 1], label="a")
+    second.plot([0, 1], label="b")
+    with pytest.raises(ArgumentTypeError, match=r"axes must be a matplotlib Axes; got Figure"):
+        place_legend(first.figure)
+    with pytest.raises(ArgumentTypeError, match=r"axes_list\[1\] must be a matplotlib Axes"):
+        place_legends([first, "not axes"])
+    with pytest.raises(ArgumentTypeError, match=r"axes_list must be a sequence"):
+        place_legends(3)
+    with pytest.raises(ArgumentError, match=r"axes of one figure .* got axes of 2 figures"):
+        place_legends([first, second])
+    assert first.get_legend() is None and second.get_legend() is None
+    assert place_legends(first)[0] is first.get_legend()  # a single Axes is one figure

@@ -7,6 +7,7 @@ import scipy.linalg
 from conftest import random_gyroscopic
 
 from workbench import (
+    ArgumentTypeError,
     DimensionError,
     GyroscopicSystem,
     NonFiniteError,
@@ -28,7 +29,7 @@ def test_stores_copies_read_only_and_leaves_inputs_alone(matrices):
     system = GyroscopicSystem(m, g, k)
     for original, given in zip(originals, matrices, strict=False):
         np.testing.assert_array_equal(given, original)
-    for stored in (system.m, system.g, system.k, system.M, system.G):
+    for stored in (system.m, system.g, system.k, system.M, system.G, system.M_factor):
         assert not stored.flags.writeable
         with pytest.raises(ValueError):
             stored[0, 0] = 1.0
@@ -44,6 +45,19 @@ def test_eq3_block_matrices(matrices):
     np.testing.assert_allclose(system.G, np.block([[g, k], [-k, zero]]), rtol=0, atol=1e-15)
     assert system.n == 5
     assert system.coordinates == ("q1", "q2", "q3", "q4", "q5")
+    factor = system.M_factor  # M = L L^T, L lower triangular with a positive diagonal
+    np.testing.assert_array_equal(factor, np.tril(factor))
+    assert np.all(np.diag(factor) > 0)
+    np.testing.assert_allclose(factor @ factor.T, system.M, rtol=0, atol=1e-14)
+
+
+def test_a_sparse_system_names_where_its_dense_factor_is(matrices):
+    import scipy.sparse
+
+    system = GyroscopicSystem(*(scipy.sparse.csr_array(a) for a in matrices))
+    with pytest.raises(ArgumentTypeError, match=r"stored sparse: use system.dense\(\).M_factor"):
+        _ = system.M_factor
+    np.testing.assert_allclose(system.dense().M_factor, GyroscopicSystem(*matrices).M_factor)
 
 
 def test_near_symmetric_input_is_symmetrized(matrices):

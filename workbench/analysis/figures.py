@@ -13,9 +13,10 @@ every corner is busy.
 import re
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..errors import ArgumentError
+from ..errors import ArgumentError, ArgumentTypeError
 
 __all__ = [
     "draw_deadband",
@@ -177,6 +178,30 @@ def corner_counts(axes, legend):
     return counts, len(lines)
 
 
+def _axes_of_one_figure(axes_list):
+    """`axes_list` as a list, checked to hold matplotlib axes of one figure."""
+    if isinstance(axes_list, Axes):
+        axes_list = [axes_list]
+    try:
+        axes_list = list(axes_list)
+    except TypeError:
+        raise ArgumentTypeError(
+            f"axes_list must be a sequence of matplotlib Axes; got {type(axes_list).__name__}"
+        ) from None
+    for index, axes in enumerate(axes_list):
+        if not isinstance(axes, Axes):
+            raise ArgumentTypeError(
+                f"axes_list[{index}] must be a matplotlib Axes; got {type(axes).__name__}"
+            )
+    figures = {id(axes.figure) for axes in axes_list}
+    if len(figures) > 1:
+        raise ArgumentError(
+            f"axes_list must hold axes of one figure (one draw measures them all); "
+            f"got axes of {len(figures)} figures"
+        )
+    return axes_list
+
+
 def place_legend(axes, *, fontsize="small", outside=None, **kwargs):
     """The legend of `axes` where it hides no data; returns the legend.
 
@@ -191,6 +216,8 @@ def place_legend(axes, *, fontsize="small", outside=None, **kwargs):
     rendering) to measure. No legend (None) if nothing has a label.
     For several axes of one figure, `place_legends` draws it once for all.
     """
+    if not isinstance(axes, Axes):
+        raise ArgumentTypeError(f"axes must be a matplotlib Axes; got {type(axes).__name__}")
     return place_legends([axes], fontsize=fontsize, outside=outside, **kwargs)[0]
 
 
@@ -202,8 +229,16 @@ def place_legends(axes_list, *, fontsize="small", outside=None, **kwargs):
     Each legend is measured in the layout with every legend in its
     upper right corner; those that then go outside move the constrained
     layout a little, as a later `place_legend` call would.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If an item is not a matplotlib ``Axes``.
+    ArgumentError
+        If the axes belong to different figures (one draw measures one
+        figure).
     """
-    axes_list = list(axes_list)
+    axes_list = _axes_of_one_figure(axes_list)
     entries = [axes.get_legend_handles_labels() for axes in axes_list]
     legends = [None] * len(axes_list)
     inside = []

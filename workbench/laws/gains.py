@@ -76,7 +76,7 @@ def energy_coordinates(system):
     order 1) it does not, and `control.place` returns gains a hundred times
     larger for the same poles (docs/comparison.md).
     """
-    factor = np.linalg.cholesky(system.M)
+    factor = system.M_factor  # the system's own factors, checked at its construction
     return factor.T, scipy.linalg.solve_triangular(factor, np.eye(2 * system.n), lower=True).T
 
 

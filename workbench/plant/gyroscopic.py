@@ -229,6 +229,24 @@ class GyroscopicSystem:
         return read_only(scipy.linalg.block_diag(self.m, self.k))
 
     @property
+    def M_factor(self):
+        """The lower triangular Cholesky factor ``L`` of `M`, ``M = L L^T``:
+        ``diag(L_m, L_k)``, the factors computed (and checked) at construction.
+
+        Raises
+        ------
+        ArgumentTypeError
+            For a sparse system, whose factors are sparse factorizations:
+            use ``system.dense().M_factor``.
+        """
+        if self.is_sparse:
+            raise ArgumentTypeError(
+                "M_factor is the dense Cholesky factor of a dense system; this one is stored "
+                "sparse: use system.dense().M_factor"
+            )
+        return read_only(scipy.linalg.block_diag(self._m_factor, self._k_factor))
+
+    @property
     def G(self):
         """The 2n x 2n skew-symmetric matrix of Eq. (3) (sparse for a sparse system)."""
         if self.is_sparse:
