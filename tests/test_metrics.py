@@ -15,8 +15,11 @@ from workbench.analysis.comparison import compare
 from workbench.laws.poles import unstable_poles
 from workbench.laws.realizability import realizability_residual
 from workbench.numerics.metrics import (
+    _propagate,
+    _transition_powers,
     held_run,
     hermite_abs_integral,
+    hermite_extremes,
     internal_grid,
     linear_run,
 )
@@ -45,6 +48,38 @@ def test_hermite_abs_integral_of_cubics_is_exact():
     fine = np.linspace(0, 1, 2_000_001)
     reference = scipy.integrate.trapezoid(np.abs(poly(fine)), fine)
     assert integral(poly, poly.deriv()) == pytest.approx(reference, rel=1e-9)
+
+
+def test_hermite_extremes_against_dense_sampling(rng):
+    """The extremes of random cubics (and where they are) against 20001 samples
+    of each; the ends' own values where an end is the extreme."""
+    y0, y1, d0, d1 = (rng.standard_normal((3, 400)) for _ in range(4))
+    high, high_at, low, low_at = hermite_extremes(y0, y1, d0, d1, 0.7)
+    t = np.linspace(0.0, 1.0, 20001)[:, None, None]
+    c0, c1 = y0, 0.7 * d0
+    c2, c3 = 3 * (y1 - y0) - 0.7 * (2 * d0 + d1), 2 * (y0 - y1) + 0.7 * (d0 + d1)
+    samples = c0 + t * (c1 + t * (c2 + t * c3))
+    np.testing.assert_allclose(high, samples.max(axis=0), rtol=0, atol=1e-7)
+    np.testing.assert_allclose(low, samples.min(axis=0), rtol=0, atol=1e-7)
+    at = lambda tau: c0 + tau * (c1 + tau * (c2 + tau * c3))  # noqa: E731
+    np.testing.assert_allclose(at(high_at), high, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(at(low_at), low, rtol=0, atol=1e-14)
+    ends = high_at == 1.0
+    assert ends.any() and np.array_equal(high[ends], y1[ends])  # the given value, not the cubic's
+
+
+@pytest.mark.parametrize("count", [5, 127, 128, 1000])
+def test_propagation_by_stacked_powers_is_the_stepwise_one(rng, count):
+    """States from T^b steps and the stacked powers between them equal the
+    step-by-step ones to rounding (any count, whole blocks or not)."""
+    a = _random_stable(rng, 6)
+    transition = scipy.linalg.expm(0.01 * a)
+    state = rng.standard_normal(12)
+    stepwise = _propagate(transition, state, count)
+    blocked = _propagate(transition, state, count, _transition_powers(transition))
+    assert blocked.shape == (12, count + 1)
+    scale = np.abs(stepwise).max(axis=0)
+    np.testing.assert_allclose(blocked / scale, stepwise / scale, rtol=0, atol=1e-12)
 
 
 def _random_stable(rng, n):

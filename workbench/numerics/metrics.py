@@ -28,6 +28,14 @@ finer output step. Every route here works on the exact solution:
   band shorter than a grid step and below about ``(h rho)^4`` of the band
   could go unseen.
 
+The grid's states come from the one-step transition ``T = e^{A h}``:
+``T^64`` steps between every 64th state and the 64 stacked powers of ``T``
+fill in the states between in one matrix product (`_propagate`), and the
+energy's quadratic forms are products too: on the 28-DOF rotor of
+``designs/make_large_rotor.py --elements 6`` (fastest pole 5e4 rad/s, 2.7
+million internal steps in all) ``workbench compare`` takes 26 s, against
+91 s with a matrix-vector product per step and a three-operand einsum.
+
 "Not settled" (still outside the band at ``T``) is ``NaN`` everywhere;
 "settled from the start" is 0.
 
@@ -75,6 +83,10 @@ BAND_RTOL = 1e-9
 MAX_STEPS = 5_000_000
 
 _CHUNK = 4096
+
+#: Powers of the one-step transition that `_propagate` stacks (steps filled
+#: in by one matrix product between states ``_POWER_BLOCK`` steps apart).
+_POWER_BLOCK = 64
 
 
 def internal_grid(duration, rate, resolution=RESOLUTION, max_steps=MAX_STEPS, what="the run"):
@@ -125,7 +137,9 @@ def hermite_extremes(y0, y1, d0, d1, h):
     """Largest and smallest value of the Hermite cubic on each interval.
 
     Arrays of equal shape: values and derivatives at the left and right
-    ends of each interval of length `h`.
+    ends of each interval of length `h`. The candidates are the ends (their
+    values as given) and the critical points inside; ties go to the first of
+    ``0, 1, t_1, t_2``.
 
     Returns
     -------
@@ -133,18 +147,16 @@ def hermite_extremes(y0, y1, d0, d1, h):
         The extremes and where they are (fraction of the interval).
     """
     c = _coefficients(y0, y1, d0, d1, h)
-    candidates = [np.zeros_like(y0), np.ones_like(y0), *_critical_points(c[1], c[2], c[3])]
-    values = [np.where(np.isnan(t), np.nan, _cubic(c, np.nan_to_num(t))) for t in candidates]
-    stacked, places = np.stack(values), np.stack(candidates)
-    high_index = np.nanargmax(stacked, axis=0)
-    low_index = np.nanargmin(stacked, axis=0)
-    take = lambda a, i: np.take_along_axis(a, i[None], axis=0)[0]  # noqa: E731
-    return (
-        take(stacked, high_index),
-        take(places, high_index),
-        take(stacked, low_index),
-        take(places, low_index),
-    )
+    first, second = _critical_points(c[1], c[2], c[3])
+    at_first, at_second = _cubic(c, first), _cubic(c, second)  # NaN where no point
+    high = np.fmax(np.fmax(y0, y1), np.fmax(at_first, at_second))  # fmax skips NaN
+    low = np.fmin(np.fmin(y0, y1), np.fmin(at_first, at_second))
+
+    def place(extreme):
+        inner = np.where(at_first == extreme, first, second)
+        return np.where(y0 == extreme, 0.0, np.where(y1 == extreme, 1.0, inner))
+
+    return high, place(high), low, place(low)
 
 
 def hermite_abs_integral(y0, y1, d0, d1, h):
@@ -372,11 +384,41 @@ class RunMetrics:
     covariance: np.ndarray | None = None
 
 
-def _propagate(transition, state, count):
-    states = np.empty((state.size, count + 1))
+def _transition_powers(transition, block=_POWER_BLOCK):
+    """``[T; T^2; ...; T^b]`` stacked, shape ``(b ns, ns)``, for `_propagate`."""
+    size = transition.shape[0]
+    powers = np.empty((block, size, size))
+    powers[0] = transition
+    for index in range(1, block):
+        powers[index] = powers[index - 1] @ transition
+    return powers.reshape(block * size, size)
+
+
+def _propagate(transition, state, count, powers=None):
+    """``s_k = T^k s_0`` for k = 0..count, as columns.
+
+    With `powers` (`_transition_powers`, b of them): ``T^b`` steps from
+    ``s_0`` to ``s_b, s_2b, ...``, one by one, then every state between
+    from the stacked powers in one matrix product (BLAS 3) instead of
+    ``count`` matrix-vector products.
+    """
+    size = state.size
+    states = np.empty((size, count + 1))
     states[:, 0] = state
-    for k in range(count):
-        states[:, k + 1] = transition @ states[:, k]
+    if powers is None or count < 2 * (powers.shape[0] // size):
+        for k in range(count):
+            states[:, k + 1] = transition @ states[:, k]
+        return states
+    block = powers.shape[0] // size
+    coarse_count = -(-count // block)  # blocks, the last one possibly partial
+    stride = powers[-size:]  # T^b
+    coarse = np.empty((size, coarse_count))
+    coarse[:, 0] = state
+    for j in range(1, coarse_count):
+        coarse[:, j] = stride @ coarse[:, j - 1]
+    fine = (powers @ coarse).reshape(block, size, coarse_count)  # [i, :, j] = T^(i+1) s_jb
+    fine = fine.transpose(1, 2, 0).reshape(size, coarse_count * block)
+    states[:, 1:] = fine[:, :count]
     return states
 
 
@@ -456,6 +498,7 @@ def linear_run(
         force_norms = np.linalg.norm(c_f, axis=1)
         force_gain = np.linalg.norm(c_f, 2) ** 2
     transition = scipy.linalg.expm(a * h)
+    powers = _transition_powers(transition) if steps > 2 * _POWER_BLOCK else None
     gramian = step_gramian(a, c_f.T @ c_f, h)
     tracker = _AmplitudeTracker(band**2, modes)
     fuel, peak = np.zeros(c_f.shape[0]), np.zeros(c_f.shape[0])
@@ -471,11 +514,11 @@ def linear_run(
                         f"steps of {h:.3g} s (fastest pole |lambda| = {rate:.3g} rad/s); shorten "
                         "the duration"
                     )
-                states = _propagate(transition, state, count)
+                states = _propagate(transition, state, count, powers)
                 slopes = a @ states
                 times = (done + np.arange(count + 1)) * h
                 left = states[:, :-1]
-                energy += float(np.einsum("ik,ij,jk->", left, gramian, left))
+                energy += float(np.sum(left * (gramian @ left)))
                 if covariance:
                     second_moment += left @ left.T
                 forces, force_slopes = c_f @ states, c_f @ slopes
