@@ -425,3 +425,12 @@ def test_compare_and_place_show_progress_only_at_a_terminal(argv, stage):
     quiet, quiet_lines = start_in_terminal(command + ["--quiet"])
     assert [line for line in quiet_lines if line] == []
     quiet.communicate(timeout=300)
+
+
+def test_long_name_lists_read_without_nested_parentheses():
+    """The plant's coordinates and the actuators are listed in parentheses in
+    the report's sentences: a long list ends 'and N more', not '(N in all)'."""
+    from workbench.report.sections import _names
+
+    assert _names([f"q{i}" for i in range(1, 29)]) == "q1, q2, q3, q4, q5, q6, q7, q8 and 20 more"
+    assert _names(["a", "b"]) == "a, b"

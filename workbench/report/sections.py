@@ -56,8 +56,8 @@ class Context:
 def _names(names, limit=8):
     names = list(names)
     shown = ", ".join(names[:limit]) + (
-        f", ... ({len(names)} in all)" if len(names) > limit else ""
-    )
+        f" and {len(names) - limit} more" if len(names) > limit else ""
+    )  # no parentheses: the callers put the list in parentheses
     return md_escape(shown)
 
 
