@@ -133,7 +133,20 @@ def _cubic(c, t):
     return c[0] + t * (c[1] + t * (c[2] + t * c[3]))
 
 
-def hermite_extremes(y0, y1, d0, d1, h):
+def _inner_candidates(y0, y1, d0, d1, h):
+    """The critical points inside each interval and the cubic's values there (NaN: none)."""
+    c = _coefficients(y0, y1, d0, d1, h)
+    first, second = _critical_points(c[1], c[2], c[3])
+    return first, second, _cubic(c, first), _cubic(c, second)
+
+
+def _place(extreme, y0, y1, first, second, at_first, at_second):
+    """Where `extreme` is: the first of ``0, 1, t_1, t_2`` with that value."""
+    inner = np.where(at_first == extreme, first, second)
+    return np.where(y0 == extreme, 0.0, np.where(y1 == extreme, 1.0, inner))
+
+
+def hermite_extremes(y0, y1, d0, d1, h, places=True):
     """Largest and smallest value of the Hermite cubic on each interval.
 
     Arrays of equal shape: values and derivatives at the left and right
@@ -144,22 +157,26 @@ def hermite_extremes(y0, y1, d0, d1, h):
     Returns
     -------
     high, high_at, low, low_at : ndarray
-        The extremes and where they are (fraction of the interval).
+        The extremes and where they are (fraction of the interval; None
+        without `places`).
     """
-    c = _coefficients(y0, y1, d0, d1, h)
-    first, second = _critical_points(c[1], c[2], c[3])
-    at_first, at_second = _cubic(c, first), _cubic(c, second)  # NaN where no point
+    first, second, at_first, at_second = _inner_candidates(y0, y1, d0, d1, h)
     high = np.fmax(np.fmax(y0, y1), np.fmax(at_first, at_second))  # fmax skips NaN
     low = np.fmin(np.fmin(y0, y1), np.fmin(at_first, at_second))
-
-    def place(extreme):
-        inner = np.where(at_first == extreme, first, second)
-        return np.where(y0 == extreme, 0.0, np.where(y1 == extreme, 1.0, inner))
-
-    return high, place(high), low, place(low)
+    if not places:
+        return high, None, low, None
+    inner = (first, second, at_first, at_second)
+    return high, _place(high, y0, y1, *inner), low, _place(low, y0, y1, *inner)
 
 
-def hermite_abs_integral(y0, y1, d0, d1, h):
+def _hermite_maximum(y0, y1, d0, d1, h):
+    """`hermite_extremes`' ``high, high_at`` alone."""
+    inner = _inner_candidates(y0, y1, d0, d1, h)
+    high = np.fmax(np.fmax(y0, y1), np.fmax(inner[2], inner[3]))
+    return high, _place(high, y0, y1, *inner)
+
+
+def hermite_abs_integral(y0, y1, d0, d1, h, extremes=None):
     """``sum over intervals of int |H(t)| dt`` per row, H the Hermite cubic.
 
     Arrays of shape (rows, intervals); returns shape (rows,). Exact for the
@@ -167,12 +184,16 @@ def hermite_abs_integral(y0, y1, d0, d1, h):
     each such piece holds at most one root, found by bisection (vectorized,
     to rounding); the integral of ``|H|`` is then the sum of
     ``|P(b) - P(a)|`` over the pieces between consecutive roots, P the
-    antiderivative.
+    antiderivative. `extremes`, if given, is ``(high, low)`` of
+    `hermite_extremes` for the same arrays.
     """
     c = _coefficients(y0, y1, d0, d1, h)
     integral = c[0] + c[1] / 2.0 + c[2] / 3.0 + c[3] / 4.0
     total = np.abs(integral).sum(axis=-1) * h
-    high, _, low, _ = hermite_extremes(y0, y1, d0, d1, h)
+    if extremes is None:
+        high, _, low, _ = hermite_extremes(y0, y1, d0, d1, h, places=False)
+    else:
+        high, low = extremes
     crossing = (high > 0) & (low < 0)
     if not crossing.any():
         return total
@@ -302,9 +323,7 @@ class _AmplitudeTracker:
         """One chunk: squared amplitudes at its points, their slopes at the
         left and right ends of each interval (they differ where a held force
         jumps), the states and the held inputs of each interval."""
-        high, at, _, _ = hermite_extremes(
-            amplitude[:, :-1], amplitude[:, 1:], slope_left, slope_right, h
-        )
+        high, at = _hermite_maximum(amplitude[:, :-1], amplitude[:, 1:], slope_left, slope_right, h)
         self.peak = max(self.peak, float(np.sqrt(max(high.max(), 0.0))))
         outside = high > self.limit[:, None]
         for mode in np.flatnonzero(outside.any(axis=1)):
@@ -522,12 +541,9 @@ def linear_run(
                 if covariance:
                     second_moment += left @ left.T
                 forces, force_slopes = c_f @ states, c_f @ slopes
-                fuel += hermite_abs_integral(
-                    forces[:, :-1], forces[:, 1:], force_slopes[:, :-1], force_slopes[:, 1:], h
-                )
-                high, _, low, _ = hermite_extremes(
-                    forces[:, :-1], forces[:, 1:], force_slopes[:, :-1], force_slopes[:, 1:], h
-                )
+                ends = (forces[:, :-1], forces[:, 1:], force_slopes[:, :-1], force_slopes[:, 1:])
+                high, _, low, _ = hermite_extremes(*ends, h, places=False)
+                fuel += hermite_abs_integral(*ends, h, extremes=(high, low))
                 peak = np.maximum(peak, np.maximum(high.max(axis=1), -low.min(axis=1)))
                 amplitude, slope = _squared_amplitudes(c_w, states, slopes)
                 tracker.update(done, times, states, None, amplitude, slope[:, :-1], slope[:, 1:], h)
