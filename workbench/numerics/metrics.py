@@ -169,13 +169,6 @@ def hermite_extremes(y0, y1, d0, d1, h, places=True):
     return high, _place(high, y0, y1, *inner), low, _place(low, y0, y1, *inner)
 
 
-def _hermite_maximum(y0, y1, d0, d1, h):
-    """`hermite_extremes`' ``high, high_at`` alone."""
-    inner = _inner_candidates(y0, y1, d0, d1, h)
-    high = np.fmax(np.fmax(y0, y1), np.fmax(inner[2], inner[3]))
-    return high, _place(high, y0, y1, *inner)
-
-
 def hermite_abs_integral(y0, y1, d0, d1, h, extremes=None):
     """``sum over intervals of int |H(t)| dt`` per row, H the Hermite cubic.
 
@@ -323,7 +316,9 @@ class _AmplitudeTracker:
         """One chunk: squared amplitudes at its points, their slopes at the
         left and right ends of each interval (they differ where a held force
         jumps), the states and the held inputs of each interval."""
-        high, at = _hermite_maximum(amplitude[:, :-1], amplitude[:, 1:], slope_left, slope_right, h)
+        high, at, _, _ = hermite_extremes(
+            amplitude[:, :-1], amplitude[:, 1:], slope_left, slope_right, h
+        )
         self.peak = max(self.peak, float(np.sqrt(max(high.max(), 0.0))))
         outside = high > self.limit[:, None]
         for mode in np.flatnonzero(outside.any(axis=1)):
