@@ -50,11 +50,9 @@ def stages(matrix):
     middle = time.perf_counter()
     _, z, _ = lapack.dstevd(diagonal, off_diagonal, compute_v=1)
     after = time.perf_counter()
-    transposed = np.asfortranarray(z.T)
-    before_apply = time.perf_counter()
-    _apply_reflectors(reduced, tau, transposed)
+    _apply_reflectors(reduced, tau, z)
     end = time.perf_counter()
-    return {"sytrd": middle - start, "stevd": after - middle, "apply": end - before_apply}
+    return {"sytrd": middle - start, "stevd": after - middle, "apply": end - after}
 
 
 def measure(matrix, repeats, pause):

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import NumericalError
+from ._strided_blas import gemm, lower_times, syrk_lower
 from ._symmetric_eigen import eigh_lower
 from ._triangular import lower_gram
 
@@ -38,6 +39,10 @@ from ._triangular import lower_gram
 #: largest are resolved together (a cluster), by a projected problem;
 #: pairs farther apart are accurate to ``eps / CLUSTER_RTOL``.
 CLUSTER_RTOL = 1e-5
+
+#: Largest cluster (columns) that `_merge_near_clusters` makes from clusters
+#: at most one pair apart.
+MERGED_CLUSTER_MAX = 64
 
 #: Isolated pairs whose frequency the eigenvalue gives only to more than
 #: ``eps / _RAYLEIGH_RTOL`` relative take it from a Rayleigh quotient of
@@ -54,6 +59,9 @@ WIDE_SPREAD = 1e4
 _DEGENERATE_RTOL = 3e-14
 
 _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
+
+#: Block columns of the triangular products on strided views.
+_BLOCK = 128
 
 #: Steps and block size of the power iterations that estimate the extremes.
 _POWER_STEPS, _POWER_BLOCK = 3, 2
@@ -75,17 +83,49 @@ def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0, overwri
     )
 
 
-def _skew_congruence(lower, g):
-    """``T g T^T`` of a lower triangular ``T`` (`lower`) and the skew `g`.
+def _skew_congruence(lower, g, block=_BLOCK):
+    """``T g T^T`` of a lower triangular ``T`` (`lower`, zero above its
+    diagonal) and the skew `g`: exactly skew.
 
-    A C-ordered `g` is read as its transpose, the F-ordered ``-g``, and the
-    second product is made in place in the first.
+    ``W = T g`` by ``trmm`` (n^3 flops); then only the lower triangle of
+    ``W T^T`` (``T^T`` upper triangular: n^3 / 3 flops), a block column at a
+    time by ``gemm`` on strided views, from the last one back, in place in
+    ``W`` (block column j reads the columns of ``W`` up to its own); the
+    upper triangle is the negated transpose. A C-ordered `g` is read as its
+    transpose, the F-ordered ``-g``.
     """
     if g.flags.c_contiguous and not g.flags.f_contiguous:
-        first = _lower_times(lower, g.T, alpha=-1.0)
+        result = _lower_times(lower, g.T, alpha=-1.0)
     else:
-        first = _lower_times(lower, g)
-    return _lower_times(lower, first, transpose=True, right=True, overwrite=True)
+        result = _lower_times(lower, g)
+    n = g.shape[0]
+    starts = range(0, n, block)
+    for start in reversed(starts):
+        stop = min(start + block, n)
+        own = result[start:, start:stop].copy(order="F")  # W's columns, overwritten below
+        column = result[start:, start:stop]  # rows start..: W[start:, :stop] T[start:stop, :stop]^T
+        diagonal = np.tril(lower[start:stop, start:stop])
+        gemm(1.0, own, diagonal, 0.0, column, transpose_b=True)
+        gemm(1.0, result[start:, :start], lower[start:stop, :start], 1.0, column, transpose_b=True)
+    for start in starts:
+        stop = min(start + block, n)
+        square = result[start:stop, start:stop]
+        square[...] = np.tril(square, -1)
+        square -= square.T.copy()
+        result[:start, start:stop] = -result[start:stop, :start].T
+    return result
+
+
+def _lower_product(lower, other, block=_BLOCK):
+    """``T L`` of two lower triangular matrices (zero above their diagonals):
+    lower triangular, in n^3 / 3 flops (``trmm`` of the trailing triangle of
+    ``T`` on each block column of ``L``, in place)."""
+    result = np.array(other, order="F")
+    n = result.shape[0]
+    for start in range(0, n, block):
+        stop = min(start + block, n)
+        lower_times(lower[start:, start:], result[start:, start:stop])
+    return result
 
 
 def _lower_solve(lower, matrix, transpose=False, right=False):
@@ -125,7 +165,10 @@ def _lower_inverse(factor):
     ``S`` and the back transformation ``x = L^{-T} v`` use the same computed
     inverse, so that their rounding errors cancel in ``P^T G P``: with
     triangular solves instead, ``P^T G P + A`` is 3 to 5 times larger
-    (measured at n = 600).
+    (measured at n = 600). `_skew_congruence` rounds its second product
+    differently from the back transformation, which leaves ``P^T G P + A``
+    within about a factor of two of the exact-trmm route's (measured on the
+    benchmark's cases, 5e-14 to 1.8e-12).
     """
     inverse, info = _LAPACK.dtrtri(factor, lower=1)
     if info != 0:  # cannot happen for a factor that passed the checks
@@ -135,8 +178,7 @@ def _lower_inverse(factor):
 
 def _skew_blocks(m_inverse, k_factor, g):
     """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k`` (lower triangular)."""
-    s_g = _skew_congruence(m_inverse, g)  # skew to rounding: only syrk reads it
-    return s_g, _lower_times(m_inverse, k_factor)
+    return _skew_congruence(m_inverse, g), _lower_product(m_inverse, k_factor)
 
 
 def _power_estimate(apply, size):
@@ -221,41 +263,49 @@ class _SkewBlocks:
             result[second] = dots
         return result
 
-    def squared_blocks(self, alpha, blocks=None):
-        """The blocks of ``alpha K^T K`` (lower triangles), added to `blocks`.
+    def squared_blocks(self, alpha, blocks, written=(False, False, False)):
+        """Add the blocks of ``alpha K^T K`` (lower triangles) to `blocks`.
 
         ``K^T K = [[X^T X + Y Y^T, .], [Y^T X + Z Y^T, Y^T Y + Z^T Z]]``
         by ``syrk`` (accumulating in place), ``trmm`` (products with
         ``Y``) and, for ``Y Y^T`` and ``Y^T Y``, the triangular Gram matrix
         of `workbench.plant._triangular` (``lauum``: a third of
         ``syrk``'s work).
-        `blocks` is ``[top_left, bottom_left, bottom_right]`` or None.
+        `blocks` are the views ``[top_left, bottom_left, bottom_right]`` of
+        the symmetric problem's matrix, written in place; `written` says
+        which of them hold a value to add to (the others are overwritten,
+        the Gram matrices first so that both triangles are defined).
+        Returns the new `written` (all true).
         """
+        written = list(written)
+
+        def add(index, value):
+            if written[index]:
+                blocks[index] += value
+            else:
+                blocks[index][...] = value
+                written[index] = True
+
         t = self.t
         top = [(t, self.transposed)] + ([(self.x, True)] if self.x is not None else [])
         bottom = [(t, not self.transposed)] + ([(self.z, True)] if self.z is not None else [])
-        blocks = blocks or [None, None, None]
         for index, terms in ((0, top), (2, bottom)):
             for matrix, transpose in terms:  # A^T A (transpose) or A A^T
                 if matrix is t:  # triangular: a third of the work
-                    gram = lower_gram(t, transpose, alpha)
-                    if blocks[index] is None:
-                        blocks[index] = gram
-                    else:
-                        blocks[index] += gram
+                    add(index, lower_gram(t, transpose, alpha))
                 else:
-                    blocks[index] = _syrk(alpha, matrix, int(transpose), blocks[index])
-        lefts = []  # Y^T X and Z Y^T
-        if self.x is not None:
-            lefts.append(self._y(self.x, transpose=True, alpha=alpha))
-        if self.z is not None:
-            lefts.append(self._y(self.z, transpose=True, right=True, alpha=alpha))
-        for left in lefts:
-            if blocks[1] is None:
-                blocks[1] = left
-            else:
-                blocks[1] += left
-        return blocks
+                    beta = 1.0 if written[index] else 0.0
+                    syrk_lower(alpha, matrix, beta, blocks[index], transpose=transpose)
+                    written[index] = True
+        if self.x is not None and not written[1]:  # Y^T X, in place in its block
+            blocks[1][...] = self.x
+            lower_times(self.t, blocks[1], not self.transposed, alpha * self.sign)
+            written[1] = True
+        elif self.x is not None:
+            add(1, self._y(self.x, transpose=True, alpha=alpha))
+        if self.z is not None:  # Z Y^T
+            add(1, self._y(self.z, transpose=True, right=True, alpha=alpha))
+        return tuple(written)
 
     def project(self, basis):
         """``U^T K U`` (exactly skew) for an orthonormal basis ``U``.
@@ -358,6 +408,26 @@ def _clusters(eigenvalues):
     return ranges
 
 
+def _merge_near_clusters(ranges, limit=MERGED_CLUSTER_MAX):
+    """`ranges` with clusters at most one pair apart merged (the pair with
+    them), up to `limit` columns: one projected problem instead of several
+    (each projection reads the n x n blocks of ``K`` once)."""
+    merged = []
+    for start, stop in ranges:
+        if stop - start > 2 and merged:
+            first, last = merged[-1]
+            if last - first == 2 and len(merged) > 1:  # cluster, pair, this cluster?
+                before_first, before_last = merged[-2]
+                if before_last - before_first > 2 and stop - before_first <= limit:
+                    merged[-2:] = [(before_first, stop)]
+                    continue
+            elif last - first > 2 and stop - first <= limit:  # cluster, this cluster
+                merged[-1] = (first, stop)
+                continue
+        merged.append((start, stop))
+    return merged
+
+
 def _columns(vectors, columns):
     """``vectors[:, columns]``: a view where `columns` step by 2, else a copy.
 
@@ -448,6 +518,8 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
     weights = weights or _Weights()
     size = eigenvalues.size
     ranges = _clusters(eigenvalues)
+    if size > 4 * MERGED_CLUSTER_MAX:  # large problems only: never one range for the whole
+        ranges = _merge_near_clusters(ranges)
     if len(ranges) == 1 and size > 2:
         low = weights.beta > 0.0 and weights.squares(eigenvalues[-1:])[0] < weights.middle
         return _hermitian_pairs(skew, inverse, vectors, low)
@@ -595,7 +667,9 @@ def _gyroscopic_modes(m_inverse, k_factor, k_inverse, g):
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
     skew = _SkewBlocks(s_g, b, None)
-    blocks = skew.squared_blocks(1.0)
+    h = np.empty((2 * n, 2 * n), order="F")  # F, lower triangle only
+    blocks = [h[:n, :n], h[n:, :n], h[n:, n:]]
+    written = skew.squared_blocks(1.0, blocks)
     # the largest column norm of S (diagonal of S^T S) for w_max^2
     largest = max(np.max(np.diagonal(blocks[0])), np.max(np.diagonal(blocks[2])))
     inverse_largest = _inverse_norm_estimate(s_g, b)
@@ -603,9 +677,7 @@ def _gyroscopic_modes(m_inverse, k_factor, k_inverse, g):
     if largest * inverse_largest > WIDE_SPREAD:
         inverse = _inverse_blocks(b, k_inverse, g)
         weights = _Weights(1.0, largest / inverse_largest)  # S^T S / L - l (S^T S)^{-1}, times L
-        blocks = inverse.squared_blocks(-weights.beta, blocks)
-    h = np.empty((2 * n, 2 * n), order="F")  # F, lower triangle only
-    h[:n, :n], h[n:, :n], h[n:, n:] = blocks
+        inverse.squared_blocks(-weights.beta, blocks, written)
     del blocks
     eigenvalues, vectors = eigh_lower(h)
     del h
@@ -615,7 +687,7 @@ def _gyroscopic_modes(m_inverse, k_factor, k_inverse, g):
 def _nongyroscopic_modes(m_inverse, k_factor):
     """The ``g = 0`` route: singular values of ``B = L_m^{-1} L_k``."""
     n = m_inverse.shape[0]
-    b = _lower_times(m_inverse, k_factor)
+    b = _lower_product(m_inverse, k_factor)
     u, sigma, wt = scipy.linalg.svd(b, check_finite=False, lapack_driver="gesdd")
     order = np.argsort(sigma, kind="stable")
     modal = np.zeros((2 * n, 2 * n))

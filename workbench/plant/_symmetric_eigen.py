@@ -13,12 +13,15 @@ transform (Joffrain, Low, Quintana-Orti, van de Geijn, van Zee,
 
 .. math:: T_b^{-1} = \operatorname{striu}(W^T W) + \operatorname{diag}(1 / \tau_i).
 
+The blocks are applied to ``stevd``'s F-ordered ``Z`` in place, a block of
+rows at a time, through `workbench.plant._strided_blas` (the f2py wrappers
+would copy each block of rows in and out: the previous version worked on
+``Z^T`` and transposed twice, 28 ms more at order 1200).
 `benchmarks/symmetric_eigen.py` prints both, stage by stage. On this
 2-core machine, order 2000, each eigenvalue twice (the modal analysis's
-case): ``syevd`` 819 ms, `eigh_lower` 775 ms, the back transformation 266 ms
-against about 366 ms inside ``syevd``; in `modal_analysis` at n = 1000 the
-time over the floor went from 1.15-1.41 to 1.09-1.15 (medians of 9 rounds,
-old and new alternating). Eigenvalues are those of ``stedc``; the residual
+case), one run: ``syevd`` 891 ms, `eigh_lower` 769 ms, the back
+transformation 297 ms against about 379 ms inside ``syevd`` (the machine's
+rounds vary by 10 %). Eigenvalues are those of ``stedc``; the residual
 ``||H V - V diag(w)||`` and ``||V^T V - I||`` are ``syevd``'s to a few
 percent (the benchmark; tests/test_symmetric_eigen.py).
 """
@@ -27,6 +30,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import NumericalError
+from ._strided_blas import gemm
 
 _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 
@@ -35,13 +39,14 @@ _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 BLOCK = 128
 
 
-def _apply_reflectors(reduced, tau, vectors_t, block=BLOCK):
-    """``V^T = Z^T Q^T`` in place in `vectors_t` (``Z^T``, F-ordered).
+def _apply_reflectors(reduced, tau, vectors, block=BLOCK):
+    """``V = Q Z`` in place in `vectors` (``Z``, F-ordered).
 
     `reduced` and `tau` are ``sytrd``'s (lower): reflector ``i`` is
     ``H_i = I - tau_i w_i w_i^T`` with ``w_i = [0_{i+1}; 1; reduced[i+2:, i]]``
-    and ``Q = H_0 H_1 ... H_{N-2}``, so that ``V^T = Z^T H_{N-2} ... H_0``:
-    the last block first.
+    and ``Q = H_0 H_1 ... H_{N-2}``: the last block first, each changing the
+    rows below its first reflector's (a column-strided block of `vectors`,
+    updated in place by `workbench.plant._strided_blas`).
     """
     size = reduced.shape[0]
     count = size - 1
@@ -55,13 +60,14 @@ def _apply_reflectors(reduced, tau, vectors_t, block=BLOCK):
         identity = taus == 0.0  # H_i = I: its column of W is zero
         if identity.any():
             w[:, identity] = 0.0
+        w = np.asfortranarray(w)
         t_inverse = np.triu(_BLAS.dsyrk(1.0, w, trans=1), 1)  # upper triangle of W^T W
         t_inverse[diagonal, diagonal] = 1.0 / np.where(identity, 1.0, taus)
         w_t = _BLAS.dtrsm(1.0, t_inverse, w, side=1, lower=0)  # W T_b
-        rows = vectors_t[:, start + 1 :]  # F-contiguous: columns of V^T
-        product = _BLAS.dgemm(1.0, rows, w)  # Z^T W
-        _BLAS.dgemm(-1.0, product, w_t, beta=1.0, c=rows, trans_b=1, overwrite_c=1)
-    return vectors_t
+        rows = vectors[start + 1 :]  # V <- Q_b V = V - (W T_b) (W^T V) in these rows
+        product = gemm(1.0, w, rows, 0.0, np.empty((width, size), order="F"), transpose_a=True)
+        gemm(-1.0, w_t, product, 1.0, rows)
+    return vectors
 
 
 def eigh_lower(h, block=BLOCK):
@@ -77,9 +83,8 @@ def eigh_lower(h, block=BLOCK):
     -------
     eigenvalues : ndarray
     vectors : ndarray
-        The eigenvectors as columns, F-ordered (formed transposed, where
-        the blocks of ``V^T`` that the reflectors change are contiguous
-        columns, and transposed back: 2 % of the time at order 1200).
+        The eigenvectors as columns, F-ordered: ``stevd``'s array, changed
+        in place.
     """
     size = h.shape[0]
     if size == 1:
@@ -95,6 +100,4 @@ def eigh_lower(h, block=BLOCK):
     )
     if info != 0:
         raise NumericalError(f"tridiagonal eigensolver failed to converge (info={info})")
-    vectors_t = _apply_reflectors(reduced, tau, np.asfortranarray(z.T), block)
-    del z
-    return eigenvalues, np.asfortranarray(vectors_t.T)
+    return eigenvalues, _apply_reflectors(reduced, tau, z, block)

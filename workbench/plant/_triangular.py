@@ -10,7 +10,6 @@ flipped matrix ``J T J`` (upper triangular, with ``J`` the exchange matrix),
 whose ``U U^T`` is ``J T T^T J``.
 """
 
-import numpy as np
 import scipy.linalg
 
 from ..errors import NumericalError
@@ -22,16 +21,16 @@ def lower_gram(t, transpose=False, alpha=1.0):
     """``alpha T T^T`` (or ``alpha T^T T`` with `transpose`) of a lower triangular `T`.
 
     Only the lower triangle of the result is meaningful; `T` is read in its
-    lower triangle only.
+    lower triangle only. ``T T^T`` is a reversed (negative-stride) view.
     """
     if transpose:
         gram, info = _LAPACK.dlauum(t, lower=1)
     else:
         # J T J is upper triangular (U); lauum gives U U^T = J T T^T J in the upper triangle,
-        # which flipped back is T T^T in the lower triangle. Both flips are reversed copies of
+        # which flipped back is T T^T in the lower triangle. The flip in is a reversed copy of
         # contiguous memory (a transposed flip would be a strided, cache-hostile copy)
         flipped, info = _LAPACK.dlauum(t[::-1, ::-1], lower=0)
-        gram = np.asfortranarray(flipped[::-1, ::-1])
+        gram = flipped[::-1, ::-1]  # a reversed view, copied by the caller into place
     if info != 0:  # only an illegal argument: cannot happen here
         raise NumericalError(f"lauum failed (info={info})")
     if alpha != 1.0:

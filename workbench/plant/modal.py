@@ -47,9 +47,9 @@ from ._skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     CLUSTER_RTOL,
     _gyroscopic_modes,
     _lower_inverse,
-    _lower_times,
     _nongyroscopic_modes,
 )
+from ._strided_blas import lower_times
 from .gyroscopic import GyroscopicSystem
 from .sparse_modes import pair_residuals
 
@@ -433,10 +433,10 @@ def _dense_pairs(system):
     if np.any(order != np.arange(n)):
         columns = np.column_stack([2 * order, 2 * order + 1]).ravel()
         frequencies, modal = frequencies[order], modal[:, columns]
-    p = np.empty_like(modal)
-    p[:n] = _lower_times(m_inverse, modal[:n], transpose=True)  # x = L^{-T} v
-    p[n:] = _lower_times(k_inverse, modal[n:], transpose=True)
     energy = _energy_gram(modal[n:, 0::2], modal[n:, 1::2])  # L_k^T q: energy norm
+    p = np.asfortranarray(modal)  # x = L^{-T} v, in place
+    lower_times(m_inverse, p[:n], transpose=True)
+    lower_times(k_inverse, p[n:], transpose=True)
     return frequencies, p, energy, route
 
 
