@@ -67,20 +67,10 @@ _BLOCK = 128
 _POWER_STEPS, _POWER_BLOCK = 3, 2
 
 
-def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0, overwrite=False):
-    """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``.
-
-    With `overwrite`, in place in `matrix` if it is F-contiguous.
-    """
-    return _BLAS.dtrmm(
-        alpha,
-        lower,
-        matrix,
-        side=int(right),
-        lower=1,
-        trans_a=int(transpose),
-        overwrite_b=int(overwrite),
-    )
+def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0):
+    """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``, a new array
+    (`workbench.plant._strided_blas.lower_times` works in place)."""
+    return _BLAS.dtrmm(alpha, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
 
 
 def _skew_congruence(lower, g, block=_BLOCK):
