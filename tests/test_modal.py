@@ -405,3 +405,18 @@ def test_rotated_basis_keeps_eq10_and_turns_each_pair(rng):
         modes.rotated(np.nan)
     with pytest.raises(ValueError, match=r"angles has shape \(3,\); expected a scalar or \(5,\)"):
         modes.rotated([0.1, 0.2, 0.3])
+
+
+@pytest.mark.parametrize("order", ["F", "C"])
+def test_pair_rotation_in_both_layouts(rng, order):
+    """``drot`` on F-ordered columns and the blocked products on C-ordered
+    ones both give ``c' = sign exp(-i angle) c`` for each pair."""
+    from workbench.plant.modal import _rotate_pairs
+
+    p = np.asarray(rng.standard_normal((6, 8)), order=order)
+    angles, signs = rng.uniform(-np.pi, np.pi, 4), np.array([1.0, -1.0, -1.0, 1.0])
+    complex_modes = p[:, 0::2] + 1j * p[:, 1::2]
+    expected = signs * np.exp(-1j * angles) * complex_modes
+    rotated = _rotate_pairs(p, angles, signs, chunk=3)
+    assert rotated is p
+    np.testing.assert_allclose(p[:, 0::2] + 1j * p[:, 1::2], expected, rtol=0, atol=1e-15)

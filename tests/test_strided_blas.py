@@ -5,13 +5,15 @@ import numpy as np
 import pytest
 
 from workbench.plant._skew_modes import (
+    _inverse_blocks,
     _lower_inverse,
     _lower_product,
     _merge_near_clusters,
+    _skew_blocks,
     _skew_congruence,
     _SkewBlocks,
 )
-from workbench.plant._strided_blas import gemm, lower_times, syrk_lower
+from workbench.plant._strided_blas import gemm, lower_solve, lower_times, syrk_lower
 
 EPS = np.finfo(float).eps
 ONES_32 = np.ones((3, 2), order="F")
@@ -72,6 +74,18 @@ def test_lower_times_on_a_block_of_rows():
     np.testing.assert_allclose(big[6:14], expected, rtol=0, atol=100 * EPS)
 
 
+@pytest.mark.parametrize("transpose", [False, True])
+def test_lower_solve_on_a_block_of_rows(transpose):
+    lower = np.asfortranarray(np.tril(random_f(8, 8, seed=6)) + 4 * np.eye(8))
+    big = random_f(20, 5, seed=7)
+    before = big.copy(order="F")
+    rows = big[6:14]
+    expected = np.linalg.solve(lower.T if transpose else lower, 3.0 * rows)
+    lower_solve(lower, rows, transpose=transpose, alpha=3.0)
+    np.testing.assert_allclose(big[6:14], expected, rtol=0, atol=100 * EPS)
+    assert np.array_equal(big[:6], before[:6]) and np.array_equal(big[14:], before[14:])
+
+
 @pytest.mark.parametrize(
     "call, message",
     [
@@ -85,6 +99,7 @@ def test_lower_times_on_a_block_of_rows():
             "float64",
         ),
         (lambda: lower_times(np.eye(3), np.ones((2, 2), order="F")), "shapes"),
+        (lambda: lower_solve(np.eye(3), np.ones((2, 2), order="F")), "trsm shapes"),
         (
             lambda: syrk_lower(1.0, np.ones((2, 3), order="F"), 0.0, np.ones((3, 3), order="F")),
             "shapes",
@@ -169,6 +184,8 @@ def test_overlapping_operands_are_refused():
         syrk_lower(1.0, x, 0.0, x)
     with pytest.raises(ValueError, match="overlaps"):
         lower_times(x, x)
+    with pytest.raises(ValueError, match="overlaps"):
+        lower_solve(x, x)
 
 
 @pytest.mark.parametrize(
@@ -176,6 +193,7 @@ def test_overlapping_operands_are_refused():
     [
         lambda c: syrk_lower(1.0, np.ones((2, 2), order="F"), 0.0, c),
         lambda c: lower_times(np.eye(2, order="F"), c),
+        lambda c: lower_solve(np.eye(2, order="F"), c),
     ],
 )
 def test_read_only_targets_are_refused_by_every_routine(call):
@@ -230,3 +248,25 @@ def test_squared_blocks_against_the_dense_square(case):
 def test_a_cluster_after_a_cluster_merges_within_the_limit_only():
     assert _merge_near_clusters([(0, 30), (30, 70)], limit=64) == [(0, 30), (30, 70)]
     assert _merge_near_clusters([(0, 30), (30, 60)], limit=64) == [(0, 60)]
+
+
+@pytest.mark.parametrize("ordered", ["F", "C"])
+def test_skew_blocks_apply_and_invert_the_computed_s(ordered):
+    """``K @ v`` for both operators against their dense matrices, and the
+    inverse's blocks (``B^{-1}``, ``B^{-1} S_g B^{-T}``) the inverse of the
+    computed ``S`` itself."""
+    n = 9
+    m_inverse, k_factor, g = triangular_pair(n, seed=11)
+    s_g, b = _skew_blocks(m_inverse, k_factor, g)
+    skew = _SkewBlocks(s_g, b, None)
+    inverse = _inverse_blocks(b, s_g)
+    dense = np.block([[s_g, b], [-b.T, np.zeros((n, n))]])
+    dense_inverse = np.block([[np.zeros((n, n)), -inverse.t.T], [inverse.t, inverse.z]])
+    np.testing.assert_allclose(dense_inverse @ dense, np.eye(2 * n), rtol=0, atol=1e-12)
+    assert np.array_equal(inverse.z, -inverse.z.T)  # exactly skew
+    vectors = np.asarray(np.random.default_rng(12).standard_normal((2 * n, 3)), order=ordered)
+    for operator, matrix in ((skew, dense), (inverse, dense_inverse)):
+        product = operator @ vectors
+        assert product.flags.f_contiguous
+        scale = np.abs(matrix).max() * np.abs(vectors).max() * 2 * n
+        np.testing.assert_allclose(product, matrix @ vectors, rtol=0, atol=10 * EPS * scale)

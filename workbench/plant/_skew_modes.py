@@ -18,8 +18,10 @@ low ``w^2`` are resolved relative to themselves (``S^T S`` alone resolves
 them only to ``eps L``) and the high ones as before. The inverse is
 structured like ``S``:
 
-.. math:: S^{-1} = \begin{bmatrix} 0 & -B^{-T} \\ B^{-1} & L_k^{-1} g L_k^{-T}
-          \end{bmatrix}, \qquad B^{-1} = L_k^{-1} L_m .
+.. math:: S^{-1} = \begin{bmatrix} 0 & -B^{-T} \\ B^{-1} & B^{-1} S_g B^{-T}
+          \end{bmatrix}, \qquad B^{-1} S_g B^{-T} = L_k^{-1} g L_k^{-T},
+
+the exact inverse of the computed ``S`` up to the rounding of its products.
 
 A cluster of eigenvalues (close or repeated frequencies) is resolved on the
 projections of ``S`` (and ``S^{-1}``) on its basis: directly when all its
@@ -152,13 +154,16 @@ def _syrk(alpha, matrix, transpose, accumulated=None):
 def _lower_inverse(factor):
     """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``).
 
-    ``S`` and the back transformation ``x = L^{-T} v`` use the same computed
-    inverse, so that their rounding errors cancel in ``P^T G P``: with
-    triangular solves instead, ``P^T G P + A`` is 3 to 5 times larger
-    (measured at n = 600). `_skew_congruence` rounds its second product
-    differently from the back transformation, which leaves ``P^T G P + A``
-    within about a factor of two of the exact-trmm route's (measured on the
-    benchmark's cases, 5e-14 to 1.8e-12).
+    For ``L_m``: ``S`` and the back transformation ``x_1 = L_m^{-T} v_1``
+    use the same computed inverse, so that their rounding errors cancel in
+    ``P^T G P``: with triangular solves instead, ``P^T G P + A`` is 3 to 5
+    times larger (measured at n = 600). `_skew_congruence` rounds its second
+    product differently from the back transformation, which leaves
+    ``P^T G P + A`` within about a factor of two of the exact-trmm route's
+    (measured on the benchmark's cases, 5e-14 to 1.8e-12). ``L_k`` enters
+    ``S`` itself (``B = L_m^{-1} L_k``), so its half of the back
+    transformation is a triangular solve with ``L_k^T`` and ``L_k^{-1}`` is
+    never formed. Also ``B^{-1}``, for ``S^{-1}``.
     """
     inverse, info = _LAPACK.dtrtri(factor, lower=1)
     if info != 0:  # cannot happen for a factor that passed the checks
@@ -179,11 +184,12 @@ def _power_estimate(apply, size):
     """
     vectors = np.cos(np.outer(np.arange(size) + 0.5, np.arange(1, _POWER_BLOCK + 1)))
     estimate = 0.0
-    for _ in range(_POWER_STEPS):
+    for step in range(_POWER_STEPS):
         vectors /= np.linalg.norm(vectors, axis=0)
         image = apply(vectors)
         estimate = max(estimate, float(np.max(np.einsum("ij,ij->j", image, image))))
-        vectors = apply(image)
+        if step + 1 < _POWER_STEPS:  # the last step's next iterate would not be used
+            vectors = apply(image)
     return estimate
 
 
@@ -211,15 +217,20 @@ class _SkewBlocks:
         )
 
     def __matmul__(self, vectors):
+        """``K @ vectors``, F-ordered: the products with ``Y`` in place in
+        the result (`workbench.plant._strided_blas`), those with ``X``, ``Z``
+        accumulated into it."""
         n = self.n
         top, bottom = vectors[:n], vectors[n:]
-        result = np.empty((2 * n, vectors.shape[1]))
-        result[:n] = self._y(bottom)
-        result[n:] = self._y(top, transpose=True, alpha=-1.0)
+        result = np.empty((2 * n, vectors.shape[1]), order="F")
+        upper, lower = result[:n], result[n:]
+        upper[...], lower[...] = bottom, top
+        lower_times(self.t, upper, self.transposed, self.sign)  # Y v_2
+        lower_times(self.t, lower, not self.transposed, -self.sign)  # -Y^T v_1
         if self.x is not None:
-            result[:n] += _product(self.x, top)
+            gemm(1.0, self.x, top, 1.0, upper)
         if self.z is not None:
-            result[n:] += _product(self.z, bottom)
+            gemm(1.0, self.z, bottom, 1.0, lower)
         return result
 
     def _y_column(self, index):
@@ -620,14 +631,17 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
     return frequencies, modal
 
 
-def _inverse_blocks(b, k_inverse, g):
-    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``L_k^{-1} g L_k^{-T}``.
+def _inverse_blocks(b, s_g):
+    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``B^{-1} S_g B^{-T}``.
 
-    `k_inverse` is the ``L_k^{-1}`` of the back transformation (see
-    `_lower_inverse`).
+    These are the blocks of the exact inverse of the computed
+    ``S = [[S_g, B], [-B^T, 0]]`` (to the rounding of the products), which
+    ``F`` needs; ``B^{-1} S_g B^{-T} = L_k^{-1} g L_k^{-T}``, whose
+    ``L_k^{-1}`` the analysis then never forms.
     """
-    s_k = _skew_congruence(k_inverse, g)
-    return _SkewBlocks(None, _lower_inverse(b), s_k, transposed=True, sign=-1.0)
+    b_inverse = _lower_inverse(b)
+    s_k = _skew_congruence(b_inverse, s_g)
+    return _SkewBlocks(None, b_inverse, s_k, transposed=True, sign=-1.0)
 
 
 def _inverse_norm_estimate(s_g, b):
@@ -648,11 +662,11 @@ def _inverse_norm_estimate(s_g, b):
     return _power_estimate(apply, 2 * n)
 
 
-def _gyroscopic_modes(m_inverse, k_factor, k_inverse, g):
+def _gyroscopic_modes(m_inverse, k_factor, g):
     """Frequencies and modal vectors ``V`` in ``v = L^T x`` (``g != 0``).
 
-    `m_inverse` and `k_inverse` are the ``L_m^{-1}``, ``L_k^{-1}`` of the
-    back transformation (`_lower_inverse`).
+    `m_inverse` is the ``L_m^{-1}`` of the back transformation
+    (`_lower_inverse`).
     """
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
@@ -665,7 +679,7 @@ def _gyroscopic_modes(m_inverse, k_factor, k_inverse, g):
     inverse_largest = _inverse_norm_estimate(s_g, b)
     inverse, weights = None, _Weights()
     if largest * inverse_largest > WIDE_SPREAD:
-        inverse = _inverse_blocks(b, k_inverse, g)
+        inverse = _inverse_blocks(b, s_g)
         weights = _Weights(1.0, largest / inverse_largest)  # S^T S / L - l (S^T S)^{-1}, times L
         inverse.squared_blocks(-weights.beta, blocks, written)
     del blocks

@@ -1,4 +1,4 @@
-"""BLAS ``gemm``, ``syrk`` and ``trmm`` on column-strided sub-blocks, in place.
+"""BLAS ``gemm``, ``syrk``, ``trmm`` and ``trsm`` on column-strided sub-blocks, in place.
 
 scipy's f2py wrappers (`scipy.linalg.blas`) copy any array that is not
 contiguous, such as a block of rows of an F-ordered matrix, and return the
@@ -76,8 +76,10 @@ _DGEMM = _routine(
 _DSYRK = _routine(
     "dsyrk", [_CHAR, _CHAR, _INT, _INT, _ADDRESS, _ADDRESS, _INT, _ADDRESS, _ADDRESS, _INT]
 )
-# dtrmm(side, uplo, transa, diag, m, n, alpha, a, lda, b, ldb)
-_DTRMM = _routine("dtrmm", [_CHAR] * 4 + [_INT, _INT, _ADDRESS, _ADDRESS, _INT, _ADDRESS, _INT])
+# dtrmm and dtrsm(side, uplo, transa, diag, m, n, alpha, a, lda, b, ldb)
+_TRIANGULAR_ARGUMENTS = [_CHAR] * 4 + [_INT, _INT, _ADDRESS, _ADDRESS, _INT, _ADDRESS, _INT]
+_DTRMM = _routine("dtrmm", _TRIANGULAR_ARGUMENTS)
+_DTRSM = _routine("dtrsm", _TRIANGULAR_ARGUMENTS)
 
 
 def _integer(value):
@@ -195,16 +197,16 @@ def syrk_lower(alpha, a, beta, c, transpose=False):
     return c
 
 
-def lower_times(lower, b, transpose=False, alpha=1.0):
-    """``b = alpha op(lower) @ b`` in place, `lower` lower triangular (BLAS ``trmm``)."""
+def _triangular(routine, name, lower, b, transpose, alpha):
+    """`routine` (``dtrmm`` or ``dtrsm``) with the lower triangle on the left, in place in `b`."""
     rows, columns = b.shape
     if lower.shape != (rows, rows):
-        raise DimensionError(f"trmm shapes disagree: triangle {lower.shape}, b {b.shape}")
-    leading = [_leading_dimension(x, name) for x, name in ((lower, "lower"), (b, "b"))]
+        raise DimensionError(f"{name} shapes disagree: triangle {lower.shape}, b {b.shape}")
+    leading = [_leading_dimension(x, label) for x, label in ((lower, "lower"), (b, "b"))]
     _writable(b, "b", ("lower", lower))
     if rows == 0 or columns == 0:
         return b
-    _DTRMM(
+    routine(
         b"L",
         b"L",
         b"T" if transpose else b"N",
@@ -218,3 +220,14 @@ def lower_times(lower, b, transpose=False, alpha=1.0):
         _integer(leading[1]),
     )
     return b
+
+
+def lower_times(lower, b, transpose=False, alpha=1.0):
+    """``b = alpha op(lower) @ b`` in place, `lower` lower triangular (BLAS ``trmm``)."""
+    return _triangular(_DTRMM, "trmm", lower, b, transpose, alpha)
+
+
+def lower_solve(lower, b, transpose=False, alpha=1.0):
+    """``b = alpha op(lower)^{-1} b`` in place, `lower` lower triangular and
+    nonsingular (BLAS ``trsm``)."""
+    return _triangular(_DTRSM, "trsm", lower, b, transpose, alpha)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 import pandas as pd
+import scipy.linalg
 
 from .._checks import as_real_array, read_only
 from .._display import fmt, html_grid, one_line
@@ -49,7 +50,7 @@ from ._skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     _lower_inverse,
     _nongyroscopic_modes,
 )
-from ._strided_blas import lower_times
+from ._strided_blas import lower_solve, lower_times
 from .gyroscopic import GyroscopicSystem
 from .sparse_modes import pair_residuals
 
@@ -58,6 +59,9 @@ __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"
 #: Relative anisotropy of a pair's potential energy below which the
 #: ``"realizable"`` convention falls back on the largest component.
 _CIRCULAR_RTOL = 1e-8
+
+#: BLAS plane rotation ``(x, y) <- (c x + s y, c y - s x)``.
+_DROT = scipy.linalg.blas.drot
 
 #: Names of the phase conventions for the rotation of each pair.
 PHASE_CONVENTIONS = ("realizable", "largest")
@@ -69,9 +73,19 @@ _REPR_RESIDUALS_MAX_N = 500
 def _rotate_pairs(p, angles, signs, chunk=64):
     """Rotate each pair ``(y_r, z_r)``: ``c' = sign exp(-i angle) c``.
 
-    In place, a block of pairs at a time so that temporaries stay small.
+    In place: for an F-ordered `p` (contiguous columns) by BLAS ``drot``
+    on each pair, one pass over the matrix (half the time of the
+    elementwise products at n = 600); otherwise a block of pairs at a time
+    so that temporaries stay small.
     """
     cos, sin = signs * np.cos(angles), signs * np.sin(angles)
+    if p.flags.f_contiguous:
+        for index in range(angles.size):
+            y, z = p[:, 2 * index], p[:, 2 * index + 1]
+            y_new, z_new = _DROT(y, z, cos[index], sin[index], overwrite_x=1, overwrite_y=1)
+            if not np.shares_memory(y_new, y):  # not in place after all: write back
+                y[...], z[...] = y_new, z_new
+        return p
     for start in range(0, angles.size, chunk):
         pairs = slice(start, start + chunk)
         y = p[:, 2 * start : 2 * (start + chunk) : 2]
@@ -422,9 +436,8 @@ def _dense_pairs(system):
     """The full dense analysis: frequencies, P (not yet phased), energy Gram, route."""
     n = system.n
     m_inverse = _lower_inverse(system._m_factor)
-    k_inverse = _lower_inverse(system._k_factor)
     if system.is_gyroscopic:
-        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, k_inverse, system.g)
+        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, system.g)
         route = "gyroscopic"
     else:
         frequencies, modal = _nongyroscopic_modes(m_inverse, system._k_factor)
@@ -436,7 +449,7 @@ def _dense_pairs(system):
     energy = _energy_gram(modal[n:, 0::2], modal[n:, 1::2])  # L_k^T q: energy norm
     p = np.asfortranarray(modal)  # x = L^{-T} v, in place
     lower_times(m_inverse, p[:n], transpose=True)
-    lower_times(k_inverse, p[n:], transpose=True)
+    lower_solve(system._k_factor, p[n:], transpose=True)
     return frequencies, p, energy, route
 
 
@@ -523,7 +536,7 @@ def modal_analysis(system, *, phase="realizable", count=None):
         k_diagonal = np.diag(dense.k)
         if count is not None:
             columns = slice(0, 2 * count)
-            frequencies, p = frequencies[:count], np.ascontiguousarray(p[:, columns])
+            frequencies, p = frequencies[:count], np.array(p[:, columns], order="F")
             energy = tuple(part[:count] for part in energy)
     angles, signs = _phase(p, energy, k_diagonal, phase)
     _rotate_pairs(p, angles, signs)
