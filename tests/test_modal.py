@@ -420,3 +420,7 @@ def test_pair_rotation_in_both_layouts(rng, order):
     rotated = _rotate_pairs(p, angles, signs, chunk=3)
     assert rotated is p
     np.testing.assert_allclose(p[:, 0::2] + 1j * p[:, 1::2], expected, rtol=0, atol=1e-15)
+    frozen = np.asarray(rng.standard_normal((6, 8)), order=order)
+    frozen.flags.writeable = False  # refused by either path, as numpy refuses any write
+    with pytest.raises(ValueError, match="read-only"):
+        _rotate_pairs(frozen, angles, signs)

@@ -11,6 +11,7 @@ from workbench.plant._skew_modes import (
     _merge_near_clusters,
     _skew_blocks,
     _skew_congruence,
+    _skew_solve_congruence,
     _SkewBlocks,
 )
 from workbench.plant._strided_blas import gemm, lower_solve, lower_times, syrk_lower
@@ -252,21 +253,34 @@ def test_a_cluster_after_a_cluster_merges_within_the_limit_only():
 
 @pytest.mark.parametrize("ordered", ["F", "C"])
 def test_skew_blocks_apply_and_invert_the_computed_s(ordered):
-    """``K @ v`` for both operators against their dense matrices, and the
-    inverse's blocks (``B^{-1}``, ``B^{-1} S_g B^{-T}``) the inverse of the
-    computed ``S`` itself."""
+    """``K @ v`` for both operators against their dense matrices (the input
+    in any layout), and the inverse's blocks (``B^{-1}``, ``L_k^{-1} g
+    L_k^{-T}``) the inverse of ``S``."""
     n = 9
     m_inverse, k_factor, g = triangular_pair(n, seed=11)
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
     skew = _SkewBlocks(s_g, b, None)
-    inverse = _inverse_blocks(b, s_g)
+    inverse = _inverse_blocks(b, k_factor, g)
     dense = np.block([[s_g, b], [-b.T, np.zeros((n, n))]])
     dense_inverse = np.block([[np.zeros((n, n)), -inverse.t.T], [inverse.t, inverse.z]])
     np.testing.assert_allclose(dense_inverse @ dense, np.eye(2 * n), rtol=0, atol=1e-12)
     assert np.array_equal(inverse.z, -inverse.z.T)  # exactly skew
-    vectors = np.asarray(np.random.default_rng(12).standard_normal((2 * n, 3)), order=ordered)
-    for operator, matrix in ((skew, dense), (inverse, dense_inverse)):
-        product = operator @ vectors
-        assert product.flags.f_contiguous
-        scale = np.abs(matrix).max() * np.abs(vectors).max() * 2 * n
-        np.testing.assert_allclose(product, matrix @ vectors, rtol=0, atol=10 * EPS * scale)
+    wide = np.asarray(np.random.default_rng(12).standard_normal((2 * n, 6)), order=ordered)
+    for vectors in (wide, wide[:, ::2], wide[:, :1], wide[:, :0]):  # strided in both: copied
+        for operator, matrix in ((skew, dense), (inverse, dense_inverse)):
+            product = operator @ vectors
+            assert product.flags.f_contiguous and product.shape == vectors.shape
+            scale = np.abs(matrix).max() * max(np.abs(vectors).max(initial=0.0), 1.0) * 2 * n
+            np.testing.assert_allclose(product, matrix @ vectors, rtol=0, atol=10 * EPS * scale)
+
+
+@pytest.mark.parametrize("n", [1, 2, 64, 130])
+def test_skew_solve_congruence(n):
+    _, factor, g = triangular_pair(n, seed=n + 20)
+    inverse = np.linalg.inv(factor)
+    expected = inverse @ g @ inverse.T
+    for ordered in (g, np.asfortranarray(g)):  # C-ordered g is read as -g^T
+        result = _skew_solve_congruence(factor, ordered)
+        assert np.array_equal(result, -result.T)  # exactly skew
+        scale = np.abs(inverse).max() ** 2 * np.abs(g).max() * n
+        np.testing.assert_allclose(result, expected, rtol=0, atol=10 * EPS * scale)

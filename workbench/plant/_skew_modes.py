@@ -18,10 +18,8 @@ low ``w^2`` are resolved relative to themselves (``S^T S`` alone resolves
 them only to ``eps L``) and the high ones as before. The inverse is
 structured like ``S``:
 
-.. math:: S^{-1} = \begin{bmatrix} 0 & -B^{-T} \\ B^{-1} & B^{-1} S_g B^{-T}
-          \end{bmatrix}, \qquad B^{-1} S_g B^{-T} = L_k^{-1} g L_k^{-T},
-
-the exact inverse of the computed ``S`` up to the rounding of its products.
+.. math:: S^{-1} = \begin{bmatrix} 0 & -B^{-T} \\ B^{-1} & L_k^{-1} g L_k^{-T}
+          \end{bmatrix}, \qquad B^{-1} = L_k^{-1} L_m .
 
 A cluster of eigenvalues (close or repeated frequencies) is resolved on the
 projections of ``S`` (and ``S^{-1}``) on its basis: directly when all its
@@ -221,6 +219,8 @@ class _SkewBlocks:
         the result (`workbench.plant._strided_blas`), those with ``X``, ``Z``
         accumulated into it."""
         n = self.n
+        if not (vectors.flags.f_contiguous or vectors.flags.c_contiguous):
+            vectors = np.asfortranarray(vectors)  # the strided products take either layout
         top, bottom = vectors[:n], vectors[n:]
         result = np.empty((2 * n, vectors.shape[1]), order="F")
         upper, lower = result[:n], result[n:]
@@ -631,17 +631,27 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
     return frequencies, modal
 
 
-def _inverse_blocks(b, s_g):
-    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``B^{-1} S_g B^{-T}``.
+def _skew_solve_congruence(factor, g):
+    """``L^{-1} g L^{-T}`` for a lower triangular `factor` ``L`` and the skew
+    `g`, by two triangular solves (``trsm``): exactly skew.
 
-    These are the blocks of the exact inverse of the computed
-    ``S = [[S_g, B], [-B^T, 0]]`` (to the rounding of the products), which
-    ``F`` needs; ``B^{-1} S_g B^{-T} = L_k^{-1} g L_k^{-T}``, whose
-    ``L_k^{-1}`` the analysis then never forms.
+    A C-ordered `g` is read as its transpose, the F-ordered ``-g``.
     """
-    b_inverse = _lower_inverse(b)
-    s_k = _skew_congruence(b_inverse, s_g)
-    return _SkewBlocks(None, b_inverse, s_k, transposed=True, sign=-1.0)
+    if g.flags.c_contiguous and not g.flags.f_contiguous:
+        left = _BLAS.dtrsm(-1.0, factor, g.T, lower=1)
+    else:
+        left = _BLAS.dtrsm(1.0, factor, g, lower=1)
+    both = _BLAS.dtrsm(1.0, factor, left, side=1, lower=1, trans_a=1, overwrite_b=1)
+    result = both - both.T
+    result *= 0.5
+    return result
+
+
+def _inverse_blocks(b, k_factor, g):
+    """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``L_k^{-1} g L_k^{-T}``
+    (`_skew_solve_congruence`: ``L_k^{-1}`` is never formed)."""
+    s_k = _skew_solve_congruence(k_factor, g)
+    return _SkewBlocks(None, _lower_inverse(b), s_k, transposed=True, sign=-1.0)
 
 
 def _inverse_norm_estimate(s_g, b):
@@ -679,7 +689,7 @@ def _gyroscopic_modes(m_inverse, k_factor, g):
     inverse_largest = _inverse_norm_estimate(s_g, b)
     inverse, weights = None, _Weights()
     if largest * inverse_largest > WIDE_SPREAD:
-        inverse = _inverse_blocks(b, s_g)
+        inverse = _inverse_blocks(b, k_factor, g)
         weights = _Weights(1.0, largest / inverse_largest)  # S^T S / L - l (S^T S)^{-1}, times L
         inverse.squared_blocks(-weights.beta, blocks, written)
     del blocks

@@ -73,13 +73,13 @@ _REPR_RESIDUALS_MAX_N = 500
 def _rotate_pairs(p, angles, signs, chunk=64):
     """Rotate each pair ``(y_r, z_r)``: ``c' = sign exp(-i angle) c``.
 
-    In place: for an F-ordered `p` (contiguous columns) by BLAS ``drot``
-    on each pair, one pass over the matrix (half the time of the
-    elementwise products at n = 600); otherwise a block of pairs at a time
-    so that temporaries stay small.
+    In place: for a writeable F-ordered float64 `p` (contiguous columns) by
+    BLAS ``drot`` on each pair, one pass over the matrix (half the time of
+    the elementwise products at n = 600); otherwise a block of pairs at a
+    time so that temporaries stay small.
     """
     cos, sin = signs * np.cos(angles), signs * np.sin(angles)
-    if p.flags.f_contiguous:
+    if p.flags.f_contiguous and p.flags.writeable and p.dtype == np.float64:
         for index in range(angles.size):
             y, z = p[:, 2 * index], p[:, 2 * index + 1]
             y_new, z_new = _DROT(y, z, cos[index], sin[index], overwrite_x=1, overwrite_y=1)
