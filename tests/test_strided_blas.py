@@ -11,7 +11,6 @@ from workbench.plant._skew_modes import (
     _merge_near_clusters,
     _skew_blocks,
     _skew_congruence,
-    _skew_solve_congruence,
     _SkewBlocks,
 )
 from workbench.plant._strided_blas import gemm, lower_solve, lower_times, syrk_lower
@@ -135,7 +134,7 @@ def test_skew_congruence_and_lower_product(n, block):
     t, other, g = triangular_pair(n, seed=n)
     expected = t @ g @ t.T
     for ordered in (g, np.asfortranarray(g)):  # C-ordered g is read as -g^T
-        result = _skew_congruence(t, ordered, block=block)
+        result = _skew_congruence(t, ordered)
         assert np.array_equal(result, -result.T)  # exactly skew
         scale = np.abs(t).max() ** 2 * np.abs(g).max() * n
         np.testing.assert_allclose(result, expected, rtol=0, atol=10 * EPS * scale)
@@ -275,12 +274,12 @@ def test_skew_blocks_apply_and_invert_the_computed_s(ordered):
 
 
 @pytest.mark.parametrize("n", [1, 2, 64, 130])
-def test_skew_solve_congruence(n):
+def test_skew_congruence_by_solves(n):
     _, factor, g = triangular_pair(n, seed=n + 20)
     inverse = np.linalg.inv(factor)
     expected = inverse @ g @ inverse.T
     for ordered in (g, np.asfortranarray(g)):  # C-ordered g is read as -g^T
-        result = _skew_solve_congruence(factor, ordered)
+        result = _skew_congruence(factor, ordered, solve=True)
         assert np.array_equal(result, -result.T)  # exactly skew
         scale = np.abs(inverse).max() ** 2 * np.abs(g).max() * n
         np.testing.assert_allclose(result, expected, rtol=0, atol=10 * EPS * scale)

@@ -73,36 +73,24 @@ def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0):
     return _BLAS.dtrmm(alpha, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
 
 
-def _skew_congruence(lower, g, block=_BLOCK):
-    """``T g T^T`` of a lower triangular ``T`` (`lower`, zero above its
-    diagonal) and the skew `g`: exactly skew.
+def _skew_congruence(lower, g, solve=False):
+    """``T g T^T`` (with `solve`: ``T^{-1} g T^{-T}``) of a lower triangular
+    ``T`` (`lower`, zero above its diagonal) and the skew `g`: exactly skew.
 
-    ``W = T g`` by ``trmm`` (n^3 flops); then only the lower triangle of
-    ``W T^T`` (``T^T`` upper triangular: n^3 / 3 flops), a block column at a
-    time by ``gemm`` on strided views, from the last one back, in place in
-    ``W`` (block column j reads the columns of ``W`` up to its own); the
-    upper triangle is the negated transpose. A C-ordered `g` is read as its
-    transpose, the F-ordered ``-g``.
+    Two triangular products (``trmm``; with `solve`, ``trsm``), the second
+    in place in the first, then the skew part ``(X - X^T) / 2``. A
+    C-ordered `g` is read as its transpose, the F-ordered ``-g``. (Computing
+    only the lower triangle of the second product, a third of its flops,
+    took as long at n = 600 and was less accurate.)
     """
+    routine = _BLAS.dtrsm if solve else _BLAS.dtrmm
     if g.flags.c_contiguous and not g.flags.f_contiguous:
-        result = _lower_times(lower, g.T, alpha=-1.0)
+        left = routine(-1.0, lower, g.T, lower=1)
     else:
-        result = _lower_times(lower, g)
-    n = g.shape[0]
-    starts = range(0, n, block)
-    for start in reversed(starts):
-        stop = min(start + block, n)
-        own = result[start:, start:stop].copy(order="F")  # W's columns, overwritten below
-        column = result[start:, start:stop]  # rows start..: W[start:, :stop] T[start:stop, :stop]^T
-        diagonal = np.tril(lower[start:stop, start:stop])
-        gemm(1.0, own, diagonal, 0.0, column, transpose_b=True)
-        gemm(1.0, result[start:, :start], lower[start:stop, :start], 1.0, column, transpose_b=True)
-    for start in starts:
-        stop = min(start + block, n)
-        square = result[start:stop, start:stop]
-        square[...] = np.tril(square, -1)
-        square -= square.T.copy()
-        result[:start, start:stop] = -result[start:stop, :start].T
+        left = routine(1.0, lower, g, lower=1)
+    both = routine(1.0, lower, left, side=1, lower=1, trans_a=1, overwrite_b=1)
+    result = both - both.T
+    result *= 0.5
     return result
 
 
@@ -155,10 +143,7 @@ def _lower_inverse(factor):
     For ``L_m``: ``S`` and the back transformation ``x_1 = L_m^{-T} v_1``
     use the same computed inverse, so that their rounding errors cancel in
     ``P^T G P``: with triangular solves instead, ``P^T G P + A`` is 3 to 5
-    times larger (measured at n = 600). `_skew_congruence` rounds its second
-    product differently from the back transformation, which leaves
-    ``P^T G P + A`` within about a factor of two of the exact-trmm route's
-    (measured on the benchmark's cases, 5e-14 to 1.8e-12). ``L_k`` enters
+    times larger (measured at n = 600). ``L_k`` enters
     ``S`` itself (``B = L_m^{-1} L_k``), so its half of the back
     transformation is a triangular solve with ``L_k^T`` and ``L_k^{-1}`` is
     never formed. Also ``B^{-1}``, for ``S^{-1}``.
@@ -631,26 +616,10 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
     return frequencies, modal
 
 
-def _skew_solve_congruence(factor, g):
-    """``L^{-1} g L^{-T}`` for a lower triangular `factor` ``L`` and the skew
-    `g`, by two triangular solves (``trsm``): exactly skew.
-
-    A C-ordered `g` is read as its transpose, the F-ordered ``-g``.
-    """
-    if g.flags.c_contiguous and not g.flags.f_contiguous:
-        left = _BLAS.dtrsm(-1.0, factor, g.T, lower=1)
-    else:
-        left = _BLAS.dtrsm(1.0, factor, g, lower=1)
-    both = _BLAS.dtrsm(1.0, factor, left, side=1, lower=1, trans_a=1, overwrite_b=1)
-    result = both - both.T
-    result *= 0.5
-    return result
-
-
 def _inverse_blocks(b, k_factor, g):
     """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``L_k^{-1} g L_k^{-T}``
-    (`_skew_solve_congruence`: ``L_k^{-1}`` is never formed)."""
-    s_k = _skew_solve_congruence(k_factor, g)
+    (by solves: ``L_k^{-1}`` is never formed)."""
+    s_k = _skew_congruence(k_factor, g, solve=True)
     return _SkewBlocks(None, _lower_inverse(b), s_k, transposed=True, sign=-1.0)
 
 
