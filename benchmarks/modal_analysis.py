@@ -23,7 +23,9 @@ the best of a few repeats taken in interleaved rounds (``textbook`` and
 ``scipy eig`` in the first two only), so that a slow spell of the machine
 touches all columns alike; ``paired`` is the median
 over the rounds of the workbench's time over the floor's in the same
-round. Each timed call starts after a pause (``--pause``, 0.2 s): numpy
+round, with its quartiles over the rounds (how far one round's ratio
+can be trusted on this machine); the order of the two calls alternates
+from round to round. Each timed call starts after a pause (``--pause``, 0.2 s): numpy
 and scipy link two OpenBLAS libraries whose threads keep spinning for a
 while after a call, so that a call made right after one of the other
 library's competes with them for the cores (on this 2-core machine a
@@ -175,14 +177,15 @@ def measure(case, n, repeats, alternatives, pause):
         fast["scipy eig"] = lambda: scipy.linalg.eig(state_matrix, right=True)
     rounds = {name: [] for name in fast}
     for index in range(repeats):
-        for name, function in fast.items():
+        names = list(fast) if index % 2 == 0 else list(fast)[::-1]  # neither always first
+        for name in names:
             if name in ("workbench", "floor") or index < ALTERNATIVE_ROUNDS:
-                rounds[name].append(best_time(function, 1, pause))
+                rounds[name].append(best_time(fast[name], 1, pause))
     times = {name: min(values) for name, values in rounds.items()}
     # the same round's floor is the fairest baseline on a machine whose speed drifts
-    times["paired ratio"] = float(
-        np.median(np.array(rounds["workbench"]) / np.array(rounds["floor"]))
-    )
+    paired = np.array(rounds["workbench"]) / np.array(rounds["floor"])
+    times["paired ratio"] = float(np.median(paired))
+    times["paired quartiles"] = tuple(float(q) for q in np.percentile(paired, [25, 75]))
     if alternatives:
         plant = system.to_statespace()
         slow_repeats = repeats if n <= 250 else 1
@@ -221,6 +224,7 @@ def main(argv=None):
         ("floor", 8),
         ("ratio", 6),
         ("paired", 7),
+        ("quartiles", 10),
     ]
     if args.alternatives:
         columns += [
@@ -234,7 +238,8 @@ def main(argv=None):
     columns += [("P^T M P - I", 12), ("P^T G P + A", 12), ("freq diff", 10), ("low diff", 9)]
     print(
         "times [s] best of repeats; ratio = time / floor; paired = median over rounds of "
-        "workbench / floor of the same round; speedup = modal_form / workbench"
+        "workbench / floor of the same round (quartiles: its spread over the rounds); "
+        "speedup = modal_form / workbench"
     )
     print(" ".join(f"{name:>{width}}" for name, width in columns))
     for case in args.cases:
@@ -251,6 +256,7 @@ def main(argv=None):
                 f"{floor:.3f}",
                 f"{times['workbench'] / floor:.2f}",
                 f"{times['paired ratio']:.2f}",
+                "{:.2f}-{:.2f}".format(*times["paired quartiles"]),
             ]
             if args.alternatives:
                 values += [

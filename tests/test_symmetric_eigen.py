@@ -37,6 +37,17 @@ def test_eigenpairs_of_random_matrices(n):
     check_decomposition(matrix, eigenvalues, vectors)
 
 
+@pytest.mark.parametrize("garbage", [np.nan, np.inf])
+def test_upper_triangle_never_enters_the_result(garbage):
+    """The modal analysis leaves the upper triangle unset (``np.empty``):
+    NaN or infinity there must not reach the reflectors or the vectors."""
+    matrix = random_symmetric(300, seed=4)
+    h = np.asfortranarray(np.where(np.tri(300, dtype=bool), matrix, garbage))
+    eigenvalues, vectors = eigh_lower(h, block=64)
+    assert np.all(np.isfinite(vectors))
+    check_decomposition(matrix, eigenvalues, vectors)
+
+
 def test_as_accurate_as_syevd_on_doubled_eigenvalues():
     """``K^T K`` of a skew K (each eigenvalue twice), the modal analysis's case."""
     x = np.random.default_rng(5).standard_normal((400, 400))

@@ -379,19 +379,17 @@ def _weights(skew, inverse):
 
 
 def _clusters(eigenvalues):
-    """Index ranges of clusters of the doubled eigenvalues."""
+    """Index ranges of clusters of the doubled eigenvalues.
+
+    A gap wider than `CLUSTER_RTOL` of the largest eigenvalue separates
+    clusters; a cluster of odd size is merged with the next, so that the
+    ranges end at the gaps at even indices (and at the last eigenvalue).
+    """
     scale = max(eigenvalues[-1], -eigenvalues[0], np.finfo(float).tiny)
     tolerance = CLUSTER_RTOL * scale
     cuts = np.flatnonzero(np.diff(eigenvalues) > tolerance) + 1
-    bounds = [0, *cuts.tolist(), eigenvalues.size]
-    ranges, start = [], 0
-    for stop in bounds[1:]:
-        if (stop - start) % 2 == 0:  # an odd count is merged with the next
-            ranges.append((start, stop))
-            start = stop
-    if start != eigenvalues.size:
-        ranges.append((start, eigenvalues.size))
-    return ranges
+    bounds = [0, *cuts[cuts % 2 == 0].tolist(), eigenvalues.size]
+    return list(zip(bounds[:-1], bounds[1:], strict=True))
 
 
 def _merge_near_clusters(ranges, limit=MERGED_CLUSTER_MAX):
@@ -504,19 +502,21 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
     weights = weights or _Weights()
     size = eigenvalues.size
     ranges = _clusters(eigenvalues)
-    if size > 4 * MERGED_CLUSTER_MAX:  # large problems only: never one range for the whole
+    clusters = [(start, stop) for start, stop in ranges if stop - start > 2]
+    # large problems only (never one range for the whole), and only clusters merge
+    if size > 4 * MERGED_CLUSTER_MAX and len(clusters) > 1:
         ranges = _merge_near_clusters(ranges)
+        clusters = [(start, stop) for start, stop in ranges if stop - start > 2]
     if len(ranges) == 1 and size > 2:
         low = weights.beta > 0.0 and weights.squares(eigenvalues[-1:])[0] < weights.middle
         return _hermitian_pairs(skew, inverse, vectors, low)
-    pairs = np.array([start for start, stop in ranges if stop - start == 2], dtype=int)
+    starts = np.array([start for start, _ in ranges], dtype=int)
+    pairs = starts[np.diff(starts, append=size) == 2]
     frequencies = np.empty(size // 2)
     modal = vectors  # oriented in place
     if pairs.size:
         frequencies[pairs // 2] = _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights)
-    for start, stop in ranges:
-        if stop - start == 2:
-            continue
+    for start, stop in clusters:
         basis = vectors[:, start:stop]
         projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
         inner_frequencies, inner_modal = _skew_modes(skew.project(basis), projected_inverse)

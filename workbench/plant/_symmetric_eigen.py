@@ -54,13 +54,14 @@ def _apply_reflectors(reduced, tau, vectors, block=BLOCK):
         stop = min(start + block, count)
         width = stop - start
         diagonal = np.arange(width)
-        w = np.tril(reduced[start + 1 :, start:stop], -1)  # rows start + 1 ..
-        w[diagonal, diagonal] = 1.0
+        w = np.array(reduced[start + 1 :, start:stop], order="F")  # rows start + 1 ..
+        top = w[:width]  # unit lower triangular: only this square holds other entries
+        top[...] = np.tril(top, -1)  # a selection, not a product: the rest may be NaN
+        top[diagonal, diagonal] = 1.0
         taus = tau[start:stop]
         identity = taus == 0.0  # H_i = I: its column of W is zero
         if identity.any():
             w[:, identity] = 0.0
-        w = np.asfortranarray(w)
         t_inverse = np.triu(_BLAS.dsyrk(1.0, w, trans=1), 1)  # upper triangle of W^T W
         t_inverse[diagonal, diagonal] = 1.0 / np.where(identity, 1.0, taus)
         w_t = _BLAS.dtrsm(1.0, t_inverse, w, side=1, lower=0)  # W T_b
