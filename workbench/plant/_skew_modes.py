@@ -381,7 +381,7 @@ def _weights(skew, inverse):
 def _clusters(eigenvalues):
     """Index ranges of clusters of the doubled eigenvalues.
 
-    A gap wider than `CLUSTER_RTOL` of the largest eigenvalue separates
+    A gap wider than `CLUSTER_RTOL` of the largest magnitude separates
     clusters; a cluster of odd size is merged with the next, so that the
     ranges end at the gaps at even indices (and at the last eigenvalue).
     """
