@@ -54,6 +54,7 @@ import scipy.sparse.csgraph
 
 from .._checks import as_square_matrix, as_vector, cholesky_factor, read_only, symmetrized
 from ..errors import ArgumentError
+from ..plant._skew_modes import _skew_congruence
 
 __all__ = [
     "CampbellProblem",
@@ -210,8 +211,7 @@ def _plane_blocks(m, g, k, second):
 def _general_blocks(m, g, k):
     """``S_1`` and ``B`` of ``S(Omega)``."""
     lm, lk = cholesky_factor(m, "m"), cholesky_factor(k, "k", stiffness=True)
-    s1 = _lower_solve(lm, _lower_solve(lm, g).T).T
-    return 0.5 * (s1 - s1.T), _lower_solve(lm, lk)
+    return _skew_congruence(lm, g, solve=True), _lower_solve(lm, lk)
 
 
 def _dense(value):

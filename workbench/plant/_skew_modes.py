@@ -67,10 +67,24 @@ _BLOCK = 128
 _POWER_STEPS, _POWER_BLOCK = 3, 2
 
 
-def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0):
-    """``op(lower) @ matrix`` (or ``matrix @ op(lower)``), BLAS ``trmm``, a new array
-    (`workbench.plant._strided_blas.lower_times` works in place)."""
-    return _BLAS.dtrmm(alpha, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
+def _triangular_blas(routine, lower, matrix, transpose, right, alpha, overwrite):
+    """scipy's f2py ``trmm`` or ``trsm`` (`routine`) with the lower triangle `lower`."""
+    return routine(
+        alpha,
+        lower,
+        matrix,
+        side=int(right),
+        lower=1,
+        trans_a=int(transpose),
+        overwrite_b=int(overwrite),
+    )
+
+
+def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0, overwrite=False):
+    """``alpha op(lower) @ matrix`` (or ``alpha matrix @ op(lower)``), BLAS ``trmm``,
+    a new array unless `overwrite` lets BLAS work in `matrix` (F-ordered)
+    (`workbench.plant._strided_blas.lower_times` works in place on strided views)."""
+    return _triangular_blas(_BLAS.dtrmm, lower, matrix, transpose, right, alpha, overwrite)
 
 
 def _skew_congruence(lower, g, solve=False):
@@ -83,12 +97,12 @@ def _skew_congruence(lower, g, solve=False):
     only the lower triangle of the second product, a third of its flops,
     took as long at n = 600 and was less accurate.)
     """
-    routine = _BLAS.dtrsm if solve else _BLAS.dtrmm
+    product = _lower_solve if solve else _lower_times
     if g.flags.c_contiguous and not g.flags.f_contiguous:
-        left = routine(-1.0, lower, g.T, lower=1)
+        left = product(lower, g.T, alpha=-1.0)
     else:
-        left = routine(1.0, lower, g, lower=1)
-    both = routine(1.0, lower, left, side=1, lower=1, trans_a=1, overwrite_b=1)
+        left = product(lower, g)
+    both = product(lower, left, transpose=True, right=True, overwrite=True)
     result = both - both.T
     result *= 0.5
     return result
@@ -106,9 +120,10 @@ def _lower_product(lower, other, block=_BLOCK):
     return result
 
 
-def _lower_solve(lower, matrix, transpose=False, right=False):
-    """``op(lower)^{-1} matrix`` (or ``matrix op(lower)^{-1}``), BLAS ``trsm``."""
-    return _BLAS.dtrsm(1.0, lower, matrix, side=int(right), lower=1, trans_a=int(transpose))
+def _lower_solve(lower, matrix, transpose=False, right=False, alpha=1.0, overwrite=False):
+    """``alpha op(lower)^{-1} matrix`` (or ``alpha matrix op(lower)^{-1}``), BLAS
+    ``trsm``, a new array unless `overwrite` (as `_lower_times`)."""
+    return _triangular_blas(_BLAS.dtrsm, lower, matrix, transpose, right, alpha, overwrite)
 
 
 def _product(a, b, alpha=1.0, transpose_a=False):
