@@ -45,11 +45,21 @@ The cases (``--cases``, each at its default sizes unless ``--sizes``):
 - ``rotors``: n/2 identical isotropic spinning rotors, coupled likewise:
   each of the two rotor frequencies is n/2-fold (not in the default run).
 
+On a virtual machine whose host takes the cores away for a while (steal
+time: on this one up to half a benchmark's wall time), wall-clock ratios
+move by 0.2-0.3 from run to run. ``--cpu-time`` times the process's CPU
+time instead, which leaves the stolen time out; it is refused unless
+``OPENBLAS_NUM_THREADS=1`` is set for the run (with two BLAS threads the
+CPU time would count their spinning), so it measures the arithmetic of one
+core, not the two-core wall time the targets are set in.
+
 Run:  python benchmarks/modal_analysis.py [--cases weak g10 g1000 cluster rotors]
       [--sizes 600 1000] [--repeats 5] [--pause 0.2] [--no-alternatives]
+      OPENBLAS_NUM_THREADS=1 python benchmarks/modal_analysis.py --cpu-time ...
 """
 
 import argparse
+import os
 import time
 
 import control
@@ -130,13 +140,17 @@ def case_system(case, n):
     return random_gyroscopic(n, seed=n, ratio=GYROSCOPIC_RATIO.get(case))
 
 
-def best_time(function, repeats, pause=0.0):
+#: The timer of `best_time`: wall clock, or process CPU time (``--cpu-time``).
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+
+
+def best_time(function, repeats, pause=0.0, clock=time.perf_counter):
     best = np.inf
     for _ in range(repeats):
         time.sleep(pause)  # let the other BLAS library's threads go idle
-        start = time.perf_counter()
+        start = clock()
         function()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, clock() - start)
     return best
 
 
@@ -155,7 +169,7 @@ def reference_differences(system, frequencies):
     )
 
 
-def measure(case, n, repeats, alternatives, pause):
+def measure(case, n, repeats, alternatives, pause, clock=time.perf_counter):
     m, g, k = case_system(case, n)
     rng = np.random.default_rng(n + 1)
     x = rng.standard_normal((2 * n, 2 * n))
@@ -180,7 +194,7 @@ def measure(case, n, repeats, alternatives, pause):
         names = list(fast) if index % 2 == 0 else list(fast)[::-1]  # neither always first
         for name in names:
             if name in ("workbench", "floor") or index < ALTERNATIVE_ROUNDS:
-                rounds[name].append(best_time(fast[name], 1, pause))
+                rounds[name].append(best_time(fast[name], 1, pause, clock))
     times = {name: min(values) for name, values in rounds.items()}
     # the same round's floor is the fairest baseline on a machine whose speed drifts
     paired = np.array(rounds["workbench"]) / np.array(rounds["floor"])
@@ -189,7 +203,9 @@ def measure(case, n, repeats, alternatives, pause):
     if alternatives:
         plant = system.to_statespace()
         slow_repeats = repeats if n <= 250 else 1
-        times["modal_form"] = best_time(lambda: control.modal_form(plant), slow_repeats, pause)
+        times["modal_form"] = best_time(
+            lambda: control.modal_form(plant), slow_repeats, pause, clock
+        )
 
     modes = modal_analysis(system)
     residuals = modes.residuals()
@@ -215,7 +231,19 @@ def main(argv=None):
         action="store_false",
         help="time only the workbench and the floor",
     )
+    parser.add_argument(
+        "--cpu-time",
+        action="store_true",
+        help="time process CPU time (needs OPENBLAS_NUM_THREADS=1; leaves out stolen time)",
+    )
     args = parser.parse_args(argv)
+    threads = os.environ.get("OPENBLAS_NUM_THREADS")
+    if args.cpu_time and threads != "1":
+        parser.error(
+            "--cpu-time needs OPENBLAS_NUM_THREADS=1 in the environment (with more BLAS threads "
+            f"the CPU time counts their spinning); got OPENBLAS_NUM_THREADS={threads!r}"
+        )
+    clock = CLOCKS["cpu" if args.cpu_time else "wall"]
     columns = [
         ("case", 8),
         ("n", 5),
@@ -237,7 +265,8 @@ def main(argv=None):
         ]
     columns += [("P^T M P - I", 12), ("P^T G P + A", 12), ("freq diff", 10), ("low diff", 9)]
     print(
-        "times [s] best of repeats; ratio = time / floor; paired = median over rounds of "
+        ("CPU times, one BLAS thread" if args.cpu_time else "wall-clock times")
+        + " [s] best of repeats; ratio = time / floor; paired = median over rounds of "
         "workbench / floor of the same round (quartiles: its spread over the rounds); "
         "speedup = modal_form / workbench"
     )
@@ -245,7 +274,7 @@ def main(argv=None):
     for case in args.cases:
         for n in args.sizes or CASES[case]:
             times, residuals, differences, frequencies = measure(
-                case, n, args.repeats, args.alternatives, args.pause
+                case, n, args.repeats, args.alternatives, args.pause, clock
             )
             floor = times["floor"]
             values = [
