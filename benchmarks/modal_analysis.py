@@ -46,7 +46,7 @@ The cases (``--cases``, each at its default sizes unless ``--sizes``):
   each of the two rotor frequencies is n/2-fold (not in the default run).
 
 On a virtual machine whose host takes the cores away for a while (steal
-time: on this one up to half a benchmark's wall time), wall-clock ratios
+time: on this one, once, about a quarter of the busy time), wall-clock ratios
 move by 0.2-0.3 from run to run. ``--cpu-time`` times the process's CPU
 time instead, which leaves the stolen time out; it is refused unless
 ``OPENBLAS_NUM_THREADS=1`` is set for the run (with two BLAS threads the
@@ -138,10 +138,6 @@ def case_system(case, n):
     if case == "rotors":
         return repeated_rotors(n, seed=n)
     return random_gyroscopic(n, seed=n, ratio=GYROSCOPIC_RATIO.get(case))
-
-
-#: The timer of `best_time`: wall clock, or process CPU time (``--cpu-time``).
-CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
 
 
 def best_time(function, repeats, pause=0.0, clock=time.perf_counter):
@@ -243,7 +239,7 @@ def main(argv=None):
             "--cpu-time needs OPENBLAS_NUM_THREADS=1 in the environment (with more BLAS threads "
             f"the CPU time counts their spinning); got OPENBLAS_NUM_THREADS={threads!r}"
         )
-    clock = CLOCKS["cpu" if args.cpu_time else "wall"]
+    clock = time.process_time if args.cpu_time else time.perf_counter
     columns = [
         ("case", 8),
         ("n", 5),
