@@ -8,14 +8,14 @@ one run, side by side:
   solve with the sparse factor of ``k`` per step), and separately the
   system's construction (checks and sparse Cholesky factorizations of
   ``m`` and ``k``);
-- ``arnoldi``: `workbench.plant.sparse_modes.lowest_pairs`, the second
+- ``arnoldi``: `workbench.numerics.eigen.sparse_modes.lowest_pairs`, the second
   route (ARPACK's Arnoldi on the same ``T``, 2n-vectors);
 - ``eigs``: `scipy.sparse.linalg.eigs` shift-invert about 0 on the first-
   order linearization ``-G x = lambda M x`` (2n x 2n, sparse; its LU of
   ``G`` included), for the same 2r eigenvalues ``+-i w``;
 
 and prints both routes' largest relative residual (the same measure,
-`workbench.plant.sparse_modes.pair_residuals`) and the largest relative
+`workbench.numerics.eigen.sparse_modes.pair_residuals`) and the largest relative
 difference of their frequencies. Each time is the best of `--repeats`
 (one run at n = 10^5).
 
@@ -35,8 +35,8 @@ import numpy as np
 import scipy.sparse.linalg
 
 from workbench import modal_analysis
+from workbench.numerics.eigen.sparse_modes import lowest_pairs, pair_residuals
 from workbench.plant.fe_rotor import fe_rotor
-from workbench.plant.sparse_modes import lowest_pairs, pair_residuals
 from workbench.plant.synthetic import spinning_lattice
 
 

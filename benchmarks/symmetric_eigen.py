@@ -6,7 +6,7 @@ interleaved rounds (best of them):
 
 - ``numpy eigh``: ``numpy.linalg.eigh`` (the modal-analysis floor);
 - ``scipy evd``: ``scipy.linalg.eigh(driver="evd")``, LAPACK ``syevd``;
-- ``eigh_lower``: `workbench.plant._symmetric_eigen.eigh_lower` (``sytrd``,
+- ``eigh_lower``: `workbench.numerics.eigen.symmetric_eigen.eigh_lower` (``sytrd``,
   ``stevd``, the reflectors applied 128 at a time);
 
 and its stages: ``sytrd``, ``stevd`` (divide and conquer on the
@@ -25,7 +25,7 @@ import numpy as np
 import scipy.linalg
 from scipy.linalg import lapack
 
-from workbench.plant._symmetric_eigen import _apply_reflectors, eigh_lower
+from workbench.numerics.eigen.symmetric_eigen import _apply_reflectors, eigh_lower
 
 
 def matrices(size, seed):

@@ -1,4 +1,4 @@
-"""Short reprs and compact HTML tables of the result objects (workbench/_display.py).
+"""Short reprs and compact HTML tables of the result objects (workbench/display.py).
 
 len(repr(x)) before -> after this change (paper's design unless "chain";
 measured with the same objects at be91d14, before any edit, and after;
@@ -37,10 +37,10 @@ import pytest
 from conftest import PAPER_DESIGN, ROOT
 
 from workbench import GyroscopicSystem, load_design, modal_analysis, simulate
-from workbench._display import MAX_ROWS, clip, fmt, fmt_pole, poles_summary, short_names
 from workbench.analysis.comparison import compare
 from workbench.analysis.frequency import frequency_responses
 from workbench.analysis.locus import damping_gain_locus, parameter_locus
+from workbench.display import MAX_ROWS, clip, fmt, fmt_pole, poles_summary, short_names
 from workbench.laws import design_lqr, design_observer, realize
 from workbench.report.blocks import Heading, Report, Table, Text
 

@@ -710,7 +710,7 @@ def test_spinning_splits_the_pairs():
 
 
 def test_large_fe_rotor_is_quick_and_definite():
-    from workbench._sparse import SparseCholesky
+    from workbench.numerics.sparse import SparseCholesky
 
     rotor = fe_rotor(1250)
     assert rotor.n == 5004 and rotor.k.nnz < 30 * rotor.n

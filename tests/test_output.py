@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from workbench import _output
-from workbench._output import MANIFEST, foreign_files, publish_folder, write_files
 from workbench.errors import OutputError, WorkbenchError
+from workbench.io import output as _output
+from workbench.io.output import MANIFEST, foreign_files, publish_folder, write_files
 
 PACKAGE = Path(_output.__file__).resolve().parent
 
@@ -562,7 +562,7 @@ import os, sys, types
 package = types.ModuleType("workbench")  # skip workbench/__init__ (numpy, control, ...)
 package.__path__ = [{package!r}]
 sys.modules["workbench"] = package
-from workbench import _output
+from workbench.io import output as _output
 
 out, token, fallback, stop = sys.argv[1], sys.argv[2], sys.argv[3] == "1", sys.argv[4]
 

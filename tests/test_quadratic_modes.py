@@ -5,9 +5,9 @@ import pytest
 import scipy.linalg
 import scipy.sparse.linalg
 
-from workbench.plant._quadratic_modes import lowest_pairs_quadratic
+from workbench.numerics.eigen.quadratic_modes import lowest_pairs_quadratic
+from workbench.numerics.eigen.sparse_modes import pair_residuals
 from workbench.plant.fe_rotor import fe_rotor
-from workbench.plant.sparse_modes import pair_residuals
 from workbench.plant.synthetic import spinning_lattice
 
 

@@ -16,9 +16,9 @@ import pytest
 from conftest import PAPER_DESIGN, ROOT, start_in_terminal
 
 from workbench import report as report_module
-from workbench._output import MANIFEST
 from workbench.cli import main
 from workbench.errors import OutputError
+from workbench.io.output import MANIFEST
 from workbench.report import Figure, Text
 
 SECTIONS = [

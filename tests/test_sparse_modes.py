@@ -1,4 +1,4 @@
-"""Sparse plants and their lowest modes (workbench.plant.sparse_modes)."""
+"""Sparse plants and their lowest modes (workbench.numerics.eigen.sparse_modes)."""
 
 import numpy as np
 import pytest
@@ -13,8 +13,8 @@ from workbench.errors import (
     ResourceLimitError,
     SingularStiffnessError,
 )
+from workbench.numerics.eigen.sparse_modes import pair_residuals
 from workbench.plant import gyroscopic
-from workbench.plant.sparse_modes import pair_residuals
 from workbench.plant.synthetic import spinning_lattice
 
 

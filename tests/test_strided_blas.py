@@ -1,19 +1,19 @@
-"""BLAS on strided views (workbench.plant._strided_blas) and the triangular
+"""BLAS on strided views (workbench.numerics.eigen.strided_blas) and the triangular
 kernels of the dense modal analysis built on it, against numpy products."""
 
 import numpy as np
 import pytest
 
-from workbench.plant._skew_modes import (
+from workbench.numerics.eigen.skew_modes import (
     _inverse_blocks,
-    _lower_inverse,
     _lower_product,
     _merge_near_clusters,
     _skew_blocks,
-    _skew_congruence,
     _SkewBlocks,
+    lower_inverse,
+    skew_congruence,
 )
-from workbench.plant._strided_blas import gemm, lower_solve, lower_times, syrk_lower
+from workbench.numerics.eigen.strided_blas import gemm, lower_solve, lower_times, syrk_lower
 
 EPS = np.finfo(float).eps
 ONES_32 = np.ones((3, 2), order="F")
@@ -122,7 +122,7 @@ def triangular_pair(n, seed):
     x = np.random.default_rng(seed).standard_normal((n, n))
     factor = np.asfortranarray(np.linalg.cholesky(x @ x.T + n * np.eye(n)))
     return (
-        _lower_inverse(factor),
+        lower_inverse(factor),
         np.asfortranarray(np.linalg.cholesky(x.T @ x + np.eye(n))),
         x - x.T,
     )
@@ -134,7 +134,7 @@ def test_skew_congruence_and_lower_product(n, block):
     t, other, g = triangular_pair(n, seed=n)
     expected = t @ g @ t.T
     for ordered in (g, np.asfortranarray(g)):  # C-ordered g is read as -g^T
-        result = _skew_congruence(t, ordered)
+        result = skew_congruence(t, ordered)
         assert np.array_equal(result, -result.T)  # exactly skew
         scale = np.abs(t).max() ** 2 * np.abs(g).max() * n
         np.testing.assert_allclose(result, expected, rtol=0, atol=10 * EPS * scale)
@@ -279,7 +279,7 @@ def test_skew_congruence_by_solves(n):
     inverse = np.linalg.inv(factor)
     expected = inverse @ g @ inverse.T
     for ordered in (g, np.asfortranarray(g)):  # C-ordered g is read as -g^T
-        result = _skew_congruence(factor, ordered, solve=True)
+        result = skew_congruence(factor, ordered, solve=True)
         assert np.array_equal(result, -result.T)  # exactly skew
         scale = np.abs(inverse).max() ** 2 * np.abs(g).max() * n
         np.testing.assert_allclose(result, expected, rtol=0, atol=10 * EPS * scale)

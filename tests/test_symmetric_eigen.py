@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from workbench.plant._symmetric_eigen import eigh_lower
+from workbench.numerics.eigen.symmetric_eigen import eigh_lower
 
 EPS = np.finfo(float).eps
 

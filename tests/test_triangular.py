@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from workbench.plant._skew_modes import _lower_solve as lower_solve
-from workbench.plant._triangular import lower_gram
+from workbench.numerics.eigen.skew_modes import _lower_solve as lower_solve
+from workbench.numerics.eigen.triangular import lower_gram
 
 
 def random_lower(n, seed):

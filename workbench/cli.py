@@ -44,7 +44,7 @@ import os
 import signal
 import sys
 
-from ._version import __version__
+from . import __version__
 
 __all__ = ["main"]
 

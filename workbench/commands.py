@@ -15,14 +15,14 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from ._output import write_files
-from ._progress import Progress
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
 from .analysis.placement import CRITERIA, placement_curve, placement_problem, search_placement
 from .designs import load_design
 from .errors import ArgumentError, DesignFileError, OutputError
+from .io.output import write_files
 from .plant import modal_analysis
+from .progress import Progress
 from .report import write_report
 from .simulation import simulate
 
@@ -380,7 +380,7 @@ def report(args):
 
 
 def study(args):
-    from ._output import check_folder
+    from .io.output import check_folder
     from .report.study_report import write_study_report
     from .studies import Study
 

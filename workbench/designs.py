@@ -11,11 +11,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ._display import clip, fmt, html_table, one_line, short_names
-from ._limits import MAX_MEMORY, check_memory
-from ._reader import MAX_FILE_BYTES, Reader, read_toml
+from .display import clip, fmt, html_table, one_line, short_names
 from .errors import ArgumentTypeError, DesignFileError, WorkbenchError
+from .io.reader import MAX_FILE_BYTES, Reader, read_toml
 from .laws import design_observer
+from .limits import MAX_MEMORY, check_memory
 from .loops import closed_loop
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
 from .plant.gyroscopic import DENSE_LIMIT

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ._checks import as_vector
-from ._display import clip, fmt, html_table, one_line, short_names
+from .checks import as_vector
+from .display import clip, fmt, html_table, one_line, short_names
 from .errors import ArgumentError, ArgumentTypeError
 from .laws import ModalDamping, ObserverDesign, RelayControl
 from .laws.modal import modal_force_names, static_gain

@@ -1,7 +1,7 @@
 """The design-file schema: one reader per table, and the values they make.
 
 Each ``_<table>`` function checks one table of a parsed design file key by
-key (through `workbench._reader.Reader`, whose errors name the file and the
+key (through `workbench.io.reader.Reader`, whose errors name the file and the
 key path) and returns the plant or a frozen ``*Spec`` value; `load_design`
 (workbench/designs.py) calls them in order. docs/designs.md documents
 every key.

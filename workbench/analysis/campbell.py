@@ -52,9 +52,9 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.csgraph
 
-from .._checks import as_square_matrix, as_vector, cholesky_factor, read_only, symmetrized
+from ..checks import as_square_matrix, as_vector, cholesky_factor, read_only, symmetrized
 from ..errors import ArgumentError
-from ..plant._skew_modes import _skew_congruence
+from ..numerics.eigen.skew_modes import skew_congruence
 
 __all__ = [
     "CampbellProblem",
@@ -211,7 +211,7 @@ def _plane_blocks(m, g, k, second):
 def _general_blocks(m, g, k):
     """``S_1`` and ``B`` of ``S(Omega)``."""
     lm, lk = cholesky_factor(m, "m"), cholesky_factor(k, "k", stiffness=True)
-    return _skew_congruence(lm, g, solve=True), _lower_solve(lm, lk)
+    return skew_congruence(lm, g, solve=True), _lower_solve(lm, lk)
 
 
 def _dense(value):

@@ -21,10 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .._display import clip, fmt, html_grid, one_line, short_names
-from .._limits import check_memory
-from .._progress import QUIET
 from ..designs import ComparisonSpec, Design
+from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, ResourceLimitError
 from ..laws import (
     ObserverBasedDesign,
@@ -35,7 +33,9 @@ from ..laws import (
     realize,
 )
 from ..laws.poles import check_stable
+from ..limits import check_memory
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
+from ..progress import QUIET
 from .spillover import REDUCED_COLUMNS, reduced_tables
 
 __all__ = [
@@ -119,7 +119,7 @@ def settings(design, modes):
     )
 
 
-def _first_law(design, kind, modes):
+def first_law(design, kind, modes):
     """The design's first law of `kind` and its key, or ``(None, None)``."""
     name = next((name for name, spec in design.laws.items() if spec.kind == kind), None)
     return (None, None) if name is None else (design.law(name, modes), f"laws.{name}")
@@ -185,8 +185,8 @@ def comparison_designs(design, modes=None, only=None):
     modes = design.modes() if modes is None else modes
     analysis_time = time.perf_counter() - start
     system, actuators, spec = modes.system, design.actuators, settings(design, modes)
-    proportional, proportional_key = _first_law(design, "modal_damping", modes)
-    relay, relay_key = _first_law(design, "relay", modes)
+    proportional, proportional_key = first_law(design, "modal_damping", modes)
+    relay, relay_key = first_law(design, "relay", modes)
     laws = [
         (law, key)
         for law, key in ((proportional, proportional_key), (relay, relay_key))
@@ -291,7 +291,7 @@ def check_size(design, modes, count):
         )
 
 
-def _row(item, trajectory, actuators, design_time):
+def metrics_row(item, trajectory, actuators, design_time):
     metrics = trajectory.metrics
     max_real = (
         float(np.linalg.eigvals(item.closed_loop_matrix_on(item.system)).real.max())
@@ -449,7 +449,7 @@ def compare(design, modes=None, progress=QUIET, *, only=None):
         The design's modal analysis, if already computed.
     progress : Progress, optional
         Shows the stages (designs, runs, robustness, spillover) on a
-        terminal (`workbench._progress.Progress`); quiet by default.
+        terminal (`workbench.progress.Progress`); quiet by default.
     only : iterable of str, optional
         Build and run only these designs (names of `DESIGN_NAMES`).
 
@@ -478,14 +478,14 @@ def compare(design, modes=None, progress=QUIET, *, only=None):
     for name, item in designs.items():
         with design.keyed(name):
             responses[name] = item.respond(x0, timepts, spec.sample_time, spec.band)
-        rows.append({"design": name, **_row(item, responses[name], actuators, times[name])})
+        rows.append({"design": name, **metrics_row(item, responses[name], actuators, times[name])})
         progress.advance()
     metrics = pd.DataFrame(rows, columns=["design", *METRIC_COLUMNS]).set_index("design")
     reduced = pd.DataFrame(columns=REDUCED_COLUMNS)
     by_mode = None
     progress("comparison: robustness and spillover")
     if spec.designed_modes is not None and spec.designed_modes < modes.n:
-        proportional, _ = _first_law(design, "modal_damping", modes)
+        proportional, _ = first_law(design, "modal_damping", modes)
         with design.keyed("comparison.designed_modes"):
             reduced, by_mode = reduced_tables(modes, actuators, spec, proportional, design.observer)
     robustness = _robustness(design, designs)

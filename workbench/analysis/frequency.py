@@ -15,8 +15,8 @@ import control
 import numpy as np
 import pandas as pd
 
-from .._checks import as_real_array, read_only
-from .._display import fmt, html_table, one_line, short_names
+from ..checks import as_real_array, read_only
+from ..display import fmt, html_table, one_line, short_names
 from ..errors import ArgumentError
 
 __all__ = ["PHASE_TOLERANCE", "FrequencyResult", "frequency_responses", "wrapped_phase"]

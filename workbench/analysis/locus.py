@@ -34,8 +34,8 @@ import pandas as pd
 import scipy.optimize
 import scipy.sparse
 
-from .._checks import read_only
-from .._display import clip, fmt, html_table, one_line
+from ..checks import read_only
+from ..display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError
 from ..laws import ModalDamping, ObserverDesign
 from ..plant.gyroscopic import DENSE_LIMIT

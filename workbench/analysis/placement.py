@@ -57,11 +57,9 @@ from functools import cached_property
 import numpy as np
 import pandas as pd
 
-from .._checks import read_only
-from .._display import fmt, html_table, one_line, short_names
-from .._limits import MAX_MEMORY, format_bytes
-from .._progress import QUIET
+from ..checks import read_only
 from ..designs import Design
+from ..display import fmt, html_table, one_line, short_names
 from ..errors import (
     ArgumentError,
     ArgumentTypeError,
@@ -71,9 +69,11 @@ from ..errors import (
     WorkbenchError,
 )
 from ..laws import ModalDamping, design_lqr, realize
+from ..limits import MAX_MEMORY, format_bytes
 from ..plant import Actuators, ModalBasis
+from ..progress import QUIET
 from ..schema import PlacementSpec
-from .comparison import _first_law, _row, settings
+from .comparison import first_law, metrics_row, settings
 
 __all__ = [
     "CRITERIA",
@@ -346,7 +346,7 @@ class PlacementProblem:
 
 def _design_law(design, modes, designed):
     """The design's first modal damping law on the designed modes (or zeta = 0.05)."""
-    law, _ = _first_law(design, "modal_damping", modes) if design.laws else (None, None)
+    law, _ = first_law(design, "modal_damping", modes) if design.laws else (None, None)
     if law is None:
         law = ModalDamping(2.0 * DEFAULT_DAMPING_RATIO * modes.frequencies)
     rates = law.rates_for(modes.n).copy()
@@ -838,7 +838,7 @@ def evaluate_placement(design, names, *, problem=None):
         try:
             item = make()
             trajectory = item.respond(x0, timepts, spec.sample_time, spec.band)
-            row = _row(item, trajectory, actuators, 0.0)
+            row = metrics_row(item, trajectory, actuators, 0.0)
             rows.append({"design": name, **{c: row[c] for c in columns}, "note": ""})
         except WorkbenchError as error:
             rows.append({"design": name, **dict.fromkeys(columns, np.nan), "note": str(error)})

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .._display import clip, fmt, html_table, one_line
+from ..display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..numerics.metrics import RunMetrics, linear_run
 from ..plant import Actuators, GyroscopicSystem

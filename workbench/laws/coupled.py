@@ -20,8 +20,8 @@ import control
 import numpy as np
 import scipy.linalg
 
-from .._checks import read_only
-from .._display import (
+from ..checks import read_only
+from ..display import (
     clip,
     fmt,
     fmt_pole,

@@ -18,7 +18,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from .._checks import as_real_array
+from ..checks import as_real_array
 from ..errors import DimensionError, NotPositiveDefiniteError, NotSymmetricError, NumericalError
 
 __all__ = [

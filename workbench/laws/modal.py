@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from .._checks import as_real_array, read_only
+from ..checks import as_real_array, read_only
 from ..errors import ArgumentError, DimensionError
 
 __all__ = ["ModalDamping", "RelayControl", "modal_force_names"]

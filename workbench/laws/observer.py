@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from .._checks import read_only
-from .._display import fmt, fmt_pole, html_table, one_line, pole_figures, poles_summary, short_names
+from ..checks import read_only
+from ..display import fmt, fmt_pole, html_table, one_line, pole_figures, poles_summary, short_names
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from ..plant import ModalBasis
 from .gains import modal_gain, robust_place, sylvester_gain

@@ -15,7 +15,7 @@ only generalized forces; for ``g = 0`` and ``Y_r = 0`` it is exactly 0.
 
 import numpy as np
 
-from .._checks import as_real_array, as_vector
+from ..checks import as_real_array, as_vector
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..plant import ModalBasis
 

@@ -23,8 +23,8 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .._checks import read_only
-from .._display import (
+from ..checks import read_only
+from ..display import (
     clip,
     fmt,
     fmt_pole,

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from .._checks import as_real_array, read_only
+from ..checks import as_real_array, read_only
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NonFiniteError
 from .gyroscopic import GyroscopicSystem
 from .modal import ModalBasis

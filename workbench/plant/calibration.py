@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import scipy.optimize
 
-from .._checks import as_vector, read_only
+from ..checks import as_vector, read_only
 from ..errors import ArgumentError, ArgumentTypeError, CalibrationError
 from .modal import modal_analysis
 

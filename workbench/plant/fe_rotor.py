@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse
 
-from .._checks import integer_in_range, positive_number
+from ..checks import integer_in_range, positive_number
 from ..errors import ArgumentError
 
 __all__ = ["Bearing", "Disk", "FERotor", "Station", "beam_element", "fe_rotor"]

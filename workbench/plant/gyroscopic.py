@@ -9,10 +9,10 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 
-from .._checks import as_square_matrix, cholesky_factor, read_only, symmetrized
-from .._display import short_names
-from .._sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
+from ..checks import as_square_matrix, cholesky_factor, read_only, symmetrized
+from ..display import short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
+from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
 
 __all__ = ["DENSE_LIMIT", "GyroscopicSystem"]
 
@@ -152,8 +152,8 @@ class GyroscopicSystem:
     k: np.ndarray
     coordinates: tuple | None = field(default=None, kw_only=True)
     units: tuple | None = field(default=None, kw_only=True)
-    _m_factor: np.ndarray = field(init=False, repr=False)
-    _k_factor: np.ndarray = field(init=False, repr=False)
+    m_factor: np.ndarray | SparseCholesky = field(init=False, repr=False)
+    k_factor: np.ndarray | SparseCholesky = field(init=False, repr=False)
 
     def __post_init__(self):
         if any(is_sparse(value) for value in (self.m, self.g, self.k)):
@@ -177,8 +177,8 @@ class GyroscopicSystem:
             "k": k,
             "coordinates": _coordinate_names(self.coordinates, n),
             "units": _units(self.units, n),
-            "_m_factor": m_factor,
-            "_k_factor": k_factor,
+            "m_factor": m_factor,
+            "k_factor": k_factor,
         }
         for name, value in values.items():
             if isinstance(value, np.ndarray):
@@ -244,7 +244,7 @@ class GyroscopicSystem:
                 "M_factor is the dense Cholesky factor of a dense system; this one is stored "
                 "sparse: use system.dense().M_factor"
             )
-        return read_only(scipy.linalg.block_diag(self._m_factor, self._k_factor))
+        return read_only(scipy.linalg.block_diag(self.m_factor, self.k_factor))
 
     @property
     def G(self):
@@ -317,14 +317,14 @@ class GyroscopicSystem:
             return self.dense().state_matrices(inputs)
         n = self.n
         m_inv_g, m_inv_k, m_inv = np.hsplit(
-            scipy.linalg.cho_solve((self._m_factor, True), np.hstack([self.g, self.k, np.eye(n)])),
+            scipy.linalg.cho_solve((self.m_factor, True), np.hstack([self.g, self.k, np.eye(n)])),
             3,
         )
         a = np.block([[-m_inv_g, -m_inv_k], [np.eye(n), np.zeros((n, n))]])
         if inputs == "Q":
             b = np.vstack([m_inv, np.zeros((n, n))])
         elif inputs == "U":
-            k_inv = scipy.linalg.cho_solve((self._k_factor, True), np.eye(n))
+            k_inv = scipy.linalg.cho_solve((self.k_factor, True), np.eye(n))
             b = scipy.linalg.block_diag(m_inv, k_inv)
         else:
             raise ArgumentError(f"inputs must be 'Q' or 'U'; got {inputs!r}")

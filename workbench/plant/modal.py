@@ -27,7 +27,7 @@ cluster that is a single pair is oriented by one row of ``S y`` (or of
 poorly; a larger cluster (repeated or close frequencies) is resolved on
 ``S`` projected on it: in closed form when its frequencies are equal,
 else recursively, down to the Hermitian eigenproblem of ``i S``
-(`workbench.plant._skew_modes`). For
+(`workbench.numerics.eigen.skew_modes`). For
 ``g = 0`` the singular value decomposition of ``B`` (n x n) gives
 everything: ``w_r = sigma_r``, ``y_r = [0; L_k^{-T} w_r]``,
 ``z_r = [L_m^{-T} u_r; 0]``.
@@ -40,19 +40,19 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .._checks import as_real_array, read_only
-from .._display import fmt, html_grid, one_line
+from ..checks import as_real_array, read_only
+from ..display import fmt, html_grid, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
-from ._quadratic_modes import lowest_pairs_quadratic
-from ._skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
+from ..numerics.eigen.quadratic_modes import lowest_pairs_quadratic
+from ..numerics.eigen.skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     CLUSTER_RTOL,
-    _gyroscopic_modes,
-    _lower_inverse,
-    _nongyroscopic_modes,
+    gyroscopic_modes,
+    lower_inverse,
+    nongyroscopic_modes,
 )
-from ._strided_blas import lower_solve, lower_times
+from ..numerics.eigen.sparse_modes import pair_residuals
+from ..numerics.eigen.strided_blas import lower_solve, lower_times
 from .gyroscopic import GyroscopicSystem
-from .sparse_modes import pair_residuals
 
 __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]
 
@@ -269,7 +269,7 @@ class ModalBasis:
         """Relative residual of each pair as an eigenpair of ``(G, M)``, shape (r,).
 
         ``||G v_r + i w_r M v_r|| / (||G v_r|| + w_r ||M v_r||)`` for
-        ``v_r = y_r + i z_r`` (`workbench.plant.sparse_modes.pair_residuals`).
+        ``v_r = y_r + i z_r`` (`workbench.numerics.eigen.sparse_modes.pair_residuals`).
         """
         return pair_residuals(self.system, self.frequencies, self.P)
 
@@ -435,12 +435,12 @@ def _sparse_count_limit(n):
 def _dense_pairs(system):
     """The full dense analysis: frequencies, P (not yet phased), energy Gram, route."""
     n = system.n
-    m_inverse = _lower_inverse(system._m_factor)
+    m_inverse = lower_inverse(system.m_factor)
     if system.is_gyroscopic:
-        frequencies, modal = _gyroscopic_modes(m_inverse, system._k_factor, system.g)
+        frequencies, modal = gyroscopic_modes(m_inverse, system.k_factor, system.g)
         route = "gyroscopic"
     else:
-        frequencies, modal = _nongyroscopic_modes(m_inverse, system._k_factor)
+        frequencies, modal = nongyroscopic_modes(m_inverse, system.k_factor)
         route = "nongyroscopic"
     order = np.argsort(frequencies, kind="stable")
     if np.any(order != np.arange(n)):
@@ -449,7 +449,7 @@ def _dense_pairs(system):
     energy = _energy_gram(modal[n:, 0::2], modal[n:, 1::2])  # L_k^T q: energy norm
     p = np.asfortranarray(modal)  # x = L^{-T} v, in place
     lower_times(m_inverse, p[:n], transpose=True)
-    lower_solve(system._k_factor, p[n:], transpose=True)
+    lower_solve(system.k_factor, p[n:], transpose=True)
     return frequencies, p, energy, route
 
 
@@ -499,7 +499,7 @@ def modal_analysis(system, *, phase="realizable", count=None):
     value decomposition. See the module docstring and docs/theory.md.
     A sparse system with `count` (below about n/4, n > 200) takes the
     sparse route (``"sparse"``): a Krylov iteration on ``T = G^{-1} M`` that
-    keeps n-size vectors only (`workbench.plant._quadratic_modes`), which
+    keeps n-size vectors only (`workbench.numerics.eigen.quadratic_modes`), which
     never forms a dense 2n x 2n matrix; without `count` it is analysed
     densely (refused above `DENSE_LIMIT`).
 

@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._checks import as_real_array, positive_number, read_only
+from ..checks import as_real_array, positive_number, read_only
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 
 __all__ = ["MODE_FAMILIES", "CantileverPanel", "PanelIntegrals", "ShapeTable"]

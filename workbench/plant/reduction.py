@@ -32,8 +32,8 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
-from .._sparse import SparseCholesky
 from ..errors import ArgumentError, NumericalError
+from ..numerics.sparse import SparseCholesky
 from .gyroscopic import GyroscopicSystem
 
 __all__ = ["ReducedModel", "craig_bampton"]

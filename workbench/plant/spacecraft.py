@@ -5,7 +5,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from .._checks import as_vector, positive_number, read_only
+from ..checks import as_vector, positive_number, read_only
 from ..errors import ArgumentError, ArgumentTypeError
 from . import paper_1979
 from .gyroscopic import GyroscopicSystem

@@ -3,7 +3,7 @@
 import numpy as np
 import scipy.sparse
 
-from .._checks import integer_in_range, positive_number, real_number
+from ..checks import integer_in_range, positive_number, real_number
 from ..errors import ArgumentError
 from .gyroscopic import GyroscopicSystem
 

@@ -8,7 +8,7 @@ timings when asked for, the paper's misprints for the paper's plant) --
 into a `Report` of typed blocks. `write_report` renders it
 (`workbench.report.render`: ``report.md``, a self-contained
 ``report.html``, ``figures/*.png``, ``data/*.csv``, ``summary.json``) into a
-folder published atomically (`workbench._output.publish_folder`).
+folder published atomically (`workbench.io.output.publish_folder`).
 """
 
 import time
@@ -16,10 +16,10 @@ import time
 import numpy as np
 
 from .. import __version__
-from .._output import publish_folder
-from .._progress import QUIET
 from ..analysis.comparison import check_size, compare
 from ..designs import Design, load_design
+from ..io.output import publish_folder
+from ..progress import QUIET
 from .blocks import Figure, Heading, Report, Table, Text, md_escape
 from .render import plain, render_html, render_markdown, write_folder
 from .sections import SECTIONS, Context, switch_points
@@ -52,7 +52,7 @@ def build_report(design, progress=QUIET, *, timings=None):
         diagram without a spin rate, ...).
     progress : Progress, optional
         Shows each stage and its duration on a terminal
-        (`workbench._progress.Progress`); quiet by default.
+        (`workbench.progress.Progress`); quiet by default.
     timings : bool, optional
         Include machine timings (overrides ``[report] timings``).
 
@@ -113,7 +113,7 @@ def write_report(design, out, progress=QUIET, *, force=False, timings=None):
     """Build the report for `design` and write it to the folder `out`, atomically.
 
     The folder is built beside `out` under a hidden name and swapped in
-    atomically (`workbench._output.publish_folder`): `out` holds the earlier
+    atomically (`workbench.io.output.publish_folder`): `out` holds the earlier
     report or the new one, whole, at every instant. `out` must be new,
     empty, or a folder holding only files an earlier run wrote (its
     manifest lists them); a folder with other files is refused before

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import pandas as pd
 from matplotlib.figure import Figure as MatplotlibFigure
 
-from .._display import clip, html_grid, one_line
+from ..display import clip, html_grid, one_line
 
 __all__ = ["Data", "Figure", "Heading", "Report", "Table", "Text", "md_escape"]
 

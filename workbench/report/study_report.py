@@ -15,8 +15,6 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from .._output import publish_folder
-from .._progress import QUIET
 from ..analysis.study_figures import (
     histogram_figure,
     metric_groups,
@@ -24,6 +22,8 @@ from ..analysis.study_figures import (
     parameter_figure,
     pareto_figure,
 )
+from ..io.output import publish_folder
+from ..progress import QUIET
 from .blocks import Data, Figure, Heading, Report, Table, Text, md_escape
 from .render import write_folder
 
@@ -272,7 +272,7 @@ def build_study_report(study, progress=QUIET):
 
 def write_study_report(study, out, progress=QUIET, *, force=False):
     """Build the study's report and publish it in the folder `out`, atomically
-    (`workbench._output.publish_folder`, as `write_report`; errors name the
+    (`workbench.io.output.publish_folder`, as `write_report`; errors name the
     folder as ``workbench study --report`` does)."""
     built = []
 

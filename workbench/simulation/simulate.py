@@ -7,12 +7,12 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .._checks import as_real_array, as_vector, read_only
-from .._display import clip, fmt, html_grid, one_line, short_names
-from .._limits import MAX_MEMORY, check_memory
+from ..checks import as_real_array, as_vector, read_only
+from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..laws import RelayControl
 from ..laws.realizability import realizability_from_gramian, unrealizable_share
+from ..limits import MAX_MEMORY, check_memory
 from ..loops import ClosedLoop
 from ..numerics import metrics
 from . import exact

@@ -1,7 +1,7 @@
 """Study files: a base design, the parameters to vary and what to compute.
 
 A study file is TOML data, read and checked like a design file
-(`workbench._reader`): nothing in it is executed, every error names the
+(`workbench.io.reader`): nothing in it is executed, every error names the
 file and the key. Schema (docs/studies.md)::
 
     name = "dual_spin_monte_carlo"
@@ -35,9 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._display import clip, one_line
-from .._reader import MAX_FILE_BYTES, kind_of, read_toml
+from ..display import clip, one_line
 from ..errors import DesignFileError
+from ..io.reader import MAX_FILE_BYTES, kind_of, read_toml
 
 __all__ = [
     "COMPUTE_METRICS",

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from .._version import __version__
+from .. import __version__
 from ..errors import ArgumentError, ArgumentTypeError, OutputError
 
 __all__ = ["APPLICATION_ID", "ResultStore", "StoreBusyError", "case_key"]

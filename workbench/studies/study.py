@@ -22,9 +22,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from .._display import clip, html_table, one_line
-from .._progress import QUIET
+from ..display import clip, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError, OutputError
+from ..progress import QUIET
 from .evaluate import Plan, evaluate_batch
 from .spec import StudySpec, read_study
 from .store import ResultStore, case_key

@@ -30,10 +30,10 @@ down to the Hermitian eigenproblem of ``i K``.
 import numpy as np
 import scipy.linalg
 
-from ..errors import NumericalError
-from ._strided_blas import gemm, lower_times, syrk_lower
-from ._symmetric_eigen import eigh_lower
-from ._triangular import lower_gram
+from ...errors import NumericalError
+from .strided_blas import gemm, lower_times, syrk_lower
+from .symmetric_eigen import eigh_lower
+from .triangular import lower_gram
 
 #: Eigenvalues of the symmetric problem closer than this fraction of the
 #: largest are resolved together (a cluster), by a projected problem;
@@ -83,11 +83,11 @@ def _triangular_blas(routine, lower, matrix, transpose, right, alpha, overwrite)
 def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0, overwrite=False):
     """``alpha op(lower) @ matrix`` (or ``alpha matrix @ op(lower)``), BLAS ``trmm``,
     a new array unless `overwrite` lets BLAS work in `matrix` (F-ordered)
-    (`workbench.plant._strided_blas.lower_times` works in place on strided views)."""
+    (`workbench.numerics.eigen.strided_blas.lower_times` works in place on strided views)."""
     return _triangular_blas(_BLAS.dtrmm, lower, matrix, transpose, right, alpha, overwrite)
 
 
-def _skew_congruence(lower, g, solve=False):
+def skew_congruence(lower, g, solve=False):
     """``T g T^T`` (with `solve`: ``T^{-1} g T^{-T}``) of a lower triangular
     ``T`` (`lower`, zero above its diagonal) and the skew `g`: exactly skew.
 
@@ -126,7 +126,7 @@ def _lower_solve(lower, matrix, transpose=False, right=False, alpha=1.0, overwri
     return _triangular_blas(_BLAS.dtrsm, lower, matrix, transpose, right, alpha, overwrite)
 
 
-def _product(a, b, alpha=1.0, transpose_a=False):
+def blas_product(a, b, alpha=1.0, transpose_a=False):
     """``alpha op(a) @ b`` by scipy's BLAS ``gemm``, F-ordered.
 
     All products of the solver go to scipy's BLAS, which also runs the
@@ -152,7 +152,7 @@ def _syrk(alpha, matrix, transpose, accumulated=None):
     )
 
 
-def _lower_inverse(factor):
+def lower_inverse(factor):
     """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``).
 
     For ``L_m``: ``S`` and the back transformation ``x_1 = L_m^{-T} v_1``
@@ -171,7 +171,7 @@ def _lower_inverse(factor):
 
 def _skew_blocks(m_inverse, k_factor, g):
     """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k`` (lower triangular)."""
-    return _skew_congruence(m_inverse, g), _lower_product(m_inverse, k_factor)
+    return skew_congruence(m_inverse, g), _lower_product(m_inverse, k_factor)
 
 
 def _power_estimate(apply, size):
@@ -216,7 +216,7 @@ class _SkewBlocks:
 
     def __matmul__(self, vectors):
         """``K @ vectors``, F-ordered: the products with ``Y`` in place in
-        the result (`workbench.plant._strided_blas`), those with ``X``, ``Z``
+        the result (`workbench.numerics.eigen.strided_blas`), those with ``X``, ``Z``
         accumulated into it."""
         n = self.n
         if not (vectors.flags.f_contiguous or vectors.flags.c_contiguous):
@@ -270,7 +270,7 @@ class _SkewBlocks:
         ``K^T K = [[X^T X + Y Y^T, .], [Y^T X + Z Y^T, Y^T Y + Z^T Z]]``
         by ``syrk`` (accumulating in place), ``trmm`` (products with
         ``Y``) and, for ``Y Y^T`` and ``Y^T Y``, the triangular Gram matrix
-        of `workbench.plant._triangular` (``lauum``: a third of
+        of `workbench.numerics.eigen.triangular` (``lauum``: a third of
         ``syrk``'s work).
         `blocks` are the views ``[top_left, bottom_left, bottom_right]`` of
         the symmetric problem's matrix, written in place; `written` says
@@ -317,10 +317,10 @@ class _SkewBlocks:
         top, bottom = basis[:n], basis[n:]
         left = self._y(bottom, alpha=2.0)
         if self.x is not None:
-            left += _product(self.x, top)
-        product = _product(top, left, transpose_a=True)
+            left += blas_product(self.x, top)
+        product = blas_product(top, left, transpose_a=True)
         if self.z is not None:
-            product -= _product(_product(self.z, bottom), bottom, transpose_a=True)
+            product -= blas_product(blas_product(self.z, bottom), bottom, transpose_a=True)
         return 0.5 * (product - product.T)
 
 
@@ -331,7 +331,7 @@ class _DenseSkew:
         self.matrix = 0.5 * (matrix - matrix.T)
 
     def __matmul__(self, vectors):
-        return _product(self.matrix, vectors)
+        return blas_product(self.matrix, vectors)
 
     def column_dots(self, index, vectors):
         return np.einsum("ij,ij->j", self.matrix[:, index], vectors)
@@ -341,7 +341,7 @@ class _DenseSkew:
         return _syrk(alpha, self.matrix, 1, h)
 
     def project(self, basis):
-        product = _product(basis, _product(self.matrix, basis), transpose_a=True)
+        product = blas_product(basis, blas_product(self.matrix, basis), transpose_a=True)
         return 0.5 * (product - product.T)
 
     def norm_estimate(self):
@@ -534,13 +534,13 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
     for start, stop in clusters:
         basis = vectors[:, start:stop]
         projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
-        inner_frequencies, inner_modal = _skew_modes(skew.project(basis), projected_inverse)
+        inner_frequencies, inner_modal = skew_pairs(skew.project(basis), projected_inverse)
         modal[:, start:stop] = _BLAS.dgemm(1.0, basis, inner_modal)  # F-ordered, as `modal`
         frequencies[start // 2 : stop // 2] = inner_frequencies
     return frequencies, modal
 
 
-def _skew_modes(skew, inverse=None):
+def skew_pairs(skew, inverse=None):
     """Modal pairs of a small dense skew matrix (a projected cluster).
 
     `inverse`, if given, is the projection of the full problem's inverse
@@ -584,11 +584,11 @@ def _repeated_pairs(skew):
     if size < 4 or size % 2:
         return None
     probes = np.cos(np.outer(np.arange(size) + 0.5, [1.0, np.sqrt(2.0)]))
-    images = _product(skew, probes)
+    images = blas_product(skew, probes)
     square = np.sum(images * images) / np.sum(probes * probes)
     if square == 0.0:
         return None
-    residual = _product(skew, images, transpose_a=True) - square * probes
+    residual = blas_product(skew, images, transpose_a=True) - square * probes
     if np.sqrt(np.sum(residual * residual)) > _DEGENERATE_RTOL * square * np.sqrt(
         np.sum(probes * probes)
     ):
@@ -625,8 +625,8 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
     positive = vectors[:, half:] * np.sqrt(2.0)
     modal = np.empty((basis.shape[0], 2 * half))
     first, second = (positive.imag, positive.real) if low else (positive.real, positive.imag)
-    modal[:, 0::2] = _product(basis, first)
-    modal[:, 1::2] = _product(basis, second)
+    modal[:, 0::2] = blas_product(basis, first)
+    modal[:, 1::2] = blas_product(basis, second)
     frequencies = 1.0 / values[half:] if low else values[half:]
     return frequencies, modal
 
@@ -634,8 +634,8 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
 def _inverse_blocks(b, k_factor, g):
     """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``L_k^{-1} g L_k^{-T}``
     (by solves: ``L_k^{-1}`` is never formed)."""
-    s_k = _skew_congruence(k_factor, g, solve=True)
-    return _SkewBlocks(None, _lower_inverse(b), s_k, transposed=True, sign=-1.0)
+    s_k = skew_congruence(k_factor, g, solve=True)
+    return _SkewBlocks(None, lower_inverse(b), s_k, transposed=True, sign=-1.0)
 
 
 def _inverse_norm_estimate(s_g, b):
@@ -650,17 +650,17 @@ def _inverse_norm_estimate(s_g, b):
         w = _lower_solve(b, bottom, transpose=True)
         result = np.empty_like(vectors)
         result[:n] = -w
-        result[n:] = _lower_solve(b, top + _product(s_g, w))
+        result[n:] = _lower_solve(b, top + blas_product(s_g, w))
         return result
 
     return _power_estimate(apply, 2 * n)
 
 
-def _gyroscopic_modes(m_inverse, k_factor, g):
+def gyroscopic_modes(m_inverse, k_factor, g):
     """Frequencies and modal vectors ``V`` in ``v = L^T x`` (``g != 0``).
 
     `m_inverse` is the ``L_m^{-1}`` of the back transformation
-    (`_lower_inverse`).
+    (`lower_inverse`).
     """
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
@@ -682,7 +682,7 @@ def _gyroscopic_modes(m_inverse, k_factor, g):
     return _pairs_from_squared(eigenvalues, vectors, skew, inverse, weights)
 
 
-def _nongyroscopic_modes(m_inverse, k_factor):
+def nongyroscopic_modes(m_inverse, k_factor):
     """The ``g = 0`` route: singular values of ``B = L_m^{-1} L_k``."""
     n = m_inverse.shape[0]
     b = _lower_product(m_inverse, k_factor)

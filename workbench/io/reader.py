@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ArgumentTypeError, DesignFileError
+from ..errors import ArgumentTypeError, DesignFileError
 
 __all__ = ["MAX_FILE_BYTES", "MAX_MAGNITUDE", "MIN_MAGNITUDE", "Reader", "read_toml"]
 
@@ -40,7 +40,7 @@ MIN_MAGNITUDE = 1e-30
 _LISTED_KEYS = 12
 
 
-def _file_kind(mode):
+def file_kind(mode):
     kinds = (
         (stat.S_ISDIR, "a folder"),
         (stat.S_ISFIFO, "a FIFO (named pipe)"),
@@ -79,7 +79,7 @@ def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
         raise reader.error(None, f"cannot read the {what}: {error.strerror or error}") from None
     if not stat.S_ISREG(info.st_mode):
         raise reader.error(
-            None, f"cannot read the {what}: it is {_file_kind(info.st_mode)}, not a regular file"
+            None, f"cannot read the {what}: it is {file_kind(info.st_mode)}, not a regular file"
         )
     if info.st_size > max_bytes:
         raise reader.error(
@@ -128,7 +128,7 @@ def kind_of(value):
 _REFUSED_CATEGORIES = ("Cc", "Cf", "Zl", "Zp")
 
 
-def _control_character(text, allow_newlines):
+def control_character(text, allow_newlines):
     allowed = "\n\t" if allow_newlines else ""
     return next(
         (c for c in text if unicodedata.category(c) in _REFUSED_CATEGORIES and c not in allowed),
@@ -174,7 +174,7 @@ class Reader:
         """A string without control characters (`text`: newlines and tabs allowed)."""
         if not isinstance(value, str):
             raise self.error(key, f"expected a string; got {kind_of(value)}")
-        bad = _control_character(value, allow_newlines=text)
+        bad = control_character(value, allow_newlines=text)
         if bad is not None:
             raise self.error(key, f"control character {bad!r} in the string; not allowed")
         return value

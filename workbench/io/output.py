@@ -29,7 +29,7 @@ import tempfile
 from functools import cache
 from pathlib import Path, PurePosixPath
 
-from .errors import ArgumentTypeError, OutputError
+from ..errors import ArgumentTypeError, OutputError
 
 __all__ = ["MANIFEST", "check_folder", "foreign_files", "publish_folder", "write_files"]
 

@@ -4,7 +4,7 @@ scipy's f2py wrappers (`scipy.linalg.blas`) copy any array that is not
 contiguous, such as a block of rows of an F-ordered matrix, and return the
 result in a new array. The dense modal analysis updates blocks of rows of
 its 2n x 2n eigenvector matrix (the Householder back transformation of
-`workbench.plant._symmetric_eigen`, the back transformation
+`workbench.numerics.eigen.symmetric_eigen`, the back transformation
 ``x = L^{-T} v``): through the wrappers each update is a copy in, a copy
 out and a fresh allocation: at order 1200 the eigendecomposition took
 339 ms that way and takes 311 ms in place (medians of 9 alternating rounds
@@ -26,7 +26,7 @@ import ctypes
 import numpy as np
 import scipy.linalg.cython_blas
 
-from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
+from ...errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 
 _CHAR, _INT, _ADDRESS = ctypes.c_char_p, ctypes.POINTER(ctypes.c_int), ctypes.c_void_p
 

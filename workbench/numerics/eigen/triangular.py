@@ -1,6 +1,6 @@
 r"""Triangular kernels of the dense modal analysis.
 
-`workbench.plant._skew_modes` forms the Gram matrices ``B B^T``, ``B^T B``,
+`workbench.numerics.eigen.skew_modes` forms the Gram matrices ``B B^T``, ``B^T B``,
 ``B^{-T} B^{-1}`` and ``B^{-1} B^{-T}`` of the lower triangular
 ``B = L_m^{-1} L_k`` and its inverse. They come from LAPACK ``lauum``
 (``L^T L`` in a third of the work of ``syrk``, which treats the triangle as
@@ -12,7 +12,7 @@ whose ``U U^T`` is ``J T T^T J``.
 
 import scipy.linalg
 
-from ..errors import NumericalError
+from ...errors import NumericalError
 
 _LAPACK = scipy.linalg.lapack
 

@@ -15,7 +15,7 @@ V^T k V)`` -- by the min-max principle of gyroscopic systems with
 spurious low values. Each step costs one solve with the sparse factor of
 ``k`` and BLAS-2 work on n-vectors.
 
-The dense products go to scipy's BLAS (`_skew_modes._product`), the
+The dense products go to scipy's BLAS (`skew_modes.blas_product`), the
 library that also runs the small eigenproblems and SuperLU's kernels:
 through numpy's ``@`` (numpy's own OpenBLAS) the two libraries' threads
 competed for the cores, and on this 2-core machine the route took twice
@@ -36,8 +36,8 @@ expand the basis until the residuals are below `tol`.
 import numpy as np
 import scipy.linalg
 
-from ..errors import NumericalError
-from ._skew_modes import _product, _skew_modes
+from ...errors import NumericalError
+from .skew_modes import blas_product, skew_pairs
 
 __all__ = ["lowest_pairs_quadratic"]
 
@@ -94,23 +94,23 @@ class _Basis:
     def extend(self, force):
         """Add ``k^{-1} force`` (k-orthogonalized); returns (c, s) with
         ``k^{-1} force = V_old c + V_new s``."""
-        c = _product(self.v, force, transpose_a=True)
-        f = force - _product(self.r, c)
-        c2 = _product(self.v, f, transpose_a=True)
-        f -= _product(self.r, c2)
+        c = blas_product(self.v, force, transpose_a=True)
+        f = force - blas_product(self.r, c)
+        c2 = blas_product(self.v, f, transpose_a=True)
+        f -= blas_product(self.r, c2)
         c += c2
-        t = self.system._k_factor.solve(f)
+        t = self.system.k_factor.solve(f)
         self.solves += f.shape[1]
-        gram = _product(t, f, transpose_a=True)
+        gram = blas_product(t, f, transpose_a=True)
         values, rotation = scipy.linalg.eigh(0.5 * (gram + gram.T))
         keep = values > _DROP_RTOL * max(values[-1], np.finfo(float).tiny)
         scale = rotation[:, keep] / np.sqrt(values[keep])
-        new, k_new = _product(t, scale), _product(f, scale)
+        new, k_new = blas_product(t, scale), blas_product(f, scale)
         s = (rotation[:, keep] * np.sqrt(values[keep])).T
         m, g = self.system.m, self.system.g
         m_new, g_new = m @ new, g @ new
-        vm = _product(self.v, m_new, transpose_a=True)
-        vg = _product(self.v, g_new, transpose_a=True)
+        vm = blas_product(self.v, m_new, transpose_a=True)
+        vg = blas_product(self.v, g_new, transpose_a=True)
         old, stop = self._size, self._size + new.shape[1]
         if stop > self._v.shape[1]:
             grow = max(stop, 2 * self._v.shape[1])
@@ -122,9 +122,9 @@ class _Basis:
             )
             self._m_r, self._g_r = _grown(self._m_r, grow), _grown(self._g_r, grow)
         self._m_r[:old, old:stop], self._m_r[old:stop, :old] = vm, vm.T
-        self._m_r[old:stop, old:stop] = _product(new, m_new, transpose_a=True)
+        self._m_r[old:stop, old:stop] = blas_product(new, m_new, transpose_a=True)
         self._g_r[:old, old:stop], self._g_r[old:stop, :old] = vg, -vg.T
-        self._g_r[old:stop, old:stop] = _product(new, g_new, transpose_a=True)
+        self._g_r[old:stop, old:stop] = blas_product(new, g_new, transpose_a=True)
         self._v[:, self._size : stop] = new
         self._r[:, self._size : stop] = k_new
         self._size = stop
@@ -144,21 +144,21 @@ class _Basis:
         skew[q:, q:] = 0.5 * (self.g_r - self.g_r.T)
         columns = min(columns, size)
         squared, vectors = scipy.linalg.eigh(
-            _product(skew, skew, transpose_a=True),
+            blas_product(skew, skew, transpose_a=True),
             subset_by_index=[size - columns, size - 1],
             driver="evr",
         )
         squared, vectors = squared[::-1], vectors[:, ::-1]
-        return squared, vectors, _product(skew, vectors), q
+        return squared, vectors, blas_product(skew, vectors), q
 
     def residual_forces(self, squared, vectors, kv, q):
         velocity = kv[q:] / squared
         displacement = vectors[q:]
         m, g = self.system.m, self.system.g
         return (
-            m @ _product(self.v, velocity)
-            + g @ _product(self.v, displacement)
-            - _product(self.r, kv[q:])
+            m @ blas_product(self.v, velocity)
+            + g @ blas_product(self.v, displacement)
+            - blas_product(self.r, kv[q:])
         )
 
 
@@ -222,7 +222,7 @@ def lowest_pairs_quadratic(
     while True:
         step += 1
         # T [V a; V b] = [-V b; k^{-1} (m V a + g V b)]
-        force = m @ _product(basis.v, a_blk) + g @ _product(basis.v, b_blk)
+        force = m @ blas_product(basis.v, a_blk) + g @ blas_product(basis.v, b_blk)
         old = basis.size
         c, s = basis.extend(force)
         p = basis.size
@@ -236,18 +236,18 @@ def lowest_pairs_quadratic(
             qa_all, qb_all = _grown(qa_all, size), _grown(qb_all, size)
         qa, qb = qa_all[:p, :width], qb_all[:p, :width]
         for _ in range(2):
-            h = _product(qa, _product(basis.m_r, new_a), transpose_a=True)
-            h += _product(qb, new_b, transpose_a=True)
-            new_a -= _product(qa, h)
-            new_b -= _product(qb, h)
-        gram = _product(new_a, _product(basis.m_r, new_a), transpose_a=True)
-        gram += _product(new_b, new_b, transpose_a=True)
+            h = blas_product(qa, blas_product(basis.m_r, new_a), transpose_a=True)
+            h += blas_product(qb, new_b, transpose_a=True)
+            new_a -= blas_product(qa, h)
+            new_b -= blas_product(qb, h)
+        gram = blas_product(new_a, blas_product(basis.m_r, new_a), transpose_a=True)
+        gram += blas_product(new_b, new_b, transpose_a=True)
         values, rotation = scipy.linalg.eigh(0.5 * (gram + gram.T))
         keep = values > 1e-20 * max(values[-1], 1e-300)
         if not keep.any():
             break
         scale = rotation[:, keep] / np.sqrt(values[keep])
-        a_blk, b_blk = _product(new_a, scale), _product(new_b, scale)
+        a_blk, b_blk = blas_product(new_a, scale), blas_product(new_b, scale)
         qa_all[:p, width : width + a_blk.shape[1]] = a_blk
         qb_all[:p, width : width + b_blk.shape[1]] = b_blk
         width += a_blk.shape[1]
@@ -272,8 +272,8 @@ def lowest_pairs_quadratic(
         old = basis.size
         c, s = basis.extend(forces)
         # residual of column j: ||k^{-1} f_j - V V^T R ... ||_k (f projected then solved)
-        t_new = _product(basis.v[:, old:], s)
-        norms = np.sqrt(np.maximum(np.sum(t_new * _product(basis.r[:, old:], s), axis=0), 0.0))
+        t_new = blas_product(basis.v[:, old:], s)
+        norms = np.sqrt(np.maximum(np.sum(t_new * blas_product(basis.r[:, old:], s), axis=0), 0.0))
         residual = norms / np.sqrt(squared)
         if stats is not None:
             stats.append(("refine", basis.size, residual[: 2 * count].max(), basis.solves))
@@ -281,17 +281,19 @@ def lowest_pairs_quadratic(
             break
     else:
         raise NumericalError("no convergence")
-    projected = _product(vectors, kv, transpose_a=True)
-    frequencies_inv, modal = _skew_modes(0.5 * (projected - projected.T))
+    projected = blas_product(vectors, kv, transpose_a=True)
+    frequencies_inv, modal = skew_pairs(0.5 * (projected - projected.T))
     frequencies = 1.0 / frequencies_inv
     swapped = np.empty_like(modal)
     swapped[:, 0::2], swapped[:, 1::2] = modal[:, 1::2], modal[:, 0::2]
     order = np.argsort(frequencies, kind="stable")[:count]
     cols = np.column_stack([2 * order, 2 * order + 1]).ravel()
     frequencies = frequencies[order]
-    coeff = _product(vectors, swapped[:, cols])
-    k_coeff = _product(kv, swapped[:, cols])
+    coeff = blas_product(vectors, swapped[:, cols])
+    k_coeff = blas_product(kv, swapped[:, cols])
     inverse_squares = np.repeat(1.0 / frequencies**2, 2)
     v_old = basis.v[:, : coeff.shape[0] - q]
-    p_out = np.vstack([_product(v_old, k_coeff[q:] / inverse_squares), _product(v_old, coeff[q:])])
+    p_out = np.vstack(
+        [blas_product(v_old, k_coeff[q:] / inverse_squares), blas_product(v_old, coeff[q:])]
+    )
     return frequencies, p_out

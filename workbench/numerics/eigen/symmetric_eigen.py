@@ -14,7 +14,7 @@ transform (Joffrain, Low, Quintana-Orti, van de Geijn, van Zee,
 .. math:: T_b^{-1} = \operatorname{striu}(W^T W) + \operatorname{diag}(1 / \tau_i).
 
 The blocks are applied to ``stevd``'s F-ordered ``Z`` in place, a block of
-rows at a time, through `workbench.plant._strided_blas` (the f2py wrappers
+rows at a time, through `workbench.numerics.eigen.strided_blas` (the f2py wrappers
 would copy each block of rows in and out: the previous version worked on
 ``Z^T`` and transposed twice, 28 ms more at order 1200).
 `benchmarks/symmetric_eigen.py` prints both, stage by stage. On this
@@ -29,8 +29,8 @@ percent (the benchmark; tests/test_symmetric_eigen.py).
 import numpy as np
 import scipy.linalg
 
-from ..errors import NumericalError
-from ._strided_blas import gemm
+from ...errors import NumericalError
+from .strided_blas import gemm
 
 _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 
@@ -46,7 +46,7 @@ def _apply_reflectors(reduced, tau, vectors, block=BLOCK):
     ``H_i = I - tau_i w_i w_i^T`` with ``w_i = [0_{i+1}; 1; reduced[i+2:, i]]``
     and ``Q = H_0 H_1 ... H_{N-2}``: the last block first, each changing the
     rows below its first reflector's (a column-strided block of `vectors`,
-    updated in place by `workbench.plant._strided_blas`).
+    updated in place by `workbench.numerics.eigen.strided_blas`).
     """
     size = reduced.shape[0]
     count = size - 1

@@ -1,7 +1,7 @@
 r"""The lowest mode pairs of a sparse gyroscopic system, by shift-invert Arnoldi.
 
 The second route (`modal_analysis(system, count=r)` takes
-`workbench.plant._quadratic_modes`); the tests and
+`workbench.numerics.eigen.quadratic_modes`); the tests and
 ``benchmarks/sparse_modes.py`` check one against the other. Here also
 `pair_residuals`, the residual both are measured by.
 
@@ -17,7 +17,7 @@ turns the lowest frequencies into the largest eigenvalues ``+-i / w_r`` of
 (``G^{-1} = [[0, -k^{-1}], [k^{-1}, k^{-1} g k^{-1}]]`` and
 ``M = blockdiag(m, k)``: the ``k`` of ``M`` cancels one solve), so one
 step costs one solve with the sparse Cholesky factor of ``k``
-(`workbench._sparse.SparseCholesky`, factored once when the system is
+(`workbench.numerics.sparse.SparseCholesky`, factored once when the system is
 built) and two sparse products; no 2n x 2n matrix is formed or factored.
 ARPACK's Arnoldi iteration (`scipy.sparse.linalg.eigs`) runs on ``T`` in
 the coordinates ``D x`` with ``D = diag(M)^{1/2}``, which makes its
@@ -26,7 +26,7 @@ whose rotations and translations differ in scale by 1e8, the residuals
 drop from 1e-5 to 1e-8). The real and imaginary parts of the r
 eigenvectors with ``1 / w > 0``, made M-orthonormal, span the pairs'
 planes; the Rayleigh-Ritz projection of ``G`` on them is a small dense
-skew matrix whose modal pairs (`workbench.plant._skew_modes`) give the
+skew matrix whose modal pairs (`workbench.numerics.eigen.skew_modes`) give the
 frequencies from ``G`` itself and ``P`` exactly M-orthonormal to rounding.
 See docs/theory.md, "Lowest modes of sparse models".
 """
@@ -35,8 +35,8 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse.linalg
 
-from ..errors import NumericalError
-from ._skew_modes import _skew_modes
+from ...errors import NumericalError
+from .skew_modes import skew_pairs
 
 __all__ = ["ACCEPTED_RESIDUAL", "lowest_pairs", "pair_residuals"]
 
@@ -53,7 +53,7 @@ _RANK_RTOL = 1e-10
 def _inverse_operator(system):
     """``x -> T x = G^{-1} M x`` (Eq. 3): with ``M = blockdiag(m, k)``,
     ``T [a; b] = [-b; k^{-1} (m a + g b)]``, one solve with `k`."""
-    n, m, g, k_factor = system.n, system.m, system.g, system._k_factor
+    n, m, g, k_factor = system.n, system.m, system.g, system.k_factor
     if system.is_sparse:
         solve = k_factor.solve
     else:
@@ -124,7 +124,7 @@ def lowest_pairs(system, count, *, tol=0.0, seed=0):
     ritz[:, 0::2], ritz[:, 1::2] = modes.real, modes.imag
     ritz, _, _ = _m_normalized(ritz, system.M @ ritz)
     projected = ritz.T @ (system.G @ ritz)
-    frequencies, modal = _skew_modes(0.5 * (projected - projected.T))
+    frequencies, modal = skew_pairs(0.5 * (projected - projected.T))
     if frequencies.size < count:
         raise NumericalError(
             f"the Arnoldi iteration found {frequencies.size} pairs; {count} were asked for"

@@ -1,6 +1,6 @@
 """Checks and factorizations of sparse matrices at the public boundary.
 
-The sparse counterparts of `workbench._checks`: a `scipy.sparse` matrix is
+The sparse counterparts of `workbench.checks`: a `scipy.sparse` matrix is
 checked for shape, finiteness and (skew-)symmetry, and a symmetric one for
 positive definiteness by a sparse Cholesky attempt (`SparseCholesky`).
 """
@@ -9,7 +9,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
-from ._checks import (
+from ..checks import (
     NEAR_SINGULAR_CAUSES,
     RIGID_BODY_ADVICE,
     SINGULARITY_RTOL,
@@ -17,7 +17,7 @@ from ._checks import (
     definiteness_note,
     singular_error,
 )
-from .errors import (
+from ..errors import (
     ArgumentTypeError,
     DimensionError,
     NonFiniteError,
@@ -78,7 +78,7 @@ def as_sparse_square(value, name, size=None, size_from=None):
 def sparse_symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
     """The (skew-)symmetric part of a sparse `matrix`, rejecting far-off input.
 
-    As `workbench._checks.symmetrized`: the relative asymmetry
+    As `workbench.checks.symmetrized`: the relative asymmetry
     ``||a -+ a.T||_F / (2 ||a||_F)`` must not exceed `rtol`.
     """
     partner = -matrix.T if skew else matrix.T
