@@ -15,7 +15,17 @@ PACKAGE = Path(__file__).resolve().parents[1] / "workbench"
 LAYERS = [
     (
         "foundations",
-        ["errors", "checks", "display", "limits", "progress", "_version", "numerics", "io"],
+        [
+            "types",
+            "errors",
+            "checks",
+            "display",
+            "limits",
+            "progress",
+            "_version",
+            "numerics",
+            "io",
+        ],
     ),
     ("plant", ["plant"]),
     ("control laws", ["laws"]),
