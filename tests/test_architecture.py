@@ -17,6 +17,7 @@ LAYERS = [
         "foundations",
         [
             "types",
+            "runs",
             "errors",
             "checks",
             "display",

@@ -24,6 +24,7 @@ from .io.output import write_files
 from .plant import modal_analysis
 from .progress import Progress
 from .report import write_report
+from .runs import METRICS, metric_record
 from .simulation import simulate
 
 __all__ = [
@@ -161,7 +162,8 @@ def simulate_law(args):
         raise DesignFileError(f"{design.path}: the design has no [simulation] table")
     spec = design.simulation
     modes = design.modes()
-    band = None if args.law in design.laws and design.laws[args.law].kind == "relay" else spec.band
+    own_band = args.law in design.laws and not design.laws[args.law].law_class.is_linear
+    band = None if own_band else spec.band
     loop = design.closed_loop(args.law, modes=modes, observer=args.observer)
     step = spec.time_step if loop.dt is None else loop.dt
     design.check_run_size(step, 8 * modes.n, "observer.dt" if loop.dt else "simulation.time_step")
@@ -243,16 +245,16 @@ def observe(args):
     print(observer.pole_table().to_string(float_format=lambda v: f"{v:.6g}"))
 
 
-#: The comparison's columns `workbench compare` prints (``--wide``: all), and
-#: their short headers.
-KEY_COLUMNS = {
-    "settling time [s]": "settling [s]",
-    "control energy": "energy",
-    "fuel": "fuel",
-    "peak force / limit": "F / limit",
-    "switches": "switches",
-    "max real part": "max Re",
-}
+#: The comparison's metrics `workbench compare` prints (``--wide``: all), by
+#: `workbench.runs.METRICS` key; their headers are the metrics' short ones.
+KEY_METRICS = (
+    "settling_time",
+    "control_energy",
+    "fuel",
+    "peak_force_ratio",
+    "switches",
+    "max_real_part",
+)
 
 #: Console width the tables fit.
 WIDTH = 100
@@ -264,17 +266,7 @@ def compare_designs(args):
         comparison = compare(design, progress=progress)
     table = comparison.to_pandas()
     if args.json:
-        records = [
-            {
-                "design": name,
-                **{
-                    key: _finite(value.item() if hasattr(value, "item") else value)
-                    for key, value in row.items()
-                },
-                "settled": bool(np.isfinite(row["settling time [s]"])),
-            }
-            for name, row in table.iterrows()
-        ]
+        records = [{"design": name, **metric_record(row)} for name, row in table.iterrows()]
         print(json.dumps(records, indent=2))
         return
     spec = comparison.spec
@@ -286,10 +278,11 @@ def compare_designs(args):
         f"settling band {spec.band:.3g}, relays sampled every {spec.sample_time:g} s; "
         "not settled: NaN"
     )
-    shown = table if args.wide else table[list(KEY_COLUMNS)].rename(columns=KEY_COLUMNS)
+    headers = {METRICS[key].label: METRICS[key].short for key in KEY_METRICS}
+    shown = table if args.wide else table[list(headers)].rename(columns=headers)
     print(shown.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
     if not args.wide:
-        print(f"({len(table.columns) - len(KEY_COLUMNS)} more columns with --wide or --json)")
+        print(f"({len(table.columns) - len(headers)} more columns with --wide or --json)")
     print()
     print("Realization of a unit Z_r force on each mode by the actuators (least squares):")
     print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))

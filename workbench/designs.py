@@ -41,6 +41,8 @@ from .schema import (
     read_simulation,
     whole_steps,
 )
+from .simulation.simulate import SimulationCase, SimulationSource
+from .types import ArrayLike
 
 __all__ = [
     "CalibrationSpec",
@@ -58,7 +60,7 @@ __all__ = [
 
 
 @dataclass(frozen=True, eq=False)
-class Design:
+class Design(SimulationSource):
     """A design read from a file by `load_design`.
 
     Attributes
@@ -172,6 +174,45 @@ class Design:
             return closed_loop(modes, law, plant=plant)
         return closed_loop(
             modes, law, plant=plant, observer=self.design_observer(modes), dt=self.observer.dt
+        )
+
+    def simulation_case(
+        self,
+        law: str | None,
+        *,
+        x0: ArrayLike | None = None,
+        timepts: ArrayLike | None = None,
+        band: ArrayLike | None = None,
+        max_memory: int | None = None,
+    ) -> SimulationCase:
+        """The loop of the law `law` and the ``[simulation]`` defaults (`simulate`).
+
+        Parameters
+        ----------
+        law : str or None
+            A name of ``[laws]`` (None: uncontrolled).
+        x0, timepts, band : array_like, optional
+            Given to `simulate`; the ``[simulation]`` initial state, times
+            and band (for a law without a band of its own) otherwise.
+        max_memory : int, optional
+            Given to `simulate`; ``[limits] memory_mb`` otherwise.
+
+        Returns
+        -------
+        SimulationCase
+        """
+        loop = self.closed_loop(law)
+        spec = self.simulation
+        if spec is not None:
+            x0 = spec.initial_state if x0 is None else x0
+            if timepts is None:
+                self.check_run_size(spec.time_step, 8 * loop.modes.n)
+                timepts = spec.timepts()
+            own = None if loop.law is None else loop.law.band_for(loop.modes.n)
+            if band is None and own is None:
+                band = spec.band
+        return SimulationCase(
+            loop, x0, timepts, band, self.max_memory if max_memory is None else max_memory
         )
 
     def design_observer(self, modes=None):

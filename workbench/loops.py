@@ -20,8 +20,8 @@ import numpy as np
 from .checks import as_vector
 from .display import clip, fmt, html_table, one_line, short_names
 from .errors import ArgumentError, ArgumentTypeError
-from .laws import ModalDamping, ObserverDesign, RelayControl
-from .laws.modal import modal_force_names, static_gain
+from .laws import ObserverDesign
+from .laws.modal import ModalLaw, modal_force_names, static_gain
 from .plant import ModalBasis
 
 __all__ = ["ClosedLoop", "closed_loop"]
@@ -36,7 +36,7 @@ class ClosedLoop:
     Attributes
     ----------
     modes : ModalBasis
-    law : ModalDamping or RelayControl or None
+    law : ModalLaw or None
         None for the uncontrolled plant.
     plant : {'modal', 'coupled'}
         The plant's coordinates: the modal state ``w`` or the physical
@@ -53,7 +53,7 @@ class ClosedLoop:
     """
 
     modes: ModalBasis
-    law: object
+    law: ModalLaw | None
     plant: str
     system: object
     observer: ObserverDesign | None = None
@@ -66,7 +66,8 @@ class ClosedLoop:
 
     @property
     def is_linear(self):
-        return not isinstance(self.law, RelayControl)
+        """True unless the law is nonlinear (the relay)."""
+        return self.law is None or self.law.is_linear
 
     def initial_state(self, x0, estimate=None):
         """The loop's state vector for the physical initial state `x0`.
@@ -163,7 +164,7 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     ----------
     modes : ModalBasis
         The plant's modal analysis.
-    law : ModalDamping, RelayControl or None
+    law : ModalLaw or None
         The modal law; None gives the uncontrolled plant.
     plant : {'modal', 'coupled'}
         ``'modal'``: the decoupled plant of Eq. (12), state ``w``;
@@ -196,9 +197,10 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     """
     if not isinstance(modes, ModalBasis):
         raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
-    if law is not None and not isinstance(law, (ModalDamping, RelayControl)):
+    if law is not None and not isinstance(law, ModalLaw):
         raise ArgumentTypeError(
-            f"law must be a ModalDamping, a RelayControl or None; got {type(law).__name__}"
+            "law must be a ModalDamping, a RelayControl or None (any ModalLaw of "
+            f"workbench.laws.registry); got {type(law).__name__}"
         )
     if plant not in PLANTS:
         raise ArgumentError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
@@ -222,8 +224,6 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
         law_system = static_gain(
             np.zeros((2 * n, 2 * n)), [f"{s}{suffix}" for s in modes.state_names], forces, "law"
         )
-    elif isinstance(law, ModalDamping):
-        law_system = law.to_system(n, suffix=suffix)
     else:
         law_system = law.to_system(modes.frequencies, suffix=suffix)
     if plant == "modal":

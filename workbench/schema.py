@@ -13,8 +13,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import DesignFileError, WorkbenchError
-from .laws import ModalDamping, RelayControl
+from .io.reader import Reader
+from .laws.modal import ModalLaw
 from .laws.poles import check_poles
+from .laws.registry import LAWS, law_class
 from .loops import PLANTS
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem
 from .plant.gyroscopic import SIGNAL_NAMES, signal_clashes
@@ -23,6 +25,7 @@ from .plant.modal import PHASE_CONVENTIONS
 from .plant.model_files import FilesModel
 from .plant.panel import CantileverPanel, ShapeTable
 from .plant.reduction import craig_bampton
+from .types import FloatArray
 
 __all__ = [
     "CalibrationSpec",
@@ -64,25 +67,35 @@ class LawSpec:
 
     Attributes
     ----------
-    kind : {'modal_damping', 'relay'}
+    kind : str
+        A kind of `workbench.laws.registry.LAWS` (``"modal_damping"``,
+        ``"relay"``, ``"imsc"``).
     values : dict
-        ``rates`` for modal damping; ``gains`` or ``gain_coefficients``
-        (``k_r = c_r w_r^2``) and ``deadbands`` for the relay; numbers or
-        one per mode.
+        The law's design keys (`ModalLaw.design_keys`): numbers or one per
+        mode.
     """
 
     kind: str
-    values: dict
+    values: dict[str, float | list[float]]
 
-    def build(self, frequencies):
-        """The law for a plant with these natural frequencies."""
-        if self.kind == "modal_damping":
-            return ModalDamping(self.values["rates"])
-        if "gains" in self.values:
-            return RelayControl(self.values["gains"], self.values["deadbands"])
-        return RelayControl.from_frequency_squared(
-            self.values["gain_coefficients"], self.values["deadbands"], frequencies
-        )
+    @property
+    def law_class(self) -> type[ModalLaw]:
+        """The `ModalLaw` subclass of `kind`."""
+        return law_class(self.kind)
+
+    def build(self, frequencies: FloatArray) -> ModalLaw:
+        """The law for a plant with these natural frequencies.
+
+        Parameters
+        ----------
+        frequencies : ndarray, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        ModalLaw
+        """
+        return self.law_class.from_design(self.values, frequencies)
 
 
 @dataclass(frozen=True, eq=False)
@@ -532,42 +545,63 @@ def _nonnegative_values(reader, value, key):
     return values
 
 
-def read_laws(reader, table, n):
-    reader.table(table, "laws", optional=tuple(table) if isinstance(table, dict) else ())
+def read_laws(reader: Reader, table: object, n: int) -> dict[str, LawSpec]:
+    """``[laws]``: each ``[laws.<name>]`` of a kind of `LAWS`, with its keys.
+
+    Parameters
+    ----------
+    reader : Reader
+        Names the file in errors.
+    table : object
+        The parsed ``[laws]`` table.
+    n : int
+        Number of modes (a per-mode value has n entries).
+
+    Returns
+    -------
+    dict
+        Law name to `LawSpec`, in the file's order.
+    """
+    laws_table = reader.table(
+        table, "laws", optional=tuple(table) if isinstance(table, dict) else ()
+    )
     laws = {}
-    for name, spec in table.items():
+    for name, spec in laws_table.items():
         key = f"laws.{name}"
-        reader.table(
-            spec,
-            key,
-            required=("kind",),
-            optional=("rates", "gains", "gain_coefficients", "deadbands"),
+        kind = spec.get("kind") if isinstance(spec, dict) else None
+        keys = (
+            LAWS[kind].design_keys
+            if isinstance(kind, str) and kind in LAWS
+            else tuple(entry for law in LAWS.values() for entry in law.design_keys)
         )
+        allowed = sorted({option for entry in keys for option in entry.names})
+        reader.table(spec, key, required=("kind",), optional=tuple(allowed))
         kind = reader.string(spec["kind"], f"{key}.kind")
-        if kind == "modal_damping":
-            reader.table(spec, key, required=("kind", "rates"))
-            values = {"rates": _nonnegative_values(reader, spec["rates"], f"{key}.rates")}
-        elif kind == "relay":
-            given = [g for g in ("gains", "gain_coefficients") if g in spec]
-            if len(given) != 1:
-                raise reader.error(key, "give exactly one of gains and gain_coefficients")
-            reader.table(spec, key, required=("kind", given[0], "deadbands"))
-            values = {
-                given[0]: _nonnegative_values(reader, spec[given[0]], f"{key}.{given[0]}"),
-                "deadbands": _nonnegative_values(reader, spec["deadbands"], f"{key}.deadbands"),
-            }
-        else:
-            raise reader.error(
-                f"{key}.kind", f"unknown kind {kind!r} (known: modal_damping, relay)"
-            )
-        for label, value in values.items():
-            if np.ndim(value) == 1 and np.size(value) != n:
+        if kind not in LAWS:
+            raise reader.error(f"{key}.kind", f"unknown kind {kind!r} (known: {', '.join(LAWS)})")
+        values: dict[str, float | list[float]] = {}
+        for entry in LAWS[kind].design_keys:
+            given = [option for option in entry.names if option in spec]
+            if len(entry.names) > 1 and len(given) != 1:
+                raise reader.error(key, f"give exactly one of {' and '.join(entry.names)}")
+            chosen = given[0] if given else entry.names[0]
+            if chosen not in spec:
+                reader.table(spec, key, required=("kind", chosen), optional=tuple(allowed))
+            values[chosen] = _law_values(reader, spec[chosen], f"{key}.{chosen}", n)
+            if entry.positive and np.any(np.asarray(values[chosen]) <= 0):
                 raise reader.error(
-                    f"{key}.{label}",
-                    f"expected one number or {n} (one per mode); got {np.size(value)}",
+                    f"{key}.{chosen}", f"expected positive values; got {spec[chosen]}"
                 )
         laws[name] = LawSpec(kind=kind, values=values)
     return laws
+
+
+def _law_values(reader: Reader, value: object, key: str, n: int) -> float | list[float]:
+    """A law's nonnegative number, or one per mode."""
+    values = _nonnegative_values(reader, value, key)
+    if np.ndim(values) == 1 and np.size(values) != n:
+        raise reader.error(key, f"expected one number or {n} (one per mode); got {np.size(values)}")
+    return values
 
 
 def whole_steps(total, step):

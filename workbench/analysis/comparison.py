@@ -1,22 +1,32 @@
 r"""Modal against coupled control on one plant, through the same actuators.
 
-`comparison_designs` builds, from a design file's plant, laws, observer,
-actuators and ``[comparison]`` settings, every design the file allows: the
-modal laws realized through the actuators (`realize`), with and without the
-modal observer, and the coupled comparators (`design_lqr`,
-`design_pole_placement` at the modal law's poles, the same through a
-coupled observer). `compare` runs each from the same initial state over the
-same horizon (`ActuatedDesign.respond`) and measures them.
+`plan_comparison` resolves, once, what a comparison needs: the design's
+tables checked, its ``[comparison]`` settings with their defaults, the
+designs it can build, the initial state and the horizon (a
+`ComparisonPlan`). `COMPARATORS` is the registry of the families of
+compared designs: every modal law of `workbench.laws.registry.LAWS` the
+design has, realized through the actuators (`realize`), with and without
+the modal observer, and the coupled comparators (`design_lqr`,
+`design_pole_placement` at the first linear modal law's poles, the same
+through a coupled observer). `compare` builds and runs each from the same
+initial state over the same horizon (`ActuatedDesign.respond`) and reads
+the metrics of `workbench.runs.METRICS` off every run.
 
-Linear loops are propagated exactly; relay laws run as digital relays,
-computed every ``sample_time`` (the paper's ``Delta T``) and held, the plant
-(and observer) exact between samples. Every metric is computed on the
-solution itself, never on the output step (`workbench.numerics.metrics`).
+Linear loops are propagated exactly; nonlinear laws (the relay) run as
+digital laws, computed every ``sample_time`` (the paper's ``Delta T``) and
+held, the plant (and observer) exact between samples. Every metric is
+computed on the solution itself, never on the output step
+(`workbench.numerics.metrics`).
 """
 
+from __future__ import annotations
+
+import dataclasses
 import math
 import time
-from dataclasses import dataclass
+from abc import ABC, abstractmethod
+from collections.abc import Iterable
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -25,54 +35,84 @@ from ..designs import ComparisonSpec, Design
 from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, ResourceLimitError
 from ..laws import (
+    ActuatedDesign,
     ObserverBasedDesign,
+    ObserverDesign,
+    StateFeedbackDesign,
+    Trajectory,
     design_coupled_observer,
     design_lqr,
     design_pole_placement,
     realization_table,
     realize,
 )
+from ..laws.modal import ModalLaw
 from ..laws.poles import check_stable
+from ..laws.registry import LAWS
 from ..limits import check_memory
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
-from ..progress import QUIET
+from ..plant import Actuators, ModalBasis
+from ..progress import QUIET, Progress
+from ..runs import METRICS, DesignFacts
+from ..types import FloatArray
 from .spillover import REDUCED_COLUMNS, reduced_tables
 
 __all__ = [
+    "COMPARATORS",
+    "COMPARISON_METRICS",
     "DESIGN_NAMES",
+    "Comparator",
     "Comparison",
+    "ComparisonPlan",
     "available_designs",
     "check_design",
     "check_size",
     "compare",
     "comparison_designs",
+    "design_facts",
+    "first_law",
+    "metrics_row",
+    "plan_comparison",
+    "settings",
 ]
 
-#: The columns of `Comparison.metrics`, in order.
-METRIC_COLUMNS = [
-    "kind",
-    "law",
-    "observer",
-    "design time [s]",
-    "settling time [s]",
-    "peak amplitude",
-    "final amplitude",
-    "control energy",
+#: The metrics of `Comparison.metrics`, by `workbench.runs.METRICS` key, in order.
+COMPARISON_METRICS = (
+    "design_time",
+    "settling_time",
+    "peak_amplitude",
+    "final_amplitude",
+    "control_energy",
     "fuel",
-    "peak force",
-    "peak force / limit",
+    "peak_force",
+    "peak_force_ratio",
     "switches",
-    "max real part",
-    "realization residual",
+    "max_real_part",
+    "realization_residual",
     "spillover",
-]
+)
+
+#: The columns of `Comparison.metrics`: what a design is, then its metrics' labels.
+METRIC_COLUMNS = ["kind", "law", "observer", *(METRICS[key].label for key in COMPARISON_METRICS)]
 
 
-def check_design(design):
+def check_design(design: Design) -> None:
     """Refuse a design that lacks what the comparison needs (one line naming it).
 
     The comparison needs ``[actuators]`` and ``[simulation]``; the laws, the
     observer and ``[comparison]`` (its settings have defaults) add designs.
+
+    Parameters
+    ----------
+    design : Design
+        As `load_design` returns it.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If `design` is not a `Design`.
+    DesignFileError
+        If it has no ``[actuators]`` or no ``[simulation]``.
     """
     if not isinstance(design, Design):
         raise ArgumentTypeError(
@@ -93,12 +133,24 @@ def check_design(design):
         )
 
 
-def settings(design, modes):
+def settings(design: Design, modes: ModalBasis) -> ComparisonSpec:
     """The design's ``[comparison]`` settings with its defaults resolved.
 
     ``band`` (unset): 2 % of the largest initial mode amplitude;
     ``sample_time`` (unset): the largest divisor of the output step not
     above 1 ms.
+
+    Parameters
+    ----------
+    design : Design
+        With ``[simulation]``.
+    modes : ModalBasis
+        Its modal analysis (the band is read in modal coordinates).
+
+    Returns
+    -------
+    ComparisonSpec
+        Every field set.
     """
     spec = design.comparison or ComparisonSpec()
     step = design.simulation.time_step
@@ -119,60 +171,443 @@ def settings(design, modes):
     )
 
 
-def first_law(design, kind, modes):
-    """The design's first law of `kind` and its key, or ``(None, None)``."""
+def first_law(design: Design, kind: str, modes: ModalBasis) -> tuple[ModalLaw | None, str | None]:
+    """The design's first law of `kind` and its key, or ``(None, None)``.
+
+    Parameters
+    ----------
+    design : Design
+        Its ``[laws]`` are searched in the file's order.
+    kind : str
+        A kind of `LAWS`.
+    modes : ModalBasis
+        The plant's modal analysis (laws given per ``w_r^2`` need it).
+
+    Returns
+    -------
+    law : ModalLaw or None
+    key : str or None
+        ``"laws.<name>"``, for error messages.
+    """
     name = next((name for name, spec in design.laws.items() if spec.kind == kind), None)
     return (None, None) if name is None else (design.law(name, modes), f"laws.{name}")
 
 
-#: Every design `comparison_designs` can build, in its order.
-DESIGN_NAMES = (
-    "modal_proportional",
-    "modal_relay",
-    "modal_proportional_observer",
-    "modal_relay_observer",
-    "lqr",
-    "pole_placement",
-    "pole_placement_observer",
+def _law_kinds(design: Design) -> list[str]:
+    """The kinds of `LAWS` the design has a law of, in registry order."""
+    present = {spec.kind for spec in design.laws.values()}
+    return [kind for kind in LAWS if kind in present]
+
+
+def _first_linear_kind(design: Design) -> str | None:
+    """The first kind (registry order) of a linear law the design has."""
+    return next((kind for kind in _law_kinds(design) if LAWS[kind].is_linear), None)
+
+
+@dataclass(frozen=True, eq=False)
+class ComparisonPlan:
+    """What a comparison needs, resolved once (`plan_comparison`).
+
+    Attributes
+    ----------
+    design : Design
+        With ``[actuators]`` and ``[simulation]`` (checked).
+    modes : ModalBasis
+        Its modal analysis.
+    spec : ComparisonSpec
+        The ``[comparison]`` settings, defaults resolved (`settings`).
+    names : tuple of str
+        The designs to build, in `available_designs` order.
+    analysis_time : float
+        Seconds the modal analysis took (0 when it was given) [s].
+    """
+
+    design: Design
+    modes: ModalBasis
+    spec: ComparisonSpec
+    names: tuple[str, ...]
+    analysis_time: float = 0.0
+
+    @property
+    def actuators(self) -> Actuators:
+        """The design's actuators."""
+        return self.design.actuators
+
+    @property
+    def initial_state(self) -> FloatArray:
+        """``x(0)`` of ``[simulation]``."""
+        return np.asarray(self.design.simulation.initial_state, dtype=float)
+
+    def timepts(self) -> FloatArray:
+        """The output times of ``[simulation]`` [s].
+
+        Returns
+        -------
+        ndarray
+        """
+        return self.design.simulation.timepts()
+
+
+class Comparator(ABC):
+    """One family of compared designs (an entry of `COMPARATORS`).
+
+    A family says which of its designs a design file allows, from the tables
+    alone (`names`), and builds one of them on a plan (`build`), with a
+    `Workshop` that shares what several designs use (the modal observer,
+    the pole placement).
+    """
+
+    @abstractmethod
+    def names(self, design: Design) -> list[str]:
+        """The names of this family's designs that `design` allows.
+
+        Parameters
+        ----------
+        design : Design
+            A design with its tables read.
+
+        Returns
+        -------
+        list of str
+        """
+
+    @abstractmethod
+    def possible(self) -> list[str]:
+        """Every name this family can build, for any design.
+
+        Returns
+        -------
+        list of str
+        """
+
+    @abstractmethod
+    def build(self, name: str, shop: Workshop) -> ActuatedDesign:
+        """Build the design `name` (one of `names`).
+
+        Parameters
+        ----------
+        name : str
+            The design's name.
+        shop : Workshop
+            The plan and what the designs share.
+
+        Returns
+        -------
+        ActuatedDesign
+        """
+
+
+@dataclass(eq=False)
+class Workshop:
+    """A plan and the parts its designs share, each made once.
+
+    Attributes
+    ----------
+    plan : ComparisonPlan
+        What is compared.
+    built : dict
+        The designs built so far, by name.
+    observer_time : float
+        Seconds spent on the modal observer [s].
+    """
+
+    plan: ComparisonPlan
+    built: dict[str, ActuatedDesign] = field(default_factory=dict)
+    observer_time: float = 0.0
+    _observer: ObserverDesign | None = None
+    _placement: StateFeedbackDesign | None = None
+
+    def observer(self) -> ObserverDesign:
+        """The design's modal observer, designed on first use.
+
+        Returns
+        -------
+        ObserverDesign
+        """
+        if self._observer is None:
+            start = time.perf_counter()
+            self._observer = self.plan.design.design_observer(self.plan.modes)
+            self.observer_time = time.perf_counter() - start
+        return self._observer
+
+    def law(self, kind: str) -> tuple[ModalLaw, str]:
+        """The design's first law of `kind` and its key.
+
+        Parameters
+        ----------
+        kind : str
+            A kind of `LAWS` the design has.
+
+        Returns
+        -------
+        law : ModalLaw
+        key : str
+        """
+        law, key = first_law(self.plan.design, kind, self.plan.modes)
+        assert law is not None and key is not None, kind  # names() offered only laws it has
+        return law, key
+
+    def pole_placement(self) -> StateFeedbackDesign:
+        """Pole placement at the first linear modal law's poles, built once.
+
+        Returns
+        -------
+        StateFeedbackDesign
+        """
+        if self._placement is None:
+            plan = self.plan
+            kind = _first_linear_kind(plan.design)
+            assert kind is not None
+            law, key = self.law(kind)
+            with plan.design.keyed(f"{key} (pole_placement at its poles)"):
+                placement = design_pole_placement(
+                    plan.modes.system,
+                    plan.actuators,
+                    law.poles(plan.modes.frequencies),
+                    allow_unstable=plan.design.allow_unstable,
+                    modes=plan.modes,
+                )
+            self._placement = dataclasses.replace(
+                placement, description=f"pole placement at the {law.title} law's poles"
+            )
+        return self._placement
+
+
+@dataclass(frozen=True)
+class RealizedLaws(Comparator):
+    """Every modal law of the design realized through the actuators.
+
+    ``modal_<name>`` for the design's first law of each kind of `LAWS`
+    (least squares, `realize`); with `observer`, ``modal_<name>_observer``
+    through the modal observer, if the design has one.
+    """
+
+    observer: bool = False
+
+    def _suffix(self) -> str:
+        return "_observer" if self.observer else ""
+
+    def names(self, design: Design) -> list[str]:
+        """``modal_<name>`` (or ``modal_<name>_observer``) per law kind present.
+
+        Parameters
+        ----------
+        design : Design
+            A design with its tables read.
+
+        Returns
+        -------
+        list of str
+        """
+        if self.observer and design.observer is None:
+            return []
+        return [f"modal_{LAWS[kind].name}{self._suffix()}" for kind in _law_kinds(design)]
+
+    def possible(self) -> list[str]:
+        """``modal_<name>`` (or with ``_observer``) for every kind of `LAWS`.
+
+        Returns
+        -------
+        list of str
+        """
+        return [f"modal_{law.name}{self._suffix()}" for law in LAWS.values()]
+
+    def build(self, name: str, shop: Workshop) -> ActuatedDesign:
+        """The law of the name's kind, realized (through the observer).
+
+        Parameters
+        ----------
+        name : str
+            ``modal_<name>`` or ``modal_<name>_observer``.
+        shop : Workshop
+            The plan and the shared observer.
+
+        Returns
+        -------
+        ModalRealization
+        """
+        plan = shop.plan
+        kind = next(k for k in LAWS if f"modal_{LAWS[k].name}{self._suffix()}" == name)
+        law, key = shop.law(kind)
+        if self.observer:
+            return realize(plan.modes, plan.actuators, law, observer=shop.observer())
+        with plan.design.keyed(f"{key} (through [actuators])"):
+            return realize(plan.modes, plan.actuators, law)
+
+
+@dataclass(frozen=True)
+class LQRComparator(Comparator):
+    """``lqr``: `design_lqr` with the ``[comparison]`` weights."""
+
+    def names(self, design: Design) -> list[str]:
+        """``["lqr"]``: every design has it.
+
+        Parameters
+        ----------
+        design : Design
+            A design with its tables read.
+
+        Returns
+        -------
+        list of str
+        """
+        return ["lqr"]
+
+    def possible(self) -> list[str]:
+        """``["lqr"]``.
+
+        Returns
+        -------
+        list of str
+        """
+        return ["lqr"]
+
+    def build(self, name: str, shop: Workshop) -> ActuatedDesign:
+        """`design_lqr` on the coupled plant.
+
+        Parameters
+        ----------
+        name : str
+            ``"lqr"``.
+        shop : Workshop
+            The plan.
+
+        Returns
+        -------
+        StateFeedbackDesign
+        """
+        plan = shop.plan
+        with plan.design.keyed("comparison.state_weight, comparison.control_weight"):
+            return design_lqr(
+                plan.modes.system,
+                plan.actuators,
+                plan.spec.state_weight,
+                plan.spec.control_weight,
+                modes=plan.modes,
+            )
+
+
+@dataclass(frozen=True)
+class PolePlacementComparator(Comparator):
+    """``pole_placement`` at the first linear modal law's poles, and with
+    `observer` ``pole_placement_observer``, the same through a coupled
+    observer at the modal observer's poles."""
+
+    observer: bool = False
+
+    def _name(self) -> str:
+        return "pole_placement_observer" if self.observer else "pole_placement"
+
+    def names(self, design: Design) -> list[str]:
+        """The name, if the design has a linear modal law (and an observer).
+
+        Parameters
+        ----------
+        design : Design
+            A design with its tables read.
+
+        Returns
+        -------
+        list of str
+        """
+        if _first_linear_kind(design) is None or (self.observer and design.observer is None):
+            return []
+        return [self._name()]
+
+    def possible(self) -> list[str]:
+        """``["pole_placement"]`` or ``["pole_placement_observer"]``.
+
+        Returns
+        -------
+        list of str
+        """
+        return [self._name()]
+
+    def build(self, name: str, shop: Workshop) -> ActuatedDesign:
+        """The placement, or the placement through a coupled observer.
+
+        Parameters
+        ----------
+        name : str
+            ``"pole_placement"`` or ``"pole_placement_observer"``.
+        shop : Workshop
+            The plan and the shared placement.
+
+        Returns
+        -------
+        ActuatedDesign
+        """
+        placement = shop.pole_placement()
+        if not self.observer:
+            return placement
+        plan = shop.plan
+        observer = plan.design.observer
+        with plan.design.keyed("observer.poles (coupled observer)"):
+            coupled = design_coupled_observer(
+                plan.modes.system,
+                plan.actuators,
+                observer.sensors,
+                observer.poles,
+                allow_unstable=plan.design.allow_unstable,
+                modes=plan.modes,
+            )
+        return ObserverBasedDesign(placement, coupled)
+
+
+#: The families of compared designs, in the comparison's order. A modal law
+#: added to `LAWS` needs no entry: `RealizedLaws` realizes every kind.
+COMPARATORS: tuple[Comparator, ...] = (
+    RealizedLaws(),
+    RealizedLaws(observer=True),
+    LQRComparator(),
+    PolePlacementComparator(),
+    PolePlacementComparator(observer=True),
 )
 
+#: Every design `comparison_designs` can build, in its order.
+DESIGN_NAMES = tuple(name for family in COMPARATORS for name in family.possible())
 
-def available_designs(design):
+
+def available_designs(design: Design) -> list[str]:
     """The names `comparison_designs` builds for `design`, read off its tables
-    alone (its laws' kinds, ``[observer]``), in `DESIGN_NAMES` order."""
-    kinds = {spec.kind for spec in design.laws.values()}
-    pairs = (("modal_damping", "modal_proportional"), ("relay", "modal_relay"))
-    laws = [name for kind, name in pairs if kind in kinds]
-    names = {*laws, "lqr"}
-    if design.observer is not None:
-        names.update(f"{name}_observer" for name in laws)
-    if "modal_damping" in kinds:
-        names.add("pole_placement")
-        if design.observer is not None:
-            names.add("pole_placement_observer")
-    return [name for name in DESIGN_NAMES if name in names]
+    alone (its laws' kinds, ``[observer]``), in `DESIGN_NAMES` order.
 
-
-def comparison_designs(design, modes=None, only=None):
-    """The designs compared, by name, all through the design's actuators.
-
-    ``modal_proportional`` and ``modal_relay`` (the design's first
-    modal-damping and relay laws, realized by least squares),
-    ``modal_proportional_observer`` and ``modal_relay_observer`` (through the
-    modal observer, if the design has one), ``lqr``, ``pole_placement`` (at
-    the modal damping law's poles) and ``pole_placement_observer`` (through
-    a coupled observer at the modal observer's poles): those the design has
-    the laws and tables for. Every linear design must be asymptotically
-    stable unless the design allows unstable ones. With `only` (names), the
-    others are not built (nor the observers only they need).
+    Parameters
+    ----------
+    design : Design
+        A design with its tables read.
 
     Returns
     -------
-    designs : dict
-        Name to `ActuatedDesign`.
-    design_times : dict
-        Name to the seconds its design took (for modal designs: the modal
-        analysis, the allocation and, if used, the observer).
+    list of str
+    """
+    return [name for family in COMPARATORS for name in family.names(design)]
+
+
+def plan_comparison(
+    design: Design, modes: ModalBasis | None = None, only: Iterable[str] | None = None
+) -> ComparisonPlan:
+    """Resolve, once, what the comparison of `design` needs.
+
+    Parameters
+    ----------
+    design : Design
+        With ``[actuators]`` and ``[simulation]``.
+    modes : ModalBasis, optional
+        Its modal analysis, if already computed.
+    only : iterable of str, optional
+        Build only these designs (names of `DESIGN_NAMES`).
+
+    Returns
+    -------
+    ComparisonPlan
+
+    Raises
+    ------
+    DesignFileError
+        If the design lacks ``[actuators]`` or ``[simulation]``.
+    ArgumentError
+        If `only` names a design outside `DESIGN_NAMES`.
     """
     check_design(design)
     wanted = set(DESIGN_NAMES if only is None else only)
@@ -184,80 +619,111 @@ def comparison_designs(design, modes=None, only=None):
     start = time.perf_counter()
     modes = design.modes() if modes is None else modes
     analysis_time = time.perf_counter() - start
-    system, actuators, spec = modes.system, design.actuators, settings(design, modes)
-    proportional, proportional_key = first_law(design, "modal_damping", modes)
-    relay, relay_key = first_law(design, "relay", modes)
-    laws = [
-        (law, key)
-        for law, key in ((proportional, proportional_key), (relay, relay_key))
-        if law is not None
-    ]
-    designs, observer, observer_time = {}, None, 0.0
-    for law, key in laws:
-        if f"modal_{law.name}" in wanted:
-            with design.keyed(f"{key} (through [actuators])"):
-                designs[f"modal_{law.name}"] = realize(modes, actuators, law)
-    observed = [law for law, _ in laws if f"modal_{law.name}_observer" in wanted]
-    if design.observer is not None and observed:
-        start = time.perf_counter()
-        observer = design.design_observer(modes)
-        observer_time = time.perf_counter() - start
-        for law in observed:
-            designs[f"modal_{law.name}_observer"] = realize(
-                modes, actuators, law, observer=observer
-            )
-    unstable = design.allow_unstable
-    if "lqr" in wanted:
-        with design.keyed("comparison.state_weight, comparison.control_weight"):
-            designs["lqr"] = design_lqr(
-                system, actuators, spec.state_weight, spec.control_weight, modes=modes
-            )
-    placed = wanted & {"pole_placement", "pole_placement_observer"}
-    if proportional is not None and placed:
-        with design.keyed(f"{proportional_key} (pole_placement at its poles)"):
-            placement = design_pole_placement(
-                system,
-                actuators,
-                proportional.poles(modes.frequencies),
-                allow_unstable=unstable,
-                modes=modes,
-            )
-        if "pole_placement" in wanted:
-            designs["pole_placement"] = placement
-        if design.observer is not None and "pole_placement_observer" in wanted:
-            with design.keyed("observer.poles (coupled observer)"):
-                coupled = design_coupled_observer(
-                    system,
-                    actuators,
-                    design.observer.sensors,
-                    design.observer.poles,
-                    allow_unstable=unstable,
-                    modes=modes,
-                )
-            designs["pole_placement_observer"] = ObserverBasedDesign(placement, coupled)
-    for name, item in designs.items():
+    names = tuple(name for name in available_designs(design) if name in wanted)
+    return ComparisonPlan(design, modes, settings(design, modes), names, analysis_time)
+
+
+def _family(name: str) -> Comparator:
+    return next(family for family in COMPARATORS if name in family.possible())
+
+
+def build_designs(plan: ComparisonPlan) -> tuple[dict[str, ActuatedDesign], dict[str, float]]:
+    """Build every design of `plan`, each checked stable unless allowed.
+
+    Parameters
+    ----------
+    plan : ComparisonPlan
+        From `plan_comparison`.
+
+    Returns
+    -------
+    designs : dict
+        Name to `ActuatedDesign`.
+    design_times : dict
+        Name to the seconds its design took (modal designs: with the modal
+        analysis and, if used, the observer).
+    """
+    shop = Workshop(plan)
+    for name in plan.names:
+        shop.built[name] = _family(name).build(name, shop)
+    system, unstable = plan.modes.system, plan.design.allow_unstable
+    for name, item in shop.built.items():
         if item.is_linear:
-            with design.keyed(name):
+            with plan.design.keyed(name):
                 check_stable(
                     np.linalg.eigvals(item.closed_loop_matrix_on(system)),
                     "closed-loop poles",
                     unstable,
                 )
     times = {}
-    for name, item in designs.items():
+    for name, item in shop.built.items():
         seconds = item.design_time
         if item.kind == "modal":
-            seconds += analysis_time + (observer_time if item.uses_observer else 0.0)
+            seconds += plan.analysis_time + (shop.observer_time if item.uses_observer else 0.0)
         times[name] = seconds
-    return designs, times
+    return shop.built, times
 
 
-def check_size(design, modes, count):
-    """Refuse a comparison of `count` designs whose trajectories would exceed
-    the design's ``max_memory``, or whose relays would take more internal
-    steps than the limit (`ResourceLimitError`, before any run)."""
-    check_design(design)
-    simulation, spec = design.simulation, settings(design, modes)
+def comparison_designs(
+    design: Design, modes: ModalBasis | None = None, only: Iterable[str] | None = None
+) -> tuple[dict[str, ActuatedDesign], dict[str, float]]:
+    """The designs compared, by name, all through the design's actuators.
+
+    Those of `COMPARATORS` the design has the laws and tables for: every
+    modal law realized by least squares (``modal_<name>``, for the design's
+    first law of each kind), the same through the modal observer
+    (``modal_<name>_observer``), ``lqr``, ``pole_placement`` (at the first
+    linear modal law's poles) and ``pole_placement_observer`` (through a
+    coupled observer at the modal observer's poles). Every linear design
+    must be asymptotically stable unless the design allows unstable ones.
+    With `only` (names), the others are not built (nor the observers only
+    they need).
+
+    Parameters
+    ----------
+    design : Design
+        With ``[actuators]`` and ``[simulation]``.
+    modes : ModalBasis, optional
+        Its modal analysis, if already computed.
+    only : iterable of str, optional
+        Names of `DESIGN_NAMES`.
+
+    Returns
+    -------
+    designs : dict
+        Name to `ActuatedDesign`.
+    design_times : dict
+        Name to the seconds its design took (for modal designs: the modal
+        analysis, the allocation and, if used, the observer).
+    """
+    return build_designs(plan_comparison(design, modes, only))
+
+
+def check_size(
+    design: Design | ComparisonPlan, modes: ModalBasis | None = None, count: int = 0
+) -> None:
+    """Refuse a comparison too large for the design's limits, before any run.
+
+    Its `count` designs' trajectories must fit the design's ``max_memory``,
+    and its nonlinear laws' samples the internal-step limit.
+
+    Parameters
+    ----------
+    design : Design or ComparisonPlan
+        The design (with `modes`), or its plan.
+    modes : ModalBasis, optional
+        The design's modal analysis (with a `Design`).
+    count : int
+        The number of designs compared.
+
+    Raises
+    ------
+    ResourceLimitError
+        If a limit would be exceeded.
+    """
+    plan = design if isinstance(design, ComparisonPlan) else plan_comparison(design, modes)
+    design, modes, spec = plan.design, plan.modes, plan.spec
+    simulation = design.simulation
     n, p = modes.n, design.actuators.p
     points = simulation.duration / simulation.time_step + 1
     check_memory(
@@ -268,7 +734,7 @@ def check_size(design, modes, count):
         f"simulation.time_step {simulation.time_step:g} s for {count} designs",
         "[limits] memory_mb",
     )
-    if not any(law.kind == "relay" for law in design.laws.values()):
+    if all(spec_.law_class.is_linear for spec_ in design.laws.values()):
         return
     fine = simulation.duration / spec.sample_time + 1
     check_memory(
@@ -291,29 +757,64 @@ def check_size(design, modes, count):
         )
 
 
-def metrics_row(item, trajectory, actuators, design_time):
-    metrics = trajectory.metrics
+def design_facts(
+    item: ActuatedDesign, design_time: float, actuators: Actuators | None = None
+) -> DesignFacts:
+    """What `item` adds to its run's metrics (`workbench.runs.DesignFacts`).
+
+    Parameters
+    ----------
+    item : ActuatedDesign
+        A built design.
+    design_time : float
+        Seconds its design took [s].
+    actuators : Actuators, optional
+        Whose limits the peak force is measured against (default: the
+        design's).
+
+    Returns
+    -------
+    DesignFacts
+    """
     max_real = (
         float(np.linalg.eigvals(item.closed_loop_matrix_on(item.system)).real.max())
         if item.is_linear
-        else np.nan
+        else math.nan
     )
+    return DesignFacts(
+        design_time=design_time,
+        max_real_part=max_real,
+        force_limits=(item.actuators if actuators is None else actuators).limits,
+    )
+
+
+def metrics_row(
+    item: ActuatedDesign, trajectory: Trajectory, actuators: Actuators, design_time: float
+) -> dict[str, object]:
+    """One row of `Comparison.metrics`: what the design is, and its metrics by label.
+
+    Parameters
+    ----------
+    item : ActuatedDesign
+        The design.
+    trajectory : Trajectory
+        Its run (`ActuatedDesign.respond`).
+    actuators : Actuators
+        Whose limits the peak force is measured against.
+    design_time : float
+        Seconds its design took [s].
+
+    Returns
+    -------
+    dict
+        Column of `METRIC_COLUMNS` to value.
+    """
+    facts = design_facts(item, design_time, actuators)
     return {
         "kind": item.kind,
-        "law": "linear" if item.is_linear else "relay",
+        "law": "linear" if item.is_linear or item.law is None else item.law.name,
         "observer": item.uses_observer,
-        "design time [s]": design_time,
-        "settling time [s]": trajectory.settling_time,
-        "peak amplitude": metrics.peak_amplitude,
-        "final amplitude": metrics.final_amplitude,
-        "control energy": metrics.energy,
-        "fuel": float(metrics.fuel.sum()),
-        "peak force": float(metrics.peak_force.max()),
-        "peak force / limit": float((metrics.peak_force / actuators.limits).max()),
-        "switches": trajectory.switches,
-        "max real part": max_real,
-        "realization residual": trajectory.realization_residual,
-        "spillover": trajectory.spillover,
+        **{METRICS[key].label: METRICS[key].read(trajectory, facts) for key in COMPARISON_METRICS},
     }
 
 
@@ -329,9 +830,8 @@ class Comparison:
     responses : dict
         Name to `Trajectory`, all from the same initial state and horizon.
     metrics : pandas.DataFrame
-        One row per design: design time, settling, peaks, energy, fuel,
-        switches, largest real part of the poles, realization residual and
-        spillover ("not settled": NaN).
+        One row per design: what it is (``kind``, ``law``, ``observer``) and
+        the `COMPARISON_METRICS` under their labels ("not settled": NaN).
     robustness : pandas.DataFrame
         Tidy: design, relative spin-rate error, largest real part of the
         closed-loop poles at ``Omega_0 (1 + delta)`` (linear designs).
@@ -347,8 +847,8 @@ class Comparison:
         r modes (`spillover_by_mode`); None without ``designed_modes``.
     """
 
-    designs: dict
-    responses: dict
+    designs: dict[str, ActuatedDesign]
+    responses: dict[str, Trajectory]
     metrics: pd.DataFrame
     robustness: pd.DataFrame
     reduced: pd.DataFrame
@@ -356,8 +856,29 @@ class Comparison:
     spec: ComparisonSpec | None = None
     spillover: pd.DataFrame | None = None
 
-    def to_pandas(self):
-        """All of it in one tidy table, one row per design."""
+    def value(self, name: str, key: str) -> float:
+        """One design's metric by its `METRICS` key.
+
+        Parameters
+        ----------
+        name : str
+            A design of `designs`.
+        key : str
+            A key of `COMPARISON_METRICS`.
+
+        Returns
+        -------
+        float
+        """
+        return float(self.metrics.at[name, METRICS[key].label])
+
+    def to_pandas(self) -> pd.DataFrame:
+        """All of it in one tidy table, one row per design.
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
         table = self.metrics.copy()
         if not self.robustness.empty:
             wide = self.robustness.pivot(
@@ -369,59 +890,61 @@ class Comparison:
             table = table.join(self.reduced.set_index("design").drop(columns="designed modes"))
         return table
 
-    def pole_tables(self):
-        """Closed-loop pole table of each linear design."""
+    def pole_tables(self) -> dict[str, pd.DataFrame]:
+        """Closed-loop pole table of each linear design.
+
+        Returns
+        -------
+        dict
+            Name to `pandas.DataFrame`.
+        """
         return {name: item.pole_table() for name, item in self.designs.items() if item.is_linear}
 
-    def _best(self, column, unit=""):
-        """``"lqr (2.011 s)"``: the design with the least `column`, and its value."""
-        values = self.metrics[column]
+    def _best(self, key: str) -> str:
+        """``"lqr (2.011 s)"``: the design with the least metric `key`, and its value."""
+        item = METRICS[key]
+        values = self.metrics[item.label]
         if not values.notna().any():
             return "none"
         best = values.idxmin()
+        unit = f" {item.unit}" if item.unit else ""
         return f"{clip(best, 32)} ({fmt(values[best])}{unit})"
 
-    def _headline(self):
+    def _headline(self) -> list[str]:
         return [
-            f"fastest to settle: {self._best('settling time [s]', ' s')}",
+            f"fastest to settle: {self._best('settling_time')}",
             f"least fuel: {self._best('fuel')}",
         ]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         listed = short_names(self.designs, limit=4, width=28, count=False)
         return one_line("Comparison", [f"{len(self.designs)} designs: {listed}", *self._headline()])
 
-    def _repr_html_(self):
-        columns = {
-            "settling time [s]": "settling [s]",
-            "control energy": "energy",
-            "fuel": "fuel",
-            "peak force / limit": "peak force / limit",
-            "max real part": "max real part",
-        }
+    def _repr_html_(self) -> str:
+        keys = ("settling_time", "control_energy", "fuel", "peak_force_ratio", "max_real_part")
+        shown = {key: METRICS[key] for key in keys}
         metrics = self.metrics
-        missing = {"settling time [s]": "not settled", "max real part": "n/a (relay)"}
 
-        def cell(name, column):
-            value = float(metrics.at[name, column])
-            return missing.get(column, "nan") if np.isnan(value) else value
+        def cell(name: str, key: str) -> object:
+            value = float(metrics.at[name, shown[key].label])
+            return shown[key].missing if np.isnan(value) else value
 
-        rows = [
-            [clip(name, 40), *(cell(name, column) for column in columns)] for name in metrics.index
-        ]
+        rows = [[clip(name, 40), *(cell(name, key) for key in keys)] for name in metrics.index]
         band = (
             "" if self.spec is None or self.spec.band is None else f"; band {fmt(self.spec.band)}"
         )
         caption = f"Comparison of {len(self.designs)} designs: {'; '.join(self._headline())}{band}"
-        return html_grid(["design", *columns.values()], rows, caption=caption)
+        return html_grid(
+            ["design", *(item.short for item in shown.values())], rows, caption=caption
+        )
 
 
-def _robustness(design, designs):
+def _robustness(plan: ComparisonPlan, designs: dict[str, ActuatedDesign]) -> pd.DataFrame:
+    design = plan.design
     rows = []
     if design.spin_rate is None:
         return pd.DataFrame(rows, columns=["design", "spin rate error", "max real part"])
-    spec = design.comparison or ComparisonSpec()
-    for delta in spec.spin_rate_errors:
+    for delta in plan.spec.spin_rate_errors:
         with design.keyed(f"comparison.spin_rate_errors ({delta:+g})"):
             perturbed = design.system(spin_rate=design.spin_rate * (1 + delta))
         for name, item in designs.items():
@@ -437,7 +960,65 @@ def _robustness(design, designs):
     return pd.DataFrame(rows, columns=["design", "spin rate error", "max real part"])
 
 
-def compare(design, modes=None, progress=QUIET, *, only=None):
+def compare_plan(plan: ComparisonPlan, progress: Progress = QUIET) -> Comparison:
+    """Build, run and measure the designs of a plan.
+
+    Parameters
+    ----------
+    plan : ComparisonPlan
+        From `plan_comparison`.
+    progress : Progress, optional
+        Shows the stages on a terminal; quiet by default.
+
+    Returns
+    -------
+    Comparison
+    """
+    design, modes, spec = plan.design, plan.modes, plan.spec
+    progress("comparison: designs")
+    designs, times = build_designs(plan)
+    check_size(plan, count=len(designs))
+    x0, timepts = plan.initial_state, plan.timepts()
+    responses, rows = {}, []
+    progress("comparison: runs", total=len(designs), unit="design")
+    for name, item in designs.items():
+        with design.keyed(name):
+            responses[name] = item.respond(x0, timepts, spec.sample_time, spec.band)
+        rows.append(
+            {"design": name, **metrics_row(item, responses[name], plan.actuators, times[name])}
+        )
+        progress.advance()
+    metrics = pd.DataFrame(rows, columns=["design", *METRIC_COLUMNS]).set_index("design")
+    reduced = pd.DataFrame(columns=REDUCED_COLUMNS)
+    by_mode = None
+    progress("comparison: robustness and spillover")
+    if spec.designed_modes is not None and spec.designed_modes < modes.n:
+        proportional, _ = first_law(design, "modal_damping", modes)
+        with design.keyed("comparison.designed_modes"):
+            reduced, by_mode = reduced_tables(
+                modes, plan.actuators, spec, proportional, design.observer
+            )
+    robustness = _robustness(plan, designs)
+    progress.close()
+    return Comparison(
+        designs=designs,
+        responses=responses,
+        metrics=metrics,
+        robustness=robustness,
+        reduced=reduced,
+        realization=realization_table(modes, plan.actuators),
+        spec=spec,
+        spillover=by_mode,
+    )
+
+
+def compare(
+    design: Design,
+    modes: ModalBasis | None = None,
+    progress: Progress = QUIET,
+    *,
+    only: Iterable[str] | None = None,
+) -> Comparison:
     """Run and measure every design of `comparison_designs`.
 
     Parameters
@@ -464,39 +1045,4 @@ def compare(design, modes=None, progress=QUIET, *, only=None):
     >>> comparison.metrics.loc["lqr", "settling time [s]"]  # doctest: +SKIP
     2.0107...
     """
-    check_design(design)
-    modes = design.modes() if modes is None else modes
-    progress("comparison: designs")
-    designs, times = comparison_designs(design, modes, only)
-    spec = settings(design, modes)
-    check_size(design, modes, len(designs))
-    simulation, actuators = design.simulation, design.actuators
-    x0 = np.asarray(simulation.initial_state, dtype=float)
-    timepts = simulation.timepts()
-    responses, rows = {}, []
-    progress("comparison: runs", total=len(designs), unit="design")
-    for name, item in designs.items():
-        with design.keyed(name):
-            responses[name] = item.respond(x0, timepts, spec.sample_time, spec.band)
-        rows.append({"design": name, **metrics_row(item, responses[name], actuators, times[name])})
-        progress.advance()
-    metrics = pd.DataFrame(rows, columns=["design", *METRIC_COLUMNS]).set_index("design")
-    reduced = pd.DataFrame(columns=REDUCED_COLUMNS)
-    by_mode = None
-    progress("comparison: robustness and spillover")
-    if spec.designed_modes is not None and spec.designed_modes < modes.n:
-        proportional, _ = first_law(design, "modal_damping", modes)
-        with design.keyed("comparison.designed_modes"):
-            reduced, by_mode = reduced_tables(modes, actuators, spec, proportional, design.observer)
-    robustness = _robustness(design, designs)
-    progress.close()
-    return Comparison(
-        designs=designs,
-        responses=responses,
-        metrics=metrics,
-        robustness=robustness,
-        reduced=reduced,
-        realization=realization_table(modes, actuators),
-        spec=spec,
-        spillover=by_mode,
-    )
+    return compare_plan(plan_comparison(design, modes, only), progress)

@@ -377,8 +377,9 @@ def phase_plane_figure(result, mode, *, title=None):
     axes.plot(xi, eta, "-", linewidth=1.0, label=f"trajectory ({result.law})")
     axes.plot(xi[:1], eta[:1], "ks", label="start")
     law = result.loop.law
-    if hasattr(law, "deadbands_for"):
-        draw_deadband(axes, float(law.deadbands_for(n)[mode - 1]), float(np.abs(eta).max()), "--")
+    structure = None if law is None else law.on_off(n)
+    if structure is not None:
+        draw_deadband(axes, float(structure.deadbands[mode - 1]), float(np.abs(eta).max()), "--")
     events = result.events[result.events["mode"] == mode]
     for kind, marker in (("on", "^"), ("off", "o")):
         chosen = events[events["event"] == kind]

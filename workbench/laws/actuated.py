@@ -14,13 +14,19 @@ is an `ActuatedDesign`:
 - ``poles`` and ``pole_table()`` (linear designs);
 - ``respond(x0, timepts, sample_time, band)``: a `Trajectory`, the run on
   the output times with its metrics computed on the solution itself
-  (`workbench.numerics.metrics`).
+  (`workbench.numerics.metrics`);
+- ``law`` (the modal law of a modal design, None for the coupled ones) and
+  ``describe()``, one sentence for the report.
 
-Callers dispatch on these members, never on names.
+Callers dispatch on these members, never on names or classes.
 """
 
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import control
 import numpy as np
@@ -30,8 +36,11 @@ import scipy.linalg
 from ..display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..numerics.metrics import RunMetrics, linear_run
-from ..plant import Actuators, GyroscopicSystem
+from ..plant import Actuators, GyroscopicSystem, ModalBasis
 from ..plant.gyroscopic import SIGNAL_NAMES, signal_clashes
+from ..runs import Response
+from ..types import ComplexArray, FloatArray
+from .modal import ModalLaw
 
 __all__ = ["ActuatedDesign", "Trajectory", "actuated_loop", "check_plant"]
 
@@ -103,9 +112,12 @@ def actuated_loop(
     )
 
 
-@dataclass(frozen=True, eq=False)
-class Trajectory:
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Trajectory(Response):
     """One design's run from an initial state (returned by ``respond``).
+
+    A `workbench.runs.Response`: its `forces` are the actuator forces and
+    its `run` the `RunMetrics` (also `metrics`).
 
     Attributes
     ----------
@@ -119,12 +131,15 @@ class Trajectory:
         Modal state ``P^T M x``.
     forces : ndarray, shape (p, N)
         Actuator forces.
-    metrics : RunMetrics
+    signal_names : tuple of str
+        The modal state's, the physical state's and the actuators' names.
+    run : RunMetrics
         Settling (per mode), energy, fuel, peaks: on the solution itself.
     switches : int
-        Relay level changes, all modes together (0 for linear laws).
+        Level changes of a switching law, all modes together (0 for linear
+        laws).
     switch_points : pandas.DataFrame
-        Every relay level change: time, mode, the new level and the plant's
+        Every level change: time, mode, the new level and the plant's
         ``xi_r, eta_r`` there (empty for linear laws).
     intended : ndarray or None
         A modal law's forces before realization, shape (2n, N).
@@ -133,25 +148,15 @@ class Trajectory:
         other modes (NaN for coupled designs).
     """
 
-    name: str
-    time: np.ndarray = field(repr=False)
-    x: np.ndarray = field(repr=False)
-    w: np.ndarray = field(repr=False)
-    forces: np.ndarray = field(repr=False)
-    metrics: RunMetrics = field(repr=False)
-    switches: int = 0
     switch_points: pd.DataFrame | None = field(default=None, repr=False)
-    intended: np.ndarray | None = field(default=None, repr=False)
-    realization_residual: float = np.nan
-    spillover: float = np.nan
+    intended: FloatArray | None = field(default=None, repr=False)
 
     @property
-    def settling_time(self):
-        """When every mode is in its band for good [s] (NaN: not settled)."""
-        settling = self.metrics.settling
-        return float(np.nan if np.isnan(settling).any() else settling.max())
+    def metrics(self) -> RunMetrics:
+        """The run's `RunMetrics` (`run`)."""
+        return self.run
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         settled = self.settling_time
         when = "not settled" if np.isnan(settled) else f"settles at {settled:.4g} s"
         switches = f", {self.switches} switches" if self.switches else ""
@@ -159,12 +164,12 @@ class Trajectory:
             "Trajectory",
             [
                 f"{clip(self.name, 40)}: {self.time.size} points to {self.time[-1]:g} s, {when}, "
-                f"energy {self.metrics.energy:.4g}, fuel {self.metrics.fuel.sum():.4g}{switches}"
+                f"energy {self.run.energy:.4g}, fuel {self.run.fuel.sum():.4g}{switches}"
             ],
         )
 
-    def _repr_html_(self):
-        metrics = self.metrics
+    def _repr_html_(self) -> str:
+        metrics = self.run
         settled = self.settling_time
         peak = metrics.peak_force
         rows = [
@@ -192,17 +197,85 @@ def no_switches():
     return pd.DataFrame(columns=_SWITCH_COLUMNS)
 
 
-class ActuatedDesign:
+class ActuatedDesign(ABC):
     """The interface of every design through actuators (see the module).
 
-    Subclasses provide ``name``, ``kind``, ``system``, ``modes`` (the
-    plant's `ModalBasis`), ``actuators``, ``controller``, ``is_linear``,
-    ``uses_observer``, ``design_time`` and, for linear designs, ``poles``
-    and ``pole_table()``. The loop, its state matrix on any plant and the
-    linear run are implemented here.
+    Subclasses hold ``name``, ``kind``, ``system``, ``modes`` (the plant's
+    `ModalBasis`), ``actuators``, ``is_linear``, ``uses_observer``,
+    ``observer``, ``law`` and ``design_time`` (as fields, class attributes
+    or properties), and implement ``controller``, ``poles``,
+    ``pole_table()`` and ``describe()``. The loop, its state matrix on any
+    plant and the linear run are implemented here.
     """
 
-    kind = "coupled"
+    if TYPE_CHECKING:  # declared for the checker; subclasses hold them as fields or properties
+
+        @property
+        def name(self) -> str:
+            """The design's name in the comparison (``"modal_relay"``, ``"lqr"``)."""
+
+        @property
+        def system(self) -> GyroscopicSystem:
+            """The design plant."""
+
+        @property
+        def modes(self) -> ModalBasis:
+            """The design plant's modal analysis."""
+
+        @property
+        def actuators(self) -> Actuators:
+            """The actuators the design acts through."""
+
+        @property
+        def is_linear(self) -> bool:
+            """True unless the law is nonlinear (the relay)."""
+
+        @property
+        def uses_observer(self) -> bool:
+            """True if the design acts through an observer."""
+
+        @property
+        def observer(self) -> object | None:
+            """The observer it acts through (modal or coupled), or None."""
+
+        @property
+        def law(self) -> ModalLaw | None:
+            """The modal law of a modal design; None for a coupled one."""
+
+        @property
+        def design_time(self) -> float:
+            """Seconds spent designing [s]."""
+
+    @property
+    @abstractmethod
+    def controller(self) -> control.InputOutputSystem:
+        """From the plant's signals to the actuator forces (python-control)."""
+
+    @property
+    @abstractmethod
+    def poles(self) -> ComplexArray:
+        """Closed-loop poles (linear designs)."""
+
+    @abstractmethod
+    def pole_table(self) -> pd.DataFrame:
+        """Closed-loop poles (and the intended ones) as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+        """
+
+    @abstractmethod
+    def describe(self) -> str:
+        """What the design is, in one phrase for the report.
+
+        Returns
+        -------
+        str
+        """
+
+    #: ``"modal"`` or ``"coupled"``.
+    kind: str = "coupled"
 
     def closed_loop_on(self, system, disturbances=(), input_disturbances=False):
         """The same controller closed around another plant (say, another spin
@@ -312,9 +385,23 @@ class ActuatedDesign:
             x=x,
             w=to_modal @ x,
             forces=outputs[2 * n :],
-            metrics=run,
+            signal_names=self.signal_names(),
+            run=run,
             switch_points=no_switches(),
             **self._extra_fields(states),
+        )
+
+    def signal_names(self) -> tuple[str, ...]:
+        """Names of a run's rows ``[w; x; F]`` (`Trajectory.signal_names`).
+
+        Returns
+        -------
+        tuple of str
+        """
+        return (
+            *self.modes.state_names,
+            *self.system.state_names,
+            *self.actuators.names,
         )
 
     def _extra_fields(self, states):

@@ -97,6 +97,8 @@ class StateFeedbackDesign(ActuatedDesign):
         ``x_0^T S x_0``); None for other designs.
     modes : ModalBasis
         The plant's modal analysis (for the modal state ``w = P^T M x``).
+    description : str
+        How the gain was computed, one phrase for the report (`describe`).
     """
 
     name: str
@@ -110,9 +112,12 @@ class StateFeedbackDesign(ActuatedDesign):
     riccati: np.ndarray | None = field(default=None, repr=False)
     modes: ModalBasis | None = field(default=None, repr=False)
 
+    description: str = "full-state feedback"
+
     is_linear = True
     uses_observer = False
     observer = None
+    law = None
 
     def __post_init__(self):
         if self.modes is None:
@@ -136,6 +141,15 @@ class StateFeedbackDesign(ActuatedDesign):
     def pole_table(self):
         """Closed-loop poles (and the requested ones) as a `pandas.DataFrame`."""
         return pole_table(self.requested, self.poles)
+
+    def describe(self) -> str:
+        """`description`: how the gain was computed.
+
+        Returns
+        -------
+        str
+        """
+        return self.description
 
     @property
     def max_pole_error(self):
@@ -278,6 +292,7 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
         control_weight=read_only(r),
         riccati=read_only(np.asarray(riccati)),
         modes=modes,
+        description="control.lqr on the coupled plant",
     )
 
 
@@ -359,6 +374,7 @@ def design_pole_placement(
         requested=read_only(requested),
         design_time=elapsed,
         modes=modes,
+        description="pole placement at the requested poles",
     )
 
 
@@ -576,6 +592,13 @@ class ObserverBasedDesign(ActuatedDesign):
     The compensator ``x_hat' = (A - B K - L C_y) x_hat + L y``,
     ``F = -K x_hat``; by separation its closed-loop poles are those of the
     feedback and those of the observer.
+
+    Attributes
+    ----------
+    feedback : StateFeedbackDesign
+        The state feedback ``F = -K x``.
+    observer : CoupledObserverDesign
+        The observer whose estimate it acts on.
     """
 
     feedback: StateFeedbackDesign
@@ -590,10 +613,24 @@ class ObserverBasedDesign(ActuatedDesign):
 
     is_linear = True
     uses_observer = True
+    law = None
 
     @property
     def name(self):
+        """The feedback's name with ``_observer``."""
         return f"{self.feedback.name}_observer"
+
+    def describe(self) -> str:
+        """The feedback through a coupled observer of the velocity sensors.
+
+        Returns
+        -------
+        str
+        """
+        return (
+            f"the state feedback of `{self.feedback.name}` through a coupled "
+            "observer of the velocity sensors at the modal observer's poles"
+        )
 
     @property
     def system(self):

@@ -1,41 +1,197 @@
-r"""Modal control laws of Sec. III: proportional damping and on-off relay.
+r"""Modal control laws of Sec. III, and what every modal law declares.
 
-Both act on the conjugate pairs of Eq. (5),
+A modal law acts on the conjugate pairs of Eq. (5),
 ``xi_r' - w_r eta_r = Y_r``, ``eta_r' + w_r xi_r = Z_r``, with ``Y_r = 0``
-and a force ``Z_r`` that depends on ``eta_r`` alone, so that the closed
-loop stays decoupled pair by pair.
+and a force ``Z_r`` that depends on the pair's own state alone, so that the
+closed loop stays decoupled pair by pair. `ModalLaw` is that contract; every
+caller (the loops, the realization through actuators, the simulation, the
+figures, the design files) goes through it, never through a law's class:
+
+- `ModalLaw.forces` and `ModalLaw.force_function`: ``[Y; Z]`` from ``w``;
+- `ModalLaw.is_linear`, `ModalLaw.linear_gain` and `ModalLaw.poles`: the
+  gain ``K`` with ``[Y; Z] = K w`` of a linear law and its closed-loop poles;
+- `ModalLaw.on_off`: the per-mode gains and deadbands of an on-off law
+  (Eqs. 18-19), whose exact solution the simulation knows;
+- `ModalLaw.to_system`: the law as a python-control system;
+- `ModalLaw.parameters`, `ModalLaw.truncated`, `ModalLaw.summary` and the
+  design-file keys (`ModalLaw.design_keys`, `ModalLaw.from_design`).
+
+The laws themselves are registered by kind in `workbench.laws.registry`.
 """
 
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import ClassVar
 
 import control
 import numpy as np
 
 from ..checks import as_real_array, read_only
-from ..errors import ArgumentError, DimensionError
+from ..display import fmt
+from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from ..types import ArrayLike, BoolArray, ComplexArray, FloatArray
 
-__all__ = ["ModalDamping", "RelayControl", "modal_force_names"]
+__all__ = [
+    "DesignKey",
+    "ModalDamping",
+    "ModalLaw",
+    "OnOff",
+    "RelayControl",
+    "diagonal_blocks",
+    "modal_force_names",
+    "modal_state_names",
+    "nonnegative_values",
+    "per_mode",
+    "pair_blocks",
+    "relay_levels",
+    "static_gain",
+]
 
 
-def modal_force_names(n):
-    """Names of the modal forces ``[Y1, Z1, ..., Yn, Zn]`` (Eq. 15)."""
+def modal_force_names(n: int) -> tuple[str, ...]:
+    """Names of the modal forces ``[Y1, Z1, ..., Yn, Zn]`` (Eq. 15).
+
+    Parameters
+    ----------
+    n : int
+        Number of modes.
+
+    Returns
+    -------
+    tuple of str
+    """
     return tuple(name for r in range(1, n + 1) for name in (f"Y{r}", f"Z{r}"))
 
 
-def static_gain(gain, inputs, outputs, name):
-    """A static gain as a `control.StateSpace` of no fixed timebase (``dt=None``),
-    so that it joins continuous and sampled loops alike."""
+def modal_state_names(n: int) -> tuple[str, ...]:
+    """Names of the modal state ``[xi1, eta1, ..., xin, etan]`` (Eq. 5).
+
+    Parameters
+    ----------
+    n : int
+        Number of modes.
+
+    Returns
+    -------
+    tuple of str
+    """
+    return tuple(name for r in range(1, n + 1) for name in (f"xi{r}", f"eta{r}"))
+
+
+def static_gain(
+    gain: ArrayLike,
+    inputs: tuple[str, ...] | list[str],
+    outputs: tuple[str, ...] | list[str],
+    name: str,
+) -> control.StateSpace:
+    """A static gain as a `control.StateSpace` of no fixed timebase.
+
+    ``dt=None`` lets it join continuous and sampled loops alike.
+
+    Parameters
+    ----------
+    gain : array_like, shape (outputs, inputs)
+        ``D`` of ``y = D u``.
+    inputs, outputs : sequence of str
+        Signal names.
+    name : str
+        System name for `control.interconnect`.
+
+    Returns
+    -------
+    control.StateSpace
+    """
     return control.ss(
         [], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name, dt=None
     )
 
 
-def _modal_state_names(n):
-    return tuple(name for r in range(1, n + 1) for name in (f"xi{r}", f"eta{r}"))
+def diagonal_blocks(gain: FloatArray) -> FloatArray:
+    """The 2 x 2 diagonal blocks ``K_r`` of a modal gain, pair by pair.
+
+    Parameters
+    ----------
+    gain : ndarray, shape (2n, 2n)
+        A modal gain ``K`` (``[Y; Z] = K w``).
+
+    Returns
+    -------
+    ndarray, shape (n, 2, 2)
+        A new array.
+    """
+    n = gain.shape[0] // 2
+    index = np.arange(n)
+    return gain.reshape(n, 2, n, 2)[index, :, index, :].copy()
 
 
-def _nonnegative(value, name):
-    """A scalar or 1-D array of finite, nonnegative numbers, read-only."""
+def pair_blocks(frequencies: ArrayLike, gain: FloatArray) -> FloatArray:
+    """The closed-loop 2 x 2 block of each pair, ``A_r + K_r`` (Eq. 12).
+
+    Parameters
+    ----------
+    frequencies : array_like, shape (n,)
+        ``w_r`` [rad/s].
+    gain : ndarray, shape (2n, 2n)
+        A block-diagonal modal gain ``K`` (``[Y; Z] = K w``).
+
+    Returns
+    -------
+    ndarray, shape (n, 2, 2)
+        ``[[0, w_r], [-w_r, 0]] + K_r``.
+    """
+    blocks = diagonal_blocks(gain)
+    blocks[:, 0, 1] += np.asarray(frequencies, dtype=float)
+    blocks[:, 1, 0] -= np.asarray(frequencies, dtype=float)
+    return blocks
+
+
+def relay_levels(eta: ArrayLike, gains: FloatArray, deadbands: FloatArray) -> FloatArray:
+    """``u_r`` of Eq. (19): ``-k_r`` above the deadband, ``+k_r`` below, 0 inside.
+
+    The one statement of the on-off rule; every caller goes through it.
+
+    Parameters
+    ----------
+    eta : array_like, shape (n,) or (n, N)
+        ``eta_r``, one row per mode.
+    gains, deadbands : ndarray, shape (n,)
+        ``k_r`` and ``d_r``.
+
+    Returns
+    -------
+    ndarray, the shape of `eta`
+    """
+    eta = np.asarray(eta, dtype=float)
+    shape = (gains.size,) + (1,) * (eta.ndim - 1)
+    k, d = gains.reshape(shape), deadbands.reshape(shape)
+    return np.where(eta > d, -k, np.where(eta < -d, k, 0.0)) + 0.0  # no negative zeros
+
+
+def nonnegative_values(value: ArrayLike, name: str) -> FloatArray:
+    """A scalar or 1-D array of finite, nonnegative numbers, read-only.
+
+    Parameters
+    ----------
+    value : float or array_like
+        One number for all modes or one per mode.
+    name : str
+        The argument's name, for the messages.
+
+    Returns
+    -------
+    ndarray, shape () or (n,)
+        A read-only copy.
+
+    Raises
+    ------
+    DimensionError
+        If `value` has more than one dimension.
+    ArgumentError
+        If an entry is negative.
+    """
     array = as_real_array(value, name, ndim=np.ndim(value))
     if array.ndim > 1:
         raise DimensionError(
@@ -50,8 +206,28 @@ def _nonnegative(value, name):
     return read_only(array)
 
 
-def _per_mode(array, name, n):
-    """Broadcast a scalar or check a per-mode array against n modes."""
+def per_mode(array: FloatArray, name: str, n: int) -> FloatArray:
+    """Broadcast a scalar, or check a per-mode array, against n modes.
+
+    Parameters
+    ----------
+    array : ndarray, shape () or (n,)
+        The value, one for all modes or one per mode.
+    name : str
+        Its name, for the message.
+    n : int
+        Number of modes.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        A new array.
+
+    Raises
+    ------
+    DimensionError
+        If `array` has another number of entries than `n`.
+    """
     if array.ndim == 0:
         return np.full(n, float(array))
     if array.size != n:
@@ -59,8 +235,367 @@ def _per_mode(array, name, n):
     return np.array(array, dtype=float)
 
 
-@dataclass(frozen=True, eq=False)
-class ModalDamping:
+def _spread(values: FloatArray) -> str:
+    """``"0.4"`` or ``"0.0056 to 0.07"``: the range of the nonzero values."""
+    shown = values[values != 0] if np.any(values != 0) else values
+    low, high = float(shown.min()), float(shown.max())
+    return fmt(low) if low == high else f"{fmt(low)} to {fmt(high)}"
+
+
+@dataclass(frozen=True)
+class DesignKey:
+    """One entry of a law's design-file table (``[laws.<name>]``).
+
+    Attributes
+    ----------
+    names : tuple of str
+        The key, or alternatives of which exactly one must be given
+        (``("gains", "gain_coefficients")``).
+    positive : bool
+        The values must be positive (not only nonnegative).
+    """
+
+    names: tuple[str, ...]
+    positive: bool = False
+
+
+@dataclass(frozen=True)
+class OnOff:
+    """The per-mode structure of an on-off law, Eqs. (18)-(19).
+
+    ``Z_r = u_r / w_r`` with ``u_r = relay_levels(eta_r, gains, deadbands)``:
+    what the exact simulation solves event by event.
+
+    Attributes
+    ----------
+    gains, deadbands : ndarray, shape (n,)
+        ``k_r`` and ``d_r``.
+    """
+
+    gains: FloatArray
+    deadbands: FloatArray
+
+
+class ModalLaw(ABC):
+    """What every modal law declares (see the module docstring).
+
+    Subclasses set the class attributes `kind` (the design-file kind and
+    the registry key), `name` (the comparison's design name is
+    ``modal_<name>``), `title` (``"modal damping"``: "the modal damping
+    law"), `is_linear`, `description` (one phrase for the report) and
+    `design_keys`, and implement `forces`, `parameters`,
+    `with_parameters` and `from_design`; linear laws implement
+    `linear_gain`, on-off laws `on_off`.
+    """
+
+    kind: ClassVar[str]
+    name: ClassVar[str]
+    title: ClassVar[str]
+    is_linear: ClassVar[bool]
+    description: ClassVar[str]
+    design_keys: ClassVar[tuple[DesignKey, ...]]
+
+    @abstractmethod
+    def forces(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray:
+        """Modal forces ``[Y1, Z1, ...]`` for the modal state `w`.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            The plant's natural frequencies ``w_r`` [rad/s].
+        w : array_like, shape (2n,) or (2n, N)
+            Modal state, one column per time point.
+
+        Returns
+        -------
+        ndarray, the shape of `w`
+        """
+
+    @abstractmethod
+    def parameters(self, n: int) -> dict[str, FloatArray]:
+        """The law's per-mode parameters by name, for n modes.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        dict
+            Name (``"rates"``, ``"gains"``, ...) to an array of shape (n,).
+        """
+
+    @abstractmethod
+    def with_parameters(self, values: Mapping[str, FloatArray]) -> ModalLaw:
+        """The same kind of law with these per-mode parameters.
+
+        Parameters
+        ----------
+        values : mapping
+            As `parameters` returns them.
+
+        Returns
+        -------
+        ModalLaw
+        """
+
+    @classmethod
+    @abstractmethod
+    def from_design(cls, values: Mapping[str, ArrayLike], frequencies: FloatArray) -> ModalLaw:
+        """The law from its design-file values (checked by the reader).
+
+        Parameters
+        ----------
+        values : mapping
+            Key of `design_keys` to a number or one number per mode.
+        frequencies : ndarray, shape (n,)
+            The plant's natural frequencies [rad/s].
+
+        Returns
+        -------
+        ModalLaw
+        """
+
+    #: Which parameter a mode left uncontrolled sets to zero (`truncated`).
+    control_parameter: ClassVar[str]
+
+    def linear_gain(self, frequencies: ArrayLike) -> FloatArray:
+        """The 2n x 2n block-diagonal gain ``K`` with ``[Y; Z] = K w``.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2n, 2n)
+
+        Raises
+        ------
+        ArgumentTypeError
+            For a law that is not linear.
+        """
+        raise ArgumentTypeError(f"a {self.name} law is not linear: it has no gain matrix")
+
+    def on_off(self, n: int) -> OnOff | None:
+        """The on-off structure of Eqs. (18)-(19), or None for other laws.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        OnOff or None
+        """
+        return None
+
+    def band_for(self, n: int) -> FloatArray | None:
+        """The band the law itself holds each mode in, or None.
+
+        An on-off law's deadbands; a continuous law has none (a settling band
+        must then be given).
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        ndarray, shape (n,), or None
+        """
+        structure = self.on_off(n)
+        return None if structure is None else structure.deadbands
+
+    def switching_levels(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray | None:
+        """The per-mode levels of a switching law (``u_r``), or None.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+        w : array_like, shape (2n,) or (2n, N)
+            Modal state.
+
+        Returns
+        -------
+        ndarray, shape (n,) or (n, N), or None
+        """
+        n = np.size(frequencies)
+        structure = self.on_off(n)
+        if structure is None:
+            return None
+        return relay_levels(np.asarray(w, dtype=float)[1::2], structure.gains, structure.deadbands)
+
+    def poles(self, frequencies: ArrayLike) -> ComplexArray:
+        """Closed-loop poles on the decoupled modal plant, mode by mode.
+
+        The eigenvalues of each pair's block ``A_r + K_r`` (Eq. 17 for
+        proportional damping), the upper one first.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        ndarray of complex, shape (2n,)
+
+        Raises
+        ------
+        ArgumentTypeError
+            For a law that is not linear.
+        """
+        blocks = pair_blocks(frequencies, self.linear_gain(frequencies))
+        half_trace = 0.5 * (blocks[:, 0, 0] + blocks[:, 1, 1])
+        determinant = blocks[:, 0, 0] * blocks[:, 1, 1] - blocks[:, 0, 1] * blocks[:, 1, 0]
+        root = np.sqrt((half_trace**2 - determinant).astype(complex))
+        poles = np.column_stack([half_trace + root, half_trace - root]).ravel()
+        return np.where(np.abs(poles.imag) > 0, poles, poles.real + 0j)
+
+    def fastest_rate(self, frequencies: ArrayLike) -> float:
+        """The largest ``|eigenvalue|`` of the loop's linear part [rad/s].
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        float
+        """
+        rate = float(np.max(frequencies))
+        if self.is_linear:
+            rate = max(rate, float(np.abs(self.poles(frequencies)).max()))
+        return rate
+
+    def force_function(self, frequencies: ArrayLike) -> Callable[[FloatArray], FloatArray]:
+        """``w -> [Y; Z]`` on plain arrays, with the law's constants taken out.
+
+        For loops that call the law once per sample.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        callable
+        """
+        frequencies = np.array(frequencies, dtype=float)
+        if self.is_linear:
+            gain = self.linear_gain(frequencies)
+            return lambda w: gain @ w
+        n = frequencies.size
+        structure = self.on_off(n)
+        if structure is None:
+            return lambda w: self.forces(frequencies, w)
+        gains, deadbands = structure.gains, structure.deadbands
+
+        def relay(w: FloatArray) -> FloatArray:
+            result = np.zeros_like(w)
+            levels = relay_levels(w[1::2], gains, deadbands)
+            result[1::2] = levels / frequencies.reshape((n,) + (1,) * (w.ndim - 1))
+            return result
+
+        return relay
+
+    def to_system(
+        self, frequencies: ArrayLike, name: str = "law", suffix: str = ""
+    ) -> control.InputOutputSystem:
+        """The law as a static python-control system ``w -> [Y; Z]``.
+
+        A `control.StateSpace` for a linear law, a `control.NonlinearIOSystem`
+        otherwise; no fixed timebase, so that it fits continuous and sampled
+        loops alike.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+        name : str
+            System name.
+        suffix : str
+            Appended to the input names (``"_hat"``: the law acts on an
+            observer's estimate ``xi<r>_hat, eta<r>_hat``).
+
+        Returns
+        -------
+        control.InputOutputSystem
+        """
+        frequencies = np.array(frequencies, dtype=float)
+        n = frequencies.size
+        inputs = [f"{state}{suffix}" for state in modal_state_names(n)]
+        if self.is_linear:
+            return static_gain(self.linear_gain(frequencies), inputs, modal_force_names(n), name)
+        self.parameters(n)  # check the sizes now
+        force = self.force_function(frequencies)
+
+        def output(t: float, x: FloatArray, u: FloatArray, params: dict) -> FloatArray:
+            return force(np.asarray(u, dtype=float))
+
+        return control.nlsys(
+            None,
+            output,
+            inputs=inputs,
+            outputs=list(modal_force_names(n)),
+            dt=None,
+            name=name,
+        )
+
+    def truncated(self, keep: BoolArray) -> ModalLaw:
+        """The law with the modes not in `keep` left uncontrolled.
+
+        Parameters
+        ----------
+        keep : ndarray of bool, shape (n,)
+            The modes the law still controls.
+
+        Returns
+        -------
+        ModalLaw
+            Itself if every mode is kept.
+        """
+        if np.all(keep):
+            return self
+        values = self.parameters(keep.size)
+        values[self.control_parameter] = np.where(keep, values[self.control_parameter], 0.0)
+        return self.with_parameters(values)
+
+    def summary(self, n: int) -> str:
+        """``"proportional, rates 0.4"``: the law and its parameters' ranges.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        str
+        """
+        values = self.parameters(n)
+        return ", ".join([self.name, *(f"{key} {_spread(v)}" for key, v in values.items())])
+
+    def __repr__(self) -> str:
+        fields = ", ".join(
+            f"{key}={np.asarray(getattr(self, key)).tolist()}" for key in self._fields()
+        )
+        return f"{type(self).__name__}({fields})"
+
+    def _fields(self) -> tuple[str, ...]:
+        return tuple(self.__dataclass_fields__)  # type: ignore[attr-defined]
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class ModalDamping(ModalLaw):
     r"""Proportional modal control, Eq. (16): artificial damping.
 
     ``Y_r = 0``, ``Z_r = -(2 zeta_r w_r) eta_r``: each pair becomes
@@ -82,28 +617,122 @@ class ModalDamping:
     array([0.4, 0.4, 0.4])
     """
 
-    rates: np.ndarray
+    rates: FloatArray
 
-    def __post_init__(self):
-        object.__setattr__(self, "rates", _nonnegative(self.rates, "rates"))
+    kind: ClassVar[str] = "modal_damping"
+    name: ClassVar[str] = "proportional"
+    title: ClassVar[str] = "modal damping"
+    is_linear: ClassVar[bool] = True
+    description: ClassVar[str] = "proportional modal damping (Eq. 16)"
+    design_keys: ClassVar[tuple[DesignKey, ...]] = (DesignKey(("rates",)),)
+    control_parameter: ClassVar[str] = "rates"
 
-    name = "proportional"
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rates", nonnegative_values(self.rates, "rates"))
 
-    def rates_for(self, n):
-        """The per-mode rates ``2 zeta_r w_r`` for n modes."""
-        return _per_mode(self.rates, "rates", n)
+    @classmethod
+    def from_design(cls, values: Mapping[str, ArrayLike], frequencies: FloatArray) -> ModalDamping:
+        """The law of ``[laws.<name>] kind = "modal_damping"``.
 
-    def gain(self, n):
-        """The 2n x 2n gain ``K`` with ``[Y; Z] = K w``."""
+        Parameters
+        ----------
+        values : mapping
+            ``rates``.
+        frequencies : ndarray, shape (n,)
+            Natural frequencies [rad/s] (not used).
+
+        Returns
+        -------
+        ModalDamping
+        """
+        return cls(values["rates"])
+
+    def rates_for(self, n: int) -> FloatArray:
+        """The per-mode rates ``2 zeta_r w_r`` for n modes.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
+        return per_mode(self.rates, "rates", n)
+
+    def parameters(self, n: int) -> dict[str, FloatArray]:
+        """``{"rates": ...}`` for n modes.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        dict
+        """
+        return {"rates": self.rates_for(n)}
+
+    def with_parameters(self, values: Mapping[str, FloatArray]) -> ModalDamping:
+        """Proportional damping at these rates.
+
+        Parameters
+        ----------
+        values : mapping
+            ``{"rates": ...}``.
+
+        Returns
+        -------
+        ModalDamping
+        """
+        return ModalDamping(values["rates"])
+
+    def gain(self, n: int) -> FloatArray:
+        """The 2n x 2n gain ``K`` with ``[Y; Z] = K w``.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        ndarray, shape (2n, 2n)
+        """
         gain = np.zeros((2 * n, 2 * n))
         index = 2 * np.arange(n) + 1
         gain[index, index] = -self.rates_for(n)
         return gain
 
-    def forces(self, frequencies, w):
-        """Modal forces ``[Y1, Z1, ...]`` for the modal state ``w`` (Eq. 16).
+    def linear_gain(self, frequencies: ArrayLike) -> FloatArray:
+        """`gain` for the plant of these frequencies.
 
-        ``w`` is (2n,) or (2n, N), one column per time point.
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2n, 2n)
+        """
+        return self.gain(np.size(frequencies))
+
+    def forces(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray:
+        """Modal forces ``[Y1, Z1, ...]`` for the modal state `w` (Eq. 16).
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+        w : array_like, shape (2n,) or (2n, N)
+            Modal state, one column per time point.
+
+        Returns
+        -------
+        ndarray, the shape of `w`
         """
         w = np.asarray(w, dtype=float)
         n = np.size(frequencies)
@@ -111,16 +740,35 @@ class ModalDamping:
         result[1::2] = -self.rates_for(n).reshape((n,) + (1,) * (w.ndim - 1)) * w[1::2]
         return result
 
-    def damping_ratios(self, frequencies):
-        """``zeta_r = rate_r / (2 w_r)``."""
+    def damping_ratios(self, frequencies: ArrayLike) -> FloatArray:
+        """``zeta_r = rate_r / (2 w_r)``.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
         frequencies = np.asarray(frequencies, dtype=float)
         return self.rates_for(frequencies.size) / (2.0 * frequencies)
 
-    def poles(self, frequencies):
+    def poles(self, frequencies: ArrayLike) -> ComplexArray:
         """Closed-loop poles, Eq. (17): the roots of ``s^2 + c_r s + w_r^2``.
 
         ``-zeta_r w_r +- i w_r sqrt(1 - zeta_r^2)`` for each mode (two real
         roots when ``zeta_r > 1``), ordered mode by mode.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        ndarray of complex, shape (2n,)
         """
         frequencies = np.asarray(frequencies, dtype=float)
         rates = self.rates_for(frequencies.size)
@@ -128,25 +776,9 @@ class ModalDamping:
         poles = np.column_stack([(-rates + root) / 2, (-rates - root) / 2]).ravel()
         return np.where(np.abs(poles.imag) > 0, poles, poles.real + 0j)
 
-    def to_system(self, n, name="law", suffix=""):
-        """The law as a static `control.StateSpace` ``w -> [Y; Z]``.
 
-        `suffix` is appended to the input names (``"_hat"``: the law acts on
-        an observer's estimate ``xi<r>_hat, eta<r>_hat``).
-        """
-        return static_gain(
-            self.gain(n),
-            [f"{name_}{suffix}" for name_ in _modal_state_names(n)],
-            modal_force_names(n),
-            name,
-        )
-
-    def __repr__(self):
-        return f"ModalDamping(rates={self.rates.tolist()})"
-
-
-@dataclass(frozen=True, eq=False)
-class RelayControl:
+@dataclass(frozen=True, eq=False, repr=False)
+class RelayControl(ModalLaw):
     r"""On-off modal control with deadband, Eqs. (18)-(19).
 
     ``Y_r = 0``, ``Z_r = u_r / w_r`` with ``u_r = -k_r`` for
@@ -169,75 +801,171 @@ class RelayControl:
     array([ 0.  , -0.05,  0.  ,  0.  ])
     """
 
-    gains: np.ndarray
-    deadbands: np.ndarray
+    gains: FloatArray
+    deadbands: FloatArray
 
-    name = "relay"
+    kind: ClassVar[str] = "relay"
+    name: ClassVar[str] = "relay"
+    title: ClassVar[str] = "relay"
+    is_linear: ClassVar[bool] = False
+    description: ClassVar[str] = "on-off relay control with deadband (Eqs. 18-19)"
+    design_keys: ClassVar[tuple[DesignKey, ...]] = (
+        DesignKey(("gains", "gain_coefficients")),
+        DesignKey(("deadbands",)),
+    )
+    control_parameter: ClassVar[str] = "gains"
 
-    def __post_init__(self):
-        object.__setattr__(self, "gains", _nonnegative(self.gains, "gains"))
-        object.__setattr__(self, "deadbands", _nonnegative(self.deadbands, "deadbands"))
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "gains", nonnegative_values(self.gains, "gains"))
+        object.__setattr__(self, "deadbands", nonnegative_values(self.deadbands, "deadbands"))
         if self.gains.ndim and self.deadbands.ndim and self.gains.size != self.deadbands.size:
             raise DimensionError(
                 f"gains has {self.gains.size} entries but deadbands {self.deadbands.size}"
             )
 
     @classmethod
-    def from_frequency_squared(cls, coefficients, deadbands, frequencies):
-        """Gains ``k_r = c_r w_r^2``, as the paper gives them (Sec. VII.B)."""
-        coefficients = _nonnegative(coefficients, "coefficients")
-        frequencies = np.asarray(frequencies, dtype=float)
-        return cls(
-            _per_mode(coefficients, "coefficients", frequencies.size) * frequencies**2, deadbands
-        )
+    def from_frequency_squared(
+        cls, coefficients: ArrayLike, deadbands: ArrayLike, frequencies: ArrayLike
+    ) -> RelayControl:
+        """Gains ``k_r = c_r w_r^2``, as the paper gives them (Sec. VII.B).
 
-    def gains_for(self, n):
-        """Per-mode gains ``k_r``."""
-        return _per_mode(self.gains, "gains", n)
+        Parameters
+        ----------
+        coefficients : float or array_like
+            ``c_r >= 0``, one for all modes or one per mode.
+        deadbands : float or array_like
+            ``d_r >= 0``.
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
 
-    def deadbands_for(self, n):
-        """Per-mode deadbands ``d_r``."""
-        return _per_mode(self.deadbands, "deadbands", n)
-
-    def relay_levels(self, eta, n):
-        """``u_r`` of Eq. (19) for the values ``eta`` (n, or n x N)."""
-        eta = np.asarray(eta, dtype=float)
-        gains, deadbands = self.gains_for(n), self.deadbands_for(n)
-        shape = (n,) + (1,) * (eta.ndim - 1)
-        gains, deadbands = gains.reshape(shape), deadbands.reshape(shape)
-        levels = np.where(eta > deadbands, -gains, np.where(eta < -deadbands, gains, 0.0))
-        return levels + 0.0  # no negative zeros
-
-    def forces(self, frequencies, w):
-        """Modal forces ``[Y1, Z1, ...]`` for the modal state ``w``."""
-        frequencies = np.asarray(frequencies, dtype=float)
-        w = np.asarray(w, dtype=float)
-        n = frequencies.size
-        result = np.zeros_like(w)
-        levels = self.relay_levels(w[1::2], n)
-        result[1::2] = levels / frequencies.reshape((n,) + (1,) * (w.ndim - 1))
-        return result
-
-    def to_system(self, frequencies, name="law", suffix=""):
-        """The law as a static `control.NonlinearIOSystem` ``w -> [Y; Z]``.
-
-        `suffix` is appended to the input names, as for `ModalDamping`.
+        Returns
+        -------
+        RelayControl
         """
-        frequencies = np.array(frequencies, dtype=float)
-        n = frequencies.size
-        self.gains_for(n), self.deadbands_for(n)  # check the sizes now
+        checked = nonnegative_values(coefficients, "coefficients")
+        frequencies = np.asarray(frequencies, dtype=float)
+        return cls(per_mode(checked, "coefficients", frequencies.size) * frequencies**2, deadbands)
 
-        def output(t, x, u, params):
-            return self.forces(frequencies, u)
+    @classmethod
+    def from_design(cls, values: Mapping[str, ArrayLike], frequencies: FloatArray) -> RelayControl:
+        """The law of ``[laws.<name>] kind = "relay"``.
 
-        return control.nlsys(
-            None,
-            output,
-            inputs=[f"{name_}{suffix}" for name_ in _modal_state_names(n)],
-            outputs=list(modal_force_names(n)),
-            dt=None,  # static: fits continuous and sampled loops alike
-            name=name,
+        Parameters
+        ----------
+        values : mapping
+            ``gains`` (or ``gain_coefficients``, ``k_r = c_r w_r^2``) and
+            ``deadbands``.
+        frequencies : ndarray, shape (n,)
+            Natural frequencies [rad/s].
+
+        Returns
+        -------
+        RelayControl
+        """
+        if "gains" in values:
+            return cls(values["gains"], values["deadbands"])
+        return cls.from_frequency_squared(
+            values["gain_coefficients"], values["deadbands"], frequencies
         )
 
-    def __repr__(self):
-        return f"RelayControl(gains={self.gains.tolist()}, deadbands={self.deadbands.tolist()})"
+    def gains_for(self, n: int) -> FloatArray:
+        """Per-mode gains ``k_r``.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
+        return per_mode(self.gains, "gains", n)
+
+    def deadbands_for(self, n: int) -> FloatArray:
+        """Per-mode deadbands ``d_r``.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
+        return per_mode(self.deadbands, "deadbands", n)
+
+    def parameters(self, n: int) -> dict[str, FloatArray]:
+        """``{"gains": ..., "deadbands": ...}`` for n modes.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        dict
+        """
+        return {"gains": self.gains_for(n), "deadbands": self.deadbands_for(n)}
+
+    def with_parameters(self, values: Mapping[str, FloatArray]) -> RelayControl:
+        """A relay with these gains and deadbands.
+
+        Parameters
+        ----------
+        values : mapping
+            ``{"gains": ..., "deadbands": ...}``.
+
+        Returns
+        -------
+        RelayControl
+        """
+        return RelayControl(values["gains"], values["deadbands"])
+
+    def on_off(self, n: int) -> OnOff:
+        """The gains and deadbands of Eqs. (18)-(19) for n modes.
+
+        Parameters
+        ----------
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        OnOff
+        """
+        return OnOff(self.gains_for(n), self.deadbands_for(n))
+
+    def relay_levels(self, eta: ArrayLike, n: int) -> FloatArray:
+        """``u_r`` of Eq. (19) for the values ``eta`` (n, or n x N).
+
+        Parameters
+        ----------
+        eta : array_like, shape (n,) or (n, N)
+            ``eta_r``, one row per mode.
+        n : int
+            Number of modes.
+
+        Returns
+        -------
+        ndarray, the shape of `eta`
+        """
+        return relay_levels(eta, self.gains_for(n), self.deadbands_for(n))
+
+    def forces(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray:
+        """Modal forces ``[Y1, Z1, ...]`` for the modal state `w` (Eq. 18).
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+        w : array_like, shape (2n,) or (2n, N)
+            Modal state, one column per time point.
+
+        Returns
+        -------
+        ndarray, the shape of `w`
+        """
+        return self.force_function(frequencies)(np.asarray(w, dtype=float))

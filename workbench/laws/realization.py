@@ -38,7 +38,7 @@ from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..numerics.metrics import held_run
 from ..plant import Actuators, ModalBasis
 from .actuated import ActuatedDesign, Trajectory, actuated_loop, check_plant
-from .modal import ModalDamping, RelayControl, modal_force_names, static_gain
+from .modal import ModalLaw, modal_force_names, static_gain
 from .observer import ObserverDesign
 from .poles import matched, pole_table, sorted_poles
 from .structure import check_controllable
@@ -91,23 +91,13 @@ def _zoh(a, b, dt):
     return exponential[:size, :size], exponential[:size, size:]
 
 
-def _truncated(law, n, designed):
-    """The law with modes beyond the first `designed` left uncontrolled."""
-    if designed == n:
-        return law
-    keep = np.arange(n) < designed
-    if isinstance(law, ModalDamping):
-        return ModalDamping(np.where(keep, law.rates_for(n), 0.0))
-    return RelayControl(np.where(keep, law.gains_for(n), 0.0), law.deadbands_for(n))
-
-
 @dataclass(frozen=True, eq=False)
 class ModalRealization(ActuatedDesign):
     """A modal law realized through physical actuators (returned by `realize`).
 
     Attributes
     ----------
-    law : ModalDamping or RelayControl
+    law : ModalLaw
         The law as designed (modes beyond `designed_modes` uncontrolled).
     modes : ModalBasis
         The modal analysis it was designed on.
@@ -124,7 +114,7 @@ class ModalRealization(ActuatedDesign):
         Seconds spent on the allocation.
     """
 
-    law: object
+    law: ModalLaw
     modes: ModalBasis = field(repr=False)
     actuators: Actuators = field(repr=False)
     influence: np.ndarray = field(repr=False)
@@ -141,7 +131,7 @@ class ModalRealization(ActuatedDesign):
 
     @property
     def is_linear(self):
-        return isinstance(self.law, ModalDamping)
+        return self.law.is_linear
 
     @property
     def uses_observer(self):
@@ -155,8 +145,8 @@ class ModalRealization(ActuatedDesign):
     def modal_gain(self):
         """``K_m`` with ``W = K_m w`` (linear laws; Eq. 16)."""
         if not self.is_linear:
-            raise ArgumentTypeError("a relay law has no gain matrix")
-        return self.law.gain(self.modes.n)
+            raise ArgumentTypeError(f"a {self.law.name} law has no gain matrix")
+        return self.law.linear_gain(self.modes.frequencies)
 
     @property
     def gain(self):
@@ -188,7 +178,7 @@ class ModalRealization(ActuatedDesign):
     def intended_poles(self):
         """The law's poles (Eq. 17), with the observer's if any (separation)."""
         if not self.is_linear:
-            raise ArgumentTypeError("a relay law has no closed-loop poles")
+            raise ArgumentTypeError(f"a {self.law.name} law has no closed-loop poles")
         poles = self.law.poles(self.modes.frequencies)
         if self.observer is not None:
             poles = np.concatenate([poles, self.observer.achieved])
@@ -238,11 +228,7 @@ class ModalRealization(ActuatedDesign):
                     states=states,
                     outputs=states,
                 )
-            law = (
-                self.law.to_system(n, suffix="_hat")
-                if self.is_linear
-                else self.law.to_system(modes.frequencies, suffix="_hat")
-            )
+            law = self.law.to_system(modes.frequencies, suffix="_hat")
             blocks = [estimator, law, allocation]
         return control.interconnect(
             blocks,
@@ -309,24 +295,20 @@ class ModalRealization(ActuatedDesign):
         return x, forces, seen
 
     def _force_function(self):
-        """``w -> F = B_w^+ W(w)`` on plain arrays, with the law's constants
-        taken out of the loop (Eqs. 16, 19)."""
-        frequencies, allocation = self.modes.frequencies, self.allocation
-        n = self.modes.n
-        if isinstance(self.law, RelayControl):
-            gains, deadbands = self.law.gains_for(n), self.law.deadbands_for(n)
-            per_level = allocation[:, 1::2] / frequencies  # F = sum_r a_Zr u_r / w_r
-            return lambda w: (
-                per_level @ (gains * ((w[1::2] < -deadbands) * 1.0 - (w[1::2] > deadbands)))
-            )
-        gain = allocation @ self.law.gain(n)
-        return lambda w: gain @ w
+        """``w -> F = B_w^+ W(w)`` on plain arrays (Eqs. 16, 19), the law's
+        constants taken out of the loop (`ModalLaw.force_function`)."""
+        allocation = self.allocation
+        if self.is_linear:
+            gain = allocation @ self.law.linear_gain(self.modes.frequencies)
+            return lambda w: gain @ w
+        force = self.law.force_function(self.modes.frequencies)
+        return lambda w: allocation @ force(w)
 
     def respond(self, x0, timepts, sample_time=None, band=1e-3, plant=None):
         """The run from `x0` (see `ActuatedDesign.respond`), on the design
         plant or on another `plant`.
 
-        A relay law runs as a digital relay: computed every `sample_time` [s]
+        A nonlinear law (the relay) runs as a digital law: computed every `sample_time` [s]
         (which must divide the output step) and held, the plant and observer
         exact between samples (`sampled_response`); energy and fuel are the
         exact sums of the held forces, the settling is found between the
@@ -336,14 +318,15 @@ class ModalRealization(ActuatedDesign):
         if self.is_linear:
             return super().respond(x0, timepts, sample_time, band, plant)
         if sample_time is None:
-            raise ArgumentError("a relay design needs sample_time (the digital relay's interval)")
+            raise ArgumentError(
+                f"a {self.law.name} design needs sample_time (the digital law's interval)"
+            )
         step = timepts[1] - timepts[0]
         every = round(step / sample_time)
         if every < 1 or abs(step / sample_time - every) > 1e-9 * every:
             raise ArgumentError(
                 f"sample_time ({sample_time:g} s) must divide the output step ({step:g} s)"
             )
-        n = self.modes.n
         if plant is not None:
             check_plant(plant, self.actuators)
         system = self.system if plant is None else plant
@@ -362,7 +345,9 @@ class ModalRealization(ActuatedDesign):
             band,
             what="its run at comparison.sample_time",
         )
-        levels = self.law.relay_levels(fine_seen[1::2], n)
+        levels = self.law.switching_levels(self.modes.frequencies, fine_seen)
+        if levels is None:  # a nonlinear law without levels: its Z forces' changes
+            levels = self.law.forces(self.modes.frequencies, fine_seen)[1::2]
         changed_modes, changed_steps = np.nonzero(np.diff(levels, axis=1))
         after = changed_steps + 1
         at_switch = to_modal @ fine_x[:, after]
@@ -384,13 +369,26 @@ class ModalRealization(ActuatedDesign):
             x=x,
             w=to_modal @ x,
             forces=fine_forces[:, ::every],
-            metrics=run,
+            signal_names=self.signal_names(),
+            run=run,
             switches=int(changed_modes.size),
             switch_points=points,
             intended=self.law.forces(self.modes.frequencies, seen),
             realization_residual=residual,
             spillover=spillover,
         )
+
+    def describe(self) -> str:
+        """The law realized by least squares, through the observer if any.
+
+        Returns
+        -------
+        str
+        """
+        through = (
+            " acting on the decoupled observer's estimate (Eq. 24)" if self.uses_observer else ""
+        )
+        return f"{self.law.description} realized by least squares through the actuators{through}"
 
     def _extra_fields(self, states):
         n = self.modes.n
@@ -425,7 +423,7 @@ class ModalRealization(ActuatedDesign):
     def poles(self):
         """Closed-loop poles obtained, paired with `intended_poles` (linear laws)."""
         if not self.is_linear:
-            raise ArgumentTypeError("a relay law has no closed-loop poles")
+            raise ArgumentTypeError(f"a {self.law.name} law has no closed-loop poles")
         obtained = self.closed_loop.poles()
         if self.designed_modes < self.modes.n:
             return read_only(sorted_poles(obtained))
@@ -438,20 +436,7 @@ class ModalRealization(ActuatedDesign):
 
     def _law_summary(self):
         """``"proportional, rates 0.4"``, ``"relay, gains 0.0056 to 0.07, deadbands 0.001"``."""
-
-        def spread(values):
-            values = np.asarray(values, dtype=float)
-            shown = values[values != 0] if np.any(values != 0) else values
-            low, high = shown.min(), shown.max()
-            return fmt(low) if low == high else f"{fmt(low)} to {fmt(high)}"
-
-        n = self.modes.n
-        if isinstance(self.law, ModalDamping):
-            return f"{self.law.name}, rates {spread(self.law.rates_for(n))}"
-        return (
-            f"{self.law.name}, gains {spread(self.law.gains_for(n))}, "
-            f"deadbands {spread(self.law.deadbands_for(n))}"
-        )
+        return self.law.summary(self.modes.n)
 
     def _figures(self):
         """Key figures as text, for `__repr__` and `_repr_html_`."""
@@ -480,7 +465,7 @@ class ModalRealization(ActuatedDesign):
             parts.append(f"residual {figures['residual']}, spillover {figures['spillover']}")
             parts.append(poles_summary(figures["poles"]))
         else:
-            parts.append("relay: residual and spillover per run")
+            parts.append(f"{self.law.name}: residual and spillover per run")
         return one_line("ModalRealization", parts)
 
     def _repr_html_(self):
@@ -501,7 +486,7 @@ class ModalRealization(ActuatedDesign):
                 ("worst damping ratio", fmt(damping, 3)),
             ]
         else:
-            rows.append(("realization residual, spillover", "per run (relay law)"))
+            rows.append(("realization residual, spillover", f"per run ({self.law.name} law)"))
         return html_table(rows, caption="ModalRealization")
 
 
@@ -512,7 +497,7 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
     ----------
     modes : ModalBasis
     actuators : Actuators
-    law : ModalDamping or RelayControl
+    law : ModalLaw
     observer : ObserverDesign, optional
         Act on this modal observer's estimate (Eq. 24, driven by the
         realized forces ``B_w F``).
@@ -534,9 +519,10 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
         raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     if not isinstance(actuators, Actuators):
         raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
-    if not isinstance(law, (ModalDamping, RelayControl)):
+    if not isinstance(law, ModalLaw):
         raise ArgumentTypeError(
-            f"law must be a ModalDamping or a RelayControl; got {type(law).__name__}"
+            "law must be a ModalDamping or a RelayControl (any ModalLaw of "
+            f"workbench.laws.registry); got {type(law).__name__}"
         )
     if observer is not None and observer.modes is not modes:
         raise ArgumentError("observer was designed for another ModalBasis than modes")
@@ -557,7 +543,7 @@ def realize(modes, actuators, law, *, observer=None, designed_modes=None):
     allocation[:, : 2 * designed] = np.linalg.pinv(influence[: 2 * designed])
     elapsed = time.perf_counter() - start
     return ModalRealization(
-        law=_truncated(law, n, designed),
+        law=law.truncated(np.arange(n) < designed),
         modes=modes,
         actuators=actuators,
         influence=read_only(influence),

@@ -13,15 +13,14 @@ folder published atomically (`workbench.io.output.publish_folder`).
 
 import time
 
-import numpy as np
-
 from .. import __version__
 from ..analysis.comparison import check_size, compare
 from ..designs import Design, load_design
 from ..io.output import publish_folder
 from ..progress import QUIET
+from ..runs import METRICS, metric_record
 from .blocks import Figure, Heading, Report, Table, Text, md_escape
-from .render import plain, render_html, render_markdown, write_folder
+from .render import render_html, render_markdown, write_folder
 from .sections import SECTIONS, Context, switch_points
 from .settings import ReportSettings, report_settings
 
@@ -96,14 +95,8 @@ def build_report(design, progress=QUIET, *, timings=None):
         }
     )
     if comparison is not None:
-        metrics = comparison.metrics.drop(columns=["design time [s]"])
-        report.summary["designs"] = {
-            name: {
-                **{key: plain(value) for key, value in row.items()},
-                "settled": bool(np.isfinite(row["settling time [s]"])),
-            }
-            for name, row in metrics.iterrows()
-        }
+        metrics = comparison.metrics.drop(columns=[METRICS["design_time"].label])
+        report.summary["designs"] = {name: metric_record(row) for name, row in metrics.iterrows()}
     report.timings["report [s]"] = time.perf_counter() - started
     progress.close()
     return report

@@ -33,6 +33,7 @@ from ..analysis.plots import (
 from ..laws.poles import format_poles, matched
 from ..numerics.stability import unstable_poles
 from ..plant import paper_1979
+from ..runs import METRICS
 from .blocks import Data, Figure, Heading, Table, Text, md_escape
 from .placement_section import placement_section
 from .settings import ReportSettings
@@ -51,6 +52,11 @@ class Context:
     settings: ReportSettings
     summary: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
+
+
+def _label(key):
+    """The rendered label of a metric of `METRICS`."""
+    return METRICS[key].label
 
 
 def _names(names, limit=8):
@@ -81,8 +87,7 @@ def introduction(context):
     observer = [] if design.observer is None else unstable_poles(design.observer.poles)
     if design.allow_unstable and (unstable or len(observer)):
         parts = [
-            f"`{name}` (max Re {comparison.metrics.loc[name, 'max real part']:+.3g})"
-            for name in unstable
+            f"`{name}` (max Re {comparison.value(name, 'max_real_part'):+.3g})" for name in unstable
         ]
         if len(observer):
             parts.append(f"the observer (poles {format_poles(observer)})")
@@ -167,24 +172,7 @@ def plant(context):
 
 
 def _describe(name, item):
-    if item.kind == "modal":
-        law = (
-            "proportional modal damping (Eq. 16)"
-            if item.is_linear
-            else "on-off relay control with deadband (Eqs. 18-19)"
-        )
-        through = (
-            " acting on the decoupled observer's estimate (Eq. 24)" if item.uses_observer else ""
-        )
-        return f"`{name}`: {law} realized by least squares through the actuators{through}"
-    if item.observer is not None:
-        return (
-            f"`{name}`: the state feedback of `{item.feedback.name}` through a coupled "
-            "observer of the velocity sensors at the modal observer's poles"
-        )
-    if item.requested is None:
-        return f"`{name}`: control.lqr on the coupled plant"
-    return f"`{name}`: pole placement at the modal damping law's poles"
+    return f"`{name}`: {item.describe()}"
 
 
 def _feedback_of(item, items):
@@ -351,9 +339,11 @@ def phase_planes(context):
         return []
     n = context.modes.n
     relays = [
-        item for item in comparison.designs.values() if item.kind == "modal" and not item.is_linear
+        item
+        for item in comparison.designs.values()
+        if item.law is not None and item.law.on_off(n) is not None
     ]
-    deadbands = relays[0].law.deadbands_for(n) if relays else None
+    deadbands = relays[0].law.on_off(n).deadbands if relays else None
     points = [
         trajectory.switch_points.assign(design=name)
         for name, trajectory in comparison.responses.items()
@@ -530,8 +520,9 @@ def comparison_tables(context):
     if comparison is None:
         return []
     table = comparison.to_pandas()
-    metrics = table.drop(columns=["design time [s]"])
-    context.timings["design time [s]"] = table["design time [s]"].to_dict()
+    design_time = _label("design_time")
+    metrics = table.drop(columns=[design_time])
+    context.timings[design_time] = table[design_time].to_dict()
     blocks = [
         Heading("Comparison"),
         Table(
@@ -590,7 +581,7 @@ def comparison_tables(context):
 def findings(metrics, robustness, reduced=None):
     """Sentences read off the comparison's tables (no number typed in)."""
     sentences = []
-    settled = metrics["settling time [s]"].dropna()
+    settled = metrics[_label("settling_time")].dropna()
     if len(settled):
         sentences.append(
             f"Fastest into the band: `{settled.idxmin()}` ({settled.min():.3g} s); "
@@ -599,27 +590,26 @@ def findings(metrics, robustness, reduced=None):
     modal = metrics.index[metrics["kind"] == "modal"]
     if len(settled) and len(modal) and settled.idxmin() not in modal:
         fastest, reference = settled.idxmin(), modal[0]
-        ratio = metrics.loc[reference, "fuel"] / metrics.loc[fastest, "fuel"]
+        fuel = _label("fuel")
+        ratio = metrics.loc[reference, fuel] / metrics.loc[fastest, fuel]
         more = f"{ratio:.3g}× less fuel" if ratio >= 1 else f"{1 / ratio:.3g}× more fuel"
         sentences.append(f"The fastest, `{fastest}`, uses {more} than `{reference}`.")
-    never = list(metrics.index[metrics["settling time [s]"].isna()])
+    never = list(metrics.index[metrics[_label("settling_time")].isna()])
     if never:
         sentences.append(
             "Not settled within the horizon: " + ", ".join(f"`{name}`" for name in never) + "."
         )
-    for column, what in (("fuel", "fuel"), ("control energy", "energy")):
+    for column, what in ((_label("fuel"), "fuel"), (_label("control_energy"), "energy")):
         sentences.append(
             f"Least {what}: `{metrics[column].idxmin()}` "
             f"({metrics[column].min():.3g}); most: `{metrics[column].idxmax()}` "
             f"({metrics[column].max():.3g})."
         )
-    over = metrics.index[metrics["peak force / limit"] > 1]
+    limit = _label("peak_force_ratio")
+    over = metrics.index[metrics[limit] > 1]
     sentences.append(
         "Over the force limits: "
-        + (
-            ", ".join(f"`{name}` ({metrics.loc[name, 'peak force / limit']:.3g}×)" for name in over)
-            or "none"
-        )
+        + (", ".join(f"`{name}` ({metrics.loc[name, limit]:.3g}×)" for name in over) or "none")
         + "."
     )
     if len(robustness):
@@ -656,7 +646,7 @@ def findings_section(context):
     comparison = context.comparison
     if comparison is None:
         return []
-    metrics = comparison.metrics.drop(columns=["design time [s]"])
+    metrics = comparison.metrics.drop(columns=[_label("design_time")])
     return [Heading("Findings"), Text(findings(metrics, comparison.robustness, comparison.reduced))]
 
 

@@ -22,12 +22,14 @@ import scipy.optimize
 
 from ..errors import ResourceLimitError
 from ..numerics import metrics
+from ..types import ArrayLike, FloatArray
 
 __all__ = [
     "Segment",
     "held_pair_step",
     "sampled_observer_loop",
     "damped_response",
+    "pair_response",
     "relay_segments",
     "evaluate_segments",
     "segment_metrics",
@@ -72,12 +74,68 @@ class Segment:
     eta: float
 
 
-def damped_response(frequencies, rates, w0, times):
+def pair_response(blocks: FloatArray, w0: FloatArray, times: ArrayLike) -> FloatArray:
+    r"""``w(t)`` of decoupled pairs ``w_r' = B_r w_r`` for real 2 x 2 blocks ``B_r``.
+
+    With ``s = tr(B) / 2``, ``a = -s`` and ``b^2 = det(B) - s^2``,
+    ``exp(B t) = exp(-a t) [cos(b t) I + (sin(b t) / b) (B - s I)]`` (cosh
+    and sinh for ``b^2 < 0``, ``1`` and ``t`` for ``b = 0``). For the
+    proportional law's ``[[0, w], [-w, -c]]`` this is Eq. (17) with the
+    damped frequency ``w_d = w sqrt(1 - zeta^2)``; every linear modal law's
+    closed loop is such a set of blocks (`workbench.laws.modal.pair_blocks`).
+
+    Parameters
+    ----------
+    blocks : ndarray, shape (n, 2, 2)
+        ``B_r``, one per pair.
+    w0 : ndarray, shape (2n,)
+        Initial modal state ``[xi1, eta1, ...]``.
+    times : array_like, shape (N,)
+        From the initial time [s].
+
+    Returns
+    -------
+    ndarray, shape (2n, N)
+    """
+    b11, b12 = blocks[:, 0, 0, None], blocks[:, 0, 1, None]
+    b21, b22 = blocks[:, 1, 0, None], blocks[:, 1, 1, None]
+    t = np.asarray(times, dtype=float)[None, :]
+    xi0, eta0 = w0[0::2, None], w0[1::2, None]
+    a = -0.5 * (b11 + b22)
+    determinant = b11 * b22 - b12 * b21
+    b_squared = determinant - a**2
+    b = np.sqrt(np.abs(b_squared))
+    bt = b * t
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        decay = np.exp(-a * t)
+        safe_b = np.where(b > 0, b, 1.0)
+        small = bt < 1e-8  # sin(bt)/b = sinh(bt)/b = t to machine precision
+        oscillating = b_squared > 0
+        strong = ~oscillating & (bt > 1.0) & (a > 0)
+        capped = np.where(strong, np.minimum(bt, 1.0), bt)
+        cosine = decay * np.where(oscillating, np.cos(bt), np.cosh(capped))
+        sine_over_b = decay * np.where(
+            small, t, np.where(oscillating, np.sin(bt), np.sinh(capped)) / safe_b
+        )
+        # strongly overdamped (b t > 1): exp(-a t) cosh(b t) and exp(-a t) sinh(b t) / b
+        # as two real decays, exp(-(a - b) t) with a - b = det / (a + b), exp(-(a + b) t),
+        # which neither overflow nor cancel
+        slow = np.exp(-(determinant / (a + b)) * t)
+        fast = np.exp(-(a + b) * t)
+        cosine = np.where(strong, 0.5 * (slow + fast), cosine)
+        sine_over_b = np.where(strong, (slow - fast) / (2.0 * safe_b), sine_over_b)
+    result = np.empty((w0.size, t.shape[1]))
+    result[0::2] = cosine * xi0 + sine_over_b * ((b11 + a) * xi0 + b12 * eta0)
+    result[1::2] = cosine * eta0 + sine_over_b * (b21 * xi0 + (b22 + a) * eta0)
+    return result
+
+
+def damped_response(
+    frequencies: FloatArray, rates: FloatArray, w0: FloatArray, times: ArrayLike
+) -> FloatArray:
     r"""Eq. (17): ``w(t)`` of ``xi' = w eta``, ``eta' = -w xi - c eta``.
 
-    With ``a = c / 2`` and ``b^2 = w^2 - a^2``,
-    ``exp(A t) = exp(-a t) [cos(b t) I + (sin(b t) / b) (A + a I)]`` (cosh
-    and sinh for ``b^2 < 0``, ``1`` and ``t`` for ``b = 0``); for
+    `pair_response` of the blocks ``[[0, w_r], [-w_r, -c_r]]``; for
     ``c = 2 zeta w`` with ``zeta < 1`` this is Eq. (17) with the damped
     frequency ``w_d = w sqrt(1 - zeta^2)``.
 
@@ -86,40 +144,19 @@ def damped_response(frequencies, rates, w0, times):
     frequencies, rates : ndarray, shape (n,)
         ``w_r`` [rad/s] and ``c_r = 2 zeta_r w_r`` [1/s].
     w0 : ndarray, shape (2n,)
-    times : ndarray, shape (N,)
+        Initial modal state.
+    times : array_like, shape (N,)
+        From the initial time [s].
 
     Returns
     -------
     ndarray, shape (2n, N)
     """
-    w, c = frequencies[:, None], rates[:, None]
-    t = np.asarray(times, dtype=float)[None, :]
-    xi0, eta0 = w0[0::2, None], w0[1::2, None]
-    a = 0.5 * c
-    b_squared = w**2 - a**2
-    b = np.sqrt(np.abs(b_squared))
-    bt = b * t
-    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
-        decay = np.exp(-a * t)
-        safe_b = np.where(b > 0, b, 1.0)
-        small = bt < 1e-8  # sin(bt)/b = sinh(bt)/b = t to machine precision
-        oscillating = b_squared > 0
-        cosine = decay * np.where(oscillating, np.cos(bt), np.cosh(np.minimum(bt, 1.0)))
-        sine_over_b = decay * np.where(
-            small, t, np.where(oscillating, np.sin(bt), np.sinh(np.minimum(bt, 1.0))) / safe_b
-        )
-        # strongly overdamped (b t > 1): exp(-a t) cosh(b t) and exp(-a t) sinh(b t) / b
-        # as two real decays, exp(-(a - b) t) with a - b = w^2 / (a + b), exp(-(a + b) t),
-        # which neither overflow nor cancel
-        slow = np.exp(-(w**2 / (a + b)) * t)
-        fast = np.exp(-(a + b) * t)
-        strong = ~oscillating & (bt > 1.0)
-        cosine = np.where(strong, 0.5 * (slow + fast), cosine)
-        sine_over_b = np.where(strong, (slow - fast) / (2.0 * safe_b), sine_over_b)
-    result = np.empty((w0.size, t.shape[1]))
-    result[0::2] = cosine * xi0 + sine_over_b * (a * xi0 + w * eta0)
-    result[1::2] = cosine * eta0 - sine_over_b * (w * xi0 + a * eta0)
-    return result
+    frequencies = np.asarray(frequencies, dtype=float)
+    blocks = np.zeros((frequencies.size, 2, 2))
+    blocks[:, 0, 1], blocks[:, 1, 0] = frequencies, -frequencies
+    blocks[:, 1, 1] = -np.asarray(rates, dtype=float)
+    return pair_response(blocks, w0, times)
 
 
 def held_pair_step(frequencies, dt):

@@ -1,5 +1,6 @@
 """Simulation of closed loops: the exact modal route and python-control's."""
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import control
@@ -10,14 +11,24 @@ import scipy.linalg
 from ..checks import as_real_array, as_vector, read_only
 from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
-from ..laws import RelayControl
+from ..laws.modal import diagonal_blocks, pair_blocks
 from ..laws.realizability import realizability_from_gramian, unrealizable_share
 from ..limits import MAX_MEMORY, check_memory
 from ..loops import ClosedLoop
 from ..numerics import metrics
+from ..numerics.metrics import RunMetrics
+from ..runs import Response
+from ..types import ArrayLike, FloatArray
 from . import exact
 
-__all__ = ["SimulationResult", "simulate", "METHODS", "DEFAULT_SOLVERS"]
+__all__ = [
+    "DEFAULT_SOLVERS",
+    "METHODS",
+    "SimulationCase",
+    "SimulationResult",
+    "SimulationSource",
+    "simulate",
+]
 
 METHODS = ("exact", "python-control")
 
@@ -33,16 +44,82 @@ DEFAULT_SOLVERS = {
     "relay": {"method": "RK45", "max_step": 1e-2},
 }
 
+
+@dataclass(frozen=True)
+class SimulationCase:
+    """What a `SimulationSource` hands `simulate`: a loop and its run's defaults.
+
+    Attributes
+    ----------
+    loop : ClosedLoop
+        The loop to simulate.
+    x0 : ndarray or None
+        Initial physical state (None: none given).
+    timepts : ndarray or None
+        Output times [s] (None: none given).
+    band : float or ndarray or None
+        The settling band (None: the law's own, or none).
+    max_memory : int or None
+        Limit on the trajectories' memory [bytes] (None: the default).
+    """
+
+    loop: ClosedLoop
+    x0: ArrayLike | None
+    timepts: ArrayLike | None
+    band: ArrayLike | None
+    max_memory: int | None
+
+
+class SimulationSource(ABC):
+    """What can be simulated by law name: a design with its ``[simulation]``.
+
+    `simulate` accepts any `SimulationSource` instead of a `ClosedLoop`; it
+    asks it for the loop of a law and the run's defaults.
+    """
+
+    @abstractmethod
+    def simulation_case(
+        self,
+        law: str | None,
+        *,
+        x0: ArrayLike | None = None,
+        timepts: ArrayLike | None = None,
+        band: ArrayLike | None = None,
+        max_memory: int | None = None,
+    ) -> SimulationCase:
+        """The loop of `law` and the run's settings, the given ones kept.
+
+        Parameters
+        ----------
+        law : str or None
+            A law's name (None: uncontrolled).
+        x0, timepts, band : array_like, optional
+            As given to `simulate` (None: the source's defaults).
+        max_memory : int, optional
+            As given to `simulate` (None: the source's limit).
+
+        Returns
+        -------
+        SimulationCase
+        """
+
+
 _EVENT_COLUMNS = ["time", "mode", "event", "xi", "eta", "level_before", "level_after"]
 _SLIDE_COLUMNS = ["mode", "edge", "start", "stop", "duration"]
 
 
-@dataclass(frozen=True, eq=False)
-class SimulationResult:
-    """A simulated closed loop.
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SimulationResult(Response):
+    """A simulated closed loop: a `workbench.runs.Response` of a modal loop.
+
+    Its `forces` are the modal forces ``[Y1, Z1, ...]`` (Eq. 15), its `run`
+    the per-mode settling with the totals of the modal forces (the table
+    `metrics` by mode).
 
     Attributes
     ----------
+    name : str
+        The law's name (``"relay"``; ``"uncontrolled"``).
     time : ndarray, shape (N,)
         [s].
     x : ndarray, shape (2n, N)
@@ -51,6 +128,15 @@ class SimulationResult:
         Modal state ``[xi1, eta1, ...]``.
     forces : ndarray, shape (2n, N)
         Modal control forces ``[Y1, Z1, ...]`` (Eq. 15).
+    signal_names : tuple of str
+        Names of the rows of `w`, `x`, `forces` (and the estimate): the
+        loop's outputs.
+    run : RunMetrics
+        Per mode the time in band (``settling``), the fuel and the peak of
+        ``Z_r`` (``fuel``, ``peak_force``: one entry per mode), and the
+        total energy; amplitudes are not computed by this route (NaN).
+    switches : int
+        Relay switchings (``on`` and ``off`` events), all modes together.
     events : pandas.DataFrame
         Relay switchings (``event``: ``on``, ``off``, ``slide_start``,
         ``slide_end``) with the pair's state and the relay levels ``u_r``
@@ -63,50 +149,25 @@ class SimulationResult:
         ``int |Z_r| dt``, energy ``int Z_r^2 dt``, peak ``|Z_r|``, the
         unrealizable share of a force on the mode.
     law, method : str
+        The law's name (as `name`) and the route.
     band : ndarray, shape (n,)
         The tolerance band on the mode amplitude ``sqrt(xi^2 + eta^2)``.
     realizability : float
         ``rho`` of the whole force history (`realizability_residual`).
     loop : ClosedLoop
+        The loop simulated.
+    estimate : ndarray or None
+        The observer's estimate ``[w_hat; x_hat]``, if any.
     """
 
-    time: np.ndarray
-    x: np.ndarray
-    w: np.ndarray
-    forces: np.ndarray
     events: pd.DataFrame = field(repr=False)
     sliding: pd.DataFrame = field(repr=False)
     metrics: pd.DataFrame = field(repr=False)
     law: str
     method: str
-    band: np.ndarray = field(repr=False)
+    band: FloatArray = field(repr=False)
     realizability: float
     loop: ClosedLoop = field(repr=False)
-    estimate: np.ndarray | None = field(default=None, repr=False)
-
-    @property
-    def signal_names(self):
-        """Names of the rows of `w`, `x`, `forces` (and the estimate)."""
-        return tuple(self.loop.system.output_labels)
-
-    def _rows(self):
-        blocks = [self.w, self.x, self.forces]
-        if self.estimate is not None:
-            blocks.append(self.estimate)
-        return np.vstack(blocks)
-
-    def to_pandas(self):
-        """Time series: one row per time point, a column per signal."""
-        return pd.DataFrame(
-            self._rows().T, columns=list(self.signal_names), index=pd.Index(self.time, name="time")
-        )
-
-    def signal(self, name):
-        """One named signal (``q2_dot``, ``eta3``, ``Z1``, ``q1_hat``, ...)."""
-        names = self.signal_names
-        if name not in names:
-            raise ArgumentError(f"no signal {name!r}; known: {', '.join(names)}")
-        return self._rows()[names.index(name)]
 
     def _slowest_mode(self):
         """``"mode 3 in band at 12.3 s"`` (the last mode to enter its band),
@@ -159,8 +220,9 @@ def _check_times(timepts):
 def _band(loop, band):
     n = loop.modes.n
     if band is None:
-        if isinstance(loop.law, RelayControl):
-            return loop.law.deadbands_for(n)
+        own = None if loop.law is None else loop.law.band_for(n)
+        if own is not None:
+            return own
         raise ArgumentError("band is needed for a linear law (the relay's is its deadband)")
     band = as_real_array(band, "band", ndim=np.ndim(band))
     if band.ndim > 1 or (band.ndim == 1 and band.size != n):
@@ -188,44 +250,42 @@ class _ModeMetrics:
     gramian: np.ndarray
 
 
-def _linear_pairs(frequencies, rates, w0, start, duration, band):
-    """Eq. (17) per pair: metrics of each damped pair on its exact solution."""
+def _linear_pairs(
+    frequencies: FloatArray,
+    blocks: FloatArray,
+    gains: FloatArray,
+    w0: FloatArray,
+    start: float,
+    duration: float,
+    band: FloatArray,
+) -> _ModeMetrics:
+    """Metrics of each pair ``w_r' = B_r w_r``, ``Z_r = K_r[1] w_r`` on its
+    exact solution (Eq. 17 for proportional damping); `gains` are the
+    pairs' 2 x 2 gains ``K_r``, `blocks` the closed loops ``A_r + K_r``."""
     n = frequencies.size
     settle, fuel, energy, peak = (np.zeros(n) for _ in range(4))
+    controlled = np.any(gains != 0.0, axis=(1, 2))
     for r in range(n):
         pair = w0[2 * r : 2 * r + 2]
-        if rates[r] == 0.0:  # undamped: a circle of constant amplitude, no force
+        if not controlled[r]:  # uncontrolled: a circle of constant amplitude, no force
             outside = np.hypot(*pair) > band[r] * (1.0 + metrics.BAND_RTOL)
             settle[r] = np.nan if outside else start
             continue
-        a = np.array([[0.0, frequencies[r]], [-frequencies[r], -rates[r]]])
         run = metrics.linear_run(
-            a,
-            pair,
-            np.eye(2),
-            np.array([[0.0, -rates[r]]]),
-            duration,
-            band[r],
-            what=f"mode {r + 1}",
+            blocks[r], pair, np.eye(2), gains[r, 1:2], duration, band[r], what=f"mode {r + 1}"
         )
         settle[r] = start + run.settling[0]
         fuel[r], energy[r], peak[r] = run.fuel[0], run.energy, run.peak_force[0]
     gramian = np.zeros((2 * n, 2 * n))
-    damped = np.flatnonzero(rates > 0)
-    if damped.size:  # int w w^T dt of the damped pairs, jointly (the realizability mixes them)
+    damped = np.flatnonzero(controlled)
+    if damped.size:  # int w w^T dt of the controlled pairs, jointly (the realizability mixes them)
         rows = np.sort(np.concatenate([2 * damped, 2 * damped + 1]))
-        a = np.zeros((rows.size, rows.size))
-        for i, r in enumerate(damped):
-            a[2 * i : 2 * i + 2, 2 * i : 2 * i + 2] = [
-                [0.0, frequencies[r]],
-                [-frequencies[r], -rates[r]],
-            ]
+        a = scipy.linalg.block_diag(*blocks[damped])
         initial = w0[rows]
-        if np.min(rates[damped] / frequencies[damped]) >= 1e-6:
+        decay = -(blocks[damped, 0, 0] + blocks[damped, 1, 1])  # the rate 2 zeta w
+        if np.min(decay / frequencies[damped]) >= 1e-6:
             # A Y + Y A^T = w_T w_T^T - w_0 w_0^T, well conditioned for these decay rates
-            final = exact.damped_response(
-                frequencies[damped], rates[damped], initial, np.array([duration])
-            )[:, 0]
+            final = exact.pair_response(blocks[damped], initial, np.array([duration]))[:, 0]
             covariance = scipy.linalg.solve_continuous_lyapunov(
                 a, np.outer(final, final) - np.outer(initial, initial)
             )
@@ -240,8 +300,7 @@ def _linear_pairs(frequencies, rates, w0, start, duration, band):
                 covariance=True,
                 what="the realizability",
             ).covariance
-        gain = np.zeros((rows.size, rows.size))
-        gain[1::2, 1::2] = -np.diag(rates[damped])
+        gain = scipy.linalg.block_diag(*gains[damped])
         gramian[np.ix_(rows, rows)] = gain @ covariance @ gain.T
     return _ModeMetrics(settle, fuel, energy, peak, gramian)
 
@@ -280,13 +339,22 @@ def _exact(loop, w0, times, band):
     frequencies, n = modes.frequencies, modes.n
     tau = times - times[0]
     duration = float(tau[-1])
-    if not isinstance(law, RelayControl):
-        rates = np.zeros(n) if law is None else law.rates_for(n)
-        w = exact.damped_response(frequencies, rates, w0, tau)
+    if law is None or law.is_linear:
+        gain = np.zeros((2 * n, 2 * n)) if law is None else law.linear_gain(frequencies)
+        blocks = pair_blocks(frequencies, gain)
+        w = exact.pair_response(blocks, w0, tau)
         forces = _force_law(loop)(w)
-        per_mode = _linear_pairs(frequencies, rates, w0, times[0], duration, band)
+        per_mode = _linear_pairs(
+            frequencies, blocks, diagonal_blocks(gain), w0, times[0], duration, band
+        )
         return w, None, forces, _no_events(), _no_slides(), per_mode, None
-    gains, deadbands = law.gains_for(n), law.deadbands_for(n)
+    structure = law.on_off(n)
+    if structure is None:
+        raise ArgumentError(
+            f"the exact route knows linear and on-off laws; a {law.name} law runs with "
+            "method='python-control'"
+        )
+    gains, deadbands = structure.gains, structure.deadbands
     w, forces = np.empty((2 * n, tau.size)), np.zeros((2 * n, tau.size))
     events, slides, integrals, settle, all_segments = [], [], [], np.zeros(n), []
     for r in range(n):
@@ -501,8 +569,8 @@ def _fastest_rate(loop):
     """The largest |eigenvalue| of the loop's linear part [rad/s]."""
     frequencies = loop.modes.frequencies
     rate = float(frequencies.max())
-    if loop.law is not None and hasattr(loop.law, "rates_for"):
-        rate = max(rate, float(np.abs(loop.law.poles(frequencies)).max()))
+    if loop.law is not None:
+        rate = max(rate, loop.law.fastest_rate(frequencies))
     if loop.observer is not None:
         rate = max(rate, float(np.abs(loop.observer.achieved).max()))
     return rate
@@ -518,7 +586,10 @@ def _detected_events(loop, times, w, forces):
     if loop.is_linear:
         return _no_events()
     modes, law = loop.modes, loop.law
-    deadbands = law.deadbands_for(modes.n)
+    structure = law.on_off(modes.n)
+    if structure is None:
+        return _no_events()
+    deadbands = structure.deadbands
     rows = []
     for r in range(modes.n):
         level = forces[2 * r + 1] * modes.frequencies[r]
@@ -536,6 +607,21 @@ def _detected_events(loop, times, w, forces):
             rows.append((time, r + 1, kind, np.nan, edge, before, after))
     events = pd.DataFrame(rows, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
     return events.reset_index(drop=True)
+
+
+def _run_metrics(per_mode: _ModeMetrics, times: FloatArray) -> RunMetrics:
+    """The per-mode integrals as the run's `RunMetrics` (one force per mode:
+    its ``Z_r``); this route does not compute amplitudes (NaN)."""
+    return RunMetrics(
+        settling=read_only(per_mode.settle - times[0]),
+        energy=float(per_mode.energy.sum()),
+        fuel=read_only(np.asarray(per_mode.fuel, dtype=float)),
+        peak_force=read_only(np.asarray(per_mode.peak, dtype=float)),
+        peak_amplitude=np.nan,
+        final_amplitude=np.nan,
+        steps=0,
+        step=np.nan,
+    )
 
 
 def _metrics(loop, times, events, per_mode, band):
@@ -626,17 +712,15 @@ def simulate(
     >>> bool(np.abs(result.w[:, -1]).max() < 1e-4)
     True
     """
-    if hasattr(loop, "closed_loop") and hasattr(loop, "simulation"):  # a Design
-        design, spec = loop, loop.simulation
-        loop = design.closed_loop(law)
-        max_memory = design.max_memory if max_memory is None else max_memory
-        if spec is not None:
-            x0 = spec.initial_state if x0 is None else x0
-            if timepts is None:
-                design.check_run_size(spec.time_step, 8 * loop.modes.n)
-                timepts = spec.timepts()
-            if band is None and not isinstance(loop.law, RelayControl):
-                band = spec.band
+    if isinstance(loop, SimulationSource):
+        case = loop.simulation_case(law, x0=x0, timepts=timepts, band=band, max_memory=max_memory)
+        loop, x0, timepts, band, max_memory = (
+            case.loop,
+            case.x0,
+            case.timepts,
+            case.band,
+            case.max_memory,
+        )
     elif law is not None:
         raise ArgumentTypeError(
             "law names a design's law; pass a Design, or a ClosedLoop without law"
@@ -691,6 +775,10 @@ def simulate(
         )
     table = _metrics(loop, times, events, per_mode, band)
     return SimulationResult(
+        name=loop.name,
+        signal_names=tuple(loop.system.output_labels),
+        run=_run_metrics(per_mode, times),
+        switches=int(table["switches"].sum()),
         time=read_only(times),
         x=read_only(np.array(x)),
         w=read_only(np.array(w)),

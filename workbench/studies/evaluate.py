@@ -26,24 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import NumericalError
+from ..runs import DesignFacts, finite_or_none, metric
 from .spec import apply_case, marked
 
 __all__ = ["Plan", "evaluate_batch", "evaluate_case"]
-
-#: ``[compute] comparison`` metric names and their `Comparison.metrics` columns.
-COMPARISON_COLUMNS = {
-    "settling_time": "settling time [s]",
-    "peak_amplitude": "peak amplitude",
-    "final_amplitude": "final amplitude",
-    "control_energy": "control energy",
-    "fuel": "fuel",
-    "peak_force": "peak force",
-    "peak_force_ratio": "peak force / limit",
-    "switches": "switches",
-    "max_real_part": "max real part",
-    "realization_residual": "realization residual",
-    "spillover": "spillover",
-}
 
 
 @dataclass(frozen=True)
@@ -91,7 +77,7 @@ def _base(plan):
     base = _BASES.get(plan.fingerprint)
     if base is not None:
         return base
-    from ..analysis.comparison import comparison_designs, settings
+    from ..analysis.comparison import build_designs, plan_comparison
     from ..designs import design_from_data
 
     design = design_from_data(plan.design_data, plan.design_path)
@@ -99,8 +85,9 @@ def _base(plan):
     robust = spec = None
     if "robustness" in plan.compute:
         only = plan.compute["robustness"].get("designs")
-        robust, _ = comparison_designs(design, modes, only)
-        spec = settings(design, modes)
+        comparison_plan = plan_comparison(design, modes, only)
+        robust, _ = build_designs(comparison_plan)
+        spec = comparison_plan.spec
     base = _Base(design=design, modes=modes, robust=robust, settings=spec)
     if len(_BASES) >= 4:
         _BASES.clear()
@@ -109,14 +96,11 @@ def _base(plan):
 
 
 def _plain(value):
-    """A JSON value: finite floats, ints, strings; None for NaN and inf."""
+    """A JSON value of the store: finite numbers (bools as 0/1), strings; None for
+    NaN and inf."""
     if isinstance(value, (bool, np.bool_)):
         return float(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    return value
+    return finite_or_none(value)
 
 
 def _comparison(design, modes, entry):
@@ -129,8 +113,8 @@ def _comparison(design, modes, entry):
         if name not in comparison.metrics.index:
             raise NumericalError(f"the design has no {name} (its laws or tables do not make one)")
         row = comparison.metrics.loc[name]
-        for metric in entry["metrics"]:
-            metrics[f"{name}.{metric}"] = _plain(row[COMPARISON_COLUMNS[metric]])
+        for key in entry["metrics"]:
+            metrics[f"{name}.{key}"] = _plain(row[metric(key).label])
     return metrics
 
 
@@ -151,23 +135,13 @@ def _robustness(base, design, entry):
                 run = item.respond(x0, timepts, spec.sample_time, spec.band, plant=true)
             except NumericalError:  # the response overflows: not stable, not settled
                 run = None
-        settling = np.nan if run is None else run.settling_time
-        found = {
-            "stable": None if max_real is None else max_real < 0,
-            "settled": math.isfinite(settling),
-            "max_real_part": max_real,
-            "settling_time": settling,
-        }
-        if run is not None:
-            found.update(
-                peak_amplitude=run.metrics.peak_amplitude,
-                final_amplitude=run.metrics.final_amplitude,
-                control_energy=run.metrics.energy,
-                fuel=float(run.metrics.fuel.sum()),
-                switches=run.switches,
-            )
-        for metric in entry["metrics"]:
-            metrics[f"{name}.{metric}"] = _plain(found.get(metric))
+        facts = DesignFacts(
+            max_real_part=math.nan if max_real is None else max_real,
+            force_limits=item.actuators.limits,
+        )
+        for key in entry["metrics"]:
+            value = metric(key).value(run, facts)
+            metrics[f"{name}.{key}"] = _plain(value)
     return metrics
 
 
@@ -175,16 +149,7 @@ def _simulation(design, entry):
     from ..simulation import simulate
 
     result = simulate(design, law=entry["law"])
-    table = result.metrics
-    in_band = table["time_in_band [s]"].to_numpy(dtype=float)
-    found = {
-        "settling_time": float(in_band.max()) if np.isfinite(in_band).all() else None,
-        "fuel": float(table["fuel"].sum()),
-        "energy": float(table["energy"].sum()),
-        "switches": int(table["switches"].sum()),
-        "peak": float(table["peak"].max()),
-    }
-    return {f"simulation.{metric}": _plain(found[metric]) for metric in entry["metrics"]}
+    return {f"simulation.{key}": _plain(result.value(key)) for key in entry["metrics"]}
 
 
 def _placement(design, entry):
