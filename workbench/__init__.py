@@ -36,6 +36,8 @@ _EXPORTS = {
     "LocusResult": ".analysis.locus",
     "ModalBasis": ".plant",
     "ModalDamping": ".laws",
+    "ModalLaw": ".laws.modal",
+    "OptimalModalControl": ".laws.imsc",
     "ModalRealization": ".laws",
     "ModalResiduals": ".plant",
     "NonFiniteError": ".errors",

@@ -63,8 +63,8 @@ class OptimalModalControl(ModalLaw):
     >>> from workbench import OptimalModalControl
     >>> law = OptimalModalControl(1.0, 1.0)
     >>> law.riccati([1.0])[0].round(6)  # P_1 for w_1 = 1 rad/s
-    array([[1.553774, 0.414214],
-           [0.414214, 1.098684]])
+    array([[1.91229 , 0.414214],
+           [0.414214, 1.352193]])
     """
 
     state_weights: FloatArray
