@@ -6,6 +6,7 @@ by key against the schema of docs/designs.md (workbench/schema.py);
 nothing in it is executed. Every error names the file and the key path.
 """
 
+import dataclasses
 import functools
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -18,7 +19,8 @@ from .laws import design_observer
 from .limits import MAX_MEMORY, check_memory
 from .loops import closed_loop
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
-from .plant.gyroscopic import DENSE_LIMIT
+from .plant.coordinates import Coordinates
+from .plant.gyroscopic import DENSE_LIMIT, SIGNAL_NAMES, signal_clashes
 from .plant.model_files import FilesModel
 from .plant.reduction import ReducedModel
 from .schema import (
@@ -28,8 +30,10 @@ from .schema import (
     LawSpec,
     ObserverSpec,
     PlacementSpec,
+    ReductionSpec,
     ReportSpec,
     SimulationSpec,
+    acted_on,
     read_actuators,
     read_calibration,
     read_comparison,
@@ -39,6 +43,7 @@ from .schema import (
     read_reduction,
     read_report,
     read_simulation,
+    restricted,
     whole_steps,
 )
 from .simulation.simulate import SimulationCase, SimulationSource
@@ -80,9 +85,12 @@ class Design(SimulationSource):
     max_memory : int
         Limit on the memory a run's trajectories may take [bytes]
         (``[limits] memory_mb``).
-    reduction : ReducedModel or None
-        ``[reduction]``: the Craig-Bampton model every command designs on
-        and runs (`system` returns its plant); None: the plant itself.
+    simulation_spec : SimulationSpec or None
+        ``[simulation]`` as read (`simulation`: the same, its initial state
+        reduced for a reduced design).
+    reduction_spec : ReductionSpec or None
+        ``[reduction]``: what the Craig-Bampton model keeps (`reduction`
+        builds it); None: the design runs on the plant itself.
     """
 
     name: str
@@ -90,7 +98,7 @@ class Design(SimulationSource):
     plant: object
     calibration: CalibrationSpec | None = None
     laws: dict = field(default_factory=dict)
-    simulation: SimulationSpec | None = None
+    simulation_spec: SimulationSpec | None = None
     observer: ObserverSpec | None = None
     actuators: Actuators | None = None
     comparison: ComparisonSpec | None = None
@@ -99,7 +107,29 @@ class Design(SimulationSource):
     path: Path | None = None
     allow_unstable: bool = False
     max_memory: int = MAX_MEMORY
-    reduction: ReducedModel | None = None
+    reduction_spec: ReductionSpec | None = None
+
+    @functools.cached_property
+    def reduction(self) -> ReducedModel | None:
+        """``[reduction]``: the Craig-Bampton model every command designs on and
+        runs (`system` returns its plant), computed once on first use; None:
+        the plant itself."""
+        if self.reduction_spec is None:
+            return None
+        full = self.plant if isinstance(self.plant, GyroscopicSystem) else self.plant.system()
+        with self.keyed("reduction"):
+            return self.reduction_spec.build(full)
+
+    @functools.cached_property
+    def simulation(self) -> SimulationSpec | None:
+        """``[simulation]``, its initial state on the design's plant (a full
+        plant's state reduced, `ReducedModel.reduce_state`)."""
+        spec = self.simulation_spec
+        if spec is None or not spec.full_state or self.reduction is None:
+            return spec
+        return dataclasses.replace(
+            spec, initial_state=self.reduction.reduce_state(spec.initial_state), full_state=False
+        )
 
     def system(self, spin_rate=None):
         """The plant as a dense `GyroscopicSystem` (optionally at another spin
@@ -120,6 +150,11 @@ class Design(SimulationSource):
         if self.reduction is not None:
             return self.reduction.system
         return self._dense_plant
+
+    @functools.cached_property
+    def _full_n(self) -> int:
+        plant = self.plant if isinstance(self.plant, GyroscopicSystem) else self.plant.system()
+        return plant.n
 
     @functools.cached_property
     def _dense_plant(self):
@@ -287,8 +322,8 @@ class Design(SimulationSource):
         return {
             "model": model,
             "n": self.system().n
-            if self.reduction is None
-            else f"{self.reduction.n} (reduced from {self.reduction.full.n})",
+            if self.reduction_spec is None
+            else f"{self.reduction_spec.names.n} (reduced from {self._full_n})",
             "spin rate": None if self.spin_rate is None else f"{fmt(self.spin_rate)} rad/s",
             "laws": [f"{clip(name, 16)} ({spec.kind})" for name, spec in self.laws.items()],
             "observer": None
@@ -439,37 +474,110 @@ def design_from_data(data, path):
     return _design(data, Reader(Path(path)), Path(path))
 
 
-def _design(data, reader, path):
-    reader.table(
-        data,
-        None,
-        required=("name", "plant"),
-        optional=(
-            "description",
-            "calibration",
-            "laws",
-            "simulation",
-            "observer",
-            "actuators",
-            "comparison",
-            "placement",
-            "report",
-            "reduction",
-            "allow_unstable",
-            "limits",
-        ),
-    )
+def _design(data: dict, reader: Reader, path: Path) -> Design:
+    """Every table of a design's data, read in order, into a `Design`."""
+    reader.table(data, None, required=("name", "plant"), optional=_TABLES)
     name = reader.string(data["name"], "name")
     description = reader.string(data.get("description", ""), "description", text=True)
     allow_unstable = reader.boolean(data.get("allow_unstable", False), "allow_unstable")
-    max_memory = MAX_MEMORY
-    if "limits" in data:
-        reader.table(data["limits"], "limits", optional=("memory_mb",))
-        if "memory_mb" in data["limits"]:
-            max_memory = int(
-                reader.number(data["limits"]["memory_mb"], "limits.memory_mb", positive=True)
-                * 2**20
-            )
+    max_memory = _read_limits(reader, data)
+    plant = _read_plant(reader, data)
+    calibration = (
+        read_calibration(reader, data["calibration"], plant) if "calibration" in data else None
+    )
+    full = plant if isinstance(plant, GyroscopicSystem) else plant.system()
+    full_names = Coordinates(full.coordinates, full.units)
+    names, reduction, actuators, placement = full_names, None, None, None
+    if "reduction" in data:  # the tables it keeps coordinates for, read on the full plant
+        actuators = _actuators(reader, data, full_names, plant)
+        placement = _placement(reader, data, full_names, plant)
+        sensors = _sensor_names(data)
+        reduction = read_reduction(
+            reader,
+            data["reduction"],
+            full_names,
+            acted_on(actuators, placement, full_names) | sensors,
+        )
+        names = reduction.names
+        actuators, placement = _on_reduced(reader, data, actuators, placement, full_names, names)
+    elif full.n > DENSE_LIMIT:
+        raise reader.error(
+            "plant",
+            f"the plant has n = {full.n} coordinates, above the {DENSE_LIMIT} that the "
+            "dense design routes take: add a [reduction] table (docs/designs.md) to design "
+            "on a reduced model",
+        )
+    n = names.n
+    laws = read_laws(reader, data["laws"], n) if "laws" in data else {}
+    simulation = (
+        read_simulation(reader, data["simulation"], n, None if reduction is None else full.n)
+        if "simulation" in data
+        else None
+    )
+    observer = (
+        read_observer(reader, data["observer"], names.coordinates, simulation, allow_unstable)
+        if "observer" in data
+        else None
+    )
+    if reduction is None:
+        actuators = _actuators(reader, data, names, plant)
+        placement = _placement(reader, data, names, plant)
+    comparison = (
+        read_comparison(reader, data["comparison"], n, actuators, simulation)
+        if "comparison" in data
+        else None
+    )
+    report = (
+        read_report(reader, data["report"], names, actuators) if "report" in data else ReportSpec()
+    )
+    return Design(
+        name=name,
+        description=description,
+        plant=plant,
+        calibration=calibration,
+        laws=laws,
+        simulation_spec=simulation,
+        observer=observer,
+        actuators=actuators,
+        comparison=comparison,
+        placement=placement,
+        report=report,
+        path=path,
+        allow_unstable=allow_unstable,
+        max_memory=max_memory,
+        reduction_spec=reduction,
+    )
+
+
+#: The top-level keys of a design file besides ``name`` and ``plant``.
+_TABLES = (
+    "description",
+    "calibration",
+    "laws",
+    "simulation",
+    "observer",
+    "actuators",
+    "comparison",
+    "placement",
+    "report",
+    "reduction",
+    "allow_unstable",
+    "limits",
+)
+
+
+def _read_limits(reader: Reader, data: dict) -> int:
+    """``[limits] memory_mb`` in bytes (default `MAX_MEMORY`)."""
+    if "limits" not in data:
+        return MAX_MEMORY
+    limits = reader.table(data["limits"], "limits", optional=("memory_mb",))
+    if "memory_mb" not in limits:
+        return MAX_MEMORY
+    return int(reader.number(limits["memory_mb"], "limits.memory_mb", positive=True) * 2**20)
+
+
+def _read_plant(reader: Reader, data: dict) -> object:
+    """``[plant]`` by its model (`PLANT_MODELS`)."""
     plant_table = reader.table(
         data["plant"],
         "plant",
@@ -481,60 +589,54 @@ def _design(data, reader, path):
         raise reader.error(
             "plant.model", f"unknown model {model!r} (known: {', '.join(PLANT_MODELS)})"
         )
-    plant = PLANT_MODELS[model](reader, plant_table)
-    calibration = None
-    if "calibration" in data:
-        calibration = read_calibration(reader, data["calibration"], plant)
-    system = plant if isinstance(plant, GyroscopicSystem) else plant.system()
-    reduction = None
-    if "reduction" in data:
-        reduction = read_reduction(reader, data, system, plant)
-        system = reduction.system
-    elif system.n > DENSE_LIMIT:
-        raise reader.error(
-            "plant",
-            f"the plant has n = {system.n} coordinates, above the {DENSE_LIMIT} that the "
-            "dense design routes take: add a [reduction] table (docs/designs.md) to design "
-            "on a reduced model",
+    return PLANT_MODELS[model](reader, plant_table)
+
+
+def _actuators(reader: Reader, data: dict, names: Coordinates, plant: object) -> Actuators | None:
+    if "actuators" not in data:
+        return None
+    return read_actuators(reader, data["actuators"], names, plant)
+
+
+def _placement(
+    reader: Reader, data: dict, names: Coordinates, plant: object
+) -> PlacementSpec | None:
+    if "placement" not in data:
+        return None
+    return read_placement(reader, data["placement"], names, plant)
+
+
+def _sensor_names(data: dict) -> set[str]:
+    """The observer's sensors, as far as they are names (checked when read)."""
+    observer = data.get("observer")
+    if not isinstance(observer, dict) or not isinstance(observer.get("sensors"), list):
+        return set()
+    return {name for name in observer["sensors"] if isinstance(name, str)}
+
+
+def _on_reduced(
+    reader: Reader,
+    data: dict,
+    actuators: Actuators | None,
+    placement: PlacementSpec | None,
+    full: Coordinates,
+    names: Coordinates,
+) -> tuple[Actuators | None, PlacementSpec | None]:
+    """The actuators and the placement on the reduced model's coordinates."""
+    if actuators is not None:
+        actuators = restricted(actuators, full, names)
+        clash = signal_clashes(actuators.names, names)
+        if clash:
+            raise reader.error(
+                "actuators",
+                f"actuator names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}",
+            )
+    if placement is not None:
+        if placement.designed_modes is not None:  # within the reduced model's modes
+            reader.integer(
+                data["placement"]["designed_modes"], "placement.designed_modes", 1, names.n
+            )
+        placement = dataclasses.replace(
+            placement, candidates=restricted(placement.candidates, full, names)
         )
-    n = system.n
-    laws = read_laws(reader, data["laws"], n) if "laws" in data else {}
-    simulation = (
-        read_simulation(reader, data["simulation"], n, reduction) if "simulation" in data else None
-    )
-    observer = (
-        read_observer(reader, data["observer"], system.coordinates, simulation, allow_unstable)
-        if "observer" in data
-        else None
-    )
-    actuators = (
-        read_actuators(reader, data["actuators"], system, plant) if "actuators" in data else None
-    )
-    placement = (
-        read_placement(reader, data["placement"], system, plant) if "placement" in data else None
-    )
-    comparison = (
-        read_comparison(reader, data["comparison"], n, actuators, simulation)
-        if "comparison" in data
-        else None
-    )
-    report = (
-        read_report(reader, data["report"], system, actuators) if "report" in data else ReportSpec()
-    )
-    return Design(
-        name=name,
-        description=description,
-        plant=plant,
-        calibration=calibration,
-        laws=laws,
-        simulation=simulation,
-        observer=observer,
-        actuators=actuators,
-        comparison=comparison,
-        placement=placement,
-        report=report,
-        path=path,
-        allow_unstable=allow_unstable,
-        max_memory=max_memory,
-        reduction=reduction,
-    )
+    return actuators, placement

@@ -19,12 +19,13 @@ from .laws.poles import check_poles
 from .laws.registry import LAWS, law_class
 from .loops import PLANTS
 from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem
+from .plant.coordinates import Coordinates
 from .plant.gyroscopic import SIGNAL_NAMES, signal_clashes
 from .plant.locations import ForceAt, TorqueOn, influence_column
 from .plant.modal import PHASE_CONVENTIONS
 from .plant.model_files import FilesModel
 from .plant.panel import CantileverPanel, ShapeTable
-from .plant.reduction import craig_bampton
+from .plant.reduction import ReducedModel, craig_bampton
 from .types import FloatArray
 
 __all__ = [
@@ -33,6 +34,7 @@ __all__ = [
     "LawSpec",
     "ObserverSpec",
     "PlacementSpec",
+    "ReductionSpec",
     "ReportSpec",
     "SimulationSpec",
     "whole_steps",
@@ -114,6 +116,9 @@ class SimulationSpec:
         Phase convention of the modal analysis.
     plant : {'modal', 'coupled'}
         Where the loops are closed.
+    full_state : bool
+        `initial_state` is a state of a reduced design's full plant (the
+        design reduces it, `Design.simulation`).
     """
 
     initial_state: np.ndarray
@@ -122,6 +127,7 @@ class SimulationSpec:
     band: float
     phase: str = "realizable"
     plant: str = "modal"
+    full_state: bool = False
 
     def timepts(self, step=None):
         """``0, h, ..., duration`` with ``h`` the time step (or `step`).
@@ -621,35 +627,80 @@ def _check_divides(reader, key, step, total_key, total):
         )
 
 
-def read_reduction(reader, data, system, plant):
-    """``[reduction]``: the Craig-Bampton model of a large plant
-    (`workbench.plant.reduction`), keeping every coordinate the actuators,
-    the placement candidates and the sensors name, and ``retain``."""
-    table = data["reduction"]
-    reader.table(table, "reduction", required=("modes",), optional=("retain",))
-    coordinates = system.coordinates
+@dataclass(frozen=True)
+class ReductionSpec:
+    """``[reduction]``: what a Craig-Bampton model of the plant keeps.
 
-    def known(value, key):
-        names = reader.strings(value, key)
-        unknown = [name for name in names if name not in set(coordinates)]
+    Only names and counts: the model itself is computed by
+    `Design.reduction`, once, when first needed.
+
+    Attributes
+    ----------
+    retained : tuple of str
+        The coordinates kept as they are, in the plant's order: those named
+        in ``reduction.retain``, and every one an actuator, a placement
+        candidate or a sensor acts on or reads.
+    modes : int
+        The number N of fixed-interface modes.
+    """
+
+    retained: tuple[str, ...]
+    modes: int
+
+    @property
+    def names(self) -> Coordinates:
+        """The reduced model's coordinates: the retained ones, then ``cb1 .. cbN``."""
+        return Coordinates(self.retained + tuple(f"cb{r}" for r in range(1, self.modes + 1)))
+
+    def build(self, system: GyroscopicSystem) -> ReducedModel:
+        """The Craig-Bampton model of `system` (`craig_bampton`).
+
+        Parameters
+        ----------
+        system : GyroscopicSystem
+            The full plant.
+
+        Returns
+        -------
+        ReducedModel
+        """
+        return craig_bampton(system, self.retained, self.modes)
+
+
+def read_reduction(
+    reader: Reader, table: object, names: Coordinates, acted_on: set[str]
+) -> ReductionSpec:
+    """``[reduction]``: the coordinates a Craig-Bampton model keeps, and its modes.
+
+    Parameters
+    ----------
+    reader : Reader
+        Names the file in errors.
+    table : object
+        The parsed ``[reduction]`` table.
+    names : Coordinates
+        The full plant's coordinates.
+    acted_on : set of str
+        Coordinates the actuators, the placement candidates and the
+        sensors act on or read: all retained.
+
+    Returns
+    -------
+    ReductionSpec
+    """
+    reduction = reader.table(table, "reduction", required=("modes",), optional=("retain",))
+    coordinates = names.coordinates
+
+    def known(value: object, key: str) -> list[str]:
+        chosen = reader.strings(value, key)
+        unknown = [name for name in chosen if name not in set(coordinates)]
         if unknown:
             raise reader.error(key, f"not coordinates of the plant: {', '.join(unknown[:5])}")
-        return names
+        return chosen
 
-    retained = set()
-    if "retain" in table:
-        retained.update(known(table["retain"], "reduction.retain"))
-    influences = []
-    if "actuators" in data:
-        influences.append(read_actuators(reader, data["actuators"], system, plant).influence)
-    if "placement" in data:
-        placement = read_placement(reader, data["placement"], system, plant)
-        influences.append(placement.candidates.influence)
-    for influence in influences:
-        retained.update(coordinates[j] for j in np.flatnonzero(np.any(influence != 0, axis=1)))
-    observer = data.get("observer")
-    if isinstance(observer, dict) and "sensors" in observer:
-        retained.update(known(observer["sensors"], "observer.sensors"))
+    retained = set(acted_on)
+    if "retain" in reduction:
+        retained.update(known(reduction["retain"], "reduction.retain"))
     if not retained:
         raise reader.error(
             "reduction",
@@ -657,38 +708,100 @@ def read_reduction(reader, data, system, plant):
             "or observer sensors",
         )
     order = {name: index for index, name in enumerate(coordinates)}
-    retained = sorted(retained, key=order.__getitem__)
     modes = reader.integer(
-        table["modes"], "reduction.modes", 1, max(1, system.n - len(retained) - 1)
+        reduction["modes"], "reduction.modes", 1, max(1, names.n - len(retained) - 1)
     )
-    try:
-        return craig_bampton(system, retained, modes)
-    except WorkbenchError as error:
-        raise reader.error("reduction", str(error)) from None
+    return ReductionSpec(tuple(sorted(retained, key=order.__getitem__)), modes)
 
 
-def read_simulation(reader, table, n, reduction=None):
-    reader.table(
+def acted_on(
+    actuators: Actuators | None, placement: PlacementSpec | None, names: Coordinates
+) -> set[str]:
+    """The coordinates some actuator or placement candidate pushes on.
+
+    Parameters
+    ----------
+    actuators : Actuators or None
+        The design's actuators.
+    placement : PlacementSpec or None
+        Its placement candidates.
+    names : Coordinates
+        The coordinates their influence rows stand for.
+
+    Returns
+    -------
+    set of str
+    """
+    names_: set[str] = set()
+    for item in (actuators, None if placement is None else placement.candidates):
+        if item is not None:
+            rows = np.flatnonzero(np.any(np.asarray(item.influence) != 0, axis=1))
+            names_.update(names.coordinates[j] for j in rows)
+    return names_
+
+
+def restricted(actuators: Actuators, full: Coordinates, names: Coordinates) -> Actuators:
+    """`actuators` on the reduced model's coordinates `names`.
+
+    A reduced model keeps every coordinate an actuator acts on, and its
+    generalized forces are ``T^T Q``; with ``Q`` zero off the retained
+    coordinates these are ``Q`` on them and zero on the ``cb`` ones.
+
+    Parameters
+    ----------
+    actuators : Actuators
+        On the full plant's coordinates `full`.
+    full, names : Coordinates
+        The full plant's and the reduced model's coordinates.
+
+    Returns
+    -------
+    Actuators
+    """
+    influence = np.zeros((names.n, actuators.p))
+    for row, name in enumerate(names.coordinates):
+        if name in full.coordinates:
+            influence[row] = actuators.influence[full.coordinates.index(name)]
+    return Actuators(actuators.names, influence, actuators.limits, actuators.units)
+
+
+def read_simulation(
+    reader: Reader, table: object, n: int, full_n: int | None = None
+) -> SimulationSpec:
+    """``[simulation]``: the initial state, the horizon, the band and the loop's plant.
+
+    Parameters
+    ----------
+    reader : Reader
+        Names the file in errors.
+    table : object
+        The parsed ``[simulation]`` table.
+    n : int
+        The plant's order (the initial state has 2n numbers).
+    full_n : int, optional
+        A reduced design's full plant order: an initial state of 2 `full_n`
+        numbers is a full state, reduced when the design is (`full_state`).
+
+    Returns
+    -------
+    SimulationSpec
+    """
+    table = reader.table(
         table,
         "simulation",
         required=("initial_state", "duration", "time_step"),
         optional=("band", "phase", "plant"),
     )
     given = table["initial_state"]
-    if reduction is not None and isinstance(given, list) and len(given) == 2 * reduction.full.n:
-        # a state of the full model: its projection on the reduced coordinates
-        full = reader.numbers(given, "simulation.initial_state", length=2 * reduction.full.n)
-        state = reduction.reduce_state(full)
+    full_state = full_n is not None and isinstance(given, list) and len(given) == 2 * full_n
+    if full_state:
+        state = reader.numbers(given, "simulation.initial_state", length=2 * full_n)
     else:
-        expected = (
-            f"{2 * n} (the reduced model) or {2 * reduction.full.n} (the full model)"
-            if reduction is not None
-            else None
-        )
-        if expected is not None and not (isinstance(given, list) and len(given) == 2 * n):
+        if full_n is not None and not (isinstance(given, list) and len(given) == 2 * n):
             raise reader.error(
                 "simulation.initial_state",
-                f"expected {expected} numbers; got "
+                f"expected {2 * n} (the reduced model) or {2 * full_n} (the full model) "
+                "numbers; got "
                 f"{len(given) if isinstance(given, list) else type(given).__name__}",
             )
         state = reader.numbers(given, "simulation.initial_state", length=2 * n)
@@ -708,7 +821,13 @@ def read_simulation(reader, table, n, reduction=None):
             "simulation.plant", f"expected one of {', '.join(PLANTS)}; got {plant!r}"
         )
     return SimulationSpec(
-        initial_state=state, duration=duration, time_step=step, band=band, phase=phase, plant=plant
+        initial_state=state,
+        duration=duration,
+        time_step=step,
+        band=band,
+        phase=phase,
+        plant=plant,
+        full_state=full_state,
     )
 
 
