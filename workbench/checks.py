@@ -5,6 +5,7 @@ message names the argument, what was expected and what came.
 """
 
 import math
+from typing import Any, TypeVar
 
 import numpy as np
 import scipy.linalg
@@ -18,6 +19,10 @@ from .errors import (
     NotSymmetricError,
     SingularStiffnessError,
 )
+from .types import ArrayLike, FloatArray
+
+#: Any numpy array (`read_only` returns the array it is given).
+_ArrayT = TypeVar("_ArrayT", bound=np.ndarray[Any, Any])
 
 #: Relative asymmetry ``||a - a.T||_F / ||a||_F`` below which a matrix is
 #: taken as symmetric (and symmetrized); above it, it is rejected.
@@ -29,8 +34,20 @@ SYMMETRY_RTOL = 1e-8
 SINGULARITY_RTOL = 100.0
 
 
-def positive_number(value, name):
-    """`value` as a float, checked to be a real number, positive and finite."""
+def positive_number(value: object, name: str) -> float:
+    """`value` as a float, checked to be a real number, positive and finite.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    float
+    """
     if not isinstance(value, (int, float)) or isinstance(value, bool):
         raise ArgumentTypeError(f"{name} must be a real number; got {type(value).__name__}")
     if not math.isfinite(value) or value <= 0:
@@ -38,8 +55,22 @@ def positive_number(value, name):
     return float(value)
 
 
-def integer_in_range(value, name, low, high):
-    """`value` as an int, checked to be an integer (not a bool) from `low` to `high`."""
+def integer_in_range(value: object, name: str, low: int, high: int) -> int:
+    """`value` as an int, checked to be an integer (not a bool) from `low` to `high`.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+    low, high : int
+        Smallest and largest accepted value.
+
+    Returns
+    -------
+    int
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ArgumentTypeError(f"{name} must be an integer; got {type(value).__name__}")
     if not low <= value <= high:
@@ -47,8 +78,20 @@ def integer_in_range(value, name, low, high):
     return int(value)
 
 
-def real_number(value, name):
-    """`value` as a float, checked to be a finite real number."""
+def real_number(value: object, name: str) -> float:
+    """`value` as a float, checked to be a finite real number.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    float
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ArgumentTypeError(f"{name} must be a real number; got {type(value).__name__}")
     if not math.isfinite(value):
@@ -56,8 +99,23 @@ def real_number(value, name):
     return float(value)
 
 
-def as_real_array(value, name, ndim):
-    """Return `value` as a new float array with `ndim` dimensions."""
+def as_real_array(value: ArrayLike, name: str, ndim: int) -> FloatArray:
+    """Return `value` as a new float array with `ndim` dimensions.
+
+    Parameters
+    ----------
+    value : array_like
+        Real numbers (not strings or booleans), finite.
+    name : str
+        Argument name used in error messages.
+    ndim : int
+        Required number of dimensions.
+
+    Returns
+    -------
+    ndarray
+        A new float64 array.
+    """
     if np.iscomplexobj(value):
         raise ArgumentTypeError(f"{name} must be real; got a complex array")
     kind = type(value).__name__
@@ -90,18 +148,25 @@ def as_real_array(value, name, ndim):
     return array
 
 
-def as_square_matrix(value, name, size=None, size_from=None):
+def as_square_matrix(
+    value: ArrayLike, name: str, size: int | None = None, size_from: str | None = None
+) -> FloatArray:
     """Return `value` as a finite, square float matrix (a new array).
 
     Parameters
     ----------
     value : array_like
+        The matrix as given.
     name : str
         Argument name used in error messages.
     size : int, optional
         Required size n of an (n, n) matrix.
     size_from : str, optional
         Name of the argument that fixed `size`, for the message.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
     """
     matrix = as_real_array(value, name, ndim=2)
     rows, cols = matrix.shape
@@ -115,15 +180,29 @@ def as_square_matrix(value, name, size=None, size_from=None):
     return matrix
 
 
-def as_vector(value, name, length=None):
-    """Return `value` as a finite 1-D float array, optionally of `length`."""
+def as_vector(value: ArrayLike, name: str, length: int | None = None) -> FloatArray:
+    """Return `value` as a finite 1-D float array, optionally of `length`.
+
+    Parameters
+    ----------
+    value : array_like
+        The vector as given.
+    name : str
+        Argument name used in error messages.
+    length : int, optional
+        Required length.
+
+    Returns
+    -------
+    ndarray, shape (length,)
+    """
     vector = as_real_array(value, name, ndim=1)
     if length is not None and vector.shape != (length,):
         raise DimensionError(f"{name} has length {vector.shape[0]}; expected {length}")
     return vector
 
 
-def _equals_transpose(matrix, sign, strip=128):
+def _equals_transpose(matrix: FloatArray, sign: float, strip: int = 128) -> bool:
     """Whether ``matrix == sign * matrix.T`` exactly, a strip of rows at a time
     (no temporary of the matrix's size)."""
     for start in range(0, matrix.shape[0], strip):
@@ -134,11 +213,29 @@ def _equals_transpose(matrix, sign, strip=128):
     return True
 
 
-def symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
+def symmetrized(
+    matrix: FloatArray, name: str, skew: bool = False, rtol: float = SYMMETRY_RTOL
+) -> FloatArray:
     """Return the (skew-)symmetric part of `matrix`, rejecting far-off input.
 
     The relative asymmetry ``||a -+ a.T||_F / (2 ||a||_F)`` must not
     exceed `rtol`; within it, the input is symmetrized.
+
+    Parameters
+    ----------
+    matrix : ndarray, shape (n, n)
+        Square matrix.
+    name : str
+        Argument name used in error messages.
+    skew : bool
+        Take the skew-symmetric part instead.
+    rtol : float
+        Largest relative asymmetry accepted.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        `matrix` itself if it is exactly (skew-)symmetric, else a new array.
     """
     if _equals_transpose(matrix, -1.0 if skew else 1.0):
         return matrix
@@ -172,17 +269,39 @@ RIGID_BODY_ADVICE = (
 )
 
 
-def definiteness_note(stiffness):
-    """The note after "is not positive definite (...)" (`stiffness`: the matrix is k)."""
+def definiteness_note(stiffness: bool) -> str:
+    """The note after "is not positive definite (...)" (`stiffness`: the matrix is k).
+
+    Parameters
+    ----------
+    stiffness : bool
+        Whether the matrix is the stiffness matrix k.
+
+    Returns
+    -------
+    str
+        Empty unless `stiffness`.
+    """
     return _STIFFNESS_NOTE if stiffness else ""
 
 
-def singular_error(stiffness):
-    """The error type for a singular matrix: `SingularStiffnessError` for k."""
+def singular_error(stiffness: bool) -> type[NotPositiveDefiniteError]:
+    """The error type for a singular matrix: `SingularStiffnessError` for k.
+
+    Parameters
+    ----------
+    stiffness : bool
+        Whether the matrix is the stiffness matrix k.
+
+    Returns
+    -------
+    type
+        `SingularStiffnessError` or `NotPositiveDefiniteError`.
+    """
     return SingularStiffnessError if stiffness else NotPositiveDefiniteError
 
 
-def cholesky_factor(matrix, name, stiffness=False):
+def cholesky_factor(matrix: FloatArray, name: str, stiffness: bool = False) -> FloatArray:
     """Lower Cholesky factor of a symmetric positive definite `matrix`.
 
     Parameters
@@ -194,6 +313,12 @@ def cholesky_factor(matrix, name, stiffness=False):
     stiffness : bool
         If true, a singular matrix raises `SingularStiffnessError` with a
         message on rigid-body modes.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        Lower triangular ``L`` with ``matrix = L L^T`` (zero above the
+        diagonal).
 
     Raises
     ------
@@ -234,7 +359,18 @@ def cholesky_factor(matrix, name, stiffness=False):
     )
 
 
-def read_only(array):
-    """Mark `array` read-only and return it."""
+def read_only(array: _ArrayT) -> _ArrayT:
+    """Mark `array` read-only and return it.
+
+    Parameters
+    ----------
+    array : ndarray
+        Changed in place.
+
+    Returns
+    -------
+    ndarray
+        `array` itself.
+    """
     array.setflags(write=False)
     return array

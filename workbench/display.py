@@ -10,8 +10,12 @@ whose every cell is escaped (`html.escape`): no scripts, no style sheets.
 
 import html
 import math
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
+
+from .types import ArrayLike
 
 __all__ = [
     "MAX_REPR",
@@ -38,17 +42,40 @@ _TIE_RTOL = 1e-9
 MAX_REPR = 300
 
 
-def clip(text, width=40):
-    """`text` (any value, as a string on one line) cut to `width` characters."""
+def clip(text: object, width: int = 40) -> str:
+    """`text` (any value, as a string on one line) cut to `width` characters.
+
+    Parameters
+    ----------
+    text : object
+        Shown as ``str(text)``, its whitespace runs made single spaces.
+    width : int
+        Most characters kept (the last three ``...`` when cut).
+
+    Returns
+    -------
+    str
+    """
     text = " ".join(str(text).split())
     return text if len(text) <= width else text[: max(width - 3, 1)] + "..."
 
 
-def fmt(value, digits=4):
+def fmt(value: Any, digits: int = 4) -> str:
     """A number to `digits` significant figures (``"0.01207"``, ``"3.837e-05"``).
 
     None is ``"none"``, NaN ``"nan"``; integers and booleans print whole,
     complex numbers as ``re+imj``; anything else as its clipped text.
+
+    Parameters
+    ----------
+    value : object
+        A number, None, or anything else (shown by `clip`).
+    digits : int
+        Significant figures.
+
+    Returns
+    -------
+    str
     """
     if value is None:
         return "none"
@@ -71,37 +98,92 @@ def fmt(value, digits=4):
     return f"{number:.{digits}g}"
 
 
-def fmt_pole(pole, digits=4):
-    """A pole of a conjugate pair as ``re±imj`` (a real pole as ``re``)."""
+def fmt_pole(pole: complex, digits: int = 4) -> str:
+    """A pole of a conjugate pair as ``re±imj`` (a real pole as ``re``).
+
+    Parameters
+    ----------
+    pole : complex
+        One pole of the pair (the sign of its imaginary part is not shown).
+    digits : int
+        Significant figures of each part.
+
+    Returns
+    -------
+    str
+    """
     pole = complex(pole)
     if pole.imag == 0:
         return fmt(pole.real, digits)
     return f"{fmt(pole.real, digits)}±{fmt(abs(pole.imag), digits)}j"
 
 
-def short_names(items, limit=4, width=16, count=True):
+def short_names(
+    items: Iterable[object], limit: int = 4, width: int = 16, count: bool = True
+) -> str:
     """Names joined, shortened beyond `limit`: ``"x1, y1, ..., y15 (30)"``
-    (without the count in parentheses if not `count`)."""
+    (without the count in parentheses if not `count`).
+
+    Parameters
+    ----------
+    items : iterable
+        The names (each shown by `clip`).
+    limit : int
+        Most names shown in full; beyond it the first two and the last.
+    width : int
+        Most characters of each name.
+    count : bool
+        Append the number of names when shortened.
+
+    Returns
+    -------
+    str
+    """
     items = [clip(item, width) for item in items]
     if len(items) <= limit:
         return ", ".join(items)
     return f"{items[0]}, {items[1]}, ..., {items[-1]}" + (f" ({len(items)})" if count else "")
 
 
-def one_line(head, parts, limit=MAX_REPR):
+def one_line(head: str, parts: Iterable[str | None], limit: int = MAX_REPR) -> str:
     """``head(part; part; ...)`` on one line of at most `limit` characters
-    (the parts cut short if they would make it longer)."""
+    (the parts cut short if they would make it longer).
+
+    Parameters
+    ----------
+    head : str
+        What comes before the parentheses (a class name).
+    parts : iterable of str
+        The parts; empty ones (and None) are left out.
+    limit : int
+        Most characters of the line.
+
+    Returns
+    -------
+    str
+    """
     body = " ".join("; ".join(part for part in parts if part).split())
     room = max(limit - len(head) - 2, 4)
     return f"{head}({clip(body, room)})"
 
 
-def pole_figures(poles):
+def pole_figures(poles: ArrayLike) -> tuple[complex, float] | tuple[None, None]:
     """``(slowest pole, worst damping ratio)`` of `poles`, or ``(None, None)``.
 
     The slowest pole is the one with the largest real part (the upper one
     of a pair; of real parts equal to rounding, the lowest frequency);
     damping ratios are ``-Re p / |p|`` (0 at the origin).
+
+    Parameters
+    ----------
+    poles : array_like
+        Complex poles, any shape.
+
+    Returns
+    -------
+    slowest : complex or None
+        None if there are no poles.
+    damping : float or None
     """
     poles = np.asarray(poles, dtype=complex).ravel()
     if poles.size == 0:
@@ -113,19 +195,30 @@ def pole_figures(poles):
     return complex(slowest), float(damping.min()) + 0.0  # no -0
 
 
-def poles_summary(poles):
-    """``"slowest pole -0.124±1.66j, worst damping ratio 0.074"``."""
+def poles_summary(poles: ArrayLike) -> str:
+    """``"slowest pole -0.124±1.66j, worst damping ratio 0.074"``.
+
+    Parameters
+    ----------
+    poles : array_like
+        Complex poles, any shape.
+
+    Returns
+    -------
+    str
+        ``"no poles"`` if there are none.
+    """
     slowest, damping = pole_figures(poles)
     if slowest is None:
         return "no poles"
     return f"slowest pole {fmt_pole(slowest)}, worst damping ratio {fmt(damping, 3)}"
 
 
-def _caption(caption):
+def _caption(caption: str | None) -> str:
     return "" if caption is None else f"<caption>{html.escape(str(caption))}</caption>"
 
 
-def html_table(rows, caption=None):
+def html_table(rows: Iterable[tuple[object, object]], caption: str | None = None) -> str:
     """A two-column key/value HTML table; every key and value escaped.
 
     Parameters
@@ -133,6 +226,12 @@ def html_table(rows, caption=None):
     rows : iterable of (key, value)
         Values that are not strings are formatted by `fmt`.
     caption : str, optional
+        The table's caption.
+
+    Returns
+    -------
+    str
+        The ``<table>`` element.
     """
     body = "".join(
         f'<tr><th style="text-align:left">{html.escape(str(key))}</th>'
@@ -142,16 +241,29 @@ def html_table(rows, caption=None):
     return f"<table>{_caption(caption)}{body}</table>"
 
 
-def html_grid(columns, rows, caption=None, limit=MAX_ROWS):
+def html_grid(
+    columns: Sequence[object],
+    rows: Iterable[Sequence[object]],
+    caption: str | None = None,
+    limit: int = MAX_ROWS,
+) -> str:
     """An HTML table with a header row, at most `limit` rows then "... k more".
 
     Parameters
     ----------
     columns : sequence of str
+        The header row.
     rows : sequence of sequences
         One cell per column; cells that are not strings are formatted by `fmt`.
     caption : str, optional
+        The table's caption.
     limit : int
+        Most rows shown.
+
+    Returns
+    -------
+    str
+        The ``<table>`` element.
     """
     rows = list(rows)
     head = "".join(f"<th>{html.escape(str(column))}</th>" for column in columns)

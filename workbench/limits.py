@@ -16,15 +16,27 @@ __all__ = ["MAX_MEMORY", "check_memory", "format_bytes"]
 MAX_MEMORY = 500 * 2**20
 
 
-def format_bytes(count):
-    """``"3.8 GB"``: a size for messages."""
+def format_bytes(count: float) -> str:
+    """``"3.8 GB"``: a size for messages.
+
+    Parameters
+    ----------
+    count : int or float
+        A size [bytes].
+
+    Returns
+    -------
+    str
+    """
     for unit, size in (("GB", 2**30), ("MB", 2**20), ("kB", 2**10)):
         if count >= size:
             return f"{count / size:.3g} {unit}"
     return f"{count:.0f} bytes"
 
 
-def check_memory(points, signals, limit, what, hint="max_memory"):
+def check_memory(
+    points: float, signals: float, limit: float, what: str, hint: str = "max_memory"
+) -> float:
     """Refuse `points` x `signals` float64 values beyond `limit` bytes.
 
     Parameters
@@ -38,6 +50,16 @@ def check_memory(points, signals, limit, what, hint="max_memory"):
         at simulation.time_step 0.01 s"``).
     hint : str
         How to raise the limit.
+
+    Returns
+    -------
+    float
+        The memory the values take [bytes].
+
+    Raises
+    ------
+    ResourceLimitError
+        If that is more than `limit`.
     """
     need = float(points) * float(signals) * 8.0
     if need > limit:

@@ -14,10 +14,56 @@ is printed. `QUIET` does nothing at all, for API calls without progress.
 
 import sys
 import time
+from typing import Any, Protocol, Self, TextIO
 
 from tqdm import tqdm
 
-__all__ = ["QUIET", "Progress"]
+__all__ = ["QUIET", "Progress", "ProgressLike"]
+
+
+# Two classes, since a protocol's own constructor takes (*args, **kwargs),
+# which tests/test_api_docs.py would count as arguments to document.
+class _Stages(Protocol):
+    """Starts stages: ``progress(stage, total, unit)``."""
+
+    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None:
+        """End the running stage and start `stage` (of `total` steps)."""
+
+
+class ProgressLike(_Stages, Protocol):
+    """What a long computation calls on its progress: a `Progress` or `QUIET`.
+
+    Attributes
+    ----------
+    enabled : bool
+        Whether anything is shown.
+    """
+
+    enabled: bool
+
+    def advance(self, steps: int = 1) -> None:
+        """Count `steps` more of the running stage.
+
+        Parameters
+        ----------
+        steps : int
+            Steps done since the last call.
+        """
+
+    def note(self, text: str) -> None:
+        """Show `text` after the running stage's bar.
+
+        Parameters
+        ----------
+        text : str
+            A short note (``"3 failed"``).
+        """
+
+    def discard(self) -> None:
+        """End the running stage without a line."""
+
+    def close(self) -> None:
+        """End the running stage, printing its line."""
 
 
 class Progress:
@@ -33,7 +79,13 @@ class Progress:
         Default: whether `stream` is a terminal.
     """
 
-    def __init__(self, label, stream=None, enabled=None):
+    _stage: str | None
+    _bar: Any  # a tqdm bar, or None
+    _unit: str
+
+    def __init__(
+        self, label: str, stream: TextIO | None = None, enabled: bool | None = None
+    ) -> None:
         self.label = label
         self.stream = sys.stderr if stream is None else stream
         if enabled is None:
@@ -42,8 +94,18 @@ class Progress:
         self._stage = self._bar = None
         self._started = 0.0
 
-    def __call__(self, stage, total=None, unit="step"):
-        """End the running stage and start `stage` (of `total` steps)."""
+    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None:
+        """End the running stage and start `stage` (of `total` steps).
+
+        Parameters
+        ----------
+        stage : str
+            Its name, for the bar and the line.
+        total : int, optional
+            Its number of steps, if known.
+        unit : str
+            What a step is (``"design"``), for the bar and the line.
+        """
         self.close()
         self._stage, self._started = stage, time.perf_counter()
         self._unit = unit
@@ -58,24 +120,36 @@ class Progress:
                 mininterval=0.2,
             )
 
-    def advance(self, steps=1):
-        """Count `steps` more of the running stage."""
+    def advance(self, steps: int = 1) -> None:
+        """Count `steps` more of the running stage.
+
+        Parameters
+        ----------
+        steps : int
+            Steps done since the last call.
+        """
         if self._bar is not None:
             self._bar.update(steps)
 
-    def note(self, text):
-        """Show `text` after the running stage's bar (say, ``"3 failed"``)."""
+    def note(self, text: str) -> None:
+        """Show `text` after the running stage's bar (say, ``"3 failed"``).
+
+        Parameters
+        ----------
+        text : str
+            A short note.
+        """
         if self._bar is not None:
             self._bar.set_postfix_str(text, refresh=False)
 
-    def discard(self):
+    def discard(self) -> None:
         """End the running stage without a line (it had nothing to do)."""
         if self._bar is not None:
             self._bar.close()
             self._bar = None
         self._stage = None
 
-    def close(self):
+    def close(self) -> None:
         """End the running stage, printing its line."""
         if self._stage is None:
             return
@@ -90,10 +164,10 @@ class Progress:
             )
         self._stage = None
 
-    def __enter__(self):
+    def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
@@ -102,21 +176,21 @@ class _Quiet:
 
     enabled = False
 
-    def __call__(self, stage, total=None, unit="step"):
+    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None:
         pass
 
-    def advance(self, steps=1):
+    def advance(self, steps: int = 1) -> None:
         pass
 
-    def note(self, text):
+    def note(self, text: str) -> None:
         pass
 
-    def discard(self):
+    def discard(self) -> None:
         pass
 
-    def close(self):
+    def close(self) -> None:
         pass
 
 
 #: Shows nothing.
-QUIET = _Quiet()
+QUIET: ProgressLike = _Quiet()

@@ -24,27 +24,46 @@ from ..errors import (
     NotPositiveDefiniteError,
     NotSymmetricError,
 )
+from ..types import ArrayLike, FloatArray, SparseMatrix
 
 __all__ = ["SparseCholesky", "as_sparse_square", "is_sparse", "sparse_symmetrized"]
 
 
-def is_sparse(value):
-    """True for a `scipy.sparse` matrix or array."""
+def is_sparse(value: object) -> bool:
+    """True for a `scipy.sparse` matrix or array.
+
+    Parameters
+    ----------
+    value : object
+        Anything.
+
+    Returns
+    -------
+    bool
+    """
     return scipy.sparse.issparse(value)
 
 
-def as_sparse_square(value, name, size=None, size_from=None):
+def as_sparse_square(
+    value: SparseMatrix, name: str, size: int | None = None, size_from: str | None = None
+) -> SparseMatrix:
     """`value` (a scipy.sparse matrix) as a new finite, square float CSR matrix.
 
     Parameters
     ----------
     value : scipy.sparse matrix or array
+        The matrix as given.
     name : str
         Argument name used in error messages.
     size : int, optional
         Required size n of an (n, n) matrix.
     size_from : str, optional
         Name of the argument that fixed `size`, for the message.
+
+    Returns
+    -------
+    scipy.sparse.csr_array, shape (n, n)
+        Without duplicate or explicitly stored zero entries.
     """
     if value.dtype.kind == "c":
         raise ArgumentTypeError(f"{name} must be real; got a complex sparse matrix")
@@ -75,11 +94,30 @@ def as_sparse_square(value, name, size=None, size_from=None):
     return matrix
 
 
-def sparse_symmetrized(matrix, name, skew=False, rtol=SYMMETRY_RTOL):
+def sparse_symmetrized(
+    matrix: SparseMatrix, name: str, skew: bool = False, rtol: float = SYMMETRY_RTOL
+) -> SparseMatrix:
     """The (skew-)symmetric part of a sparse `matrix`, rejecting far-off input.
 
     As `workbench.checks.symmetrized`: the relative asymmetry
     ``||a -+ a.T||_F / (2 ||a||_F)`` must not exceed `rtol`.
+
+    Parameters
+    ----------
+    matrix : scipy.sparse array, shape (n, n)
+        Square, as `as_sparse_square` returns it.
+    name : str
+        Argument name used in error messages.
+    skew : bool
+        Take the skew-symmetric part instead.
+    rtol : float
+        Largest relative asymmetry accepted.
+
+    Returns
+    -------
+    scipy.sparse array, shape (n, n)
+        `matrix` itself if it is exactly (skew-)symmetric, else a new CSR
+        array.
     """
     partner = -matrix.T if skew else matrix.T
     scale = scipy.sparse.linalg.norm(matrix)
@@ -129,7 +167,7 @@ class SparseCholesky:
         A zero, negative or off-diagonal pivot, or a pivot below the limit.
     """
 
-    def __init__(self, matrix, name, stiffness=False):
+    def __init__(self, matrix: SparseMatrix, name: str, stiffness: bool = False) -> None:
         n = matrix.shape[0]
         try:
             lu = scipy.sparse.linalg.splu(
@@ -164,11 +202,21 @@ class SparseCholesky:
         self._lu = lu
         self.n = n
 
-    def solve(self, rhs):
-        """``a^{-1} rhs`` for a vector or a matrix of columns."""
+    def solve(self, rhs: ArrayLike) -> FloatArray:
+        """``a^{-1} rhs`` for a vector or a matrix of columns.
+
+        Parameters
+        ----------
+        rhs : array_like, shape (n,) or (n, k)
+            Right-hand side(s).
+
+        Returns
+        -------
+        ndarray, shape of `rhs`
+        """
         return self._lu.solve(np.asarray(rhs, dtype=float))
 
     @property
-    def nnz(self):
+    def nnz(self) -> int:
         """Number of stored entries of the factors (the fill)."""
         return int(self._lu.L.nnz + self._lu.U.nnz)
