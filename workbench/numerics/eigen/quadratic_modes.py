@@ -18,9 +18,7 @@ spurious low values. Each step costs one solve with the sparse factor of
 The dense products go to scipy's BLAS (`skew_modes.blas_product`), the
 library that also runs the small eigenproblems and SuperLU's kernels:
 through numpy's ``@`` (numpy's own OpenBLAS) the two libraries' threads
-competed for the cores, and on this 2-core machine the route took twice
-as long with two BLAS threads as with one (n = 10^4: 0.67-0.82 s
-against 0.31-0.40 s; now 0.26-0.31 s with two).
+would compete for the cores.
 
 Accuracy: the k-inner products are never formed from ``k @ v`` (which
 cancels for the smooth low modes of a finely meshed beam); each column
@@ -33,18 +31,27 @@ are the exact relative residuals (`pair_residuals`' measure) and they
 expand the basis until the residuals are below `tol`.
 """
 
+from typing import cast
+
 import numpy as np
 import scipy.linalg
 
 from ...errors import NumericalError
+from ...types import FloatArray
+from ..sparse import SparseCholesky
 from .skew_modes import blas_product, skew_pairs
+from .sparse_modes import GyroscopicPencil
 
 __all__ = ["lowest_pairs_quadratic"]
 
 _DROP_RTOL = 1e-12
 
+#: The records `lowest_pairs_quadratic` appends to its `stats`: (phase,
+#: steps or basis size, basis size or residual, solves).
+_Stats = list[tuple[str, int, float, int]]
 
-def _grown(array, size):
+
+def _grown(array: FloatArray, size: int) -> FloatArray:
     """A zero-padded copy of the square `array` of order `size`."""
     grown = np.zeros((size, size))
     grown[: array.shape[0], : array.shape[1]] = array
@@ -59,7 +66,7 @@ class _Basis:
     holds to the solver's accuracy without drift.
     """
 
-    def __init__(self, system, capacity):
+    def __init__(self, system: GyroscopicPencil, capacity: int) -> None:
         self.system = system
         n = system.n
         self._v = np.empty((n, capacity), order="F")
@@ -70,28 +77,28 @@ class _Basis:
         self.solves = 0
 
     @property
-    def size(self):
+    def size(self) -> int:
         return self._size
 
     @property
-    def v(self):
+    def v(self) -> FloatArray:
         return self._v[:, : self._size]
 
     @property
-    def r(self):
+    def r(self) -> FloatArray:
         return self._r[:, : self._size]
 
     @property
-    def m_r(self):
+    def m_r(self) -> FloatArray:
         """``V^T m V``."""
         return self._m_r[: self._size, : self._size]
 
     @property
-    def g_r(self):
+    def g_r(self) -> FloatArray:
         """``V^T g V``."""
         return self._g_r[: self._size, : self._size]
 
-    def extend(self, force):
+    def extend(self, force: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Add ``k^{-1} force`` (k-orthogonalized); returns (c, s) with
         ``k^{-1} force = V_old c + V_new s``."""
         c = blas_product(self.v, force, transpose_a=True)
@@ -99,7 +106,7 @@ class _Basis:
         c2 = blas_product(self.v, f, transpose_a=True)
         f -= blas_product(self.r, c2)
         c += c2
-        t = self.system.k_factor.solve(f)
+        t = cast(SparseCholesky, self.system.k_factor).solve(f)
         self.solves += f.shape[1]
         gram = blas_product(t, f, transpose_a=True)
         values, rotation = scipy.linalg.eigh(0.5 * (gram + gram.T))
@@ -130,7 +137,7 @@ class _Basis:
         self._size = stop
         return c, s
 
-    def ritz(self, columns):
+    def ritz(self, columns: int) -> tuple[FloatArray, FloatArray, FloatArray, int]:
         """The `columns` real Ritz vectors of the largest ``1/w`` (pair planes)."""
         p = self.size
         d, u = scipy.linalg.eigh(0.5 * (self.m_r + self.m_r.T))
@@ -151,7 +158,9 @@ class _Basis:
         squared, vectors = squared[::-1], vectors[:, ::-1]
         return squared, vectors, blas_product(skew, vectors), q
 
-    def residual_forces(self, squared, vectors, kv, q):
+    def residual_forces(
+        self, squared: FloatArray, vectors: FloatArray, kv: FloatArray, q: int
+    ) -> FloatArray:
         velocity = kv[q:] / squared
         displacement = vectors[q:]
         m, g = self.system.m, self.system.g
@@ -163,23 +172,23 @@ class _Basis:
 
 
 def lowest_pairs_quadratic(
-    system,
-    count,
+    system: GyroscopicPencil,
+    count: int,
     *,
-    tol=1e-10,
-    guard=None,
-    block=1,
-    check=10,
-    max_basis=None,
-    seed=0,
-    settle=1e-12,
-    stats=None,
-):
+    tol: float = 1e-10,
+    guard: int | None = None,
+    block: int = 1,
+    check: int = 10,
+    max_basis: int | None = None,
+    seed: int = 0,
+    settle: float = 1e-12,
+    stats: _Stats | None = None,
+) -> tuple[FloatArray, FloatArray]:
     """Frequencies and modal pairs of the `count` lowest pairs (module docstring).
 
     Parameters
     ----------
-    system : GyroscopicSystem
+    system : GyroscopicPencil
         Sparse, ``k`` positive definite.
     count : int
         Number r of pairs.
@@ -201,7 +210,7 @@ def lowest_pairs_quadratic(
     p : ndarray, shape (2n, 2r)
         Columns ``y_1, z_1, ...``, ``G y_r = w_r M z_r``, M-orthonormal.
     """
-    n, m, g = system.n, system.m, system.g
+    n = system.n
     if guard is None:
         guard = max(4, count // 4)
     wanted = min(count + guard, n // 2)
@@ -209,6 +218,30 @@ def lowest_pairs_quadratic(
         max_basis = min(n, 400)
     basis = _Basis(system, min(n, 4 * wanted + 80))
     rng = np.random.default_rng(seed)
+    step = _krylov(basis, rng, count, wanted, block, check, max_basis, settle)
+    if stats is not None:
+        stats.append(("krylov", step, basis.size, basis.solves))
+    vectors, kv, q = _refine(basis, count, wanted, tol, stats)
+    return _modal_pairs(basis, vectors, kv, q, count)
+
+
+def _krylov(
+    basis: _Basis,
+    rng: np.random.Generator,
+    count: int,
+    wanted: int,
+    block: int,
+    check: int,
+    max_basis: int,
+    settle: float,
+) -> int:
+    """The Krylov phase: grow `basis` until the wanted Ritz values settle.
+
+    Each step applies ``T`` to the last Arnoldi block, expands the basis by
+    its solve, and M-orthonormalizes the new block (twice) against the
+    earlier ones. Returns the number of steps.
+    """
+    n, m, g = basis.system.n, basis.system.m, basis.system.g
     c, s = basis.extend(m @ rng.standard_normal((n, block)))
     # Arnoldi block of the 2n Krylov space, as coefficients on V (velocity, displacement)
     a_blk = np.zeros((basis.size, s.shape[0]))
@@ -217,7 +250,8 @@ def lowest_pairs_quadratic(
     qa_all, qb_all = np.zeros((capacity, capacity)), np.zeros((capacity, capacity))
     width = a_blk.shape[1]
     qa_all[: basis.size, :width], qb_all[: basis.size, :width] = a_blk, b_blk
-    previous, last_change = None, np.inf
+    previous: FloatArray | None = None
+    last_change = np.inf
     step = 0
     while True:
         step += 1
@@ -263,9 +297,22 @@ def lowest_pairs_quadratic(
             previous = squared
         if p >= max_basis:
             break
-    if stats is not None:
-        stats.append(("krylov", step, basis.size, basis.solves))
-    # refinement and check: residual solves of the wanted Ritz vectors
+    return step
+
+
+def _refine(
+    basis: _Basis, count: int, wanted: int, tol: float, stats: _Stats | None
+) -> tuple[FloatArray, FloatArray, int]:
+    """Refinement and check: residual solves of the wanted Ritz vectors.
+
+    Returns the last Ritz problem's ``(vectors, K vectors, q)``, whose
+    residuals are below `tol`.
+
+    Raises
+    ------
+    NumericalError
+        If they are not after 20 refinements.
+    """
     for _ in range(20):
         squared, vectors, kv, q = basis.ritz(2 * wanted)
         forces = basis.residual_forces(squared, vectors, kv, q)
@@ -281,6 +328,14 @@ def lowest_pairs_quadratic(
             break
     else:
         raise NumericalError("no convergence")
+    return vectors, kv, q
+
+
+def _modal_pairs(
+    basis: _Basis, vectors: FloatArray, kv: FloatArray, q: int, count: int
+) -> tuple[FloatArray, FloatArray]:
+    """The `count` lowest pairs from the Ritz problem: ascending frequencies
+    and the pairs ``[y_r, z_r]`` on the 2n coordinates, M-orthonormal."""
     projected = blas_product(vectors, kv, transpose_a=True)
     frequencies_inv, modal = skew_pairs(0.5 * (projected - projected.T))
     frequencies = 1.0 / frequencies_inv

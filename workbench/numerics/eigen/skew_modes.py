@@ -27,10 +27,16 @@ frequencies are equal (`_repeated_pairs`, no eigensolver), else recursively,
 down to the Hermitian eigenproblem of ``i K``.
 """
 
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any, TypeAlias
+
 import numpy as np
 import scipy.linalg
 
 from ...errors import NumericalError
+from ...types import BoolArray, FloatArray, IntArray
 from .strided_blas import gemm, lower_times, syrk_lower
 from .symmetric_eigen import eigh_lower
 from .triangular import lower_gram
@@ -67,7 +73,15 @@ _BLOCK = 128
 _POWER_STEPS, _POWER_BLOCK = 3, 2
 
 
-def _triangular_blas(routine, lower, matrix, transpose, right, alpha, overwrite):
+def _triangular_blas(
+    routine: Callable[..., Any],
+    lower: FloatArray,
+    matrix: FloatArray,
+    transpose: bool,
+    right: bool,
+    alpha: float,
+    overwrite: bool,
+) -> FloatArray:
     """scipy's f2py ``trmm`` or ``trsm`` (`routine`) with the lower triangle `lower`."""
     return routine(
         alpha,
@@ -80,22 +94,43 @@ def _triangular_blas(routine, lower, matrix, transpose, right, alpha, overwrite)
     )
 
 
-def _lower_times(lower, matrix, transpose=False, right=False, alpha=1.0, overwrite=False):
+def _lower_times(
+    lower: FloatArray,
+    matrix: FloatArray,
+    transpose: bool = False,
+    right: bool = False,
+    alpha: float = 1.0,
+    overwrite: bool = False,
+) -> FloatArray:
     """``alpha op(lower) @ matrix`` (or ``alpha matrix @ op(lower)``), BLAS ``trmm``,
     a new array unless `overwrite` lets BLAS work in `matrix` (F-ordered)
     (`workbench.numerics.eigen.strided_blas.lower_times` works in place on strided views)."""
     return _triangular_blas(_BLAS.dtrmm, lower, matrix, transpose, right, alpha, overwrite)
 
 
-def skew_congruence(lower, g, solve=False):
+def skew_congruence(lower: FloatArray, g: FloatArray, solve: bool = False) -> FloatArray:
     """``T g T^T`` (with `solve`: ``T^{-1} g T^{-T}``) of a lower triangular
     ``T`` (`lower`, zero above its diagonal) and the skew `g`: exactly skew.
 
     Two triangular products (``trmm``; with `solve`, ``trsm``), the second
     in place in the first, then the skew part ``(X - X^T) / 2``. A
     C-ordered `g` is read as its transpose, the F-ordered ``-g``. (Computing
-    only the lower triangle of the second product, a third of its flops,
-    took as long at n = 600 and was less accurate.)
+    only the lower triangle of the second product saves a third of its
+    flops, but not time, and is less accurate.)
+
+    Parameters
+    ----------
+    lower : ndarray, shape (n, n)
+        ``T``, lower triangular (nonsingular with `solve`).
+    g : ndarray, shape (n, n)
+        Skew-symmetric.
+    solve : bool
+        Congruence with ``T^{-1}`` instead of ``T``.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        Exactly skew-symmetric.
     """
     product = _lower_solve if solve else _lower_times
     if g.flags.c_contiguous and not g.flags.f_contiguous:
@@ -108,7 +143,7 @@ def skew_congruence(lower, g, solve=False):
     return result
 
 
-def _lower_product(lower, other, block=_BLOCK):
+def _lower_product(lower: FloatArray, other: FloatArray, block: int = _BLOCK) -> FloatArray:
     """``T L`` of two lower triangular matrices (zero above their diagonals):
     lower triangular, in n^3 / 3 flops (``trmm`` of the trailing triangle of
     ``T`` on each block column of ``L``, in place)."""
@@ -120,19 +155,42 @@ def _lower_product(lower, other, block=_BLOCK):
     return result
 
 
-def _lower_solve(lower, matrix, transpose=False, right=False, alpha=1.0, overwrite=False):
+def _lower_solve(
+    lower: FloatArray,
+    matrix: FloatArray,
+    transpose: bool = False,
+    right: bool = False,
+    alpha: float = 1.0,
+    overwrite: bool = False,
+) -> FloatArray:
     """``alpha op(lower)^{-1} matrix`` (or ``alpha matrix op(lower)^{-1}``), BLAS
     ``trsm``, a new array unless `overwrite` (as `_lower_times`)."""
     return _triangular_blas(_BLAS.dtrsm, lower, matrix, transpose, right, alpha, overwrite)
 
 
-def blas_product(a, b, alpha=1.0, transpose_a=False):
+def blas_product(
+    a: FloatArray, b: FloatArray, alpha: float = 1.0, transpose_a: bool = False
+) -> FloatArray:
     """``alpha op(a) @ b`` by scipy's BLAS ``gemm``, F-ordered.
 
     All products of the solver go to scipy's BLAS, which also runs the
     eigensolver: numpy's ``@`` calls numpy's own OpenBLAS, whose threads
     then compete with scipy's (still spinning after the previous call) for
-    the cores, a stall of milliseconds per product.
+    the cores.
+
+    Parameters
+    ----------
+    a, b : ndarray
+        2-D float64 operands (C- or F-ordered; others are copied).
+    alpha : float
+        Scale of the product.
+    transpose_a : bool
+        Use ``a^T`` (``op``).
+
+    Returns
+    -------
+    ndarray
+        A new F-ordered array.
     """
     if not a.flags.f_contiguous and a.flags.c_contiguous:
         a, transpose_a = a.T, not transpose_a
@@ -142,7 +200,9 @@ def blas_product(a, b, alpha=1.0, transpose_a=False):
     return _BLAS.dgemm(alpha, a, b, trans_a=int(transpose_a), trans_b=int(transpose_b))
 
 
-def _syrk(alpha, matrix, transpose, accumulated=None):
+def _syrk(
+    alpha: float, matrix: FloatArray, transpose: int, accumulated: FloatArray | None = None
+) -> FloatArray:
     """``alpha A^T A`` (`transpose`) or ``alpha A A^T``, lower triangle, plus
     `accumulated` (overwritten) if given."""
     if accumulated is None:
@@ -152,7 +212,7 @@ def _syrk(alpha, matrix, transpose, accumulated=None):
     )
 
 
-def lower_inverse(factor):
+def lower_inverse(factor: FloatArray) -> FloatArray:
     """Inverse of a lower triangular Cholesky factor (LAPACK ``trtri``).
 
     For ``L_m``: ``S`` and the back transformation ``x_1 = L_m^{-T} v_1``
@@ -162,6 +222,16 @@ def lower_inverse(factor):
     ``S`` itself (``B = L_m^{-1} L_k``), so its half of the back
     transformation is a triangular solve with ``L_k^T`` and ``L_k^{-1}`` is
     never formed. Also ``B^{-1}``, for ``S^{-1}``.
+
+    Parameters
+    ----------
+    factor : ndarray, shape (n, n)
+        Lower triangular and nonsingular (zero above its diagonal).
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        Lower triangular.
     """
     inverse, info = _LAPACK.dtrtri(factor, lower=1)
     if info != 0:  # cannot happen for a factor that passed the checks
@@ -169,12 +239,14 @@ def lower_inverse(factor):
     return inverse
 
 
-def _skew_blocks(m_inverse, k_factor, g):
+def _skew_blocks(
+    m_inverse: FloatArray, k_factor: FloatArray, g: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """The blocks ``S_g = L_m^{-1} g L_m^{-T}`` and ``B = L_m^{-1} L_k`` (lower triangular)."""
     return skew_congruence(m_inverse, g), _lower_product(m_inverse, k_factor)
 
 
-def _power_estimate(apply, size):
+def _power_estimate(apply: Callable[[FloatArray], FloatArray], size: int) -> float:
     """Estimate (from below, within a small factor) of ``||K||_2^2``.
 
     `apply(v)` returns ``K v`` for a block of vectors; a few steps of block
@@ -199,12 +271,21 @@ class _SkewBlocks:
     ``S`` is ``(S_g, B, None)``, ``S^{-1}`` is ``(None, -B^{-T}, S_g')``.
     """
 
-    def __init__(self, x, t, z, transposed=False, sign=1.0):
+    def __init__(
+        self,
+        x: FloatArray | None,
+        t: FloatArray,
+        z: FloatArray | None,
+        transposed: bool = False,
+        sign: float = 1.0,
+    ) -> None:
         self.x, self.t, self.z = x, t, z
         self.transposed, self.sign = transposed, sign
         self.n = t.shape[0]
 
-    def _y(self, vectors, transpose=False, right=False, alpha=1.0):
+    def _y(
+        self, vectors: FloatArray, transpose: bool = False, right: bool = False, alpha: float = 1.0
+    ) -> FloatArray:
         """``Y v``, ``Y^T v`` (`transpose`) or ``v Y`` / ``v Y^T`` (`right`)."""
         return _lower_times(
             self.t,
@@ -214,7 +295,7 @@ class _SkewBlocks:
             alpha=alpha * self.sign,
         )
 
-    def __matmul__(self, vectors):
+    def __matmul__(self, vectors: FloatArray) -> FloatArray:
         """``K @ vectors``, F-ordered: the products with ``Y`` in place in
         the result (`workbench.numerics.eigen.strided_blas`), those with ``X``, ``Z``
         accumulated into it."""
@@ -233,17 +314,17 @@ class _SkewBlocks:
             gemm(1.0, self.z, bottom, 1.0, lower)
         return result
 
-    def _y_column(self, index):
+    def _y_column(self, index: IntArray) -> FloatArray:
         """``Y[:, index]``."""
         t = self.t[index] if self.transposed else self.t[:, index].T
         return self.sign * t.T
 
-    def _y_row(self, index):
+    def _y_row(self, index: IntArray) -> FloatArray:
         """``Y[index, :]`` as columns: ``Y^T[:, index]``."""
         t = self.t[:, index].T if self.transposed else self.t[index]
         return self.sign * t.T
 
-    def column_dots(self, index, vectors):
+    def column_dots(self, index: IntArray, vectors: FloatArray) -> FloatArray:
         """``K[:, index[j]] . vectors[:, j]`` for each j, without forming the columns."""
         n = self.n
         top, bottom = vectors[:n], vectors[n:]
@@ -264,7 +345,12 @@ class _SkewBlocks:
             result[second] = dots
         return result
 
-    def squared_blocks(self, alpha, blocks, written=(False, False, False)):
+    def squared_blocks(
+        self,
+        alpha: float,
+        blocks: list[FloatArray],
+        written: Sequence[bool] = (False, False, False),
+    ) -> tuple[bool, ...]:
         """Add the blocks of ``alpha K^T K`` (lower triangles) to `blocks`.
 
         ``K^T K = [[X^T X + Y Y^T, .], [Y^T X + Z Y^T, Y^T Y + Z^T Z]]``
@@ -280,7 +366,7 @@ class _SkewBlocks:
         """
         written = list(written)
 
-        def add(index, value):
+        def add(index: int, value: FloatArray) -> None:
             if written[index]:
                 blocks[index] += value
             else:
@@ -308,7 +394,7 @@ class _SkewBlocks:
             add(1, self._y(self.z, transpose=True, right=True, alpha=alpha))
         return tuple(written)
 
-    def project(self, basis):
+    def project(self, basis: FloatArray) -> FloatArray:
         """``U^T K U`` (exactly skew) for an orthonormal basis ``U``.
 
         ``U^T K U`` is the skew part of ``U_1^T (X U_1 + 2 Y U_2) - (Z U_2)^T U_2``.
@@ -327,24 +413,24 @@ class _SkewBlocks:
 class _DenseSkew:
     """A dense skew matrix with the interface of `_SkewBlocks`."""
 
-    def __init__(self, matrix):
+    def __init__(self, matrix: FloatArray) -> None:
         self.matrix = 0.5 * (matrix - matrix.T)
 
-    def __matmul__(self, vectors):
+    def __matmul__(self, vectors: FloatArray) -> FloatArray:
         return blas_product(self.matrix, vectors)
 
-    def column_dots(self, index, vectors):
+    def column_dots(self, index: IntArray, vectors: FloatArray) -> FloatArray:
         return np.einsum("ij,ij->j", self.matrix[:, index], vectors)
 
-    def squared(self, alpha, h=None):
+    def squared(self, alpha: float, h: FloatArray | None = None) -> FloatArray:
         """``alpha K^T K (+ h)``, lower triangle (``syrk``)."""
         return _syrk(alpha, self.matrix, 1, h)
 
-    def project(self, basis):
+    def project(self, basis: FloatArray) -> FloatArray:
         product = blas_product(basis, blas_product(self.matrix, basis), transpose_a=True)
         return 0.5 * (product - product.T)
 
-    def norm_estimate(self):
+    def norm_estimate(self) -> float:
         """Estimate of ``||K||_2^2``, the largest eigenvalue of ``K^T K``."""
         return _power_estimate(self.__matmul__, self.matrix.shape[0])
 
@@ -356,10 +442,10 @@ class _Weights:
     ``beta = 0`` is the plain squared problem.
     """
 
-    def __init__(self, a=1.0, beta=0.0):
+    def __init__(self, a: float = 1.0, beta: float = 0.0) -> None:
         self.a, self.beta = a, beta
 
-    def squares(self, phi):
+    def squares(self, phi: FloatArray) -> FloatArray:
         """The root ``w^2 > 0`` of ``a w^2 - beta / w^2 = phi``."""
         if self.beta == 0.0:
             return np.maximum(phi, 0.0) / self.a
@@ -369,18 +455,22 @@ class _Weights:
             phi > 0, (np.abs(phi) + root) / (2.0 * self.a), 2.0 * self.beta / (root + np.abs(phi))
         )
 
-    def condition(self, squares, largest):
+    def condition(self, squares: FloatArray, largest: float) -> FloatArray:
         """Relative sensitivity of ``w^2`` to an error ``eps largest`` in ``phi``."""
         slope = self.a * squares + self.beta / np.maximum(squares, np.finfo(float).tiny)
         return largest / np.maximum(slope, np.finfo(float).tiny)
 
     @property
-    def middle(self):
+    def middle(self) -> float:
         """``w^2`` below which ``beta / w^2`` dominates ``phi`` (the low branch)."""
         return np.sqrt(self.beta / self.a)
 
 
-def _weights(skew, inverse):
+#: A skew matrix ``K`` as the solver applies it: by its n x n blocks or dense.
+_Skew: TypeAlias = _SkewBlocks | _DenseSkew
+
+
+def _weights(skew: _DenseSkew, inverse: _DenseSkew | None) -> _Weights:
     """The `_Weights` for `skew` and its `inverse` (None: the plain problem)."""
     if inverse is None:
         return _Weights()
@@ -393,7 +483,7 @@ def _weights(skew, inverse):
     return _Weights(1.0 / largest, 1.0 / inverse_largest)
 
 
-def _clusters(eigenvalues):
+def _clusters(eigenvalues: FloatArray) -> list[tuple[int, int]]:
     """Index ranges of clusters of the doubled eigenvalues.
 
     A gap wider than `CLUSTER_RTOL` of the largest magnitude separates
@@ -407,11 +497,13 @@ def _clusters(eigenvalues):
     return list(zip(bounds[:-1], bounds[1:], strict=True))
 
 
-def _merge_near_clusters(ranges, limit=MERGED_CLUSTER_MAX):
+def _merge_near_clusters(
+    ranges: list[tuple[int, int]], limit: int = MERGED_CLUSTER_MAX
+) -> list[tuple[int, int]]:
     """`ranges` with clusters at most one pair apart merged (the pair with
     them), up to `limit` columns: one projected problem instead of several
     (each projection reads the n x n blocks of ``K`` once)."""
-    merged = []
+    merged: list[tuple[int, int]] = []
     for start, stop in ranges:
         if stop - start > 2 and merged:
             first, last = merged[-1]
@@ -427,7 +519,7 @@ def _merge_near_clusters(ranges, limit=MERGED_CLUSTER_MAX):
     return merged
 
 
-def _columns(vectors, columns):
+def _columns(vectors: FloatArray, columns: IntArray) -> FloatArray:
     """``vectors[:, columns]``: a view where `columns` step by 2, else a copy.
 
     `columns` is ascending with steps of at least 2 (pair starts), so a span
@@ -438,13 +530,20 @@ def _columns(vectors, columns):
     return vectors[:, columns]
 
 
-def _flip_where(vectors, columns, negative):
+def _flip_where(vectors: FloatArray, columns: IntArray, negative: BoolArray) -> None:
     flip = columns[negative]
     if flip.size:
         vectors[:, flip] = -vectors[:, flip]
 
 
-def _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights):
+def _orient_pairs(
+    eigenvalues: FloatArray,
+    vectors: FloatArray,
+    pairs: IntArray,
+    skew: _Skew,
+    inverse: _Skew | None,
+    weights: _Weights,
+) -> FloatArray:
     """Orient isolated pairs in place so that ``z^T K y > 0``; frequencies.
 
     For a pair ``(y, z)`` of eigenvectors of the symmetric problem,
@@ -471,6 +570,7 @@ def _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights):
         _flip_where(vectors, columns + 1, component * vectors[rows, columns + 1] < 0)
     low_sign = np.flatnonzero(low & ~rayleigh)
     if low_sign.size:
+        assert inverse is not None  # a low branch needs beta > 0, which comes with K^{-1}
         columns = pairs[low_sign]
         inverse_rows = np.argmax(np.abs(_columns(vectors, columns)), axis=0)
         # (K^{-1} z)_i = -(K^{-1} e_i)^T z should have the sign of y_i
@@ -487,13 +587,20 @@ def _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights):
             kappa = np.einsum("ij,ij->j", z, skew @ y)
             frequencies[chosen] = np.abs(kappa)
         else:
+            assert inverse is not None  # a low branch needs beta > 0, which comes with K^{-1}
             kappa = np.einsum("ij,ij->j", y, inverse @ z)
             frequencies[chosen] = 1.0 / np.maximum(np.abs(kappa), np.finfo(float).tiny)
         _flip_where(vectors, columns + 1, kappa < 0)
     return frequencies
 
 
-def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
+def _pairs_from_squared(
+    eigenvalues: FloatArray,
+    vectors: FloatArray,
+    skew: _Skew,
+    inverse: _Skew | None = None,
+    weights: _Weights | None = None,
+) -> tuple[FloatArray, FloatArray]:
     """Modal pairs of a skew matrix ``K`` from the eigenpairs of ``F``.
 
     Parameters
@@ -533,18 +640,37 @@ def _pairs_from_squared(eigenvalues, vectors, skew, inverse=None, weights=None):
         frequencies[pairs // 2] = _orient_pairs(eigenvalues, vectors, pairs, skew, inverse, weights)
     for start, stop in clusters:
         basis = vectors[:, start:stop]
-        projected_inverse = None if weights.beta == 0.0 else inverse.project(basis)
+        projected_inverse = None
+        if weights.beta != 0.0:
+            assert inverse is not None  # beta > 0 comes with K^{-1}
+            projected_inverse = inverse.project(basis)
         inner_frequencies, inner_modal = skew_pairs(skew.project(basis), projected_inverse)
         modal[:, start:stop] = _BLAS.dgemm(1.0, basis, inner_modal)  # F-ordered, as `modal`
         frequencies[start // 2 : stop // 2] = inner_frequencies
     return frequencies, modal
 
 
-def skew_pairs(skew, inverse=None):
+def skew_pairs(
+    skew: FloatArray, inverse: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
     """Modal pairs of a small dense skew matrix (a projected cluster).
 
     `inverse`, if given, is the projection of the full problem's inverse
     on the same basis, used when the cluster's frequencies spread widely.
+
+    Parameters
+    ----------
+    skew : ndarray, shape (s, s)
+        The matrix ``K`` (its skew part is taken).
+    inverse : ndarray, shape (s, s), optional
+        The projection of ``K^{-1}`` of the full problem.
+
+    Returns
+    -------
+    frequencies : ndarray, shape (s // 2,)
+        The ``w_r`` (not sorted).
+    modal : ndarray, shape (s, s)
+        Columns ``y_1, z_1, ...`` with ``K y_r = w_r z_r``, orthonormal.
     """
     repeated = _repeated_pairs(0.5 * (skew - skew.T))
     if repeated is None and inverse is not None:  # a low repeated frequency
@@ -556,19 +682,20 @@ def skew_pairs(skew, inverse=None):
             repeated = 1.0 / values, modal
     if repeated is not None:
         return repeated
-    skew = _DenseSkew(skew)
-    inverse = None if inverse is None else _DenseSkew(inverse)
-    weights = _weights(skew, inverse)
-    h = skew.squared(weights.a)
+    dense = _DenseSkew(skew)
+    dense_inverse = None if inverse is None else _DenseSkew(inverse)
+    weights = _weights(dense, dense_inverse)
+    h = dense.squared(weights.a)
     if weights.beta > 0.0:
-        h = inverse.squared(-weights.beta, h)
+        assert dense_inverse is not None  # `_weights` gives beta > 0 only with an inverse
+        h = dense_inverse.squared(-weights.beta, h)
     eigenvalues, vectors = scipy.linalg.eigh(
         h, lower=True, overwrite_a=True, check_finite=False, driver="evd"
     )
-    return _pairs_from_squared(eigenvalues, vectors, skew, inverse, weights)
+    return _pairs_from_squared(eigenvalues, vectors, dense, dense_inverse, weights)
 
 
-def _repeated_pairs(skew):
+def _repeated_pairs(skew: FloatArray) -> tuple[FloatArray, FloatArray] | None:
     """Pairs of a skew ``K`` whose frequencies are all equal, or None.
 
     If ``K^T K = w^2 I`` (checked on two probe vectors), ``J = K / w`` is a
@@ -611,7 +738,9 @@ def _repeated_pairs(skew):
     return np.full(half, frequency), modal + correction
 
 
-def _hermitian_pairs(skew, inverse, basis, low=False):
+def _hermitian_pairs(
+    skew: _Skew, inverse: _Skew | None, basis: FloatArray, low: bool = False
+) -> tuple[FloatArray, FloatArray]:
     """Pairs of one cluster from the Hermitian eigenproblem of ``i K``.
 
     An eigenvector ``a + i b`` of ``i K`` for ``w > 0`` has ``K a = w b``,
@@ -619,6 +748,7 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
     instead (eigenvalue ``1 / w``, ``y = b``, ``z = a`` swapped).
     """
     operator = inverse if low else skew
+    assert operator is not None  # `low` comes with K^{-1}
     projected = operator.project(basis)
     values, vectors = scipy.linalg.eigh(1j * projected, check_finite=False)
     half = values.size // 2
@@ -631,21 +761,21 @@ def _hermitian_pairs(skew, inverse, basis, low=False):
     return frequencies, modal
 
 
-def _inverse_blocks(b, k_factor, g):
+def _inverse_blocks(b: FloatArray, k_factor: FloatArray, g: FloatArray) -> _SkewBlocks:
     """``S^{-1}`` as `_SkewBlocks`: ``B^{-1}`` (``trtri``) and ``L_k^{-1} g L_k^{-T}``
     (by solves: ``L_k^{-1}`` is never formed)."""
     s_k = skew_congruence(k_factor, g, solve=True)
     return _SkewBlocks(None, lower_inverse(b), s_k, transposed=True, sign=-1.0)
 
 
-def _inverse_norm_estimate(s_g, b):
+def _inverse_norm_estimate(s_g: FloatArray, b: FloatArray) -> float:
     """Estimate of ``||S^{-1}||_2^2`` through solves with the triangular ``B``.
 
     ``S^{-1} v = [-B^{-T} v_2; B^{-1} (v_1 + S_g B^{-T} v_2)]``.
     """
     n = b.shape[0]
 
-    def apply(vectors):
+    def apply(vectors: FloatArray) -> FloatArray:
         top, bottom = vectors[:n], vectors[n:]
         w = _lower_solve(b, bottom, transpose=True)
         result = np.empty_like(vectors)
@@ -656,11 +786,29 @@ def _inverse_norm_estimate(s_g, b):
     return _power_estimate(apply, 2 * n)
 
 
-def gyroscopic_modes(m_inverse, k_factor, g):
+def gyroscopic_modes(
+    m_inverse: FloatArray, k_factor: FloatArray, g: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """Frequencies and modal vectors ``V`` in ``v = L^T x`` (``g != 0``).
 
     `m_inverse` is the ``L_m^{-1}`` of the back transformation
     (`lower_inverse`).
+
+    Parameters
+    ----------
+    m_inverse : ndarray, shape (n, n)
+        ``L_m^{-1}``, lower triangular.
+    k_factor : ndarray, shape (n, n)
+        ``L_k``, the lower Cholesky factor of ``k``.
+    g : ndarray, shape (n, n)
+        The skew-symmetric gyroscopic matrix.
+
+    Returns
+    -------
+    frequencies : ndarray, shape (n,)
+        The ``w_r`` (not sorted).
+    modal : ndarray, shape (2n, 2n)
+        Columns ``y_1, z_1, ...`` with ``S y_r = w_r z_r``, orthonormal.
     """
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
@@ -682,8 +830,25 @@ def gyroscopic_modes(m_inverse, k_factor, g):
     return _pairs_from_squared(eigenvalues, vectors, skew, inverse, weights)
 
 
-def nongyroscopic_modes(m_inverse, k_factor):
-    """The ``g = 0`` route: singular values of ``B = L_m^{-1} L_k``."""
+def nongyroscopic_modes(
+    m_inverse: FloatArray, k_factor: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """The ``g = 0`` route: singular values of ``B = L_m^{-1} L_k``.
+
+    Parameters
+    ----------
+    m_inverse : ndarray, shape (n, n)
+        ``L_m^{-1}``, lower triangular.
+    k_factor : ndarray, shape (n, n)
+        ``L_k``, the lower Cholesky factor of ``k``.
+
+    Returns
+    -------
+    frequencies : ndarray, shape (n,)
+        The ``w_r``, ascending.
+    modal : ndarray, shape (2n, 2n)
+        Columns ``y_r = [0; w_r]``, ``z_r = [u_r; 0]`` in ``v = L^T x``.
+    """
     n = m_inverse.shape[0]
     b = _lower_product(m_inverse, k_factor)
     u, sigma, wt = scipy.linalg.svd(b, check_finite=False, lapack_driver="gesdd")

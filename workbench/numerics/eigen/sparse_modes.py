@@ -31,14 +31,19 @@ frequencies from ``G`` itself and ``P`` exactly M-orthonormal to rounding.
 See docs/theory.md, "Lowest modes of sparse models".
 """
 
+from collections.abc import Callable
+from typing import Protocol, cast
+
 import numpy as np
 import scipy.linalg
 import scipy.sparse.linalg
 
 from ...errors import NumericalError
+from ...types import FloatArray, Matrix
+from ..sparse import SparseCholesky
 from .skew_modes import skew_pairs
 
-__all__ = ["ACCEPTED_RESIDUAL", "lowest_pairs", "pair_residuals"]
+__all__ = ["ACCEPTED_RESIDUAL", "GyroscopicPencil", "lowest_pairs", "pair_residuals"]
 
 #: Largest relative residual (`pair_residuals`) of a returned pair: the
 #: rounding floor of an ill-scaled model (a finely meshed beam: 1e-9 to
@@ -50,25 +55,80 @@ ACCEPTED_RESIDUAL = 1e-6
 _RANK_RTOL = 1e-10
 
 
-def _inverse_operator(system):
+# Two classes, since a protocol's own constructor takes (*args, **kwargs),
+# which tests/test_api_docs.py would count as arguments to document.
+class _PencilMatrices(Protocol):
+    """The matrices of ``m q'' + g q' + k q = 0`` and of Eq. (3)."""
+
+    @property
+    def n(self) -> int:
+        """Number of coordinates."""
+        ...
+
+    @property
+    def m(self) -> Matrix:
+        """The mass matrix, n x n."""
+        ...
+
+    @property
+    def g(self) -> Matrix:
+        """The gyroscopic matrix, n x n."""
+        ...
+
+    @property
+    def M(self) -> Matrix:
+        """``blockdiag(m, k)``, 2n x 2n."""
+        ...
+
+    @property
+    def G(self) -> Matrix:
+        """``[[g, k], [-k, 0]]``, 2n x 2n."""
+        ...
+
+
+class GyroscopicPencil(_PencilMatrices, Protocol):
+    """What the sparse eigen routes read of a gyroscopic system.
+
+    The matrices ``n``, ``m``, ``g``, ``M``, ``G`` (as
+    `workbench.plant.GyroscopicSystem` has them), whether they are
+    sparse, and the Cholesky factor of ``k`` that the routes solve with.
+    """
+
+    @property
+    def is_sparse(self) -> bool:
+        """True if the matrices are `scipy.sparse` (then `k_factor` is a
+        `SparseCholesky`)."""
+        ...
+
+    @property
+    def k_factor(self) -> FloatArray | SparseCholesky:
+        """The factor of ``k``: sparse (`SparseCholesky`) for a sparse
+        system, else the dense lower Cholesky factor."""
+        ...
+
+
+def _inverse_operator(system: GyroscopicPencil) -> Callable[[FloatArray], FloatArray]:
     """``x -> T x = G^{-1} M x`` (Eq. 3): with ``M = blockdiag(m, k)``,
     ``T [a; b] = [-b; k^{-1} (m a + g b)]``, one solve with `k`."""
     n, m, g, k_factor = system.n, system.m, system.g, system.k_factor
+    solve: Callable[[FloatArray], FloatArray]
     if system.is_sparse:
-        solve = k_factor.solve
+        solve = cast(SparseCholesky, k_factor).solve
     else:
 
-        def solve(rhs):
+        def solve(rhs: FloatArray) -> FloatArray:
             return scipy.linalg.cho_solve((k_factor, True), rhs, check_finite=False)
 
-    def apply(x):
+    def apply(x: FloatArray) -> FloatArray:
         a, b = x[:n], x[n:]
         return np.concatenate([-b, solve(m @ a + g @ b)])
 
     return apply
 
 
-def lowest_pairs(system, count, *, tol=0.0, seed=0):
+def lowest_pairs(
+    system: GyroscopicPencil, count: int, *, tol: float = 0.0, seed: int = 0
+) -> tuple[FloatArray, FloatArray]:
     """Frequencies and modal vectors of the `count` lowest pairs of a sparse system.
 
     ARPACK's implicitly restarted Arnoldi iteration
@@ -80,7 +140,7 @@ def lowest_pairs(system, count, *, tol=0.0, seed=0):
 
     Parameters
     ----------
-    system : GyroscopicSystem
+    system : GyroscopicPencil
         A sparse system (``system.is_sparse``), ``0 < count < n``.
     count : int
         Number r of pairs.
@@ -141,7 +201,9 @@ def lowest_pairs(system, count, *, tol=0.0, seed=0):
     return frequencies, p
 
 
-def _m_normalized(vectors, m_vectors):
+def _m_normalized(
+    vectors: FloatArray, m_vectors: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``(Q, M Q, R)`` with ``vectors = Q R`` M-orthonormal (rank-revealing:
     directions below `_RANK_RTOL` of the largest are dropped, R then has
     fewer rows)."""
@@ -153,7 +215,7 @@ def _m_normalized(vectors, m_vectors):
     return vectors @ scale, m_vectors @ scale, link
 
 
-def pair_residuals(system, frequencies, p):
+def pair_residuals(system: GyroscopicPencil, frequencies: FloatArray, p: FloatArray) -> FloatArray:
     r"""Relative residual of each pair as an eigenpair of ``T = G^{-1} M``.
 
     For the complex mode ``v_r = y_r + i z_r``, ``G v_r = -i w_r M v_r``,
@@ -167,6 +229,20 @@ def pair_residuals(system, frequencies, p):
     ``k q`` is a small difference of large stiffness terms, whose rounding
     alone can exceed 1e-8 of it.) ``T [a; b] = [-b; k^{-1} (m a + g b)]``
     costs one solve with `k` per column.
+
+    Parameters
+    ----------
+    system : GyroscopicPencil
+        The system (sparse or dense), e.g. a `GyroscopicSystem`.
+    frequencies : ndarray, shape (r,)
+        The ``w_r``, positive.
+    p : ndarray, shape (2n, 2r)
+        Columns ``y_1, z_1, ...``.
+
+    Returns
+    -------
+    ndarray, shape (r,)
+        ``rho_r``.
     """
     inverse_operator = _inverse_operator(system)
     big_m = system.M

@@ -6,10 +6,8 @@ result in a new array. The dense modal analysis updates blocks of rows of
 its 2n x 2n eigenvector matrix (the Householder back transformation of
 `workbench.numerics.eigen.symmetric_eigen`, the back transformation
 ``x = L^{-T} v``): through the wrappers each update is a copy in, a copy
-out and a fresh allocation: at order 1200 the eigendecomposition took
-339 ms that way and takes 311 ms in place (medians of 9 alternating rounds
-on this 2-core machine, where a first touch of fresh memory costs about
-4 us per 4 KB page). These functions call the same
+out and a fresh allocation (whose pages are then touched for the first
+time). These functions call the same
 BLAS (the Fortran routines that `scipy.linalg.cython_blas` exports, through
 `ctypes`) with the leading dimension of the view, and write in place.
 
@@ -22,11 +20,17 @@ and each routine's C signature is checked when the module is imported.
 """
 
 import ctypes
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.linalg.cython_blas
 
 from ...errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
+from ...types import FloatArray
+
+#: A BLAS routine called through ctypes (it returns nothing: it writes in place).
+_Routine = Callable[..., None]
 
 _CHAR, _INT, _ADDRESS = ctypes.c_char_p, ctypes.POINTER(ctypes.c_int), ctypes.c_void_p
 
@@ -42,7 +46,7 @@ _capsule_pointer = ctypes.PYFUNCTYPE(ctypes.c_void_p, ctypes.py_object, ctypes.c
 _INT_MAX = 2**31 - 1
 
 
-def _argument_kinds(signature):
+def _argument_kinds(signature: str) -> str:
     """``'c'``, ``'i'``, ``'d'`` for each ``char *``, ``int *``, ``double *`` of a C signature."""
     inside = signature[signature.index("(") + 1 : signature.rindex(")")]
     kinds = []
@@ -54,7 +58,7 @@ def _argument_kinds(signature):
     return "".join(kinds)
 
 
-def _routine(name, argument_types):
+def _routine(name: str, argument_types: Sequence[Any]) -> _Routine:
     """The function `name` of `scipy.linalg.cython_blas` as a ctypes function,
     its C signature checked against `argument_types`."""
     capsule = scipy.linalg.cython_blas.__pyx_capi__[name]
@@ -82,17 +86,17 @@ _DTRMM = _routine("dtrmm", _TRIANGULAR_ARGUMENTS)
 _DTRSM = _routine("dtrsm", _TRIANGULAR_ARGUMENTS)
 
 
-def _integer(value):
+def _integer(value: int) -> object:
     if not 0 <= value <= _INT_MAX:  # c_int would wrap it silently
         raise DimensionError(f"BLAS takes sizes up to {_INT_MAX}; got {value}")
     return ctypes.byref(ctypes.c_int(value))
 
 
-def _scalar(value):
+def _scalar(value: float) -> ctypes.c_void_p:
     return ctypes.cast(ctypes.pointer(ctypes.c_double(value)), ctypes.c_void_p)
 
 
-def _leading_dimension(array, name):
+def _leading_dimension(array: FloatArray, name: str) -> int:
     """The leading dimension of a column-strided float64 view, checked."""
     if array.dtype != np.float64 or array.ndim != 2:
         raise ArgumentTypeError(
@@ -117,7 +121,7 @@ def _leading_dimension(array, name):
     return leading
 
 
-def _writable(array, name, *operands):
+def _writable(array: FloatArray, name: str, *operands: tuple[str, FloatArray]) -> None:
     """`array`, written in place, is writeable and shares no memory with the `operands`."""
     if not array.flags.writeable:
         raise ArgumentError(f"{name} is read-only")
@@ -126,17 +130,43 @@ def _writable(array, name, *operands):
             raise ArgumentError(f"{name} overlaps {operand_name}: BLAS would read what it writes")
 
 
-def _column_strided(array, transpose):
+def _column_strided(array: FloatArray, transpose: bool) -> tuple[FloatArray, bool]:
     """`array` and its ``op`` flag, as the transpose of a row-strided one."""
     if array.ndim == 2 and array.shape[0] > 1 and array.strides[0] != 8 and array.strides[1] == 8:
         return array.T, not transpose
     return array, transpose
 
 
-def gemm(alpha, a, b, beta, c, transpose_a=False, transpose_b=False):
+def gemm(
+    alpha: float,
+    a: FloatArray,
+    b: FloatArray,
+    beta: float,
+    c: FloatArray,
+    transpose_a: bool = False,
+    transpose_b: bool = False,
+) -> FloatArray:
     """``c = alpha op(a) @ op(b) + beta c`` in place in `c` (``op``: the
     transpose where `transpose_a`, `transpose_b`). `a` and `b` may also be
-    row-strided (C-ordered blocks): they are passed as transposes."""
+    row-strided (C-ordered blocks): they are passed as transposes.
+
+    Parameters
+    ----------
+    alpha, beta : float
+        Scales of the product and of `c`.
+    a, b : ndarray
+        2-D float64 operands, column- or row-strided.
+    c : ndarray
+        2-D float64, column-strided and writeable, sharing no memory with
+        `a` or `b`; overwritten.
+    transpose_a, transpose_b : bool
+        Use the transposes of `a`, `b`.
+
+    Returns
+    -------
+    ndarray
+        `c`.
+    """
     a, transpose_a = _column_strided(a, transpose_a)
     b, transpose_b = _column_strided(b, transpose_b)
     rows, columns = c.shape
@@ -171,9 +201,29 @@ def gemm(alpha, a, b, beta, c, transpose_a=False, transpose_b=False):
     return c
 
 
-def syrk_lower(alpha, a, beta, c, transpose=False):
+def syrk_lower(
+    alpha: float, a: FloatArray, beta: float, c: FloatArray, transpose: bool = False
+) -> FloatArray:
     """The lower triangle of ``c = alpha a a^T + beta c`` (``alpha a^T a + beta c``
-    with `transpose`) in place in `c`; the strict upper triangle is untouched."""
+    with `transpose`) in place in `c`; the strict upper triangle is untouched.
+
+    Parameters
+    ----------
+    alpha, beta : float
+        Scales of the product and of `c`.
+    a : ndarray
+        2-D float64, column- or row-strided.
+    c : ndarray
+        Square float64, column-strided and writeable, sharing no memory
+        with `a`; its lower triangle overwritten.
+    transpose : bool
+        ``a^T a`` instead of ``a a^T``.
+
+    Returns
+    -------
+    ndarray
+        `c`.
+    """
     a, transpose = _column_strided(a, transpose)
     order, inner = a.shape[::-1] if transpose else a.shape
     if c.shape != (order, order):
@@ -197,7 +247,9 @@ def syrk_lower(alpha, a, beta, c, transpose=False):
     return c
 
 
-def _triangular(routine, name, lower, b, transpose, alpha):
+def _triangular(
+    routine: _Routine, name: str, lower: FloatArray, b: FloatArray, transpose: bool, alpha: float
+) -> FloatArray:
     """`routine` (``dtrmm`` or ``dtrsm``) with the lower triangle on the left, in place in `b`."""
     rows, columns = b.shape
     if lower.shape != (rows, rows):
@@ -222,12 +274,54 @@ def _triangular(routine, name, lower, b, transpose, alpha):
     return b
 
 
-def lower_times(lower, b, transpose=False, alpha=1.0):
-    """``b = alpha op(lower) @ b`` in place, `lower` lower triangular (BLAS ``trmm``)."""
+def lower_times(
+    lower: FloatArray, b: FloatArray, transpose: bool = False, alpha: float = 1.0
+) -> FloatArray:
+    """``b = alpha op(lower) @ b`` in place, `lower` lower triangular (BLAS ``trmm``).
+
+    Parameters
+    ----------
+    lower : ndarray, shape (k, k)
+        Lower triangular (its strict upper triangle is not read),
+        column-strided float64.
+    b : ndarray, shape (k, j)
+        Column-strided, writeable float64, sharing no memory with `lower`;
+        overwritten.
+    transpose : bool
+        Use ``lower^T``.
+    alpha : float
+        Scale of the product.
+
+    Returns
+    -------
+    ndarray
+        `b`.
+    """
     return _triangular(_DTRMM, "trmm", lower, b, transpose, alpha)
 
 
-def lower_solve(lower, b, transpose=False, alpha=1.0):
+def lower_solve(
+    lower: FloatArray, b: FloatArray, transpose: bool = False, alpha: float = 1.0
+) -> FloatArray:
     """``b = alpha op(lower)^{-1} b`` in place, `lower` lower triangular and
-    nonsingular (BLAS ``trsm``)."""
+    nonsingular (BLAS ``trsm``).
+
+    Parameters
+    ----------
+    lower : ndarray, shape (k, k)
+        Lower triangular and nonsingular (its strict upper triangle is not
+        read), column-strided float64.
+    b : ndarray, shape (k, j)
+        Column-strided, writeable float64, sharing no memory with `lower`;
+        overwritten.
+    transpose : bool
+        Solve with ``lower^T``.
+    alpha : float
+        Scale of the solution.
+
+    Returns
+    -------
+    ndarray
+        `b`.
+    """
     return _triangular(_DTRSM, "trsm", lower, b, transpose, alpha)

@@ -15,13 +15,9 @@ transform (Joffrain, Low, Quintana-Orti, van de Geijn, van Zee,
 
 The blocks are applied to ``stevd``'s F-ordered ``Z`` in place, a block of
 rows at a time, through `workbench.numerics.eigen.strided_blas` (the f2py wrappers
-would copy each block of rows in and out: the previous version worked on
-``Z^T`` and transposed twice, 28 ms more at order 1200).
-`benchmarks/symmetric_eigen.py` prints both, stage by stage. On this
-2-core machine, order 2000, each eigenvalue twice (the modal analysis's
-case), one run: ``syevd`` 891 ms, `eigh_lower` 769 ms, the back
-transformation 297 ms against about 379 ms inside ``syevd`` (the machine's
-rounds vary by 10 %). Eigenvalues are those of ``stedc``; the residual
+would copy each block of rows in and out).
+`benchmarks/symmetric_eigen.py` prints both, stage by stage. Eigenvalues
+are those of ``stedc``; the residual
 ``||H V - V diag(w)||`` and ``||V^T V - I||`` are ``syevd``'s to a few
 percent (the benchmark; tests/test_symmetric_eigen.py).
 """
@@ -30,16 +26,20 @@ import numpy as np
 import scipy.linalg
 
 from ...errors import NumericalError
+from ...types import FloatArray
 from .strided_blas import gemm
 
 _BLAS, _LAPACK = scipy.linalg.blas, scipy.linalg.lapack
 
-#: Householder reflectors applied together in the back transformation:
-#: 128 measured fastest of 64 to 512 at orders 1200 and 2000.
+#: Householder reflectors applied together in the back transformation (a
+#: tuning constant: large blocks make the updates BLAS-3, small ones keep
+#: the triangular factor ``T_b`` and the workspace small).
 BLOCK = 128
 
 
-def _apply_reflectors(reduced, tau, vectors, block=BLOCK):
+def _apply_reflectors(
+    reduced: FloatArray, tau: FloatArray, vectors: FloatArray, block: int = BLOCK
+) -> FloatArray:
     """``V = Q Z`` in place in `vectors` (``Z``, F-ordered).
 
     `reduced` and `tau` are ``sytrd``'s (lower): reflector ``i`` is
@@ -71,7 +71,7 @@ def _apply_reflectors(reduced, tau, vectors, block=BLOCK):
     return vectors
 
 
-def eigh_lower(h, block=BLOCK):
+def eigh_lower(h: FloatArray, block: int = BLOCK) -> tuple[FloatArray, FloatArray]:
     """Eigenvalues (ascending) and eigenvectors of a symmetric `h`.
 
     Parameters
@@ -79,6 +79,8 @@ def eigh_lower(h, block=BLOCK):
     h : ndarray
         F-ordered square matrix whose lower triangle holds the symmetric
         matrix; overwritten.
+    block : int
+        Householder reflectors applied together in the back transformation.
 
     Returns
     -------

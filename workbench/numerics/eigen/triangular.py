@@ -4,8 +4,7 @@ r"""Triangular kernels of the dense modal analysis.
 ``B^{-T} B^{-1}`` and ``B^{-1} B^{-T}`` of the lower triangular
 ``B = L_m^{-1} L_k`` and its inverse. They come from LAPACK ``lauum``
 (``L^T L`` in a third of the work of ``syrk``, which treats the triangle as
-dense: 2.7 ms against 5.7 ms at n = 600 on this 2-core machine, and no
-stall with another process holding a core); ``T T^T`` is ``lauum`` of the
+dense); ``T T^T`` is ``lauum`` of the
 flipped matrix ``J T J`` (upper triangular, with ``J`` the exchange matrix),
 whose ``U U^T`` is ``J T T^T J``.
 """
@@ -13,15 +12,30 @@ whose ``U U^T`` is ``J T T^T J``.
 import scipy.linalg
 
 from ...errors import NumericalError
+from ...types import FloatArray
 
 _LAPACK = scipy.linalg.lapack
 
 
-def lower_gram(t, transpose=False, alpha=1.0):
+def lower_gram(t: FloatArray, transpose: bool = False, alpha: float = 1.0) -> FloatArray:
     """``alpha T T^T`` (or ``alpha T^T T`` with `transpose`) of a lower triangular `T`.
 
     Only the lower triangle of the result is meaningful; `T` is read in its
     lower triangle only. ``T T^T`` is a reversed (negative-stride) view.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n, n)
+        Lower triangular (its upper triangle is not read).
+    transpose : bool
+        ``T^T T`` instead of ``T T^T``.
+    alpha : float
+        Scale of the product.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+        A new array (``T^T T``) or a reversed view of one (``T T^T``).
     """
     if transpose:
         gram, info = _LAPACK.dlauum(t, lower=1)
