@@ -30,7 +30,9 @@ import re
 import stat
 import zipfile
 import zlib
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any, BinaryIO, cast
 
 import numpy as np
 import scipy.io
@@ -38,6 +40,7 @@ import scipy.sparse
 
 from ..errors import ArgumentTypeError, DesignFileError
 from ..limits import format_bytes
+from ..types import Matrix, SparseMatrix
 from .reader import MAX_FILE_BYTES, control_character, file_kind
 
 __all__ = [
@@ -83,12 +86,30 @@ _MTX_SYMMETRIES = ("general", "symmetric", "skew-symmetric")
 _SPARSE_ARRAYS = {"csr": ("indices", "indptr"), "csc": ("indices", "indptr"), "coo": ("row", "col")}
 
 
-def file_error(key, path, message):
+def file_error(key: str, path: str | os.PathLike[str], message: str) -> DesignFileError:
+    """The error to raise for the file at `path`, given for the design key `key`.
+
+    Parameters
+    ----------
+    key : str
+        The design key (``"plant.k"``); empty for none.
+    path : str or os.PathLike
+        The file.
+    message : str
+        What is wrong.
+
+    Returns
+    -------
+    DesignFileError
+        Its message names the key, then the path.
+    """
     where = f"{key}: " if key else ""
     return DesignFileError(f"{where}{path}: {message}")
 
 
-def _open_regular(path, key, what, max_bytes, suffixes):
+def _open_regular(
+    path: Path, key: str, what: str, max_bytes: int, suffixes: Sequence[str]
+) -> BinaryIO:
     """`path` opened for binary reading: checked to be a regular file whose
     name ends in one of `suffixes`, of at most `max_bytes`, by `os.stat`
     before it is opened (a FIFO is never opened), opened without blocking,
@@ -125,7 +146,7 @@ def _open_regular(path, key, what, max_bytes, suffixes):
     return handle
 
 
-def _check_suffix(path, key, suffixes, what):
+def _check_suffix(path: Path, key: str, suffixes: Sequence[str], what: str) -> None:
     name = Path(path).name.lower()
     if not any(name.endswith(suffix) for suffix in suffixes):
         raise file_error(
@@ -136,20 +157,21 @@ def _check_suffix(path, key, suffixes, what):
 
 
 def load_matrix(
-    path,
-    key="",
+    path: str | os.PathLike[str],
+    key: str = "",
     *,
-    array=None,
-    max_bytes=MAX_MATRIX_FILE_BYTES,
-    max_memory=MAX_MATRIX_BYTES,
-    max_rows=MAX_COORDINATES,
-    max_columns=MAX_COORDINATES,
-):
+    array: str | None = None,
+    max_bytes: int = MAX_MATRIX_FILE_BYTES,
+    max_memory: int = MAX_MATRIX_BYTES,
+    max_rows: int = MAX_COORDINATES,
+    max_columns: int = MAX_COORDINATES,
+) -> Matrix:
     """Read one real 2-D matrix from a ``.npz`` or ``.mtx`` file.
 
     Parameters
     ----------
     path : str or os.PathLike
+        The matrix file.
     key : str
         The design key the file is for (``"plant.k"``), named in errors.
     array : str, optional
@@ -207,13 +229,20 @@ def load_matrix(
     return _checked_matrix(matrix, path, key, max_rows, max_columns)
 
 
-def _brief(error):
+def _brief(error: BaseException) -> str:
     """A short, content-free description of a reader's exception."""
     text = str(error).splitlines()[0] if str(error) else ""
     return f"{type(error).__name__}: {text[:80]}" if text else type(error).__name__
 
 
-def _checked_matrix(matrix, path, key, max_rows, max_columns):
+def _checked_matrix(
+    matrix: np.ndarray[Any, Any] | SparseMatrix,
+    path: Path,
+    key: str,
+    max_rows: int,
+    max_columns: int,
+) -> Matrix:
+    """`matrix` as a reader returned it, checked and made float64 (sparse: CSR)."""
     if matrix.ndim != 2:
         raise file_error(key, path, f"expected a 2-D matrix; got an array of shape {matrix.shape}")
     rows, cols = matrix.shape
@@ -225,7 +254,7 @@ def _checked_matrix(matrix, path, key, max_rows, max_columns):
         )
     if rows == 0 or cols == 0:
         raise file_error(key, path, f"the matrix is empty (shape {matrix.shape})")
-    values = matrix.data if scipy.sparse.issparse(matrix) else matrix
+    values: Any = matrix.data if scipy.sparse.issparse(matrix) else matrix  # the entries
     if values.dtype.kind == "c":
         raise file_error(key, path, f"expected a real matrix; got complex entries ({values.dtype})")
     if values.dtype.kind not in "fiu":
@@ -238,8 +267,9 @@ def _checked_matrix(matrix, path, key, max_rows, max_columns):
         matrix = np.array(matrix, dtype=float, order="C")
         values = matrix
     if not np.all(np.isfinite(values)):
+        where: tuple[int, ...]
         if scipy.sparse.issparse(matrix):
-            coo = matrix.tocoo()
+            coo = cast(SparseMatrix, matrix).tocoo()
             bad = int(np.flatnonzero(~np.isfinite(coo.data))[0])
             where, value = (int(coo.row[bad]), int(coo.col[bad])), coo.data[bad]
         else:
@@ -253,7 +283,14 @@ def _checked_matrix(matrix, path, key, max_rows, max_columns):
     return matrix
 
 
-def _npy_header(archive, info, path, key, kinds, max_memory):
+def _npy_header(
+    archive: zipfile.ZipFile,
+    info: zipfile.ZipInfo,
+    path: Path,
+    key: str,
+    kinds: str,
+    max_memory: int,
+) -> tuple[tuple[int, ...], np.dtype[Any], int]:
     """``(shape, dtype)`` of one ``.npy`` member, read from its header only."""
     with archive.open(info) as handle:
         version = np.lib.format.read_magic(handle)
@@ -296,18 +333,18 @@ _KIND_NAMES = {
 }
 
 
-def _npy_array(archive, info):
+def _npy_array(archive: zipfile.ZipFile, info: zipfile.ZipInfo) -> np.ndarray[Any, Any]:
     with archive.open(info) as handle:
         return np.lib.format.read_array(handle, allow_pickle=False)
 
 
-def _read_npz(handle, path, key, array, max_memory):
+def _read_npz(handle: BinaryIO, path: Path, key: str, array: str | None, max_memory: int) -> Matrix:
     try:
         archive = zipfile.ZipFile(handle)
     except zipfile.BadZipFile:
         raise file_error(key, path, "not a NumPy .npz file (not a zip archive)") from None
     with archive:
-        members = {}
+        members: dict[str, zipfile.ZipInfo] = {}
         for info in archive.infolist():
             if info.is_dir() or not info.filename.endswith(".npy"):
                 raise file_error(
@@ -344,7 +381,13 @@ def _read_npz(handle, path, key, array, max_memory):
         return _npy_array(archive, info)
 
 
-def _read_sparse_npz(archive, members, path, key, max_memory):
+def _read_sparse_npz(
+    archive: zipfile.ZipFile,
+    members: dict[str, zipfile.ZipInfo],
+    path: Path,
+    key: str,
+    max_memory: int,
+) -> SparseMatrix:
     """A `scipy.sparse.save_npz` file (csr, csc, coo), checked array by array."""
     _npy_header(archive, members["format"], path, key, "SU", 64)
     text = _npy_array(archive, members["format"])
@@ -396,7 +439,9 @@ def _read_sparse_npz(archive, members, path, key, max_memory):
     return scipy.sparse.csr_array(matrix)
 
 
-def _read_mtx(handle, path, key, max_memory, max_rows, max_columns):
+def _read_mtx(
+    handle: BinaryIO, path: Path, key: str, max_memory: int, max_rows: int, max_columns: int
+) -> Matrix:
     """A Matrix Market file: header and size line checked, then `scipy.io.mmread`."""
     banner = handle.readline(1024).decode("ascii", "replace").split()
     if len(banner) != 5 or banner[0] != "%%MatrixMarket" or banner[1].lower() != "matrix":
@@ -471,11 +516,28 @@ def _read_mtx(handle, path, key, max_memory, max_rows, max_columns):
     return matrix
 
 
-def load_names(path, key="", *, count=None, max_bytes=MAX_NAMES_FILE_BYTES):
+def load_names(
+    path: str | os.PathLike[str],
+    key: str = "",
+    *,
+    count: int | None = None,
+    max_bytes: int = MAX_NAMES_FILE_BYTES,
+) -> tuple[tuple[str, ...], tuple[str, ...] | None]:
     """Names (and units) from a text file: one ``name [unit]`` a line.
 
     Blank lines and lines starting with ``#`` are skipped; the first word
     of a line is the name, the rest of the line (if any) its unit.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The names file (``.txt``).
+    key : str
+        The design key the file is for, named in errors.
+    count : int, optional
+        Required number of names.
+    max_bytes : int
+        Largest accepted file size [bytes].
 
     Returns
     -------
@@ -501,7 +563,8 @@ def load_names(path, key="", *, count=None, max_bytes=MAX_NAMES_FILE_BYTES):
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
         raise file_error(key, path, f"not UTF-8 text (byte {error.start})") from None
-    names, units = [], []
+    names: list[str] = []
+    units: list[str | None] = []
     for number, line in enumerate(text.splitlines(), start=1):
         bad = control_character(line, allow_newlines=False)
         if bad is not None and bad != "\t":
@@ -514,13 +577,14 @@ def load_names(path, key="", *, count=None, max_bytes=MAX_NAMES_FILE_BYTES):
         units.append(unit.strip() or None)
     given = [unit is not None for unit in units]
     if any(given) and not all(given):
-        line = given.index(False) if given[0] else given.index(True)
+        entry = given.index(False) if given[0] else given.index(True)
         raise file_error(
             key,
             path,
-            f"give a unit on every line or on none; entry {line + 1} ({names[line]!r}) "
+            f"give a unit on every line or on none; entry {entry + 1} ({names[entry]!r}) "
             + ("has none" if given[0] else "has one, the first has none"),
         )
     if count is not None and len(names) != count:
         raise file_error(key, path, f"expected {count} names (one a line); got {len(names)}")
-    return tuple(names), (tuple(units) if any(given) else None)
+    # units given on some lines only were refused above: all of them are strings here
+    return tuple(names), (cast(tuple[str, ...], tuple(units)) if any(given) else None)

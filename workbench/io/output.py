@@ -26,8 +26,10 @@ import secrets
 import shutil
 import stat
 import tempfile
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from functools import cache
 from pathlib import Path, PurePosixPath
+from typing import NoReturn, TypeAlias, TypedDict
 
 from ..errors import ArgumentTypeError, OutputError
 
@@ -46,16 +48,26 @@ _MAX_MANIFEST = 64 << 20
 _CHUNK = 1 << 20
 _SHOWN = 3
 
+#: A path as the functions take it.
+_PathLike: TypeAlias = str | os.PathLike[str]
+
+
+class _Entry(TypedDict):
+    """A manifest entry: a file's size [bytes] and SHA-256 (hex)."""
+
+    size: int
+    sha256: str
+
 
 # ---------------------------------------------------------------- small helpers
 
 
-def _reason(error):
+def _reason(error: OSError) -> str:
     """The short reason of an OSError (its ``strerror`` when it has one)."""
     return getattr(error, "strerror", None) or str(error)
 
 
-def _umask():
+def _umask() -> int:
     """The process umask, read without changing it where Linux allows."""
     try:
         with open("/proc/self/status", encoding="ascii") as status:
@@ -69,12 +81,12 @@ def _umask():
     return mask
 
 
-def _file_mode():
+def _file_mode() -> int:
     """The mode ``open`` would give a new file: ``0o666 & ~umask``."""
     return 0o666 & ~_umask()
 
 
-def _sha256(path):
+def _sha256(path: _PathLike) -> tuple[int, str] | None:
     """Size and SHA-256 of the regular file `path` (read in chunks).
 
     Returns ``None`` if `path` is not a regular file (symbolic links are not
@@ -97,11 +109,11 @@ def _sha256(path):
         return size, digest.hexdigest()
 
 
-def _plural(count, one, many):
+def _plural(count: int, one: str, many: str) -> str:
     return one if count == 1 else many
 
 
-def _names(paths):
+def _names(paths: Sequence[str]) -> str:
     """'a, b, c' for up to three paths, ', ...' after them if there are more."""
     shown = ", ".join(paths[:_SHOWN])
     return shown + (", ..." if len(paths) > _SHOWN else "")
@@ -110,7 +122,7 @@ def _names(paths):
 # --------------------------------------------------------------------- manifest
 
 
-def _valid_entry(entry):
+def _valid_entry(entry: object) -> bool:
     return (
         isinstance(entry, dict)
         and type(entry.get("size")) is int
@@ -120,7 +132,7 @@ def _valid_entry(entry):
     )
 
 
-def _read_manifest(folder):
+def _read_manifest(folder: _PathLike) -> dict[str, _Entry] | None:
     """The valid entries of `folder`'s manifest, ``None`` if it has none.
 
     A manifest that is missing, not a regular file, too large, not JSON, or
@@ -147,7 +159,7 @@ def _read_manifest(folder):
     }
 
 
-def _manifest_bytes(entries, version):
+def _manifest_bytes(entries: Mapping[str, _Entry], version: str) -> bytes:
     data = {
         "written_by": _WRITTEN_BY,
         "version": str(version),
@@ -156,12 +168,12 @@ def _manifest_bytes(entries, version):
     return (json.dumps(data, indent=2) + "\n").encode("utf-8")
 
 
-def _entry(size_and_hash):
+def _entry(size_and_hash: tuple[int, str]) -> _Entry:
     size, digest = size_and_hash
     return {"size": size, "sha256": digest}
 
 
-def _is_owned(path, entry):
+def _is_owned(path: _PathLike, entry: _Entry | None) -> bool:
     """Whether the file at `path` is the one a manifest `entry` describes."""
     if entry is None:
         return False
@@ -174,16 +186,16 @@ def _is_owned(path, entry):
         return False
 
 
-def _ancestors(names):
+def _ancestors(names: Iterable[str]) -> set[str]:
     """Every folder (posix, relative) that holds one of `names`."""
-    folders = set()
+    folders: set[str] = set()
     for name in names:
         folders.update(str(parent) for parent in PurePosixPath(name).parents)
     folders.discard(".")
     return folders
 
 
-def _scan(folder):
+def _scan(folder: _PathLike) -> list[str]:
     """Relative paths of the entries of `folder` that are not the workbench's.
 
     Files (and links, FIFOs, ...) that the manifest does not list with
@@ -196,9 +208,9 @@ def _scan(folder):
     entries = _read_manifest(folder)
     listed = entries or {}
     keep = _ancestors(listed)
-    foreign = []
+    foreign: list[str] = []
 
-    def visit(directory, prefix):
+    def visit(directory: _PathLike, prefix: str) -> bool:
         """Report what is foreign under `directory`; whether it holds anything."""
         with os.scandir(directory) as iterator:
             children = sorted(iterator, key=lambda child: child.name)
@@ -217,7 +229,7 @@ def _scan(folder):
     return foreign
 
 
-def foreign_files(folder):
+def foreign_files(folder: _PathLike) -> list[str]:
     """List what in `folder` the workbench did not write (or was changed since).
 
     Parameters
@@ -252,12 +264,12 @@ class _Label(str):
     option = "--out"
 
     @property
-    def shown(self):
+    def shown(self) -> str:
         """``--out report``: the option and the path, for messages."""
         return f"{self.option} {self}"
 
 
-def _label(out, option="--out"):
+def _label(out: _PathLike, option: str = "--out") -> _Label:
     """The user's spelling of `out`, as a string (for messages and the checks)."""
     try:
         raw = os.fspath(out)
@@ -268,7 +280,7 @@ def _label(out, option="--out"):
     return label
 
 
-def _check_name(label):
+def _check_name(label: _Label) -> None:
     """Refuse '', '/', '.', '..' and anything ending in them (before pathlib drops them)."""
     last = label.rstrip("/").rsplit("/", 1)[-1]
     if last in ("", ".", ".."):
@@ -278,7 +290,7 @@ def _check_name(label):
         )
 
 
-def _check_parent(label, parent):
+def _check_parent(label: _Label, parent: Path) -> None:
     try:
         info = os.stat(parent)
     except FileNotFoundError:
@@ -298,7 +310,7 @@ def _check_parent(label, parent):
         )
 
 
-def _is_cwd_or_ancestor(info):
+def _is_cwd_or_ancestor(info: os.stat_result) -> bool:
     """Whether the folder with stat `info` is the working folder or holds it."""
     try:
         here = Path(os.getcwd())
@@ -314,7 +326,7 @@ def _is_cwd_or_ancestor(info):
     return False
 
 
-def _check_out(label, path):
+def _check_out(label: _Label, path: Path) -> None:
     """Refuse an `out` that must not be replaced (but accept one that is missing)."""
     _check_name(label)
     _check_parent(label, path.parent)
@@ -338,7 +350,7 @@ def _check_out(label, path):
         raise OutputError(f"{label.shown}: cannot read it; choose another folder")
 
 
-def _foreign_or_refuse(label, path):
+def _foreign_or_refuse(label: _Label, path: Path) -> list[str]:
     """The non-workbench entries of `out` ([] if missing); OutputError if unreadable."""
     if not os.path.isdir(path):
         return []
@@ -348,7 +360,7 @@ def _foreign_or_refuse(label, path):
         raise _output_error(label, error, "cannot read it") from None
 
 
-def _refusal(label, verb, paths, forced):
+def _refusal(label: _Label, verb: str, paths: Sequence[str], forced: str) -> OutputError:
     """The one-line refusal naming the user's `paths` (`forced`: what --force does)."""
     count = len(paths)
     them = _plural(count, "it", "them")
@@ -359,7 +371,7 @@ def _refusal(label, verb, paths, forced):
     )
 
 
-def _refuse_foreign(label, foreign):
+def _refuse_foreign(label: _Label, foreign: Sequence[str]) -> NoReturn:
     raise _refusal(
         label,
         "holds",
@@ -372,7 +384,7 @@ def _refuse_foreign(label, foreign):
 # ----------------------------------------------------------------- self-healing
 
 
-def _pid_alive(pid):
+def _pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -384,7 +396,7 @@ def _pid_alive(pid):
     return True
 
 
-def _lock(path, blocking):
+def _lock(path: _PathLike, blocking: bool) -> int | None:
     """An fd of the folder `path` holding an exclusive flock, or None if busy."""
     flags = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) | getattr(os, "O_NOFOLLOW", 0)
     fd = os.open(path, flags)
@@ -399,10 +411,10 @@ def _lock(path, blocking):
     return fd
 
 
-def _siblings(path):
+def _siblings(path: Path) -> list[tuple[str, int, Path]]:
     """Stale-candidate siblings of `path`: (kind, pid, Path) for parsable names."""
     pattern = re.compile(rf"\.{re.escape(path.name)}\.(new|old)-([0-9]+)-[{_RANDOM_CHARS}]+")
-    found = []
+    found: list[tuple[str, int, Path]] = []
     try:
         with os.scandir(path.parent) as iterator:
             for child in iterator:
@@ -414,7 +426,7 @@ def _siblings(path):
     return found
 
 
-def _heal(path):
+def _heal(path: Path) -> None:
     """Undo what crashed runs left beside `path` (never touching a live run's folders).
 
     A ``.{name}.new-*`` or ``.{name}.old-*`` sibling is stale only if the
@@ -423,9 +435,9 @@ def _heal(path):
     folder, whole) and the other ``.old-*`` are kept; every other stale
     sibling is removed.
     """
-    locks = []
+    locks: list[int] = []
     try:
-        stale = []
+        stale: list[tuple[str, Path]] = []
         for kind, pid, candidate in _siblings(path):
             if _pid_alive(pid):
                 continue
@@ -450,7 +462,7 @@ def _heal(path):
             os.close(fd)
 
 
-def _restore(retired, path):
+def _restore(retired: Path, path: Path) -> None:
     """Rename the earlier folder `retired` back to the missing `path`, if still free."""
     try:
         _rename_new(retired, path)
@@ -458,7 +470,7 @@ def _restore(retired, path):
         pass
 
 
-def _mtime(path):
+def _mtime(path: Path) -> int:
     try:
         return os.lstat(path).st_mtime_ns
     except OSError:
@@ -469,7 +481,7 @@ def _mtime(path):
 
 
 @cache
-def _renameat2():
+def _renameat2() -> Callable[..., int] | None:
     """libc's renameat2, or None where it is missing (non-Linux, old glibc)."""
     try:
         function = ctypes.CDLL(None, use_errno=True).renameat2
@@ -486,7 +498,7 @@ def _renameat2():
     return function
 
 
-def _renameat2_call(source, target, flags):
+def _renameat2_call(source: _PathLike, target: _PathLike, flags: int) -> bool:
     """renameat2(source, target, flags): True if done, False if unsupported."""
     function = _renameat2()
     if function is None:
@@ -499,12 +511,12 @@ def _renameat2_call(source, target, flags):
     raise OSError(code, os.strerror(code), os.fspath(source), None, os.fspath(target))
 
 
-def _exchange(first, second):
+def _exchange(first: _PathLike, second: _PathLike) -> bool:
     """Atomically exchange two folders; False if the system cannot."""
     return _renameat2_call(first, second, _RENAME_EXCHANGE)
 
 
-def _rename_new(source, target):
+def _rename_new(source: _PathLike, target: _PathLike) -> None:
     """Rename `source` to a `target` that must not exist (FileExistsError if it does)."""
     if _renameat2_call(source, target, _RENAME_NOREPLACE):
         return
@@ -513,17 +525,17 @@ def _rename_new(source, target):
     os.rename(source, target)
 
 
-def _token():
+def _token() -> str:
     """Eight random characters, as `tempfile` would choose them."""
     return "".join(secrets.choice(_RANDOM_CHARS) for _ in range(8))
 
 
-def _sibling_name(path, kind):
+def _sibling_name(path: Path, kind: str) -> Path:
     """The hidden sibling ``.{name}.{kind}-{pid}-{random}`` of `path`."""
     return path.parent / f".{path.name}.{kind}-{os.getpid()}-{_token()}"
 
 
-def _swap_by_renames(label, staging, path):
+def _swap_by_renames(label: _Label, staging: Path, path: Path) -> Path:
     """Fallback swap: `path` to ``.{name}.old-*``, `staging` to `path`.
 
     Between the two renames `path` is missing; a SIGKILL there leaves the
@@ -553,7 +565,7 @@ def _swap_by_renames(label, staging, path):
     return retired
 
 
-def _swap(label, staging, path):
+def _swap(label: _Label, staging: Path, path: Path) -> Path | None:
     """Put `staging` at `path`; returns where the earlier folder now is (or None)."""
     if not os.path.lexists(path):
         _rename_new(staging, path)
@@ -566,14 +578,14 @@ def _swap(label, staging, path):
 # ------------------------------------------------------------------- carry over
 
 
-def _in_the_way(label, rel):
+def _in_the_way(label: _Label, rel: str) -> OutputError:
     return OutputError(
         f"{label.shown}: {rel} is in the way of the workbench's new files; "
         "move it away and run again"
     )
 
 
-def _make_parents(label, source_root, target_root, rel):
+def _make_parents(label: _Label, source_root: Path, target_root: Path, rel: str) -> None:
     """Create the folders holding `rel` in `target_root`, with the source's modes."""
     parts = PurePosixPath(rel.rstrip("/")).parts[:-1]
     for depth in range(1, len(parts) + 1):
@@ -589,7 +601,7 @@ def _make_parents(label, source_root, target_root, rel):
             raise _in_the_way(label, rel)
 
 
-def _free_name(path, suffix):
+def _free_name(path: Path, suffix: str) -> Path:
     """``path`` + `suffix` (then ``-2``, ``-3``, ...): the first name not taken."""
     number, candidate = 1, path.with_name(path.name + suffix)
     while os.path.lexists(candidate):
@@ -598,7 +610,7 @@ def _free_name(path, suffix):
     return candidate
 
 
-def _carry(label, source_root, target_root, rel):
+def _carry(label: _Label, source_root: Path, target_root: Path, rel: str) -> None:
     """Put the entry `rel` of `source_root` into `target_root` unchanged.
 
     Regular files (and other non-folders) are hard-linked, regular files
@@ -636,7 +648,7 @@ def _carry(label, source_root, target_root, rel):
             shutil.copy2(source, target, follow_symlinks=False)
 
 
-def _rescue(label, retired, path, force):
+def _rescue(label: _Label, retired: Path, path: Path, force: bool) -> bool:
     """Move into `path` what was added to the earlier folder during the swap.
 
     The check before the swap leaves a window of microseconds; a file the
@@ -662,7 +674,7 @@ def _rescue(label, retired, path, force):
     return kept
 
 
-def _keep_earlier(retired, path):
+def _keep_earlier(retired: Path, path: Path) -> Path:
     """Give the earlier folder a visible name rather than deleting it; returns it."""
     kept = path.parent / f"{path.name}.earlier-{_token()}"
     try:
@@ -675,9 +687,9 @@ def _keep_earlier(retired, path):
 # ------------------------------------------------------------------- publishing
 
 
-def _hash_tree(folder):
+def _hash_tree(folder: Path) -> dict[str, _Entry]:
     """Manifest entries for every regular file under `folder` (but the manifest)."""
-    entries = {}
+    entries: dict[str, _Entry] = {}
     for root, dirs, names in os.walk(folder):
         dirs.sort()
         for name in sorted(names):
@@ -691,7 +703,7 @@ def _hash_tree(folder):
     return entries
 
 
-def _finish_staging(label, staging, path, force, version):
+def _finish_staging(label: _Label, staging: Path, path: Path, force: bool, version: str) -> None:
     """Manifest and the umask's mode; the last check of `out`; the carried-over files."""
     entries = _hash_tree(staging)
     manifest = staging / MANIFEST
@@ -713,9 +725,24 @@ def _finish_staging(label, staging, path, force, version):
             _carry(label, path, staging, rel)
 
 
-def check_folder(out, *, force=False, option="--out"):
+def check_folder(out: _PathLike, *, force: bool = False, option: str = "--out") -> None:
     """Refuse `out` now, as `publish_folder` would, before a long computation
-    whose result it will hold (`OutputError`); nothing is changed."""
+    whose result it will hold (`OutputError`); nothing is changed.
+
+    Parameters
+    ----------
+    out : str or PathLike
+        The folder to be written, as the user gave it.
+    force : bool, optional
+        Accept `out` even if it holds files the workbench did not write.
+    option : str, optional
+        The command-line option that named `out`, for messages (``--out``).
+
+    Raises
+    ------
+    OutputError
+        Where `publish_folder` would refuse `out` before writing anything.
+    """
     label = _label(out, option)
     path = Path(label).absolute()
     _check_out(label, path)
@@ -723,7 +750,14 @@ def check_folder(out, *, force=False, option="--out"):
         _refuse_foreign(label, foreign)
 
 
-def publish_folder(out, write, *, force=False, version="", option="--out"):
+def publish_folder(
+    out: _PathLike,
+    write: Callable[[Path], object],
+    *,
+    force: bool = False,
+    version: str = "",
+    option: str = "--out",
+) -> Path:
     """Build a folder with `write` and put it at `out` atomically, losing no user file.
 
     The folder is built in a hidden sibling ``.{name}.new-{pid}-{random}``
@@ -780,6 +814,23 @@ def publish_folder(out, write, *, force=False, version="", option="--out"):
     _check_out(label, path)
     if not force and (foreign := _foreign_or_refuse(label, path)):
         _refuse_foreign(label, foreign)
+    kept = _build_and_swap(label, path, write, force, version)
+    if kept is not None:
+        raise OutputError(
+            f"{label.shown}: the new folder is in place, but files were added to "
+            f"the earlier one during the run; it is kept in {kept}"
+        )
+    return Path(out)
+
+
+def _build_and_swap(
+    label: _Label, path: Path, write: Callable[[Path], object], force: bool, version: str
+) -> Path | None:
+    """Build the new folder in a locked staging sibling and swap it in at `path`.
+
+    Returns None, or where the earlier folder was kept (`_publish`); the
+    staging folder is removed unless it is that one.
+    """
     staging = _make_staging(label, path)
     lock, kept = _hold(staging), None
     try:
@@ -793,15 +844,10 @@ def publish_folder(out, write, *, force=False, version="", option="--out"):
             os.close(lock)
         if kept != staging:
             shutil.rmtree(staging, ignore_errors=True)  # the earlier folder after an exchange
-    if kept is not None:
-        raise OutputError(
-            f"{label.shown}: the new folder is in place, but files were added to "
-            f"the earlier one during the run; it is kept in {kept}"
-        )
-    return Path(out)
+    return kept
 
 
-def _hold(staging):
+def _hold(staging: Path) -> int | None:
     """Lock the new `staging` folder for the run (None where flock is not supported)."""
     try:
         return _lock(staging, blocking=True)
@@ -812,7 +858,7 @@ def _hold(staging):
         raise
 
 
-def _make_staging(label, path):
+def _make_staging(label: _Label, path: Path) -> Path:
     """A new hidden, empty sibling ``.{name}.new-{pid}-{random}`` of `path`."""
     try:
         return Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.new-{os.getpid()}-"))
@@ -822,7 +868,7 @@ def _make_staging(label, path):
         ) from None
 
 
-def _publish(label, staging, path, force):
+def _publish(label: _Label, staging: Path, path: Path, force: bool) -> Path | None:
     """Swap `staging` in, then retire the earlier folder.
 
     Returns None, or where the earlier folder was kept because files added
@@ -842,7 +888,7 @@ def _publish(label, staging, path, force):
     return None
 
 
-def _output_error(label, error, what):
+def _output_error(label: _Label, error: OSError, what: str) -> OutputError:
     """`error` as an OutputError (unchanged if it is one already)."""
     if isinstance(error, OutputError):
         return error
@@ -853,7 +899,7 @@ def _output_error(label, error, what):
 # ---------------------------------------------------------------- adding files
 
 
-def _safe_relative(name):
+def _safe_relative(name: object) -> str | None:
     """`name` normalised if it is a safe relative posix path, else None."""
     if not isinstance(name, str) or not name or "\x00" in name or name.startswith("/"):
         return None
@@ -863,9 +909,9 @@ def _safe_relative(name):
     return "/".join(parts)
 
 
-def _check_files(label, files):
+def _check_files(label: _Label, files: Mapping[str, object]) -> dict[str, bytes]:
     """{relative path: bytes} with every name checked; OutputError on a bad one."""
-    checked = {}
+    checked: dict[str, bytes] = {}
     for name, data in files.items():
         rel = _safe_relative(name)
         if rel is None or rel == MANIFEST:
@@ -883,7 +929,7 @@ def _check_files(label, files):
     return checked
 
 
-def _check_target(label, folder, rel):
+def _check_target(label: _Label, folder: Path, rel: str) -> str:
     """'new' or 'taken' for writing `rel`; OutputError on a folder or link in the way."""
     parts = rel.split("/")
     for depth in range(1, len(parts) + 1):
@@ -911,9 +957,16 @@ def _check_target(label, folder, rel):
     return "taken"
 
 
-def _conflicts(label, folder, files, entries, force):
+def _conflicts(
+    label: _Label,
+    folder: Path,
+    files: Mapping[str, bytes],
+    entries: Mapping[str, _Entry] | None,
+    force: bool,
+) -> dict[str, str]:
     """{path: 'new' or 'taken'}; refuses links, folders and (unless force) the user's files."""
-    states, taken = {}, []
+    states: dict[str, str] = {}
+    taken: list[str] = []
     for rel in [*files, MANIFEST]:
         states[rel] = _check_target(label, folder, rel)
         if states[rel] == "taken":
@@ -929,7 +982,7 @@ def _conflicts(label, folder, files, entries, force):
     return states
 
 
-def _make_folders(folder, rels, created):
+def _make_folders(folder: Path, rels: Iterable[str], created: list[Path]) -> None:
     """Create `folder` (with parents) and the sub-folders `rels` need, noting them in `created`."""
     needed = {folder, *folder.parents}
     needed.update(folder / parent for rel in rels for parent in PurePosixPath(rel).parents)
@@ -939,7 +992,7 @@ def _make_folders(folder, rels, created):
             created.append(directory)
 
 
-def _temporary(target, data, mode):
+def _temporary(target: Path, data: bytes, mode: int) -> str:
     """Write `data` to a new temporary file beside `target`; returns its path."""
     fd, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
@@ -952,7 +1005,13 @@ def _temporary(target, data, mode):
     return name
 
 
-def write_files(out, files, *, force=False, version=""):
+def write_files(
+    out: _PathLike,
+    files: Mapping[str, bytes | bytearray | memoryview],
+    *,
+    force: bool = False,
+    version: str = "",
+) -> list[Path]:
     """Write `files` into the folder `out`, overwriting only the workbench's files.
 
     The folder may hold unrelated files; they are left alone. Each file is
@@ -988,6 +1047,7 @@ def write_files(out, files, *, force=False, version=""):
     label = _label(out)
     folder = Path(label)
     files = _check_files(label, files)
+    info: os.stat_result | None
     try:
         info = os.stat(folder)
     except FileNotFoundError:
@@ -1010,7 +1070,9 @@ def write_files(out, files, *, force=False, version=""):
     return [folder / rel for rel in files]
 
 
-def _prepare(folder, files, entries, version):
+def _prepare(
+    folder: Path, files: Mapping[str, bytes], entries: Mapping[str, _Entry], version: str
+) -> list[tuple[Path, Path, str]]:
     """Write every file, and the merged manifest, to temporaries beside their targets.
 
     Returns ``[(temporary, target, rel), ...]``, the manifest last.
@@ -1018,7 +1080,8 @@ def _prepare(folder, files, entries, version):
     On any failure (or interrupt) the temporaries and the folders created
     for them are removed again.
     """
-    created, temporaries = [], []
+    created: list[Path] = []
+    temporaries: list[tuple[str, str]] = []
     mode = _file_mode()
     merged = dict(entries)
     try:
@@ -1039,7 +1102,7 @@ def _prepare(folder, files, entries, version):
     return [(Path(name), folder / rel, rel) for name, rel in temporaries]
 
 
-def _rename_all(temporaries, states):
+def _rename_all(temporaries: list[tuple[Path, Path, str]], states: Mapping[str, str]) -> None:
     """Rename the temporaries into place; a path that was free must still be."""
     done = 0
     try:
@@ -1053,6 +1116,6 @@ def _rename_all(temporaries, states):
         _discard(name for name, _target, _rel in temporaries[done:])
 
 
-def _discard(names):
+def _discard(names: Iterable[_PathLike]) -> None:
     for name in names:
         Path(name).unlink(missing_ok=True)

@@ -23,11 +23,14 @@ import os
 import stat
 import tomllib
 import unicodedata
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import ArgumentTypeError, DesignFileError
+from ..types import FloatArray
 
 __all__ = ["MAX_FILE_BYTES", "MAX_MAGNITUDE", "MIN_MAGNITUDE", "Reader", "read_toml"]
 
@@ -40,7 +43,20 @@ MIN_MAGNITUDE = 1e-30
 _LISTED_KEYS = 12
 
 
-def file_kind(mode):
+def file_kind(mode: int) -> str:
+    """What a file that is not a regular one is, for messages.
+
+    Parameters
+    ----------
+    mode : int
+        Its `os.stat` mode (``st_mode``).
+
+    Returns
+    -------
+    str
+        ``"a folder"``, ``"a FIFO (named pipe)"``, ... or ``"not a regular
+        file"``.
+    """
     kinds = (
         (stat.S_ISDIR, "a folder"),
         (stat.S_ISFIFO, "a FIFO (named pipe)"),
@@ -51,8 +67,26 @@ def file_kind(mode):
     return next((name for test, name in kinds if test(mode)), "not a regular file")
 
 
-def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
+def read_toml(
+    path: str | os.PathLike[str], max_bytes: int = MAX_FILE_BYTES, what: str = "design file"
+) -> tuple[dict[str, Any], "Reader"]:
     """Parse the TOML file at `path`: ``(data, reader)``, with the limits above.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    max_bytes : int
+        Largest accepted file size [bytes].
+    what : str
+        What the file is, for messages (``"design file"``).
+
+    Returns
+    -------
+    data : dict
+        The parsed TOML document.
+    reader : Reader
+        Checks its values, naming the file in its errors.
 
     Raises
     ------
@@ -113,8 +147,20 @@ def read_toml(path, max_bytes=MAX_FILE_BYTES, what="design file"):
         raise reader.error(None, "not valid TOML: arrays or tables nested too deeply") from None
 
 
-def kind_of(value):
-    """A short description of a TOML value's kind, for messages."""
+def kind_of(value: object) -> str:
+    """A short description of a TOML value's kind, for messages.
+
+    Parameters
+    ----------
+    value : object
+        A parsed TOML value.
+
+    Returns
+    -------
+    str
+        ``"a string 'text'"``, ``"a boolean"``, ``"an array"``, ``"a
+        table"``, or the type's name.
+    """
     names = {str: "a string", bool: "a boolean", list: "an array", dict: "a table"}
     for kind, name in names.items():
         if isinstance(value, kind):
@@ -128,7 +174,21 @@ def kind_of(value):
 _REFUSED_CATEGORIES = ("Cc", "Cf", "Zl", "Zp")
 
 
-def control_character(text, allow_newlines):
+def control_character(text: str, allow_newlines: bool) -> str | None:
+    """The first character of `text` that strings may not hold, or None.
+
+    Parameters
+    ----------
+    text : str
+        The string to check.
+    allow_newlines : bool
+        Allow newlines and tabs (free text).
+
+    Returns
+    -------
+    str or None
+        A control or format character, or a line or paragraph separator.
+    """
     allowed = "\n\t" if allow_newlines else ""
     return next(
         (c for c in text if unicodedata.category(c) in _REFUSED_CATEGORIES and c not in allowed),
@@ -137,18 +197,59 @@ def control_character(text, allow_newlines):
 
 
 class Reader:
-    """Checks the values of one parsed file, naming the file and key path."""
+    """Checks the values of one parsed file, naming the file and key path.
 
-    def __init__(self, path):
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file, named in every error.
+    """
+
+    def __init__(self, path: Path) -> None:
         self.path = path
 
-    def error(self, key, message):
+    def error(self, key: str | None, message: str) -> DesignFileError:
+        """The error to raise for the value at `key`.
+
+        Parameters
+        ----------
+        key : str or None
+            The key path (``"plant.m[2]"``); None for the file as a whole.
+        message : str
+            What is wrong.
+
+        Returns
+        -------
+        DesignFileError
+            Its message names the file, then the key.
+        """
         where = f"{key}: " if key else ""
         return DesignFileError(f"{self.path}: {where}{message}")
 
-    def table(self, value, key, required=(), optional=()):
+    def table(
+        self,
+        value: object,
+        key: str | None,
+        required: Sequence[str] = (),
+        optional: Sequence[str] = (),
+    ) -> dict[str, Any]:
         """`value` as a table with exactly the `required` keys and some
-        `optional` ones; unknown keys are named, with close matches."""
+        `optional` ones; unknown keys are named, with close matches.
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str or None
+            Its key path, for messages (None: the file's top-level table).
+        required, optional : sequence of str
+            The keys it must and may hold.
+
+        Returns
+        -------
+        dict
+            `value`.
+        """
         if not isinstance(value, dict):
             raise self.error(key, f"expected a table; got {kind_of(value)}")
         allowed = [*required, *optional]
@@ -170,8 +271,23 @@ class Reader:
             raise self.error(key, "; ".join(problems))
         return value
 
-    def string(self, value, key, text=False):
-        """A string without control characters (`text`: newlines and tabs allowed)."""
+    def string(self, value: object, key: str, text: bool = False) -> str:
+        """A string without control characters (`text`: newlines and tabs allowed).
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str
+            Its key path, for messages.
+        text : bool
+            Free text: newlines and tabs allowed.
+
+        Returns
+        -------
+        str
+            `value`.
+        """
         if not isinstance(value, str):
             raise self.error(key, f"expected a string; got {kind_of(value)}")
         bad = control_character(value, allow_newlines=text)
@@ -179,13 +295,45 @@ class Reader:
             raise self.error(key, f"control character {bad!r} in the string; not allowed")
         return value
 
-    def boolean(self, value, key):
+    def boolean(self, value: object, key: str) -> bool:
+        """`value`, checked to be true or false.
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str
+            Its key path, for messages.
+
+        Returns
+        -------
+        bool
+            `value`.
+        """
         if not isinstance(value, bool):
             raise self.error(key, f"expected true or false; got {kind_of(value)}")
         return value
 
-    def number(self, value, key, positive=False, nonzero=False):
-        """A finite float within the magnitude limits (integers accepted)."""
+    def number(
+        self, value: object, key: str, positive: bool = False, nonzero: bool = False
+    ) -> float:
+        """A finite float within the magnitude limits (integers accepted).
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str
+            Its key path, for messages.
+        positive : bool
+            Refuse zero and negative numbers.
+        nonzero : bool
+            Refuse zero.
+
+        Returns
+        -------
+        float
+        """
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(key, f"expected a number; got {kind_of(value)}")
         try:
@@ -206,12 +354,47 @@ class Reader:
             raise self.error(key, "expected a nonzero number; got 0")
         return number
 
-    def integer(self, value, key, low, high):
+    def integer(self, value: object, key: str, low: int, high: int) -> int:
+        """`value`, checked to be an integer (not a boolean) from `low` to `high`.
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str
+            Its key path, for messages.
+        low, high : int
+            Smallest and largest accepted value.
+
+        Returns
+        -------
+        int
+            `value`.
+        """
         if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
             raise self.error(key, f"expected an integer in {low}..{high}; got {_short(value)}")
         return value
 
-    def numbers(self, value, key, length=None, positive=False):
+    def numbers(
+        self, value: object, key: str, length: int | None = None, positive: bool = False
+    ) -> FloatArray:
+        """An array of numbers (each as `number`), optionally of `length`.
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str
+            Its key path, for messages (entries: ``key[i]``).
+        length : int, optional
+            Required number of entries.
+        positive : bool
+            Refuse zero and negative numbers.
+
+        Returns
+        -------
+        ndarray, shape (length,)
+        """
         if not isinstance(value, list):
             raise self.error(key, f"expected an array of numbers; got {kind_of(value)}")
         if length is not None and len(value) != length:
@@ -220,12 +403,38 @@ class Reader:
             [self.number(v, f"{key}[{i}]", positive=positive) for i, v in enumerate(value)]
         )
 
-    def strings(self, value, key):
+    def strings(self, value: object, key: str) -> tuple[str, ...]:
+        """An array of strings (each as `string`).
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str
+            Its key path, for messages (entries: ``key[i]``).
+
+        Returns
+        -------
+        tuple of str
+        """
         if not isinstance(value, list):
             raise self.error(key, f"expected an array of strings; got {kind_of(value)}")
         return tuple(self.string(v, f"{key}[{i}]") for i, v in enumerate(value))
 
-    def matrix(self, value, key):
+    def matrix(self, value: object, key: str) -> FloatArray:
+        """A nonempty array of rows of numbers, all of one length.
+
+        Parameters
+        ----------
+        value : object
+            The parsed value.
+        key : str
+            Its key path, for messages (rows: ``key[i]``).
+
+        Returns
+        -------
+        ndarray, shape (rows, columns)
+        """
         if not isinstance(value, list) or not value:
             raise self.error(key, f"expected a matrix (array of rows); got {kind_of(value)}")
         rows = [self.numbers(row, f"{key}[{i}]") for i, row in enumerate(value)]
@@ -234,6 +443,6 @@ class Reader:
         return np.vstack(rows)
 
 
-def _short(value):
+def _short(value: object) -> str:
     text = repr(value)
     return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
