@@ -11,13 +11,16 @@ by actuators are realizable by construction.
 """
 
 import re
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Self
 
 import control
 import numpy as np
 
 from ..checks import as_real_array, read_only
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NonFiniteError
+from ..types import ArrayLike, FloatArray
 from .gyroscopic import GyroscopicSystem
 from .modal import ModalBasis
 
@@ -26,7 +29,9 @@ __all__ = ["Actuators"]
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
-def _units(units, names):
+def _units(
+    units: Iterable[str | None] | None, names: Sequence[str]
+) -> tuple[str | None, ...] | None:
     """`units` checked: None, or one unit (a string, or None for unknown) per actuator."""
     if units is None:
         return None
@@ -86,12 +91,12 @@ class Actuators:
     'N·m'
     """
 
-    names: tuple
-    influence: np.ndarray
-    limits: np.ndarray | None = field(default=None)
-    units: tuple | None = field(default=None)
+    names: tuple[str, ...]
+    influence: FloatArray
+    limits: FloatArray | None = field(default=None)
+    units: tuple[str | None, ...] | None = field(default=None)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if isinstance(self.names, str):
             raise ArgumentTypeError(
                 f"names must be a sequence of actuator names; got the string {self.names!r}"
@@ -124,7 +129,13 @@ class Actuators:
         object.__setattr__(self, "units", _units(self.units, names))
 
     @classmethod
-    def from_columns(cls, system, columns, limits=None, units=None):
+    def from_columns(
+        cls,
+        system: GyroscopicSystem,
+        columns: Mapping[str, Mapping[str, float]],
+        limits: Mapping[str, float] | None = None,
+        units: Mapping[str, str | None] | None = None,
+    ) -> Self:
         """Actuators from ``{name: {coordinate: influence}}`` (zeros omitted).
 
         Parameters
@@ -137,8 +148,14 @@ class Actuators:
             ``{name: limit}`` for the limited actuators.
         units : mapping, optional
             ``{name: unit}`` for the actuators whose unit is known.
+
+        Returns
+        -------
+        Actuators
+            One per entry of `columns`, in its order.
         """
         coordinates = system.coordinates
+        assert coordinates is not None  # construction names every coordinate
         influence = np.zeros((system.n, len(columns)))
         for j, (name, column) in enumerate(columns.items()):
             for coordinate, value in column.items():
@@ -156,29 +173,39 @@ class Actuators:
         return cls(
             tuple(columns),
             influence,
-            [limits.get(name, np.inf) for name in columns],
-            [units.get(name) for name in columns] if units else None,
+            np.array([limits.get(name, np.inf) for name in columns], dtype=float),
+            tuple(units.get(name) for name in columns) if units else None,
         )
 
     @property
-    def p(self):
+    def p(self) -> int:
         """Number of actuators."""
         return len(self.names)
 
     @property
-    def n(self):
+    def n(self) -> int:
         """Number of generalized coordinates acted on."""
         return self.influence.shape[0]
 
-    def unit_of(self, name):
-        """The unit of actuator `name`'s force (``"N·m"``), or None if unknown."""
+    def unit_of(self, name: str) -> str | None:
+        """The unit of actuator `name`'s force (``"N·m"``), or None if unknown.
+
+        Parameters
+        ----------
+        name : str
+            One of the actuators.
+
+        Returns
+        -------
+        str or None
+        """
         if name not in self.names:
             raise ArgumentError(
                 f"name must be one of the actuators ({', '.join(self.names)}); got {name!r}"
             )
         return None if self.units is None else self.units[self.names.index(name)]
 
-    def _check(self, system):
+    def _check(self, system: object) -> None:
         if not isinstance(system, GyroscopicSystem):
             raise ArgumentTypeError(
                 f"system must be a GyroscopicSystem; got {type(system).__name__}"
@@ -188,26 +215,54 @@ class Actuators:
                 f"the actuators act on {self.n} coordinates; the system has {system.n}"
             )
 
-    def input_matrix(self, system):
-        """``B = M^{-1} [B_q; 0]`` (2n x p) of the physical state ``x``."""
+    def input_matrix(self, system: GyroscopicSystem) -> FloatArray:
+        """``B = M^{-1} [B_q; 0]`` (2n x p) of the physical state ``x``.
+
+        Parameters
+        ----------
+        system : GyroscopicSystem
+            The plant the actuators act on (n coordinates).
+
+        Returns
+        -------
+        ndarray, shape (2n, p)
+        """
         self._check(system)
         _, b_q = system.state_matrices("Q")
         return b_q @ self.influence
 
-    def modal_influence(self, modes):
-        """``B_w = P^T [B_q; 0]`` (2n x p): the modal forces ``[Y; Z] = B_w F``."""
+    def modal_influence(self, modes: ModalBasis) -> FloatArray:
+        """``B_w = P^T [B_q; 0]`` (2n x p): the modal forces ``[Y; Z] = B_w F``.
+
+        Parameters
+        ----------
+        modes : ModalBasis
+            The plant's modes (2r rows for a truncated basis).
+
+        Returns
+        -------
+        ndarray, shape (2n, p)
+        """
         if not isinstance(modes, ModalBasis):
             raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
         self._check(modes.system)
         return modes.P[: self.n].T @ self.influence
 
-    def to_statespace(self, system, name="plant", disturbances=(), input_disturbances=False):
+    def to_statespace(
+        self,
+        system: GyroscopicSystem,
+        name: str = "plant",
+        disturbances: Sequence[str] = (),
+        input_disturbances: bool = False,
+    ) -> control.StateSpace:
         """The actuated plant ``x' = -M^{-1} G x + M^{-1} [B_q; 0] F``.
 
         Parameters
         ----------
         system : GyroscopicSystem
+            The plant the actuators act on.
         name : str
+            System name for `control.interconnect`.
         disturbances : sequence of str
             Coordinates that also receive a disturbance generalized force,
             an extra input ``Q_<q>`` each.
@@ -224,6 +279,7 @@ class Actuators:
         """
         a, b_q = system.state_matrices("Q")
         b = self.input_matrix(system)
+        assert system.coordinates is not None  # construction names every coordinate
         unknown = [q for q in disturbances if q not in system.coordinates]
         if unknown or isinstance(disturbances, str):
             raise ArgumentError(
@@ -248,8 +304,20 @@ class Actuators:
             name=name,
         )
 
-    def check_forces(self, forces):
-        """Peak ``|F_j|`` over a history (p, N) divided by the limits."""
+    def check_forces(self, forces: ArrayLike) -> FloatArray:
+        """Peak ``|F_j|`` over a history (p, N) divided by the limits.
+
+        Parameters
+        ----------
+        forces : array_like, shape (p, N)
+            The actuator forces at N time points.
+
+        Returns
+        -------
+        ndarray, shape (p,)
+            Above 1 where an actuator exceeds its limit.
+        """
+        assert self.limits is not None  # construction sets them (inf for none)
         forces = np.asarray(forces, dtype=float)
         if forces.ndim != 2 or forces.shape[0] != self.p:
             raise DimensionError(f"forces has shape {forces.shape}; expected ({self.p}, N)")
@@ -257,5 +325,5 @@ class Actuators:
             raise NonFiniteError("forces has NaN or infinite entries")
         return np.abs(forces).max(axis=1) / self.limits
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Actuators({', '.join(self.names)}; n={self.n})"

@@ -2,7 +2,9 @@
 
 import itertools
 import math
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import pandas as pd
@@ -10,6 +12,8 @@ import scipy.optimize
 
 from ..checks import as_vector, read_only
 from ..errors import ArgumentError, ArgumentTypeError, CalibrationError
+from ..types import ArrayLike, FloatArray
+from .gyroscopic import GyroscopicSystem
 from .modal import modal_analysis
 
 __all__ = ["CalibrationResult", "calibrate"]
@@ -17,6 +21,18 @@ __all__ = ["CalibrationResult", "calibrate"]
 #: A fit whose scaled Jacobian has a condition number above this does not
 #: determine its parameters separately.
 IDENTIFIABILITY_LIMIT = 1e8
+
+
+class _Model(Protocol):
+    """What `calibrate` fits: a frozen parameter set (`DualSpinSpacecraft`)."""
+
+    def replace(self, **changes: float) -> "_Model":
+        """A copy with some parameters changed."""
+        ...
+
+    def system(self) -> GyroscopicSystem:
+        """The plant at these parameters."""
+        ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,21 +56,27 @@ class CalibrationResult:
         Number of model evaluations (modal analyses).
     """
 
-    parameters: dict
-    model: object = field(repr=False)
-    targets: np.ndarray = field(repr=False)
-    frequencies: np.ndarray = field(repr=False)
-    residuals: np.ndarray = field(repr=False)
+    parameters: dict[str, float]
+    model: _Model = field(repr=False)
+    targets: FloatArray = field(repr=False)
+    frequencies: FloatArray = field(repr=False)
+    residuals: FloatArray = field(repr=False)
     jacobian_condition: float
     evaluations: int
 
     @property
-    def max_relative_residual(self):
+    def max_relative_residual(self) -> float:
         """Largest ``|residual|``."""
         return float(np.max(np.abs(self.residuals)))
 
-    def to_pandas(self):
-        """Table of targets, fitted frequencies and relative residuals."""
+    def to_pandas(self) -> pd.DataFrame:
+        """Table of targets, fitted frequencies and relative residuals.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per target (index ``mode``, from 1).
+        """
         return pd.DataFrame(
             {
                 "target [rad/s]": self.targets,
@@ -64,7 +86,7 @@ class CalibrationResult:
             index=pd.RangeIndex(1, self.targets.size + 1, name="mode"),
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         values = ", ".join(f"{k}={v:.10g}" for k, v in self.parameters.items())
         return (
             f"CalibrationResult({values}, max_relative_residual="
@@ -72,7 +94,12 @@ class CalibrationResult:
         )
 
 
-def _starting_points(initial, bounds, names, grid):
+def _starting_points(
+    initial: FloatArray,
+    bounds: Mapping[str, tuple[float, float]],
+    names: Sequence[str],
+    grid: int,
+) -> Iterator[FloatArray]:
     """The current values, then a grid inside the bounds (if all are set)."""
     yield initial
     if grid < 2 or not all(name in bounds for name in names):
@@ -81,7 +108,14 @@ def _starting_points(initial, bounds, names, grid):
     yield from (np.array(point) for point in itertools.product(*axes))
 
 
-def calibrate(model, targets, parameters, *, bounds=None, grid=24):
+def calibrate(
+    model: _Model,
+    targets: ArrayLike,
+    parameters: str | Sequence[str],
+    *,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    grid: int = 24,
+) -> CalibrationResult:
     """Fit scalar parameters of `model` to reported natural frequencies.
 
     Minimizes the relative residuals ``(w_r(p) - target_r) / target_r``
@@ -128,6 +162,30 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
     >>> abs(fit.parameters["spin_rate"] / truth.spin_rate - 1) < 1e-9
     True
     """
+    names, targets, initial, bounds = _checked_fit(model, targets, parameters, bounds)
+    evaluations = _Evaluations(model, names, targets)
+    fitted, condition = _fit(evaluations.residuals, initial, bounds, names, grid)
+    fitted_model = model.replace(**dict(zip(names, map(float, fitted), strict=False)))
+    computed = evaluations.frequencies(fitted)
+    return CalibrationResult(
+        parameters=dict(zip(names, map(float, fitted), strict=False)),
+        model=fitted_model,
+        targets=read_only(targets),
+        frequencies=read_only(computed),
+        residuals=read_only(computed / targets - 1.0),
+        jacobian_condition=condition,
+        evaluations=evaluations.count,
+    )
+
+
+def _checked_fit(
+    model: _Model,
+    targets: ArrayLike,
+    parameters: str | Sequence[str],
+    bounds: Mapping[str, tuple[float, float]] | None,
+) -> tuple[tuple[str, ...], FloatArray, FloatArray, dict[str, tuple[float, float]]]:
+    """`calibrate`'s arguments checked: the parameter names, the targets, the
+    model's current values of the parameters and the bounds."""
     names = (parameters,) if isinstance(parameters, str) else tuple(parameters)
     if not names:
         raise CalibrationError("parameters is empty; name at least one parameter to fit")
@@ -139,40 +197,60 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
             f"{len(names)} parameters ({', '.join(names)}) cannot be fitted to "
             f"{targets.size} target frequencies: the fit is ill-posed"
         )
-    initial = []
+    current: list[float] = []
     for name in names:
         value = getattr(model, name, None)
         if not isinstance(value, (int, float)) or isinstance(value, bool):
             raise ArgumentTypeError(f"parameter {name!r} is not a scalar attribute of the model")
-        initial.append(float(value))
-    initial = np.array(initial)
-    bounds = dict(bounds or {})
-    unknown = sorted(set(bounds) - set(names))
+        current.append(float(value))
+    initial = np.array(current)
+    checked = dict(bounds or {})
+    unknown = sorted(set(checked) - set(names))
     if unknown:
         raise ArgumentError(f"bounds name parameters not being fitted: {', '.join(unknown)}")
-    for name, (low, high) in bounds.items():
+    for name, (low, high) in checked.items():
         if not low < high:
             raise ArgumentError(f"bounds for {name!r} must have low < high; got ({low}, {high})")
-    count = {"evaluations": 0}
+    return names, targets, initial, checked
 
-    def frequencies(values):
-        count["evaluations"] += 1
-        candidate = model.replace(**dict(zip(names, map(float, values), strict=False)))
+
+class _Evaluations:
+    """The model's lowest frequencies at parameter values, and how many were computed."""
+
+    def __init__(self, model: _Model, names: tuple[str, ...], targets: FloatArray) -> None:
+        self.model, self.names, self.targets = model, names, targets
+        self.count = 0
+
+    def frequencies(self, values: FloatArray) -> FloatArray:
+        """The lowest ``len(targets)`` frequencies of the model at `values`."""
+        self.count += 1
+        candidate = self.model.replace(**dict(zip(self.names, map(float, values), strict=False)))
         computed = modal_analysis(candidate.system()).frequencies
-        if computed.size < targets.size:
+        if computed.size < self.targets.size:
             raise CalibrationError(
-                f"{targets.size} targets but the model has {computed.size} frequencies"
+                f"{self.targets.size} targets but the model has {computed.size} frequencies"
             )
-        return computed[: targets.size]
+        return computed[: self.targets.size]
 
-    def residuals(values):
+    def residuals(self, values: FloatArray) -> FloatArray:
+        """The relative residuals at `values` (1e3 where the model refuses them)."""
         try:
-            return frequencies(values) / targets - 1.0
+            return self.frequencies(values) / self.targets - 1.0
         except CalibrationError:
             raise
         except ValueError:  # parameters outside the model's valid range
-            return np.full(targets.size, 1e3)
+            return np.full(self.targets.size, 1e3)
 
+
+def _fit(
+    residuals: Callable[[FloatArray], FloatArray],
+    initial: FloatArray,
+    bounds: Mapping[str, tuple[float, float]],
+    names: tuple[str, ...],
+    grid: int,
+) -> tuple[FloatArray, float]:
+    """The least-squares fit from the best starting point: the fitted values
+    and the condition number of the scaled Jacobian there."""
     lower = np.array([bounds.get(n, (-np.inf, np.inf))[0] for n in names])
     upper = np.array([bounds.get(n, (-np.inf, np.inf))[1] for n in names])
     starts = list(_starting_points(initial, bounds, names, grid))
@@ -200,14 +278,4 @@ def calibrate(model, targets, parameters, *, bounds=None, grid=24):
             f"the targets do not determine {', '.join(names)} separately: the "
             f"Jacobian of the residuals is rank deficient (condition {condition:.1e})"
         )
-    fitted_model = model.replace(**dict(zip(names, map(float, fitted), strict=False)))
-    computed = frequencies(fitted)
-    return CalibrationResult(
-        parameters=dict(zip(names, map(float, fitted), strict=False)),
-        model=fitted_model,
-        targets=read_only(targets),
-        frequencies=read_only(computed),
-        residuals=read_only(computed / targets - 1.0),
-        jacobian_condition=condition,
-        evaluations=count["evaluations"],
-    )
+    return fitted, condition

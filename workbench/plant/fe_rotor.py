@@ -33,13 +33,19 @@ bearings, so `k` does not depend on the spin rate and ``g = Omega G`` --
 the convention of a ROSS export (docs/designs.md, the ``files`` model).
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Self
 
 import numpy as np
 import scipy.sparse
 
 from ..checks import integer_in_range, positive_number
 from ..errors import ArgumentError
+from ..types import FloatArray, SparseMatrix
+
+if TYPE_CHECKING:
+    from .gyroscopic import GyroscopicSystem
 
 __all__ = ["Bearing", "Disk", "FERotor", "Station", "beam_element", "fe_rotor"]
 
@@ -80,8 +86,24 @@ class Disk:
     diametral_inertia: float
 
     @classmethod
-    def solid(cls, position, diameter, thickness, density=7850.0):
-        """A solid steel (by default) disk of `diameter` and `thickness` [m]."""
+    def solid(
+        cls, position: float, diameter: float, thickness: float, density: float = 7850.0
+    ) -> Self:
+        """A solid steel (by default) disk of `diameter` and `thickness` [m].
+
+        Parameters
+        ----------
+        position : float
+            Distance from the shaft's left end [m].
+        diameter, thickness : float
+            [m].
+        density : float
+            [kg/m^3].
+
+        Returns
+        -------
+        Disk
+        """
         radius = 0.5 * diameter
         mass = density * np.pi * radius**2 * thickness
         polar = 0.5 * mass * radius**2
@@ -151,22 +173,33 @@ class FERotor:
         Node positions along the shaft [m].
     """
 
-    m: object
-    G: object
-    k: object
-    columns: object
-    coordinates: tuple
-    units: tuple
-    column_names: tuple
-    nodes: np.ndarray
+    m: SparseMatrix
+    G: SparseMatrix
+    k: SparseMatrix
+    columns: SparseMatrix
+    coordinates: tuple[str, ...]
+    units: tuple[str, ...]
+    column_names: tuple[str, ...]
+    nodes: FloatArray
 
     @property
-    def n(self):
+    def n(self) -> int:
         """Number of coordinates, ``4 (elements + 1)``."""
         return self.m.shape[0]
 
-    def system(self, spin_rate):
-        """The `GyroscopicSystem` at `spin_rate` [rad/s] (sparse matrices)."""
+    def system(self, spin_rate: float) -> "GyroscopicSystem":
+        """The `GyroscopicSystem` at `spin_rate` [rad/s] (sparse matrices).
+
+        Parameters
+        ----------
+        spin_rate : float
+            ``Omega`` [rad/s]: ``g = Omega G``.
+
+        Returns
+        -------
+        GyroscopicSystem
+            Sparse, with the rotor's coordinates and units.
+        """
         from .gyroscopic import GyroscopicSystem
 
         return GyroscopicSystem(
@@ -178,11 +211,30 @@ class FERotor:
         )
 
 
-def beam_element(length, diameter, density, modulus, poisson=0.3, shear=True, rotary_inertia=True):
+def beam_element(
+    length: float,
+    diameter: float,
+    density: float,
+    modulus: float,
+    poisson: float = 0.3,
+    shear: bool = True,
+    rotary_inertia: bool = True,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     r"""The 4 x 4 matrices of one shaft element in one bending plane.
 
     In the plane's coordinates ``[w1, s1, w2, s2]`` (displacement and slope
     ``s = dw/dz`` at both ends), for a solid circular section of `diameter`.
+
+    Parameters
+    ----------
+    length, diameter : float
+        The element's length and the shaft's diameter [m].
+    density, modulus, poisson : float
+        [kg/m^3], Young's modulus [Pa], Poisson's ratio.
+    shear : bool
+        Timoshenko shear (``Phi`` from `poisson`); else Euler-Bernoulli.
+    rotary_inertia : bool
+        Include the rotary inertia.
 
     Returns
     -------
@@ -241,7 +293,9 @@ def beam_element(length, diameter, density, modulus, poisson=0.3, shear=True, ro
     return translation + rotary, stiffness, rotary
 
 
-def _element_matrices(mass, stiffness, rotary):
+def _element_matrices(
+    mass: FloatArray, stiffness: FloatArray, rotary: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The element's 8 x 8 ``m``, ``G`` (per unit spin rate) and ``k``."""
     m8, k8, g8 = (np.zeros((8, 8)) for _ in range(3))
     for index, flip in ((_XZ, np.eye(4)), (_YZ, _FLIP)):
@@ -255,27 +309,31 @@ def _element_matrices(mass, stiffness, rotary):
     return m8, g8, k8
 
 
-def _node(position, length, elements, what):
+def _node(position: float, length: float, elements: int, what: str) -> int:
     position = float(position)
     if not -1e-12 * length <= position <= length * (1 + 1e-12):
         raise ArgumentError(f"{what} at {position:g} m is off the shaft (0 to {length:g} m)")
     return int(round(position / length * elements))
 
 
+#: Entries (rows, columns, values) added to an assembled matrix.
+_Entries = tuple[list[int], list[int], list[float]]
+
+
 def fe_rotor(
-    elements=1250,
+    elements: int = 1250,
     *,
-    length=1.5,
-    diameter=0.05,
-    density=7850.0,
-    modulus=2.1e11,
-    poisson=0.3,
-    disks=DEFAULT_DISKS,
-    bearings=DEFAULT_BEARINGS,
-    stations=DEFAULT_STATIONS,
-    shear=True,
-    rotary_inertia=True,
-):
+    length: float = 1.5,
+    diameter: float = 0.05,
+    density: float = 7850.0,
+    modulus: float = 2.1e11,
+    poisson: float = 0.3,
+    disks: Sequence[Disk] = DEFAULT_DISKS,
+    bearings: Sequence[Bearing] | None = DEFAULT_BEARINGS,
+    stations: Sequence[Station] = DEFAULT_STATIONS,
+    shear: bool = True,
+    rotary_inertia: bool = True,
+) -> FERotor:
     r"""The FE model of a spinning shaft with disks, bearings and force stations.
 
     Parameters
@@ -319,16 +377,43 @@ def fe_rotor(
         raise ArgumentError(f"poisson must be in [0, 0.5); got {poisson!r}")
     nodes = elements + 1
     n = 4 * nodes
-    m8, g8, k8 = _element_matrices(
-        *beam_element(length / elements, diameter, density, modulus, poisson, shear, rotary_inertia)
+    element = beam_element(
+        length / elements, diameter, density, modulus, poisson, shear, rotary_inertia
     )
+    m, g, k = _assembled(_element_matrices(*element), elements, length, disks, bearings)
+    names, columns = _station_columns(stations, length, elements, n)
+    coordinates = tuple(f"{name}{i}" for i in range(1, nodes + 1) for name in NODE_COORDINATES)
+    return FERotor(
+        m=m,
+        G=g,
+        k=k,
+        columns=columns,
+        coordinates=coordinates,
+        units=NODE_UNITS * nodes,
+        column_names=tuple(names),
+        nodes=np.linspace(0.0, length, nodes),
+    )
+
+
+def _assembled(
+    blocks: tuple[FloatArray, FloatArray, FloatArray],
+    elements: int,
+    length: float,
+    disks: Sequence[Disk],
+    bearings: Sequence[Bearing] | None,
+) -> tuple[SparseMatrix, SparseMatrix, SparseMatrix]:
+    """The shaft's ``m``, ``G`` and ``k`` (CSR): `elements` equal elements of
+    the 8 x 8 `blocks` (``m``, ``G``, ``k``), the disks and the bearings."""
+    m8, g8, k8 = blocks
+    n = 4 * (elements + 1)
     # element e spans the coordinates 4e .. 4e + 7; every element is the same
     first = 4 * np.arange(elements)
     local_rows, local_cols = np.meshgrid(np.arange(8), np.arange(8), indexing="ij")
     rows = (first[:, None, None] + local_rows[None]).ravel()
     cols = (first[:, None, None] + local_cols[None]).ravel()
 
-    def assemble(block, extra_rows=(), extra_cols=(), extra_values=()):
+    def assemble(block: FloatArray, extra: _Entries) -> SparseMatrix:
+        extra_rows, extra_cols, extra_values = extra
         data = np.concatenate([np.tile(block.ravel(), elements), np.asarray(extra_values, float)])
         r = np.concatenate([rows, np.asarray(extra_rows, dtype=np.int64)])
         c = np.concatenate([cols, np.asarray(extra_cols, dtype=np.int64)])
@@ -337,9 +422,26 @@ def fe_rotor(
         matrix.eliminate_zeros()
         return matrix
 
-    m_extra, g_extra, k_extra = ([], [], []), ([], [], []), ([], [], [])
+    m_extra, g_extra, k_extra = _disks_and_bearings(disks, bearings, length, elements)
+    m = assemble(m8, m_extra)
+    g = assemble(g8, g_extra)
+    k = assemble(k8, k_extra)
+    # exact symmetry (assembly sums in one order; rounding may differ by an ulp)
+    m = scipy.sparse.csr_array(0.5 * (m + m.T))
+    k = scipy.sparse.csr_array(0.5 * (k + k.T))
+    g = scipy.sparse.csr_array(0.5 * (g - g.T))
+    return m, g, k
 
-    def add(target, row, col, value):
+
+def _disks_and_bearings(
+    disks: Sequence[Disk], bearings: Sequence[Bearing] | None, length: float, elements: int
+) -> tuple[_Entries, _Entries, _Entries]:
+    """The entries the disks add to ``m`` and ``G`` and the bearings to ``k``."""
+    m_extra: _Entries = ([], [], [])
+    g_extra: _Entries = ([], [], [])
+    k_extra: _Entries = ([], [], [])
+
+    def add(target: _Entries, row: int, col: int, value: float) -> None:
         target[0].append(row)
         target[1].append(col)
         target[2].append(value)
@@ -357,14 +459,16 @@ def fe_rotor(
         base = 4 * _node(bearing.position, length, elements, "a bearing")
         add(k_extra, base, base, bearing.kxx)
         add(k_extra, base + 1, base + 1, bearing.kyy)
-    m = assemble(m8, *m_extra)
-    g = assemble(g8, *g_extra)
-    k = assemble(k8, *k_extra)
-    # exact symmetry (assembly sums in one order; rounding may differ by an ulp)
-    m = scipy.sparse.csr_array(0.5 * (m + m.T))
-    k = scipy.sparse.csr_array(0.5 * (k + k.T))
-    g = scipy.sparse.csr_array(0.5 * (g - g.T))
-    names, column_rows = [], []
+    return m_extra, g_extra, k_extra
+
+
+def _station_columns(
+    stations: Sequence[Station], length: float, elements: int, n: int
+) -> tuple[list[str], SparseMatrix]:
+    """The column names ``<name>_x``, ``<name>_y`` and the unit-force columns
+    (n x p, CSR) of the stations."""
+    names: list[str] = []
+    column_rows: list[int] = []
     for station in stations:
         base = 4 * _node(station.position, length, elements, f"station {station.name}")
         for offset, axis in ((0, "x"), (1, "y")):
@@ -374,14 +478,4 @@ def fe_rotor(
         (np.ones(len(names)), (np.array(column_rows, dtype=np.int64), np.arange(len(names)))),
         shape=(n, len(names)),
     )
-    coordinates = tuple(f"{name}{i}" for i in range(1, nodes + 1) for name in NODE_COORDINATES)
-    return FERotor(
-        m=m,
-        G=g,
-        k=k,
-        columns=columns,
-        coordinates=coordinates,
-        units=NODE_UNITS * nodes,
-        column_names=tuple(names),
-        nodes=np.linspace(0.0, length, nodes),
-    )
+    return names, columns

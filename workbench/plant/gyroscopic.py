@@ -2,7 +2,9 @@
 
 import re
 from collections import Counter
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Any, cast
 
 import control
 import numpy as np
@@ -13,6 +15,7 @@ from ..checks import as_square_matrix, cholesky_factor, read_only, symmetrized
 from ..display import short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
 from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
+from ..types import FloatArray, Matrix, SparseMatrix
 
 __all__ = ["DENSE_LIMIT", "GyroscopicSystem"]
 
@@ -28,16 +31,30 @@ _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 _MODAL_SIGNAL = re.compile(r"^(xi|eta)[0-9]+(_hat)?$")
 
 
-def _derived_signals(coordinates):
+def _derived_signals(coordinates: Iterable[str]) -> set[str]:
     """The velocity and estimate names of `coordinates`: ``<q>_dot``,
     ``<q>_hat``, ``<q>_dot_hat``."""
     return {f"{name}{suffix}" for name in coordinates for suffix in ("_dot", "_hat", "_dot_hat")}
 
 
-def signal_clashes(names, system):
+def signal_clashes(names: Iterable[str], system: "GyroscopicSystem") -> list[str]:
     """Those of `names` (actuators, candidates) that are already a signal of
     `system`'s loops: a state name (``<q>``, ``<q>_dot``), a modal coordinate
-    (``xi<r>``, ``eta<r>``) or an estimate of either (``_hat``)."""
+    (``xi<r>``, ``eta<r>``) or an estimate of either (``_hat``).
+
+    Parameters
+    ----------
+    names : iterable of str
+        The names to check.
+    system : GyroscopicSystem
+        The plant whose coordinates name the loops' signals.
+
+    Returns
+    -------
+    list of str
+        The clashing names, sorted, each once.
+    """
+    assert system.coordinates is not None  # construction names every coordinate
     taken = set(system.coordinates) | _derived_signals(system.coordinates)
     return sorted(name for name in set(names) if name in taken or _MODAL_SIGNAL.match(name))
 
@@ -46,7 +63,7 @@ def signal_clashes(names, system):
 SIGNAL_NAMES = "the state names <q>, <q>_dot, the modal coordinates xi<r>, eta<r> and their _hat"
 
 
-def _coordinate_names(coordinates, n):
+def _coordinate_names(coordinates: Iterable[str] | None, n: int) -> tuple[str, ...]:
     if coordinates is None:
         return tuple(f"q{i + 1}" for i in range(n))
     if isinstance(coordinates, str):
@@ -76,7 +93,7 @@ def _coordinate_names(coordinates, n):
     return names
 
 
-def _units(units, n):
+def _units(units: str | Iterable[str] | None, n: int) -> tuple[str, ...] | None:
     if units is None:
         return None
     if isinstance(units, str):
@@ -147,15 +164,15 @@ class GyroscopicSystem:
     (4, 4)
     """
 
-    m: np.ndarray
-    g: np.ndarray
-    k: np.ndarray
-    coordinates: tuple | None = field(default=None, kw_only=True)
-    units: tuple | None = field(default=None, kw_only=True)
-    m_factor: np.ndarray | SparseCholesky = field(init=False, repr=False)
-    k_factor: np.ndarray | SparseCholesky = field(init=False, repr=False)
+    m: Matrix
+    g: Matrix
+    k: Matrix
+    coordinates: tuple[str, ...] | None = field(default=None, kw_only=True)
+    units: str | tuple[str, ...] | None = field(default=None, kw_only=True)
+    m_factor: FloatArray | SparseCholesky = field(init=False, repr=False)
+    k_factor: FloatArray | SparseCholesky = field(init=False, repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if any(is_sparse(value) for value in (self.m, self.g, self.k)):
             self._sparse_init()
             return
@@ -168,10 +185,17 @@ class GyroscopicSystem:
         g = symmetrized(g, "g", skew=True)
         self._store(m, g, k, cholesky_factor(m, "m"), cholesky_factor(k, "k", stiffness=True))
 
-    def _store(self, m, g, k, m_factor, k_factor):
+    def _store(
+        self,
+        m: Matrix,
+        g: Matrix,
+        k: Matrix,
+        m_factor: FloatArray | SparseCholesky,
+        k_factor: FloatArray | SparseCholesky,
+    ) -> None:
         """Set the checked matrices, names and factors, arrays read-only."""
         n = m.shape[0]
-        values = {
+        values: dict[str, Any] = {
             "m": m,
             "g": g,
             "k": k,
@@ -188,8 +212,8 @@ class GyroscopicSystem:
                     read_only(part)
             object.__setattr__(self, name, value)
 
-    def _sparse_init(self):
-        def sparse(value, name, size=None):
+    def _sparse_init(self) -> None:
+        def sparse(value: Matrix, name: str, size: int | None = None) -> SparseMatrix:
             if not is_sparse(value):
                 value = scipy.sparse.csr_array(
                     as_square_matrix(value, name, size=size, size_from="m")
@@ -204,24 +228,24 @@ class GyroscopicSystem:
         self._store(m, g, k, SparseCholesky(m, "m"), SparseCholesky(k, "k", stiffness=True))
 
     @property
-    def n(self):
+    def n(self) -> int:
         """Number of generalized coordinates."""
         return self.m.shape[0]
 
     @property
-    def is_sparse(self):
+    def is_sparse(self) -> bool:
         """True if `m`, `g` and `k` are stored as `scipy.sparse` matrices."""
         return is_sparse(self.m)
 
     @property
-    def is_gyroscopic(self):
+    def is_gyroscopic(self) -> bool:
         """True unless the gyroscopic matrix `g` is exactly zero."""
         if self.is_sparse:
-            return bool(self.g.nnz)
+            return bool(cast(SparseMatrix, self.g).nnz)
         return bool(np.any(self.g))
 
     @property
-    def M(self):
+    def M(self) -> Matrix:
         """The 2n x 2n symmetric positive definite matrix of Eq. (3)
         (sparse for a sparse system)."""
         if self.is_sparse:
@@ -229,7 +253,7 @@ class GyroscopicSystem:
         return read_only(scipy.linalg.block_diag(self.m, self.k))
 
     @property
-    def M_factor(self):
+    def M_factor(self) -> FloatArray:
         """The lower triangular Cholesky factor ``L`` of `M`, ``M = L L^T``:
         ``diag(L_m, L_k)``, the factors computed (and checked) at construction.
 
@@ -247,15 +271,20 @@ class GyroscopicSystem:
         return read_only(scipy.linalg.block_diag(self.m_factor, self.k_factor))
 
     @property
-    def G(self):
+    def G(self) -> Matrix:
         """The 2n x 2n skew-symmetric matrix of Eq. (3) (sparse for a sparse system)."""
         if self.is_sparse:
             return scipy.sparse.bmat([[self.g, self.k], [-self.k, None]], format="csr")
         zero = np.zeros_like(self.k)
         return read_only(np.block([[self.g, self.k], [-self.k, zero]]))
 
-    def dense(self):
+    def dense(self) -> "GyroscopicSystem":
         """This system with dense matrices (itself if it is dense).
+
+        Returns
+        -------
+        GyroscopicSystem
+            Dense, with the same coordinates and units.
 
         Raises
         ------
@@ -271,16 +300,28 @@ class GyroscopicSystem:
                 "modes (modal_analysis(system, count=r)) instead"
             )
         return GyroscopicSystem(
-            self.m.toarray(),
-            self.g.toarray(),
-            self.k.toarray(),
+            cast(SparseMatrix, self.m).toarray(),
+            cast(SparseMatrix, self.g).toarray(),
+            cast(SparseMatrix, self.k).toarray(),
             coordinates=self.coordinates,
             units=self.units,
         )
 
-    def unit_of(self, name):
+    def unit_of(self, name: str) -> str | None:
         """The unit of a coordinate or state name (``<q>_dot``: per second),
-        or None if the plant's units are unknown."""
+        or None if the plant's units are unknown.
+
+        Parameters
+        ----------
+        name : str
+            A coordinate ``<q>`` or a velocity ``<q>_dot``.
+
+        Returns
+        -------
+        str or None
+            None also for a name that is not the plant's.
+        """
+        assert self.coordinates is not None  # construction names every coordinate
         rate = name.endswith("_dot")
         base = name[:-4] if rate else name
         if self.units is None or base not in self.coordinates:
@@ -291,27 +332,39 @@ class GyroscopicSystem:
         return "1/s" if unit == "-" else f"{unit}/s"
 
     @property
-    def state_names(self):
+    def state_names(self) -> tuple[str, ...]:
         """Names of the state ``x = [q'; q]``: ``<q>_dot`` then ``<q>``."""
+        assert self.coordinates is not None  # construction names every coordinate
         return tuple(f"{c}_dot" for c in self.coordinates) + self.coordinates
 
     @property
-    def force_names(self):
+    def force_names(self) -> tuple[str, ...]:
         """Names of the generalized forces Q, ``Q_<q>``."""
+        assert self.coordinates is not None  # construction names every coordinate
         return tuple(f"Q_{c}" for c in self.coordinates)
 
     @property
-    def generalized_input_names(self):
+    def generalized_input_names(self) -> tuple[str, ...]:
         """Names of the 2n generalized input U of Eq. (14), ``U_<state>``."""
         return tuple(f"U_{s}" for s in self.state_names)
 
-    def state_matrices(self, inputs="Q"):
+    def state_matrices(self, inputs: str = "Q") -> tuple[FloatArray, FloatArray]:
         """State-space matrices ``(A, B)`` of ``x' = A x + B u``.
 
         ``A = -M^{-1} G = [[-m^{-1} g, -m^{-1} k], [I, 0]]``; for
         ``inputs="Q"`` ``B = [m^{-1}; 0]`` (n columns), for ``inputs="U"``
         ``B = M^{-1}`` (2n columns, Eq. 14). A sparse system is converted
         by `dense` (refused above `DENSE_LIMIT`).
+
+        Parameters
+        ----------
+        inputs : {'Q', 'U'}
+            The generalized forces (n) or the full generalized input (2n).
+
+        Returns
+        -------
+        a : ndarray, shape (2n, 2n)
+        b : ndarray, shape (2n, n) or (2n, 2n)
         """
         if self.is_sparse:
             return self.dense().state_matrices(inputs)
@@ -330,7 +383,7 @@ class GyroscopicSystem:
             raise ArgumentError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
         return a, b
 
-    def to_statespace(self, inputs="Q", name="plant"):
+    def to_statespace(self, inputs: str = "Q", name: str = "plant") -> control.StateSpace:
         """The plant as a `control.StateSpace` in the state ``x = [q'; q]``.
 
         Parameters
@@ -361,7 +414,8 @@ class GyroscopicSystem:
             name=name,
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
+        assert self.coordinates is not None  # construction names every coordinate
         kind = "gyroscopic" if self.is_gyroscopic else "nongyroscopic"
         if self.is_sparse:
             kind += ", sparse"

@@ -20,11 +20,16 @@ Each actuator is one unit-force column of ``B_q`` over ``q`` of Eq. (65).
 """
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import ArgumentError, ArgumentTypeError
+from ..types import FloatArray
 from .panel import MODE_FAMILIES, check_points
+
+if TYPE_CHECKING:
+    from .spacecraft import DualSpinSpacecraft
 
 __all__ = ["ForceAt", "TorqueOn", "influence_column", "spin_axis_influence"]
 
@@ -34,13 +39,19 @@ _THETA1, _THETA2, _ZETA = 0, 1, slice(2, 8)
 
 @dataclass(frozen=True)
 class TorqueOn:
-    """A torque on the rigid platform about its `axis` (``"x"`` or ``"y"``; Eq. 50a-b)."""
+    """A torque on the rigid platform about its `axis` (``"x"`` or ``"y"``; Eq. 50a-b).
+
+    Parameters
+    ----------
+    axis : {'x', 'y'}
+        The platform axis.
+    """
 
     axis: str
 
     kind = "torque"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.axis not in ("x", "y"):
             raise ArgumentError(
                 f'axis must be "x" or "y" (the torques have no z component, Eq. 42); '
@@ -59,14 +70,21 @@ class ForceAt:
     `direction` is ``"y"`` (in plane), ``"z"`` (out of plane), ``"yz"``
     (both, 45 degrees) or a pair ``(c_y, c_z)``, normalized to unit length:
     the force has no x component (Eq. 42).
+
+    Parameters
+    ----------
+    point : (float, float)
+        ``(x, y)`` in the panel's frame.
+    direction : {'y', 'z', 'yz'} or (float, float)
+        A named direction or ``(c_y, c_z)``.
     """
 
-    point: tuple
-    direction: object
+    point: tuple[float, float]
+    direction: str | tuple[float, float]
 
     kind = "force"
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         direction = self.direction
         if isinstance(direction, str):
             if direction not in DIRECTIONS:
@@ -85,29 +103,44 @@ class ForceAt:
         object.__setattr__(self, "direction", direction)
 
     @property
-    def components(self):
+    def components(self) -> tuple[float, float]:
         """``(c_y, c_z)``: the unit force's components."""
         return DIRECTIONS[self.direction] if isinstance(self.direction, str) else self.direction
 
 
-def spin_axis_influence(craft):
+def spin_axis_influence(craft: "DualSpinSpacecraft") -> FloatArray:
     r"""``a_y`` of Eq. (48): ``delta theta_3 = a_y^T delta zeta`` (6,).
 
     ``a_y,i = -a_i / C`` for the in-plane modes (``u_y``), 0 for the others,
     with the spacecraft's own ``a_i`` and ``C`` (those of its mass matrix).
+
+    Parameters
+    ----------
+    craft : DualSpinSpacecraft
+        Gives ``a`` and ``C``.
+
+    Returns
+    -------
+    ndarray, shape (6,)
     """
     in_plane = np.array([family == "in_plane" for family, _ in MODE_FAMILIES])
     return np.where(in_plane, -np.asarray(craft.a) / craft.inertia[2], 0.0)
 
 
-def influence_column(actuator, craft):
+def influence_column(actuator: TorqueOn | ForceAt, craft: "DualSpinSpacecraft") -> FloatArray:
     """The generalized force ``Q`` (8,) of a unit torque or force, Eqs. (50).
 
     Parameters
     ----------
     actuator : TorqueOn or ForceAt
+        Where and how the unit torque or force acts.
     craft : DualSpinSpacecraft
         For forces, with the panels' mode shapes (``craft.shapes``).
+
+    Returns
+    -------
+    ndarray, shape (8,)
+        A column of ``B_q`` over ``q`` of Eq. (65).
     """
     column = np.zeros(8)
     if isinstance(actuator, TorqueOn):

@@ -52,6 +52,7 @@ from ..numerics.eigen.skew_modes import (  # noqa: F401  (CLUSTER_RTOL: document
 )
 from ..numerics.eigen.sparse_modes import pair_residuals
 from ..numerics.eigen.strided_blas import lower_solve, lower_times
+from ..types import ArrayLike, FloatArray, Matrix
 from .gyroscopic import GyroscopicSystem
 
 __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]
@@ -66,17 +67,18 @@ _DROT = scipy.linalg.blas.drot
 #: Names of the phase conventions for the rotation of each pair.
 PHASE_CONVENTIONS = ("realizable", "largest")
 
-#: Largest n whose repr computes the residuals (O(n^3), a few ms at this size).
+#: Largest n whose repr computes the residuals (O(n^3)).
 _REPR_RESIDUALS_MAX_N = 500
 
 
-def _rotate_pairs(p, angles, signs, chunk=64):
+def _rotate_pairs(
+    p: FloatArray, angles: FloatArray, signs: FloatArray, chunk: int = 64
+) -> FloatArray:
     """Rotate each pair ``(y_r, z_r)``: ``c' = sign exp(-i angle) c``.
 
     In place: for a writeable F-ordered float64 `p` (contiguous columns) by
-    BLAS ``drot`` on each pair, one pass over the matrix (half the time of
-    the elementwise products at n = 600); otherwise a block of pairs at a
-    time so that temporaries stay small.
+    BLAS ``drot`` on each pair, one pass over the matrix; otherwise a block
+    of pairs at a time so that temporaries stay small.
     """
     cos, sin = signs * np.cos(angles), signs * np.sin(angles)
     if p.flags.f_contiguous and p.flags.writeable and p.dtype == np.float64:
@@ -98,7 +100,9 @@ def _rotate_pairs(p, angles, signs, chunk=64):
     return p
 
 
-def _energy_gram(y_energy, z_energy):
+def _energy_gram(
+    y_energy: FloatArray, z_energy: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``(|y|^2, |z|^2, y.z)`` of each pair's columns, for `_phase`."""
     return (
         np.einsum("ij,ij->j", y_energy, y_energy),
@@ -107,7 +111,7 @@ def _energy_gram(y_energy, z_energy):
     )
 
 
-def _stiffness_gram(k, p):
+def _stiffness_gram(k: Matrix, p: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """`_energy_gram` in the stiffness inner product of the displacements of `p`."""
     n = k.shape[0]
     k_q = k @ p[n:]
@@ -119,7 +123,9 @@ def _stiffness_gram(k, p):
     )
 
 
-def _phase(p, energy, k_diagonal, convention):
+def _phase(
+    p: FloatArray, energy: tuple[FloatArray, ...], k_diagonal: FloatArray, convention: str
+) -> tuple[FloatArray, FloatArray]:
     """Angles and signs of a phase convention (see `modal_analysis`).
 
     `energy` is ``(y_q^T k y_q, z_q^T k z_q, y_q^T k z_q)`` per pair.
@@ -147,7 +153,7 @@ def _phase(p, energy, k_diagonal, convention):
     return angles, np.where(top < 0, -1.0, 1.0)
 
 
-def _scaled_max(error, diagonal_scale):
+def _scaled_max(error: FloatArray, diagonal_scale: FloatArray) -> float:
     """``max |E_rs| / sqrt(d_r d_s)``."""
     root = np.sqrt(np.maximum(diagonal_scale, np.finfo(float).tiny))
     return float((error / root[:, None] / root[None, :]).max())
@@ -176,7 +182,7 @@ class ModalResiduals:
     orthonormality_scaled: float
 
     @property
-    def worst(self):
+    def worst(self) -> float:
         """The larger of the two plain residuals."""
         return max(self.orthonormality, self.decoupling)
 
@@ -200,22 +206,23 @@ class ModalBasis:
     route : str
         ``"gyroscopic"`` (2n symmetric eigenproblem),
         ``"nongyroscopic"`` (n x n singular value decomposition) or
-        ``"sparse"`` (shift-invert Lanczos for the lowest pairs).
+        ``"sparse"`` (the Krylov iteration of
+        `workbench.numerics.eigen.quadratic_modes` for the lowest pairs).
     """
 
     system: GyroscopicSystem
-    frequencies: np.ndarray
-    P: np.ndarray
+    frequencies: FloatArray
+    P: FloatArray
     phase: str = "realizable"
     route: str = "gyroscopic"
 
     @property
-    def n(self):
+    def n(self) -> int:
         """Number of mode pairs (degrees of freedom)."""
         return self.frequencies.size
 
     @property
-    def A(self):
+    def A(self) -> FloatArray:
         """Block-diagonal ``blockdiag(w_r [[0, 1], [-1, 0]])``, Eq. (11)."""
         a = np.zeros((2 * self.n, 2 * self.n))
         index = np.arange(self.n)
@@ -224,17 +231,17 @@ class ModalBasis:
         return read_only(a)
 
     @property
-    def state_names(self):
+    def state_names(self) -> tuple[str, ...]:
         """Names of the modal state ``w = [xi1, eta1, ...]``, Eq. (7)."""
         return tuple(name for r in range(1, self.n + 1) for name in (f"xi{r}", f"eta{r}"))
 
     @property
-    def truncated(self):
+    def truncated(self) -> bool:
         """True if the basis holds fewer pairs than the system has coordinates
         (``modal_analysis(..., count=r)``)."""
         return self.n < self.system.n
 
-    def _as_states(self, value, name, size):
+    def _as_states(self, value: ArrayLike, name: str, size: int) -> FloatArray:
         array = as_real_array(value, name, ndim=np.ndim(value))
         if array.ndim not in (1, 2) or array.shape[0] != size:
             raise DimensionError(
@@ -242,7 +249,7 @@ class ModalBasis:
             )
         return array
 
-    def to_modal(self, x):
+    def to_modal(self, x: ArrayLike) -> FloatArray:
         """Modal coordinates ``w = P^T M x`` of physical states, Eq. (13).
 
         Parameters
@@ -250,31 +257,53 @@ class ModalBasis:
         x : array_like, shape (2n,) or (2n, N)
             States ``[q'; q]``, one column per time point. For a truncated
             basis, the projection on its r pairs (2r rows).
+
+        Returns
+        -------
+        ndarray, shape (2n,) or (2n, N)
+            ``w``; 2r rows for a truncated basis.
         """
         n = self.system.n
         x = self._as_states(x, "x", 2 * n)
         mx = np.concatenate([self.system.m @ x[:n], self.system.k @ x[n:]])
         return self.P.T @ mx
 
-    def to_physical(self, w):
+    def to_physical(self, w: ArrayLike) -> FloatArray:
         """Physical states ``x = P w`` of modal coordinates, Eq. (9).
 
         Parameters
         ----------
         w : array_like, shape (2n,) or (2n, N)
+            Modal states, one column per time point (2r rows for a truncated
+            basis).
+
+        Returns
+        -------
+        ndarray, shape (2n,) or (2n, N)
+            ``x = [q'; q]``.
         """
         return self.P @ self._as_states(w, "w", 2 * self.n)
 
-    def pair_residuals(self):
+    def pair_residuals(self) -> FloatArray:
         """Relative residual of each pair as an eigenpair of ``(G, M)``, shape (r,).
 
-        ``||G v_r + i w_r M v_r|| / (||G v_r|| + w_r ||M v_r||)`` for
-        ``v_r = y_r + i z_r`` (`workbench.numerics.eigen.sparse_modes.pair_residuals`).
+        ``w_r ||T v_r - (i / w_r) v_r||_M / ||v_r||_M`` for
+        ``v_r = y_r + i z_r`` and ``T = G^{-1} M``
+        (`workbench.numerics.eigen.sparse_modes.pair_residuals`).
+
+        Returns
+        -------
+        ndarray, shape (r,)
         """
         return pair_residuals(self.system, self.frequencies, self.P)
 
-    def residuals(self):
-        """Residuals of ``P^T M P = I`` and ``P^T G P = -A``, Eq. (10)."""
+    def residuals(self) -> ModalResiduals:
+        """Residuals of ``P^T M P = I`` and ``P^T G P = -A``, Eq. (10).
+
+        Returns
+        -------
+        ModalResiduals
+        """
         system, n = self.system, self.system.n
         top, bottom = self.P[:n], self.P[n:]
         k_bottom = system.k @ bottom
@@ -294,7 +323,9 @@ class ModalBasis:
             orthonormality_scaled=_scaled_max(gram_error, gram_scale),
         )
 
-    def to_statespace(self, inputs="Q", outputs="x", name="modal_plant"):
+    def to_statespace(
+        self, inputs: str = "Q", outputs: str = "x", name: str = "modal_plant"
+    ) -> control.StateSpace:
         """The decoupled plant ``w' = A w + P^T X`` (Eq. 12) as StateSpace.
 
         Parameters
@@ -308,6 +339,11 @@ class ModalBasis:
             ``'w'``: the modal state itself.
         name : str
             System name for `control.interconnect`.
+
+        Returns
+        -------
+        control.StateSpace
+            States ``w`` named ``xi<r>``, ``eta<r>``.
         """
         n, system = self.system.n, self.system
         if inputs == "Q":
@@ -333,12 +369,22 @@ class ModalBasis:
             name=name,
         )
 
-    def rotated(self, angles):
+    def rotated(self, angles: ArrayLike) -> "ModalBasis":
         """The basis with each pair turned in its plane by ``angles`` [rad].
 
         ``y' = cos a y + sin a z``, ``z' = -sin a y + cos a z`` (the complex
         mode times ``exp(-i a)``): ``P`` stays M-orthonormal and ``A``
         unchanged. A scalar turns every pair alike.
+
+        Parameters
+        ----------
+        angles : float or array_like, shape (n,)
+            One angle for all pairs, or one per pair [rad].
+
+        Returns
+        -------
+        ModalBasis
+            Its phase ``"rotated"``.
         """
         angles = as_real_array(angles, "angles", ndim=np.ndim(angles))
         if angles.ndim > 1 or angles.size not in (1, self.n):
@@ -355,12 +401,16 @@ class ModalBasis:
             route=self.route,
         )
 
-    def energy_shares(self):
+    def energy_shares(self) -> FloatArray:
         """Share of each coordinate in each mode's energy, shape (n, n).
 
         For a truncated basis, shape (n, r). Entry ``[j, r]`` is
         ``(m_jj |v_j|^2 + k_jj |q_j|^2) / sum`` for the complex mode
         ``y_r + i z_r = [v; q]``; columns sum to one.
+
+        Returns
+        -------
+        ndarray, shape (n, n) or (n, r)
         """
         n, system = self.system.n, self.system
         complex_modes = self.P[:, 0::2] + 1j * self.P[:, 1::2]
@@ -370,8 +420,15 @@ class ModalBasis:
         )
         return energy / energy.sum(axis=0)
 
-    def to_pandas(self):
-        """Table of the modes: frequencies and dominant coordinate."""
+    def to_pandas(self) -> pd.DataFrame:
+        """Table of the modes: frequencies and dominant coordinate.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per mode pair (index ``mode``, from 1).
+        """
+        assert self.system.coordinates is not None  # construction names every coordinate
         shares = self.energy_shares()
         dominant = np.argmax(shares, axis=0)
         return pd.DataFrame(
@@ -385,7 +442,7 @@ class ModalBasis:
             index=pd.RangeIndex(1, self.n + 1, name="mode"),
         )
 
-    def _summary(self):
+    def _summary(self) -> str:
         """Frequency range and residuals, one line (for `__repr__` and the HTML caption)."""
         size = f"{self.n} of n={self.system.n} pairs" if self.truncated else f"n={self.n}"
         parts = [f"{size}, route={self.route!r}, phase={self.phase!r}"]
@@ -403,7 +460,7 @@ class ModalBasis:
             )
         return ", ".join(parts)
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         frame = self.to_pandas()
         columns = ["mode", *frame.columns]
         rows = [
@@ -412,11 +469,11 @@ class ModalBasis:
         ]
         return html_grid(columns, rows, caption=f"ModalBasis({self._summary()})")
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return one_line("ModalBasis", [self._summary()])
 
 
-def _pair_count(count, n):
+def _pair_count(count: object, n: int) -> int | None:
     """`count` checked: None or an integer from 1 to n."""
     if count is None:
         return None
@@ -427,20 +484,25 @@ def _pair_count(count, n):
     return int(count)
 
 
-def _sparse_count_limit(n):
-    """Largest pair count taken by the Lanczos route (beyond it, dense is cheaper)."""
+def _sparse_count_limit(n: int) -> int:
+    """Largest pair count taken by the sparse route (beyond it, dense is cheaper)."""
     return (n - 1) // 4 if n > 200 else 0
 
 
-def _dense_pairs(system):
+def _dense_pairs(
+    system: GyroscopicSystem,
+) -> tuple[FloatArray, FloatArray, tuple[FloatArray, ...], str]:
     """The full dense analysis: frequencies, P (not yet phased), energy Gram, route."""
     n = system.n
-    m_inverse = lower_inverse(system.m_factor)
+    m_factor, k_factor = system.m_factor, system.k_factor
+    # a dense system: its factors are the dense Cholesky factors
+    assert isinstance(m_factor, np.ndarray) and isinstance(k_factor, np.ndarray)
+    m_inverse = lower_inverse(m_factor)
     if system.is_gyroscopic:
-        frequencies, modal = gyroscopic_modes(m_inverse, system.k_factor, system.g)
+        frequencies, modal = gyroscopic_modes(m_inverse, k_factor, system.g)
         route = "gyroscopic"
     else:
-        frequencies, modal = nongyroscopic_modes(m_inverse, system.k_factor)
+        frequencies, modal = nongyroscopic_modes(m_inverse, k_factor)
         route = "nongyroscopic"
     order = np.argsort(frequencies, kind="stable")
     if np.any(order != np.arange(n)):
@@ -449,11 +511,48 @@ def _dense_pairs(system):
     energy = _energy_gram(modal[n:, 0::2], modal[n:, 1::2])  # L_k^T q: energy norm
     p = np.asfortranarray(modal)  # x = L^{-T} v, in place
     lower_times(m_inverse, p[:n], transpose=True)
-    lower_solve(system.k_factor, p[n:], transpose=True)
+    lower_solve(k_factor, p[n:], transpose=True)
     return frequencies, p, energy, route
 
 
-def modal_analysis(system, *, phase="realizable", count=None):
+def _checked_count(system: object, phase: object, count: object) -> int | None:
+    """`modal_analysis`'s arguments checked: the pair count (None: all)."""
+    if not isinstance(system, GyroscopicSystem):
+        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+    if phase not in PHASE_CONVENTIONS:
+        raise ArgumentError(
+            f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; got {phase!r}"
+        )
+    return _pair_count(count, system.n)
+
+
+def _unphased_pairs(
+    system: GyroscopicSystem, count: int | None
+) -> tuple[FloatArray, FloatArray, tuple[FloatArray, ...], FloatArray, str]:
+    """The lowest `count` pairs (None: all) before their phase is fixed.
+
+    Returns the frequencies, ``P`` (F-ordered, writeable), the energy Gram
+    of `_phase`, the diagonal of ``k`` and the route.
+    """
+    if system.is_sparse and count is not None and count <= _sparse_count_limit(system.n):
+        frequencies, p = lowest_pairs_quadratic(system, count)
+        energy: tuple[FloatArray, ...] = _stiffness_gram(system.k, p)
+        k_diagonal = system.k.diagonal()
+        route = "sparse"
+    else:
+        dense = system.dense()
+        frequencies, p, energy, route = _dense_pairs(dense)
+        k_diagonal = np.diag(dense.k)
+        if count is not None:
+            columns = slice(0, 2 * count)
+            frequencies, p = frequencies[:count], np.array(p[:, columns], order="F")
+            energy = tuple(part[:count] for part in energy)
+    return frequencies, p, energy, k_diagonal, route
+
+
+def modal_analysis(
+    system: GyroscopicSystem, *, phase: str = "realizable", count: int | None = None
+) -> ModalBasis:
     """Meirovitch's gyroscopic modal analysis of `system`, Sec. II.
 
     Parameters
@@ -518,26 +617,8 @@ def modal_analysis(system, *, phase="realizable", count=None):
     >>> modes.P[2:, 0]  # y_1 = [0; phi_1] for g = 0
     array([0., 1.])
     """
-    if not isinstance(system, GyroscopicSystem):
-        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
-    if phase not in PHASE_CONVENTIONS:
-        raise ArgumentError(
-            f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; got {phase!r}"
-        )
-    count = _pair_count(count, system.n)
-    if system.is_sparse and count is not None and count <= _sparse_count_limit(system.n):
-        frequencies, p = lowest_pairs_quadratic(system, count)
-        energy = _stiffness_gram(system.k, p)
-        k_diagonal = system.k.diagonal()
-        route = "sparse"
-    else:
-        dense = system.dense()
-        frequencies, p, energy, route = _dense_pairs(dense)
-        k_diagonal = np.diag(dense.k)
-        if count is not None:
-            columns = slice(0, 2 * count)
-            frequencies, p = frequencies[:count], np.array(p[:, columns], order="F")
-            energy = tuple(part[:count] for part in energy)
+    count = _checked_count(system, phase, count)
+    frequencies, p, energy, k_diagonal, route = _unphased_pairs(system, count)
     angles, signs = _phase(p, energy, k_diagonal, phase)
     _rotate_pairs(p, angles, signs)
     return ModalBasis(

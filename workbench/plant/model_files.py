@@ -24,19 +24,30 @@ import os
 import re
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
 import scipy.sparse
 
 from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, WorkbenchError
 from ..io.matrix_files import MAX_COLUMNS, file_error, load_matrix, load_names
+from ..types import Matrix
+
+if TYPE_CHECKING:
+    from .gyroscopic import GyroscopicSystem
 
 __all__ = ["FilesModel"]
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
+#: A names argument of `FilesModel.from_files`: a names file, or the names.
+_Names = str | os.PathLike[str] | tuple[str, ...] | None
 
-def _shape(matrix):
+#: Units: one for all (a string) or one each.
+_Units = str | tuple[str, ...] | None
+
+
+def _shape(matrix: Matrix) -> tuple[int, ...]:
     return tuple(int(v) for v in matrix.shape)
 
 
@@ -72,22 +83,36 @@ class FilesModel:
     paths : dict
         ``{key: pathlib.Path}`` of the files read (``"m"``, ``"g"``,
         ``"k"``, ``"coordinates"``, ``"columns"``, ``"column_names"``).
+    prefix : str
+        Prefix of the keys named in errors (``"plant."``).
     """
 
-    m: object = field(repr=False)
-    k: object = field(repr=False)
-    g_file: object = field(default=None, repr=False)
+    m: Matrix = field(repr=False)
+    k: Matrix = field(repr=False)
+    g_file: Matrix | None = field(default=None, repr=False)
     spin_rate: float | None = None
-    coordinates: tuple | None = None
-    units: tuple | None = None
-    columns: object = field(default=None, repr=False)
-    column_names: tuple | None = None
-    column_units: tuple | None = None
-    paths: dict = field(default_factory=dict)
+    coordinates: tuple[str, ...] | None = None
+    units: _Units = None
+    columns: Matrix | None = field(default=None, repr=False)
+    column_names: tuple[str, ...] | None = None
+    column_units: _Units = None
+    paths: dict[str, Path] = field(default_factory=dict)
     prefix: str = field(default="", repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         n = _shape(self.m)[0]
+        self._check_shapes(n)
+        self._check_spin_rate()
+        self._store_coordinates(n)
+        if self.columns is None:
+            if self.column_names or self.column_units is not None:
+                raise self._error("columns", "column names or units without a columns file")
+            object.__setattr__(self, "column_names", ())
+            return
+        self._store_columns(n)
+
+    def _check_shapes(self, n: int) -> None:
+        """`m`, `k` and `g_file` are n x n."""
         for name in ("m", "k", "g_file"):
             matrix = getattr(self, name)
             if matrix is None:
@@ -101,6 +126,9 @@ class FilesModel:
                     else f"a square matrix of the size of m ({n} x {n})"
                 )
                 raise self._error(label, f"expected {expected}; got {shape[0]} x {shape[1]}")
+
+    def _check_spin_rate(self) -> None:
+        """`spin_rate` checked (a finite number, with a g file) and made a float."""
         if self.spin_rate is not None:
             if isinstance(self.spin_rate, bool) or not isinstance(
                 self.spin_rate, (int, float, np.floating)
@@ -119,6 +147,9 @@ class FilesModel:
                     with_path=False,
                 )
             object.__setattr__(self, "spin_rate", float(self.spin_rate))
+
+    def _store_coordinates(self, n: int) -> None:
+        """`coordinates` (default ``q1 .. qn``) and `units`, one per coordinate."""
         coordinates = (
             tuple(f"q{i + 1}" for i in range(n))
             if self.coordinates is None
@@ -136,11 +167,11 @@ class FilesModel:
                     "units", f"expected one unit for all or {n}; got {len(units)}", False
                 )
             object.__setattr__(self, "units", units)
-        if self.columns is None:
-            if self.column_names or self.column_units is not None:
-                raise self._error("columns", "column names or units without a columns file")
-            object.__setattr__(self, "column_names", ())
-            return
+
+    def _store_columns(self, n: int) -> None:
+        """`columns` checked (n x p), `column_names` (default ``b1 .. bp``:
+        identifiers, unique) and `column_units`, one per column."""
+        assert self.columns is not None  # the caller's case
         rows, p = _shape(self.columns)
         if rows != n:
             raise self._error(
@@ -184,7 +215,7 @@ class FilesModel:
                 )
             object.__setattr__(self, "column_units", units)
 
-    def _error(self, name, message, with_path=True):
+    def _error(self, name: str, message: str, with_path: bool = True) -> DesignFileError:
         path = self.paths.get(name) if with_path else None
         key = f"{self.prefix}{_KEYS.get(name, name)}"
         return DesignFileError(f"{key}: {path}: {message}" if path else f"{key}: {message}")
@@ -192,19 +223,19 @@ class FilesModel:
     @classmethod
     def from_files(
         cls,
-        m,
-        k,
-        g=None,
+        m: str | os.PathLike[str],
+        k: str | os.PathLike[str],
+        g: str | os.PathLike[str] | None = None,
         *,
-        spin_rate=None,
-        coordinates=None,
-        units=None,
-        columns=None,
-        column_names=None,
-        column_units=None,
-        base=None,
-        prefix="",
-    ):
+        spin_rate: float | None = None,
+        coordinates: _Names = None,
+        units: _Units = None,
+        columns: str | os.PathLike[str] | None = None,
+        column_names: _Names = None,
+        column_units: _Units = None,
+        base: str | os.PathLike[str] | None = None,
+        prefix: str = "",
+    ) -> Self:
         """Read the model's files.
 
         Parameters
@@ -223,11 +254,18 @@ class FilesModel:
         column_names : str, os.PathLike or sequence of str, optional
             A names file (``name [unit]`` a line) or the names.
         column_units : str or sequence of str, optional
+            One unit for all columns or one each (not with units in the
+            names file).
         base : str or os.PathLike, optional
             Folder that relative paths are relative to (a design file's
             folder); default the working directory.
         prefix : str
             Prefix of the keys named in errors (``"plant."``).
+
+        Returns
+        -------
+        FilesModel
+            The matrices as read (not yet checked: `system`, `check`).
 
         Raises
         ------
@@ -235,55 +273,21 @@ class FilesModel:
             For a file that cannot be read or does not fit (naming the key
             and the path).
         """
-        base = Path(base) if base is not None else None
-        paths = {}
-
-        def resolve(value, name):
-            path = Path(value)
-            path = base / path if base is not None and not path.is_absolute() else path
-            paths[name] = path
-            return path
-
-        def key(name):
-            return f"{prefix}{_KEYS.get(name, name)}"
-
-        m_matrix = load_matrix(resolve(m, "m"), key("m"), array="m")
+        files = _Files(base, prefix)
+        m_matrix = files.matrix(m, "m")
         n = _shape(m_matrix)[0]
-        k_matrix = load_matrix(resolve(k, "k"), key("k"), array="k")
-        g_matrix = None if g is None else load_matrix(resolve(g, "g"), key("g"), array="g")
-        if coordinates is not None and isinstance(coordinates, (str, os.PathLike)):
-            coordinates, file_units = load_names(
-                resolve(coordinates, "coordinates"), key("coordinates"), count=n
-            )
-            if file_units is not None:
-                if units is not None:
-                    raise file_error(
-                        key("units"),
-                        paths["coordinates"],
-                        "units are given both here and in the coordinates file; give them once",
-                    )
-                units = file_units
-        columns_matrix = None
-        if columns is not None:
-            columns_matrix = load_matrix(
-                resolve(columns, "columns"),
-                key("columns"),
-                array="columns",
-                max_columns=MAX_COLUMNS,
-            )
-        if column_names is not None and isinstance(column_names, (str, os.PathLike)):
-            count = None if columns_matrix is None else _shape(columns_matrix)[1]
-            column_names, file_units = load_names(
-                resolve(column_names, "column_names"), key("column_names"), count=count
-            )
-            if file_units is not None:
-                if column_units is not None:
-                    raise file_error(
-                        key("column_units"),
-                        paths["column_names"],
-                        "units are given both here and in the names file; give them once",
-                    )
-                column_units = file_units
+        k_matrix = files.matrix(k, "k")
+        g_matrix = None if g is None else files.matrix(g, "g")
+        coordinates, units = files.names(
+            coordinates, units, "coordinates", "units", n, "coordinates file"
+        )
+        columns_matrix = (
+            None if columns is None else files.matrix(columns, "columns", max_columns=MAX_COLUMNS)
+        )
+        count = None if columns_matrix is None else _shape(columns_matrix)[1]
+        column_names, column_units = files.names(
+            column_names, column_units, "column_names", "column_units", count, "names file"
+        )
         return cls(
             m=m_matrix,
             k=k_matrix,
@@ -294,27 +298,27 @@ class FilesModel:
             columns=columns_matrix,
             column_names=column_names,
             column_units=column_units,
-            paths=paths,
+            paths=files.paths,
             prefix=prefix,
         )
 
     @property
-    def n(self):
+    def n(self) -> int:
         """Number of coordinates."""
         return _shape(self.m)[0]
 
     @property
-    def p(self):
+    def p(self) -> int:
         """Number of actuator columns (0 without a columns file)."""
         return 0 if self.columns is None else _shape(self.columns)[1]
 
     @property
-    def is_sparse(self):
+    def is_sparse(self) -> bool:
         """True if any of m, g, k was stored sparse."""
         return any(scipy.sparse.issparse(a) for a in (self.m, self.k, self.g_file))
 
     @property
-    def g(self):
+    def g(self) -> Matrix:
         """The gyroscopic matrix of the plant: ``spin_rate * g_file`` (or
         `g_file`, or zero)."""
         if self.g_file is None:
@@ -324,8 +328,12 @@ class FilesModel:
             return self.g_file
         return self.spin_rate * self.g_file
 
-    def system(self):
+    def system(self) -> "GyroscopicSystem":
         """The plant as a `GyroscopicSystem` (built once; sparse matrices stay sparse).
+
+        Returns
+        -------
+        GyroscopicSystem
 
         Raises
         ------
@@ -336,13 +344,19 @@ class FilesModel:
         """
         return self._system
 
-    def check(self):
-        """Build the system now (`system`); returns self."""
+    def check(self) -> Self:
+        """Build the system now (`system`); returns self.
+
+        Returns
+        -------
+        FilesModel
+            This model.
+        """
         self.system()
         return self
 
     @functools.cached_property
-    def _system(self):
+    def _system(self) -> "GyroscopicSystem":
         from .gyroscopic import GyroscopicSystem
 
         try:
@@ -367,14 +381,26 @@ class FilesModel:
             where = f"{self.prefix}{name}: " + (f"{path}: " if path else "")
             raise type(error)(f"{where}{message}") from None
 
-    def __getstate__(self):
+    def __getstate__(self) -> dict[str, Any]:
         # the built system (its factorizations) is rebuilt after unpickling, not shipped
         state = dict(self.__dict__)
         state.pop("_system", None)
         return state
 
-    def column(self, name):
-        """``{coordinate: value}`` of the nonzero entries of the column `name`."""
+    def column(self, name: str) -> dict[str, float]:
+        """``{coordinate: value}`` of the nonzero entries of the column `name`.
+
+        Parameters
+        ----------
+        name : str
+            One of `column_names`.
+
+        Returns
+        -------
+        dict of str to float
+        """
+        # construction sets the names (() without columns) and the coordinates
+        assert self.column_names is not None and self.coordinates is not None
         if name not in self.column_names:
             raise ArgumentError(
                 f"no column {name!r} in the columns file (known: "
@@ -382,6 +408,7 @@ class FilesModel:
                 f"{' ...' if len(self.column_names) > 12 else ''})"
             )
         j = self.column_names.index(name)
+        assert self.columns is not None  # a column name comes with the columns
         if scipy.sparse.issparse(self.columns):
             column = scipy.sparse.csc_array(self.columns[:, [j]])
             rows, values = column.indices, column.data
@@ -391,17 +418,37 @@ class FilesModel:
             values = values[rows]
         return {self.coordinates[i]: float(v) for i, v in zip(rows, values, strict=True) if v}
 
-    def column_unit(self, name):
-        """The unit of column `name`'s force, or None if unknown."""
+    def column_unit(self, name: str) -> str | None:
+        """The unit of column `name`'s force, or None if unknown.
+
+        Parameters
+        ----------
+        name : str
+            One of `column_names`.
+
+        Returns
+        -------
+        str or None
+        """
         if self.column_units is None:
             return None
+        assert self.column_names is not None  # units come with the columns' names
         return self.column_units[self.column_names.index(name)]
 
-    def replace(self, **changes):
+    def replace(self, **changes: Any) -> Self:
         """A copy with some values changed (the matrices are shared, not read again).
 
         ``replace(spin_rate=...)`` is how a design varies the spin rate: it
         needs a model whose `g` is per unit spin rate (`spin_rate` given).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields (``spin_rate=2.0``).
+
+        Returns
+        -------
+        FilesModel
         """
         allowed = {f.name for f in fields(self)}
         unknown = sorted(set(changes) - allowed)
@@ -416,7 +463,7 @@ class FilesModel:
         values.update(changes)
         return type(self)(**values)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         spin = "" if self.spin_rate is None else f", spin_rate={self.spin_rate:g}"
         kind = "sparse" if self.is_sparse else "dense"
         files = ", ".join(f"{name}={path.name!r}" for name, path in self.paths.items())
@@ -425,6 +472,54 @@ class FilesModel:
             + (f", {files}" if files else "")
             + ")"
         )
+
+
+class _Files:
+    """Where `FilesModel.from_files` reads: paths resolved against `base` and
+    recorded by name, and the design keys its errors name."""
+
+    def __init__(self, base: str | os.PathLike[str] | None, prefix: str) -> None:
+        self.base = Path(base) if base is not None else None
+        self.prefix = prefix
+        self.paths: dict[str, Path] = {}
+
+    def resolve(self, value: str | os.PathLike[str], name: str) -> Path:
+        """The path of the file for `name` (recorded in `paths`)."""
+        path = Path(value)
+        path = self.base / path if self.base is not None and not path.is_absolute() else path
+        self.paths[name] = path
+        return path
+
+    def key(self, name: str) -> str:
+        """The design key of `name`, for errors (``"plant.columns.file"``)."""
+        return f"{self.prefix}{_KEYS.get(name, name)}"
+
+    def matrix(self, value: str | os.PathLike[str], name: str, **limits: int) -> Matrix:
+        """The matrix file for `name` read (`load_matrix`, its array `name`)."""
+        return load_matrix(self.resolve(value, name), self.key(name), array=name, **limits)
+
+    def names(
+        self,
+        value: _Names,
+        units: _Units,
+        name: str,
+        units_name: str,
+        count: int | None,
+        what: str,
+    ) -> tuple[tuple[str, ...] | None, _Units]:
+        """The names `value` (read from the names file it names, if it does,
+        `count` of them) and their `units` (from the file if it gives them)."""
+        if isinstance(value, (str, os.PathLike)):
+            value, file_units = load_names(self.resolve(value, name), self.key(name), count=count)
+            if file_units is not None:
+                if units is not None:
+                    raise file_error(
+                        self.key(units_name),
+                        self.paths[name],
+                        f"units are given both here and in the {what}; give them once",
+                    )
+                units = file_units
+        return value, units
 
 
 #: Design keys of the names used in errors.

@@ -41,6 +41,7 @@ import numpy as np
 
 from ..checks import as_real_array, positive_number, read_only
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from ..types import ArrayLike, FloatArray
 
 __all__ = ["MODE_FAMILIES", "CantileverPanel", "PanelIntegrals", "ShapeTable"]
 
@@ -63,7 +64,7 @@ BEAM_ROOTS = (1.8751040687119611, 4.6940911329741746)
 PANELS = 2
 
 
-def _root_radius(value):
+def _root_radius(value: object) -> float:
     """``R`` checked: a real number, finite, >= 0."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ArgumentTypeError(f"root_radius must be a real number; got {type(value).__name__}")
@@ -85,12 +86,12 @@ class PanelIntegrals:
         [mass x length].
     """
 
-    modal_masses: np.ndarray = field(repr=False)
-    a: np.ndarray = field(repr=False)
-    b: np.ndarray = field(repr=False)
+    modal_masses: FloatArray = field(repr=False)
+    a: FloatArray = field(repr=False)
+    b: FloatArray = field(repr=False)
 
-    def __repr__(self):
-        def short(values):
+    def __repr__(self) -> str:
+        def short(values: FloatArray) -> str:
             return "[" + ", ".join(f"{v:.4g}" for v in values) + "]"
 
         return (
@@ -98,12 +99,23 @@ class PanelIntegrals:
         )
 
 
-def beam_function(beta_l, xi):
+def beam_function(beta_l: float, xi: ArrayLike) -> FloatArray:
     r"""The clamped-free beam function at ``xi = x / L`` (array).
 
     ``phi(xi) = cosh(beta xi) - cos(beta xi) - s (sinh(beta xi) - sin(beta xi))``,
     ``s = (cosh beta + cos beta) / (sinh beta + sin beta)``, with mean square 1
     over the length, signed so that the tip value is positive (+2).
+
+    Parameters
+    ----------
+    beta_l : float
+        ``beta_n L``, a root of ``cos x cosh x = -1`` (`BEAM_ROOTS`).
+    xi : array_like
+        Positions along the beam, ``x / L``.
+
+    Returns
+    -------
+    ndarray, shape of `xi`
     """
     s = (math.cosh(beta_l) + math.cos(beta_l)) / (math.sinh(beta_l) + math.sin(beta_l))
     z = beta_l * np.asarray(xi, dtype=float)
@@ -112,17 +124,17 @@ def beam_function(beta_l, xi):
     return value * math.copysign(1.0, tip)
 
 
-def _beam_moments(beta_l):
+def _beam_moments(beta_l: float) -> tuple[float, float]:
     """``int_0^1 phi dxi`` and ``int_0^1 xi phi dxi`` of `beam_function`, closed form."""
     s = (math.cosh(beta_l) + math.cos(beta_l)) / (math.sinh(beta_l) + math.sin(beta_l))
     b = beta_l
     tip = math.cosh(b) - math.cos(b) - s * (math.sinh(b) - math.sin(b))
     sign = math.copysign(1.0, tip)
 
-    def first(z):  # an antiderivative of phi(z / b) in xi, times b
+    def first(z: float) -> float:  # an antiderivative of phi(z / b) in xi, times b
         return math.sinh(z) - math.sin(z) - s * (math.cosh(z) + math.cos(z))
 
-    def second(z):  # an antiderivative of `first`, in z
+    def second(z: float) -> float:  # an antiderivative of `first`, in z
         return math.cosh(z) + math.cos(z) - s * (math.sinh(z) + math.sin(z))
 
     mean = (first(b) - first(0.0)) / b
@@ -169,7 +181,7 @@ class CantileverPanel:
     in_plane_rigidity: float
     torsional_rigidity: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in (
             "length",
             "width",
@@ -182,24 +194,29 @@ class CantileverPanel:
         object.__setattr__(self, "root_radius", _root_radius(self.root_radius))
 
     @property
-    def _mu(self):
+    def _mu(self) -> float:
         return self.mass / self.length
 
     @property
-    def _polar(self):
+    def _polar(self) -> float:
         """Polar mass moment per length about the panel's x axis."""
         return self._mu * self.width**2 / 12.0
 
-    def _bending_rigidity(self, family):
+    def _bending_rigidity(self, family: str) -> float:
         """``EI`` of the bending family (``u_z`` out of plane, ``u_y`` in plane)."""
         return self.out_of_plane_rigidity if family == "out_of_plane" else self.in_plane_rigidity
 
-    def _wavenumber(self, index):
+    def _wavenumber(self, index: int) -> float:
         """``gamma_n = (2n - 1) pi / (2 L)`` of the n-th torsion function."""
         return (2 * index - 1) * math.pi / (2.0 * self.length)
 
-    def frequencies(self):
-        """``Lambda_1..6`` [rad/s] in the order of Eq. (61)."""
+    def frequencies(self) -> FloatArray:
+        """``Lambda_1..6`` [rad/s] in the order of Eq. (61).
+
+        Returns
+        -------
+        ndarray, shape (6,)
+        """
         values = []
         for family, index in MODE_FAMILIES:
             if family == "torsion":
@@ -211,7 +228,7 @@ class CantileverPanel:
                 values.append(beta_l**2 * math.sqrt(rigidity / (self._mu * self.length**4)))
         return read_only(np.array(values))
 
-    def _amplitudes(self):
+    def _amplitudes(self) -> list[float]:
         """The scale of each shape for unit modal stiffness on one panel."""
         scales = []
         for family, index in MODE_FAMILIES:
@@ -226,13 +243,18 @@ class CantileverPanel:
                 scales.append(1.0 / math.sqrt(rigidity * beta**4 * self.length))
         return scales
 
-    def values(self, points):
+    def values(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
         r"""The shapes at points of a panel: ``(u_y, u_z)``, each (6, p).
 
         Parameters
         ----------
         points : array_like, shape (p, 2)
             ``(x, y)`` in the panel's frame, ``0 <= x <= L``, ``|y| <= W/2``.
+
+        Returns
+        -------
+        u_y, u_z : ndarray, shape (6, p)
+            The in-plane and out-of-plane displacement of each shape.
         """
         points = check_points(points, self.length, self.width)
         x, y = points[:, 0], points[:, 1]
@@ -248,8 +270,13 @@ class CantileverPanel:
                 (u_z if family == "out_of_plane" else u_y)[i] = shape
         return u_y, u_z
 
-    def integrals(self):
-        """The coefficients of Eq. (62) over both panels, closed form (`PanelIntegrals`)."""
+    def integrals(self) -> PanelIntegrals:
+        """The coefficients of Eq. (62) over both panels, closed form (`PanelIntegrals`).
+
+        Returns
+        -------
+        PanelIntegrals
+        """
         radius, length = self.root_radius, self.length
         masses, a, b = np.zeros(6), np.zeros(6), np.zeros(6)
         for i, ((family, index), scale) in enumerate(
@@ -269,17 +296,32 @@ class CantileverPanel:
             read_only(PANELS * masses), read_only(PANELS * a), read_only(PANELS * b)
         )
 
-    def outline(self):
-        """The panel's corners ``(x, y)`` in its frame, closed (5, 2)."""
+    def outline(self) -> FloatArray:
+        """The panel's corners ``(x, y)`` in its frame, closed (5, 2).
+
+        Returns
+        -------
+        ndarray, shape (5, 2)
+        """
         half = self.width / 2.0
         return np.array(
             [[0.0, -half], [self.length, -half], [self.length, half], [0.0, half], [0.0, -half]]
         )
 
-    def grid(self, along, across):
+    def grid(self, along: int, across: int) -> FloatArray:
         """``along x across`` candidate points (p, 2): x at ``L i / along``
         (i = 1..along, the last row at the tip; the root, where every shape
-        vanishes, left out), y at the centres of `across` strips of the width."""
+        vanishes, left out), y at the centres of `across` strips of the width.
+
+        Parameters
+        ----------
+        along, across : int
+            Points along the length and across the width, at least 1.
+
+        Returns
+        -------
+        ndarray, shape (along * across, 2)
+        """
         for name, count in (("along", along), ("across", across)):
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
                 raise ArgumentError(f"{name} must be a positive integer; got {count!r}")
@@ -288,12 +330,29 @@ class CantileverPanel:
         return np.array([[x, y] for x in xs for y in ys])
 
 
-def check_points(points, length=None, width=None, name="points"):
-    """`points` as a (p, 2) float array, inside the panel if its size is given."""
+def check_points(
+    points: ArrayLike, length: float | None = None, width: float | None = None, name: str = "points"
+) -> FloatArray:
+    """`points` as a (p, 2) float array, inside the panel if its size is given.
+
+    Parameters
+    ----------
+    points : array_like, shape (p, 2)
+        ``(x, y)`` per point.
+    length, width : float, optional
+        The panel's ``L`` and ``W`` (both, or neither: no bounds check).
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    ndarray, shape (p, 2)
+    """
     points = as_real_array(points, name, ndim=2)
     if points.shape[1] != 2:
         raise DimensionError(f"{name} has shape {points.shape}; expected (p, 2): x, y per point")
     if length is not None:
+        assert width is not None  # the panel's size comes as both length and width
         outside = (points[:, 0] < 0) | (points[:, 0] > length * (1 + 1e-12))
         outside |= np.abs(points[:, 1]) > width / 2.0 * (1 + 1e-12)
         if outside.any():
@@ -331,14 +390,14 @@ class ShapeTable:
         carry a finite number of digits); default 1e-6.
     """
 
-    points: np.ndarray = field(repr=False)
-    masses: np.ndarray = field(repr=False)
-    u_y: np.ndarray = field(repr=False)
-    u_z: np.ndarray = field(repr=False)
+    points: FloatArray = field(repr=False)
+    masses: FloatArray = field(repr=False)
+    u_y: FloatArray = field(repr=False)
+    u_z: FloatArray = field(repr=False)
     root_radius: float = 0.0
     tolerance: float = 1e-6
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         points = check_points(self.points)
         p = len(points)
         masses = as_real_array(self.masses, "masses", ndim=1)
@@ -346,7 +405,7 @@ class ShapeTable:
             raise DimensionError(f"masses has {masses.size} entries; expected {p}, one per point")
         if (masses <= 0).any():
             raise ArgumentError(f"masses must be positive; got {masses[masses <= 0][0]!r}")
-        shapes = {}
+        shapes: dict[str, FloatArray] = {}
         for name in ("u_y", "u_z"):
             shapes[name] = as_real_array(getattr(self, name), name, ndim=2)
             if shapes[name].shape != (6, p):
@@ -377,14 +436,24 @@ class ShapeTable:
             raise ArgumentError(f"tolerance must be in (0, 1); got {tolerance!r}")
         object.__setattr__(self, "tolerance", float(tolerance))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"ShapeTable({len(self.points)} nodes, 6 modes, R={self.root_radius:g})"
 
-    def values(self, points):
-        """The shapes at nodes of the table: ``(u_y, u_z)``, each (6, p)."""
+    def values(self, points: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """The shapes at nodes of the table: ``(u_y, u_z)``, each (6, p).
+
+        Parameters
+        ----------
+        points : array_like, shape (p, 2)
+            Nodes of the table, ``(x, y)`` each.
+
+        Returns
+        -------
+        u_y, u_z : ndarray, shape (6, p)
+        """
         points = check_points(points)
         scale = max(np.abs(self.points).max(), 1e-300)
-        index = []
+        index: list[int] = []
         for x, y in points:
             distance = np.hypot(self.points[:, 0] - x, self.points[:, 1] - y)
             nearest = int(distance.argmin())
@@ -397,8 +466,13 @@ class ShapeTable:
             index.append(nearest)
         return self.u_y[:, index], self.u_z[:, index]
 
-    def integrals(self):
-        """The coefficients of Eq. (62) over both panels, as node sums."""
+    def integrals(self) -> PanelIntegrals:
+        """The coefficients of Eq. (62) over both panels, as node sums.
+
+        Returns
+        -------
+        PanelIntegrals
+        """
         x, y = self.points[:, 0], self.points[:, 1]
         shapes = self.u_y + self.u_z  # each mode has one of the two only
         masses = PANELS * (shapes**2 * self.masses).sum(axis=1)
@@ -406,19 +480,40 @@ class ShapeTable:
         b = PANELS * (shapes * y * self.masses).sum(axis=1)
         return PanelIntegrals(read_only(masses), read_only(a), read_only(b))
 
-    def cross_masses(self):
-        """``int phi_i . phi_j dm_E`` (6 x 6) over both panels: diagonal for orthogonal shapes."""
+    def cross_masses(self) -> FloatArray:
+        """``int phi_i . phi_j dm_E`` (6 x 6) over both panels: diagonal for orthogonal shapes.
+
+        Returns
+        -------
+        ndarray, shape (6, 6)
+        """
         weighted = self.masses
         return PANELS * (
             self.u_y @ (weighted[:, None] * self.u_y.T)
             + self.u_z @ (weighted[:, None] * self.u_z.T)
         )
 
-    def outline(self):
-        """The bounding rectangle of the nodes, closed (5, 2)."""
+    def outline(self) -> FloatArray:
+        """The bounding rectangle of the nodes, closed (5, 2).
+
+        Returns
+        -------
+        ndarray, shape (5, 2)
+        """
         (x0, y0), (x1, y1) = self.points.min(axis=0), self.points.max(axis=0)
         return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])
 
-    def grid(self, along=None, across=None):
-        """The nodes themselves (the candidate points of a shape table)."""
+    def grid(self, along: int | None = None, across: int | None = None) -> FloatArray:
+        """The nodes themselves (the candidate points of a shape table).
+
+        Parameters
+        ----------
+        along, across : int, optional
+            Not used: the interface of `CantileverPanel.grid`.
+
+        Returns
+        -------
+        ndarray, shape (p, 2)
+            A copy of `points`.
+        """
         return np.array(self.points)

@@ -29,10 +29,12 @@ printed numbers as printed and derives the model's parameters from them
 """
 
 import math
+from typing import Any
 
 import numpy as np
 
 from ..errors import CalibrationError
+from ..types import FloatArray
 
 __all__ = [
     "ROTOR_TRANSVERSE_INERTIA",
@@ -89,12 +91,22 @@ STIFFNESS_NORMALIZATION = 2.0
 SPIN_RATE = 6.279995832
 
 
-def table_1_decimals(entry):
-    """Number of decimals to which Table 1 prints `entry`."""
+def table_1_decimals(entry: tuple[int, int]) -> int:
+    """Number of decimals to which Table 1 prints `entry`.
+
+    Parameters
+    ----------
+    entry : (int, int)
+        ``(row, column)``, 1-based.
+
+    Returns
+    -------
+    int
+    """
     return TABLE_1_DECIMALS.get(entry, TABLE_1_DEFAULT_DECIMALS)
 
 
-def _in_plane_coefficients(lambda_2):
+def _in_plane_coefficients(lambda_2: float) -> tuple[float, float]:
     """``a2, a5`` from Table 1's (4, 4) and (4, 7) entries."""
     big_c = INERTIA[2]
     m_2 = STIFFNESS_NORMALIZATION / lambda_2**2
@@ -103,7 +115,7 @@ def _in_plane_coefficients(lambda_2):
     return a_2, a_5
 
 
-def reconciled_frequencies():
+def reconciled_frequencies() -> FloatArray:
     """Panel frequencies consistent with both the print and Table 1.
 
     For each ``Lambda_i`` whose modal mass Table 1 prints (diagonal
@@ -112,6 +124,11 @@ def reconciled_frequencies():
     intersected with the interval whose ``2 / Lambda_i^2`` rounds to the
     printed entry; the midpoint is returned. ``Lambda_2`` (Table 1 prints
     only ``m2 - a2^2 / C``) stays as printed.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        ``Lambda_1..6`` [rad/s].
 
     Raises
     ------
@@ -143,8 +160,19 @@ def reconciled_frequencies():
     return result
 
 
-def parameters(spin_rate=SPIN_RATE):
-    """Keyword arguments of `DualSpinSpacecraft` for the paper's case."""
+def parameters(spin_rate: float = SPIN_RATE) -> dict[str, Any]:
+    """Keyword arguments of `DualSpinSpacecraft` for the paper's case.
+
+    Parameters
+    ----------
+    spin_rate : float
+        ``Omega`` [rad/s] (default the fitted `SPIN_RATE`).
+
+    Returns
+    -------
+    dict
+        By parameter name.
+    """
     frequencies = reconciled_frequencies()
     a_2, a_5 = _in_plane_coefficients(frequencies[1])
     a = np.array([-TABLE_1[(2, 3)], a_2, 0.0, -TABLE_1[(2, 6)], a_5, 0.0])
@@ -224,10 +252,22 @@ MISPRINTS = (
 )
 
 
-def applies_to(plant, rtol=1e-6):
+def applies_to(plant: object, rtol: float = 1e-6) -> bool:
     """Whether `plant` is the paper's spacecraft: a dual-spin plant whose
     every parameter equals the paper's (`parameters`) to `rtol`. The report
-    shows the paper's own sections (its misprints) for it alone."""
+    shows the paper's own sections (its misprints) for it alone.
+
+    Parameters
+    ----------
+    plant : object
+        A design's plant (any model).
+    rtol : float
+        Relative tolerance of the comparison.
+
+    Returns
+    -------
+    bool
+    """
     expected = parameters()
     try:
         values = {name: np.asarray(getattr(plant, name), dtype=float) for name in expected}

@@ -24,7 +24,9 @@ compares its lowest frequencies with the full model's exact lowest pairs
 (`modal_analysis(full, count=r)`, the sparse route), the second route.
 """
 
+from collections.abc import Collection
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -34,7 +36,11 @@ import scipy.sparse.linalg
 
 from ..errors import ArgumentError, NumericalError
 from ..numerics.sparse import SparseCholesky
+from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
 from .gyroscopic import GyroscopicSystem
+
+if TYPE_CHECKING:
+    from .modal import ModalBasis
 
 __all__ = ["ReducedModel", "craig_bampton"]
 
@@ -60,18 +66,29 @@ class ReducedModel:
 
     full: GyroscopicSystem
     system: GyroscopicSystem
-    basis: np.ndarray
-    retained: tuple
-    interior_frequencies: np.ndarray
+    basis: FloatArray
+    retained: tuple[int, ...]
+    interior_frequencies: FloatArray
 
     @property
-    def n(self):
+    def n(self) -> int:
         """Order of the reduced plant."""
         return self.system.n
 
-    def reduce(self, full):
+    def reduce(self, full: GyroscopicSystem) -> GyroscopicSystem:
         """The reduced plant of another full system with the same `m` and `k`
-        (the same structure at another spin rate: ``g`` changes)."""
+        (the same structure at another spin rate: ``g`` changes).
+
+        Parameters
+        ----------
+        full : GyroscopicSystem
+            Of the order of `full`, with its `m` and `k`.
+
+        Returns
+        -------
+        GyroscopicSystem
+            With the reduced plant's coordinates.
+        """
         for name in "mk":
             mine, theirs = getattr(self.full, name), getattr(full, name)
             if mine is not theirs and abs(mine - theirs).max() != 0:
@@ -87,13 +104,22 @@ class ReducedModel:
             coordinates=self.system.coordinates,
         )
 
-    def reduce_state(self, x):
+    def reduce_state(self, x: ArrayLike) -> FloatArray:
         """Reduced state ``[q_r'; q_r]`` closest to a full state ``[q'; q]``.
 
         Velocities in the kinetic and displacements in the strain energy
         norm: ``q_r = (T^T k T)^{-1} T^T k q`` (exact for any q the basis
         holds, a static deflection under forces on retained coordinates
         among them).
+
+        Parameters
+        ----------
+        x : array_like, shape (2 n_full,)
+            The full state.
+
+        Returns
+        -------
+        ndarray, shape (2 n,)
         """
         x = np.asarray(x, dtype=float)
         n, basis = self.full.n, self.basis
@@ -103,7 +129,9 @@ class ReducedModel:
         displacement = np.linalg.solve(self.system.k, basis.T @ (self.full.k @ x[n:]))
         return np.concatenate([velocity, displacement])
 
-    def accuracy(self, count=None, full_modes=None):
+    def accuracy(
+        self, count: int | None = None, full_modes: "ModalBasis | None" = None
+    ) -> pd.DataFrame:
         """The reduced plant's lowest frequencies against the full model's.
 
         Parameters
@@ -136,14 +164,16 @@ class ReducedModel:
             index=pd.RangeIndex(1, count + 1, name="mode"),
         )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (
             f"ReducedModel(n={self.n} of {self.full.n}: {len(self.retained)} retained "
             f"coordinates + {self.interior_frequencies.size} fixed-interface modes)"
         )
 
 
-def _fixed_interface_modes(m_ii, k_ii, count):
+def _fixed_interface_modes(
+    m_ii: SparseMatrix, k_ii: SparseMatrix, count: int
+) -> tuple[FloatArray, FloatArray]:
     """The lowest `count` mass-normalized modes of ``(k_ii, m_ii)``."""
     size = k_ii.shape[0]
     if count >= size - 1 or size <= 200:
@@ -166,14 +196,14 @@ def _fixed_interface_modes(m_ii, k_ii, count):
     return values[order], vectors
 
 
-def craig_bampton(system, retained, modes):
+def craig_bampton(system: GyroscopicSystem, retained: Collection[str], modes: int) -> ReducedModel:
     """Reduce `system`, keeping the `retained` coordinates and `modes` interior modes.
 
     Parameters
     ----------
     system : GyroscopicSystem
         The full model (sparse or dense).
-    retained : sequence of str
+    retained : collection of str
         Coordinate names kept as they are (where actuators push and
         sensors read); at least one.
     modes : int
@@ -189,6 +219,7 @@ def craig_bampton(system, retained, modes):
         Unknown or repeated coordinates, or a number of modes out of range.
     """
     names = system.coordinates
+    assert names is not None  # construction names every coordinate
     index = {name: position for position, name in enumerate(names)}
     unknown = [name for name in retained if name not in index]
     if unknown:
@@ -203,6 +234,9 @@ def craig_bampton(system, retained, modes):
             f"modes must be an integer from 1 to {interior.size - 1} (the interior "
             f"coordinates less one); got {modes!r}"
         )
+    m: SparseMatrix
+    g: SparseMatrix
+    k: SparseMatrix
     m, g, k = (
         scipy.sparse.csr_array(matrix) if not scipy.sparse.issparse(matrix) else matrix
         for matrix in (system.m, system.g, system.k)
@@ -219,10 +253,10 @@ def craig_bampton(system, retained, modes):
     basis[np.ix_(interior, np.arange(len(b)))] = constraint
     basis[interior, len(b) :] = shapes
 
-    def congruence(matrix):
+    def congruence(matrix: Matrix) -> FloatArray:
         return basis.T @ (matrix @ basis)
 
-    coordinates = [names[j] for j in b] + [f"cb{r}" for r in range(1, int(modes) + 1)]
+    coordinates = tuple([names[j] for j in b] + [f"cb{r}" for r in range(1, int(modes) + 1)])
     reduced = GyroscopicSystem(  # units: the cb are modal, mass-normalized
         congruence(m), congruence(g), congruence(k), coordinates=coordinates
     )

@@ -2,11 +2,13 @@
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import Any, Self
 
 import numpy as np
 
 from ..checks import as_vector, positive_number, read_only
 from ..errors import ArgumentError, ArgumentTypeError
+from ..types import FloatArray
 from . import paper_1979
 from .gyroscopic import GyroscopicSystem
 from .panel import CantileverPanel, ShapeTable
@@ -75,15 +77,15 @@ class DualSpinSpacecraft:
 
     rotor_transverse_inertia: float
     rotor_axial_inertia: float
-    inertia: tuple
+    inertia: tuple[float, ...]
     spin_rate: float
-    appendage_frequencies: np.ndarray = field(repr=False)
-    modal_masses: np.ndarray = field(repr=False)
-    a: np.ndarray = field(repr=False)
-    b: np.ndarray = field(repr=False)
+    appendage_frequencies: FloatArray = field(repr=False)
+    modal_masses: FloatArray = field(repr=False)
+    a: FloatArray = field(repr=False)
+    b: FloatArray = field(repr=False)
     shapes: CantileverPanel | ShapeTable | None = field(default=None, repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         a_r = positive_number(self.rotor_transverse_inertia, "rotor_transverse_inertia")
         c_r = positive_number(self.rotor_axial_inertia, "rotor_axial_inertia")
         if c_r <= a_r:
@@ -105,7 +107,7 @@ class DualSpinSpacecraft:
                 f"spin_rate must be nonzero and finite; got {spin_rate!r} (without "
                 "spin the nutation angles have no stiffness)"
             )
-        vectors = {}
+        vectors: dict[str, FloatArray] = {}
         for name in ("appendage_frequencies", "modal_masses", "a", "b"):
             vectors[name] = as_vector(getattr(self, name), name, length=6)
         for name in ("appendage_frequencies", "modal_masses"):
@@ -131,7 +133,7 @@ class DualSpinSpacecraft:
         if self.shapes is not None:
             self._check_shapes()
 
-    def _check_shapes(self):
+    def _check_shapes(self) -> None:
         """The shapes' integrals of Eq. (62) against `a`, `b` and `modal_masses`."""
         shapes = self.shapes
         if not isinstance(shapes, (CantileverPanel, ShapeTable)):
@@ -169,8 +171,13 @@ class DualSpinSpacecraft:
                     f"tolerance {tolerance:g}); Eq. (62) takes int phi_i phi_j dm = m_i delta_ij"
                 )
 
-    def mass_matrix(self):
-        """The mass matrix m of Eqs. (66)-(67a)."""
+    def mass_matrix(self) -> FloatArray:
+        """The mass matrix m of Eqs. (66)-(67a).
+
+        Returns
+        -------
+        ndarray, shape (8, 8)
+        """
         big_a, big_b, big_c = self.inertia
         a, b, masses = self.a, self.b, self.modal_masses
         m = np.zeros((8, 8))
@@ -184,8 +191,13 @@ class DualSpinSpacecraft:
         m[2:, 2:] = elastic
         return m
 
-    def gyroscopic_matrix(self):
-        """The gyroscopic matrix g of Eq. (67b)."""
+    def gyroscopic_matrix(self) -> FloatArray:
+        """The gyroscopic matrix g of Eq. (67b).
+
+        Returns
+        -------
+        ndarray, shape (8, 8)
+        """
         g = np.zeros((8, 8))
         coefficient = self.spin_rate * (
             self.rotor_axial_inertia - 2.0 * self.rotor_transverse_inertia
@@ -193,16 +205,27 @@ class DualSpinSpacecraft:
         g[0, 1], g[1, 0] = coefficient, -coefficient
         return g
 
-    def stiffness_matrix(self):
-        """The stiffness matrix k of Eq. (67c)."""
+    def stiffness_matrix(self) -> FloatArray:
+        """The stiffness matrix k of Eq. (67c).
+
+        Returns
+        -------
+        ndarray, shape (8, 8)
+        """
         k = np.zeros((8, 8))
         centrifugal = self.spin_rate**2 * (self.rotor_axial_inertia - self.rotor_transverse_inertia)
         k[0, 0] = k[1, 1] = centrifugal
         k[2:, 2:] = np.diag(self.modal_masses * self.appendage_frequencies**2)
         return k
 
-    def system(self):
-        """The plant as a `GyroscopicSystem`, Eqs. (62)-(67)."""
+    def system(self) -> GyroscopicSystem:
+        """The plant as a `GyroscopicSystem`, Eqs. (62)-(67).
+
+        Returns
+        -------
+        GyroscopicSystem
+            Coordinates `COORDINATES`, units `UNITS`.
+        """
         return GyroscopicSystem(
             self.mass_matrix(),
             self.gyroscopic_matrix(),
@@ -211,8 +234,18 @@ class DualSpinSpacecraft:
             units=UNITS,
         )
 
-    def replace(self, **changes):
-        """A copy with some parameters changed (``dataclasses.replace``)."""
+    def replace(self, **changes: Any) -> Self:
+        """A copy with some parameters changed (``dataclasses.replace``).
+
+        Parameters
+        ----------
+        **changes
+            New values of parameters (``spin_rate=3.0``).
+
+        Returns
+        -------
+        DualSpinSpacecraft
+        """
         values = {f.name: getattr(self, f.name) for f in fields(self)}
         unknown = sorted(set(changes) - set(values))
         if unknown:
@@ -222,8 +255,14 @@ class DualSpinSpacecraft:
 
     @classmethod
     def from_panel(
-        cls, panel, *, rotor_transverse_inertia, rotor_axial_inertia, inertia, spin_rate
-    ):
+        cls,
+        panel: CantileverPanel,
+        *,
+        rotor_transverse_inertia: float,
+        rotor_axial_inertia: float,
+        inertia: tuple[float, ...],
+        spin_rate: float,
+    ) -> Self:
         """The spacecraft whose panels are `panel` (a `CantileverPanel`).
 
         The frequencies ``Lambda_i`` come from the panel's rigidities, the
@@ -231,6 +270,22 @@ class DualSpinSpacecraft:
         (`CantileverPanel.integrals`); the inertias and the spin rate are
         given. ``J`` of Eq. (54) is taken as given, as in the paper (it is
         not recomputed from the panel's mass).
+
+        Parameters
+        ----------
+        panel : CantileverPanel
+            Both panels.
+        rotor_transverse_inertia, rotor_axial_inertia : float
+            ``A_R`` and ``C_R`` [kg cm^2].
+        inertia : tuple of 3 float
+            ``A, B, C`` [kg cm^2].
+        spin_rate : float
+            ``Omega`` [rad/s].
+
+        Returns
+        -------
+        DualSpinSpacecraft
+            With `panel` as its `shapes`.
         """
         if not isinstance(panel, CantileverPanel):
             raise ArgumentTypeError(f"panel must be a CantileverPanel; got {type(panel).__name__}")
@@ -248,12 +303,16 @@ class DualSpinSpacecraft:
         )
 
     @classmethod
-    def paper_1979(cls):
+    def paper_1979(cls) -> Self:
         """The paper's spacecraft (Sec. VII), spin rate as calibrated.
 
         Built from the printed data by `workbench.plant.paper_1979`, which
         documents each derivation: modal masses from the stiffness
         normalization ``m_i Lambda_i^2 = 2``, ``a2`` and ``a5`` from
         Table 1, and the spin rate fitted to the printed frequencies.
+
+        Returns
+        -------
+        DualSpinSpacecraft
         """
         return cls(**paper_1979.parameters())

@@ -9,8 +9,11 @@ Three small `GyroscopicSystem` builders, all in SI units (kg, N/m, rad/s):
 - `oscillator`: one mass on one spring (n = 1).
 """
 
+from collections.abc import Sequence
+
 import numpy as np
 
+from ..types import ArrayLike, FloatArray
 from .gyroscopic import GyroscopicSystem
 
 __all__ = ["oscillator", "shear_building", "spinning_chain"]
@@ -19,7 +22,7 @@ __all__ = ["oscillator", "shear_building", "spinning_chain"]
 J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
-def _chain_stiffness(springs):
+def _chain_stiffness(springs: ArrayLike) -> FloatArray:
     """N x N stiffness of the N + 1 springs ``k_0 .. k_N`` of a line of N masses.
 
     ``springs[j]`` joins mass j to mass j + 1 (masses numbered 1..N; masses
@@ -31,7 +34,13 @@ def _chain_stiffness(springs):
     return np.diag(springs[:-1] + springs[1:]) - np.diag(inner, 1) - np.diag(inner, -1)
 
 
-def spinning_chain(masses=15, spin_rate=1.5, stiffness=1000.0, anisotropy=0.05, mass_step=0.1):
+def spinning_chain(
+    masses: int = 15,
+    spin_rate: float = 1.5,
+    stiffness: float = 1000.0,
+    anisotropy: float = 0.05,
+    mass_step: float = 0.1,
+) -> GyroscopicSystem:
     r"""A spinning chain of point masses, in the rotating frame.
 
     N point masses ``m_i = 1 + mass_step i`` [kg] (i = 1..N) lie on the
@@ -82,16 +91,16 @@ def spinning_chain(masses=15, spin_rate=1.5, stiffness=1000.0, anisotropy=0.05, 
     m = np.kron(np.diag(mass), np.eye(2))
     k_struct = np.kron(_chain_stiffness(springs), np.diag([1.0, 1.0 + anisotropy]))
     g = 2.0 * spin_rate * np.kron(np.diag(mass), J)
-    coordinates = [f"{axis}{i}" for i in range(1, masses + 1) for axis in "xy"]
+    coordinates = tuple(f"{axis}{i}" for i in range(1, masses + 1) for axis in "xy")
     return GyroscopicSystem(m, g, k_struct - spin_rate**2 * m, coordinates=coordinates)
 
 
 def shear_building(
-    stories=3,
-    story_masses=(6.0, 5.0, 4.0),
-    stiffness_x=(3.0e4, 2.5e4, 2.0e4),
-    stiffness_y=(3.6e4, 2.9e4, 2.4e4),
-):
+    stories: int = 3,
+    story_masses: Sequence[float] = (6.0, 5.0, 4.0),
+    stiffness_x: Sequence[float] = (3.0e4, 2.5e4, 2.0e4),
+    stiffness_y: Sequence[float] = (3.6e4, 2.9e4, 2.4e4),
+) -> GyroscopicSystem:
     r"""A shear building moving in two horizontal directions (``g = 0``).
 
     Rigid floors of masses ``m_j`` [kg] on massless columns: story j (between
@@ -116,6 +125,11 @@ def shear_building(
     stiffness_x, stiffness_y : sequence of float
         Story stiffnesses [N/m] in x and y, from the ground up.
 
+    Returns
+    -------
+    GyroscopicSystem
+        Coordinates ``ux1, uy1, ..., uxN, uyN``; ``g = 0``.
+
     Examples
     --------
     >>> from workbench.plant.structures import shear_building
@@ -128,11 +142,11 @@ def shear_building(
     ky = _chain_stiffness(np.append(np.asarray(stiffness_y, dtype=float)[:stories], 0.0))
     m = np.kron(np.diag(mass), np.eye(2))
     k = np.kron(kx, np.diag([1.0, 0.0])) + np.kron(ky, np.diag([0.0, 1.0]))
-    coordinates = [f"u{axis}{j}" for j in range(1, stories + 1) for axis in "xy"]
+    coordinates = tuple(f"u{axis}{j}" for j in range(1, stories + 1) for axis in "xy")
     return GyroscopicSystem(m, np.zeros_like(m), k, coordinates=coordinates)
 
 
-def oscillator(mass=2.0, stiffness=50.0):
+def oscillator(mass: float = 2.0, stiffness: float = 50.0) -> GyroscopicSystem:
     r"""One mass on one spring: ``m u'' + k u = Q`` (n = 1).
 
     Parameters
@@ -142,10 +156,15 @@ def oscillator(mass=2.0, stiffness=50.0):
     stiffness : float
         ``k`` [N/m] (default 50: ``w = 5`` rad/s).
 
+    Returns
+    -------
+    GyroscopicSystem
+        The coordinate ``u``.
+
     Examples
     --------
     >>> from workbench.plant.structures import oscillator
     >>> oscillator().coordinates, float(oscillator().k[0, 0])
     (('u',), 50.0)
     """
-    return GyroscopicSystem([[mass]], [[0.0]], [[stiffness]], coordinates=["u"])
+    return GyroscopicSystem([[mass]], [[0.0]], [[stiffness]], coordinates=("u",))

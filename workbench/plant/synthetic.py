@@ -5,6 +5,7 @@ import scipy.sparse
 
 from ..checks import integer_in_range, positive_number, real_number
 from ..errors import ArgumentError
+from ..types import FloatArray, SparseMatrix
 from .gyroscopic import GyroscopicSystem
 
 #: Largest number of lattice masses (n = 2 rows cols coordinates) `spinning_lattice` builds.
@@ -13,17 +14,33 @@ MAX_LATTICE_NODES = 2_500_000
 __all__ = ["random_system", "spinning_lattice"]
 
 
-def _spd(rng, n, condition):
+def _spd(rng: np.random.Generator, n: int, condition: float) -> FloatArray:
     q, _ = np.linalg.qr(rng.standard_normal((n, n)))
     return (q * np.geomspace(1.0, condition, n)) @ q.T
 
 
-def random_system(n, seed=0, *, mass_condition=10.0, stiffness_condition=100.0):
+def random_system(
+    n: int, seed: int = 0, *, mass_condition: float = 10.0, stiffness_condition: float = 100.0
+) -> GyroscopicSystem:
     """A random undamped gyroscopic system of order n (reproducible by `seed`).
 
     ``m`` and ``k`` symmetric positive definite with eigenvalues spread
     geometrically over the given condition numbers, ``g`` skew-symmetric
     with entries of order ``1/sqrt(2n)``.
+
+    Parameters
+    ----------
+    n : int
+        Number of coordinates.
+    seed : int
+        Seed of the random numbers.
+    mass_condition, stiffness_condition : float
+        Condition numbers of ``m`` and ``k``.
+
+    Returns
+    -------
+    GyroscopicSystem
+        Dense.
 
     Examples
     --------
@@ -38,14 +55,42 @@ def random_system(n, seed=0, *, mass_condition=10.0, stiffness_condition=100.0):
     return GyroscopicSystem(m, (c - c.T) / np.sqrt(2 * n), k)
 
 
-def _path_laplacian(size):
+def _path_laplacian(size: int) -> SparseMatrix:
     """Stiffness of `size` unit springs in a line, both ends held (Dirichlet)."""
     return scipy.sparse.diags_array(
         [2.0 * np.ones(size), -np.ones(size - 1), -np.ones(size - 1)], offsets=[0, 1, -1]
     )
 
 
-def spinning_lattice(rows, cols, *, spin_rate=None, stiffness=1.0e4, anisotropy=0.05, seed=0):
+def _checked_lattice(
+    rows: int, cols: int, spin_rate: float | None, stiffness: float, anisotropy: float
+) -> tuple[int, int, float | None, float, float]:
+    """`spinning_lattice`'s arguments checked (as numbers)."""
+    rows = integer_in_range(rows, "rows", 1, MAX_LATTICE_NODES)
+    cols = integer_in_range(cols, "cols", 1, MAX_LATTICE_NODES)
+    nodes = rows * cols
+    if nodes > MAX_LATTICE_NODES:
+        raise ArgumentError(
+            f"rows * cols must be at most {MAX_LATTICE_NODES} masses; got {rows} x {cols} = {nodes}"
+        )
+    stiffness = positive_number(stiffness, "stiffness")
+    anisotropy = real_number(anisotropy, "anisotropy")
+    if anisotropy <= -1.0:
+        raise ArgumentError(f"anisotropy must be above -1 (positive y springs); got {anisotropy}")
+    if spin_rate is not None:
+        spin_rate = real_number(spin_rate, "spin_rate")
+    return rows, cols, spin_rate, stiffness, anisotropy
+
+
+def spinning_lattice(
+    rows: int,
+    cols: int,
+    *,
+    spin_rate: float | None = None,
+    stiffness: float = 1.0e4,
+    anisotropy: float = 0.05,
+    seed: int = 0,
+) -> GyroscopicSystem:
     r"""A sparse FE-like gyroscopic model: a spinning lattice of point masses.
 
     ``rows x cols`` point masses on a rectangular lattice in the plane of
@@ -70,6 +115,24 @@ def spinning_lattice(rows, cols, *, spin_rate=None, stiffness=1.0e4, anisotropy=
     of a second-order FE discretization, without the ill-conditioning of a
     finely meshed beam.
 
+    Parameters
+    ----------
+    rows, cols : int
+        Masses along each side of the lattice.
+    spin_rate : float, optional
+        ``Omega`` [rad/s]; default half the lower bound above.
+    stiffness : float
+        Each spring's x stiffness [N/m].
+    anisotropy : float
+        Relative excess of the y stiffness over x (> -1).
+    seed : int
+        Seed of the masses.
+
+    Returns
+    -------
+    GyroscopicSystem
+        Sparse; coordinates ``x1, y1, x2, ...``.
+
     Examples
     --------
     >>> from workbench.plant.synthetic import spinning_lattice
@@ -77,19 +140,10 @@ def spinning_lattice(rows, cols, *, spin_rate=None, stiffness=1.0e4, anisotropy=
     >>> lattice.n, lattice.is_sparse, lattice.is_gyroscopic
     (1000, True, True)
     """
-    rows = integer_in_range(rows, "rows", 1, MAX_LATTICE_NODES)
-    cols = integer_in_range(cols, "cols", 1, MAX_LATTICE_NODES)
+    rows, cols, spin_rate, stiffness, anisotropy = _checked_lattice(
+        rows, cols, spin_rate, stiffness, anisotropy
+    )
     nodes = rows * cols
-    if nodes > MAX_LATTICE_NODES:
-        raise ArgumentError(
-            f"rows * cols must be at most {MAX_LATTICE_NODES} masses; got {rows} x {cols} = {nodes}"
-        )
-    stiffness = positive_number(stiffness, "stiffness")
-    anisotropy = real_number(anisotropy, "anisotropy")
-    if anisotropy <= -1.0:
-        raise ArgumentError(f"anisotropy must be above -1 (positive y springs); got {anisotropy}")
-    if spin_rate is not None:
-        spin_rate = real_number(spin_rate, "spin_rate")
     mass = 1.0 + 0.2 * np.random.default_rng(seed).random(nodes)
     if spin_rate is None:
         lowest = sum(4.0 * np.sin(np.pi / (2.0 * (size + 1))) ** 2 for size in (rows, cols))
@@ -100,5 +154,5 @@ def spinning_lattice(rows, cols, *, spin_rate=None, stiffness=1.0e4, anisotropy=
     m = scipy.sparse.kron(scipy.sparse.diags_array(mass), scipy.sparse.eye_array(2), format="csr")
     k = scipy.sparse.kron(stiffness * grid, directions, format="csr") - spin_rate**2 * m
     g = scipy.sparse.kron(scipy.sparse.diags_array(2.0 * spin_rate * mass), rotation, format="csr")
-    coordinates = [f"{axis}{i}" for i in range(1, nodes + 1) for axis in "xy"]
+    coordinates = tuple(f"{axis}{i}" for i in range(1, nodes + 1) for axis in "xy")
     return GyroscopicSystem(m, g, k, coordinates=coordinates)
