@@ -18,10 +18,9 @@ from .io.reader import MAX_FILE_BYTES, Reader, read_toml
 from .laws import design_observer
 from .limits import MAX_MEMORY, check_memory
 from .loops import closed_loop
-from .plant import Actuators, DualSpinSpacecraft, GyroscopicSystem, calibrate, modal_analysis
+from .plant import Actuators, calibrate, modal_analysis
 from .plant.coordinates import Coordinates
-from .plant.gyroscopic import DENSE_LIMIT, SIGNAL_NAMES, signal_clashes
-from .plant.model_files import FilesModel
+from .plant.gyroscopic import DENSE_LIMIT, SIGNAL_NAMES, PlantModel, signal_clashes
 from .plant.reduction import ReducedModel
 from .schema import (
     PLANT_MODELS,
@@ -71,9 +70,11 @@ class Design(SimulationSource):
     Attributes
     ----------
     name, description : str
-    plant : DualSpinSpacecraft or GyroscopicSystem
-        The physical parameters (``model = "dual_spin"``) or the matrices
-        themselves (``model = "matrices"``).
+    plant : PlantModel
+        The plant's model (``[plant] model``): the physical parameters
+        (``"dual_spin"``, a `DualSpinSpacecraft`), the matrices themselves
+        (``"matrices"``, a `GyroscopicSystem`) or matrices read from files
+        (``"files"``, a `FilesModel`).
     calibration : CalibrationSpec or None
     placement : PlacementSpec or None
         Candidate actuators and the search's defaults (``[placement]``).
@@ -95,7 +96,7 @@ class Design(SimulationSource):
 
     name: str
     description: str
-    plant: object
+    plant: PlantModel
     calibration: CalibrationSpec | None = None
     laws: dict = field(default_factory=dict)
     simulation_spec: SimulationSpec | None = None
@@ -116,7 +117,7 @@ class Design(SimulationSource):
         the plant itself."""
         if self.reduction_spec is None:
             return None
-        full = self.plant if isinstance(self.plant, GyroscopicSystem) else self.plant.system()
+        full = self.plant.system()
         with self.keyed("reduction"):
             return self.reduction_spec.build(full)
 
@@ -140,12 +141,12 @@ class Design(SimulationSource):
         most `DENSE_LIMIT` coordinates (checked on reading).
         """
         if spin_rate is not None:
-            if isinstance(self.plant, GyroscopicSystem) or self.spin_rate is None:
+            if self.spin_rate is None:
                 raise DesignFileError(
-                    f"{self.path}: a {self._model()} plant without a spin rate has no spin "
+                    f"{self.path}: a {self.plant.model} plant without a spin rate has no spin "
                     "rate to vary"
                 )
-            full = self.plant.replace(spin_rate=spin_rate).system()
+            full = self.plant.system(spin_rate)
             return full.dense() if self.reduction is None else self.reduction.reduce(full)
         if self.reduction is not None:
             return self.reduction.system
@@ -153,13 +154,11 @@ class Design(SimulationSource):
 
     @functools.cached_property
     def _full_n(self) -> int:
-        plant = self.plant if isinstance(self.plant, GyroscopicSystem) else self.plant.system()
-        return plant.n
+        return self.plant.system().n
 
     @functools.cached_property
     def _dense_plant(self):
-        plant = self.plant if isinstance(self.plant, GyroscopicSystem) else self.plant.system()
-        return plant.dense()
+        return self.plant.system().dense()
 
     def full_system(self):
         """The plant as given, before any ``[reduction]``."""
@@ -167,20 +166,10 @@ class Design(SimulationSource):
             return self.reduction.full
         return self.system()
 
-    def _model(self):
-        """The plant's model name, as in ``plant.model``."""
-        if isinstance(self.plant, GyroscopicSystem):
-            return "matrices"
-        if isinstance(self.plant, DualSpinSpacecraft):
-            return "dual_spin"
-        if isinstance(self.plant, FilesModel):
-            return "files"
-        return type(self.plant).__name__
-
     @property
-    def spin_rate(self):
-        """The rotor spin rate [rad/s], or None for a matrices plant."""
-        return getattr(self.plant, "spin_rate", None)
+    def spin_rate(self) -> float | None:
+        """The rotor spin rate [rad/s], or None for a plant without one."""
+        return self.plant.spin_rate
 
     def modes(self):
         """The plant's `ModalBasis`, with the design's phase convention."""
@@ -301,7 +290,7 @@ class Design(SimulationSource):
 
     def _figures(self):
         """The key figures of the design, as text: for `__repr__` and `_repr_html_`."""
-        model = self._model()
+        model = self.plant.model
         report = self.report
         has_report = report.timings or any(
             value is not None
@@ -485,7 +474,7 @@ def _design(data: dict, reader: Reader, path: Path) -> Design:
     calibration = (
         read_calibration(reader, data["calibration"], plant) if "calibration" in data else None
     )
-    full = plant if isinstance(plant, GyroscopicSystem) else plant.system()
+    full = plant.system()
     full_names = Coordinates(full.coordinates, full.units)
     names, reduction, actuators, placement = full_names, None, None, None
     if "reduction" in data:  # the tables it keeps coordinates for, read on the full plant
@@ -576,7 +565,7 @@ def _read_limits(reader: Reader, data: dict) -> int:
     return int(reader.number(limits["memory_mb"], "limits.memory_mb", positive=True) * 2**20)
 
 
-def _read_plant(reader: Reader, data: dict) -> object:
+def _read_plant(reader: Reader, data: dict) -> PlantModel:
     """``[plant]`` by its model (`PLANT_MODELS`)."""
     plant_table = reader.table(
         data["plant"],
@@ -592,14 +581,16 @@ def _read_plant(reader: Reader, data: dict) -> object:
     return PLANT_MODELS[model](reader, plant_table)
 
 
-def _actuators(reader: Reader, data: dict, names: Coordinates, plant: object) -> Actuators | None:
+def _actuators(
+    reader: Reader, data: dict, names: Coordinates, plant: PlantModel
+) -> Actuators | None:
     if "actuators" not in data:
         return None
     return read_actuators(reader, data["actuators"], names, plant)
 
 
 def _placement(
-    reader: Reader, data: dict, names: Coordinates, plant: object
+    reader: Reader, data: dict, names: Coordinates, plant: PlantModel
 ) -> PlacementSpec | None:
     if "placement" not in data:
         return None

@@ -33,19 +33,18 @@ bearings, so `k` does not depend on the spin rate and ``g = Omega G`` --
 the convention of a ROSS export (docs/designs.md, the ``files`` model).
 """
 
+import dataclasses
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Self
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar, Self
 
 import numpy as np
 import scipy.sparse
 
 from ..checks import integer_in_range, positive_number
-from ..errors import ArgumentError
+from ..errors import ArgumentError, ArgumentTypeError
 from ..types import FloatArray, SparseMatrix
-
-if TYPE_CHECKING:
-    from .gyroscopic import GyroscopicSystem
+from .gyroscopic import GyroscopicSystem, PlantModel
 
 __all__ = ["Bearing", "Disk", "FERotor", "Station", "beam_element", "fe_rotor"]
 
@@ -154,7 +153,7 @@ DEFAULT_STATIONS = (Station("MB1", 0.2), Station("MB2", 1.3), Station("mid", 0.7
 
 
 @dataclass(frozen=True, eq=False)
-class FERotor:
+class FERotor(PlantModel):
     """The matrices of an FE rotor (`fe_rotor`).
 
     Attributes
@@ -169,8 +168,12 @@ class FERotor:
     units : tuple of str
         ``"m"`` or ``"rad"`` per coordinate.
     column_names : tuple of str
+        The stations' names, one per column.
     nodes : ndarray
         Node positions along the shaft [m].
+    spin_rate : float or None
+        The rotor's own spin rate [rad/s] (`system` without one); None:
+        `system` needs one.
     """
 
     m: SparseMatrix
@@ -181,34 +184,63 @@ class FERotor:
     units: tuple[str, ...]
     column_names: tuple[str, ...]
     nodes: FloatArray
+    spin_rate: float | None = None
+
+    model: ClassVar[str] = "fe_rotor"
 
     @property
     def n(self) -> int:
         """Number of coordinates, ``4 (elements + 1)``."""
         return self.m.shape[0]
 
-    def system(self, spin_rate: float) -> "GyroscopicSystem":
+    def system(self, spin_rate: float | None = None) -> GyroscopicSystem:
         """The `GyroscopicSystem` at `spin_rate` [rad/s] (sparse matrices).
 
         Parameters
         ----------
-        spin_rate : float
-            ``Omega`` [rad/s]: ``g = Omega G``.
+        spin_rate : float, optional
+            ``Omega`` [rad/s]: ``g = Omega G`` (default: the rotor's own).
 
         Returns
         -------
         GyroscopicSystem
             Sparse, with the rotor's coordinates and units.
-        """
-        from .gyroscopic import GyroscopicSystem
 
+        Raises
+        ------
+        ArgumentError
+            Without a spin rate, given or the rotor's own.
+        """
+        rate = self.spin_rate if spin_rate is None else spin_rate
+        if rate is None:
+            raise ArgumentError(
+                "an FE rotor's gyroscopic matrix is per unit spin rate: give spin_rate [rad/s]"
+            )
         return GyroscopicSystem(
             self.m,
-            spin_rate * self.G,
+            rate * self.G,
             self.k,
             coordinates=self.coordinates,
             units=self.units,
         )
+
+    def replace(self, **changes: Any) -> Self:
+        """A copy with some values changed (``spin_rate=...``; the matrices shared).
+
+        Parameters
+        ----------
+        **changes
+            New values of the fields by name.
+
+        Returns
+        -------
+        FERotor
+        """
+        names = {f.name for f in fields(self)}
+        unknown = sorted(set(changes) - names)
+        if unknown:
+            raise ArgumentTypeError(f"unknown value(s): {', '.join(unknown)}")
+        return dataclasses.replace(self, **changes)
 
 
 def beam_element(

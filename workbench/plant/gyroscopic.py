@@ -1,10 +1,13 @@
 """The linear gyroscopic plant ``m q'' + g q' + k q = Q`` of Eq. (1)."""
 
+from __future__ import annotations
+
 import re
+from abc import ABC, abstractmethod
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, ClassVar, cast
 
 import control
 import numpy as np
@@ -17,7 +20,7 @@ from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceL
 from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
 from ..types import FloatArray, Matrix, SparseMatrix
 
-__all__ = ["DENSE_LIMIT", "GyroscopicSystem"]
+__all__ = ["DENSE_LIMIT", "GyroscopicSystem", "PlantModel", "no_spin_rate"]
 
 #: Largest order n of a sparse plant whose dense forms (state matrices,
 #: StateSpace, full modal analysis) are built; beyond it they are refused
@@ -37,7 +40,7 @@ def _derived_signals(coordinates: Iterable[str]) -> set[str]:
     return {f"{name}{suffix}" for name in coordinates for suffix in ("_dot", "_hat", "_dot_hat")}
 
 
-def signal_clashes(names: Iterable[str], system: "GyroscopicSystem") -> list[str]:
+def signal_clashes(names: Iterable[str], system: GyroscopicSystem) -> list[str]:
     """Those of `names` (actuators, candidates) that are already a signal of
     `system`'s loops: a state name (``<q>``, ``<q>_dot``), a modal coordinate
     (``xi<r>``, ``eta<r>``) or an estimate of either (``_hat``).
@@ -106,8 +109,88 @@ def _units(units: str | Iterable[str] | None, n: int) -> tuple[str, ...] | None:
     return units
 
 
+class PlantModel(ABC):
+    """What a design asks of its plant (``Design.plant``), whatever the model.
+
+    A dual-spin spacecraft from its physical parameters, the matrices
+    themselves (a `GyroscopicSystem` is its own model), matrices read from
+    files, an FE rotor: each gives the plant as a `GyroscopicSystem`, at its
+    own spin rate or at another, and a copy with some values changed; each
+    names its coordinates and their units. Subclasses set `model` (the
+    design file's ``[plant] model``) and hold `coordinates`, `units` and
+    `spin_rate` as fields or properties.
+    """
+
+    #: The design file's ``[plant] model`` of this kind of plant.
+    model: ClassVar[str]
+
+    if TYPE_CHECKING:  # declared for the checker; subclasses hold them as fields or properties
+
+        @property
+        def coordinates(self) -> tuple[str, ...] | None:
+            """The generalized coordinates' names."""
+
+        @property
+        def units(self) -> str | tuple[str, ...] | None:
+            """Their units (None: unknown)."""
+
+        @property
+        def spin_rate(self) -> float | None:
+            """The spin rate ``Omega`` [rad/s] the model is at (None: none to vary)."""
+
+    @abstractmethod
+    def system(self, spin_rate: float | None = None) -> GyroscopicSystem:
+        """The plant, at the model's own spin rate or at `spin_rate`.
+
+        Parameters
+        ----------
+        spin_rate : float, optional
+            Another spin rate ``Omega`` [rad/s]; refused by a model without one.
+
+        Returns
+        -------
+        GyroscopicSystem
+        """
+
+    @abstractmethod
+    def replace(self, **changes: Any) -> PlantModel:
+        """A copy with some of the model's values changed.
+
+        Parameters
+        ----------
+        **changes
+            Values by name (``spin_rate=...``, ``inertia=...``); unknown
+            names are refused.
+
+        Returns
+        -------
+        PlantModel
+        """
+
+
+def no_spin_rate(model: str, spin_rate: float | None) -> None:
+    """Refuse another spin rate for a model that has none.
+
+    Parameters
+    ----------
+    model : str
+        The model's name, for the message.
+    spin_rate : float or None
+        The spin rate asked for.
+
+    Raises
+    ------
+    ArgumentError
+        If `spin_rate` is not None.
+    """
+    if spin_rate is not None:
+        raise ArgumentError(
+            f"a {model} plant has no spin rate to vary; got spin_rate={spin_rate!r}"
+        )
+
+
 @dataclass(frozen=True, eq=False)
-class GyroscopicSystem:
+class GyroscopicSystem(PlantModel):
     r"""Undamped linear gyroscopic system, Eq. (1).
 
     .. math:: m \ddot q + g \dot q + k q = Q
@@ -278,7 +361,50 @@ class GyroscopicSystem:
         zero = np.zeros_like(self.k)
         return read_only(np.block([[self.g, self.k], [-self.k, zero]]))
 
-    def dense(self) -> "GyroscopicSystem":
+    model: ClassVar[str] = "matrices"
+
+    @property
+    def spin_rate(self) -> None:
+        """None: a matrices plant is at no particular spin rate."""
+        return None
+
+    def system(self, spin_rate: float | None = None) -> GyroscopicSystem:
+        """The system itself (a matrices plant is its own model).
+
+        Parameters
+        ----------
+        spin_rate : None
+            Refused: the matrices have no spin rate to vary.
+
+        Returns
+        -------
+        GyroscopicSystem
+        """
+        no_spin_rate(self.model, spin_rate)
+        return self
+
+    def replace(self, **changes: Any) -> GyroscopicSystem:
+        """A copy with some of ``m``, ``g``, ``k``, ``coordinates``, ``units`` changed.
+
+        Parameters
+        ----------
+        **changes
+            New values by name.
+
+        Returns
+        -------
+        GyroscopicSystem
+        """
+        values = {"m": self.m, "g": self.g, "k": self.k}
+        names = {"coordinates": self.coordinates, "units": self.units}
+        unknown = sorted(set(changes) - set(values) - set(names))
+        if unknown:
+            raise ArgumentTypeError(f"unknown value(s): {', '.join(unknown)}")
+        values.update({key: value for key, value in changes.items() if key in values})
+        names.update({key: value for key, value in changes.items() if key in names})
+        return GyroscopicSystem(values["m"], values["g"], values["k"], **names)
+
+    def dense(self) -> GyroscopicSystem:
         """This system with dense matrices (itself if it is dense).
 
         Returns

@@ -24,7 +24,7 @@ import os
 import re
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Self
+from typing import Any, ClassVar, Self
 
 import numpy as np
 import scipy.sparse
@@ -32,9 +32,7 @@ import scipy.sparse
 from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, WorkbenchError
 from ..io.matrix_files import MAX_COLUMNS, file_error, load_matrix, load_names
 from ..types import Matrix
-
-if TYPE_CHECKING:
-    from .gyroscopic import GyroscopicSystem
+from .gyroscopic import GyroscopicSystem, PlantModel
 
 __all__ = ["FilesModel"]
 
@@ -52,7 +50,7 @@ def _shape(matrix: Matrix) -> tuple[int, ...]:
 
 
 @dataclass(frozen=True, eq=False)
-class FilesModel:
+class FilesModel(PlantModel):
     r"""A plant read from matrix files (``model = "files"``).
 
     ``m q'' + g q' + k q = Q`` with ``g = spin_rate * g_file`` if a spin
@@ -328,8 +326,16 @@ class FilesModel:
             return self.g_file
         return self.spin_rate * self.g_file
 
-    def system(self) -> "GyroscopicSystem":
+    model: ClassVar[str] = "files"
+
+    def system(self, spin_rate: float | None = None) -> GyroscopicSystem:
         """The plant as a `GyroscopicSystem` (built once; sparse matrices stay sparse).
+
+        Parameters
+        ----------
+        spin_rate : float, optional
+            Another spin rate [rad/s] (`replace`; the model's `g` must be per
+            unit spin rate).
 
         Returns
         -------
@@ -342,6 +348,8 @@ class FilesModel:
             `NotPositiveDefiniteError` ...), the message naming the key and
             the file of the matrix.
         """
+        if spin_rate is not None:
+            return self.replace(spin_rate=spin_rate).system()
         return self._system
 
     def check(self) -> Self:
@@ -356,8 +364,7 @@ class FilesModel:
         return self
 
     @functools.cached_property
-    def _system(self) -> "GyroscopicSystem":
-        from .gyroscopic import GyroscopicSystem
+    def _system(self) -> GyroscopicSystem:
 
         try:
             return GyroscopicSystem(

@@ -2,7 +2,7 @@
 
 import math
 from dataclasses import dataclass, field, fields
-from typing import Any, Self
+from typing import Any, ClassVar, Self
 
 import numpy as np
 
@@ -10,7 +10,7 @@ from ..checks import as_vector, positive_number, read_only
 from ..errors import ArgumentError, ArgumentTypeError
 from ..types import FloatArray
 from . import paper_1979
-from .gyroscopic import GyroscopicSystem
+from .gyroscopic import GyroscopicSystem, PlantModel
 from .panel import CantileverPanel, ShapeTable
 
 __all__ = ["DualSpinSpacecraft", "COORDINATES"]
@@ -35,7 +35,7 @@ _IN_PLANE = (1, 4)
 
 
 @dataclass(frozen=True, eq=False)
-class DualSpinSpacecraft:
+class DualSpinSpacecraft(PlantModel):
     r"""Dual-spin spacecraft: rigid rotor, rigid platform, flexible panels.
 
     The rotor spins at `spin_rate` about the platform's z axis; the
@@ -218,14 +218,33 @@ class DualSpinSpacecraft:
         k[2:, 2:] = np.diag(self.modal_masses * self.appendage_frequencies**2)
         return k
 
-    def system(self) -> GyroscopicSystem:
+    model: ClassVar[str] = "dual_spin"
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        """`COORDINATES`: ``theta1, theta2, zeta1 .. zeta6`` (Eq. 65)."""
+        return COORDINATES
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """`UNITS`: radians and the panels' dimensionless modal coordinates."""
+        return UNITS
+
+    def system(self, spin_rate: float | None = None) -> GyroscopicSystem:
         """The plant as a `GyroscopicSystem`, Eqs. (62)-(67).
+
+        Parameters
+        ----------
+        spin_rate : float, optional
+            Another rotor spin rate [rad/s] (default: `spin_rate`).
 
         Returns
         -------
         GyroscopicSystem
             Coordinates `COORDINATES`, units `UNITS`.
         """
+        if spin_rate is not None:
+            return self.replace(spin_rate=spin_rate).system()
         return GyroscopicSystem(
             self.mass_matrix(),
             self.gyroscopic_matrix(),
