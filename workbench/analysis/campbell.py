@@ -51,10 +51,12 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 import scipy.sparse.csgraph
+from numpy.typing import NDArray
 
 from ..checks import as_square_matrix, as_vector, cholesky_factor, read_only, symmetrized
 from ..errors import ArgumentError
 from ..numerics.eigen.skew_modes import skew_congruence
+from ..types import ArrayLike, BoolArray, FloatArray, SparseMatrix
 
 __all__ = [
     "CampbellProblem",
@@ -75,7 +77,9 @@ _BATCH_ENTRIES = 4_000_000
 _METHODS = ("auto", "planes", "general")
 
 
-def coordinate_planes(m, g, k, *, scale=1.0, rtol=PLANE_RTOL):
+def coordinate_planes(
+    m: FloatArray, g: FloatArray, k: FloatArray, *, scale: float = 1.0, rtol: float = PLANE_RTOL
+) -> BoolArray | None:
     """Split the coordinates into two planes, if `m`, `g`, `k` allow it.
 
     The split is a set of coordinates ``P`` such that `m` and `k` couple no
@@ -136,10 +140,10 @@ class CampbellProblem:
 
     n: int
     method: str
-    second_plane: np.ndarray | None
-    _blocks: tuple = field(repr=False)
+    second_plane: BoolArray | None
+    _blocks: tuple[FloatArray, ...] = field(repr=False)
 
-    def frequencies(self, spin_rates):
+    def frequencies(self, spin_rates: ArrayLike) -> FloatArray:
         """The natural frequencies at each spin rate.
 
         Parameters
@@ -162,7 +166,7 @@ class CampbellProblem:
             result[part] = self._solve(rates[part])
         return result
 
-    def _solve(self, rates):
+    def _solve(self, rates: FloatArray) -> NDArray[np.floating]:
         if self.method == "planes":
             c12, b1, b2 = self._blocks
             n1 = b1.shape[0]
@@ -181,11 +185,13 @@ class CampbellProblem:
         return 0.5 * (values[:, 0::2] + values[:, 1::2])
 
 
-def _lower_solve(lower, matrix):
+def _lower_solve(lower: FloatArray, matrix: FloatArray) -> FloatArray:
     return scipy.linalg.solve_triangular(lower, matrix, lower=True, check_finite=False)
 
 
-def _plane_blocks(m, g, k, second):
+def _plane_blocks(
+    m: FloatArray, g: FloatArray, k: FloatArray, second: BoolArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``C_12``, ``B_1``, ``B_2`` of ``C(Omega)`` for the split `second`."""
     one, two = np.flatnonzero(~second), np.flatnonzero(second)
     factors = []
@@ -208,18 +214,28 @@ def _plane_blocks(m, g, k, second):
     return c12, b1, b2
 
 
-def _general_blocks(m, g, k):
+def _general_blocks(m: FloatArray, g: FloatArray, k: FloatArray) -> tuple[FloatArray, FloatArray]:
     """``S_1`` and ``B`` of ``S(Omega)``."""
     lm, lk = cholesky_factor(m, "m"), cholesky_factor(k, "k", stiffness=True)
     return skew_congruence(lm, g, solve=True), _lower_solve(lm, lk)
 
 
-def _dense(value):
+def _dense(value: ArrayLike | SparseMatrix) -> ArrayLike:
     """A `scipy.sparse` matrix as a dense array (the solver is dense); else as is."""
-    return value.toarray() if scipy.sparse.issparse(value) else value
+    if scipy.sparse.issparse(value):
+        sparse: SparseMatrix = value  # scipy has no stubs: issparse narrows nothing
+        return sparse.toarray()
+    return value
 
 
-def campbell_problem(m, g_unit, k, *, method="auto", max_spin_rate=1.0):
+def campbell_problem(
+    m: ArrayLike | SparseMatrix,
+    g_unit: ArrayLike | SparseMatrix,
+    k: ArrayLike | SparseMatrix,
+    *,
+    method: str = "auto",
+    max_spin_rate: float = 1.0,
+) -> CampbellProblem:
     """Factor `m` and `k` once for `CampbellProblem.frequencies`.
 
     Parameters
@@ -268,7 +284,14 @@ def campbell_problem(m, g_unit, k, *, method="auto", max_spin_rate=1.0):
     return CampbellProblem(n, "planes", read_only(second), _plane_blocks(m, g, k, second))
 
 
-def campbell_frequencies(m, g_unit, k, spin_rates, *, method="auto"):
+def campbell_frequencies(
+    m: ArrayLike | SparseMatrix,
+    g_unit: ArrayLike | SparseMatrix,
+    k: ArrayLike | SparseMatrix,
+    spin_rates: ArrayLike,
+    *,
+    method: str = "auto",
+) -> FloatArray:
     """Natural frequencies of ``m q'' + Omega g_unit q' + k q = 0`` over Omega.
 
     The batched Campbell diagram: `m` and `k` are factored once, each

@@ -9,7 +9,9 @@ actuators), from chosen inputs to chosen outputs. `bode_figure` plots the
 result with the modal frequencies marked.
 """
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import control
 import numpy as np
@@ -18,11 +20,36 @@ import pandas as pd
 from ..checks import as_real_array, read_only
 from ..display import fmt, html_table, one_line, short_names
 from ..errors import ArgumentError
+from ..plant import Actuators, GyroscopicSystem
+from ..types import ArrayLike, ComplexArray, FloatArray
 
 __all__ = ["PHASE_TOLERANCE", "FrequencyResult", "frequency_responses", "wrapped_phase"]
 
 #: Phases within this many degrees of +-180 are given as -180 (see `wrapped_phase`).
 PHASE_TOLERANCE = 0.1
+
+#: A response's key: (system name, input, output).
+_Key = tuple[str, str, str]
+
+
+class _LinearDesign(Protocol):
+    """A design whose loop closes around a plant (`ActuatedDesign`)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def is_linear(self) -> bool: ...
+
+    @property
+    def uses_observer(self) -> bool: ...
+
+    def closed_loop_on(
+        self,
+        system: GyroscopicSystem,
+        disturbances: Sequence[str] = (),
+        input_disturbances: bool = False,
+    ) -> control.InputOutputSystem: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,16 +70,27 @@ class FrequencyResult:
         Output name to its unit (None where the plant gives none).
     """
 
-    omega: np.ndarray
-    responses: dict
-    modal_frequencies: np.ndarray
-    through_observer: frozenset = frozenset()
-    units: dict = field(default_factory=dict)
+    omega: FloatArray
+    responses: dict[_Key, ComplexArray]
+    modal_frequencies: FloatArray
+    through_observer: frozenset[str] = frozenset()
+    units: dict[str, str | None] = field(default_factory=dict)
 
-    def magnitude(self, key):
+    def magnitude(self, key: _Key) -> FloatArray:
+        """The magnitude of one response.
+
+        Parameters
+        ----------
+        key : (str, str, str)
+            ``(system name, input, output)``, a key of `responses`.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+        """
         return np.abs(self.responses[key])
 
-    def _figures(self):
+    def _figures(self) -> dict[str, str | list[str]]:
         """Key figures as text: the grid, the systems and the input/output pairs."""
         systems = list(dict.fromkeys(name for name, _, _ in self.responses))
         pairs = list(dict.fromkeys(f"{source}->{target}" for _, source, target in self.responses))
@@ -65,7 +103,7 @@ class FrequencyResult:
             "pairs": pairs,
         }
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         figures = self._figures()
         systems, pairs = figures["systems"], figures["pairs"]
         return one_line(
@@ -77,7 +115,7 @@ class FrequencyResult:
             ],
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         figures = self._figures()
         systems, pairs = figures["systems"], figures["pairs"]
         observed = sorted(self.through_observer)
@@ -95,7 +133,7 @@ class FrequencyResult:
             caption="FrequencyResult",
         )
 
-    def to_pandas(self):
+    def to_pandas(self) -> pd.DataFrame:
         """Tidy: omega, system, input, output, magnitude, phase [deg].
 
         The phase is `wrapped_phase`, in [-180, 180) as on `bode_figure`."""
@@ -116,7 +154,7 @@ class FrequencyResult:
         return pd.concat(frames, ignore_index=True)
 
 
-def wrapped_phase(values):
+def wrapped_phase(values: ComplexArray) -> FloatArray:
     """The phase of complex `values` in degrees, wrapped to [-180, 180).
 
     A phase within `PHASE_TOLERANCE` (0.1 degree, less than a line's width
@@ -126,22 +164,68 @@ def wrapped_phase(values):
     stays on one side of the plot instead of flickering between its top
     and bottom. [-180, 180), as python-control's ``wrap_phase``: a lag of
     180 degrees, the usual one of mechanical paths, is -180.
+
+    Parameters
+    ----------
+    values : ndarray of complex
+        Frequency responses.
+
+    Returns
+    -------
+    ndarray of float, the shape of `values`
+        Their phases [deg], in [-180, 180).
     """
     degrees = np.degrees(np.angle(values))
     return np.where(np.abs(degrees) >= 180.0 - PHASE_TOLERANCE, -180.0, degrees)
 
 
-def default_omega(frequencies, points=2000):
-    """A log grid from a fifth of the lowest to three times the highest mode."""
+def default_omega(frequencies: FloatArray, points: int = 2000) -> FloatArray:
+    """A log grid from a fifth of the lowest to three times the highest mode.
+
+    Parameters
+    ----------
+    frequencies : ndarray
+        The modal frequencies [rad/s].
+    points : int
+        The grid's size.
+
+    Returns
+    -------
+    ndarray, shape (points,)
+        [rad/s], increasing.
+    """
     return np.geomspace(frequencies.min() / 5, frequencies.max() * 3, points)
 
 
-def _response(system, source, target, omega):
+def _response(
+    system: control.InputOutputSystem, source: str, target: str, omega: FloatArray
+) -> ComplexArray:
     response = control.frequency_response(system[target, source], omega)
     return np.asarray(response.complex).reshape(-1)
 
 
-def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, frequencies=None):
+def _omega_grid(omega: ArrayLike | None, frequencies: FloatArray) -> FloatArray:
+    """`omega` checked (positive frequencies), or `default_omega` of `frequencies`."""
+    if omega is None:
+        return default_omega(frequencies)
+    grid: FloatArray = as_real_array(omega, "omega", ndim=1)
+    if grid.size == 0 or (grid <= 0).any():
+        raise ArgumentError(
+            f"omega must be positive frequencies [rad/s]; got {grid.size} "
+            f"value(s), smallest {grid.min() if grid.size else None}"
+        )
+    return grid
+
+
+def frequency_responses(
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    pairs: Iterable[Sequence[str]],
+    *,
+    designs: dict[str, _LinearDesign] | Iterable[_LinearDesign] = (),
+    omega: ArrayLike | None = None,
+    frequencies: ArrayLike | None = None,
+) -> FrequencyResult:
     """python-control frequency responses of the open loop and closed loops.
 
     Parameters
@@ -168,15 +252,7 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
         eigenvalues = np.linalg.eigvals(system.state_matrices("Q")[0])
         frequencies = np.sort(eigenvalues.imag[eigenvalues.imag > 0])
     frequencies = np.asarray(frequencies, dtype=float)
-    if omega is None:
-        omega = default_omega(frequencies)
-    else:
-        omega = as_real_array(omega, "omega", ndim=1)
-        if omega.size == 0 or (omega <= 0).any():
-            raise ArgumentError(
-                f"omega must be positive frequencies [rad/s]; got {omega.size} "
-                f"value(s), smallest {omega.min() if omega.size else None}"
-            )
+    omega = _omega_grid(omega, frequencies)
     pairs = [tuple(pair) for pair in pairs]
     known_inputs = [*actuators.names, *system.force_names]
     for source, target in pairs:
@@ -191,7 +267,7 @@ def frequency_responses(system, actuators, pairs, *, designs=(), omega=None, fre
     responses = {("open loop", s, t): _response(open_loop, s, t, omega) for s, t in pairs}
     items = designs.items() if isinstance(designs, dict) else ((d.name, d) for d in designs)
     at_actuators = any(source in actuators.names for source, _ in pairs)
-    observed = set()
+    observed: set[str] = set()
     for name, design in items:
         if not design.is_linear:
             continue

@@ -26,19 +26,24 @@ order); `campbell_locus` is that route for given ``(m, g_unit, k)``.
 """
 
 import warnings
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import Protocol, TypeAlias
 
 import control
 import numpy as np
 import pandas as pd
 import scipy.optimize
 import scipy.sparse
+from numpy.typing import NDArray
 
 from ..checks import read_only
 from ..display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError
-from ..laws import ModalDamping, ObserverDesign
+from ..laws import ModalDamping, ModalRealization, ObserverDesign
+from ..plant import GyroscopicSystem, ModalBasis
 from ..plant.gyroscopic import DENSE_LIMIT
+from ..types import ArrayLike, ComplexArray, FloatArray, Matrix, SparseMatrix
 from .campbell import campbell_problem
 
 __all__ = [
@@ -50,6 +55,18 @@ __all__ = [
     "parameter_locus",
     "spin_rate_locus",
 ]
+
+#: The values a locus follows: eigenvalues (complex) or frequencies (real).
+_Values: TypeAlias = NDArray[np.inexact]
+
+
+class _ClosedLoopDesign(Protocol):
+    """A linear design whose controller closes around any plant (`ActuatedDesign`)."""
+
+    @property
+    def name(self) -> str: ...
+
+    def closed_loop_matrix_on(self, system: GyroscopicSystem) -> FloatArray: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,23 +86,23 @@ class LocusResult:
     """
 
     parameter: str
-    values: np.ndarray
-    branches: np.ndarray
+    values: FloatArray
+    branches: ComplexArray
     name: str = ""
 
     @property
-    def start(self):
+    def start(self) -> ComplexArray:
         """The eigenvalues at the first parameter value."""
         return self.branches[0]
 
-    def largest_jump(self):
+    def largest_jump(self) -> float:
         """Largest step of any branch between neighbouring parameter values."""
         return float(np.abs(np.diff(self.branches, axis=0)).max()) if self.values.size > 1 else 0.0
 
-    def _figures(self):
+    def _figures(self) -> dict[str, str | int]:
         """Key figures as text: range, sizes, the rightmost point and where."""
         count, k = self.branches.shape
-        figures = {
+        figures: dict[str, str | int] = {
             "parameter": clip(self.parameter, 40),
             "range": f"{fmt(self.values[0])} to {fmt(self.values[-1])}" if count else "empty",
             "points": count,
@@ -104,7 +121,7 @@ class LocusResult:
             )
         return figures
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         figures = self._figures()
         parts = [
             f"{figures['parameter']!r} from {figures['range']}, {figures['points']} points, "
@@ -116,7 +133,7 @@ class LocusResult:
             parts.append(f"largest real part {figures['largest real part']} at {figures['at']}")
         return one_line("LocusResult", parts)
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         figures = self._figures()
         rows = [("of", clip(self.name, 80) or "-")]
         rows += [
@@ -124,7 +141,7 @@ class LocusResult:
         ]
         return html_table(rows, caption="LocusResult")
 
-    def to_pandas(self):
+    def to_pandas(self) -> pd.DataFrame:
         """Tidy: one row per parameter value and branch (re, im)."""
         count, k = self.branches.shape
         return pd.DataFrame(
@@ -137,7 +154,7 @@ class LocusResult:
         )
 
 
-def _grid(values, name="values"):
+def _grid(values: ArrayLike, name: str = "values") -> FloatArray:
     """`values` as a finite, strictly monotonic 1-D float array."""
     values = np.asarray(values, dtype=float)
     if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
@@ -149,13 +166,21 @@ def _grid(values, name="values"):
     return values
 
 
-def _track(previous, current):
+def _track(previous: _Values, current: _Values) -> _Values:
     distance = np.abs(previous[:, None] - current[None, :])
     _, order = scipy.optimize.linear_sum_assignment(distance)
     return current[order]
 
 
-def _follow_branches(values, first, evaluate, match, spread, refine, caller):
+def _follow_branches(
+    values: FloatArray,
+    first: _Values,
+    evaluate: Callable[[int, FloatArray], Iterable[_Values]],
+    match: Callable[[_Values, _Values], _Values],
+    spread: float,
+    refine: int,
+    caller: str,
+) -> list[_Values]:
     """Branches over the grid `values`, matched step by step from `first`.
 
     `evaluate(index, points)` gives the eigenvalues (or frequencies) at the
@@ -202,7 +227,14 @@ def _follow_branches(values, first, evaluate, match, spread, refine, caller):
     return tracked
 
 
-def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8):
+def parameter_locus(
+    matrix: Callable[[float], FloatArray],
+    values: ArrayLike,
+    *,
+    parameter: str = "parameter",
+    name: str = "",
+    refine: int = 8,
+) -> LocusResult:
     """Eigenvalues of ``matrix(p)`` for p over `values`, branch by branch.
 
     Parameters
@@ -228,7 +260,8 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     first = first[np.lexsort((first.real, first.imag))]
     spread = max(np.ptp(first.real) + np.ptp(first.imag), 1e-12)
 
-    def eigenvalues(_, points):  # lazily: a jump stops the evaluations of a subdivision
+    def eigenvalues(_: int, points: FloatArray) -> Iterable[_Values]:
+        # lazily: a jump stops the evaluations of a subdivision
         return (np.linalg.eigvals(matrix(value)) for value in points)
 
     branches = _follow_branches(
@@ -242,7 +275,9 @@ def parameter_locus(matrix, values, *, parameter="parameter", name="", refine=8)
     )
 
 
-def damping_gain_locus(modes, rates, *, realization=None):
+def damping_gain_locus(
+    modes: ModalBasis, rates: ArrayLike, *, realization: ModalRealization | None = None
+) -> LocusResult:
     """Poles of modal proportional control as its rate ``2 zeta w`` varies.
 
     Parameters
@@ -254,23 +289,38 @@ def damping_gain_locus(modes, rates, *, realization=None):
     realization : ModalRealization, optional
         Realize the forces through its actuators (``w' = (A + Pi K_m) w``);
         default the ideal modal forces (``A + K_m``, Eq. 17 per pair).
+
+    Returns
+    -------
+    LocusResult
     """
     n = modes.n
     projector = np.eye(2 * n) if realization is None else np.asarray(realization.projector)
     a = modes.A
     name = "modal damping" + ("" if realization is None else " through the actuators")
     return parameter_locus(
-        lambda c: a + projector @ ModalDamping(c).gain(n),
+        lambda c: a + projector @ ModalDamping(np.asarray(c)).gain(n),
         rates,
         parameter="rate 2ζω [1/s]",
         name=name,
     )
 
 
-def observer_gain_locus(observer, scales):
+def observer_gain_locus(observer: ObserverDesign, scales: ArrayLike) -> LocusResult:
     """Eigenvalues of ``A - kappa B_0 (C A)`` as the observer gain is scaled.
 
     ``kappa = 0`` is the open loop, ``kappa = 1`` the designed ``A_0`` (Eq. 27a).
+
+    Parameters
+    ----------
+    observer : ObserverDesign
+        The designed observer (its modes, ``B_0`` and ``C``).
+    scales : array_like, shape (N,)
+        The factors ``kappa`` on the gain, strictly monotonic.
+
+    Returns
+    -------
+    LocusResult
     """
     if not isinstance(observer, ObserverDesign):
         raise ArgumentTypeError(
@@ -288,27 +338,35 @@ def observer_gain_locus(observer, scales):
 LINEAR_SPIN_RTOL = 64 * np.finfo(float).eps
 
 
-def _close(a, b, rtol=LINEAR_SPIN_RTOL):
+def _close(a: FloatArray, b: FloatArray, rtol: float = LINEAR_SPIN_RTOL) -> bool:
     if np.array_equal(a, b):
         return True
     scale = np.abs(b)
     return bool(np.all(np.abs(a - b) <= rtol * (scale + scale.max())))
 
 
-def _dense_matrices(system):
+def _dense_matrices(system: GyroscopicSystem) -> tuple[FloatArray, FloatArray, FloatArray] | None:
     """``(m, g, k)`` of a system as dense arrays; None if it has none, or is
     sparse beyond the dense limit (left to the general route and its message)."""
     if not all(hasattr(system, name) for name in ("m", "g", "k")):
         return None
-    matrices = (system.m, system.g, system.k)
+    matrices: tuple[Matrix, ...] = (system.m, system.g, system.k)
     if any(scipy.sparse.issparse(a) for a in matrices):
         if system.m.shape[0] > DENSE_LIMIT:
             return None
-        matrices = tuple(a.toarray() if scipy.sparse.issparse(a) else a for a in matrices)
-    return tuple(np.asarray(a) for a in matrices)
+        matrices = tuple(_toarray(a) if scipy.sparse.issparse(a) else a for a in matrices)
+    m, g, k = (np.asarray(a) for a in matrices)
+    return m, g, k
 
 
-def _linear_in_spin(systems, rates):
+def _toarray(sparse: SparseMatrix) -> FloatArray:
+    """A `scipy.sparse` matrix as a dense array."""
+    return sparse.toarray()
+
+
+def _linear_in_spin(
+    systems: Sequence[GyroscopicSystem], rates: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray] | None:
     """``(m, g_unit, k)`` if `m`, `k` are fixed and ``g = rate g_unit``, else None."""
     matrices = []
     for system in systems:
@@ -328,14 +386,23 @@ def _linear_in_spin(systems, rates):
     return m0, g_unit, k0
 
 
-def _match_sorted(predicted, current):
+def _match_sorted(predicted: _Values, current: _Values) -> _Values:
     """The least-distance matching of real values: in sorted order."""
     matched = np.empty_like(current)
     matched[np.argsort(predicted, kind="stable")] = np.sort(current)
     return matched
 
 
-def campbell_locus(m, g_unit, k, spin_rates, *, name="open loop", refine=8, method="auto"):
+def campbell_locus(
+    m: ArrayLike | SparseMatrix,
+    g_unit: ArrayLike | SparseMatrix,
+    k: ArrayLike | SparseMatrix,
+    spin_rates: ArrayLike,
+    *,
+    name: str = "open loop",
+    refine: int = 8,
+    method: str = "auto",
+) -> LocusResult:
     """The Campbell diagram of ``m q'' + Omega g_unit q' + k q = Q``, batched.
 
     The open-loop eigenvalues ``+- i w_r(Omega)`` of `spin_rate_locus`, for
@@ -371,7 +438,8 @@ def campbell_locus(m, g_unit, k, spin_rates, *, name="open loop", refine=8, meth
     )
     grid = problem.frequencies(values)
 
-    def frequencies(index, points):  # the grid's own values are computed once, batched
+    def frequencies(index: int, points: FloatArray) -> Iterable[_Values]:
+        # the grid's own values are computed once, batched
         return grid[index : index + 1] if points.size == 1 else problem.frequencies(points)
 
     tracked = _follow_branches(
@@ -387,7 +455,11 @@ def campbell_locus(m, g_unit, k, spin_rates, *, name="open loop", refine=8, meth
     )
 
 
-def spin_rate_locus(system_at, spin_rates, design=None):
+def spin_rate_locus(
+    system_at: Callable[[float], GyroscopicSystem],
+    spin_rates: ArrayLike,
+    design: _ClosedLoopDesign | None = None,
+) -> LocusResult:
     """Open-loop or closed-loop eigenvalues over the spin rate.
 
     Parameters
@@ -401,6 +473,10 @@ def spin_rate_locus(system_at, spin_rates, design=None):
         Its controller, fixed, closed around each plant
         (`closed_loop_matrix_on`); None: the open loop, whose eigenvalues
         ``+- i w_r(Omega)`` are the Campbell diagram.
+
+    Returns
+    -------
+    LocusResult
 
     Notes
     -----
@@ -418,7 +494,7 @@ def spin_rate_locus(system_at, spin_rates, design=None):
             return campbell_locus(*structure, values)
         known = dict(zip(values.tolist(), systems, strict=True))
 
-        def system(rate):
+        def system(rate: float) -> GyroscopicSystem:
             found = known.get(float(rate))
             return system_at(rate) if found is None else found
 
@@ -436,13 +512,25 @@ def spin_rate_locus(system_at, spin_rates, design=None):
     )
 
 
-def siso_damping_check(frequency, rates):
+def siso_damping_check(frequency: float, rates: ArrayLike) -> float:
     """One mode under modal damping, by both routes; returns the largest gap.
 
     The pair ``[[0, w], [-w, -c]]`` is the SISO loop ``G(s) = s / (s^2 + w^2)``
     under the gain c (characteristic polynomial ``s^2 + c s + w^2``), so
     python-control's `root_locus_map` and `parameter_locus` must give the
     same branches.
+
+    Parameters
+    ----------
+    frequency : float
+        The mode's natural frequency ``w`` [rad/s].
+    rates : array_like, shape (N,)
+        The gains ``c`` (the rate ``2 zeta w`` [1/s]), strictly monotonic.
+
+    Returns
+    -------
+    float
+        The largest distance between the two routes' poles at any gain.
     """
     rates = np.asarray(rates, dtype=float)
     reference = control.root_locus_map(control.tf([1.0, 0.0], [1.0, 0.0, frequency**2]), rates)

@@ -51,8 +51,10 @@ non-member while that improves the score, best swap first), repeated from
 import itertools
 import math
 import time
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any, Protocol, TypedDict, cast
 
 import numpy as np
 import pandas as pd
@@ -73,6 +75,7 @@ from ..limits import MAX_MEMORY, format_bytes
 from ..plant import Actuators, ModalBasis
 from ..progress import QUIET
 from ..schema import PlacementSpec
+from ..types import ArrayLike, BoolArray, FloatArray, IntArray
 from .comparison import first_law, metrics_row, settings
 
 __all__ = [
@@ -110,15 +113,39 @@ RESTARTS = 32
 #: Elements of the stacked per-set arrays scored at once.
 _BATCH_ELEMENTS = 4_000_000
 
+#: A set of candidates (their indices) and its loss (`_Best`).
+_Ranked = tuple[tuple[int, ...], float]
 
-def _check_design(design):
+
+class _Progress(Protocol):
+    """What the search reports its stages to (`workbench.progress.Progress`, `QUIET`)."""
+
+    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
+
+    def advance(self, steps: int = 1) -> None: ...
+
+    def close(self) -> None: ...
+
+
+class _Parts(TypedDict):
+    """What `PlacementProblem._parts` holds."""
+
+    gram_designed: FloatArray
+    gram_rest: FloatArray
+    cross: FloatArray
+    gain_norm2: float
+    pairs: FloatArray
+    reach_floor: float
+
+
+def _check_design(design: object) -> None:
     if not isinstance(design, Design):
         raise ArgumentTypeError(
             f"design must be a Design (load_design); got {type(design).__name__}"
         )
 
 
-def _check_criterion(criterion):
+def _check_criterion(criterion: str) -> str:
     if criterion not in CRITERIA:
         raise ArgumentError(f"criterion must be one of {', '.join(CRITERIA)}; got {criterion!r}")
     return criterion
@@ -145,9 +172,9 @@ class PlacementProblem:
     candidates: Actuators = field(repr=False)
     law: ModalDamping = field(repr=False)
     designed_modes: int
-    influence: np.ndarray = field(repr=False)
+    influence: FloatArray = field(repr=False)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return one_line(
             "PlacementProblem",
             [
@@ -158,17 +185,18 @@ class PlacementProblem:
         )
 
     @property
-    def names(self):
+    def names(self) -> tuple[str, ...]:
+        """The candidates' names, in order."""
         return self.candidates.names
 
     @cached_property
-    def gain(self):
+    def gain(self) -> FloatArray:
         """``K_D``: the law's modal gain on the designed coordinates (2r x 2r)."""
         rows = 2 * self.designed_modes
         return self.law.gain(self.modes.n)[:rows, :rows]
 
     @cached_property
-    def _parts(self):
+    def _parts(self) -> _Parts:
         rows = 2 * self.designed_modes
         designed, rest = self.influence[:rows], self.influence[rows:]
         pairs = (designed**2).reshape(self.designed_modes, 2, -1).sum(axis=1)  # r x c
@@ -182,7 +210,7 @@ class PlacementProblem:
         }
 
     @cached_property
-    def gramians(self):
+    def gramians(self) -> FloatArray:
         """``W_j`` (c, 2r, 2r): each candidate's gramian on the damped designed modes.
 
         The damped modal plant ``A_D = (A + K)_D`` is block diagonal (one
@@ -229,8 +257,19 @@ class PlacementProblem:
             )
         return read_only(0.5 * (gramians + np.swapaxes(gramians, 1, 2)))
 
-    def indices(self, names):
-        """Candidate positions of `names` (a set of candidate names)."""
+    def indices(self, names: Sequence[str]) -> IntArray:
+        """Candidate positions of `names` (a set of candidate names).
+
+        Parameters
+        ----------
+        names : sequence of str
+            Distinct candidate names.
+
+        Returns
+        -------
+        ndarray of int
+            Their positions among the candidates, in the order of `names`.
+        """
         if isinstance(names, str):
             raise ArgumentTypeError(f"names must be a sequence of candidate names; got {names!r}")
         unknown = [name for name in names if name not in self.names]
@@ -243,12 +282,36 @@ class PlacementProblem:
             raise ArgumentError(f"names must be distinct; got {list(names)}")
         return np.array([self.names.index(name) for name in names])
 
-    def score(self, names, criterion="realization"):
-        """The score of one set of candidates, by name."""
+    def score(self, names: Sequence[str], criterion: str = "realization") -> float:
+        """The score of one set of candidates, by name.
+
+        Parameters
+        ----------
+        names : sequence of str
+            The set's candidates.
+        criterion : str
+            One of `CRITERIA`.
+
+        Returns
+        -------
+        float
+        """
         return float(self.scores(self.indices(names)[None, :], criterion)[0])
 
-    def scores(self, sets, criterion="realization"):
-        """Scores of many sets of the same size: `sets` (N, k) of candidate indices."""
+    def scores(self, sets: ArrayLike, criterion: str = "realization") -> FloatArray:
+        """Scores of many sets of the same size: `sets` (N, k) of candidate indices.
+
+        Parameters
+        ----------
+        sets : array_like of int, shape (N, k)
+            Each row a set of distinct candidate indices.
+        criterion : str
+            One of `CRITERIA`.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+        """
         _check_criterion(criterion)
         sets = np.asarray(sets)
         if sets.ndim != 2 or sets.shape[1] < 1 or sets.dtype.kind not in "iu":
@@ -275,7 +338,7 @@ class PlacementProblem:
             [scorer(sets[start : start + batch]) for start in range(0, len(sets), batch)]
         )
 
-    def _eigen(self, sets):
+    def _eigen(self, sets: IntArray) -> tuple[FloatArray, FloatArray]:
         """Eigen-decomposition of each set's ``G = B_D,S^T B_D,S`` and the
         inverse of its kept eigenvalues (0 for the dropped ones)."""
         gram = self._parts["gram_designed"][sets[:, :, None], sets[:, None, :]]
@@ -285,17 +348,17 @@ class PlacementProblem:
         inverse = np.where(kept, 1.0 / np.where(kept, values, 1.0), 0.0)
         return vectors, inverse
 
-    def _rotated(self, sets):
+    def _rotated(self, sets: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``V``, the inverse kept eigenvalues of G, and ``V^T H`` (N, k, 2r)."""
         vectors, inverse = self._eigen(sets)
         return vectors, inverse, np.einsum("nlk,nlr->nkr", vectors, self._parts["cross"][sets])
 
     @staticmethod
-    def _solve(vectors, inverse, rotated):
+    def _solve(vectors: FloatArray, inverse: FloatArray, rotated: FloatArray) -> FloatArray:
         """``X = G^+ H = V L^+ V^T H`` (N, k, 2r)."""
         return np.einsum("nkl,nl,nlr->nkr", vectors, inverse, rotated)
 
-    def _realization(self, sets):
+    def _realization(self, sets: IntArray) -> FloatArray:
         parts = self._parts
         vectors, inverse, rotated = self._rotated(sets)
         kept = np.einsum("nkr,nk->n", rotated**2, inverse)  # tr(H^T G^+ H)
@@ -306,11 +369,11 @@ class PlacementProblem:
             lost = lost + np.einsum("nkr,nkl,nlr->n", solved, rest, solved)
         return np.sqrt(lost / parts["gain_norm2"])
 
-    def _reach(self, sets):
+    def _reach(self, sets: IntArray) -> FloatArray:
         pairs = self._parts["pairs"]  # r x c
         return np.sqrt(pairs[:, sets].sum(axis=2).min(axis=0))
 
-    def _gramian(self, sets):
+    def _gramian(self, sets: IntArray) -> FloatArray:
         gramians = self.gramians
         total = gramians[sets[:, 0]]
         for column in range(1, sets.shape[1]):
@@ -318,7 +381,7 @@ class PlacementProblem:
         smallest = np.linalg.eigvalsh(0.5 * (total + np.swapaxes(total, 1, 2)))[:, 0]
         return np.maximum(smallest, 0.0)  # a gramian is positive semidefinite: no rounding below 0
 
-    def _max_real_part(self, sets):
+    def _max_real_part(self, sets: IntArray) -> FloatArray:
         solved = self._solve(*self._rotated(sets))
         rows = 2 * self.designed_modes
         realized = self.influence[:, sets].transpose(1, 0, 2) @ solved  # N x 2n x 2r
@@ -326,25 +389,46 @@ class PlacementProblem:
         closed[:, :, :rows] += realized
         return np.linalg.eigvals(closed).real.max(axis=1)
 
-    def reaches_all(self, sets):
+    def reaches_all(self, sets: ArrayLike) -> BoolArray:
         """Whether each set moves every designed mode (N,): some actuator has a
         nonzero modal force on it (for distinct frequencies, PBH controllability
-        of the designed modes)."""
+        of the designed modes).
+
+        Parameters
+        ----------
+        sets : array_like of int, shape (N, k)
+            Each row a set of candidate indices.
+
+        Returns
+        -------
+        ndarray of bool, shape (N,)
+        """
         parts = self._parts
         reach = parts["pairs"][:, np.asarray(sets, dtype=int)].sum(axis=2).min(axis=0)
         return reach > parts["reach_floor"]
 
-    def modes_reached(self):
+    def modes_reached(self) -> IntArray:
         """How many designed modes each candidate alone reaches (c,)."""
         return (self._parts["pairs"] > self._parts["reach_floor"]).sum(axis=0)
 
-    def single_scores(self, criterion="realization"):
-        """Each candidate's score alone, as a `pandas.Series` by name."""
+    def single_scores(self, criterion: str = "realization") -> pd.Series:
+        """Each candidate's score alone, as a `pandas.Series` by name.
+
+        Parameters
+        ----------
+        criterion : str
+            One of `CRITERIA`.
+
+        Returns
+        -------
+        pandas.Series
+            Indexed by candidate name.
+        """
         values = self.scores(np.arange(self.candidates.p)[:, None], criterion)
         return pd.Series(values, index=pd.Index(self.names, name="candidate"), name=criterion)
 
 
-def _design_law(design, modes, designed):
+def _design_law(design: Design, modes: ModalBasis, designed: int) -> ModalDamping:
     """The design's first modal damping law on the designed modes (or zeta = 0.05)."""
     law, _ = first_law(design, "modal_damping", modes) if design.laws else (None, None)
     if law is None:
@@ -354,7 +438,12 @@ def _design_law(design, modes, designed):
     return ModalDamping(rates)
 
 
-def placement_problem(design, candidates=None, designed_modes=None, modes=None):
+def placement_problem(
+    design: Design,
+    candidates: Actuators | None = None,
+    designed_modes: int | None = None,
+    modes: ModalBasis | None = None,
+) -> PlacementProblem:
     """The `PlacementProblem` of a design (its `[placement]` candidates by default).
 
     Parameters
@@ -366,6 +455,10 @@ def placement_problem(design, candidates=None, designed_modes=None, modes=None):
         Default: ``[placement] designed_modes``, else every mode.
     modes : ModalBasis, optional
         The design's modal analysis, if already computed.
+
+    Returns
+    -------
+    PlacementProblem
     """
     _check_design(design)
     spec = design.placement
@@ -423,24 +516,24 @@ class Placement:
 
     count: int
     criterion: str
-    best: tuple
+    best: tuple[tuple[tuple[str, ...], float], ...]
     tried: int
     seconds: float = field(repr=False)
     method: str = "exhaustive"
     combinations: int = 0
-    single: pd.Series = field(default=None, repr=False)
+    single: pd.Series | None = field(default=None, repr=False)
 
     @property
-    def actuators(self):
+    def actuators(self) -> tuple[str, ...]:
         """The best set's candidate names."""
         return self.best[0][0]
 
     @property
-    def score(self):
+    def score(self) -> float:
         """The best set's score."""
         return self.best[0][1]
 
-    def to_pandas(self):
+    def to_pandas(self) -> pd.DataFrame:
         """The best sets as a `pandas.DataFrame` (rank, actuators, score)."""
         return pd.DataFrame(
             {
@@ -450,7 +543,7 @@ class Placement:
             index=pd.RangeIndex(1, len(self.best) + 1, name="rank"),
         )
 
-    def to_json(self):
+    def to_json(self) -> dict[str, Any]:
         """``{"count", "criterion", "best": [{"actuators", "score"}], "tried", "seconds", ...}``."""
         return {
             "count": self.count,
@@ -462,7 +555,7 @@ class Placement:
             "combinations": self.combinations,
         }
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return one_line(
             "Placement",
             [
@@ -472,7 +565,7 @@ class Placement:
             ],
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         rows = [
             ("count", str(self.count)),
             ("criterion", self.criterion),
@@ -482,7 +575,9 @@ class Placement:
         return html_table(rows, caption="Placement")
 
 
-def _losses(problem, sets, criterion, reach_all):
+def _losses(
+    problem: PlacementProblem, sets: IntArray, criterion: str, reach_all: bool
+) -> FloatArray:
     """Scores turned into losses (smaller is better); inf for a set that
     leaves a designed mode unreached when `reach_all`."""
     values = problem.scores(sets, criterion)
@@ -495,10 +590,11 @@ def _losses(problem, sets, criterion, reach_all):
 class _Best:
     """The `keep` best distinct sets seen, by loss."""
 
-    def __init__(self, keep):
-        self.keep, self.seen = keep, {}
+    def __init__(self, keep: int) -> None:
+        self.keep = keep
+        self.seen: dict[tuple[int, ...], float] = {}
 
-    def add(self, sets, losses):
+    def add(self, sets: IntArray, losses: FloatArray) -> None:
         order = np.argsort(losses, kind="stable")[: self.keep * 4]
         for index in order:
             key = tuple(sorted(int(i) for i in sets[index]))
@@ -507,11 +603,18 @@ class _Best:
         if len(self.seen) > 8 * self.keep:
             self.seen = dict(sorted(self.seen.items(), key=lambda item: item[1])[: self.keep])
 
-    def top(self):
+    def top(self) -> list[_Ranked]:
         return sorted(self.seen.items(), key=lambda item: (item[1], item[0]))[: self.keep]
 
 
-def _exhaustive(problem, count, criterion, best, progress, reach_all):
+def _exhaustive(
+    problem: PlacementProblem,
+    count: int,
+    criterion: str,
+    best: _Best,
+    progress: _Progress,
+    reach_all: bool,
+) -> int:
     total = math.comb(problem.candidates.p, count)
     combinations = itertools.combinations(range(problem.candidates.p), count)
     chunk = max(1, min(50_000, _BATCH_ELEMENTS // max(count * count * 8, 1)))
@@ -529,7 +632,9 @@ def _exhaustive(problem, count, criterion, best, progress, reach_all):
     return tried
 
 
-def _swap(problem, chosen, criterion, best, reach_all):
+def _swap(
+    problem: PlacementProblem, chosen: list[int], criterion: str, best: _Best, reach_all: bool
+) -> int:
     """Swap refinement from `chosen`: the best improving swap of a member for
     a non-member, until none improves (every set scored goes to `best`).
     Returns the number of sets scored."""
@@ -559,9 +664,18 @@ def _swap(problem, chosen, criterion, best, reach_all):
     return tried
 
 
-def _greedy_swap(problem, count, criterion, best, progress, reach_all, restarts=RESTARTS):
+def _greedy_swap(
+    problem: PlacementProblem,
+    count: int,
+    criterion: str,
+    best: _Best,
+    progress: _Progress,
+    reach_all: bool,
+    restarts: int = RESTARTS,
+) -> int:
     """Greedy, then swaps; then swaps from `restarts` seeded random sets."""
-    c, chosen, tried = problem.candidates.p, [], 0
+    c, tried = problem.candidates.p, 0
+    chosen: list[int] = []
     progress("placement: greedy", total=count, unit="actuator")
     for _ in range(count):
         free = np.setdiff1d(np.arange(c), chosen)
@@ -587,16 +701,16 @@ def _greedy_swap(problem, count, criterion, best, progress, reach_all, restarts=
 
 
 def search_placement(
-    problem,
-    count,
-    criterion="realization",
+    problem: PlacementProblem,
+    count: int,
+    criterion: str = "realization",
     *,
-    method="auto",
-    exhaustive_limit=20000,
-    keep=5,
-    reach_all=True,
-    progress=QUIET,
-):
+    method: str = "auto",
+    exhaustive_limit: int = 20000,
+    keep: int = 5,
+    reach_all: bool = True,
+    progress: _Progress = QUIET,
+) -> Placement:
     """The best sets of `count` candidates of a `PlacementProblem`.
 
     Parameters
@@ -608,11 +722,16 @@ def search_placement(
         One of `CRITERIA`.
     method : {'auto', 'exhaustive', 'greedy+swap'}
         'auto': exhaustive while ``C(c, k) <= exhaustive_limit``.
+    exhaustive_limit : int
+        The most combinations 'auto' searches exhaustively.
     keep : int
         How many of the best sets to return.
     reach_all : bool
         Only sets that reach every designed mode compete (default); a set
         that leaves one untouched cannot control it, whatever its score.
+    progress : Progress, optional
+        Shows the search's stages (`workbench.progress.Progress`); quiet by
+        default.
 
     Returns
     -------
@@ -624,6 +743,39 @@ def search_placement(
         If `reach_all` and no set of `count` candidates reaches every
         designed mode.
     """
+    _check_search(problem, count, criterion, method, exhaustive_limit, keep)
+    c = problem.candidates.p
+    count = int(count)
+    total = math.comb(c, count)
+    if method == "auto":
+        method = "exhaustive" if total <= exhaustive_limit else "greedy+swap"
+    start = time.perf_counter()
+    best = _Best(keep)
+    search = _exhaustive if method == "exhaustive" else _greedy_swap
+    tried = search(problem, count, criterion, best, progress, reach_all)
+    seconds = time.perf_counter() - start
+    progress.close()
+    return Placement(
+        count=count,
+        criterion=criterion,
+        best=_ranked(problem, best, count, criterion, method, tried),
+        tried=tried,
+        seconds=seconds,
+        method=method,
+        combinations=total,
+        single=problem.single_scores(criterion),
+    )
+
+
+def _check_search(
+    problem: PlacementProblem,
+    count: int,
+    criterion: str,
+    method: str,
+    exhaustive_limit: int,
+    keep: int,
+) -> None:
+    """The arguments of `search_placement`, checked."""
     if not isinstance(problem, PlacementProblem):
         raise ArgumentTypeError(f"problem must be a PlacementProblem; got {type(problem).__name__}")
     _check_criterion(criterion)
@@ -635,17 +787,15 @@ def search_placement(
     for name, value in (("exhaustive_limit", exhaustive_limit), ("keep", keep)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise ArgumentError(f"{name} must be a positive integer; got {value!r}")
-    count = int(count)
-    total = math.comb(c, count)
-    if method == "auto":
-        method = "exhaustive" if total <= exhaustive_limit else "greedy+swap"
-    start = time.perf_counter()
-    best = _Best(keep)
-    search = _exhaustive if method == "exhaustive" else _greedy_swap
-    tried = search(problem, count, criterion, best, progress, reach_all)
-    seconds = time.perf_counter() - start
-    progress.close()
+
+
+def _ranked(
+    problem: PlacementProblem, best: _Best, count: int, criterion: str, method: str, tried: int
+) -> tuple[tuple[tuple[str, ...], float], ...]:
+    """The best sets found, by name, with their scores, best first; raises
+    `UncontrollableError` if none reaches every designed mode."""
     if not any(math.isfinite(loss) for _, loss in best.top()):
+        c = problem.candidates.p
         reached = problem.modes_reached()
         widest = int(np.argmax(reached))
         raise UncontrollableError(
@@ -655,24 +805,14 @@ def search_placement(
             "try more actuators, other candidates or fewer designed modes"
         )
     sign = 1.0 if CRITERIA[criterion][0] == "min" else -1.0
-    ranked = tuple(
+    return tuple(
         (tuple(problem.names[i] for i in key), sign * loss)
         for key, loss in best.top()
         if math.isfinite(loss)
     )
-    return Placement(
-        count=count,
-        criterion=criterion,
-        best=ranked,
-        tried=tried,
-        seconds=seconds,
-        method=method,
-        combinations=total,
-        single=problem.single_scores(criterion),
-    )
 
 
-def _setting(design, name, given):
+def _setting(design: Design, name: str, given: object) -> Any:
     """`given`, else the design's ``[placement]`` value, else `PlacementSpec`'s default."""
     if given is not None:
         return given
@@ -683,18 +823,18 @@ def _setting(design, name, given):
 
 
 def place_actuators(
-    design,
-    count=None,
-    criterion=None,
+    design: Design,
+    count: int | None = None,
+    criterion: str | None = None,
     *,
-    candidates=None,
-    designed_modes=None,
-    method="auto",
-    exhaustive_limit=None,
-    keep=5,
-    reach_all=True,
-    progress=QUIET,
-):
+    candidates: Actuators | None = None,
+    designed_modes: int | None = None,
+    method: str = "auto",
+    exhaustive_limit: int | None = None,
+    keep: int = 5,
+    reach_all: bool = True,
+    progress: _Progress = QUIET,
+) -> Placement:
     """Choose `count` actuators among the design's candidates (see the module).
 
     Parameters
@@ -706,7 +846,7 @@ def place_actuators(
     criterion : str, optional
         Default ``[placement] criterion`` ('realization').
     candidates : Actuators, optional
-    designed_modes, method, exhaustive_limit, keep, reach_all
+    designed_modes, method, exhaustive_limit, keep, reach_all, progress
         As `placement_problem` and `search_placement` (defaults from
         ``[placement]``).
 
@@ -735,15 +875,29 @@ def place_actuators(
 
 
 def placement_curve(
-    design,
-    counts=range(1, 7),
-    criterion=None,
+    design: Design,
+    counts: Iterable[int] = range(1, 7),
+    criterion: str | None = None,
     *,
-    problem=None,
-    exhaustive_limit=None,
-    reach_all=True,
-):
+    problem: PlacementProblem | None = None,
+    exhaustive_limit: int | None = None,
+    reach_all: bool = True,
+) -> pd.DataFrame:
     """The best score against the number of actuators k (the paper's question).
+
+    Parameters
+    ----------
+    design : Design
+        With a ``[placement]`` table (its defaults), or `problem`.
+    counts : iterable of int
+        The values of k, increasing; those above the number of candidates
+        are left out.
+    criterion : str, optional
+        Default ``[placement] criterion``.
+    problem : PlacementProblem, optional
+        Default `placement_problem` of `design`.
+    exhaustive_limit, reach_all
+        As `search_placement` (the limit's default from ``[placement]``).
 
     Returns
     -------
@@ -785,13 +939,24 @@ def placement_curve(
     return pd.DataFrame(rows).set_index("actuators (k)")
 
 
-def evaluate_placement(design, names, *, problem=None):
+def evaluate_placement(
+    design: Design, names: Iterable[str], *, problem: PlacementProblem | None = None
+) -> pd.DataFrame:
     """Closed-loop results through one set: the realized modal law and LQR.
 
     The set's actuators (candidates by name) carry the design's modal
     damping law (realized by least squares on the designed modes) and an
     LQR design (``[comparison]`` weights), each run from the design's
     initial state over its horizon as in the comparison.
+
+    Parameters
+    ----------
+    design : Design
+        With ``[simulation]`` (and ``[comparison]`` weights, or defaults).
+    names : iterable of str
+        The set's candidates.
+    problem : PlacementProblem, optional
+        Default `placement_problem` of `design`.
 
     Returns
     -------
@@ -804,11 +969,12 @@ def evaluate_placement(design, names, *, problem=None):
     problem = placement_problem(design) if problem is None else problem
     index = problem.indices(list(names))
     candidates = problem.candidates
+    limits = cast(FloatArray, candidates.limits)  # an array once made (inf: no limit)
     actuators = Actuators(
-        [candidates.names[i] for i in index],
+        tuple(candidates.names[i] for i in index),
         candidates.influence[:, index],
-        candidates.limits[index],
-        None if candidates.units is None else [candidates.units[i] for i in index],
+        limits[index],
+        None if candidates.units is None else tuple(candidates.units[i] for i in index),
     )
     if design.simulation is None:
         raise DesignFileError(f"{design.path}: evaluating a placement needs [simulation]")

@@ -15,11 +15,23 @@ by their interface (``kind``, ``is_linear``, ``uses_observer``), never by
 their names.
 """
 
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING, Protocol
+
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..plant import Actuators
+from ..types import ComplexArray
 from .figures import draw_deadband, place_legend, place_legends, signal_label
-from .frequency import wrapped_phase
+from .frequency import FrequencyResult, wrapped_phase
+
+if TYPE_CHECKING:
+    from .comparison import Comparison
+    from .locus import LocusResult
 
 __all__ = [
     "MAX_CURVES",
@@ -36,17 +48,33 @@ MAX_CURVES = 5
 #: Design families in the order of the panels; other kinds follow.
 _KIND_ORDER = ("modal", "coupled")
 
+#: Panels of a figure: ``[(title, [design names])]``.
+_Panels = list[tuple[str, list[str]]]
 
-def _style(through_observer):
+
+class _Design(Protocol):
+    """What the figures read of a design (`ActuatedDesign`'s interface)."""
+
+    @property
+    def kind(self) -> str: ...
+
+    @property
+    def is_linear(self) -> bool: ...
+
+    @property
+    def uses_observer(self) -> bool: ...
+
+
+def _style(through_observer: bool) -> str:
     return "--" if through_observer else "-"
 
 
-def _colors(names):
+def _colors(names: Iterable[str]) -> dict[str, str]:
     """A colour per design name, by its place in `names` (C0, C1, ...)."""
     return {name: f"C{number % 10}" for number, name in enumerate(names)}
 
 
-def _chunks(title, names):
+def _chunks(title: str, names: list[str]) -> _Panels:
     """`names` in panels of at most `MAX_CURVES`, numbered if more than one."""
     parts = [names[start : start + MAX_CURVES] for start in range(0, len(names), MAX_CURVES)]
     if len(parts) == 1:
@@ -54,7 +82,7 @@ def _chunks(title, names):
     return [(f"{title} ({number}/{len(parts)})", part) for number, part in enumerate(parts, 1)]
 
 
-def families(designs, names=None):
+def families(designs: Mapping[str, _Design], names: Iterable[str] | None = None) -> _Panels:
     """The panels of a comparison figure: ``[(title, [design names])]``.
 
     One panel per design ``kind`` (modal, then coupled, then any other, in
@@ -68,13 +96,18 @@ def families(designs, names=None):
         ``name -> design`` (``kind``, ``is_linear``).
     names : sequence of str, optional
         The designs to place (default: all of `designs`), in their order.
+
+    Returns
+    -------
+    list of (str, list of str)
+        Each panel's title and the names of its designs.
     """
     names = list(designs) if names is None else list(names)
     kinds = list(dict.fromkeys(designs[name].kind for name in names))
     kinds.sort(
         key=lambda kind: _KIND_ORDER.index(kind) if kind in _KIND_ORDER else len(_KIND_ORDER)
     )
-    panels = []
+    panels: _Panels = []
     for kind in kinds:
         members = [name for name in names if designs[name].kind == kind]
         title = f"{kind} designs"
@@ -88,7 +121,7 @@ def families(designs, names=None):
     return panels
 
 
-def comparison_response_figure(comparison, signal):
+def comparison_response_figure(comparison: Comparison, signal: str) -> Figure:
     """One signal of every design: one panel per design family (modal left,
     coupled right; `families`), shared axes, through an observer dashed.
 
@@ -99,6 +132,10 @@ def comparison_response_figure(comparison, signal):
         A state name (``q1``, ``q2_dot``, ...), an actuator name (its force,
         labelled with `Actuators.unit_of`), or a modal coordinate (``xi1``,
         ``eta3``, ...).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     designs = comparison.designs
     panels = families(designs, list(comparison.responses))
@@ -134,12 +171,27 @@ def comparison_response_figure(comparison, signal):
     return figure
 
 
-def comparison_phase_plane_figure(comparison, mode, deadband=None):
+def comparison_phase_plane_figure(
+    comparison: Comparison, mode: int, deadband: float | None = None
+) -> Figure:
     """Phase plane ``(xi_r, eta_r)`` of every design, one panel per design
     family (modal left, coupled right; `families`), shared axes: through an
     observer dashed, the start marked in every panel, the relays' switching
     points as dots of their design's colour and, in the panels holding a
-    relay (``not is_linear``), the deadband ``eta = +-deadband``."""
+    relay (``not is_linear``), the deadband ``eta = +-deadband``.
+
+    Parameters
+    ----------
+    comparison : Comparison
+    mode : int
+        The mode r, from 1.
+    deadband : float, optional
+        The relays' deadband on ``eta_r`` (drawn where given).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     designs = comparison.designs
     panels = families(designs, list(comparison.responses))
     colors = _colors(designs)
@@ -187,7 +239,7 @@ def comparison_phase_plane_figure(comparison, mode, deadband=None):
     return figure
 
 
-def _broken_at_wraps(values):
+def _broken_at_wraps(values: ComplexArray) -> np.ma.MaskedArray:
     """`wrapped_phase` of `values`, masked just after each wrap (a jump of more
     than 200 degrees) so that the line breaks there instead of crossing the
     axes; the jumps of 180 degrees of an undamped path stay drawn."""
@@ -196,7 +248,9 @@ def _broken_at_wraps(values):
     return np.ma.masked_array(phase, mask=wraps)
 
 
-def _bode_panels(result, names, designs):
+def _bode_panels(
+    result: FrequencyResult, names: list[str], designs: Mapping[str, _Design] | None
+) -> _Panels:
     """``[(title, names)]`` of the closed loops: by family with `designs`,
     else direct feedback and through an observer (`result.through_observer`)."""
     if designs is not None:
@@ -210,7 +264,14 @@ def _bode_panels(result, names, designs):
     return panels + (_chunks("through an observer", observed) if observed else [])
 
 
-def bode_figure(result, source, target, *, designs=None, actuators=None):
+def bode_figure(
+    result: FrequencyResult,
+    source: str,
+    target: str,
+    *,
+    designs: Mapping[str, _Design] | None = None,
+    actuators: Actuators | None = None,
+) -> Figure:
     """Magnitude and phase from `source` to `target`, the open loop (black)
     in every column, the closed loops in small multiples, the modal
     frequencies dotted.
@@ -235,6 +296,10 @@ def bode_figure(result, source, target, *, designs=None, actuators=None):
     actuators : Actuators, optional
         For the unit of an actuator `source` (`Actuators.unit_of`; default:
         the actuators of `designs`); ``per force unit`` where it is unknown.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     chosen = {
         name: values
@@ -247,7 +312,6 @@ def bode_figure(result, source, target, *, designs=None, actuators=None):
     figure = Figure(figsize=(4.6 * len(panels) + 2.4, 5.8), layout="constrained")
     grid = figure.subplots(2, len(panels), sharex=True, sharey="row", squeeze=False)
     for column, (title, names) in enumerate(panels):
-        magnitude_axes, phase_axes = grid[0, column], grid[1, column]
         lines = [("open loop", "-", "k")] if "open loop" in chosen else []
         for name in names:
             through = (
@@ -256,41 +320,8 @@ def bode_figure(result, source, target, *, designs=None, actuators=None):
                 else name in result.through_observer
             )
             lines.append((name, _style(through), colors.get(name, "C9")))
-        for name, style, color in lines:
-            width = 0.8 if name == "open loop" else 1.1
-            values = chosen[name]
-            magnitude_axes.loglog(
-                result.omega, np.abs(values), style, color=color, linewidth=width, label=name
-            )
-            phase_axes.semilogx(
-                result.omega, _broken_at_wraps(values), style, color=color, linewidth=width
-            )
-        for number, frequency in enumerate(result.modal_frequencies):
-            for axes in (magnitude_axes, phase_axes):
-                axes.axvline(
-                    frequency,
-                    color="gray",
-                    linestyle=":",
-                    linewidth=0.8,
-                    label="modal frequencies" if number == 0 and axes is magnitude_axes else None,
-                )
-        magnitude_axes.set_title(title)
-        phase_axes.set_xlabel("ω [rad/s]")
-        phase_axes.set_ylim(-200.0, 200.0)
-        phase_axes.set_yticks(np.arange(-180.0, 181.0, 90.0))
-        for axes in (magnitude_axes, phase_axes):
-            axes.grid(True, which="both", alpha=0.3)
-    if actuators is None and designs is not None:
-        actuators = next(
-            (item.actuators for item in designs.values() if getattr(item, "actuators", None)), None
-        )
-    input_unit = None
-    if actuators is not None and source in actuators.names:
-        input_unit = actuators.unit_of(source)
-    input_unit = input_unit or result.units.get(source) or "force unit"
-    unit = result.units.get(target) or (
-        "model units/s" if target.endswith("_dot") else "model units"
-    )
+        _bode_column(grid[0, column], grid[1, column], title, result, chosen, lines)
+    input_unit, unit = _bode_units(result, source, target, designs, actuators)
     grid[0, 0].set_ylabel(f"|{target} / {source}|\n[{unit} per {input_unit}]")
     grid[1, 0].set_ylabel("phase [deg] (−180° ≤ φ < 180°)")
     figure.suptitle(f"Frequency response {source} → {target}")
@@ -298,11 +329,80 @@ def bode_figure(result, source, target, *, designs=None, actuators=None):
     return figure
 
 
-def locus_figure(results, title=None):
+def _bode_column(
+    magnitude_axes: Axes,
+    phase_axes: Axes,
+    title: str,
+    result: FrequencyResult,
+    chosen: Mapping[str, ComplexArray],
+    lines: list[tuple[str, str, str]],
+) -> None:
+    """One column of `bode_figure`: the responses `lines` (name, style,
+    colour) of `chosen`, the modal frequencies dotted, the axes set up."""
+    for name, style, color in lines:
+        width = 0.8 if name == "open loop" else 1.1
+        values = chosen[name]
+        magnitude_axes.loglog(
+            result.omega, np.abs(values), style, color=color, linewidth=width, label=name
+        )
+        phase_axes.semilogx(
+            result.omega, _broken_at_wraps(values), style, color=color, linewidth=width
+        )
+    for number, frequency in enumerate(result.modal_frequencies):
+        for axes in (magnitude_axes, phase_axes):
+            axes.axvline(
+                frequency,
+                color="gray",
+                linestyle=":",
+                linewidth=0.8,
+                label="modal frequencies" if number == 0 and axes is magnitude_axes else None,
+            )
+    magnitude_axes.set_title(title)
+    phase_axes.set_xlabel("ω [rad/s]")
+    phase_axes.set_ylim(-200.0, 200.0)
+    phase_axes.set_yticks(np.arange(-180.0, 181.0, 90.0))
+    for axes in (magnitude_axes, phase_axes):
+        axes.grid(True, which="both", alpha=0.3)
+
+
+def _bode_units(
+    result: FrequencyResult,
+    source: str,
+    target: str,
+    designs: Mapping[str, _Design] | None,
+    actuators: Actuators | None,
+) -> tuple[str, str]:
+    """``(input unit, output unit)`` of `bode_figure`'s magnitude label."""
+    if actuators is None and designs is not None:
+        found = (getattr(item, "actuators", None) for item in designs.values())
+        actuators = next((item for item in found if item), None)
+    input_unit = None
+    if actuators is not None and source in actuators.names:
+        input_unit = actuators.unit_of(source)
+    input_unit = input_unit or result.units.get(source) or "force unit"
+    unit = result.units.get(target) or (
+        "model units/s" if target.endswith("_dot") else "model units"
+    )
+    return input_unit, unit
+
+
+def locus_figure(results: LocusResult | Iterable[LocusResult], title: str | None = None) -> Figure:
     """Branches of one or more `LocusResult` in the complex plane: start ×,
     end ○, one colour per result; the parameter values in the legend to
-    four significant digits."""
-    results = [results] if hasattr(results, "branches") else list(results)
+    four significant digits.
+
+    Parameters
+    ----------
+    results : LocusResult or iterable of LocusResult
+        The loci, drawn in one axes.
+    title : str, optional
+        Default ``"Locus over <parameter>"`` of the first.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    results = list(results) if isinstance(results, Iterable) else [results]  # one LocusResult
     figure = Figure(figsize=(7.6, 5.4), layout="constrained")
     axes = figure.subplots()
     for number, result in enumerate(results):
@@ -333,10 +433,22 @@ def locus_figure(results, title=None):
     return figure
 
 
-def campbell_figure(result, nominal=None):
+def campbell_figure(result: LocusResult, nominal: float | None = None) -> Figure:
     """The Campbell diagram: natural frequencies (positive imaginary parts)
     against the spin rate, from an open-loop `spin_rate_locus`; every
-    branch in one colour (one legend entry)."""
+    branch in one colour (one legend entry).
+
+    Parameters
+    ----------
+    result : LocusResult
+        An open-loop `spin_rate_locus`.
+    nominal : float, optional
+        The design's spin rate [rad/s] (a dashed line).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     figure = Figure(figsize=(7.0, 4.6), layout="constrained")
     axes = figure.subplots()
     imaginary = result.branches.imag

@@ -11,12 +11,16 @@ with the share of cases without a value (failed, or not settled).
 """
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
+from ..types import ArrayLike, FloatArray, IntArray
 from .figures import place_legend
 
 __all__ = [
@@ -32,8 +36,19 @@ __all__ = [
 COLUMNS = 3
 
 
-def numeric_metrics(results):
-    """The metric columns of `results` that hold numbers (``metric.`` dropped)."""
+def numeric_metrics(results: pd.DataFrame) -> list[str]:
+    """The metric columns of `results` that hold numbers (``metric.`` dropped).
+
+    Parameters
+    ----------
+    results : pandas.DataFrame
+        `Study.results`.
+
+    Returns
+    -------
+    list of str
+        The metric names, in the order of the columns.
+    """
     names = []
     for column in results.columns:
         if column.startswith("metric."):
@@ -44,32 +59,48 @@ def numeric_metrics(results):
     return names
 
 
-def _split(name):
+def _split(name: str) -> tuple[str, str]:
     series, _, quantity = name.rpartition(".")
     if series == "frequency":  # frequency.<r>: one quantity, a series per mode
         return "frequency", f"mode {quantity}"
     return quantity, series or quantity
 
 
-def metric_groups(names):
-    """``{quantity: {series: metric name}}`` in first-seen order."""
-    groups = {}
+def metric_groups(names: Iterable[str]) -> dict[str, dict[str, str]]:
+    """``{quantity: {series: metric name}}`` in first-seen order.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Metric names ``<series>.<quantity>`` (`numeric_metrics`).
+
+    Returns
+    -------
+    dict
+        Quantity to ``{series: metric name}``.
+    """
+    groups: dict[str, dict[str, str]] = {}
     for name in names:
         quantity, series = _split(name)
         groups.setdefault(quantity, {})[series] = name
     return groups
 
 
-def _values(results, name):
+def _values(results: pd.DataFrame, name: str) -> FloatArray:
     return pd.to_numeric(results[f"metric.{name}"], errors="coerce").to_numpy(dtype=float)
 
 
-def _grid(count):
+def _grid(count: int) -> tuple[int, int]:
     columns = min(COLUMNS, count)
     return math.ceil(count / columns), columns
 
 
-def parameter_figure(results, quantity, series, parameters):
+def parameter_figure(
+    results: pd.DataFrame,
+    quantity: str,
+    series: Mapping[str, str],
+    parameters: Sequence[tuple[str, bool, bool]],
+) -> Figure:
     """`quantity` of each series against each varied parameter.
 
     Parameters
@@ -77,12 +108,17 @@ def parameter_figure(results, quantity, series, parameters):
     results : pandas.DataFrame
         `Study.results` (done cases carry the metrics).
     quantity : str
+        The quantity drawn (a key of `metric_groups`).
     series : dict
         Series name to metric name (`metric_groups`).
     parameters : sequence of (key, is_random, log)
         The varied parameters; a grid or list parameter's points are
         joined by the median of the cases at each value; `log` draws the
         parameter's axis on a log scale.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     rows, columns = _grid(len(parameters))
     figure = Figure(figsize=(3.3 * columns + 1.6, 2.7 * rows + 0.4), layout="constrained")
@@ -126,7 +162,9 @@ def parameter_figure(results, quantity, series, parameters):
 BINS = 10
 
 
-def _medians(x, y, is_random, log):
+def _medians(
+    x: FloatArray, y: FloatArray, is_random: bool, log: bool
+) -> tuple[FloatArray, FloatArray]:
     """The median of `y` at each value of `x` (grid, list), or in `BINS` bins
     of equal width (on a log scale if `log`) of a random `x`, at the bins' median `x`."""
     frame = pd.DataFrame({"x": x, "y": y})
@@ -140,7 +178,7 @@ def _medians(x, y, is_random, log):
     return groups["x"].median().to_numpy(), groups["y"].median().to_numpy()
 
 
-def _legend(axes, scale=3.0):
+def _legend(axes: Axes, scale: float = 3.0) -> Legend | None:
     """The legend outside, its markers enlarged `scale` times and opaque (the
     points are small)."""
     legend = place_legend(axes, outside=True, markerscale=scale)
@@ -150,25 +188,37 @@ def _legend(axes, scale=3.0):
     return legend
 
 
-def _log_x(axes, x):
+def _log_x(axes: Axes, x: FloatArray) -> None:
     """A log x axis labelled at a grid's values (or by decades), no minor labels."""
     axes.set_xscale("log")
     axes.xaxis.set_minor_formatter(NullFormatter())
     values = np.unique(x[np.isfinite(x)])
     if 1 < values.size <= 8:
-        axes.xaxis.set_major_locator(FixedLocator(values))
+        # matplotlib's stub asks a Sequence; FixedLocator takes any array (np.asarray)
+        axes.xaxis.set_major_locator(FixedLocator(values))  # type: ignore[arg-type]
         axes.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.2g}"))
 
 
-def _scale_y(axes, columns):
+def _scale_y(axes: Axes, columns: Iterable[FloatArray]) -> None:
     """A log y axis for positive values spread over more than two decades."""
     values = np.concatenate([column[np.isfinite(column)] for column in columns])
     if values.size and values.min() > 0 and values.max() > 100 * values.min():
         axes.set_yscale("log")
 
 
-def pareto_front(x, y):
-    """Indices of the points of (x, y) no other point beats in both (minimized)."""
+def pareto_front(x: ArrayLike, y: ArrayLike) -> IntArray:
+    """Indices of the points of (x, y) no other point beats in both (minimized).
+
+    Parameters
+    ----------
+    x, y : array_like, shape (N,)
+        The two quantities of each point (NaN: left out).
+
+    Returns
+    -------
+    ndarray of int
+        The front's points, by increasing `x`.
+    """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     order = np.lexsort((y, x))
     front, best = [], np.inf
@@ -179,8 +229,27 @@ def pareto_front(x, y):
     return np.array(front, dtype=int)
 
 
-def pareto_figure(results, x_quantity, y_quantity, groups):
-    """`y_quantity` against `x_quantity` per series, with each Pareto front."""
+def pareto_figure(
+    results: pd.DataFrame,
+    x_quantity: str,
+    y_quantity: str,
+    groups: Mapping[str, Mapping[str, str]],
+) -> Figure:
+    """`y_quantity` against `x_quantity` per series, with each Pareto front.
+
+    Parameters
+    ----------
+    results : pandas.DataFrame
+        `Study.results` (done cases carry the metrics).
+    x_quantity, y_quantity : str
+        Two quantities of `groups`.
+    groups : mapping
+        `metric_groups`: the series drawn are those with both quantities.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     x_series, y_series = groups[x_quantity], groups[y_quantity]
     names = [name for name in x_series if name in y_series]
     figure = Figure(figsize=(7.2, 4.4), layout="constrained")
@@ -210,9 +279,27 @@ def pareto_figure(results, x_quantity, y_quantity, groups):
     return figure
 
 
-def histogram_figure(results, quantity, series, cases):
+def histogram_figure(
+    results: pd.DataFrame, quantity: str, series: Mapping[str, str], cases: int
+) -> Figure:
     """Histograms of `quantity` per series over the study's `cases`, each
-    titled with the share of cases without a value (failed or none)."""
+    titled with the share of cases without a value (failed or none).
+
+    Parameters
+    ----------
+    results : pandas.DataFrame
+        `Study.results` (done cases carry the metrics).
+    quantity : str
+        The quantity drawn (a key of `metric_groups`).
+    series : mapping
+        Series name to metric name (`metric_groups`).
+    cases : int
+        The computed cases, the shares' denominator.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     rows, columns = _grid(len(series))
     figure = Figure(figsize=(3.3 * columns, 2.5 * rows + 0.4), layout="constrained")
     axes_grid = np.atleast_1d(figure.subplots(rows, columns, squeeze=False)).ravel()
