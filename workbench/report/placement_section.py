@@ -7,19 +7,27 @@ single actuator and the best set of ``[placement] count``, and the
 sentences read off them (docs/placement.md).
 """
 
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, Protocol
+
 import numpy as np
 import pandas as pd
 
 from ..analysis.placement import (
+    Placement,
+    PlacementProblem,
     evaluate_placement,
     placement_curve,
     placement_problem,
     search_placement,
 )
 from ..analysis.placement_figures import panel_map_figure, placement_curve_figure
+from ..designs import Design
 from ..errors import UncontrollableError
-from ..plant.locations import ForceAt
-from .blocks import Figure, Heading, Table, Text, md_escape
+from ..plant import ModalBasis
+from ..plant.locations import ForceAt, TorqueOn
+from ..schema import PlacementSpec
+from .blocks import Block, Figure, Heading, Table, Text, md_escape
 
 __all__ = ["placement_section"]
 
@@ -30,7 +38,19 @@ MAX_COUNT = 6
 CURVE_CRITERIA = ("realization", "gramian")
 
 
-def _location_text(location):
+class _Context(Protocol):
+    """What the section reads of the report's `Context` (`workbench.report.sections`),
+    which types its members as ``object``: the section takes them as a `Design`
+    and its `ModalBasis`."""
+
+    @property
+    def design(self) -> Any: ...
+
+    @property
+    def modes(self) -> Any: ...
+
+
+def _location_text(location: ForceAt | TorqueOn | None) -> str:
     if location is None:
         return "given as data"
     if isinstance(location, ForceAt):
@@ -39,9 +59,11 @@ def _location_text(location):
     return f"torque about {location.axis}"
 
 
-def _map_data(placement, locations):
+def _map_data(placement: Placement, locations: Sequence[ForceAt | TorqueOn | None]) -> pd.DataFrame:
+    """The panel map's data: per candidate, where it acts and its score alone."""
+    single: pd.Series = placement.single  # set by `search_placement`
     rows = []
-    for name, location in zip(placement.single.index, locations, strict=True):
+    for name, location in zip(single.index, locations, strict=True):
         point = location.point if isinstance(location, ForceAt) else (np.nan, np.nan)
         rows.append(
             {
@@ -49,14 +71,17 @@ def _map_data(placement, locations):
                 "where": _location_text(location),
                 "x": point[0],
                 "y": point[1],
-                f"{placement.criterion} alone": placement.single[name],
+                f"{placement.criterion} alone": single[name],
                 "chosen": name in placement.actuators,
             }
         )
     return pd.DataFrame(rows)
 
 
-def _evaluations(design, problem, sets):
+def _evaluations(
+    design: Design, problem: PlacementProblem, sets: Iterable[tuple[str, list[str]]]
+) -> pd.DataFrame:
+    """`evaluate_placement` of each ``(label, names)`` of `sets`, in one table."""
     frames = []
     for label, names in sets:
         frame = evaluate_placement(design, names, problem=problem)
@@ -68,12 +93,17 @@ def _evaluations(design, problem, sets):
     return table
 
 
-def _settles(row):
+def _settles(row: pd.Series) -> str:
     value = row["settling time [s]"]
     return "does not settle" if not np.isfinite(value) else f"settles in {value:.3g} s"
 
 
-def _answer(problem, curves, evaluation, fewest):
+def _answer(
+    problem: PlacementProblem,
+    curves: Mapping[str, pd.DataFrame],
+    evaluation: pd.DataFrame,
+    fewest: int,
+) -> str:
     """The single actuator's answer to the paper's question, in numbers."""
     curve = curves["realization"]
     residual = float(curve.loc[fewest, "realization"])
@@ -118,12 +148,26 @@ def _answer(problem, curves, evaluation, fewest):
     return " ".join(sentences)
 
 
-def placement_section(context):
-    design = context.design
+def placement_section(context: _Context) -> list[Block]:
+    """The "Actuator placement" section (see the module).
+
+    Parameters
+    ----------
+    context : Context
+        The report's `workbench.report.sections.Context`: its design (with
+        or without ``[placement]``) and modes.
+
+    Returns
+    -------
+    list of Block
+        Empty for a design without ``[placement]``.
+    """
+    design: Design = context.design
+    modes: ModalBasis = context.modes
     spec = design.placement
     if spec is None:
         return []
-    problem = placement_problem(design, modes=context.modes)
+    problem = placement_problem(design, modes=modes)
     counts = range(1, min(MAX_COUNT, problem.candidates.p) + 1)
     rates = problem.law.rates_for(problem.modes.n)[: problem.designed_modes]
     damped = bool((rates > 0).all())  # else the gramian is unbounded
@@ -140,26 +184,10 @@ def placement_section(context):
         criterion: placement_curve(design, counts, criterion, problem=problem)
         for criterion in criteria
     }
-    table = pd.concat(
-        [
-            curves[criterion][[criterion, "best set"]].rename(
-                columns={"best set": f"best set ({criterion})"}
-            )
-            for criterion in criteria
-        ],
-        axis=1,
-    )
-    table["search"] = curves[criteria[0]]["search"]
+    table = _curve_table(curves, criteria)
     count = min(spec.count, problem.candidates.p)
-    chosen = None
-    if damped or spec.criterion != "gramian":
-        try:
-            chosen = search_placement(
-                problem, count, spec.criterion, exhaustive_limit=spec.exhaustive_limit
-            )
-        except UncontrollableError as error:
-            notes.append(f"No best set of {count} (`[placement] count`): {md_escape(str(error))}.")
-    blocks = [
+    chosen = _best_set(problem, spec, count, damped, notes)
+    blocks: list[Block] = [
         Heading("Actuator placement"),
         Text(
             f"{problem.candidates.p} candidate actuators; the criteria look at the lowest "
@@ -195,26 +223,70 @@ def placement_section(context):
                 f"and the best set of {count} ringed: {md_escape(', '.join(chosen.actuators))}.",
             )
         )
-    valid = curves["realization"]["realization"].dropna()
-    if design.simulation is not None and len(valid):
-        fewest = int(valid.index[0])
-        sets = {}
-        for criterion in curves:
-            names = curves[criterion].loc[fewest, "best set"].split(", ")
-            sets.setdefault(tuple(names), f"k = {fewest}, {criterion}")
-        if chosen is not None and count > fewest:
-            sets.setdefault(tuple(chosen.actuators), f"k = {count}, {chosen.criterion}")
-        evaluation = _evaluations(
-            design, problem, [(label, list(names)) for names, label in sets.items()]
-        )
-        blocks.append(
-            Table(
-                "placement_evaluation",
-                evaluation.drop(columns="note"),
-                "Closed loops through the best sets: the realized modal damping law and LQR, "
-                "from the design's initial state over its horizon (set: k and the criterion "
-                "that chose it).",
+    return blocks + _evaluation_blocks(design, problem, curves, chosen, count)
+
+
+def _curve_table(curves: Mapping[str, pd.DataFrame], criteria: Sequence[str]) -> pd.DataFrame:
+    """The curves side by side: per k, each criterion's best score and set."""
+    table = pd.concat(
+        [
+            curves[criterion][[criterion, "best set"]].rename(
+                columns={"best set": f"best set ({criterion})"}
             )
+            for criterion in criteria
+        ],
+        axis=1,
+    )
+    table["search"] = curves[criteria[0]]["search"]
+    return table
+
+
+def _best_set(
+    problem: PlacementProblem, spec: PlacementSpec, count: int, damped: bool, notes: list[str]
+) -> Placement | None:
+    """The best set of `count` by ``[placement] criterion``; None (and a line
+    added to `notes` if none reaches every designed mode) where there is none."""
+    if not (damped or spec.criterion != "gramian"):
+        return None
+    try:
+        return search_placement(
+            problem, count, spec.criterion, exhaustive_limit=spec.exhaustive_limit
         )
-        blocks.append(Text(_answer(problem, curves, evaluation, fewest)))
-    return blocks
+    except UncontrollableError as error:
+        notes.append(f"No best set of {count} (`[placement] count`): {md_escape(str(error))}.")
+        return None
+
+
+def _evaluation_blocks(
+    design: Design,
+    problem: PlacementProblem,
+    curves: Mapping[str, pd.DataFrame],
+    chosen: Placement | None,
+    count: int,
+) -> list[Block]:
+    """The closed loops through the fewest actuators that reach every
+    designed mode (and through `chosen`), and the answer read off them;
+    none without ``[simulation]`` or such a set."""
+    valid = curves["realization"]["realization"].dropna()
+    if design.simulation is None or not len(valid):
+        return []
+    fewest = int(valid.index[0])
+    sets: dict[tuple[str, ...], str] = {}
+    for criterion in curves:
+        names = curves[criterion].loc[fewest, "best set"].split(", ")
+        sets.setdefault(tuple(names), f"k = {fewest}, {criterion}")
+    if chosen is not None and count > fewest:
+        sets.setdefault(tuple(chosen.actuators), f"k = {count}, {chosen.criterion}")
+    evaluation = _evaluations(
+        design, problem, [(label, list(names)) for names, label in sets.items()]
+    )
+    return [
+        Table(
+            "placement_evaluation",
+            evaluation.drop(columns="note"),
+            "Closed loops through the best sets: the realized modal damping law and LQR, "
+            "from the design's initial state over its horizon (set: k and the criterion "
+            "that chose it).",
+        ),
+        Text(_answer(problem, curves, evaluation, fewest)),
+    ]

@@ -18,11 +18,16 @@ import io
 import json
 import math
 import re
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Protocol
 
+import pandas as pd
 from markdown_it import MarkdownIt
+from matplotlib.figure import Figure as MatplotlibFigure
 
 from .. import __version__
-from .blocks import Figure, Heading, Table, Text, md_escape
+from .blocks import Block, Figure, Heading, Report, Table, Text, md_escape
 from .tables import column_groups, format_table
 
 __all__ = ["figure_png", "render_html", "render_markdown", "write_folder"]
@@ -33,14 +38,34 @@ _MARKDOWN = MarkdownIt("commonmark", {"html": False})
 DPI = 150
 
 
-def figure_png(figure):
-    """A figure as PNG bytes (no timestamp: the same figure, the same bytes)."""
+class _Progress(Protocol):
+    """What the writing reports its stage to (`workbench.progress.Progress`, `QUIET`)."""
+
+    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
+
+    def advance(self, steps: int = 1) -> None: ...
+
+    def close(self) -> None: ...
+
+
+def figure_png(figure: MatplotlibFigure) -> bytes:
+    """A figure as PNG bytes (no timestamp: the same figure, the same bytes).
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+
+    Returns
+    -------
+    bytes
+        The PNG file, at `DPI`.
+    """
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
     return buffer.getvalue()
 
 
-def _slug(text, taken):
+def _slug(text: str, taken: set[str]) -> str:
     base = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "section"
     slug, number = base, 2
     while slug in taken:
@@ -49,11 +74,12 @@ def _slug(text, taken):
     return slug
 
 
-def _numbered(report):
-    """``(block, label)`` pairs: tables and figures numbered in order."""
+def _numbered(report: Report) -> Iterator[tuple[Block, str]]:
+    """``(block, label)`` pairs: tables and figures numbered in order (the
+    other blocks' label empty)."""
     counts = {"Table": 0, "Figure": 0}
     for block in report.blocks:
-        label = None
+        label = ""
         if isinstance(block, Table):
             counts["Table"] += 1
             label = f"Table {counts['Table']}: {block.caption} (data/{block.name}.csv)"
@@ -63,11 +89,11 @@ def _numbered(report):
         yield block, label
 
 
-def _markdown_cell(text):
+def _markdown_cell(text: str) -> str:
     return text.replace("|", "\\|")
 
 
-def _markdown_table(frame, digits):
+def _markdown_table(frame: pd.DataFrame, digits: int) -> list[str]:
     lines = []
     formatted = format_table(frame, digits)
     for group in column_groups(formatted):
@@ -81,8 +107,18 @@ def _markdown_table(frame, digits):
     return lines
 
 
-def render_markdown(report):
-    """The report as Markdown (figures linked from ``figures/``)."""
+def render_markdown(report: Report) -> str:
+    """The report as Markdown (figures linked from ``figures/``).
+
+    Parameters
+    ----------
+    report : Report
+
+    Returns
+    -------
+    str
+        The text of ``report.md``.
+    """
     lines = [f"# {md_escape(report.title)}", ""]
     for block, label in _numbered(report):
         if isinstance(block, Heading):
@@ -122,7 +158,7 @@ th:first-child,td:first-child,thead th{position:static}figure{break-inside:avoid
 """
 
 
-def _breakable(markup):
+def _breakable(markup: str) -> str:
     """`markup` with a line-break opportunity (``<wbr>``) after each
     underscore of its text, and each dot before a letter: a header
     ``modal_proportional_observer`` or ``metric.lqr.fuel`` wraps between its
@@ -134,7 +170,7 @@ def _breakable(markup):
     )
 
 
-def _html_cell(cell, number, tag):
+def _html_cell(cell: str, number: bool, tag: str) -> str:
     """A cell: numbers as text, words as inline Markdown (code spans);
     headers break only between words (`_breakable`)."""
     text = html.escape(cell) if number else _MARKDOWN.renderInline(cell)
@@ -143,7 +179,7 @@ def _html_cell(cell, number, tag):
     return f'<{tag} class="num">{text}</{tag}>' if number else f"<{tag}>{text}</{tag}>"
 
 
-def _html_table(frame, digits):
+def _html_table(frame: pd.DataFrame, digits: int) -> str:
     formatted = format_table(frame, digits)
     parts = []
     for group in column_groups(formatted):
@@ -169,14 +205,28 @@ def _html_table(frame, digits):
     return "".join(parts) + notes
 
 
-def _inline(text):
+def _inline(text: str) -> str:
     """A caption (Markdown: code spans, escapes) as inline HTML."""
     return _MARKDOWN.renderInline(text)
 
 
-def render_html(report, pngs):
-    """One self-contained HTML page (see the module)."""
-    taken, toc, body = set(), [], []
+def render_html(report: Report, pngs: Mapping[str, bytes]) -> str:
+    """One self-contained HTML page (see the module).
+
+    Parameters
+    ----------
+    report : Report
+    pngs : mapping
+        Figure name to its PNG bytes (`figure_png`), embedded in the page.
+
+    Returns
+    -------
+    str
+        The text of ``report.html``.
+    """
+    taken: set[str] = set()
+    toc: list[str] = []
+    body: list[str] = []
     for block, label in _numbered(report):
         if isinstance(block, Heading):
             slug = _slug(block.text, taken)
@@ -207,8 +257,19 @@ def render_html(report, pngs):
     )
 
 
-def plain(value):
-    """A JSON-ready number: numpy scalars as Python ones, NaN and inf as None."""
+def plain(value: object) -> object:
+    """A JSON-ready number: numpy scalars as Python ones, NaN and inf as None.
+
+    Parameters
+    ----------
+    value : object
+        A number (numpy or Python), or any other value (returned as is).
+
+    Returns
+    -------
+    object
+        The Python number, None for NaN and inf.
+    """
     if hasattr(value, "item"):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
@@ -216,11 +277,21 @@ def plain(value):
     return value
 
 
-def write_folder(report, folder, progress):
-    """Every file of the report into the (empty) `folder`."""
+def write_folder(report: Report, folder: Path, progress: _Progress) -> None:
+    """Every file of the report into the (empty) `folder`.
+
+    Parameters
+    ----------
+    report : Report
+    folder : pathlib.Path
+        An existing, empty folder.
+    progress : Progress
+        Shows the writing of the figures (`workbench.progress.Progress`, or
+        `workbench.progress.QUIET`).
+    """
     (folder / "figures").mkdir()
     (folder / "data").mkdir()
-    pngs = {}
+    pngs: dict[str, bytes] = {}
     figures = report.figures
     progress("writing", total=len(figures), unit="figure")
     for name, (figure, data) in figures.items():

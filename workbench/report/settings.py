@@ -18,8 +18,15 @@ Defaults (docs/designs.md, ``[report]``):
 """
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+
+from ..analysis.comparison import Comparison
+from ..designs import Design
+from ..laws import Trajectory
+from ..plant import Actuators, ModalBasis
+from ..types import FloatArray
 
 __all__ = ["ReportSettings", "report_settings"]
 
@@ -43,23 +50,23 @@ class ReportSettings:
     timings : bool
     """
 
-    signals: tuple
-    phase_plane_modes: tuple
-    frequency_pairs: tuple
-    damping_rates: tuple
-    spin_rate_factors: tuple = (0.5, 1.5)
-    campbell_factors: tuple = (0.25, 2.0)
+    signals: tuple[str, ...]
+    phase_plane_modes: tuple[int, ...]
+    frequency_pairs: tuple[tuple[str, str], ...]
+    damping_rates: tuple[float, float]
+    spin_rate_factors: tuple[float, float] = (0.5, 1.5)
+    campbell_factors: tuple[float, float] = (0.25, 2.0)
     timings: bool = False
 
 
-def _slowest_modes(trajectory, count):
+def _slowest_modes(trajectory: Trajectory, count: int) -> tuple[int, ...]:
     """Mode numbers (from 1), slowest to settle first (not settled first of all)."""
     settling = np.where(np.isnan(trajectory.metrics.settling), np.inf, trajectory.metrics.settling)
     order = sorted(range(settling.size), key=lambda r: (-settling[r], r))
     return tuple(r + 1 for r in order[:count])
 
 
-def _reference(comparison, relay=False):
+def _reference(comparison: Comparison, relay: bool = False) -> Trajectory:
     """The trajectory the defaults are read from: the first relay design
     (`relay`) or the first linear modal design, else the first design."""
     for name, item in comparison.designs.items():
@@ -68,30 +75,53 @@ def _reference(comparison, relay=False):
     return next(iter(comparison.responses.values()))
 
 
-def _busiest_actuators(comparison, actuators):
+def _busiest_actuators(comparison: Comparison, actuators: Actuators) -> tuple[str, ...]:
     """Up to `DEFAULT_ACTUATORS` actuator names: closest to their limits over
     every design (or with the largest forces, where none has a limit)."""
     peaks = np.max(
         [trajectory.metrics.peak_force for trajectory in comparison.responses.values()], axis=0
     )
-    limited = np.isfinite(actuators.limits)
-    score = peaks / np.where(limited, actuators.limits, 1.0) if limited.any() else peaks
+    limits = cast(FloatArray, actuators.limits)  # an array once made (inf: no limit)
+    limited = np.isfinite(limits)
+    score = peaks / np.where(limited, limits, 1.0) if limited.any() else peaks
     order = np.argsort(-score, kind="stable")[:DEFAULT_ACTUATORS]
     return tuple(actuators.names[j] for j in sorted(order))
 
 
-def most_responsive(modes, actuators, name):
+def most_responsive(modes: ModalBasis, actuators: Actuators, name: str) -> str:
     """The coordinate whose displacement responds most to actuator `name`:
     the largest ``max_r |phi_q,r| |b_r|`` (modal shape of the displacement
-    times the actuator's modal influence, pair r)."""
+    times the actuator's modal influence, pair r).
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal basis.
+    actuators : Actuators
+        The plant's actuators.
+    name : str
+        One of `actuators`.
+
+    Returns
+    -------
+    str
+        The coordinate's name.
+    """
     n = modes.n
     influence = actuators.modal_influence(modes)[:, actuators.names.index(name)]
     reach = np.hypot(influence[0::2], influence[1::2])  # per pair
     shapes = np.hypot(modes.P[n:, 0::2], modes.P[n:, 1::2])  # coordinate x pair
-    return modes.system.coordinates[int(np.argmax((shapes * reach).max(axis=1)))]
+    coordinates = cast(tuple[str, ...], modes.system.coordinates)  # named once made
+    return coordinates[int(np.argmax((shapes * reach).max(axis=1)))]
 
 
-def report_settings(design, modes, comparison=None, *, timings=None):
+def report_settings(
+    design: Design,
+    modes: ModalBasis,
+    comparison: Comparison | None = None,
+    *,
+    timings: bool | None = None,
+) -> ReportSettings:
     """The report's `ReportSettings`: ``design.report`` with its defaults.
 
     Parameters
@@ -103,14 +133,21 @@ def report_settings(design, modes, comparison=None, *, timings=None):
         (None: the design has no comparison; those sections are empty).
     timings : bool, optional
         Overrides ``[report] timings`` (the command's ``--timings``).
+
+    Returns
+    -------
+    ReportSettings
     """
     spec = design.report
-    signals, phase_modes, pairs = (), (), ()
-    busiest = ()
+    signals: tuple[str, ...] = ()
+    phase_modes: tuple[int, ...] = ()
+    pairs: tuple[tuple[str, str], ...] = ()
+    busiest: tuple[str, ...] = ()
     if comparison is not None and comparison.designs:
         reference = _reference(comparison)
         dominant = modes.to_pandas()["dominant coordinate"]
-        busiest = _busiest_actuators(comparison, design.actuators)
+        actuators = cast(Actuators, design.actuators)  # a comparison needs them
+        busiest = _busiest_actuators(comparison, actuators)
         velocities = dict.fromkeys(
             f"{dominant.loc[r]}_dot" for r in _slowest_modes(reference, DEFAULT_MODES)
         )

@@ -11,6 +11,13 @@ Written like `workbench report`: Markdown, a self-contained HTML page,
 PNG figures and CSV data in a folder published atomically.
 """
 
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Protocol
+
 import numpy as np
 import pandas as pd
 
@@ -24,7 +31,8 @@ from ..analysis.study_figures import (
 )
 from ..io.output import publish_folder
 from ..progress import QUIET
-from .blocks import Data, Figure, Heading, Report, Table, Text, md_escape
+from ..studies import Study, StudySpec
+from .blocks import Block, Data, Figure, Heading, Report, Table, Text, md_escape
 from .render import write_folder
 
 __all__ = ["build_study_report", "write_study_report"]
@@ -40,7 +48,93 @@ FIRST = ("settling_time", "fuel", "score", "max_real_part", "frequency", "contro
 SHARES = ("stable", "settled")
 
 
-def _parameters_table(spec):
+class _Progress(Protocol):
+    """What the report shows its stages on (`workbench.progress.Progress`, `QUIET`)."""
+
+    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
+
+    def advance(self, steps: int = 1) -> None: ...
+
+    def close(self) -> None: ...
+
+
+@dataclass(frozen=True, eq=False)
+class StudyContext:
+    """What every section builder of the study report reads.
+
+    Attributes
+    ----------
+    spec : StudySpec
+        The study.
+    results : pandas.DataFrame
+        `Study.results`: the study's cases in its store.
+    done, failed : int
+        How many of them were computed, and how many failed.
+    summary : dict
+        The report's headline numbers (`Report.summary`), which the
+        sections add to.
+    progress : Progress
+        Shows the figures being drawn (`workbench.progress.Progress`).
+    """
+
+    spec: StudySpec
+    results: pd.DataFrame
+    done: int
+    failed: int
+    summary: dict[str, Any]
+    progress: _Progress = QUIET
+
+    @property
+    def cases(self) -> int:
+        """The study's cases (computed or not)."""
+        return self.spec.count
+
+    @property
+    def computed(self) -> int:
+        """The cases in the store: done or failed."""
+        return self.done + self.failed
+
+    @property
+    def partial(self) -> str:
+        """The words a caption adds when the store lacks some cases."""
+        if self.computed == self.cases:
+            return ""
+        return f" (of the study's {self.cases:,}; the rest not computed yet)"
+
+    @cached_property
+    def ok(self) -> pd.DataFrame:
+        """The done cases."""
+        return self.results[self.results["status"] == "done"]
+
+    @cached_property
+    def names(self) -> list[str]:
+        """The metrics that hold numbers (`numeric_metrics`)."""
+        return numeric_metrics(self.ok)
+
+    @cached_property
+    def groups(self) -> dict[str, dict[str, str]]:
+        """The metrics by quantity and series (`metric_groups`)."""
+        return metric_groups(self.names)
+
+    @cached_property
+    def quantities(self) -> list[str]:
+        """The quantities drawn: up to `MAX_QUANTITIES`, those of `FIRST` first."""
+        return sorted(
+            (q for q in self.groups if q not in SHARES),
+            key=lambda q: FIRST.index(q) if q in FIRST else len(FIRST),
+        )[:MAX_QUANTITIES]
+
+    @cached_property
+    def numeric_parameters(self) -> list[tuple[str, bool, bool]]:
+        """``(key, is_random, log)`` of the parameters with a number in every done case."""
+        return [
+            (p.key, p.is_random, p.log)
+            for p in self.spec.parameters
+            if pd.to_numeric(self.ok[p.key], errors="coerce").notna().all()
+        ]
+
+
+def _parameters_table(spec: StudySpec) -> pd.DataFrame:
     return pd.DataFrame(
         {
             "parameter": [p.key for p in spec.parameters],
@@ -49,8 +143,10 @@ def _parameters_table(spec):
     ).set_index("parameter")
 
 
-def _shares(results, groups, cases):
-    rows = {}
+def _shares(
+    results: pd.DataFrame, groups: dict[str, dict[str, str]], cases: int
+) -> pd.DataFrame | None:
+    rows: dict[str, dict[str, float]] = {}
     for quantity in SHARES:
         for series, name in groups.get(quantity, {}).items():
             values = pd.to_numeric(results[f"metric.{name}"], errors="coerce")
@@ -64,9 +160,9 @@ def _shares(results, groups, cases):
     return table
 
 
-def _summary(results, names):
+def _summary(results: pd.DataFrame, names: list[str]) -> pd.DataFrame:
     """Per metric with a value in some case: how many, and its quantiles."""
-    rows = {}
+    rows: dict[str, dict[str, Any]] = {}
     for name in names:
         values = pd.to_numeric(results[f"metric.{name}"], errors="coerce").dropna()
         if values.size:
@@ -83,7 +179,7 @@ def _summary(results, names):
     return table
 
 
-def _failures(results):
+def _failures(results: pd.DataFrame) -> pd.DataFrame | None:
     failed = results[results["status"] == "failed"]
     if failed.empty:
         return None
@@ -97,110 +193,156 @@ def _failures(results):
     return table
 
 
-def build_study_report(study, progress=QUIET):
-    """The `Report` of `study` from its store (see the module)."""
-    spec = study.spec
-    progress("study report: results")
-    results = study.results()
-    cases = spec.count
-    done = int((results["status"] == "done").sum()) if len(results) else 0
-    failed = int((results["status"] == "failed").sum()) if len(results) else 0
-    report = Report(title=f"Design study: {spec.name}")
-    report.summary.update(
-        {
-            "study": spec.name,
-            "cases": cases,
-            "done": done,
-            "failed": failed,
-            "store": str(study.store_path),
-            "workbench": __version__,
-        }
-    )
-    if spec.description:
-        report.extend([Text(md_escape(spec.description))])
-    report.extend(
-        [
-            Text(
-                f"Base design: {md_escape(spec.design_path.name)}. {cases:,} cases, of which "
-                f"{done:,} computed and {failed:,} failed are in the store"
-                + (
-                    f"; {cases - done - failed:,} not computed yet."
-                    if done + failed < cases
-                    else "."
-                )
-            )
-        ]
-    )
-    report.extend(
-        [
-            Heading("Parameters"),
-            Table("parameters", _parameters_table(spec), "The varied parameters"),
-        ]
-    )
-    if results.empty:
-        report.extend([Text("No case of the study has been computed yet.")])
-        progress.close()
-        return report
-    computed = done + failed
-    failures = _failures(results)
-    if failures is not None:
-        report.extend(
-            [
-                Heading("Failures"),
-                Text(
-                    f"{failed:,} of the {computed:,} computed cases "
-                    f"({100 * failed / computed:.1f} %) raised an error; each is recorded with "
-                    "its error and the rest of the study went on."
-                ),
-                Table("failures", failures, "Failed cases by error"),
-            ]
+def introduction(context: StudyContext) -> list[Block]:
+    """The study's description and what of it is in the store.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+    """
+    spec, cases, done, failed = context.spec, context.cases, context.done, context.failed
+    blocks: list[Block] = [Text(md_escape(spec.description))] if spec.description else []
+    blocks.append(
+        Text(
+            f"Base design: {md_escape(spec.design_path.name)}. {cases:,} cases, of which "
+            f"{done:,} computed and {failed:,} failed are in the store"
+            + (f"; {cases - done - failed:,} not computed yet." if done + failed < cases else ".")
         )
-    if done == 0:
-        progress.close()
-        return report
-    ok = results[results["status"] == "done"]
-    partial = "" if computed == cases else f" (of the study's {cases:,}; the rest not computed yet)"
-    names = numeric_metrics(ok)
-    groups = metric_groups(names)
-    report.extend([Heading("Outcomes")])
+    )
+    return blocks
+
+
+def parameters(context: StudyContext) -> list[Block]:
+    """The varied parameters.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+    """
+    return [
+        Heading("Parameters"),
+        Table("parameters", _parameters_table(context.spec), "The varied parameters"),
+    ]
+
+
+def nothing_computed(context: StudyContext) -> list[Block]:
+    """A line saying so when the store holds no case of the study.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+        Empty when some case is in the store.
+    """
+    if not context.results.empty:
+        return []
+    return [Text("No case of the study has been computed yet.")]
+
+
+def failures(context: StudyContext) -> list[Block]:
+    """The failed cases, grouped by their error.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+        Empty when no case failed.
+    """
+    if context.results.empty:
+        return []
+    table = _failures(context.results)
+    if table is None:
+        return []
+    failed, computed = context.failed, context.computed
+    return [
+        Heading("Failures"),
+        Text(
+            f"{failed:,} of the {computed:,} computed cases "
+            f"({100 * failed / computed:.1f} %) raised an error; each is recorded with "
+            "its error and the rest of the study went on."
+        ),
+        Table("failures", table, "Failed cases by error"),
+    ]
+
+
+def outcomes(context: StudyContext) -> list[Block]:
+    """The shares of cases each design keeps stable and settled (robustness
+    studies), and a statistical summary of every metric.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+        Empty when no case was computed.
+    """
+    if context.done == 0:
+        return []
+    ok, groups, computed, partial = context.ok, context.groups, context.computed, context.partial
+    blocks: list[Block] = [Heading("Outcomes")]
     shares = _shares(ok, groups, computed)
     if shares is not None:
-        report.summary["shares [%]"] = {
+        context.summary["shares [%]"] = {
             name: {key: (None if np.isnan(v) else float(v)) for key, v in row.items()}
             for name, row in shares.iterrows()
         }
-        report.extend(
-            [
-                Text(
-                    f"Share of the {computed:,} computed cases{partial} in which each design is "
-                    "stable (linear designs: every closed-loop pole in the open left "
-                    "half-plane) and settles within its band over the run (failed cases count "
-                    "as neither)."
-                ),
-                Table("shares", shares, "Cases kept stable and settled, per design"),
-            ]
-        )
-    drawn = [name for name in names if metric_groups([name]).keys() - set(SHARES)]
+        blocks += [
+            Text(
+                f"Share of the {computed:,} computed cases{partial} in which each design is "
+                "stable (linear designs: every closed-loop pole in the open left "
+                "half-plane) and settles within its band over the run (failed cases count "
+                "as neither)."
+            ),
+            Table("shares", shares, "Cases kept stable and settled, per design"),
+        ]
+    drawn = [name for name in context.names if metric_groups([name]).keys() - set(SHARES)]
     summary = _summary(ok, drawn)
     empty = [name for name in drawn if name not in summary.index]
-    report.extend(
-        [Table("summary", summary, f"Every metric over the {done:,} computed cases{partial}")]
+    blocks.append(
+        Table("summary", summary, f"Every metric over the {context.done:,} computed cases{partial}")
     )
     if empty:
-        report.extend(
-            [Text(f"Without a value in any case (left out): {md_escape(', '.join(empty))}.")]
+        blocks.append(
+            Text(f"Without a value in any case (left out): {md_escape(', '.join(empty))}.")
         )
-    quantities = sorted(
-        (q for q in groups if q not in SHARES),
-        key=lambda q: FIRST.index(q) if q in FIRST else len(FIRST),
-    )[:MAX_QUANTITIES]
-    numeric_parameters = [
-        (p.key, p.is_random, p.log)
-        for p in spec.parameters
-        if pd.to_numeric(ok[p.key], errors="coerce").notna().all()
-    ]
+    return blocks
+
+
+def against_parameters(context: StudyContext) -> list[Block]:
+    """Each quantity drawn against each varied parameter with a number in
+    every done case.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+        Empty when no case was computed or no parameter is a number.
+    """
+    if context.done == 0:
+        return []
+    ok, groups, progress = context.ok, context.groups, context.progress
+    quantities, numeric_parameters = context.quantities, context.numeric_parameters
     progress("study report: figures", total=len(quantities), unit="figure")
-    blocks = [Heading("Metrics against the parameters")] if numeric_parameters else []
+    blocks: list[Block] = [Heading("Metrics against the parameters")] if numeric_parameters else []
     for quantity in quantities if numeric_parameters else []:
         series = groups[quantity]
         figure = parameter_figure(ok, quantity, series, numeric_parameters)
@@ -215,68 +357,195 @@ def build_study_report(study, progress=QUIET):
             )
         )
         progress.advance()
-    report.extend(blocks)
-    pareto = spec.report.get("pareto")
+    return blocks
+
+
+def trade_off(context: StudyContext) -> list[Block]:
+    """The Pareto front of two quantities (``[report] pareto``, else
+    settling time and fuel where both were computed).
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+        Empty when no case was computed or there are no two quantities to draw.
+    """
+    if context.done == 0:
+        return []
+    ok, groups = context.ok, context.groups
+    pareto = context.spec.report.get("pareto")
     if pareto is None and {"settling_time", "fuel"} <= set(groups):
         pareto = ["settling_time", "fuel"]
-    if pareto is not None and set(pareto) <= set(groups):
-        x, y = pareto
-        columns = [
-            f"metric.{groups[q][s]}"
-            for q in pareto
-            for s in groups[q]
-            if s in groups[x] and s in groups[y]
-        ]
-        report.extend(
-            [
-                Heading("Trade-off"),
-                Figure(
-                    "pareto",
-                    pareto_figure(ok, x, y, groups),
-                    ok[columns].reset_index(drop=True),
-                    f"{y.replace('_', ' ')} against {x.replace('_', ' ')}, with each design's "
-                    "Pareto front (both smaller is better)",
-                ),
-            ]
-        )
-    if any(p.is_random for p in spec.parameters):
-        blocks = [Heading("Monte Carlo outcomes")]
-        for quantity in quantities:
-            series = groups[quantity]
-            blocks.append(
-                Figure(
-                    f"histogram_{quantity}",
-                    histogram_figure(ok, quantity, series, computed),
-                    ok[[f"metric.{n}" for n in series.values()]].reset_index(drop=True),
-                    f"{quantity.replace('_', ' ')} over the cases, per design; each title "
-                    "gives the share of cases without a value (failed or, for a settling "
-                    "time, not settled)",
-                )
+    if pareto is None or not set(pareto) <= set(groups):
+        return []
+    x, y = pareto
+    columns = [
+        f"metric.{groups[q][s]}"
+        for q in pareto
+        for s in groups[q]
+        if s in groups[x] and s in groups[y]
+    ]
+    return [
+        Heading("Trade-off"),
+        Figure(
+            "pareto",
+            pareto_figure(ok, x, y, groups),
+            ok[columns].reset_index(drop=True),
+            f"{y.replace('_', ' ')} against {x.replace('_', ' ')}, with each design's "
+            "Pareto front (both smaller is better)",
+        ),
+    ]
+
+
+def monte_carlo(context: StudyContext) -> list[Block]:
+    """Histograms of the quantities drawn, for studies with random parameters.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+        Empty when no case was computed or no parameter is random.
+    """
+    if context.done == 0 or not any(p.is_random for p in context.spec.parameters):
+        return []
+    ok, groups = context.ok, context.groups
+    blocks: list[Block] = [Heading("Monte Carlo outcomes")]
+    for quantity in context.quantities:
+        series = groups[quantity]
+        blocks.append(
+            Figure(
+                f"histogram_{quantity}",
+                histogram_figure(ok, quantity, series, context.computed),
+                ok[[f"metric.{n}" for n in series.values()]].reset_index(drop=True),
+                f"{quantity.replace('_', ' ')} over the cases, per design; each title "
+                "gives the share of cases without a value (failed or, for a settling "
+                "time, not settled)",
             )
-        report.extend(blocks)
+        )
+    return blocks
+
+
+def results_table(context: StudyContext) -> list[Block]:
+    """Every case, one row each: shown for studies of at most `SHOWN_CASES`
+    cases, else in ``data/results.csv`` only.
+
+    Parameters
+    ----------
+    context : StudyContext
+
+    Returns
+    -------
+    list of Block
+        Empty when no case was computed.
+    """
+    if context.done == 0:
+        return []
+    results = context.results
     table = results.reset_index(drop=True)
     table.index = pd.RangeIndex(1, len(table) + 1, name="case")
     if len(results) <= SHOWN_CASES:
-        report.extend([Heading("Results"), Table("results", table, "Every case")])
-    else:
-        report.extend(
-            [
-                Heading("Results"),
-                Text(f"The {len(results):,} cases, one row each, are in `data/results.csv`."),
-                Data("results", table),
-            ]
-        )
+        return [Heading("Results"), Table("results", table, "Every case")]
+    return [
+        Heading("Results"),
+        Text(f"The {len(results):,} cases, one row each, are in `data/results.csv`."),
+        Data("results", table),
+    ]
+
+
+#: The sections in reading order.
+SECTIONS: tuple[Callable[[StudyContext], list[Block]], ...] = (
+    introduction,
+    parameters,
+    nothing_computed,
+    failures,
+    outcomes,
+    against_parameters,
+    trade_off,
+    monte_carlo,
+    results_table,
+)
+
+
+def build_study_report(study: Study, progress: _Progress = QUIET) -> Report:
+    """The `Report` of `study` from its store (see the module).
+
+    Parameters
+    ----------
+    study : Study
+        Its store may hold all, some or none of its cases.
+    progress : Progress, optional
+        Shows each stage on a terminal (`workbench.progress.Progress`);
+        quiet by default.
+
+    Returns
+    -------
+    Report
+    """
+    spec = study.spec
+    progress("study report: results")
+    results = study.results()
+    done = int((results["status"] == "done").sum()) if len(results) else 0
+    failed = int((results["status"] == "failed").sum()) if len(results) else 0
+    report = Report(title=f"Design study: {spec.name}")
+    report.summary.update(
+        {
+            "study": spec.name,
+            "cases": spec.count,
+            "done": done,
+            "failed": failed,
+            "store": str(study.store_path),
+            "workbench": __version__,
+        }
+    )
+    context = StudyContext(
+        spec=spec,
+        results=results,
+        done=done,
+        failed=failed,
+        summary=report.summary,
+        progress=progress,
+    )
+    for section in SECTIONS:
+        report.extend(section(context))
     progress.close()
     return report
 
 
-def write_study_report(study, out, progress=QUIET, *, force=False):
+def write_study_report(
+    study: Study,
+    out: str | os.PathLike[str],
+    progress: _Progress = QUIET,
+    *,
+    force: bool = False,
+) -> Report:
     """Build the study's report and publish it in the folder `out`, atomically
     (`workbench.io.output.publish_folder`, as `write_report`; errors name the
-    folder as ``workbench study --report`` does)."""
-    built = []
+    folder as ``workbench study --report`` does).
 
-    def write(folder):
+    Parameters
+    ----------
+    study : Study
+    out : str or os.PathLike
+        The report's folder: new, empty, or one an earlier run wrote.
+    progress : Progress, optional
+        Shows each stage on a terminal; quiet by default.
+    force : bool, optional
+        Replace `out` even if it holds files the workbench did not write
+        (they are kept).
+
+    Returns
+    -------
+    Report
+    """
+    built: list[Report] = []
+
+    def write(folder: Path) -> None:
         report = build_study_report(study, progress)
         write_folder(report, folder, progress)
         built.append(report)

@@ -12,10 +12,13 @@ column repeated in each.
 """
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+
+from ..types import FloatArray
 
 __all__ = ["FormattedTable", "column_groups", "format_table", "pole_text"]
 
@@ -36,17 +39,28 @@ FOOTNOTE = (
 
 @dataclass(frozen=True)
 class FormattedTable:
-    """A table as strings: ``header`` (one row), ``rows``, the index of the
-    first data column (1 when the first column is the index), and the
-    footnotes its cells need."""
+    """A table as strings: ``header`` (one row), ``rows``, which columns
+    hold numbers, and the footnotes its cells need.
 
-    header: tuple
-    rows: tuple
-    numeric: tuple
-    footnotes: tuple
+    Attributes
+    ----------
+    header : tuple of str
+        The column names (the index's first, where it is shown).
+    rows : tuple of tuple of str
+        The cells, row by row.
+    numeric : tuple of bool
+        Per column: it holds numbers (right-aligned).
+    footnotes : tuple of str
+        What the cells' marks mean (the em dash of `NOT_APPLICABLE`).
+    """
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    numeric: tuple[bool, ...]
+    footnotes: tuple[str, ...]
 
 
-def _notation(values, digits=4):
+def _notation(values: FloatArray, digits: int = 4) -> Callable[[float], str]:
     """A formatter for one numeric column (`digits` significant figures of its
     largest value, one notation for the whole column)."""
     finite = values[np.isfinite(values)]
@@ -64,20 +78,45 @@ def _notation(values, digits=4):
     return lambda v: f"{v:.{decimals}f}"
 
 
-def pole_text(pole):
-    """``"−0.1241 ± 1.669j"`` for a pole of a conjugate pair, ``"−0.5"`` for a real one."""
+def pole_text(pole: complex) -> str:
+    """``"−0.1241 ± 1.669j"`` for a pole of a conjugate pair, ``"−0.5"`` for a real one.
+
+    Parameters
+    ----------
+    pole : complex
+        A pole (of the upper half-plane, for a pair).
+
+    Returns
+    -------
+    str
+    """
     pole = complex(pole)
     text = f"{pole.real:.4g}" if pole.imag == 0 else f"{pole.real:.4g} ± {abs(pole.imag):.4g}j"
     return text.replace("-", "−")
 
 
-def format_table(frame, digits=4):
+def format_table(frame: pd.DataFrame, digits: int = 4) -> FormattedTable:
     """The cells of `frame` as strings (see the module); numbers with
-    `digits` significant figures."""
+    `digits` significant figures.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table (its index shown where it has a name, or is not a
+        `pandas.RangeIndex`).
+    digits : int
+        Significant figures of the largest value of each numeric column.
+
+    Returns
+    -------
+    FormattedTable
+    """
     named = frame.index.name is not None or not isinstance(frame.index, pd.RangeIndex)
     data = frame.reset_index() if named else frame
     header = tuple("" if column is None else str(column) for column in data.columns)
-    columns, numeric, used = [], [], set()
+    columns: list[list[str]] = []
+    numeric: list[bool] = []
+    used: set[str] = set()
     for name in data.columns:
         series = data[name]
         is_number = pd.api.types.is_numeric_dtype(series) and not pd.api.types.is_bool_dtype(series)
@@ -106,19 +145,33 @@ def format_table(frame, digits=4):
     return FormattedTable(header=header, rows=rows, numeric=tuple(numeric), footnotes=notes)
 
 
-def _width(table, column):
+def _width(table: FormattedTable, column: int) -> int:
     header = table.header[column]
     head = min(len(header), HEADER_WRAP) if " " in header else len(header)
     return max([head, *(len(row[column]) for row in table.rows)]) + 2
 
 
-def column_groups(table, width=GROUP_WIDTH):
+def column_groups(table: FormattedTable, width: int = GROUP_WIDTH) -> list[FormattedTable]:
     """`table` split into tables of at most about `width` characters, each
-    with the first column (the row names) repeated."""
+    with the first column (the row names) repeated.
+
+    Parameters
+    ----------
+    table : FormattedTable
+    width : int
+        The characters a group may take.
+
+    Returns
+    -------
+    list of FormattedTable
+        `table` itself if it fits.
+    """
     widths = [_width(table, column) for column in range(len(table.header))]
     if sum(widths) <= width:
         return [table]
-    groups, current, used = [], [], widths[0]
+    groups: list[list[int]] = []
+    current: list[int] = []
+    used = widths[0]
     for column in range(1, len(widths)):
         if current and used + widths[column] > width:
             groups.append(current)
