@@ -30,14 +30,20 @@ import json
 import math
 import os
 import re
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from ..display import clip, one_line
 from ..errors import DesignFileError
-from ..io.reader import MAX_FILE_BYTES, kind_of, read_toml
+from ..io.reader import MAX_FILE_BYTES, Reader, kind_of, read_toml
+from ..types import FloatArray
+
+if TYPE_CHECKING:
+    from ..designs import Design
 
 __all__ = [
     "COMPUTE_METRICS",
@@ -122,7 +128,7 @@ class Parameter:
 
     key: str
     distribution: str
-    values: tuple = ()
+    values: tuple[Any, ...] = ()
     low: float | None = None
     high: float | None = None
     mean: float | None = None
@@ -131,24 +137,39 @@ class Parameter:
     log: bool = False
 
     @property
-    def is_random(self):
+    def is_random(self) -> bool:
+        """Whether it is drawn (uniform, normal, log_uniform), not listed."""
         return self.distribution in ("uniform", "normal", "log_uniform")
 
-    def draw(self, rng, count):
-        """`count` values of a random parameter from `rng`."""
-        if self.distribution == "uniform":
-            return rng.uniform(self.low, self.high, count)
-        if self.distribution == "log_uniform":
-            return np.exp(rng.uniform(math.log(self.low), math.log(self.high), count))
+    def draw(self, rng: np.random.Generator, count: int) -> FloatArray:
+        """`count` values of a random parameter from `rng`.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The study's generator (drawn in the file's order).
+        count : int
+            How many values.
+
+        Returns
+        -------
+        ndarray, shape (count,)
+        """
+        if self.distribution in ("uniform", "log_uniform"):
+            low, high = cast(float, self.low), cast(float, self.high)  # both set (read_study)
+            if self.distribution == "uniform":
+                return rng.uniform(low, high, count)
+            return np.exp(rng.uniform(math.log(low), math.log(high), count))
         import scipy.stats
 
-        low = -np.inf if self.low is None else (self.low - self.mean) / self.std
-        high = np.inf if self.high is None else (self.high - self.mean) / self.std
+        mean, std = cast(float, self.mean), cast(float, self.std)  # a normal one has both
+        low = -np.inf if self.low is None else (self.low - mean) / std
+        high = np.inf if self.high is None else (self.high - mean) / std
         return scipy.stats.truncnorm.rvs(
             low, high, loc=self.mean, scale=self.std, size=count, random_state=rng
         )
 
-    def describe(self):
+    def describe(self) -> str:
         """The parameter's settings in a few words (for tables)."""
         scale = " (× base)" if self.relative else ""
         if self.distribution == "grid" or self.distribution == "list":
@@ -161,7 +182,7 @@ class Parameter:
         return f"{self.distribution} in [{self.low:g}, {self.high:g}]{scale}"
 
 
-def _short(value):
+def _short(value: object) -> str:
     text = f"{value:g}" if isinstance(value, float) else json.dumps(value)
     return text if len(text) <= 24 else text[:21] + "..."
 
@@ -200,20 +221,20 @@ class StudySpec:
     description: str
     path: Path
     design_path: Path
-    design_data: dict = field(repr=False)
-    parameters: tuple
+    design_data: dict[str, Any] = field(repr=False)
+    parameters: tuple[Parameter, ...]
     samples: int
     seed: int | None
-    compute: dict
+    compute: dict[str, Any]
     batch: int | None
-    report: dict
+    report: dict[str, Any]
     fingerprint: str
 
-    def cases(self):
+    def cases(self) -> list[dict[str, Any]]:
         """Every case, in order: a list of ``{key: value}`` dicts."""
         fixed = [p for p in self.parameters if not p.is_random]
         random = [p for p in self.parameters if p.is_random]
-        draws = {}
+        draws: dict[str, FloatArray] = {}
         if random:
             rng = np.random.default_rng(self.seed)
             draws = {p.key: p.draw(rng, self.samples) for p in random}
@@ -225,7 +246,7 @@ class StudySpec:
                 cases.append({p.key: case[p.key] for p in self.parameters})
         return cases
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         keys = ", ".join(clip(p.key, 24) for p in self.parameters[:3])
         more = f" +{len(self.parameters) - 3}" if len(self.parameters) > 3 else ""
         return one_line(
@@ -239,12 +260,12 @@ class StudySpec:
         )
 
     @property
-    def relative(self):
+    def relative(self) -> tuple[str, ...]:
         """The keys of the relative parameters, in the file's order."""
         return tuple(p.key for p in self.parameters if p.relative)
 
     @property
-    def count(self):
+    def count(self) -> int:
         """The number of cases."""
         count = self.samples if any(p.is_random for p in self.parameters) else 1
         for p in self.parameters:
@@ -253,7 +274,8 @@ class StudySpec:
         return count
 
 
-def _read_parameter(reader, key, table):
+def _read_parameter(reader: Reader, key: str, table: dict[str, Any]) -> Parameter:
+    """``[parameters."<key>"]``, checked: a `Parameter`."""
     where = f'parameters."{key}"'
     if not _PATH.fullmatch(key):
         raise reader.error(
@@ -289,75 +311,99 @@ def _read_parameter(reader, key, table):
             f"(it takes {', '.join(sorted(allowed - {'distribution'}))})",
         )
     relative = reader.boolean(table.get("relative", False), f"{where}.relative")
-    number = reader.number
     if distribution == "grid":
-        reader.table(
-            table,
-            where,
-            required=("distribution", "start", "stop", "count"),
-            optional=("spacing", "relative"),
-        )
-        start = number(table["start"], f"{where}.start")
-        stop = number(table["stop"], f"{where}.stop")
-        count = reader.integer(table["count"], f"{where}.count", 1, 100_000)
-        spacing = reader.string(table.get("spacing", "linear"), f"{where}.spacing")
-        if spacing not in ("linear", "log"):
-            raise reader.error(f"{where}.spacing", f"expected linear or log; got {spacing!r}")
-        if spacing == "log" and (start <= 0 or stop <= 0):
-            raise reader.error(where, "a log grid needs start and stop > 0")
-        if count > 1 and start == stop:
-            raise reader.error(where, f"start and stop are equal ({start:g}): the grid repeats")
-        if count == 1:
-            raise reader.error(
-                f"{where}.count", "a grid of one value; give it as a list (values = [...])"
-            )
-        grid = np.geomspace if spacing == "log" else np.linspace
-        values = tuple(float(v) for v in grid(start, stop, count))
-        integers = all(
-            isinstance(table[end], int) and not isinstance(table[end], bool)
-            for end in ("start", "stop")
-        )
-        if integers and spacing == "linear" and all(v == round(v) for v in values):
-            values = tuple(int(round(v)) for v in values)  # an integer key: 1, 2, 3
-        if len(set(values)) != len(values):
-            raise reader.error(where, f"the grid's {count} values repeat: each case must differ")
-        return Parameter(key, distribution, values=values, relative=relative, log=spacing == "log")
+        return _grid_parameter(reader, key, table, relative)
     if distribution == "list":
-        reader.table(table, where, required=("distribution", "values"), optional=("relative",))
-        values = table["values"]
-        if not isinstance(values, list) or not values:
-            raise reader.error(
-                f"{where}.values", f"expected a nonempty array; got {kind_of(values)}"
-            )
-        for i, value in enumerate(values):
-            _check_value(reader, value, f"{where}.values[{i}]", relative)
-            if key == "actuators":
-                _check_actuator_set(reader, value, f"{where}.values[{i}]")
-        texts = [_same_value(v) for v in values]
-        if len(set(texts)) != len(texts):
-            raise reader.error(f"{where}.values", "values repeat: each case must differ")
-        return Parameter(key, distribution, values=tuple(values), relative=relative)
+        return _list_parameter(reader, key, table, relative)
     if distribution == "normal":
-        reader.table(
-            table,
-            where,
-            required=("distribution", "mean", "std"),
-            optional=("low", "high", "relative"),
+        return _normal_parameter(reader, key, table, relative)
+    return _uniform_parameter(reader, key, distribution, table, relative)
+
+
+def _grid_parameter(reader: Reader, key: str, table: dict[str, Any], relative: bool) -> Parameter:
+    """A grid parameter: `count` values from `start` to `stop`, linear or log."""
+    where = f'parameters."{key}"'
+    number = reader.number
+    reader.table(
+        table,
+        where,
+        required=("distribution", "start", "stop", "count"),
+        optional=("spacing", "relative"),
+    )
+    start = number(table["start"], f"{where}.start")
+    stop = number(table["stop"], f"{where}.stop")
+    count = reader.integer(table["count"], f"{where}.count", 1, 100_000)
+    spacing = reader.string(table.get("spacing", "linear"), f"{where}.spacing")
+    if spacing not in ("linear", "log"):
+        raise reader.error(f"{where}.spacing", f"expected linear or log; got {spacing!r}")
+    if spacing == "log" and (start <= 0 or stop <= 0):
+        raise reader.error(where, "a log grid needs start and stop > 0")
+    if count > 1 and start == stop:
+        raise reader.error(where, f"start and stop are equal ({start:g}): the grid repeats")
+    if count == 1:
+        raise reader.error(
+            f"{where}.count", "a grid of one value; give it as a list (values = [...])"
         )
-        mean = number(table["mean"], f"{where}.mean")
-        std = number(table["std"], f"{where}.std", positive=True)
-        if ("low" in table) != ("high" in table):
-            raise reader.error(where, "give both low and high, or neither")
-        low = high = None
-        if "low" in table:
-            low, high = number(table["low"], f"{where}.low"), number(table["high"], f"{where}.high")
-            if not low < mean < high:
-                raise reader.error(
-                    where, f"expected low < mean < high; got {low:g}, {mean:g}, {high:g}"
-                )
-        return Parameter(
-            key, distribution, low=low, high=high, mean=mean, std=std, relative=relative
-        )
+    grid = np.geomspace if spacing == "log" else np.linspace
+    values: tuple[float | int, ...] = tuple(float(v) for v in grid(start, stop, count))
+    integers = all(
+        isinstance(table[end], int) and not isinstance(table[end], bool)
+        for end in ("start", "stop")
+    )
+    if integers and spacing == "linear" and all(v == round(v) for v in values):
+        values = tuple(int(round(v)) for v in values)  # an integer key: 1, 2, 3
+    if len(set(values)) != len(values):
+        raise reader.error(where, f"the grid's {count} values repeat: each case must differ")
+    return Parameter(key, "grid", values=values, relative=relative, log=spacing == "log")
+
+
+def _list_parameter(reader: Reader, key: str, table: dict[str, Any], relative: bool) -> Parameter:
+    """A list parameter: its `values`, distinct (an ``actuators`` key: sets of names)."""
+    where = f'parameters."{key}"'
+    reader.table(table, where, required=("distribution", "values"), optional=("relative",))
+    values = table["values"]
+    if not isinstance(values, list) or not values:
+        raise reader.error(f"{where}.values", f"expected a nonempty array; got {kind_of(values)}")
+    for i, value in enumerate(values):
+        _check_value(reader, value, f"{where}.values[{i}]", relative)
+        if key == "actuators":
+            _check_actuator_set(reader, value, f"{where}.values[{i}]")
+    texts = [_same_value(v) for v in values]
+    if len(set(texts)) != len(texts):
+        raise reader.error(f"{where}.values", "values repeat: each case must differ")
+    return Parameter(key, "list", values=tuple(values), relative=relative)
+
+
+def _normal_parameter(reader: Reader, key: str, table: dict[str, Any], relative: bool) -> Parameter:
+    """A normal parameter: `mean`, `std`, and bounds (both or neither)."""
+    where = f'parameters."{key}"'
+    number = reader.number
+    reader.table(
+        table,
+        where,
+        required=("distribution", "mean", "std"),
+        optional=("low", "high", "relative"),
+    )
+    mean = number(table["mean"], f"{where}.mean")
+    std = number(table["std"], f"{where}.std", positive=True)
+    if ("low" in table) != ("high" in table):
+        raise reader.error(where, "give both low and high, or neither")
+    low = high = None
+    if "low" in table:
+        low, high = number(table["low"], f"{where}.low"), number(table["high"], f"{where}.high")
+        if not low < mean < high:
+            raise reader.error(
+                where, f"expected low < mean < high; got {low:g}, {mean:g}, {high:g}"
+            )
+    return Parameter(key, "normal", low=low, high=high, mean=mean, std=std, relative=relative)
+
+
+def _uniform_parameter(
+    reader: Reader, key: str, distribution: str, table: dict[str, Any], relative: bool
+) -> Parameter:
+    """A uniform or log_uniform parameter: `low` < `high` (> 0 for log_uniform)."""
+    where = f'parameters."{key}"'
+    number = reader.number
     reader.table(table, where, required=("distribution", "low", "high"), optional=("relative",))
     low, high = number(table["low"], f"{where}.low"), number(table["high"], f"{where}.high")
     if not low < high:
@@ -369,10 +415,10 @@ def _read_parameter(reader, key, table):
     )
 
 
-def _same_value(value):
+def _same_value(value: object) -> str:
     """Canonical text of a value, numbers as floats (1 and 1.0 are one value)."""
 
-    def plain(item):
+    def plain(item: object) -> object:
         if isinstance(item, bool):
             return item
         if isinstance(item, (int, float)):
@@ -386,7 +432,7 @@ def _same_value(value):
     return json.dumps(plain(value), sort_keys=True, default=str)
 
 
-def _check_actuator_set(reader, value, key):
+def _check_actuator_set(reader: Reader, value: object, key: str) -> None:
     """A value of the ``actuators`` key: a nonempty list of distinct names."""
     if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
         raise reader.error(
@@ -396,7 +442,7 @@ def _check_actuator_set(reader, value, key):
         raise reader.error(key, "an actuator is named twice")
 
 
-def _check_value(reader, value, key, relative):
+def _check_value(reader: Reader, value: object, key: str, relative: bool) -> None:
     """A list value: TOML data; a number if `relative`."""
     if relative and (isinstance(value, bool) or not isinstance(value, (int, float))):
         raise reader.error(key, f"a relative parameter's values are numbers; got {kind_of(value)}")
@@ -404,7 +450,7 @@ def _check_value(reader, value, key, relative):
         reader.number(value, key)
 
 
-def _names(reader, value, key, known, what):
+def _names(reader: Reader, value: object, key: str, known: Sequence[str], what: str) -> list[str]:
     """A nonempty list of names among `known`, without repeats, in order."""
     names = reader.strings(value, key)
     unknown = sorted(set(names) - set(known))
@@ -416,13 +462,13 @@ def _names(reader, value, key, known, what):
     return list(dict.fromkeys(names))
 
 
-def _read_compute(reader, table, has_placement):
+def _read_compute(reader: Reader, table: dict[str, Any], has_placement: bool) -> dict[str, Any]:
     reader.table(table, "compute", optional=("modes", *COMPUTE_METRICS))
     if not table:
         raise reader.error(
             "compute", f"asks for nothing; give one or more of modes, {', '.join(COMPUTE_METRICS)}"
         )
-    compute = {}
+    compute: dict[str, Any] = {}
     if "modes" in table:
         if reader.boolean(table["modes"], "compute.modes"):
             compute["modes"] = True
@@ -433,7 +479,7 @@ def _read_compute(reader, table, has_placement):
         required = {"simulation": ("law",)}.get(kind, ())
         optional = ("metrics",) + (("designs",) if kind in ("comparison", "robustness") else ())
         entry = reader.table(table[kind], where, required=required, optional=optional)
-        value = {
+        value: dict[str, Any] = {
             "metrics": _names(
                 reader, entry.get("metrics", list(metrics)), f"{where}.metrics", metrics, "metric"
             )
@@ -454,7 +500,7 @@ def _read_compute(reader, table, has_placement):
     return compute
 
 
-def _fingerprint(design_data, compute):
+def _fingerprint(design_data: dict[str, Any], compute: dict[str, Any]) -> str:
     text = json.dumps(
         {"design": design_data, "compute": compute},
         sort_keys=True,
@@ -464,10 +510,10 @@ def _fingerprint(design_data, compute):
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _check_distinct(reader, parameters):
+def _check_distinct(reader: Reader, parameters: Sequence[Parameter]) -> None:
     """Refuse two keys for one value (``k[0][0]`` and ``k[0][00]``) or one
     inside another (``plant.k`` and ``plant.k[0][0]``)."""
-    paths = {}
+    paths: dict[tuple[str | int, ...], str] = {}
     for parameter in parameters:
         path = tuple(_split(parameter.key))
         for other, key in paths.items():
@@ -482,9 +528,9 @@ def _check_distinct(reader, parameters):
         paths[path] = parameter.key
 
 
-def _split(key):
+def _split(key: str) -> list[str | int]:
     """``"plant.inertia[0]"`` -> ``["plant", "inertia", 0]``."""
-    parts = []
+    parts: list[str | int] = []
     for name in key.split("."):
         base, *indices = name.split("[")
         parts.append(base)
@@ -492,7 +538,7 @@ def _split(key):
     return parts
 
 
-def _scaled(base, factor, key):
+def _scaled(base: object, factor: float, key: str) -> object:
     """Every number of `base` (a number or nested lists) times `factor`."""
     if isinstance(base, bool):
         raise DesignFileError(f"{key}: a relative parameter scales numbers; the base is a boolean")
@@ -505,7 +551,7 @@ def _scaled(base, factor, key):
     )
 
 
-def _select_actuators(data, names, key):
+def _select_actuators(data: dict[str, Any], names: object, key: str) -> dict[str, Any]:
     pool = {**data.get("actuators", {}), **data.get("placement", {}).get("candidates", {})}
     if not isinstance(names, list) or not all(isinstance(name, str) for name in names):
         raise DesignFileError(f"{key}: expected a list of actuator names; got {kind_of(names)}")
@@ -517,8 +563,27 @@ def _select_actuators(data, names, key):
     return {name: pool[name] for name in names}
 
 
-def apply_case(design_data, case, design_path="design"):
+def apply_case(
+    design_data: dict[str, Any],
+    case: Mapping[str, Any],
+    design_path: str | os.PathLike[str] = "design",
+) -> dict[str, Any]:
     """A copy of `design_data` with the values of `case` set (``{key: value}``).
+
+    Parameters
+    ----------
+    design_data : dict
+        The base design's data (left as is).
+    case : mapping
+        Key path to value; a relative value as ``("relative", factor)``
+        (`marked`).
+    design_path : str or os.PathLike
+        Names the design in messages.
+
+    Returns
+    -------
+    dict
+        The case's design data.
 
     Raises
     ------
@@ -559,7 +624,13 @@ def apply_case(design_data, case, design_path="design"):
     return data
 
 
-def _step(node, part, path, key, design_path):
+def _step(
+    node: object,
+    part: str | int,
+    path: list[str | int],
+    key: str,
+    design_path: str | os.PathLike[str],
+) -> Any:
     shown = ".".join(str(p) for p in path)
     if isinstance(node, dict) and isinstance(part, str):
         if part not in node:
@@ -580,14 +651,37 @@ def _step(node, part, path, key, design_path):
     )
 
 
-def marked(case, relative):
+def marked(case: Mapping[str, Any], relative: Collection[str]) -> dict[str, Any]:
     """`case` with the values of the keys in `relative` marked for
-    `apply_case` as factors (``("relative", f)``)."""
+    `apply_case` as factors (``("relative", f)``).
+
+    Parameters
+    ----------
+    case : mapping
+        Key to value.
+    relative : collection of str
+        The keys whose values multiply the base design's.
+
+    Returns
+    -------
+    dict
+    """
     return {key: ("relative", value) if key in relative else value for key, value in case.items()}
 
 
-def case_values(spec, case):
-    """`case` with each relative value of `spec` marked (`marked`)."""
+def case_values(spec: StudySpec, case: Mapping[str, Any]) -> dict[str, Any]:
+    """`case` with each relative value of `spec` marked (`marked`).
+
+    Parameters
+    ----------
+    spec : StudySpec
+    case : mapping
+        One of `StudySpec.cases`.
+
+    Returns
+    -------
+    dict
+    """
     return marked(case, spec.relative)
 
 
@@ -595,7 +689,7 @@ def case_values(spec, case):
 CHECKED_VALUES = 1000
 
 
-def _probes(parameter):
+def _probes(parameter: Parameter) -> tuple[Any, ...]:
     """The values of `parameter` checked when the file is read: every value of
     a list (up to `CHECKED_VALUES`), a grid's ends, a random one's bounds (its
     mean if unbounded)."""
@@ -608,7 +702,7 @@ def _probes(parameter):
     return (parameter.mean,)
 
 
-def _check_values(spec, path):
+def _check_values(spec: StudySpec, path: Path) -> None:
     """Set each parameter's `_probes`, the others at their first, into the
     base design and check it: a key that leads nowhere or a value the schema
     refuses is reported now, naming the key, not as every case's failure."""
@@ -629,7 +723,7 @@ def _check_values(spec, path):
                 ) from None
 
 
-def read_study(path, *, max_bytes=MAX_FILE_BYTES):
+def read_study(path: str | os.PathLike[str], *, max_bytes: int = MAX_FILE_BYTES) -> StudySpec:
     """Read and check a study file (see the module): a `StudySpec`.
 
     The base design is read and checked as `load_design` does, and each
@@ -637,6 +731,17 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
     random parameter's bounds) are set into it and checked too, so that a
     key that leads nowhere or a value the schema refuses is reported now,
     naming the key, rather than as every case's failure.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The study file.
+    max_bytes : int, optional
+        The largest file read (the study file and the base design's).
+
+    Returns
+    -------
+    StudySpec
 
     Raises
     ------
@@ -666,17 +771,51 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
         design_data, _ = read_toml(design_path)
     except DesignFileError as error:
         raise reader.error("design", f"the base design: {error}") from None
+    parameters = _read_parameters(reader, data["parameters"])
+    samples, seed = _read_samples(reader, data, parameters)
+    batch = reader.integer(data["batch"], "batch", 1, 10_000) if "batch" in data else None
+    compute = _read_compute(reader, data["compute"], base.placement is not None)
+    _check_compute(reader, compute, base, parameters)
+    report = _read_report(reader, data["report"], compute) if "report" in data else {}
+    spec = StudySpec(
+        name=name,
+        description=description,
+        path=path,
+        design_path=design_path,
+        design_data=design_data,
+        parameters=parameters,
+        samples=samples,
+        seed=seed,
+        compute=compute,
+        batch=batch,
+        report=report,
+        fingerprint=_fingerprint(design_data, compute),
+    )
+    if spec.count > MAX_CASES:
+        raise reader.error("parameters", f"make {spec.count:,} cases; the limit is {MAX_CASES:,}")
+    _check_values(spec, path)
+    return spec
+
+
+def _read_parameters(reader: Reader, value: object) -> tuple[Parameter, ...]:
+    """``[parameters]``: at least one, each checked, no two setting one value."""
     table = reader.table(
-        data["parameters"],
+        value,
         "parameters",
-        optional=tuple(data["parameters"]) if isinstance(data["parameters"], dict) else (),
+        optional=tuple(value) if isinstance(value, dict) else (),
     )
     if not table:
         raise reader.error("parameters", "varies nothing; give at least one parameter")
     parameters = tuple(_read_parameter(reader, key, value) for key, value in table.items())
     _check_distinct(reader, parameters)
-    random = any(p.is_random for p in parameters)
-    if random:
+    return parameters
+
+
+def _read_samples(
+    reader: Reader, data: dict[str, Any], parameters: Sequence[Parameter]
+) -> tuple[int, int | None]:
+    """``(samples, seed)``: required with random parameters, refused without."""
+    if any(p.is_random for p in parameters):
         for required in ("samples", "seed"):
             if required not in data:
                 raise reader.error(
@@ -684,13 +823,17 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
                 )
         samples = reader.integer(data["samples"], "samples", 1, MAX_CASES)
         seed = reader.integer(data["seed"], "seed", 0, 2**63 - 1)
-    else:
-        for unused in ("samples", "seed"):
-            if unused in data:
-                raise reader.error(unused, "only used with random parameters; none is random")
-        samples, seed = 1, None
-    batch = reader.integer(data["batch"], "batch", 1, 10_000) if "batch" in data else None
-    compute = _read_compute(reader, data["compute"], base.placement is not None)
+        return samples, seed
+    for unused in ("samples", "seed"):
+        if unused in data:
+            raise reader.error(unused, "only used with random parameters; none is random")
+    return 1, None
+
+
+def _check_compute(
+    reader: Reader, compute: dict[str, Any], base: "Design", parameters: Sequence[Parameter]
+) -> None:
+    """What ``[compute]`` asks of the base design and the parameters, checked."""
     if "robustness" in compute and "comparison" in compute:
         raise reader.error(
             "compute",
@@ -736,41 +879,22 @@ def read_study(path, *, max_bytes=MAX_FILE_BYTES):
             )
         if base.simulation is None:
             raise reader.error("compute.simulation", "needs a base design with [simulation]")
-    report = {}
-    if "report" in data:
-        entry = reader.table(data["report"], "report", optional=("pareto",))
-        if "pareto" in entry:
-            pareto = reader.strings(entry["pareto"], "report.pareto")
-            if len(pareto) != 2 or pareto[0] == pareto[1]:
-                raise reader.error("report.pareto", "expected two different metric names")
-            known = sorted(
-                {
-                    m
-                    for entry in compute.values()
-                    if isinstance(entry, dict)
-                    for m in entry["metrics"]
-                }
+
+
+def _read_report(reader: Reader, table: object, compute: dict[str, Any]) -> dict[str, Any]:
+    """``[report]``: ``pareto``, two different metrics of those computed."""
+    report: dict[str, Any] = {}
+    entry = reader.table(table, "report", optional=("pareto",))
+    if "pareto" in entry:
+        pareto = reader.strings(entry["pareto"], "report.pareto")
+        if len(pareto) != 2 or pareto[0] == pareto[1]:
+            raise reader.error("report.pareto", "expected two different metric names")
+        known = sorted(
+            {m for entry in compute.values() if isinstance(entry, dict) for m in entry["metrics"]}
+        )
+        if not set(pareto) <= set(known):
+            raise reader.error(
+                "report.pareto", f"expected two of the computed metrics ({', '.join(known)})"
             )
-            if not set(pareto) <= set(known):
-                raise reader.error(
-                    "report.pareto", f"expected two of the computed metrics ({', '.join(known)})"
-                )
-            report["pareto"] = list(pareto)
-    spec = StudySpec(
-        name=name,
-        description=description,
-        path=path,
-        design_path=design_path,
-        design_data=design_data,
-        parameters=parameters,
-        samples=samples,
-        seed=seed,
-        compute=compute,
-        batch=batch,
-        report=report,
-        fingerprint=_fingerprint(design_data, compute),
-    )
-    if spec.count > MAX_CASES:
-        raise reader.error("parameters", f"make {spec.count:,} cases; the limit is {MAX_CASES:,}")
-    _check_values(spec, path)
-    return spec
+        report["pareto"] = list(pareto)
+    return report

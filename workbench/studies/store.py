@@ -23,13 +23,16 @@ Safety:
 
 import fcntl
 import hashlib
+import io
 import json
 import math
 import os
 import sqlite3
 import time
+from collections.abc import Collection, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any, Self
 
 import pandas as pd
 
@@ -64,7 +67,7 @@ class StoreBusyError(OutputError):
     """Another process is writing the store."""
 
 
-def _canonical(value, name="parameters"):
+def _canonical(value: object, name: str = "parameters") -> str:
     """`value` as canonical JSON (sorted keys, no spaces); finite numbers only."""
     try:
         return json.dumps(value, sort_keys=True, separators=(",", ":"), allow_nan=False)
@@ -76,8 +79,21 @@ def _canonical(value, name="parameters"):
         ) from None
 
 
-def case_key(parameters, version=__version__):
-    """The key of a case: SHA-256 of its canonical parameters and the version."""
+def case_key(parameters: dict[str, Any], version: str = __version__) -> str:
+    """The key of a case: SHA-256 of its canonical parameters and the version.
+
+    Parameters
+    ----------
+    parameters : dict
+        JSON data (finite numbers, strings, lists, tables).
+    version : str
+        The workbench version; default this one.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
     if not isinstance(parameters, dict):
         raise ArgumentTypeError(f"parameters must be a dict; got {type(parameters).__name__}")
     text = _canonical({"parameters": parameters, "version": version})
@@ -107,7 +123,7 @@ class ResultStore:
     1 ok
     """
 
-    def __init__(self, path, study):
+    def __init__(self, path: str | os.PathLike[str], study: str) -> None:
         if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
             raise ArgumentTypeError(f"path must be a str or os.PathLike; got {type(path).__name__}")
         if not isinstance(study, str) or not study:
@@ -130,9 +146,9 @@ class ResultStore:
             self._connection.execute("PRAGMA synchronous=NORMAL")
         except sqlite3.Error as error:
             raise OutputError(f"{self.path}: cannot open the results store: {error}") from None
-        self._lock = None
+        self._lock: io.BufferedReader | None = None
 
-    def _check_foreign(self):
+    def _check_foreign(self) -> None:
         """Refuse a file that is not a workbench store, without writing to it."""
         with open(self.path, "rb") as file:
             header = file.read(100)
@@ -151,22 +167,22 @@ class ResultStore:
                 f"{self.path}: a results store of layout {layout}; this workbench reads {LAYOUT}"
             )
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"ResultStore({str(self.path)!r}, study={self.study!r})"
 
-    def close(self):
+    def close(self) -> None:
         """Release the writer lock (if held) and close the database."""
         self._release()
         self._connection.close()
 
-    def __enter__(self):
+    def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     @contextmanager
-    def writer(self):
+    def writer(self) -> Iterator[Self]:
         """Hold the store's exclusive writer lock (`StoreBusyError` if taken)."""
         handle = open(self.path, "rb")  # noqa: SIM115 - held for the lock's lifetime
         try:
@@ -183,17 +199,43 @@ class ResultStore:
         finally:
             self._release()
 
-    def _release(self):
+    def _release(self) -> None:
         if self._lock is not None:
             fcntl.flock(self._lock, fcntl.LOCK_UN)
             self._lock.close()
             self._lock = None
 
-    def record(self, parameters, metrics=None, *, error=None, seconds=0.0, key=None):
+    def record(
+        self,
+        parameters: dict[str, Any],
+        metrics: dict[str, Any] | None = None,
+        *,
+        error: object = None,
+        seconds: float = 0.0,
+        key: str | None = None,
+    ) -> bool:
         """Record one case: its metrics (done) or its error text (failed).
 
         Returns True if the row was written, False if the key was already in
         the store (the first row is kept). Needs the writer lock.
+
+        Parameters
+        ----------
+        parameters : dict
+            The case's parameters (JSON data).
+        metrics : dict, optional
+            A done case's metrics (JSON data).
+        error : str, optional
+            A failed case's error (its text is recorded).
+        seconds : float
+            The case's own seconds.
+        key : str, optional
+            Default `case_key` of `parameters`.
+
+        Returns
+        -------
+        bool
+            Whether the row was written.
         """
         if self._lock is None:
             raise OutputError(f"{self.path}: record needs the writer lock (store.writer())")
@@ -221,7 +263,7 @@ class ResultStore:
         return cursor.rowcount == 1
 
     @contextmanager
-    def transaction(self):
+    def transaction(self) -> Iterator[Self]:
         """Record several cases in one transaction: all of them or none."""
         if self._lock is None:
             raise OutputError(f"{self.path}: transaction needs the writer lock (store.writer())")
@@ -233,19 +275,19 @@ class ResultStore:
             raise
         self._connection.execute("COMMIT")
 
-    def statuses(self):
+    def statuses(self) -> dict[str, str]:
         """``{key: status}`` of this study's recorded cases."""
         rows = self._connection.execute(
             "SELECT key, status FROM cases WHERE study = ?", (self.study,)
         )
         return dict(rows)
 
-    def done_keys(self):
+    def done_keys(self) -> set[str]:
         """Keys of this study's recorded cases (done or failed)."""
         rows = self._connection.execute("SELECT key FROM cases WHERE study = ?", (self.study,))
         return {key for (key,) in rows}
 
-    def counts(self):
+    def counts(self) -> dict[str, int]:
         """``{"done": ..., "failed": ...}`` for this study."""
         rows = self._connection.execute(
             "SELECT status, COUNT(*) FROM cases WHERE study = ? GROUP BY status", (self.study,)
@@ -254,12 +296,22 @@ class ResultStore:
         counts.update(dict(rows))
         return counts
 
-    def results(self, keys=None):
+    def results(self, keys: Collection[str] | None = None) -> pd.DataFrame:
         """This study's cases as a `pandas.DataFrame`, one row per case (those
         of `keys` only, if given: the columns are those of these rows).
 
         Columns: the parameters, the metrics (``metric.<name>``), status,
         error, seconds; indexed by key.
+
+        Parameters
+        ----------
+        keys : collection of str, optional
+            The cases to read (a set is fastest); default all of the study's.
+
+        Returns
+        -------
+        pandas.DataFrame
+            In the order the cases were recorded.
         """
         rows = self._connection.execute(
             "SELECT key, parameters, metrics, status, error, seconds FROM cases "
@@ -278,23 +330,49 @@ class ResultStore:
         frame = pd.DataFrame.from_records(records)
         return frame.set_index("key") if len(frame) else frame
 
-    def integrity(self):
+    def integrity(self) -> str:
         """SQLite's ``PRAGMA integrity_check``: ``"ok"`` for a sound store."""
         return self._connection.execute("PRAGMA integrity_check").fetchone()[0]
 
-    def to_csv(self, path, results=None):
+    def to_csv(self, path: str | os.PathLike[str], results: pd.DataFrame | None = None) -> Path:
         """Write this study's results (or `results`, a table of them) as CSV:
         a new file, whole or not at all (written beside it, then linked in;
-        an existing file is refused)."""
+        an existing file is refused).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The new file.
+        results : pandas.DataFrame, optional
+            Default `results` of the whole study.
+
+        Returns
+        -------
+        pathlib.Path
+            `path`.
+        """
         return _export(path, self.results() if results is None else results, "csv")
 
-    def to_parquet(self, path, results=None):
+    def to_parquet(self, path: str | os.PathLike[str], results: pd.DataFrame | None = None) -> Path:
         """As `to_csv`, in Parquet (through pyarrow); metrics of mixed kinds
-        (numbers and text) are written as text."""
+        (numbers and text) are written as text.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The new file.
+        results : pandas.DataFrame, optional
+            Default `results` of the whole study.
+
+        Returns
+        -------
+        pathlib.Path
+            `path`.
+        """
         return _export(path, self.results() if results is None else results, "parquet")
 
 
-def _export(path, table, kind):
+def _export(path: str | os.PathLike[str], table: pd.DataFrame, kind: str) -> Path:
     path = Path(path)
     if path.exists():
         raise OutputError(f"{path}: exists; the workbench does not overwrite it")

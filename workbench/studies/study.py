@@ -17,8 +17,10 @@ an edited base design or a new version computes them all again.
 
 import math
 import os
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol, Self, TypeAlias, cast
 
 import pandas as pd
 
@@ -28,6 +30,10 @@ from ..progress import QUIET
 from .evaluate import Plan, evaluate_batch
 from .spec import StudySpec, read_study
 from .store import ResultStore, case_key
+
+if TYPE_CHECKING:
+    from distributed import Client
+    from distributed.core import PooledRPCCall, rpc
 
 __all__ = ["Study", "StudyRun"]
 
@@ -39,6 +45,25 @@ TASK_SECONDS = 1.0
 
 #: Seconds to wait for a worker on a cluster that has none.
 WORKER_WAIT = 30.0
+
+#: A case: its key and its parameters.
+_Case: TypeAlias = tuple[str, dict[str, Any]]
+
+#: A computed case (`evaluate_batch`): key, parameters, metrics (None if it
+#: failed), error text (None if it did not), seconds.
+_Row: TypeAlias = tuple[str, dict[str, Any], dict[str, Any] | None, str | None, float]
+
+
+class _Progress(Protocol):
+    """What a run shows its cases on (`workbench.progress.Progress`, `QUIET`)."""
+
+    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
+
+    def advance(self, steps: int = 1) -> None: ...
+
+    def note(self, text: str) -> None: ...
+
+    def close(self) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -62,7 +87,8 @@ class StudyRun:
     computed: int
     store: Path
 
-    def to_json(self):
+    def to_json(self) -> dict[str, Any]:
+        """The counts and the store's path, as JSON data (``--json``)."""
         return {
             "cases": self.cases,
             "done": self.done,
@@ -72,7 +98,7 @@ class StudyRun:
         }
 
 
-def _default_store(spec):
+def _default_store(spec: StudySpec) -> Path:
     return Path(f"{spec.name}.sqlite")
 
 
@@ -87,25 +113,40 @@ class Study:
         The SQLite store; default ``<name>.sqlite`` in the working folder.
     """
 
-    def __init__(self, spec, store=None):
+    def __init__(self, spec: StudySpec, store: str | os.PathLike[str] | None = None) -> None:
         if not isinstance(spec, StudySpec):
             raise ArgumentTypeError(
                 f"spec must be a StudySpec (read_study); got {type(spec).__name__}"
             )
         self.spec = spec
         self.store_path = _default_store(spec) if store is None else Path(store)
-        self._cases = None
+        self._cases: list[_Case] | None = None
 
     @classmethod
-    def from_file(cls, path, store=None):
-        """Read the study file `path` (see `read_study`)."""
+    def from_file(
+        cls, path: str | os.PathLike[str], store: str | os.PathLike[str] | None = None
+    ) -> Self:
+        """Read the study file `path` (see `read_study`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The study file.
+        store : str or os.PathLike, optional
+            As `Study`.
+
+        Returns
+        -------
+        Study
+        """
         return cls(read_study(path), store)
 
     @property
-    def name(self):
+    def name(self) -> str:
+        """The study's name."""
         return self.spec.name
 
-    def cases(self):
+    def cases(self) -> list[_Case]:
         """``[(key, parameters), ...]``: every case, in order."""
         if self._cases is None:
             relative = sorted(self.spec.relative)
@@ -118,16 +159,26 @@ class Study:
             ]
         return self._cases
 
-    def head(self, count):
+    def head(self, count: int) -> "Study":
         """The same study limited to its first `count` cases (a trial run;
-        the same keys, so a full run later reuses them)."""
+        the same keys, so a full run later reuses them).
+
+        Parameters
+        ----------
+        count : int
+            Positive.
+
+        Returns
+        -------
+        Study
+        """
         if isinstance(count, bool) or not isinstance(count, int) or count < 1:
             raise ArgumentError(f"count must be a positive integer; got {count!r}")
         trial = Study(self.spec, self.store_path)
         trial._cases = self.cases()[:count]
         return trial
 
-    def plan(self):
+    def plan(self) -> Plan:
         """What a worker needs (`Plan`)."""
         spec = self.spec
         plant_keys = ("plant.", "simulation.phase")
@@ -142,16 +193,35 @@ class Study:
             ),
         )
 
-    def store(self):
+    def store(self) -> ResultStore:
         """The study's `ResultStore` (opened; close it when done)."""
         return ResultStore(self.store_path, self.spec.name)
 
-    def missing(self, store):
-        """The cases `store` does not hold yet, in order."""
+    def missing(self, store: ResultStore) -> list[_Case]:
+        """The cases `store` does not hold yet, in order.
+
+        Parameters
+        ----------
+        store : ResultStore
+            The study's store, open.
+
+        Returns
+        -------
+        list of (str, dict)
+            Each case's key and parameters.
+        """
         recorded = store.done_keys()
         return [(key, case) for key, case in self.cases() if key not in recorded]
 
-    def run(self, client=None, *, workers=None, scheduler=None, batch=None, progress=QUIET):
+    def run(
+        self,
+        client: "Client | None" = None,
+        *,
+        workers: int | None = None,
+        scheduler: str | None = None,
+        batch: int | None = None,
+        progress: _Progress = QUIET,
+    ) -> StudyRun:
         """Compute the cases the store lacks and record them.
 
         Parameters
@@ -209,14 +279,22 @@ class Study:
             store=self.store_path,
         )
 
-    def _remove(self, store):
+    def _remove(self, store: ResultStore) -> None:
         """Remove the empty store this run created, its lock still held (the
         run failed before its first case): nothing half-written is left."""
         store.close()
         for suffix in ("", "-wal", "-shm"):
             Path(f"{self.store_path}{suffix}").unlink(missing_ok=True)
 
-    def _run(self, store, client, workers, scheduler, batch, progress):
+    def _run(
+        self,
+        store: ResultStore,
+        client: "Client | None",
+        workers: int | None,
+        scheduler: str | None,
+        batch: int | None,
+        progress: _Progress,
+    ) -> tuple[int, dict[str, int]]:
         computed = 0
         todo = self.missing(store)
         counts = self._counts(store)
@@ -236,7 +314,7 @@ class Study:
         progress.close()
         return computed, counts
 
-    def summary(self):
+    def summary(self) -> StudyRun:
         """The study's counts in its store as they are (a `StudyRun` that
         computed nothing)."""
         counts = {"done": 0, "failed": 0}
@@ -251,7 +329,7 @@ class Study:
             store=self.store_path,
         )
 
-    def _counts(self, store):
+    def _counts(self, store: ResultStore) -> dict[str, int]:
         keys = {key for key, _ in self.cases()}
         table = store.statuses()
         counts = {"done": 0, "failed": 0}
@@ -260,7 +338,7 @@ class Study:
                 counts[status] += 1
         return counts
 
-    def _serial(self, todo, batch):
+    def _serial(self, todo: list[_Case], batch: int | None) -> Iterator[list[_Row]]:
         """Each batch's results, computed in this process."""
         plan, sizes = self.plan(), _Sizes(len(todo), 1, batch or self.spec.batch)
         position = 0
@@ -271,7 +349,13 @@ class Study:
             sizes.observe(results)
             yield results
 
-    def _record(self, store, results, progress, failed):
+    def _record(
+        self,
+        store: ResultStore,
+        results: Iterable[list[_Row]],
+        progress: _Progress,
+        failed: int,
+    ) -> int:
         computed = 0
         for batch in results:
             with store.transaction():
@@ -284,7 +368,17 @@ class Study:
                 progress.note(f"{failed} failed")
         return computed
 
-    def _run_dask(self, store, todo, client, workers, scheduler, batch, progress, failed):
+    def _run_dask(
+        self,
+        store: ResultStore,
+        todo: list[_Case],
+        client: "Client | None",
+        workers: int | None,
+        scheduler: str | None,
+        batch: int | None,
+        progress: _Progress,
+        failed: int,
+    ) -> int:
         import logging
 
         from distributed import Client, LocalCluster
@@ -312,8 +406,10 @@ class Study:
                 try:
                     client.wait_for_workers(1, timeout=WORKER_WAIT)
                 except TimeoutError:
+                    # connected (scheduler_info answered): the client's rpc is set
+                    connected = cast("rpc | PooledRPCCall", client.scheduler)
                     raise OutputError(
-                        f"the Dask scheduler at {client.scheduler.address} has no workers "
+                        f"the Dask scheduler at {connected.address} has no workers "
                         f"(waited {WORKER_WAIT:g} s); start some with `dask worker ADDRESS`"
                     ) from None
             count = len(client.scheduler_info().get("workers", {})) or 1
@@ -328,7 +424,7 @@ class Study:
             if cluster is not None:
                 cluster.close()
 
-    def results(self):
+    def results(self) -> pd.DataFrame:
         """The study's cases in its store: a `pandas.DataFrame` (see
         `ResultStore.results`), in the study's order, rows of other runs of
         the same name (another base design, version or ``[compute]``) left out."""
@@ -345,7 +441,7 @@ class Study:
         rest = [c for c in table.columns if c not in parameters and c not in metrics]
         return table.loc[order, [*parameters, *metrics, *rest]]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         spec = self.spec
         parameters = ", ".join(clip(p.key, 24) for p in spec.parameters[:3])
         more = f" +{len(spec.parameters) - 3}" if len(spec.parameters) > 3 else ""
@@ -359,7 +455,7 @@ class Study:
             ],
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         spec = self.spec
         rows = [
             ("base design", clip(str(spec.design_path), 80)),
@@ -377,11 +473,11 @@ class _Sizes:
     (at most `MAX_BATCH`), and never more than a share of what is left that
     gives every worker two more tasks, so that the run ends evenly."""
 
-    def __init__(self, total, workers, fixed=None):
+    def __init__(self, total: int, workers: int, fixed: int | None = None) -> None:
         self.total, self.workers, self.fixed = total, workers, fixed
-        self.per_case = None
+        self.per_case: float | None = None
 
-    def next(self, position):
+    def next(self, position: int) -> int:
         if self.fixed is not None:
             return self.fixed
         if self.per_case is None:
@@ -390,7 +486,7 @@ class _Sizes:
         share = math.ceil((self.total - position) / (2 * self.workers))
         return max(1, min(MAX_BATCH, target, share))
 
-    def observe(self, results):
+    def observe(self, results: Sequence[_Row]) -> None:
         """Learn the cost per case from a finished batch's own seconds."""
         if not results:
             return
@@ -398,15 +494,18 @@ class _Sizes:
         self.per_case = seconds if self.per_case is None else 0.7 * self.per_case + 0.3 * seconds
 
 
-def _dispatched(client, plan, todo, sizes, workers):
+def _dispatched(
+    client: "Client", plan: object, todo: list[_Case], sizes: _Sizes, workers: int
+) -> Iterator[list[_Row]]:
     """Each finished batch's results, batches submitted as others finish
     (two per worker in flight); a batch whose workers kept dying
     (``KilledWorker``) comes back as failed cases, and the rest go on."""
     from distributed import KilledWorker, as_completed
 
-    completed, in_flight, position = as_completed(), {}, 0
+    completed, position = as_completed(), 0
+    in_flight: dict[Any, list[_Case]] = {}
 
-    def submit():
+    def submit() -> None:
         nonlocal position
         cases = todo[position : position + sizes.next(position)]
         position += len(cases)
