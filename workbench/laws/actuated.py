@@ -24,9 +24,10 @@ Callers dispatch on these members, never on names or classes.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import control
 import numpy as np
@@ -39,7 +40,7 @@ from ..numerics.metrics import RunMetrics, linear_run
 from ..plant import Actuators, GyroscopicSystem, ModalBasis
 from ..plant.gyroscopic import SIGNAL_NAMES, signal_clashes
 from ..runs import Response
-from ..types import ComplexArray, FloatArray
+from ..types import ArrayLike, ComplexArray, FloatArray
 from .modal import ModalLaw
 
 __all__ = ["ActuatedDesign", "Trajectory", "actuated_loop", "check_plant"]
@@ -47,9 +48,26 @@ __all__ = ["ActuatedDesign", "Trajectory", "actuated_loop", "check_plant"]
 _SWITCH_COLUMNS = ["time", "mode", "level", "xi", "eta"]
 
 
-def check_plant(system, actuators, dense=False):
+def check_plant(system: GyroscopicSystem, actuators: Actuators, dense: bool = False) -> None:
     """Refuse a system and actuators that do not belong together (and, with
-    `dense`, a system stored sparse: the coupled designs are dense)."""
+    `dense`, a system stored sparse: the coupled designs are dense).
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        The plant.
+    actuators : Actuators
+        The actuators, which must act on the plant's coordinates.
+    dense : bool
+        Also refuse a system stored sparse.
+
+    Raises
+    ------
+    ArgumentTypeError, ArgumentError, DimensionError
+        Not a `GyroscopicSystem` and `Actuators`; a sparse system (with
+        `dense`), or actuator names that clash with the plant's signals;
+        actuators on another number of coordinates.
+    """
     if not isinstance(system, GyroscopicSystem):
         raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
     if dense and system.is_sparse:
@@ -71,8 +89,14 @@ def check_plant(system, actuators, dense=False):
 
 
 def actuated_loop(
-    system, actuators, controller, name="loop", disturbances=(), input_disturbances=False, dt=None
-):
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    controller: control.InputOutputSystem,
+    name: str = "loop",
+    disturbances: Sequence[str] = (),
+    input_disturbances: bool = False,
+    dt: float | None = None,
+) -> control.InterconnectedSystem:
     """Close `controller` around the actuated plant with `control.interconnect`.
 
     `controller` is any I/O system whose inputs are plant outputs (the
@@ -83,6 +107,30 @@ def actuated_loop(
     disturbances ``d_<actuator>`` added at the actuators. With `dt` the
     plant is python-control's exact zero-order-hold discretization (a
     sampled-data loop; the controller must be discrete or static).
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        The plant.
+    actuators : Actuators
+        The actuators the controller's forces drive.
+    controller : control.InputOutputSystem
+        From plant outputs to (at least) the actuator forces.
+    name : str
+        The loop's name.
+    disturbances : sequence of str
+        Coordinates that receive a disturbance generalized force
+        ``Q_<q>``, an input of the loop each.
+    input_disturbances : bool
+        Also an input ``d_<actuator>`` per actuator, added to its force.
+    dt : float, optional
+        Sampling interval [s] of a sampled-data loop (None: continuous).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        A `control.LinearICSystem` for a linear controller; outputs ``x``
+        and ``F``.
     """
     check_plant(system, actuators)
     plant = actuators.to_statespace(
@@ -143,6 +191,9 @@ class Trajectory(Response):
         ``xi_r, eta_r`` there (empty for linear laws).
     intended : ndarray or None
         A modal law's forces before realization, shape (2n, N).
+    estimate : ndarray or None
+        An observer's estimate, if the run keeps one (None for the runs
+        through actuators).
     realization_residual, spillover : float
         How much of the modal law's forces the actuators lose, and put on
         other modes (NaN for coupled designs).
@@ -192,8 +243,14 @@ class Trajectory(Response):
         return html_table(rows, caption=f"Trajectory {clip(self.name, 80)}")
 
 
-def no_switches():
-    """The empty switch-point table of a linear law."""
+def no_switches() -> pd.DataFrame:
+    """The empty switch-point table of a linear law.
+
+    Returns
+    -------
+    pandas.DataFrame
+        No rows; the columns of `Trajectory.switch_points`.
+    """
     return pd.DataFrame(columns=_SWITCH_COLUMNS)
 
 
@@ -277,10 +334,31 @@ class ActuatedDesign(ABC):
     #: ``"modal"`` or ``"coupled"``.
     kind: str = "coupled"
 
-    def closed_loop_on(self, system, disturbances=(), input_disturbances=False):
+    def closed_loop_on(
+        self,
+        system: GyroscopicSystem,
+        disturbances: Sequence[str] = (),
+        input_disturbances: bool = False,
+    ) -> control.InterconnectedSystem:
         """The same controller closed around another plant (say, another spin
         rate), optionally with disturbance inputs ``Q_<q>`` and ``d_<actuator>``
-        (`actuated_loop`)."""
+        (`actuated_loop`).
+
+        Parameters
+        ----------
+        system : GyroscopicSystem
+            The plant to close the loop on.
+        disturbances : sequence of str
+            Coordinates that receive a disturbance generalized force
+            ``Q_<q>``.
+        input_disturbances : bool
+            Also a disturbance input ``d_<actuator>`` per actuator.
+
+        Returns
+        -------
+        control.InterconnectedSystem
+            Named ``<name>_loop``; outputs ``x`` and ``F``.
+        """
         return actuated_loop(
             system,
             self.actuators,
@@ -290,12 +368,26 @@ class ActuatedDesign(ABC):
             input_disturbances=input_disturbances,
         )
 
-    def closed_loop_matrix_on(self, system):
+    def closed_loop_matrix_on(self, system: GyroscopicSystem) -> FloatArray:
         """The state matrix of `closed_loop_on` (linear designs), without
         `control.interconnect`: for sweeps over many plants.
 
         State ``[x; controller state]``: ``[[A + B D_c S, B C_c], [B_c S, A_c]]``
         with ``S`` selecting the controller's inputs from ``x``.
+
+        Parameters
+        ----------
+        system : GyroscopicSystem
+            The plant to close the loop on.
+
+        Returns
+        -------
+        ndarray, shape (2n + controller states, 2n + controller states)
+
+        Raises
+        ------
+        ArgumentTypeError
+            For a nonlinear design.
         """
         if not self.is_linear:
             raise ArgumentTypeError(f"{self.name} is not linear: it has no closed-loop matrix")
@@ -315,15 +407,27 @@ class ActuatedDesign(ABC):
         return np.block([[a + b @ d_c @ select, b @ c_c], [b_c @ select, a_c]])
 
     @cached_property
-    def closed_loop(self):
+    def closed_loop(self) -> control.InterconnectedSystem:
         """The interconnected closed loop on the design plant; outputs ``x`` and ``F``."""
         return self.closed_loop_on(self.system)
 
-    def to_modal_matrix(self):
-        """``P^T M`` of the design plant's modal analysis (``w = P^T M x``)."""
+    def to_modal_matrix(self) -> FloatArray:
+        """``P^T M`` of the design plant's modal analysis (``w = P^T M x``).
+
+        Returns
+        -------
+        ndarray, shape (2n, 2n)
+        """
         return self.modes.P.T @ self.system.M
 
-    def respond(self, x0, timepts, sample_time=None, band=1e-3, plant=None):
+    def respond(
+        self,
+        x0: ArrayLike,
+        timepts: FloatArray,
+        sample_time: float | None = None,
+        band: ArrayLike = 1e-3,
+        plant: GyroscopicSystem | None = None,
+    ) -> Trajectory:
         """The run from the physical initial state `x0` over `timepts`.
 
         Linear designs are propagated exactly on the output times
@@ -337,6 +441,7 @@ class ActuatedDesign(ABC):
         Parameters
         ----------
         x0 : array_like, shape (2n,)
+            The physical initial state ``[q'(0); q(0)]``.
         timepts : ndarray
             Uniformly spaced output times from 0 [s].
         sample_time : float, optional
@@ -404,7 +509,7 @@ class ActuatedDesign(ABC):
             *self.actuators.names,
         )
 
-    def _extra_fields(self, states):
+    def _extra_fields(self, states: FloatArray) -> dict[str, Any]:
         """More fields of a linear run's `Trajectory` from the loop's states
         (modal designs: the intended forces and the realization figures)."""
         return {}

@@ -12,12 +12,17 @@ Every design is a frozen object with its gain, its controller (a
 closed loop built with `control.interconnect` and its time to compute.
 """
 
+from __future__ import annotations
+
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, partial
+from typing import cast
 
 import control
 import numpy as np
+import pandas as pd
 import scipy.linalg
 
 from ..checks import read_only
@@ -36,6 +41,7 @@ from ..errors import (
     NumericalError,
 )
 from ..plant import Actuators, GyroscopicSystem, ModalBasis, modal_analysis
+from ..types import ArrayLike, ComplexArray, FloatArray
 from .actuated import ActuatedDesign, actuated_loop, check_plant
 from .gains import energy_coordinates, modal_feedback_gain, modal_gain, place, weight_matrix
 from .modal import static_gain
@@ -63,11 +69,35 @@ __all__ = [
 ]
 
 
-def quadratic_cost(a, b, gain, state_weight, control_weight):
+def quadratic_cost(
+    a: FloatArray,
+    b: FloatArray,
+    gain: FloatArray,
+    state_weight: FloatArray,
+    control_weight: FloatArray,
+) -> FloatArray:
     r"""The matrix ``P_K`` of ``J = \int x^T Q x + F^T R F dt = x_0^T P_K x_0``.
 
     For ``F = -K x``: ``(A - BK)^T P + P (A - BK) + Q + K^T R K = 0``. A gain
     that does not stabilize has an infinite cost (a matrix of ``inf``).
+
+    Parameters
+    ----------
+    a : ndarray, shape (2n, 2n)
+        The plant's state matrix ``A``.
+    b : ndarray, shape (2n, p)
+        The input matrix ``B``.
+    gain : ndarray, shape (p, 2n)
+        ``K`` of ``F = -K x``.
+    state_weight : ndarray, shape (2n, 2n)
+        ``Q``.
+    control_weight : ndarray, shape (p, p)
+        ``R``.
+
+    Returns
+    -------
+    ndarray, shape (2n, 2n)
+        ``P_K``; all ``inf`` if ``A - B K`` is not stable.
     """
     closed = a - b @ gain
     if np.linalg.eigvals(closed).real.max() >= 0:
@@ -85,7 +115,9 @@ class StateFeedbackDesign(ActuatedDesign):
     name : str
         ``'lqr'``, ``'pole_placement'`` or, for realized modal laws, the law.
     system : GyroscopicSystem
+        The plant it was designed on.
     actuators : Actuators
+        The actuators it acts through.
     gain : ndarray, shape (p, 2n)
         ``K``.
     requested : ndarray of complex or None
@@ -96,7 +128,8 @@ class StateFeedbackDesign(ActuatedDesign):
         LQR's ``Q``, ``R`` and the Riccati solution ``S`` (cost
         ``x_0^T S x_0``); None for other designs.
     modes : ModalBasis
-        The plant's modal analysis (for the modal state ``w = P^T M x``).
+        The plant's modal analysis (for the modal state ``w = P^T M x``;
+        computed if not given).
     description : str
         How the gain was computed, one phrase for the report (`describe`).
     """
@@ -104,13 +137,14 @@ class StateFeedbackDesign(ActuatedDesign):
     name: str
     system: GyroscopicSystem = field(repr=False)
     actuators: Actuators = field(repr=False)
-    gain: np.ndarray = field(repr=False)
-    requested: np.ndarray | None = field(default=None, repr=False)
+    gain: FloatArray = field(repr=False)
+    requested: ComplexArray | None = field(default=None, repr=False)
     design_time: float = 0.0
-    state_weight: np.ndarray | None = field(default=None, repr=False)
-    control_weight: np.ndarray | None = field(default=None, repr=False)
-    riccati: np.ndarray | None = field(default=None, repr=False)
-    modes: ModalBasis | None = field(default=None, repr=False)
+    state_weight: FloatArray | None = field(default=None, repr=False)
+    control_weight: FloatArray | None = field(default=None, repr=False)
+    riccati: FloatArray | None = field(default=None, repr=False)
+    # None (the default) is replaced by modal_analysis(system) in __post_init__
+    modes: ModalBasis = field(default=cast(ModalBasis, None), repr=False)
 
     description: str = "full-state feedback"
 
@@ -119,27 +153,33 @@ class StateFeedbackDesign(ActuatedDesign):
     observer = None
     law = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.modes is None:
             object.__setattr__(self, "modes", modal_analysis(self.system))
 
     @cached_property
-    def controller(self):
+    def controller(self) -> control.StateSpace:
         """The static gain ``x -> F = -K x`` as a `control.StateSpace`."""
         return static_gain(
             -np.asarray(self.gain), self.system.state_names, self.actuators.names, "controller"
         )
 
     @cached_property
-    def poles(self):
+    def poles(self) -> ComplexArray:
         """Closed-loop poles, ``eig(A - B K)``, paired with `requested` if given."""
         poles = np.linalg.eigvals(self.closed_loop_matrix_on(self.system))
         return read_only(
             matched(self.requested, poles) if self.requested is not None else sorted_poles(poles)
         )
 
-    def pole_table(self):
-        """Closed-loop poles (and the requested ones) as a `pandas.DataFrame`."""
+    def pole_table(self) -> pd.DataFrame:
+        """Closed-loop poles (and the requested ones) as a `pandas.DataFrame`.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per pole (`poles.pole_table`).
+        """
         return pole_table(self.requested, self.poles)
 
     def describe(self) -> str:
@@ -152,25 +192,50 @@ class StateFeedbackDesign(ActuatedDesign):
         return self.description
 
     @property
-    def max_pole_error(self):
+    def max_pole_error(self) -> float | None:
         """``max |poles - requested|`` (pole placement); None without requested poles."""
         if self.requested is None:
             return None
         return float(np.abs(self.poles - self.requested).max())
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return one_line(
             "StateFeedbackDesign",
             _design_parts(self.name, self.actuators, self.poles, self.max_pole_error),
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         return _design_html(
             "StateFeedbackDesign", self.name, self.actuators, self.poles, self.max_pole_error
         )
 
-    def cost(self, x0, state_weight=None, control_weight=None):
-        """``J = x_0^T P_K x_0`` on the given weights (default: the design's)."""
+    def cost(
+        self,
+        x0: ArrayLike,
+        state_weight: FloatArray | None = None,
+        control_weight: FloatArray | None = None,
+    ) -> float:
+        """``J = x_0^T P_K x_0`` on the given weights (default: the design's).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (2n,)
+            The initial state ``[q'(0); q(0)]``.
+        state_weight : ndarray, shape (2n, 2n), optional
+            ``Q`` (default: the design's, LQR).
+        control_weight : ndarray, shape (p, p), optional
+            ``R`` (default: the design's, LQR).
+
+        Returns
+        -------
+        float
+            ``inf`` if the gain does not stabilize.
+
+        Raises
+        ------
+        ArgumentError
+            If a weight is neither given nor the design's.
+        """
         state_weight = self.state_weight if state_weight is None else state_weight
         control_weight = self.control_weight if control_weight is None else control_weight
         if state_weight is None or control_weight is None:
@@ -181,7 +246,13 @@ class StateFeedbackDesign(ActuatedDesign):
         return float(x0 @ quadratic_cost(a, b, self.gain, state_weight, control_weight) @ x0)
 
 
-def _design_parts(name, actuators, poles, error, extra=()):
+def _design_parts(
+    name: str,
+    actuators: Actuators,
+    poles: ComplexArray,
+    error: float | None,
+    extra: Sequence[str] = (),
+) -> list[str]:
     """The repr parts of a linear design: name, actuators, poles, pole error."""
     parts = [f"{clip(name, 40)!r}: {actuators.p} actuators", *extra]
     parts.append(poles_summary(poles))
@@ -190,7 +261,14 @@ def _design_parts(name, actuators, poles, error, extra=()):
     return parts
 
 
-def _design_html(kind, name, actuators, poles, error, extra=()):
+def _design_html(
+    kind: str,
+    name: str,
+    actuators: Actuators,
+    poles: ComplexArray,
+    error: float | None,
+    extra: Sequence[tuple[str, object]] = (),
+) -> str:
     """The HTML summary of a linear design (see `_design_parts`)."""
     slowest, damping = pole_figures(poles)
     rows = [
@@ -205,7 +283,14 @@ def _design_html(kind, name, actuators, poles, error, extra=()):
     return html_table(rows, caption=kind)
 
 
-def design_lqr(system, actuators, state_weight=None, control_weight=None, *, modes=None):
+def design_lqr(
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    state_weight: ArrayLike | None = None,
+    control_weight: ArrayLike | None = None,
+    *,
+    modes: ModalBasis | None = None,
+) -> StateFeedbackDesign:
     r"""LQR on the coupled plant: ``control.lqr(A, B, Q, R)``.
 
     Minimizes ``J = \int x^T Q x + F^T R F dt``. The Riccati equation is
@@ -216,7 +301,9 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     Parameters
     ----------
     system : GyroscopicSystem
+        The plant (dense).
     actuators : Actuators
+        The actuators the feedback acts through.
     state_weight : float, array_like or None
         ``Q`` (2n x 2n, symmetric positive semidefinite); a number q means
         ``q M``, the energy norm ``x^T M x`` scaled; default ``M``.
@@ -247,11 +334,7 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     >>> bool(lqr.poles.real.max() < 0)
     True
     """
-    check_plant(system, actuators, dense=True)
-    q = weight_matrix(state_weight, "state_weight", system.M, semidefinite=True)
-    r = weight_matrix(control_weight, "control_weight", np.eye(actuators.p), semidefinite=False)
-    modes = _modes_of(system, modes)
-    check_controllable(modes, actuators)
+    q, r, modes = _lqr_arguments(system, actuators, state_weight, control_weight, modes)
     a, _ = system.state_matrices("Q")
     b = actuators.input_matrix(system)
     start = time.perf_counter()
@@ -262,26 +345,11 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     to_energy, from_energy = energy_coordinates(system)
     a_energy, b_energy = to_energy @ a @ from_energy, to_energy @ b
     q_energy = from_energy.T @ q @ from_energy
-    try:
-        with np.errstate(over="raise", invalid="raise"):
-            gain, riccati, _ = control.lqr(a_energy, b_energy, 0.5 * (q_energy + q_energy.T), r)
-        gain_energy = np.asarray(gain)
-        gain = gain_energy @ to_energy  # F = -K~ x~ = -K~ L^T x
-        riccati = to_energy.T @ np.asarray(riccati) @ to_energy  # x^T X x = x~^T X~ x~
-    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
-        raise NumericalError(
-            f"control.lqr failed ({' '.join(str(error).split())[:160]}): state_weight must make "
-            "every mode visible (detectable), and state_weight and control_weight must be of "
-            "sizes the Riccati solver can balance"
-        ) from None
+    gain_energy, riccati_energy = _lqr(a_energy, b_energy, 0.5 * (q_energy + q_energy.T), r)
+    gain = gain_energy @ to_energy  # F = -K~ x~ = -K~ L^T x
+    riccati = to_energy.T @ riccati_energy @ to_energy  # x^T X x = x~^T X~ x~
     elapsed = time.perf_counter() - start
-    if not np.all(np.isfinite(gain)):
-        raise NumericalError(
-            "control.lqr returned a non-finite gain: the weights are too far "
-            "apart in size (state_weight, control_weight)"
-        )
-    # the poles where the closed loop is well scaled (see above)
-    check_placed(None, np.linalg.eigvals(a_energy - b_energy @ gain_energy), "lqr")
+    _check_lqr(gain, a_energy, b_energy, gain_energy)
     return StateFeedbackDesign(
         name="lqr",
         system=system,
@@ -296,9 +364,61 @@ def design_lqr(system, actuators, state_weight=None, control_weight=None, *, mod
     )
 
 
+def _lqr_arguments(
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    state_weight: ArrayLike | None,
+    control_weight: ArrayLike | None,
+    modes: ModalBasis | None,
+) -> tuple[FloatArray, FloatArray, ModalBasis]:
+    """``(Q, R, modes)`` of `design_lqr`, its arguments checked in its order."""
+    check_plant(system, actuators, dense=True)
+    q = weight_matrix(state_weight, "state_weight", system.M, semidefinite=True)
+    r = weight_matrix(control_weight, "control_weight", np.eye(actuators.p), semidefinite=False)
+    modes = _modes_of(system, modes)
+    check_controllable(modes, actuators)
+    return q, r, modes
+
+
+def _check_lqr(
+    gain: FloatArray, a_energy: FloatArray, b_energy: FloatArray, gain_energy: FloatArray
+) -> None:
+    """Refuse a non-finite LQR gain, or a closed loop not stable (`check_placed`)."""
+    if not np.all(np.isfinite(gain)):
+        raise NumericalError(
+            "control.lqr returned a non-finite gain: the weights are too far "
+            "apart in size (state_weight, control_weight)"
+        )
+    # the poles where the closed loop is well scaled (the energy coordinates of design_lqr)
+    check_placed(None, np.linalg.eigvals(a_energy - b_energy @ gain_energy), "lqr")
+
+
+def _lqr(
+    a: FloatArray, b: FloatArray, q: FloatArray, r: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """``control.lqr(A, B, Q, R)``'s gain and Riccati solution, its failures
+    as `NumericalError`."""
+    try:
+        with np.errstate(over="raise", invalid="raise"):
+            gain, riccati, _ = control.lqr(a, b, q, r)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
+        raise NumericalError(
+            f"control.lqr failed ({' '.join(str(error).split())[:160]}): state_weight must make "
+            "every mode visible (detectable), and state_weight and control_weight must be of "
+            "sizes the Riccati solver can balance"
+        ) from None
+    return np.asarray(gain), np.asarray(riccati)
+
+
 def design_pole_placement(
-    system, actuators, poles, *, allow_unstable=False, modes=None, method="auto"
-):
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    poles: ArrayLike,
+    *,
+    allow_unstable: bool = False,
+    modes: ModalBasis | None = None,
+    method: str = "auto",
+) -> StateFeedbackDesign:
     """Full-state feedback placing ``eig(A - B K)``.
 
     With ``method='modal'``, in the modal coordinates ``w = P^{-1} x``,
@@ -308,16 +428,17 @@ def design_pole_placement(
     assigned to a mode, O(n^3)) gives ``K_w`` with ``eig(A_w - B_w K_w) =
     poles``, and ``K = K_w P^{-1}``. With ``method='place'``, `control.place`
     (the YT method) in the energy coordinates ``x~ = L^T x`` (``M = L L^T``),
-    where YT's robustness measure is physical (0.2 s for the paper's 8
-    modes, 3 s for 40 modes and three actuators, minutes beyond). ``method='auto'`` (the
-    default) is ``'place'`` up to `observer.AUTO_PLACE_MODES` modes,
-    ``'modal'`` beyond. Either way the achieved poles are ``eig(A - B K)``,
-    checked.
+    where YT's robustness measure is physical (its cost grows fast with n:
+    docs/performance.md). ``method='auto'`` (the default) is ``'place'`` up
+    to `observer.AUTO_PLACE_MODES` modes, ``'modal'`` beyond. Either way the
+    achieved poles are ``eig(A - B K)``, checked.
 
     Parameters
     ----------
     system : GyroscopicSystem
+        The plant (dense).
     actuators : Actuators
+        The actuators the feedback acts through.
     poles : array_like of complex, shape (2n,)
         In conjugate pairs, none more often than the number of (independent)
         actuators. The comparison uses those of the modal proportional law
@@ -345,24 +466,12 @@ def design_pole_placement(
         Uncontrollable modes (named); poles not in conjugate pairs, too
         many times repeated, or not 2n of them.
     """
-    check_plant(system, actuators, dense=True)
-    _check_method(method)
-    a, _ = system.state_matrices("Q")
-    b = actuators.input_matrix(system)
-    requested = check_poles(poles, system.n, np.linalg.matrix_rank(b), what="actuator")
-    check_stable(requested, "requested closed-loop poles", allow_unstable)
-    modes = _modes_of(system, modes)
-    check_controllable(modes, actuators)
+    a, b, requested, modes = _placement_arguments(
+        system, actuators, poles, allow_unstable, modes, method
+    )
     start = time.perf_counter()
-
-    def modal():
-        gain = modal_feedback_gain(modes.frequencies, actuators.modal_influence(modes), requested)
-        return _from_modal_right(gain, modes)
-
-    def robust():
-        to_energy, from_energy = energy_coordinates(system)
-        return place(to_energy @ a @ from_energy, to_energy @ b, requested) @ to_energy
-
+    modal = partial(_modal_feedback, modes, actuators, requested)
+    robust = partial(_robust_feedback, system, a, b, requested)
     gain = _placed(_with_fallback(method, modes, modal, robust), "pole placement")
     elapsed = time.perf_counter() - start
     check_placed(requested, np.linalg.eigvals(a - b @ gain), "pole placement", allow_unstable)
@@ -378,19 +487,59 @@ def design_pole_placement(
     )
 
 
+def _placement_arguments(
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    poles: ArrayLike,
+    allow_unstable: bool,
+    modes: ModalBasis | None,
+    method: str,
+) -> tuple[FloatArray, FloatArray, ComplexArray, ModalBasis]:
+    """``(A, B, requested, modes)`` of `design_pole_placement`, its arguments
+    checked in its order."""
+    check_plant(system, actuators, dense=True)
+    _check_method(method)
+    a, _ = system.state_matrices("Q")
+    b = actuators.input_matrix(system)
+    requested = check_poles(poles, system.n, np.linalg.matrix_rank(b), what="actuator")
+    check_stable(requested, "requested closed-loop poles", allow_unstable)
+    modes = _modes_of(system, modes)
+    check_controllable(modes, actuators)
+    return a, b, requested, modes
+
+
+def _modal_feedback(modes: ModalBasis, actuators: Actuators, requested: ComplexArray) -> FloatArray:
+    """``K = K_w P^{-1}`` by the structured modal placement (`modal_feedback_gain`)."""
+    gain = modal_feedback_gain(modes.frequencies, actuators.modal_influence(modes), requested)
+    return _from_modal_right(gain, modes)
+
+
+def _robust_feedback(
+    system: GyroscopicSystem, a: FloatArray, b: FloatArray, requested: ComplexArray
+) -> FloatArray:
+    """``K`` by `place` (YT) in the energy coordinates ``x~ = L^T x``."""
+    to_energy, from_energy = energy_coordinates(system)
+    return place(to_energy @ a @ from_energy, to_energy @ b, requested) @ to_energy
+
+
 #: The placement methods of the coupled comparators, the default first
 #: (``'auto'``: YT up to `AUTO_PLACE_MODES` modes, the modal placement beyond).
 COUPLED_METHODS = ("auto", "modal", "place")
 
 
-def _check_method(method):
+def _check_method(method: str) -> None:
     if method not in COUPLED_METHODS:
         raise ArgumentError(
             f"method must be one of {', '.join(map(repr, COUPLED_METHODS))}; got {method!r}"
         )
 
 
-def _with_fallback(method, modes, modal, robust):
+def _with_fallback(
+    method: str,
+    modes: ModalBasis,
+    modal: Callable[[], FloatArray],
+    robust: Callable[[], FloatArray],
+) -> Callable[[], FloatArray]:
     """The placement to run: `modal` (falling back on `robust` where the
     modal route cannot: a truncated basis, a requested pole at an
     eigenvalue of the plant) or `robust` (``'place'``; ``'auto'`` up to
@@ -398,7 +547,7 @@ def _with_fallback(method, modes, modal, robust):
     if resolved_method(method, modes.system.n) == "place" or modes.truncated:
         return robust
 
-    def compute():
+    def compute() -> FloatArray:
         try:
             return modal()
         except NumericalError:
@@ -407,13 +556,13 @@ def _with_fallback(method, modes, modal, robust):
     return compute
 
 
-def _from_modal_right(gain, modes):
+def _from_modal_right(gain: FloatArray, modes: ModalBasis) -> FloatArray:
     """``K = K_w P^{-1}`` for a modal gain ``K_w``: ``P^{-1} = P^T M``
     (``M`` symmetric, dense or sparse)."""
     return np.asarray(modes.system.M @ (modes.P @ gain.T)).T
 
 
-def _modes_of(system, modes):
+def _modes_of(system: GyroscopicSystem, modes: ModalBasis | None) -> ModalBasis:
     """`modes` if given (checked to belong to `system`), else its modal analysis."""
     if modes is None:
         return modal_analysis(system)
@@ -422,7 +571,7 @@ def _modes_of(system, modes):
     return modes
 
 
-def _placed(compute, what):
+def _placed(compute: Callable[[], FloatArray], what: str) -> FloatArray:
     """Run a placement, turning numerical failures into `NumericalError`."""
     try:
         with np.errstate(over="raise", invalid="raise"):
@@ -445,7 +594,10 @@ class CoupledObserverDesign:
 
     Attributes
     ----------
-    system, actuators
+    system : GyroscopicSystem
+        The plant it was designed on.
+    actuators : Actuators
+        The actuators whose forces drive it.
     sensors : tuple of str
         Sensed coordinates (their velocities).
     C : ndarray, shape (m, 2n)
@@ -460,26 +612,34 @@ class CoupledObserverDesign:
 
     system: GyroscopicSystem = field(repr=False)
     actuators: Actuators = field(repr=False)
-    sensors: tuple
-    C: np.ndarray = field(repr=False)
-    L: np.ndarray = field(repr=False)
-    requested: np.ndarray = field(repr=False)
-    achieved: np.ndarray = field(repr=False)
+    sensors: tuple[str, ...]
+    C: FloatArray = field(repr=False)
+    L: FloatArray = field(repr=False)
+    requested: ComplexArray = field(repr=False)
+    achieved: ComplexArray = field(repr=False)
     design_time: float = 0.0
 
     @property
-    def measurement_names(self):
+    def measurement_names(self) -> tuple[str, ...]:
         """The measured plant outputs, ``<q>_dot``."""
         return tuple(f"{name}_dot" for name in self.sensors)
 
     @property
-    def max_pole_error(self):
+    def max_pole_error(self) -> float:
+        """``max |achieved - requested|``."""
         return float(np.abs(self.achieved - self.requested).max())
 
-    def pole_table(self):
+    def pole_table(self) -> pd.DataFrame:
+        """Requested and achieved observer poles as a `pandas.DataFrame`.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per pole (`poles.pole_table`).
+        """
         return pole_table(self.requested, self.achieved)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return one_line(
             "CoupledObserverDesign",
             [
@@ -489,7 +649,7 @@ class CoupledObserverDesign:
             ],
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         slowest, damping = pole_figures(self.achieved)
         return html_table(
             [
@@ -505,8 +665,15 @@ class CoupledObserverDesign:
 
 
 def design_coupled_observer(
-    system, actuators, sensors, poles, *, allow_unstable=False, modes=None, method="auto"
-):
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    sensors: Sequence[str],
+    poles: ArrayLike,
+    *,
+    allow_unstable: bool = False,
+    modes: ModalBasis | None = None,
+    method: str = "auto",
+) -> CoupledObserverDesign:
     """Place ``eig(A - L C_y)`` for velocity sensors.
 
     In modal coordinates the velocity sensors see ``C_y P = C A`` (``C`` the
@@ -522,6 +689,7 @@ def design_coupled_observer(
     Parameters
     ----------
     system : GyroscopicSystem
+        The plant (dense).
     actuators : Actuators
         The observer is driven by their forces.
     sensors : sequence of str
@@ -545,30 +713,16 @@ def design_coupled_observer(
     UnobservableError, UnstableDesignError, NumericalError, ArgumentError
         As `design_observer`.
     """
-    check_plant(system, actuators, dense=True)
-    _check_method(method)
-    modes = _modes_of(system, modes)
-    # the modal observer's test: velocity sensors see w through C_y P = C A
-    # (in free motion d/dt q = q'), so (A, C_y) and (A, C A) agree
-    c_modal = sensor_matrix(modes, sensors)
-    requested = check_poles(poles, system.n, c_modal.shape[0])
-    check_stable(requested, "coupled observer poles", allow_unstable)
-    check_observable(modes, c_modal, sensors)
-    rows = [system.coordinates.index(name) for name in sensors]
+    requested, modes = _observer_arguments(
+        system, actuators, sensors, poles, allow_unstable, modes, method
+    )
+    coordinates = cast("tuple[str, ...]", system.coordinates)  # named once made
+    rows = [coordinates.index(name) for name in sensors]
     c = np.eye(2 * system.n)[rows]
     a, _ = system.state_matrices("Q")
     start = time.perf_counter()
-
-    def modal():
-        # C_y P: the velocity rows of P
-        return modes.P @ modal_gain(modes.frequencies, modes.P[rows], requested).gain
-
-    def robust():
-        to_energy, from_energy = energy_coordinates(system)
-        return (
-            from_energy @ place((to_energy @ a @ from_energy).T, (c @ from_energy).T, requested).T
-        )
-
+    modal = partial(_modal_observer_gain, modes, rows, requested)
+    robust = partial(_robust_observer_gain, system, a, c, requested)
     gain = _placed(_with_fallback(method, modes, modal, robust), "coupled observer placement")
     elapsed = time.perf_counter() - start
     achieved = matched(requested, np.linalg.eigvals(a - gain @ c))
@@ -583,6 +737,43 @@ def design_coupled_observer(
         achieved=read_only(achieved),
         design_time=elapsed,
     )
+
+
+def _observer_arguments(
+    system: GyroscopicSystem,
+    actuators: Actuators,
+    sensors: Sequence[str],
+    poles: ArrayLike,
+    allow_unstable: bool,
+    modes: ModalBasis | None,
+    method: str,
+) -> tuple[ComplexArray, ModalBasis]:
+    """``(requested, modes)`` of `design_coupled_observer`, its arguments
+    checked in its order."""
+    check_plant(system, actuators, dense=True)
+    _check_method(method)
+    modes = _modes_of(system, modes)
+    # the modal observer's test: velocity sensors see w through C_y P = C A
+    # (in free motion d/dt q = q'), so (A, C_y) and (A, C A) agree
+    c_modal = sensor_matrix(modes, sensors)
+    requested = check_poles(poles, system.n, c_modal.shape[0])
+    check_stable(requested, "coupled observer poles", allow_unstable)
+    check_observable(modes, c_modal, sensors)
+    return requested, modes
+
+
+def _modal_observer_gain(modes: ModalBasis, rows: list[int], requested: ComplexArray) -> FloatArray:
+    """``L = P B0`` by the structured modal placement (`modal_gain`)."""
+    # C_y P: the velocity rows of P
+    return modes.P @ modal_gain(modes.frequencies, modes.P[rows], requested).gain
+
+
+def _robust_observer_gain(
+    system: GyroscopicSystem, a: FloatArray, c: FloatArray, requested: ComplexArray
+) -> FloatArray:
+    """``L`` by `place` (YT) on the dual pair, in the energy coordinates."""
+    to_energy, from_energy = energy_coordinates(system)
+    return from_energy @ place((to_energy @ a @ from_energy).T, (c @ from_energy).T, requested).T
 
 
 @dataclass(frozen=True, eq=False)
@@ -604,7 +795,7 @@ class ObserverBasedDesign(ActuatedDesign):
     feedback: StateFeedbackDesign
     observer: CoupledObserverDesign
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if (
             self.feedback.system is not self.observer.system
             or self.feedback.actuators is not self.observer.actuators
@@ -616,7 +807,7 @@ class ObserverBasedDesign(ActuatedDesign):
     law = None
 
     @property
-    def name(self):
+    def name(self) -> str:
         """The feedback's name with ``_observer``."""
         return f"{self.feedback.name}_observer"
 
@@ -633,23 +824,27 @@ class ObserverBasedDesign(ActuatedDesign):
         )
 
     @property
-    def system(self):
+    def system(self) -> GyroscopicSystem:
+        """The plant, the feedback's (and the observer's)."""
         return self.feedback.system
 
     @property
-    def modes(self):
+    def modes(self) -> ModalBasis:
+        """The plant's modal analysis, the feedback's."""
         return self.feedback.modes
 
     @property
-    def actuators(self):
+    def actuators(self) -> Actuators:
+        """The actuators, the feedback's (and the observer's)."""
         return self.feedback.actuators
 
     @property
-    def design_time(self):
+    def design_time(self) -> float:
+        """Seconds spent computing the feedback's gain and the observer's."""
         return self.feedback.design_time + self.observer.design_time
 
     @cached_property
-    def controller(self):
+    def controller(self) -> control.StateSpace:
         """The compensator from the measured velocities to ``F``."""
         system, gain, observer = self.system, np.asarray(self.feedback.gain), self.observer
         a, _ = system.state_matrices("Q")
@@ -667,15 +862,23 @@ class ObserverBasedDesign(ActuatedDesign):
         )
 
     @cached_property
-    def poles(self):
+    def poles(self) -> ComplexArray:
+        """Closed-loop poles: the feedback's and the observer's (separation), paired."""
         requested = np.concatenate([self.feedback.poles, self.observer.achieved])
         return read_only(matched(requested, self.closed_loop.poles()))
 
-    def pole_table(self):
+    def pole_table(self) -> pd.DataFrame:
+        """Closed-loop poles as a `pandas.DataFrame`.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per pole (`poles.pole_table`, no requested columns).
+        """
         return pole_table(None, self.poles)
 
     @property
-    def max_pole_error(self):
+    def max_pole_error(self) -> float | None:
         """``max |poles - requested|`` over the feedback's requested poles and
         the observer's (separation); None if the feedback requested none (LQR)."""
         if self.feedback.requested is None:
@@ -683,14 +886,14 @@ class ObserverBasedDesign(ActuatedDesign):
         requested = np.concatenate([self.feedback.requested, self.observer.requested])
         return float(np.abs(self.poles - requested).max())
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         sensors = f"{len(self.observer.sensors)} sensors"
         return one_line(
             "ObserverBasedDesign",
             _design_parts(self.name, self.actuators, self.poles, self.max_pole_error, [sensors]),
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         sensors = self.observer.sensors
         return _design_html(
             "ObserverBasedDesign",

@@ -10,8 +10,11 @@
 - `energy_coordinates`: ``x~ = L^T x`` with ``|x~|^2 = x^T M x``.
 """
 
+from __future__ import annotations
+
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import control
 import numpy as np
@@ -20,6 +23,10 @@ import scipy.optimize
 
 from ..checks import as_real_array
 from ..errors import DimensionError, NotPositiveDefiniteError, NotSymmetricError, NumericalError
+from ..types import ArrayLike, ComplexArray, FloatArray, IntArray
+
+if TYPE_CHECKING:
+    from ..plant import GyroscopicSystem
 
 __all__ = [
     "ModalPlacement",
@@ -33,8 +40,32 @@ __all__ = [
 ]
 
 
-def weight_matrix(value, name, default, semidefinite):
-    """A scalar (times `default`), a diagonal, or a symmetric matrix weight."""
+def weight_matrix(
+    value: ArrayLike | None, name: str, default: FloatArray, semidefinite: bool
+) -> FloatArray:
+    """A scalar (times `default`), a diagonal, or a symmetric matrix weight.
+
+    Parameters
+    ----------
+    value : float, array_like or None
+        A number (times `default`), a diagonal (1-D) or a symmetric matrix;
+        None for `default` itself.
+    name : str
+        The argument's name, for the messages.
+    default : ndarray, shape (N, N)
+        The weight of None, and the scale of a number.
+    semidefinite : bool
+        Accept a positive semidefinite weight (else positive definite).
+
+    Returns
+    -------
+    ndarray, shape (N, N)
+
+    Raises
+    ------
+    DimensionError, NotSymmetricError, NotPositiveDefiniteError
+        A weight of the wrong size, not symmetric, or not (semi)definite.
+    """
     size = default.shape[0]
     if value is None:
         matrix = np.array(default, dtype=float)
@@ -67,7 +98,7 @@ def weight_matrix(value, name, default, semidefinite):
     return matrix
 
 
-def energy_coordinates(system):
+def energy_coordinates(system: GyroscopicSystem) -> tuple[FloatArray, FloatArray]:
     """``L^T`` and ``L^{-T}`` (``M = L L^T``): ``x~ = L^T x`` has ``|x~|^2 = x^T M x``.
 
     In these coordinates ``A~ = -L^{-1} G L^{-T}`` is skew-symmetric and the
@@ -75,12 +106,22 @@ def energy_coordinates(system):
     physical; in ``x = [q'; q]`` (inertias of 1e4 beside stiffnesses of
     order 1) it does not, and `control.place` returns gains a hundred times
     larger for the same poles (docs/comparison.md).
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        A dense plant (its factor ``L`` of ``M``).
+
+    Returns
+    -------
+    to_energy, from_energy : ndarray, shape (2n, 2n)
+        ``L^T`` and ``L^{-T}``.
     """
     factor = system.M_factor  # the system's own factors, checked at its construction
     return factor.T, scipy.linalg.solve_triangular(factor, np.eye(2 * system.n), lower=True).T
 
 
-def place(a, b, poles):
+def place(a: FloatArray, b: FloatArray, poles: ArrayLike) -> FloatArray:
     """`control.place` on a column-compressed ``B``; returns ``K``.
 
     ``B = U_k S_k V_k^T`` (the singular values above ``1e-10 s_max``):
@@ -88,6 +129,20 @@ def place(a, b, poles):
     ``A - B K`` and lets dependent actuators share a gain instead of failing.
     python-control's "convergence was not reached" warning of the YT
     iteration is silenced: the achieved poles are returned for checking.
+
+    Parameters
+    ----------
+    a : ndarray, shape (N, N)
+        The state matrix ``A``.
+    b : ndarray, shape (N, p)
+        The input matrix ``B``.
+    poles : array_like of complex, shape (N,)
+        The requested eigenvalues of ``A - B K``.
+
+    Returns
+    -------
+    ndarray, shape (p, N)
+        ``K``.
     """
     u, singular, vt = np.linalg.svd(b, full_matrices=False)
     rank = int(np.sum(singular > 1e-10 * singular[0]))
@@ -97,23 +152,52 @@ def place(a, b, poles):
     return vt[:rank].T @ gain
 
 
-def robust_place(a, b, poles):
+def robust_place(a: FloatArray, b: FloatArray, poles: ArrayLike) -> FloatArray:
     """`control.place` (the YT method) as it is, its "convergence was not
     reached" warning silenced: the caller checks the achieved poles and
     reports their error instead (the YT iteration stops at a robustness
-    tolerance, not at pole accuracy, which is usually near rounding)."""
+    tolerance, not at pole accuracy, which is usually near rounding).
+
+    Parameters
+    ----------
+    a : ndarray, shape (N, N)
+        The state matrix ``A``.
+    b : ndarray, shape (N, p)
+        The input matrix ``B``.
+    poles : array_like of complex, shape (N,)
+        The requested eigenvalues of ``A - B K``.
+
+    Returns
+    -------
+    ndarray, shape (p, N)
+        ``K``.
+    """
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="Convergence was not reached")
         return np.asarray(control.place(a, b, poles))
 
 
-def sylvester_gain(a, r, poles):
+def sylvester_gain(a: FloatArray, r: FloatArray, poles: ComplexArray) -> FloatArray:
     """``K`` with ``eig(A - K R) = poles`` through a Sylvester equation.
 
     With ``F`` real block diagonal carrying the poles and a fixed (seeded)
     ``G``, ``X`` solves ``A^T X - X F = R^T G`` and ``K = (G X^{-1})^T``:
     then ``(A^T - R^T K^T) X = X F``. O(n^3), where `control.place` (the
     YT method) grows far faster with the order.
+
+    Parameters
+    ----------
+    a : ndarray, shape (N, N)
+        The state matrix ``A``.
+    r : ndarray, shape (m, N)
+        ``R`` (the output matrix, for an observer).
+    poles : ndarray of complex, shape (N,)
+        In conjugate pairs.
+
+    Returns
+    -------
+    ndarray, shape (N, m)
+        ``K``.
     """
     size = a.shape[0]
     blocks, index = np.zeros((size, size)), 0
@@ -152,13 +236,15 @@ class ModalPlacement:
         two real poles on the rows of a mode otherwise.
     """
 
-    gain: np.ndarray
-    left: np.ndarray
-    factor: tuple
-    placed: np.ndarray
+    gain: FloatArray
+    left: FloatArray
+    factor: tuple[FloatArray, IntArray]
+    placed: ComplexArray
 
 
-def _assign(frequencies, poles):
+def _assign(
+    frequencies: FloatArray, poles: ArrayLike
+) -> tuple[ComplexArray, IntArray, FloatArray, IntArray]:
     """Each requested pair (and each two real poles) to one mode.
 
     Returns ``(upper, modes_of_upper, real, modes_of_real)``: the poles of
@@ -180,7 +266,59 @@ def _assign(frequencies, poles):
     return upper, columns, real, np.repeat(left_over, 2)
 
 
-def modal_gain(frequencies, h, poles):
+def _free_rows(
+    h: FloatArray, upper_modes: IntArray, real: FloatArray, real_modes: IntArray
+) -> ComplexArray:
+    """The free rows ``g`` of `modal_gain`, of unit length, pairs first.
+
+    A requested pair's is the conjugate of its mode's image
+    ``h_r = (H_r [1, i]^T) / sqrt 2`` under the sensors (the PBH column);
+    two real poles on a mode take the mode's leading singular directions.
+    """
+    m = h.shape[0]
+    images = (h[:, 0::2] + 1j * h[:, 1::2]) / np.sqrt(2.0)  # m x n, the PBH columns
+    free = np.conj(images[:, upper_modes]).T  # one row g per pair
+    real_free = np.empty((real.size, m))
+    for k in range(0, real.size, 2):
+        u, singular, _ = np.linalg.svd(h[:, 2 * real_modes[k] : 2 * real_modes[k] + 2])
+        real_free[k] = u[:, 0]
+        # a second real pole on the mode: the second direction if the first
+        # would make the two rows nearly parallel (a repeated pole)
+        close = abs(real[k + 1] - real[k]) <= 1e-3 * max(abs(real[k]), 1e-300)
+        second = m > 1 and (close or singular[1] > 0.1 * singular[0])
+        real_free[k + 1] = u[:, 1] if second else u[:, 0]
+    g = np.vstack([free, real_free.astype(complex)])
+    g /= np.linalg.norm(g, axis=1, keepdims=True)
+    return g
+
+
+def _eigenvector_rows(
+    frequencies: FloatArray, h: FloatArray, lam: ComplexArray, g: ComplexArray
+) -> tuple[ComplexArray, ComplexArray]:
+    """``(z, g)``: the left eigenvector rows ``z = g H (A - lambda I)^{-1}``,
+    block by block, each scaled (with its ``g``) to unit length.
+
+    Raises
+    ------
+    NumericalError
+        If a pole is an eigenvalue ``+-i w_r`` of the modal ``A``.
+    """
+    image = g.real @ h + 1j * (g.imag @ h)
+    first, second = image[:, 0::2], image[:, 1::2]
+    lam_column = lam[:, None]
+    denominator = frequencies[None, :] ** 2 + lam_column**2
+    if np.any(np.abs(denominator) <= 1e-14 * (frequencies[None, :] ** 2 + np.abs(lam_column) ** 2)):
+        raise NumericalError("a requested pole is an eigenvalue of the modal matrix")
+    z = np.empty_like(image)
+    z[:, 0::2] = -(lam_column * first - frequencies * second) / denominator
+    z[:, 1::2] = -(frequencies * first + lam_column * second) / denominator
+    scale = np.linalg.norm(z, axis=1)
+    z /= scale[:, None]
+    g /= scale[:, None]
+    return z, g
+
+
+def modal_gain(frequencies: ArrayLike, h: ArrayLike, poles: ArrayLike) -> ModalPlacement:
     r"""``L`` with ``eig(A - L H) = poles`` for the modal ``A = blockdiag(w_r J)``.
 
     ``J = [[0, 1], [-1, 0]]``: the dual of the Sylvester method
@@ -207,11 +345,11 @@ def modal_gain(frequencies, h, poles):
 
     Parameters
     ----------
-    frequencies : ndarray, shape (n,)
+    frequencies : array_like, shape (n,)
         ``w_r``.
-    h : ndarray, shape (m, 2n)
+    h : array_like, shape (m, 2n)
         ``H`` (for the observer of Eq. 28, ``C A``).
-    poles : ndarray of complex, shape (2n,)
+    poles : array_like of complex, shape (2n,)
         In conjugate pairs (checked by `check_poles`).
 
     Returns
@@ -228,33 +366,9 @@ def modal_gain(frequencies, h, poles):
     h = np.asarray(h, dtype=float)
     n, m = frequencies.size, h.shape[0]
     upper, upper_modes, real, real_modes = _assign(frequencies, poles)
-    images = (h[:, 0::2] + 1j * h[:, 1::2]) / np.sqrt(2.0)  # m x n, the PBH columns
-    free = np.conj(images[:, upper_modes]).T  # one row g per pair
-    real_free = np.empty((real.size, m))
-    for k in range(0, real.size, 2):
-        u, singular, _ = np.linalg.svd(h[:, 2 * real_modes[k] : 2 * real_modes[k] + 2])
-        real_free[k] = u[:, 0]
-        # a second real pole on the mode: the second direction if the first
-        # would make the two rows nearly parallel (a repeated pole)
-        close = abs(real[k + 1] - real[k]) <= 1e-3 * max(abs(real[k]), 1e-300)
-        second = m > 1 and (close or singular[1] > 0.1 * singular[0])
-        real_free[k + 1] = u[:, 1] if second else u[:, 0]
+    free = _free_rows(h, upper_modes, real, real_modes)
     lam = np.concatenate([upper, real.astype(complex)])
-    g = np.vstack([free, real_free.astype(complex)])
-    g /= np.linalg.norm(g, axis=1, keepdims=True)
-    # z = g H (A - lambda I)^{-1}, block by block
-    image = g.real @ h + 1j * (g.imag @ h)
-    first, second = image[:, 0::2], image[:, 1::2]
-    lam_column = lam[:, None]
-    denominator = frequencies[None, :] ** 2 + lam_column**2
-    if np.any(np.abs(denominator) <= 1e-14 * (frequencies[None, :] ** 2 + np.abs(lam_column) ** 2)):
-        raise NumericalError("a requested pole is an eigenvalue of the modal matrix")
-    z = np.empty_like(image)
-    z[:, 0::2] = -(lam_column * first - frequencies * second) / denominator
-    z[:, 1::2] = -(frequencies * first + lam_column * second) / denominator
-    scale = np.linalg.norm(z, axis=1)
-    z /= scale[:, None]
-    g /= scale[:, None]
+    z, g = _eigenvector_rows(frequencies, h, lam, free)
     left, right = np.empty((2 * n, 2 * n)), np.empty((2 * n, m))
     placed = np.empty(2 * n, dtype=complex)
     count = upper.size
@@ -278,12 +392,21 @@ def modal_gain(frequencies, h, poles):
     return ModalPlacement(gain=gain, left=left, factor=factor, placed=placed)
 
 
-def modal_feedback_gain(frequencies, b, poles):
+def modal_feedback_gain(frequencies: ArrayLike, b: ArrayLike, poles: ArrayLike) -> FloatArray:
     """``K`` with ``eig(A - B K) = poles`` for the modal ``A`` (`modal_gain`'s dual).
 
     ``A^T = E A E`` with ``E = diag(1, -1, 1, -1, ...)``, so
     ``eig(A - B K) = eig(A - (E K^T)(B^T E))``: `modal_gain` on
     ``H = B^T E`` gives ``L = E K^T``.
+
+    Parameters
+    ----------
+    frequencies : array_like, shape (n,)
+        ``w_r``.
+    b : array_like, shape (2n, p)
+        The modal input matrix ``B_w``.
+    poles : array_like of complex, shape (2n,)
+        In conjugate pairs.
 
     Returns
     -------

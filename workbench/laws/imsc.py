@@ -34,7 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, cast
 
 import numpy as np
 
@@ -111,7 +111,9 @@ class OptimalModalControl(ModalLaw):
         -------
         OptimalModalControl
         """
-        return cls(values["state_weights"], values["control_weights"])
+        return cls(  # __post_init__ checks and converts
+            cast(FloatArray, values["state_weights"]), cast(FloatArray, values["control_weights"])
+        )
 
     def parameters(self, n: int) -> dict[str, FloatArray]:
         """``{"state_weights": ..., "control_weights": ...}`` for n modes.

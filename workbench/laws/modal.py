@@ -24,7 +24,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, cast
 
 import control
 import numpy as np
@@ -645,7 +645,7 @@ class ModalDamping(ModalLaw):
         -------
         ModalDamping
         """
-        return cls(values["rates"])
+        return cls(cast(FloatArray, values["rates"]))  # __post_init__ checks and converts
 
     def rates_for(self, n: int) -> FloatArray:
         """The per-mode rates ``2 zeta_r w_r`` for n modes.
@@ -844,7 +844,8 @@ class RelayControl(ModalLaw):
         """
         checked = nonnegative_values(coefficients, "coefficients")
         frequencies = np.asarray(frequencies, dtype=float)
-        return cls(per_mode(checked, "coefficients", frequencies.size) * frequencies**2, deadbands)
+        gains = per_mode(checked, "coefficients", frequencies.size) * frequencies**2
+        return cls(gains, cast(FloatArray, deadbands))  # __post_init__ checks and converts
 
     @classmethod
     def from_design(cls, values: Mapping[str, ArrayLike], frequencies: FloatArray) -> RelayControl:
@@ -862,8 +863,8 @@ class RelayControl(ModalLaw):
         -------
         RelayControl
         """
-        if "gains" in values:
-            return cls(values["gains"], values["deadbands"])
+        if "gains" in values:  # __post_init__ checks and converts
+            return cls(cast(FloatArray, values["gains"]), cast(FloatArray, values["deadbands"]))
         return cls.from_frequency_squared(
             values["gain_coefficients"], values["deadbands"], frequencies
         )

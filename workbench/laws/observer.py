@@ -20,16 +20,22 @@ default YT up to `AUTO_PLACE_MODES` modes, the modal placement beyond
 ``A0``.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import cast
 
 import control
 import numpy as np
+import pandas as pd
 
 from ..checks import read_only
 from ..display import fmt, fmt_pole, html_table, one_line, pole_figures, poles_summary, short_names
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from ..plant import ModalBasis
-from .gains import modal_gain, robust_place, sylvester_gain
+from ..types import ArrayLike, ComplexArray, FloatArray
+from .gains import ModalPlacement, modal_gain, robust_place, sylvester_gain
 from .poles import (
     check_placed,
     check_poles,
@@ -43,12 +49,13 @@ from .structure import check_observable
 __all__ = ["ObserverDesign", "design_observer", "sensor_matrix"]
 
 
-def sensor_matrix(modes, sensors):
+def sensor_matrix(modes: ModalBasis, sensors: Sequence[str]) -> FloatArray:
     """``C = S [0 | I] P`` (Eq. 23) for the sensed coordinates.
 
     Parameters
     ----------
     modes : ModalBasis
+        The plant's modal analysis.
     sensors : sequence of str
         Coordinate names whose velocities are measured.
 
@@ -56,7 +63,7 @@ def sensor_matrix(modes, sensors):
     -------
     ndarray, shape (m, 2n)
     """
-    coordinates = modes.system.coordinates
+    coordinates = cast("tuple[str, ...]", modes.system.coordinates)  # named once made
     if isinstance(sensors, str):
         raise ArgumentTypeError(
             f"sensors must be a sequence of coordinate names; got the string {sensors!r}"
@@ -85,6 +92,7 @@ class ObserverDesign:
     Attributes
     ----------
     modes : ModalBasis
+        The modal analysis it was designed on.
     sensors : tuple of str
         The coordinates whose velocities are measured.
     C : ndarray, shape (m, 2n)
@@ -110,27 +118,27 @@ class ObserverDesign:
     """
 
     modes: ModalBasis = field(repr=False)
-    sensors: tuple
-    C: np.ndarray = field(repr=False)
-    B0: np.ndarray = field(repr=False)
-    A0: np.ndarray = field(repr=False)
-    N0: np.ndarray = field(repr=False)
-    requested: np.ndarray = field(repr=False)
-    achieved: np.ndarray = field(repr=False)
+    sensors: tuple[str, ...]
+    C: FloatArray = field(repr=False)
+    B0: FloatArray = field(repr=False)
+    A0: FloatArray = field(repr=False)
+    N0: FloatArray = field(repr=False)
+    requested: ComplexArray = field(repr=False)
+    achieved: ComplexArray = field(repr=False)
     pole_error_bound: float | None = field(default=None, repr=False)
     method: str = field(default="modal", repr=False)
 
     @property
-    def rate_names(self):
+    def rate_names(self) -> tuple[str, ...]:
         """Names of the measured rates, ``zdot_<q>``."""
         return tuple(f"zdot_{name}" for name in self.sensors)
 
     @property
-    def max_pole_error(self):
+    def max_pole_error(self) -> float:
         """``max |achieved - requested|``."""
         return float(np.abs(self.achieved - self.requested).max())
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         sensors = self.sensors
         return one_line(
             "ObserverDesign",
@@ -141,7 +149,7 @@ class ObserverDesign:
             ],
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         slowest, damping = pole_figures(self.achieved)
         return html_table(
             [
@@ -154,15 +162,20 @@ class ObserverDesign:
             caption="ObserverDesign",
         )
 
-    def pole_table(self):
+    def pole_table(self) -> pd.DataFrame:
         """Requested and achieved poles, error, natural frequency, damping.
 
         Real and imaginary parts in columns of their own, so that the table
         renders as Markdown (``.to_markdown()``), HTML or CSV unchanged.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per pole (`poles.pole_table`).
         """
         return pole_table(self.requested, self.achieved)
 
-    def to_statespace(self, dt=None, name="observer"):
+    def to_statespace(self, dt: float | None = None, name: str = "observer") -> control.StateSpace:
         """The observer of Eq. (24) as a `control.StateSpace`.
 
         Inputs: the measured rates ``z' = C w'`` (Eq. 23), named
@@ -176,6 +189,18 @@ class ObserverDesign:
             None for the continuous observer; a sampling interval [s] for
             its exact zero-order-hold discretization (inputs held over each
             interval), the paper's discrete-time solution of Eq. (36).
+        name : str
+            The system's name (for `control.interconnect`).
+
+        Returns
+        -------
+        control.StateSpace
+            Continuous, or discrete with timebase `dt`.
+
+        Raises
+        ------
+        ArgumentError
+            If `dt` is not a positive number.
         """
         modes = self.modes
         n = modes.n
@@ -210,19 +235,19 @@ PLACEMENT_METHODS = ("auto", "modal", "place", "sylvester")
 
 #: ``method="auto"`` (the default of `design_observer` and of the coupled
 #: comparators) runs YT (`control.place`) up to this many modes, where it
-#: takes a tenth of a second (the paper's n = 8: 0.07 s; 0.6 s at n = 20,
-#: seconds at 30, minutes at 50), and the modal placement beyond.
+#: is fast, and the modal placement beyond: YT's cost grows fast with n
+#: (docs/performance.md).
 AUTO_PLACE_MODES = 10
 
-#: Up to this many states (2n) the achieved poles are `numpy.linalg.eigvals`'
-#: (0.01 s at 200 states); beyond, the modal placement's similarity check
-#: gives them (eigvals takes 1.5 to 4 s at 1000 states on our machine,
-#: several times the placement itself), falling back to eigvals if its
-#: Gershgorin discs overlap.
+#: Up to this many states (2n) the achieved poles are `numpy.linalg.eigvals`';
+#: beyond, the modal placement's similarity check gives them (eigvals,
+#: O(n^3) with a large constant, costs several times the placement itself
+#: there; docs/performance.md), falling back to eigvals if its Gershgorin
+#: discs overlap.
 EIGVALS_STATES = 200
 
 
-def _modal_times(a, c):
+def _modal_times(a: FloatArray, c: FloatArray) -> FloatArray:
     """``C A`` for the block-diagonal modal ``A`` (any ``C`` of 2n columns):
     columns swapped and scaled, one rounding an entry."""
     w = np.diag(a, 1)[0::2]
@@ -232,7 +257,9 @@ def _modal_times(a, c):
     return h
 
 
-def _placed_gain(a, c, requested, method):
+def _placed_gain(
+    a: FloatArray, c: FloatArray, requested: ComplexArray, method: str
+) -> tuple[FloatArray, ModalPlacement | None]:
     """``(B0, placement)``: the gain of `design_observer` and, for the modal
     method, its `ModalPlacement` (None otherwise)."""
     h = _modal_times(a, c)
@@ -248,40 +275,104 @@ def _placed_gain(a, c, requested, method):
     return sylvester_gain(a, h, requested), None
 
 
-def achieved_poles(a0, requested, placement):
+def achieved_poles(
+    a0: FloatArray, requested: ComplexArray, placement: ModalPlacement | None
+) -> tuple[ComplexArray, float | None]:
     """``(achieved, bound)``: the eigenvalues of `a0` paired with
     `requested`, and the similarity check's bound (None without one).
 
     With a `ModalPlacement` the similarity check (`similarity_poles`) runs
     first; `numpy.linalg.eigvals` gives the poles up to `EIGVALS_STATES`
     states, or whenever the check cannot pair them.
+
+    Parameters
+    ----------
+    a0 : ndarray, shape (2n, 2n)
+        The computed ``A0``.
+    requested : ndarray of complex, shape (2n,)
+        The poles asked for.
+    placement : ModalPlacement or None
+        The modal placement that computed ``B0``, if that one did.
+
+    Returns
+    -------
+    achieved : ndarray of complex, shape (2n,)
+        Paired with `requested`.
+    bound : float or None
+        The largest distance of an eigenvalue from its requested pole
+        (similarity check), or None.
     """
-    estimates = bound = None
+    estimates: ComplexArray | None = None
+    bound: float | None = None
     if placement is not None:
         with np.errstate(all="ignore"):  # an overflow only fails the check
             estimates, bounds = similarity_poles(
                 a0, placement.left, placement.factor, placement.placed
             )
-        if estimates is not None:
+        if bounds is not None:
             bound = float(bounds.max())
     if estimates is None or a0.shape[0] <= EIGVALS_STATES:
-        estimates = np.linalg.eigvals(a0)
+        return matched(requested, np.linalg.eigvals(a0)), bound
     return matched(requested, estimates), bound
 
 
-def resolved_method(method, n):
-    """``'auto'`` made ``'place'`` (up to `AUTO_PLACE_MODES` modes) or ``'modal'``."""
+def resolved_method(method: str, n: int) -> str:
+    """``'auto'`` made ``'place'`` (up to `AUTO_PLACE_MODES` modes) or ``'modal'``.
+
+    Parameters
+    ----------
+    method : str
+        A placement method (``'auto'``, ``'modal'``, ``'place'``, ...).
+    n : int
+        Number of modes.
+
+    Returns
+    -------
+    str
+        `method` itself unless it is ``'auto'``.
+    """
     if method != "auto":
         return method
     return "place" if n <= AUTO_PLACE_MODES else "modal"
 
 
-def design_observer(modes, sensors, poles, *, method="auto", allow_unstable=False):
+def _checked_request(
+    modes: ModalBasis,
+    sensors: Sequence[str],
+    poles: ArrayLike,
+    method: str,
+    allow_unstable: bool,
+) -> tuple[FloatArray, ComplexArray]:
+    """``(C, requested)``: `design_observer`'s arguments checked, in its order
+    (the plant, the sensors, the poles, their stability, observability, the
+    method)."""
+    if not isinstance(modes, ModalBasis):
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+    c = sensor_matrix(modes, sensors)
+    requested = check_poles(poles, modes.n, c.shape[0])
+    check_stable(requested, "observer poles", allow_unstable)
+    check_observable(modes, c, sensors)
+    if method not in PLACEMENT_METHODS:
+        raise ArgumentError(
+            f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; got {method!r}"
+        )
+    return c, requested
+
+
+def design_observer(
+    modes: ModalBasis,
+    sensors: Sequence[str],
+    poles: ArrayLike,
+    *,
+    method: str = "auto",
+    allow_unstable: bool = False,
+) -> ObserverDesign:
     """Place the eigenvalues of ``A0 = (I - B0 C) A``, Eqs. (24)-(28).
 
     Parameters
     ----------
     modes : ModalBasis
+        The plant's modal analysis.
     sensors : sequence of str
         Coordinates whose velocities are measured (Eq. 23).
     poles : array_like of complex, shape (2n,)
@@ -289,13 +380,13 @@ def design_observer(modes, sensors, poles, *, method="auto", allow_unstable=Fals
     method : {'auto', 'modal', 'place', 'sylvester'}
         ``'modal'``: the placement on the block-diagonal modal ``A``, each
         requested pair assigned to a mode (`gains.modal_gain`:
-        closed-form eigenvector rows, one O(n^3) solve; 0.3 s for 500
-        modes with every velocity sensed, poles to 1e-14 relative),
-        checked by similarity beyond `EIGVALS_STATES` states; ``'place'``:
+        closed-form eigenvector rows, one O(n^3) solve; poles to 1e-14
+        relative for 500 modes with every velocity sensed), checked by
+        similarity beyond `EIGVALS_STATES` states; ``'place'``:
         `control.place` on ``(A^T, (C A)^T)`` (the YT method, robust
-        eigenvectors but slow beyond a few dozen modes: 0.07 s for the
-        paper's 8 modes, 3 s for 40 with five sensors, over a minute for 50
-        with every velocity sensed); ``'sylvester'``: a
+        eigenvectors, but its cost grows fast with n and becomes
+        prohibitive beyond a few dozen modes: docs/performance.md);
+        ``'sylvester'``: a
         Sylvester-equation placement with a random free parameter, O(n^3)
         with a large constant, whose accuracy follows the condition of its
         eigenvector matrix (check ``max_pole_error``); ``'auto'`` (the
@@ -334,18 +425,22 @@ def design_observer(modes, sensors, poles, *, method="auto", allow_unstable=Fals
     >>> observer.max_pole_error < 1e-8
     True
     """
-    if not isinstance(modes, ModalBasis):
-        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
-    c = sensor_matrix(modes, sensors)
-    n, m = modes.n, c.shape[0]
-    requested = check_poles(poles, n, m)
-    check_stable(requested, "observer poles", allow_unstable)
-    check_observable(modes, c, sensors)
-    if method not in PLACEMENT_METHODS:
-        raise ArgumentError(
-            f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; got {method!r}"
-        )
-    method = resolved_method(method, n)
+    c, requested = _checked_request(modes, sensors, poles, method, allow_unstable)
+    return _placed_observer(
+        modes, sensors, c, requested, resolved_method(method, modes.n), allow_unstable
+    )
+
+
+def _placed_observer(
+    modes: ModalBasis,
+    sensors: Sequence[str],
+    c: FloatArray,
+    requested: ComplexArray,
+    method: str,
+    allow_unstable: bool,
+) -> ObserverDesign:
+    """`design_observer`'s placement by `method` (resolved), its poles checked."""
+    n = modes.n
     a = modes.A
     try:
         with np.errstate(over="raise", invalid="raise"):

@@ -7,6 +7,8 @@ stability policy: poles in the closed right half-plane are refused unless
 the caller allows unstable designs explicitly.
 """
 
+from __future__ import annotations
+
 import numpy as np
 import pandas as pd
 import scipy.linalg
@@ -21,6 +23,7 @@ from ..errors import (
     UnstableDesignError,
 )
 from ..numerics.stability import MARGINAL_RTOL, unstable_poles
+from ..types import ArrayLike, ComplexArray, FloatArray, IntArray
 
 __all__ = [
     "MARGINAL_RTOL",
@@ -36,10 +39,33 @@ __all__ = [
 ]
 
 
-def check_poles(poles, n, multiplicity, what="sensor"):
+def check_poles(poles: ArrayLike, n: int, multiplicity: int, what: str = "sensor") -> ComplexArray:
     """Requested poles as a complex array, checked: 2n finite values in
     conjugate pairs, none repeated more than `multiplicity` times (the
-    number of independent sensors or actuators, named by `what`)."""
+    number of independent sensors or actuators, named by `what`).
+
+    Parameters
+    ----------
+    poles : array_like of complex, shape (2n,)
+        The requested poles.
+    n : int
+        Number of modes.
+    multiplicity : int
+        How often one pole may be requested: the number of independent
+        sensors or actuators.
+    what : str
+        ``"sensor"`` or ``"actuator"``, for the message.
+
+    Returns
+    -------
+    ndarray of complex, shape (2n,)
+
+    Raises
+    ------
+    DimensionError, NonFiniteError, ArgumentError
+        Not 2n poles; a pole not finite; poles not in conjugate pairs, or
+        one repeated more than `multiplicity` times.
+    """
     poles = np.atleast_1d(np.asarray(poles, dtype=complex))
     if poles.ndim != 1 or poles.size != 2 * n:
         raise DimensionError(f"poles has {poles.size} entries; expected 2n = {2 * n}")
@@ -60,23 +86,38 @@ def check_poles(poles, n, multiplicity, what="sensor"):
     return poles
 
 
-def format_poles(poles, limit=4):
-    """``"-1+2j, -1-2j, ... (6 in all)"``: a short list for messages."""
+def format_poles(poles: ArrayLike, limit: int = 4) -> str:
+    """``"-1+2j, -1-2j, ... (6 in all)"``: a short list for messages.
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        The poles to list.
+    limit : int
+        How many are shown.
+
+    Returns
+    -------
+    str
+    """
     poles = np.asarray(poles, dtype=complex).ravel()
 
-    def one(pole):
+    def one(pole: complex) -> str:
         return f"{pole.real:.4g}" if pole.imag == 0 else f"{pole.real:.4g}{pole.imag:+.4g}j"
 
     shown = ", ".join(one(pole) for pole in poles[:limit])
     return shown + (f", ... ({poles.size} in all)" if poles.size > limit else "")
 
 
-def check_stable(poles, what, allow_unstable=False, rtol=MARGINAL_RTOL):
+def check_stable(
+    poles: ArrayLike, what: str, allow_unstable: bool = False, rtol: float = MARGINAL_RTOL
+) -> ComplexArray:
     """Refuse poles in the closed right half-plane (`UnstableDesignError`).
 
     Parameters
     ----------
     poles : array_like of complex
+        The poles checked.
     what : str
         What the poles are of, for the message (``"observer poles"``).
     allow_unstable : bool
@@ -106,8 +147,19 @@ def check_stable(poles, what, allow_unstable=False, rtol=MARGINAL_RTOL):
     return bad
 
 
-def matched(requested, achieved):
-    """`achieved` reordered to pair with `requested` (least total distance)."""
+def matched(requested: ArrayLike, achieved: ArrayLike) -> ComplexArray:
+    """`achieved` reordered to pair with `requested` (least total distance).
+
+    Parameters
+    ----------
+    requested, achieved : array_like of complex, shape (N,)
+        The poles asked for and those obtained.
+
+    Returns
+    -------
+    ndarray of complex, shape (N,)
+        `achieved`, reordered.
+    """
     requested = np.asarray(requested, dtype=complex)
     achieved = np.asarray(achieved, dtype=complex)
     cost = np.abs(requested[:, None] - achieved[None, :])
@@ -115,16 +167,39 @@ def matched(requested, achieved):
     return achieved[columns]
 
 
-def sorted_poles(poles):
+def sorted_poles(poles: ArrayLike) -> ComplexArray:
     """Poles ordered by ``|imaginary part|`` (pairs together, upper first
-    within a pair after the real ones of equal size)."""
+    within a pair after the real ones of equal size).
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        The poles to order.
+
+    Returns
+    -------
+    ndarray of complex
+    """
     poles = np.asarray(poles, dtype=complex)
     return poles[np.lexsort((poles.imag, np.round(np.abs(poles.imag), 9)))]
 
 
-def pole_table(requested, achieved):
+def pole_table(requested: ArrayLike | None, achieved: ArrayLike) -> pd.DataFrame:
     """Poles as a `pandas.DataFrame`: requested (if given) and achieved re/im
-    columns, ``|error|``, natural frequency and damping ratio."""
+    columns, ``|error|``, natural frequency and damping ratio.
+
+    Parameters
+    ----------
+    requested : array_like of complex, or None
+        The poles asked for, paired with `achieved` (None: none asked for).
+    achieved : array_like of complex
+        The poles obtained.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per pole, indexed from 1.
+    """
     achieved = np.asarray(achieved, dtype=complex)
     frame = pd.DataFrame(
         {"achieved re": achieved.real, "achieved im": achieved.imag},
@@ -141,7 +216,9 @@ def pole_table(requested, achieved):
     return frame
 
 
-def check_placed(requested, achieved, what, allow_unstable=False):
+def check_placed(
+    requested: ArrayLike | None, achieved: ArrayLike, what: str, allow_unstable: bool = False
+) -> ComplexArray:
     """Check what a placement achieved: finite, and stable if asked for.
 
     A placement that returns non-finite poles, or unstable ones where only
@@ -149,6 +226,28 @@ def check_placed(requested, achieved, what, allow_unstable=False):
     stable, such as LQR), failed numerically (`NumericalError`); its
     accuracy otherwise is reported by the design (``max_pole_error``), not
     refused.
+
+    Parameters
+    ----------
+    requested : array_like of complex, or None
+        The poles asked for, paired with `achieved`; None for a design that
+        must be stable.
+    achieved : array_like of complex
+        The poles obtained.
+    what : str
+        The design, for the messages.
+    allow_unstable : bool
+        Accept achieved poles in the closed right half-plane.
+
+    Returns
+    -------
+    ndarray of complex
+        `achieved` as a complex array.
+
+    Raises
+    ------
+    NumericalError
+        Non-finite poles, or unstable ones where stable ones were expected.
     """
     achieved = np.asarray(achieved, dtype=complex)
     if not np.all(np.isfinite(achieved)):
@@ -170,7 +269,7 @@ def check_placed(requested, achieved, what, allow_unstable=False):
     return achieved
 
 
-def _pair_blocks(matrix, placed):
+def _pair_blocks(matrix: FloatArray, placed: ComplexArray) -> ComplexArray:
     """The 2 x 2 diagonal blocks of `matrix` in the complex basis of `placed`.
 
     Rows ``2r, 2r + 1`` hold a mode's poles (`gains.ModalPlacement`): a
@@ -191,7 +290,29 @@ def _pair_blocks(matrix, placed):
     return blocks
 
 
-def similarity_poles(matrix, left, factor, placed):
+def _check_rounding(
+    matrix: FloatArray,
+    left: FloatArray,
+    factor: tuple[FloatArray, IntArray],
+    row_sums: FloatArray,
+) -> FloatArray:
+    """The rounding of `similarity_poles`' check itself, row by row:
+    ``2 N eps ||Z^{-1}||_inf ((|Z| |A0|)_c + ||Z||_inf max_c sum |E_c|)``."""
+    size = matrix.shape[0]
+    gamma = 2.0 * size * np.finfo(float).eps
+    left_norm = np.abs(left).sum(axis=1).max()
+    rcond, _ = scipy.linalg.lapack.dgecon(factor[0], left_norm, norm="I")
+    inverse_norm = 1.0 / max(rcond * left_norm, np.finfo(float).tiny)
+    products = np.abs(left) @ np.abs(matrix).sum(axis=1)
+    return gamma * inverse_norm * (products + left_norm * row_sums.max())
+
+
+def similarity_poles(
+    matrix: FloatArray,
+    left: FloatArray,
+    factor: tuple[FloatArray, IntArray],
+    placed: ComplexArray,
+) -> tuple[ComplexArray, FloatArray] | tuple[None, None]:
     r"""Eigenvalues of `matrix` and a bound on their error, by similarity.
 
     A placement that knows the left eigenvectors it built (`left` = ``Z``,
@@ -215,8 +336,9 @@ def similarity_poles(matrix, left, factor, placed):
     ----------
     matrix : ndarray, shape (N, N)
         ``A0``.
-    left, factor, placed
-        As in `workbench.laws.gains.ModalPlacement`.
+    left, factor, placed : ndarray, tuple, ndarray of complex
+        As in `workbench.laws.gains.ModalPlacement`: the left eigenvector
+        rows ``Z``, their LU factors and the pole of each row.
 
     Returns
     -------
@@ -238,13 +360,7 @@ def similarity_poles(matrix, left, factor, placed):
     error = scipy.linalg.lu_solve(factor, residual.T, trans=1, check_finite=False).T
     magnitude = np.abs(error)
     row_sums = magnitude.sum(axis=1)
-    # the rounding of the check itself, row by row
-    gamma = 2.0 * size * np.finfo(float).eps
-    left_norm = np.abs(left).sum(axis=1).max()
-    rcond, _ = scipy.linalg.lapack.dgecon(factor[0], left_norm, norm="I")
-    inverse_norm = 1.0 / max(rcond * left_norm, np.finfo(float).tiny)
-    products = np.abs(left) @ np.abs(matrix).sum(axis=1)
-    rounding = gamma * inverse_norm * (products + left_norm * row_sums.max())
+    rounding = _check_rounding(matrix, left, factor, row_sums)
     # the diagonal blocks exactly, the rest bounded by the real rows
     blocks = _pair_blocks(error, placed)
     index = np.arange(0, size, 2)

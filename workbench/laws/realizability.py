@@ -13,21 +13,25 @@ with ``P_q`` the displacement rows of P. ``rho = 0`` means the law needs
 only generalized forces; for ``g = 0`` and ``Y_r = 0`` it is exactly 0.
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from ..checks import as_real_array, as_vector
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..plant import ModalBasis
+from ..types import ArrayLike, FloatArray
 
 __all__ = ["realizability_from_gramian", "realizability_residual", "unrealizable_share"]
 
 
-def unrealizable_share(modes):
+def unrealizable_share(modes: ModalBasis) -> FloatArray:
     """``rho`` of a unit force ``Z_r`` on each mode alone: ``sqrt(z_q^T k z_q)``.
 
     Parameters
     ----------
     modes : ModalBasis
+        The plant's modal analysis.
 
     Returns
     -------
@@ -41,7 +45,9 @@ def unrealizable_share(modes):
     return np.sqrt(np.einsum("ij,ij->j", z_q, modes.system.k @ z_q))
 
 
-def realizability_residual(modes, forces, time=None):
+def realizability_residual(
+    modes: ModalBasis, forces: ArrayLike, time: ArrayLike | None = None
+) -> float:
     """``rho`` of a modal force history, aggregated over time.
 
     ``sqrt(int |k-part|^2 dt / int |Qhat|^2 dt)`` (trapezoidal rule), or
@@ -50,6 +56,7 @@ def realizability_residual(modes, forces, time=None):
     Parameters
     ----------
     modes : ModalBasis
+        The plant's modal analysis.
     forces : array_like, shape (2n,) or (2n, N)
         Modal forces ``[Y1, Z1, ...]``, one column per time point.
     time : array_like, shape (N,), optional
@@ -63,39 +70,52 @@ def realizability_residual(modes, forces, time=None):
     if not isinstance(modes, ModalBasis):
         raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     n = modes.n
-    forces = as_real_array(forces, "forces", ndim=np.ndim(forces))
-    if forces.ndim not in (1, 2) or forces.shape[0] != 2 * n:
+    history: FloatArray = as_real_array(forces, "forces", ndim=np.ndim(forces))
+    if history.ndim not in (1, 2) or history.shape[0] != 2 * n:
         raise DimensionError(
-            f"forces has shape {forces.shape}; expected ({2 * n},) or ({2 * n}, N)"
+            f"forces has shape {history.shape}; expected ({2 * n},) or ({2 * n}, N)"
         )
-    if forces.ndim == 2 and time is not None:
-        time = as_vector(time, "time", length=forces.shape[1])
-    lower = modes.P[n:] @ forces  # P_q Qhat
+    times: FloatArray | None = None
+    if history.ndim == 2 and time is not None:
+        times = as_vector(time, "time", length=history.shape[1])
+    lower = modes.P[n:] @ history  # P_q Qhat
     unrealizable = np.einsum("i...,i...->...", lower, modes.system.k @ lower)
-    total = np.einsum("i...,i...->...", forces, forces)
-    if forces.ndim == 2:
-        if time is None:
+    total = np.einsum("i...,i...->...", history, history)
+    if history.ndim == 2:
+        if times is None:
             raise ArgumentError("time is needed for a force history")
-        unrealizable, total = np.trapezoid(unrealizable, time), np.trapezoid(total, time)
+        unrealizable, total = np.trapezoid(unrealizable, times), np.trapezoid(total, times)
     return float(np.sqrt(unrealizable / total)) if total > 0 else 0.0
 
 
-def realizability_from_gramian(modes, gramian):
+def realizability_from_gramian(modes: ModalBasis, gramian: ArrayLike) -> float:
     """``rho`` of a force history from its Gramian ``G = int Qhat Qhat^T dt``.
 
     ``sqrt(trace(P_q^T k P_q G) / trace(G))``: the same aggregate as
     `realizability_residual`, from integrals computed exactly (closed form,
     or sums of held forces) instead of on time points.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal analysis.
+    gramian : array_like, shape (2n, 2n)
+        ``G = int Qhat Qhat^T dt`` of the modal forces.
+
+    Returns
+    -------
+    float
+        0 when the forces vanish.
     """
     if not isinstance(modes, ModalBasis):
         raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     n = modes.n
-    gramian = as_real_array(gramian, "gramian", ndim=2)
-    if gramian.shape != (2 * n, 2 * n):
-        raise DimensionError(f"gramian has shape {gramian.shape}; expected ({2 * n}, {2 * n})")
+    matrix: FloatArray = as_real_array(gramian, "gramian", ndim=2)
+    if matrix.shape != (2 * n, 2 * n):
+        raise DimensionError(f"gramian has shape {matrix.shape}; expected ({2 * n}, {2 * n})")
     lower = modes.P[n:]
-    total = float(np.trace(gramian))
+    total = float(np.trace(matrix))
     if total <= 0:
         return 0.0
-    unrealizable = float(np.trace(lower.T @ modes.system.k @ lower @ gramian))
+    unrealizable = float(np.trace(lower.T @ modes.system.k @ lower @ matrix))
     return float(np.sqrt(max(unrealizable, 0.0) / total))

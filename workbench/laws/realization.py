@@ -14,9 +14,13 @@ form ``P^T [Q; 0]``, so the residual of a unit ``Z_r`` is the
 unrealizable share of laws/realizability.py (zero for ``g = 0``).
 """
 
+from __future__ import annotations
+
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any, cast
 
 import control
 import numpy as np
@@ -35,8 +39,9 @@ from ..display import (
     short_names,
 )
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
-from ..numerics.metrics import held_run
-from ..plant import Actuators, ModalBasis
+from ..numerics.metrics import RunMetrics, held_run
+from ..plant import Actuators, GyroscopicSystem, ModalBasis
+from ..types import ArrayLike, BoolArray, ComplexArray, FloatArray
 from .actuated import ActuatedDesign, Trajectory, actuated_loop, check_plant
 from .modal import ModalLaw, modal_force_names, static_gain
 from .observer import ObserverDesign
@@ -46,16 +51,23 @@ from .structure import check_controllable
 __all__ = ["ModalRealization", "realization_table", "realize"]
 
 
-def _block_diagonal_mask(n):
+def _block_diagonal_mask(n: int) -> BoolArray:
     return np.kron(np.eye(n, dtype=bool), np.ones((2, 2), dtype=bool))
 
 
-def realization_table(modes, actuators):
+def realization_table(modes: ModalBasis, actuators: Actuators) -> pd.DataFrame:
     """What the actuators make of a unit force ``Z_r`` on each mode alone.
 
     Columns: ``lost`` ``|(I - Pi) e_Zr|`` (the realization residual),
     ``Y_r`` and ``Z_r`` the realized force on the mode itself, and
     ``other modes`` the norm of what lands on the others (spillover).
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal analysis.
+    actuators : Actuators
+        The actuators that realize the forces.
 
     Returns
     -------
@@ -82,13 +94,30 @@ def realization_table(modes, actuators):
     )
 
 
-def _zoh(a, b, dt):
+def _zoh(a: FloatArray, b: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:
     """``(e^{A dt}, int_0^dt e^{A s} ds B)``: exact under inputs held over dt."""
     size, inputs = a.shape[0], b.shape[1]
     block = np.zeros((size + inputs, size + inputs))
     block[:size, :size], block[:size, size:] = a * dt, b * dt
     exponential = scipy.linalg.expm(block)
     return exponential[:size, :size], exponential[:size, size:]
+
+
+def _samples_per_step(timepts: FloatArray, sample_time: float) -> int:
+    """How many samples of `sample_time` make one output step.
+
+    Raises
+    ------
+    ArgumentError
+        If `sample_time` does not divide the output step.
+    """
+    step = timepts[1] - timepts[0]
+    every = round(step / sample_time)
+    if every < 1 or abs(step / sample_time - every) > 1e-9 * every:
+        raise ArgumentError(
+            f"sample_time ({sample_time:g} s) must divide the output step ({step:g} s)"
+        )
+    return every
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,6 +131,7 @@ class ModalRealization(ActuatedDesign):
     modes : ModalBasis
         The modal analysis it was designed on.
     actuators : Actuators
+        The actuators that realize the law's forces.
     influence : ndarray, shape (2n, p)
         ``B_w = P^T [B_q; 0]``.
     allocation : ndarray, shape (p, 2n)
@@ -117,8 +147,8 @@ class ModalRealization(ActuatedDesign):
     law: ModalLaw
     modes: ModalBasis = field(repr=False)
     actuators: Actuators = field(repr=False)
-    influence: np.ndarray = field(repr=False)
-    allocation: np.ndarray = field(repr=False)
+    influence: FloatArray = field(repr=False)
+    allocation: FloatArray = field(repr=False)
     designed_modes: int
     observer: ObserverDesign | None = field(default=None, repr=False)
     design_time: float = 0.0
@@ -126,30 +156,34 @@ class ModalRealization(ActuatedDesign):
     kind = "modal"
 
     @property
-    def name(self):
+    def name(self) -> str:
+        """``modal_<law>``, with ``_observer`` through an observer."""
         return f"modal_{self.law.name}" + ("_observer" if self.observer is not None else "")
 
     @property
-    def is_linear(self):
+    def is_linear(self) -> bool:
+        """True if the law is linear."""
         return self.law.is_linear
 
     @property
-    def uses_observer(self):
+    def uses_observer(self) -> bool:
+        """True if the law acts on a modal observer's estimate."""
         return self.observer is not None
 
     @property
-    def system(self):
+    def system(self) -> GyroscopicSystem:
+        """The design plant (the modal analysis's)."""
         return self.modes.system
 
     @property
-    def modal_gain(self):
+    def modal_gain(self) -> FloatArray:
         """``K_m`` with ``W = K_m w`` (linear laws; Eq. 16)."""
         if not self.is_linear:
             raise ArgumentTypeError(f"a {self.law.name} law has no gain matrix")
         return self.law.linear_gain(self.modes.frequencies)
 
     @property
-    def gain(self):
+    def gain(self) -> FloatArray:
         """``K`` of ``F = -K x`` (linear law, no observer): ``-B_w^+ K_m P^T M``."""
         if self.observer is not None:
             raise ArgumentTypeError("a law acting through an observer has no state-feedback gain")
@@ -157,25 +191,25 @@ class ModalRealization(ActuatedDesign):
         return -self.allocation @ self.modal_gain @ self.modes.P.T @ system.M
 
     @cached_property
-    def projector(self):
+    def projector(self) -> FloatArray:
         """``Pi = B_w B_w^+``: the modal forces realized for the intended ones."""
         return read_only(self.influence @ self.allocation)
 
     @property
-    def residual(self):
+    def residual(self) -> float:
         """``|(I - Pi) K_m|_F / |K_m|_F``: the share of the law's forces lost."""
         gain = self.modal_gain
         return float(np.linalg.norm(gain - self.projector @ gain) / np.linalg.norm(gain))
 
     @property
-    def spillover(self):
+    def spillover(self) -> float:
         """``|offdiag(Pi K_m)|_F / |K_m|_F``: forces put on other modes than intended."""
         realized = self.projector @ self.modal_gain
         off = np.where(_block_diagonal_mask(self.modes.n), 0.0, realized)
         return float(np.linalg.norm(off) / np.linalg.norm(self.modal_gain))
 
     @property
-    def intended_poles(self):
+    def intended_poles(self) -> ComplexArray:
         """The law's poles (Eq. 17), with the observer's if any (separation)."""
         if not self.is_linear:
             raise ArgumentTypeError(f"a {self.law.name} law has no closed-loop poles")
@@ -185,12 +219,12 @@ class ModalRealization(ActuatedDesign):
         return poles
 
     @cached_property
-    def controller(self):
+    def controller(self) -> control.InputOutputSystem:
         """From the plant's signals to ``F``: a `control.StateSpace` or a
         nonlinear interconnection (relay)."""
         return self._controller(None)
 
-    def _controller(self, dt):
+    def _controller(self, dt: float | None) -> control.InputOutputSystem:
         modes, system, n = self.modes, self.modes.system, self.modes.n
         forces = modal_force_names(n)
         allocation = static_gain(self.allocation, forces, self.actuators.names, "allocation")
@@ -239,11 +273,21 @@ class ModalRealization(ActuatedDesign):
             name="controller",
         )
 
-    def sampled_closed_loop(self, dt):
+    def sampled_closed_loop(self, dt: float) -> control.InterconnectedSystem:
         """The sampled-data loop: forces computed every `dt` [s] and held.
 
         The plant is python-control's exact zero-order-hold discretization,
         the observer (if any) too, as in the paper's Sec. VII.C (``Delta T``).
+
+        Parameters
+        ----------
+        dt : float
+            The sampling interval [s].
+
+        Returns
+        -------
+        control.InterconnectedSystem
+            Discrete, timebase `dt`; outputs ``x`` and ``F``.
         """
         return actuated_loop(
             self.modes.system,
@@ -253,10 +297,23 @@ class ModalRealization(ActuatedDesign):
             dt=dt,
         )
 
-    def sampled_response(self, x0, dt, steps, plant=None):
+    def sampled_response(
+        self, x0: ArrayLike, dt: float, steps: int, plant: GyroscopicSystem | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Exact run of `sampled_closed_loop` (held forces, exact between samples),
         on the design plant or on another `plant` (the law still reading the
         design's modal coordinates).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (2n,)
+            The physical initial state ``[q'(0); q(0)]``.
+        dt : float
+            The sampling interval [s].
+        steps : int
+            Number of samples after the initial one.
+        plant : GyroscopicSystem, optional
+            The plant the law runs on (default: the design plant).
 
         Returns
         -------
@@ -279,7 +336,8 @@ class ModalRealization(ActuatedDesign):
         force_of = self._force_function()
         if self.observer is not None:
             observer = self.observer
-            rows = [system.coordinates.index(name) for name in observer.sensors]
+            coordinates = cast("tuple[str, ...]", system.coordinates)  # named once made
+            rows = [coordinates.index(name) for name in observer.sensors]
             inputs = np.hstack([observer.B0, observer.N0 @ self.influence])
             estimate_step, estimate_held = _zoh(observer.A0, inputs, dt)
             estimate = np.zeros(2 * n)
@@ -294,7 +352,7 @@ class ModalRealization(ActuatedDesign):
                 estimate = estimate_step @ estimate + estimate_held @ measured
         return x, forces, seen
 
-    def _force_function(self):
+    def _force_function(self) -> Callable[[FloatArray], FloatArray]:
         """``w -> F = B_w^+ W(w)`` on plain arrays (Eqs. 16, 19), the law's
         constants taken out of the loop (`ModalLaw.force_function`)."""
         allocation = self.allocation
@@ -304,7 +362,14 @@ class ModalRealization(ActuatedDesign):
         force = self.law.force_function(self.modes.frequencies)
         return lambda w: allocation @ force(w)
 
-    def respond(self, x0, timepts, sample_time=None, band=1e-3, plant=None):
+    def respond(
+        self,
+        x0: ArrayLike,
+        timepts: FloatArray,
+        sample_time: float | None = None,
+        band: ArrayLike = 1e-3,
+        plant: GyroscopicSystem | None = None,
+    ) -> Trajectory:
         """The run from `x0` (see `ActuatedDesign.respond`), on the design
         plant or on another `plant`.
 
@@ -314,6 +379,29 @@ class ModalRealization(ActuatedDesign):
         exact sums of the held forces, the settling is found between the
         samples on the exact solution (`held_run`), and the realization
         residual and spillover are those of the whole force history.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (2n,)
+            The physical initial state ``[q'(0); q(0)]``.
+        timepts : ndarray
+            Uniformly spaced output times from 0 [s].
+        sample_time : float, optional
+            A nonlinear law's sampling interval [s] (required there).
+        band : float or array_like
+            The settling band on every mode's amplitude.
+        plant : GyroscopicSystem, optional
+            The plant the loop is closed on (default: the design plant).
+
+        Returns
+        -------
+        Trajectory
+
+        Raises
+        ------
+        ArgumentError
+            A nonlinear law without `sample_time`, or one that does not
+            divide the output step.
         """
         if self.is_linear:
             return super().respond(x0, timepts, sample_time, band, plant)
@@ -321,46 +409,16 @@ class ModalRealization(ActuatedDesign):
             raise ArgumentError(
                 f"a {self.law.name} design needs sample_time (the digital law's interval)"
             )
-        step = timepts[1] - timepts[0]
-        every = round(step / sample_time)
-        if every < 1 or abs(step / sample_time - every) > 1e-9 * every:
-            raise ArgumentError(
-                f"sample_time ({sample_time:g} s) must divide the output step ({step:g} s)"
-            )
+        every = _samples_per_step(timepts, sample_time)
         if plant is not None:
             check_plant(plant, self.actuators)
         system = self.system if plant is None else plant
         fine_x, fine_forces, fine_seen = self.sampled_response(
             x0, sample_time, (timepts.size - 1) * every, plant
         )
-        a, _ = system.state_matrices("Q")
         to_modal = self.to_modal_matrix()
-        run = held_run(
-            a,
-            self.actuators.input_matrix(system),
-            fine_x,
-            fine_forces,
-            to_modal,
-            sample_time,
-            band,
-            what="its run at comparison.sample_time",
-        )
-        levels = self.law.switching_levels(self.modes.frequencies, fine_seen)
-        if levels is None:  # a nonlinear law without levels: its Z forces' changes
-            levels = self.law.forces(self.modes.frequencies, fine_seen)[1::2]
-        changed_modes, changed_steps = np.nonzero(np.diff(levels, axis=1))
-        after = changed_steps + 1
-        at_switch = to_modal @ fine_x[:, after]
-        columns = np.arange(after.size)
-        points = pd.DataFrame(
-            {
-                "time": after * sample_time,
-                "mode": changed_modes + 1,
-                "level": levels[changed_modes, after],
-                "xi": at_switch[2 * changed_modes, columns],
-                "eta": at_switch[2 * changed_modes + 1, columns],
-            }
-        ).sort_values(["time", "mode"], ignore_index=True)
+        run = self._held_metrics(system, fine_x, fine_forces, to_modal, sample_time, band)
+        points = self._switch_points(fine_x, fine_seen, to_modal, sample_time)
         residual, spillover = self._history_realization(fine_seen[:, :-1])
         x, seen = fine_x[:, ::every], fine_seen[:, ::every]
         return Trajectory(
@@ -371,12 +429,56 @@ class ModalRealization(ActuatedDesign):
             forces=fine_forces[:, ::every],
             signal_names=self.signal_names(),
             run=run,
-            switches=int(changed_modes.size),
+            switches=len(points),
             switch_points=points,
             intended=self.law.forces(self.modes.frequencies, seen),
             realization_residual=residual,
             spillover=spillover,
         )
+
+    def _held_metrics(
+        self,
+        system: GyroscopicSystem,
+        fine_x: FloatArray,
+        fine_forces: FloatArray,
+        to_modal: FloatArray,
+        sample_time: float,
+        band: ArrayLike,
+    ) -> RunMetrics:
+        """The metrics of a sampled run on `system` (`held_run`)."""
+        a, _ = system.state_matrices("Q")
+        return held_run(
+            a,
+            self.actuators.input_matrix(system),
+            fine_x,
+            fine_forces,
+            to_modal,
+            sample_time,
+            band,
+            what="its run at comparison.sample_time",
+        )
+
+    def _switch_points(
+        self, fine_x: FloatArray, fine_seen: FloatArray, to_modal: FloatArray, sample_time: float
+    ) -> pd.DataFrame:
+        """Every level change of a sampled run (`Trajectory.switch_points`):
+        time, mode, the new level and the plant's ``xi_r, eta_r`` there."""
+        levels = self.law.switching_levels(self.modes.frequencies, fine_seen)
+        if levels is None:  # a nonlinear law without levels: its Z forces' changes
+            levels = self.law.forces(self.modes.frequencies, fine_seen)[1::2]
+        changed_modes, changed_steps = np.nonzero(np.diff(levels, axis=1))
+        after = changed_steps + 1
+        at_switch = to_modal @ fine_x[:, after]
+        columns = np.arange(after.size)
+        return pd.DataFrame(
+            {
+                "time": after * sample_time,
+                "mode": changed_modes + 1,
+                "level": levels[changed_modes, after],
+                "xi": at_switch[2 * changed_modes, columns],
+                "eta": at_switch[2 * changed_modes + 1, columns],
+            }
+        ).sort_values(["time", "mode"], ignore_index=True)
 
     def describe(self) -> str:
         """The law realized by least squares, through the observer if any.
@@ -390,7 +492,7 @@ class ModalRealization(ActuatedDesign):
         )
         return f"{self.law.description} realized by least squares through the actuators{through}"
 
-    def _extra_fields(self, states):
+    def _extra_fields(self, states: FloatArray) -> dict[str, Any]:
         n = self.modes.n
         seen = (
             states[2 * n : 4 * n]
@@ -403,7 +505,7 @@ class ModalRealization(ActuatedDesign):
             "spillover": self.spillover,
         }
 
-    def _history_realization(self, seen):
+    def _history_realization(self, seen: FloatArray) -> tuple[float, float]:
         """Residual and spillover of the forces the law asked for over a run
         (held: sums), rather than of a gain."""
         intended = self.law.forces(self.modes.frequencies, seen)
@@ -420,7 +522,7 @@ class ModalRealization(ActuatedDesign):
         return float(np.sqrt(lost / total)), float(np.sqrt((off**2).sum() / total))
 
     @cached_property
-    def poles(self):
+    def poles(self) -> ComplexArray:
         """Closed-loop poles obtained, paired with `intended_poles` (linear laws)."""
         if not self.is_linear:
             raise ArgumentTypeError(f"a {self.law.name} law has no closed-loop poles")
@@ -429,18 +531,25 @@ class ModalRealization(ActuatedDesign):
             return read_only(sorted_poles(obtained))
         return read_only(matched(self.intended_poles, obtained))
 
-    def pole_table(self):
-        """Intended and obtained closed-loop poles as a `pandas.DataFrame`."""
+    def pole_table(self) -> pd.DataFrame:
+        """Intended and obtained closed-loop poles as a `pandas.DataFrame`.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per pole (`poles.pole_table`; the intended ones only if
+            every mode was designed).
+        """
         full = self.designed_modes == self.modes.n
         return pole_table(self.intended_poles if full else None, self.poles)
 
-    def _law_summary(self):
+    def _law_summary(self) -> str:
         """``"proportional, rates 0.4"``, ``"relay, gains 0.0056 to 0.07, deadbands 0.001"``."""
         return self.law.summary(self.modes.n)
 
-    def _figures(self):
+    def _figures(self) -> dict[str, Any]:
         """Key figures as text, for `__repr__` and `_repr_html_`."""
-        figures = {
+        figures: dict[str, Any] = {
             "law": self._law_summary(),
             "actuators": f"{self.actuators.p} actuators",
             "designed modes": f"{self.designed_modes} of {self.modes.n} modes designed",
@@ -454,7 +563,7 @@ class ModalRealization(ActuatedDesign):
             figures["poles"] = self.poles
         return figures
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         figures = self._figures()
         parts = [
             f"{clip(self.name, 40)!r}: {figures['law']}",
@@ -468,7 +577,7 @@ class ModalRealization(ActuatedDesign):
             parts.append(f"{self.law.name}: residual and spillover per run")
         return one_line("ModalRealization", parts)
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         figures = self._figures()
         rows = [
             ("name", self.name),
@@ -490,14 +599,24 @@ class ModalRealization(ActuatedDesign):
         return html_table(rows, caption="ModalRealization")
 
 
-def realize(modes, actuators, law, *, observer=None, designed_modes=None):
+def realize(
+    modes: ModalBasis,
+    actuators: Actuators,
+    law: ModalLaw,
+    *,
+    observer: ObserverDesign | None = None,
+    designed_modes: int | None = None,
+) -> ModalRealization:
     """Realize a modal law with the physical actuators (least squares).
 
     Parameters
     ----------
     modes : ModalBasis
+        The plant's modal analysis.
     actuators : Actuators
+        The actuators that realize the law's forces.
     law : ModalLaw
+        The modal law (any law of `workbench.laws.registry`).
     observer : ObserverDesign, optional
         Act on this modal observer's estimate (Eq. 24, driven by the
         realized forces ``B_w F``).

@@ -6,9 +6,15 @@ equal frequency together) on the modal influence of the actuators or the
 modal image of the sensors.
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
+
 import numpy as np
 
 from ..errors import UncontrollableError, UnobservableError
+from ..plant import Actuators, ModalBasis
+from ..types import FloatArray
 
 __all__ = [
     "REPEATED_RTOL",
@@ -23,21 +29,35 @@ __all__ = [
 REPEATED_RTOL = 1e-9
 
 
-def unobservable_modes(modes, c):
+def unobservable_modes(modes: ModalBasis, c: FloatArray) -> list[list[int]]:
     """Groups of mode numbers (from 1) that the sensors ``C`` cannot see.
 
     PBH test at each ``i w`` (modes of equal frequency tested together):
     the pair eigenvectors ``e_2r + i e_2r+1`` of A must have linearly
     independent images under ``C A``, i.e. the columns
     ``C[:, 2r] + i C[:, 2r+1]`` of the group must have full rank.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal analysis.
+    c : ndarray, shape (m, 2n)
+        The sensors' modal matrix ``C`` (Eq. 23).
+
+    Returns
+    -------
+    list of list of int
+        One list of mode numbers per unobservable group (empty: all
+        observable).
     """
     frequencies = modes.frequencies
-    groups, start = [], 0
+    groups: list[list[int]] = []
+    start = 0
     for r in range(1, modes.n + 1):
         if r == modes.n or frequencies[r] - frequencies[r - 1] > REPEATED_RTOL * frequencies[r]:
             groups.append(list(range(start, r)))
             start = r
-    blind = []
+    blind: list[list[int]] = []
     scale = max(np.abs(c).max(), np.finfo(float).tiny)
     for group in groups:
         columns = np.column_stack([c[:, 2 * r] + 1j * c[:, 2 * r + 1] for r in group])
@@ -48,26 +68,66 @@ def unobservable_modes(modes, c):
     return blind
 
 
-def uncontrollable_modes(modes, actuators):
+def uncontrollable_modes(modes: ModalBasis, actuators: Actuators) -> list[list[int]]:
     """Groups of mode numbers (from 1) the actuators cannot control.
 
     PBH test on the modal influence ``B_w = P^T [B_q; 0]``: pair r is
     controllable iff its rows ``B_w[2r] + i B_w[2r+1]`` (with the others of
     equal frequency) have full rank -- the dual of the observability test.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal analysis.
+    actuators : Actuators
+        The actuators whose modal influence is tested.
+
+    Returns
+    -------
+    list of list of int
+        One list of mode numbers per uncontrollable group (empty: all
+        controllable).
     """
     return unobservable_modes(modes, actuators.modal_influence(modes).T)
 
 
-def listed_modes(modes, groups):
-    """``"mode 2 (3.31 rad/s); mode 5 (...), mode 6 (...)"`` for PBH groups."""
+def listed_modes(modes: ModalBasis, groups: Sequence[Sequence[int]]) -> str:
+    """``"mode 2 (3.31 rad/s); mode 5 (...), mode 6 (...)"`` for PBH groups.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal analysis (for the frequencies).
+    groups : sequence of sequence of int
+        Mode numbers (from 1), as `unobservable_modes` returns them.
+
+    Returns
+    -------
+    str
+    """
     return "; ".join(
         ", ".join(f"mode {r} ({modes.frequencies[r - 1]:.6g} rad/s)" for r in group)
         for group in groups
     )
 
 
-def check_observable(modes, c, sensors):
-    """Raise `UnobservableError` naming the modes the sensors cannot see."""
+def check_observable(modes: ModalBasis, c: FloatArray, sensors: Sequence[str]) -> None:
+    """Raise `UnobservableError` naming the modes the sensors cannot see.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal analysis.
+    c : ndarray, shape (m, 2n)
+        The sensors' modal matrix ``C`` (Eq. 23).
+    sensors : sequence of str
+        The sensed coordinates, for the message.
+
+    Raises
+    ------
+    UnobservableError
+        If some modes are unobservable (they are named).
+    """
     blind = unobservable_modes(modes, c)
     if blind:
         raise UnobservableError(
@@ -75,8 +135,21 @@ def check_observable(modes, c, sensors):
         )
 
 
-def check_controllable(modes, actuators):
-    """Raise `UncontrollableError` naming the modes the actuators cannot move."""
+def check_controllable(modes: ModalBasis, actuators: Actuators) -> None:
+    """Raise `UncontrollableError` naming the modes the actuators cannot move.
+
+    Parameters
+    ----------
+    modes : ModalBasis
+        The plant's modal analysis.
+    actuators : Actuators
+        The actuators tested.
+
+    Raises
+    ------
+    UncontrollableError
+        If some modes are uncontrollable (they are named).
+    """
     blind = uncontrollable_modes(modes, actuators)
     if blind:
         raise UncontrollableError(
