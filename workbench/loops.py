@@ -12,6 +12,8 @@ Every loop offers the outputs ``w`` (``xi<r>, eta<r>``), ``x``
 (``<q>_dot, <q>``) and the modal forces.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import control
@@ -23,6 +25,7 @@ from .errors import ArgumentError, ArgumentTypeError
 from .laws import ObserverDesign
 from .laws.modal import ModalLaw, modal_force_names, static_gain
 from .plant import ModalBasis
+from .types import ArrayLike, FloatArray
 
 __all__ = ["ClosedLoop", "closed_loop"]
 
@@ -36,6 +39,7 @@ class ClosedLoop:
     Attributes
     ----------
     modes : ModalBasis
+        The plant's modal analysis.
     law : ModalLaw or None
         None for the uncontrolled plant.
     plant : {'modal', 'coupled'}
@@ -55,37 +59,50 @@ class ClosedLoop:
     modes: ModalBasis
     law: ModalLaw | None
     plant: str
-    system: object
+    system: control.InterconnectedSystem
     observer: ObserverDesign | None = None
     dt: float | None = None
 
     @property
-    def name(self):
+    def name(self) -> str:
         """``"uncontrolled"``, ``"proportional"`` or ``"relay"``."""
         return "uncontrolled" if self.law is None else self.law.name
 
     @property
-    def is_linear(self):
+    def is_linear(self) -> bool:
         """True unless the law is nonlinear (the relay)."""
         return self.law is None or self.law.is_linear
 
-    def initial_state(self, x0, estimate=None):
+    def initial_state(self, x0: ArrayLike, estimate: ArrayLike | None = None) -> FloatArray:
         """The loop's state vector for the physical initial state `x0`.
 
         With an observer, `estimate` is its initial ``w_hat`` (default 0).
+
+        Parameters
+        ----------
+        x0 : array_like, shape (2n,)
+            The physical initial state ``[q'(0); q(0)]``.
+        estimate : array_like, shape (2n,), optional
+            The observer's initial estimate ``w_hat`` (default 0).
+
+        Returns
+        -------
+        ndarray
+            ``w`` (modal plant) or ``x`` (coupled plant), then ``w_hat``
+            with an observer.
         """
-        x0 = as_vector(x0, "x0", length=2 * self.modes.n)
-        state = self.modes.to_modal(x0) if self.plant == "modal" else x0
+        physical: FloatArray = as_vector(x0, "x0", length=2 * self.modes.n)
+        state = self.modes.to_modal(physical) if self.plant == "modal" else physical
         if self.observer is None:
             return state
-        estimate = (
+        guess: FloatArray = (
             np.zeros(2 * self.modes.n)
             if estimate is None
             else as_vector(estimate, "estimate", length=2 * self.modes.n)
         )
-        return np.concatenate([state, estimate])
+        return np.concatenate([state, guess])
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         parts = [f"{self.name}, plant={self.plant!r}, n={self.modes.n}"]
         if self.observer is not None:
             parts[0] += f", observer of {len(self.observer.sensors)} sensors"
@@ -93,7 +110,7 @@ class ClosedLoop:
             parts[0] += f", dt={fmt(self.dt)} s"
         return one_line("ClosedLoop", parts)
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         system = self.system
         observer = self.observer
         rows = [
@@ -116,7 +133,7 @@ class ClosedLoop:
         return html_table(rows, caption=f"ClosedLoop {self.name}")
 
 
-def _modal_plant(modes, dt=None):
+def _modal_plant(modes: ModalBasis, dt: float | None = None) -> control.StateSpace:
     """``w' = A w + [Y; Z]`` with outputs ``w`` and ``x = P w``.
 
     With `dt`, python-control's zero-order-hold sampling of it (exact under
@@ -139,7 +156,7 @@ def _modal_plant(modes, dt=None):
     return plant if dt is None else control.c2d(plant, dt, method="zoh", **names)
 
 
-def _rate_sensors(modes, observer, plant):
+def _rate_sensors(modes: ModalBasis, observer: ObserverDesign, plant: str) -> control.StateSpace:
     """``z' = C w'`` of Eq. (23), from the plant's state and input.
 
     Modal plant: ``C (A w + [Y; Z])``; coupled: ``w' = P^T M x'`` with
@@ -157,7 +174,46 @@ def _rate_sensors(modes, observer, plant):
     return static_gain(gain, inputs, observer.rate_names, "rate_sensors")
 
 
-def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
+def _check_loop(
+    modes: ModalBasis,
+    law: ModalLaw | None,
+    plant: str,
+    observer: ObserverDesign | None,
+    dt: float | None,
+) -> None:
+    """Refuse the arguments of `closed_loop` that do not make a loop."""
+    if not isinstance(modes, ModalBasis):
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+    if law is not None and not isinstance(law, ModalLaw):
+        raise ArgumentTypeError(
+            "law must be a ModalDamping, a RelayControl or None (any ModalLaw of "
+            f"workbench.laws.registry); got {type(law).__name__}"
+        )
+    if plant not in PLANTS:
+        raise ArgumentError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
+    if observer is not None and not isinstance(observer, ObserverDesign):
+        raise ArgumentTypeError(
+            f"observer must be an ObserverDesign; got {type(observer).__name__}"
+        )
+    if observer is not None and observer.modes is not modes:
+        raise ArgumentError("observer was designed for another ModalBasis than modes")
+    if dt is not None:
+        if observer is None or plant != "modal":
+            raise ArgumentError(
+                "dt makes a sampled-data loop: it needs an observer and plant='modal'"
+            )
+        if not np.isfinite(dt) or dt <= 0:
+            raise ArgumentError(f"dt must be a positive sampling interval [s]; got {dt!r}")
+
+
+def closed_loop(
+    modes: ModalBasis,
+    law: ModalLaw | None,
+    *,
+    plant: str = "modal",
+    observer: ObserverDesign | None = None,
+    dt: float | None = None,
+) -> ClosedLoop:
     """Close `law` around the plant of `modes` with `control.interconnect`.
 
     Parameters
@@ -195,28 +251,7 @@ def closed_loop(modes, law, *, plant="modal", observer=None, dt=None):
     >>> bool(max(loop.system.poles().real) < -0.19)
     True
     """
-    if not isinstance(modes, ModalBasis):
-        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
-    if law is not None and not isinstance(law, ModalLaw):
-        raise ArgumentTypeError(
-            "law must be a ModalDamping, a RelayControl or None (any ModalLaw of "
-            f"workbench.laws.registry); got {type(law).__name__}"
-        )
-    if plant not in PLANTS:
-        raise ArgumentError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
-    if observer is not None and not isinstance(observer, ObserverDesign):
-        raise ArgumentTypeError(
-            f"observer must be an ObserverDesign; got {type(observer).__name__}"
-        )
-    if observer is not None and observer.modes is not modes:
-        raise ArgumentError("observer was designed for another ModalBasis than modes")
-    if dt is not None:
-        if observer is None or plant != "modal":
-            raise ArgumentError(
-                "dt makes a sampled-data loop: it needs an observer and plant='modal'"
-            )
-        if not np.isfinite(dt) or dt <= 0:
-            raise ArgumentError(f"dt must be a positive sampling interval [s]; got {dt!r}")
+    _check_loop(modes, law, plant, observer, dt)
     n, system = modes.n, modes.system
     forces = modal_force_names(n)
     suffix = "" if observer is None else "_hat"
