@@ -31,10 +31,9 @@ finer output step. Every route here works on the exact solution:
 The grid's states come from the one-step transition ``T = e^{A h}``:
 ``T^64`` steps between every 64th state and the 64 stacked powers of ``T``
 fill in the states between in one matrix product (`_propagate`), and the
-energy's quadratic forms are products too: on the 28-DOF rotor of
-``designs/make_large_rotor.py --elements 6`` (fastest pole 5e4 rad/s, 2.7
-million internal steps in all) ``workbench compare`` takes 26 s, against
-91 s with a matrix-vector product per step and a three-operand einsum.
+energy's quadratic forms are products too: matrix-matrix products (BLAS 3)
+over the chunks rather than a matrix-vector product per step, the cost
+still linear in the number of steps (docs/performance.md).
 
 "Not settled" (still outside the band at ``T``) is ``NaN`` everywhere;
 "settled from the start" is 0.
@@ -49,14 +48,19 @@ again, the rest of the fuel is bounded by
 and energy so far.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import scipy.linalg
 import scipy.optimize
 
 from ..errors import NumericalError, ResourceLimitError
+from ..types import ArrayLike, FloatArray
 from .stability import unstable_poles
 
 __all__ = [
@@ -89,8 +93,34 @@ _CHUNK = 4096
 _POWER_BLOCK = 64
 
 
-def internal_grid(duration, rate, resolution=RESOLUTION, max_steps=MAX_STEPS, what="the run"):
+def internal_grid(
+    duration: float,
+    rate: float,
+    resolution: float = RESOLUTION,
+    max_steps: float = MAX_STEPS,
+    what: str = "the run",
+) -> tuple[int, float]:
     """``(steps, h)``: a uniform grid of ``[0, duration]`` with ``h rate <= resolution``.
+
+    Parameters
+    ----------
+    duration : float
+        The horizon [s].
+    rate : float
+        The fastest ``|eigenvalue|`` [rad/s] (0: one step).
+    resolution : float
+        Radians of the fastest mode per step.
+    max_steps : int or float
+        The most steps allowed (``inf``: no limit).
+    what : str
+        What runs, for the message.
+
+    Returns
+    -------
+    steps : int
+        Number of steps.
+    h : float
+        Step [s].
 
     Raises
     ------
@@ -108,7 +138,9 @@ def internal_grid(duration, rate, resolution=RESOLUTION, max_steps=MAX_STEPS, wh
     return steps, duration / steps
 
 
-def _coefficients(y0, y1, d0, d1, h):
+def _coefficients(
+    y0: FloatArray, y1: FloatArray, d0: FloatArray, d1: FloatArray, h: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Cubic ``c0 + c1 t + c2 t^2 + c3 t^3`` on ``t in [0, 1]`` (Hermite)."""
     c0, c1 = y0, h * d0
     c2 = 3.0 * (y1 - y0) - h * (2.0 * d0 + d1)
@@ -116,7 +148,9 @@ def _coefficients(y0, y1, d0, d1, h):
     return c0, c1, c2, c3
 
 
-def _critical_points(c1, c2, c3):
+def _critical_points(
+    c1: FloatArray, c2: FloatArray, c3: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """The (up to two) zeros of ``c1 + 2 c2 t + 3 c3 t^2`` in (0, 1); NaN where none."""
     qa, qb, qc = 3.0 * c3, 2.0 * c2, c1
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -125,34 +159,65 @@ def _critical_points(c1, c2, c3):
         quadratic = np.abs(qa) > 1e-300
         first = np.where(quadratic, (-qb - root) / (2.0 * qa), -qc / qb)
         second = np.where(quadratic, (-qb + root) / (2.0 * qa), np.nan)
-    inside = lambda t: np.where((t > 0.0) & (t < 1.0), t, np.nan)  # noqa: E731
+
+    def inside(t: FloatArray) -> FloatArray:
+        return np.where((t > 0.0) & (t < 1.0), t, np.nan)
+
     return inside(first), inside(second)
 
 
-def _cubic(c, t):
+def _cubic(c: Sequence[FloatArray], t: FloatArray) -> FloatArray:
     return c[0] + t * (c[1] + t * (c[2] + t * c[3]))
 
 
-def _inner_candidates(y0, y1, d0, d1, h):
+def _inner_candidates(
+    y0: FloatArray, y1: FloatArray, d0: FloatArray, d1: FloatArray, h: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The critical points inside each interval and the cubic's values there (NaN: none)."""
     c = _coefficients(y0, y1, d0, d1, h)
     first, second = _critical_points(c[1], c[2], c[3])
     return first, second, _cubic(c, first), _cubic(c, second)
 
 
-def _place(extreme, y0, y1, first, second, at_first, at_second):
+def _place(
+    extreme: FloatArray,
+    y0: FloatArray,
+    y1: FloatArray,
+    first: FloatArray,
+    second: FloatArray,
+    at_first: FloatArray,
+    at_second: FloatArray,
+) -> FloatArray:
     """Where `extreme` is: the first of ``0, 1, t_1, t_2`` with that value."""
     inner = np.where(at_first == extreme, first, second)
     return np.where(y0 == extreme, 0.0, np.where(y1 == extreme, 1.0, inner))
 
 
-def hermite_extremes(y0, y1, d0, d1, h, places=True):
+def hermite_extremes(
+    y0: FloatArray,
+    y1: FloatArray,
+    d0: FloatArray,
+    d1: FloatArray,
+    h: float,
+    places: bool = True,
+) -> tuple[FloatArray, FloatArray | None, FloatArray, FloatArray | None]:
     """Largest and smallest value of the Hermite cubic on each interval.
 
     Arrays of equal shape: values and derivatives at the left and right
     ends of each interval of length `h`. The candidates are the ends (their
     values as given) and the critical points inside; ties go to the first of
     ``0, 1, t_1, t_2``.
+
+    Parameters
+    ----------
+    y0, y1 : ndarray
+        Values at the left and right ends.
+    d0, d1 : ndarray
+        Derivatives at the left and right ends.
+    h : float
+        Length of the intervals.
+    places : bool
+        Also return where the extremes are.
 
     Returns
     -------
@@ -169,7 +234,14 @@ def hermite_extremes(y0, y1, d0, d1, h, places=True):
     return high, _place(high, y0, y1, *inner), low, _place(low, y0, y1, *inner)
 
 
-def hermite_abs_integral(y0, y1, d0, d1, h, extremes=None):
+def hermite_abs_integral(
+    y0: FloatArray,
+    y1: FloatArray,
+    d0: FloatArray,
+    d1: FloatArray,
+    h: float,
+    extremes: tuple[FloatArray, FloatArray] | None = None,
+) -> FloatArray:
     """``sum over intervals of int |H(t)| dt`` per row, H the Hermite cubic.
 
     Arrays of shape (rows, intervals); returns shape (rows,). Exact for the
@@ -179,6 +251,21 @@ def hermite_abs_integral(y0, y1, d0, d1, h, extremes=None):
     ``|P(b) - P(a)|`` over the pieces between consecutive roots, P the
     antiderivative. `extremes`, if given, is ``(high, low)`` of
     `hermite_extremes` for the same arrays.
+
+    Parameters
+    ----------
+    y0, y1 : ndarray, shape (rows, intervals)
+        Values at the left and right ends.
+    d0, d1 : ndarray, shape (rows, intervals)
+        Derivatives at the left and right ends.
+    h : float
+        Length of the intervals.
+    extremes : tuple of ndarray, optional
+        ``(high, low)`` of `hermite_extremes` for the same arrays.
+
+    Returns
+    -------
+    ndarray, shape (rows,)
     """
     c = _coefficients(y0, y1, d0, d1, h)
     integral = c[0] + c[1] / 2.0 + c[2] / 3.0 + c[3] / 4.0
@@ -207,23 +294,37 @@ def hermite_abs_integral(y0, y1, d0, d1, h, extremes=None):
             low_t, high_t = np.where(same, middle, low_t), np.where(same, high_t, middle)
         cuts.append(np.where(change, 0.5 * (low_t + high_t), left))
     cuts.append(one)
-    cuts = np.sort(np.stack(cuts), axis=0)
+    ordered = np.sort(np.stack(cuts), axis=0)
 
-    def antiderivative(t):
+    def antiderivative(t: FloatArray) -> FloatArray:
         return t * (k[0] + t * (k[1] / 2.0 + t * (k[2] / 3.0 + t * k[3] / 4.0)))
 
-    values = antiderivative(cuts)
+    values = antiderivative(ordered)
     pieces = np.abs(np.diff(values, axis=0)).sum(axis=0)
     np.add.at(total, rows[:-1], (pieces - np.abs(integral[rows])) * h)
     return total
 
 
-def step_gramian(a, weight, h):
+def step_gramian(a: FloatArray, weight: FloatArray, h: float) -> FloatArray:
     """``int_0^h e^{A^T t} W e^{A t} dt`` by Van Loan's block exponential.
 
     Over one internal step (``h |A|`` about 0.1) it neither overflows nor
     loses precision, whatever the loop's stability; the energy over the run
     is then the exact sum ``sum_k s_k^T G_h s_k``.
+
+    Parameters
+    ----------
+    a : ndarray, shape (ns, ns)
+        The state matrix ``A``.
+    weight : ndarray, shape (ns, ns)
+        ``W`` (for the energy, ``C_F^T C_F``).
+    h : float
+        The step [s].
+
+    Returns
+    -------
+    ndarray, shape (ns, ns)
+        Symmetric.
     """
     size = a.shape[0]
     block = np.zeros((2 * size, 2 * size))
@@ -233,9 +334,24 @@ def step_gramian(a, weight, h):
     return (gramian + gramian.T) / 2
 
 
-def step_covariance(a, q, h):
+def step_covariance(a: FloatArray, q: FloatArray, h: float) -> FloatArray:
     """``int_0^h e^{A t} Q e^{A^T t} dt`` (Van Loan): with ``Q = sum_k s_k s_k^T``
-    it is ``int s s^T dt`` over the run, exactly."""
+    it is ``int s s^T dt`` over the run, exactly.
+
+    Parameters
+    ----------
+    a : ndarray, shape (ns, ns)
+        The state matrix ``A``.
+    q : ndarray, shape (ns, ns)
+        ``Q``, the sum of the grid's ``s_k s_k^T``.
+    h : float
+        The step [s].
+
+    Returns
+    -------
+    ndarray, shape (ns, ns)
+        Symmetric.
+    """
     size = a.shape[0]
     block = np.zeros((2 * size, 2 * size))
     block[:size, :size], block[:size, size:], block[size:, size:] = -a, q, a.T
@@ -244,7 +360,7 @@ def step_covariance(a, q, h):
     return (covariance + covariance.T) / 2
 
 
-def _decay_bound(a):
+def _decay_bound(a: FloatArray) -> tuple[FloatArray, float, float] | None:
     """A Lyapunov certificate of decay: ``(X, lambda_min(X), alpha)``.
 
     With ``sigma = -max Re(eig A) > 0`` and ``alpha = sigma / 2``, ``X``
@@ -274,7 +390,7 @@ def _decay_bound(a):
     return x, float(extremes[0]), alpha
 
 
-def _taylor_advance(a, s, tau, terms=30):
+def _taylor_advance(a: FloatArray, s: FloatArray, tau: float, terms: int = 30) -> FloatArray:
     """``e^{A tau} s`` by its Taylor series (``|A| tau`` small)."""
     result, term = s.copy(), s.copy()
     for k in range(1, terms):
@@ -285,7 +401,9 @@ def _taylor_advance(a, s, tau, terms=30):
     return result
 
 
-def _advance(a, b, s, u, tau):
+def _advance(
+    a: FloatArray, b: FloatArray | None, s: FloatArray, u: FloatArray | None, tau: float
+) -> FloatArray:
     """Exact ``s(tau)`` of ``s' = A s + B u`` (u held) from ``s(0) = s``."""
     if b is None or u is None or not np.any(u):
         if np.abs(a).sum(axis=1).max() * tau <= 0.5:
@@ -298,7 +416,9 @@ def _advance(a, b, s, u, tau):
     return exponential[:size, :size] @ s + exponential[:size, size:] @ u
 
 
-def _squared_amplitudes(c_w, states, derivatives):
+def _squared_amplitudes(
+    c_w: FloatArray, states: FloatArray, derivatives: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     w, dw = c_w @ states, c_w @ derivatives
     return w[0::2] ** 2 + w[1::2] ** 2, 2.0 * (w[0::2] * dw[0::2] + w[1::2] * dw[1::2])
 
@@ -306,28 +426,47 @@ def _squared_amplitudes(c_w, states, derivatives):
 class _AmplitudeTracker:
     """The last interval, per mode, where the squared amplitude leaves its band."""
 
-    def __init__(self, band_squared, modes):
+    def __init__(self, band_squared: FloatArray, modes: int) -> None:
         self.limit = band_squared * (1.0 + BAND_RTOL) ** 2
         self.last = np.full(modes, -1)
-        self.start = [None] * modes  # (t_k, s_k, u_k, fraction) of that interval
+        #: By mode: (t_k, s_k, u_k, fraction) of that interval.
+        self.start: dict[int, tuple[float, FloatArray, FloatArray | None, float]] = {}
         self.peak = 0.0
 
-    def update(self, offset, times, states, inputs, amplitude, slope_left, slope_right, h):
+    def update(
+        self,
+        offset: int,
+        times: FloatArray,
+        states: FloatArray,
+        inputs: FloatArray | None,
+        amplitude: FloatArray,
+        slope_left: FloatArray,
+        slope_right: FloatArray,
+        h: float,
+    ) -> None:
         """One chunk: squared amplitudes at its points, their slopes at the
         left and right ends of each interval (they differ where a held force
         jumps), the states and the held inputs of each interval."""
-        high, at, _, _ = hermite_extremes(
+        high, places, _, _ = hermite_extremes(
             amplitude[:, :-1], amplitude[:, 1:], slope_left, slope_right, h
         )
+        at = cast(FloatArray, places)  # asked for (places=True)
         self.peak = max(self.peak, float(np.sqrt(max(high.max(), 0.0))))
         outside = high > self.limit[:, None]
         for mode in np.flatnonzero(outside.any(axis=1)):
             k = int(np.flatnonzero(outside[mode])[-1])
             self.last[mode] = offset + k
             held = None if inputs is None else inputs[:, k]
-            self.start[mode] = (times[k], states[:, k].copy(), held, float(at[mode, k]))
+            self.start[int(mode)] = (times[k], states[:, k].copy(), held, float(at[mode, k]))
 
-    def settling(self, a, b, c_w, h, end_amplitude):
+    def settling(
+        self,
+        a: FloatArray,
+        b: FloatArray | None,
+        c_w: FloatArray,
+        h: float,
+        end_amplitude: FloatArray,
+    ) -> FloatArray:
         """Per-mode settling times (0: never outside, NaN: outside at the end)."""
         result = np.zeros(self.last.size)
         for mode, last in enumerate(self.last):
@@ -339,7 +478,13 @@ class _AmplitudeTracker:
             start, state, held, fraction = self.start[mode]
             rows = c_w[2 * mode : 2 * mode + 2]
 
-            def excess(tau, state=state, held=held, rows=rows, mode=mode):
+            def excess(
+                tau: float,
+                state: FloatArray = state,
+                held: FloatArray | None = held,
+                rows: FloatArray = rows,
+                mode: int = mode,
+            ) -> float:
                 value = rows @ _advance(a, b, state, held, tau)
                 return float(value @ value) - self.limit[mode]
 
@@ -386,19 +531,19 @@ class RunMetrics:
         ``int_0^T s s^T dt``, if asked for (`linear_run`).
     """
 
-    settling: np.ndarray
+    settling: FloatArray
     energy: float
-    fuel: np.ndarray
-    peak_force: np.ndarray
+    fuel: FloatArray
+    peak_force: FloatArray
     peak_amplitude: float
     final_amplitude: float
     steps: int
     step: float
     fuel_tail_bound: float = 0.0
-    covariance: np.ndarray | None = None
+    covariance: FloatArray | None = None
 
 
-def _transition_powers(transition, block=_POWER_BLOCK):
+def _transition_powers(transition: FloatArray, block: int = _POWER_BLOCK) -> FloatArray:
     """``[T; T^2; ...; T^b]`` stacked, shape ``(b ns, ns)``, for `_propagate`."""
     size = transition.shape[0]
     powers = np.empty((block, size, size))
@@ -408,7 +553,9 @@ def _transition_powers(transition, block=_POWER_BLOCK):
     return powers.reshape(block * size, size)
 
 
-def _propagate(transition, state, count, powers=None):
+def _propagate(
+    transition: FloatArray, state: FloatArray, count: int, powers: FloatArray | None = None
+) -> FloatArray:
     """``s_k = T^k s_0`` for k = 0..count, as columns.
 
     With `powers` (`_transition_powers`, b of them): ``T^b`` steps from
@@ -431,52 +578,37 @@ def _propagate(transition, state, count, powers=None):
     for j in range(1, coarse_count):
         coarse[:, j] = stride @ coarse[:, j - 1]
     fine = (powers @ coarse).reshape(block, size, coarse_count)  # [i, :, j] = T^(i+1) s_jb
-    fine = fine.transpose(1, 2, 0).reshape(size, coarse_count * block)
-    states[:, 1:] = fine[:, :count]
+    filled = fine.transpose(1, 2, 0).reshape(size, coarse_count * block)
+    states[:, 1:] = filled[:, :count]
     return states
 
 
-def linear_run(
-    a,
-    s0,
-    c_w,
-    c_f,
-    duration,
-    band,
-    *,
-    resolution=RESOLUTION,
-    max_steps=MAX_STEPS,
-    covariance=False,
-    what="the run",
-):
-    """Settling, energy, fuel and peaks of ``s' = A s`` from ``s0`` over ``[0, duration]``.
+def _overflow(what: str, duration: float) -> NumericalError:
+    """The error of a response that overflows within the horizon."""
+    return NumericalError(
+        f"{what}: the response overflows within the horizon of {duration:g} s (an unstable design)"
+    )
 
-    Parameters
-    ----------
-    a : ndarray, shape (ns, ns)
-        The closed loop's state matrix.
-    s0 : ndarray, shape (ns,)
-    c_w : ndarray, shape (2n, ns)
-        Modal state ``w = C_w s`` (pairs ``xi_r, eta_r``).
-    c_f : ndarray, shape (p, ns)
-        Forces ``F = C_F s``.
-    duration : float
-    band : float or ndarray, shape (n,)
-        Band on each mode's amplitude.
-    resolution, max_steps
-        See `internal_grid`.
-    covariance : bool
-        Also return ``int_0^T s s^T dt`` (exact, `step_covariance`).
-    what : str
-        What runs, for messages.
 
-    Returns
-    -------
-    RunMetrics
+def _linear_grid(
+    a: FloatArray,
+    s0: FloatArray,
+    band: FloatArray,
+    duration: float,
+    resolution: float,
+    max_steps: int,
+    what: str,
+) -> tuple[float, tuple[FloatArray, float, float] | None, int, float]:
+    """``(rate, certificate, steps, h)`` of `linear_run`: the fastest
+    ``|eigenvalue|``, the decay certificate of a stable loop (`_decay_bound`)
+    and the internal grid (unlimited with a certificate, if the decay is fast
+    enough for the early stop to come within `max_steps`).
+
+    Raises
+    ------
+    ResourceLimitError
+        If the run would take more than `max_steps` steps.
     """
-    a, s0 = np.asarray(a, dtype=float), np.asarray(s0, dtype=float)
-    modes = c_w.shape[0] // 2
-    band = np.broadcast_to(np.asarray(band, dtype=float), (modes,))
     eigenvalues = np.linalg.eigvals(a) if a.size else np.zeros(0)
     rate = float(np.abs(eigenvalues).max()) if eigenvalues.size else 0.0
     stable = bool(eigenvalues.size) and not unstable_poles(eigenvalues).size
@@ -496,27 +628,158 @@ def linear_run(
                 f"{2 * alpha:.3g} 1/s): about {needed:.3g} internal steps of {h:.3g} s are "
                 f"needed; the limit is {max_steps:.3g} (shorten the duration)"
             )
+    return rate, certificate, steps, h
+
+
+def _end_amplitudes(
+    a: FloatArray, s0: FloatArray, c_w: FloatArray, duration: float, what: str
+) -> FloatArray:
+    """The squared mode amplitudes at ``T``, from the exact final state."""
     with np.errstate(over="raise", invalid="raise"):
         try:
             final = scipy.linalg.expm(a * duration) @ s0
         except FloatingPointError:
-            raise NumericalError(
-                f"{what}: the response overflows within the horizon of "
-                f"{duration:g} s (an unstable design)"
-            ) from None
+            raise _overflow(what, duration) from None
     w_final = c_w @ final
-    end_amplitude = w_final[0::2] ** 2 + w_final[1::2] ** 2
-    if certificate is not None:
-        lyapunov, low_x, alpha = certificate
-        reach = np.linalg.norm(c_w, 2) ** 2 / low_x
-        force_norms = np.linalg.norm(c_f, axis=1)
-        force_gain = np.linalg.norm(c_f, 2) ** 2
+    return w_final[0::2] ** 2 + w_final[1::2] ** 2
+
+
+class _EarlyStop:
+    """When a stable linear run may stop: the bounds of the module docstring
+    on what is left of it, from the Lyapunov certificate ``(X, lambda_min, alpha)``."""
+
+    def __init__(
+        self,
+        certificate: tuple[FloatArray, float, float],
+        c_w: FloatArray,
+        c_f: FloatArray,
+        band: FloatArray,
+    ) -> None:
+        self.lyapunov, self.low_x, self.alpha = certificate
+        self.reach = np.linalg.norm(c_w, 2) ** 2 / self.low_x
+        self.force_norms = np.linalg.norm(c_f, axis=1)
+        self.force_gain = np.linalg.norm(c_f, 2) ** 2
+        self.band = band
+
+    def tail(self, state: FloatArray, fuel: FloatArray, energy: float) -> float | None:
+        """The bound on the fuel after `state` if the run may stop there, else None."""
+        value = max(float(state @ self.lyapunov @ state), 0.0)
+        tail = float(self.force_norms.sum() * math.sqrt(value / self.low_x) / self.alpha)
+        energy_tail = self.force_gain * value  # int |s|^2 dt <= V
+        if (
+            self.reach * value <= self.band.min() ** 2
+            and tail <= 1e-12 * max(fuel.sum(), 1e-300)
+            and energy_tail <= 1e-12 * max(energy, 1e-300)
+        ):
+            return tail
+        return None
+
+
+class _LinearTotals:
+    """What a linear run accumulates over its chunks: the energy (exact,
+    `step_gramian`), fuel and peaks (Hermite) of the forces ``F = C_F s``,
+    the amplitudes' band exits (`_AmplitudeTracker`) and, if asked for, the
+    second moment ``sum_k s_k s_k^T``."""
+
+    def __init__(
+        self,
+        a: FloatArray,
+        c_w: FloatArray,
+        c_f: FloatArray,
+        band: FloatArray,
+        h: float,
+        covariance: bool,
+    ) -> None:
+        self.a, self.c_w, self.c_f, self.h = a, c_w, c_f, h
+        self.gramian = step_gramian(a, c_f.T @ c_f, h)
+        self.tracker = _AmplitudeTracker(band**2, c_w.shape[0] // 2)
+        self.fuel, self.peak = np.zeros(c_f.shape[0]), np.zeros(c_f.shape[0])
+        self.energy = 0.0
+        self.second_moment = np.zeros((a.shape[0], a.shape[0])) if covariance else None
+
+    def add(self, done: int, states: FloatArray) -> None:
+        """One chunk: the states at its grid points, from step `done` on."""
+        h, left = self.h, states[:, :-1]
+        slopes = self.a @ states
+        times = (done + np.arange(states.shape[1], dtype=float)) * h
+        self.energy += float(np.sum(left * (self.gramian @ left)))
+        if self.second_moment is not None:
+            self.second_moment += left @ left.T
+        forces, force_slopes = self.c_f @ states, self.c_f @ slopes
+        ends = (forces[:, :-1], forces[:, 1:], force_slopes[:, :-1], force_slopes[:, 1:])
+        high, _, low, _ = hermite_extremes(*ends, h, places=False)
+        self.fuel += hermite_abs_integral(*ends, h, extremes=(high, low))
+        self.peak = np.maximum(self.peak, np.maximum(high.max(axis=1), -low.min(axis=1)))
+        amplitude, slope = _squared_amplitudes(self.c_w, states, slopes)
+        self.tracker.update(done, times, states, None, amplitude, slope[:, :-1], slope[:, 1:], h)
+
+    def metrics(self, end_amplitude: FloatArray, steps: int, tail: float) -> RunMetrics:
+        """The run's `RunMetrics` after `steps` steps (`tail`: the fuel bound
+        after an early stop)."""
+        a, h, second_moment = self.a, self.h, self.second_moment
+        return RunMetrics(
+            settling=self.tracker.settling(a, None, self.c_w, h, end_amplitude),
+            energy=self.energy,
+            fuel=self.fuel,
+            peak_force=self.peak,
+            peak_amplitude=max(self.tracker.peak, float(np.sqrt(end_amplitude.max()))),
+            final_amplitude=float(np.sqrt(end_amplitude.max())),
+            steps=steps,
+            step=h,
+            fuel_tail_bound=tail,
+            covariance=None if second_moment is None else step_covariance(a, second_moment, h),
+        )
+
+
+def linear_run(
+    a: ArrayLike,
+    s0: ArrayLike,
+    c_w: FloatArray,
+    c_f: FloatArray,
+    duration: float,
+    band: ArrayLike,
+    *,
+    resolution: float = RESOLUTION,
+    max_steps: int = MAX_STEPS,
+    covariance: bool = False,
+    what: str = "the run",
+) -> RunMetrics:
+    """Settling, energy, fuel and peaks of ``s' = A s`` from ``s0`` over ``[0, duration]``.
+
+    Parameters
+    ----------
+    a : array_like, shape (ns, ns)
+        The closed loop's state matrix.
+    s0 : array_like, shape (ns,)
+        The initial state.
+    c_w : ndarray, shape (2n, ns)
+        Modal state ``w = C_w s`` (pairs ``xi_r, eta_r``).
+    c_f : ndarray, shape (p, ns)
+        Forces ``F = C_F s``.
+    duration : float
+        The horizon ``T`` [s].
+    band : float or ndarray, shape (n,)
+        Band on each mode's amplitude.
+    resolution, max_steps : float, int
+        See `internal_grid`.
+    covariance : bool
+        Also return ``int_0^T s s^T dt`` (exact, `step_covariance`).
+    what : str
+        What runs, for messages.
+
+    Returns
+    -------
+    RunMetrics
+    """
+    a, s0 = np.asarray(a, dtype=float), np.asarray(s0, dtype=float)
+    modes = c_w.shape[0] // 2
+    band = np.broadcast_to(np.asarray(band, dtype=float), (modes,))
+    rate, certificate, steps, h = _linear_grid(a, s0, band, duration, resolution, max_steps, what)
+    end_amplitude = _end_amplitudes(a, s0, c_w, duration, what)
+    early = None if certificate is None else _EarlyStop(certificate, c_w, c_f, band)
     transition = scipy.linalg.expm(a * h)
     powers = _transition_powers(transition) if steps > 2 * _POWER_BLOCK else None
-    gramian = step_gramian(a, c_f.T @ c_f, h)
-    tracker = _AmplitudeTracker(band**2, modes)
-    fuel, peak = np.zeros(c_f.shape[0]), np.zeros(c_f.shape[0])
-    energy, second_moment = 0.0, np.zeros((a.shape[0], a.shape[0])) if covariance else None
+    totals = _LinearTotals(a, c_w, c_f, band, h, covariance)
     state, done, tail = s0.copy(), 0, 0.0
     with np.errstate(over="raise", invalid="raise"):
         try:
@@ -529,64 +792,95 @@ def linear_run(
                         "the duration"
                     )
                 states = _propagate(transition, state, count, powers)
-                slopes = a @ states
-                times = (done + np.arange(count + 1)) * h
-                left = states[:, :-1]
-                energy += float(np.sum(left * (gramian @ left)))
-                if covariance:
-                    second_moment += left @ left.T
-                forces, force_slopes = c_f @ states, c_f @ slopes
-                ends = (forces[:, :-1], forces[:, 1:], force_slopes[:, :-1], force_slopes[:, 1:])
-                high, _, low, _ = hermite_extremes(*ends, h, places=False)
-                fuel += hermite_abs_integral(*ends, h, extremes=(high, low))
-                peak = np.maximum(peak, np.maximum(high.max(axis=1), -low.min(axis=1)))
-                amplitude, slope = _squared_amplitudes(c_w, states, slopes)
-                tracker.update(done, times, states, None, amplitude, slope[:, :-1], slope[:, 1:], h)
+                totals.add(done, states)
                 state, done = states[:, -1], done + count
-                if certificate is not None and done < steps:
-                    value = max(float(state @ lyapunov @ state), 0.0)
-                    tail = float(force_norms.sum() * math.sqrt(value / low_x) / alpha)
-                    energy_tail = force_gain * value  # int |s|^2 dt <= V
-                    if (
-                        reach * value <= band.min() ** 2
-                        and tail <= 1e-12 * max(fuel.sum(), 1e-300)
-                        and energy_tail <= 1e-12 * max(energy, 1e-300)
-                    ):
+                if early is not None and done < steps:
+                    bound = early.tail(state, totals.fuel, totals.energy)
+                    if bound is not None:
+                        tail = bound
                         break
-                    tail = 0.0
         except FloatingPointError:
-            raise NumericalError(
-                f"{what}: the response overflows within the horizon of "
-                f"{duration:g} s (an unstable design)"
-            ) from None
-    settling = tracker.settling(a, None, c_w, h, end_amplitude)
-    return RunMetrics(
-        settling=settling,
-        energy=energy,
-        fuel=fuel,
-        peak_force=peak,
-        peak_amplitude=max(tracker.peak, float(np.sqrt(end_amplitude.max()))),
-        final_amplitude=float(np.sqrt(end_amplitude.max())),
-        steps=done,
-        step=h,
-        fuel_tail_bound=tail,
-        covariance=None if second_moment is None else step_covariance(a, second_moment, h),
-    )
+            raise _overflow(what, duration) from None
+    return totals.metrics(end_amplitude, done, tail)
+
+
+def _substeps(
+    a: FloatArray, dt: float, intervals: int, resolution: float, max_steps: int, what: str
+) -> int:
+    """Steps each sample interval of `held_run` is split into (``resolution``
+    radians of the fastest pole a step).
+
+    Raises
+    ------
+    ResourceLimitError
+        If the run would take more than `max_steps` steps in all.
+    """
+    rate = float(np.abs(np.linalg.eigvals(a)).max()) if a.size else 0.0
+    substeps = max(1, math.ceil(dt * rate / resolution))
+    if intervals * substeps > max_steps:
+        raise ResourceLimitError(
+            f"{what}: {intervals} samples of {dt:g} s, each split into {substeps:.3g} steps to "
+            f"follow the fastest pole ({rate:.3g} rad/s), make {intervals * substeps:.3g} internal "
+            f"steps; the limit is {max_steps:.3g} (shorten the duration)"
+        )
+    return substeps
+
+
+def _held_step(a: FloatArray, b: FloatArray, h: float) -> tuple[FloatArray, FloatArray]:
+    """``(e^{A h}, int_0^h e^{A t} dt B)``: one exact step of ``s' = A s + B F``, F held."""
+    size = a.shape[0]
+    block = np.zeros((size + b.shape[1], size + b.shape[1]))
+    block[:size, :size], block[:size, size:] = a, b
+    step = scipy.linalg.expm(block * h)
+    return step[:size, :size], step[:size, size:]
+
+
+def _held_amplitudes(
+    a: FloatArray, b: FloatArray, c_w: FloatArray, points: FloatArray, spread: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Squared amplitudes at the grid `points` and their slopes at the left
+    and right end of each interval, under the forces `spread` held on it
+    (the slopes differ where a held force jumps)."""
+    left, right = a @ points[:, :-1] + b @ spread, a @ points[:, 1:] + b @ spread
+    w, wl, wr = c_w @ points, c_w @ left, c_w @ right
+    amplitude = w[0::2] ** 2 + w[1::2] ** 2
+    slope_left = 2.0 * (w[0::2, :-1] * wl[0::2] + w[1::2, :-1] * wl[1::2])
+    slope_right = 2.0 * (w[0::2, 1:] * wr[0::2] + w[1::2, 1:] * wr[1::2])
+    return amplitude, slope_left, slope_right
+
+
+def _held_points(
+    phi: FloatArray,
+    gamma: FloatArray,
+    states: FloatArray,
+    inputs: FloatArray,
+    first: int,
+    substeps: int,
+) -> FloatArray:
+    """The exact states on the internal grid of the sample intervals
+    ``first, ..., first + K - 1`` (`inputs` held on each, K columns) and at
+    the sample after the last."""
+    size, last = phi.shape[0], first + inputs.shape[1]
+    grid = np.empty((size, last - first, substeps + 1))
+    grid[:, :, 0] = states[:, first:last]
+    for j in range(substeps):  # the exact solution inside each interval
+        grid[:, :, j + 1] = phi @ grid[:, :, j] + gamma @ inputs
+    return np.concatenate([grid[:, :, :-1].reshape(size, -1), states[:, last : last + 1]], axis=1)
 
 
 def held_run(
-    a,
-    b,
-    states,
-    forces,
-    c_w,
-    dt,
-    band,
+    a: FloatArray,
+    b: FloatArray,
+    states: FloatArray,
+    forces: FloatArray,
+    c_w: FloatArray,
+    dt: float,
+    band: ArrayLike,
     *,
-    resolution=RESOLUTION,
-    max_steps=MAX_STEPS,
-    what="the run",
-):
+    resolution: float = RESOLUTION,
+    max_steps: int = MAX_STEPS,
+    what: str = "the run",
+) -> RunMetrics:
     """Metrics of ``s' = A s + B F_k`` on ``[t_k, t_k + dt)``, from its samples.
 
     Energy, fuel and peak force are exact sums of the held forces. The
@@ -605,8 +899,13 @@ def held_run(
         ``F_k`` held over ``[t_k, t_{k+1})`` (the last column, at ``T``, is
         not used).
     c_w : ndarray, shape (2n, ns)
+        Modal state ``w = C_w s`` (pairs ``xi_r, eta_r``).
     dt : float
+        The sampling interval [s].
     band : float or ndarray, shape (n,)
+        Band on each mode's amplitude.
+    resolution, max_steps : float, int
+        See `internal_grid`.
     what : str
         What runs (the key of its sampling interval), for messages.
 
@@ -618,39 +917,18 @@ def held_run(
     band = np.broadcast_to(np.asarray(band, dtype=float), (modes,))
     held = forces[:, :-1]
     intervals = held.shape[1]
-    size = a.shape[0]
-    rate = float(np.abs(np.linalg.eigvals(a)).max()) if a.size else 0.0
-    substeps = max(1, math.ceil(dt * rate / resolution))
-    if intervals * substeps > max_steps:
-        raise ResourceLimitError(
-            f"{what}: {intervals} samples of {dt:g} s, each split into {substeps:.3g} steps to "
-            f"follow the fastest pole ({rate:.3g} rad/s), make {intervals * substeps:.3g} internal "
-            f"steps; the limit is {max_steps:.3g} (shorten the duration)"
-        )
+    substeps = _substeps(a, dt, intervals, resolution, max_steps, what)
     h = dt / substeps
-    block = np.zeros((size + b.shape[1], size + b.shape[1]))
-    block[:size, :size], block[:size, size:] = a, b
-    step = scipy.linalg.expm(block * h)
-    phi, gamma = step[:size, :size], step[:size, size:]
+    phi, gamma = _held_step(a, b, h)
     tracker = _AmplitudeTracker(band**2, modes)
     per_chunk = max(1, _CHUNK // substeps)
     for first in range(0, intervals, per_chunk):
         last = min(first + per_chunk, intervals)
         inputs = held[:, first:last]
-        grid = np.empty((size, last - first, substeps + 1))
-        grid[:, :, 0] = states[:, first:last]
-        for j in range(substeps):  # the exact solution inside each interval
-            grid[:, :, j + 1] = phi @ grid[:, :, j] + gamma @ inputs
-        points = np.concatenate(
-            [grid[:, :, :-1].reshape(size, -1), states[:, last : last + 1]], axis=1
-        )
+        points = _held_points(phi, gamma, states, inputs, first, substeps)
         spread = np.repeat(inputs, substeps, axis=1)
-        left, right = a @ points[:, :-1] + b @ spread, a @ points[:, 1:] + b @ spread
-        w, wl, wr = c_w @ points, c_w @ left, c_w @ right
-        amplitude = w[0::2] ** 2 + w[1::2] ** 2
-        slope_left = 2.0 * (w[0::2, :-1] * wl[0::2] + w[1::2, :-1] * wl[1::2])
-        slope_right = 2.0 * (w[0::2, 1:] * wr[0::2] + w[1::2, 1:] * wr[1::2])
-        times = (first * substeps + np.arange(points.shape[1])) * h
+        amplitude, slope_left, slope_right = _held_amplitudes(a, b, c_w, points, spread)
+        times = (first * substeps + np.arange(points.shape[1], dtype=float)) * h
         tracker.update(
             first * substeps, times, points, spread, amplitude, slope_left, slope_right, h
         )
