@@ -13,7 +13,10 @@ loop under the modal laws evolves alone:
   ``xi' = +-w d``, equivalent level ``u = w^2 xi``) until ``xi = 0``.
 """
 
+from __future__ import annotations
+
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
 
@@ -159,19 +162,43 @@ def damped_response(
     return pair_response(blocks, w0, times)
 
 
-def held_pair_step(frequencies, dt):
+def held_pair_step(
+    frequencies: FloatArray, dt: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Exact step of ``w' = A w + f`` over ``dt`` with ``f`` held.
 
     Per pair, ``e^{A dt}`` is the rotation ``[[c, s], [-s, c]]`` and
     ``int_0^dt e^{A t} dt`` is ``(1 / w) [[s, 1 - c], [c - 1, s]]``, with
     ``c, s = cos(w dt), sin(w dt)``. Returns ``(c, s, (1 - c) / w, s / w)``.
+
+    Parameters
+    ----------
+    frequencies : ndarray, shape (n,)
+        ``w_r`` [rad/s].
+    dt : float
+        The step [s].
+
+    Returns
+    -------
+    cos, sin, one_minus_cos_over_w, sin_over_w : ndarray, shape (n,)
+        ``c``, ``s``, ``(1 - c) / w`` and ``s / w``.
     """
     angle = frequencies * dt
     cos, sin = np.cos(angle), np.sin(angle)
     return cos, sin, (1.0 - cos) / frequencies, sin / frequencies
 
 
-def sampled_observer_loop(frequencies, force_law, c, a, observer_step, w0, estimate0, steps, dt):
+def sampled_observer_loop(
+    frequencies: FloatArray,
+    force_law: Callable[[FloatArray], FloatArray],
+    c: FloatArray,
+    a: FloatArray,
+    observer_step: tuple[FloatArray, FloatArray],
+    w0: FloatArray,
+    estimate0: FloatArray,
+    steps: int,
+    dt: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The sampled-data loop: exact plant between samples, discrete observer.
 
     At each sample ``t_k``: the law's forces ``f_k = force_law(w_hat_k)``
@@ -179,6 +206,25 @@ def sampled_observer_loop(frequencies, force_law, c, a, observer_step, w0, estim
     ``z'_k = C (A w_k + f_k)`` (Eq. 23); the plant advances exactly
     (`held_pair_step`); the observer by its zero-order-hold matrices,
     ``w_hat_{k+1} = Phi0 w_hat_k + Gamma0 [z'_k; f_k]``.
+
+    Parameters
+    ----------
+    frequencies : ndarray, shape (n,)
+        ``w_r`` [rad/s].
+    force_law : callable
+        ``w_hat -> [Y; Z]``, the law on plain arrays.
+    c : ndarray, shape (m, 2n)
+        The sensors' ``C`` (Eq. 23).
+    a : ndarray, shape (2n, 2n)
+        The modal ``A``.
+    observer_step : tuple of ndarray
+        ``(Phi0, Gamma0)``, the observer's zero-order-hold matrices.
+    w0, estimate0 : ndarray, shape (2n,)
+        Initial modal state and estimate.
+    steps : int
+        Number of samples after the initial one.
+    dt : float
+        The sampling interval [s].
 
     Returns
     -------
@@ -205,7 +251,9 @@ def sampled_observer_loop(frequencies, force_law, c, a, observer_step, w0, estim
     return w, estimate, forces
 
 
-def relay_segments(frequency, gain, deadband, xi0, eta0, duration):
+def relay_segments(
+    frequency: float, gain: float, deadband: float, xi0: float, eta0: float, duration: float
+) -> list[Segment]:
     """The exact relay solution of one pair over ``[0, duration]``.
 
     Parameters
@@ -226,7 +274,7 @@ def relay_segments(frequency, gain, deadband, xi0, eta0, duration):
     if k == 0.0:  # an uncontrolled pair: one rotation about the origin
         return [Segment(0.0, duration, INSIDE, float(xi0), float(eta0))]
     offset = k / w**2  # centre of the rotation outside the band
-    segments = []
+    segments: list[Segment] = []
     t, xi, eta = 0.0, float(xi0), float(eta0)
     regime = _initial_regime(xi, eta, d, offset)
     while t < duration:
@@ -245,7 +293,7 @@ def relay_segments(frequency, gain, deadband, xi0, eta0, duration):
     return segments
 
 
-def _initial_regime(xi, eta, d, offset):
+def _initial_regime(xi: float, eta: float, d: float, offset: float) -> str:
     if eta > d:
         return ABOVE
     if eta < -d:
@@ -257,7 +305,9 @@ def _initial_regime(xi, eta, d, offset):
     return INSIDE
 
 
-def _next_event(regime, xi, eta, w, d, offset):
+def _next_event(
+    regime: str, xi: float, eta: float, w: float, d: float, offset: float
+) -> tuple[float, float, float, str]:
     """Time to the next switching, the state there, and the next regime."""
     if regime == SLIDE_UPPER:  # xi' = w d until xi = 0
         tau = math.inf if d == 0.0 else -xi / (w * d)
@@ -302,15 +352,30 @@ def _next_event(regime, xi, eta, w, d, offset):
     return tau, xi_end, -d, (SLIDE_LOWER if xi_end > 0.0 else INSIDE)
 
 
-def _clamp(value, low, high):
+def _clamp(value: float, low: float, high: float) -> float:
     return min(max(value, low), high)
 
 
 _CENTRE_SIGN = {INSIDE: 0.0, ABOVE: -1.0, BELOW: 1.0}
 
 
-def evaluate_segments(frequency, gain, deadband, segments, times):
+def evaluate_segments(
+    frequency: float,
+    gain: float,
+    deadband: float,
+    segments: Sequence[Segment],
+    times: ArrayLike,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
     """State and relay level of one pair at `times`.
+
+    Parameters
+    ----------
+    frequency, gain, deadband : float
+        ``w_r > 0``, ``k_r >= 0``, ``d_r >= 0``.
+    segments : sequence of Segment
+        The pair's solution (`relay_segments`).
+    times : array_like
+        Times from the start of the solution [s].
 
     Returns
     -------
@@ -342,7 +407,9 @@ def evaluate_segments(frequency, gain, deadband, segments, times):
     return xi, eta, level
 
 
-def segment_metrics(frequency, gain, deadband, segments):
+def segment_metrics(
+    frequency: float, gain: float, deadband: float, segments: Sequence[Segment]
+) -> tuple[float, float, float]:
     """Exact ``int |Z| dt``, ``int Z^2 dt`` and ``max |Z|`` of one pair.
 
     ``Z = u / w`` is constant on a rotation. On a slide the relay chatters
@@ -353,6 +420,18 @@ def segment_metrics(frequency, gain, deadband, segments):
     ``-+k``), so ``int |Z| = int |Z_eq|`` and ``int Z^2 = (k / w) int |Z_eq|``
     (exact, ``xi`` being linear on a slide); with ``d = 0`` it chatters
     between ``-k`` and ``+k``, ``|Z| = k / w`` throughout.
+
+    Parameters
+    ----------
+    frequency, gain, deadband : float
+        ``w_r > 0``, ``k_r >= 0``, ``d_r >= 0``.
+    segments : sequence of Segment
+        The pair's solution (`relay_segments`).
+
+    Returns
+    -------
+    fuel, energy, peak : float
+        ``int |Z| dt``, ``int Z^2 dt`` and ``max |Z|``.
     """
     w, offset = float(frequency), float(gain) / float(frequency) ** 2
     level = offset * w  # k / w
@@ -379,18 +458,20 @@ def segment_metrics(frequency, gain, deadband, segments):
     return fuel, energy, peak
 
 
-def _slide_squared(tau, xi, w, edge):
+def _slide_squared(tau: float, xi: float, w: float, edge: float) -> float:
     """Squared amplitude on a slide: ``xi`` moves at ``w edge`` along ``eta = edge``."""
     return (xi + w * edge * tau) ** 2 + edge**2
 
 
-def _rotation_squared(tau, centre, radius, angle, w):
+def _rotation_squared(tau: float, centre: float, radius: float, angle: float, w: float) -> float:
     """Squared amplitude on a rotation about ``(centre, 0)``:
     ``c^2 + R^2 + 2 c R cos(w tau - psi)``."""
     return centre**2 + radius**2 + 2.0 * centre * radius * math.cos(w * tau - angle)
 
 
-def relay_settling(frequency, gain, deadband, segments, band):
+def relay_settling(
+    frequency: float, gain: float, deadband: float, segments: Sequence[Segment], band: float
+) -> float:
     """Exact time a relay-controlled pair enters its band for good.
 
     On a rotation about the centre ``c`` of its relay level the squared
@@ -399,6 +480,15 @@ def relay_settling(frequency, gain, deadband, segments, band):
     ``xi`` linear: both in closed form, monotone between the ends of a
     segment and its extremes. The segments are searched from the last one
     back; the crossing is refined by root-finding on the closed form.
+
+    Parameters
+    ----------
+    frequency, gain, deadband : float
+        ``w_r > 0``, ``k_r >= 0``, ``d_r >= 0``.
+    segments : sequence of Segment
+        The pair's solution (`relay_segments`).
+    band : float
+        The band on the pair's amplitude ``sqrt(xi^2 + eta^2)``.
 
     Returns
     -------

@@ -1,7 +1,11 @@
 """Simulation of closed loops: the exact modal route and python-control's."""
 
+from __future__ import annotations
+
 from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any, TypeAlias, cast
 
 import control
 import numpy as np
@@ -12,11 +16,13 @@ from ..checks import as_real_array, as_vector, read_only
 from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..laws.modal import diagonal_blocks, pair_blocks
+from ..laws.observer import ObserverDesign
 from ..laws.realizability import realizability_from_gramian, unrealizable_share
 from ..limits import MAX_MEMORY, check_memory
 from ..loops import ClosedLoop
 from ..numerics import metrics
 from ..numerics.metrics import RunMetrics
+from ..plant import ModalBasis
 from ..runs import Response
 from ..types import ArrayLike, FloatArray
 from . import exact
@@ -158,6 +164,9 @@ class SimulationResult(Response):
         The loop simulated.
     estimate : ndarray or None
         The observer's estimate ``[w_hat; x_hat]``, if any.
+    realization_residual, spillover : float
+        NaN: a modal loop's forces act on the modes directly, not through
+        actuators (`workbench.runs.Response`).
     """
 
     events: pd.DataFrame = field(repr=False)
@@ -169,7 +178,7 @@ class SimulationResult(Response):
     realizability: float
     loop: ClosedLoop = field(repr=False)
 
-    def _slowest_mode(self):
+    def _slowest_mode(self) -> str:
         """``"mode 3 in band at 12.3 s"`` (the last mode to enter its band),
         or the modes never in band."""
         in_band = self.metrics["time_in_band [s]"].to_numpy(dtype=float)
@@ -182,7 +191,7 @@ class SimulationResult(Response):
         slowest = int(np.argmax(in_band))
         return f"slowest mode {slowest + 1} in band at {fmt(in_band[slowest])} s"
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return one_line(
             "SimulationResult",
             [
@@ -194,7 +203,7 @@ class SimulationResult(Response):
             ],
         )
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         frame = self.metrics
         columns = ["mode", *frame.columns]
         rows = [
@@ -210,31 +219,31 @@ class SimulationResult(Response):
         return html_grid(columns, rows, caption=caption)
 
 
-def _check_times(timepts):
-    times = as_vector(timepts, "timepts")
+def _check_times(timepts: ArrayLike) -> FloatArray:
+    times: FloatArray = as_vector(timepts, "timepts")
     if times.size < 2 or np.any(np.diff(times) <= 0):
         raise ArgumentError("timepts must hold at least two strictly increasing times [s]")
     return times
 
 
-def _band(loop, band):
+def _band(loop: ClosedLoop, band: ArrayLike | None) -> FloatArray:
     n = loop.modes.n
     if band is None:
         own = None if loop.law is None else loop.law.band_for(n)
         if own is not None:
             return own
         raise ArgumentError("band is needed for a linear law (the relay's is its deadband)")
-    band = as_real_array(band, "band", ndim=np.ndim(band))
-    if band.ndim > 1 or (band.ndim == 1 and band.size != n):
+    given: FloatArray = as_real_array(band, "band", ndim=np.ndim(band))
+    if given.ndim > 1 or (given.ndim == 1 and given.size != n):
         raise DimensionError(
-            f"band has shape {band.shape}; expected a number or {n} (one per mode)"
+            f"band has shape {given.shape}; expected a number or {n} (one per mode)"
         )
-    band = np.broadcast_to(band, (n,)).copy()
-    if np.any(band <= 0):
+    bands = np.broadcast_to(given, (n,)).copy()
+    if np.any(bands <= 0):
         raise ArgumentError(
-            f"band must be positive (an amplitude band of every mode); got {band.tolist()}"
+            f"band must be positive (an amplitude band of every mode); got {bands.tolist()}"
         )
-    return band
+    return bands
 
 
 @dataclass(frozen=True)
@@ -243,11 +252,25 @@ class _ModeMetrics:
     settling times; NaN: not settled), and the forces' Gramian
     ``int [Y; Z][Y; Z]^T dt`` for the realizability."""
 
-    settle: np.ndarray
-    fuel: np.ndarray
-    energy: np.ndarray
-    peak: np.ndarray
-    gramian: np.ndarray
+    settle: FloatArray
+    fuel: FloatArray
+    energy: FloatArray
+    peak: FloatArray
+    gramian: FloatArray
+
+
+#: What a route returns: ``w``, ``x`` (None: computed from ``w``), the modal
+#: forces, the events and slides tables, the per-mode metrics and the
+#: observer's estimate (or None).
+_Route: TypeAlias = tuple[
+    FloatArray,
+    FloatArray | None,
+    FloatArray,
+    pd.DataFrame,
+    pd.DataFrame,
+    _ModeMetrics,
+    FloatArray | None,
+]
 
 
 def _linear_pairs(
@@ -305,7 +328,13 @@ def _linear_pairs(
     return _ModeMetrics(settle, fuel, energy, peak, gramian)
 
 
-def _relay_gramian(frequencies, gains, deadbands, segments_by_mode, duration):
+def _relay_gramian(
+    frequencies: FloatArray,
+    gains: FloatArray,
+    deadbands: FloatArray,
+    segments_by_mode: Sequence[Sequence[exact.Segment]],
+    duration: float,
+) -> FloatArray:
     """``int Z Z^T dt`` of relay forces, exactly: every force is constant (a
     rotation) or linear (a slide, where it is the Filippov equivalent force
     ``w xi``, the chattering force's average) between the merged segment
@@ -334,7 +363,7 @@ def _relay_gramian(frequencies, gains, deadbands, segments_by_mode, duration):
     return gramian
 
 
-def _exact(loop, w0, times, band):
+def _exact(loop: ClosedLoop, w0: FloatArray, times: FloatArray, band: FloatArray) -> _Route:
     modes, law = loop.modes, loop.law
     frequencies, n = modes.frequencies, modes.n
     tau = times - times[0]
@@ -356,7 +385,11 @@ def _exact(loop, w0, times, band):
         )
     gains, deadbands = structure.gains, structure.deadbands
     w, forces = np.empty((2 * n, tau.size)), np.zeros((2 * n, tau.size))
-    events, slides, integrals, settle, all_segments = [], [], [], np.zeros(n), []
+    events: list[tuple[Any, ...]] = []
+    slides: list[tuple[Any, ...]] = []
+    integrals: list[tuple[float, float, float]] = []
+    all_segments: list[list[exact.Segment]] = []
+    settle = np.zeros(n)
     for r in range(n):
         segments = exact.relay_segments(
             frequencies[r], gains[r], deadbands[r], w0[2 * r], w0[2 * r + 1], duration
@@ -383,8 +416,8 @@ def _exact(loop, w0, times, band):
             for s in segments
             if s.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER)
         ]
-    events = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
-    events = events.reset_index(drop=True)
+    table = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
+    table = table.reset_index(drop=True)
     fuel, energy, peak = (np.array(values) for values in zip(*integrals, strict=False))
     per_mode = _ModeMetrics(
         settle,
@@ -393,10 +426,17 @@ def _exact(loop, w0, times, band):
         peak,
         _relay_gramian(frequencies, gains, deadbands, all_segments, duration),
     )
-    return w, None, forces, events, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), per_mode, None
+    return w, None, forces, table, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), per_mode, None
 
 
-def _held_pairs(modes, w, forces, dt, start, band):
+def _held_pairs(
+    modes: ModalBasis,
+    w: FloatArray,
+    forces: FloatArray,
+    dt: float,
+    start: float,
+    band: FloatArray,
+) -> _ModeMetrics:
     """Metrics of the sampled loop: forces held over each step (exact sums),
     settling on the exact solution between the samples."""
     run = metrics.held_run(
@@ -420,7 +460,9 @@ def _held_pairs(modes, w, forces, dt, start, band):
     )
 
 
-def _grid_pairs(times, w, forces, band):
+def _grid_pairs(
+    times: FloatArray, w: FloatArray, forces: FloatArray, band: FloatArray
+) -> _ModeMetrics:
     """The python-control route: its solution on an internal grid (trapezoid)."""
     amplitude = np.hypot(w[0::2], w[1::2])
     outside = amplitude > band[:, None] * (1.0 + metrics.BAND_RTOL)
@@ -437,14 +479,14 @@ def _grid_pairs(times, w, forces, band):
     gramian = np.trapezoid(np.einsum("it,jt->ijt", forces, forces), times, axis=2)
     return _ModeMetrics(
         settle,
-        np.trapezoid(np.abs(z), times, axis=1),
-        np.trapezoid(z**2, times, axis=1),
+        cast(FloatArray, np.trapezoid(np.abs(z), times, axis=1)),  # axis=1: one per mode
+        cast(FloatArray, np.trapezoid(z**2, times, axis=1)),
         np.abs(z).max(axis=1),
         gramian,
     )
 
 
-def _level(segment, frequency, gain, at_start):
+def _level(segment: exact.Segment, frequency: float, gain: float, at_start: bool) -> float:
     """Relay level ``u_r`` at the start (or end) of a segment."""
     if segment.regime == exact.ABOVE:
         return -gain
@@ -455,8 +497,10 @@ def _level(segment, frequency, gain, at_start):
     return frequency**2 * segment.xi if at_start else 0.0  # slide: w^2 xi -> 0
 
 
-def _segment_events(r, frequency, gain, segments, start):
-    events = []
+def _segment_events(
+    r: int, frequency: float, gain: float, segments: Sequence[exact.Segment], start: float
+) -> list[tuple[Any, ...]]:
+    events: list[tuple[Any, ...]] = []
     for before, after in zip(segments, segments[1:], strict=False):
         time = start + after.start
         level_before = _level(before, frequency, gain, at_start=False)
@@ -471,35 +515,40 @@ def _segment_events(r, frequency, gain, segments, start):
     return events
 
 
-def _force_law(loop):
+def _force_law(loop: ClosedLoop) -> Callable[[FloatArray], FloatArray]:
     """``w -> [Y; Z]`` of the loop's law, on plain arrays."""
-    if loop.law is None:
+    law = loop.law
+    if law is None:
         return np.zeros_like
     frequencies = loop.modes.frequencies
-    return lambda w: loop.law.forces(frequencies, w)
+    return lambda w: law.forces(frequencies, w)
 
 
-def _sampled_exact(loop, w0, steps):
-    sampled = loop.observer.to_statespace(dt=loop.dt)
+def _sampled_exact(
+    loop: ClosedLoop, w0: FloatArray, steps: int
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    observer = cast(ObserverDesign, loop.observer)  # a sampled loop has one (closed_loop)
+    dt = cast(float, loop.dt)
+    sampled = observer.to_statespace(dt=dt)
     n2 = 2 * loop.modes.n
     return exact.sampled_observer_loop(
         loop.modes.frequencies,
         _force_law(loop),
-        loop.observer.C,
+        observer.C,
         loop.modes.A,
         (np.asarray(sampled.A), np.asarray(sampled.B)),
         w0,
         np.zeros(n2),
         steps,
-        loop.dt,
+        dt,
     )
 
 
-def _no_events():
+def _no_events() -> pd.DataFrame:
     return pd.DataFrame(columns=_EVENT_COLUMNS)
 
 
-def _no_slides():
+def _no_slides() -> pd.DataFrame:
     return pd.DataFrame(columns=_SLIDE_COLUMNS)
 
 
@@ -507,7 +556,14 @@ def _no_slides():
 PYTHON_CONTROL_RESOLUTION = 0.02
 
 
-def _python_control(loop, state0, times, solver, band, max_memory):
+def _python_control(
+    loop: ClosedLoop,
+    state0: FloatArray,
+    times: FloatArray,
+    solver: Mapping[str, Any] | None,
+    band: FloatArray,
+    max_memory: int,
+) -> _Route:
     """`control.input_output_response`, asked for the output times and an
     internal grid fine for the dynamics (``0.02`` rad of the fastest mode
     per step), on which the metrics are computed (trapezoid, about 1e-4
@@ -516,7 +572,7 @@ def _python_control(loop, state0, times, solver, band, max_memory):
     if solver is not None:
         settings = dict(solver)
     method = settings.pop("method", None)
-    kwargs = {"solve_ivp_method": method} if method else {}
+    kwargs: dict[str, Any] = {"solve_ivp_method": method} if method else {}
     n2 = 2 * loop.modes.n
     if loop.dt is None:
         duration = float(times[-1] - times[0])
@@ -565,7 +621,7 @@ def _python_control(loop, state0, times, solver, band, max_memory):
     return w, x, forces, events, _no_slides(), per_mode, estimate
 
 
-def _fastest_rate(loop):
+def _fastest_rate(loop: ClosedLoop) -> float:
     """The largest |eigenvalue| of the loop's linear part [rad/s]."""
     frequencies = loop.modes.frequencies
     rate = float(frequencies.max())
@@ -576,21 +632,23 @@ def _fastest_rate(loop):
     return rate
 
 
-def _detected_events(loop, times, w, forces):
+def _detected_events(
+    loop: ClosedLoop, times: FloatArray, w: FloatArray, forces: FloatArray
+) -> pd.DataFrame:
     """Relay switchings read off sampled levels.
 
     Continuous loops: at the crossing of ``eta = +-d`` interpolated within
     the sample interval. Sampled loops (the relay acts on ``eta_hat`` at
     the samples): at the sample where the new level starts.
     """
-    if loop.is_linear:
-        return _no_events()
     modes, law = loop.modes, loop.law
+    if loop.is_linear or law is None:  # no law: linear
+        return _no_events()
     structure = law.on_off(modes.n)
     if structure is None:
         return _no_events()
     deadbands = structure.deadbands
-    rows = []
+    rows: list[tuple[Any, ...]] = []
     for r in range(modes.n):
         level = forces[2 * r + 1] * modes.frequencies[r]
         eta = w[2 * r + 1]
@@ -624,7 +682,13 @@ def _run_metrics(per_mode: _ModeMetrics, times: FloatArray) -> RunMetrics:
     )
 
 
-def _metrics(loop, times, events, per_mode, band):
+def _metrics(
+    loop: ClosedLoop,
+    times: FloatArray,
+    events: pd.DataFrame,
+    per_mode: _ModeMetrics,
+    band: FloatArray,
+) -> pd.DataFrame:
     modes = loop.modes
     n = modes.n
     counts = np.zeros(n, dtype=int)
@@ -648,17 +712,23 @@ def _metrics(loop, times, events, per_mode, band):
 
 
 def simulate(
-    loop,
-    x0=None,
-    timepts=None,
+    loop: ClosedLoop | SimulationSource,
+    x0: ArrayLike | None = None,
+    timepts: ArrayLike | None = None,
     *,
-    law=None,
-    method="exact",
-    band=None,
-    solver=None,
-    max_memory=None,
-):
+    law: str | None = None,
+    method: str = "exact",
+    band: ArrayLike | None = None,
+    solver: Mapping[str, Any] | None = None,
+    max_memory: int | None = None,
+) -> SimulationResult:
     """Simulate a closed loop from the physical initial state `x0`.
+
+    The metrics (time in band, fuel, energy, peak, realizability) are
+    computed on the solution itself, not on `timepts`: in closed form for
+    the exact routes (`workbench.numerics.metrics`), on an internal grid
+    fine for the dynamics for ``'python-control'``; the output times only
+    choose where the trajectory is reported.
 
     Parameters
     ----------
@@ -690,12 +760,6 @@ def simulate(
         Refuse a run whose trajectories would take more than this [bytes]
         (default 500 MB, or the design's ``[limits] memory_mb``).
 
-    The metrics (time in band, fuel, energy, peak, realizability) are
-    computed on the solution itself, not on `timepts`: in closed form for
-    the exact routes (`workbench.numerics.metrics`), on an internal grid
-    fine for the dynamics for ``'python-control'``; the output times only
-    choose where the trajectory is reported.
-
     Returns
     -------
     SimulationResult
@@ -712,6 +776,32 @@ def simulate(
     >>> bool(np.abs(result.w[:, -1]).max() < 1e-4)
     True
     """
+    request = _request(loop, x0, timepts, law, method, band, max_memory)
+    return _result(request, method, _solve(request, method, solver))
+
+
+@dataclass(frozen=True)
+class _Request:
+    """What `simulate` runs, its arguments checked."""
+
+    loop: ClosedLoop
+    x0: FloatArray
+    w0: FloatArray
+    times: FloatArray
+    band: FloatArray
+    max_memory: int
+
+
+def _request(
+    loop: ClosedLoop | SimulationSource,
+    x0: ArrayLike | None,
+    timepts: ArrayLike | None,
+    law: str | None,
+    method: str,
+    band: ArrayLike | None,
+    max_memory: int | None,
+) -> _Request:
+    """`simulate`'s arguments, a source's defaults taken, checked in order."""
     if isinstance(loop, SimulationSource):
         case = loop.simulation_case(law, x0=x0, timepts=timepts, band=band, max_memory=max_memory)
         loop, x0, timepts, band, max_memory = (
@@ -735,23 +825,31 @@ def simulate(
         raise ArgumentError(
             f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}"
         )
-    max_memory = MAX_MEMORY if max_memory is None else max_memory
+    limit = MAX_MEMORY if max_memory is None else max_memory
     modes = loop.modes
-    x0 = as_vector(x0, "x0")
-    if x0.size != 2 * modes.n:
-        raise DimensionError(f"x0 has length {x0.size}; expected {2 * modes.n} (the state [q'; q])")
+    initial: FloatArray = as_vector(x0, "x0")
+    if initial.size != 2 * modes.n:
+        raise DimensionError(
+            f"x0 has length {initial.size}; expected {2 * modes.n} (the state [q'; q])"
+        )
     times = _check_times(timepts)
-    band = _band(loop, band)
-    w0 = modes.to_modal(x0)
+    bands = _band(loop, band)
+    w0 = modes.to_modal(initial)
     if loop.dt is not None:
-        steps = times.size - 1
         if not np.allclose(np.diff(times), loop.dt, rtol=1e-9, atol=0):
             raise ArgumentError(f"timepts of a sampled loop must step by its dt = {loop.dt:g} s")
     rows = 8 * modes.n if loop.observer is not None else 6 * modes.n
-    check_memory(times.size, rows, max_memory, f"timepts ({times.size} time points)", "max_memory")
+    check_memory(times.size, rows, limit, f"timepts ({times.size} time points)", "max_memory")
+    return _Request(loop, initial, w0, times, bands, limit)
+
+
+def _solve(request: _Request, method: str, solver: Mapping[str, Any] | None) -> _Route:
+    """The route of `method`: its solution on the request's times (``x`` given)."""
+    loop, times, band, w0 = request.loop, request.times, request.band, request.w0
+    modes = loop.modes
     if method == "exact" and loop.dt is not None:
         with np.errstate(over="ignore", invalid="ignore"):
-            w, estimate, forces = _sampled_exact(loop, w0, steps)
+            w, estimate, forces = _sampled_exact(loop, w0, times.size - 1)
         if not (np.all(np.isfinite(w)) and np.all(np.isfinite(estimate))):
             raise NumericalError(
                 f"the response overflows within the horizon of "
@@ -761,18 +859,24 @@ def simulate(
         estimate = np.vstack([estimate, modes.to_physical(estimate)])
         events, slides = _detected_events(loop, times, w, forces), _no_slides()
         per_mode = _held_pairs(modes, w, forces, loop.dt, times[0], band)
-    elif method == "exact":
+        return w, x, forces, events, slides, per_mode, estimate
+    if method == "exact":
         if loop.observer is not None:
             raise ArgumentError(
                 "the exact route of a continuous loop through an observer is not built; "
                 "use method='python-control', or a sampled loop (dt)"
             )
-        w, x, forces, events, slides, per_mode, estimate = _exact(loop, w0, times, band)
-        x = modes.to_physical(w)  # Eq. (9)
-    else:
-        w, x, forces, events, slides, per_mode, estimate = _python_control(
-            loop, loop.initial_state(x0), times, solver, band, max_memory
-        )
+        w, _, forces, events, slides, per_mode, _ = _exact(loop, w0, times, band)
+        return w, modes.to_physical(w), forces, events, slides, per_mode, None  # Eq. (9)
+    return _python_control(
+        loop, loop.initial_state(request.x0), times, solver, band, request.max_memory
+    )
+
+
+def _result(request: _Request, method: str, route: _Route) -> SimulationResult:
+    """The `SimulationResult` of a route's solution."""
+    loop, times, band = request.loop, request.times, request.band
+    w, x, forces, events, slides, per_mode, estimate = route
     table = _metrics(loop, times, events, per_mode, band)
     return SimulationResult(
         name=loop.name,
@@ -789,7 +893,7 @@ def simulate(
         law=loop.name,
         method=method,
         band=read_only(band),
-        realizability=realizability_from_gramian(modes, per_mode.gramian),
+        realizability=realizability_from_gramian(loop.modes, per_mode.gramian),
         loop=loop,
         estimate=None if estimate is None else read_only(np.array(estimate)),
     )
