@@ -395,14 +395,16 @@ class GyroscopicSystem(PlantModel):
         -------
         GyroscopicSystem
         """
-        values = {"m": self.m, "g": self.g, "k": self.k}
-        names = {"coordinates": self.coordinates, "units": self.units}
-        unknown = sorted(set(changes) - set(values) - set(names))
+        unknown = sorted(set(changes) - {"m", "g", "k", "coordinates", "units"})
         if unknown:
             raise ArgumentTypeError(f"unknown value(s): {', '.join(unknown)}")
-        values.update({key: value for key, value in changes.items() if key in values})
-        names.update({key: value for key, value in changes.items() if key in names})
-        return GyroscopicSystem(values["m"], values["g"], values["k"], **names)
+        return GyroscopicSystem(
+            changes.get("m", self.m),
+            changes.get("g", self.g),
+            changes.get("k", self.k),
+            coordinates=changes.get("coordinates", self.coordinates),
+            units=changes.get("units", self.units),
+        )
 
     def dense(self) -> GyroscopicSystem:
         """This system with dense matrices (itself if it is dense).
