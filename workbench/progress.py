@@ -176,6 +176,9 @@ class _Quiet:
 
     enabled = False
 
+    def __repr__(self) -> str:
+        return "QUIET"
+
     def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None:
         pass
 

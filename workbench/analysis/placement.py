@@ -54,7 +54,7 @@ import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Protocol, TypedDict, cast
+from typing import Any, TypedDict, cast
 
 import numpy as np
 import pandas as pd
@@ -73,7 +73,7 @@ from ..errors import (
 from ..laws import ModalDamping, design_lqr, realize
 from ..limits import MAX_MEMORY, format_bytes
 from ..plant import Actuators, ModalBasis
-from ..progress import QUIET
+from ..progress import QUIET, ProgressLike
 from ..schema import PlacementSpec
 from ..types import ArrayLike, BoolArray, FloatArray, IntArray
 from .comparison import first_law, metrics_row, settings
@@ -115,16 +115,6 @@ _BATCH_ELEMENTS = 4_000_000
 
 #: A set of candidates (their indices) and its loss (`_Best`).
 _Ranked = tuple[tuple[int, ...], float]
-
-
-class _Progress(Protocol):
-    """What the search reports its stages to (`workbench.progress.Progress`, `QUIET`)."""
-
-    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
-
-    def advance(self, steps: int = 1) -> None: ...
-
-    def close(self) -> None: ...
 
 
 class _Parts(TypedDict):
@@ -430,12 +420,13 @@ class PlacementProblem:
 
 def _design_law(design: Design, modes: ModalBasis, designed: int) -> ModalDamping:
     """The design's first modal damping law on the designed modes (or zeta = 0.05)."""
-    law, _ = first_law(design, "modal_damping", modes) if design.laws else (None, None)
-    if law is None:
-        law = ModalDamping(2.0 * DEFAULT_DAMPING_RATIO * modes.frequencies)
-    rates = law.rates_for(modes.n).copy()
-    rates[designed:] = 0.0
-    return ModalDamping(rates)
+    law, _ = first_law(design, ModalDamping.kind, modes) if design.laws else (None, None)
+    rates = (
+        2.0 * DEFAULT_DAMPING_RATIO * modes.frequencies
+        if law is None
+        else law.parameters(modes.n)[ModalDamping.control_parameter]
+    )
+    return ModalDamping(np.where(np.arange(modes.n) < designed, rates, 0.0))
 
 
 def placement_problem(
@@ -612,7 +603,7 @@ def _exhaustive(
     count: int,
     criterion: str,
     best: _Best,
-    progress: _Progress,
+    progress: ProgressLike,
     reach_all: bool,
 ) -> int:
     total = math.comb(problem.candidates.p, count)
@@ -669,7 +660,7 @@ def _greedy_swap(
     count: int,
     criterion: str,
     best: _Best,
-    progress: _Progress,
+    progress: ProgressLike,
     reach_all: bool,
     restarts: int = RESTARTS,
 ) -> int:
@@ -709,7 +700,7 @@ def search_placement(
     exhaustive_limit: int = 20000,
     keep: int = 5,
     reach_all: bool = True,
-    progress: _Progress = QUIET,
+    progress: ProgressLike = QUIET,
 ) -> Placement:
     """The best sets of `count` candidates of a `PlacementProblem`.
 
@@ -833,7 +824,7 @@ def place_actuators(
     exhaustive_limit: int | None = None,
     keep: int = 5,
     reach_all: bool = True,
-    progress: _Progress = QUIET,
+    progress: ProgressLike = QUIET,
 ) -> Placement:
     """Choose `count` actuators among the design's candidates (see the module).
 

@@ -20,13 +20,13 @@ import math
 import re
 from collections.abc import Iterator, Mapping
 from pathlib import Path
-from typing import Protocol
 
 import pandas as pd
 from markdown_it import MarkdownIt
 from matplotlib.figure import Figure as MatplotlibFigure
 
 from .. import __version__
+from ..progress import ProgressLike
 from .blocks import Block, Figure, Heading, Report, Table, Text, md_escape
 from .tables import column_groups, format_table
 
@@ -36,16 +36,6 @@ _MARKDOWN = MarkdownIt("commonmark", {"html": False})
 
 #: Resolution of the PNG figures [dots per inch].
 DPI = 150
-
-
-class _Progress(Protocol):
-    """What the writing reports its stage to (`workbench.progress.Progress`, `QUIET`)."""
-
-    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
-
-    def advance(self, steps: int = 1) -> None: ...
-
-    def close(self) -> None: ...
 
 
 def figure_png(figure: MatplotlibFigure) -> bytes:
@@ -277,7 +267,7 @@ def plain(value: object) -> object:
     return value
 
 
-def write_folder(report: Report, folder: Path, progress: _Progress) -> None:
+def write_folder(report: Report, folder: Path, progress: ProgressLike) -> None:
     """Every file of the report into the (empty) `folder`.
 
     Parameters

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -30,7 +30,7 @@ from ..analysis.study_figures import (
     pareto_figure,
 )
 from ..io.output import publish_folder
-from ..progress import QUIET
+from ..progress import QUIET, ProgressLike
 from ..studies import Study, StudySpec
 from .blocks import Block, Data, Figure, Heading, Report, Table, Text, md_escape
 from .render import write_folder
@@ -46,16 +46,6 @@ FIRST = ("settling_time", "fuel", "score", "max_real_part", "frequency", "contro
 
 #: Quantities that are shares (0 or 1 per case): tabled, not drawn.
 SHARES = ("stable", "settled")
-
-
-class _Progress(Protocol):
-    """What the report shows its stages on (`workbench.progress.Progress`, `QUIET`)."""
-
-    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
-
-    def advance(self, steps: int = 1) -> None: ...
-
-    def close(self) -> None: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,7 +72,7 @@ class StudyContext:
     done: int
     failed: int
     summary: dict[str, Any]
-    progress: _Progress = QUIET
+    progress: ProgressLike = QUIET
 
     @property
     def cases(self) -> int:
@@ -472,7 +462,7 @@ SECTIONS: tuple[Callable[[StudyContext], list[Block]], ...] = (
 )
 
 
-def build_study_report(study: Study, progress: _Progress = QUIET) -> Report:
+def build_study_report(study: Study, progress: ProgressLike = QUIET) -> Report:
     """The `Report` of `study` from its store (see the module).
 
     Parameters
@@ -520,7 +510,7 @@ def build_study_report(study: Study, progress: _Progress = QUIET) -> Report:
 def write_study_report(
     study: Study,
     out: str | os.PathLike[str],
-    progress: _Progress = QUIET,
+    progress: ProgressLike = QUIET,
     *,
     force: bool = False,
 ) -> Report:

@@ -20,13 +20,13 @@ import os
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Protocol, Self, TypeAlias, cast
+from typing import TYPE_CHECKING, Any, Self, TypeAlias, cast
 
 import pandas as pd
 
 from ..display import clip, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError, OutputError
-from ..progress import QUIET
+from ..progress import QUIET, ProgressLike
 from .evaluate import Plan, evaluate_batch
 from .spec import StudySpec, read_study
 from .store import ResultStore, case_key
@@ -52,18 +52,6 @@ _Case: TypeAlias = tuple[str, dict[str, Any]]
 #: A computed case (`evaluate_batch`): key, parameters, metrics (None if it
 #: failed), error text (None if it did not), seconds.
 _Row: TypeAlias = tuple[str, dict[str, Any], dict[str, Any] | None, str | None, float]
-
-
-class _Progress(Protocol):
-    """What a run shows its cases on (`workbench.progress.Progress`, `QUIET`)."""
-
-    def __call__(self, stage: str, total: int | None = None, unit: str = "step") -> None: ...
-
-    def advance(self, steps: int = 1) -> None: ...
-
-    def note(self, text: str) -> None: ...
-
-    def close(self) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -220,7 +208,7 @@ class Study:
         workers: int | None = None,
         scheduler: str | None = None,
         batch: int | None = None,
-        progress: _Progress = QUIET,
+        progress: ProgressLike = QUIET,
     ) -> StudyRun:
         """Compute the cases the store lacks and record them.
 
@@ -293,7 +281,7 @@ class Study:
         workers: int | None,
         scheduler: str | None,
         batch: int | None,
-        progress: _Progress,
+        progress: ProgressLike,
     ) -> tuple[int, dict[str, int]]:
         computed = 0
         todo = self.missing(store)
@@ -353,7 +341,7 @@ class Study:
         self,
         store: ResultStore,
         results: Iterable[list[_Row]],
-        progress: _Progress,
+        progress: ProgressLike,
         failed: int,
     ) -> int:
         computed = 0
@@ -376,7 +364,7 @@ class Study:
         workers: int | None,
         scheduler: str | None,
         batch: int | None,
-        progress: _Progress,
+        progress: ProgressLike,
         failed: int,
     ) -> int:
         import logging
