@@ -8,17 +8,28 @@ nothing in it is executed. Every error names the file and the key path.
 
 import dataclasses
 import functools
+import os
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from .display import clip, fmt, html_table, one_line, short_names
 from .errors import ArgumentTypeError, DesignFileError, WorkbenchError
 from .io.reader import MAX_FILE_BYTES, Reader, read_toml
-from .laws import design_observer
+from .laws import ObserverDesign, design_observer
+from .laws.modal import ModalLaw
 from .limits import MAX_MEMORY, check_memory
-from .loops import closed_loop
-from .plant import Actuators, calibrate, modal_analysis
+from .loops import ClosedLoop, closed_loop
+from .plant import (
+    Actuators,
+    CalibrationResult,
+    GyroscopicSystem,
+    ModalBasis,
+    calibrate,
+    modal_analysis,
+)
 from .plant.coordinates import Coordinates
 from .plant.gyroscopic import DENSE_LIMIT, SIGNAL_NAMES, PlantModel, signal_clashes
 from .plant.reduction import ReducedModel
@@ -70,12 +81,25 @@ class Design(SimulationSource):
     Attributes
     ----------
     name, description : str
+        The design's name (it names the reports) and a sentence about it.
     plant : PlantModel
         The plant's model (``[plant] model``): the physical parameters
         (``"dual_spin"``, a `DualSpinSpacecraft`), the matrices themselves
         (``"matrices"``, a `GyroscopicSystem`) or matrices read from files
         (``"files"``, a `FilesModel`).
     calibration : CalibrationSpec or None
+        ``[calibration]``: what to fit to which frequencies.
+    laws : dict
+        ``[laws]``: law name to `LawSpec`, in the file's order.
+    observer : ObserverSpec or None
+        ``[observer]``: its sensors, poles and sampling interval.
+    actuators : Actuators or None
+        ``[actuators]``: the physical actuators (on the reduced model's
+        coordinates for a reduced design).
+    comparison : ComparisonSpec or None
+        ``[comparison]``: the comparison's settings (defaults: `settings`).
+    report : ReportSpec
+        ``[report]``: what the report shows (None fields: derived).
     placement : PlacementSpec or None
         Candidate actuators and the search's defaults (``[placement]``).
     path : pathlib.Path or None
@@ -98,7 +122,7 @@ class Design(SimulationSource):
     description: str
     plant: PlantModel
     calibration: CalibrationSpec | None = None
-    laws: dict = field(default_factory=dict)
+    laws: dict[str, LawSpec] = field(default_factory=dict)
     simulation_spec: SimulationSpec | None = None
     observer: ObserverSpec | None = None
     actuators: Actuators | None = None
@@ -132,13 +156,26 @@ class Design(SimulationSource):
             spec, initial_state=self.reduction.reduce_state(spec.initial_state), full_state=False
         )
 
-    def system(self, spin_rate=None):
-        """The plant as a dense `GyroscopicSystem` (optionally at another spin
-        rate [rad/s]); with a ``[reduction]``, the reduced plant.
+    def system(self, spin_rate: float | None = None) -> GyroscopicSystem:
+        """The plant as a dense `GyroscopicSystem`; with a ``[reduction]``, the reduced plant.
 
         A ``files`` plant read sparse is converted (`GyroscopicSystem.dense`):
         without a reduction every design route is dense, and the plant has at
         most `DENSE_LIMIT` coordinates (checked on reading).
+
+        Parameters
+        ----------
+        spin_rate : float, optional
+            Another spin rate [rad/s] (a robustness case); default the plant's.
+
+        Returns
+        -------
+        GyroscopicSystem
+
+        Raises
+        ------
+        DesignFileError
+            For another spin rate of a plant without one.
         """
         if spin_rate is not None:
             if self.spin_rate is None:
@@ -157,11 +194,16 @@ class Design(SimulationSource):
         return self.plant.system().n
 
     @functools.cached_property
-    def _dense_plant(self):
+    def _dense_plant(self) -> GyroscopicSystem:
         return self.plant.system().dense()
 
-    def full_system(self):
-        """The plant as given, before any ``[reduction]``."""
+    def full_system(self) -> GyroscopicSystem:
+        """The plant as given, before any ``[reduction]``.
+
+        Returns
+        -------
+        GyroscopicSystem
+        """
         if self.reduction is not None:
             return self.reduction.full
         return self.system()
@@ -171,24 +213,65 @@ class Design(SimulationSource):
         """The rotor spin rate [rad/s], or None for a plant without one."""
         return self.plant.spin_rate
 
-    def modes(self):
-        """The plant's `ModalBasis`, with the design's phase convention."""
+    def modes(self) -> ModalBasis:
+        """The plant's `ModalBasis`, with the design's phase convention.
+
+        Returns
+        -------
+        ModalBasis
+        """
         phase = self.simulation.phase if self.simulation else "realizable"
         return modal_analysis(self.system(), phase=phase)
 
-    def law(self, name, modes=None):
-        """The law ``[laws.<name>]`` for this plant."""
+    def law(self, name: str, modes: ModalBasis | None = None) -> ModalLaw:
+        """The law ``[laws.<name>]`` for this plant.
+
+        Parameters
+        ----------
+        name : str
+            A name of ``[laws]``.
+        modes : ModalBasis, optional
+            The plant's modal analysis, if already computed.
+
+        Returns
+        -------
+        ModalLaw
+
+        Raises
+        ------
+        DesignFileError
+            If the design has no such law.
+        """
         if name not in self.laws:
             known = ", ".join(self.laws) or "none"
             raise DesignFileError(f"{self.path}: no law {name!r} in [laws] (known: {known})")
         modes = self.modes() if modes is None else modes
         return self.laws[name].build(modes.frequencies)
 
-    def closed_loop(self, name, plant=None, modes=None, observer=False):
+    def closed_loop(
+        self,
+        name: str | None,
+        plant: str | None = None,
+        modes: ModalBasis | None = None,
+        observer: bool = False,
+    ) -> ClosedLoop:
         """`closed_loop` of the law ``name`` (None: uncontrolled).
 
-        With ``observer=True`` the law acts through the design's
-        ``[observer]``, sampled at its ``dt`` if it has one.
+        Parameters
+        ----------
+        name : str or None
+            A name of ``[laws]``; None for the uncontrolled plant.
+        plant : {'modal', 'coupled'}, optional
+            Where the loop is closed (default ``[simulation] plant``).
+        modes : ModalBasis, optional
+            The plant's modal analysis, if already computed.
+        observer : bool
+            The law acts through the design's ``[observer]``, sampled at its
+            ``dt`` if it has one.
+
+        Returns
+        -------
+        ClosedLoop
         """
         modes = self.modes() if modes is None else modes
         law = None if name is None else self.law(name, modes)
@@ -197,7 +280,11 @@ class Design(SimulationSource):
         if not observer:
             return closed_loop(modes, law, plant=plant)
         return closed_loop(
-            modes, law, plant=plant, observer=self.design_observer(modes), dt=self.observer.dt
+            modes,
+            law,
+            plant=plant,
+            observer=self.design_observer(modes),
+            dt=self._observer_spec().dt,
         )
 
     def simulation_case(
@@ -239,23 +326,56 @@ class Design(SimulationSource):
             loop, x0, timepts, band, self.max_memory if max_memory is None else max_memory
         )
 
-    def design_observer(self, modes=None):
-        """The design's ``[observer]``: an `ObserverDesign`."""
+    def _observer_spec(self) -> ObserverSpec:
         if self.observer is None:
             raise DesignFileError(f"{self.path}: the design has no [observer] table")
+        return self.observer
+
+    def design_observer(self, modes: ModalBasis | None = None) -> ObserverDesign:
+        """The design's ``[observer]``: an `ObserverDesign`.
+
+        Parameters
+        ----------
+        modes : ModalBasis, optional
+            The plant's modal analysis, if already computed.
+
+        Returns
+        -------
+        ObserverDesign
+
+        Raises
+        ------
+        DesignFileError
+            If the design has no ``[observer]``, or its poles cannot be placed.
+        """
+        spec = self._observer_spec()
         modes = self.modes() if modes is None else modes
         with self.keyed("observer.poles"):
             return design_observer(
-                modes,
-                self.observer.sensors,
-                self.observer.poles,
-                allow_unstable=self.allow_unstable,
+                modes, spec.sensors, spec.poles, allow_unstable=self.allow_unstable
             )
 
-    def check_run_size(self, step, signals, key="simulation.time_step"):
-        """Refuse a run over ``[simulation].duration`` at `step` [s] keeping
-        `signals` values per time point beyond ``max_memory`` (before any
-        array is made)."""
+    def check_run_size(self, step: float, signals: int, key: str = "simulation.time_step") -> None:
+        """Refuse a run too large for ``[limits] memory_mb``, before any array is made.
+
+        Parameters
+        ----------
+        step : float
+            The run's time step [s] over ``[simulation] duration``.
+        signals : int
+            Values kept per time point.
+        key : str
+            The design key of `step`, for the message.
+
+        Raises
+        ------
+        ResourceLimitError
+            If the run's trajectories would exceed the limit.
+        DesignFileError
+            If the design has no ``[simulation]``.
+        """
+        if self.simulation is None:
+            raise DesignFileError(f"{self.path}: the design has no [simulation] table")
         duration = self.simulation.duration
         check_memory(
             duration / step + 1,
@@ -266,13 +386,22 @@ class Design(SimulationSource):
         )
 
     @contextmanager
-    def keyed(self, key):
+    def keyed(self, key: str) -> Iterator[None]:
         """Report workbench errors raised inside as errors of the key `key`.
 
         A number that the loader accepts can still make a computation fail
         (an LQR weight too small for the Riccati solver): inside
         ``with design.keyed("comparison.control_weight"):`` such an error
         becomes a `DesignFileError` naming the file and the key.
+
+        Parameters
+        ----------
+        key : str
+            The design key the computation inside reads.
+
+        Yields
+        ------
+        None
         """
         try:
             yield
@@ -281,14 +410,19 @@ class Design(SimulationSource):
         except WorkbenchError as error:
             raise DesignFileError(f"{self.path}: {key}: {error}") from None
 
-    def calibrate(self):
-        """Run the design's ``[calibration]``: a `CalibrationResult`."""
+    def calibrate(self) -> CalibrationResult:
+        """Run the design's ``[calibration]``.
+
+        Returns
+        -------
+        CalibrationResult
+        """
         if self.calibration is None:
             raise DesignFileError(f"{self.path}: the design has no [calibration] table")
         spec = self.calibration
         return calibrate(self.plant, spec.targets, spec.parameters, bounds=spec.bounds)
 
-    def _figures(self):
+    def _figures(self) -> dict[str, Any]:
         """The key figures of the design, as text: for `__repr__` and `_repr_html_`."""
         model = self.plant.model
         report = self.report
@@ -335,7 +469,7 @@ class Design(SimulationSource):
             "file": None if self.path is None else self.path.name,
         }
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         figures = self._figures()
         parts = [f"{figures['model']} n={figures['n']}"]
         if figures["spin rate"] is not None:
@@ -358,7 +492,7 @@ class Design(SimulationSource):
             parts.append(clip(figures["file"], 32))
         return one_line("Design", [f"{clip(self.name, 40)!r}: {parts[0]}", *parts[1:]])
 
-    def _repr_html_(self):
+    def _repr_html_(self) -> str:
         figures = self._figures()
         rows = [
             ("description", clip(self.description, 120)),
@@ -392,7 +526,7 @@ class Design(SimulationSource):
         return html_table(rows, caption=f"Design {clip(self.name, 80)}")
 
 
-def load_design(path, *, max_bytes=MAX_FILE_BYTES):
+def load_design(path: str | os.PathLike[str], *, max_bytes: int = MAX_FILE_BYTES) -> Design:
     """Read and check a design file.
 
     Parameters
@@ -439,7 +573,7 @@ def load_design(path, *, max_bytes=MAX_FILE_BYTES):
     return _design(data, reader, Path(path))
 
 
-def design_from_data(data, path):
+def design_from_data(data: dict[str, Any], path: str | os.PathLike[str]) -> Design:
     """Check design data already parsed (a dict, as `tomllib` gives it).
 
     The route of `load_design` after parsing, for data made by a program:

@@ -54,7 +54,7 @@ import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, TypedDict, cast
+from typing import Any, TypedDict
 
 import numpy as np
 import pandas as pd
@@ -960,7 +960,7 @@ def evaluate_placement(
     problem = placement_problem(design) if problem is None else problem
     index = problem.indices(list(names))
     candidates = problem.candidates
-    limits = cast(FloatArray, candidates.limits)  # an array once made (inf: no limit)
+    limits = candidates.limits
     actuators = Actuators(
         tuple(candidates.names[i] for i in index),
         candidates.influence[:, index],

@@ -716,7 +716,7 @@ def design_coupled_observer(
     requested, modes = _observer_arguments(
         system, actuators, sensors, poles, allow_unstable, modes, method
     )
-    coordinates = cast("tuple[str, ...]", system.coordinates)  # named once made
+    coordinates = system.coordinates
     rows = [coordinates.index(name) for name in sensors]
     c = np.eye(2 * system.n)[rows]
     a, _ = system.state_matrices("Q")

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import cast
 
 import control
 import numpy as np
@@ -63,7 +62,7 @@ def sensor_matrix(modes: ModalBasis, sensors: Sequence[str]) -> FloatArray:
     -------
     ndarray, shape (m, 2n)
     """
-    coordinates = cast("tuple[str, ...]", modes.system.coordinates)  # named once made
+    coordinates = modes.system.coordinates
     if isinstance(sensors, str):
         raise ArgumentTypeError(
             f"sensors must be a sequence of coordinate names; got the string {sensors!r}"

@@ -20,7 +20,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, cast
+from typing import Any
 
 import control
 import numpy as np
@@ -336,7 +336,7 @@ class ModalRealization(ActuatedDesign):
         force_of = self._force_function()
         if self.observer is not None:
             observer = self.observer
-            coordinates = cast("tuple[str, ...]", system.coordinates)  # named once made
+            coordinates = system.coordinates
             rows = [coordinates.index(name) for name in observer.sensors]
             inputs = np.hstack([observer.B0, observer.N0 @ self.influence])
             estimate_step, estimate_held = _zoh(observer.A0, inputs, dt)

@@ -13,7 +13,7 @@ by actuators are realizable by construction.
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Self
+from typing import TYPE_CHECKING, Self
 
 import control
 import numpy as np
@@ -21,6 +21,7 @@ import numpy as np
 from ..checks import as_real_array, read_only
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NonFiniteError
 from ..types import ArrayLike, FloatArray
+from .coordinates import Coordinates
 from .gyroscopic import GyroscopicSystem
 from .modal import ModalBasis
 
@@ -93,8 +94,20 @@ class Actuators:
 
     names: tuple[str, ...]
     influence: FloatArray
-    limits: FloatArray | None = field(default=None)
+    # Given None (no limits), __post_init__ stores inf for each: the field holds the limits,
+    # the constructor takes what it converts.
+    limits: FloatArray = field(default=None)  # type: ignore[arg-type]
     units: tuple[str | None, ...] | None = field(default=None)
+
+    if TYPE_CHECKING:
+
+        def __init__(
+            self,
+            names: Iterable[str],
+            influence: ArrayLike,
+            limits: ArrayLike | None = None,
+            units: Iterable[str | None] | None = None,
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         if isinstance(self.names, str):
@@ -131,7 +144,7 @@ class Actuators:
     @classmethod
     def from_columns(
         cls,
-        system: GyroscopicSystem,
+        system: GyroscopicSystem | Coordinates,
         columns: Mapping[str, Mapping[str, float]],
         limits: Mapping[str, float] | None = None,
         units: Mapping[str, str | None] | None = None,
@@ -140,7 +153,7 @@ class Actuators:
 
         Parameters
         ----------
-        system : GyroscopicSystem
+        system : GyroscopicSystem or Coordinates
             Gives the coordinate names.
         columns : mapping
             For each actuator, its generalized force by coordinate name.
@@ -155,7 +168,6 @@ class Actuators:
             One per entry of `columns`, in its order.
         """
         coordinates = system.coordinates
-        assert coordinates is not None  # construction names every coordinate
         influence = np.zeros((system.n, len(columns)))
         for j, (name, column) in enumerate(columns.items()):
             for coordinate, value in column.items():
@@ -279,7 +291,6 @@ class Actuators:
         """
         a, b_q = system.state_matrices("Q")
         b = self.input_matrix(system)
-        assert system.coordinates is not None  # construction names every coordinate
         unknown = [q for q in disturbances if q not in system.coordinates]
         if unknown or isinstance(disturbances, str):
             raise ArgumentError(
@@ -317,7 +328,6 @@ class Actuators:
         ndarray, shape (p,)
             Above 1 where an actuator exceeds its limit.
         """
-        assert self.limits is not None  # construction sets them (inf for none)
         forces = np.asarray(forces, dtype=float)
         if forces.ndim != 2 or forces.shape[0] != self.p:
             raise DimensionError(f"forces has shape {forces.shape}; expected ({self.p}, N)")

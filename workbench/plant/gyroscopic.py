@@ -18,7 +18,8 @@ from ..checks import as_square_matrix, cholesky_factor, read_only, symmetrized
 from ..display import short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
 from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
-from ..types import FloatArray, Matrix, SparseMatrix
+from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
+from .coordinates import Coordinates
 
 __all__ = ["DENSE_LIMIT", "GyroscopicSystem", "PlantModel", "no_spin_rate"]
 
@@ -40,7 +41,7 @@ def _derived_signals(coordinates: Iterable[str]) -> set[str]:
     return {f"{name}{suffix}" for name in coordinates for suffix in ("_dot", "_hat", "_dot_hat")}
 
 
-def signal_clashes(names: Iterable[str], system: GyroscopicSystem) -> list[str]:
+def signal_clashes(names: Iterable[str], system: GyroscopicSystem | Coordinates) -> list[str]:
     """Those of `names` (actuators, candidates) that are already a signal of
     `system`'s loops: a state name (``<q>``, ``<q>_dot``), a modal coordinate
     (``xi<r>``, ``eta<r>``) or an estimate of either (``_hat``).
@@ -57,7 +58,6 @@ def signal_clashes(names: Iterable[str], system: GyroscopicSystem) -> list[str]:
     list of str
         The clashing names, sorted, each once.
     """
-    assert system.coordinates is not None  # construction names every coordinate
     taken = set(system.coordinates) | _derived_signals(system.coordinates)
     return sorted(name for name in set(names) if name in taken or _MODAL_SIGNAL.match(name))
 
@@ -250,10 +250,24 @@ class GyroscopicSystem(PlantModel):
     m: Matrix
     g: Matrix
     k: Matrix
-    coordinates: tuple[str, ...] | None = field(default=None, kw_only=True)
-    units: str | tuple[str, ...] | None = field(default=None, kw_only=True)
+    # Given None (q1 .. qn) or a string (one unit for all), __post_init__ stores the names and
+    # the units per coordinate: the fields hold those, the constructor takes what it converts.
+    coordinates: tuple[str, ...] = field(default=None, kw_only=True)  # type: ignore[arg-type]
+    units: tuple[str, ...] | None = field(default=None, kw_only=True)
     m_factor: FloatArray | SparseCholesky = field(init=False, repr=False)
     k_factor: FloatArray | SparseCholesky = field(init=False, repr=False)
+
+    if TYPE_CHECKING:
+
+        def __init__(
+            self,
+            m: ArrayLike | SparseMatrix,
+            g: ArrayLike | SparseMatrix,
+            k: ArrayLike | SparseMatrix,
+            *,
+            coordinates: Iterable[str] | None = None,
+            units: str | Iterable[str] | None = None,
+        ) -> None: ...
 
     def __post_init__(self) -> None:
         if any(is_sparse(value) for value in (self.m, self.g, self.k)):
@@ -449,32 +463,27 @@ class GyroscopicSystem(PlantModel):
         str or None
             None also for a name that is not the plant's.
         """
-        assert self.coordinates is not None  # construction names every coordinate
-        rate = name.endswith("_dot")
-        base = name[:-4] if rate else name
-        if self.units is None or base not in self.coordinates:
-            return None
-        unit = self.units[self.coordinates.index(base)]
-        if not rate:
-            return unit
-        return "1/s" if unit == "-" else f"{unit}/s"
+        return self.names.unit_of(name)
+
+    @property
+    def names(self) -> Coordinates:
+        """The coordinates' names and units, and the signal names derived from them."""
+        return Coordinates(self.coordinates, self.units)
 
     @property
     def state_names(self) -> tuple[str, ...]:
         """Names of the state ``x = [q'; q]``: ``<q>_dot`` then ``<q>``."""
-        assert self.coordinates is not None  # construction names every coordinate
-        return tuple(f"{c}_dot" for c in self.coordinates) + self.coordinates
+        return self.names.state_names
 
     @property
     def force_names(self) -> tuple[str, ...]:
         """Names of the generalized forces Q, ``Q_<q>``."""
-        assert self.coordinates is not None  # construction names every coordinate
-        return tuple(f"Q_{c}" for c in self.coordinates)
+        return self.names.force_names
 
     @property
     def generalized_input_names(self) -> tuple[str, ...]:
         """Names of the 2n generalized input U of Eq. (14), ``U_<state>``."""
-        return tuple(f"U_{s}" for s in self.state_names)
+        return self.names.generalized_input_names
 
     def state_matrices(self, inputs: str = "Q") -> tuple[FloatArray, FloatArray]:
         """State-space matrices ``(A, B)`` of ``x' = A x + B u``.
@@ -543,7 +552,6 @@ class GyroscopicSystem(PlantModel):
         )
 
     def __repr__(self) -> str:
-        assert self.coordinates is not None  # construction names every coordinate
         kind = "gyroscopic" if self.is_gyroscopic else "nongyroscopic"
         if self.is_sparse:
             kind += ", sparse"

@@ -428,7 +428,6 @@ class ModalBasis:
         pandas.DataFrame
             One row per mode pair (index ``mode``, from 1).
         """
-        assert self.system.coordinates is not None  # construction names every coordinate
         shares = self.energy_shares()
         dominant = np.argmax(shares, axis=0)
         return pd.DataFrame(

@@ -26,7 +26,6 @@ from ..analysis.comparison import Comparison
 from ..designs import Design
 from ..laws import Trajectory
 from ..plant import Actuators, ModalBasis
-from ..types import FloatArray
 
 __all__ = ["ReportSettings", "report_settings"]
 
@@ -81,7 +80,7 @@ def _busiest_actuators(comparison: Comparison, actuators: Actuators) -> tuple[st
     peaks = np.max(
         [trajectory.metrics.peak_force for trajectory in comparison.responses.values()], axis=0
     )
-    limits = cast(FloatArray, actuators.limits)  # an array once made (inf: no limit)
+    limits = actuators.limits
     limited = np.isfinite(limits)
     score = peaks / np.where(limited, limits, 1.0) if limited.any() else peaks
     order = np.argsort(-score, kind="stable")[:DEFAULT_ACTUATORS]
@@ -111,7 +110,7 @@ def most_responsive(modes: ModalBasis, actuators: Actuators, name: str) -> str:
     influence = actuators.modal_influence(modes)[:, actuators.names.index(name)]
     reach = np.hypot(influence[0::2], influence[1::2])  # per pair
     shapes = np.hypot(modes.P[n:, 0::2], modes.P[n:, 1::2])  # coordinate x pair
-    coordinates = cast(tuple[str, ...], modes.system.coordinates)  # named once made
+    coordinates = modes.system.coordinates
     return coordinates[int(np.argmax((shapes * reach).max(axis=1)))]
 
 

@@ -14,7 +14,7 @@ from ..errors import WorkbenchError
 from ..io.reader import Reader
 from ..plant import Actuators, DualSpinSpacecraft
 from ..plant.coordinates import Coordinates
-from ..plant.gyroscopic import SIGNAL_NAMES, signal_clashes
+from ..plant.gyroscopic import SIGNAL_NAMES, PlantModel, signal_clashes
 from ..plant.locations import ForceAt, TorqueOn, influence_column
 from ..plant.model_files import FilesModel
 from .values import choice
@@ -29,7 +29,7 @@ LOCATED_UNITS = {"torque": "N·m", "force": "N"}
 
 
 def read_actuators(
-    reader: Reader, table: object, system: Coordinates, plant: object = None
+    reader: Reader, table: object, system: Coordinates, plant: PlantModel | None = None
 ) -> Actuators:
     """``[actuators]``: one ``[actuators.<name>]`` table per actuator.
 
@@ -78,7 +78,7 @@ def actuator_entry(
     spec: object,
     key: str,
     system: Coordinates,
-    plant: object,
+    plant: PlantModel | None,
     located_units: dict[str, str],
 ) -> tuple[Column, str | None, float | None, TorqueOn | ForceAt | None]:
     """One actuator table (``[actuators.<name>]``, ``[placement.candidates.<name>]``).
@@ -141,7 +141,7 @@ def actuator_entry(
 
 
 def _file_column(
-    reader: Reader, value: object, key: str, plant: object
+    reader: Reader, value: object, key: str, plant: PlantModel | None
 ) -> tuple[Column, str | None]:
     """``column = "<name>"``: a column of a files plant's ``[plant.columns]``."""
     name = reader.string(value, key)
@@ -176,7 +176,7 @@ def _influence_table(reader: Reader, table: object, key: str, system: Coordinate
 
 
 def _located_actuator(
-    reader: Reader, spec: dict[str, object], key: str, system: Coordinates, plant: object
+    reader: Reader, spec: dict[str, object], key: str, system: Coordinates, plant: PlantModel | None
 ) -> tuple[Column, TorqueOn | ForceAt]:
     """An actuator given by ``kind`` (Sec. V, Eqs. 50): its column and location."""
     kind = reader.string(spec["kind"], f"{key}.kind")

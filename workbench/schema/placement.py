@@ -15,7 +15,7 @@ from ..errors import WorkbenchError
 from ..io.reader import Reader
 from ..plant import Actuators, DualSpinSpacecraft
 from ..plant.coordinates import Coordinates
-from ..plant.gyroscopic import SIGNAL_NAMES, signal_clashes
+from ..plant.gyroscopic import SIGNAL_NAMES, PlantModel, signal_clashes
 from ..plant.locations import ForceAt, TorqueOn, influence_column
 from ..plant.model_files import FilesModel
 from .actuators import LOCATED_UNITS, Column, actuator_entry
@@ -56,7 +56,7 @@ class _Settings(TypedDict, total=False):
 
 
 def read_placement(
-    reader: Reader, table: object, system: Coordinates, plant: object
+    reader: Reader, table: object, system: Coordinates, plant: PlantModel
 ) -> PlacementSpec:
     """``[placement]``: candidates (a panel grid, platform torques, a table) and defaults.
 
@@ -125,7 +125,7 @@ def _located_units(reader: Reader, placement: dict[str, object]) -> dict[str, st
 
 
 def _grid_candidates(
-    reader: Reader, placement: dict[str, object], plant: object
+    reader: Reader, placement: dict[str, object], plant: PlantModel
 ) -> dict[str, ForceAt]:
     """``grid = [along, across]`` and ``directions``: a force at each grid point
     of the panels, along each direction (``F<direction>_<point>``)."""
@@ -133,7 +133,7 @@ def _grid_candidates(
         if "directions" in placement:
             raise reader.error("placement.directions", "needs placement.grid")
         return {}
-    shapes = getattr(plant, "shapes", None)
+    shapes = plant.shapes if isinstance(plant, DualSpinSpacecraft) else None
     if shapes is None:
         raise reader.error(
             "placement.grid",
@@ -166,7 +166,7 @@ def _grid_candidates(
 
 
 def _torque_candidates(
-    reader: Reader, placement: dict[str, object], plant: object
+    reader: Reader, placement: dict[str, object], plant: PlantModel
 ) -> dict[str, TorqueOn]:
     """``torques = ["x", "y"]``: a torque on the platform about each axis (``T<axis>``)."""
     if "torques" not in placement:
@@ -178,14 +178,15 @@ def _torque_candidates(
 
 
 def _located_columns(
-    reader: Reader, located: dict[str, TorqueOn | ForceAt], system: Coordinates, plant: object
+    reader: Reader, located: dict[str, TorqueOn | ForceAt], system: Coordinates, plant: PlantModel
 ) -> dict[str, Column]:
     """The column of ``B_q`` of each grid or torque candidate (Eqs. 50)."""
     columns: dict[str, Column] = {}
+    craft = cast(DualSpinSpacecraft, plant)  # grid and torque candidates need a dual_spin plant
     for name, location in located.items():
         try:
             columns[name] = dict(
-                zip(system.coordinates, influence_column(location, plant), strict=True)
+                zip(system.coordinates, influence_column(location, craft), strict=True)
             )
         except WorkbenchError as error:
             raise reader.error("placement", f"candidate {name}: {error}") from None
@@ -196,7 +197,7 @@ def _table_candidates(
     reader: Reader,
     given: object,
     system: Coordinates,
-    plant: object,
+    plant: PlantModel,
     located_units: dict[str, str],
     columns: dict[str, Column],
     units: dict[str, str],
@@ -221,7 +222,7 @@ def _table_candidates(
             limits[name] = limit
 
 
-def _files_candidates(plant: object) -> tuple[dict[str, Column], dict[str, str]]:
+def _files_candidates(plant: PlantModel) -> tuple[dict[str, Column], dict[str, str]]:
     """A files plant's ``[plant.columns]``, the default candidates (none for
     another plant), and the units of those whose unit is known."""
     columns: dict[str, Column] = {}
@@ -229,8 +230,9 @@ def _files_candidates(plant: object) -> tuple[dict[str, Column], dict[str, str]]
     if isinstance(plant, FilesModel) and plant.p:
         for name in cast(tuple[str, ...], plant.column_names):  # a tuple once built
             columns[name] = plant.column(name)
-            if plant.column_unit(name) is not None:
-                units[name] = plant.column_unit(name)
+            unit = plant.column_unit(name)
+            if unit is not None:
+                units[name] = unit
     return columns, units
 
 

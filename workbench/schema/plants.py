@@ -10,13 +10,14 @@ raises are reported on the keys that built the value.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import cast
+from typing import Any
 
 import numpy as np
 
 from ..errors import WorkbenchError
 from ..io.reader import Reader
 from ..plant import DualSpinSpacecraft, GyroscopicSystem
+from ..plant.gyroscopic import PlantModel
 from ..plant.model_files import FilesModel
 from ..plant.panel import CantileverPanel, ShapeTable
 from .specs import CalibrationSpec
@@ -69,7 +70,7 @@ def read_dual_spin(reader: Reader, plant: object) -> DualSpinSpacecraft:
         required=("model", *_DUAL_SPIN_NUMBERS, *_DUAL_SPIN_VECTORS),
         optional=("modal_masses", "stiffness_normalization", "shapes"),
     )
-    values = {
+    values: dict[str, Any] = {  # the constructor's arguments, checked by it
         name: reader.number(
             table[name], f"plant.{name}", positive=name != "spin_rate", nonzero=True
         )
@@ -136,7 +137,7 @@ def _read_panel_craft(reader: Reader, plant: object) -> DualSpinSpacecraft:
             "plant.panel.root_radius",
             f"expected a number >= 0; got {panel_values['root_radius']:g}",
         )
-    values = {
+    values: dict[str, Any] = {  # the constructor's arguments, checked by it
         name: reader.number(
             table[name], f"plant.{name}", positive=name != "spin_rate", nonzero=True
         )
@@ -232,9 +233,7 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem:
         units = _units_value(reader, table["units"], "plant.units")
     try:
         # one unit for all is a string: GyroscopicSystem takes it (and stores the tuple)
-        return GyroscopicSystem(
-            **matrices, coordinates=coordinates, units=cast(tuple[str, ...] | None, units)
-        )
+        return GyroscopicSystem(**matrices, coordinates=coordinates, units=units)
     except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
 
@@ -298,7 +297,7 @@ def read_files(reader: Reader, plant: object) -> FilesModel:
         coordinates = _names_value(reader, table["coordinates"], "plant.coordinates")
     if "units" in table:
         units = _units_value(reader, table["units"], "plant.units")
-    columns: dict[str, str | tuple[str, ...]] = {}
+    columns: dict[str, Any] = {}  # from_files' keyword arguments
     if "columns" in table:
         columns_table = reader.table(
             table["columns"], "plant.columns", required=("file",), optional=("names", "units")
@@ -335,7 +334,7 @@ PLANT_MODELS: dict[
 ] = {"dual_spin": read_dual_spin, "matrices": read_matrices, "files": read_files}
 
 
-def read_calibration(reader: Reader, table: object, plant: object) -> CalibrationSpec:
+def read_calibration(reader: Reader, table: object, plant: PlantModel) -> CalibrationSpec:
     """``[calibration]``: which scalar parameters of a dual-spin plant to fit to
     which reported frequencies, and the bounds of the coarse search.
 
