@@ -2,7 +2,7 @@
 the comparison and the report.
 
 A design file is data only: it is parsed with `tomllib` and checked key
-by key against the schema of docs/designs.md (workbench/schema.py);
+by key against the schema of docs/designs.md (workbench/schema/);
 nothing in it is executed. Every error names the file and the key path.
 """
 
