@@ -11,6 +11,7 @@ until a name is needed; ``from workbench import compare`` works as usual.
 """
 
 from importlib import import_module as _import_module
+from typing import Any as _Any
 
 from ._version import __version__
 
@@ -97,7 +98,7 @@ _EXPORTS = {
 __all__ = ["__version__", *sorted(_EXPORTS)]
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> _Any:
     if name not in _EXPORTS:
         raise AttributeError(f"module 'workbench' has no attribute {name!r}")
     value = getattr(_import_module(_EXPORTS[name], __name__), name)
@@ -105,5 +106,5 @@ def __getattr__(name):
     return value
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted([*globals(), *__all__])

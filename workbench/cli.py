@@ -39,10 +39,15 @@ Every error the workbench expects gives one line on stderr and exit status
 once a command runs, inside that handling.
 """
 
+from __future__ import annotations
+
 import argparse
 import os
 import signal
 import sys
+from collections.abc import Sequence
+from types import FrameType
+from typing import NoReturn, TypeAlias
 
 from . import __version__
 
@@ -61,24 +66,30 @@ class _Terminated(KeyboardInterrupt):
     """SIGTERM, handled like Ctrl-C: clean up, one line, exit 143."""
 
 
-def _on_sigterm(signum, frame):
+def _on_sigterm(signum: int, frame: FrameType | None) -> NoReturn:
     raise _Terminated
 
 
-def _printable(text):
+def _printable(text: object) -> str:
     """One line without control characters (escaped as in repr)."""
     text = " ".join(str(text).split())
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
-def _design_command(commands, name, help_text, run):
+#: The subcommands' parsers (``parser.add_subparsers()``).
+_Commands: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"
+
+
+def _design_command(
+    commands: _Commands, name: str, help_text: str, run: str
+) -> argparse.ArgumentParser:
     command = commands.add_parser(name, help=help_text, description=help_text)
     command.add_argument("design", metavar="DESIGN", help="design file (TOML)")
     command.set_defaults(run=run)
     return command
 
 
-def _quiet_option(command):
+def _quiet_option(command: argparse.ArgumentParser) -> None:
     command.add_argument(
         "--quiet",
         action="store_true",
@@ -86,29 +97,49 @@ def _quiet_option(command):
     )
 
 
-def _parser():
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="workbench", description="Modal control of gyroscopic flexible structures."
     )
     parser.add_argument("--version", action="version", version=f"workbench {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name, run, help_text in (
-        ("modes", "modes", "natural frequencies of a design's plant"),
-        ("calibrate", "calibrate", "fit the design's [calibration] parameters"),
-        ("observe", "observe", "design the [observer] and print its poles"),
-        (
-            "compare",
-            "compare_designs",
-            "compare modal against coupled control through the [actuators]",
-        ),
-    ):
-        command = _design_command(commands, name, help_text, run)
-        command.add_argument("--json", action="store_true", help="print JSON")
-        if name == "compare":
-            command.add_argument(
-                "--wide", action="store_true", help="print every column (default: the key ones)"
-            )
-            _quiet_option(command)
+    _add_printing_command(commands, "modes", "modes", "natural frequencies of a design's plant")
+    _add_printing_command(
+        commands, "calibrate", "calibrate", "fit the design's [calibration] parameters"
+    )
+    _add_printing_command(
+        commands, "observe", "observe", "design the [observer] and print its poles"
+    )
+    _add_compare(commands)
+    _add_simulate(commands)
+    _add_place(commands)
+    _add_report(commands)
+    _add_study(commands)
+    return parser
+
+
+def _add_printing_command(commands: _Commands, name: str, run: str, help_text: str) -> None:
+    """A command that prints what it computes on a design (``modes``, ``calibrate``,
+    ``observe``): ``DESIGN [--json]``."""
+    command = _design_command(commands, name, help_text, run)
+    command.add_argument("--json", action="store_true", help="print JSON")
+
+
+def _add_compare(commands: _Commands) -> None:
+    command = _design_command(
+        commands,
+        "compare",
+        "compare modal against coupled control through the [actuators]",
+        "compare_designs",
+    )
+    command.add_argument("--json", action="store_true", help="print JSON")
+    command.add_argument(
+        "--wide", action="store_true", help="print every column (default: the key ones)"
+    )
+    _quiet_option(command)
+
+
+def _add_simulate(commands: _Commands) -> None:
     command = _design_command(commands, "simulate", "simulate a law of the design", "simulate_law")
     command.add_argument("--law", required=True, help="a law of the design's [laws]")
     command.add_argument("--method", choices=METHODS, default="exact")
@@ -125,6 +156,9 @@ def _parser():
     )
     command.add_argument("--json", action="store_true", help="print JSON")
     _quiet_option(command)
+
+
+def _add_place(commands: _Commands) -> None:
     command = _design_command(
         commands, "place", "choose actuators among the [placement] candidates", "place"
     )
@@ -141,6 +175,9 @@ def _parser():
     )
     command.add_argument("--json", action="store_true", help="print JSON")
     _quiet_option(command)
+
+
+def _add_report(commands: _Commands) -> None:
     command = _design_command(
         commands, "report", "write the comparison report of a design", "report"
     )
@@ -159,6 +196,9 @@ def _parser():
         "--timings", action="store_true", help="include machine timings (the design-cost table)"
     )
     _quiet_option(command)
+
+
+def _add_study(commands: _Commands) -> None:
     command = commands.add_parser(
         "study", help="run a design study", description="Run a design study (docs/studies.md)."
     )
@@ -195,10 +235,9 @@ def _parser():
     )
     command.add_argument("--json", action="store_true", help="print JSON")
     _quiet_option(command)
-    return parser
 
 
-def _count(text):
+def _count(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
@@ -208,15 +247,27 @@ def _count(text):
     return value
 
 
-def _positive(text):
+def _positive(text: str) -> int:
     value = _count(text)
     if value == 0:
         raise argparse.ArgumentTypeError("expected an integer >= 1; got 0")
     return value
 
 
-def main(argv=None):
-    """Entry point of the ``workbench`` console script."""
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``workbench`` console script.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program's name (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0, 2 (an error the workbench expects, one line on
+        stderr), 130 (Ctrl-C) or 143 (SIGTERM).
+    """
     try:
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
     except ValueError:  # not the main thread: leave signals alone

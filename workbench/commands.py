@@ -5,27 +5,32 @@ command runs, so that ``workbench --help`` and argument errors do not pay
 for importing python-control and matplotlib.
 """
 
+from __future__ import annotations
+
 import io
 import json
 import math
 import os
 import time
+from argparse import Namespace
+from collections.abc import Iterable
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
 
 from . import __version__
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
 from .analysis.placement import CRITERIA, placement_curve, placement_problem, search_placement
-from .designs import load_design
+from .designs import Design, load_design
 from .errors import ArgumentError, DesignFileError, OutputError
 from .io.output import write_files
-from .plant import modal_analysis
+from .plant import ModalBasis, modal_analysis
 from .progress import Progress
 from .report import write_report
 from .runs import METRICS, metric_record
-from .simulation import simulate
+from .simulation import SimulationResult, simulate
 
 __all__ = [
     "calibrate",
@@ -39,14 +44,24 @@ __all__ = [
 ]
 
 
-def modes(args):
+def modes(args: Namespace) -> None:
+    """``workbench modes``: print the modal analysis of the design's plant.
+
+    The natural frequencies and dominant coordinates, the residuals, and a
+    reduced model's frequencies against the full model's.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design`` (the file) and ``json`` (print one JSON record).
+    """
     design = load_design(args.design)
     basis = modal_analysis(design.system())
     residuals = basis.residuals()
     reduction = design.reduction
     accuracy = None if reduction is None else reduction.accuracy()
     if args.json:
-        record = {
+        record: dict[str, object] = {
             "design": design.name,
             "spin_rate": design.spin_rate,
             "frequencies": basis.frequencies.tolist(),
@@ -81,7 +96,14 @@ def modes(args):
             print(accuracy.to_string(float_format=lambda v: f"{v:.6g}"))
 
 
-def calibrate(args):
+def calibrate(args: Namespace) -> None:
+    """``workbench calibrate``: run the design's ``[calibration]`` and print the fit.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design`` (the file) and ``json`` (print one JSON record).
+    """
     design = load_design(args.design)
     result = design.calibrate()
     if args.json:
@@ -102,7 +124,9 @@ def calibrate(args):
     print(result.to_pandas().to_string(float_format=lambda v: f"{v:.6g}"))
 
 
-def _figure_choices(design, modes, result):
+def _figure_choices(
+    design: Design, modes: ModalBasis, result: SimulationResult
+) -> tuple[list[str], tuple[int, ...]]:
     """What ``simulate --out`` draws: the design's ``[report] signals`` (its
     plant states) and phase-plane modes if given, else the velocity of the
     dominant coordinate of each of the two slowest modes of this run, and
@@ -117,11 +141,11 @@ def _figure_choices(design, modes, result):
     return signals, tuple(spec.phase_plane_modes or (order[0] + 1,))
 
 
-def _finite(value):
+def _finite(value: object) -> object:
     return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
-def _simulation_record(result):
+def _simulation_record(result: SimulationResult) -> dict[str, object]:
     metrics = result.metrics.reset_index()
     modes = []
     for row in metrics.to_dict(orient="records"):
@@ -144,7 +168,7 @@ def _simulation_record(result):
     }
 
 
-def _png(figure):
+def _png(figure: Figure) -> bytes:
     """A figure as PNG bytes (rendered in memory: nothing is written until
     every file of a command is ready)."""
     buffer = io.BytesIO()
@@ -152,11 +176,24 @@ def _png(figure):
     return buffer.getvalue()
 
 
-def _csv(table):
+def _csv(table: pd.DataFrame) -> bytes:
     return table.to_csv().encode("utf-8")
 
 
-def simulate_law(args):
+def simulate_law(args: Namespace) -> None:
+    """``workbench simulate``: simulate a law of the design and print its metrics.
+
+    With ``out``, the figures (responses against the uncontrolled plant, or
+    through the observer, and a relay's phase planes) and the metrics and
+    events as CSV are written there.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design`` (the file), ``law`` (a name of ``[laws]``), ``method``
+        (the route), ``observer`` (through the ``[observer]``), ``out`` (a
+        folder or None), ``force``, ``json`` and ``quiet``.
+    """
     design = load_design(args.design)
     if design.simulation is None:
         raise DesignFileError(f"{design.path}: the design has no [simulation] table")
@@ -220,7 +257,14 @@ def simulate_law(args):
         print(result.sliding.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
 
 
-def observe(args):
+def observe(args: Namespace) -> None:
+    """``workbench observe``: design the ``[observer]`` and print its poles.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design`` (the file) and ``json`` (print one JSON record).
+    """
     design = load_design(args.design)
     observer = design.design_observer()
     if args.json:
@@ -260,7 +304,15 @@ KEY_METRICS = (
 WIDTH = 100
 
 
-def compare_designs(args):
+def compare_designs(args: Namespace) -> None:
+    """``workbench compare``: print the comparison's table and the realization table.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design`` (the file), ``json`` (one record per design), ``wide``
+        (every column) and ``quiet``.
+    """
     design = load_design(args.design)
     with _progress(args, "workbench compare") as progress:
         comparison = compare(design, progress=progress)
@@ -270,6 +322,7 @@ def compare_designs(args):
         print(json.dumps(records, indent=2))
         return
     spec = comparison.spec
+    assert spec is not None  # compare records its settings
     print(
         f"{design.name}: {len(table)} designs through {design.actuators.p} actuators "
         f"({_shortened(design.actuators.names, limit=4)})"
@@ -288,7 +341,16 @@ def compare_designs(args):
     print(comparison.realization.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
 
 
-def place(args):
+def place(args: Namespace) -> None:
+    """``workbench place``: choose actuators among the ``[placement]`` candidates.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design`` (the file), ``count`` and ``criterion`` (None: the
+        ``[placement]`` defaults), ``curve`` (the best score for every count
+        up to ``count``), ``json`` and ``quiet``.
+    """
     design = load_design(args.design)
     spec = design.placement
     if spec is None:
@@ -350,17 +412,25 @@ def place(args):
         print(shown.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
 
 
-def _shortened(names, limit=6):
+def _shortened(names: Iterable[str], limit: int = 6) -> str:
     names = list(names)
     return ", ".join(names[:limit]) + (f", ... ({len(names)} in all)" if len(names) > limit else "")
 
 
-def _progress(args, label):
+def _progress(args: Namespace, label: str) -> Progress:
     """Stage lines and bars on a terminal's stderr; nothing when piped or --quiet."""
     return Progress(label, enabled=False if args.quiet else None)
 
 
-def report(args):
+def report(args: Namespace) -> None:
+    """``workbench report``: write the comparison report of the design.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design`` (the file), ``out`` (the report folder), ``force``,
+        ``timings`` and ``quiet``.
+    """
     started = time.perf_counter()
     design = load_design(args.design)
     with _progress(args, "workbench report") as progress:
@@ -372,7 +442,17 @@ def report(args):
     )
 
 
-def study(args):
+def study(args: Namespace) -> None:
+    """``workbench study``: run a design study, or export and report its store.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``study`` (the file), ``store``, ``workers``, ``scheduler``,
+        ``batch``, ``report`` (a folder or None), ``force``, ``csv`` and
+        ``parquet`` (new files or None), ``from_store``, ``json`` and
+        ``quiet``.
+    """
     from .io.output import check_folder
     from .report.study_report import write_study_report
     from .studies import Study

@@ -27,11 +27,12 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 import pandas as pd
 
-from ..designs import ComparisonSpec, Design
+from ..designs import ComparisonSpec, Design, SimulationSpec
 from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, ResourceLimitError
 from ..laws import (
@@ -92,6 +93,9 @@ COMPARISON_METRICS = (
     "spillover",
 )
 
+#: `QUIET`, the default progress: it does what a `Progress` does, showing nothing.
+_QUIET = cast(Progress, QUIET)
+
 #: The columns of `Comparison.metrics`: what a design is, then its metrics' labels.
 METRIC_COLUMNS = ["kind", "law", "observer", *(METRICS[key].label for key in COMPARISON_METRICS)]
 
@@ -133,6 +137,20 @@ def check_design(design: Design) -> None:
         )
 
 
+def _simulation_of(design: Design) -> SimulationSpec:
+    """``[simulation]`` of a design the comparison takes (`check_design`)."""
+    simulation = design.simulation
+    assert simulation is not None, "a design without [simulation] (check_design refuses it)"
+    return simulation
+
+
+def _actuators_of(design: Design) -> Actuators:
+    """``[actuators]`` of a design the comparison takes (`check_design`)."""
+    actuators = design.actuators
+    assert actuators is not None, "a design without [actuators] (check_design refuses it)"
+    return actuators
+
+
 def settings(design: Design, modes: ModalBasis) -> ComparisonSpec:
     """The design's ``[comparison]`` settings with its defaults resolved.
 
@@ -153,10 +171,11 @@ def settings(design: Design, modes: ModalBasis) -> ComparisonSpec:
         Every field set.
     """
     spec = design.comparison or ComparisonSpec()
-    step = design.simulation.time_step
+    simulation = _simulation_of(design)
+    step = simulation.time_step
     band, sample_time = spec.band, spec.sample_time
     if band is None:
-        w0 = modes.to_modal(design.simulation.initial_state)
+        w0 = modes.to_modal(simulation.initial_state)
         largest = float(np.hypot(w0[0::2], w0[1::2]).max())
         band = 0.02 * largest if largest > 0 else 1e-3
     if sample_time is None:
@@ -231,12 +250,12 @@ class ComparisonPlan:
     @property
     def actuators(self) -> Actuators:
         """The design's actuators."""
-        return self.design.actuators
+        return _actuators_of(self.design)
 
     @property
     def initial_state(self) -> FloatArray:
         """``x(0)`` of ``[simulation]``."""
-        return np.asarray(self.design.simulation.initial_state, dtype=float)
+        return np.asarray(_simulation_of(self.design).initial_state, dtype=float)
 
     def timepts(self) -> FloatArray:
         """The output times of ``[simulation]`` [s].
@@ -245,7 +264,7 @@ class ComparisonPlan:
         -------
         ndarray
         """
-        return self.design.simulation.timepts()
+        return _simulation_of(self.design).timepts()
 
 
 class Comparator(ABC):
@@ -380,6 +399,11 @@ class RealizedLaws(Comparator):
     ``modal_<name>`` for the design's first law of each kind of `LAWS`
     (least squares, `realize`); with `observer`, ``modal_<name>_observer``
     through the modal observer, if the design has one.
+
+    Attributes
+    ----------
+    observer : bool
+        Through the design's modal observer (``modal_<name>_observer``).
     """
 
     observer: bool = False
@@ -491,7 +515,13 @@ class LQRComparator(Comparator):
 class PolePlacementComparator(Comparator):
     """``pole_placement`` at the first linear modal law's poles, and with
     `observer` ``pole_placement_observer``, the same through a coupled
-    observer at the modal observer's poles."""
+    observer at the modal observer's poles.
+
+    Attributes
+    ----------
+    observer : bool
+        Through a coupled observer (``pole_placement_observer``).
+    """
 
     observer: bool = False
 
@@ -542,6 +572,7 @@ class PolePlacementComparator(Comparator):
             return placement
         plan = shop.plan
         observer = plan.design.observer
+        assert observer is not None  # names() offers it only with an [observer]
         with plan.design.keyed("observer.poles (coupled observer)"):
             coupled = design_coupled_observer(
                 plan.modes.system,
@@ -655,7 +686,7 @@ def build_designs(plan: ComparisonPlan) -> tuple[dict[str, ActuatedDesign], dict
                     "closed-loop poles",
                     unstable,
                 )
-    times = {}
+    times: dict[str, float] = {}
     for name, item in shop.built.items():
         seconds = item.design_time
         if item.kind == "modal":
@@ -723,8 +754,8 @@ def check_size(
     """
     plan = design if isinstance(design, ComparisonPlan) else plan_comparison(design, modes)
     design, modes, spec = plan.design, plan.modes, plan.spec
-    simulation = design.simulation
-    n, p = modes.n, design.actuators.p
+    simulation = _simulation_of(design)
+    n, p = modes.n, plan.actuators.p
     points = simulation.duration / simulation.time_step + 1
     check_memory(
         points * count,
@@ -736,6 +767,7 @@ def check_size(
     )
     if all(spec_.law_class.is_linear for spec_ in design.laws.values()):
         return
+    assert spec.sample_time is not None  # resolved by settings
     fine = simulation.duration / spec.sample_time + 1
     check_memory(
         fine,
@@ -941,7 +973,7 @@ class Comparison:
 
 def _robustness(plan: ComparisonPlan, designs: dict[str, ActuatedDesign]) -> pd.DataFrame:
     design = plan.design
-    rows = []
+    rows: list[dict[str, object]] = []
     if design.spin_rate is None:
         return pd.DataFrame(rows, columns=["design", "spin rate error", "max real part"])
     for delta in plan.spec.spin_rate_errors:
@@ -960,7 +992,7 @@ def _robustness(plan: ComparisonPlan, designs: dict[str, ActuatedDesign]) -> pd.
     return pd.DataFrame(rows, columns=["design", "spin rate error", "max real part"])
 
 
-def compare_plan(plan: ComparisonPlan, progress: Progress = QUIET) -> Comparison:
+def compare_plan(plan: ComparisonPlan, progress: Progress = _QUIET) -> Comparison:
     """Build, run and measure the designs of a plan.
 
     Parameters
@@ -979,7 +1011,8 @@ def compare_plan(plan: ComparisonPlan, progress: Progress = QUIET) -> Comparison
     designs, times = build_designs(plan)
     check_size(plan, count=len(designs))
     x0, timepts = plan.initial_state, plan.timepts()
-    responses, rows = {}, []
+    responses: dict[str, Trajectory] = {}
+    rows: list[dict[str, object]] = []
     progress("comparison: runs", total=len(designs), unit="design")
     for name, item in designs.items():
         with design.keyed(name):
@@ -990,7 +1023,7 @@ def compare_plan(plan: ComparisonPlan, progress: Progress = QUIET) -> Comparison
         progress.advance()
     metrics = pd.DataFrame(rows, columns=["design", *METRIC_COLUMNS]).set_index("design")
     reduced = pd.DataFrame(columns=REDUCED_COLUMNS)
-    by_mode = None
+    by_mode: pd.DataFrame | None = None
     progress("comparison: robustness and spillover")
     if spec.designed_modes is not None and spec.designed_modes < modes.n:
         proportional, _ = first_law(design, "modal_damping", modes)
@@ -1015,7 +1048,7 @@ def compare_plan(plan: ComparisonPlan, progress: Progress = QUIET) -> Comparison
 def compare(
     design: Design,
     modes: ModalBasis | None = None,
-    progress: Progress = QUIET,
+    progress: Progress = _QUIET,
     *,
     only: Iterable[str] | None = None,
 ) -> Comparison:

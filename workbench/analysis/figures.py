@@ -10,13 +10,23 @@ points, or outside the axes (right of them) when the legend is long or
 every corner is busy.
 """
 
+from __future__ import annotations
+
 import re
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 
 from ..errors import ArgumentError, ArgumentTypeError
+from ..types import FloatArray
+
+if TYPE_CHECKING:
+    from ..plant import Actuators, GyroscopicSystem
+    from ..simulation import SimulationResult
 
 __all__ = [
     "draw_deadband",
@@ -34,7 +44,9 @@ _STYLES = {"uncontrolled": "--"}
 _MODAL = re.compile(r"^(xi|eta)(\d+)$")
 
 
-def signal_label(name, system=None, actuators=None):
+def signal_label(
+    name: str, system: GyroscopicSystem | None = None, actuators: Actuators | None = None
+) -> str:
     """Axis label with its unit for a signal name.
 
     Modal coordinates ``xi<r>, eta<r>`` are in the energy norm (shown as
@@ -43,6 +55,20 @@ def signal_label(name, system=None, actuators=None):
     velocity), ``[model units]`` where the plant gives none; an actuator's
     force (a name of `actuators`) takes `Actuators.unit_of`, ``[force
     units]`` where it is unknown.
+
+    Parameters
+    ----------
+    name : str
+        A signal name (``q2_dot``, ``eta3``, an actuator's name).
+    system : GyroscopicSystem, optional
+        The plant whose units the coordinates take.
+    actuators : Actuators, optional
+        The actuators whose names are forces.
+
+    Returns
+    -------
+    str
+        ``"<name> [<unit>]"`` (``"dq2/dt [rad/s]"`` for a velocity).
     """
     if actuators is not None and name in actuators.names:
         return f"{name} [{actuators.unit_of(name) or 'force units'}]"
@@ -58,10 +84,22 @@ def signal_label(name, system=None, actuators=None):
     return f"{'d' + base + '/dt' if rate else base} [{unit}]"
 
 
-def draw_deadband(axes, deadband, reach, style):
+def draw_deadband(axes: Axes, deadband: float, reach: float, style: str) -> None:
     """The deadband edges ``eta = +-d`` as horizontal lines, unless they lie
     far outside the data (``reach``: the largest ``|eta|`` plotted), where
-    drawing them would squash the trajectories (the legend says so)."""
+    drawing them would squash the trajectories (the legend says so).
+
+    Parameters
+    ----------
+    axes : matplotlib.axes.Axes
+        A phase plane (``eta`` vertical).
+    deadband : float
+        The deadband ``d``.
+    reach : float
+        The largest ``|eta|`` plotted.
+    style : str
+        The edges' line style (``"--"``, ``":"``).
+    """
     if deadband <= 10.0 * max(reach, np.finfo(float).tiny):
         for edge in (deadband, -deadband):
             axes.axhline(edge, color="gray", linestyle=style, linewidth=1.0)
@@ -72,8 +110,11 @@ def draw_deadband(axes, deadband, reach, style):
         )
 
 
+#: A corner of the axes, as matplotlib's ``loc`` names it.
+Corner = Literal["upper right", "upper left", "lower left", "lower right"]
+
 #: The corners `place_legend` tries, in order of preference on a tie.
-CORNERS = ("upper right", "upper left", "lower left", "lower right")
+CORNERS: tuple[Corner, ...] = ("upper right", "upper left", "lower left", "lower right")
 
 #: A legend with more entries than this goes outside the axes.
 MAX_INSIDE_ENTRIES = 5
@@ -85,16 +126,16 @@ FREE_SHARE = 0.01
 _SPACING = 0.005
 
 
-def _drawn(value):
+def _drawn(value: object) -> bool:
     return value not in (None, "None", "none", "", " ")
 
 
-def _inside(points):
+def _inside(points: FloatArray) -> FloatArray:
     keep = np.isfinite(points).all(axis=1) & (points >= 0).all(axis=1) & (points <= 1).all(axis=1)
     return points[keep]
 
 
-def plotted_points(axes):
+def plotted_points(axes: Axes) -> tuple[FloatArray, FloatArray]:
     """The plotted points of `axes` in axes coordinates, inside the axes:
     ``(line points, marker points)``, two arrays (N, 2).
 
@@ -107,14 +148,27 @@ def plotted_points(axes):
     marker and the offsets of collections (scatter). The axes must have
     been drawn (`Figure.draw_without_rendering`) for the limits and the
     layout to be final.
+
+    Parameters
+    ----------
+    axes : matplotlib.axes.Axes
+        Drawn axes.
+
+    Returns
+    -------
+    lines : ndarray, shape (N, 2)
+        The line points.
+    markers : ndarray, shape (M, 2)
+        The marker points.
     """
     to_axes = axes.transAxes.inverted()
-    lines, markers = [np.empty((0, 2))], [np.empty((0, 2))]
+    lines: list[FloatArray] = [np.empty((0, 2))]
+    markers: list[FloatArray] = [np.empty((0, 2))]
     for line in axes.get_lines():
         if not line.get_visible():
             continue
-        x = np.ma.filled(np.ma.asarray(line.get_xdata(), dtype=float), np.nan)
-        y = np.ma.filled(np.ma.asarray(line.get_ydata(), dtype=float), np.nan)
+        x: FloatArray = np.ma.filled(np.ma.asarray(line.get_xdata(), dtype=float), np.nan)
+        y: FloatArray = np.ma.filled(np.ma.asarray(line.get_ydata(), dtype=float), np.nan)
         if not len(x):
             continue
         with np.errstate(all="ignore"):
@@ -136,7 +190,9 @@ def plotted_points(axes):
                 )
             )
     for collection in axes.collections:
-        offsets = np.ma.filled(np.ma.asarray(collection.get_offsets(), dtype=float), np.nan)
+        offsets: FloatArray = np.ma.filled(
+            np.ma.asarray(collection.get_offsets(), dtype=float), np.nan
+        )
         if collection.get_visible() and len(offsets):
             with np.errstate(all="ignore"):
                 markers.append(
@@ -145,25 +201,40 @@ def plotted_points(axes):
     return _inside(np.vstack(lines)), _inside(np.vstack(markers))
 
 
-def _corner_box(corner, width, height):
+def _corner_box(corner: Corner, width: float, height: float) -> tuple[float, float, float, float]:
     """``(x0, y0, x1, y1)`` of a `width` x `height` box in `corner` (axes fraction)."""
     x0, x1 = (1.0 - width, 1.0) if corner.endswith("right") else (0.0, width)
     y0, y1 = (1.0 - height, 1.0) if corner.startswith("upper") else (0.0, height)
     return x0, y0, x1, y1
 
 
-def _count(points, box):
+def _count(points: FloatArray, box: tuple[float, float, float, float]) -> int:
     x0, y0, x1, y1 = box
     x, y = points[:, 0], points[:, 1]
     return int(((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)).sum())
 
 
-def corner_counts(axes, legend):
+def corner_counts(axes: Axes, legend: Legend) -> tuple[dict[Corner, tuple[int, int]], int]:
     """What a box the size of `legend` (with its padding from the axes'
     edge) would cover in each of the four corners: ``({corner: (markers,
     line points)}, line points in all)`` of `plotted_points`. A legend
     wider or taller than 60 % of the axes fits no corner: it covers all.
-    The figure must have been drawn."""
+    The figure must have been drawn.
+
+    Parameters
+    ----------
+    axes : matplotlib.axes.Axes
+        Drawn axes.
+    legend : matplotlib.legend.Legend
+        Its legend, whose size is measured.
+
+    Returns
+    -------
+    counts : dict
+        Corner of `CORNERS` to ``(markers, line points)`` covered there.
+    total : int
+        The line points in all.
+    """
     box, frame = legend.get_window_extent(), axes.bbox
     pad = legend.borderaxespad * legend.prop.get_size_in_points() * axes.figure.dpi / 72.0
     width = (box.width + 2 * pad) / frame.width
@@ -171,38 +242,40 @@ def corner_counts(axes, legend):
     lines, markers = plotted_points(axes)
     if width > 0.6 or height > 0.6:
         return dict.fromkeys(CORNERS, (len(markers), len(lines))), len(lines)
-    counts = {}
+    counts: dict[Corner, tuple[int, int]] = {}
     for corner in CORNERS:
         corner_box = _corner_box(corner, width, height)
         counts[corner] = (_count(markers, corner_box), _count(lines, corner_box))
     return counts, len(lines)
 
 
-def _axes_of_one_figure(axes_list):
+def _axes_of_one_figure(axes_list: Axes | Iterable[Axes]) -> list[Axes]:
     """`axes_list` as a list, checked to hold matplotlib axes of one figure."""
     if isinstance(axes_list, Axes):
         axes_list = [axes_list]
     try:
-        axes_list = list(axes_list)
+        listed = list(axes_list)
     except TypeError:
         raise ArgumentTypeError(
             f"axes_list must be a sequence of matplotlib Axes; got {type(axes_list).__name__}"
         ) from None
-    for index, axes in enumerate(axes_list):
+    for index, axes in enumerate(listed):
         if not isinstance(axes, Axes):
             raise ArgumentTypeError(
                 f"axes_list[{index}] must be a matplotlib Axes; got {type(axes).__name__}"
             )
-    figures = {id(axes.figure) for axes in axes_list}
+    figures = {id(axes.figure) for axes in listed}
     if len(figures) > 1:
         raise ArgumentError(
             f"axes_list must hold axes of one figure (one draw measures them all); "
             f"got axes of {len(figures)} figures"
         )
-    return axes_list
+    return listed
 
 
-def place_legend(axes, *, fontsize="small", outside=None, **kwargs):
+def place_legend(
+    axes: Axes, *, fontsize: str | float = "small", outside: bool | None = None, **kwargs: Any
+) -> Legend | None:
     """The legend of `axes` where it hides no data; returns the legend.
 
     Inside the axes, in the corner covering the fewest markers, then the
@@ -215,13 +288,41 @@ def place_legend(axes, *, fontsize="small", outside=None, **kwargs):
     everything is plotted in the figure: it draws the figure (without
     rendering) to measure. No legend (None) if nothing has a label.
     For several axes of one figure, `place_legends` draws it once for all.
+
+    Parameters
+    ----------
+    axes : matplotlib.axes.Axes
+        Axes with everything plotted.
+    fontsize : str or float
+        The legend's font size (``"small"``, ``"x-small"``, points).
+    outside : bool, optional
+        True: outside the axes; False: inside, in the freest corner, even
+        if it is busy or the legend long; None (default): decided as above.
+    **kwargs
+        Given to `matplotlib.axes.Axes.legend` (``markerscale``, ...).
+
+    Returns
+    -------
+    matplotlib.legend.Legend or None
+        None if nothing has a label.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If `axes` is not a matplotlib ``Axes``.
     """
     if not isinstance(axes, Axes):
         raise ArgumentTypeError(f"axes must be a matplotlib Axes; got {type(axes).__name__}")
     return place_legends([axes], fontsize=fontsize, outside=outside, **kwargs)[0]
 
 
-def place_legends(axes_list, *, fontsize="small", outside=None, **kwargs):
+def place_legends(
+    axes_list: Axes | Iterable[Axes],
+    *,
+    fontsize: str | float = "small",
+    outside: bool | None = None,
+    **kwargs: Any,
+) -> list[Legend | None]:
     """`place_legend` for each of `axes_list` (axes of one figure), with one
     draw of the figure for all of them; returns the legends (None where
     nothing has a label).
@@ -229,6 +330,22 @@ def place_legends(axes_list, *, fontsize="small", outside=None, **kwargs):
     Each legend is measured in the layout with every legend in its
     upper right corner; those that then go outside move the constrained
     layout a little, as a later `place_legend` call would.
+
+    Parameters
+    ----------
+    axes_list : sequence of matplotlib.axes.Axes
+        Axes of one figure (or one ``Axes``), everything plotted.
+    fontsize : str or float
+        The legends' font size.
+    outside : bool, optional
+        As in `place_legend`, for every legend.
+    **kwargs
+        Given to every `matplotlib.axes.Axes.legend` call.
+
+    Returns
+    -------
+    list of matplotlib.legend.Legend or None
+        One per axes, in order; None where nothing has a label.
 
     Raises
     ------
@@ -240,8 +357,8 @@ def place_legends(axes_list, *, fontsize="small", outside=None, **kwargs):
     """
     axes_list = _axes_of_one_figure(axes_list)
     entries = [axes.get_legend_handles_labels() for axes in axes_list]
-    legends = [None] * len(axes_list)
-    inside = []
+    legends: list[Legend | None] = [None] * len(axes_list)
+    inside: list[int] = []
     for index, (axes, (handles, labels)) in enumerate(zip(axes_list, entries, strict=True)):
         if not handles:
             continue
@@ -252,10 +369,13 @@ def place_legends(axes_list, *, fontsize="small", outside=None, **kwargs):
         )
         inside.append(index)
     if inside:
-        axes_list[inside[0]].figure.draw_without_rendering()
+        figure = axes_list[inside[0]].figure
+        assert isinstance(figure, Figure), "axes of a subfigure"  # one draw of the whole figure
+        figure.draw_without_rendering()
     placed = set()
     for index in inside:
         axes, legend = axes_list[index], legends[index]
+        assert legend is not None  # made above for every index of inside
         counts, total = corner_counts(axes, legend)
         corner = min(CORNERS, key=lambda name: (*counts[name], CORNERS.index(name)))
         markers, points = counts[corner]
@@ -276,19 +396,23 @@ def place_legends(axes_list, *, fontsize="small", outside=None, **kwargs):
     return legends
 
 
-def _system_of(results):
+def _system_of(
+    results: SimulationResult | Iterable[SimulationResult],
+) -> GyroscopicSystem | None:
     """The plant of the first result (for the units of the labels)."""
-    results = [results] if hasattr(results, "loop") else list(results)
-    return results[0].loop.modes.system if results else None
+    listed = [results] if hasattr(results, "loop") else list(results)
+    return listed[0].loop.modes.system if listed else None
 
 
-def _actuators_of(results):
+def _actuators_of(results: SimulationResult | Iterable[SimulationResult]) -> Actuators | None:
     """The `Actuators` of the first result's law, if it acts through some."""
-    results = [results] if hasattr(results, "loop") else list(results)
-    return getattr(results[0].loop.law, "actuators", None) if results else None
+    listed = [results] if hasattr(results, "loop") else list(results)
+    return getattr(listed[0].loop.law, "actuators", None) if listed else None
 
 
-def response_figure(results, signal, *, title=None):
+def response_figure(
+    results: Sequence[SimulationResult], signal: str, *, title: str | None = None
+) -> Figure:
     """Time response of one signal for several results, Figs. 3-4 and 6.
 
     Parameters
@@ -298,6 +422,7 @@ def response_figure(results, signal, *, title=None):
     signal : str
         A signal name (``q2_dot``, ``q1``, ``eta3``, ...).
     title : str, optional
+        The axes' title (default: the signal and the laws).
 
     Returns
     -------
@@ -322,7 +447,7 @@ def response_figure(results, signal, *, title=None):
     return figure
 
 
-def observer_figure(result, signal, *, title=None):
+def observer_figure(result: SimulationResult, signal: str, *, title: str | None = None) -> Figure:
     """A plant signal and its observer estimate, Fig. 6a-b.
 
     The plant solid, the observer's estimate (``<signal>_hat``) dashed.
@@ -332,6 +457,18 @@ def observer_figure(result, signal, *, title=None):
     result : SimulationResult
         Of a loop through an observer.
     signal : str
+        A plant signal estimated by the observer (``zeta1``, ``q2_dot``).
+    title : str, optional
+        The axes' title (default: the signal and the law).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ArgumentError
+        If `result` has no observer estimate.
     """
     if result.estimate is None:
         raise ArgumentError(
@@ -351,7 +488,7 @@ def observer_figure(result, signal, *, title=None):
     return figure
 
 
-def phase_plane_figure(result, mode, *, title=None):
+def phase_plane_figure(result: SimulationResult, mode: int, *, title: str | None = None) -> Figure:
     """Phase plane ``eta_r`` against ``xi_r`` (Fig. 5) with the deadband.
 
     The deadband edges ``eta = +-d_r`` are dashed, the relay switchings
@@ -361,12 +498,20 @@ def phase_plane_figure(result, mode, *, title=None):
     Parameters
     ----------
     result : SimulationResult
+        The run; a relay law's switchings and slides are marked.
     mode : int
         Mode number r, from 1.
+    title : str, optional
+        The axes' title (default: the mode).
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ArgumentError
+        If `mode` is not a mode of the run.
     """
     n = result.w.shape[0] // 2
     if not 1 <= mode <= n:

@@ -5,12 +5,20 @@ designs here are made on the reduced model of the lowest r modes and
 evaluated on the whole plant (`reduced_study`).
 """
 
+from __future__ import annotations
+
+from collections.abc import Callable
+
 import control
 import numpy as np
 import pandas as pd
 
+from ..designs import ComparisonSpec, ObserverSpec
 from ..laws import place, realize
 from ..laws.gains import weight_matrix
+from ..laws.modal import ModalLaw
+from ..plant import Actuators, GyroscopicSystem, ModalBasis
+from ..types import ComplexArray, FloatArray, IntArray
 
 __all__ = ["REDUCED_COLUMNS", "reduced_study", "reduced_tables", "spillover_by_mode"]
 
@@ -24,7 +32,13 @@ REDUCED_COLUMNS = [
 ]
 
 
-def _reduced_gains(modes, actuators, designed, spec, proportional):
+def _reduced_gains(
+    modes: ModalBasis,
+    actuators: Actuators,
+    designed: int,
+    spec: ComparisonSpec,
+    proportional: ModalLaw | None,
+) -> tuple[FloatArray, FloatArray, dict[str, FloatArray]]:
     """Gains ``F = -K_r w_r`` designed on the lowest `designed` modes only.
 
     The reduced model is ``w_r' = A_r w_r + B_{w,r} F``: the modal law
@@ -52,7 +66,13 @@ def _reduced_gains(modes, actuators, designed, spec, proportional):
     return a_r, b_r, gains
 
 
-def reduced_study(modes, actuators, spec, proportional=None, observer=None):
+def reduced_study(
+    modes: ModalBasis,
+    actuators: Actuators,
+    spec: ComparisonSpec,
+    proportional: ModalLaw | None = None,
+    observer: ObserverSpec | None = None,
+) -> pd.DataFrame:
     """Designs on the lowest r modes closed around the full plant.
 
     Two ways of reading ``w_r``: the modal filter ``P_r^T M x`` (it sees no
@@ -64,7 +84,9 @@ def reduced_study(modes, actuators, spec, proportional=None, observer=None):
     Parameters
     ----------
     modes : ModalBasis
+        The full plant's modal analysis.
     actuators : Actuators
+        The actuators every design acts through.
     spec : ComparisonSpec
         ``designed_modes`` (r), the LQR weights.
     proportional : ModalDamping, optional
@@ -82,22 +104,36 @@ def reduced_study(modes, actuators, spec, proportional=None, observer=None):
     return _study_table(_ReducedLoops(modes, actuators, spec, proportional, observer))
 
 
-def reduced_tables(modes, actuators, spec, proportional=None, observer=None):
+def reduced_tables(
+    modes: ModalBasis,
+    actuators: Actuators,
+    spec: ComparisonSpec,
+    proportional: ModalLaw | None = None,
+    observer: ObserverSpec | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """`reduced_study` and `spillover_by_mode` from one design of the reduced loops.
+
+    Parameters
+    ----------
+    modes, actuators, spec, proportional, observer
+        As in `reduced_study`.
 
     Returns
     -------
-    (pandas.DataFrame, pandas.DataFrame)
+    study : pandas.DataFrame
+        The table of `reduced_study`.
+    by_mode : pandas.DataFrame
+        The table of `spillover_by_mode`.
     """
     loops = _ReducedLoops(modes, actuators, spec, proportional, observer)
     return _study_table(loops), _spillover_table(loops, modes)
 
 
-def _study_table(loops):
+def _study_table(loops: _ReducedLoops) -> pd.DataFrame:
     """The table of `reduced_study`."""
     rows = []
     for name, gain in loops.gains.items():
-        row = {
+        row: dict[str, object] = {
             "design": name,
             "designed modes": loops.r,
             "max Re, designed modes": float(
@@ -117,7 +153,20 @@ def _study_table(loops):
 class _ReducedLoops:
     """The designs of `reduced_study` and the loops they close around the plant."""
 
-    def __init__(self, modes, actuators, spec, proportional, observer):
+    r: int
+    system: GyroscopicSystem
+    observer_gain: FloatArray | None
+    c_y: FloatArray  # set with an observer only
+
+    def __init__(
+        self,
+        modes: ModalBasis,
+        actuators: Actuators,
+        spec: ComparisonSpec,
+        proportional: ModalLaw | None,
+        observer: ObserverSpec | None,
+    ) -> None:
+        assert spec.designed_modes is not None  # the callers study designed_modes only
         self.r, n = spec.designed_modes, modes.n
         self.a_r, self.b_r, self.gains = _reduced_gains(
             modes, actuators, self.r, spec, proportional
@@ -128,17 +177,20 @@ class _ReducedLoops:
         self.p_r = modes.P[:, : 2 * self.r]
         self.observer_gain = None
         if observer is not None:
-            rows = [system.coordinates.index(name) for name in observer.sensors]
+            coordinates = system.coordinates
+            assert coordinates is not None  # named by GyroscopicSystem on construction
+            rows = [coordinates.index(name) for name in observer.sensors]
             self.c_y = np.eye(2 * n)[rows]
             poles = observer.poles[: 2 * self.r]
             self.observer_gain = place(self.a_r.T, (self.c_y @ self.p_r).T, poles).T
 
-    def filtered(self, gain):
+    def filtered(self, gain: FloatArray) -> FloatArray:
         """The loop through the modal filter ``P_r^T M x``."""
         return self.a - self.b @ gain @ self.p_r.T @ self.system.M
 
-    def observed(self, gain):
+    def observed(self, gain: FloatArray) -> FloatArray:
         """The loop through the reduced observer (plant and observer states)."""
+        assert self.observer_gain is not None  # called with an observer only
         lower = self.observer_gain @ self.c_y
         return np.block(
             [
@@ -148,7 +200,7 @@ class _ReducedLoops:
         )
 
 
-def _mode_of_each_pole(vectors, modes):
+def _mode_of_each_pole(vectors: ComplexArray, modes: ModalBasis) -> IntArray:
     """The mode whose modal coordinates carry most of each closed-loop eigenvector
     (its plant part ``x``: the energy ``|w_r|^2`` of ``w = P^T M x`` by pair)."""
     system = modes.system
@@ -156,7 +208,13 @@ def _mode_of_each_pole(vectors, modes):
     return np.argmax(content[0::2] + content[1::2], axis=0)
 
 
-def spillover_by_mode(modes, actuators, spec, proportional=None, observer=None):
+def spillover_by_mode(
+    modes: ModalBasis,
+    actuators: Actuators,
+    spec: ComparisonSpec,
+    proportional: ModalLaw | None = None,
+    observer: ObserverSpec | None = None,
+) -> pd.DataFrame:
     """Closed-loop real part of every mode under designs on the lowest r modes.
 
     The designs of `reduced_study` (r = ``spec.designed_modes``) closed
@@ -165,6 +223,11 @@ def spillover_by_mode(modes, actuators, spec, proportional=None, observer=None):
     each closed-loop pole is given to the mode that carries most of its
     eigenvector. The designed modes' real parts show the control, the
     others' what spilled into them (0: untouched, > 0: destabilized).
+
+    Parameters
+    ----------
+    modes, actuators, spec, proportional, observer
+        As in `reduced_study`.
 
     Returns
     -------
@@ -176,7 +239,7 @@ def spillover_by_mode(modes, actuators, spec, proportional=None, observer=None):
     return _spillover_table(_ReducedLoops(modes, actuators, spec, proportional, observer), modes)
 
 
-def _spillover_table(loops, modes):
+def _spillover_table(loops: _ReducedLoops, modes: ModalBasis) -> pd.DataFrame:
     """The table of `spillover_by_mode`."""
     n = modes.n
     table = pd.DataFrame(
@@ -184,7 +247,9 @@ def _spillover_table(loops, modes):
         index=pd.RangeIndex(1, n + 1, name="mode"),
     )
     for name, gain in loops.gains.items():
-        through = loops.filtered if loops.observer_gain is None else loops.observed
+        through: Callable[[FloatArray], FloatArray] = (
+            loops.filtered if loops.observer_gain is None else loops.observed
+        )
         values, vectors = np.linalg.eig(through(gain))
         owner = _mode_of_each_pole(vectors, modes)
         largest = np.full(n, -np.inf)

@@ -11,13 +11,16 @@ into a `Report` of typed blocks. `write_report` renders it
 folder published atomically (`workbench.io.output.publish_folder`).
 """
 
+import os
 import time
+from pathlib import Path
+from typing import cast
 
 from .. import __version__
-from ..analysis.comparison import check_size, compare
+from ..analysis.comparison import Comparison, check_size, compare
 from ..designs import Design, load_design
 from ..io.output import publish_folder
-from ..progress import QUIET
+from ..progress import QUIET, Progress
 from ..runs import METRICS, metric_record
 from .blocks import Figure, Heading, Report, Table, Text, md_escape
 from .render import render_html, render_markdown, write_folder
@@ -39,8 +42,21 @@ __all__ = [
     "write_report",
 ]
 
+#: `QUIET`, the default progress: it does what a `Progress` does, showing nothing.
+_QUIET = cast(Progress, QUIET)
 
-def build_report(design, progress=QUIET, *, timings=None):
+
+def _as_design(design: Design | str | os.PathLike[str]) -> Design:
+    """`design` itself, or the design file it names, read (`load_design`)."""
+    return design if isinstance(design, Design) else load_design(design)
+
+
+def build_report(
+    design: Design | str | os.PathLike[str],
+    progress: Progress = _QUIET,
+    *,
+    timings: bool | None = None,
+) -> Report:
     """Compute every section of the report for `design`.
 
     Parameters
@@ -59,15 +75,14 @@ def build_report(design, progress=QUIET, *, timings=None):
     -------
     Report
     """
-    if not isinstance(design, Design):
-        design = load_design(design)
+    design = _as_design(design)
     started = time.perf_counter()
     modes = design.modes()
     runs = design.actuators is not None and design.simulation is not None
     if runs:
         check_size(design, modes, 7)  # before the first progress line: fail fast
     progress("modal analysis")
-    comparison = None
+    comparison: Comparison | None = None
     if runs:
         comparison = compare(design, modes, progress)
     settings = report_settings(design, modes, comparison, timings=timings)
@@ -102,7 +117,14 @@ def build_report(design, progress=QUIET, *, timings=None):
     return report
 
 
-def write_report(design, out, progress=QUIET, *, force=False, timings=None):
+def write_report(
+    design: Design | str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    progress: Progress = _QUIET,
+    *,
+    force: bool = False,
+    timings: bool | None = None,
+) -> Report:
     """Build the report for `design` and write it to the folder `out`, atomically.
 
     The folder is built beside `out` under a hidden name and swapped in
@@ -113,6 +135,25 @@ def write_report(design, out, progress=QUIET, *, force=False, timings=None):
     anything is computed, unless `force`, which keeps those files (they
     are carried into the new report folder).
 
+    Parameters
+    ----------
+    design : Design or path
+        As `build_report` takes it.
+    out : str or os.PathLike
+        The report folder.
+    progress : Progress, optional
+        Shows each stage and its duration on a terminal; quiet by default.
+    force : bool, optional
+        Replace an earlier report even if the folder holds other files
+        (they are kept).
+    timings : bool, optional
+        Include machine timings (overrides ``[report] timings``).
+
+    Returns
+    -------
+    Report
+        The report written.
+
     Raises
     ------
     OutputError
@@ -122,9 +163,9 @@ def write_report(design, out, progress=QUIET, *, force=False, timings=None):
     DesignFileError
         If the design cannot be used.
     """
-    built = []
+    built: list[Report] = []
 
-    def write(folder):
+    def write(folder: Path) -> None:
         report = build_report(design, progress, timings=timings)
         write_folder(report, folder, progress)
         built.append(report)

@@ -8,13 +8,18 @@ declared interface (``kind``, ``is_linear``, ``uses_observer``,
 ``observer``), never by their names.
 """
 
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import TypeAlias, cast
 
 import control
 import numpy as np
 import pandas as pd
 
 from .. import __version__
+from ..analysis.comparison import Comparison
 from ..analysis.cost import design_cost_table
 from ..analysis.frequency import frequency_responses
 from ..analysis.locus import (
@@ -30,10 +35,19 @@ from ..analysis.plots import (
     comparison_response_figure,
     locus_figure,
 )
+from ..designs import ComparisonSpec, Design
+from ..laws import (
+    ActuatedDesign,
+    CoupledObserverDesign,
+    ObserverBasedDesign,
+    ObserverDesign,
+    Trajectory,
+)
 from ..laws.poles import format_poles, matched
 from ..numerics.stability import unstable_poles
-from ..plant import paper_1979
+from ..plant import Actuators, ModalBasis, paper_1979
 from ..runs import METRICS
+from ..types import ArrayLike, ComplexArray, FloatArray
 from .blocks import Data, Figure, Heading, Table, Text, md_escape
 from .placement_section import placement_section
 from .settings import ReportSettings
@@ -41,25 +55,62 @@ from .tables import pole_text
 
 __all__ = ["Context", "SECTIONS"]
 
+#: What a section builder returns a list of, in reading order.
+Block: TypeAlias = Heading | Text | Table | Data | Figure
+
+#: An observer a design acts through: the modal one or a coupled one.
+_Observer: TypeAlias = ObserverDesign | CoupledObserverDesign
+
 
 @dataclass(frozen=True, eq=False)
 class Context:
-    """What every section builder reads."""
+    """What every section builder reads.
 
-    design: object
-    modes: object
-    comparison: object
+    Attributes
+    ----------
+    design : Design
+        The design the report is of.
+    modes : ModalBasis
+        Its modal analysis.
+    comparison : Comparison or None
+        Its comparison; None without ``[actuators]`` and ``[simulation]``.
+    settings : ReportSettings
+        What the report shows, resolved.
+    summary : dict
+        The report's headline numbers (``summary.json``): the sections add
+        to it.
+    timings : dict
+        The report's run-dependent numbers: the sections add to it.
+    """
+
+    design: Design
+    modes: ModalBasis
+    comparison: Comparison | None
     settings: ReportSettings
-    summary: dict = field(default_factory=dict)
-    timings: dict = field(default_factory=dict)
+    summary: dict[str, object] = field(default_factory=dict)
+    timings: dict[str, object] = field(default_factory=dict)
 
 
-def _label(key):
+def _label(key: str) -> str:
     """The rendered label of a metric of `METRICS`."""
     return METRICS[key].label
 
 
-def _names(names, limit=8):
+def _spec(comparison: Comparison) -> ComparisonSpec:
+    """The comparison's settings (`compare` always records them)."""
+    spec = comparison.spec
+    assert spec is not None, "a Comparison without its settings"
+    return spec
+
+
+def _actuators(design: Design) -> Actuators:
+    """The actuators of a design that has a comparison."""
+    actuators = design.actuators
+    assert actuators is not None, "a comparison without [actuators]"
+    return actuators
+
+
+def _names(names: Iterable[str], limit: int = 8) -> str:
     names = list(names)
     shown = ", ".join(names[:limit]) + (
         f" and {len(names) - limit} more" if len(names) > limit else ""
@@ -67,10 +118,22 @@ def _names(names, limit=8):
     return md_escape(shown)
 
 
-def introduction(context):
+def introduction(context: Context) -> list[Block]:
+    """The design, the versions, and a warning about unstable designs.
+
+    Parameters
+    ----------
+    context : Context
+        The design and its comparison.
+
+    Returns
+    -------
+    list
+        `Text` blocks.
+    """
     design = context.design
     source = f" — design file {md_escape(design.path.name)}" if design.path else ""
-    text = [
+    text: list[Block] = [
         Text(
             f"{md_escape(design.description)}{source}, workbench {__version__}, "
             f"python-control {control.__version__}."
@@ -102,22 +165,38 @@ def introduction(context):
     return text
 
 
-def plant(context):
+def plant(context: Context) -> list[Block]:
+    """The plant and its modes: the modal table, a reduction's accuracy, the
+    Campbell diagram.
+
+    Parameters
+    ----------
+    context : Context
+        The design and its modes; the residuals (and a reduction's accuracy)
+        go into the summary.
+
+    Returns
+    -------
+    list
+        A `Heading`, then `Text`, `Table` and `Figure` blocks.
+    """
     design, modes = context.design, context.modes
     residuals = modes.residuals()
     spin = (
         "no spin rate" if design.spin_rate is None else f"spin rate {design.spin_rate:.10g} rad/s"
     )
     kind = "gyroscopic" if modes.system.is_gyroscopic else "non-gyroscopic (g = 0)"
+    coordinates = modes.system.coordinates
+    assert coordinates is not None  # named by GyroscopicSystem on construction
     context.summary["residuals"] = {
         "orthonormality": residuals.orthonormality,
         "decoupling": residuals.decoupling,
     }
-    blocks = [
+    blocks: list[Block] = [
         Heading("The plant and its modes"),
         Text(
             ("The reduced model: " if design.reduction is not None else "")
-            + f"{modes.n} coordinates ({_names(modes.system.coordinates)}), {kind}; {spin}. "
+            + f"{modes.n} coordinates ({_names(coordinates)}), {kind}; {spin}. "
             f"Modal analysis residuals: |PᵀMP − I| = {residuals.orthonormality:.1e}, "
             f"|PᵀGP + A|/ω_max = {residuals.decoupling:.1e}."
         ),
@@ -128,57 +207,70 @@ def plant(context):
             digits=7,
         ),
     ]
-    reduction = design.reduction
-    if reduction is not None:
-        accuracy = reduction.accuracy()
-        context.summary["reduction"] = {
-            "full_n": reduction.full.n,
-            "largest_relative_difference": float(accuracy["relative difference"].abs().max()),
-        }
-        blocks += [
-            Text(
-                f"The design runs on a reduced model ([reduction]) of the {reduction.full.n}-"
-                f"coordinate plant: {len(reduction.retained)} retained coordinates (where the "
-                "actuators push and the sensors read) and "
-                f"{reduction.interior_frequencies.size} fixed-interface modes (Craig-Bampton). "
-                "Its frequencies against the full model's lowest pairs, computed on the "
-                "sparse model (shift-invert Arnoldi):"
-            ),
-            Table(
-                "reduction",
-                accuracy,
-                "The reduced model's frequencies lie above the full model's (Rayleigh-Ritz); "
-                "the difference grows with the mode.",
-                digits=7,
-            ),
-        ]
-    if design.spin_rate is not None:
-        low, high = context.settings.campbell_factors
-        nominal = design.spin_rate
-        campbell = spin_rate_locus(
-            lambda rate: design.system(spin_rate=rate),
-            np.linspace(low * nominal, high * nominal, 141),
-        )
-        blocks.append(
-            Figure(
-                "campbell",
-                campbell_figure(campbell, nominal),
-                campbell.to_pandas(),
-                "Campbell diagram: the open-loop natural frequencies against the "
-                "rotor spin rate; the dashed line is the design's spin rate.",
-            )
-        )
+    blocks += _reduction_blocks(context)
+    blocks += _campbell_blocks(context)
     return blocks
 
 
-def _describe(name, item):
+def _reduction_blocks(context: Context) -> list[Block]:
+    """A reduced model's size and frequencies against the full model's."""
+    reduction = context.design.reduction
+    if reduction is None:
+        return []
+    accuracy = reduction.accuracy()
+    context.summary["reduction"] = {
+        "full_n": reduction.full.n,
+        "largest_relative_difference": float(accuracy["relative difference"].abs().max()),
+    }
+    return [
+        Text(
+            f"The design runs on a reduced model ([reduction]) of the {reduction.full.n}-"
+            f"coordinate plant: {len(reduction.retained)} retained coordinates (where the "
+            "actuators push and the sensors read) and "
+            f"{reduction.interior_frequencies.size} fixed-interface modes (Craig-Bampton). "
+            "Its frequencies against the full model's lowest pairs, computed on the "
+            "sparse model (shift-invert Arnoldi):"
+        ),
+        Table(
+            "reduction",
+            accuracy,
+            "The reduced model's frequencies lie above the full model's (Rayleigh-Ritz); "
+            "the difference grows with the mode.",
+            digits=7,
+        ),
+    ]
+
+
+def _campbell_blocks(context: Context) -> list[Block]:
+    """The Campbell diagram of a spinning plant."""
+    design = context.design
+    if design.spin_rate is None:
+        return []
+    low, high = context.settings.campbell_factors
+    nominal = design.spin_rate
+    campbell = spin_rate_locus(
+        lambda rate: design.system(spin_rate=rate),
+        np.linspace(low * nominal, high * nominal, 141),
+    )
+    return [
+        Figure(
+            "campbell",
+            campbell_figure(campbell, nominal),
+            campbell.to_pandas(),
+            "Campbell diagram: the open-loop natural frequencies against the "
+            "rotor spin rate; the dashed line is the design's spin rate.",
+        )
+    ]
+
+
+def _describe(name: str, item: ActuatedDesign) -> str:
     return f"`{name}`: {item.describe()}"
 
 
-def _feedback_of(item, items):
+def _feedback_of(item: ActuatedDesign, items: dict[str, ActuatedDesign]) -> ActuatedDesign | None:
     """The design whose feedback `item` closes through an observer (or None)."""
-    if item.kind == "coupled":
-        return item.feedback
+    if item.kind == "coupled":  # a coupled design through an observer
+        return cast(ObserverBasedDesign, item).feedback
     return next(
         (
             other
@@ -189,29 +281,32 @@ def _feedback_of(item, items):
     )
 
 
-def _pairs(poles):
+def _pairs(poles: ArrayLike) -> ComplexArray:
     """One pole per conjugate pair (upper half-plane, and real ones), by frequency."""
-    poles = np.asarray(poles, dtype=complex)
-    chosen = poles[poles.imag >= 0]
+    values = np.asarray(poles, dtype=complex)
+    chosen = values[values.imag >= 0]
     return chosen[np.lexsort((chosen.real, np.abs(chosen)))]
 
 
-def _pole_blocks(comparison):
+def _pole_blocks(comparison: Comparison) -> list[Block]:
     """One compact table of closed-loop pole pairs, a column per design or
     observer; a design through an observer whose poles are its feedback's
     and its observer's (the separation principle, checked here to 1e-6) is
     not repeated. The full per-design tables are written as data, and shown
     folded."""
-    items, columns, merged = comparison.designs, {}, []
-    observers = {}
+    items = comparison.designs
+    columns: dict[str, ComplexArray] = {}
+    merged: list[tuple[str, str]] = []
+    observers: dict[int, tuple[str, _Observer]] = {}
     for name, item in items.items():
         if not item.is_linear:
             continue
         if item.observer is not None:
-            observers.setdefault(id(item.observer), (f"{item.kind} observer", item.observer))
+            observer = cast(_Observer, item.observer)
+            observers.setdefault(id(observer), (f"{item.kind} observer", observer))
             feedback = _feedback_of(item, items)
             if feedback is not None:
-                union = np.concatenate([feedback.poles, item.observer.achieved])
+                union = np.concatenate([feedback.poles, observer.achieved])
                 gap = np.abs(matched(union, item.poles) - union).max()
                 if gap <= 1e-6 * max(np.abs(union).max(), 1.0):
                     merged.append((name, feedback.name))
@@ -239,7 +334,7 @@ def _pole_blocks(comparison):
         )
         + " (the separation principle, checked to 1e-6)."
     )
-    blocks = [
+    blocks: list[Block] = [
         Table(
             "poles",
             frame,
@@ -262,17 +357,29 @@ def _pole_blocks(comparison):
     return blocks
 
 
-def designs(context):
+def designs(context: Context) -> list[Block]:
+    """The compared designs, one sentence each, and their closed-loop poles.
+
+    Parameters
+    ----------
+    context : Context
+        The comparison (none: the section is left out).
+
+    Returns
+    -------
+    list
+        A `Heading`, a `Text`, the pole `Table` blocks and their `Data`.
+    """
     comparison = context.comparison
     if comparison is None:
         return []
     items = comparison.designs
-    blocks = [
+    blocks: list[Block] = [
         Heading("The designs"),
         Text(
             f"All designs act through the same physical actuators "
-            f"({_names(context.design.actuators.names)}); relay laws run as digital relays "
-            f"sampled every {comparison.spec.sample_time:g} s.\n\n"
+            f"({_names(_actuators(context.design).names)}); relay laws run as digital relays "
+            f"sampled every {_spec(comparison).sample_time:g} s.\n\n"
             + "\n".join(f"- {_describe(name, item)}" for name, item in items.items())
         ),
     ]
@@ -280,7 +387,9 @@ def designs(context):
     return blocks
 
 
-def _response_data(comparison, signal, values):
+def _response_data(
+    comparison: Comparison, signal: str, values: Callable[[Trajectory], FloatArray]
+) -> pd.DataFrame:
     return pd.concat(
         [
             pd.DataFrame({"time [s]": trajectory.time, "design": name, signal: values(trajectory)})
@@ -290,19 +399,40 @@ def _response_data(comparison, signal, values):
     )
 
 
-def time_responses(context):
+def _state_of(row: int) -> Callable[[Trajectory], FloatArray]:
+    """A trajectory's physical state ``x[row]``."""
+    return lambda trajectory: trajectory.x[row]
+
+
+def _force_of(column: int) -> Callable[[Trajectory], FloatArray]:
+    """A trajectory's actuator force ``F[column]``."""
+    return lambda trajectory: trajectory.forces[column]
+
+
+def time_responses(context: Context) -> list[Block]:
+    """Every design's response of each signal of ``[report] signals``.
+
+    Parameters
+    ----------
+    context : Context
+        The comparison (none: the section is left out) and the signals.
+
+    Returns
+    -------
+    list
+        A `Heading` and one `Figure` per signal.
+    """
     comparison = context.comparison
     if comparison is None or not context.settings.signals:
         return []
-    system, actuators = context.modes.system, context.design.actuators
-    blocks = [Heading("Time responses")]
+    system, actuators = context.modes.system, _actuators(context.design)
+    blocks: list[Block] = [Heading("Time responses")]
     for signal in context.settings.signals:
         if signal in system.state_names:
-            row = system.state_names.index(signal)
-            values, what = (lambda t, row=row: t.x[row]), f"{md_escape(signal)} of every design"
+            values = _state_of(system.state_names.index(signal))
+            what = f"{md_escape(signal)} of every design"
         else:
-            column = actuators.names.index(signal)
-            values = lambda t, column=column: t.forces[column]  # noqa: E731
+            values = _force_of(actuators.names.index(signal))
             what = f"Force of actuator {md_escape(signal)} for every design"
         blocks.append(
             Figure(
@@ -316,7 +446,7 @@ def time_responses(context):
     return blocks
 
 
-def _phase_data(comparison, mode):
+def _phase_data(comparison: Comparison, mode: int) -> pd.DataFrame:
     return pd.concat(
         [
             pd.DataFrame(
@@ -333,23 +463,36 @@ def _phase_data(comparison, mode):
     )
 
 
-def phase_planes(context):
+def phase_planes(context: Context) -> list[Block]:
+    """Every design's phase plane of each mode of ``[report] phase_plane_modes``.
+
+    Parameters
+    ----------
+    context : Context
+        The comparison (none: the section is left out) and the modes.
+
+    Returns
+    -------
+    list
+        A `Heading`, a `Text` if the relays never switched, and one `Figure`
+        per mode.
+    """
     comparison = context.comparison
     if comparison is None or not context.settings.phase_plane_modes:
         return []
     n = context.modes.n
-    relays = [
-        item
+    relays = [  # the on-off structure of every relay design's law
+        structure
         for item in comparison.designs.values()
-        if item.law is not None and item.law.on_off(n) is not None
+        if item.law is not None and (structure := item.law.on_off(n)) is not None
     ]
-    deadbands = relays[0].law.on_off(n).deadbands if relays else None
+    deadbands = relays[0].deadbands if relays else None
     points = [
         trajectory.switch_points.assign(design=name)
         for name, trajectory in comparison.responses.items()
         if trajectory.switch_points is not None and len(trajectory.switch_points)
     ]
-    blocks = [Heading("Phase planes")]
+    blocks: list[Block] = [Heading("Phase planes")]
     if relays and not points:
         blocks.append(Text("The relays never switched: every mode stayed inside its deadband."))
     for mode in context.settings.phase_plane_modes:
@@ -371,8 +514,20 @@ def phase_planes(context):
     return blocks
 
 
-def switch_points(context):
-    """The relays' switching points, as data only (data/switch_points.csv)."""
+def switch_points(context: Context) -> dict[str, pd.DataFrame]:
+    """The relays' switching points, as data only (data/switch_points.csv).
+
+    Parameters
+    ----------
+    context : Context
+        The comparison.
+
+    Returns
+    -------
+    dict
+        ``{"switch_points": DataFrame}``, the switches of every design; empty
+        without a comparison or a switch.
+    """
     comparison = context.comparison
     if comparison is None:
         return {}
@@ -386,7 +541,21 @@ def switch_points(context):
     return {"switch_points": pd.concat(frames, ignore_index=True)}
 
 
-def frequency(context):
+def frequency(context: Context) -> list[Block]:
+    """Bode plots of each pair of ``[report] frequency_pairs``: the open loop
+    and every linear closed loop.
+
+    Parameters
+    ----------
+    context : Context
+        The design (no actuators: the section is left out), its modes and
+        comparison, and the pairs.
+
+    Returns
+    -------
+    list
+        A `Heading` and one `Figure` per pair.
+    """
     pairs = context.settings.frequency_pairs
     if not pairs or context.design.actuators is None:
         return []
@@ -400,7 +569,7 @@ def frequency(context):
         frequencies=modes.frequencies,
     )
     data = result.to_pandas()
-    blocks = [Heading("Frequency responses")]
+    blocks: list[Block] = [Heading("Frequency responses")]
     for source, target in pairs:
         chosen = data[(data["input"] == source) & (data["output"] == target)]
         closed = (
@@ -421,24 +590,23 @@ def frequency(context):
     return blocks
 
 
-def _first(comparison, test):
+def _first(comparison: Comparison, test: Callable[[ActuatedDesign], bool]) -> ActuatedDesign | None:
     return next((item for item in comparison.designs.values() if test(item)), None)
 
 
-def loci(context):
+def _linear_realized(item: ActuatedDesign) -> bool:
+    """A linear modal law realized through the actuators, without observer."""
+    return item.kind == "modal" and item.is_linear and not item.uses_observer
+
+
+def _damping_locus(context: Context) -> list[Block]:
+    """The heading, the modal damping locus (ideal and realized) and its SISO check."""
     modes, settings, comparison = context.modes, context.settings, context.comparison
     low, high = settings.damping_rates
     rates = np.linspace(low, high, 81)
     ideal = damping_gain_locus(modes, rates)
     branches = [ideal]
-    realized = (
-        None
-        if comparison is None
-        else _first(
-            comparison,
-            lambda item: item.kind == "modal" and item.is_linear and not item.uses_observer,
-        )
-    )
+    realized = None if comparison is None else _first(comparison, _linear_realized)
     if realized is not None:
         branches.append(damping_gain_locus(modes, rates, realization=realized))
     check = siso_damping_check(modes.frequencies[0], rates)
@@ -448,7 +616,7 @@ def loci(context):
         if realized is not None
         else " (ideal modal forces)"
     )
-    blocks = [
+    return [
         Heading("Root loci"),
         Figure(
             "locus_damping",
@@ -462,60 +630,102 @@ def loci(context):
             f"python-control's root_locus_map and the state-space locus agree to {check:.1e}."
         ),
     ]
+
+
+def _observer_locus(comparison: Comparison | None) -> list[Block]:
+    """The modal observer's eigenvalues as its gain is scaled (if a design uses it)."""
     observed = (
         None
         if comparison is None
         else _first(comparison, lambda item: item.kind == "modal" and item.uses_observer)
     )
-    if observed is not None:
-        scale = observer_gain_locus(observed.observer, np.linspace(0.0, 1.0, 101))
-        blocks.append(
-            Figure(
-                "locus_observer",
-                locus_figure(scale, "Observer gain scale κ from 0 to 1"),
-                scale.to_pandas(),
-                "Eigenvalues of A − κB0CA: κ = 0 the open loop (×), κ = 1 the "
-                "designed observer (○).",
-            )
+    if observed is None:
+        return []
+    scale = observer_gain_locus(observed.observer, np.linspace(0.0, 1.0, 101))
+    return [
+        Figure(
+            "locus_observer",
+            locus_figure(scale, "Observer gain scale κ from 0 to 1"),
+            scale.to_pandas(),
+            "Eigenvalues of A − κB0CA: κ = 0 the open loop (×), κ = 1 the designed observer (○).",
         )
-    design = context.design
-    if design.spin_rate is not None and comparison is not None:
-        fixed = [
-            item
-            for item in (
-                _first(
-                    comparison,
-                    lambda item: item.kind == "modal" and item.is_linear and not item.uses_observer,
-                ),
-                _first(comparison, lambda item: item.kind == "coupled" and item.observer is None),
-            )
-            if item is not None
-        ]
-        low, high = settings.spin_rate_factors
-        nominal = design.spin_rate
-        closed = [
-            spin_rate_locus(
-                lambda rate: design.system(spin_rate=rate),
-                np.linspace(low * nominal, high * nominal, 61),
-                item,
-            )
-            for item in fixed
-        ]
-        if closed:
-            blocks.append(
-                Figure(
-                    "locus_spin_rate",
-                    locus_figure(closed, "Closed loops over the spin rate"),
-                    pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
-                    "Closed-loop poles of fixed designs (designed at the nominal "
-                    f"spin rate) as the plant's spin rate goes from {low:g} to "
-                    f"{high:g} times nominal.",
-                )
-            )
-    return blocks
+    ]
 
 
-def comparison_tables(context):
+def _spin_rate_locus(context: Context) -> list[Block]:
+    """Fixed designs' closed-loop poles over the plant's spin rate (spinning plants)."""
+    design, comparison = context.design, context.comparison
+    if design.spin_rate is None or comparison is None:
+        return []
+    fixed = [
+        item
+        for item in (
+            _first(comparison, _linear_realized),
+            _first(comparison, lambda item: item.kind == "coupled" and item.observer is None),
+        )
+        if item is not None
+    ]
+    low, high = context.settings.spin_rate_factors
+    nominal = design.spin_rate
+    closed = [
+        spin_rate_locus(
+            lambda rate: design.system(spin_rate=rate),
+            np.linspace(low * nominal, high * nominal, 61),
+            item,
+        )
+        for item in fixed
+    ]
+    if not closed:
+        return []
+    return [
+        Figure(
+            "locus_spin_rate",
+            locus_figure(closed, "Closed loops over the spin rate"),
+            pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
+            "Closed-loop poles of fixed designs (designed at the nominal "
+            f"spin rate) as the plant's spin rate goes from {low:g} to "
+            f"{high:g} times nominal.",
+        )
+    ]
+
+
+def loci(context: Context) -> list[Block]:
+    """Root loci: modal damping (ideal and realized), the observer gain, and
+    the fixed designs over the spin rate.
+
+    Parameters
+    ----------
+    context : Context
+        The design, its modes and comparison, and the loci's ranges; the
+        SISO check's gap goes into the summary.
+
+    Returns
+    -------
+    list
+        A `Heading`, the damping locus `Figure` and its `Text`, then a
+        `Figure` for each further locus the design has.
+    """
+    return [
+        *_damping_locus(context),
+        *_observer_locus(context.comparison),
+        *_spin_rate_locus(context),
+    ]
+
+
+def comparison_tables(context: Context) -> list[Block]:
+    """The comparison's tables: metrics, realization, robustness, spillover.
+
+    Parameters
+    ----------
+    context : Context
+        The comparison (none: the section is left out); the design times go
+        into the timings.
+
+    Returns
+    -------
+    list
+        A `Heading` and `Table` blocks.
+    """
     comparison = context.comparison
     if comparison is None:
         return []
@@ -523,14 +733,16 @@ def comparison_tables(context):
     design_time = _label("design_time")
     metrics = table.drop(columns=[design_time])
     context.timings[design_time] = table[design_time].to_dict()
-    blocks = [
+    simulation = context.design.simulation
+    assert simulation is not None, "a comparison without [simulation]"
+    blocks: list[Block] = [
         Heading("Comparison"),
         Table(
             "comparison",
             metrics,
             f"Every design from the same initial state over "
-            f"{context.design.simulation.duration:g} s; settling into the band "
-            f"{comparison.spec.band:.3g} on every mode's amplitude; "
+            f"{simulation.duration:g} s; settling into the band "
+            f"{_spec(comparison).band:.3g} on every mode's amplitude; "
             "energy ∫FᵀF dt, fuel ∫Σ|F_j| dt; spin-rate robustness and spillover columns as in "
             "docs/comparison.md.",
         ),
@@ -578,8 +790,25 @@ def comparison_tables(context):
     return blocks
 
 
-def findings(metrics, robustness, reduced=None):
-    """Sentences read off the comparison's tables (no number typed in)."""
+def findings(
+    metrics: pd.DataFrame, robustness: pd.DataFrame, reduced: pd.DataFrame | None = None
+) -> str:
+    """Sentences read off the comparison's tables (no number typed in).
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        `Comparison.metrics` (the design time may be dropped).
+    robustness : pandas.DataFrame
+        `Comparison.robustness`.
+    reduced : pandas.DataFrame, optional
+        `Comparison.reduced`.
+
+    Returns
+    -------
+    str
+        A Markdown list, one sentence per item.
+    """
     sentences = []
     settled = metrics[_label("settling_time")].dropna()
     if len(settled):
@@ -642,7 +871,19 @@ def findings(metrics, robustness, reduced=None):
     return "\n".join(f"- {sentence}" for sentence in sentences)
 
 
-def findings_section(context):
+def findings_section(context: Context) -> list[Block]:
+    """The findings read off the comparison (`findings`).
+
+    Parameters
+    ----------
+    context : Context
+        The comparison (none: the section is left out).
+
+    Returns
+    -------
+    list
+        A `Heading` and a `Text`.
+    """
     comparison = context.comparison
     if comparison is None:
         return []
@@ -650,7 +891,20 @@ def findings_section(context):
     return [Heading("Findings"), Text(findings(metrics, comparison.robustness, comparison.reduced))]
 
 
-def design_cost(context):
+def design_cost(context: Context) -> list[Block]:
+    """Seconds to design on synthetic plants, when timings are asked for.
+
+    Parameters
+    ----------
+    context : Context
+        The settings (no timings: the section is left out); the table goes
+        into the timings.
+
+    Returns
+    -------
+    list
+        A `Heading` and a `Table`.
+    """
     if not context.settings.timings:
         return []
     cost = design_cost_table()
@@ -668,8 +922,19 @@ def design_cost(context):
     ]
 
 
-def paper_notes(context):
-    """The paper's misprints, for the paper's own plant only."""
+def paper_notes(context: Context) -> list[Block]:
+    """The paper's misprints, for the paper's own plant only.
+
+    Parameters
+    ----------
+    context : Context
+        The design (another plant: the section is left out).
+
+    Returns
+    -------
+    list
+        A `Heading` and a `Table`.
+    """
     if not paper_1979.applies_to(context.design.plant):
         return []
     return [
@@ -686,7 +951,7 @@ def paper_notes(context):
 
 
 #: The sections in reading order, with the progress message each starts with.
-SECTIONS = (
+SECTIONS: tuple[tuple[str, Callable[[Context], list[Block]]], ...] = (
     ("introduction", introduction),
     ("plant and modes", plant),
     ("designs", designs),

@@ -18,16 +18,25 @@ counts the computations of a run spread over processes and machines, and
 the gaps between a worker's cases are the run's per-case overhead).
 """
 
+from __future__ import annotations
+
 import math
 import os
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import NumericalError
 from ..runs import DesignFacts, finite_or_none, metric
 from .spec import apply_case, marked
+
+if TYPE_CHECKING:  # the designs and analyses are imported where a case needs them
+    from ..designs import ComparisonSpec, Design
+    from ..laws import ActuatedDesign
+    from ..plant import ModalBasis
 
 __all__ = ["Plan", "evaluate_batch", "evaluate_case"]
 
@@ -54,25 +63,26 @@ class Plan:
     """
 
     fingerprint: str
-    design_data: dict
+    design_data: dict[str, Any]
     design_path: str
-    compute: dict
-    relative: tuple = ()
+    compute: dict[str, Any]
+    relative: tuple[str, ...] = ()
     plant_fixed: bool = False
-
-
-_BASES: dict = {}
 
 
 @dataclass(frozen=True, eq=False)
 class _Base:
-    design: object
-    modes: object
-    robust: dict | None  # name -> ActuatedDesign, for robustness
-    settings: object
+    design: Design
+    modes: ModalBasis
+    robust: dict[str, ActuatedDesign] | None  # for robustness studies
+    settings: ComparisonSpec | None  # the comparison's, for robustness studies
 
 
-def _base(plan):
+#: Per process: a study's fingerprint to what its cases share.
+_BASES: dict[str, _Base] = {}
+
+
+def _base(plan: Plan) -> _Base:
     """The base design and what every case shares, once per process."""
     base = _BASES.get(plan.fingerprint)
     if base is not None:
@@ -95,7 +105,7 @@ def _base(plan):
     return base
 
 
-def _plain(value):
+def _plain(value: object) -> object:
     """A JSON value of the store: finite numbers (bools as 0/1), strings; None for
     NaN and inf."""
     if isinstance(value, (bool, np.bool_)):
@@ -103,12 +113,14 @@ def _plain(value):
     return finite_or_none(value)
 
 
-def _comparison(design, modes, entry):
+def _comparison(
+    design: Design, modes: ModalBasis | None, entry: Mapping[str, Any]
+) -> dict[str, object]:
     from ..analysis.comparison import compare
 
     comparison = compare(design, modes, only=entry.get("designs"))
     names = entry.get("designs") or list(comparison.metrics.index)
-    metrics = {}
+    metrics: dict[str, object] = {}
     for name in names:
         if name not in comparison.metrics.index:
             raise NumericalError(f"the design has no {name} (its laws or tables do not make one)")
@@ -118,14 +130,15 @@ def _comparison(design, modes, entry):
     return metrics
 
 
-def _robustness(base, design, entry):
+def _robustness(base: _Base, design: Design, entry: Mapping[str, Any]) -> dict[str, object]:
     """The base design's controllers on the case's plant."""
     true = design.system()
-    simulation, spec = base.design.simulation, base.settings
+    simulation, spec, robust = base.design.simulation, base.settings, base.robust
+    assert simulation is not None and spec is not None and robust is not None  # robustness study
     x0 = np.asarray(simulation.initial_state, dtype=float)
     timepts = simulation.timepts()
-    metrics = {}
-    for name, item in base.robust.items():
+    metrics: dict[str, object] = {}
+    for name, item in robust.items():
         max_real = None
         if item.is_linear:
             max_real = float(np.linalg.eigvals(item.closed_loop_matrix_on(true)).real.max())
@@ -145,18 +158,18 @@ def _robustness(base, design, entry):
     return metrics
 
 
-def _simulation(design, entry):
+def _simulation(design: Design, entry: Mapping[str, Any]) -> dict[str, object]:
     from ..simulation import simulate
 
     result = simulate(design, law=entry["law"])
     return {f"simulation.{key}": _plain(result.value(key)) for key in entry["metrics"]}
 
 
-def _placement(design, entry):
+def _placement(design: Design, entry: Mapping[str, Any]) -> dict[str, object]:
     from ..analysis.placement import place_actuators
 
     placement = place_actuators(design)
-    found = {
+    found: dict[str, object] = {
         "score": placement.score,
         "actuators": ", ".join(placement.actuators),
         "tried": placement.tried,
@@ -164,8 +177,22 @@ def _placement(design, entry):
     return {f"placement.{metric}": _plain(found[metric]) for metric in entry["metrics"]}
 
 
-def evaluate_case(plan, parameters):
-    """The metrics of one case (a dict); raises what the case raises."""
+def evaluate_case(plan: Plan, parameters: Mapping[str, object]) -> dict[str, object]:
+    """The metrics of one case; raises what the case raises.
+
+    Parameters
+    ----------
+    plan : Plan
+        The study's.
+    parameters : mapping
+        The case: parameter key to value (relative ones as factors).
+
+    Returns
+    -------
+    dict
+        Metric name (``"frequency.1"``, ``"lqr.settling_time"``,
+        ``"simulation.fuel"``, ...) to a JSON value (None: not finite).
+    """
     from ..designs import design_from_data
 
     base = _base(plan)
@@ -177,8 +204,9 @@ def evaluate_case(plan, parameters):
     modes = None
     if "modes" in compute or "comparison" in compute:  # what takes a modal analysis
         modes = base.modes if plan.plant_fixed else design.modes()
-    metrics = {}
+    metrics: dict[str, object] = {}
     if "modes" in compute:
+        assert modes is not None  # analysed above
         for r, frequency in enumerate(modes.frequencies, start=1):
             metrics[f"frequency.{r}"] = _plain(frequency)
     if "comparison" in compute:
@@ -192,7 +220,7 @@ def evaluate_case(plan, parameters):
     return metrics
 
 
-def _trace(event, key):
+def _trace(event: str, key: str) -> None:
     path = os.environ.get("WORKBENCH_STUDY_TRACE")
     if path:
         descriptor = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
@@ -202,8 +230,17 @@ def _trace(event, key):
             os.close(descriptor)
 
 
-def evaluate_batch(plan, cases):
+def evaluate_batch(
+    plan: Plan, cases: Sequence[tuple[str, Mapping[str, object]]]
+) -> list[tuple[str, Mapping[str, object], dict[str, object] | None, str | None, float]]:
     """Compute `cases` (``[(key, parameters), ...]``) under `plan`.
+
+    Parameters
+    ----------
+    plan : Plan
+        The study's.
+    cases : sequence of (str, mapping)
+        Each case's key and its parameters (as `evaluate_case` takes them).
 
     Returns
     -------
@@ -211,10 +248,14 @@ def evaluate_batch(plan, cases):
         ``(key, parameters, metrics, error, seconds)`` per case: metrics a
         dict and error None, or metrics None and the error's text.
     """
-    results = []
+    results: list[
+        tuple[str, Mapping[str, object], dict[str, object] | None, str | None, float]
+    ] = []
     for key, parameters in cases:
         _trace("start", key)
         started = time.perf_counter()
+        metrics: dict[str, object] | None
+        error: str | None
         try:
             metrics, error = evaluate_case(plan, parameters), None
         except Exception as raised:  # a failing case is recorded; the study goes on
