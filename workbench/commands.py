@@ -68,7 +68,7 @@ def modes(args: Namespace) -> None:
             "orthonormality_residual": residuals.orthonormality,
             "decoupling_residual": residuals.decoupling,
         }
-        if accuracy is not None:
+        if reduction is not None and accuracy is not None:
             record["reduction"] = {
                 "full_n": reduction.full.n,
                 "retained": [reduction.full.coordinates[j] for j in reduction.retained],
@@ -86,7 +86,7 @@ def modes(args: Namespace) -> None:
     )
     with pd.option_context("display.width", 120, "display.max_rows", 200):
         print(table.to_string(float_format=lambda v: f"{v:.6f}"))
-    if accuracy is not None:
+    if reduction is not None and accuracy is not None:
         print(
             f"\nreduced from n = {reduction.full.n}: {len(reduction.retained)} retained "
             f"coordinates and {reduction.interior_frequencies.size} fixed-interface modes "
@@ -267,19 +267,21 @@ def observe(args: Namespace) -> None:
     """
     design = load_design(args.design)
     observer = design.design_observer()
+    spec = design.observer
+    assert spec is not None  # design_observer refuses a design without [observer]
     if args.json:
         pairs = lambda values: [[float(v.real), float(v.imag)] for v in values]  # noqa: E731
         record = {
             "design": design.name,
             "sensors": list(observer.sensors),
-            "dt": design.observer.dt,
+            "dt": spec.dt,
             "requested": pairs(observer.requested),
             "achieved": pairs(observer.achieved),
             "max_error": observer.max_pole_error,
         }
         print(json.dumps(record, indent=2))
         return
-    dt = design.observer.dt
+    dt = spec.dt
     sampled = "continuous" if dt is None else f"sampled every {dt:g} s"
     print(
         f"{design.name}: observer on {len(observer.sensors)} velocity sensors "
@@ -321,11 +323,11 @@ def compare_designs(args: Namespace) -> None:
         records = [{"design": name, **metric_record(row)} for name, row in table.iterrows()]
         print(json.dumps(records, indent=2))
         return
-    spec = comparison.spec
-    assert spec is not None  # compare records its settings
+    spec, actuators = comparison.spec, design.actuators
+    assert spec is not None and actuators is not None  # as compare records and requires
     print(
-        f"{design.name}: {len(table)} designs through {design.actuators.p} actuators "
-        f"({_shortened(design.actuators.names, limit=4)})"
+        f"{design.name}: {len(table)} designs through {actuators.p} actuators "
+        f"({_shortened(actuators.names, limit=4)})"
     )
     print(
         f"settling band {spec.band:.3g}, relays sampled every {spec.sample_time:g} s; "

@@ -457,7 +457,7 @@ def observer_figure(result: SimulationResult, signal: str, *, title: str | None 
     result : SimulationResult
         Of a loop through an observer.
     signal : str
-        A plant signal estimated by the observer (``zeta1``, ``q2_dot``).
+        A plant signal estimated by the observer (``q1``, ``q2_dot``).
     title : str, optional
         The axes' title (default: the signal and the law).
 
