@@ -296,8 +296,9 @@ def place_legend(
     fontsize : str or float
         The legend's font size (``"small"``, ``"x-small"``, points).
     outside : bool, optional
-        True: outside the axes; False: inside, in the freest corner, even
-        if it is busy or the legend long; None (default): decided as above.
+        True: outside the axes; False: in a free corner if there is one
+        (else outside), however many entries; None (default): as False, but
+        outside with more than `MAX_INSIDE_ENTRIES` entries.
     **kwargs
         Given to `matplotlib.axes.Axes.legend` (``markerscale``, ...).
 
