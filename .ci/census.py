@@ -13,7 +13,8 @@ Counts, over workbench/:
   whose docstring has a numpydoc Parameters section;
 - long functions: defs of more than 80 lines;
 - cross-module private imports: ``from X import _name`` or ``import _x`` where
-  X is another workbench module.
+  X is another workbench module (a package's ``__init__`` importing its own
+  private ``_version`` is the package's own business, not counted).
 """
 
 import ast
@@ -90,7 +91,8 @@ def census():
                     if alias.name.startswith("_") and not alias.name.startswith("__"):
                         items["private_imports"].append(f"{rel}:{node.lineno} {alias.name}")
                 parts = (node.module or "").split(".")
-                if any(p.startswith("_") and not p.startswith("__") for p in parts):
+                own = str(rel).endswith("__init__.py") and node.level == 1 and parts == ["_version"]
+                if not own and any(p.startswith("_") and not p.startswith("__") for p in parts):
                     items["private_imports"].append(f"{rel}:{node.lineno} from {node.module}")
     return items
 

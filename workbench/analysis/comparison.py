@@ -55,6 +55,7 @@ from ..numerics.metrics import MAX_STEPS, RESOLUTION
 from ..plant import Actuators, ModalBasis
 from ..progress import QUIET, Progress
 from ..runs import METRICS, DesignFacts
+from ..schema import ComparisonSettings
 from ..types import FloatArray
 from .spillover import REDUCED_COLUMNS, reduced_tables
 
@@ -151,7 +152,7 @@ def _actuators_of(design: Design) -> Actuators:
     return actuators
 
 
-def settings(design: Design, modes: ModalBasis) -> ComparisonSpec:
+def settings(design: Design, modes: ModalBasis) -> ComparisonSettings:
     """The design's ``[comparison]`` settings with its defaults resolved.
 
     ``band`` (unset): 2 % of the largest initial mode amplitude;
@@ -167,8 +168,7 @@ def settings(design: Design, modes: ModalBasis) -> ComparisonSpec:
 
     Returns
     -------
-    ComparisonSpec
-        Every field set.
+    ComparisonSettings
     """
     spec = design.comparison or ComparisonSpec()
     simulation = _simulation_of(design)
@@ -180,7 +180,7 @@ def settings(design: Design, modes: ModalBasis) -> ComparisonSpec:
         band = 0.02 * largest if largest > 0 else 1e-3
     if sample_time is None:
         sample_time = step / math.ceil(step / 1e-3 - 1e-9)
-    return ComparisonSpec(
+    return ComparisonSettings(
         band=band,
         state_weight=spec.state_weight,
         control_weight=spec.control_weight,
@@ -233,7 +233,7 @@ class ComparisonPlan:
         With ``[actuators]`` and ``[simulation]`` (checked).
     modes : ModalBasis
         Its modal analysis.
-    spec : ComparisonSpec
+    spec : ComparisonSettings
         The ``[comparison]`` settings, defaults resolved (`settings`).
     names : tuple of str
         The designs to build, in `available_designs` order.
@@ -243,7 +243,7 @@ class ComparisonPlan:
 
     design: Design
     modes: ModalBasis
-    spec: ComparisonSpec
+    spec: ComparisonSettings
     names: tuple[str, ...]
     analysis_time: float = 0.0
 
@@ -872,7 +872,7 @@ class Comparison:
         (`reduced_study`).
     realization : pandas.DataFrame
         `realization_table` of the actuators.
-    spec : ComparisonSpec
+    spec : ComparisonSettings
         The settings used, defaults resolved (`settings`).
     spillover : pandas.DataFrame or None
         Per mode, the closed-loop real part under the designs on the lowest
@@ -885,7 +885,7 @@ class Comparison:
     robustness: pd.DataFrame
     reduced: pd.DataFrame
     realization: pd.DataFrame
-    spec: ComparisonSpec | None = None
+    spec: ComparisonSettings | None = None
     spillover: pd.DataFrame | None = None
 
     def value(self, name: str, key: str) -> float:

@@ -11,7 +11,6 @@ result with the modal frequencies marked.
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import control
 import numpy as np
@@ -20,6 +19,7 @@ import pandas as pd
 from ..checks import as_real_array, read_only
 from ..display import fmt, html_table, one_line, short_names
 from ..errors import ArgumentError
+from ..laws import ActuatedDesign
 from ..plant import Actuators, GyroscopicSystem
 from ..types import ArrayLike, ComplexArray, FloatArray
 
@@ -30,26 +30,6 @@ PHASE_TOLERANCE = 0.1
 
 #: A response's key: (system name, input, output).
 _Key = tuple[str, str, str]
-
-
-class _LinearDesign(Protocol):
-    """A design whose loop closes around a plant (`ActuatedDesign`)."""
-
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def is_linear(self) -> bool: ...
-
-    @property
-    def uses_observer(self) -> bool: ...
-
-    def closed_loop_on(
-        self,
-        system: GyroscopicSystem,
-        disturbances: Sequence[str] = (),
-        input_disturbances: bool = False,
-    ) -> control.InputOutputSystem: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,7 +89,7 @@ class FrequencyResult:
         return one_line(
             "FrequencyResult",
             [
-                figures["frequencies"],
+                str(figures["frequencies"]),
                 f"{len(systems)} systems: {short_names(systems, limit=3, width=24, count=False)}",
                 f"{len(pairs)} pairs: {short_names(pairs, limit=3, width=28, count=False)}",
             ],
@@ -222,7 +202,7 @@ def frequency_responses(
     actuators: Actuators,
     pairs: Iterable[Sequence[str]],
     *,
-    designs: dict[str, _LinearDesign] | Iterable[_LinearDesign] = (),
+    designs: dict[str, ActuatedDesign] | Iterable[ActuatedDesign] = (),
     omega: ArrayLike | None = None,
     frequencies: ArrayLike | None = None,
 ) -> FrequencyResult:

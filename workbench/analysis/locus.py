@@ -28,7 +28,7 @@ order); `campbell_locus` is that route for given ``(m, g_unit, k)``.
 import warnings
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Protocol, TypeAlias
+from typing import TypeAlias
 
 import control
 import numpy as np
@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 from ..checks import read_only
 from ..display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError
-from ..laws import ModalDamping, ModalRealization, ObserverDesign
+from ..laws import ActuatedDesign, ModalDamping, ModalRealization, ObserverDesign
 from ..plant import GyroscopicSystem, ModalBasis
 from ..plant.gyroscopic import DENSE_LIMIT
 from ..types import ArrayLike, ComplexArray, FloatArray, Matrix, SparseMatrix
@@ -58,15 +58,6 @@ __all__ = [
 
 #: The values a locus follows: eigenvalues (complex) or frequencies (real).
 _Values: TypeAlias = NDArray[np.inexact]
-
-
-class _ClosedLoopDesign(Protocol):
-    """A linear design whose controller closes around any plant (`ActuatedDesign`)."""
-
-    @property
-    def name(self) -> str: ...
-
-    def closed_loop_matrix_on(self, system: GyroscopicSystem) -> FloatArray: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -458,7 +449,7 @@ def campbell_locus(
 def spin_rate_locus(
     system_at: Callable[[float], GyroscopicSystem],
     spin_rates: ArrayLike,
-    design: _ClosedLoopDesign | None = None,
+    design: ActuatedDesign | None = None,
 ) -> LocusResult:
     """Open-loop or closed-loop eigenvalues over the spin rate.
 

@@ -18,12 +18,13 @@ their names.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..laws import ActuatedDesign
 from ..plant import Actuators
 from ..types import ComplexArray
 from .figures import draw_deadband, place_legend, place_legends, signal_label
@@ -52,19 +53,6 @@ _KIND_ORDER = ("modal", "coupled")
 _Panels = list[tuple[str, list[str]]]
 
 
-class _Design(Protocol):
-    """What the figures read of a design (`ActuatedDesign`'s interface)."""
-
-    @property
-    def kind(self) -> str: ...
-
-    @property
-    def is_linear(self) -> bool: ...
-
-    @property
-    def uses_observer(self) -> bool: ...
-
-
 def _style(through_observer: bool) -> str:
     return "--" if through_observer else "-"
 
@@ -82,7 +70,7 @@ def _chunks(title: str, names: list[str]) -> _Panels:
     return [(f"{title} ({number}/{len(parts)})", part) for number, part in enumerate(parts, 1)]
 
 
-def families(designs: Mapping[str, _Design], names: Iterable[str] | None = None) -> _Panels:
+def families(designs: Mapping[str, ActuatedDesign], names: Iterable[str] | None = None) -> _Panels:
     """The panels of a comparison figure: ``[(title, [design names])]``.
 
     One panel per design ``kind`` (modal, then coupled, then any other, in
@@ -249,7 +237,7 @@ def _broken_at_wraps(values: ComplexArray) -> np.ma.MaskedArray:
 
 
 def _bode_panels(
-    result: FrequencyResult, names: list[str], designs: Mapping[str, _Design] | None
+    result: FrequencyResult, names: list[str], designs: Mapping[str, ActuatedDesign] | None
 ) -> _Panels:
     """``[(title, names)]`` of the closed loops: by family with `designs`,
     else direct feedback and through an observer (`result.through_observer`)."""
@@ -269,7 +257,7 @@ def bode_figure(
     source: str,
     target: str,
     *,
-    designs: Mapping[str, _Design] | None = None,
+    designs: Mapping[str, ActuatedDesign] | None = None,
     actuators: Actuators | None = None,
 ) -> Figure:
     """Magnitude and phase from `source` to `target`, the open loop (black)
@@ -369,7 +357,7 @@ def _bode_units(
     result: FrequencyResult,
     source: str,
     target: str,
-    designs: Mapping[str, _Design] | None,
+    designs: Mapping[str, ActuatedDesign] | None,
     actuators: Actuators | None,
 ) -> tuple[str, str]:
     """``(input unit, output unit)`` of `bode_figure`'s magnitude label."""

@@ -13,11 +13,12 @@ import control
 import numpy as np
 import pandas as pd
 
-from ..designs import ComparisonSpec, ObserverSpec
+from ..designs import ObserverSpec
 from ..laws import place, realize
 from ..laws.gains import weight_matrix
 from ..laws.modal import ModalLaw
 from ..plant import Actuators, GyroscopicSystem, ModalBasis
+from ..schema import ComparisonSettings
 from ..types import ComplexArray, FloatArray, IntArray
 
 __all__ = ["REDUCED_COLUMNS", "reduced_study", "reduced_tables", "spillover_by_mode"]
@@ -36,7 +37,7 @@ def _reduced_gains(
     modes: ModalBasis,
     actuators: Actuators,
     designed: int,
-    spec: ComparisonSpec,
+    spec: ComparisonSettings,
     proportional: ModalLaw | None,
 ) -> tuple[FloatArray, FloatArray, dict[str, FloatArray]]:
     """Gains ``F = -K_r w_r`` designed on the lowest `designed` modes only.
@@ -69,7 +70,7 @@ def _reduced_gains(
 def reduced_study(
     modes: ModalBasis,
     actuators: Actuators,
-    spec: ComparisonSpec,
+    spec: ComparisonSettings,
     proportional: ModalLaw | None = None,
     observer: ObserverSpec | None = None,
 ) -> pd.DataFrame:
@@ -87,7 +88,7 @@ def reduced_study(
         The full plant's modal analysis.
     actuators : Actuators
         The actuators every design acts through.
-    spec : ComparisonSpec
+    spec : ComparisonSettings
         ``designed_modes`` (r), the LQR weights.
     proportional : ModalDamping, optional
         The modal law (its realization and its poles for the placement);
@@ -107,7 +108,7 @@ def reduced_study(
 def reduced_tables(
     modes: ModalBasis,
     actuators: Actuators,
-    spec: ComparisonSpec,
+    spec: ComparisonSettings,
     proportional: ModalLaw | None = None,
     observer: ObserverSpec | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -162,7 +163,7 @@ class _ReducedLoops:
         self,
         modes: ModalBasis,
         actuators: Actuators,
-        spec: ComparisonSpec,
+        spec: ComparisonSettings,
         proportional: ModalLaw | None,
         observer: ObserverSpec | None,
     ) -> None:
@@ -211,7 +212,7 @@ def _mode_of_each_pole(vectors: ComplexArray, modes: ModalBasis) -> IntArray:
 def spillover_by_mode(
     modes: ModalBasis,
     actuators: Actuators,
-    spec: ComparisonSpec,
+    spec: ComparisonSettings,
     proportional: ModalLaw | None = None,
     observer: ObserverSpec | None = None,
 ) -> pd.DataFrame:

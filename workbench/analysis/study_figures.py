@@ -184,7 +184,8 @@ def _legend(axes: Axes, scale: float = 3.0) -> Legend | None:
     legend = place_legend(axes, outside=True, markerscale=scale)
     if legend is not None:
         for handle in legend.legend_handles:
-            handle.set_alpha(1.0)
+            if handle is not None:
+                handle.set_alpha(1.0)
     return legend
 
 

@@ -157,7 +157,7 @@ class Report:
     blocks: list[Block] = field(default_factory=list)
     data: dict[str, pd.DataFrame] = field(default_factory=dict)
     summary: dict[str, Any] = field(default_factory=dict)
-    timings: dict[str, float] = field(default_factory=dict)
+    timings: dict[str, object] = field(default_factory=dict)
 
     @property
     def tables(self) -> dict[str, pd.DataFrame]:

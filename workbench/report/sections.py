@@ -35,10 +35,11 @@ from ..analysis.plots import (
     comparison_response_figure,
     locus_figure,
 )
-from ..designs import ComparisonSpec, Design
+from ..designs import Design
 from ..laws import (
     ActuatedDesign,
     CoupledObserverDesign,
+    ModalRealization,
     ObserverBasedDesign,
     ObserverDesign,
     Trajectory,
@@ -47,6 +48,7 @@ from ..laws.poles import format_poles, matched
 from ..numerics.stability import unstable_poles
 from ..plant import Actuators, ModalBasis, paper_1979
 from ..runs import METRICS
+from ..schema import ComparisonSettings
 from ..types import ArrayLike, ComplexArray, FloatArray
 from .blocks import Data, Figure, Heading, Table, Text, md_escape
 from .placement_section import placement_section
@@ -96,7 +98,7 @@ def _label(key: str) -> str:
     return METRICS[key].label
 
 
-def _spec(comparison: Comparison) -> ComparisonSpec:
+def _spec(comparison: Comparison) -> ComparisonSettings:
     """The comparison's settings (`compare` always records them)."""
     spec = comparison.spec
     assert spec is not None, "a Comparison without its settings"
@@ -147,7 +149,9 @@ def introduction(context: Context) -> list[Block]:
         for name, item in comparison.designs.items()
         if item.is_linear and unstable_poles(item.poles).size
     ]
-    observer = [] if design.observer is None else unstable_poles(design.observer.poles)
+    observer = (
+        np.empty(0, complex) if design.observer is None else unstable_poles(design.observer.poles)
+    )
     if design.allow_unstable and (unstable or len(observer)):
         parts = [
             f"`{name}` (max Re {comparison.value(name, 'max_real_part'):+.3g})" for name in unstable
@@ -608,7 +612,10 @@ def _damping_locus(context: Context) -> list[Block]:
     branches = [ideal]
     realized = None if comparison is None else _first(comparison, _linear_realized)
     if realized is not None:
-        branches.append(damping_gain_locus(modes, rates, realization=realized))
+        # a linear modal design without an observer is a realization through the actuators
+        branches.append(
+            damping_gain_locus(modes, rates, realization=cast(ModalRealization, realized))
+        )
     check = siso_damping_check(modes.frequencies[0], rates)
     context.summary["siso_root_locus_gap"] = check
     through = (
@@ -641,7 +648,8 @@ def _observer_locus(comparison: Comparison | None) -> list[Block]:
     )
     if observed is None:
         return []
-    scale = observer_gain_locus(observed.observer, np.linspace(0.0, 1.0, 101))
+    modal_observer = cast(ObserverDesign, observed.observer)  # a modal design's is modal
+    scale = observer_gain_locus(modal_observer, np.linspace(0.0, 1.0, 101))
     return [
         Figure(
             "locus_observer",

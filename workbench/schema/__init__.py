@@ -28,6 +28,7 @@ from .report import read_report
 from .simulation import read_comparison, read_observer, read_simulation
 from .specs import (
     CalibrationSpec,
+    ComparisonSettings,
     ComparisonSpec,
     LawSpec,
     ObserverSpec,
@@ -41,6 +42,7 @@ __all__ = [
     "PLACEMENT_CRITERIA",
     "PLANT_MODELS",
     "CalibrationSpec",
+    "ComparisonSettings",
     "ComparisonSpec",
     "LawSpec",
     "ObserverSpec",

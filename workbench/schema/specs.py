@@ -198,6 +198,35 @@ class ComparisonSpec:
 
 
 @dataclass(frozen=True, eq=False)
+class ComparisonSettings:
+    """The ``[comparison]`` settings with every default resolved
+    (`workbench.analysis.comparison.settings`).
+
+    Attributes
+    ----------
+    band : float
+        The settling band on every mode's amplitude.
+    state_weight : float
+        LQR's ``Q = q M``.
+    control_weight : float or ndarray
+        LQR's ``R``: a number times the identity, or the diagonal.
+    spin_rate_errors : ndarray
+        The relative spin-rate errors of the robustness table.
+    designed_modes : int or None
+        The modes the spillover study designs on (None: none).
+    sample_time : float
+        The interval nonlinear laws are computed at and held [s].
+    """
+
+    band: float
+    state_weight: float
+    control_weight: float | FloatArray
+    spin_rate_errors: FloatArray
+    designed_modes: int | None
+    sample_time: float
+
+
+@dataclass(frozen=True, eq=False)
 class PlacementSpec:
     """Candidate actuators and the placement search (``[placement]``).
 

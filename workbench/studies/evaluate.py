@@ -34,9 +34,10 @@ from ..runs import DesignFacts, finite_or_none, metric
 from .spec import apply_case, marked
 
 if TYPE_CHECKING:  # the designs and analyses are imported where a case needs them
-    from ..designs import ComparisonSpec, Design
+    from ..designs import Design
     from ..laws import ActuatedDesign
     from ..plant import ModalBasis
+    from ..schema import ComparisonSettings
 
 __all__ = ["Plan", "evaluate_batch", "evaluate_case"]
 
@@ -75,7 +76,7 @@ class _Base:
     design: Design
     modes: ModalBasis
     robust: dict[str, ActuatedDesign] | None  # for robustness studies
-    settings: ComparisonSpec | None  # the comparison's, for robustness studies
+    settings: ComparisonSettings | None  # the comparison's, for robustness studies
 
 
 #: Per process: a study's fingerprint to what its cases share.

@@ -29,7 +29,7 @@ import math
 import os
 import sqlite3
 import time
-from collections.abc import Collection, Iterator
+from collections.abc import Collection, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Self
@@ -79,7 +79,7 @@ def _canonical(value: object, name: str = "parameters") -> str:
         ) from None
 
 
-def case_key(parameters: dict[str, Any], version: str = __version__) -> str:
+def case_key(parameters: Mapping[str, Any], version: str = __version__) -> str:
     """The key of a case: SHA-256 of its canonical parameters and the version.
 
     Parameters
@@ -207,7 +207,7 @@ class ResultStore:
 
     def record(
         self,
-        parameters: dict[str, Any],
+        parameters: Mapping[str, Any],
         metrics: dict[str, Any] | None = None,
         *,
         error: object = None,

@@ -17,7 +17,7 @@ an edited base design or a new version computes them all again.
 
 import math
 import os
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Self, TypeAlias, cast
@@ -51,7 +51,7 @@ _Case: TypeAlias = tuple[str, dict[str, Any]]
 
 #: A computed case (`evaluate_batch`): key, parameters, metrics (None if it
 #: failed), error text (None if it did not), seconds.
-_Row: TypeAlias = tuple[str, dict[str, Any], dict[str, Any] | None, str | None, float]
+_Row: TypeAlias = tuple[str, Mapping[str, object], dict[str, object] | None, str | None, float]
 
 
 @dataclass(frozen=True)
