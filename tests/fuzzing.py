@@ -21,6 +21,7 @@ import math
 import os
 import re
 import resource
+import signal
 import subprocess
 import sys
 import tomllib
@@ -745,6 +746,114 @@ def run_case_subprocess(case, folder, reference=None):
         return judge(case, None, "", "", folder, hung=True)
     memory = done.returncode == -9 or "MemoryError" in done.stderr
     return judge(case, done.returncode, done.stdout, done.stderr, folder, reference, memory=memory)
+
+
+#: Bounds of `run_bounded`: CPU seconds of the child, its peak resident
+#: memory, the hang guard (wall seconds: only a run that waits without
+#: computing meets it), and the longest error line.
+CPU_SECONDS = 30
+MEMORY = 1536 * 2**20
+HANG_GUARD = 180
+MAX_LINE = 600
+
+
+@dataclass(frozen=True)
+class Bounded:
+    """A command run by `run_bounded`: its exit status, output and what it cost.
+
+    ``status`` is the exit status (negative: killed by that signal; None: it
+    outlived the hang guard); ``cpu_seconds`` and ``max_rss`` are the child's
+    own (``wait4``), so they do not depend on what else the machine runs.
+    """
+
+    status: int | None
+    stdout: str
+    stderr: str
+    cpu_seconds: float
+    max_rss: int
+
+    @property
+    def lines(self):
+        return self.stderr.strip().splitlines()
+
+    def problem(self, key, cpu_seconds=CPU_SECONDS, memory=MEMORY):
+        """None if the run is a clean refusal naming `key` (a regex) within
+        the bounds, else what is wrong with it."""
+        if self.status is None:
+            return f"hang: no exit within {HANG_GUARD} s"
+        if self.status == -signal.SIGXCPU or self.cpu_seconds > cpu_seconds:
+            return f"took {self.cpu_seconds:.1f} s of CPU (bound {cpu_seconds} s)"
+        if self.max_rss > memory or "MemoryError" in self.stderr:
+            return f"used {self.max_rss / 2**20:.0f} MB (bound {memory / 2**20:.0f} MB)"
+        if "Traceback" in self.stderr:
+            return "traceback: " + (self.lines[-1] if self.lines else "")
+        if self.status != 2:
+            return f"exit {self.status}: {self.lines[-1:] or self.stdout[-200:]}"
+        if len(self.lines) != 1 or not self.lines[0].startswith("workbench: error:"):
+            return f"not one line: {self.lines[:3]}"
+        if len(self.lines[0]) > MAX_LINE:
+            return f"a {len(self.lines[0])}-character line"
+        if key is not None and not re.search(key, self.lines[0]):
+            return f"does not name {key!r}: {self.lines[0]}"
+        return None
+
+
+def run_bounded(argv, cwd, address_space=ADDRESS_SPACE, cpu_seconds=CPU_SECONDS, env=None):
+    """Run ``python -m workbench *argv`` in `cwd` under an address-space and a
+    CPU-time limit; its cost read from the child's own rusage.
+
+    Parameters
+    ----------
+    argv : list of str
+        The arguments after ``workbench``.
+    cwd : Path
+        The working folder.
+    address_space : int
+        ``RLIMIT_AS`` of the child [bytes].
+    cpu_seconds : int
+        ``RLIMIT_CPU`` of the child (it is killed by SIGXCPU beyond twice this).
+    env : dict, optional
+        Environment of the child.
+
+    Returns
+    -------
+    Bounded
+    """
+    import tempfile  # noqa: PLC0415
+    import time  # noqa: PLC0415
+
+    def limits():
+        resource.setrlimit(resource.RLIMIT_AS, (address_space, address_space))
+        resource.setrlimit(resource.RLIMIT_CPU, (2 * cpu_seconds, 2 * cpu_seconds + 5))
+
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        child = subprocess.Popen(
+            [sys.executable, "-m", "workbench", *map(str, argv)],
+            stdout=out,
+            stderr=err,
+            stdin=subprocess.DEVNULL,
+            cwd=cwd,
+            env=env,
+            preexec_fn=limits,
+        )
+        deadline = time.monotonic() + HANG_GUARD
+        while True:
+            pid, status, usage = os.wait4(child.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.monotonic() > deadline:  # the hang guard, not a measurement
+                child.kill()
+                _, status, usage = os.wait4(child.pid, 0)
+                status = None
+                break
+            time.sleep(0.05)
+        child.returncode = 0  # reaped by wait4: keep Popen from waiting again
+        out.seek(0)
+        err.seek(0)
+        code = None if status is None else os.waitstatus_to_exitcode(status)
+        return Bounded(
+            code, out.read(), err.read(), usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024
+        )
 
 
 def rotor_reference(run, folder):
