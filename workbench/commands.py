@@ -333,7 +333,7 @@ def compare_designs(args: Namespace) -> None:
         f"settling band {spec.band:.3g}, relays sampled every {spec.sample_time:g} s; "
         "not settled: NaN"
     )
-    headers = {METRICS[key].label: METRICS[key].short for key in KEY_METRICS}
+    headers = {METRICS[key].label: METRICS[key].console_header for key in KEY_METRICS}
     shown = table if args.wide else table[list(headers)].rename(columns=headers)
     print(shown.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))
     if not args.wide:

@@ -249,6 +249,9 @@ class Metric:
     without_run : float
         The value when there is no run (a robustness case whose loop
         diverged): NaN, or 0 for ``settled``.
+    console : str or None
+        The header of the command line's 100-column tables where it is
+        narrower than `short` (``"F / limit"``); None: `short`.
     """
 
     key: str
@@ -261,6 +264,12 @@ class Metric:
     aliases: tuple[str, ...] = ()
     of_design: bool = False
     without_run: float = math.nan
+    console: str | None = None
+
+    @property
+    def console_header(self) -> str:
+        """`console`, or `short` where the metric has no narrower header."""
+        return self.short if self.console is None else self.console
 
     def value(self, response: Response | None, facts: DesignFacts | None = None) -> float:
         """The metric of a run (or of a design without a run).
@@ -345,6 +354,7 @@ METRICS: dict[str, Metric] = {
             None,
             "lower",
             _peak_ratio,
+            console="F / limit",
         ),
         Metric("switches", "switches", "switches", None, None, lambda r, f: r.switches),
         Metric(
@@ -356,6 +366,7 @@ METRICS: dict[str, Metric] = {
             _fact("max_real_part"),
             missing="n/a (relay)",
             of_design=True,
+            console="max Re",
         ),
         Metric(
             "realization_residual",
