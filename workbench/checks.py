@@ -5,11 +5,13 @@ message names the argument, what was expected and what came.
 """
 
 import math
+from collections.abc import Callable, Iterable
 from typing import Any, TypeVar
 
 import numpy as np
 import scipy.linalg
 
+from .display import quoted, shortened
 from .errors import (
     ArgumentError,
     ArgumentTypeError,
@@ -32,6 +34,193 @@ SYMMETRY_RTOL = 1e-8
 #: ``SINGULARITY_RTOL * n * eps * largest eigenvalue`` is singular to
 #: working precision.
 SINGULARITY_RTOL = 100.0
+
+
+def described(value: object) -> str:
+    """What came, for "...; got ..." in a message: a string quoted
+    (``"'no'"``), a number or a flag with its type (``"int 1"``), None as
+    ``"None"``, anything else by its type's name.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+
+    Returns
+    -------
+    str
+        At most a short line (`display.quoted`).
+    """
+    if value is None:
+        return "None"
+    kind = type(value).__name__
+    if isinstance(value, str):
+        return quoted(value)
+    if isinstance(value, bytes):
+        return f"bytes {shortened(repr(value))}"
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        return f"{kind} of {value.bit_length()} bits"
+    if isinstance(value, (bool, int, float, complex, np.number, np.bool_)):
+        return f"{kind} {value}"
+    return kind
+
+
+def check_flag(value: object, name: str) -> bool:
+    """`value` as a bool, checked to be one (`bool` or `numpy.bool_`).
+
+    A flag given as a string (``'no'``, ``'false'``) or a number is refused,
+    not read by its truth value: ``bool('no')`` is True.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    ArgumentTypeError
+        If `value` is not a bool.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise ArgumentTypeError(f"{name} must be True or False (a bool); got {described(value)}")
+
+
+def optional_flag(value: object, name: str) -> bool | None:
+    """`value` as a bool, or None: `check_flag` that lets None through.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    bool or None
+    """
+    return None if value is None else check_flag(value, name)
+
+
+def instance_of(value: object, name: str, kind: type[Any], expected: str | None = None) -> Any:
+    """`value`, checked to be an instance of `kind`.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+    kind : type
+        The class it must be an instance of.
+    expected : str, optional
+        What is expected, for the message (default ``"a <kind>"``).
+
+    Returns
+    -------
+    object
+        `value` itself.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If `value` is not a `kind`.
+    """
+    if not isinstance(value, kind):
+        raise ArgumentTypeError(
+            f"{name} must be {expected or _article(kind)}; got {described(value)}"
+        )
+    return value
+
+
+def _article(kind: type[Any]) -> str:
+    """``"a ModalBasis"``, ``"an Actuators"``."""
+    return f"{'an' if kind.__name__[:1] in 'AEIOU' else 'a'} {kind.__name__}"
+
+
+def optional_instance_of(
+    value: object, name: str, kind: type[Any], expected: str | None = None
+) -> Any:
+    """`value`, checked to be None or an instance of `kind`.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+    kind : type
+        The class it must be an instance of, if not None.
+    expected : str, optional
+        What is expected, for the message (default ``"a <kind> or None"``).
+
+    Returns
+    -------
+    object or None
+        `value` itself.
+    """
+    if value is None:
+        return None
+    return instance_of(value, name, kind, expected or f"{_article(kind)} or None")
+
+
+def check_callable(value: object, name: str, expected: str = "a function") -> Callable[..., Any]:
+    """`value`, checked to be callable.
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+    expected : str
+        What is expected, for the message.
+
+    Returns
+    -------
+    callable
+        `value` itself.
+    """
+    if not callable(value):
+        raise ArgumentTypeError(f"{name} must be {expected}; got {described(value)}")
+    return value
+
+
+def check_names(value: object, name: str, what: str = "names") -> tuple[str, ...]:
+    """`value` as a tuple of strings: a sequence or other iterable of `str`
+    (not one string, whose characters would be taken as names).
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+    what : str
+        What the strings name, for the message (``"coordinate names"``).
+
+    Returns
+    -------
+    tuple of str
+    """
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise ArgumentTypeError(
+            f"{name} must be a sequence of {what} (a list of str); got {described(value)}"
+        )
+    names = tuple(value)
+    for index, item in enumerate(names):
+        if not isinstance(item, str):
+            raise ArgumentTypeError(
+                f"{name}[{index}] must be a str (one of the {what}); got {described(item)}"
+            )
+    return names
 
 
 def positive_number(value: object, name: str) -> float:
@@ -76,6 +265,30 @@ def integer_in_range(value: object, name: str, low: int, high: int) -> int:
     if not low <= value <= high:
         raise ArgumentError(f"{name} must be in {low}..{high}; got {value}")
     return int(value)
+
+
+def integers_in_range(value: object, name: str, low: int, high: int) -> tuple[int, ...]:
+    """`value` as a tuple of ints: an iterable of integers from `low` to `high`
+    (`integer_in_range` each).
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+    low, high : int
+        Smallest and largest accepted value.
+
+    Returns
+    -------
+    tuple of int
+    """
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise ArgumentTypeError(f"{name} must be a sequence of integers; got {described(value)}")
+    return tuple(
+        integer_in_range(item, f"{name}[{index}]", low, high) for index, item in enumerate(value)
+    )
 
 
 def real_number(value: object, name: str) -> float:

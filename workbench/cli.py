@@ -70,9 +70,17 @@ def _on_sigterm(signum: int, frame: FrameType | None) -> NoReturn:
     raise _Terminated
 
 
+#: Longest error line printed: the messages quote user text shortened
+#: (`workbench.display.quoted`); this bounds a message that would not.
+MAX_ERROR_LINE = 2000
+
+
 def _printable(text: object) -> str:
-    """One line without control characters (escaped as in repr)."""
+    """One line without control characters (escaped as in repr), at most
+    `MAX_ERROR_LINE` characters."""
     text = " ".join(str(text).split())
+    if len(text) > MAX_ERROR_LINE:
+        text = f"{text[: MAX_ERROR_LINE - 40]}… ({len(text)} characters)"
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 

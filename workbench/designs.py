@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .display import clip, fmt, html_table, one_line, short_names
+from .checks import check_flag, instance_of
+from .display import clip, fmt, html_table, listed, one_line, quoted, short_names
 from .errors import ArgumentTypeError, DesignFileError, WorkbenchError
 from .io.reader import MAX_FILE_BYTES, Reader, read_toml
 from .laws import ObserverDesign, design_observer
@@ -134,6 +135,17 @@ class Design(SimulationSource):
     max_memory: int = MAX_MEMORY
     reduction_spec: ReductionSpec | None = None
 
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "allow_unstable", check_flag(self.allow_unstable, "allow_unstable")
+        )
+
+    def _modes(self, modes: ModalBasis | None) -> ModalBasis:
+        """`modes` checked, or the design's own (None)."""
+        if modes is None:
+            return self.modes()
+        return instance_of(modes, "modes", ModalBasis, "a ModalBasis (design.modes()) or None")
+
     @functools.cached_property
     def reduction(self) -> ReducedModel | None:
         """``[reduction]``: the Craig-Bampton model every command designs on and
@@ -242,11 +254,11 @@ class Design(SimulationSource):
         DesignFileError
             If the design has no such law.
         """
+        instance_of(name, "name", str, "a str (a name of [laws])")
         if name not in self.laws:
-            known = ", ".join(self.laws) or "none"
-            raise DesignFileError(f"{self.path}: no law {name!r} in [laws] (known: {known})")
-        modes = self.modes() if modes is None else modes
-        return self.laws[name].build(modes.frequencies)
+            known = listed(self.laws) or "none"
+            raise DesignFileError(f"{self.path}: no law {quoted(name)} in [laws] (known: {known})")
+        return self.laws[name].build(self._modes(modes).frequencies)
 
     def closed_loop(
         self,
@@ -273,7 +285,8 @@ class Design(SimulationSource):
         -------
         ClosedLoop
         """
-        modes = self.modes() if modes is None else modes
+        observer = check_flag(observer, "observer")
+        modes = self._modes(modes)
         law = None if name is None else self.law(name, modes)
         if plant is None:
             plant = self.simulation.plant if self.simulation else "modal"
@@ -349,7 +362,7 @@ class Design(SimulationSource):
             If the design has no ``[observer]``, or its poles cannot be placed.
         """
         spec = self._observer_spec()
-        modes = self.modes() if modes is None else modes
+        modes = self._modes(modes)
         with self.keyed("observer.poles"):
             return design_observer(
                 modes, spec.sensors, spec.poles, allow_unstable=self.allow_unstable
@@ -710,7 +723,7 @@ def _read_plant(reader: Reader, data: dict) -> PlantModel:
     model = reader.string(plant_table["model"], "plant.model")
     if model not in PLANT_MODELS:
         raise reader.error(
-            "plant.model", f"unknown model {model!r} (known: {', '.join(PLANT_MODELS)})"
+            "plant.model", f"unknown model {quoted(model)} (known: {', '.join(PLANT_MODELS)})"
         )
     return PLANT_MODELS[model](reader, plant_table)
 
@@ -754,7 +767,7 @@ def _on_reduced(
         if clash:
             raise reader.error(
                 "actuators",
-                f"actuator names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}",
+                f"actuator names must differ from {SIGNAL_NAMES}; got {listed(clash)}",
             )
     if placement is not None:
         if placement.designed_modes is not None:  # within the reduced model's modes

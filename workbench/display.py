@@ -25,10 +25,13 @@ __all__ = [
     "fmt_pole",
     "html_grid",
     "html_table",
+    "listed",
     "one_line",
     "pole_figures",
     "poles_summary",
+    "quoted",
     "short_names",
+    "shortened",
 ]
 
 #: Rows of a table shown before the rest is summed up as "... k more".
@@ -40,6 +43,13 @@ _TIE_RTOL = 1e-9
 
 #: Longest one-line summary (`one_line`) [characters].
 MAX_REPR = 300
+
+#: Most characters of user text (a name, a key, a file's value) that an
+#: error message quotes (`quoted`): a 9 MB name must not make a 9 MB line.
+MAX_QUOTED = 80
+
+#: Most names that `listed` shows before "... and k more".
+MAX_LISTED = 8
 
 
 def clip(text: object, width: int = 40) -> str:
@@ -58,6 +68,89 @@ def clip(text: object, width: int = 40) -> str:
     """
     text = " ".join(str(text).split())
     return text if len(text) <= width else text[: max(width - 3, 1)] + "..."
+
+
+def _cut(text: str, limit: int) -> tuple[str, int | None]:
+    """`text`, or its first ``limit - 1`` characters and "…" with its length."""
+    if len(text) <= limit:
+        return text, None
+    return text[: max(limit - 1, 1)] + "…", len(text)
+
+
+def shortened(text: object, limit: int = MAX_QUOTED) -> str:
+    """User text cut for a message: `text` itself, or if longer than `limit`
+    characters its beginning and length, ``aaaa… (9437184 characters)``;
+    control characters escaped as `repr` does (the message stays one line).
+
+    Parameters
+    ----------
+    text : object
+        The text (anything else as ``str(text)``).
+    limit : int
+        Most characters of `text` shown.
+
+    Returns
+    -------
+    str
+        Unquoted (`quoted` quotes it).
+    """
+    head, length = _cut(text if isinstance(text, str) else str(text), limit)
+    head = "".join(c if c.isprintable() else repr(c)[1:-1] for c in head)
+    return head if length is None else f"{head} ({length} characters)"
+
+
+def quoted(text: object, limit: int = MAX_QUOTED) -> str:
+    """User text quoted for a message: ``'text'``, or if longer than `limit`
+    characters its beginning and length, ``'aaaa…' (9437184 characters)``.
+
+    Every message that echoes what a user gave (a name, a key, a value read
+    from a file) quotes it by this function (or `shortened`, `listed`),
+    so that the message stays one short line whatever came.
+
+    Parameters
+    ----------
+    text : object
+        The text (anything else as ``str(text)``; `bytes` as their `repr`).
+    limit : int
+        Most characters of `text` shown.
+
+    Returns
+    -------
+    str
+        The quoted text, its control characters escaped as `repr` does.
+    """
+    if isinstance(text, bytes):
+        text = repr(text)
+    head, length = _cut(text if isinstance(text, str) else str(text), limit)
+    return repr(head) if length is None else f"{head!r} ({length} characters)"
+
+
+def listed(
+    names: Iterable[object], limit: int = MAX_LISTED, width: int = 40, quote: bool = False
+) -> str:
+    """Names (user text) for a message, joined by commas: each `shortened`
+    (`quoted` if `quote`) to `width` characters, at most `limit` of them
+    (then ``"... and k more"``).
+
+    Parameters
+    ----------
+    names : iterable
+        The names.
+    limit : int
+        Most names listed.
+    width : int
+        Most characters of each name.
+    quote : bool
+        Quote each name (`quoted`).
+
+    Returns
+    -------
+    str
+    """
+    names = list(names)
+    shorten = quoted if quote else shortened
+    shown = ", ".join(shorten(name, width) for name in names[:limit])
+    return shown + (f", ... and {len(names) - limit} more" if len(names) > limit else "")
 
 
 def fmt(value: Any, digits: int = 4) -> str:

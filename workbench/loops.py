@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from .checks import as_vector
+from .checks import as_vector, described
 from .display import clip, fmt, html_table, one_line, short_names
 from .errors import ArgumentError, ArgumentTypeError
 from .laws import ObserverDesign
@@ -190,7 +190,9 @@ def _check_loop(
             f"workbench.laws.registry); got {type(law).__name__}"
         )
     if plant not in PLANTS:
-        raise ArgumentError(f"plant must be one of {', '.join(map(repr, PLANTS))}; got {plant!r}")
+        raise ArgumentError(
+            f"plant must be one of {', '.join(map(repr, PLANTS))}; got {described(plant)}"
+        )
     if observer is not None and not isinstance(observer, ObserverDesign):
         raise ArgumentTypeError(
             f"observer must be an ObserverDesign; got {type(observer).__name__}"

@@ -14,11 +14,14 @@ is printed. `QUIET` does nothing at all, for API calls without progress.
 
 import sys
 import time
-from typing import Any, Protocol, Self, TextIO
+from typing import Any, Protocol, Self, TextIO, cast
 
 from tqdm import tqdm
 
-__all__ = ["QUIET", "Progress", "ProgressLike"]
+from .checks import described
+from .errors import ArgumentTypeError
+
+__all__ = ["QUIET", "Progress", "ProgressLike", "check_progress"]
 
 
 # Two classes, since a protocol's own constructor takes (*args, **kwargs),
@@ -197,3 +200,37 @@ class _Quiet:
 
 #: Shows nothing.
 QUIET: ProgressLike = _Quiet()
+
+
+#: What a progress must have besides being callable (`ProgressLike`).
+_PROGRESS_METHODS = ("advance", "note", "discard", "close")
+
+
+def check_progress(value: object, name: str = "progress") -> ProgressLike:
+    """`value`, checked to be a progress: callable, with ``advance``, ``note``,
+    ``discard`` and ``close`` (a `Progress`, `QUIET` or the like).
+
+    Parameters
+    ----------
+    value : object
+        The argument as given.
+    name : str
+        Argument name used in error messages.
+
+    Returns
+    -------
+    ProgressLike
+        `value` itself.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If `value` is not a progress (None included: pass `QUIET`).
+    """
+    missing = [method for method in _PROGRESS_METHODS if not callable(getattr(value, method, None))]
+    if not callable(value) or missing:
+        raise ArgumentTypeError(
+            f"{name} must be a workbench.progress.Progress (or QUIET for none); "
+            f"got {described(value)}"
+        )
+    return cast(ProgressLike, value)

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 import pandas as pd
 
+from .display import listed, quoted
 from .errors import ArgumentError
 from .numerics.metrics import RunMetrics
 from .types import FloatArray
@@ -133,7 +134,7 @@ class Response:
         """
         names = self.signal_names
         if name not in names:
-            raise ArgumentError(f"no signal {name!r}; known: {', '.join(names)}")
+            raise ArgumentError(f"no signal {quoted(name)}; known: {listed(names, 12)}")
         return self._rows()[names.index(name)]
 
     def value(self, key: str, facts: DesignFacts | None = None) -> float:
@@ -403,8 +404,8 @@ def metric(key: str) -> Metric:
     """
     try:
         return _BY_ALIAS[key]
-    except KeyError:
-        raise ArgumentError(f"no metric {key!r} (known: {', '.join(METRICS)})") from None
+    except (KeyError, TypeError):  # TypeError: an unhashable key
+        raise ArgumentError(f"no metric {quoted(key)} (known: {', '.join(METRICS)})") from None
 
 
 def finite_or_none(value: object) -> object:

@@ -53,7 +53,14 @@ import scipy.sparse
 import scipy.sparse.csgraph
 from numpy.typing import NDArray
 
-from ..checks import as_square_matrix, as_vector, cholesky_factor, read_only, symmetrized
+from ..checks import (
+    as_square_matrix,
+    as_vector,
+    cholesky_factor,
+    described,
+    read_only,
+    symmetrized,
+)
 from ..errors import ArgumentError
 from ..numerics.eigen.skew_modes import skew_congruence
 from ..types import ArrayLike, BoolArray, FloatArray, SparseMatrix
@@ -265,7 +272,7 @@ def campbell_problem(
         For unusable matrices.
     """
     if method not in _METHODS:
-        raise ArgumentError(f"method must be one of {_METHODS}; got {method!r}")
+        raise ArgumentError(f"method must be one of {_METHODS}; got {described(method)}")
     m, g_unit, k = (_dense(value) for value in (m, g_unit, k))
     m = symmetrized(as_square_matrix(m, "m"), "m")
     n = m.shape[0]

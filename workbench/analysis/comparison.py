@@ -32,8 +32,9 @@ from typing import cast
 import numpy as np
 import pandas as pd
 
+from ..checks import check_names, described, optional_instance_of
 from ..designs import ComparisonSpec, Design, SimulationSpec
-from ..display import clip, fmt, html_grid, one_line, short_names
+from ..display import clip, fmt, html_grid, listed, one_line, quoted, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, ResourceLimitError
 from ..laws import (
     ActuatedDesign,
@@ -53,8 +54,8 @@ from ..laws.registry import LAWS
 from ..limits import check_memory
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
 from ..plant import Actuators, ModalBasis
-from ..progress import QUIET, Progress
-from ..runs import METRICS, DesignFacts
+from ..progress import QUIET, Progress, check_progress
+from ..runs import METRICS, DesignFacts, metric
 from ..schema import ComparisonSettings
 from ..types import FloatArray
 from .spillover import REDUCED_COLUMNS, reduced_tables
@@ -120,9 +121,7 @@ def check_design(design: Design) -> None:
         If it has no ``[actuators]`` or no ``[simulation]``.
     """
     if not isinstance(design, Design):
-        raise ArgumentTypeError(
-            f"design must be a Design (load_design); got {type(design).__name__}"
-        )
+        raise ArgumentTypeError(f"design must be a Design (load_design); got {described(design)}")
     missing = [
         f"{article} [{table}] table"
         for article, table, value in (
@@ -641,11 +640,12 @@ def plan_comparison(
         If `only` names a design outside `DESIGN_NAMES`.
     """
     check_design(design)
-    wanted = set(DESIGN_NAMES if only is None else only)
+    optional_instance_of(modes, "modes", ModalBasis, "a ModalBasis (design.modes()) or None")
+    wanted = set(DESIGN_NAMES if only is None else check_names(only, "only", "design names"))
     unknown = sorted(wanted - set(DESIGN_NAMES))
     if unknown:
         raise ArgumentError(
-            f"only must name designs among {', '.join(DESIGN_NAMES)}; got {', '.join(unknown)}"
+            f"only must name designs among {', '.join(DESIGN_NAMES)}; got {listed(unknown)}"
         )
     start = time.perf_counter()
     modes = design.modes() if modes is None else modes
@@ -902,7 +902,14 @@ class Comparison:
         -------
         float
         """
-        return float(self.metrics.at[name, METRICS[key].label])
+        label = metric(key).label
+        if not isinstance(name, str) or name not in self.metrics.index:
+            raise ArgumentError(
+                f"no design {quoted(name)} in the comparison (known: {listed(self.metrics.index)})"
+            )
+        if label not in self.metrics.columns:
+            raise ArgumentError(f"the comparison has no metric {quoted(key)}")
+        return float(self.metrics.at[name, label])
 
     def to_pandas(self) -> pd.DataFrame:
         """All of it in one tidy table, one row per design.
@@ -1078,4 +1085,5 @@ def compare(
     >>> comparison.metrics.loc["lqr", "settling time [s]"]  # doctest: +SKIP
     2.0107...
     """
+    progress = cast(Progress, check_progress(progress))
     return compare_plan(plan_comparison(design, modes, only), progress)

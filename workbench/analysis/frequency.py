@@ -16,9 +16,9 @@ import control
 import numpy as np
 import pandas as pd
 
-from ..checks import as_real_array, read_only
-from ..display import fmt, html_table, one_line, short_names
-from ..errors import ArgumentError
+from ..checks import as_real_array, check_names, described, instance_of, read_only
+from ..display import fmt, html_table, listed, one_line, quoted, short_names
+from ..errors import ArgumentError, ArgumentTypeError
 from ..laws import ActuatedDesign
 from ..plant import Actuators, GyroscopicSystem
 from ..types import ArrayLike, ComplexArray, FloatArray
@@ -197,6 +197,40 @@ def _omega_grid(omega: ArrayLike | None, frequencies: FloatArray) -> FloatArray:
     return grid
 
 
+def _pairs(pairs: object) -> list[tuple[str, str]]:
+    """`frequency_responses`' pairs checked: (input, output) names."""
+    if isinstance(pairs, (str, bytes)) or not isinstance(pairs, Iterable):
+        raise ArgumentTypeError(
+            f"pairs must be a sequence of (input, output) name pairs; got {described(pairs)}"
+        )
+    checked = []
+    for index, pair in enumerate(pairs):
+        names = check_names(pair, f"pairs[{index}]", "names (input, output)")
+        if len(names) != 2:
+            raise ArgumentError(
+                f"pairs[{index}] must be an (input, output) pair; got {len(names)} names"
+            )
+        checked.append((names[0], names[1]))
+    return checked
+
+
+def _designs(designs: object) -> list[tuple[str, ActuatedDesign]]:
+    """`frequency_responses`' designs checked: ``[(name, design), ...]``."""
+    if isinstance(designs, dict):
+        items = list(designs.items())
+    elif isinstance(designs, (str, bytes)) or not isinstance(designs, Iterable):
+        raise ArgumentTypeError(
+            "designs must be a dict of name -> linear design or a sequence of designs; "
+            f"got {described(designs)}"
+        )
+    else:
+        items = [(getattr(design, "name", None), design) for design in designs]
+    for index, (name, design) in enumerate(items):
+        instance_of(design, f"designs[{quoted(name) if name else index}]", ActuatedDesign)
+        instance_of(name, f"the name of designs[{index}]", str)
+    return items
+
+
 def frequency_responses(
     system: GyroscopicSystem,
     actuators: Actuators,
@@ -228,24 +262,26 @@ def frequency_responses(
     -------
     FrequencyResult
     """
+    instance_of(system, "system", GyroscopicSystem)
+    instance_of(actuators, "actuators", Actuators)
+    pairs = _pairs(pairs)
+    items = _designs(designs)
     if frequencies is None:
         eigenvalues = np.linalg.eigvals(system.state_matrices("Q")[0])
         frequencies = np.sort(eigenvalues.imag[eigenvalues.imag > 0])
-    frequencies = np.asarray(frequencies, dtype=float)
+    frequencies = as_real_array(frequencies, "frequencies", ndim=1)
     omega = _omega_grid(omega, frequencies)
-    pairs = [tuple(pair) for pair in pairs]
     known_inputs = [*actuators.names, *system.force_names]
     for source, target in pairs:
         if source not in known_inputs or target not in system.state_names:
             raise ArgumentError(
-                f"pairs: unknown input/output pair ({source!r}, {target!r}); "
-                f"inputs: {', '.join(known_inputs)}; outputs: "
-                f"{', '.join(system.state_names)}"
+                f"pairs: unknown input/output pair ({quoted(source)}, {quoted(target)}); "
+                f"inputs: {listed(known_inputs, 8)}; outputs: "
+                f"{listed(system.state_names, 8)}"
             )
     disturbances = sorted({source[2:] for source, _ in pairs if source.startswith("Q_")})
     open_loop = actuators.to_statespace(system, name="open_loop", disturbances=disturbances)
     responses = {("open loop", s, t): _response(open_loop, s, t, omega) for s, t in pairs}
-    items = designs.items() if isinstance(designs, dict) else ((d.name, d) for d in designs)
     at_actuators = any(source in actuators.names for source, _ in pairs)
     observed: set[str] = set()
     for name, design in items:

@@ -37,9 +37,16 @@ import scipy.optimize
 import scipy.sparse
 from numpy.typing import NDArray
 
-from ..checks import read_only
+from ..checks import (
+    as_real_array,
+    check_callable,
+    instance_of,
+    integer_in_range,
+    optional_instance_of,
+    read_only,
+)
 from ..display import clip, fmt, html_table, one_line
-from ..errors import ArgumentError, ArgumentTypeError
+from ..errors import ArgumentError, DimensionError, NonFiniteError
 from ..laws import ActuatedDesign, ModalDamping, ModalRealization, ObserverDesign
 from ..plant import GyroscopicSystem, ModalBasis
 from ..plant.gyroscopic import DENSE_LIMIT
@@ -145,13 +152,19 @@ class LocusResult:
         )
 
 
+#: Most halvings of a grid step (`parameter_locus`'s refine): each halves
+#: the step where a branch jumps, up to ``2**refine`` evaluations in one step.
+MAX_REFINE = 30
+
+
 def _grid(values: ArrayLike, name: str = "values") -> FloatArray:
     """`values` as a finite, strictly monotonic 1-D float array."""
-    values = np.asarray(values, dtype=float)
-    if values.ndim != 1 or values.size < 1 or not np.all(np.isfinite(values)):
-        raise ArgumentError(
-            f"{name} must be a 1-D array of finite numbers; got shape {values.shape}"
-        )
+    try:
+        values = as_real_array(values, name, ndim=1)
+    except (DimensionError, NonFiniteError) as error:
+        raise ArgumentError(f"{name} must be a 1-D array of finite numbers: {error}") from None
+    if values.size < 1:
+        raise ArgumentError(f"{name} must be a 1-D array of finite numbers; got none")
     if values.size > 1 and not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
         raise ArgumentError(f"{name} must be strictly monotonic")
     return values
@@ -246,7 +259,9 @@ def parameter_locus(
     -------
     LocusResult
     """
+    check_callable(matrix, "matrix", "a function of the parameter returning a square matrix")
     values = _grid(values)
+    refine = integer_in_range(refine, "refine", 0, MAX_REFINE)
     first = np.linalg.eigvals(matrix(values[0]))
     first = first[np.lexsort((first.real, first.imag))]
     spread = max(np.ptp(first.real) + np.ptp(first.imag), 1e-12)
@@ -285,6 +300,9 @@ def damping_gain_locus(
     -------
     LocusResult
     """
+    instance_of(modes, "modes", ModalBasis)
+    rates = _grid(rates, "rates")
+    optional_instance_of(realization, "realization", ModalRealization)
     n = modes.n
     projector = np.eye(2 * n) if realization is None else np.asarray(realization.projector)
     a = modes.A
@@ -313,10 +331,8 @@ def observer_gain_locus(observer: ObserverDesign, scales: ArrayLike) -> LocusRes
     -------
     LocusResult
     """
-    if not isinstance(observer, ObserverDesign):
-        raise ArgumentTypeError(
-            f"observer must be an ObserverDesign; got {type(observer).__name__}"
-        )
+    instance_of(observer, "observer", ObserverDesign)
+    scales = _grid(scales, "scales")
     a, gain = observer.modes.A, observer.B0 @ observer.C @ observer.modes.A
     return parameter_locus(
         lambda kappa: a - kappa * gain, scales, parameter="observer gain scale κ", name="observer"
@@ -424,6 +440,7 @@ def campbell_locus(
         first spin rate (the order of `parameter_locus`), real parts zero.
     """
     values = _grid(spin_rates, "spin_rates")
+    refine = integer_in_range(refine, "refine", 0, MAX_REFINE)
     problem = campbell_problem(
         m, g_unit, k, method=method, max_spin_rate=float(np.abs(values).max())
     )
@@ -477,9 +494,16 @@ def spin_rate_locus(
     `campbell_locus` is taken, else `parameter_locus` of the state
     matrices.
     """
+    check_callable(
+        system_at, "system_at", "a function of the spin rate returning a GyroscopicSystem"
+    )
+    optional_instance_of(design, "design", ActuatedDesign, "a linear design (or None)")
+    values = _grid(spin_rates, "spin_rates")
     if design is None:
-        values = _grid(spin_rates, "spin_rates")
-        systems = [system_at(rate) for rate in values]
+        systems = [
+            instance_of(system_at(rate), f"system_at({rate:g})", GyroscopicSystem)
+            for rate in values
+        ]
         structure = _linear_in_spin(systems, values)
         if structure is not None:
             return campbell_locus(*structure, values)
@@ -497,7 +521,7 @@ def spin_rate_locus(
         )
     return parameter_locus(
         lambda rate: design.closed_loop_matrix_on(system_at(rate)),
-        spin_rates,
+        values,
         parameter="spin rate [rad/s]",
         name=design.name,
     )

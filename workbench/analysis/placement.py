@@ -59,7 +59,7 @@ from typing import Any, TypedDict
 import numpy as np
 import pandas as pd
 
-from ..checks import read_only
+from ..checks import check_flag, check_names, integers_in_range, optional_instance_of, read_only
 from ..designs import Design
 from ..display import fmt, html_table, one_line, short_names
 from ..errors import (
@@ -73,7 +73,7 @@ from ..errors import (
 from ..laws import ModalDamping, design_lqr, realize
 from ..limits import MAX_MEMORY, format_bytes
 from ..plant import Actuators, ModalBasis
-from ..progress import QUIET, ProgressLike
+from ..progress import QUIET, ProgressLike, check_progress
 from ..schema import PlacementSpec
 from ..types import ArrayLike, BoolArray, FloatArray, IntArray
 from .comparison import first_law, metrics_row, settings
@@ -452,6 +452,7 @@ def placement_problem(
     PlacementProblem
     """
     _check_design(design)
+    optional_instance_of(modes, "modes", ModalBasis, "a ModalBasis (design.modes()) or None")
     spec = design.placement
     if candidates is None:
         if spec is None:
@@ -852,6 +853,7 @@ def place_actuators(
     >>> wb.place_actuators(design, 2, "gramian").actuators  # doctest: +SKIP
     ('Fz_16', 'Fyz_16')
     """
+    reach_all, progress = check_flag(reach_all, "reach_all"), check_progress(progress)
     problem = placement_problem(design, candidates, designed_modes)
     return search_placement(
         problem,
@@ -896,6 +898,10 @@ def placement_curve(
         One row per k: the best set, its score, the method, sets tried, seconds
         (NaN and "none reaches every mode" for a k too small to reach them).
     """
+    _check_design(design)
+    reach_all = check_flag(reach_all, "reach_all")
+    counts = integers_in_range(counts, "counts", 1, 10**6)
+    optional_instance_of(problem, "problem", PlacementProblem)
     criterion = _check_criterion(_setting(design, "criterion", criterion))
     limit = _setting(design, "exhaustive_limit", exhaustive_limit)
     problem = placement_problem(design) if problem is None else problem
@@ -957,6 +963,9 @@ def evaluate_placement(
         spillover; a design the set cannot make (uncontrollable, not
         stabilizable) has NaN and its reason in ``note``.
     """
+    _check_design(design)
+    names = check_names(names, "names", "candidate names")
+    optional_instance_of(problem, "problem", PlacementProblem)
     problem = placement_problem(design) if problem is None else problem
     index = problem.indices(list(names))
     candidates = problem.candidates

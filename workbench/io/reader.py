@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import described
+from ..display import quoted, shortened
 from ..errors import ArgumentTypeError, DesignFileError
 from ..types import FloatArray
 
@@ -41,6 +43,10 @@ MIN_MAGNITUDE = 1e-30
 
 #: Allowed keys listed in an unknown-key message; more are counted, not listed.
 _LISTED_KEYS = 12
+
+#: Most characters of each part of a key path in a message: the parts are
+#: names from the file (a law's, an actuator's), of any length.
+MAX_KEY_PART = 60
 
 
 def file_kind(mode: int) -> str:
@@ -98,8 +104,7 @@ def read_toml(
     """
     if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
         raise ArgumentTypeError(
-            f"path must be a str or os.PathLike naming a {what}; "
-            f"got {type(path).__name__} {path!r:.40}"
+            f"path must be a str or os.PathLike naming a {what}; got {described(path)}"
         )
     if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 1:
         raise ArgumentTypeError(f"max_bytes must be a positive integer; got {max_bytes!r}")
@@ -164,7 +169,7 @@ def kind_of(value: object) -> str:
     names = {str: "a string", bool: "a boolean", list: "an array", dict: "a table"}
     for kind, name in names.items():
         if isinstance(value, kind):
-            return f"{name} {value!r:.40}" if kind is str else name
+            return f"{name} {quoted(value)}" if kind is str else name
     return type(value).__name__
 
 
@@ -223,7 +228,9 @@ class Reader:
         DesignFileError
             Its message names the file, then the key.
         """
-        where = f"{key}: " if key else ""
+        where = (
+            f"{'.'.join(shortened(part, MAX_KEY_PART) for part in key.split('.'))}: " if key else ""
+        )
         return DesignFileError(f"{self.path}: {where}{message}")
 
     def table(
@@ -259,9 +266,11 @@ class Reader:
         if unknown:
             hints = []
             for name in unknown:
-                close = difflib.get_close_matches(str(name), allowed, n=1)
-                hints.append(f"{name}" + (f" (did you mean {close[0]}?)" if close else ""))
-            names = sorted(allowed)
+                # a close match of a name far longer than any key is no hint
+                close = difflib.get_close_matches(str(name)[:MAX_KEY_PART], allowed, n=1)
+                hint = f" (did you mean {shortened(close[0], 40)}?)" if close else ""
+                hints.append(f"{shortened(name, 40)}{hint}")
+            names = [shortened(name, 40) for name in sorted(allowed)]
             if len(names) > _LISTED_KEYS:  # a table by coordinate of a large plant
                 names = [*names[:_LISTED_KEYS], f"... ({len(allowed)} in all)"]
             problems.append(f"unknown key(s): {', '.join(hints[:10])}; allowed: {', '.join(names)}")
@@ -444,5 +453,7 @@ class Reader:
 
 
 def _short(value: object) -> str:
-    text = repr(value)
-    return text if len(text) <= 40 else f"{text[:20]}...({len(text)} characters)"
+    """A number as read (an int of many digits shortened; `quoted` for text)."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
+        return f"an integer of {value.bit_length()} bits"
+    return shortened(repr(value), 40)

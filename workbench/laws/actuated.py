@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from ..display import clip, fmt, html_table, one_line
+from ..display import clip, fmt, html_table, listed, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..numerics.metrics import RunMetrics, linear_run
 from ..plant import Actuators, GyroscopicSystem, ModalBasis
@@ -83,9 +83,7 @@ def check_plant(system: GyroscopicSystem, actuators: Actuators, dense: bool = Fa
         )
     clash = signal_clashes(actuators.names, system)
     if clash:
-        raise ArgumentError(
-            f"actuator names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}"
-        )
+        raise ArgumentError(f"actuator names must differ from {SIGNAL_NAMES}; got {listed(clash)}")
 
 
 def actuated_loop(

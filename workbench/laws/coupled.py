@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from ..checks import read_only
+from ..checks import check_flag, check_names, described, instance_of, read_only
 from ..display import (
     clip,
     fmt,
@@ -466,6 +466,7 @@ def design_pole_placement(
         Uncontrollable modes (named); poles not in conjugate pairs, too
         many times repeated, or not 2n of them.
     """
+    allow_unstable = check_flag(allow_unstable, "allow_unstable")
     a, b, requested, modes = _placement_arguments(
         system, actuators, poles, allow_unstable, modes, method
     )
@@ -530,7 +531,8 @@ COUPLED_METHODS = ("auto", "modal", "place")
 def _check_method(method: str) -> None:
     if method not in COUPLED_METHODS:
         raise ArgumentError(
-            f"method must be one of {', '.join(map(repr, COUPLED_METHODS))}; got {method!r}"
+            f"method must be one of {', '.join(map(repr, COUPLED_METHODS))}; "
+            f"got {described(method)}"
         )
 
 
@@ -566,7 +568,8 @@ def _modes_of(system: GyroscopicSystem, modes: ModalBasis | None) -> ModalBasis:
     """`modes` if given (checked to belong to `system`), else its modal analysis."""
     if modes is None:
         return modal_analysis(system)
-    if not isinstance(modes, ModalBasis) or modes.system is not system:
+    instance_of(modes, "modes", ModalBasis, "a ModalBasis (modal_analysis(system)) or None")
+    if modes.system is not system:
         raise ArgumentError("modes must be the ModalBasis of system (modal_analysis(system))")
     return modes
 
@@ -713,6 +716,8 @@ def design_coupled_observer(
     UnobservableError, UnstableDesignError, NumericalError, ArgumentError
         As `design_observer`.
     """
+    allow_unstable = check_flag(allow_unstable, "allow_unstable")
+    sensors = check_names(sensors, "sensors", "coordinate names")
     requested, modes = _observer_arguments(
         system, actuators, sensors, poles, allow_unstable, modes, method
     )

@@ -29,8 +29,17 @@ import control
 import numpy as np
 import pandas as pd
 
-from ..checks import read_only
-from ..display import fmt, fmt_pole, html_table, one_line, pole_figures, poles_summary, short_names
+from ..checks import check_flag, check_names, described, read_only
+from ..display import (
+    fmt,
+    fmt_pole,
+    html_table,
+    listed,
+    one_line,
+    pole_figures,
+    poles_summary,
+    short_names,
+)
 from ..errors import ArgumentError, ArgumentTypeError, NumericalError
 from ..plant import ModalBasis
 from ..types import ArrayLike, ComplexArray, FloatArray
@@ -63,22 +72,18 @@ def sensor_matrix(modes: ModalBasis, sensors: Sequence[str]) -> FloatArray:
     ndarray, shape (m, 2n)
     """
     coordinates = modes.system.coordinates
-    if isinstance(sensors, str):
-        raise ArgumentTypeError(
-            f"sensors must be a sequence of coordinate names; got the string {sensors!r}"
-        )
-    sensors = tuple(sensors)
+    sensors = check_names(sensors, "sensors", "coordinate names")
     if not sensors:
         raise ArgumentError("sensors is empty; name at least one coordinate")
     unknown = [name for name in sensors if name not in coordinates]
     if unknown:
         raise ArgumentError(
-            f"sensors name unknown coordinate(s) {', '.join(map(repr, unknown))} "
-            f"(known: {', '.join(coordinates)})"
+            f"sensors name unknown coordinate(s) {listed(unknown, quote=True)} "
+            f"(known: {listed(coordinates)})"
         )
     repeated = sorted({name for name in sensors if sensors.count(name) > 1})
     if repeated:
-        raise ArgumentError(f"sensors must be unique; repeated: {', '.join(repeated)}")
+        raise ArgumentError(f"sensors must be unique; repeated: {listed(repeated)}")
     n = modes.n
     rows = [n + coordinates.index(name) for name in sensors]  # z = q_j, z' = q'_j
     return modes.P[rows]
@@ -346,14 +351,15 @@ def _checked_request(
     (the plant, the sensors, the poles, their stability, observability, the
     method)."""
     if not isinstance(modes, ModalBasis):
-        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
+        raise ArgumentTypeError(f"modes must be a ModalBasis; got {described(modes)}")
     c = sensor_matrix(modes, sensors)
     requested = check_poles(poles, modes.n, c.shape[0])
     check_stable(requested, "observer poles", allow_unstable)
     check_observable(modes, c, sensors)
     if method not in PLACEMENT_METHODS:
         raise ArgumentError(
-            f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; got {method!r}"
+            f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; "
+            f"got {described(method)}"
         )
     return c, requested
 
@@ -424,6 +430,7 @@ def design_observer(
     >>> observer.max_pole_error < 1e-8
     True
     """
+    allow_unstable = check_flag(allow_unstable, "allow_unstable")
     c, requested = _checked_request(modes, sensors, poles, method, allow_unstable)
     return _placed_observer(
         modes, sensors, c, requested, resolved_method(method, modes.n), allow_unstable

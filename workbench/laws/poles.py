@@ -9,14 +9,18 @@ the caller allows unstable designs explicitly.
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 import pandas as pd
 import scipy.linalg
 import scipy.linalg.lapack
 import scipy.optimize
 
+from ..checks import described
 from ..errors import (
     ArgumentError,
+    ArgumentTypeError,
     DimensionError,
     NonFiniteError,
     NumericalError,
@@ -66,7 +70,7 @@ def check_poles(poles: ArrayLike, n: int, multiplicity: int, what: str = "sensor
         Not 2n poles; a pole not finite; poles not in conjugate pairs, or
         one repeated more than `multiplicity` times.
     """
-    poles = np.atleast_1d(np.asarray(poles, dtype=complex))
+    poles = _complex_array(poles)
     if poles.ndim != 1 or poles.size != 2 * n:
         raise DimensionError(f"poles has {poles.size} entries; expected 2n = {2 * n}")
     if not np.all(np.isfinite(poles)):
@@ -84,6 +88,43 @@ def check_poles(poles: ArrayLike, n: int, multiplicity: int, what: str = "sensor
             f"{what}(s) allow a multiplicity of at most {multiplicity}"
         )
     return poles
+
+
+def _complex_array(poles: object) -> ComplexArray:
+    """`poles` as a 1-D complex array, refusing what is not numbers: strings
+    (numpy would parse ``"1+2j"``), bytes, booleans, None and other objects."""
+    if isinstance(poles, (str, bytes)) or poles is None:
+        raise ArgumentTypeError(f"poles must be an array of numbers; got {described(poles)}")
+    try:
+        raw = np.asarray(poles)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(
+            f"poles must be an array of numbers (a list of complex); got {described(poles)}"
+        ) from None
+    if raw.dtype.kind == "O":
+        wrong = [v for v in raw.flat if not _is_number(v)][:1]
+        if wrong:
+            got = f"got {described(poles)}" if raw.ndim == 0 else f"it holds {described(wrong[0])}"
+            raise ArgumentTypeError(f"poles must be an array of numbers; {got}")
+    elif raw.dtype.kind not in "iufc":
+        kind = {"U": "strings", "S": "bytes", "b": "booleans"}.get(raw.dtype.kind, raw.dtype.name)
+        first = f" ({described(raw.flat[0].item())} first)" if raw.size else ""
+        raise ArgumentTypeError(f"poles must be an array of numbers; got {kind}{first}")
+    try:
+        return np.atleast_1d(raw.astype(complex))
+    except OverflowError:
+        raise NonFiniteError("poles holds a number too large for a float") from None
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(
+            f"poles must be an array of numbers (a list of complex); got {described(poles)}"
+        ) from None
+
+
+def _is_number(value: object) -> bool:
+    """A Python or numpy number, not a bool."""
+    return isinstance(value, (numbers.Number, np.number)) and not isinstance(
+        value, (bool, np.bool_)
+    )
 
 
 def format_poles(poles: ArrayLike, limit: int = 4) -> str:

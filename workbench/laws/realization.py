@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from ..checks import read_only
+from ..checks import described, instance_of, optional_instance_of, read_only
 from ..display import (
     clip,
     fmt,
@@ -74,6 +74,8 @@ def realization_table(modes: ModalBasis, actuators: Actuators) -> pd.DataFrame:
     pandas.DataFrame
         One row per mode.
     """
+    instance_of(modes, "modes", ModalBasis)
+    instance_of(actuators, "actuators", Actuators)
     influence = actuators.modal_influence(modes)
     projector = influence @ np.linalg.pinv(influence)
     n = modes.n
@@ -634,15 +636,15 @@ def realize(
     UncontrollableError
         If the actuators cannot reach some mode (they are named).
     """
-    if not isinstance(modes, ModalBasis):
-        raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
-    if not isinstance(actuators, Actuators):
-        raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
-    if not isinstance(law, ModalLaw):
-        raise ArgumentTypeError(
-            "law must be a ModalDamping or a RelayControl (any ModalLaw of "
-            f"workbench.laws.registry); got {type(law).__name__}"
-        )
+    instance_of(modes, "modes", ModalBasis)
+    instance_of(actuators, "actuators", Actuators)
+    instance_of(
+        law,
+        "law",
+        ModalLaw,
+        "a ModalDamping or a RelayControl (any ModalLaw of workbench.laws.registry)",
+    )
+    optional_instance_of(observer, "observer", ObserverDesign)
     if observer is not None and observer.modes is not modes:
         raise ArgumentError("observer was designed for another ModalBasis than modes")
     n = modes.n
@@ -652,7 +654,9 @@ def realize(
         or not isinstance(designed, (int, np.integer))
         or not 1 <= designed <= n
     ):
-        raise DimensionError(f"designed_modes must be an integer in 1..{n}; got {designed_modes!r}")
+        raise DimensionError(
+            f"designed_modes must be an integer in 1..{n}; got {described(designed_modes)}"
+        )
     designed = int(designed)
     influence = actuators.modal_influence(modes)
     if designed == n:

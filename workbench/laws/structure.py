@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..display import listed
 from ..errors import UncontrollableError, UnobservableError
 from ..plant import Actuators, ModalBasis
 from ..types import FloatArray
@@ -131,7 +132,7 @@ def check_observable(modes: ModalBasis, c: FloatArray, sensors: Sequence[str]) -
     blind = unobservable_modes(modes, c)
     if blind:
         raise UnobservableError(
-            f"the sensors {', '.join(sensors)} leave unobservable: {listed_modes(modes, blind)}"
+            f"the sensors {listed(sensors, 8)} leave unobservable: {listed_modes(modes, blind)}"
         )
 
 
@@ -153,6 +154,6 @@ def check_controllable(modes: ModalBasis, actuators: Actuators) -> None:
     blind = uncontrollable_modes(modes, actuators)
     if blind:
         raise UncontrollableError(
-            f"the actuators {', '.join(actuators.names)} leave "
+            f"the actuators {listed(actuators.names, 8)} leave "
             f"uncontrollable: {listed_modes(modes, blind)}"
         )

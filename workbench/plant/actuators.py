@@ -18,7 +18,8 @@ from typing import TYPE_CHECKING, Self
 import control
 import numpy as np
 
-from ..checks import as_real_array, read_only
+from ..checks import as_real_array, check_flag, check_names, described, read_only
+from ..display import listed, quoted
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NonFiniteError
 from ..types import ArrayLike, FloatArray
 from .coordinates import Coordinates
@@ -38,7 +39,8 @@ def _units(
         return None
     if isinstance(units, str):
         raise ArgumentTypeError(
-            f"units must be a sequence of one unit per actuator (or None); got the string {units!r}"
+            "units must be a sequence of one unit per actuator (or None); "
+            f"got the string {quoted(units)}"
         )
     try:
         units = tuple(units)
@@ -54,12 +56,13 @@ def _units(
             continue
         if not isinstance(unit, str):
             raise ArgumentTypeError(
-                f"units: the unit of {name!r} must be a string or None; got {type(unit).__name__}"
+                f"units: the unit of {quoted(name)} must be a string or None; "
+                f"got {type(unit).__name__}"
             )
         if not unit.strip() or not unit.isprintable():
             raise ArgumentError(
-                f"units: the unit of {name!r} must be a non-blank string of printable "
-                f"characters; got {unit!r:.40}"
+                f"units: the unit of {quoted(name)} must be a non-blank string of printable "
+                f"characters; got {quoted(unit, 40)}"
             )
     return units
 
@@ -112,15 +115,15 @@ class Actuators:
     def __post_init__(self) -> None:
         if isinstance(self.names, str):
             raise ArgumentTypeError(
-                f"names must be a sequence of actuator names; got the string {self.names!r}"
+                f"names must be a sequence of actuator names; got the string {quoted(self.names)}"
             )
         names = tuple(self.names)
         for name in names:
             if not isinstance(name, str) or not _NAME.match(name):
-                raise ArgumentError(f"actuator names must be identifiers; got {name!r}")
+                raise ArgumentError(f"actuator names must be identifiers; got {described(name)}")
         repeated = sorted({name for name in names if names.count(name) > 1})
         if repeated:
-            raise ArgumentError(f"actuator names must be unique; repeated: {', '.join(repeated)}")
+            raise ArgumentError(f"actuator names must be unique; repeated: {listed(repeated)}")
         influence = as_real_array(self.influence, "influence", ndim=2)
         if influence.shape[1] != len(names) or not names:
             raise DimensionError(
@@ -173,15 +176,15 @@ class Actuators:
             for coordinate, value in column.items():
                 if coordinate not in coordinates:
                     raise ArgumentError(
-                        f"actuator {name!r} acts on unknown coordinate {coordinate!r} "
-                        f"(known: {', '.join(coordinates)})"
+                        f"actuator {quoted(name)} acts on unknown coordinate {quoted(coordinate)} "
+                        f"(known: {listed(coordinates, 12)})"
                     )
                 influence[coordinates.index(coordinate), j] = value
         limits, units = limits or {}, units or {}
         for what, given in (("limits", limits), ("units", units)):
             unknown = sorted(set(given) - set(columns))
             if unknown:
-                raise ArgumentError(f"{what} name unknown actuator(s): {', '.join(unknown)}")
+                raise ArgumentError(f"{what} name unknown actuator(s): {listed(unknown)}")
         return cls(
             tuple(columns),
             influence,
@@ -213,15 +216,14 @@ class Actuators:
         """
         if name not in self.names:
             raise ArgumentError(
-                f"name must be one of the actuators ({', '.join(self.names)}); got {name!r}"
+                f"name must be one of the actuators ({listed(self.names, 12)}); "
+                f"got {described(name)}"
             )
         return None if self.units is None else self.units[self.names.index(name)]
 
     def _check(self, system: object) -> None:
         if not isinstance(system, GyroscopicSystem):
-            raise ArgumentTypeError(
-                f"system must be a GyroscopicSystem; got {type(system).__name__}"
-            )
+            raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {described(system)}")
         if system.n != self.n:
             raise DimensionError(
                 f"the actuators act on {self.n} coordinates; the system has {system.n}"
@@ -289,13 +291,15 @@ class Actuators:
             Inputs: the actuator names (then the disturbances); states and
             outputs ``x``, named ``<q>_dot`` and ``<q>``.
         """
+        input_disturbances = check_flag(input_disturbances, "input_disturbances")
         a, b_q = system.state_matrices("Q")
         b = self.input_matrix(system)
+        disturbances = check_names(disturbances, "disturbances", "coordinate names")
         unknown = [q for q in disturbances if q not in system.coordinates]
-        if unknown or isinstance(disturbances, str):
+        if unknown:
             raise ArgumentError(
                 f"disturbances must name coordinates of the plant "
-                f"({', '.join(system.coordinates)}); got {disturbances!r}"
+                f"({listed(system.coordinates)}); got {listed(unknown)}"
             )
         columns = [system.coordinates.index(q) for q in disturbances]
         inputs = [*self.names, *(f"Q_{q}" for q in disturbances)]

@@ -10,7 +10,8 @@ import numpy as np
 import pandas as pd
 import scipy.optimize
 
-from ..checks import as_vector, read_only
+from ..checks import as_vector, check_names, described, integer_in_range, read_only, real_number
+from ..display import listed, quoted
 from ..errors import ArgumentError, ArgumentTypeError, CalibrationError
 from ..types import ArrayLike, FloatArray
 from .gyroscopic import GyroscopicSystem
@@ -94,6 +95,10 @@ class CalibrationResult:
         )
 
 
+#: Most grid points per parameter of `calibrate`'s coarse search.
+MAX_GRID = 1000
+
+
 def _starting_points(
     initial: FloatArray,
     bounds: Mapping[str, tuple[float, float]],
@@ -163,6 +168,7 @@ def calibrate(
     True
     """
     names, targets, initial, bounds = _checked_fit(model, targets, parameters, bounds)
+    grid = integer_in_range(grid, "grid", 0, MAX_GRID)
     evaluations = _Evaluations(model, names, targets)
     fitted, condition = _fit(evaluations.residuals, initial, bounds, names, grid)
     fitted_model = model.replace(**dict(zip(names, map(float, fitted), strict=False)))
@@ -178,6 +184,23 @@ def calibrate(
     )
 
 
+def _checked_bounds(bounds: object) -> dict[str, tuple[float, float]]:
+    """`calibrate`'s bounds checked: ``{name: (low, high)}`` of real numbers."""
+    if bounds is None:
+        return {}
+    if not isinstance(bounds, Mapping):
+        raise ArgumentTypeError(
+            f"bounds must be a dict of parameter name -> (low, high); got {described(bounds)}"
+        )
+    checked = {}
+    for name, pair in bounds.items():
+        key = f"bounds[{quoted(name)}]"
+        if isinstance(pair, (str, bytes)) or not isinstance(pair, Sequence) or len(pair) != 2:
+            raise ArgumentTypeError(f"{key} must be a pair (low, high); got {described(pair)}")
+        checked[name] = (real_number(pair[0], f"{key}[0]"), real_number(pair[1], f"{key}[1]"))
+    return checked
+
+
 def _checked_fit(
     model: _Model,
     targets: ArrayLike,
@@ -186,7 +209,11 @@ def _checked_fit(
 ) -> tuple[tuple[str, ...], FloatArray, FloatArray, dict[str, tuple[float, float]]]:
     """`calibrate`'s arguments checked: the parameter names, the targets, the
     model's current values of the parameters and the bounds."""
-    names = (parameters,) if isinstance(parameters, str) else tuple(parameters)
+    names = (
+        (parameters,)
+        if isinstance(parameters, str)
+        else check_names(parameters, "parameters", "parameter names")
+    )
     if not names:
         raise CalibrationError("parameters is empty; name at least one parameter to fit")
     targets = as_vector(targets, "targets")
@@ -194,23 +221,27 @@ def _checked_fit(
         raise ArgumentError("targets must be positive and ascending [rad/s]")
     if len(names) > targets.size:
         raise CalibrationError(
-            f"{len(names)} parameters ({', '.join(names)}) cannot be fitted to "
+            f"{len(names)} parameters ({listed(names)}) cannot be fitted to "
             f"{targets.size} target frequencies: the fit is ill-posed"
         )
     current: list[float] = []
     for name in names:
         value = getattr(model, name, None)
         if not isinstance(value, (int, float)) or isinstance(value, bool):
-            raise ArgumentTypeError(f"parameter {name!r} is not a scalar attribute of the model")
+            raise ArgumentTypeError(
+                f"parameter {quoted(name)} is not a scalar attribute of the model"
+            )
         current.append(float(value))
     initial = np.array(current)
-    checked = dict(bounds or {})
+    checked = _checked_bounds(bounds)
     unknown = sorted(set(checked) - set(names))
     if unknown:
-        raise ArgumentError(f"bounds name parameters not being fitted: {', '.join(unknown)}")
+        raise ArgumentError(f"bounds name parameters not being fitted: {listed(unknown)}")
     for name, (low, high) in checked.items():
         if not low < high:
-            raise ArgumentError(f"bounds for {name!r} must have low < high; got ({low}, {high})")
+            raise ArgumentError(
+                f"bounds for {quoted(name)} must have low < high; got ({low}, {high})"
+            )
     return names, targets, initial, checked
 
 
@@ -275,7 +306,7 @@ def _fit(
     condition = math.inf if singular[-1] == 0 else float(singular[0] / singular[-1])
     if condition > IDENTIFIABILITY_LIMIT:
         raise CalibrationError(
-            f"the targets do not determine {', '.join(names)} separately: the "
+            f"the targets do not determine {listed(names)} separately: the "
             f"Jacobian of the residuals is rank deficient (condition {condition:.1e})"
         )
     return fitted, condition

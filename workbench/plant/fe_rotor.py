@@ -42,6 +42,7 @@ import numpy as np
 import scipy.sparse
 
 from ..checks import integer_in_range, positive_number
+from ..display import listed
 from ..errors import ArgumentError, ArgumentTypeError
 from ..types import FloatArray, SparseMatrix
 from .gyroscopic import GyroscopicSystem, PlantModel
@@ -239,7 +240,7 @@ class FERotor(PlantModel):
         names = {f.name for f in fields(self)}
         unknown = sorted(set(changes) - names)
         if unknown:
-            raise ArgumentTypeError(f"unknown value(s): {', '.join(unknown)}")
+            raise ArgumentTypeError(f"unknown value(s): {listed(unknown)}")
         return dataclasses.replace(self, **changes)
 
 

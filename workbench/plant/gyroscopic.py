@@ -14,8 +14,8 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 
-from ..checks import as_square_matrix, cholesky_factor, read_only, symmetrized
-from ..display import short_names
+from ..checks import as_square_matrix, cholesky_factor, described, read_only, symmetrized
+from ..display import listed, quoted, short_names, shortened
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
 from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
 from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
@@ -71,7 +71,7 @@ def _coordinate_names(coordinates: Iterable[str] | None, n: int) -> tuple[str, .
         return tuple(f"q{i + 1}" for i in range(n))
     if isinstance(coordinates, str):
         raise ArgumentTypeError(
-            f"coordinates must be a sequence of {n} names; got the string {coordinates!r}"
+            f"coordinates must be a sequence of {n} names; got the string {quoted(coordinates)}"
         )
     names = tuple(coordinates)
     if len(names) != n:
@@ -80,11 +80,11 @@ def _coordinate_names(coordinates: Iterable[str] | None, n: int) -> tuple[str, .
         if not isinstance(name, str) or not _NAME.match(name):
             raise ArgumentError(
                 "coordinates must be identifiers (letters, digits, '_'; not "
-                f"starting with a digit); got {name!r}"
+                f"starting with a digit); got {described(name)}"
             )
     duplicates = sorted(name for name, times in Counter(names).items() if times > 1)
     if duplicates:
-        raise ArgumentError(f"coordinates must be unique; repeated: {', '.join(duplicates)}")
+        raise ArgumentError(f"coordinates must be unique; repeated: {listed(duplicates)}")
     derived = _derived_signals(names)
     clashes = [name for name in names if _MODAL_SIGNAL.match(name) or name in derived]
     if clashes:
@@ -104,7 +104,8 @@ def _units(units: str | Iterable[str] | None, n: int) -> tuple[str, ...] | None:
     units = tuple(units)
     if len(units) != n or not all(isinstance(unit, str) and unit.isprintable() for unit in units):
         raise DimensionError(
-            f"units must be one unit (a string) for all coordinates or {n}; got {units!r:.80}"
+            f"units must be one unit (a string) for all coordinates or {n}; "
+            f"got {shortened(repr(units))}"
         )
     return units
 
@@ -185,7 +186,7 @@ def no_spin_rate(model: str, spin_rate: float | None) -> None:
     """
     if spin_rate is not None:
         raise ArgumentError(
-            f"a {model} plant has no spin rate to vary; got spin_rate={spin_rate!r}"
+            f"a {model} plant has no spin rate to vary; got spin_rate={described(spin_rate)}"
         )
 
 
@@ -411,7 +412,7 @@ class GyroscopicSystem(PlantModel):
         """
         unknown = sorted(set(changes) - {"m", "g", "k", "coordinates", "units"})
         if unknown:
-            raise ArgumentTypeError(f"unknown value(s): {', '.join(unknown)}")
+            raise ArgumentTypeError(f"unknown value(s): {listed(unknown)}")
         return GyroscopicSystem(
             changes.get("m", self.m),
             changes.get("g", self.g),
@@ -517,7 +518,7 @@ class GyroscopicSystem(PlantModel):
             k_inv = scipy.linalg.cho_solve((self.k_factor, True), np.eye(n))
             b = scipy.linalg.block_diag(m_inv, k_inv)
         else:
-            raise ArgumentError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
+            raise ArgumentError(f"inputs must be 'Q' or 'U'; got {described(inputs)}")
         return a, b
 
     def to_statespace(self, inputs: str = "Q", name: str = "plant") -> control.StateSpace:

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..checks import described
 from ..errors import ArgumentError, ArgumentTypeError
 from ..types import FloatArray
 from .panel import MODE_FAMILIES, check_points
@@ -55,7 +56,7 @@ class TorqueOn:
         if self.axis not in ("x", "y"):
             raise ArgumentError(
                 f'axis must be "x" or "y" (the torques have no z component, Eq. 42); '
-                f"got {self.axis!r}"
+                f"got {described(self.axis)}"
             )
 
 
@@ -90,7 +91,7 @@ class ForceAt:
             if direction not in DIRECTIONS:
                 raise ArgumentError(
                     'direction must be "y", "z", "yz" or a pair (c_y, c_z) (the forces have no '
-                    f"x component, Eq. 42); got {direction!r}"
+                    f"x component, Eq. 42); got {described(direction)}"
                 )
         else:
             pair = check_points([direction], name="direction")[0]

@@ -40,7 +40,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from ..checks import as_real_array, read_only
+from ..checks import as_real_array, described, read_only
 from ..display import fmt, html_grid, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..numerics.eigen.quadratic_modes import lowest_pairs_quadratic
@@ -351,13 +351,13 @@ class ModalBasis:
         elif inputs == "U":
             b, input_names = self.P.T, system.generalized_input_names
         else:
-            raise ArgumentError(f"inputs must be 'Q' or 'U'; got {inputs!r}")
+            raise ArgumentError(f"inputs must be 'Q' or 'U'; got {described(inputs)}")
         if outputs == "x":
             c, output_names = self.P, system.state_names
         elif outputs == "w":
             c, output_names = np.eye(2 * n), self.state_names
         else:
-            raise ArgumentError(f"outputs must be 'x' or 'w'; got {outputs!r}")
+            raise ArgumentError(f"outputs must be 'x' or 'w'; got {described(outputs)}")
         return control.ss(
             self.A,
             b,
@@ -477,7 +477,7 @@ def _pair_count(count: object, n: int) -> int | None:
     if count is None:
         return None
     if not isinstance(count, (int, np.integer)) or isinstance(count, bool):
-        raise ArgumentTypeError(f"count must be an integer number of pairs; got {count!r:.40}")
+        raise ArgumentTypeError(f"count must be an integer number of pairs; got {described(count)}")
     if not 1 <= count <= n:
         raise ArgumentError(f"count must be between 1 and n = {n} pairs; got {count}")
     return int(count)
@@ -517,10 +517,11 @@ def _dense_pairs(
 def _checked_count(system: object, phase: object, count: object) -> int | None:
     """`modal_analysis`'s arguments checked: the pair count (None: all)."""
     if not isinstance(system, GyroscopicSystem):
-        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+        raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {described(system)}")
     if phase not in PHASE_CONVENTIONS:
         raise ArgumentError(
-            f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; got {phase!r}"
+            f"phase must be one of {', '.join(map(repr, PHASE_CONVENTIONS))}; "
+            f"got {described(phase)}"
         )
     return _pair_count(count, system.n)
 

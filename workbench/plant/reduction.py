@@ -34,6 +34,8 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
+from ..checks import check_names, described, instance_of
+from ..display import listed
 from ..errors import ArgumentError, NumericalError
 from ..numerics.sparse import SparseCholesky
 from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
@@ -218,12 +220,14 @@ def craig_bampton(system: GyroscopicSystem, retained: Collection[str], modes: in
     ArgumentError
         Unknown or repeated coordinates, or a number of modes out of range.
     """
+    instance_of(system, "system", GyroscopicSystem)
+    retained = check_names(retained, "retained", "coordinate names")
     names = system.coordinates
     assert names is not None  # construction names every coordinate
     index = {name: position for position, name in enumerate(names)}
     unknown = [name for name in retained if name not in index]
     if unknown:
-        raise ArgumentError(f"retained coordinates not in the plant: {', '.join(unknown[:5])}")
+        raise ArgumentError(f"retained coordinates not in the plant: {listed(unknown, 5)}")
     b = sorted({index[name] for name in retained})
     if not b:
         raise ArgumentError("retained must name at least one coordinate")
@@ -232,7 +236,7 @@ def craig_bampton(system: GyroscopicSystem, retained: Collection[str], modes: in
     if not isinstance(modes, (int, np.integer)) or not 1 <= modes < interior.size:
         raise ArgumentError(
             f"modes must be an integer from 1 to {interior.size - 1} (the interior "
-            f"coordinates less one); got {modes!r}"
+            f"coordinates less one); got {described(modes)}"
         )
     m: SparseMatrix
     g: SparseMatrix

@@ -7,6 +7,7 @@ from typing import Any, ClassVar, Self
 import numpy as np
 
 from ..checks import as_vector, positive_number, read_only
+from ..display import listed
 from ..errors import ArgumentError, ArgumentTypeError
 from ..types import FloatArray
 from . import paper_1979
@@ -268,7 +269,7 @@ class DualSpinSpacecraft(PlantModel):
         values = {f.name: getattr(self, f.name) for f in fields(self)}
         unknown = sorted(set(changes) - set(values))
         if unknown:
-            raise ArgumentTypeError(f"unknown parameter(s): {', '.join(unknown)}")
+            raise ArgumentTypeError(f"unknown parameter(s): {listed(unknown)}")
         values.update(changes)
         return type(self)(**values)
 

@@ -18,9 +18,11 @@ from typing import cast
 
 from .. import __version__
 from ..analysis.comparison import Comparison, check_size, compare
+from ..checks import check_flag, described, optional_flag
 from ..designs import Design, load_design
+from ..errors import ArgumentTypeError
 from ..io.output import publish_folder
-from ..progress import QUIET, Progress
+from ..progress import QUIET, Progress, check_progress
 from ..runs import METRICS, metric_record
 from .blocks import Figure, Heading, Report, Table, Text, md_escape
 from .render import render_html, render_markdown, write_folder
@@ -46,8 +48,17 @@ __all__ = [
 _QUIET = cast(Progress, QUIET)
 
 
+def _check_design(design: object) -> None:
+    """Refuse a `design` that is neither a `Design` nor a path."""
+    if not isinstance(design, (Design, str, os.PathLike)):
+        raise ArgumentTypeError(
+            f"design must be a Design or the path of a design file; got {described(design)}"
+        )
+
+
 def _as_design(design: Design | str | os.PathLike[str]) -> Design:
     """`design` itself, or the design file it names, read (`load_design`)."""
+    _check_design(design)
     return design if isinstance(design, Design) else load_design(design)
 
 
@@ -75,6 +86,8 @@ def build_report(
     -------
     Report
     """
+    progress = cast(Progress, check_progress(progress))
+    timings = optional_flag(timings, "timings")
     design = _as_design(design)
     started = time.perf_counter()
     modes = design.modes()
@@ -163,6 +176,10 @@ def write_report(
     DesignFileError
         If the design cannot be used.
     """
+    force = check_flag(force, "force")
+    check_progress(progress)
+    optional_flag(timings, "timings")
+    _check_design(design)  # all refused before the folder is touched
     built: list[Report] = []
 
     def write(folder: Path) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import difflib
 from typing import TypeAlias, cast
 
+from ..display import listed, quoted, shortened
 from ..errors import WorkbenchError
 from ..io.reader import Reader
 from ..plant import Actuators, DualSpinSpacecraft
@@ -65,7 +66,8 @@ def read_actuators(
     clash = signal_clashes(columns, system)
     if clash:
         raise reader.error(
-            "actuators", f"actuator names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}"
+            "actuators",
+            f"actuator names must differ from {SIGNAL_NAMES}; got {listed(clash)}",
         )
     try:
         return Actuators.from_columns(system, columns, limits, units)
@@ -154,11 +156,11 @@ def _file_column(
     names = cast(tuple[str, ...], plant.column_names)  # a tuple once the model is built
     if name not in names:
         close = difflib.get_close_matches(name, names, n=1)
-        known = ", ".join(names[:12]) + (" ..." if len(names) > 12 else "")
+        known = listed(names, 12)
         raise reader.error(
             key,
-            f"no column {name!r} in {plant.paths['columns']}"
-            + (f" (did you mean {close[0]}?)" if close else "")
+            f"no column {quoted(name)} in {plant.paths['columns']}"
+            + (f" (did you mean {shortened(close[0])}?)" if close else "")
             + f"; known: {known}",
         )
     return plant.column(name), plant.column_unit(name)
@@ -192,7 +194,8 @@ def _located_actuator(
     else:
         raise reader.error(
             f"{key}.kind",
-            f'expected "torque" (on the platform) or "force" (at a panel point); got {kind!r}',
+            'expected "torque" (on the platform) or "force" (at a panel point); '
+            f"got {quoted(kind)}",
         )
     if not isinstance(plant, DualSpinSpacecraft):
         raise reader.error(

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..display import quoted
 from ..io.reader import Reader
 from ..laws.registry import LAWS
 from ..types import FloatArray
@@ -52,7 +53,9 @@ def read_laws(reader: Reader, table: object, n: int) -> dict[str, LawSpec]:
         reader.table(spec, key, required=("kind",), optional=tuple(allowed))
         kind = reader.string(spec["kind"], f"{key}.kind")
         if kind not in LAWS:
-            raise reader.error(f"{key}.kind", f"unknown kind {kind!r} (known: {', '.join(LAWS)})")
+            raise reader.error(
+                f"{key}.kind", f"unknown kind {quoted(kind)} (known: {', '.join(LAWS)})"
+            )
         values: dict[str, float | FloatArray] = {}
         for entry in LAWS[kind].design_keys:
             given = [option for option in entry.names if option in spec]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import TypedDict, cast
 
+from ..display import listed, shortened
 from ..errors import WorkbenchError
 from ..io.reader import Reader
 from ..plant import Actuators, DualSpinSpacecraft
@@ -143,7 +144,8 @@ def _grid_candidates(
     grid = placement["grid"]
     if not isinstance(grid, list) or len(grid) != 2:
         raise reader.error(
-            "placement.grid", f"expected [along, across], two integers; got {grid!r:.40}"
+            "placement.grid",
+            f"expected [along, across], two integers; got {shortened(repr(grid), 40)}",
         )
     along = reader.integer(grid[0], "placement.grid[0]", 1, 200)
     across = reader.integer(grid[1], "placement.grid[1]", 1, 200)
@@ -254,7 +256,8 @@ def _checked_candidates(
     clash = signal_clashes(columns, system)
     if clash:
         raise reader.error(
-            "placement", f"candidate names must differ from {SIGNAL_NAMES}; got {', '.join(clash)}"
+            "placement",
+            f"candidate names must differ from {SIGNAL_NAMES}; got {listed(clash)}",
         )
     if len(columns) > MAX_CANDIDATES:
         raise reader.error(

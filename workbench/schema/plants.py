@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..display import quoted
 from ..errors import WorkbenchError
 from ..io.reader import Reader
 from ..plant import DualSpinSpacecraft, GyroscopicSystem
@@ -361,7 +362,7 @@ def read_calibration(reader: Reader, table: object, plant: PlantModel) -> Calibr
         if name not in _DUAL_SPIN_NUMBERS or not isinstance(plant, DualSpinSpacecraft):
             raise reader.error(
                 "calibration.parameters",
-                f"{name!r} is not a scalar parameter of the plant "
+                f"{quoted(name)} is not a scalar parameter of the plant "
                 f"(one of: {', '.join(_DUAL_SPIN_NUMBERS)})",
             )
     targets = reader.numbers(

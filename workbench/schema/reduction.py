@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..display import listed
 from ..io.reader import Reader
 from ..plant import Actuators, GyroscopicSystem
 from ..plant.coordinates import Coordinates
@@ -91,7 +92,7 @@ def read_reduction(
         chosen = reader.strings(value, key)
         unknown = [name for name in chosen if name not in set(coordinates)]
         if unknown:
-            raise reader.error(key, f"not coordinates of the plant: {', '.join(unknown[:5])}")
+            raise reader.error(key, f"not coordinates of the plant: {listed(unknown, 5)}")
         return chosen
 
     retained = set(acted_on)

@@ -4,6 +4,7 @@ shows; every key optional (the report derives what is not given).
 
 from __future__ import annotations
 
+from ..display import listed
 from ..io.reader import Reader
 from ..plant import Actuators
 from ..plant.coordinates import Coordinates
@@ -70,7 +71,7 @@ def read_report(
         if unknown:
             raise reader.error(
                 "report.signals",
-                f"unknown signal(s) {', '.join(unknown)}; known: {', '.join(names)}",
+                f"unknown signal(s) {listed(unknown)}; known: {listed(names, 12)}",
             )
     modes = None
     if "phase_plane_modes" in report:
@@ -95,8 +96,8 @@ def read_report(
                 raise reader.error(
                     key,
                     f"expected [input, output] with an input among "
-                    f"{', '.join(inputs)} and a state name as output; "
-                    f"got {list(pair)}",
+                    f"{listed(inputs, 12)} and a state name as output; "
+                    f"got {listed(pair, quote=True)}",
                 )
             checked.append((pair[0], pair[1]))
         pairs = tuple(checked)

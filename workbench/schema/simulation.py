@@ -12,6 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..display import listed, quoted, shortened
 from ..errors import WorkbenchError
 from ..io.reader import Reader
 from ..laws.poles import check_poles
@@ -84,12 +85,12 @@ def read_simulation(
     if phase not in PHASE_CONVENTIONS:
         raise reader.error(
             "simulation.phase",
-            f"unknown phase convention {phase!r} (known: {', '.join(PHASE_CONVENTIONS)})",
+            f"unknown phase convention {quoted(phase)} (known: {', '.join(PHASE_CONVENTIONS)})",
         )
     plant = reader.string(simulation.get("plant", "modal"), "simulation.plant")
     if plant not in PLANTS:
         raise reader.error(
-            "simulation.plant", f"expected one of {', '.join(PLANTS)}; got {plant!r}"
+            "simulation.plant", f"expected one of {', '.join(PLANTS)}; got {quoted(plant)}"
         )
     return SimulationSpec(
         initial_state=state,
@@ -136,7 +137,8 @@ def read_observer(
     if unknown or not sensors or len(set(sensors)) != len(sensors):
         raise reader.error(
             "observer.sensors",
-            f"expected distinct coordinates among {', '.join(coordinates)}; got {list(sensors)}",
+            f"expected distinct coordinates among {listed(coordinates, 8)}; "
+            f"got {listed(sensors, quote=True) or 'none'}",
         )
     if not isinstance(observer["poles"], list):
         raise reader.error("observer.poles", "expected an array of [re, im] pairs")
@@ -249,7 +251,8 @@ def read_comparison(
         value = comparison["designed_modes"]
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= n:
             raise reader.error(
-                "comparison.designed_modes", f"expected an integer in 1..{n}; got {value!r}"
+                "comparison.designed_modes",
+                f"expected an integer in 1..{n}; got {shortened(repr(value), 40)}",
             )
         designed = value
     sample_time = None

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from ..display import listed, quoted
 from ..io.reader import Reader
 from ..types import FloatArray
 
@@ -35,7 +36,9 @@ def choice(reader: Reader, value: object, key: str, choices: Sequence[str]) -> s
     """
     text = reader.string(value, key)
     if text not in choices:
-        raise reader.error(key, f"expected one of {', '.join(map(repr, choices))}; got {text!r}")
+        raise reader.error(
+            key, f"expected one of {listed(choices, 12, quote=True)}; got {quoted(text)}"
+        )
     return text
 
 
@@ -62,15 +65,15 @@ def distinct_choices(
     """
     given = reader.strings(value, key)
     if not given:
-        raise reader.error(key, f"expected at least one of {', '.join(map(repr, choices))}")
+        raise reader.error(key, f"expected at least one of {listed(choices, 12, quote=True)}")
     for item in given:
         if item not in choices:
             raise reader.error(
-                key, f"expected some of {', '.join(map(repr, choices))}; got {item!r}"
+                key, f"expected some of {listed(choices, 12, quote=True)}; got {quoted(item)}"
             )
     repeated = sorted({item for item in given if given.count(item) > 1})
     if repeated:
-        raise reader.error(key, f"repeated: {', '.join(map(repr, repeated))}")
+        raise reader.error(key, f"repeated: {listed(repeated, quote=True)}")
     return given
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from ..checks import as_real_array, as_vector, read_only
+from ..checks import as_real_array, as_vector, described, integer_in_range, read_only
 from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..laws.modal import diagonal_blocks, pair_blocks
@@ -776,6 +776,10 @@ def simulate(
     >>> bool(np.abs(result.w[:, -1]).max() < 1e-4)
     True
     """
+    if solver is not None and not isinstance(solver, Mapping):
+        raise ArgumentTypeError(
+            f"solver must be a dict of solve_ivp settings (or None); got {described(solver)}"
+        )
     request = _request(loop, x0, timepts, law, method, band, max_memory)
     return _result(request, method, _solve(request, method, solver))
 
@@ -816,16 +820,18 @@ def _request(
             "law names a design's law; pass a Design, or a ClosedLoop without law"
         )
     if not isinstance(loop, ClosedLoop):
-        raise ArgumentTypeError(f"loop must be a ClosedLoop or a Design; got {type(loop).__name__}")
+        raise ArgumentTypeError(f"loop must be a ClosedLoop or a Design; got {described(loop)}")
     if x0 is None or timepts is None:
         raise ArgumentTypeError(
             "x0 and timepts are required (a design without [simulation] has none)"
         )
     if method not in METHODS:
         raise ArgumentError(
-            f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}"
+            f"method must be one of {', '.join(map(repr, METHODS))}; got {described(method)}"
         )
-    limit = MAX_MEMORY if max_memory is None else max_memory
+    limit = (
+        MAX_MEMORY if max_memory is None else integer_in_range(max_memory, "max_memory", 1, 2**62)
+    )
     modes = loop.modes
     initial: FloatArray = as_vector(x0, "x0")
     if initial.size != 2 * modes.n:
