@@ -56,6 +56,7 @@ from .schema import (
     restricted,
     whole_steps,
 )
+from .schema.plants import read_files
 from .simulation.simulate import SimulationCase, SimulationSource
 from .types import ArrayLike
 
@@ -604,7 +605,7 @@ def _design(data: dict, reader: Reader, path: Path) -> Design:
     description = reader.string(data.get("description", ""), "description", text=True)
     allow_unstable = reader.boolean(data.get("allow_unstable", False), "allow_unstable")
     max_memory = _read_limits(reader, data)
-    plant = _read_plant(reader, data)
+    plant = _read_plant(reader, data, max_memory)
     calibration = (
         read_calibration(reader, data["calibration"], plant) if "calibration" in data else None
     )
@@ -699,8 +700,9 @@ def _read_limits(reader: Reader, data: dict) -> int:
     return int(reader.number(limits["memory_mb"], "limits.memory_mb", positive=True) * 2**20)
 
 
-def _read_plant(reader: Reader, data: dict) -> PlantModel:
-    """``[plant]`` by its model (`PLANT_MODELS`)."""
+def _read_plant(reader: Reader, data: dict, max_memory: int) -> PlantModel:
+    """``[plant]`` by its model (`PLANT_MODELS`); a ``files`` model's files
+    read within `max_memory` (``[limits] memory_mb``)."""
     plant_table = reader.table(
         data["plant"],
         "plant",
@@ -712,6 +714,8 @@ def _read_plant(reader: Reader, data: dict) -> PlantModel:
         raise reader.error(
             "plant.model", f"unknown model {model!r} (known: {', '.join(PLANT_MODELS)})"
         )
+    if model == "files":
+        return read_files(reader, plant_table, max_memory)
     return PLANT_MODELS[model](reader, plant_table)
 
 

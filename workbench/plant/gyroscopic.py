@@ -17,6 +17,7 @@ import scipy.sparse
 from ..checks import as_square_matrix, cholesky_factor, read_only, symmetrized
 from ..display import short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
+from ..io.reader import MAX_MAGNITUDE, MIN_MAGNITUDE
 from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
 from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
 from .coordinates import Coordinates
@@ -94,6 +95,26 @@ def _coordinate_names(coordinates: Iterable[str] | None, n: int) -> tuple[str, .
             + short_names(clashes)
         )
     return names
+
+
+def _check_scale(matrix: Matrix, name: str) -> None:
+    """Refuse a matrix whose largest entry is of a magnitude outside
+    `MIN_MAGNITUDE` .. `MAX_MAGNITUDE` (0 is left to the definiteness checks).
+
+    The bounds of a design file's numbers: with the scales of m, g and k
+    within them, the products and squares that the modal analysis, the
+    state matrices (``m^-1 k``, ``m^-1 g``) and the control laws form stay
+    within float64; beyond them, what overflows or underflows is refused
+    before anything is computed.
+    """
+    values: Any = matrix.data if is_sparse(matrix) else matrix  # the entries
+    largest = float(max(values.max(initial=0.0), -values.min(initial=0.0)))
+    if largest > MAX_MAGNITUDE or 0.0 < largest < MIN_MAGNITUDE:
+        raise ArgumentError(
+            f"{name}: its largest entry is {largest:.3g} in magnitude; expected one between "
+            f"{MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g}, so that the products and squares of "
+            "m, g and k stay within float64: change the units"
+        )
 
 
 def _units(units: str | Iterable[str] | None, n: int) -> tuple[str, ...] | None:
@@ -233,6 +254,13 @@ class GyroscopicSystem(PlantModel):
     NotPositiveDefiniteError
         If `m` or `k` is not positive definite; `SingularStiffnessError`
         (a subclass) if `k` is singular (rigid-body modes).
+    ArgumentError
+        If the largest entry of `m`, `g` or `k` is of a magnitude outside
+        1e-30 .. 1e30 (the bounds of a design file's numbers,
+        `workbench.io.reader.MIN_MAGNITUDE` and ``MAX_MAGNITUDE``; `g` may
+        be zero): products of such matrices would overflow or underflow.
+        Within them the modal analysis does not depend on the units (its
+        thresholds are relative): scaled matrices give scaled frequencies.
 
     Examples
     --------
@@ -277,6 +305,8 @@ class GyroscopicSystem(PlantModel):
         n = m.shape[0]
         g = as_square_matrix(self.g, "g", size=n, size_from="m")
         k = as_square_matrix(self.k, "k", size=n, size_from="m")
+        for matrix, name in ((m, "m"), (g, "g"), (k, "k")):
+            _check_scale(matrix, name)
         m = symmetrized(m, "m")
         k = symmetrized(k, "k")
         g = symmetrized(g, "g", skew=True)
@@ -319,8 +349,11 @@ class GyroscopicSystem(PlantModel):
 
         m = sparse(self.m, "m")
         n = m.shape[0]
-        g = sparse_symmetrized(sparse(self.g, "g", n), "g", skew=True)
-        k = sparse_symmetrized(sparse(self.k, "k", n), "k")
+        g, k = sparse(self.g, "g", n), sparse(self.k, "k", n)
+        for matrix, name in ((m, "m"), (g, "g"), (k, "k")):
+            _check_scale(matrix, name)
+        g = sparse_symmetrized(g, "g", skew=True)
+        k = sparse_symmetrized(k, "k")
         m = sparse_symmetrized(m, "m")
         self._store(m, g, k, SparseCholesky(m, "m"), SparseCholesky(k, "k", stiffness=True))
 

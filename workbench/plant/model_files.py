@@ -8,7 +8,12 @@ coordinate names, their units and, optionally, candidate actuator columns
 models exported from rotordynamics and structural FE codes.
 
 The files are read by `workbench.io.matrix_files` (`load_matrix`,
-`load_names`): data only, bounded, regular files.
+`load_names`): data only, bounded, regular files. `FilesModel.from_files`
+reads every matrix file's headers first (`matrix_header`): the shapes
+against each other, and the memory reading them all takes (plus the dense
+forms of a sparse plant small enough to be converted, `DENSE_LIMIT`)
+against one limit, ``max_memory`` (a design file's ``[limits]
+memory_mb``), before any entry is read.
 
 A matrix comes back dense (`numpy.ndarray`) if the file stores it dense,
 and as a `scipy.sparse.csr_array` otherwise; `FilesModel.system` passes
@@ -30,9 +35,17 @@ import numpy as np
 import scipy.sparse
 
 from ..errors import ArgumentError, ArgumentTypeError, DesignFileError, WorkbenchError
-from ..io.matrix_files import MAX_COLUMNS, file_error, load_matrix, load_names
+from ..io.matrix_files import (
+    MAX_COLUMNS,
+    MatrixHeader,
+    file_error,
+    load_matrix,
+    load_names,
+    matrix_header,
+)
+from ..limits import MAX_MEMORY, format_bytes
 from ..types import Matrix
-from .gyroscopic import GyroscopicSystem, PlantModel
+from .gyroscopic import DENSE_LIMIT, GyroscopicSystem, PlantModel
 
 __all__ = ["FilesModel"]
 
@@ -115,15 +128,10 @@ class FilesModel(PlantModel):
             matrix = getattr(self, name)
             if matrix is None:
                 continue
-            shape = _shape(matrix)
-            if shape != (n, n):
-                label = "g" if name == "g_file" else name
-                expected = (
-                    "a square (n x n) matrix"
-                    if name == "m"
-                    else f"a square matrix of the size of m ({n} x {n})"
-                )
-                raise self._error(label, f"expected {expected}; got {shape[0]} x {shape[1]}")
+            label = "g" if name == "g_file" else name
+            problem = _shape_problem(label, _shape(matrix), n)
+            if problem:
+                raise self._error(label, problem)
 
     def _check_spin_rate(self) -> None:
         """`spin_rate` checked (a finite number, with a g file) and made a float."""
@@ -171,12 +179,9 @@ class FilesModel(PlantModel):
         identifiers, unique) and `column_units`, one per column."""
         assert self.columns is not None  # the caller's case
         rows, p = _shape(self.columns)
-        if rows != n:
-            raise self._error(
-                "columns",
-                f"expected an n x p matrix with n = {n} rows (one per coordinate); got "
-                f"{rows} x {p}",
-            )
+        problem = _shape_problem("columns", (rows, p), n)
+        if problem:
+            raise self._error("columns", problem)
         if p > MAX_COLUMNS:
             raise self._error("columns", f"{p} columns; at most {MAX_COLUMNS}")
         names = (
@@ -233,8 +238,17 @@ class FilesModel(PlantModel):
         column_units: _Units = None,
         base: str | os.PathLike[str] | None = None,
         prefix: str = "",
+        max_memory: int = MAX_MEMORY,
+        limit_name: str = "max_memory",
     ) -> Self:
         """Read the model's files.
+
+        Every matrix file's headers are read first: the shapes are checked
+        against each other, and the memory reading all of them takes
+        (`workbench.io.matrix_files.MatrixHeader.memory`, plus ``3 n^2 x 8``
+        bytes for the dense forms of a sparse plant of n up to
+        `DENSE_LIMIT`, which the design routes and a full modal analysis
+        build) against `max_memory`, before any entry is read.
 
         Parameters
         ----------
@@ -259,6 +273,13 @@ class FilesModel(PlantModel):
             folder); default the working directory.
         prefix : str
             Prefix of the keys named in errors (``"plant."``).
+        max_memory : int
+            Limit on the memory reading the matrix files takes [bytes]
+            (default `workbench.limits.MAX_MEMORY`, 500 MB, as a design
+            file's ``[limits] memory_mb``).
+        limit_name : str
+            How to raise `max_memory`, for the message (``"[limits]
+            memory_mb"`` for a design file).
 
         Returns
         -------
@@ -271,7 +292,9 @@ class FilesModel(PlantModel):
             For a file that cannot be read or does not fit (naming the key
             and the path).
         """
-        files = _Files(base, prefix)
+        files = _Files(base, prefix, max_memory, limit_name)
+        given = {"m": m, "k": k, "g": g, "columns": columns}
+        files.check_headers({name: value for name, value in given.items() if value is not None})
         m_matrix = files.matrix(m, "m")
         n = _shape(m_matrix)[0]
         k_matrix = files.matrix(k, "k")
@@ -279,9 +302,7 @@ class FilesModel(PlantModel):
         coordinates, units = files.names(
             coordinates, units, "coordinates", "units", n, "coordinates file"
         )
-        columns_matrix = (
-            None if columns is None else files.matrix(columns, "columns", max_columns=MAX_COLUMNS)
-        )
+        columns_matrix = None if columns is None else files.matrix(columns, "columns")
         count = None if columns_matrix is None else _shape(columns_matrix)[1]
         column_names, column_units = files.names(
             column_names, column_units, "column_names", "column_units", count, "names file"
@@ -481,14 +502,47 @@ class FilesModel(PlantModel):
         )
 
 
+def _shape_problem(label: str, shape: tuple[int, ...], n: int) -> str | None:
+    """What is wrong with the shape of the matrix `label` of a plant of n
+    coordinates (``m`` fixes n: it only has to be square), or None."""
+    rows, cols = shape
+    if label == "columns":
+        if rows == n:
+            return None
+        return (
+            f"expected an n x p matrix with n = {n} rows (one per coordinate); got {rows} x {cols}"
+        )
+    if shape == (n, n):
+        return None
+    expected = (
+        "a square (n x n) matrix"
+        if label == "m"
+        else f"a square matrix of the size of m ({n} x {n})"
+    )
+    return f"expected {expected}; got {rows} x {cols}"
+
+
 class _Files:
     """Where `FilesModel.from_files` reads: paths resolved against `base` and
-    recorded by name, and the design keys its errors name."""
+    recorded by name, the design keys its errors name, and the memory limit."""
 
-    def __init__(self, base: str | os.PathLike[str] | None, prefix: str) -> None:
+    def __init__(
+        self,
+        base: str | os.PathLike[str] | None,
+        prefix: str,
+        max_memory: int = MAX_MEMORY,
+        limit_name: str = "max_memory",
+    ) -> None:
         self.base = Path(base) if base is not None else None
         self.prefix = prefix
         self.paths: dict[str, Path] = {}
+        if isinstance(max_memory, bool) or not isinstance(max_memory, (int, np.integer)):
+            raise ArgumentTypeError(
+                f"max_memory must be an integer number of bytes; got {type(max_memory).__name__}"
+            )
+        if max_memory <= 0:
+            raise ArgumentError(f"max_memory must be positive [bytes]; got {max_memory}")
+        self.max_memory, self.limit_name = int(max_memory), limit_name
 
     def resolve(self, value: str | os.PathLike[str], name: str) -> Path:
         """The path of the file for `name` (recorded in `paths`)."""
@@ -501,9 +555,57 @@ class _Files:
         """The design key of `name`, for errors (``"plant.columns.file"``)."""
         return f"{self.prefix}{_KEYS.get(name, name)}"
 
-    def matrix(self, value: str | os.PathLike[str], name: str, **limits: int) -> Matrix:
+    def _columns_limit(self, name: str) -> dict[str, int]:
+        return {"max_columns": MAX_COLUMNS} if name == "columns" else {}
+
+    def check_headers(self, values: dict[str, str | os.PathLike[str]]) -> None:
+        """The matrix files of `values` (``{name: file}``, m first) checked
+        from their headers: shapes against m's and each other, and the memory
+        reading them takes, all together, against the limit."""
+        headers: dict[str, MatrixHeader] = {}
+        for name, value in values.items():
+            header = matrix_header(
+                self.resolve(value, name), self.key(name), array=name, **self._columns_limit(name)
+            )
+            headers[name] = header
+            if header.memory > self.max_memory:
+                raise file_error(
+                    self.key(name),
+                    self.paths[name],
+                    f"{header.describe()} would take {format_bytes(header.memory)}; the limit is "
+                    f"{format_bytes(self.max_memory)} ({self.limit_name})",
+                )
+        n = headers["m"].shape[0]
+        for name, header in headers.items():
+            problem = _shape_problem(name, header.shape, n)
+            if problem:
+                raise file_error(self.key(name), self.paths[name], problem)
+        parts = {
+            f"{self.key(name)} {self.paths[name].name} {format_bytes(header.memory)}": header.memory
+            for name, header in headers.items()
+        }
+        plant = [header.sparse for name, header in headers.items() if name != "columns"]
+        if n <= DENSE_LIMIT and any(plant):
+            parts[f"the dense m, g, k of n = {n} {format_bytes(24 * n * n)}"] = 24 * n * n
+        total = sum(parts.values())
+        if total > self.max_memory:
+            keys = ", ".join(self.key(name) for name in headers)
+            raise DesignFileError(
+                f"{keys}: the model's matrix files would take {format_bytes(total)} together "
+                f"({', '.join(parts)}); the limit is {format_bytes(self.max_memory)} "
+                f"({self.limit_name})"
+            )
+
+    def matrix(self, value: str | os.PathLike[str], name: str) -> Matrix:
         """The matrix file for `name` read (`load_matrix`, its array `name`)."""
-        return load_matrix(self.resolve(value, name), self.key(name), array=name, **limits)
+        return load_matrix(
+            self.resolve(value, name),
+            self.key(name),
+            array=name,
+            max_memory=self.max_memory,
+            limit_name=self.limit_name,
+            **self._columns_limit(name),
+        )
 
     def names(
         self,

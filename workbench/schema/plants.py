@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import WorkbenchError
 from ..io.reader import Reader
+from ..limits import MAX_MEMORY
 from ..plant import DualSpinSpacecraft, GyroscopicSystem
 from ..plant.gyroscopic import PlantModel
 from ..plant.model_files import FilesModel
@@ -256,11 +257,12 @@ def _names_value(reader: Reader, value: object, key: str) -> str | tuple[str, ..
     return _file_key(reader, value, key) if isinstance(value, str) else reader.strings(value, key)
 
 
-def read_files(reader: Reader, plant: object) -> FilesModel:
+def read_files(reader: Reader, plant: object, max_memory: int = MAX_MEMORY) -> FilesModel:
     """``model = "files"``: m, g, k (and actuator columns) from matrix files.
 
     Paths are relative to the design file's folder; the files are read
-    by `workbench.plant.model_files` (docs/designs.md, the ``files`` model).
+    by `workbench.plant.model_files` (docs/designs.md, the ``files`` model),
+    their headers checked against `max_memory` before their entries are read.
 
     Parameters
     ----------
@@ -268,6 +270,8 @@ def read_files(reader: Reader, plant: object) -> FilesModel:
         Names the file in errors; its folder is where the paths start.
     plant : object
         The parsed ``[plant]`` table.
+    max_memory : int
+        The design's ``[limits] memory_mb`` [bytes].
 
     Returns
     -------
@@ -322,6 +326,8 @@ def read_files(reader: Reader, plant: object) -> FilesModel:
             units=units,
             base=base,
             prefix="plant.",
+            max_memory=max_memory,
+            limit_name="[limits] memory_mb",
             **columns,
         ).check()
     except WorkbenchError as error:

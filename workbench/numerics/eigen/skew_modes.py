@@ -25,10 +25,21 @@ A cluster of eigenvalues (close or repeated frequencies) is resolved on the
 projections of ``S`` (and ``S^{-1}``) on its basis: directly when all its
 frequencies are equal (`_repeated_pairs`, no eigensolver), else recursively,
 down to the Hermitian eigenproblem of ``i K``.
+
+Units do not matter: every threshold of the solver is relative, so that
+scaling ``m``, ``g`` and ``k`` (a change of units) scales the frequencies
+and leaves the modes, up to rounding (the plant's matrices are bounded,
+`workbench.plant.gyroscopic`, so that their products stay within float64).
+What is left is the spread of the frequencies themselves: beyond
+`MAX_SPREAD` (``w_max / w_min``) the squared problem leaves float64, and
+the analysis is refused (`NumericalError`) before its eigenproblem is
+solved; a floating-point overflow, invalid operation or division by zero
+anywhere in it is an error too, never a result of zeros and infinities.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any, TypeAlias
 
@@ -71,6 +82,10 @@ _BLOCK = 128
 
 #: Steps and block size of the power iterations that estimate the extremes.
 _POWER_STEPS, _POWER_BLOCK = 3, 2
+
+#: Largest spread ``w_max / w_min`` of a plant's frequencies the dense
+#: gyroscopic route resolves: its squared problem holds ``(w_max / w_min)^2``.
+MAX_SPREAD = 1e150
 
 
 def _triangular_blas(
@@ -259,7 +274,11 @@ def _power_estimate(apply: Callable[[FloatArray], FloatArray], size: int) -> flo
         image = apply(vectors)
         estimate = max(estimate, float(np.max(np.einsum("ij,ij->j", image, image))))
         if step + 1 < _POWER_STEPS:  # the last step's next iterate would not be used
-            vectors = apply(image)
+            # K K v scaled by a power of two (exactly: the direction is unchanged), so
+            # that its squares do not overflow where ||K||^2 alone would not
+            largest = float(np.max(np.abs(image)))
+            scale = math.ldexp(1.0, -math.frexp(largest)[1]) if largest > 0.0 else 1.0
+            vectors = apply(image * scale)
     return estimate
 
 
@@ -810,6 +829,21 @@ def gyroscopic_modes(
     modal : ndarray, shape (2n, 2n)
         Columns ``y_1, z_1, ...`` with ``S y_r = w_r z_r``, orthonormal.
     """
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            return _gyroscopic_modes(m_inverse, k_factor, g)
+    except FloatingPointError as error:
+        raise NumericalError(
+            f"the modal analysis failed in floating point ({error}): the plant's frequencies "
+            f"spread too widely for float64 (more than {MAX_SPREAD:.0e} from the lowest to "
+            "the highest)"
+        ) from None
+
+
+def _gyroscopic_modes(
+    m_inverse: FloatArray, k_factor: FloatArray, g: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """`gyroscopic_modes`, floating-point exceptions raised."""
     n = g.shape[0]
     s_g, b = _skew_blocks(m_inverse, k_factor, g)
     skew = _SkewBlocks(s_g, b, None)
@@ -819,6 +853,12 @@ def gyroscopic_modes(
     # the largest column norm of S (diagonal of S^T S) for w_max^2
     largest = max(np.max(np.diagonal(blocks[0])), np.max(np.diagonal(blocks[2])))
     inverse_largest = _inverse_norm_estimate(s_g, b)
+    if not float(largest) * inverse_largest < MAX_SPREAD**2:  # (w_max / w_min)^2, or inf
+        raise NumericalError(
+            f"the plant's frequencies spread over more than {MAX_SPREAD:.0e} from the lowest "
+            "to the highest (w_max / w_min): beyond what float64 resolves in the modal "
+            "analysis; check the units and the matrices' entries"
+        )
     inverse, weights = None, _Weights()
     if largest * inverse_largest > WIDE_SPREAD:
         inverse = _inverse_blocks(b, k_factor, g)
