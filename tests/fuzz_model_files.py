@@ -22,6 +22,7 @@ stderr line, CPU seconds, peak MB): with ``PYTHONPATH`` set to another
 checkout it measures that one.
 """
 
+import atexit
 import hashlib
 import io
 import os
@@ -227,7 +228,9 @@ _BUILT = {}
 def _built(name, members, target):
     """`target` a copy of the ``.npz`` of `members`, built once per process."""
     if name not in _BUILT:
-        _BUILT[name] = write_npz(Path(tempfile.mkdtemp(prefix="fuzz_model_files_"), name), members)
+        folder = tempfile.mkdtemp(prefix="fuzz_model_files_")
+        atexit.register(shutil.rmtree, folder, ignore_errors=True)
+        _BUILT[name] = write_npz(Path(folder, name), members)
     shutil.copyfile(_BUILT[name], target)
     return Path(target)
 
