@@ -25,8 +25,9 @@
 ``workbench study STUDY [--workers N | --scheduler ADDRESS] [--store PATH] [--report DIR] [--json]``
     Run a design study (docs/studies.md): the cases its results store
     lacks, on a local Dask cluster (``--workers 0``: in this process) or a
-    running one; ``--report`` writes the study report, ``--csv`` and
-    ``--parquet`` export the results, ``--from-store`` skips the run.
+    running one (``--connect-timeout S``: the seconds it has to answer);
+    ``--report`` writes the study report, ``--csv`` and ``--parquet``
+    export the results, ``--from-store`` skips the run.
 ``workbench report DESIGN --out DIR [--force] [--timings]``
     The full comparison report: report.md, a self-contained report.html,
     figures/*.png, data/*.csv and summary.json, written atomically;
@@ -215,6 +216,12 @@ def _add_study(commands: _Commands) -> None:
         "--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://host:8786)"
     )
     command.add_argument(
+        "--connect-timeout",
+        type=_seconds,
+        metavar="S",
+        help="seconds the --scheduler has to answer as a Dask scheduler (default 10)",
+    )
+    command.add_argument(
         "--store", metavar="PATH", help="results store (SQLite; default ./<name>.sqlite)"
     )
     command.add_argument("--batch", type=_positive, metavar="N", help="cases per task")
@@ -244,6 +251,16 @@ def _count(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer >= 0; got {text!r}") from None
     if value < 0:
         raise argparse.ArgumentTypeError(f"expected an integer >= 0; got {value}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds (a number > 0); got {text!r}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected seconds (a number > 0); got {text!r}")
     return value
 
 

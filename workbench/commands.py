@@ -451,7 +451,7 @@ def study(args: Namespace) -> None:
     ----------
     args : argparse.Namespace
         ``study`` (the file), ``store``, ``workers``, ``scheduler``,
-        ``batch``, ``report`` (a folder or None), ``force``, ``csv`` and
+        ``connect_timeout``, ``batch``, ``report`` (a folder or None), ``force``, ``csv`` and
         ``parquet`` (new files or None), ``from_store``, ``json`` and
         ``quiet``.
     """
@@ -488,12 +488,13 @@ def study(args: Namespace) -> None:
                 scheduler=args.scheduler,
                 batch=args.batch,
                 progress=progress,
+                connect_timeout=args.connect_timeout,
             )
     record = run.to_json()
     results = None
     if args.csv or args.parquet:
         results = item.results()
-        with item.store() as store:
+        with item.store(read_only=True) as store:
             if args.csv:
                 store.to_csv(args.csv, results)
             if args.parquet:

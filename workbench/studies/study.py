@@ -17,7 +17,9 @@ an edited base design or a new version computes them all again.
 
 import math
 import os
+import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Self, TypeAlias, cast
@@ -45,6 +47,17 @@ TASK_SECONDS = 1.0
 
 #: Seconds to wait for a worker on a cluster that has none.
 WORKER_WAIT = 30.0
+
+#: Default seconds a scheduler's address has to answer as a Dask scheduler
+#: (`Study.run`'s ``connect_timeout``, ``--connect-timeout``).
+CONNECT_TIMEOUT = 10.0
+
+#: Most local worker processes per core: beyond, the processes only compete
+#: for the cores while their memory adds up.
+WORKERS_PER_CORE = 4
+
+#: A scheduler's address: ``tcp://HOST:PORT`` (an IPv6 host in brackets).
+_ADDRESS = re.compile(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})")
 
 #: A case: its key and its parameters.
 _Case: TypeAlias = tuple[str, dict[str, Any]]
@@ -181,9 +194,19 @@ class Study:
             ),
         )
 
-    def store(self) -> ResultStore:
-        """The study's `ResultStore` (opened; close it when done)."""
-        return ResultStore(self.store_path, self.spec.name)
+    def store(self, *, read_only: bool = False) -> ResultStore:
+        """The study's `ResultStore` (opened; close it when done).
+
+        Parameters
+        ----------
+        read_only : bool
+            Open an existing store to read it only (see `ResultStore`).
+
+        Returns
+        -------
+        ResultStore
+        """
+        return ResultStore(self.store_path, self.spec.name, read_only=read_only)
 
     def missing(self, store: ResultStore) -> list[_Case]:
         """The cases `store` does not hold yet, in order.
@@ -209,6 +232,7 @@ class Study:
         scheduler: str | None = None,
         batch: int | None = None,
         progress: ProgressLike = QUIET,
+        connect_timeout: float | None = None,
     ) -> StudyRun:
         """Compute the cases the store lacks and record them.
 
@@ -219,9 +243,12 @@ class Study:
         workers : int, optional
             Without `client` or `scheduler`: 0 runs in this process; N > 0
             starts a local cluster of N single-threaded worker processes
-            (default: this machine's cores), closed at the end.
+            (default: this machine's cores; at most `WORKERS_PER_CORE` times
+            them), closed at the end.
         scheduler : str, optional
-            The address of a running Dask scheduler (``tcp://host:8786``).
+            The address of a running Dask scheduler, ``tcp://HOST:PORT``
+            (``tcp://127.0.0.1:8786``); it must answer Dask's handshake
+            within `connect_timeout`.
         batch : int, optional
             Cases per task; default the study file's ``batch``, else sized
             as the run goes: one case first, then about a second of compute
@@ -229,6 +256,9 @@ class Study:
             towards the end so that the workers finish together.
         progress : Progress, optional
             A bar of cases (done, failed, rate, time left) on a terminal.
+        connect_timeout : float, optional
+            With `scheduler`: the seconds it has to answer as a Dask
+            scheduler (default `CONNECT_TIMEOUT`).
 
         Returns
         -------
@@ -238,15 +268,25 @@ class Study:
         ------
         StoreBusyError
             If another process is writing the store.
+        ArgumentError
+            If `workers` is beyond `WORKERS_PER_CORE` times the cores, or
+            `scheduler` is not ``tcp://HOST:PORT`` (before any process starts
+            or any connection is made).
         OutputError
-            If a Dask cluster cannot be started or reached.
+            If a Dask cluster cannot be started or reached (`scheduler` did
+            not answer as a Dask scheduler), or the store is not a sound
+            workbench store.
         """
         if sum(x is not None for x in (client, workers, scheduler)) > 1:
             raise ArgumentError("give at most one of client, workers and scheduler")
-        if workers is not None and (
-            isinstance(workers, bool) or not isinstance(workers, int) or workers < 0
-        ):
-            raise ArgumentError(f"workers must be an integer >= 0; got {workers!r}")
+        if workers is not None:
+            _check_workers(workers)
+        if scheduler is not None:
+            _check_address(scheduler)
+        if connect_timeout is not None:
+            if scheduler is None:
+                raise ArgumentError("connect_timeout goes with scheduler (an address to reach)")
+            _check_seconds(connect_timeout, "connect_timeout")
         if batch is not None and (
             isinstance(batch, bool) or not isinstance(batch, int) or batch < 1
         ):
@@ -254,7 +294,9 @@ class Study:
         created = not self.store_path.exists()
         with self.store() as store, store.writer():
             try:
-                computed, counts = self._run(store, client, workers, scheduler, batch, progress)
+                computed, counts = self._run(
+                    store, client, workers, scheduler, batch, progress, connect_timeout
+                )
             except BaseException:
                 if created and not store.statuses():
                     self._remove(store)
@@ -282,6 +324,7 @@ class Study:
         scheduler: str | None,
         batch: int | None,
         progress: ProgressLike,
+        connect_timeout: float | None,
     ) -> tuple[int, dict[str, int]]:
         computed = 0
         todo = self.missing(store)
@@ -296,7 +339,15 @@ class Study:
                 computed = self._record(store, self._serial(todo, batch), progress, failed)
             else:
                 computed = self._run_dask(
-                    store, todo, client, workers, scheduler, batch, progress, failed
+                    store,
+                    todo,
+                    client,
+                    workers,
+                    scheduler,
+                    batch,
+                    progress,
+                    failed,
+                    connect_timeout,
                 )
         counts = self._counts(store)
         progress.close()
@@ -307,7 +358,7 @@ class Study:
         computed nothing)."""
         counts = {"done": 0, "failed": 0}
         if self.store_path.exists():
-            with self.store() as store:
+            with self.store(read_only=True) as store:
                 counts = self._counts(store)
         return StudyRun(
             cases=len(self.cases()),
@@ -366,6 +417,7 @@ class Study:
         batch: int | None,
         progress: ProgressLike,
         failed: int,
+        connect_timeout: float | None,
     ) -> int:
         import logging
 
@@ -374,14 +426,16 @@ class Study:
         cluster = own = None
         try:
             if client is None and scheduler is not None:
+                seconds = CONNECT_TIMEOUT if connect_timeout is None else float(connect_timeout)
+                _probe(scheduler, seconds)
                 try:
-                    client = own = Client(scheduler, timeout="10s")
+                    client = own = Client(scheduler, timeout=f"{seconds}s")
                 except (OSError, TimeoutError) as error:
                     raise OutputError(
                         f"cannot reach the Dask scheduler at {scheduler}: {error}"
                     ) from None
             elif client is None:
-                count = workers or os.cpu_count() or 1
+                count = workers or _cores()
                 cluster = LocalCluster(
                     n_workers=count,
                     threads_per_worker=1,
@@ -419,7 +473,7 @@ class Study:
         if not self.store_path.exists():
             return pd.DataFrame()
         keys = [key for key, _ in self.cases()]
-        with self.store() as store:
+        with self.store(read_only=True) as store:
             table = store.results(keys=set(keys))
         if table.empty:
             return table
@@ -453,6 +507,126 @@ class Study:
             ("store", clip(str(self.store_path), 80)),
         ]
         return html_table(rows, caption=f"Study {clip(spec.name, 80)}")
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:  # no affinity on this system
+        return os.cpu_count() or 1
+
+
+def _check_workers(workers: object) -> None:
+    """Refuse a count of local workers that is not 0..`WORKERS_PER_CORE` x cores,
+    before any process starts."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
+        raise ArgumentError(f"workers must be an integer >= 0; got {workers!r:.80}")
+    cores = _cores()
+    if workers > WORKERS_PER_CORE * cores:
+        raise ArgumentError(
+            f"workers must be at most {WORKERS_PER_CORE} per core: {WORKERS_PER_CORE * cores} "
+            f"on this machine's {cores} cores; got {workers:,}"
+        )
+
+
+def _check_address(scheduler: object) -> None:
+    """Refuse a scheduler address that is not ``tcp://HOST:PORT``."""
+    if not isinstance(scheduler, str):
+        raise ArgumentTypeError(
+            f"scheduler must be a str (tcp://HOST:PORT); got {type(scheduler).__name__}"
+        )
+    match = _ADDRESS.fullmatch(scheduler)
+    if match is None or len(match[1]) > 253 or not 0 < int(match[2]) < 65536:
+        raise ArgumentError(
+            f"scheduler must be a Dask scheduler's address tcp://HOST:PORT (a port 1 to 65535); "
+            f"got {clip(repr(scheduler), 80)}"
+        )
+
+
+def _check_seconds(value: object, name: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ArgumentTypeError(f"{name} must be a number of seconds; got {type(value).__name__}")
+    if not math.isfinite(value) or value <= 0:
+        raise ArgumentError(f"{name} must be a finite number of seconds > 0; got {value!r}")
+
+
+def _probe(address: str, seconds: float) -> None:
+    """Refuse `address` unless a Dask scheduler answers there within `seconds`.
+
+    Dask's client waits for the scheduler's handshake with no time limit and
+    believes the lengths the other end sends (a server that says nothing
+    hangs it; one that sends other bytes makes it allocate what they claim
+    and raise from its protocol). Here one connection does the handshake in
+    a thread of its own under a deadline, Dask's logs held back, and every
+    way it fails is one line; Dask's client connects only to what answered.
+    """
+    import asyncio
+    import threading
+
+    from distributed.comm import connect
+
+    async def handshake() -> None:
+        # connect retries the TCP connection up to `seconds`: a refused one
+        # ends there (OSError), before the deadline of the whole handshake
+        comm = await asyncio.wait_for(
+            connect(address, timeout=seconds), timeout=1.1 * seconds + 0.5
+        )
+        await comm.close()
+
+    outcome: list[BaseException] = []
+
+    def attempt() -> None:
+        try:
+            asyncio.run(handshake())
+        except BaseException as error:  # noqa: BLE001 - each one is a verdict
+            outcome.append(error)
+
+    with _quiet_logs():
+        thread = threading.Thread(target=attempt, name="workbench-probe", daemon=True)
+        thread.start()
+        thread.join()
+    if not outcome:
+        return
+    error = outcome[0]
+    if isinstance(error, TimeoutError):
+        raise OutputError(
+            f"{address} did not answer as a Dask scheduler within {seconds:g} s "
+            "(--connect-timeout, connect_timeout)"
+        )
+    if isinstance(error, OSError) and error.__cause__ is not None and "connect" in str(error):
+        cause = error.__cause__
+        reason = cause.__cause__ if cause.__cause__ is not None else cause
+        raise OutputError(
+            f"cannot reach the Dask scheduler at {address} within {seconds:g} s: "
+            f"{clip(getattr(reason, 'strerror', None) or type(reason).__name__, 80)}"
+        )
+    raise OutputError(f"{address} did not answer as a Dask scheduler: what it sent is not Dask's")
+
+
+@contextmanager
+def _quiet_logs() -> Iterator[None]:
+    """Hold back the logs of Dask, Tornado and asyncio (their tracebacks
+    would reach stderr; the caller says what went wrong in one line)."""
+    import gc
+    import logging
+
+    # each logger by itself: a disabled parent does not stop its children's records
+    names = [
+        name
+        for name in logging.root.manager.loggerDict
+        if name.split(".")[0] in ("distributed", "tornado", "asyncio")
+    ]
+    loggers = [logging.getLogger(name) for name in {*names, "distributed", "tornado", "asyncio"}]
+    before = [logger.disabled for logger in loggers]
+    for logger in loggers:
+        logger.disabled = True
+    try:
+        yield
+    finally:
+        gc.collect()  # "exception never retrieved" is logged when a future is collected
+        for logger, disabled in zip(loggers, before, strict=True):
+            logger.disabled = disabled
 
 
 class _Sizes:
