@@ -339,6 +339,9 @@ def flag_calls():
         ("placement_curve", "reach_all"): lambda o, v: wb.placement_curve(
             o.placed, [1], reach_all=v
         ),
+        ("Study.store", "read_only"): lambda o, v: wb.Study.from_file(
+            RELAY_SWEEP, store=o.folder / "flag.sqlite"
+        ).store(read_only=v),
     }
 
 

@@ -49,6 +49,7 @@ from typing import Any, Self
 import pandas as pd
 
 from .. import __version__
+from ..checks import check_flag
 from ..display import clip
 from ..errors import ArgumentError, ArgumentTypeError, OutputError
 
@@ -152,8 +153,7 @@ class ResultStore:
             raise ArgumentTypeError(f"path must be a str or os.PathLike; got {type(path).__name__}")
         if not isinstance(study, str) or not study:
             raise ArgumentTypeError(f"study must be a nonempty string; got {study!r}")
-        if not isinstance(read_only, bool):
-            raise ArgumentTypeError(f"read_only must be a bool; got {type(read_only).__name__}")
+        read_only = check_flag(read_only, "read_only")
         self.path, self.study, self.read_only = Path(path), study, read_only
         self._lock: io.BufferedReader | None = None
         self._shared: io.BufferedReader | None = None
