@@ -163,6 +163,7 @@ def test_no_private_name_or_module_is_imported_across_modules():
             "numerics/eigen",
             {
                 "skew_modes",
+                "general_modes",
                 "strided_blas",
                 "symmetric_eigen",
                 "triangular",

@@ -4,6 +4,7 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
+import scipy.sparse
 from conftest import random_gyroscopic
 
 from workbench import (
@@ -133,16 +134,34 @@ def test_non_numeric_and_complex_input_are_type_errors(matrices):
         GyroscopicSystem(m, g + 0j, k)
 
 
-def test_singular_stiffness_names_rigid_body_modes(matrices):
+def test_singular_stiffness_is_a_plant_with_rigid_body_modes(matrices):
     m, g, _ = matrices
-    k = np.diag([2.0, 1.0, 1.0, 3.0, 0.0])
-    with pytest.raises(
-        SingularStiffnessError, match=r"k is singular.*rigid-body.*needs k positive definite"
-    ):
-        GyroscopicSystem(m, g, k)
-    # singular to working precision, though Cholesky would succeed
-    with pytest.raises(SingularStiffnessError, match="k is singular"):
-        GyroscopicSystem(m, g, np.diag([2.0, 1.0, 1.0, 3.0, 1e-30]))
+    free_free = np.array([[1.0, -1.0], [-1.0, 1.0]])
+    for k in (np.diag([2.0, 1.0, 1.0, 3.0, 0.0]), scipy.linalg.block_diag(np.eye(3), free_free)):
+        system = GyroscopicSystem(m, g, k)
+        assert not system.is_conservative
+        assert system.rigid_body_directions == 1
+        assert "rigid-body modes" in repr(system)
+        with pytest.raises(TypeError, match="conservative plant.*rigid-body modes"):
+            system.M  # noqa: B018 - Eq. (3)'s M needs k positive definite
+    # singular to working precision, not rigid: k r = 2e-30 r is not zero componentwise
+    with pytest.raises(SingularStiffnessError, match="k is singular.*not rigid-body modes"):
+        GyroscopicSystem(m, g, np.diag([2.0, 1.0, 1.0, 3.0, 2e-30]))
+    # a sparse plant still needs k positive definite
+    with pytest.raises(SingularStiffnessError, match="k is singular.*rigid-body"):
+        GyroscopicSystem(
+            scipy.sparse.csr_array(m), g, scipy.sparse.diags([2.0, 1.0, 1.0, 3.0, 0.0])
+        )
+
+
+def test_indefinite_stiffness_and_damping_are_refused(matrices):
+    m, g, _ = matrices
+    with pytest.raises(NotPositiveDefiniteError, match="k is not positive definite"):
+        GyroscopicSystem(m, g, np.diag([2.0, 1.0, 1.0, 3.0, -1.0]))
+    with pytest.raises(NotPositiveDefiniteError, match="c .damping. must be positive semidefinite"):
+        GyroscopicSystem(m, g, np.eye(5), c=np.diag([1.0, 1.0, 1.0, 1.0, -0.5]))
+    with pytest.raises(NotSymmetricError, match="h"):
+        GyroscopicSystem(m, g, np.eye(5), h=np.eye(5))
 
 
 def test_coordinates_are_checked(matrices):

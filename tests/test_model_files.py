@@ -436,12 +436,17 @@ def test_definiteness_and_symmetry_errors_name_the_file(tmp_path, store):
     save("gsym.npz", np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]))
     cases = [
         ("kneg.npz", None, NotPositiveDefiniteError, "plant.k: .*kneg.npz: k is not positive"),
-        ("kzero.npz", None, SingularStiffnessError, "plant.k: .*kzero.npz: k is singular"),
+        ("kzero.npz", None, None, None),  # rigid-body modes: a general plant (dense only)
         ("kasym.npz", None, NotSymmetricError, "plant.k: .*kasym.npz: k is not symmetric"),
         ("k.npz", "gsym.npz", NotSymmetricError, "plant.g: .*gsym.npz: g is not skew"),
     ]
     for k, g, error, message in cases:
         model = FilesModel.from_files("m.npz", k, g, base=tmp_path, prefix="plant.")
+        if error is None and store == "dense":
+            assert model.system().rigid_body_directions == 1
+            continue
+        if error is None:
+            error, message = SingularStiffnessError, "plant.k: .*kzero.npz: k is singular"
         with pytest.raises(error, match=message):
             model.check()
 

@@ -263,9 +263,9 @@ NEAR_SINGULAR_CAUSES = (
 
 #: What to do with an exactly singular stiffness matrix.
 RIGID_BODY_ADVICE = (
-    "the system has rigid-body, zero-frequency modes, and the undamped gyroscopic modal analysis "
-    "needs k positive definite; remove the rigid-body coordinates (constrain them or eliminate "
-    "ignorable ones) first"
+    "the system has rigid-body, zero-frequency modes, which the sparse modal analysis cannot "
+    "represent (it needs k positive definite); give the matrices dense for the general modal "
+    "analysis, or remove the rigid-body coordinates (constrain them or eliminate ignorable ones)"
 )
 
 

@@ -252,6 +252,7 @@ def closed_loop(
     True
     """
     _check_loop(modes, law, plant, observer, dt)
+    modes.require_conservative("closed_loop (a modal law)")
     n, system = modes.n, modes.system
     forces = modal_force_names(n)
     suffix = "" if observer is None else "_hat"

@@ -41,7 +41,8 @@ from ..checks import read_only
 from ..display import clip, fmt, html_table, one_line
 from ..errors import ArgumentError, ArgumentTypeError
 from ..laws import ActuatedDesign, ModalDamping, ModalRealization, ObserverDesign
-from ..plant import GyroscopicSystem, ModalBasis
+from ..numerics.stability import MARGINAL_RTOL, unstable_poles
+from ..plant import GyroscopicSystem, ModalBasis, modal_analysis
 from ..plant.gyroscopic import DENSE_LIMIT
 from ..types import ArrayLike, ComplexArray, FloatArray, Matrix, SparseMatrix
 from .campbell import campbell_problem
@@ -54,6 +55,7 @@ __all__ = [
     "observer_gain_locus",
     "parameter_locus",
     "spin_rate_locus",
+    "stability_onset",
 ]
 
 #: The values a locus follows: eigenvalues (complex) or frequencies (real).
@@ -74,12 +76,18 @@ class LocusResult:
         Column j is branch j, continuous in the parameter.
     name : str
         What the locus is of (``"open loop"``, a design's name).
+    onset : float or None
+        For a spin-rate locus: the lowest spin rate of the range at which a
+        branch's real part crosses zero into the right half-plane,
+        root-found (`stability_onset`); None when no branch does (or for
+        other loci).
     """
 
     parameter: str
     values: FloatArray
     branches: ComplexArray
     name: str = ""
+    onset: float | None = None
 
     @property
     def start(self) -> ComplexArray:
@@ -122,6 +130,8 @@ class LocusResult:
             parts[0] = f"{clip(self.name, 40)}: {parts[0]}"
         if "at" in figures:
             parts.append(f"largest real part {figures['largest real part']} at {figures['at']}")
+        if self.onset is not None:
+            parts.append(f"unstable from {fmt(self.onset)}")
         return one_line("LocusResult", parts)
 
     def _repr_html_(self) -> str:
@@ -337,9 +347,13 @@ def _close(a: FloatArray, b: FloatArray, rtol: float = LINEAR_SPIN_RTOL) -> bool
 
 
 def _dense_matrices(system: GyroscopicSystem) -> tuple[FloatArray, FloatArray, FloatArray] | None:
-    """``(m, g, k)`` of a system as dense arrays; None if it has none, or is
-    sparse beyond the dense limit (left to the general route and its message)."""
+    """``(m, g, k)`` of a system as dense arrays; None if it has none, has
+    damping, circulatory forces or rigid-body modes (which the batched
+    Campbell route does not hold), or is sparse beyond the dense limit (left
+    to the general route and its message)."""
     if not all(hasattr(system, name) for name in ("m", "g", "k")):
+        return None
+    if not system.is_conservative:
         return None
     matrices: tuple[Matrix, ...] = (system.m, system.g, system.k)
     if any(scipy.sparse.issparse(a) for a in matrices):
@@ -468,6 +482,8 @@ def spin_rate_locus(
     Returns
     -------
     LocusResult
+        With its `onset` (`stability_onset`): the lowest spin rate of the
+        range at which the open (or closed) loop turns unstable.
 
     Notes
     -----
@@ -481,7 +497,7 @@ def spin_rate_locus(
         values = _grid(spin_rates, "spin_rates")
         systems = [system_at(rate) for rate in values]
         structure = _linear_in_spin(systems, values)
-        if structure is not None:
+        if structure is not None:  # conservative throughout: no onset
             return campbell_locus(*structure, values)
         known = dict(zip(values.tolist(), systems, strict=True))
 
@@ -489,18 +505,95 @@ def spin_rate_locus(
             found = known.get(float(rate))
             return system_at(rate) if found is None else found
 
-        return parameter_locus(
+        locus = parameter_locus(
             lambda rate: system(rate).state_matrices("Q")[0],
             values,
             parameter="spin rate [rad/s]",
             name="open loop",
         )
-    return parameter_locus(
-        lambda rate: design.closed_loop_matrix_on(system_at(rate)),
-        spin_rates,
-        parameter="spin rate [rad/s]",
-        name=design.name,
-    )
+        onset = stability_onset(lambda rate: _open_loop_poles(system(rate)), values)
+    else:
+        locus = parameter_locus(
+            lambda rate: design.closed_loop_matrix_on(system_at(rate)),
+            spin_rates,
+            parameter="spin rate [rad/s]",
+            name=design.name,
+        )
+        onset = stability_onset(
+            lambda rate: np.asarray(
+                np.linalg.eigvals(design.closed_loop_matrix_on(system_at(rate))), dtype=complex
+            ),
+            locus.values,
+        )
+    return LocusResult(locus.parameter, locus.values, locus.branches, locus.name, onset=onset)
+
+
+def _open_loop_poles(system: GyroscopicSystem) -> ComplexArray:
+    """The plant's poles from its modal analysis, rigid-body ones (exactly zero)
+    left out: a defective zero eigenvalue is exact there, not smeared over
+    ``sqrt(eps)`` as by an eigensolver of the state matrix."""
+    poles = modal_analysis(system).eigenvalues
+    return poles[poles != 0]
+
+
+def _growth(poles: ComplexArray) -> float:
+    """The largest real part of `poles` that counts as unstable
+    (`numerics.stability`), else the largest real part, negative or zero."""
+    if not poles.size:
+        return -np.inf
+    unstable = unstable_poles(poles)
+    beyond = unstable[unstable.real > MARGINAL_RTOL * np.abs(unstable)]
+    return float(beyond.real.max()) if beyond.size else float(min(poles.real.max(), 0.0))
+
+
+def stability_onset(
+    poles_at: Callable[[float], ComplexArray], values: ArrayLike, rtol: float = 1e-12
+) -> float | None:
+    """The lowest parameter value of a grid at which a pole enters the right
+    half-plane, root-found between grid points.
+
+    A pole is unstable where its real part exceeds ``MARGINAL_RTOL |pole|``
+    (on the imaginary axis to rounding is marginal, not unstable: an
+    undamped plant never has an onset). The first grid interval that turns
+    unstable is refined by Brent's method on the largest real part, to
+    `rtol` relative.
+
+    Parameters
+    ----------
+    poles_at : callable
+        ``value -> poles`` (complex array).
+    values : array_like, shape (N,)
+        The grid, ascending.
+    rtol : float
+        Relative tolerance of the root.
+
+    Returns
+    -------
+    float or None
+        The onset; the first grid value if the loop is unstable there; None
+        if it is stable or marginal throughout.
+    """
+    grid = _grid(values, "values")
+    previous = None
+    for index, value in enumerate(grid):
+        growth = _growth(np.asarray(poles_at(float(value)), dtype=complex))
+        if growth > 0:
+            if index == 0:
+                return float(value)
+            low = float(grid[index - 1])
+            if previous is None or previous >= 0:
+                return low  # marginal at the grid point before: the onset is there
+            return float(
+                scipy.optimize.brentq(
+                    lambda rate: float(np.max(np.asarray(poles_at(rate)).real)),
+                    low,
+                    float(value),
+                    xtol=np.finfo(float).tiny,
+                    rtol=max(rtol, 4 * np.finfo(float).eps),
+                )
+            )
+        previous = growth
+    return None
 
 
 def siso_damping_check(frequency: float, rates: ArrayLike) -> float:

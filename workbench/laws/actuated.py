@@ -70,6 +70,11 @@ def check_plant(system: GyroscopicSystem, actuators: Actuators, dense: bool = Fa
     """
     if not isinstance(system, GyroscopicSystem):
         raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
+    if not system.is_conservative:
+        raise ArgumentTypeError(
+            "the actuated designs are built for a conservative plant so far; this one has "
+            f"{system.nonconservative_terms()} (its modes: workbench modes, modal_analysis)"
+        )
     if dense and system.is_sparse:
         raise ArgumentError(
             f"system is stored sparse (n = {system.n}); the coupled designs work on dense "

@@ -425,6 +425,7 @@ def design_observer(
     True
     """
     c, requested = _checked_request(modes, sensors, poles, method, allow_unstable)
+    modes.require_conservative("design_observer (the decoupled observer)")
     return _placed_observer(
         modes, sensors, c, requested, resolved_method(method, modes.n), allow_unstable
     )

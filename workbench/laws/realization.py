@@ -638,6 +638,7 @@ def realize(
         raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     if not isinstance(actuators, Actuators):
         raise ArgumentTypeError(f"actuators must be an Actuators; got {type(actuators).__name__}")
+    modes.require_conservative("realize (a modal law through actuators)")
     if not isinstance(law, ModalLaw):
         raise ArgumentTypeError(
             "law must be a ModalDamping or a RelayControl (any ModalLaw of "

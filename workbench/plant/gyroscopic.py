@@ -20,6 +20,7 @@ from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceL
 from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
 from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
 from .coordinates import Coordinates
+from .second_order import circulatory_matrix, damping_matrix, rigid_body_count, stiffness_factor
 
 __all__ = ["DENSE_LIMIT", "GyroscopicSystem", "PlantModel", "no_spin_rate"]
 
@@ -191,13 +192,18 @@ def no_spin_rate(model: str, spin_rate: float | None) -> None:
 
 @dataclass(frozen=True, eq=False)
 class GyroscopicSystem(PlantModel):
-    r"""Undamped linear gyroscopic system, Eq. (1).
+    r"""Linear gyroscopic system, Eq. (1), and its general damped form.
 
     .. math:: m \ddot q + g \dot q + k q = Q
 
     with `m` and `k` symmetric positive definite (mass and stiffness, the
     latter including centrifugal effects) and `g` skew-symmetric (Coriolis
-    effects). In the state ``x = [q'; q]`` (2n) it reads Eq. (2),
+    effects): the paper's conservative plant. The general plant adds
+    damping and circulatory forces and lets `k` be singular (rigid-body
+    modes), ``m q'' + (g + c) q' + (k + h) q = Q`` with `c` symmetric
+    positive semidefinite and `h` skew-symmetric; it is analysed by the
+    general route of `modal_analysis` (`is_conservative` False). In the
+    state ``x = [q'; q]`` (2n) the conservative plant reads Eq. (2),
     ``M x' + G x = X`` with ``X = [Q; 0]`` and, Eq. (3),
 
     .. math:: M = \begin{bmatrix} m & 0 \\ 0 & k \end{bmatrix}, \qquad
@@ -219,6 +225,11 @@ class GyroscopicSystem(PlantModel):
     units : str or sequence of str, optional
         The unit of each coordinate (``"m"``, ``"rad"``; ``"-"`` for a
         dimensionless one), for labels; default unknown.
+    c : array_like, shape (n, n), optional
+        Damping matrix, symmetric positive semidefinite (dense plants).
+    h : array_like, shape (n, n), optional
+        Circulatory matrix, skew-symmetric (dense plants): cross-coupled
+        bearing stiffness, internal damping ``Omega c_i J``.
 
     Raises
     ------
@@ -231,8 +242,9 @@ class GyroscopicSystem(PlantModel):
     NotSymmetricError
         If `m` or `k` is not symmetric, or `g` not skew-symmetric.
     NotPositiveDefiniteError
-        If `m` or `k` is not positive definite; `SingularStiffnessError`
-        (a subclass) if `k` is singular (rigid-body modes).
+        If `m` is not positive definite, `k` not positive semidefinite, or
+        `c` not positive semidefinite. A singular `k` is taken (rigid-body
+        modes; dense plants; a sparse one raises `SingularStiffnessError`).
 
     Examples
     --------
@@ -254,8 +266,11 @@ class GyroscopicSystem(PlantModel):
     # the units per coordinate: the fields hold those, the constructor takes what it converts.
     coordinates: tuple[str, ...] = field(default=None, kw_only=True)  # type: ignore[arg-type]
     units: tuple[str, ...] | None = field(default=None, kw_only=True)
+    c: FloatArray | None = field(default=None, kw_only=True)
+    h: FloatArray | None = field(default=None, kw_only=True)
     m_factor: FloatArray | SparseCholesky = field(init=False, repr=False)
-    k_factor: FloatArray | SparseCholesky = field(init=False, repr=False)
+    # None: k is singular (rigid-body modes)
+    k_factor: FloatArray | SparseCholesky | None = field(init=False, repr=False)
 
     if TYPE_CHECKING:
 
@@ -267,10 +282,17 @@ class GyroscopicSystem(PlantModel):
             *,
             coordinates: Iterable[str] | None = None,
             units: str | Iterable[str] | None = None,
+            c: ArrayLike | None = None,
+            h: ArrayLike | None = None,
         ) -> None: ...
 
     def __post_init__(self) -> None:
-        if any(is_sparse(value) for value in (self.m, self.g, self.k)):
+        if any(is_sparse(value) for value in (self.m, self.g, self.k, self.c, self.h)):
+            if self.c is not None or self.h is not None:
+                raise ArgumentTypeError(
+                    "c and h are taken for dense plants only: give m, g, k, c and h as "
+                    f"arrays (a dense plant of up to n = {DENSE_LIMIT} coordinates)"
+                )
             self._sparse_init()
             return
         m = as_square_matrix(self.m, "m")
@@ -280,7 +302,11 @@ class GyroscopicSystem(PlantModel):
         m = symmetrized(m, "m")
         k = symmetrized(k, "k")
         g = symmetrized(g, "g", skew=True)
-        self._store(m, g, k, cholesky_factor(m, "m"), cholesky_factor(k, "k", stiffness=True))
+        c = damping_matrix(self.c, n)
+        h = circulatory_matrix(self.h, n)
+        self._store(m, g, k, cholesky_factor(m, "m"), stiffness_factor(k))
+        object.__setattr__(self, "c", c)
+        object.__setattr__(self, "h", h)
 
     def _store(
         self,
@@ -288,7 +314,7 @@ class GyroscopicSystem(PlantModel):
         g: Matrix,
         k: Matrix,
         m_factor: FloatArray | SparseCholesky,
-        k_factor: FloatArray | SparseCholesky,
+        k_factor: FloatArray | SparseCholesky | None,
     ) -> None:
         """Set the checked matrices, names and factors, arrays read-only."""
         n = m.shape[0]
@@ -324,6 +350,109 @@ class GyroscopicSystem(PlantModel):
         m = sparse_symmetrized(m, "m")
         self._store(m, g, k, SparseCholesky(m, "m"), SparseCholesky(k, "k", stiffness=True))
 
+    @classmethod
+    def from_second_order(
+        cls,
+        m: ArrayLike,
+        d: ArrayLike,
+        k: ArrayLike,
+        *,
+        coordinates: Iterable[str] | None = None,
+        units: str | Iterable[str] | None = None,
+    ) -> GyroscopicSystem:
+        """The plant ``m q'' + d q' + k q = Q`` as FE and rotordynamics codes export it.
+
+        ``d = C + Omega G`` (damping plus gyroscopic, ROSS's ``C() + speed *
+        G()``) and ``k`` (with cross-coupled bearing terms ``k_xy != k_yx``)
+        are split into their symmetric and skew-symmetric parts:
+        ``c = (d + d^T) / 2``, ``g = (d - d^T) / 2``, ``k_s = (k + k^T) / 2``,
+        ``h = (k - k^T) / 2``.
+
+        Parameters
+        ----------
+        m : array_like, shape (n, n)
+            Symmetric positive definite mass matrix.
+        d : array_like, shape (n, n)
+            The velocity matrix.
+        k : array_like, shape (n, n)
+            The displacement matrix; its symmetric part positive semidefinite.
+        coordinates : sequence of str, optional
+            Names of the coordinates.
+        units : str or sequence of str, optional
+            Units of the coordinates.
+
+        Returns
+        -------
+        GyroscopicSystem
+        """
+        m_array = as_square_matrix(m, "m")
+        n = m_array.shape[0]
+        d_array = as_square_matrix(d, "d", size=n, size_from="m")
+        k_array = as_square_matrix(k, "k", size=n, size_from="m")
+        return cls(
+            m_array,
+            0.5 * (d_array - d_array.T),
+            0.5 * (k_array + k_array.T),
+            c=0.5 * (d_array + d_array.T),
+            h=0.5 * (k_array - k_array.T),
+            coordinates=coordinates,
+            units=units,
+        )
+
+    @property
+    def is_conservative(self) -> bool:
+        """True for the paper's plant: no damping, no circulatory forces and
+        ``k`` positive definite (Meirovitch's real-symmetric analysis applies)."""
+        return self.c is None and self.h is None and self.k_factor is not None
+
+    @property
+    def rigid_body_directions(self) -> int:
+        """``n - rank(k + h)``: the rigid-body displacement directions (0 when k
+        is positive definite)."""
+        if self.k_factor is not None:
+            return 0
+        return rigid_body_count(self.stiffness_matrix)
+
+    @property
+    def velocity_matrix(self) -> FloatArray:
+        """``g + c``, the matrix of ``q'`` (dense; a sparse system through `dense`)."""
+        if self.is_sparse:
+            return self.dense().velocity_matrix
+        g = cast(FloatArray, self.g)
+        return g if self.c is None else g + self.c
+
+    @property
+    def stiffness_matrix(self) -> FloatArray:
+        """``k + h``, the matrix of ``q`` (dense; a sparse system through `dense`)."""
+        if self.is_sparse:
+            return self.dense().stiffness_matrix
+        k = cast(FloatArray, self.k)
+        return k if self.h is None else k + self.h
+
+    def _conservative_only(self, what: str) -> None:
+        if not self.is_conservative:
+            raise ArgumentTypeError(
+                f"{what} is defined for a conservative plant (no damping c, no circulatory h, "
+                f"k positive definite); this one has {self.nonconservative_terms()}"
+            )
+
+    def nonconservative_terms(self) -> str:
+        """What makes the plant non-conservative, for messages ("damping c, rigid-body modes").
+
+        Returns
+        -------
+        str
+            Empty for a conservative plant.
+        """
+        terms = []
+        if self.c is not None:
+            terms.append("damping c")
+        if self.h is not None:
+            terms.append("circulatory forces h")
+        if self.k_factor is None:
+            terms.append("rigid-body modes (k singular)")
+        return ", ".join(terms)
+
     @property
     def n(self) -> int:
         """Number of generalized coordinates."""
@@ -344,7 +473,8 @@ class GyroscopicSystem(PlantModel):
     @property
     def M(self) -> Matrix:
         """The 2n x 2n symmetric positive definite matrix of Eq. (3)
-        (sparse for a sparse system)."""
+        (sparse for a sparse system; conservative plants only)."""
+        self._conservative_only("M of Eq. (3)")
         if self.is_sparse:
             return scipy.sparse.block_diag([self.m, self.k], format="csr")
         return read_only(scipy.linalg.block_diag(self.m, self.k))
@@ -365,11 +495,15 @@ class GyroscopicSystem(PlantModel):
                 "M_factor is the dense Cholesky factor of a dense system; this one is stored "
                 "sparse: use system.dense().M_factor"
             )
+        self._conservative_only("M_factor")
+        assert isinstance(self.k_factor, np.ndarray)  # conservative and dense
         return read_only(scipy.linalg.block_diag(self.m_factor, self.k_factor))
 
     @property
     def G(self) -> Matrix:
-        """The 2n x 2n skew-symmetric matrix of Eq. (3) (sparse for a sparse system)."""
+        """The 2n x 2n skew-symmetric matrix of Eq. (3) (sparse for a sparse system;
+        conservative plants only)."""
+        self._conservative_only("G of Eq. (3)")
         if self.is_sparse:
             return scipy.sparse.bmat([[self.g, self.k], [-self.k, None]], format="csr")
         zero = np.zeros_like(self.k)
@@ -398,7 +532,8 @@ class GyroscopicSystem(PlantModel):
         return self
 
     def replace(self, **changes: Any) -> GyroscopicSystem:
-        """A copy with some of ``m``, ``g``, ``k``, ``coordinates``, ``units`` changed.
+        """A copy with some of ``m``, ``g``, ``k``, ``c``, ``h``, ``coordinates``, ``units``
+        changed.
 
         Parameters
         ----------
@@ -409,7 +544,7 @@ class GyroscopicSystem(PlantModel):
         -------
         GyroscopicSystem
         """
-        unknown = sorted(set(changes) - {"m", "g", "k", "coordinates", "units"})
+        unknown = sorted(set(changes) - {"m", "g", "k", "c", "h", "coordinates", "units"})
         if unknown:
             raise ArgumentTypeError(f"unknown value(s): {', '.join(unknown)}")
         return GyroscopicSystem(
@@ -418,6 +553,8 @@ class GyroscopicSystem(PlantModel):
             changes.get("k", self.k),
             coordinates=changes.get("coordinates", self.coordinates),
             units=changes.get("units", self.units),
+            c=changes.get("c", self.c),
+            h=changes.get("h", self.h),
         )
 
     def dense(self) -> GyroscopicSystem:
@@ -488,10 +625,11 @@ class GyroscopicSystem(PlantModel):
     def state_matrices(self, inputs: str = "Q") -> tuple[FloatArray, FloatArray]:
         """State-space matrices ``(A, B)`` of ``x' = A x + B u``.
 
-        ``A = -M^{-1} G = [[-m^{-1} g, -m^{-1} k], [I, 0]]``; for
+        ``A = -M^{-1} G = [[-m^{-1} g, -m^{-1} k], [I, 0]]``, and for the
+        general plant ``[[-m^{-1} (g + c), -m^{-1} (k + h)], [I, 0]]``; for
         ``inputs="Q"`` ``B = [m^{-1}; 0]`` (n columns), for ``inputs="U"``
-        ``B = M^{-1}`` (2n columns, Eq. 14). A sparse system is converted
-        by `dense` (refused above `DENSE_LIMIT`).
+        ``B = M^{-1}`` (2n columns, Eq. 14; conservative plants only). A
+        sparse system is converted by `dense` (refused above `DENSE_LIMIT`).
 
         Parameters
         ----------
@@ -506,14 +644,22 @@ class GyroscopicSystem(PlantModel):
         if self.is_sparse:
             return self.dense().state_matrices(inputs)
         n = self.n
+        velocity, displacement = (
+            (self.g, self.k)
+            if self.is_conservative
+            else (self.velocity_matrix, self.stiffness_matrix)
+        )
         m_inv_g, m_inv_k, m_inv = np.hsplit(
-            scipy.linalg.cho_solve((self.m_factor, True), np.hstack([self.g, self.k, np.eye(n)])),
+            scipy.linalg.cho_solve(
+                (self.m_factor, True), np.hstack([velocity, displacement, np.eye(n)])
+            ),
             3,
         )
         a = np.block([[-m_inv_g, -m_inv_k], [np.eye(n), np.zeros((n, n))]])
         if inputs == "Q":
             b = np.vstack([m_inv, np.zeros((n, n))])
         elif inputs == "U":
+            self._conservative_only("the generalized input U of Eq. (14)")
             k_inv = scipy.linalg.cho_solve((self.k_factor, True), np.eye(n))
             b = scipy.linalg.block_diag(m_inv, k_inv)
         else:
@@ -555,5 +701,7 @@ class GyroscopicSystem(PlantModel):
         kind = "gyroscopic" if self.is_gyroscopic else "nongyroscopic"
         if self.is_sparse:
             kind += ", sparse"
+        if not self.is_conservative:
+            kind += ", " + self.nonconservative_terms()
         names = ", ".join(self.coordinates[:4]) + (", ..." if self.n > 4 else "")
         return f"GyroscopicSystem(n={self.n}, {kind}, coordinates=({names}))"

@@ -43,6 +43,7 @@ import scipy.linalg
 from ..checks import as_real_array, read_only
 from ..display import fmt, html_grid, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from ..numerics.eigen.general_modes import BLOCK_KINDS, general_modes, state_matrix
 from ..numerics.eigen.quadratic_modes import lowest_pairs_quadratic
 from ..numerics.eigen.skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     CLUSTER_RTOL,
@@ -52,10 +53,10 @@ from ..numerics.eigen.skew_modes import (  # noqa: F401  (CLUSTER_RTOL: document
 )
 from ..numerics.eigen.sparse_modes import pair_residuals
 from ..numerics.eigen.strided_blas import lower_solve, lower_times
-from ..types import ArrayLike, FloatArray, Matrix
+from ..types import ArrayLike, ComplexArray, FloatArray, Matrix
 from .gyroscopic import GyroscopicSystem
 
-__all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS"]
+__all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS", "BLOCK_KINDS"]
 
 #: Relative anisotropy of a pair's potential energy below which the
 #: ``"realizable"`` convention falls back on the largest component.
@@ -166,9 +167,11 @@ class ModalResiduals:
     Attributes
     ----------
     orthonormality : float
-        ``max |P^T M P - I|``.
+        ``max |P^T M P - I|``; for the general route the biorthogonality
+        ``max |W^T V - I|``.
     decoupling : float
-        ``max |P^T G P + A| / max(w_r)``.
+        ``max |P^T G P + A| / max(w_r)``; for the general route
+        ``max |W^T A_x V - A| / rho(A_x)`` (the state matrix ``A_x``).
     orthonormality_scaled : float
         ``max |P^T M P - I|_rs / sqrt(d_r d_s)`` with
         ``d = diag(|P|^T |M| |P|)``, the scale of the rounding errors in
@@ -205,9 +208,20 @@ class ModalBasis:
         The phase convention fixing the rotation of each pair.
     route : str
         ``"gyroscopic"`` (2n symmetric eigenproblem),
-        ``"nongyroscopic"`` (n x n singular value decomposition) or
+        ``"nongyroscopic"`` (n x n singular value decomposition),
         ``"sparse"`` (the Krylov iteration of
-        `workbench.numerics.eigen.quadratic_modes` for the lowest pairs).
+        `workbench.numerics.eigen.quadratic_modes` for the lowest pairs), or
+        ``"general"`` (a damped, circulatory or free plant:
+        `workbench.numerics.eigen.general_modes`).
+    blocks : ndarray, shape (n, 2, 2), or None
+        The general route's 2 x 2 blocks of ``A`` (None: Eq. 11's).
+    left : ndarray, shape (2n, 2n), or None
+        The general route's left modal matrix ``W`` (``W^T V = I``,
+        ``w = W^T x``); None: ``W^T = P^T M`` (Eq. 13).
+    block_eigenvalues : ndarray of complex, shape (n, 2), or None
+        The general route's eigenvalues of each block.
+    kinds : tuple of str, or None
+        The general route's kind of each block (`BLOCK_KINDS`).
     """
 
     system: GyroscopicSystem
@@ -215,6 +229,69 @@ class ModalBasis:
     P: FloatArray
     phase: str = "realizable"
     route: str = "gyroscopic"
+    blocks: FloatArray | None = None
+    left: FloatArray | None = None
+    block_eigenvalues: ComplexArray | None = None
+    kinds: tuple[str, ...] | None = None
+
+    @property
+    def is_conservative(self) -> bool:
+        """True for Meirovitch's real-symmetric basis (Eqs. 7-13), False for
+        the general route's block form."""
+        return self.blocks is None
+
+    def require_conservative(self, what: str) -> None:
+        """Refuse `what` on a general (damped, circulatory or free) basis.
+
+        Parameters
+        ----------
+        what : str
+            What needs the conservative basis, for the message.
+
+        Raises
+        ------
+        ArgumentTypeError
+            For a basis of the general route.
+        """
+        if not self.is_conservative:
+            raise ArgumentTypeError(
+                f"{what} acts on the modes of a conservative plant so far; this plant has "
+                f"{self.system.nonconservative_terms()} (its modes: workbench modes, "
+                "modal_analysis)"
+            )
+
+    @property
+    def eigenvalues(self) -> ComplexArray:
+        """The 2n (2r) eigenvalues, two per block: ``+-i w_r`` for Eq. (11)'s,
+        ``sigma +- i omega`` (or two real ones) for the general route's."""
+        if self.block_eigenvalues is not None:
+            return self.block_eigenvalues.ravel()
+        return np.column_stack([1j * self.frequencies, -1j * self.frequencies]).ravel()
+
+    @property
+    def damping_ratios(self) -> FloatArray:
+        """``-Re(l) / |l|`` of each block's first eigenvalue, shape (n,): 0 for
+        Eq. (11)'s blocks, NaN for rigid-body blocks; above 1 for an
+        overdamped pair (``-(l1 + l2) / (2 sqrt(l1 l2))``)."""
+        if self.block_eigenvalues is None:
+            return np.zeros(self.n)
+        first, second = self.block_eigenvalues[:, 0], self.block_eigenvalues[:, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = -(first + second).real / (2.0 * np.sqrt(np.abs(first * second)))
+        return np.where(self.frequencies > 0, ratio, np.nan)
+
+    @property
+    def damped_frequencies(self) -> FloatArray:
+        """``omega`` of each oscillatory block [rad/s] (0 for the others), shape (n,)."""
+        if self.block_eigenvalues is None:
+            return self.frequencies
+        return np.abs(self.block_eigenvalues[:, 0].imag)
+
+    @property
+    def rigid_body_modes(self) -> int:
+        """``n - rank(k + h)``: the rigid-body displacement directions (0 for a
+        conservative plant)."""
+        return 0 if self.is_conservative else self.system.rigid_body_directions
 
     @property
     def n(self) -> int:
@@ -223,7 +300,10 @@ class ModalBasis:
 
     @property
     def A(self) -> FloatArray:
-        """Block-diagonal ``blockdiag(w_r [[0, 1], [-1, 0]])``, Eq. (11)."""
+        """Block-diagonal ``blockdiag(w_r [[0, 1], [-1, 0]])``, Eq. (11); the
+        general route's blocks otherwise."""
+        if self.blocks is not None:
+            return read_only(scipy.linalg.block_diag(*self.blocks))
         a = np.zeros((2 * self.n, 2 * self.n))
         index = np.arange(self.n)
         a[2 * index, 2 * index + 1] = self.frequencies
@@ -265,6 +345,8 @@ class ModalBasis:
         """
         n = self.system.n
         x = self._as_states(x, "x", 2 * n)
+        if self.left is not None:
+            return self.left.T @ x
         mx = np.concatenate([self.system.m @ x[:n], self.system.k @ x[n:]])
         return self.P.T @ mx
 
@@ -295,6 +377,14 @@ class ModalBasis:
         -------
         ndarray, shape (r,)
         """
+        if not self.is_conservative:
+            a, v = state_matrix_of(self.system), self.P
+            error = a @ v - v @ self.A
+            per_column = np.linalg.norm(error, axis=0) / np.maximum(
+                np.linalg.norm(v, axis=0), np.finfo(float).tiny
+            )
+            radius = max(float(np.abs(self.eigenvalues).max()), np.finfo(float).tiny)
+            return np.maximum(per_column[0::2], per_column[1::2]) / radius
         return pair_residuals(self.system, self.frequencies, self.P)
 
     def residuals(self) -> ModalResiduals:
@@ -304,6 +394,16 @@ class ModalBasis:
         -------
         ModalResiduals
         """
+        if self.left is not None:
+            a = state_matrix_of(self.system)
+            identity = np.eye(2 * self.n)
+            bi = np.abs(self.left.T @ self.P - identity)
+            radius = max(float(np.abs(self.eigenvalues).max()), np.finfo(float).tiny)
+            return ModalResiduals(
+                orthonormality=float(bi.max()),
+                decoupling=float(np.abs(self.left.T @ a @ self.P - self.A).max() / radius),
+                orthonormality_scaled=float(bi.max()),
+            )
         system, n = self.system, self.system.n
         top, bottom = self.P[:n], self.P[n:]
         k_bottom = system.k @ bottom
@@ -346,8 +446,16 @@ class ModalBasis:
             States ``w`` named ``xi<r>``, ``eta<r>``.
         """
         n, system = self.system.n, self.system
-        if inputs == "Q":
+        if inputs == "Q" and self.left is not None:
+            m_inverse = scipy.linalg.cho_solve((system.m_factor, True), np.eye(n))
+            b, input_names = self.left[:n].T @ m_inverse, system.force_names
+        elif inputs == "Q":
             b, input_names = self.P[:n].T, system.force_names
+        elif inputs == "U" and self.left is not None:
+            raise ArgumentTypeError(
+                "inputs='U' (the generalized input of Eq. 14) is defined for a conservative "
+                f"plant; this one has {system.nonconservative_terms()}: use inputs='Q'"
+            )
         elif inputs == "U":
             b, input_names = self.P.T, system.generalized_input_names
         else:
@@ -386,6 +494,7 @@ class ModalBasis:
         ModalBasis
             Its phase ``"rotated"``.
         """
+        self.require_conservative("rotated")
         angles = as_real_array(angles, "angles", ndim=np.ndim(angles))
         if angles.ndim > 1 or angles.size not in (1, self.n):
             raise DimensionError(
@@ -414,6 +523,12 @@ class ModalBasis:
         """
         n, system = self.system.n, self.system
         complex_modes = self.P[:, 0::2] + 1j * self.P[:, 1::2]
+        if not self.is_conservative:  # kinetic against |l|^2 m: equal parts for an undamped mode
+            mass = np.diag(np.asarray(system.m))[:, None]
+            energy = mass * np.abs(complex_modes[:n]) ** 2 + mass * (
+                self.frequencies[None, :] ** 2 * np.abs(complex_modes[n:]) ** 2
+            )
+            return energy / np.maximum(energy.sum(axis=0), np.finfo(float).tiny)
         energy = (
             system.m.diagonal()[:, None] * np.abs(complex_modes[:n]) ** 2
             + system.k.diagonal()[:, None] * np.abs(complex_modes[n:]) ** 2
@@ -430,21 +545,26 @@ class ModalBasis:
         """
         shares = self.energy_shares()
         dominant = np.argmax(shares, axis=0)
-        return pd.DataFrame(
-            {
-                "frequency [rad/s]": self.frequencies,
-                "frequency [Hz]": self.frequencies / (2.0 * np.pi),
-                "period [s]": 2.0 * np.pi / self.frequencies,
-                "dominant coordinate": [self.system.coordinates[j] for j in dominant],
-                "energy share": shares[dominant, np.arange(self.n)],
-            },
-            index=pd.RangeIndex(1, self.n + 1, name="mode"),
-        )
+        columns: dict[str, object] = {
+            "frequency [rad/s]": self.frequencies,
+            "frequency [Hz]": self.frequencies / (2.0 * np.pi),
+        }
+        with np.errstate(divide="ignore"):
+            columns["period [s]"] = 2.0 * np.pi / self.frequencies
+        if not self.is_conservative:
+            columns["damped frequency [rad/s]"] = self.damped_frequencies
+            columns["damping ratio"] = self.damping_ratios
+            columns["kind"] = list(self.kinds or ())
+        columns["dominant coordinate"] = [self.system.coordinates[j] for j in dominant]
+        columns["energy share"] = shares[dominant, np.arange(self.n)]
+        return pd.DataFrame(columns, index=pd.RangeIndex(1, self.n + 1, name="mode"))
 
     def _summary(self) -> str:
         """Frequency range and residuals, one line (for `__repr__` and the HTML caption)."""
         size = f"{self.n} of n={self.system.n} pairs" if self.truncated else f"n={self.n}"
         parts = [f"{size}, route={self.route!r}, phase={self.phase!r}"]
+        if self.rigid_body_modes:
+            parts.append(f"{self.rigid_body_modes} rigid-body")
         if self.n:
             parts.append(
                 f"frequencies {fmt(self.frequencies[0])} to {fmt(self.frequencies[-1])} rad/s"
@@ -470,6 +590,46 @@ class ModalBasis:
 
     def __repr__(self) -> str:
         return one_line("ModalBasis", [self._summary()])
+
+
+def state_matrix_of(system: GyroscopicSystem) -> FloatArray:
+    """The state matrix ``A_x`` of a dense plant, ``x' = A_x x + B Q``.
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        A dense plant.
+
+    Returns
+    -------
+    ndarray, shape (2n, 2n)
+    """
+    return state_matrix(np.asarray(system.m), system.velocity_matrix, system.stiffness_matrix)
+
+
+def _general_basis(system: GyroscopicSystem, count: int | None) -> ModalBasis:
+    """The general route: the real block form of a damped, circulatory or free plant."""
+    if count is not None and count != system.n:
+        raise ArgumentError(
+            f"count: the lowest modes of a plant with {system.nonconservative_terms()} are "
+            "computed densely, all n of them: call modal_analysis without count"
+        )
+    modes = general_modes(np.asarray(system.m), system.velocity_matrix, system.stiffness_matrix)
+    right = read_only(modes.right)
+    left = read_only(np.asarray(np.linalg.solve(modes.right, np.eye(2 * system.n)).T, dtype=float))
+    pairs = modes.eigenvalues
+    natural = np.sqrt(np.abs(pairs[:, 0] * pairs[:, 1]))
+    return ModalBasis(
+        system=system,
+        frequencies=read_only(natural),
+        P=right,
+        phase="general",
+        route="general",
+        blocks=read_only(modes.blocks),
+        left=left,
+        block_eigenvalues=read_only(pairs),
+        kinds=modes.kinds,
+    )
 
 
 def _pair_count(count: object, n: int) -> int | None:
@@ -617,6 +777,8 @@ def modal_analysis(
     array([0., 1.])
     """
     count = _checked_count(system, phase, count)
+    if not system.is_conservative:
+        return _general_basis(system, count)
     frequencies, p, energy, k_diagonal, route = _unphased_pairs(system, count)
     angles, signs = _phase(p, energy, k_diagonal, phase)
     _rotate_pairs(p, angles, signs)

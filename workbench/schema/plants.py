@@ -20,6 +20,8 @@ from ..plant import DualSpinSpacecraft, GyroscopicSystem
 from ..plant.gyroscopic import PlantModel
 from ..plant.model_files import FilesModel
 from ..plant.panel import CantileverPanel, ShapeTable
+from ..plant.second_order import modal_damping, rayleigh_damping
+from ..types import FloatArray
 from .specs import CalibrationSpec
 
 __all__ = ["PLANT_MODELS", "read_calibration", "read_dual_spin", "read_files", "read_matrices"]
@@ -223,19 +225,60 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem:
     GyroscopicSystem
     """
     table = reader.table(
-        plant, "plant", required=("model", "m", "g", "k"), optional=("coordinates", "units")
+        plant,
+        "plant",
+        required=("model", "m", "g", "k"),
+        optional=("coordinates", "units", "c", "h", "damping"),
     )
     matrices = {name: reader.matrix(table[name], f"plant.{name}") for name in "mgk"}
+    extra = {name: reader.matrix(table[name], f"plant.{name}") for name in "ch" if name in table}
     coordinates = units = None
     if "coordinates" in table:
         coordinates = reader.strings(table["coordinates"], "plant.coordinates")
     if "units" in table:
         units = _units_value(reader, table["units"], "plant.units")
+    if "damping" in table and "c" in extra:
+        raise reader.error("plant.damping", "give c or [plant.damping], not both")
     try:
         # one unit for all is a string: GyroscopicSystem takes it (and stores the tuple)
-        return GyroscopicSystem(**matrices, coordinates=coordinates, units=units)
+        system = GyroscopicSystem(**matrices, **extra, coordinates=coordinates, units=units)
     except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
+    if "damping" not in table:
+        return system
+    dense_m, dense_k = np.asarray(system.m), np.asarray(system.k)
+    return system.replace(c=_read_damping(reader, table["damping"], dense_m, dense_k))
+
+
+def _read_damping(reader: Reader, value: object, m: FloatArray, k: FloatArray) -> FloatArray:
+    """``[plant.damping]``: ``ratio`` (one, or per mode) or Rayleigh ``alpha``, ``beta``."""
+    table = reader.table(value, "plant.damping", optional=("ratio", "alpha", "beta"))
+    if "ratio" in table and ("alpha" in table or "beta" in table):
+        raise reader.error("plant.damping", "give ratio or alpha/beta (Rayleigh), not both")
+    if not table:
+        raise reader.error("plant.damping", "give ratio, or alpha and/or beta")
+    n = m.shape[0]
+    if "ratio" in table:
+        raw = table["ratio"]
+        ratios = (
+            np.full(n, reader.number(raw, "plant.damping.ratio"))
+            if not isinstance(raw, list)
+            else reader.numbers(raw, "plant.damping.ratio", length=n)
+        )
+        if np.any(ratios < 0) or np.any(ratios >= 1):
+            raise reader.error(
+                "plant.damping.ratio",
+                f"expected ratios in [0, 1); got {ratios.min():g} to {ratios.max():g}",
+            )
+        return modal_damping(m, k, ratios)
+    alpha = reader.number(table.get("alpha", 0.0), "plant.damping.alpha")
+    beta = reader.number(table.get("beta", 0.0), "plant.damping.beta")
+    for name, number in (("alpha", alpha), ("beta", beta)):
+        if number < 0:
+            raise reader.error(
+                f"plant.damping.{name}", f"expected a nonnegative number; got {number:g}"
+            )
+    return rayleigh_damping(m, k, alpha, beta)
 
 
 def _file_key(reader: Reader, value: object, key: str) -> str:

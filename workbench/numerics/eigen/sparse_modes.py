@@ -101,9 +101,10 @@ class GyroscopicPencil(_PencilMatrices, Protocol):
         ...
 
     @property
-    def k_factor(self) -> FloatArray | SparseCholesky:
+    def k_factor(self) -> FloatArray | SparseCholesky | None:
         """The factor of ``k``: sparse (`SparseCholesky`) for a sparse
-        system, else the dense lower Cholesky factor."""
+        system, else the dense lower Cholesky factor (None: k singular, a
+        plant these routes do not take)."""
         ...
 
 

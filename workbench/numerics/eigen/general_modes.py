@@ -1,0 +1,243 @@
+r"""Real block-diagonal modal form of a general second-order plant.
+
+The plant ``m q'' + d q' + s q = Q`` with ``d = g + c`` (gyroscopic plus
+damping) and ``s = k + h`` (stiffness plus circulatory), in the state
+``x = [q'; q]``, has the state matrix
+
+.. math:: A = \begin{bmatrix} -m^{-1} d & -m^{-1} s \\ I & 0 \end{bmatrix}.
+
+Its real block-diagonal form ``A V = V J`` (``J = blockdiag(J_r)``, 2 x 2
+blocks) holds three kinds of block:
+
+- ``"oscillatory"``: ``J_r = [[sigma, omega], [-omega, sigma]]`` for the
+  eigenvalues ``sigma +- i omega`` (``omega > 0``); ``V_r = [a, b]`` with
+  ``a + i b`` the eigenvector of ``sigma + i omega``;
+- ``"rigid"``: the Jordan block ``[[0, 1], [0, 0]]`` of a rigid-body mode
+  ``r`` (``s r = 0``) that has a chain, ``V_r = [[0; r], [r; t]]`` with
+  ``s t = -d r``: position and velocity along ``r``;
+- ``"real"``: ``diag(l1, l2)`` for two real eigenvalues (overdamped modes,
+  and the zero eigenvalues of rigid-body modes without a chain, e.g. a
+  spinning free body whose velocities nutate).
+
+How it is computed: the rigid-body directions are the null space of ``s``
+(an n x n singular value decomposition) and the chains follow from the
+solvability of ``s t = -d r`` on it, both exact where the state matrix's
+eigensolver smears a defective zero eigenvalue over ``sqrt(eps)``; every
+other eigenvalue and eigenvector is one ``scipy.linalg.eig`` of ``A``
+(right vectors only). The left modal matrix ``W`` with ``W^T V = I`` is
+``V^{-T}`` (one LU of V), biorthogonal by construction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from ...errors import NumericalError
+from ...types import ComplexArray, FloatArray
+
+__all__ = ["GeneralModes", "BLOCK_KINDS", "general_modes", "state_matrix", "rank_tolerance"]
+
+#: The kinds of 2 x 2 block of the real modal form.
+BLOCK_KINDS = ("rigid", "real", "oscillatory")
+
+#: Singular values of ``s`` below this times ``n eps ||s||`` count as zero
+#: (the same margin as the definiteness checks of the plant).
+_RANK_RTOL = 1e3
+
+
+@dataclass(frozen=True)
+class GeneralModes:
+    """The real block-diagonal modal form ``A V = V J`` of a state matrix.
+
+    Attributes
+    ----------
+    blocks : ndarray, shape (n, 2, 2)
+        The 2 x 2 blocks ``J_r``, ordered rigid, then by the modulus of
+        their eigenvalues.
+    right : ndarray, shape (2n, 2n)
+        ``V``, two columns per block.
+    eigenvalues : ndarray of complex, shape (n, 2)
+        The two eigenvalues of each block (``sigma + i omega`` first).
+    kinds : tuple of str
+        The kind of each block, one of `BLOCK_KINDS`.
+    rigid_body_directions : int
+        ``n - rank(s)``: the rigid-body displacement directions.
+    """
+
+    blocks: FloatArray
+    right: FloatArray
+    eigenvalues: ComplexArray
+    kinds: tuple[str, ...]
+    rigid_body_directions: int
+
+
+def state_matrix(m: FloatArray, d: FloatArray, s: FloatArray) -> FloatArray:
+    """``A = [[-m^-1 d, -m^-1 s], [I, 0]]`` of ``m q'' + d q' + s q = Q``.
+
+    Parameters
+    ----------
+    m : ndarray, shape (n, n)
+        Symmetric positive definite mass matrix.
+    d, s : ndarray, shape (n, n)
+        The velocity (``g + c``) and displacement (``k + h``) matrices.
+
+    Returns
+    -------
+    ndarray, shape (2n, 2n)
+    """
+    n = m.shape[0]
+    factor = scipy.linalg.cho_factor(m, lower=True)
+    m_inv_d, m_inv_s = np.hsplit(scipy.linalg.cho_solve(factor, np.hstack([d, s])), 2)
+    return np.block([[-m_inv_d, -m_inv_s], [np.eye(n), np.zeros((n, n))]])
+
+
+def rank_tolerance(singular_values: FloatArray, n: int) -> float:
+    """The threshold below which a singular value of an n x n matrix is zero.
+
+    Parameters
+    ----------
+    singular_values : ndarray
+        The matrix's singular values, descending.
+    n : int
+        Its order.
+
+    Returns
+    -------
+    float
+    """
+    largest = float(singular_values[0]) if singular_values.size else 0.0
+    return _RANK_RTOL * n * np.finfo(float).eps * largest
+
+
+def _rigid_directions(
+    m: FloatArray, d: FloatArray, s: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Rigid-body directions of ``s``: (with a chain, their chain vectors, without).
+
+    Directions are m-orthonormal; ``s t = -d r`` is solved for each direction
+    that has a chain (its right side in the range of ``s``).
+    """
+    n = m.shape[0]
+    u, sigma, vt = scipy.linalg.svd(s)
+    rank = int(np.sum(sigma > rank_tolerance(sigma, n)))
+    if rank == n:
+        empty = np.zeros((n, 0))
+        return empty, empty, empty
+    null, left_null = vt[rank:].T, u[:, rank:]
+    # d r must lie in the range of s (orthogonal to its left null space) for a chain
+    coupling = left_null.T @ d @ null
+    _, c_sigma, c_vt = scipy.linalg.svd(coupling)
+    scale = max(float(np.linalg.norm(d, 2)), np.finfo(float).tiny)
+    c_rank = int(np.sum(c_sigma > _RANK_RTOL * n * np.finfo(float).eps * scale))
+    chained = null @ c_vt[c_rank:].T
+    free = null @ c_vt[:c_rank].T
+
+    def m_orthonormal(vectors: FloatArray) -> FloatArray:
+        if not vectors.shape[1]:
+            return vectors
+        gram = vectors.T @ m @ vectors
+        return vectors @ np.linalg.inv(np.linalg.cholesky(gram)).T
+
+    chained, free = m_orthonormal(chained), m_orthonormal(free)
+    inverse = np.where(sigma[:rank] > 0, 1.0 / np.where(sigma[:rank] > 0, sigma[:rank], 1.0), 0)
+    chains = -(vt[:rank].T * inverse) @ (u[:, :rank].T @ (d @ chained))
+    return chained, chains, free
+
+
+def _oscillatory(vector: ComplexArray, weight: FloatArray) -> FloatArray:
+    """``[a, b]`` of an eigenvector ``a + i b``: turned so that ``a`` and ``b``
+    are orthogonal in `weight` with ``|a| >= |b|``, scaled to ``|a|^2 + |b|^2 = 2``,
+    the largest displacement entry of ``a`` positive."""
+    turn = np.exp(-0.5j * np.angle(vector @ (weight * vector)))
+    vector = vector * turn
+    vector = vector * np.sqrt(2.0 / np.real(np.vdot(vector, weight * vector)))
+    a, b = vector.real, vector.imag
+    n = a.size // 2
+    top = a[n + np.argmax(np.abs(a[n:]))]
+    sign = -1.0 if top < 0 else 1.0
+    return np.column_stack([sign * a, sign * b])
+
+
+def general_modes(m: FloatArray, d: FloatArray, s: FloatArray) -> GeneralModes:
+    """The real block-diagonal modal form of ``m q'' + d q' + s q = Q``.
+
+    Parameters
+    ----------
+    m : ndarray, shape (n, n)
+        Symmetric positive definite mass matrix.
+    d : ndarray, shape (n, n)
+        The velocity matrix ``g + c``.
+    s : ndarray, shape (n, n)
+        The displacement matrix ``k + h`` (singular for rigid-body modes).
+
+    Returns
+    -------
+    GeneralModes
+
+    Raises
+    ------
+    NumericalError
+        If the zero eigenvalues the rigid-body directions imply are not
+        among the state matrix's smallest ones (a defect beyond the 2 x 2
+        Jordan blocks of rigid-body modes).
+    """
+    n = m.shape[0]
+    a = state_matrix(m, d, s)
+    chained, chains, free = _rigid_directions(m, d, s)
+    zero_count = 2 * chained.shape[1] + free.shape[1]
+    values, vectors = scipy.linalg.eig(a, check_finite=False)
+    order = np.argsort(np.abs(values), kind="stable")
+    radius = float(np.abs(values).max()) if values.size else 0.0
+    if zero_count:
+        smallest = np.abs(values[order[zero_count - 1]])
+        if zero_count < 2 * n and np.abs(values[order[zero_count]]) <= smallest:
+            raise NumericalError(
+                f"the rigid-body modes imply {zero_count} zero eigenvalues, which the state "
+                "matrix's spectrum does not separate from the others"
+            )
+    rest = order[zero_count:]
+    values, vectors = values[rest], vectors[:, rest]
+    weight_m = np.diag(m).copy()
+    blocks, columns, pairs, kinds = [], [], [], []
+    for index in range(chained.shape[1]):
+        r, t = chained[:, index], chains[:, index]
+        blocks.append(np.array([[0.0, 1.0], [0.0, 0.0]]))
+        columns.append(np.column_stack([np.r_[np.zeros(n), r], np.r_[r, t]]))
+        pairs.append((0.0, 0.0))
+        kinds.append("rigid")
+    reals: list[tuple[float, FloatArray]] = [
+        (0.0, np.r_[np.zeros(n), free[:, index]]) for index in range(free.shape[1])
+    ]
+    for value, vector in zip(values, vectors.T, strict=True):
+        if value.imag > 0:
+            weight = np.r_[weight_m, abs(value) ** 2 * weight_m]
+            blocks.append(np.array([[value.real, value.imag], [-value.imag, value.real]]))
+            columns.append(_oscillatory(vector, weight))
+            pairs.append((value, np.conj(value)))
+            kinds.append("oscillatory")
+        elif value.imag == 0:
+            real = vector.real / np.linalg.norm(vector.real)
+            reals.append((float(value.real), real))
+    if len(reals) % 2:
+        raise NumericalError(f"an odd number ({len(reals)}) of real eigenvalues")
+    reals.sort(key=lambda item: (abs(item[0]), item[0]))
+    for (first, u), (second, v) in zip(reals[0::2], reals[1::2], strict=True):
+        blocks.append(np.diag([first, second]))
+        columns.append(np.column_stack([u, v]))
+        pairs.append((first, second))
+        kinds.append("real")
+    rank = {"rigid": 0, "real": 1, "oscillatory": 1}
+    moduli = [max(abs(p[0]), abs(p[1])) for p in pairs]
+    arrangement = sorted(range(len(blocks)), key=lambda i: (rank[kinds[i]], moduli[i]))
+    if len(blocks) != n:
+        raise NumericalError(f"{len(blocks)} blocks for n = {n} (radius {radius:.3g})")
+    return GeneralModes(
+        blocks=np.array([blocks[i] for i in arrangement]),
+        right=np.hstack([columns[i] for i in arrangement]),
+        eigenvalues=np.array([pairs[i] for i in arrangement], dtype=complex),
+        kinds=tuple(kinds[i] for i in arrangement),
+        rigid_body_directions=chained.shape[1] + free.shape[1],
+    )
