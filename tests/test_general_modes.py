@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from workbench import GyroscopicSystem, modal_analysis
+from workbench import DesignFileError, GyroscopicSystem, load_design, modal_analysis
 from workbench.analysis.locus import spin_rate_locus, stability_onset
 from workbench.laws import ModalDamping
 from workbench.loops import closed_loop
@@ -225,3 +225,68 @@ def test_general_state_matrix_kernel_matches_python_control():
         np.sort_complex(np.linalg.eigvals(a)),
         rtol=1e-10,
     )
+
+
+JEFFCOTT = """
+name = "jeffcott"
+description = "a Jeffcott rotor with internal damping"
+[plant]
+model = "matrices"
+coordinates = ["x", "y"]
+m = [[2.0, 0.0], [0.0, 2.0]]
+g = [[0.0, 0.0], [0.0, 0.0]]
+k = [[800.0, 0.0], [0.0, 800.0]]
+c = [[1.3, 0.0], [0.0, 1.3]]
+h_per_rate = [[0.0, 0.5], [-0.5, 0.0]]
+spin_rate = 30.0
+"""
+
+
+def test_design_file_with_damping_and_spin_dependent_circulatory_forces(tmp_path):
+    path = tmp_path / "jeffcott.toml"
+    path.write_text(JEFFCOTT)
+    design = load_design(path)
+    assert design.plant.spin_rate == 30.0
+    assert np.array_equal(design.system().h, 30.0 * 0.5 * J)
+    assert np.array_equal(design.system(spin_rate=10.0).h, 5.0 * J)
+    locus = spin_rate_locus(lambda rate: design.system(spin_rate=rate), np.linspace(0, 100, 21))
+    assert locus.onset == pytest.approx(20.0 * (1 + 0.8 / 0.5), rel=1e-8)
+
+
+@pytest.mark.parametrize(
+    ("damping", "zeta"),
+    [("ratio = 0.02", [0.02, 0.02]), ("ratio = [0.01, 0.05]", [0.01, 0.05])],
+)
+def test_design_file_modal_damping_ratios(tmp_path, damping, zeta):
+    text = JEFFCOTT.replace("c = [[1.3, 0.0], [0.0, 1.3]]\n", "").replace(
+        "h_per_rate = [[0.0, 0.5], [-0.5, 0.0]]\nspin_rate = 30.0\n",
+        "k = [[400.0, 0.0], [0.0, 900.0]]\n[plant.damping]\n" + damping + "\n",
+    )
+    text = text.replace("k = [[800.0, 0.0], [0.0, 800.0]]\n", "")
+    path = tmp_path / "damped.toml"
+    path.write_text(text)
+    basis = load_design(path).modes()
+    assert np.allclose(basis.damping_ratios, zeta, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        ("[plant.damping]\nratio = 1.5\n", r"plant\.damping\.ratio: expected ratios in \[0, 1\)"),
+        ("[plant.damping]\nalpha = -1.0\n", r"plant\.damping\.alpha: expected a nonnegative"),
+        ("[plant.damping]\nratio = 0.1\nbeta = 0.1\n", r"plant\.damping: give ratio or alpha"),
+    ],
+)
+def test_design_file_damping_errors_name_the_key(tmp_path, edit, key):
+    text = JEFFCOTT.replace("c = [[1.3, 0.0], [0.0, 1.3]]\n", "") + edit
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(DesignFileError, match=key):
+        load_design(path)
+
+
+def test_per_rate_matrices_need_a_spin_rate(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(JEFFCOTT.replace("spin_rate = 30.0\n", ""))
+    with pytest.raises(DesignFileError, match=r"plant\.spin_rate: h_per_rate .*give the spin_rate"):
+        load_design(path)

@@ -21,6 +21,7 @@ from ..plant.gyroscopic import PlantModel
 from ..plant.model_files import FilesModel
 from ..plant.panel import CantileverPanel, ShapeTable
 from ..plant.second_order import modal_damping, rayleigh_damping
+from ..plant.spinning import SpinningMatrices
 from ..types import FloatArray
 from .specs import CalibrationSpec
 
@@ -210,8 +211,13 @@ def _dual_spin_context(message: str, craft: DualSpinSpacecraft) -> str:
     return message
 
 
-def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem:
+def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem | SpinningMatrices:
     """``model = "matrices"``: ``m``, ``g`` and ``k`` written in the design file.
+
+    With ``spin_rate`` (and ``g_per_rate``, ``h_per_rate``: the gyroscopic and
+    circulatory matrices per unit spin rate) the plant is a
+    `SpinningMatrices`, whose spin rate the Campbell diagram and the
+    robustness vary.
 
     Parameters
     ----------
@@ -222,16 +228,35 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem:
 
     Returns
     -------
-    GyroscopicSystem
+    GyroscopicSystem or SpinningMatrices
     """
     table = reader.table(
         plant,
         "plant",
         required=("model", "m", "g", "k"),
-        optional=("coordinates", "units", "c", "h", "damping"),
+        optional=(
+            "coordinates",
+            "units",
+            "c",
+            "h",
+            "damping",
+            "spin_rate",
+            "g_per_rate",
+            "h_per_rate",
+        ),
     )
     matrices = {name: reader.matrix(table[name], f"plant.{name}") for name in "mgk"}
     extra = {name: reader.matrix(table[name], f"plant.{name}") for name in "ch" if name in table}
+    per_rate = {
+        name: reader.matrix(table[name], f"plant.{name}")
+        for name in ("g_per_rate", "h_per_rate")
+        if name in table
+    }
+    if per_rate and "spin_rate" not in table:
+        raise reader.error(
+            "plant.spin_rate",
+            f"{' and '.join(per_rate)} give matrices per unit spin rate: give the spin_rate too",
+        )
     coordinates = units = None
     if "coordinates" in table:
         coordinates = reader.strings(table["coordinates"], "plant.coordinates")
@@ -244,10 +269,26 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem:
         system = GyroscopicSystem(**matrices, **extra, coordinates=coordinates, units=units)
     except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
-    if "damping" not in table:
+    if "damping" in table:
+        dense_m, dense_k = np.asarray(system.m), np.asarray(system.k)
+        system = system.replace(c=_read_damping(reader, table["damping"], dense_m, dense_k))
+    if "spin_rate" not in table:
         return system
-    dense_m, dense_k = np.asarray(system.m), np.asarray(system.k)
-    return system.replace(c=_read_damping(reader, table["damping"], dense_m, dense_k))
+    rate = reader.number(table["spin_rate"], "plant.spin_rate")
+    try:
+        return SpinningMatrices(
+            system.m,
+            system.g,
+            system.k,
+            c=system.c,
+            h=system.h,
+            spin_rate=rate,
+            coordinates=system.coordinates,
+            units=system.units,
+            **per_rate,
+        )
+    except WorkbenchError as error:
+        raise reader.error("plant", str(error)) from None
 
 
 def _read_damping(reader: Reader, value: object, m: FloatArray, k: FloatArray) -> FloatArray:
@@ -372,9 +413,11 @@ def read_files(reader: Reader, plant: object) -> FilesModel:
 
 
 #: The reader of each ``[plant] model``.
-PLANT_MODELS: dict[
-    str, Callable[[Reader, object], DualSpinSpacecraft | GyroscopicSystem | FilesModel]
-] = {"dual_spin": read_dual_spin, "matrices": read_matrices, "files": read_files}
+PLANT_MODELS: dict[str, Callable[[Reader, object], PlantModel]] = {
+    "dual_spin": read_dual_spin,
+    "matrices": read_matrices,
+    "files": read_files,
+}
 
 
 def read_calibration(reader: Reader, table: object, plant: PlantModel) -> CalibrationSpec:
