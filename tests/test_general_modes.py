@@ -2,6 +2,9 @@
 against scipy.linalg.eig of the state matrix and against closed forms
 (Rayleigh and modal damping, the free-free chain, the Jeffcott rotor)."""
 
+import json
+from pathlib import Path
+
 import control
 import numpy as np
 import pytest
@@ -9,12 +12,15 @@ import scipy.linalg
 
 from workbench import DesignFileError, GyroscopicSystem, load_design, modal_analysis
 from workbench.analysis.locus import spin_rate_locus, stability_onset
+from workbench.analysis.stability_map import stability_map
+from workbench.cli import main
 from workbench.laws import ModalDamping
 from workbench.loops import closed_loop
 from workbench.numerics.eigen.general_modes import state_matrix
 from workbench.plant.second_order import modal_damping, rayleigh_damping
 
 J = np.array([[0.0, 1.0], [-1.0, 0.0]])
+ROTOR = Path(__file__).resolve().parents[1] / "designs" / "rotor.toml"
 
 
 def _random_plant(rng, n, damped=True, circulatory=True, rigid=0, gyroscopic=True):
@@ -290,3 +296,35 @@ def test_per_rate_matrices_need_a_spin_rate(tmp_path):
     path.write_text(JEFFCOTT.replace("spin_rate = 30.0\n", ""))
     with pytest.raises(DesignFileError, match=r"plant\.spin_rate: h_per_rate .*give the spin_rate"):
         load_design(path)
+
+
+def test_stability_map_follows_whirl_and_finds_the_onset(tmp_path):
+    path = tmp_path / "jeffcott.toml"
+    path.write_text(JEFFCOTT)
+    design = load_design(path)
+    result = stability_map(lambda rate: design.system(spin_rate=rate), np.linspace(0, 101, 26))
+    assert result.onset == pytest.approx(52.0, rel=1e-8)
+    # two whirl branches of one damped frequency: one loses damping linearly in the spin
+    # rate (zeta = (c - c_i Omega / w_n) / (2 m w_n) to first order), the other gains it
+    zeta = result.damping_ratios
+    losing = int(np.argmin(zeta[-1]))  # the branches are equal at rest: either may be it
+    assert np.all(np.diff(zeta[:, losing]) < 0) and np.all(np.diff(zeta[:, 1 - losing]) > 0)
+    unstable = result.spin_rates[zeta[:, losing] < 0]
+    assert unstable.min() > 52.0 and result.spin_rates[zeta[:, losing] >= 0].max() < 52.0
+    # the log decrement against its definition
+    assert np.allclose(result.log_decrements, 2 * np.pi * zeta / np.sqrt(1 - zeta**2))
+    assert "unstable from 52" in repr(result)
+
+
+def test_campbell_command(tmp_path, capsys):
+    path = tmp_path / "jeffcott.toml"
+    path.write_text(JEFFCOTT)
+    assert main(["campbell", str(path), "--range", "0", "100", "--points", "11", "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["onset"] == pytest.approx(52.0, rel=1e-8)
+    assert len(record["spin_rates"]) == 11 and len(record["damping_ratios"][0]) == 2
+    assert main(["campbell", str(path)]) == 0  # default range: 0.25 to 2 times 30 rad/s
+    out = capsys.readouterr().out
+    assert "unstable from 52 rad/s" in out
+    assert main(["campbell", str(ROTOR)]) == 2
+    assert "no spin rate to vary" in capsys.readouterr().err

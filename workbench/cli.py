@@ -110,6 +110,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_printing_command(
         commands, "observe", "observe", "design the [observer] and print its poles"
     )
+    _add_campbell(commands)
     _add_compare(commands)
     _add_simulate(commands)
     _add_place(commands)
@@ -122,6 +123,26 @@ def _add_printing_command(commands: _Commands, name: str, run: str, help_text: s
     """A command that prints what it computes on a design (``modes``, ``calibrate``,
     ``observe``): ``DESIGN [--json]``."""
     command = _design_command(commands, name, help_text, run)
+    command.add_argument("--json", action="store_true", help="print JSON")
+
+
+def _add_campbell(commands: _Commands) -> None:
+    command = _design_command(
+        commands,
+        "campbell",
+        "damped frequencies, damping ratios and the onset of instability over the spin rate",
+        "campbell",
+    )
+    command.add_argument(
+        "--range",
+        nargs=2,
+        type=float,
+        metavar=("LOW", "HIGH"),
+        help="spin rates [rad/s] (default: a quarter to twice the design's)",
+    )
+    command.add_argument(
+        "--points", type=_positive, default=51, help="spin rates in the range (default 51)"
+    )
     command.add_argument("--json", action="store_true", help="print JSON")
 
 

@@ -23,6 +23,7 @@ from . import __version__
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
 from .analysis.placement import CRITERIA, placement_curve, placement_problem, search_placement
+from .analysis.stability_map import stability_map
 from .designs import Design, load_design
 from .errors import ArgumentError, DesignFileError, OutputError
 from .io.output import write_files
@@ -34,6 +35,7 @@ from .simulation import SimulationResult, simulate
 
 __all__ = [
     "calibrate",
+    "campbell",
     "compare_designs",
     "modes",
     "observe",
@@ -94,6 +96,83 @@ def modes(args: Namespace) -> None:
         )
         with pd.option_context("display.width", 120, "display.max_rows", 200):
             print(accuracy.to_string(float_format=lambda v: f"{v:.6g}"))
+
+
+#: Most spin rates `campbell` takes (each one modal analysis).
+MAX_CAMPBELL_POINTS = 2001
+
+#: The default range of `campbell`, times the design's spin rate (the report's Campbell diagram's).
+CAMPBELL_FACTORS = (0.25, 2.0)
+
+
+def campbell(args: Namespace) -> None:
+    """``workbench campbell``: each mode's damped frequency and damping ratio
+    over the spin rate, and the onset of instability.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``design``, ``range`` (LOW HIGH or None: 0 to twice the design's spin
+        rate), ``points`` and ``json``.
+    """
+    design = load_design(args.design)
+    if design.spin_rate is None:
+        raise ArgumentError(
+            f"{args.design}: the plant has no spin rate to vary (a dual_spin plant, or "
+            'model = "matrices" / "files" with spin_rate, has one)'
+        )
+    if args.points < 2 or args.points > MAX_CAMPBELL_POINTS:
+        raise ArgumentError(f"--points must be from 2 to {MAX_CAMPBELL_POINTS}; got {args.points}")
+    if args.range is None:
+        if design.spin_rate <= 0:
+            raise ArgumentError(
+                f"--range: the design spins at {design.spin_rate:g} rad/s; give LOW HIGH"
+            )
+        low, high = (factor * design.spin_rate for factor in CAMPBELL_FACTORS)
+    else:
+        low, high = args.range
+        if not (math.isfinite(low) and math.isfinite(high) and low < high):
+            raise ArgumentError(f"--range: expected finite LOW < HIGH; got {low:g} {high:g}")
+    rates = np.linspace(low, high, args.points)
+    result = stability_map(lambda rate: design.system(spin_rate=rate), rates)
+    if args.json:
+        record = {
+            "design": design.name,
+            "spin_rates": result.spin_rates.tolist(),
+            "damped_frequencies": result.frequencies.tolist(),
+            "damping_ratios": result.damping_ratios.tolist(),
+            "log_decrements": result.log_decrements.tolist(),
+            "onset": result.onset,
+        }
+        print(json.dumps(record, indent=2))
+        return
+    onset = (
+        "no mode turns unstable in the range"
+        if result.onset is None
+        else f"unstable from {result.onset:.10g} rad/s (onset, root-found)"
+    )
+    count = result.frequencies.shape[1]
+    print(f"{design.name}: {count} modes at {rates.size} spin rates, {low:g} to {high:g} rad/s")
+    print(onset)
+    shown = min(count, 4)
+    rows = np.unique(np.linspace(0, rates.size - 1, min(rates.size, 11)).round().astype(int))
+    table = pd.DataFrame(
+        {"spin rate [rad/s]": result.spin_rates[rows]}
+        | {
+            f"{label}{mode + 1}": values[rows, mode]
+            for mode in range(shown)
+            for label, values in (("w", result.frequencies), ("zeta", result.damping_ratios))
+        }
+    )
+    with pd.option_context("display.width", 120):
+        print(table.to_string(index=False, float_format=lambda v: f"{v:.6g}"))
+    if shown < count or rows.size < rates.size:
+        print(
+            f"(w: damped frequency [rad/s], zeta: damping ratio; --json for all {count} modes "
+            f"at all {rates.size} rates)"
+        )
+    else:
+        print("(w: damped frequency [rad/s], zeta: damping ratio)")
 
 
 def calibrate(args: Namespace) -> None:
