@@ -9,6 +9,7 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
+import scipy.sparse
 
 from workbench import DesignFileError, GyroscopicSystem, load_design, modal_analysis
 from workbench.analysis.locus import spin_rate_locus, stability_onset
@@ -18,6 +19,7 @@ from workbench.laws import ModalDamping
 from workbench.loops import closed_loop
 from workbench.numerics.eigen.general_modes import state_matrix
 from workbench.plant.second_order import modal_damping, rayleigh_damping
+from workbench.plant.synthetic import spinning_lattice
 
 J = np.array([[0.0, 1.0], [-1.0, 0.0]])
 ROTOR = Path(__file__).resolve().parents[1] / "designs" / "rotor.toml"
@@ -328,3 +330,31 @@ def test_campbell_command(tmp_path, capsys):
     assert "unstable from 52 rad/s" in out
     assert main(["campbell", str(ROTOR)]) == 2
     assert "no spin rate to vary" in capsys.readouterr().err
+
+
+def _damped_lattice(rows, cols):
+    lattice = spinning_lattice(rows, cols)
+    n = lattice.n
+    j = scipy.sparse.kron(scipy.sparse.eye(n // 2), scipy.sparse.csr_array(J), format="csr")
+    return GyroscopicSystem(
+        lattice.m, lattice.g, lattice.k, c=0.001 * lattice.k + 0.02 * lattice.m, h=0.5 * j
+    )
+
+
+def test_sparse_damped_lowest_modes_by_shift_invert():
+    system = _damped_lattice(11, 11)  # n = 242: the sparse route for a few modes
+    assert system.is_sparse and not system.is_conservative
+    sparse = modal_analysis(system, count=6)
+    dense = modal_analysis(system.dense(), count=6)
+    assert sparse.route == "general sparse" and dense.route == "general"
+    scale = np.abs(dense.eigenvalues).max()
+    assert np.abs(sparse.eigenvalues - dense.eigenvalues).max() < 1e-10 * scale
+    residuals = sparse.residuals()
+    assert residuals.orthonormality < 1e-10 and residuals.decoupling < 1e-10
+    assert sparse.pair_residuals().max() < 1e-12
+    # the truncated dense basis: W^T V = I on the kept blocks
+    assert dense.residuals().orthonormality < 1e-12
+    x = np.random.default_rng(0).normal(size=2 * system.n)
+    # projecting twice changes nothing: V W^T is a projector
+    once = sparse.to_physical(sparse.to_modal(x))
+    assert np.allclose(sparse.to_physical(sparse.to_modal(once)), once, rtol=1e-9, atol=1e-12)

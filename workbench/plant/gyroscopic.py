@@ -16,7 +16,13 @@ import scipy.sparse
 
 from ..checks import as_square_matrix, cholesky_factor, read_only, symmetrized
 from ..display import short_names
-from ..errors import ArgumentError, ArgumentTypeError, DimensionError, ResourceLimitError
+from ..errors import (
+    ArgumentError,
+    ArgumentTypeError,
+    DimensionError,
+    NotPositiveDefiniteError,
+    ResourceLimitError,
+)
 from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, sparse_symmetrized
 from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
 from .coordinates import Coordinates
@@ -225,11 +231,12 @@ class GyroscopicSystem(PlantModel):
     units : str or sequence of str, optional
         The unit of each coordinate (``"m"``, ``"rad"``; ``"-"`` for a
         dimensionless one), for labels; default unknown.
-    c : array_like, shape (n, n), optional
-        Damping matrix, symmetric positive semidefinite (dense plants).
-    h : array_like, shape (n, n), optional
-        Circulatory matrix, skew-symmetric (dense plants): cross-coupled
-        bearing stiffness, internal damping ``Omega c_i J``.
+    c : array_like or scipy.sparse matrix, shape (n, n), optional
+        Damping matrix, symmetric positive semidefinite (for a sparse plant
+        checked for symmetry and a nonnegative diagonal only).
+    h : array_like or scipy.sparse matrix, shape (n, n), optional
+        Circulatory matrix, skew-symmetric: cross-coupled bearing stiffness,
+        internal damping ``Omega c_i J``.
 
     Raises
     ------
@@ -266,8 +273,8 @@ class GyroscopicSystem(PlantModel):
     # the units per coordinate: the fields hold those, the constructor takes what it converts.
     coordinates: tuple[str, ...] = field(default=None, kw_only=True)  # type: ignore[arg-type]
     units: tuple[str, ...] | None = field(default=None, kw_only=True)
-    c: FloatArray | None = field(default=None, kw_only=True)
-    h: FloatArray | None = field(default=None, kw_only=True)
+    c: Matrix | None = field(default=None, kw_only=True)
+    h: Matrix | None = field(default=None, kw_only=True)
     m_factor: FloatArray | SparseCholesky = field(init=False, repr=False)
     # None: k is singular (rigid-body modes)
     k_factor: FloatArray | SparseCholesky | None = field(init=False, repr=False)
@@ -282,17 +289,12 @@ class GyroscopicSystem(PlantModel):
             *,
             coordinates: Iterable[str] | None = None,
             units: str | Iterable[str] | None = None,
-            c: ArrayLike | None = None,
-            h: ArrayLike | None = None,
+            c: ArrayLike | SparseMatrix | None = None,
+            h: ArrayLike | SparseMatrix | None = None,
         ) -> None: ...
 
     def __post_init__(self) -> None:
         if any(is_sparse(value) for value in (self.m, self.g, self.k, self.c, self.h)):
-            if self.c is not None or self.h is not None:
-                raise ArgumentTypeError(
-                    "c and h are taken for dense plants only: give m, g, k, c and h as "
-                    f"arrays (a dense plant of up to n = {DENSE_LIMIT} coordinates)"
-                )
             self._sparse_init()
             return
         m = as_square_matrix(self.m, "m")
@@ -349,6 +351,20 @@ class GyroscopicSystem(PlantModel):
         k = sparse_symmetrized(sparse(self.k, "k", n), "k")
         m = sparse_symmetrized(m, "m")
         self._store(m, g, k, SparseCholesky(m, "m"), SparseCholesky(k, "k", stiffness=True))
+        # c: symmetric with a nonnegative diagonal (a sparse definiteness test of a
+        # semidefinite matrix has no pivot rule); an indefinite c shows as growing modes
+        for name, skew in (("c", False), ("h", True)):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            matrix = sparse_symmetrized(sparse(value, name, n), name, skew=skew)
+            if not matrix.nnz:
+                matrix = None
+            elif not skew and np.any(matrix.diagonal() < 0):
+                raise NotPositiveDefiniteError(
+                    "c (damping) must be positive semidefinite; it has a negative diagonal entry"
+                )
+            object.__setattr__(self, name, matrix)
 
     @classmethod
     def from_second_order(
@@ -414,20 +430,14 @@ class GyroscopicSystem(PlantModel):
         return rigid_body_count(self.stiffness_matrix)
 
     @property
-    def velocity_matrix(self) -> FloatArray:
-        """``g + c``, the matrix of ``q'`` (dense; a sparse system through `dense`)."""
-        if self.is_sparse:
-            return self.dense().velocity_matrix
-        g = cast(FloatArray, self.g)
-        return g if self.c is None else g + self.c
+    def velocity_matrix(self) -> Any:
+        """``g + c``, the matrix of ``q'`` (sparse CSR for a sparse system)."""
+        return self.g if self.c is None else self.g + self.c
 
     @property
-    def stiffness_matrix(self) -> FloatArray:
-        """``k + h``, the matrix of ``q`` (dense; a sparse system through `dense`)."""
-        if self.is_sparse:
-            return self.dense().stiffness_matrix
-        k = cast(FloatArray, self.k)
-        return k if self.h is None else k + self.h
+    def stiffness_matrix(self) -> Any:
+        """``k + h``, the matrix of ``q`` (sparse CSR for a sparse system)."""
+        return self.k if self.h is None else self.k + self.h
 
     def _conservative_only(self, what: str) -> None:
         if not self.is_conservative:
@@ -578,10 +588,16 @@ class GyroscopicSystem(PlantModel):
                 f"2n x 2n forms are built only up to n = {DENSE_LIMIT}: use its lowest "
                 "modes (modal_analysis(system, count=r)) instead"
             )
+
+        def dense(matrix: Any) -> Any:
+            return None if matrix is None else cast(SparseMatrix, matrix).toarray()
+
         return GyroscopicSystem(
-            cast(SparseMatrix, self.m).toarray(),
-            cast(SparseMatrix, self.g).toarray(),
-            cast(SparseMatrix, self.k).toarray(),
+            dense(self.m),
+            dense(self.g),
+            dense(self.k),
+            c=dense(self.c),
+            h=dense(self.h),
             coordinates=self.coordinates,
             units=self.units,
         )
@@ -644,11 +660,7 @@ class GyroscopicSystem(PlantModel):
         if self.is_sparse:
             return self.dense().state_matrices(inputs)
         n = self.n
-        velocity, displacement = (
-            (self.g, self.k)
-            if self.is_conservative
-            else (self.velocity_matrix, self.stiffness_matrix)
-        )
+        velocity, displacement = self.velocity_matrix, self.stiffness_matrix
         m_inv_g, m_inv_k, m_inv = np.hsplit(
             scipy.linalg.cho_solve(
                 (self.m_factor, True), np.hstack([velocity, displacement, np.eye(n)])

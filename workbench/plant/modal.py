@@ -43,7 +43,13 @@ import scipy.linalg
 from ..checks import as_real_array, read_only
 from ..display import fmt, html_grid, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
-from ..numerics.eigen.general_modes import BLOCK_KINDS, general_modes, state_matrix
+from ..numerics.eigen.general_modes import (
+    BLOCK_KINDS,
+    GeneralModes,
+    general_modes,
+    lowest_general_modes,
+    state_matrix,
+)
 from ..numerics.eigen.quadratic_modes import lowest_pairs_quadratic
 from ..numerics.eigen.skew_modes import (  # noqa: F401  (CLUSTER_RTOL: documented here)
     CLUSTER_RTOL,
@@ -378,8 +384,8 @@ class ModalBasis:
         ndarray, shape (r,)
         """
         if not self.is_conservative:
-            a, v = state_matrix_of(self.system), self.P
-            error = a @ v - v @ self.A
+            v = self.P
+            error = state_times(self.system, v) - v @ self.A
             per_column = np.linalg.norm(error, axis=0) / np.maximum(
                 np.linalg.norm(v, axis=0), np.finfo(float).tiny
             )
@@ -395,13 +401,13 @@ class ModalBasis:
         ModalResiduals
         """
         if self.left is not None:
-            a = state_matrix_of(self.system)
             identity = np.eye(2 * self.n)
             bi = np.abs(self.left.T @ self.P - identity)
             radius = max(float(np.abs(self.eigenvalues).max()), np.finfo(float).tiny)
+            decoupled = self.left.T @ state_times(self.system, self.P)
             return ModalResiduals(
                 orthonormality=float(bi.max()),
-                decoupling=float(np.abs(self.left.T @ a @ self.P - self.A).max() / radius),
+                decoupling=float(np.abs(decoupled - self.A).max() / radius),
                 orthonormality_scaled=float(bi.max()),
             )
         system, n = self.system, self.system.n
@@ -447,8 +453,7 @@ class ModalBasis:
         """
         n, system = self.system.n, self.system
         if inputs == "Q" and self.left is not None:
-            m_inverse = scipy.linalg.cho_solve((system.m_factor, True), np.eye(n))
-            b, input_names = self.left[:n].T @ m_inverse, system.force_names
+            b, input_names = mass_solve(system, self.left[:n]).T, system.force_names
         elif inputs == "Q":
             b, input_names = self.P[:n].T, system.force_names
         elif inputs == "U" and self.left is not None:
@@ -524,7 +529,7 @@ class ModalBasis:
         n, system = self.system.n, self.system
         complex_modes = self.P[:, 0::2] + 1j * self.P[:, 1::2]
         if not self.is_conservative:  # kinetic against |l|^2 m: equal parts for an undamped mode
-            mass = np.diag(np.asarray(system.m))[:, None]
+            mass = system.m.diagonal()[:, None]
             energy = mass * np.abs(complex_modes[:n]) ** 2 + mass * (
                 self.frequencies[None, :] ** 2 * np.abs(complex_modes[n:]) ** 2
             )
@@ -592,6 +597,46 @@ class ModalBasis:
         return one_line("ModalBasis", [self._summary()])
 
 
+def mass_solve(system: GyroscopicSystem, rhs: FloatArray) -> FloatArray:
+    """``m^{-1} rhs`` with the plant's own factor (dense or sparse).
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        The plant.
+    rhs : ndarray, shape (n,) or (n, k)
+        Right-hand side(s).
+
+    Returns
+    -------
+    ndarray, the shape of `rhs`
+    """
+    factor = system.m_factor
+    if isinstance(factor, np.ndarray):
+        return scipy.linalg.cho_solve((factor, True), rhs)
+    return factor.solve(rhs)
+
+
+def state_times(system: GyroscopicSystem, x: FloatArray) -> FloatArray:
+    """``A_x x`` without forming ``A_x``: ``[-m^{-1} ((g + c) v + (k + h) q); v]``.
+
+    Parameters
+    ----------
+    system : GyroscopicSystem
+        The plant (dense or sparse).
+    x : ndarray, shape (2n,) or (2n, k)
+        States ``[v; q]``.
+
+    Returns
+    -------
+    ndarray, the shape of `x`
+    """
+    n = system.n
+    top, bottom = x[:n], x[n:]
+    force = system.velocity_matrix @ top + system.stiffness_matrix @ bottom
+    return np.concatenate([-mass_solve(system, force), top])
+
+
 def state_matrix_of(system: GyroscopicSystem) -> FloatArray:
     """The state matrix ``A_x`` of a dense plant, ``x' = A_x x + B Q``.
 
@@ -608,15 +653,30 @@ def state_matrix_of(system: GyroscopicSystem) -> FloatArray:
 
 
 def _general_basis(system: GyroscopicSystem, count: int | None) -> ModalBasis:
-    """The general route: the real block form of a damped, circulatory or free plant."""
-    if count is not None and count != system.n:
-        raise ArgumentError(
-            f"count: the lowest modes of a plant with {system.nonconservative_terms()} are "
-            "computed densely, all n of them: call modal_analysis without count"
+    """The general route: the real block form of a damped, circulatory or free plant
+    (its lowest `count` blocks by shift-invert for a large sparse one)."""
+    if system.is_sparse and count is not None and count <= _sparse_count_limit(system.n):
+        modes, left_matrix = lowest_general_modes(
+            system.m, system.velocity_matrix, system.stiffness_matrix, count
         )
-    modes = general_modes(np.asarray(system.m), system.velocity_matrix, system.stiffness_matrix)
-    right = read_only(modes.right)
-    left = read_only(np.asarray(np.linalg.solve(modes.right, np.eye(2 * system.n)).T, dtype=float))
+        route = "general sparse"
+    else:
+        dense = system.dense()
+        modes = general_modes(np.asarray(dense.m), dense.velocity_matrix, dense.stiffness_matrix)
+        left_matrix = np.asarray(np.linalg.solve(modes.right, np.eye(2 * system.n)).T, dtype=float)
+        route = "general"
+        if count is not None:  # the lowest blocks: W^T V = I holds on any subset
+            keep = slice(0, 2 * count)
+            modes = GeneralModes(
+                blocks=modes.blocks[:count],
+                right=modes.right[:, keep],
+                eigenvalues=modes.eigenvalues[:count],
+                kinds=modes.kinds[:count],
+                rigid_body_directions=modes.rigid_body_directions,
+            )
+            left_matrix = left_matrix[:, keep]
+    right = read_only(np.ascontiguousarray(modes.right))
+    left = read_only(np.ascontiguousarray(left_matrix))
     pairs = modes.eigenvalues
     natural = np.sqrt(np.abs(pairs[:, 0] * pairs[:, 1]))
     return ModalBasis(
@@ -624,7 +684,7 @@ def _general_basis(system: GyroscopicSystem, count: int | None) -> ModalBasis:
         frequencies=read_only(natural),
         P=right,
         phase="general",
-        route="general",
+        route=route,
         blocks=read_only(modes.blocks),
         left=left,
         block_eigenvalues=read_only(pairs),

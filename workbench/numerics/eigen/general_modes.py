@@ -31,6 +31,7 @@ other eigenvalue and eigenvector is one ``scipy.linalg.eig`` of ``A``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg
@@ -38,7 +39,14 @@ import scipy.linalg
 from ...errors import NumericalError
 from ...types import ComplexArray, FloatArray
 
-__all__ = ["GeneralModes", "BLOCK_KINDS", "general_modes", "state_matrix", "rank_tolerance"]
+__all__ = [
+    "GeneralModes",
+    "BLOCK_KINDS",
+    "general_modes",
+    "lowest_general_modes",
+    "state_matrix",
+    "rank_tolerance",
+]
 
 #: The kinds of 2 x 2 block of the real modal form.
 BLOCK_KINDS = ("rigid", "real", "oscillatory")
@@ -241,3 +249,109 @@ def general_modes(m: FloatArray, d: FloatArray, s: FloatArray) -> GeneralModes:
         kinds=tuple(kinds[i] for i in arrangement),
         rigid_body_directions=chained.shape[1] + free.shape[1],
     )
+
+
+def _turned(vector: ComplexArray, weight: FloatArray) -> tuple[ComplexArray, complex]:
+    """The eigenvector scaled as `_oscillatory` scales it, and the factor used."""
+    factor = np.exp(-0.5j * np.angle(vector @ (weight * vector)))
+    turned = vector * factor
+    scale = np.sqrt(2.0 / np.real(np.vdot(turned, weight * turned)))
+    factor *= scale
+    turned = turned * scale
+    n = turned.size // 2
+    if turned.real[n + np.argmax(np.abs(turned.real[n:]))] < 0:
+        factor, turned = -factor, -turned
+    return turned, complex(factor)
+
+
+def lowest_general_modes(
+    m: Any, d: Any, s: Any, count: int, *, tol: float = 0.0
+) -> tuple[GeneralModes, FloatArray]:
+    """The `count` lowest oscillatory blocks of a sparse plant, by shift-invert.
+
+    ``eigs`` (ARPACK) on ``A^{-1} B`` of the pencil ``A x = l B x``,
+    ``A = [[-d, -s], [I, 0]]``, ``B = blockdiag(m, I)``: one sparse LU of
+    ``s`` (``A [u; v] = [f; g]`` gives ``u = g``, ``v = -s^{-1} (f + d g)``),
+    for the right vectors, and the same LU transposed for the left ones
+    (``A^T y = l B y``). The left modal rows ``W^T`` follow from the left
+    vectors ``l = B y`` normalized so that ``l^T x = 1``: ``xi = 2 Re(l)^T x``,
+    ``eta = -2 Im(l)^T x``.
+
+    Parameters
+    ----------
+    m, d, s : scipy.sparse arrays, shape (n, n)
+        Mass (symmetric positive definite), velocity and displacement
+        matrices; `s` nonsingular (no rigid-body modes).
+    count : int
+        Number of lowest blocks (complex pairs) wanted.
+    tol : float
+        ARPACK's relative tolerance (0: machine precision).
+
+    Returns
+    -------
+    modes : GeneralModes
+        The lowest blocks, their right vectors (2n x 2 count).
+    left : ndarray, shape (2n, 2 count)
+        ``W`` with ``W^T V = I``.
+
+    Raises
+    ------
+    NumericalError
+        If a lowest eigenvalue is real (an overdamped mode: dense route), or
+        a left vector does not match a right one.
+    """
+    import scipy.sparse  # noqa: PLC0415 - the dense route needs neither
+    import scipy.sparse.linalg  # noqa: PLC0415
+
+    n = m.shape[0]
+    # s = k + h is structurally symmetric: a minimum-degree ordering of s + s^T halves the fill
+    lu = scipy.sparse.linalg.splu(scipy.sparse.csc_array(s), permc_spec="MMD_AT_PLUS_A")
+    d_csr, d_t = scipy.sparse.csr_array(d), scipy.sparse.csr_array(d.T)
+
+    def right(x: FloatArray) -> FloatArray:
+        f, g = m @ x[:n], x[n:]
+        return np.concatenate([g, -lu.solve(f + d_csr @ g)])
+
+    def left(x: FloatArray) -> FloatArray:
+        f, g = m @ x[:n], x[n:]
+        u = -lu.solve(g, trans="T")
+        return np.concatenate([u, f + d_t @ u])
+
+    wanted = 2 * count + 2
+    ncv = min(2 * n, max(2 * wanted + 1, 40))
+    results = []
+    for apply in (right, left):
+        operator = scipy.sparse.linalg.LinearOperator((2 * n, 2 * n), matvec=apply, dtype=float)
+        mu, vectors = scipy.sparse.linalg.eigs(operator, k=wanted, which="LM", ncv=ncv, tol=tol)
+        results.append((1.0 / mu, vectors))
+    (values, vectors), (left_values, left_vectors) = results
+    order = np.argsort(np.abs(values), kind="stable")
+    upper = [i for i in order if values[i].imag > 0][:count]
+    if any(abs(values[i].imag) == 0 for i in order[: 2 * count]):
+        raise NumericalError(
+            "a lowest eigenvalue is real (an overdamped mode): use the dense route"
+        )
+    mass_diagonal = m.diagonal()
+    blocks, columns, rows, pairs = [], [], [], []
+    for index in upper:
+        value = values[index]
+        match = int(np.argmin(np.abs(left_values - value)))
+        if abs(left_values[match] - value) > 1e-6 * abs(value):
+            raise NumericalError(f"no left vector for the eigenvalue {value:.6g}")
+        y = left_vectors[:, match]
+        l_vector = np.concatenate([m @ y[:n], y[n:]])  # l = B y
+        weight = np.r_[mass_diagonal, abs(value) ** 2 * mass_diagonal]
+        turned, factor = _turned(vectors[:, index], weight)
+        l_vector = l_vector / (l_vector @ turned)  # l^T x = 1 for the turned x
+        blocks.append(np.array([[value.real, value.imag], [-value.imag, value.real]]))
+        columns.append(np.column_stack([turned.real, turned.imag]))
+        rows.append(np.column_stack([2.0 * l_vector.real, -2.0 * l_vector.imag]))
+        pairs.append((value, np.conj(value)))
+    modes = GeneralModes(
+        blocks=np.array(blocks),
+        right=np.hstack(columns),
+        eigenvalues=np.array(pairs, dtype=complex),
+        kinds=("oscillatory",) * len(blocks),
+        rigid_body_directions=0,
+    )
+    return modes, np.hstack(rows)
