@@ -645,6 +645,7 @@ def realize(
         "a ModalDamping or a RelayControl (any ModalLaw of workbench.laws.registry)",
     )
     optional_instance_of(observer, "observer", ObserverDesign)
+    modes.require_conservative("realize (a modal law through actuators)")
     if observer is not None and observer.modes is not modes:
         raise ArgumentError("observer was designed for another ModalBasis than modes")
     n = modes.n

@@ -22,6 +22,9 @@ from ..plant import DualSpinSpacecraft, GyroscopicSystem
 from ..plant.gyroscopic import PlantModel
 from ..plant.model_files import FilesModel
 from ..plant.panel import CantileverPanel, ShapeTable
+from ..plant.second_order import modal_damping, rayleigh_damping
+from ..plant.spinning import SpinningMatrices
+from ..types import FloatArray
 from .specs import CalibrationSpec
 
 __all__ = ["PLANT_MODELS", "read_calibration", "read_dual_spin", "read_files", "read_matrices"]
@@ -210,8 +213,13 @@ def _dual_spin_context(message: str, craft: DualSpinSpacecraft) -> str:
     return message
 
 
-def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem:
+def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem | SpinningMatrices:
     """``model = "matrices"``: ``m``, ``g`` and ``k`` written in the design file.
+
+    With ``spin_rate`` (and ``g_per_rate``, ``h_per_rate``: the gyroscopic and
+    circulatory matrices per unit spin rate) the plant is a
+    `SpinningMatrices`, whose spin rate the Campbell diagram and the
+    robustness vary.
 
     Parameters
     ----------
@@ -222,22 +230,98 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem:
 
     Returns
     -------
-    GyroscopicSystem
+    GyroscopicSystem or SpinningMatrices
     """
     table = reader.table(
-        plant, "plant", required=("model", "m", "g", "k"), optional=("coordinates", "units")
+        plant,
+        "plant",
+        required=("model", "m", "g", "k"),
+        optional=(
+            "coordinates",
+            "units",
+            "c",
+            "h",
+            "damping",
+            "spin_rate",
+            "g_per_rate",
+            "h_per_rate",
+        ),
     )
     matrices = {name: reader.matrix(table[name], f"plant.{name}") for name in "mgk"}
+    extra = {name: reader.matrix(table[name], f"plant.{name}") for name in "ch" if name in table}
+    per_rate = {
+        name: reader.matrix(table[name], f"plant.{name}")
+        for name in ("g_per_rate", "h_per_rate")
+        if name in table
+    }
+    if per_rate and "spin_rate" not in table:
+        raise reader.error(
+            "plant.spin_rate",
+            f"{' and '.join(per_rate)} give matrices per unit spin rate: give the spin_rate too",
+        )
     coordinates = units = None
     if "coordinates" in table:
         coordinates = reader.strings(table["coordinates"], "plant.coordinates")
     if "units" in table:
         units = _units_value(reader, table["units"], "plant.units")
+    if "damping" in table and "c" in extra:
+        raise reader.error("plant.damping", "give c or [plant.damping], not both")
     try:
         # one unit for all is a string: GyroscopicSystem takes it (and stores the tuple)
-        return GyroscopicSystem(**matrices, coordinates=coordinates, units=units)
+        system = GyroscopicSystem(**matrices, **extra, coordinates=coordinates, units=units)
     except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
+    if "damping" in table:
+        dense_m, dense_k = np.asarray(system.m), np.asarray(system.k)
+        system = system.replace(c=_read_damping(reader, table["damping"], dense_m, dense_k))
+    if "spin_rate" not in table:
+        return system
+    rate = reader.number(table["spin_rate"], "plant.spin_rate")
+    try:
+        return SpinningMatrices(
+            system.m,
+            system.g,
+            system.k,
+            c=system.c,
+            h=system.h,
+            spin_rate=rate,
+            coordinates=system.coordinates,
+            units=system.units,
+            **per_rate,
+        )
+    except WorkbenchError as error:
+        raise reader.error("plant", str(error)) from None
+
+
+def _read_damping(reader: Reader, value: object, m: FloatArray, k: FloatArray) -> FloatArray:
+    """``[plant.damping]``: ``ratio`` (one, or per mode) or Rayleigh ``alpha``, ``beta``."""
+    table = reader.table(value, "plant.damping", optional=("ratio", "alpha", "beta"))
+    if "ratio" in table and ("alpha" in table or "beta" in table):
+        raise reader.error("plant.damping", "give ratio or alpha/beta (Rayleigh), not both")
+    if not table:
+        raise reader.error("plant.damping", "give ratio, or alpha and/or beta")
+    n = m.shape[0]
+    if "ratio" in table:
+        raw = table["ratio"]
+        ratios = (
+            np.full(n, reader.number(raw, "plant.damping.ratio"))
+            if not isinstance(raw, list)
+            else reader.numbers(raw, "plant.damping.ratio", length=n)
+        )
+        if np.any(ratios < 0) or np.any(ratios >= 1):
+            raise reader.error(
+                "plant.damping.ratio",
+                f"expected ratios in [0, 1); got {ratios.min():g} to {ratios.max():g}",
+            )
+        return modal_damping(m, k, ratios)
+    alpha = reader.number(table.get("alpha", 0.0), "plant.damping.alpha")
+    beta = reader.number(table.get("beta", 0.0), "plant.damping.beta")
+    for name, number in (("alpha", alpha), ("beta", beta)):
+        if number < 0:
+            raise reader.error(
+                f"plant.damping.{name}", f"expected a nonnegative number; got {number:g}"
+            )
+    return rayleigh_damping(m, k, alpha, beta)
 
 
 def _file_key(reader: Reader, value: object, key: str) -> str:
@@ -336,9 +420,11 @@ def read_files(reader: Reader, plant: object, max_memory: int = MAX_MEMORY) -> F
 
 
 #: The reader of each ``[plant] model``.
-PLANT_MODELS: dict[
-    str, Callable[[Reader, object], DualSpinSpacecraft | GyroscopicSystem | FilesModel]
-] = {"dual_spin": read_dual_spin, "matrices": read_matrices, "files": read_files}
+PLANT_MODELS: dict[str, Callable[[Reader, object], PlantModel]] = {
+    "dual_spin": read_dual_spin,
+    "matrices": read_matrices,
+    "files": read_files,
+}
 
 
 def read_calibration(reader: Reader, table: object, plant: PlantModel) -> CalibrationSpec:
