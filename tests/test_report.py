@@ -403,7 +403,7 @@ def test_report_folder_has_the_umask_mode(tmp_path, monkeypatch):
         (["compare", str(ROTOR_DESIGN)], "workbench compare: comparison: runs (7 designs): "),
         (
             ["place", str(ROOT / "designs" / "dual_spin_panels.toml"), "--count", "4"],
-            "workbench place: placement: swaps (33 starts): ",
+            "workbench place: placement: greedy+swap, about 34,627 sets to evaluate (",
         ),
     ],
 )

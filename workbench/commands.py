@@ -7,6 +7,7 @@ for importing python-control and matplotlib.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 import math
@@ -22,7 +23,13 @@ from matplotlib.figure import Figure
 from . import __version__
 from .analysis import observer_figure, phase_plane_figure, response_figure
 from .analysis.comparison import compare
-from .analysis.placement import CRITERIA, placement_curve, placement_problem, search_placement
+from .analysis.placement import (
+    CRITERIA,
+    placement_curve,
+    placement_estimate,
+    placement_problem,
+    search_placement,
+)
 from .designs import Design, load_design
 from .errors import ArgumentError, DesignFileError, OutputError
 from .io.output import write_files
@@ -362,22 +369,31 @@ def place(args: Namespace) -> None:
         )
     count = spec.count if args.count is None else args.count
     criterion = spec.criterion if args.criterion is None else args.criterion
+    candidates = spec.candidates.p
+    if not 1 <= count <= candidates:
+        raise ArgumentError(f"--count must be in 1..{candidates} (the candidates); got {count}")
+    # the search and the curve, counted together before the modal analysis
+    counts = (count, *range(1, count + 1)) if args.curve else (count,)
+    estimate = placement_estimate(design, counts, criterion)
+    curve_label = f" and the curve for k = 1..{count}" if args.curve else ""
+    dataclasses.replace(
+        estimate, label=f"choosing {count} of {candidates} candidates{curve_label}"
+    ).check(design.max_placement_sets)
     with _progress(args, "workbench place") as progress:
         progress("placement: modal analysis and candidates")
         problem = placement_problem(design)
-        if not 1 <= count <= problem.candidates.p:
-            raise DesignFileError(
-                f"--count must be in 1..{problem.candidates.p} (the candidates); got {count}"
-            )
         result = search_placement(
             problem,
             count,
             criterion,
+            method=spec.method,
             exhaustive_limit=spec.exhaustive_limit,
             progress=progress,
         )
         curve = (
-            placement_curve(design, range(1, count + 1), criterion, problem=problem)
+            placement_curve(
+                design, range(1, count + 1), criterion, problem=problem, progress=progress
+            )
             if args.curve
             else None
         )
@@ -387,10 +403,10 @@ def place(args: Namespace) -> None:
             record["curve"] = [
                 {
                     "count": int(k),
-                    "score": float(row[criterion]),
-                    "actuators": row["best set"].split(", "),
-                    "method": row["search"],
-                    "tried": int(row["sets tried"]),
+                    "score": _finite(float(row[criterion])),
+                    "actuators": row["best set"].split(", ") if row.notna()["search"] else [],
+                    "method": row["search"] if row.notna()["search"] else None,
+                    "tried": int(row["sets tried"]) if row.notna()["search"] else None,
                 }
                 for k, row in curve.iterrows()
             ]

@@ -56,6 +56,7 @@ from .schema import (
     restricted,
     whole_steps,
 )
+from .schema.placement import MAX_PLACEMENT_SETS
 from .simulation.simulate import SimulationCase, SimulationSource
 from .types import ArrayLike
 
@@ -110,6 +111,9 @@ class Design(SimulationSource):
     max_memory : int
         Limit on the memory a run's trajectories may take [bytes]
         (``[limits] memory_mb``).
+    max_placement_sets : int
+        Limit on the sets a placement search may score, counted by their
+        cost (``[limits] placement_sets``; workbench/analysis/placement.py).
     simulation_spec : SimulationSpec or None
         ``[simulation]`` as read (`simulation`: the same, its initial state
         reduced for a reduced design).
@@ -133,6 +137,7 @@ class Design(SimulationSource):
     allow_unstable: bool = False
     max_memory: int = MAX_MEMORY
     reduction_spec: ReductionSpec | None = None
+    max_placement_sets: int = MAX_PLACEMENT_SETS
 
     @functools.cached_property
     def reduction(self) -> ReducedModel | None:
@@ -620,6 +625,7 @@ def _design(data: dict, reader: Reader, path: Path) -> Design:
             data["reduction"],
             full_names,
             acted_on(actuators, placement, full_names) | sensors,
+            max_memory,
         )
         names = reduction.names
         actuators, placement = _on_reduced(reader, data, actuators, placement, full_names, names)
@@ -669,6 +675,7 @@ def _design(data: dict, reader: Reader, path: Path) -> Design:
         allow_unstable=allow_unstable,
         max_memory=max_memory,
         reduction_spec=reduction,
+        max_placement_sets=_read_placement_sets(reader, data),
     )
 
 
@@ -693,10 +700,19 @@ def _read_limits(reader: Reader, data: dict) -> int:
     """``[limits] memory_mb`` in bytes (default `MAX_MEMORY`)."""
     if "limits" not in data:
         return MAX_MEMORY
-    limits = reader.table(data["limits"], "limits", optional=("memory_mb",))
+    limits = reader.table(data["limits"], "limits", optional=("memory_mb", "placement_sets"))
     if "memory_mb" not in limits:
         return MAX_MEMORY
     return int(reader.number(limits["memory_mb"], "limits.memory_mb", positive=True) * 2**20)
+
+
+def _read_placement_sets(reader: Reader, data: dict) -> int:
+    """``[limits] placement_sets`` (default `MAX_PLACEMENT_SETS`; the table
+    checked by `_read_limits`)."""
+    limits = data.get("limits", {})
+    if "placement_sets" not in limits:
+        return MAX_PLACEMENT_SETS
+    return reader.integer(limits["placement_sets"], "limits.placement_sets", 1, 10**15)
 
 
 def _read_plant(reader: Reader, data: dict) -> PlantModel:

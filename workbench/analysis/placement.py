@@ -45,13 +45,30 @@ The search (`search_placement`) is exhaustive while the number of
 combinations is at most ``exhaustive_limit``, and otherwise greedy (add the
 best candidate k times) followed by swap refinement (replace a member by a
 non-member while that improves the score, best swap first), repeated from
-`RESTARTS` seeded random sets (a swap search can stop at a local optimum).
+`RESTARTS` seeded random sets (a swap search can stop at a local optimum);
+``method="greedy"`` is the greedy part alone.
+
+Before it starts, a search counts the sets it will score (`SearchEstimate`):
+``C(c, k)`` exhaustively; ``sum_{i<k} (c - i)`` greedily (sets of i + 1);
+greedy + swap adds, per start (the greedy set and `RESTARTS` random ones),
+the start itself and about ``k + 1`` passes of ``k (c - k)`` swaps (a start
+lies about k swaps from its local optimum; the last pass improves nothing);
+and every search scores the c single candidates. Each set counts by what
+scoring it costs against a reference set, a 16 x 16 gramian (256 units;
+a cheaper set counts 1): ``2 (16 + k (k + r / 4))`` units for the
+realization residual, ``16 + k r / 8`` for the reach, ``(2r)^2 (1 + k / 32)``
+for the gramian and ``8 n^2 (1 + n / 32)`` for the largest real part (an
+eigenvalue problem of order 2n). A search whose count exceeds its limit
+(``[limits] placement_sets``, `MAX_PLACEMENT_SETS` by default; ``max_sets``)
+is refused before it starts, with the count and a cheaper route; one that
+runs on far past it (more swap passes than estimated: past the limit and
+twice its estimate) is stopped there.
 """
 
 import itertools
 import math
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, TypedDict
@@ -61,7 +78,7 @@ import pandas as pd
 
 from ..checks import read_only
 from ..designs import Design
-from ..display import fmt, html_table, one_line, short_names
+from ..display import clip, fmt, html_table, one_line, short_names
 from ..errors import (
     ArgumentError,
     ArgumentTypeError,
@@ -75,6 +92,7 @@ from ..limits import MAX_MEMORY, format_bytes
 from ..plant import Actuators, ModalBasis
 from ..progress import QUIET, ProgressLike
 from ..schema import PlacementSpec
+from ..schema.placement import MAX_PLACEMENT_SETS, PLACEMENT_METHODS
 from ..types import ArrayLike, BoolArray, FloatArray, IntArray
 from .comparison import first_law, metrics_row, settings
 
@@ -82,9 +100,11 @@ __all__ = [
     "CRITERIA",
     "Placement",
     "PlacementProblem",
+    "SearchEstimate",
     "evaluate_placement",
     "place_actuators",
     "placement_curve",
+    "placement_estimate",
     "placement_problem",
     "search_placement",
 ]
@@ -109,6 +129,14 @@ DEFAULT_DAMPING_RATIO = 0.05
 
 #: Swap refinements from seeded random sets after the greedy start's.
 RESTARTS = 32
+
+#: Units of arithmetic of the reference set (a 16 x 16 gramian): a set that
+#: costs more counts as several against ``[limits] placement_sets``.
+REFERENCE_WORK = 256.0
+
+#: Sets counted beyond this are counted as this many (C(c, k) can have
+#: hundreds of digits).
+_SETS_CAP = 10**18
 
 #: Elements of the stacked per-set arrays scored at once.
 _BATCH_ELEMENTS = 4_000_000
@@ -136,8 +164,10 @@ def _check_design(design: object) -> None:
 
 
 def _check_criterion(criterion: str) -> str:
-    if criterion not in CRITERIA:
-        raise ArgumentError(f"criterion must be one of {', '.join(CRITERIA)}; got {criterion!r}")
+    if not isinstance(criterion, str) or criterion not in CRITERIA:
+        raise ArgumentError(
+            f"criterion must be one of {', '.join(CRITERIA)}; got {clip(repr(criterion))}"
+        )
     return criterion
 
 
@@ -156,6 +186,9 @@ class PlacementProblem:
         r: the criteria look at the lowest r modes.
     influence : ndarray, shape (2n, c)
         ``B_w`` of every candidate.
+    max_sets : int
+        The most sets (counted by their cost) a search on it may score
+        (``[limits] placement_sets``; see the module).
     """
 
     modes: ModalBasis = field(repr=False)
@@ -163,6 +196,7 @@ class PlacementProblem:
     law: ModalDamping = field(repr=False)
     designed_modes: int
     influence: FloatArray = field(repr=False)
+    max_sets: int = field(default=MAX_PLACEMENT_SETS, repr=False)
 
     def __repr__(self) -> str:
         return one_line(
@@ -429,6 +463,32 @@ def _design_law(design: Design, modes: ModalBasis, designed: int) -> ModalDampin
     return ModalDamping(np.where(np.arange(modes.n) < designed, rates, 0.0))
 
 
+def _dimensions(
+    design: Design, candidates: Actuators | None, designed_modes: int | None
+) -> tuple[Actuators, int]:
+    """The candidates (``[placement]``'s by default) and the designed modes,
+    checked against the candidates' coordinates before any modal analysis."""
+    _check_design(design)
+    spec = design.placement
+    if candidates is None:
+        if spec is None:
+            raise DesignFileError(
+                f"{design.path}: the placement needs candidates: give a [placement] table "
+                "(docs/placement.md) or candidates="
+            )
+        candidates = spec.candidates
+    if not isinstance(candidates, Actuators):
+        raise ArgumentTypeError(f"candidates must be an Actuators; got {type(candidates).__name__}")
+    if designed_modes is None:
+        designed_modes = spec.designed_modes if spec is not None else None
+    designed = candidates.n if designed_modes is None else designed_modes
+    if isinstance(designed, bool) or not isinstance(designed, (int, np.integer)):
+        raise ArgumentTypeError(f"designed_modes must be an integer; got {clip(repr(designed))}")
+    if not 1 <= designed <= candidates.n:
+        raise ArgumentError(f"designed_modes must be in 1..{candidates.n}; got {designed}")
+    return candidates, int(designed)
+
+
 def placement_problem(
     design: Design,
     candidates: Actuators | None = None,
@@ -450,36 +510,21 @@ def placement_problem(
     Returns
     -------
     PlacementProblem
+        Its searches limited by the design's ``[limits] placement_sets``.
     """
-    _check_design(design)
-    spec = design.placement
-    if candidates is None:
-        if spec is None:
-            raise DesignFileError(
-                f"{design.path}: the placement needs candidates: give a [placement] table "
-                "(docs/placement.md) or candidates="
-            )
-        candidates = spec.candidates
-    if not isinstance(candidates, Actuators):
-        raise ArgumentTypeError(f"candidates must be an Actuators; got {type(candidates).__name__}")
+    candidates, designed = _dimensions(design, candidates, designed_modes)
     modes = design.modes() if modes is None else modes
     if candidates.n != modes.n:
         raise ArgumentError(
             f"candidates act on {candidates.n} coordinates; the plant has {modes.n}"
         )
-    if designed_modes is None:
-        designed_modes = spec.designed_modes if spec is not None else None
-    designed = modes.n if designed_modes is None else designed_modes
-    if isinstance(designed, bool) or not isinstance(designed, (int, np.integer)):
-        raise ArgumentTypeError(f"designed_modes must be an integer; got {designed_modes!r}")
-    if not 1 <= designed <= modes.n:
-        raise ArgumentError(f"designed_modes must be in 1..{modes.n}; got {designed}")
     return PlacementProblem(
         modes=modes,
         candidates=candidates,
-        law=_design_law(design, modes, int(designed)),
-        designed_modes=int(designed),
+        law=_design_law(design, modes, designed),
+        designed_modes=designed,
         influence=candidates.modal_influence(modes),
+        max_sets=design.max_placement_sets,
     )
 
 
@@ -566,16 +611,234 @@ class Placement:
         return html_table(rows, caption="Placement")
 
 
+def _weight(criterion: str, size: int, designed_modes: int, coordinates: int) -> float:
+    """What scoring one set of `size` costs, in reference sets (at least 1; the module)."""
+    rows = 2 * designed_modes
+    units = {
+        "realization": 2.0 * (16 + size * (size + rows / 8)),
+        "reach": 16.0 + size * designed_modes / 8,
+        "gramian": rows * rows * (1.0 + size / 32),
+        "max_real_part": 8.0 * coordinates**2 * (1.0 + coordinates / 32),
+    }[criterion]
+    return max(1.0, units / REFERENCE_WORK)
+
+
+def _amount(value: float) -> str:
+    """A count for messages: ``"33,531"``, ``"2.55e+08"``."""
+    if value >= 1e15:
+        return "more than 1e15"
+    return f"{round(value):,}" if value < 1e6 else f"{value:.3g}"
+
+
+@dataclass(frozen=True)
+class SearchEstimate:
+    """The sets placement searches will score, counted before they start.
+
+    `placement_estimate` makes one for a design; `search_placement` and
+    `placement_curve` check theirs (`check`) before anything is scored.
+
+    Attributes
+    ----------
+    candidates : int
+        c, the number of candidates.
+    counts : tuple of int
+        k of each search (a curve: one per k).
+    criterion : str
+    designed_modes : int
+        r.
+    coordinates : int
+        n, the plant's (the largest real part's eigenvalue problem is 2n).
+    method : str
+        As `search_placement` ('auto' resolves per count: `route`).
+    exhaustive_limit : int
+    label : str
+        The searches, for messages (``"choosing 4 of 56 candidates"``).
+    """
+
+    candidates: int
+    counts: tuple[int, ...]
+    criterion: str
+    designed_modes: int
+    coordinates: int
+    method: str = "auto"
+    exhaustive_limit: int = 20000
+    label: str = ""
+
+    def route(self, count: int) -> str:
+        """The route a search of `count` takes ('auto' resolved).
+
+        Parameters
+        ----------
+        count : int
+            k.
+
+        Returns
+        -------
+        str
+            'exhaustive', 'greedy+swap' or 'greedy'.
+        """
+        if self.method != "auto":
+            return self.method
+        combinations = math.comb(self.candidates, count)
+        return "exhaustive" if combinations <= self.exhaustive_limit else "greedy+swap"
+
+    def _parts(self, count: int, route: str) -> Iterator[tuple[int, int]]:
+        """``(sets, size)``: what a search of `count` by `route` scores."""
+        c = self.candidates
+        yield c, 1  # the single candidates' scores
+        if route == "exhaustive":
+            yield min(math.comb(c, count), _SETS_CAP), count
+            return
+        for chosen in range(count):  # greedy: every free candidate added to the set so far
+            yield c - chosen, chosen + 1
+        if route == "greedy+swap":
+            passes = count + 1 if count < c else 0
+            yield (RESTARTS + 1) * (1 + passes * count * (c - count)), count
+
+    def weight(self, size: int) -> float:
+        """What one set of `size` counts against the limit (at least 1; the module).
+
+        Parameters
+        ----------
+        size : int
+            Its number of candidates.
+
+        Returns
+        -------
+        float
+        """
+        return _weight(self.criterion, size, self.designed_modes, self.coordinates)
+
+    def _totals(self, counts: Sequence[int]) -> tuple[int, float]:
+        sets, work = 0, 0.0
+        for count in counts:
+            for number, size in self._parts(count, self.route(count)):
+                sets = min(sets + number, _SETS_CAP)
+                work += float(number) * self.weight(size)
+        return sets, work
+
+    @property
+    def sets(self) -> int:
+        """The sets the searches score (about, but for exhaustive ones)."""
+        return self._totals(self.counts)[0]
+
+    @property
+    def work(self) -> float:
+        """The same sets, each counted by its cost: what the limit counts."""
+        return self._totals(self.counts)[1]
+
+    def check(self, max_sets: int) -> None:
+        """Refuse the searches if they would count more than `max_sets`.
+
+        Parameters
+        ----------
+        max_sets : int
+            The limit (``[limits] placement_sets``).
+
+        Raises
+        ------
+        ResourceLimitError
+            With the count, the limit and a cheaper route.
+        """
+        sets, work = self._totals(self.counts)
+        if work <= max_sets:
+            return
+        routes = sorted({self.route(count) for count in self.counts})
+        largest = max(self.counts)
+        about = "" if routes == ["exhaustive"] else "about "
+        weighted = ""
+        if work > 1.01 * sets:
+            what = (
+                f"on a plant of n = {self.coordinates}"
+                if self.criterion == "max_real_part"
+                else f"of {largest} on {self.designed_modes} designed modes"
+            )
+            weighted = (
+                f" ({_amount(work)} counted by their cost: a set {what} counts "
+                f"{self.weight(largest):.3g})"
+            )
+        raise ResourceLimitError(
+            f"placement: {self.label or 'the search'} by {' and '.join(routes)} "
+            f"({self.criterion}) would score {about}{_amount(sets)} sets{weighted}; the limit "
+            f"is {max_sets:,} ([limits] placement_sets; max_sets= in the API): "
+            f"{self._advice(max_sets, routes)}, or raise the limit"
+        )
+
+    def _advice(self, max_sets: int, routes: list[str]) -> str:
+        """What would fit under `max_sets`."""
+        largest = max(self.counts)
+        if len(self.counts) > 1:
+            # a command's search of its count beside the curve repeats the largest
+            extra = self.counts.count(largest) - 1
+            fits = [
+                k
+                for k in range(1, largest + 1)
+                if self._totals([count for count in self.counts if count <= k] + [k] * extra)[1]
+                <= max_sets
+            ]
+            more = f" (up to {fits[-1]} fits)" if fits else ""
+            return f"a smaller count{more}, fewer candidates, a smaller exhaustive_limit"
+        count = self.counts[0]
+        if routes == ["exhaustive"]:
+            cheaper = self._route_work(count, "greedy+swap")
+            return (
+                f"greedy + swap (about {cheaper}: a smaller [placement] "
+                'exhaustive_limit, or method = "greedy+swap")'
+            )
+        if routes == ["greedy+swap"]:
+            cheaper = self._route_work(count, "greedy")
+            return (
+                f"fewer actuators (count), fewer candidates, greedy alone without swaps "
+                f'(method = "greedy": about {cheaper})'
+            )
+        return "fewer actuators (count), fewer candidates"
+
+    def _route_work(self, count: int, route: str) -> str:
+        """The sets a search of `count` by `route` scores, for messages."""
+        parts = list(self._parts(count, route))
+        sets = sum(number for number, _ in parts)
+        work = sum(float(number) * self.weight(size) for number, size in parts)
+        weighted = f", {_amount(work)} counted by cost" if work > 1.01 * sets else ""
+        return f"{_amount(sets)} sets{weighted}"
+
+
+class _Meter:
+    """Counts the sets a search scores: in its progress, and against its limit.
+
+    A search that takes far more swap passes than estimated is stopped once
+    it passes both the limit and twice its estimate (whichever is larger).
+    """
+
+    def __init__(self, estimate: SearchEstimate, max_sets: int, progress: ProgressLike) -> None:
+        self.estimate, self.max_sets, self.progress = estimate, max_sets, progress
+        self.stop = max(float(max_sets), 2.0 * estimate.work)
+        self.sets, self.work = 0, 0.0
+
+    def __call__(self, sets: int, size: int) -> None:
+        self.sets += sets
+        self.work += sets * self.estimate.weight(size)
+        if self.work > self.stop:
+            raise ResourceLimitError(
+                f"placement: {self.estimate.label or 'the search'} passed "
+                f"{_amount(self.stop)} sets (counted by their cost) after scoring "
+                f"{self.sets:,}, far beyond its estimate of {_amount(self.estimate.work)}; "
+                f"the limit is {self.max_sets:,} ([limits] placement_sets; max_sets= in the "
+                "API): fewer actuators or candidates, or raise the limit"
+            )
+        self.progress.advance(sets)
+
+
 def _losses(
-    problem: PlacementProblem, sets: IntArray, criterion: str, reach_all: bool
-) -> FloatArray:
-    """Scores turned into losses (smaller is better); inf for a set that
-    leaves a designed mode unreached when `reach_all`."""
+    problem: PlacementProblem, sets: IntArray, criterion: str, reach_all: bool, meter: _Meter
+) -> tuple[FloatArray, FloatArray]:
+    """Scores turned into losses (smaller is better), twice: as they are, and
+    inf for a set that leaves a designed mode unreached when `reach_all`."""
+    meter(len(sets), sets.shape[1])
     values = problem.scores(sets, criterion)
     losses = values if CRITERIA[criterion][0] == "min" else -values
-    if reach_all:
-        losses = np.where(problem.reaches_all(sets), losses, np.inf)
-    return losses
+    if not reach_all:
+        return losses, losses
+    return losses, np.where(problem.reaches_all(sets), losses, np.inf)
 
 
 class _Best:
@@ -603,34 +866,36 @@ def _exhaustive(
     count: int,
     criterion: str,
     best: _Best,
-    progress: ProgressLike,
+    meter: _Meter,
     reach_all: bool,
 ) -> int:
-    total = math.comb(problem.candidates.p, count)
     combinations = itertools.combinations(range(problem.candidates.p), count)
     chunk = max(1, min(50_000, _BATCH_ELEMENTS // max(count * count * 8, 1)))
     tried = 0
-    progress("placement: every set", total=total, unit="set")
     while True:
         block = np.fromiter(
             itertools.chain.from_iterable(itertools.islice(combinations, chunk)), dtype=int
         ).reshape(-1, count)
         if not len(block):
             break
-        best.add(block, _losses(problem, block, criterion, reach_all))
+        best.add(block, _losses(problem, block, criterion, reach_all, meter)[1])
         tried += len(block)
-        progress.advance(len(block))
     return tried
 
 
 def _swap(
-    problem: PlacementProblem, chosen: list[int], criterion: str, best: _Best, reach_all: bool
+    problem: PlacementProblem,
+    chosen: list[int],
+    criterion: str,
+    best: _Best,
+    reach_all: bool,
+    meter: _Meter,
 ) -> int:
     """Swap refinement from `chosen`: the best improving swap of a member for
     a non-member, until none improves (every set scored goes to `best`).
     Returns the number of sets scored."""
     c, count, tried = problem.candidates.p, len(chosen), 0
-    current = float(_losses(problem, np.array([chosen]), criterion, reach_all)[0])
+    current = float(_losses(problem, np.array([chosen]), criterion, reach_all, meter)[1][0])
     for _ in range(10 * count + 10):
         free = np.setdiff1d(np.arange(c), chosen)
         if not len(free):
@@ -642,7 +907,7 @@ def _swap(
                 for j in free
             ]
         )
-        losses = _losses(problem, sets, criterion, reach_all)
+        losses = _losses(problem, sets, criterion, reach_all, meter)[1]
         best.add(sets, losses)
         tried += len(sets)
         index = int(np.argmin(losses))
@@ -655,40 +920,65 @@ def _swap(
     return tried
 
 
+def _greedy(
+    problem: PlacementProblem,
+    count: int,
+    criterion: str,
+    best: _Best,
+    meter: _Meter,
+    reach_all: bool,
+) -> tuple[list[int], int]:
+    """Add the best candidate `count` times; the set and the sets scored."""
+    c, tried = problem.candidates.p, 0
+    chosen: list[int] = []
+    for _ in range(count):
+        free = np.setdiff1d(np.arange(c), chosen)
+        sets = np.column_stack([np.tile(chosen, (len(free), 1)), free]).astype(int)
+        # partial sets are ranked by the criterion alone: they need not reach every mode yet
+        plain, reaching = _losses(
+            problem, sets, criterion, reach_all and len(chosen) + 1 == count, meter
+        )
+        losses = reaching if np.isfinite(reaching).any() else plain
+        if len(chosen) + 1 == count:  # only sets of `count` compete
+            best.add(sets, reaching)
+        tried += len(sets)
+        chosen.append(int(free[np.argmin(losses)]))
+    return chosen, tried
+
+
 def _greedy_swap(
     problem: PlacementProblem,
     count: int,
     criterion: str,
     best: _Best,
-    progress: ProgressLike,
+    meter: _Meter,
     reach_all: bool,
     restarts: int = RESTARTS,
 ) -> int:
     """Greedy, then swaps; then swaps from `restarts` seeded random sets."""
-    c, tried = problem.candidates.p, 0
-    chosen: list[int] = []
-    progress("placement: greedy", total=count, unit="actuator")
-    for _ in range(count):
-        free = np.setdiff1d(np.arange(c), chosen)
-        sets = np.column_stack([np.tile(chosen, (len(free), 1)), free]).astype(int)
-        # partial sets are ranked by the criterion alone: they need not reach every mode yet
-        losses = _losses(problem, sets, criterion, reach_all and len(chosen) + 1 == count)
-        if not np.isfinite(losses).any():
-            losses = _losses(problem, sets, criterion, False)
-        if len(chosen) + 1 == count:  # only sets of `count` compete
-            best.add(sets, losses)
-        tried += len(sets)
-        chosen.append(int(free[np.argmin(losses)]))
-        progress.advance()
-    progress("placement: swaps", total=restarts + 1, unit="start")
+    c = problem.candidates.p
+    chosen, tried = _greedy(problem, count, criterion, best, meter, reach_all)
     generator = np.random.default_rng(0)
     starts = [chosen] + [
         [int(i) for i in generator.choice(c, count, replace=False)] for _ in range(restarts)
     ]
     for start in starts:
-        tried += _swap(problem, start, criterion, best, reach_all) + 1
-        progress.advance()
+        tried += _swap(problem, start, criterion, best, reach_all, meter) + 1
     return tried
+
+
+def _greedy_only(
+    problem: PlacementProblem,
+    count: int,
+    criterion: str,
+    best: _Best,
+    meter: _Meter,
+    reach_all: bool,
+) -> int:
+    return _greedy(problem, count, criterion, best, meter, reach_all)[1]
+
+
+_SEARCHES = {"exhaustive": _exhaustive, "greedy+swap": _greedy_swap, "greedy": _greedy_only}
 
 
 def search_placement(
@@ -701,6 +991,7 @@ def search_placement(
     keep: int = 5,
     reach_all: bool = True,
     progress: ProgressLike = QUIET,
+    max_sets: int | None = None,
 ) -> Placement:
     """The best sets of `count` candidates of a `PlacementProblem`.
 
@@ -711,18 +1002,22 @@ def search_placement(
         k, from 1 to the number of candidates.
     criterion : str
         One of `CRITERIA`.
-    method : {'auto', 'exhaustive', 'greedy+swap'}
-        'auto': exhaustive while ``C(c, k) <= exhaustive_limit``.
+    method : {'auto', 'exhaustive', 'greedy+swap', 'greedy'}
+        'auto': exhaustive while ``C(c, k) <= exhaustive_limit``, else
+        greedy + swap; 'greedy': the greedy sets alone, no swap refinement.
     exhaustive_limit : int
         The most combinations 'auto' searches exhaustively.
     keep : int
-        How many of the best sets to return.
+        How many of the best sets to return (at most 1000).
     reach_all : bool
         Only sets that reach every designed mode compete (default); a set
         that leaves one untouched cannot control it, whatever its score.
     progress : Progress, optional
-        Shows the search's stages (`workbench.progress.Progress`); quiet by
-        default.
+        Shows the estimate and the sets scored (`workbench.progress.Progress`);
+        quiet by default.
+    max_sets : int, optional
+        The most sets the search may score, each counted by its cost (the
+        module); default `problem.max_sets` (``[limits] placement_sets``).
 
     Returns
     -------
@@ -730,54 +1025,106 @@ def search_placement(
 
     Raises
     ------
+    ResourceLimitError
+        Before anything is scored, if the search would score more than
+        `max_sets` (`SearchEstimate`); or when it passes it.
     UncontrollableError
         If `reach_all` and no set of `count` candidates reaches every
         designed mode.
     """
-    _check_search(problem, count, criterion, method, exhaustive_limit, keep)
+    if not isinstance(problem, PlacementProblem):
+        raise ArgumentTypeError(f"problem must be a PlacementProblem; got {type(problem).__name__}")
     c = problem.candidates.p
+    limit = problem.max_sets if max_sets is None else max_sets
+    _check_search(c, count, criterion, method, exhaustive_limit)
+    _check_options(keep, reach_all, limit, progress)
     count = int(count)
-    total = math.comb(c, count)
-    if method == "auto":
-        method = "exhaustive" if total <= exhaustive_limit else "greedy+swap"
-    start = time.perf_counter()
-    best = _Best(keep)
-    search = _exhaustive if method == "exhaustive" else _greedy_swap
-    tried = search(problem, count, criterion, best, progress, reach_all)
-    seconds = time.perf_counter() - start
-    progress.close()
-    return Placement(
-        count=count,
-        criterion=criterion,
-        best=_ranked(problem, best, count, criterion, method, tried),
-        tried=tried,
-        seconds=seconds,
-        method=method,
-        combinations=total,
-        single=problem.single_scores(criterion),
+    estimate = SearchEstimate(
+        c,
+        (count,),
+        criterion,
+        problem.designed_modes,
+        problem.modes.n,
+        method,
+        exhaustive_limit,
+        f"choosing {count} of {c} candidates",
     )
+    estimate.check(limit)
+    meter = _Meter(estimate, limit, progress)
+    route = estimate.route(count)
+    progress(
+        f"placement: {route}, about {_amount(estimate.sets)} sets to evaluate",
+        total=estimate.sets,
+        unit="set",
+    )
+    result = _search(problem, count, criterion, route, keep, reach_all, meter)
+    progress.close()
+    return result
 
 
-def _check_search(
+def _search(
     problem: PlacementProblem,
     count: int,
     criterion: str,
-    method: str,
-    exhaustive_limit: int,
+    route: str,
     keep: int,
-) -> None:
-    """The arguments of `search_placement`, checked."""
-    if not isinstance(problem, PlacementProblem):
-        raise ArgumentTypeError(f"problem must be a PlacementProblem; got {type(problem).__name__}")
+    reach_all: bool,
+    meter: _Meter,
+) -> Placement:
+    """One search by `route`, its sets counted by `meter`."""
+    start = time.perf_counter()
+    best = _Best(keep)
+    tried = _SEARCHES[route](problem, count, criterion, best, meter, reach_all)
+    seconds = time.perf_counter() - start
+    meter(problem.candidates.p, 1)
+    single = problem.single_scores(criterion)
+    return Placement(
+        count=count,
+        criterion=criterion,
+        best=_ranked(problem, best, count, criterion, route, tried),
+        tried=tried,
+        seconds=seconds,
+        method=route,
+        combinations=math.comb(problem.candidates.p, count),
+        single=single,
+    )
+
+
+def _check_search(c: int, count: int, criterion: str, method: str, exhaustive_limit: int) -> None:
+    """The count, criterion and route of a search among `c` candidates, checked."""
     _check_criterion(criterion)
-    c = problem.candidates.p
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= c:
-        raise ArgumentError(f"count must be an integer in 1..{c} (the candidates); got {count!r}")
-    if method not in ("auto", "exhaustive", "greedy+swap"):
-        raise ArgumentError(f"method must be 'auto', 'exhaustive' or 'greedy+swap'; got {method!r}")
-    for name, value in (("exhaustive_limit", exhaustive_limit), ("keep", keep)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise ArgumentError(f"{name} must be a positive integer; got {value!r}")
+        raise ArgumentError(
+            f"count must be an integer in 1..{c} (the candidates); got {clip(repr(count))}"
+        )
+    if not isinstance(method, str) or method not in PLACEMENT_METHODS:
+        raise ArgumentError(
+            f"method must be one of {', '.join(map(repr, PLACEMENT_METHODS))}; "
+            f"got {clip(repr(method))}"
+        )
+    _check_positive("exhaustive_limit", exhaustive_limit)
+
+
+def _check_positive(name: str, value: object, high: int | None = None) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ArgumentError(f"{name} must be a positive integer; got {clip(repr(value))}")
+    if high is not None and value > high:
+        raise ArgumentError(f"{name} must be at most {high}; got {value}")
+
+
+def _check_options(keep: int, reach_all: bool, max_sets: int, progress: ProgressLike) -> None:
+    """The options of a search, checked."""
+    _check_positive("keep", keep, 1000)
+    _check_positive("max_sets", max_sets)
+    if not isinstance(reach_all, (bool, np.bool_)):
+        raise ArgumentTypeError(f"reach_all must be True or False; got {clip(repr(reach_all))}")
+    if not all(
+        callable(getattr(progress, name, None)) for name in ("__call__", "advance", "close")
+    ):
+        raise ArgumentTypeError(
+            "progress must be a workbench.progress.Progress (or QUIET); "
+            f"got {type(progress).__name__}"
+        )
 
 
 def _ranked(
@@ -813,6 +1160,70 @@ def _setting(design: Design, name: str, given: object) -> Any:
     return PlacementSpec.__dataclass_fields__[name].default
 
 
+def _limit(design: Design, max_sets: int | None) -> int:
+    _check_design(design)
+    return design.max_placement_sets if max_sets is None else max_sets
+
+
+def placement_estimate(
+    design: Design,
+    counts: int | Iterable[int] | None = None,
+    criterion: str | None = None,
+    *,
+    candidates: Actuators | None = None,
+    designed_modes: int | None = None,
+    method: str | None = None,
+    exhaustive_limit: int | None = None,
+) -> SearchEstimate:
+    """The sets the searches of `counts` actuators would score, before any work.
+
+    Nothing is computed: the count needs only the numbers of candidates,
+    coordinates and designed modes (no modal analysis).
+
+    Parameters
+    ----------
+    design : Design
+        With a ``[placement]`` table, or `candidates`.
+    counts : int or iterable of int, optional
+        One search, or several (a curve); default ``[placement] count``.
+    criterion : str, optional
+        Default ``[placement] criterion``.
+    candidates : Actuators, optional
+    designed_modes, method, exhaustive_limit
+        As `place_actuators` (defaults from ``[placement]``).
+
+    Returns
+    -------
+    SearchEstimate
+        Its ``check(design.max_placement_sets)`` refuses what the searches
+        would refuse.
+    """
+    candidates, designed = _dimensions(design, candidates, designed_modes)
+    criterion = _check_criterion(_setting(design, "criterion", criterion))
+    method = _setting(design, "method", method)
+    limit = _setting(design, "exhaustive_limit", exhaustive_limit)
+    c = candidates.p
+    given = _setting(design, "count", counts)
+    several = isinstance(given, Iterable) and not isinstance(given, (str, bytes))
+    chosen = tuple(given) if several else (given,)
+    if not chosen:
+        raise ArgumentError("counts must hold at least one count")
+    for count in chosen:
+        _check_search(c, count, criterion, method, limit)
+    return SearchEstimate(
+        c,
+        tuple(int(k) for k in chosen),
+        criterion,
+        designed,
+        candidates.n,
+        method,
+        limit,
+        f"choosing {chosen[0]} of {c} candidates"
+        if len(chosen) == 1
+        else f"{len(chosen)} searches of {min(chosen)}..{max(chosen)} among {c} candidates",
+    )
+
+
 def place_actuators(
     design: Design,
     count: int | None = None,
@@ -820,11 +1231,12 @@ def place_actuators(
     *,
     candidates: Actuators | None = None,
     designed_modes: int | None = None,
-    method: str = "auto",
+    method: str | None = None,
     exhaustive_limit: int | None = None,
     keep: int = 5,
     reach_all: bool = True,
     progress: ProgressLike = QUIET,
+    max_sets: int | None = None,
 ) -> Placement:
     """Choose `count` actuators among the design's candidates (see the module).
 
@@ -840,6 +1252,10 @@ def place_actuators(
     designed_modes, method, exhaustive_limit, keep, reach_all, progress
         As `placement_problem` and `search_placement` (defaults from
         ``[placement]``).
+    max_sets : int, optional
+        The most sets the search may score (counted by cost, the module);
+        default ``[limits] placement_sets``. Checked before the modal
+        analysis.
 
     Returns
     -------
@@ -852,17 +1268,51 @@ def place_actuators(
     >>> wb.place_actuators(design, 2, "gramian").actuators  # doctest: +SKIP
     ('Fz_16', 'Fyz_16')
     """
+    limit = _limit(design, max_sets)
+    if isinstance(count, Iterable):
+        raise ArgumentTypeError(f"count must be an integer; got {type(count).__name__}")
+    estimate = placement_estimate(
+        design,
+        count,
+        criterion,
+        candidates=candidates,
+        designed_modes=designed_modes,
+        method=method,
+        exhaustive_limit=exhaustive_limit,
+    )
+    _check_options(keep, reach_all, limit, progress)
+    estimate.check(limit)
     problem = placement_problem(design, candidates, designed_modes)
     return search_placement(
         problem,
-        _setting(design, "count", count),
-        _setting(design, "criterion", criterion),
-        method=method,
-        exhaustive_limit=_setting(design, "exhaustive_limit", exhaustive_limit),
+        estimate.counts[0],
+        estimate.criterion,
+        method=estimate.method,
+        exhaustive_limit=estimate.exhaustive_limit,
         keep=keep,
         reach_all=reach_all,
         progress=progress,
+        max_sets=limit,
     )
+
+
+def _curve_counts(counts: Iterable[int], c: int) -> tuple[int, ...]:
+    """`counts` up to `c` (the candidates), checked to be increasing positive
+    integers; read no further than the first one above `c`."""
+    if isinstance(counts, (str, bytes)) or not isinstance(counts, Iterable):
+        raise ArgumentTypeError(
+            f"counts must be an iterable of integers (range(1, 7)); got {type(counts).__name__}"
+        )
+    chosen: list[int] = []
+    for count in counts:
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+            raise ArgumentError(f"counts must be positive integers; got {clip(repr(count))}")
+        if chosen and count <= chosen[-1]:
+            raise ArgumentError(f"counts must increase; got {count} after {chosen[-1]}")
+        if count > c:
+            break
+        chosen.append(int(count))
+    return tuple(chosen)
 
 
 def placement_curve(
@@ -871,8 +1321,11 @@ def placement_curve(
     criterion: str | None = None,
     *,
     problem: PlacementProblem | None = None,
+    method: str | None = None,
     exhaustive_limit: int | None = None,
     reach_all: bool = True,
+    progress: ProgressLike = QUIET,
+    max_sets: int | None = None,
 ) -> pd.DataFrame:
     """The best score against the number of actuators k (the paper's question).
 
@@ -887,30 +1340,62 @@ def placement_curve(
         Default ``[placement] criterion``.
     problem : PlacementProblem, optional
         Default `placement_problem` of `design`.
-    exhaustive_limit, reach_all
-        As `search_placement` (the limit's default from ``[placement]``).
+    method, exhaustive_limit, reach_all, progress
+        As `search_placement` (the route and the limit default from
+        ``[placement]``).
+    max_sets : int, optional
+        The most sets the whole curve may score (counted by cost, the
+        module); default the problem's (``[limits] placement_sets``).
+        Checked before anything is computed.
 
     Returns
     -------
     pandas.DataFrame
         One row per k: the best set, its score, the method, sets tried, seconds
-        (NaN and "none reaches every mode" for a k too small to reach them).
+        (NaN and "none reaches every mode" for a k too small to reach them);
+        no rows if no k is within the candidates.
     """
     criterion = _check_criterion(_setting(design, "criterion", criterion))
-    limit = _setting(design, "exhaustive_limit", exhaustive_limit)
+    method = _setting(design, "method", method)
+    limit_e = _setting(design, "exhaustive_limit", exhaustive_limit)
+    if problem is None:
+        candidates, designed = _dimensions(design, None, None)
+        default = design.max_placement_sets
+    elif isinstance(problem, PlacementProblem):
+        candidates, designed, default = problem.candidates, problem.designed_modes, problem.max_sets
+    else:
+        raise ArgumentTypeError(f"problem must be a PlacementProblem; got {type(problem).__name__}")
+    limit = default if max_sets is None else max_sets
+    c = candidates.p
+    chosen = _curve_counts(counts, c)
+    _check_search(c, 1, criterion, method, limit_e)
+    _check_options(5, reach_all, limit, progress)
+    columns = [criterion, "best set", "search", "sets tried", "combinations", "seconds"]
+    if not chosen:
+        return pd.DataFrame(columns=columns, index=pd.Index([], name="actuators (k)"))
+    span = f"k = {chosen[0]}..{chosen[-1]}"
+    estimate = SearchEstimate(
+        c,
+        chosen,
+        criterion,
+        designed,
+        candidates.n,
+        method,
+        limit_e,
+        f"the curve for {span} of {c} candidates",
+    )
+    estimate.check(limit)
     problem = placement_problem(design) if problem is None else problem
+    meter = _Meter(estimate, limit, progress)
+    progress(
+        f"placement: curve for {span}, about {_amount(estimate.sets)} sets to evaluate",
+        total=estimate.sets,
+        unit="set",
+    )
     rows = []
-    for count in counts:
-        if count > problem.candidates.p:
-            break
+    for count in chosen:
         try:
-            result = search_placement(
-                problem,
-                count,
-                criterion,
-                exhaustive_limit=limit,
-                reach_all=reach_all,
-            )
+            result = _search(problem, count, criterion, estimate.route(count), 5, reach_all, meter)
         except UncontrollableError:  # no set of this size reaches every designed mode
             rows.append(
                 {"actuators (k)": count, criterion: np.nan, "best set": "none reaches every mode"}
@@ -927,6 +1412,7 @@ def placement_curve(
                 "seconds": result.seconds,
             }
         )
+    progress.close()
     return pd.DataFrame(rows).set_index("actuators (k)")
 
 

@@ -483,8 +483,19 @@ def _pair_count(count: object, n: int) -> int | None:
     return int(count)
 
 
-def _sparse_count_limit(n: int) -> int:
-    """Largest pair count taken by the sparse route (beyond it, dense is cheaper)."""
+def sparse_pair_limit(n: int) -> int:
+    """The most pairs `modal_analysis` computes by the sparse route (beyond, dense is cheaper).
+
+    Parameters
+    ----------
+    n : int
+        The order of a sparse system.
+
+    Returns
+    -------
+    int
+        0 for a system small enough to be analysed densely.
+    """
     return (n - 1) // 4 if n > 200 else 0
 
 
@@ -533,7 +544,7 @@ def _unphased_pairs(
     Returns the frequencies, ``P`` (F-ordered, writeable), the energy Gram
     of `_phase`, the diagonal of ``k`` and the route.
     """
-    if system.is_sparse and count is not None and count <= _sparse_count_limit(system.n):
+    if system.is_sparse and count is not None and count <= sparse_pair_limit(system.n):
         frequencies, p = lowest_pairs_quadratic(system, count)
         energy: tuple[FloatArray, ...] = _stiffness_gram(system.k, p)
         k_diagonal = system.k.diagonal()

@@ -34,15 +34,31 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
-from ..errors import ArgumentError, NumericalError
+from ..errors import ArgumentError, NumericalError, ResourceLimitError
+from ..limits import MAX_MEMORY, format_bytes
 from ..numerics.sparse import SparseCholesky
 from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
-from .gyroscopic import GyroscopicSystem
+from .gyroscopic import DENSE_LIMIT, GyroscopicSystem
 
 if TYPE_CHECKING:
     from .modal import ModalBasis
 
-__all__ = ["ReducedModel", "craig_bampton"]
+__all__ = [
+    "ACCURACY_PAIRS",
+    "REDUCTION_COPIES",
+    "ReducedModel",
+    "craig_bampton",
+    "reduction_size_problem",
+]
+
+#: Most pairs `ReducedModel.accuracy` compares by default: the full model's
+#: pairs come from its sparse route, whose cost grows quickly with the count.
+ACCURACY_PAIRS = 100
+
+#: n x (b + N) arrays a reduction holds at its peak: the basis, the
+#: fixed-interface shapes, the eigensolver's Krylov vectors (about 2N) and a
+#: product of the congruence.
+REDUCTION_COPIES = 6
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,8 +153,10 @@ class ReducedModel:
         Parameters
         ----------
         count : int, optional
-            Pairs compared (default: all of the reduced plant, at most
-            ``n_full - 1``).
+            Pairs compared: at most ``n_full - 1`` and those of the reduced
+            plant, and for a sparse full model above `DENSE_LIMIT` what its
+            sparse route computes (`sparse_pair_limit`); default all of
+            them up to `ACCURACY_PAIRS`.
         full_modes : ModalBasis, optional
             The full model's lowest pairs, if already computed.
 
@@ -148,10 +166,20 @@ class ReducedModel:
             One row per mode: both frequencies [rad/s] and their relative
             difference.
         """
-        from .modal import modal_analysis  # modal imports this module's siblings
+        from .modal import modal_analysis, sparse_pair_limit  # modal imports this module's siblings
 
+        largest = min(self.system.n, self.full.n - 1)
+        if self.full.is_sparse and self.full.n > DENSE_LIMIT:  # only the sparse route takes it
+            largest = min(largest, sparse_pair_limit(self.full.n))
+        if count is None:
+            count = min(largest, ACCURACY_PAIRS)
+        elif isinstance(count, bool) or not isinstance(count, (int, np.integer)):
+            raise ArgumentError(f"count must be an integer; got {type(count).__name__}")
+        elif not 1 <= count <= largest:
+            raise ArgumentError(
+                f"count must be in 1..{largest} (the pairs both models give); got {count}"
+            )
         reduced = modal_analysis(self.system).frequencies
-        count = min(reduced.size, self.full.n - 1) if count is None else count
         if full_modes is None or full_modes.n < count:
             full_modes = modal_analysis(self.full, count=count)
         exact = full_modes.frequencies[:count]
@@ -196,7 +224,57 @@ def _fixed_interface_modes(
     return values[order], vectors
 
 
-def craig_bampton(system: GyroscopicSystem, retained: Collection[str], modes: int) -> ReducedModel:
+def reduction_size_problem(
+    n: int, retained: int, modes: int, max_memory: float = MAX_MEMORY
+) -> str | None:
+    """Why a Craig-Bampton model of this size is not built, or None.
+
+    Known before any work: the reduced plant's order ``b + N`` (its dense
+    forms, which every design route takes, exist only up to `DENSE_LIMIT`)
+    and the memory of the reduction (`REDUCTION_COPIES` arrays of
+    ``n x (b + N)`` numbers).
+
+    Parameters
+    ----------
+    n : int
+        The full model's order.
+    retained, modes : int
+        b and N.
+    max_memory : int or float
+        The memory the reduction may take [bytes].
+
+    Returns
+    -------
+    str or None
+        What is too large, with the numbers and the most modes that fit.
+    """
+    order = retained + modes
+    if order > DENSE_LIMIT:
+        fits = f"at most {DENSE_LIMIT - retained} modes" if retained < DENSE_LIMIT else "none"
+        return (
+            f"the reduced plant would have {retained} retained coordinates + {modes} modes = "
+            f"{order} coordinates; its dense forms, which every design route takes, are "
+            f"built only up to n = {DENSE_LIMIT} ({fits} fit)"
+        )
+    need = REDUCTION_COPIES * 8.0 * n * order
+    if need > max_memory:
+        most = int(max_memory // (REDUCTION_COPIES * 8.0 * n)) - retained
+        fits = f"at most {most} modes fit" if most >= 1 else "no mode fits"
+        return (
+            f"reducing the {n}-coordinate plant to {retained} retained coordinates + {modes} "
+            f"modes would need about {format_bytes(need)} ({REDUCTION_COPIES} arrays of "
+            f"{n} x {order}); the limit is {format_bytes(max_memory)} ({fits})"
+        )
+    return None
+
+
+def craig_bampton(
+    system: GyroscopicSystem,
+    retained: Collection[str],
+    modes: int,
+    *,
+    max_memory: float = MAX_MEMORY,
+) -> ReducedModel:
     """Reduce `system`, keeping the `retained` coordinates and `modes` interior modes.
 
     Parameters
@@ -208,6 +286,8 @@ def craig_bampton(system: GyroscopicSystem, retained: Collection[str], modes: in
         sensors read); at least one.
     modes : int
         Number N of fixed-interface modes, ``1 <= N < n - b``.
+    max_memory : int or float
+        The memory the reduction may take [bytes] (`reduction_size_problem`).
 
     Returns
     -------
@@ -217,6 +297,9 @@ def craig_bampton(system: GyroscopicSystem, retained: Collection[str], modes: in
     ------
     ArgumentError
         Unknown or repeated coordinates, or a number of modes out of range.
+    ResourceLimitError
+        Before any work, if the reduced plant would be larger than
+        `DENSE_LIMIT` or the reduction would need more than `max_memory`.
     """
     names = system.coordinates
     assert names is not None  # construction names every coordinate
@@ -234,6 +317,9 @@ def craig_bampton(system: GyroscopicSystem, retained: Collection[str], modes: in
             f"modes must be an integer from 1 to {interior.size - 1} (the interior "
             f"coordinates less one); got {modes!r}"
         )
+    problem = reduction_size_problem(n, len(b), int(modes), max_memory)
+    if problem is not None:
+        raise ResourceLimitError(f"{problem}: fewer modes or retained coordinates")
     m: SparseMatrix
     g: SparseMatrix
     k: SparseMatrix

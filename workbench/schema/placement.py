@@ -22,13 +22,27 @@ from .actuators import LOCATED_UNITS, Column, actuator_entry
 from .specs import PlacementSpec
 from .values import choice, distinct_choices
 
-__all__ = ["MAX_CANDIDATES", "PLACEMENT_CRITERIA", "read_placement"]
+__all__ = [
+    "MAX_CANDIDATES",
+    "MAX_PLACEMENT_SETS",
+    "PLACEMENT_CRITERIA",
+    "PLACEMENT_METHODS",
+    "read_placement",
+]
 
 #: Most placement candidates a design may have (their Gram matrices are c x c).
 MAX_CANDIDATES = 2000
 
+#: Default of ``[limits] placement_sets``: the most sets a placement search
+#: may score, each counted by its cost (workbench/analysis/placement.py):
+#: at most a few minutes of scoring on one core.
+MAX_PLACEMENT_SETS = 10_000_000
+
 #: The placement criteria (workbench/analysis/placement.py documents each).
 PLACEMENT_CRITERIA = ("realization", "reach", "gramian", "max_real_part")
+
+#: The search routes (workbench.analysis.placement.search_placement).
+PLACEMENT_METHODS = ("auto", "exhaustive", "greedy+swap", "greedy")
 
 #: The keys of ``[placement]``.
 _PLACEMENT_KEYS = (
@@ -36,6 +50,7 @@ _PLACEMENT_KEYS = (
     "criterion",
     "designed_modes",
     "exhaustive_limit",
+    "method",
     "grid",
     "directions",
     "torques",
@@ -53,6 +68,7 @@ class _Settings(TypedDict, total=False):
     criterion: str
     designed_modes: int
     exhaustive_limit: int
+    method: str
 
 
 def read_placement(
@@ -271,7 +287,8 @@ def _checked_candidates(
 def _search_settings(
     reader: Reader, placement: dict[str, object], candidates: Actuators, system: Coordinates
 ) -> _Settings:
-    """``count``, ``criterion``, ``designed_modes`` and ``exhaustive_limit``, those given."""
+    """``count``, ``criterion``, ``designed_modes``, ``exhaustive_limit`` and
+    ``method``, those given."""
     settings: _Settings = {}
     if "count" in placement:
         settings["count"] = reader.integer(
@@ -288,5 +305,9 @@ def _search_settings(
     if "exhaustive_limit" in placement:
         settings["exhaustive_limit"] = reader.integer(
             placement["exhaustive_limit"], "placement.exhaustive_limit", 1, 10**7
+        )
+    if "method" in placement:
+        settings["method"] = choice(
+            reader, placement["method"], "placement.method", PLACEMENT_METHODS
         )
     return settings

@@ -14,9 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..io.reader import Reader
+from ..limits import MAX_MEMORY
 from ..plant import Actuators, GyroscopicSystem
 from ..plant.coordinates import Coordinates
-from ..plant.reduction import ReducedModel, craig_bampton
+from ..plant.gyroscopic import DENSE_LIMIT
+from ..plant.reduction import ReducedModel, craig_bampton, reduction_size_problem
 from .specs import PlacementSpec
 
 __all__ = ["ReductionSpec", "acted_on", "read_reduction", "restricted"]
@@ -37,10 +39,13 @@ class ReductionSpec:
         candidate or a sensor acts on or reads.
     modes : int
         The number N of fixed-interface modes.
+    max_memory : int
+        The memory the reduction may take [bytes] (``[limits] memory_mb``).
     """
 
     retained: tuple[str, ...]
     modes: int
+    max_memory: int = MAX_MEMORY
 
     @property
     def names(self) -> Coordinates:
@@ -59,13 +64,21 @@ class ReductionSpec:
         -------
         ReducedModel
         """
-        return craig_bampton(system, self.retained, self.modes)
+        return craig_bampton(system, self.retained, self.modes, max_memory=self.max_memory)
 
 
 def read_reduction(
-    reader: Reader, table: object, names: Coordinates, acted_on: set[str]
+    reader: Reader,
+    table: object,
+    names: Coordinates,
+    acted_on: set[str],
+    max_memory: int = MAX_MEMORY,
 ) -> ReductionSpec:
     """``[reduction]``: the coordinates a Craig-Bampton model keeps, and its modes.
+
+    The reduced plant's size is known here, before any work: a reduction
+    whose plant would exceed `DENSE_LIMIT` coordinates, or that would need
+    more than `max_memory`, is refused (`reduction_size_problem`).
 
     Parameters
     ----------
@@ -78,6 +91,8 @@ def read_reduction(
     acted_on : set of str
         Coordinates the actuators, the placement candidates and the
         sensors act on or read: all retained.
+    max_memory : int
+        ``[limits] memory_mb`` [bytes].
 
     Returns
     -------
@@ -103,11 +118,26 @@ def read_reduction(
             "nothing to retain: name coordinates in reduction.retain, or give actuators "
             "or observer sensors",
         )
+    where = "reduction.retain, the actuators, placement candidates and sensors"
+    if len(retained) >= DENSE_LIMIT:
+        raise reader.error(
+            "reduction",
+            f"{len(retained)} retained coordinates ({where}): the reduced plant, with at least "
+            f"one mode more, would exceed the {DENSE_LIMIT} coordinates its dense forms are "
+            "built for",
+        )
     order = {name: index for index, name in enumerate(coordinates)}
     modes = reader.integer(
         reduction["modes"], "reduction.modes", 1, max(1, names.n - len(retained) - 1)
     )
-    return ReductionSpec(tuple(sorted(retained, key=order.__getitem__)), modes)
+    problem = reduction_size_problem(names.n, len(retained), modes, max_memory)
+    if problem is not None:
+        larger = "" if len(retained) + modes > DENSE_LIMIT else ", or a larger [limits] memory_mb"
+        raise reader.error(
+            "reduction.modes",
+            f"{problem}; the retained are those of {where} (fewer reduction.modes{larger})",
+        )
+    return ReductionSpec(tuple(sorted(retained, key=order.__getitem__)), modes, max_memory)
 
 
 def acted_on(

@@ -245,6 +245,8 @@ class PlacementSpec:
         The modes the criteria look at (the lowest r; None: all).
     exhaustive_limit : int
         Search every combination up to this many; greedy + swap beyond.
+    method : str
+        The search's route ('auto': by `exhaustive_limit`).
     """
 
     candidates: Actuators
@@ -253,6 +255,7 @@ class PlacementSpec:
     criterion: str = "realization"
     designed_modes: int | None = None
     exhaustive_limit: int = 20000
+    method: str = "auto"
 
 
 @dataclass(frozen=True, eq=False)
