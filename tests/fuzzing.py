@@ -12,6 +12,16 @@ case in this process (tests/test_fuzz.py); ``python tests/fuzzing.py``
 runs them all as subprocesses of the installed workbench (each under a
 time and an address-space limit) and prints the table by class, so the
 same cases can be run against an older checkout (``PYTHONPATH=...``).
+
+The newer surfaces have their cases in modules of their own, each with a
+``cases()`` and a ``main()`` that prints its before/after table for the
+checkout ``PYTHONPATH`` names (`SURFACES`): model files
+(``fuzz_model_files.py``), studies -- the results store, the scheduler,
+the workers (``fuzz_studies.py``), placement searches and reductions
+(``fuzz_placement.py``), and the API's boundary (``fuzz_api.py``). Their
+tests (``test_fuzz_<surface>.py``) make the same assertions as these: exit
+status 2 and one line naming the key, within `run_bounded`'s CPU and memory
+bounds, no traceback, nothing written.
 """
 
 import contextlib
@@ -33,6 +43,9 @@ import tomli_w
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "designs" / "dual_spin_1979.toml"
 ROTOR = ROOT / "designs" / "rotor.toml"
+
+#: The surfaces whose hostile cases live in modules of their own.
+SURFACES = ("fuzz_model_files", "fuzz_studies", "fuzz_placement", "fuzz_api")
 
 #: Limits of a subprocess run (``python tests/fuzzing.py``).
 TIMEOUT = 120

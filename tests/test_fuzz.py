@@ -278,3 +278,10 @@ def test_no_builtin_error_is_raised_bare():
         if bare.search(line)
     ]
     assert found == []
+
+
+@pytest.mark.parametrize("surface", fuzzing.SURFACES)
+def test_every_surface_has_its_cases_and_tests(surface):
+    module = __import__(surface)
+    assert len(module.cases()) >= 20
+    assert (Path(__file__).parent / f"test_{surface}.py").is_file()
