@@ -48,9 +48,9 @@ def main():
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 500])
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    print(
-        f"{'n':>6} {'workbench [s]':>14} {'eig [s]':>10} {'ratio':>7} {'decoupling':>11} {'biorth':>9}"
-    )
+    header = ("n", "workbench [s]", "eig [s]", "ratio", "decoupling", "biorth")
+    widths = (6, 14, 10, 7, 11, 9)
+    print(" ".join(f"{name:>{width}}" for name, width in zip(header, widths, strict=True)))
     for n in args.sizes:
         system = plant(n)
         a = system.state_matrices("Q")[0]
