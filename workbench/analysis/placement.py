@@ -1359,7 +1359,6 @@ def placement_curve(
     """
     _check_design(design)
     reach_all = check_flag(reach_all, "reach_all")
-    counts = integers_in_range(counts, "counts", 1, 10**6)
     optional_instance_of(problem, "problem", PlacementProblem)
     criterion = _check_criterion(_setting(design, "criterion", criterion))
     method = _setting(design, "method", method)

@@ -34,7 +34,7 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
-from ..checks import check_names, described, instance_of
+from ..checks import check_names, described, instance_of, positive_number
 from ..display import listed
 from ..errors import ArgumentError, NumericalError, ResourceLimitError
 from ..limits import MAX_MEMORY, format_bytes
@@ -321,6 +321,7 @@ def craig_bampton(
             f"modes must be an integer from 1 to {interior.size - 1} (the interior "
             f"coordinates less one); got {described(modes)}"
         )
+    max_memory = positive_number(max_memory, "max_memory")
     problem = reduction_size_problem(n, len(b), int(modes), max_memory)
     if problem is not None:
         raise ResourceLimitError(f"{problem}: fewer modes or retained coordinates")
