@@ -76,7 +76,7 @@ from typing import Any, TypedDict
 import numpy as np
 import pandas as pd
 
-from ..checks import check_flag, check_names, integers_in_range, optional_instance_of, read_only
+from ..checks import check_flag, check_names, optional_instance_of, read_only
 from ..designs import Design
 from ..display import clip, fmt, html_table, one_line, short_names
 from ..errors import (
