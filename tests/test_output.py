@@ -22,7 +22,7 @@ from workbench.errors import OutputError, WorkbenchError
 from workbench.io import output as _output
 from workbench.io.output import MANIFEST, foreign_files, publish_folder, write_files
 
-PACKAGE = Path(_output.__file__).resolve().parent
+PACKAGE = Path(_output.__file__).resolve().parents[1]  # the workbench package folder
 
 REPORT = {
     "report.md": b"# report\n",
