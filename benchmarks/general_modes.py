@@ -10,8 +10,11 @@ order n (state dimension 2n), times in one run, interleaved, best of
 
 and prints the ratio with the residuals of the block form
 (``max |W^T A V - J| / rho``) and of the biorthogonality (``max |W^T V - I|``).
+With ``--sparse ROWS``, the sparse route too: the lowest ``--count`` blocks of
+a damped, circulatory spinning lattice of ROWS x ROWS masses (n = 2 ROWS^2;
+224 gives n = 100,352), one run, with the largest pair residual.
 
-    python benchmarks/general_modes.py [--sizes 100 500] [--repeats 3]
+    python benchmarks/general_modes.py [--sizes 100 500] [--repeats 3] [--sparse 224 --count 20]
 """
 
 import argparse
@@ -19,8 +22,10 @@ import time
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 
 from workbench import GyroscopicSystem, modal_analysis
+from workbench.plant.synthetic import spinning_lattice
 
 
 def plant(n, seed=0):
@@ -32,6 +37,16 @@ def plant(n, seed=0):
     g = rng.normal(size=(n, n)) / np.sqrt(n)
     h = 0.01 * rng.normal(size=(n, n)) / np.sqrt(n)
     return GyroscopicSystem(m, g - g.T, k, c=0.01 * k + 0.005 * m, h=h - h.T)
+
+
+def sparse_plant(rows):
+    lattice = spinning_lattice(rows, rows)
+    n = lattice.n
+    turn = scipy.sparse.csr_array(np.array([[0.0, 1.0], [-1.0, 0.0]]))
+    h = scipy.sparse.kron(scipy.sparse.eye(n // 2), turn, format="csr")
+    return GyroscopicSystem(
+        lattice.m, lattice.g, lattice.k, c=0.001 * lattice.k + 0.02 * lattice.m, h=0.5 * h
+    )
 
 
 def best(call, repeats):
@@ -47,6 +62,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 500])
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--sparse", type=int, metavar="ROWS", help="also the sparse route")
+    parser.add_argument("--count", type=int, default=20, help="blocks of the sparse route")
     args = parser.parse_args()
     header = ("n", "workbench [s]", "eig [s]", "ratio", "decoupling", "biorth")
     widths = (6, 14, 10, 7, 11, 9)
@@ -60,6 +77,16 @@ def main():
         print(
             f"{n:>6} {ours:>14.3f} {floor:>10.3f} {ours / floor:>7.2f} "
             f"{residuals.decoupling:>11.1e} {residuals.orthonormality:>9.1e}"
+        )
+    if args.sparse:
+        system = sparse_plant(args.sparse)
+        start = time.perf_counter()
+        basis = modal_analysis(system, count=args.count)
+        seconds = time.perf_counter() - start
+        print(
+            f"sparse route, n = {system.n}, lowest {args.count} blocks: {seconds:.1f} s; "
+            f"largest pair residual {basis.pair_residuals().max():.1e}, "
+            f"|W^T V - I| {basis.residuals().orthonormality:.1e}"
         )
 
 
