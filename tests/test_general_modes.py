@@ -358,3 +358,23 @@ def test_sparse_damped_lowest_modes_by_shift_invert():
     # projecting twice changes nothing: V W^T is a projector
     once = sparse.to_physical(sparse.to_modal(x))
     assert np.allclose(sparse.to_physical(sparse.to_modal(once)), once, rtol=1e-9, atol=1e-12)
+
+
+def test_report_of_a_damped_spinning_plant_states_its_onset(tmp_path, capsys):
+    path = tmp_path / "jeffcott.toml"
+    path.write_text(JEFFCOTT)
+    assert main(["report", str(path), "--out", str(tmp_path / "r")]) == 0
+    text = (tmp_path / "r" / "report.md").read_text()
+    assert "Onset of instability: a mode enters the right half-plane at 52 rad/s" in text
+    figures = {item.name for item in (tmp_path / "r" / "figures").iterdir()}
+    assert figures == {"campbell.png"}  # no modal damping locus on a damped plant's blocks yet
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert summary["onset_of_instability"] == pytest.approx(52.0, rel=1e-8)
+    free = tmp_path / "free.toml"
+    free.write_text(
+        JEFFCOTT.replace("k = [[800.0, 0.0], [0.0, 800.0]]", "k = [[3.0, -3.0], [-3.0, 3.0]]")
+        .replace("c = [[1.3, 0.0], [0.0, 1.3]]\n", "")
+        .replace("h_per_rate = [[0.0, 0.5], [-0.5, 0.0]]\nspin_rate = 30.0\n", "")
+    )
+    assert main(["report", str(free), "--out", str(tmp_path / "f")]) == 0
+    assert "rigid" in (tmp_path / "f" / "report.md").read_text()

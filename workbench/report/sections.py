@@ -256,7 +256,7 @@ def _campbell_blocks(context: Context) -> list[Block]:
         lambda rate: design.system(spin_rate=rate),
         np.linspace(low * nominal, high * nominal, 141),
     )
-    return [
+    blocks: list[Block] = [
         Figure(
             "campbell",
             campbell_figure(campbell, nominal),
@@ -265,6 +265,20 @@ def _campbell_blocks(context: Context) -> list[Block]:
             "rotor spin rate; the dashed line is the design's spin rate.",
         )
     ]
+    if not context.modes.is_conservative:  # damped: its modes can turn unstable with the spin
+        onset = campbell.onset
+        context.summary["onset_of_instability"] = onset
+        blocks.append(
+            Text(
+                f"No mode turns unstable between {low * nominal:.4g} and {high * nominal:.4g} "
+                "rad/s."
+                if onset is None
+                else f"Onset of instability: a mode enters the right half-plane at "
+                f"{onset:.6g} rad/s (root-found; the design spins at {nominal:.4g} rad/s). "
+                "`workbench campbell` prints each mode's damping ratio over the spin rate."
+            )
+        )
+    return blocks
 
 
 def _describe(name: str, item: ActuatedDesign) -> str:
@@ -606,6 +620,8 @@ def _linear_realized(item: ActuatedDesign) -> bool:
 def _damping_locus(context: Context) -> list[Block]:
     """The heading, the modal damping locus (ideal and realized) and its SISO check."""
     modes, settings, comparison = context.modes, context.settings, context.comparison
+    if not modes.is_conservative:  # the modal laws act on a conservative plant's modes so far
+        return []
     low, high = settings.damping_rates
     rates = np.linspace(low, high, 81)
     ideal = damping_gain_locus(modes, rates)
