@@ -15,8 +15,6 @@ from workbench import DesignFileError, GyroscopicSystem, load_design, modal_anal
 from workbench.analysis.locus import spin_rate_locus, stability_onset
 from workbench.analysis.stability_map import stability_map
 from workbench.cli import main
-from workbench.laws import ModalDamping
-from workbench.loops import closed_loop
 from workbench.numerics.eigen.general_modes import state_matrix
 from workbench.plant.second_order import modal_damping, rayleigh_damping
 from workbench.plant.synthetic import spinning_lattice
@@ -92,6 +90,24 @@ def test_rigid_body_plants(rng, n):
     reference = reference[np.abs(reference) > 1e-6 * np.abs(reference).max()]
     assert _matched_error(flexible, reference) < 1e-10
     assert basis.residuals().decoupling < 1e-10
+
+
+@pytest.mark.parametrize("n", [3, 8, 30, 120])
+def test_damped_rigid_body_plants_decouple_to_rounding(rng, n):
+    """Stiffness-proportional damping leaves the rigid-body chains; the rigid
+    subspace is deflated before eig, so the flexible modes keep full accuracy
+    (a plain eig of the state matrix loses about sqrt(eps) on every vector)."""
+    rigid = 2
+    plant = _random_plant(rng, n, damped=False, circulatory=False, rigid=rigid, gyroscopic=False)
+    system = plant.replace(c=0.02 * plant.k)
+    basis = modal_analysis(system)
+    assert basis.kinds[:rigid] == ("rigid",) * rigid
+    residuals = basis.residuals()
+    assert residuals.decoupling < 1e-12 and residuals.orthonormality < 1e-12
+    a = system.state_matrices("Q")[0]
+    reference = scipy.linalg.eigvals(a)
+    reference = reference[np.abs(reference) > 1e-6 * np.abs(reference).max()]
+    assert _matched_error(basis.eigenvalues[2 * rigid :], reference) < 1e-10
 
 
 def test_modal_statespace_is_the_plant(rng):
@@ -213,15 +229,6 @@ def test_onset_of_an_undamped_plant_is_none():
         return np.array([1j * (1 + rate), -1j * (1 + rate)])
 
     assert stability_onset(poles, np.linspace(0, 10, 11)) is None
-
-
-def test_modal_laws_refuse_a_general_basis_until_they_act_on_its_blocks():
-    system = GyroscopicSystem(np.eye(2), np.zeros((2, 2)), np.eye(2), c=0.1 * np.eye(2))
-    basis = modal_analysis(system)
-    with pytest.raises(TypeError, match="conservative plant.*damping c"):
-        closed_loop(basis, ModalDamping(0.1))
-    with pytest.raises(TypeError, match="inputs='U'"):
-        basis.to_statespace(inputs="U")
 
 
 def test_general_state_matrix_kernel_matches_python_control():

@@ -1,10 +1,13 @@
 """Every command on every kind of design: the test matrix.
 
-Six design files -- the paper's two, a 2-DOF rotor, a 30-DOF spinning chain
-with three actuators and an observer, a non-gyroscopic building (g = 0) and
-a 1-DOF oscillator -- through ``modes``, ``calibrate``, ``observe``,
+Nine design files -- the paper's two and its flexible-panel variant, a 2-DOF
+rotor, a 30-DOF spinning chain with three actuators and an observer, a
+non-gyroscopic building
+(g = 0), a 1-DOF oscillator, a damped free-flying spacecraft with a
+rigid-body attitude mode and a rotor on damped, cross-coupled bearings above
+its onset of instability -- through ``modes``, ``calibrate``, ``observe``,
 ``simulate`` (each law, with ``--out``, and through the observer),
-``compare`` and ``report``, in this process (`workbench.cli.main`). Each run
+``compare``, ``report`` and ``campbell``, in this process (`workbench.cli.main`). Each run
 must succeed where the design has what the command needs, and otherwise end
 in one line naming what is missing; its outputs are checked.
 benchmarks/command_matrix.py prints the wall time of each cell.
@@ -20,6 +23,7 @@ from conftest import ROOT
 
 from workbench import load_design
 from workbench.cli import main
+from workbench.laws.registry import LAWS
 
 DESIGNS = [
     "dual_spin_1979",
@@ -29,6 +33,8 @@ DESIGNS = [
     "spinning_chain",
     "shear_building",
     "oscillator",
+    "free_flyer",
+    "magnetic_bearing_rotor",
 ]
 
 
@@ -129,10 +135,9 @@ def test_compare(name, capsys):
     design = load_design(path_of(name))
     expected = {"lqr"}
     laws = {spec.kind for spec in design.laws.values()}
-    if "modal_damping" in laws:
-        expected |= {"modal_proportional", "pole_placement"}
-    if "relay" in laws:
-        expected.add("modal_relay")
+    expected |= {f"modal_{LAWS[kind].name}" for kind in laws}
+    if any(LAWS[kind].is_linear for kind in laws):
+        expected.add("pole_placement")
     if design.observer is not None:
         expected |= {f"{e}_observer" for e in expected if e != "lqr"}
     assert {record["design"] for record in records} == expected
@@ -162,6 +167,20 @@ def test_report(name, capsys, tmp_path):
         assert signal in data.columns
         assert set(data["design"]) == set(comparison.index)
     assert len(list((out / "figures").glob("*.png"))) >= 4
+
+
+@pytest.mark.parametrize("name", DESIGNS)
+def test_campbell(name, capsys):
+    design = load_design(path_of(name))
+    status, out, err = run(capsys, "campbell", path_of(name), "--points", 11, "--json")
+    if design.spin_rate is None:
+        assert status == 2 and err.count("\n") == 1 and "no spin rate" in err
+        return
+    assert status == 0, err
+    record = json.loads(out)
+    assert len(record["spin_rates"]) == 11
+    if name == "magnetic_bearing_rotor":  # designs/magnetic_bearing_rotor.toml: 382.59 rad/s
+        assert record["onset"] == pytest.approx(382.58995621466556, rel=1e-8)
 
 
 @pytest.mark.parametrize("name", DESIGNS)

@@ -156,6 +156,35 @@ def _modal_plant(modes: ModalBasis, dt: float | None = None) -> control.StateSpa
     return plant if dt is None else control.c2d(plant, dt, method="zoh", **names)
 
 
+def _coupled_plant(modes: ModalBasis) -> list[control.StateSpace]:
+    """The physical plant and the map from modal forces to its input.
+
+    Conservative: `GyroscopicSystem.to_statespace` with Eq. (14)'s ``U``,
+    driven by ``U = M P [Y; Z]``; general: ``x' = A x + u`` with
+    ``u = V f`` (``W^T V = I``: the modal forces ``f`` exactly).
+    """
+    system = modes.system
+    forces = modal_force_names(modes.n)
+    if modes.is_conservative:
+        big_m_p = system.M @ modes.P
+        actuator = static_gain(big_m_p, forces, system.generalized_input_names, "actuator")
+        return [system.to_statespace(inputs="U"), actuator]
+    a = system.state_matrices()[0]
+    size = 2 * system.n
+    states = list(system.state_names)
+    physical = control.ss(
+        a,
+        np.eye(size),
+        np.eye(size),
+        np.zeros((size, size)),
+        states=states,
+        inputs=list(system.generalized_input_names),
+        outputs=states,
+        name="plant",
+    )
+    return [physical, static_gain(modes.P, forces, system.generalized_input_names, "actuator")]
+
+
 def _rate_sensors(modes: ModalBasis, observer: ObserverDesign, plant: str) -> control.StateSpace:
     """``z' = C w'`` of Eq. (23), from the plant's state and input.
 
@@ -168,8 +197,12 @@ def _rate_sensors(modes: ModalBasis, observer: ObserverDesign, plant: str) -> co
     if plant == "modal":
         gain = np.hstack([c @ modes.A, c])
         inputs = [*modes.state_names, *modal_force_names(modes.n)]
-    else:
+    elif modes.is_conservative:
         gain = np.hstack([-(c @ modes.P.T @ system.G), c @ modes.P.T])
+        inputs = [*system.state_names, *system.generalized_input_names]
+    else:  # w' = W^T x' = W^T (A x + u), u the state's input
+        to_modal = c @ modes.to_modal_matrix
+        gain = np.hstack([to_modal @ system.state_matrices()[0], to_modal])
         inputs = [*system.state_names, *system.generalized_input_names]
     return static_gain(gain, inputs, observer.rate_names, "rate_sensors")
 
@@ -254,7 +287,6 @@ def closed_loop(
     True
     """
     _check_loop(modes, law, plant, observer, dt)
-    modes.require_conservative("closed_loop (a modal law)")
     n, system = modes.n, modes.system
     forces = modal_force_names(n)
     suffix = "" if observer is None else "_hat"
@@ -263,16 +295,14 @@ def closed_loop(
             np.zeros((2 * n, 2 * n)), [f"{s}{suffix}" for s in modes.state_names], forces, "law"
         )
     else:
-        law_system = law.to_system(modes.frequencies, suffix=suffix)
+        law_system = law.to_system(modes.frequencies, suffix=suffix, blocks=modes.blocks)
     if plant == "modal":
         blocks = [_modal_plant(modes, dt), law_system]
     else:
-        big_m_p = system.M @ modes.P
         blocks = [
-            system.to_statespace(inputs="U"),
-            static_gain(big_m_p.T, system.state_names, modes.state_names, "sensor"),
+            *_coupled_plant(modes),
+            static_gain(modes.to_modal_matrix, system.state_names, modes.state_names, "sensor"),
             law_system,
-            static_gain(big_m_p, forces, system.generalized_input_names, "actuator"),
         ]
     outputs = [*modes.state_names, *system.state_names, *forces]
     if observer is not None:

@@ -53,7 +53,7 @@ from ..laws.poles import check_stable
 from ..laws.registry import LAWS
 from ..limits import check_memory
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
-from ..plant import Actuators, ModalBasis
+from ..plant import Actuators, GyroscopicSystem, ModalBasis, modal_analysis
 from ..progress import QUIET, Progress, check_progress
 from ..runs import METRICS, DesignFacts, metric
 from ..schema import ComparisonSettings
@@ -186,6 +186,7 @@ def settings(design: Design, modes: ModalBasis) -> ComparisonSettings:
         spin_rate_errors=spec.spin_rate_errors,
         designed_modes=spec.designed_modes,
         sample_time=sample_time,
+        design_undamped=spec.design_undamped,
     )
 
 
@@ -238,6 +239,10 @@ class ComparisonPlan:
         The designs to build, in `available_designs` order.
     analysis_time : float
         Seconds the modal analysis took (0 when it was given) [s].
+    truth : GyroscopicSystem or None
+        The plant the designs run on when it is not the one they were
+        designed on (``[comparison] design_undamped``: `modes` is then the
+        undamped design model's analysis); None: the design plant.
     """
 
     design: Design
@@ -245,6 +250,7 @@ class ComparisonPlan:
     spec: ComparisonSettings
     names: tuple[str, ...]
     analysis_time: float = 0.0
+    truth: GyroscopicSystem | None = None
 
     @property
     def actuators(self) -> Actuators:
@@ -381,7 +387,7 @@ class Workshop:
                 placement = design_pole_placement(
                     plan.modes.system,
                     plan.actuators,
-                    law.poles(plan.modes.frequencies),
+                    law.poles(plan.modes.frequencies, blocks=plan.modes.blocks),
                     allow_unstable=plan.design.allow_unstable,
                     modes=plan.modes,
                 )
@@ -649,9 +655,19 @@ def plan_comparison(
         )
     start = time.perf_counter()
     modes = design.modes() if modes is None else modes
+    spec = settings(design, modes)
+    truth = None
+    if spec.design_undamped:
+        truth = modes.system
+        if truth.c is None and truth.h is None:
+            raise DesignFileError(
+                f"{design.path}: comparison.design_undamped designs on the plant without its "
+                "damping c and circulatory forces h; this plant has neither"
+            )
+        modes = modal_analysis(truth.replace(c=None, h=None))
     analysis_time = time.perf_counter() - start
     names = tuple(name for name in available_designs(design) if name in wanted)
-    return ComparisonPlan(design, modes, settings(design, modes), names, analysis_time)
+    return ComparisonPlan(design, modes, spec, names, analysis_time, truth)
 
 
 def _family(name: str) -> Comparator:
@@ -1023,7 +1039,9 @@ def compare_plan(plan: ComparisonPlan, progress: Progress = _QUIET) -> Compariso
     progress("comparison: runs", total=len(designs), unit="design")
     for name, item in designs.items():
         with design.keyed(name):
-            responses[name] = item.respond(x0, timepts, spec.sample_time, spec.band)
+            responses[name] = item.respond(
+                x0, timepts, spec.sample_time, spec.band, plant=plan.truth
+            )
         rows.append(
             {"design": name, **metrics_row(item, responses[name], plan.actuators, times[name])}
         )

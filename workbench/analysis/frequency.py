@@ -162,6 +162,9 @@ def wrapped_phase(values: ComplexArray) -> FloatArray:
 def default_omega(frequencies: FloatArray, points: int = 2000) -> FloatArray:
     """A log grid from a fifth of the lowest to three times the highest mode.
 
+    Rigid-body modes (frequency 0) are left out of the range: their
+    ``1 / s^2`` shows at the grid's low end.
+
     Parameters
     ----------
     frequencies : ndarray
@@ -174,7 +177,10 @@ def default_omega(frequencies: FloatArray, points: int = 2000) -> FloatArray:
     ndarray, shape (points,)
         [rad/s], increasing.
     """
-    return np.geomspace(frequencies.min() / 5, frequencies.max() * 3, points)
+    positive = np.asarray(frequencies)[np.asarray(frequencies) > 0]
+    if positive.size == 0:  # rigid-body modes only: a decade either side of 1 rad/s
+        return np.geomspace(0.1, 10.0, points)
+    return np.geomspace(positive.min() / 5, positive.max() * 3, points)
 
 
 def _response(

@@ -70,11 +70,6 @@ def check_plant(system: GyroscopicSystem, actuators: Actuators, dense: bool = Fa
     """
     if not isinstance(system, GyroscopicSystem):
         raise ArgumentTypeError(f"system must be a GyroscopicSystem; got {type(system).__name__}")
-    if not system.is_conservative:
-        raise ArgumentTypeError(
-            "the actuated designs are built for a conservative plant so far; this one has "
-            f"{system.nonconservative_terms()} (its modes: workbench modes, modal_analysis)"
-        )
     if dense and system.is_sparse:
         raise ArgumentError(
             f"system is stored sparse (n = {system.n}); the coupled designs work on dense "
@@ -421,7 +416,7 @@ class ActuatedDesign(ABC):
         -------
         ndarray, shape (2n, 2n)
         """
-        return self.modes.P.T @ self.system.M
+        return self.modes.to_modal_matrix
 
     def respond(
         self,

@@ -373,7 +373,7 @@ def _lqr_arguments(
 ) -> tuple[FloatArray, FloatArray, ModalBasis]:
     """``(Q, R, modes)`` of `design_lqr`, its arguments checked in its order."""
     check_plant(system, actuators, dense=True)
-    q = weight_matrix(state_weight, "state_weight", system.M, semidefinite=True)
+    q = weight_matrix(state_weight, "state_weight", system.energy_matrix, semidefinite=True)
     r = weight_matrix(control_weight, "control_weight", np.eye(actuators.p), semidefinite=False)
     modes = _modes_of(system, modes)
     check_controllable(modes, actuators)
@@ -546,7 +546,11 @@ def _with_fallback(
     modal route cannot: a truncated basis, a requested pole at an
     eigenvalue of the plant) or `robust` (``'place'``; ``'auto'`` up to
     `AUTO_PLACE_MODES` modes)."""
-    if resolved_method(method, modes.system.n) == "place" or modes.truncated:
+    if (
+        resolved_method(method, modes.system.n) == "place"
+        or modes.truncated
+        or not modes.is_conservative  # the modal routes place on Eq. (11)'s blocks
+    ):
         return robust
 
     def compute() -> FloatArray:
@@ -561,6 +565,8 @@ def _with_fallback(
 def _from_modal_right(gain: FloatArray, modes: ModalBasis) -> FloatArray:
     """``K = K_w P^{-1}`` for a modal gain ``K_w``: ``P^{-1} = P^T M``
     (``M`` symmetric, dense or sparse)."""
+    if not modes.is_conservative:  # P^{-1} = W^T
+        return np.asarray(gain @ modes.to_modal_matrix)
     return np.asarray(modes.system.M @ (modes.P @ gain.T)).T
 
 

@@ -117,7 +117,8 @@ def energy_coordinates(system: GyroscopicSystem) -> tuple[FloatArray, FloatArray
     to_energy, from_energy : ndarray, shape (2n, 2n)
         ``L^T`` and ``L^{-T}``.
     """
-    factor = system.M_factor  # the system's own factors, checked at its construction
+    # the system's own factors, checked at its construction (M_factor for the paper's plant)
+    factor = system.energy_factor
     return factor.T, scipy.linalg.solve_triangular(factor, np.eye(2 * system.n), lower=True).T
 
 

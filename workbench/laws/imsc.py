@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from typing import ClassVar, cast
 
 import numpy as np
+import scipy.linalg
 
 from ..errors import ArgumentError
 from ..types import ArrayLike, FloatArray
@@ -146,13 +147,20 @@ class OptimalModalControl(ModalLaw):
         """
         return OptimalModalControl(values["state_weights"], values["control_weights"])
 
-    def riccati(self, frequencies: ArrayLike) -> FloatArray:
+    def riccati(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> FloatArray:
         """Each pair's Riccati solution ``P_r``, in closed form.
+
+        On general blocks (damped, rigid-body) each pair's 2 x 2 equation
+        ``A_r^T P + P A_r - P b b^T P / rho_r + q_r I = 0`` by
+        `scipy.linalg.solve_continuous_are` instead.
 
         Parameters
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies ``w_r > 0`` [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`): each
+            pair's Riccati equation is solved on its own block.
 
         Returns
         -------
@@ -163,6 +171,8 @@ class OptimalModalControl(ModalLaw):
         w = np.asarray(frequencies, dtype=float)
         values = self.parameters(w.size)
         q, rho = values["state_weights"], values["control_weights"]
+        if blocks is not None:
+            return _block_riccati(np.asarray(blocks, dtype=float), q, rho)
         if np.any(w <= 0):
             raise ArgumentError(
                 "the optimal modal law needs positive natural frequencies; got "
@@ -175,34 +185,40 @@ class OptimalModalControl(ModalLaw):
         result[:, 0, 0], result[:, 0, 1], result[:, 1, 0], result[:, 1, 1] = a, beta, beta, c
         return result
 
-    def pair_gains(self, frequencies: ArrayLike) -> FloatArray:
+    def pair_gains(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> FloatArray:
         """Each pair's gain ``k_r^T = b^T P_r / rho_r`` (``Z_r = -k_r^T w_r``).
 
         Parameters
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`): each
+            pair's Riccati equation is solved on its own block.
 
         Returns
         -------
         ndarray, shape (n, 2)
         """
         rho = self.parameters(np.size(frequencies))["control_weights"]
-        return self.riccati(frequencies)[:, 1, :] / rho[:, None]
+        return self.riccati(frequencies, blocks=blocks)[:, 1, :] / rho[:, None]
 
-    def linear_gain(self, frequencies: ArrayLike) -> FloatArray:
+    def linear_gain(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> FloatArray:
         """The 2n x 2n gain ``K`` with ``[Y; Z] = K w``: ``-k_r^T`` in each Z row.
 
         Parameters
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`): each
+            pair's Riccati equation is solved on its own block.
 
         Returns
         -------
         ndarray, shape (2n, 2n)
         """
-        gains = self.pair_gains(frequencies)
+        gains = self.pair_gains(frequencies, blocks=blocks)
         n = gains.shape[0]
         gain = np.zeros((2 * n, 2 * n))
         rows = 2 * np.arange(n) + 1
@@ -210,7 +226,9 @@ class OptimalModalControl(ModalLaw):
         gain[rows, rows] = -gains[:, 1]
         return gain
 
-    def forces(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray:
+    def forces(
+        self, frequencies: ArrayLike, w: ArrayLike, *, blocks: ArrayLike | None = None
+    ) -> FloatArray:
         """Modal forces ``[Y1, Z1, ...] = K w``.
 
         Parameters
@@ -219,12 +237,15 @@ class OptimalModalControl(ModalLaw):
             Natural frequencies [rad/s].
         w : array_like, shape (2n,) or (2n, N)
             Modal state, one column per time point.
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`): each
+            pair's Riccati equation is solved on its own block.
 
         Returns
         -------
         ndarray, the shape of `w`
         """
-        return self.linear_gain(frequencies) @ np.asarray(w, dtype=float)
+        return self.linear_gain(frequencies, blocks=blocks) @ np.asarray(w, dtype=float)
 
     def cost(self, frequencies: ArrayLike, w0: ArrayLike) -> float:
         """The optimal cost ``sum_r w_r(0)^T P_r w_r(0)`` from the modal state `w0`.
@@ -242,3 +263,15 @@ class OptimalModalControl(ModalLaw):
         """
         pairs = np.asarray(w0, dtype=float).reshape(-1, 2)
         return float(np.einsum("ri,rij,rj->", pairs, self.riccati(frequencies), pairs))
+
+
+def _block_riccati(blocks: FloatArray, q: FloatArray, rho: FloatArray) -> FloatArray:
+    """Each pair's 2 x 2 Riccati solution on its own block (0 for ``q_r = 0``)."""
+    b = np.array([[0.0], [1.0]])
+    result = np.zeros((blocks.shape[0], 2, 2))
+    for r, block in enumerate(blocks):
+        if q[r] > 0:
+            result[r] = scipy.linalg.solve_continuous_are(
+                block, b, q[r] * np.eye(2), np.array([[rho[r]]])
+            )
+    return result

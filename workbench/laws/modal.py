@@ -46,7 +46,11 @@ __all__ = [
     "nonnegative_values",
     "per_mode",
     "pair_blocks",
+    "plant_blocks",
     "relay_levels",
+    "relay_scales",
+    "rigid_blocks",
+    "switching_values",
     "static_gain",
 ]
 
@@ -127,7 +131,55 @@ def diagonal_blocks(gain: FloatArray) -> FloatArray:
     return gain.reshape(n, 2, n, 2)[index, :, index, :].copy()
 
 
-def pair_blocks(frequencies: ArrayLike, gain: FloatArray) -> FloatArray:
+def plant_blocks(frequencies: ArrayLike, blocks: ArrayLike | None = None) -> FloatArray:
+    """The plant's 2 x 2 modal blocks ``A_r``, shape (n, 2, 2).
+
+    Parameters
+    ----------
+    frequencies : array_like, shape (n,)
+        ``w_r`` [rad/s]: Eq. (11)'s blocks ``[[0, w_r], [-w_r, 0]]``.
+    blocks : array_like, shape (n, 2, 2), optional
+        The general route's blocks (`ModalBasis.blocks`: ``[[sigma, omega],
+        [-omega, sigma]]``, the rigid-body Jordan block ``[[0, 1], [0, 0]]``
+        or ``diag(l1, l2)``); they take the place of Eq. (11)'s.
+
+    Returns
+    -------
+    ndarray, shape (n, 2, 2)
+        A new array.
+    """
+    if blocks is not None:
+        return np.array(blocks, dtype=float)
+    frequencies = np.asarray(frequencies, dtype=float)
+    result = np.zeros((frequencies.size, 2, 2))
+    result[:, 0, 1] = frequencies
+    result[:, 1, 0] = -frequencies
+    return result
+
+
+def rigid_blocks(blocks: FloatArray) -> BoolArray:
+    """Which blocks are a rigid-body mode's Jordan block ``[[0, 1], [0, 0]]``.
+
+    Parameters
+    ----------
+    blocks : ndarray, shape (n, 2, 2)
+
+    Returns
+    -------
+    ndarray of bool, shape (n,)
+    """
+    return cast(
+        BoolArray,
+        (blocks[:, 1, 0] == 0.0)
+        & (blocks[:, 0, 1] != 0.0)
+        & (blocks[:, 0, 0] == 0.0)
+        & (blocks[:, 1, 1] == 0.0),
+    )
+
+
+def pair_blocks(
+    frequencies: ArrayLike, gain: FloatArray, blocks: ArrayLike | None = None
+) -> FloatArray:
     """The closed-loop 2 x 2 block of each pair, ``A_r + K_r`` (Eq. 12).
 
     Parameters
@@ -136,16 +188,98 @@ def pair_blocks(frequencies: ArrayLike, gain: FloatArray) -> FloatArray:
         ``w_r`` [rad/s].
     gain : ndarray, shape (2n, 2n)
         A block-diagonal modal gain ``K`` (``[Y; Z] = K w``).
+    blocks : array_like, shape (n, 2, 2), optional
+        The plant's general blocks (see `plant_blocks`).
 
     Returns
     -------
     ndarray, shape (n, 2, 2)
-        ``[[0, w_r], [-w_r, 0]] + K_r``.
+        ``[[0, w_r], [-w_r, 0]] + K_r``, or ``A_r + K_r``.
     """
-    blocks = diagonal_blocks(gain)
-    blocks[:, 0, 1] += np.asarray(frequencies, dtype=float)
-    blocks[:, 1, 0] -= np.asarray(frequencies, dtype=float)
-    return blocks
+    if blocks is not None:
+        return plant_blocks(frequencies, blocks) + diagonal_blocks(gain)
+    result = diagonal_blocks(gain)
+    result[:, 0, 1] += np.asarray(frequencies, dtype=float)
+    result[:, 1, 0] -= np.asarray(frequencies, dtype=float)
+    return result
+
+
+def switching_values(w: ArrayLike, gains: FloatArray, blocks: FloatArray | None) -> FloatArray:
+    """What the relay of each mode switches on, shape (n,) or (n, N).
+
+    ``eta_r`` for an oscillatory pair (Eq. 19); for a rigid-body mode's
+    Jordan block (``xi_r'' = u_r``: ``xi_r`` its displacement, ``eta_r``
+    its rate) the time-optimal switching parabola
+    ``s_r = xi_r + eta_r |eta_r| / (2 k_r)``: outside the deadband the relay
+    drives the mode onto the parabola through the band's edge and brakes
+    along it, so that it comes to rest at the edge (attitude bang-bang with
+    a deadband; docs/theory.md).
+
+    Parameters
+    ----------
+    w : array_like, shape (2n,) or (2n, N)
+        Modal state.
+    gains : ndarray, shape (n,)
+        ``k_r``.
+    blocks : ndarray, shape (n, 2, 2), or None
+        The plant's blocks (None: Eq. 11's, all oscillatory).
+
+    Returns
+    -------
+    ndarray
+    """
+    w = np.asarray(w, dtype=float)
+    eta = w[1::2]
+    if blocks is None:
+        return eta
+    rigid = rigid_blocks(blocks) & (gains > 0)
+    if not rigid.any():
+        return eta
+    shape = (gains.size,) + (1,) * (w.ndim - 1)
+    k = np.where(rigid, gains, 1.0).reshape(shape)
+    parabola = w[0::2] + eta * np.abs(eta) / (2.0 * k)
+    return np.where(rigid.reshape(shape), parabola, eta)
+
+
+def relay_scales(
+    frequencies: ArrayLike, gains: FloatArray, blocks: FloatArray | None
+) -> FloatArray:
+    """``omega_r`` of ``Z_r = u_r / omega_r``: each block's upper coupling.
+
+    ``w_r`` for Eq. (11)'s blocks, the damped frequency for an oscillatory
+    block ``[[sigma, omega], [-omega, sigma]]`` (so that ``u_r`` is the
+    force on the mode's oscillator ``xi'' - 2 sigma xi' + |l|^2 xi = u``), 1
+    for a rigid-body Jordan block (``xi'' = u``).
+
+    Parameters
+    ----------
+    frequencies : array_like, shape (n,)
+        The modes' natural frequencies ``w_r`` [rad/s].
+    gains : ndarray, shape (n,)
+        The relay gains per mode (a mode with gain 0 is left alone).
+    blocks : ndarray, shape (n, 2, 2) or None
+        The modal blocks (`ModalBasis.blocks`); None for Eq. (11)'s.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``omega_r`` per mode.
+
+    Raises
+    ------
+    ArgumentError
+        For a relay gain on a block of two real eigenvalues (an overdamped
+        mode), which has no such coupling.
+    """
+    scales = plant_blocks(frequencies, blocks)[:, 0, 1]
+    real = (scales == 0.0) & (gains > 0)
+    if real.any():
+        raise ArgumentError(
+            "the relay acts on oscillatory and rigid-body modes; mode(s) "
+            f"{(np.flatnonzero(real) + 1).tolist()} have two real eigenvalues (overdamped): "
+            "give them gain 0"
+        )
+    return np.where(scales == 0.0, 1.0, scales)
 
 
 def relay_levels(eta: ArrayLike, gains: FloatArray, deadbands: FloatArray) -> FloatArray:
@@ -296,7 +430,9 @@ class ModalLaw(ABC):
     design_keys: ClassVar[tuple[DesignKey, ...]]
 
     @abstractmethod
-    def forces(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray:
+    def forces(
+        self, frequencies: ArrayLike, w: ArrayLike, *, blocks: ArrayLike | None = None
+    ) -> FloatArray:
         """Modal forces ``[Y1, Z1, ...]`` for the modal state `w`.
 
         Parameters
@@ -305,6 +441,9 @@ class ModalLaw(ABC):
             The plant's natural frequencies ``w_r`` [rad/s].
         w : array_like, shape (2n,) or (2n, N)
             Modal state, one column per time point.
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -360,13 +499,16 @@ class ModalLaw(ABC):
     #: Which parameter a mode left uncontrolled sets to zero (`truncated`).
     control_parameter: ClassVar[str]
 
-    def linear_gain(self, frequencies: ArrayLike) -> FloatArray:
+    def linear_gain(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> FloatArray:
         """The 2n x 2n block-diagonal gain ``K`` with ``[Y; Z] = K w``.
 
         Parameters
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -411,7 +553,9 @@ class ModalLaw(ABC):
         structure = self.on_off(n)
         return None if structure is None else structure.deadbands
 
-    def switching_levels(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray | None:
+    def switching_levels(
+        self, frequencies: ArrayLike, w: ArrayLike, *, blocks: ArrayLike | None = None
+    ) -> FloatArray | None:
         """The per-mode levels of a switching law (``u_r``), or None.
 
         Parameters
@@ -420,6 +564,9 @@ class ModalLaw(ABC):
             Natural frequencies [rad/s].
         w : array_like, shape (2n,) or (2n, N)
             Modal state.
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -429,9 +576,11 @@ class ModalLaw(ABC):
         structure = self.on_off(n)
         if structure is None:
             return None
-        return relay_levels(np.asarray(w, dtype=float)[1::2], structure.gains, structure.deadbands)
+        plant = None if blocks is None else plant_blocks(frequencies, blocks)
+        values = switching_values(w, structure.gains, plant)
+        return relay_levels(values, structure.gains, structure.deadbands)
 
-    def poles(self, frequencies: ArrayLike) -> ComplexArray:
+    def poles(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> ComplexArray:
         """Closed-loop poles on the decoupled modal plant, mode by mode.
 
         The eigenvalues of each pair's block ``A_r + K_r`` (Eq. 17 for
@@ -441,6 +590,9 @@ class ModalLaw(ABC):
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -451,20 +603,23 @@ class ModalLaw(ABC):
         ArgumentTypeError
             For a law that is not linear.
         """
-        blocks = pair_blocks(frequencies, self.linear_gain(frequencies))
-        half_trace = 0.5 * (blocks[:, 0, 0] + blocks[:, 1, 1])
-        determinant = blocks[:, 0, 0] * blocks[:, 1, 1] - blocks[:, 0, 1] * blocks[:, 1, 0]
+        closed = pair_blocks(frequencies, self.linear_gain(frequencies, blocks=blocks), blocks)
+        half_trace = 0.5 * (closed[:, 0, 0] + closed[:, 1, 1])
+        determinant = closed[:, 0, 0] * closed[:, 1, 1] - closed[:, 0, 1] * closed[:, 1, 0]
         root = np.sqrt((half_trace**2 - determinant).astype(complex))
         poles = np.column_stack([half_trace + root, half_trace - root]).ravel()
         return np.where(np.abs(poles.imag) > 0, poles, poles.real + 0j)
 
-    def fastest_rate(self, frequencies: ArrayLike) -> float:
+    def fastest_rate(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> float:
         """The largest ``|eigenvalue|`` of the loop's linear part [rad/s].
 
         Parameters
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -472,10 +627,12 @@ class ModalLaw(ABC):
         """
         rate = float(np.max(frequencies))
         if self.is_linear:
-            rate = max(rate, float(np.abs(self.poles(frequencies)).max()))
+            rate = max(rate, float(np.abs(self.poles(frequencies, blocks=blocks)).max()))
         return rate
 
-    def force_function(self, frequencies: ArrayLike) -> Callable[[FloatArray], FloatArray]:
+    def force_function(
+        self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None
+    ) -> Callable[[FloatArray], FloatArray]:
         """``w -> [Y; Z]`` on plain arrays, with the law's constants taken out.
 
         For loops that call the law once per sample.
@@ -484,6 +641,9 @@ class ModalLaw(ABC):
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -491,24 +651,31 @@ class ModalLaw(ABC):
         """
         frequencies = np.array(frequencies, dtype=float)
         if self.is_linear:
-            gain = self.linear_gain(frequencies)
+            gain = self.linear_gain(frequencies, blocks=blocks)
             return lambda w: gain @ w
         n = frequencies.size
         structure = self.on_off(n)
         if structure is None:
-            return lambda w: self.forces(frequencies, w)
+            return lambda w: self.forces(frequencies, w, blocks=blocks)
         gains, deadbands = structure.gains, structure.deadbands
+        plant = None if blocks is None else plant_blocks(frequencies, blocks)
+        scales = frequencies if plant is None else relay_scales(frequencies, gains, plant)
 
         def relay(w: FloatArray) -> FloatArray:
             result = np.zeros_like(w)
-            levels = relay_levels(w[1::2], gains, deadbands)
-            result[1::2] = levels / frequencies.reshape((n,) + (1,) * (w.ndim - 1))
+            levels = relay_levels(switching_values(w, gains, plant), gains, deadbands)
+            result[1::2] = levels / scales.reshape((n,) + (1,) * (w.ndim - 1))
             return result
 
         return relay
 
     def to_system(
-        self, frequencies: ArrayLike, name: str = "law", suffix: str = ""
+        self,
+        frequencies: ArrayLike,
+        name: str = "law",
+        suffix: str = "",
+        *,
+        blocks: ArrayLike | None = None,
     ) -> control.InputOutputSystem:
         """The law as a static python-control system ``w -> [Y; Z]``.
 
@@ -525,6 +692,9 @@ class ModalLaw(ABC):
         suffix : str
             Appended to the input names (``"_hat"``: the law acts on an
             observer's estimate ``xi<r>_hat, eta<r>_hat``).
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -534,9 +704,10 @@ class ModalLaw(ABC):
         n = frequencies.size
         inputs = [f"{state}{suffix}" for state in modal_state_names(n)]
         if self.is_linear:
-            return static_gain(self.linear_gain(frequencies), inputs, modal_force_names(n), name)
+            gain = self.linear_gain(frequencies, blocks=blocks)
+            return static_gain(gain, inputs, modal_force_names(n), name)
         self.parameters(n)  # check the sizes now
-        force = self.force_function(frequencies)
+        force = self.force_function(frequencies, blocks=blocks)
 
         def output(t: float, x: FloatArray, u: FloatArray, params: dict) -> FloatArray:
             return force(np.asarray(u, dtype=float))
@@ -706,13 +877,17 @@ class ModalDamping(ModalLaw):
         gain[index, index] = -self.rates_for(n)
         return gain
 
-    def linear_gain(self, frequencies: ArrayLike) -> FloatArray:
-        """`gain` for the plant of these frequencies.
+    def linear_gain(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> FloatArray:
+        """`gain` for the plant of these frequencies: the rate adds to each
+        block's decay, whatever the block.
 
         Parameters
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -720,7 +895,9 @@ class ModalDamping(ModalLaw):
         """
         return self.gain(np.size(frequencies))
 
-    def forces(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray:
+    def forces(
+        self, frequencies: ArrayLike, w: ArrayLike, *, blocks: ArrayLike | None = None
+    ) -> FloatArray:
         """Modal forces ``[Y1, Z1, ...]`` for the modal state `w` (Eq. 16).
 
         Parameters
@@ -729,6 +906,9 @@ class ModalDamping(ModalLaw):
             Natural frequencies [rad/s].
         w : array_like, shape (2n,) or (2n, N)
             Modal state, one column per time point.
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
@@ -755,21 +935,27 @@ class ModalDamping(ModalLaw):
         frequencies = np.asarray(frequencies, dtype=float)
         return self.rates_for(frequencies.size) / (2.0 * frequencies)
 
-    def poles(self, frequencies: ArrayLike) -> ComplexArray:
+    def poles(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> ComplexArray:
         """Closed-loop poles, Eq. (17): the roots of ``s^2 + c_r s + w_r^2``.
 
         ``-zeta_r w_r +- i w_r sqrt(1 - zeta_r^2)`` for each mode (two real
-        roots when ``zeta_r > 1``), ordered mode by mode.
+        roots when ``zeta_r > 1``), ordered mode by mode; on general blocks
+        the eigenvalues of ``A_r + K_r``.
 
         Parameters
         ----------
         frequencies : array_like, shape (n,)
             Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
         ndarray of complex, shape (2n,)
         """
+        if blocks is not None:
+            return super().poles(frequencies, blocks=blocks)
         frequencies = np.asarray(frequencies, dtype=float)
         rates = self.rates_for(frequencies.size)
         root = np.sqrt((rates**2 - 4 * frequencies**2).astype(complex))
@@ -955,7 +1141,9 @@ class RelayControl(ModalLaw):
         """
         return relay_levels(eta, self.gains_for(n), self.deadbands_for(n))
 
-    def forces(self, frequencies: ArrayLike, w: ArrayLike) -> FloatArray:
+    def forces(
+        self, frequencies: ArrayLike, w: ArrayLike, *, blocks: ArrayLike | None = None
+    ) -> FloatArray:
         """Modal forces ``[Y1, Z1, ...]`` for the modal state `w` (Eq. 18).
 
         Parameters
@@ -964,9 +1152,12 @@ class RelayControl(ModalLaw):
             Natural frequencies [rad/s].
         w : array_like, shape (2n,) or (2n, N)
             Modal state, one column per time point.
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
 
         Returns
         -------
         ndarray, the shape of `w`
         """
-        return self.force_function(frequencies)(np.asarray(w, dtype=float))
+        return self.force_function(frequencies, blocks=blocks)(np.asarray(w, dtype=float))

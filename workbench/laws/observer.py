@@ -261,12 +261,21 @@ def _modal_times(a: FloatArray, c: FloatArray) -> FloatArray:
     return h
 
 
+def _times_a(modes: ModalBasis, c: FloatArray) -> FloatArray:
+    """``C A`` on the modal ``A``: `_modal_times` for Eq. (11)'s blocks, a
+    product with the general route's blocks."""
+    if modes.is_conservative:
+        return _modal_times(modes.A, c)
+    return np.asarray(c @ modes.A)
+
+
 def _placed_gain(
-    a: FloatArray, c: FloatArray, requested: ComplexArray, method: str
+    modes: ModalBasis, c: FloatArray, requested: ComplexArray, method: str
 ) -> tuple[FloatArray, ModalPlacement | None]:
     """``(B0, placement)``: the gain of `design_observer` and, for the modal
     method, its `ModalPlacement` (None otherwise)."""
-    h = _modal_times(a, c)
+    a = modes.A
+    h = _times_a(modes, c)
     if method == "modal":
         try:
             placement = modal_gain(np.diag(a, 1)[0::2], h, requested)
@@ -320,7 +329,7 @@ def achieved_poles(
     return matched(requested, estimates), bound
 
 
-def resolved_method(method: str, n: int) -> str:
+def resolved_method(method: str, n: int, conservative: bool = True) -> str:
     """``'auto'`` made ``'place'`` (up to `AUTO_PLACE_MODES` modes) or ``'modal'``.
 
     Parameters
@@ -329,15 +338,32 @@ def resolved_method(method: str, n: int) -> str:
         A placement method (``'auto'``, ``'modal'``, ``'place'``, ...).
     n : int
         Number of modes.
+    conservative : bool
+        False for the general route's blocks, where the modal placement
+        (closed-form rows for Eq. 11's blocks) does not apply: ``'auto'``
+        is then ``'place'`` up to `AUTO_PLACE_MODES` modes and
+        ``'sylvester'`` beyond.
 
     Returns
     -------
     str
         `method` itself unless it is ``'auto'``.
+
+    Raises
+    ------
+    ArgumentError
+        For ``'modal'`` on a general basis.
     """
+    if method == "modal" and not conservative:
+        raise ArgumentError(
+            "method='modal' places on the blocks [[0, w], [-w, 0]] of a conservative plant; "
+            "this plant's modes are damped, circulatory or rigid: use 'place' or 'sylvester'"
+        )
     if method != "auto":
         return method
-    return "place" if n <= AUTO_PLACE_MODES else "modal"
+    if n <= AUTO_PLACE_MODES:
+        return "place"
+    return "modal" if conservative else "sylvester"
 
 
 def _checked_request(
@@ -432,10 +458,8 @@ def design_observer(
     """
     allow_unstable = check_flag(allow_unstable, "allow_unstable")
     c, requested = _checked_request(modes, sensors, poles, method, allow_unstable)
-    modes.require_conservative("design_observer (the decoupled observer)")
-    return _placed_observer(
-        modes, sensors, c, requested, resolved_method(method, modes.n), allow_unstable
-    )
+    resolved = resolved_method(method, modes.n, modes.is_conservative)
+    return _placed_observer(modes, sensors, c, requested, resolved, allow_unstable)
 
 
 def _placed_observer(
@@ -448,12 +472,11 @@ def _placed_observer(
 ) -> ObserverDesign:
     """`design_observer`'s placement by `method` (resolved), its poles checked."""
     n = modes.n
-    a = modes.A
     try:
         with np.errstate(over="raise", invalid="raise"):
-            b0, placement = _placed_gain(a, c, requested, method)
+            b0, placement = _placed_gain(modes, c, requested, method)
             n0 = np.eye(2 * n) - b0 @ c
-            a0 = _modal_times(a, n0)  # N0 A, A block diagonal
+            a0 = _times_a(modes, n0)  # N0 A, A block diagonal
         achieved, bound = achieved_poles(a0, requested, placement)
     except (ArithmeticError, np.linalg.LinAlgError, ValueError) as error:
         raise NumericalError(f"observer placement failed numerically: {error}") from None

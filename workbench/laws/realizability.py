@@ -41,8 +41,24 @@ def unrealizable_share(modes: ModalBasis) -> FloatArray:
     if not isinstance(modes, ModalBasis):
         raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     n = modes.n
+    if not modes.is_conservative:
+        lower, total = _energy_weights(modes)
+        odd = slice(1, None, 2)
+        return np.sqrt(np.diagonal(lower)[odd] / np.diagonal(total)[odd])
     z_q = modes.P[n:, 1::2]
     return np.sqrt(np.einsum("ij,ij->j", z_q, modes.system.k @ z_q))
+
+
+def _energy_weights(modes: ModalBasis) -> tuple[FloatArray, FloatArray]:
+    """``(P_q^T k_e P_q, P^T E P)`` of a general basis: the energy of a modal
+    force's unrealizable part (``x' = ... + P f``, whose displacement rows no
+    force reaches) and of the whole, in `GyroscopicSystem.energy_matrix`
+    (for the paper's plant ``P_q^T k P_q`` and ``I``, Eq. 10)."""
+    system = modes.system
+    energy = system.energy_matrix
+    n = system.n
+    lower = modes.P[n:]
+    return lower.T @ energy[n:, n:] @ lower, modes.P.T @ energy @ modes.P
 
 
 def realizability_residual(
@@ -78,9 +94,14 @@ def realizability_residual(
     times: FloatArray | None = None
     if history.ndim == 2 and time is not None:
         times = as_vector(time, "time", length=history.shape[1])
-    lower = modes.P[n:] @ history  # P_q Qhat
-    unrealizable = np.einsum("i...,i...->...", lower, modes.system.k @ lower)
-    total = np.einsum("i...,i...->...", history, history)
+    if modes.is_conservative:
+        lower = modes.P[n:] @ history  # P_q Qhat
+        unrealizable = np.einsum("i...,i...->...", lower, modes.system.k @ lower)
+        total = np.einsum("i...,i...->...", history, history)
+    else:
+        lower_weight, total_weight = _energy_weights(modes)
+        unrealizable = np.einsum("i...,ij,j...->...", history, lower_weight, history)
+        total = np.einsum("i...,ij,j...->...", history, total_weight, history)
     if history.ndim == 2:
         if times is None:
             raise ArgumentError("time is needed for a force history")
@@ -113,6 +134,13 @@ def realizability_from_gramian(modes: ModalBasis, gramian: ArrayLike) -> float:
     matrix: FloatArray = as_real_array(gramian, "gramian", ndim=2)
     if matrix.shape != (2 * n, 2 * n):
         raise DimensionError(f"gramian has shape {matrix.shape}; expected ({2 * n}, {2 * n})")
+    if not modes.is_conservative:
+        lower_weight, total_weight = _energy_weights(modes)
+        total = float(np.trace(total_weight @ matrix))
+        if total <= 0:
+            return 0.0
+        unrealizable = float(np.trace(lower_weight @ matrix))
+        return float(np.sqrt(max(unrealizable, 0.0) / total))
     lower = modes.P[n:]
     total = float(np.trace(matrix))
     if total <= 0:

@@ -182,15 +182,14 @@ class ModalRealization(ActuatedDesign):
         """``K_m`` with ``W = K_m w`` (linear laws; Eq. 16)."""
         if not self.is_linear:
             raise ArgumentTypeError(f"a {self.law.name} law has no gain matrix")
-        return self.law.linear_gain(self.modes.frequencies)
+        return self.law.linear_gain(self.modes.frequencies, blocks=self.modes.blocks)
 
     @property
     def gain(self) -> FloatArray:
         """``K`` of ``F = -K x`` (linear law, no observer): ``-B_w^+ K_m P^T M``."""
         if self.observer is not None:
             raise ArgumentTypeError("a law acting through an observer has no state-feedback gain")
-        system = self.modes.system
-        return -self.allocation @ self.modal_gain @ self.modes.P.T @ system.M
+        return -self.allocation @ self.modal_gain @ self.modes.to_modal_matrix
 
     @cached_property
     def projector(self) -> FloatArray:
@@ -215,7 +214,7 @@ class ModalRealization(ActuatedDesign):
         """The law's poles (Eq. 17), with the observer's if any (separation)."""
         if not self.is_linear:
             raise ArgumentTypeError(f"a {self.law.name} law has no closed-loop poles")
-        poles = self.law.poles(self.modes.frequencies)
+        poles = self.law.poles(self.modes.frequencies, blocks=self.modes.blocks)
         if self.observer is not None:
             poles = np.concatenate([poles, self.observer.achieved])
         return poles
@@ -234,9 +233,9 @@ class ModalRealization(ActuatedDesign):
             return static_gain(-self.gain, system.state_names, self.actuators.names, "controller")
         if self.observer is None:
             sensor = static_gain(
-                modes.P.T @ system.M, system.state_names, modes.state_names, "sensor"
+                modes.to_modal_matrix, system.state_names, modes.state_names, "sensor"
             )
-            law = self.law.to_system(modes.frequencies)
+            law = self.law.to_system(modes.frequencies, blocks=modes.blocks)
             blocks, inputs = [sensor, law, allocation], list(system.state_names)
         else:
             observer = self.observer
@@ -264,7 +263,7 @@ class ModalRealization(ActuatedDesign):
                     states=states,
                     outputs=states,
                 )
-            law = self.law.to_system(modes.frequencies, suffix="_hat")
+            law = self.law.to_system(modes.frequencies, suffix="_hat", blocks=modes.blocks)
             blocks = [estimator, law, allocation]
         return control.interconnect(
             blocks,
@@ -330,7 +329,7 @@ class ModalRealization(ActuatedDesign):
         true = system if plant is None else plant
         a, _ = true.state_matrices("Q")
         transition, held = _zoh(a, self.actuators.input_matrix(true), dt)
-        to_modal = modes.P.T @ system.M
+        to_modal = modes.to_modal_matrix
         x = np.empty((2 * n, steps + 1))
         seen = np.empty((2 * n, steps + 1))
         forces = np.empty((self.actuators.p, steps + 1))
@@ -359,9 +358,11 @@ class ModalRealization(ActuatedDesign):
         constants taken out of the loop (`ModalLaw.force_function`)."""
         allocation = self.allocation
         if self.is_linear:
-            gain = allocation @ self.law.linear_gain(self.modes.frequencies)
+            gain = allocation @ self.law.linear_gain(
+                self.modes.frequencies, blocks=self.modes.blocks
+            )
             return lambda w: gain @ w
-        force = self.law.force_function(self.modes.frequencies)
+        force = self.law.force_function(self.modes.frequencies, blocks=self.modes.blocks)
         return lambda w: allocation @ force(w)
 
     def respond(
@@ -433,7 +434,7 @@ class ModalRealization(ActuatedDesign):
             run=run,
             switches=len(points),
             switch_points=points,
-            intended=self.law.forces(self.modes.frequencies, seen),
+            intended=self.law.forces(self.modes.frequencies, seen, blocks=self.modes.blocks),
             realization_residual=residual,
             spillover=spillover,
         )
@@ -465,9 +466,13 @@ class ModalRealization(ActuatedDesign):
     ) -> pd.DataFrame:
         """Every level change of a sampled run (`Trajectory.switch_points`):
         time, mode, the new level and the plant's ``xi_r, eta_r`` there."""
-        levels = self.law.switching_levels(self.modes.frequencies, fine_seen)
+        levels = self.law.switching_levels(
+            self.modes.frequencies, fine_seen, blocks=self.modes.blocks
+        )
         if levels is None:  # a nonlinear law without levels: its Z forces' changes
-            levels = self.law.forces(self.modes.frequencies, fine_seen)[1::2]
+            levels = self.law.forces(self.modes.frequencies, fine_seen, blocks=self.modes.blocks)[
+                1::2
+            ]
         changed_modes, changed_steps = np.nonzero(np.diff(levels, axis=1))
         after = changed_steps + 1
         at_switch = to_modal @ fine_x[:, after]
@@ -502,7 +507,7 @@ class ModalRealization(ActuatedDesign):
             else self.to_modal_matrix() @ states[: 2 * n]
         )
         return {
-            "intended": self.law.forces(self.modes.frequencies, seen),
+            "intended": self.law.forces(self.modes.frequencies, seen, blocks=self.modes.blocks),
             "realization_residual": self.residual,
             "spillover": self.spillover,
         }
@@ -510,7 +515,7 @@ class ModalRealization(ActuatedDesign):
     def _history_realization(self, seen: FloatArray) -> tuple[float, float]:
         """Residual and spillover of the forces the law asked for over a run
         (held: sums), rather than of a gain."""
-        intended = self.law.forces(self.modes.frequencies, seen)
+        intended = self.law.forces(self.modes.frequencies, seen, blocks=self.modes.blocks)
         realized = self.projector @ intended
         total = (intended**2).sum()
         if total == 0:
@@ -645,7 +650,6 @@ def realize(
         "a ModalDamping or a RelayControl (any ModalLaw of workbench.laws.registry)",
     )
     optional_instance_of(observer, "observer", ObserverDesign)
-    modes.require_conservative("realize (a modal law through actuators)")
     if observer is not None and observer.modes is not modes:
         raise ArgumentError("observer was designed for another ModalBasis than modes")
     n = modes.n

@@ -30,13 +30,62 @@ __all__ = [
 REPEATED_RTOL = 1e-9
 
 
+def _groups(modes: ModalBasis) -> list[list[int]]:
+    """Indices of the modes of equal eigenvalue (frequency), tested together."""
+    if modes.block_eigenvalues is None:
+        values = modes.frequencies.astype(complex)
+    else:
+        values = modes.block_eigenvalues[:, 0]
+    groups: list[list[int]] = []
+    start = 0
+    for r in range(1, modes.n + 1):
+        scale = max(abs(values[r - 1]), abs(values[r]) if r < modes.n else 0.0)
+        if r == modes.n or abs(values[r] - values[r - 1]) > REPEATED_RTOL * scale:
+            groups.append(list(range(start, r)))
+            start = r
+    return groups
+
+
+def _eigenvector_columns(modes: ModalBasis, h: FloatArray, group: list[int], left: bool) -> list:
+    """``h v`` for the (right, or with `left` the left) eigenvectors ``v`` of
+    each block of `group`: ``e_2r + i e_2r+1`` for a pair, ``e_2r`` (right)
+    or ``e_2r+1`` (left) for a rigid-body Jordan block, both unit vectors
+    for two real eigenvalues."""
+    kinds = modes.kinds
+    columns = []
+    for r in group:
+        kind = "oscillatory" if kinds is None else kinds[r]
+        if kind == "oscillatory":
+            columns.append(h[:, 2 * r] + 1j * h[:, 2 * r + 1])
+        elif kind == "rigid":
+            columns.append(h[:, 2 * r + 1] if left else h[:, 2 * r] + 0j)
+        else:
+            columns += [h[:, 2 * r] + 0j, h[:, 2 * r + 1] + 0j]
+    return columns
+
+
+def _blind_groups(modes: ModalBasis, h: FloatArray, left: bool) -> list[list[int]]:
+    blind: list[list[int]] = []
+    scale = max(np.abs(h).max(), np.finfo(float).tiny)
+    for group in _groups(modes):
+        columns = np.column_stack(_eigenvector_columns(modes, h, group, left))
+        singular = np.linalg.svd(columns, compute_uv=False)
+        rank = int(np.sum(singular > 1e-10 * scale * np.sqrt(h.shape[0])))
+        if rank < columns.shape[1]:
+            blind.append([r + 1 for r in group])
+    return blind
+
+
 def unobservable_modes(modes: ModalBasis, c: FloatArray) -> list[list[int]]:
     """Groups of mode numbers (from 1) that the sensors ``C`` cannot see.
 
     PBH test at each ``i w`` (modes of equal frequency tested together):
     the pair eigenvectors ``e_2r + i e_2r+1`` of A must have linearly
     independent images under ``C A``, i.e. the columns
-    ``C[:, 2r] + i C[:, 2r+1]`` of the group must have full rank.
+    ``C[:, 2r] + i C[:, 2r+1]`` of the group must have full rank. On a
+    general basis the images under ``C A`` itself (the sensors measure
+    rates, Eq. 23): a rigid-body mode's displacement ``e_2r`` has
+    ``A e_2r = 0`` and is never observable from rates.
 
     Parameters
     ----------
@@ -51,22 +100,8 @@ def unobservable_modes(modes: ModalBasis, c: FloatArray) -> list[list[int]]:
         One list of mode numbers per unobservable group (empty: all
         observable).
     """
-    frequencies = modes.frequencies
-    groups: list[list[int]] = []
-    start = 0
-    for r in range(1, modes.n + 1):
-        if r == modes.n or frequencies[r] - frequencies[r - 1] > REPEATED_RTOL * frequencies[r]:
-            groups.append(list(range(start, r)))
-            start = r
-    blind: list[list[int]] = []
-    scale = max(np.abs(c).max(), np.finfo(float).tiny)
-    for group in groups:
-        columns = np.column_stack([c[:, 2 * r] + 1j * c[:, 2 * r + 1] for r in group])
-        singular = np.linalg.svd(columns, compute_uv=False)
-        rank = int(np.sum(singular > 1e-10 * scale * np.sqrt(c.shape[0])))
-        if rank < len(group):
-            blind.append([r + 1 for r in group])
-    return blind
+    h = c if modes.is_conservative else np.asarray(c @ modes.A)
+    return _blind_groups(modes, h, left=False)
 
 
 def uncontrollable_modes(modes: ModalBasis, actuators: Actuators) -> list[list[int]]:
@@ -74,7 +109,8 @@ def uncontrollable_modes(modes: ModalBasis, actuators: Actuators) -> list[list[i
 
     PBH test on the modal influence ``B_w = P^T [B_q; 0]``: pair r is
     controllable iff its rows ``B_w[2r] + i B_w[2r+1]`` (with the others of
-    equal frequency) have full rank -- the dual of the observability test.
+    equal frequency) have full rank -- the dual of the observability test
+    (for a rigid-body Jordan block, its rate row ``B_w[2r+1]``).
 
     Parameters
     ----------
@@ -89,7 +125,7 @@ def uncontrollable_modes(modes: ModalBasis, actuators: Actuators) -> list[list[i
         One list of mode numbers per uncontrollable group (empty: all
         controllable).
     """
-    return unobservable_modes(modes, actuators.modal_influence(modes).T)
+    return _blind_groups(modes, actuators.modal_influence(modes).T, left=True)
 
 
 def listed_modes(modes: ModalBasis, groups: Sequence[Sequence[int]]) -> str:

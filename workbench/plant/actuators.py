@@ -246,7 +246,8 @@ class Actuators:
         return b_q @ self.influence
 
     def modal_influence(self, modes: ModalBasis) -> FloatArray:
-        """``B_w = P^T [B_q; 0]`` (2n x p): the modal forces ``[Y; Z] = B_w F``.
+        """``B_w = P^T [B_q; 0]`` (2n x p): the modal forces ``[Y; Z] = B_w F``
+        (`ModalBasis.force_influence`: ``W^T [m^{-1} B_q; 0]`` for a general basis).
 
         Parameters
         ----------
@@ -260,7 +261,7 @@ class Actuators:
         if not isinstance(modes, ModalBasis):
             raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
         self._check(modes.system)
-        return modes.P[: self.n].T @ self.influence
+        return modes.force_influence(self.influence)
 
     def to_statespace(
         self,

@@ -547,6 +547,48 @@ class GyroscopicSystem(PlantModel):
         return read_only(scipy.linalg.block_diag(self.m_factor, self.k_factor))
 
     @property
+    def energy_matrix(self) -> FloatArray:
+        """``E = blockdiag(m, k_e)``: ``x^T E x / 2`` the kinetic and potential
+        energy, the default state weight of the coupled LQR.
+
+        ``k_e = k`` (`M` of Eq. 3) when k is positive definite. With
+        rigid-body modes, ``k_e = m Phi diag(l') Phi^T m`` from the modes
+        ``k Phi = m Phi diag(l)`` (``Phi^T m Phi = I``), each rigid-body
+        ``l = 0`` raised to the lowest flexible one: the rigid-body
+        displacements weigh as much as a displacement of the slowest
+        flexible mode, and the flexible modes' energy is unchanged (their
+        shapes are m-orthogonal to the rigid ones). Dense plants only.
+
+        Returns
+        -------
+        ndarray, shape (2n, 2n)
+        """
+        if self.is_sparse:
+            return self.dense().energy_matrix
+        if self.k_factor is not None:
+            return read_only(scipy.linalg.block_diag(self.m, self.k))
+        values, shapes = scipy.linalg.eigh(self.k, self.m)
+        rigid = values <= 1e-9 * max(float(np.abs(values).max()), np.finfo(float).tiny)
+        floor = float(values[~rigid].min()) if np.any(~rigid) else 1.0
+        raised = np.where(rigid, floor, values)
+        m_phi = self.m @ shapes
+        k_e = (m_phi * raised) @ m_phi.T
+        return read_only(scipy.linalg.block_diag(self.m, 0.5 * (k_e + k_e.T)))
+
+    @property
+    def energy_factor(self) -> FloatArray:
+        """The lower Cholesky factor of `energy_matrix` (`M_factor` when k is
+        positive definite).
+
+        Returns
+        -------
+        ndarray, shape (2n, 2n)
+        """
+        if self.k_factor is not None and not self.is_sparse:
+            return read_only(scipy.linalg.block_diag(self.m_factor, self.k_factor))
+        return read_only(np.asarray(np.linalg.cholesky(self.energy_matrix), dtype=float))
+
+    @property
     def G(self) -> Matrix:
         """The 2n x 2n skew-symmetric matrix of Eq. (3) (sparse for a sparse system;
         conservative plants only)."""

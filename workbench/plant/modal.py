@@ -34,11 +34,14 @@ everything: ``w_r = sigma_r``, ``y_r = [0; L_k^{-T} w_r]``,
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import control
 import numpy as np
 import pandas as pd
 import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
 
 from ..checks import as_real_array, described, read_only
 from ..display import fmt, html_grid, one_line
@@ -315,6 +318,42 @@ class ModalBasis:
         a[2 * index, 2 * index + 1] = self.frequencies
         a[2 * index + 1, 2 * index] = -self.frequencies
         return read_only(a)
+
+    @cached_property
+    def to_modal_matrix(self) -> FloatArray:
+        """The matrix of ``w = T x``: ``P^T M`` (Eq. 13), or the general
+        route's ``W^T``; shape (2r, 2n)."""
+        if self.left is not None:
+            return read_only(np.ascontiguousarray(self.left.T))
+        return read_only(np.asarray(self.P.T @ self.system.M))
+
+    def force_influence(self, influence: ArrayLike) -> FloatArray:
+        """Modal forces per generalized force: ``[Y; Z] = B_w F``.
+
+        ``B_w = P^T [B_q; 0]`` (Eq. 12 with ``X = [B_q F; 0]``), or for the
+        general route ``W^T [m^{-1} B_q; 0]`` (the state equation
+        ``x' = A x + [m^{-1} Q; 0]``).
+
+        Parameters
+        ----------
+        influence : array_like, shape (n, p)
+            ``B_q``: the generalized forces of each of p inputs.
+
+        Returns
+        -------
+        ndarray, shape (2r, p)
+        """
+        b_q = np.asarray(influence, dtype=float)
+        n = self.system.n
+        if self.left is None:
+            return np.asarray(self.P[:n].T @ b_q)
+        mass = self.system.m
+        forced = (
+            scipy.sparse.linalg.spsolve(scipy.sparse.csc_matrix(mass), b_q)
+            if scipy.sparse.issparse(mass)
+            else np.linalg.solve(mass, b_q)
+        )
+        return np.asarray(self.left[:n].T @ np.asarray(forced).reshape(n, -1))
 
     @property
     def state_names(self) -> tuple[str, ...]:

@@ -190,6 +190,13 @@ def plant(context: Context) -> list[Block]:
         "no spin rate" if design.spin_rate is None else f"spin rate {design.spin_rate:.10g} rad/s"
     )
     kind = "gyroscopic" if modes.system.is_gyroscopic else "non-gyroscopic (g = 0)"
+    if not modes.system.is_conservative:
+        kind += f", with {modes.system.nonconservative_terms()}"
+    relations = (
+        ("|PᵀMP − I|", "|PᵀGP + A|/ω_max")
+        if modes.is_conservative
+        else ("|WᵀV − I|", "|WᵀAV − J|/ρ(A)")
+    )
     coordinates = modes.system.coordinates
     assert coordinates is not None  # named by GyroscopicSystem on construction
     context.summary["residuals"] = {
@@ -201,8 +208,8 @@ def plant(context: Context) -> list[Block]:
         Text(
             ("The reduced model: " if design.reduction is not None else "")
             + f"{modes.n} coordinates ({_names(coordinates)}), {kind}; {spin}. "
-            f"Modal analysis residuals: |PᵀMP − I| = {residuals.orthonormality:.1e}, "
-            f"|PᵀGP + A|/ω_max = {residuals.decoupling:.1e}."
+            f"Modal analysis residuals: {relations[0]} = {residuals.orthonormality:.1e}, "
+            f"{relations[1]} = {residuals.decoupling:.1e}."
         ),
         Table(
             "modes",

@@ -163,7 +163,7 @@ def report_settings(
     damping = (
         (0.0, 5.0 * max(rates))
         if rates and max(rates) > 0
-        else (0.0, 2.0 * float(modes.frequencies.min()))
+        else (0.0, 2.0 * float(np.min(modes.frequencies[modes.frequencies > 0], initial=np.inf)))
     )
     return ReportSettings(
         signals=spec.signals if spec.signals is not None else signals,

@@ -215,6 +215,7 @@ def read_comparison(
             "spin_rate_errors",
             "designed_modes",
             "sample_time",
+            "design_undamped",
         ),
     )
     spec = ComparisonSpec()
@@ -268,6 +269,12 @@ def read_comparison(
                 f"expected a whole fraction of simulation.time_step "
                 f"({simulation.time_step:g} s); got {sample_time:g}",
             )
+    undamped = comparison.get("design_undamped", False)
+    if not isinstance(undamped, bool):
+        raise reader.error(
+            "comparison.design_undamped",
+            f"expected true or false; got {shortened(repr(undamped), 40)}",
+        )
     return ComparisonSpec(
         band=band,
         state_weight=state_weight,
@@ -275,4 +282,5 @@ def read_comparison(
         spin_rate_errors=errors,
         designed_modes=designed,
         sample_time=sample_time,
+        design_undamped=undamped,
     )

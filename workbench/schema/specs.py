@@ -187,6 +187,11 @@ class ComparisonSpec:
     sample_time : float or None
         Relay laws are computed every `sample_time` [s] and held (None: the
         largest divisor of the output step not above 1 ms).
+    design_undamped : bool
+        Design every controller on the plant without its damping ``c`` and
+        circulatory forces ``h`` (the undamped design model) and run each on
+        the full plant, as a controller designed on an FE model meets the
+        structure's real damping.
     """
 
     band: float | None = None
@@ -195,6 +200,7 @@ class ComparisonSpec:
     spin_rate_errors: FloatArray = field(default_factory=lambda: np.array([-0.1, 0.1]))
     designed_modes: int | None = None
     sample_time: float | None = None
+    design_undamped: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,6 +222,9 @@ class ComparisonSettings:
         The modes the spillover study designs on (None: none).
     sample_time : float
         The interval nonlinear laws are computed at and held [s].
+    design_undamped : bool
+        The controllers are designed on the undamped design model and run on
+        the full plant.
     """
 
     band: float
@@ -224,6 +233,7 @@ class ComparisonSettings:
     spin_rate_errors: FloatArray
     designed_modes: int | None
     sample_time: float
+    design_undamped: bool = False
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
+import scipy.linalg
 import scipy.optimize
 
 from ..errors import ResourceLimitError
@@ -29,7 +30,9 @@ from ..types import ArrayLike, FloatArray
 
 __all__ = [
     "Segment",
+    "held_block_step",
     "held_pair_step",
+    "sampled_block_loop",
     "sampled_observer_loop",
     "damped_response",
     "pair_response",
@@ -65,7 +68,8 @@ class Segment:
     regime : str
         ``"inside"`` (``u = 0``), ``"above"`` (``u = -k``), ``"below"``
         (``u = +k``), ``"slide+"`` / ``"slide-"`` (Filippov sliding on
-        ``eta = +d`` / ``-d``).
+        ``eta = +d`` / ``-d``); `block_relay` adds ``"brake+"`` /
+        ``"brake-"`` for a rigid block braking along its switching curve.
     xi, eta : float
         The pair's state at `start`.
     """
@@ -247,6 +251,87 @@ def sampled_observer_loop(
         xi, eta, f_xi, f_eta = state[0::2], state[1::2], force[0::2], force[1::2]
         w[0::2, k + 1] = cos * xi + sin * eta + sin_over * f_xi + one_minus_cos * f_eta
         w[1::2, k + 1] = -sin * xi + cos * eta - one_minus_cos * f_xi + sin_over * f_eta
+        estimate[:, k + 1] = phi0 @ guess + gamma0 @ np.concatenate([rate, force])
+    return w, estimate, forces
+
+
+def held_block_step(blocks: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:
+    """Exact step of ``w' = J w + f`` over ``dt`` with ``f`` held, for
+    general 2 x 2 blocks ``J_r``: ``(e^{J dt}, int_0^dt e^{J s} ds)``, each
+    block's from the exponential of ``[[J_r, I], [0, 0]] dt``.
+
+    Parameters
+    ----------
+    blocks : ndarray, shape (n, 2, 2)
+        ``J_r``, one per pair.
+    dt : float
+        The step [s].
+
+    Returns
+    -------
+    transition, held : ndarray, shape (n, 2, 2)
+    """
+    n = blocks.shape[0]
+    augmented = np.zeros((n, 4, 4))
+    augmented[:, :2, :2] = blocks * dt
+    augmented[:, :2, 2:] = np.eye(2) * dt
+    exponential = np.stack([scipy.linalg.expm(block) for block in augmented])
+    return exponential[:, :2, :2], exponential[:, :2, 2:]
+
+
+def sampled_block_loop(
+    blocks: FloatArray,
+    force_law: Callable[[FloatArray], FloatArray],
+    c: FloatArray,
+    observer_step: tuple[FloatArray, FloatArray],
+    w0: FloatArray,
+    estimate0: FloatArray,
+    steps: int,
+    dt: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """`sampled_observer_loop` on general blocks (damped, rigid-body): the
+    plant advances by `held_block_step`, exactly under the held forces.
+
+    Parameters
+    ----------
+    blocks : ndarray, shape (n, 2, 2)
+        The modal blocks ``J_r``.
+    force_law : callable
+        ``w_hat -> [Y; Z]``, the law on plain arrays.
+    c : ndarray, shape (m, 2n)
+        The sensors' ``C`` (Eq. 23).
+    observer_step : tuple of ndarray
+        ``(Phi0, Gamma0)``, the observer's zero-order-hold matrices.
+    w0, estimate0 : ndarray, shape (2n,)
+        Initial modal state and estimate.
+    steps : int
+        Number of samples after the initial one.
+    dt : float
+        The sampling interval [s].
+
+    Returns
+    -------
+    w, estimate, forces : ndarray, shape (2n, steps + 1)
+    """
+    phi0, gamma0 = observer_step
+    transition, held = held_block_step(blocks, dt)
+    n = blocks.shape[0]
+    size = w0.size
+    a = scipy.linalg.block_diag(*blocks)
+    ca = c @ a
+    w, estimate, forces = (np.empty((size, steps + 1)) for _ in range(3))
+    w[:, 0], estimate[:, 0] = w0, estimate0
+    for k in range(steps + 1):
+        state, guess = w[:, k], estimate[:, k]
+        force = force_law(guess)
+        forces[:, k] = force
+        if k == steps:
+            break
+        rate = ca @ state + c @ force
+        pairs, pair_forces = state.reshape(n, 2), force.reshape(n, 2)
+        advanced = np.einsum("rij,rj->ri", transition, pairs)
+        advanced += np.einsum("rij,rj->ri", held, pair_forces)
+        w[:, k + 1] = advanced.ravel()
         estimate[:, k + 1] = phi0 @ guess + gamma0 @ np.concatenate([rate, force])
     return w, estimate, forces
 

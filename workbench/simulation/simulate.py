@@ -15,7 +15,7 @@ import scipy.linalg
 from ..checks import as_real_array, as_vector, described, integer_in_range, read_only
 from ..display import clip, fmt, html_grid, one_line, short_names
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
-from ..laws.modal import diagonal_blocks, pair_blocks
+from ..laws.modal import diagonal_blocks, pair_blocks, relay_scales, rigid_blocks
 from ..laws.observer import ObserverDesign
 from ..laws.realizability import realizability_from_gramian, unrealizable_share
 from ..limits import MAX_MEMORY, check_memory
@@ -25,7 +25,7 @@ from ..numerics.metrics import RunMetrics
 from ..plant import ModalBasis
 from ..runs import Response
 from ..types import ArrayLike, FloatArray
-from . import exact
+from . import block_relay, exact
 
 __all__ = [
     "DEFAULT_SOLVERS",
@@ -288,9 +288,11 @@ def _linear_pairs(
     n = frequencies.size
     settle, fuel, energy, peak = (np.zeros(n) for _ in range(4))
     controlled = np.any(gains != 0.0, axis=(1, 2))
+    rotation = (blocks[:, 0, 0] == 0.0) & (blocks[:, 1, 1] == 0.0)
+    rotation &= blocks[:, 0, 1] == -blocks[:, 1, 0]
     for r in range(n):
         pair = w0[2 * r : 2 * r + 2]
-        if not controlled[r]:  # uncontrolled: a circle of constant amplitude, no force
+        if not controlled[r] and rotation[r]:  # a circle of constant amplitude, no force
             outside = np.hypot(*pair) > band[r] * (1.0 + metrics.BAND_RTOL)
             settle[r] = np.nan if outside else start
             continue
@@ -306,7 +308,7 @@ def _linear_pairs(
         a = scipy.linalg.block_diag(*blocks[damped])
         initial = w0[rows]
         decay = -(blocks[damped, 0, 0] + blocks[damped, 1, 1])  # the rate 2 zeta w
-        if np.min(decay / frequencies[damped]) >= 1e-6:
+        if _lyapunov_safe(blocks[damped], decay, frequencies[damped]):
             # A Y + Y A^T = w_T w_T^T - w_0 w_0^T, well conditioned for these decay rates
             final = exact.pair_response(blocks[damped], initial, np.array([duration]))[:, 0]
             covariance = scipy.linalg.solve_continuous_lyapunov(
@@ -326,6 +328,18 @@ def _linear_pairs(
         gain = scipy.linalg.block_diag(*gains[damped])
         gramian[np.ix_(rows, rows)] = gain @ covariance @ gain.T
     return _ModeMetrics(settle, fuel, energy, peak, gramian)
+
+
+def _lyapunov_safe(blocks: FloatArray, decay: FloatArray, frequencies: FloatArray) -> bool:
+    """Whether ``A Y + Y A^T = ...`` is well conditioned for these closed
+    blocks: each decays at least 1e-6 of its frequency (Eq. 11's pairs
+    under a law), every eigenvalue in the left half-plane (general blocks)."""
+    eigenvalues = np.linalg.eigvals(blocks)
+    if np.any(eigenvalues.real >= 0):
+        return False
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(frequencies > 0, decay / frequencies, np.inf)
+    return bool(np.min(ratio) >= 1e-6)
 
 
 def _relay_gramian(
@@ -369,8 +383,12 @@ def _exact(loop: ClosedLoop, w0: FloatArray, times: FloatArray, band: FloatArray
     tau = times - times[0]
     duration = float(tau[-1])
     if law is None or law.is_linear:
-        gain = np.zeros((2 * n, 2 * n)) if law is None else law.linear_gain(frequencies)
-        blocks = pair_blocks(frequencies, gain)
+        gain = (
+            np.zeros((2 * n, 2 * n))
+            if law is None
+            else law.linear_gain(frequencies, blocks=modes.blocks)
+        )
+        blocks = pair_blocks(frequencies, gain, modes.blocks)
         w = exact.pair_response(blocks, w0, tau)
         forces = _force_law(loop)(w)
         per_mode = _linear_pairs(
@@ -384,6 +402,8 @@ def _exact(loop: ClosedLoop, w0: FloatArray, times: FloatArray, band: FloatArray
             "method='python-control'"
         )
     gains, deadbands = structure.gains, structure.deadbands
+    if modes.blocks is not None:
+        return _block_relay(modes, gains, deadbands, w0, times, band)
     w, forces = np.empty((2 * n, tau.size)), np.zeros((2 * n, tau.size))
     events: list[tuple[Any, ...]] = []
     slides: list[tuple[Any, ...]] = []
@@ -427,6 +447,125 @@ def _exact(loop: ClosedLoop, w0: FloatArray, times: FloatArray, band: FloatArray
         _relay_gramian(frequencies, gains, deadbands, all_segments, duration),
     )
     return w, None, forces, table, pd.DataFrame(slides, columns=_SLIDE_COLUMNS), per_mode, None
+
+
+#: One mode's relay on its block: the block, its kind, the gain and the deadband.
+_BlockRelay = tuple[FloatArray, str, float, float]
+
+
+def _block_relay(
+    modes: ModalBasis,
+    gains: FloatArray,
+    deadbands: FloatArray,
+    w0: FloatArray,
+    times: FloatArray,
+    band: FloatArray,
+) -> _Route:
+    """The exact relay on the general route's blocks, mode by mode
+    (`workbench.simulation.block_relay`): damped rotations with their
+    switchings root-found, rigid-body modes on parabolas in closed form."""
+    blocks = cast(FloatArray, modes.blocks)
+    n = modes.n
+    tau = times - times[0]
+    duration = float(tau[-1])
+    rigid = rigid_blocks(blocks)
+    scales = relay_scales(modes.frequencies, gains, blocks)
+    w, forces = np.empty((2 * n, tau.size)), np.zeros((2 * n, tau.size))
+    events: list[tuple[Any, ...]] = []
+    slides: list[tuple[Any, ...]] = []
+    settle, fuel, energy, peak = (np.zeros(n) for _ in range(4))
+    solutions: list[tuple[_BlockRelay, list[exact.Segment]]] = []
+    for r in range(n):
+        args: _BlockRelay = (
+            blocks[r],
+            "rigid" if rigid[r] else "oscillatory",
+            float(gains[r]),
+            float(deadbands[r]),
+        )
+        segments = block_relay.block_relay_segments(
+            *args, float(w0[2 * r]), float(w0[2 * r + 1]), duration
+        )
+        solutions.append((args, segments))
+        xi, eta, level = block_relay.evaluate_block_segments(*args, segments, tau)
+        w[2 * r], w[2 * r + 1] = xi, eta
+        forces[2 * r + 1] = level / scales[r]
+        fuel[r], energy[r], peak[r] = block_relay.block_segment_metrics(*args, segments)
+        settle[r] = times[0] + block_relay.block_relay_settling(*args, segments, float(band[r]))
+        events += _block_events(r, args, segments, times[0])
+        slides += [
+            (
+                r + 1,
+                1 if s.regime == exact.SLIDE_UPPER else -1,
+                times[0] + s.start,
+                times[0] + s.stop,
+                s.stop - s.start,
+            )
+            for s in segments
+            if s.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER)
+        ]
+    table = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
+    gramian = _block_gramian(solutions, scales, duration)
+    return (
+        w,
+        None,
+        forces,
+        table.reset_index(drop=True),
+        pd.DataFrame(slides, columns=_SLIDE_COLUMNS),
+        _ModeMetrics(settle, fuel, energy, peak, gramian),
+        None,
+    )
+
+
+def _block_events(
+    r: int, args: _BlockRelay, segments: Sequence[exact.Segment], start: float
+) -> list[tuple[Any, ...]]:
+    """The switchings of one mode's relay: the level just before and after
+    each segment boundary."""
+    if len(segments) < 2:
+        return []
+    boundaries = np.array([segment.start for segment in segments[1:]])
+    span = max(float(segments[-1].stop), 1.0)
+    nudge = 1e-12 * span
+    before = block_relay.evaluate_block_segments(*args, segments, boundaries - nudge)[2]
+    after = block_relay.evaluate_block_segments(*args, segments, boundaries + nudge)[2]
+    rows = []
+    for segment, old, new in zip(segments[1:], before, after, strict=True):
+        if segment.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER):
+            kind = "slide_start"
+        else:
+            kind = "on" if new != 0 else "off"
+        rows.append((start + segment.start, r + 1, kind, segment.xi, segment.eta, old, new))
+    return rows
+
+
+#: Gauss-Legendre points per piece of the general relay's force Gramian:
+#: each force is constant, or exponential in time along a slide, on a piece.
+_GAUSS_POINTS = 8
+
+
+def _block_gramian(
+    solutions: Sequence[tuple[_BlockRelay, Sequence[exact.Segment]]],
+    scales: FloatArray,
+    duration: float,
+) -> FloatArray:
+    """``int Z Z^T dt`` of the general relay's forces, by Gauss-Legendre on
+    the merged segment boundaries of every mode."""
+    n = len(solutions)
+    cuts = np.unique(
+        np.concatenate([[0.0, duration], *[[s.start for s in segs] for _, segs in solutions]])
+    )
+    cuts = cuts[(cuts >= 0.0) & (cuts <= duration)]
+    low, high = cuts[:-1], cuts[1:]
+    nodes, weights = np.polynomial.legendre.leggauss(_GAUSS_POINTS)
+    middle, half = (low + high) / 2, (high - low) / 2
+    points = (middle[:, None] + half[:, None] * nodes[None, :]).ravel()
+    point_weights = (half[:, None] * weights[None, :]).ravel()
+    z = np.empty((n, points.size))
+    for r, (args, segments) in enumerate(solutions):
+        z[r] = block_relay.evaluate_block_segments(*args, segments, points)[2] / scales[r]
+    gramian = np.zeros((2 * n, 2 * n))
+    gramian[1::2, 1::2] = (z * point_weights) @ z.T
+    return gramian
 
 
 def _held_pairs(
@@ -520,8 +659,8 @@ def _force_law(loop: ClosedLoop) -> Callable[[FloatArray], FloatArray]:
     law = loop.law
     if law is None:
         return np.zeros_like
-    frequencies = loop.modes.frequencies
-    return lambda w: law.forces(frequencies, w)
+    frequencies, blocks = loop.modes.frequencies, loop.modes.blocks
+    return lambda w: law.forces(frequencies, w, blocks=blocks)
 
 
 def _sampled_exact(
@@ -531,6 +670,17 @@ def _sampled_exact(
     dt = cast(float, loop.dt)
     sampled = observer.to_statespace(dt=dt)
     n2 = 2 * loop.modes.n
+    if loop.modes.blocks is not None:  # general blocks: their exact step, by expm
+        return exact.sampled_block_loop(
+            loop.modes.blocks,
+            _force_law(loop),
+            observer.C,
+            (np.asarray(sampled.A), np.asarray(sampled.B)),
+            w0,
+            np.zeros(n2),
+            steps,
+            dt,
+        )
     return exact.sampled_observer_loop(
         loop.modes.frequencies,
         _force_law(loop),
@@ -625,8 +775,10 @@ def _fastest_rate(loop: ClosedLoop) -> float:
     """The largest |eigenvalue| of the loop's linear part [rad/s]."""
     frequencies = loop.modes.frequencies
     rate = float(frequencies.max())
+    if loop.modes.block_eigenvalues is not None:
+        rate = max(rate, float(np.abs(loop.modes.block_eigenvalues).max()))
     if loop.law is not None:
-        rate = max(rate, loop.law.fastest_rate(frequencies))
+        rate = max(rate, loop.law.fastest_rate(frequencies, blocks=loop.modes.blocks))
     if loop.observer is not None:
         rate = max(rate, float(np.abs(loop.observer.achieved).max()))
     return rate
@@ -648,9 +800,14 @@ def _detected_events(
     if structure is None:
         return _no_events()
     deadbands = structure.deadbands
+    scales = (
+        modes.frequencies
+        if modes.blocks is None
+        else relay_scales(modes.frequencies, structure.gains, modes.blocks)
+    )
     rows: list[tuple[Any, ...]] = []
     for r in range(modes.n):
-        level = forces[2 * r + 1] * modes.frequencies[r]
+        level = forces[2 * r + 1] * scales[r]
         eta = w[2 * r + 1]
         for i in np.flatnonzero(np.diff(level) != 0):
             before, after = level[i], level[i + 1]

@@ -195,19 +195,13 @@ def general_modes(m: FloatArray, d: FloatArray, s: FloatArray) -> GeneralModes:
     n = m.shape[0]
     a = state_matrix(m, d, s)
     chained, chains, free = _rigid_directions(m, d, s)
-    zero_count = 2 * chained.shape[1] + free.shape[1]
-    values, vectors = scipy.linalg.eig(a, check_finite=False)
-    order = np.argsort(np.abs(values), kind="stable")
+    rigid_columns = [
+        *(np.r_[np.zeros(n), r] for r in chained.T),
+        *(np.r_[r, t] for r, t in zip(chained.T, chains.T, strict=True)),
+        *(np.r_[np.zeros(n), f] for f in free.T),
+    ]
+    values, vectors = _deflated_eig(a, rigid_columns)
     radius = float(np.abs(values).max()) if values.size else 0.0
-    if zero_count:
-        smallest = np.abs(values[order[zero_count - 1]])
-        if zero_count < 2 * n and np.abs(values[order[zero_count]]) <= smallest:
-            raise NumericalError(
-                f"the rigid-body modes imply {zero_count} zero eigenvalues, which the state "
-                "matrix's spectrum does not separate from the others"
-            )
-    rest = order[zero_count:]
-    values, vectors = values[rest], vectors[:, rest]
     weight_m = np.diag(m).copy()
     blocks, columns, pairs, kinds = [], [], [], []
     for index in range(chained.shape[1]):
@@ -249,6 +243,30 @@ def general_modes(m: FloatArray, d: FloatArray, s: FloatArray) -> GeneralModes:
         kinds=tuple(kinds[i] for i in arrangement),
         rigid_body_directions=chained.shape[1] + free.shape[1],
     )
+
+
+def _deflated_eig(a: FloatArray, invariant: list[FloatArray]) -> tuple[ComplexArray, ComplexArray]:
+    """The eigenpairs of `a` outside the invariant subspace spanned by `invariant`.
+
+    A defective zero eigenvalue (a rigid-body mode's Jordan block) costs
+    every eigenvector of a plain ``eig`` of ``A`` about ``sqrt(eps)`` of
+    accuracy; with the rigid-body subspace known exactly it is deflated
+    instead: in an orthonormal basis ``[Q_r, Q_c]`` with ``Q_r`` spanning
+    it, ``A`` is block upper triangular, ``eig`` of ``A_cc = Q_c^T A Q_c``
+    gives the other eigenvalues and ``y``, and each eigenvector of ``A`` is
+    ``Q_c y + Q_r z`` with ``(l I - A_rr) z = A_rc y``.
+    """
+    if not invariant:
+        return scipy.linalg.eig(a, check_finite=False)
+    count = len(invariant)
+    q, _ = np.linalg.qr(np.column_stack(invariant), mode="complete")
+    q_r, q_c = q[:, :count], q[:, count:]
+    a_q = a @ q
+    a_rr, a_rc, a_cc = q_r.T @ a_q[:, :count], q_r.T @ a_q[:, count:], q_c.T @ a_q[:, count:]
+    values, y = scipy.linalg.eig(a_cc, check_finite=False)
+    shifted = values[:, None, None] * np.eye(count) - a_rr  # nonsingular: A_rr is nilpotent
+    z = np.linalg.solve(shifted, (a_rc @ y).T[:, :, None])[:, :, 0].T
+    return values, q_c @ y + q_r @ z
 
 
 def _turned(vector: ComplexArray, weight: FloatArray) -> tuple[ComplexArray, complex]:
