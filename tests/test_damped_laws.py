@@ -6,6 +6,8 @@ checked against the eigenvalues of the interconnected python-control
 systems and against python-control's simulation.
 """
 
+from pathlib import Path
+
 import control
 import numpy as np
 import pytest
@@ -26,6 +28,9 @@ from workbench import (
     simulate,
 )
 from workbench.laws.modal import plant_blocks
+from workbench.runs import METRICS
+
+DESIGNS = Path(__file__).resolve().parent.parent / "designs"
 
 
 def _damped_gyroscopic():
@@ -215,3 +220,53 @@ def test_exact_relay_on_a_damped_free_chain_agrees_with_python_control():
     reference = simulate(loop, x0, times, method="python-control", solver=solver)
     # the integrator steps over the relay's discontinuities: its error, not the exact route's
     assert np.abs(exact.w - reference.w).max() < 3e-4 * np.abs(exact.w).max()
+
+
+def test_design_undamped_designs_on_the_undamped_model_and_runs_on_the_plant(tmp_path):
+    from workbench import compare, load_design
+
+    text = (DESIGNS / "free_flyer.toml").read_text()
+    path = tmp_path / "free_flyer_undamped.toml"
+    path.write_text(text.replace("[comparison]\n", "[comparison]\ndesign_undamped = true\n", 1))
+    plain = compare(load_design(DESIGNS / "free_flyer.toml"), only=["lqr"])
+    comparison = compare(load_design(path), only=["lqr"])
+    truth = load_design(path).system()
+    item = comparison.designs["lqr"]
+    assert comparison.spec.design_undamped and not plain.spec.design_undamped
+    assert item.system.c is None and truth.c is not None
+    # designed on the undamped model: LQR of its matrices, not of the damped plant's
+    # (the workbench solves the Riccati equation in modal coordinates; its
+    # lightly damped poles, zeta ~ 6e-4, leave the two solutions 1e-6 apart)
+    a, _ = item.system.state_matrices("Q")
+    b = item.actuators.input_matrix(item.system)
+    expected, _, _ = control.lqr(a, b, item.system.energy_matrix, item.control_weight)
+    assert np.abs(item.gain - expected).max() < 1e-5 * np.abs(expected).max()
+    assert not np.allclose(item.gain, plain.designs["lqr"].gain, rtol=1e-3)
+    # run on the damped plant: the trajectory is exp((A - B K) t) x0 of the truth
+    closed = item.closed_loop_matrix_on(truth)
+    label = METRICS["max_real_part"].label
+    assert comparison.metrics.loc["lqr", label] == np.linalg.eigvals(closed).real.max()
+    response = comparison.responses["lqr"]
+    x0 = response.x[:, 0]
+    for index in (100, 1000, 3000):
+        t = response.time[index] - response.time[0]
+        expected_x = scipy.linalg.expm(closed * t) @ x0
+        assert np.abs(response.x[:, index] - expected_x).max() < 1e-8 * np.abs(x0).max()
+    # and the undamped model's loop, run on itself, would differ
+    own = scipy.linalg.expm(item.closed_loop_matrix_on(item.system) * 20.0) @ x0
+    assert np.abs(own - response.x[:, 1000]).max() > 1e-4 * np.abs(x0).max()
+
+
+def test_design_undamped_is_refused_on_an_undamped_plant(tmp_path):
+    from workbench import compare, load_design
+    from workbench.errors import DesignFileError
+
+    text = (DESIGNS / "rotor.toml").read_text()
+    path = tmp_path / "rotor.toml"
+    if "[comparison]\n" in text:
+        text = text.replace("[comparison]\n", "[comparison]\ndesign_undamped = true\n", 1)
+    else:
+        text += "\n[comparison]\ndesign_undamped = true\n"
+    path.write_text(text)
+    with pytest.raises(DesignFileError, match="design_undamped.*has neither"):
+        compare(load_design(path))

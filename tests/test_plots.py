@@ -388,3 +388,28 @@ def test_legend_numbers_are_rounded(figures):
     assert all(significant_digits(token) <= 4 for token in numbers), numbers
     spin = [text for text in texts if "spin rate [rad/s] =" in text]
     assert spin and all(text.endswith(("= 3.14", "= 9.42")) for text in spin), spin
+
+
+def test_stability_figure_marks_each_onset():
+    from workbench.analysis.locus import LocusResult
+    from workbench.analysis.plots import stability_figure
+    from workbench.analysis.stability_map import StabilityMap
+
+    rates = np.linspace(0.0, 10.0, 11)
+    zeta = np.column_stack([0.05 - 0.01 * rates, 0.1 + 0 * rates])
+    open_map = StabilityMap(rates, np.ones((11, 2)), zeta, onset=5.0)
+    growth = np.column_stack([-0.5 + 0.1 * rates + 1j, -1.0 + 0j * rates])
+    open_loop = LocusResult("spin rate [rad/s]", rates, growth, "open loop", 5.0)
+    closed = LocusResult("spin rate [rad/s]", rates, growth - 2.0, "lqr", None)
+    figure = stability_figure(open_map, [open_loop, closed], nominal=7.0)
+    left, right = figure.axes[:2]
+    vertical = [
+        line.get_xdata()[0]
+        for line in left.get_lines() + right.get_lines()
+        if line.get_linestyle() == ":"
+    ]
+    assert vertical == [5.0, 5.0]  # the open loop's onset on both; the stable closed loop none
+    curves = {line.get_label(): line for line in right.get_lines()}
+    np.testing.assert_allclose(curves["open loop"].get_ydata(), -0.5 + 0.1 * rates)
+    np.testing.assert_allclose(curves["lqr"].get_ydata(), -2.5 + 0.1 * rates)
+    assert "open loop: onset 5" in curves

@@ -409,6 +409,13 @@ KEY_METRICS = (
 WIDTH = 100
 
 
+#: What ``[comparison] design_undamped`` does, said where the comparison is shown.
+_DESIGN_UNDAMPED = (
+    "designed on the undamped model (without c and h), run on the damped plant "
+    "([comparison] design_undamped)"
+)
+
+
 def compare_designs(args: Namespace) -> None:
     """``workbench compare``: print the comparison's table and the realization table.
 
@@ -436,6 +443,8 @@ def compare_designs(args: Namespace) -> None:
         f"settling band {spec.band:.3g}, relays sampled every {spec.sample_time:g} s; "
         "not settled: NaN"
     )
+    if spec.design_undamped:
+        print(_DESIGN_UNDAMPED)
     headers = {METRICS[key].label: METRICS[key].console_header for key in KEY_METRICS}
     shown = table if args.wide else table[list(headers)].rename(columns=headers)
     print(shown.to_string(float_format=lambda v: f"{v:.4g}", line_width=WIDTH))

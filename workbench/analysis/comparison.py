@@ -806,7 +806,10 @@ def check_size(
 
 
 def design_facts(
-    item: ActuatedDesign, design_time: float, actuators: Actuators | None = None
+    item: ActuatedDesign,
+    design_time: float,
+    actuators: Actuators | None = None,
+    plant: GyroscopicSystem | None = None,
 ) -> DesignFacts:
     """What `item` adds to its run's metrics (`workbench.runs.DesignFacts`).
 
@@ -819,13 +822,16 @@ def design_facts(
     actuators : Actuators, optional
         Whose limits the peak force is measured against (default: the
         design's).
+    plant : GyroscopicSystem, optional
+        The plant the design runs on, if not the one it was designed on
+        (``[comparison] design_undamped``): the closed loop's poles are its.
 
     Returns
     -------
     DesignFacts
     """
     max_real = (
-        float(np.linalg.eigvals(item.closed_loop_matrix_on(item.system)).real.max())
+        float(np.linalg.eigvals(item.closed_loop_matrix_on(plant or item.system)).real.max())
         if item.is_linear
         else math.nan
     )
@@ -837,7 +843,11 @@ def design_facts(
 
 
 def metrics_row(
-    item: ActuatedDesign, trajectory: Trajectory, actuators: Actuators, design_time: float
+    item: ActuatedDesign,
+    trajectory: Trajectory,
+    actuators: Actuators,
+    design_time: float,
+    plant: GyroscopicSystem | None = None,
 ) -> dict[str, object]:
     """One row of `Comparison.metrics`: what the design is, and its metrics by label.
 
@@ -851,13 +861,15 @@ def metrics_row(
         Whose limits the peak force is measured against.
     design_time : float
         Seconds its design took [s].
+    plant : GyroscopicSystem, optional
+        The plant it ran on, if not its design plant (`design_facts`).
 
     Returns
     -------
     dict
         Column of `METRIC_COLUMNS` to value.
     """
-    facts = design_facts(item, design_time, actuators)
+    facts = design_facts(item, design_time, actuators, plant)
     return {
         "kind": item.kind,
         "law": "linear" if item.is_linear or item.law is None else item.law.name,
@@ -1043,7 +1055,10 @@ def compare_plan(plan: ComparisonPlan, progress: Progress = _QUIET) -> Compariso
                 x0, timepts, spec.sample_time, spec.band, plant=plan.truth
             )
         rows.append(
-            {"design": name, **metrics_row(item, responses[name], plan.actuators, times[name])}
+            {
+                "design": name,
+                **metrics_row(item, responses[name], plan.actuators, times[name], plan.truth),
+            }
         )
         progress.advance()
     metrics = pd.DataFrame(rows, columns=["design", *METRIC_COLUMNS]).set_index("design")

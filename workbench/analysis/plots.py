@@ -33,6 +33,7 @@ from .frequency import FrequencyResult, wrapped_phase
 if TYPE_CHECKING:
     from .comparison import Comparison
     from .locus import LocusResult
+    from .stability_map import StabilityMap
 
 __all__ = [
     "MAX_CURVES",
@@ -41,6 +42,7 @@ __all__ = [
     "comparison_phase_plane_figure",
     "comparison_response_figure",
     "locus_figure",
+    "stability_figure",
 ]
 
 #: At most this many designs share one axes.
@@ -457,4 +459,85 @@ def campbell_figure(result: LocusResult, nominal: float | None = None) -> Figure
     axes.set_title("Campbell diagram of the open loop")
     axes.grid(True, alpha=0.3)
     place_legend(axes)
+    return figure
+
+
+#: Modes of the stability map named in its legend; the rest drawn in grey.
+_NAMED_MODES = 6
+
+
+def _mark_onset(axes: Axes, onset: float | None, color: str, label: str) -> None:
+    """A vertical line at the onset of instability (nothing if there is none)."""
+    if onset is not None:
+        axes.axvline(onset, color=color, linestyle=":", linewidth=1.2, label=label)
+
+
+def stability_figure(
+    open_loop: StabilityMap,
+    largest: Iterable[LocusResult],
+    nominal: float | None = None,
+) -> Figure:
+    """Damping and stability over the spin rate, the onsets marked.
+
+    Left: each open-loop mode's damping ratio against the spin rate (a mode
+    below zero grows). Right: the largest real part of the open loop's and
+    of each fixed closed loop's eigenvalues; a dotted line where each turns
+    unstable (its `onset`).
+
+    Parameters
+    ----------
+    open_loop : StabilityMap
+        The open loop's `stability_map`.
+    largest : iterable of LocusResult
+        Spin-rate loci (`spin_rate_locus`): the open loop's and the fixed
+        designs' closed loops, with their onsets; over any spin rates.
+    nominal : float, optional
+        The design's spin rate [rad/s] (a dashed line).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    figure = Figure(figsize=(11.0, 4.4), layout="constrained")
+    ratio_axes, growth_axes = figure.subplots(1, 2)
+    zeta = open_loop.damping_ratios
+    for mode in range(zeta.shape[1]):
+        named = mode < _NAMED_MODES
+        ratio_axes.plot(
+            open_loop.spin_rates,
+            zeta[:, mode],
+            "-",
+            color=f"C{mode}" if named else "0.7",
+            linewidth=1.0,
+            label=f"mode {mode + 1}" if named else None,
+        )
+    ratio_axes.axhline(0.0, color="black", linewidth=0.8)
+    _mark_onset(
+        ratio_axes, open_loop.onset, "C3", f"onset {open_loop.onset:.5g}" if open_loop.onset else ""
+    )
+    ratio_axes.set_ylabel("damping ratio ζ")
+    ratio_axes.set_title("Open-loop damping of each mode")
+    for number, result in enumerate(largest):
+        color = "black" if number == 0 else f"C{number}"
+        growth_axes.plot(
+            result.values,
+            result.branches.real.max(axis=1),
+            "-" if number else "--",
+            color=color,
+            linewidth=1.2,
+            label=result.name,
+        )
+        onset = result.onset
+        _mark_onset(growth_axes, onset, color, f"{result.name}: onset {onset:.5g}" if onset else "")
+    growth_axes.axhline(0.0, color="gray", linewidth=0.8)
+    growth_axes.set_ylabel("largest real part [1/s]")
+    growth_axes.set_title("Stability, open and closed loop")
+    for axes in (ratio_axes, growth_axes):
+        if nominal is not None:
+            axes.axvline(
+                nominal, color="gray", linestyle="--", label=f"design spin rate {nominal:.4g}"
+            )
+        axes.set_xlabel("spin rate Ω [rad/s]")
+        axes.grid(True, alpha=0.3)
+    place_legends([ratio_axes, growth_axes], fontsize="x-small")
     return figure

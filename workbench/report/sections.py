@@ -23,6 +23,7 @@ from ..analysis.comparison import Comparison
 from ..analysis.cost import design_cost_table
 from ..analysis.frequency import frequency_responses
 from ..analysis.locus import (
+    LocusResult,
     damping_gain_locus,
     observer_gain_locus,
     siso_damping_check,
@@ -34,7 +35,9 @@ from ..analysis.plots import (
     comparison_phase_plane_figure,
     comparison_response_figure,
     locus_figure,
+    stability_figure,
 )
+from ..analysis.stability_map import stability_map
 from ..designs import Design
 from ..laws import (
     ActuatedDesign,
@@ -46,7 +49,7 @@ from ..laws import (
 )
 from ..laws.poles import format_poles, matched
 from ..numerics.stability import unstable_poles
-from ..plant import Actuators, ModalBasis, paper_1979
+from ..plant import Actuators, GyroscopicSystem, ModalBasis, paper_1979
 from ..runs import METRICS
 from ..schema import ComparisonSettings
 from ..types import ArrayLike, ComplexArray, FloatArray
@@ -273,19 +276,70 @@ def _campbell_blocks(context: Context) -> list[Block]:
         )
     ]
     if not context.modes.is_conservative:  # damped: its modes can turn unstable with the spin
-        onset = campbell.onset
-        context.summary["onset_of_instability"] = onset
-        blocks.append(
-            Text(
-                f"No mode turns unstable between {low * nominal:.4g} and {high * nominal:.4g} "
-                "rad/s."
-                if onset is None
-                else f"Onset of instability: a mode enters the right half-plane at "
-                f"{onset:.6g} rad/s (root-found; the design spins at {nominal:.4g} rad/s). "
-                "`workbench campbell` prints each mode's damping ratio over the spin rate."
-            )
-        )
+        blocks += _stability_blocks(context, campbell)
     return blocks
+
+
+def _fixed_designs(comparison: Comparison | None) -> list[ActuatedDesign]:
+    """The first linear realized modal design and the first coupled one
+    without an observer: controllers that can be held fixed over the spin rate."""
+    if comparison is None:
+        return []
+    return [
+        item
+        for item in (
+            _first(comparison, _linear_realized),
+            _first(comparison, lambda item: item.kind == "coupled" and item.observer is None),
+        )
+        if item is not None
+    ]
+
+
+def _stability_blocks(context: Context, campbell: LocusResult) -> list[Block]:
+    """Damping over the spin rate and the onset of instability, open and closed loop."""
+    design = context.design
+    nominal = design.spin_rate
+    assert nominal is not None  # a spinning plant: `_campbell_blocks` checked
+    rates = campbell.values
+
+    def system_at(rate: float) -> GyroscopicSystem:
+        return design.system(spin_rate=rate)
+
+    open_map = stability_map(system_at, rates)
+    closed = [
+        spin_rate_locus(system_at, rates, item) for item in _fixed_designs(context.comparison)
+    ]
+    open_loop = LocusResult(
+        campbell.parameter, rates, campbell.branches, "open loop", campbell.onset
+    )
+    context.summary["onset_of_instability"] = campbell.onset
+    context.summary["closed_loop_onsets"] = {item.name: item.onset for item in closed}
+
+    def onset(result: LocusResult) -> str:
+        return (
+            "stable throughout"
+            if result.onset is None
+            else f"unstable from {result.onset:.6g} rad/s"
+        )
+
+    low, high = rates[0], rates[-1]
+    words = "; ".join(f"`{item.name}` (closed loop, fixed): {onset(item)}" for item in closed)
+    return [
+        Figure(
+            "stability_map",
+            stability_figure(open_map, [open_loop, *closed], nominal),
+            open_map.to_pandas(),
+            "Damping ratio of each open-loop mode (left) and the largest real part "
+            "of the open and closed loops (right) against the spin rate; dotted: "
+            "the onsets of instability, root-found.",
+        ),
+        Text(
+            f"Between {low:.4g} and {high:.4g} rad/s the open loop is {onset(open_loop)}"
+            + (f"; {words}" if words else "")
+            + f". The design spins at {nominal:.4g} rad/s. "
+            "`workbench campbell` prints each mode's damping ratio over the spin rate."
+        ),
+    ]
 
 
 def _describe(name: str, item: ActuatedDesign) -> str:
@@ -685,17 +739,10 @@ def _observer_locus(comparison: Comparison | None) -> list[Block]:
 
 def _spin_rate_locus(context: Context) -> list[Block]:
     """Fixed designs' closed-loop poles over the plant's spin rate (spinning plants)."""
-    design, comparison = context.design, context.comparison
-    if design.spin_rate is None or comparison is None:
+    design = context.design
+    fixed = _fixed_designs(context.comparison)
+    if design.spin_rate is None or not fixed:
         return []
-    fixed = [
-        item
-        for item in (
-            _first(comparison, _linear_realized),
-            _first(comparison, lambda item: item.kind == "coupled" and item.observer is None),
-        )
-        if item is not None
-    ]
     low, high = context.settings.spin_rate_factors
     nominal = design.spin_rate
     closed = [
@@ -775,7 +822,13 @@ def comparison_tables(context: Context) -> list[Block]:
             f"{simulation.duration:g} s; settling into the band "
             f"{_spec(comparison).band:.3g} on every mode's amplitude; "
             "energy ∫FᵀF dt, fuel ∫Σ|F_j| dt; spin-rate robustness and spillover columns as in "
-            "docs/comparison.md.",
+            "docs/comparison.md."
+            + (
+                " Every controller designed on the undamped model (without c and h) and "
+                "run on the damped plant ([comparison] design_undamped)."
+                if _spec(comparison).design_undamped
+                else ""
+            ),
         ),
         Table(
             "realization",
