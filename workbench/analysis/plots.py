@@ -479,8 +479,8 @@ def stability_figure(
 ) -> Figure:
     """Damping and stability over the spin rate, the onsets marked.
 
-    Left: each open-loop mode's damping ratio against the spin rate (a mode
-    below zero grows). Right: the largest real part of the open loop's and
+    Above: each open-loop mode's damping ratio against the spin rate (a mode
+    below zero grows). Below: the largest real part of the open loop's and
     of each fixed closed loop's eigenvalues; a dotted line where each turns
     unstable (its `onset`).
 
@@ -498,8 +498,8 @@ def stability_figure(
     -------
     matplotlib.figure.Figure
     """
-    figure = Figure(figsize=(11.0, 4.4), layout="constrained")
-    ratio_axes, growth_axes = figure.subplots(1, 2)
+    figure = Figure(figsize=(7.6, 7.2), layout="constrained")
+    ratio_axes, growth_axes = figure.subplots(2, 1, sharex=True)
     zeta = open_loop.damping_ratios
     for mode in range(zeta.shape[1]):
         named = mode < _NAMED_MODES
@@ -537,7 +537,7 @@ def stability_figure(
             axes.axvline(
                 nominal, color="gray", linestyle="--", label=f"design spin rate {nominal:.4g}"
             )
-        axes.set_xlabel("spin rate Ω [rad/s]")
         axes.grid(True, alpha=0.3)
+    growth_axes.set_xlabel("spin rate Ω [rad/s]")
     place_legends([ratio_axes, growth_axes], fontsize="x-small")
     return figure

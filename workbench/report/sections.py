@@ -329,8 +329,8 @@ def _stability_blocks(context: Context, campbell: LocusResult) -> list[Block]:
             "stability_map",
             stability_figure(open_map, [open_loop, *closed], nominal),
             open_map.to_pandas(),
-            "Damping ratio of each open-loop mode (left) and the largest real part "
-            "of the open and closed loops (right) against the spin rate; dotted: "
+            "Damping ratio of each open-loop mode (above) and the largest real part "
+            "of the open and closed loops (below) against the spin rate; dotted: "
             "the onsets of instability, root-found.",
         ),
         Text(
