@@ -22,6 +22,8 @@ MODULES = [
     "workbench.studies.store",
     "workbench.plant.synthetic",
     "workbench.analysis.campbell",
+    "workbench.plant.bearings",
+    "workbench.plant.spinning",
 ]
 
 

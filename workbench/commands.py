@@ -153,10 +153,18 @@ def campbell(args: Namespace) -> None:
                 f"--range: the design spins at {design.spin_rate:g} rad/s; give LOW HIGH"
             )
         low, high = (factor * design.spin_rate for factor in CAMPBELL_FACTORS)
+        # within the plant's bearing tables (a given --range outside them is refused)
+        low, high = design.spin_rates_within(low, high)
     else:
         low, high = args.range
         if not (math.isfinite(low) and math.isfinite(high) and low < high):
             raise ArgumentError(f"--range: expected finite LOW < HIGH; got {low:g} {high:g}")
+        span = design.plant.spin_rate_range
+        if span is not None and not span[0] <= low < high <= span[1]:
+            raise ArgumentError(
+                f"--range: the plant's bearings are tabulated for spin rates {span[0]:g} to "
+                f"{span[1]:g} rad/s (never extrapolated); got {low:g} {high:g}"
+            )
     rates = np.linspace(low, high, args.points)
     result = stability_map(lambda rate: design.system(spin_rate=rate), rates)
     if args.json:

@@ -231,6 +231,30 @@ class Design(SimulationSource):
         """The rotor spin rate [rad/s], or None for a plant without one."""
         return self.plant.spin_rate
 
+    def spin_rates_within(self, low: float, high: float) -> tuple[float, float]:
+        """`low` and `high` moved into the spin rates the plant can be taken to.
+
+        A plant whose bearings are tabulated against the spin rate
+        (``[[plant.bearings]]``) is refused outside their tables: a default
+        range of a sweep (the Campbell diagram's multiples of the nominal
+        spin rate) is clipped to them.
+
+        Parameters
+        ----------
+        low, high : float
+            The range's ends [rad/s], in the sweep's order.
+
+        Returns
+        -------
+        (float, float)
+            The ends, each clipped to `PlantModel.spin_rate_range` (as they
+            are if the plant has no such range).
+        """
+        span = self.plant.spin_rate_range
+        if span is None:
+            return low, high
+        return min(max(low, span[0]), span[1]), min(max(high, span[0]), span[1])
+
     def modes(self) -> ModalBasis:
         """The plant's `ModalBasis`, with the design's phase convention.
 
@@ -631,6 +655,7 @@ def _design(data: dict, reader: Reader, path: Path) -> Design:
     full_names = Coordinates(full.coordinates, full.units)
     names, reduction, actuators, placement = full_names, None, None, None
     if "reduction" in data:  # the tables it keeps coordinates for, read on the full plant
+        _check_reducible(reader, plant, full)
         actuators = _actuators(reader, data, full_names, plant)
         placement = _placement(reader, data, full_names, plant)
         sensors = _sensor_names(data)
@@ -691,6 +716,28 @@ def _design(data: dict, reader: Reader, path: Path) -> Design:
         reduction_spec=reduction,
         max_placement_sets=_read_placement_sets(reader, data),
     )
+
+
+def _check_reducible(reader: Reader, plant: PlantModel, full: GyroscopicSystem) -> None:
+    """Refuse a ``[reduction]`` of a plant the Craig-Bampton model would
+    misrepresent: it keeps ``m``, ``g`` and ``k`` (damping and circulatory
+    forces would be dropped), and it is built once, at one spin rate
+    (bearings tabulated against the spin rate change ``k`` with it)."""
+    terms = [
+        term
+        for term, present in (
+            ("damping c", full.c is not None),
+            ("circulatory forces h", full.h is not None),
+            ("bearings tabulated against the spin rate", plant.spin_rate_range is not None),
+        )
+        if present
+    ]
+    if terms:
+        raise reader.error(
+            "reduction",
+            "the Craig-Bampton model keeps m, g and k at one spin rate; this plant has "
+            f"{', '.join(terms)}: drop [reduction] (or those terms)",
+        )
 
 
 #: The top-level keys of a design file besides ``name`` and ``plant``.

@@ -167,6 +167,13 @@ class PlantModel(ABC):
         def spin_rate(self) -> float | None:
             """The spin rate ``Omega`` [rad/s] the model is at (None: none to vary)."""
 
+    @property
+    def spin_rate_range(self) -> tuple[float, float] | None:
+        """The spin rates [rad/s] the model can be taken to (bearing
+        coefficients tabulated against the spin rate are not extrapolated);
+        None: any."""
+        return None
+
     @abstractmethod
     def system(self, spin_rate: float | None = None) -> GyroscopicSystem:
         """The plant, at the model's own spin rate or at `spin_rate`.

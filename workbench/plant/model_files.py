@@ -3,7 +3,9 @@ r"""Plants from matrix files: ``model = "files"`` of a design file.
 `FilesModel` holds ``m``, ``g`` and ``k`` of ``m q'' + g q' + k q = Q``
 read from NumPy ``.npz`` or Matrix Market ``.mtx`` files, with the
 coordinate names, their units and, optionally, candidate actuator columns
-``B_q`` (an n x p matrix from a file, with names). docs/designs.md (the
+``B_q`` (an n x p matrix from a file, with names), and bearings whose
+coefficients may be tabulated against the spin rate
+(`workbench.plant.bearings`). docs/designs.md (the
 ``files`` model) documents the design-file keys and the conventions for
 models exported from rotordynamics and structural FE codes.
 
@@ -45,6 +47,7 @@ from ..io.matrix_files import (
 )
 from ..limits import MAX_MEMORY, format_bytes
 from ..types import Matrix
+from .bearings import BearingCoefficients, bearing_range, bearing_terms, checked_bearings
 from .gyroscopic import DENSE_LIMIT, GyroscopicSystem, PlantModel
 
 __all__ = ["FilesModel"]
@@ -70,7 +73,8 @@ class FilesModel(PlantModel):
     rate is given (the file then holds ``g`` per unit spin rate, as
     rotordynamics tools export it: ROSS's ``G()``), and ``g = g_file``
     otherwise (zero without a file). `k` does not depend on the spin rate
-    (a stationary-frame rotor on speed-independent bearings).
+    (the shaft in the stationary frame); `bearings` add stiffness and
+    damping that may (`workbench.plant.bearings.bearing_terms`).
 
     Use `from_files` to read the files; the constructor takes matrices
     already read.
@@ -96,6 +100,9 @@ class FilesModel(PlantModel):
         ``"k"``, ``"coordinates"``, ``"columns"``, ``"column_names"``).
     prefix : str
         Prefix of the keys named in errors (``"plant."``).
+    bearings : tuple of BearingCoefficients
+        Bearings on named coordinates, added at the spin rate (a tabulated
+        one needs `spin_rate`, within its table).
     """
 
     m: Matrix = field(repr=False)
@@ -109,8 +116,10 @@ class FilesModel(PlantModel):
     column_units: _Units = None
     paths: dict[str, Path] = field(default_factory=dict)
     prefix: str = field(default="", repr=False)
+    bearings: tuple[BearingCoefficients, ...] = field(default=(), kw_only=True)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "bearings", checked_bearings(self.bearings))
         n = _shape(self.m)[0]
         self._check_shapes(n)
         self._check_spin_rate()
@@ -240,6 +249,7 @@ class FilesModel(PlantModel):
         prefix: str = "",
         max_memory: int = MAX_MEMORY,
         limit_name: str = "max_memory",
+        bearings: tuple[BearingCoefficients, ...] = (),
     ) -> Self:
         """Read the model's files.
 
@@ -280,6 +290,9 @@ class FilesModel(PlantModel):
         limit_name : str
             How to raise `max_memory`, for the message (``"[limits]
             memory_mb"`` for a design file).
+        bearings : tuple of BearingCoefficients
+            Bearings added to the matrices read (on the coordinates' names
+            or indices), interpolated at the spin rate.
 
         Returns
         -------
@@ -319,6 +332,7 @@ class FilesModel(PlantModel):
             column_units=column_units,
             paths=files.paths,
             prefix=prefix,
+            bearings=bearings,
         )
 
     @property
@@ -384,12 +398,46 @@ class FilesModel(PlantModel):
         self.system()
         return self
 
+    @property
+    def is_affine_in_spin_rate(self) -> bool:
+        """True if the plant's matrices are affine in the spin rate (``g =
+        spin_rate g_file``, the rest fixed); False with a bearing tabulated
+        against the spin rate (its coefficients interpolated at each rate)."""
+        return not any(bearing.is_tabulated for bearing in self.bearings)
+
+    @property
+    def spin_rate_range(self) -> tuple[float, float] | None:
+        """The spin rates [rad/s] every tabulated bearing covers; None: any."""
+        return bearing_range(self.bearings)
+
+    def _with_bearings(self) -> dict[str, Matrix | None]:
+        """``g``, ``k``, ``c``, ``h`` with the bearings at the spin rate added
+        (before `GyroscopicSystem` checks ``k``: the shaft alone may be free)."""
+        matrices: dict[str, Matrix | None] = {"g": self.g, "k": self.k, "c": None, "h": None}
+        if not self.bearings:
+            return matrices
+        terms = bearing_terms(self.bearings, self.spin_rate, self.n, self.coordinates, True)
+        for name, term in terms.items():
+            matrix = matrices[name]
+            if matrix is None:
+                matrices[name] = term if self.is_sparse else term.toarray()
+            else:  # sparse stays sparse; a dense matrix is small enough to add a dense term
+                dense = not scipy.sparse.issparse(matrix)
+                matrices[name] = matrix + (term.toarray() if dense else term)
+        return matrices
+
     @functools.cached_property
     def _system(self) -> GyroscopicSystem:
-
+        matrices = self._with_bearings()
         try:
             return GyroscopicSystem(
-                self.m, self.g, self.k, coordinates=self.coordinates, units=self.units
+                self.m,
+                matrices["g"],
+                matrices["k"],
+                c=matrices["c"],
+                h=matrices["h"],
+                coordinates=self.coordinates,
+                units=self.units,
             )
         except WorkbenchError as error:
             message = str(error)
@@ -401,10 +449,18 @@ class FilesModel(PlantModel):
                 ),
                 None,
             )
+            if name is None and self.bearings and message.startswith(("c ", "h ")):
+                # only the bearings give a files plant damping or circulatory forces
+                raise type(error)(
+                    f"{self.prefix}bearings: {message} (the bearings' coefficients at spin_rate "
+                    f"{self.spin_rate})"
+                ) from None
             if name is None:
                 raise
             if name == "g" and self.spin_rate is not None:
                 message += f" (g = spin_rate {self.spin_rate:g} x the file's g)"
+            if name in ("g", "k") and self.bearings:
+                message += " (with the bearings' coefficients added)"
             path = self.paths.get(name)
             where = f"{self.prefix}{name}: " + (f"{path}: " if path else "")
             raise type(error)(f"{where}{message}") from None
@@ -495,8 +551,9 @@ class FilesModel(PlantModel):
         spin = "" if self.spin_rate is None else f", spin_rate={self.spin_rate:g}"
         kind = "sparse" if self.is_sparse else "dense"
         files = ", ".join(f"{name}={path.name!r}" for name, path in self.paths.items())
+        bearings = f", bearings={len(self.bearings)}" if self.bearings else ""
         return (
-            f"FilesModel(n={self.n}, {kind}{spin}, p={self.p}"
+            f"FilesModel(n={self.n}, {kind}{spin}, p={self.p}{bearings}"
             + (f", {files}" if files else "")
             + ")"
         )

@@ -259,9 +259,9 @@ def _campbell_blocks(context: Context) -> list[Block]:
         return []
     low, high = context.settings.campbell_factors
     nominal = design.spin_rate
+    start, stop = design.spin_rates_within(low * nominal, high * nominal)  # bearing tables
     campbell = spin_rate_locus(
-        lambda rate: design.system(spin_rate=rate),
-        np.linspace(low * nominal, high * nominal, 141),
+        lambda rate: design.system(spin_rate=rate), np.linspace(start, stop, 141)
     )
     blocks: list[Block] = [
         Figure(
@@ -277,8 +277,7 @@ def _campbell_blocks(context: Context) -> list[Block]:
         context.summary["onset_of_instability"] = onset
         blocks.append(
             Text(
-                f"No mode turns unstable between {low * nominal:.4g} and {high * nominal:.4g} "
-                "rad/s."
+                f"No mode turns unstable between {start:.4g} and {stop:.4g} rad/s."
                 if onset is None
                 else f"Onset of instability: a mode enters the right half-plane at "
                 f"{onset:.6g} rad/s (root-found; the design spins at {nominal:.4g} rad/s). "
@@ -698,11 +697,10 @@ def _spin_rate_locus(context: Context) -> list[Block]:
     ]
     low, high = context.settings.spin_rate_factors
     nominal = design.spin_rate
+    start, stop = design.spin_rates_within(low * nominal, high * nominal)  # bearing tables
     closed = [
         spin_rate_locus(
-            lambda rate: design.system(spin_rate=rate),
-            np.linspace(low * nominal, high * nominal, 61),
-            item,
+            lambda rate: design.system(spin_rate=rate), np.linspace(start, stop, 61), item
         )
         for item in fixed
     ]
@@ -715,7 +713,12 @@ def _spin_rate_locus(context: Context) -> list[Block]:
             pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
             "Closed-loop poles of fixed designs (designed at the nominal "
             f"spin rate) as the plant's spin rate goes from {low:g} to "
-            f"{high:g} times nominal.",
+            f"{high:g} times nominal"
+            + (
+                "."
+                if (start, stop) == (low * nominal, high * nominal)
+                else f", within its bearings' tables: {start:.4g} to {stop:.4g} rad/s."
+            ),
         )
     ]
 

@@ -3,22 +3,25 @@
 `PLANT_MODELS` maps each ``model`` of a design file to its reader:
 ``dual_spin`` (the spacecraft's physical parameters, or a panel or a shape
 table for its modes), ``matrices`` (``m``, ``g`` and ``k`` in the file) and
-``files`` (matrices in files beside the design file). Errors a plant class
-raises are reported on the keys that built the value.
+``files`` (matrices in files beside the design file); either of the last
+two takes ``[[plant.bearings]]``, bearing coefficients tabulated against the
+spin rate (`read_bearings`). Errors a plant class raises are reported on the
+keys that built the value.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
-from ..display import quoted
+from ..display import listed, quoted
 from ..errors import WorkbenchError
-from ..io.reader import Reader
+from ..io.reader import Reader, kind_of
 from ..limits import MAX_MEMORY
 from ..plant import DualSpinSpacecraft, GyroscopicSystem
+from ..plant.bearings import COEFFICIENTS, INTERPOLATIONS, BearingCoefficients, with_bearings
 from ..plant.gyroscopic import PlantModel
 from ..plant.model_files import FilesModel
 from ..plant.panel import CantileverPanel, ShapeTable
@@ -26,8 +29,16 @@ from ..plant.second_order import modal_damping, rayleigh_damping
 from ..plant.spinning import SpinningMatrices
 from ..types import FloatArray
 from .specs import CalibrationSpec
+from .values import choice
 
-__all__ = ["PLANT_MODELS", "read_calibration", "read_dual_spin", "read_files", "read_matrices"]
+__all__ = [
+    "PLANT_MODELS",
+    "read_bearings",
+    "read_calibration",
+    "read_dual_spin",
+    "read_files",
+    "read_matrices",
+]
 
 #: The scalar parameters of a dual-spin plant (and those a calibration may fit).
 _DUAL_SPIN_NUMBERS = ("rotor_transverse_inertia", "rotor_axial_inertia", "spin_rate")
@@ -245,6 +256,7 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem | SpinningM
             "spin_rate",
             "g_per_rate",
             "h_per_rate",
+            "bearings",
         ),
     )
     matrices = {name: reader.matrix(table[name], f"plant.{name}") for name in "mgk"}
@@ -271,12 +283,20 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem | SpinningM
         system = GyroscopicSystem(**matrices, **extra, coordinates=coordinates, units=units)
     except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
-    if "damping" in table:
+    if "damping" in table:  # of the structure as given: m and k before any bearings
         dense_m, dense_k = np.asarray(system.m), np.asarray(system.k)
         system = system.replace(c=_read_damping(reader, table["damping"], dense_m, dense_k))
-    if "spin_rate" not in table:
-        return system
-    rate = reader.number(table["spin_rate"], "plant.spin_rate")
+    rate = reader.number(table["spin_rate"], "plant.spin_rate") if "spin_rate" in table else None
+    bearings = (
+        read_bearings(reader, table["bearings"], system.coordinates, rate)
+        if "bearings" in table
+        else ()
+    )
+    if rate is None:
+        try:  # constant bearings only (read_bearings refuses tables without a spin rate)
+            return with_bearings(system, bearings)
+        except WorkbenchError as error:
+            raise reader.error("plant.bearings", f"with the bearings added: {error}") from None
     try:
         return SpinningMatrices(
             system.m,
@@ -285,12 +305,158 @@ def read_matrices(reader: Reader, plant: object) -> GyroscopicSystem | SpinningM
             c=system.c,
             h=system.h,
             spin_rate=rate,
+            bearings=bearings,
             coordinates=system.coordinates,
             units=system.units,
             **per_rate,
         )
     except WorkbenchError as error:
         raise reader.error("plant", str(error)) from None
+
+
+def read_bearings(
+    reader: Reader, value: object, names: Sequence[str], spin_rate: float | None
+) -> tuple[BearingCoefficients, ...]:
+    """``[[plant.bearings]]``: bearing coefficients, constant or tabulated against the spin rate.
+
+    Each table names the two coordinates it acts on (``coordinates = ["x3",
+    "y3"]``), optionally the ``spin_rates`` it is tabulated at, and any of
+    ``kxx``, ``kxy``, ``kyx``, ``kyy``, ``cxx``, ``cxy``, ``cyx``, ``cyy`` (a
+    number, or one per spin rate; absent: 0; the direct damping ``cxx``,
+    ``cyy`` nonnegative) and the ``interpolation`` between the rows
+    (``"linear"``, the default, or ``"ross"``: ROSS's rule).
+
+    Parameters
+    ----------
+    reader : Reader
+        Names the file in errors.
+    value : object
+        The parsed ``plant.bearings`` (an array of tables).
+    names : sequence of str
+        The plant's coordinate names.
+    spin_rate : float or None
+        The plant's ``spin_rate``: a tabulated bearing needs one, within its
+        table.
+
+    Returns
+    -------
+    tuple of BearingCoefficients
+        Each named ``plant.bearings[i]`` (for the messages of a spin rate
+        outside its table).
+    """
+    if not isinstance(value, list) or not all(isinstance(item, dict) for item in value):
+        raise reader.error(
+            "plant.bearings",
+            "expected an array of tables ([[plant.bearings]] blocks, or "
+            f"bearings = [{{coordinates = [...], kxx = ...}}]); got {kind_of(value)}",
+        )
+    if not value:
+        raise reader.error("plant.bearings", "expected at least one bearing; got none")
+    return tuple(
+        _read_bearing(reader, item, f"plant.bearings[{index}]", names, spin_rate)
+        for index, item in enumerate(value)
+    )
+
+
+def _read_bearing(
+    reader: Reader, value: object, key: str, names: Sequence[str], spin_rate: float | None
+) -> BearingCoefficients:
+    """One ``[[plant.bearings]]`` table, checked key by key."""
+    table = reader.table(
+        value,
+        key,
+        required=("coordinates",),
+        optional=("spin_rates", "interpolation", *COEFFICIENTS),
+    )
+    coordinates = reader.strings(table["coordinates"], f"{key}.coordinates")
+    if len(coordinates) != 2:
+        raise reader.error(
+            f"{key}.coordinates",
+            f"expected the two coordinates [x, y] the bearing acts on; got {len(coordinates)}",
+        )
+    for coordinate in coordinates:
+        if coordinate not in names:
+            raise reader.error(
+                f"{key}.coordinates",
+                f"no coordinate {quoted(coordinate)} in the plant (its coordinates: "
+                f"{listed(names)})",
+            )
+    if coordinates[0] == coordinates[1]:
+        raise reader.error(
+            f"{key}.coordinates", f"x and y must differ; got {quoted(coordinates[0])} twice"
+        )
+    rates = None
+    if "spin_rates" in table:
+        rates = reader.numbers(table["spin_rates"], f"{key}.spin_rates")
+        if rates.size == 0:
+            raise reader.error(f"{key}.spin_rates", "expected at least one spin rate; got none")
+        if np.any(np.diff(rates) <= 0):
+            raise reader.error(
+                f"{key}.spin_rates",
+                f"expected strictly increasing spin rates [rad/s]; got {_shown(rates)}",
+            )
+    rows = 1 if rates is None else rates.size
+    given = [name for name in COEFFICIENTS if name in table]
+    if not given:
+        raise reader.error(key, f"give at least one coefficient ({', '.join(COEFFICIENTS)})")
+    coefficients: dict[str, float | FloatArray] = {}
+    for name in given:
+        raw = table[name]
+        if not isinstance(raw, list):
+            coefficients[name] = reader.number(raw, f"{key}.{name}")
+            continue
+        if rates is None:
+            raise reader.error(
+                f"{key}.{name}",
+                f"has {len(raw)} values; expected a number (a list needs {key}.spin_rates, "
+                "one value per spin rate)",
+            )
+        if len(raw) != rows:
+            raise reader.error(
+                f"{key}.{name}", f"has {len(raw)} values; expected {rows} (one per spin rate)"
+            )
+        coefficients[name] = reader.numbers(raw, f"{key}.{name}")
+    for name in ("cxx", "cyy"):  # direct damping: a bearing takes energy out
+        values = np.atleast_1d(coefficients.get(name, 0.0))
+        if np.any(values < 0):
+            row = int(np.argmax(values < 0))
+            at = ""
+            if rates is not None and values.size > 1:
+                at = f" at spin_rates[{row}] = {rates[row]:g} rad/s"
+            raise reader.error(
+                f"{key}.{name}",
+                f"expected a nonnegative direct damping [N s/m]; got {values[row]:g}{at}",
+            )
+    interpolation = (
+        choice(reader, table["interpolation"], f"{key}.interpolation", INTERPOLATIONS)
+        if "interpolation" in table
+        else "linear"
+    )
+    if rows > 1:
+        low, high = float(rates[0]), float(rates[-1])  # type: ignore[index]
+        if spin_rate is None:
+            raise reader.error(
+                "plant.spin_rate",
+                f"{key} is tabulated against the spin rate ({rows} spin_rates, {low:g} to "
+                f"{high:g} rad/s): give the spin_rate too",
+            )
+        if not low <= spin_rate <= high:
+            raise reader.error(
+                "plant.spin_rate",
+                f"{spin_rate:g} rad/s is outside {key}.spin_rates ({low:g} to {high:g} rad/s): "
+                "a bearing table is interpolated, never extrapolated",
+            )
+    try:
+        return BearingCoefficients(
+            coordinates, spin_rates=rates, interpolation=interpolation, name=key, **coefficients
+        )
+    except WorkbenchError as error:
+        raise reader.error(key, str(error)) from None
+
+
+def _shown(values: FloatArray) -> str:
+    """A short list of numbers for a message."""
+    return "[" + ", ".join(f"{v:g}" for v in values[:6]) + (", ...]" if values.size > 6 else "]")
 
 
 def _read_damping(reader: Reader, value: object, m: FloatArray, k: FloatArray) -> FloatArray:
@@ -367,7 +533,7 @@ def read_files(reader: Reader, plant: object, max_memory: int = MAX_MEMORY) -> F
         plant,
         "plant",
         required=("model", "m", "k"),
-        optional=("g", "spin_rate", "coordinates", "units", "columns"),
+        optional=("g", "spin_rate", "coordinates", "units", "columns", "bearings"),
     )
     files = {
         name: _file_key(reader, table[name], f"plant.{name}") for name in "mgk" if name in table
@@ -402,7 +568,7 @@ def read_files(reader: Reader, plant: object, max_memory: int = MAX_MEMORY) -> F
             )
     base = None if reader.path is None else reader.path.parent
     try:
-        return FilesModel.from_files(
+        model = FilesModel.from_files(
             files["m"],
             files["k"],
             files.get("g"),
@@ -414,7 +580,15 @@ def read_files(reader: Reader, plant: object, max_memory: int = MAX_MEMORY) -> F
             max_memory=max_memory,
             limit_name="[limits] memory_mb",
             **columns,
-        ).check()
+        )
+    except WorkbenchError as error:
+        raise reader.error(None, str(error)) from None
+    if "bearings" in table:  # on the names the coordinates file gave
+        assert model.coordinates is not None  # construction names every coordinate
+        bearings = read_bearings(reader, table["bearings"], model.coordinates, spin_rate)
+        model = model.replace(bearings=bearings)
+    try:
+        return model.check()
     except WorkbenchError as error:
         raise reader.error(None, str(error)) from None
 
