@@ -262,9 +262,9 @@ def _campbell_blocks(context: Context) -> list[Block]:
         return []
     low, high = context.settings.campbell_factors
     nominal = design.spin_rate
+    start, stop = design.spin_rates_within(low * nominal, high * nominal)  # bearing tables
     campbell = spin_rate_locus(
-        lambda rate: design.system(spin_rate=rate),
-        np.linspace(low * nominal, high * nominal, 141),
+        lambda rate: design.system(spin_rate=rate), np.linspace(start, stop, 141)
     )
     blocks: list[Block] = [
         Figure(
@@ -745,11 +745,10 @@ def _spin_rate_locus(context: Context) -> list[Block]:
         return []
     low, high = context.settings.spin_rate_factors
     nominal = design.spin_rate
+    start, stop = design.spin_rates_within(low * nominal, high * nominal)  # bearing tables
     closed = [
         spin_rate_locus(
-            lambda rate: design.system(spin_rate=rate),
-            np.linspace(low * nominal, high * nominal, 61),
-            item,
+            lambda rate: design.system(spin_rate=rate), np.linspace(start, stop, 61), item
         )
         for item in fixed
     ]
@@ -762,7 +761,12 @@ def _spin_rate_locus(context: Context) -> list[Block]:
             pd.concat([item.to_pandas().assign(locus=item.name) for item in closed]),
             "Closed-loop poles of fixed designs (designed at the nominal "
             f"spin rate) as the plant's spin rate goes from {low:g} to "
-            f"{high:g} times nominal.",
+            f"{high:g} times nominal"
+            + (
+                "."
+                if (start, stop) == (low * nominal, high * nominal)
+                else f", within its bearings' tables: {start:.4g} to {stop:.4g} rad/s."
+            ),
         )
     ]
 
