@@ -372,9 +372,10 @@ def test_report_of_a_damped_spinning_plant_states_its_onset(tmp_path, capsys):
     path.write_text(JEFFCOTT)
     assert main(["report", str(path), "--out", str(tmp_path / "r")]) == 0
     text = (tmp_path / "r" / "report.md").read_text()
-    assert "Onset of instability: a mode enters the right half-plane at 52 rad/s" in text
+    assert "the open loop is unstable from 52 rad/s" in text
     figures = {item.name for item in (tmp_path / "r" / "figures").iterdir()}
-    assert figures == {"campbell.png"}  # no modal damping locus on a damped plant's blocks yet
+    # the stability map beside the Campbell diagram; no modal damping locus on the general blocks
+    assert figures == {"campbell.png", "stability_map.png"}
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert summary["onset_of_instability"] == pytest.approx(52.0, rel=1e-8)
     free = tmp_path / "free.toml"
