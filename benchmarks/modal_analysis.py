@@ -45,6 +45,13 @@ The cases (``--cases``, each at its default sizes unless ``--sizes``):
 - ``rotors``: n/2 identical isotropic spinning rotors, coupled likewise:
   each of the two rotor frequencies is n/2-fold (not in the default run).
 
+Then the damped cases (``--damped-sizes``, n = 500 by default; none with
+an empty list): the seeded damped, circulatory plants of
+``benchmarks/general_modes.py``, the general route (eigenvalues, right and
+left modal matrices, the real block form) against one
+``scipy.linalg.eig`` of the 2n state matrix (right vectors only), in
+interleaved rounds, with the decoupling and biorthogonality residuals.
+
 On a virtual machine whose host takes the cores away for a while (steal
 time: on this one, once, about a quarter of the busy time), wall-clock ratios
 move by 0.2-0.3 from run to run. ``--cpu-time`` times the process's CPU
@@ -55,6 +62,7 @@ core, not the two-core wall time the targets are set in.
 
 Run:  python benchmarks/modal_analysis.py [--cases weak g10 g1000 cluster rotors]
       [--sizes 600 1000] [--repeats 5] [--pause 0.2] [--no-alternatives]
+      [--damped-sizes 500]
       OPENBLAS_NUM_THREADS=1 python benchmarks/modal_analysis.py --cpu-time ...
 """
 
@@ -65,6 +73,7 @@ import time
 import control
 import numpy as np
 import scipy.linalg
+from general_modes import plant as damped_plant
 
 from workbench import GyroscopicSystem, modal_analysis
 
@@ -232,6 +241,13 @@ def main(argv=None):
         action="store_true",
         help="time process CPU time (needs OPENBLAS_NUM_THREADS=1; leaves out stolen time)",
     )
+    parser.add_argument(
+        "--damped-sizes",
+        type=int,
+        nargs="*",
+        default=[500],
+        help="sizes n of the damped, circulatory cases (the general route against eig)",
+    )
     args = parser.parse_args(argv)
     threads = os.environ.get("OPENBLAS_NUM_THREADS")
     if args.cpu_time and threads != "1":
@@ -304,6 +320,44 @@ def main(argv=None):
                 ),
                 flush=True,
             )
+    if args.damped_sizes:
+        print_damped(args.damped_sizes, args.repeats, args.pause, clock)
+
+
+def print_damped(sizes, repeats, pause, clock):
+    """The general route on damped, circulatory plants against one ``eig``."""
+    print()
+    print(
+        "damped, circulatory plants: the general route (values, right and left vectors, the "
+        "real block form) against scipy.linalg.eig of the 2n state matrix (right vectors); "
+        "paired = median over rounds of workbench / eig of the same round"
+    )
+    columns = [("n", 5), ("workbench", 10), ("eig", 8), ("ratio", 6), ("paired", 7)]
+    columns += [("W^T A V - J", 12), ("W^T V - I", 10)]
+    print(" ".join(f"{name:>{width}}" for name, width in columns))
+    for n in sizes:
+        system = damped_plant(n)
+        a = system.state_matrices("Q")[0]
+        calls = {
+            "workbench": lambda system=system: modal_analysis(system),
+            "eig": lambda a=a: scipy.linalg.eig(a),
+        }
+        rounds = {name: [] for name in calls}
+        for index in range(repeats):
+            order = list(calls) if index % 2 == 0 else list(calls)[::-1]
+            for name in order:
+                rounds[name].append(best_time(calls[name], 1, pause, clock))
+        ours, floor = min(rounds["workbench"]), min(rounds["eig"])
+        paired = float(np.median(np.array(rounds["workbench"]) / np.array(rounds["eig"])))
+        residuals = modal_analysis(system).residuals()
+        values = [n, f"{ours:.3f}", f"{floor:.3f}", f"{ours / floor:.2f}", f"{paired:.2f}"]
+        values += [f"{residuals.decoupling:.1e}", f"{residuals.orthonormality:.1e}"]
+        print(
+            " ".join(
+                f"{value:>{width}}" for value, (_, width) in zip(values, columns, strict=True)
+            ),
+            flush=True,
+        )
 
 
 if __name__ == "__main__":
