@@ -43,6 +43,18 @@ eigenvalue solver of the state matrix, such as `scipy.linalg.eig`),
 including the low, backward-whirl frequencies that fall towards zero at
 high spin rates; the symmetric ``C^T C`` (eigenvalues ``w^2``) would err by
 ``eps w_max^2`` in ``w^2``, a relative error ``eps (w_max / w)^2``.
+
+Damped plants, ``m q'' + (d_0 + Omega d_1) q' + (s_0 + Omega s_1) q = Q``
+(damping and circulatory forces; the gyroscopic and the circulatory parts
+of internal damping growing with the spin rate), have a spectrum with no
+symmetry beyond complex conjugation, so no smaller problem has the same
+eigenvalues: each speed is one 2n x 2n nonsymmetric eigenvalue problem of
+the state matrix. `damped_campbell_problem` solves with ``m`` once for
+``A(Omega) = A_0 + Omega A_1`` (exactly affine in the spin rate), forms
+the state matrices of all speeds in one stacked array and sends them to
+LAPACK in one `numpy.linalg.eigvals` call (``geev`` without vectors,
+balanced): the per-call overhead of a loop goes, the LAPACK work is the
+loop's.
 """
 
 from dataclasses import dataclass, field
@@ -63,13 +75,15 @@ from ..checks import (
 )
 from ..errors import ArgumentError
 from ..numerics.eigen.skew_modes import skew_congruence
-from ..types import ArrayLike, BoolArray, FloatArray, SparseMatrix
+from ..types import ArrayLike, BoolArray, ComplexArray, FloatArray, SparseMatrix
 
 __all__ = [
     "CampbellProblem",
+    "DampedCampbellProblem",
     "campbell_frequencies",
     "campbell_problem",
     "coordinate_planes",
+    "damped_campbell_problem",
 ]
 
 #: Entries of `m`, `k` below ``PLANE_RTOL sqrt(|a_ii a_jj|)`` and of
@@ -338,3 +352,132 @@ def campbell_frequencies(
     rates = as_vector(spin_rates, "spin_rates")
     top = float(np.abs(rates).max()) if rates.size else 1.0
     return campbell_problem(m, g_unit, k, method=method, max_spin_rate=top).frequencies(rates)
+
+
+@dataclass(frozen=True, eq=False)
+class DampedCampbellProblem:
+    """The state matrices ``A(Omega) = A_0 + Omega A_1`` of a damped spinning plant.
+
+    Made by `damped_campbell_problem`: ``A_0 = [[-m^-1 d_0, -m^-1 s_0], [I,
+    0]]`` and ``A_1 = [[-m^-1 d_1, -m^-1 s_1], [0, 0]]`` in the state
+    ``[q'; q]``.
+
+    Attributes
+    ----------
+    n : int
+        Number of coordinates (2n eigenvalues per speed).
+    """
+
+    n: int
+    _a0: FloatArray = field(repr=False)
+    _a1: FloatArray = field(repr=False)
+
+    def state_matrix(self, spin_rate: float) -> FloatArray:
+        """``A(Omega) = A_0 + Omega A_1``.
+
+        Parameters
+        ----------
+        spin_rate : float
+            [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2n, 2n)
+        """
+        return self._a0 + float(spin_rate) * self._a1
+
+    def eigenvalues(self, spin_rates: ArrayLike) -> ComplexArray:
+        """The 2n eigenvalues of the state matrix at each spin rate.
+
+        Parameters
+        ----------
+        spin_rates : array_like, shape (N,)
+            [rad/s], any sign and order.
+
+        Returns
+        -------
+        ndarray of complex, shape (N, 2n)
+            Row i: the eigenvalues at ``spin_rates[i]`` in LAPACK's order
+            (a conjugate pair adjacent, the upper one first; a real
+            eigenvalue with an imaginary part of exactly zero).
+        """
+        rates = as_vector(spin_rates, "spin_rates")
+        size = 2 * self.n
+        result = np.empty((rates.size, size), dtype=complex)
+        chunk = max(1, _BATCH_ENTRIES // (size * size))
+        for start in range(0, rates.size, chunk):
+            part = rates[start : start + chunk]
+            stack = part[:, None, None] * self._a1
+            stack += self._a0
+            result[start : start + part.size] = np.linalg.eigvals(stack)
+        return result
+
+
+def damped_campbell_problem(
+    m: ArrayLike | SparseMatrix,
+    d: ArrayLike | SparseMatrix,
+    s: ArrayLike | SparseMatrix,
+    *,
+    d_per_rate: ArrayLike | SparseMatrix | None = None,
+    s_per_rate: ArrayLike | SparseMatrix | None = None,
+) -> DampedCampbellProblem:
+    """Solve with `m` once for the eigenvalues of a damped plant at many spin rates.
+
+    The plant is ``m q'' + (d + Omega d_per_rate) q' + (s + Omega
+    s_per_rate) q = Q``: for a `GyroscopicSystem`, ``d = g + c`` (its
+    `velocity_matrix`) and ``s = k + h`` (its `stiffness_matrix`) at zero
+    spin rate; the parts per unit spin rate are the gyroscopic matrix and
+    the circulatory matrix of internal damping (a `SpinningMatrices`'
+    ``g_per_rate`` and ``h_per_rate``).
+
+    Parameters
+    ----------
+    m : array_like or scipy.sparse matrix, shape (n, n)
+        Mass, symmetric positive definite (sparse input is made dense: the
+        solver is dense).
+    d, s : array_like or scipy.sparse matrix, shape (n, n)
+        Velocity and displacement matrices at zero spin rate.
+    d_per_rate, s_per_rate : array_like or scipy.sparse matrix, shape (n, n), optional
+        Their parts per unit spin rate (default zero).
+
+    Returns
+    -------
+    DampedCampbellProblem
+
+    Raises
+    ------
+    NotPositiveDefiniteError, NotSymmetricError, DimensionError
+        For unusable matrices.
+
+    Examples
+    --------
+    A Jeffcott rotor with external damping 0.8 and internal damping 0.5
+    (``d = c_e + c_i``, ``s_per_rate = c_i J``): its forward whirl turns
+    unstable above ``w_n (1 + c_e / c_i) = 52`` rad/s:
+
+    >>> import numpy as np
+    >>> from workbench.analysis.campbell import damped_campbell_problem
+    >>> J = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    >>> problem = damped_campbell_problem(
+    ...     2 * np.eye(2), 1.3 * np.eye(2), 800 * np.eye(2), s_per_rate=0.5 * J
+    ... )
+    >>> growth = problem.eigenvalues([50.0, 52.0, 54.0]).real.max(axis=1)
+    >>> bool(growth[0] < 0 and abs(growth[1]) < 1e-12 and growth[2] > 0)
+    True
+    """
+    m = symmetrized(as_square_matrix(_dense(m), "m"), "m")
+    n = m.shape[0]
+    named = (("d", d), ("s", s), ("d_per_rate", d_per_rate), ("s_per_rate", s_per_rate))
+    parts = [
+        np.zeros((n, n))
+        if value is None
+        else as_square_matrix(_dense(value), name, size=n, size_from="m")
+        for name, value in named
+    ]
+    factor = cholesky_factor(m, "m")
+    solved = scipy.linalg.cho_solve((factor, True), np.hstack(parts), check_finite=False)
+    m_d, m_s, m_d1, m_s1 = np.hsplit(solved, 4)
+    a0 = np.block([[-m_d, -m_s], [np.eye(n), np.zeros((n, n))]])
+    a1 = np.zeros((2 * n, 2 * n))
+    a1[:n, :n], a1[:n, n:] = -m_d1, -m_s1
+    return DampedCampbellProblem(n, read_only(a0), read_only(a1))

@@ -23,6 +23,13 @@ symmetric eigenvalue problem per speed, all speeds in one stacked LAPACK
 call, and the branches followed by the same predictor and matching (in one
 dimension, where the least-distance assignment is the matching in sorted
 order); `campbell_locus` is that route for given ``(m, g_unit, k)``.
+
+A damped or circulatory plant whose `m` is fixed and whose ``g + c`` and
+``k + h`` are affine in the spin rate (`affine_spin_matrices`, checked at
+every grid value), with `k` positive definite, takes the batched damped
+route: the state matrices of all speeds in one stacked eigenvalue call
+(`damped_campbell_problem`), followed as by `parameter_locus`, the onset
+root-found on the same state matrices (`damped_campbell_locus`).
 """
 
 import warnings
@@ -51,12 +58,14 @@ from ..laws import ActuatedDesign, ModalDamping, ModalRealization, ObserverDesig
 from ..numerics.stability import MARGINAL_RTOL, unstable_poles
 from ..plant import GyroscopicSystem, ModalBasis, modal_analysis
 from ..plant.gyroscopic import DENSE_LIMIT
-from ..types import ArrayLike, ComplexArray, FloatArray, Matrix, SparseMatrix
-from .campbell import campbell_problem
+from ..types import ArrayLike, ComplexArray, FloatArray, IntArray, Matrix, SparseMatrix
+from .campbell import DampedCampbellProblem, campbell_problem, damped_campbell_problem
 
 __all__ = [
     "LocusResult",
+    "affine_spin_matrices",
     "campbell_locus",
+    "damped_campbell_locus",
     "siso_damping_check",
     "damping_gain_locus",
     "observer_gain_locus",
@@ -180,10 +189,34 @@ def _grid(values: ArrayLike, name: str = "values") -> FloatArray:
     return values
 
 
-def _track(previous: _Values, current: _Values) -> _Values:
+def least_distance_order(previous: _Values, current: _Values) -> IntArray:
+    """The order of `current` that matches `previous` at the least total distance.
+
+    Where every value of `previous` has a different nearest value in
+    `current`, that matching is the optimum (each term is its row's
+    least): no assignment problem is solved; else
+    `scipy.optimize.linear_sum_assignment`.
+
+    Parameters
+    ----------
+    previous, current : ndarray, shape (k,)
+        Values (complex or real) to match.
+
+    Returns
+    -------
+    ndarray of int, shape (k,)
+        ``current[order][i]`` is matched to ``previous[i]``.
+    """
     distance = np.abs(previous[:, None] - current[None, :])
+    nearest = np.argmin(distance, axis=1)
+    if np.bincount(nearest, minlength=current.size).max(initial=0) <= 1:
+        return nearest
     _, order = scipy.optimize.linear_sum_assignment(distance)
-    return current[order]
+    return np.asarray(order, dtype=np.intp)
+
+
+def _track(previous: _Values, current: _Values) -> _Values:
+    return current[least_distance_order(previous, current)]
 
 
 def _follow_branches(
@@ -213,7 +246,12 @@ def _follow_branches(
         low, high = values[index - 1], values[index]
         steps = 1
         while True:  # subdivide until every branch moves by a small amount
-            points = low + np.linspace(0, 1, steps + 1)[1:] * (high - low)
+            # one step: [high] as the formula gives it, without linspace's overhead
+            points = (
+                np.array([low + (high - low)])
+                if steps == 1
+                else low + np.linspace(0, 1, steps + 1)[1:] * (high - low)
+            )
             last, earlier, ok = previous, before, True
             for value, current in zip(points, evaluate(index, points), strict=False):
                 predicted = (
@@ -407,6 +445,76 @@ def _linear_in_spin(
     return m0, g_unit, k0
 
 
+def _dense_general(system: GyroscopicSystem) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+    """``(m, g + c, k + h)`` of a system as dense arrays; None if `k` is singular
+    (rigid-body modes: their defective zero eigenvalues are left to the modal
+    analysis) or the system is sparse beyond the dense limit."""
+    if system.k_factor is None:
+        return None
+    if system.is_sparse:
+        if system.n > DENSE_LIMIT:
+            return None
+        system = system.dense()
+    return (
+        np.asarray(system.m),
+        np.asarray(system.velocity_matrix),
+        np.asarray(system.stiffness_matrix),
+    )
+
+
+def affine_spin_matrices(
+    systems: Sequence[GyroscopicSystem], rates: ArrayLike
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray] | None:
+    """``(m, d_0, d_1, s_0, s_1)`` if the plants are affine in the spin rate.
+
+    That is: at every rate, the same `m`, ``g + c = d_0 + rate d_1`` and
+    ``k + h = s_0 + rate s_1`` (to rounding, `LINEAR_SPIN_RTOL`: the fit is
+    made at the first rate and the one farthest from it, and checked at
+    all), `k` positive definite, dense or sparse within `DENSE_LIMIT`, and
+    at least one plant damped or circulatory (conservative plants keep
+    their own routes). A `SpinningMatrices` plant is affine: ``d_1`` is
+    its ``g_per_rate``, ``s_1`` its ``h_per_rate``.
+
+    Parameters
+    ----------
+    systems : sequence of GyroscopicSystem
+        The plant at each rate.
+    rates : array_like, shape (N,)
+        The spin rates [rad/s], distinct.
+
+    Returns
+    -------
+    tuple of ndarray, shape (n, n), or None
+        None if any condition fails.
+    """
+    rates = np.asarray(rates, dtype=float)
+    if len(systems) != rates.size or not rates.size:
+        return None
+    if all(system.is_conservative for system in systems):
+        return None
+    matrices = []
+    for system in systems:
+        dense = _dense_general(system)
+        if dense is None:
+            return None
+        matrices.append(dense)
+    m0 = matrices[0][0]
+    if any(matrix.shape != m0.shape for triple in matrices for matrix in triple):
+        return None
+    far = int(np.argmax(np.abs(rates - rates[0])))
+    step = rates[far] - rates[0]
+    parts = []
+    for position in (1, 2):
+        first, last = matrices[0][position], matrices[far][position]
+        per_rate = np.zeros_like(first) if step == 0 else (last - first) / step
+        parts.extend([first - rates[0] * per_rate, per_rate])
+    d0, d1, s0, s1 = parts
+    for (m, d, s), rate in zip(matrices, rates, strict=True):
+        if not (_close(m, m0) and _close(d, d0 + rate * d1) and _close(s, s0 + rate * s1)):
+            return None
+    return m0, d0, d1, s0, s1
+
+
 def _match_sorted(predicted: _Values, current: _Values) -> _Values:
     """The least-distance matching of real values: in sorted order."""
     matched = np.empty_like(current)
@@ -477,6 +585,104 @@ def campbell_locus(
     )
 
 
+def damped_campbell_locus(
+    m: ArrayLike | SparseMatrix,
+    d: ArrayLike | SparseMatrix,
+    s: ArrayLike | SparseMatrix,
+    spin_rates: ArrayLike,
+    *,
+    d_per_rate: ArrayLike | SparseMatrix | None = None,
+    s_per_rate: ArrayLike | SparseMatrix | None = None,
+    name: str = "open loop",
+    refine: int = 8,
+) -> LocusResult:
+    """The damped Campbell diagram and onset of ``m q'' + d(Omega) q' + s(Omega) q = Q``, batched.
+
+    ``d(Omega) = d + Omega d_per_rate``, ``s(Omega) = s + Omega s_per_rate``
+    (`workbench.analysis.campbell.damped_campbell_problem`): the eigenvalues
+    of the state matrices at all spin rates in one stacked LAPACK call, the
+    branches followed as `parameter_locus` follows them (its order at the
+    first rate, the linear predictor, the least-distance matching, steps
+    subdivided up to `refine` halvings where a branch would jump by more
+    than a tenth of the spread), and the onset root-found on the same state
+    matrices (`stability_onset`).
+
+    Parameters
+    ----------
+    m, d, s : array_like, shape (n, n)
+        Mass (symmetric positive definite), velocity ``g + c`` and
+        displacement ``k + h`` matrices at zero spin rate; ``k``, the
+        symmetric part of ``s(Omega)``, positive definite over the range
+        (no rigid-body modes).
+    spin_rates : array_like, shape (N,)
+        Strictly monotonic [rad/s].
+    d_per_rate, s_per_rate : array_like, shape (n, n), optional
+        The parts per unit spin rate.
+    name : str
+        Label of the result.
+    refine : int
+        See `parameter_locus`.
+
+    Returns
+    -------
+    LocusResult
+        Branches ``(N, 2n)`` and the `onset`.
+    """
+    values = _grid(spin_rates, "spin_rates")
+    refine = integer_in_range(refine, "refine", 0, MAX_REFINE)
+    problem = damped_campbell_problem(m, d, s, d_per_rate=d_per_rate, s_per_rate=s_per_rate)
+    return _damped_locus(problem, values, name, refine)
+
+
+def _damped_locus(
+    problem: DampedCampbellProblem, values: FloatArray, name: str, refine: int
+) -> LocusResult:
+    """`damped_campbell_locus` on a solved problem and a checked grid."""
+    grid = problem.eigenvalues(values)
+    first = grid[0][np.lexsort((grid[0].real, grid[0].imag))]
+    spread = max(np.ptp(first.real) + np.ptp(first.imag), 1e-12)
+
+    def eigenvalues(index: int, points: FloatArray) -> Iterable[_Values]:
+        # the grid's own values are computed once, batched; a subdivision at once
+        return grid[index : index + 1] if points.size == 1 else problem.eigenvalues(points)
+
+    branches = _follow_branches(
+        values, first, eigenvalues, _track, spread, refine, "spin_rate_locus"
+    )
+    onset = stability_onset(lambda rate: problem.eigenvalues([rate])[0], values, poles=grid)
+    return LocusResult(
+        parameter="spin rate [rad/s]",
+        values=read_only(values),
+        branches=read_only(np.array(branches)),
+        name=name,
+        onset=onset,
+    )
+
+
+def damped_spin_problem(
+    systems: Sequence[GyroscopicSystem], rates: FloatArray
+) -> DampedCampbellProblem | None:
+    """The batched damped problem of plants affine in the spin rate, else None.
+
+    Parameters
+    ----------
+    systems : sequence of GyroscopicSystem
+        The plant at each rate.
+    rates : ndarray, shape (N,)
+        The spin rates [rad/s].
+
+    Returns
+    -------
+    DampedCampbellProblem or None
+        None where `affine_spin_matrices` is.
+    """
+    structure = affine_spin_matrices(systems, rates)
+    if structure is None:
+        return None
+    m, d0, d1, s0, s1 = structure
+    return damped_campbell_problem(m, d0, s0, d_per_rate=d1, s_per_rate=s1)
+
+
 def spin_rate_locus(
     system_at: Callable[[float], GyroscopicSystem],
     spin_rates: ArrayLike,
@@ -507,8 +713,9 @@ def spin_rate_locus(
     For the open loop, `system_at` is evaluated at every grid value; if
     `m` and `k` are the same at all of them and `g` is proportional to the
     spin rate (to rounding, `LINEAR_SPIN_RTOL`), the batched route of
-    `campbell_locus` is taken, else `parameter_locus` of the state
-    matrices.
+    `campbell_locus` is taken; for damped or circulatory plants affine in
+    the spin rate (`affine_spin_matrices`) that of `damped_campbell_locus`;
+    else `parameter_locus` of the state matrices.
     """
     check_callable(
         system_at, "system_at", "a function of the spin rate returning a GyroscopicSystem"
@@ -523,6 +730,9 @@ def spin_rate_locus(
         structure = _linear_in_spin(systems, values)
         if structure is not None:  # conservative throughout: no onset
             return campbell_locus(*structure, values)
+        problem = damped_spin_problem(systems, values)
+        if problem is not None:
+            return _damped_locus(problem, values, "open loop", 8)
         known = dict(zip(values.tolist(), systems, strict=True))
 
         def system(rate: float) -> GyroscopicSystem:
@@ -570,8 +780,26 @@ def _growth(poles: ComplexArray) -> float:
     return float(beyond.real.max()) if beyond.size else float(min(poles.real.max(), 0.0))
 
 
+def _growths(poles: ComplexArray) -> FloatArray:
+    """`_growth` of each row of `poles`, shape (N, k), at once."""
+    if not poles.shape[1]:
+        return np.full(poles.shape[0], -np.inf)
+    real = poles.real
+    # beyond the margin: the unstable poles (`unstable_poles`) off the axis
+    beyond = real > MARGINAL_RTOL * np.abs(poles)
+    return np.where(
+        beyond.any(axis=1),
+        np.where(beyond, real, -np.inf).max(axis=1),
+        np.minimum(real.max(axis=1), 0.0),
+    )
+
+
 def stability_onset(
-    poles_at: Callable[[float], ComplexArray], values: ArrayLike, rtol: float = 1e-12
+    poles_at: Callable[[float], ComplexArray],
+    values: ArrayLike,
+    rtol: float = 1e-12,
+    *,
+    poles: ArrayLike | None = None,
 ) -> float | None:
     """The lowest parameter value of a grid at which a pole enters the right
     half-plane, root-found between grid points.
@@ -590,6 +818,9 @@ def stability_onset(
         The grid, ascending.
     rtol : float
         Relative tolerance of the root.
+    poles : array_like of complex, shape (N, k), optional
+        The poles at the grid values, computed already (a batched route):
+        `poles_at` is then called between grid values only.
 
     Returns
     -------
@@ -598,9 +829,19 @@ def stability_onset(
         if it is stable or marginal throughout.
     """
     grid = _grid(values, "values")
+    if poles is None:
+        growths: Iterable[float] = (
+            _growth(np.asarray(poles_at(float(value)), dtype=complex)) for value in grid
+        )
+    else:
+        rows = np.asarray(poles, dtype=complex)
+        if rows.ndim != 2 or rows.shape[0] != grid.size:
+            raise ArgumentError(
+                f"poles must have one row per grid value ({grid.size}); got shape {rows.shape}"
+            )
+        growths = _growths(rows).tolist()
     previous = None
-    for index, value in enumerate(grid):
-        growth = _growth(np.asarray(poles_at(float(value)), dtype=complex))
+    for index, (value, growth) in enumerate(zip(grid, growths, strict=False)):
         if growth > 0:
             if index == 0:
                 return float(value)

@@ -5,8 +5,12 @@ The Campbell diagram (`campbell_locus`) shows the frequencies of an
 undamped plant; a damped rotor also needs how each mode's damping changes
 with the spin rate, and where the first one crosses into the right
 half-plane (internal damping, cross-coupled bearings). `stability_map`
-computes both from the general modal analysis at each spin rate, modes
-ordered by damped frequency (rigid-body blocks left out).
+computes both at each spin rate, modes ordered by damped frequency
+(rigid-body blocks left out): for plants affine in the spin rate with
+`k` positive definite (`affine_spin_matrices`: a `SpinningMatrices`
+plant), from the eigenvalues of the state matrices of all rates in one
+stacked LAPACK call (`damped_campbell_problem`); else from the general
+modal analysis at each rate.
 """
 
 from __future__ import annotations
@@ -16,14 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-import scipy.optimize
 
-from ..checks import read_only
+from ..checks import instance_of, read_only
 from ..display import fmt, one_line
 from ..errors import ArgumentError
 from ..plant import GyroscopicSystem, ModalBasis, modal_analysis
 from ..types import ArrayLike, ComplexArray, FloatArray
-from .locus import stability_onset
+from .locus import damped_spin_problem, least_distance_order, stability_onset
 
 __all__ = ["StabilityMap", "stability_map"]
 
@@ -100,6 +103,13 @@ def _oscillatory(basis: ModalBasis) -> ComplexArray:
     return np.asarray(upper[np.argsort(upper.imag, kind="stable")], dtype=complex)
 
 
+def _upper(values: ComplexArray) -> ComplexArray:
+    """The upper eigenvalue ``sigma + i omega`` of each complex pair, by frequency
+    (as `_oscillatory` takes them from a modal analysis: real ones left out)."""
+    upper = values[values.imag > 0]
+    return np.asarray(upper[np.argsort(upper.imag, kind="stable")], dtype=complex)
+
+
 def _tracked(rows: list[ComplexArray], rates: FloatArray) -> ComplexArray:
     """The eigenvalues of each rate ordered as branches: matched to a linear
     prediction from the two rates before (so that modes of one damped frequency,
@@ -111,10 +121,18 @@ def _tracked(rows: list[ComplexArray], rates: FloatArray) -> ComplexArray:
         if index > 1:
             step = (rates[index] - rates[index - 1]) / (rates[index - 1] - rates[index - 2])
             predicted = last + (last - tracked[-2]) * step
-        distance = np.abs(predicted[:, None] - rows[index][None, :])
-        _, order = scipy.optimize.linear_sum_assignment(distance)
-        tracked.append(rows[index][order])
+        tracked.append(rows[index][least_distance_order(predicted, rows[index])])
     return np.array(tracked)
+
+
+def _same_count(rows: list[ComplexArray]) -> None:
+    """Refuse rows of different numbers of oscillatory modes."""
+    sizes = {row.size for row in rows}
+    if len(sizes) != 1:
+        raise ArgumentError(
+            f"the number of oscillatory modes changes over the spin rates ({sorted(sizes)}): "
+            "a mode turns overdamped in the range; narrow it"
+        )
 
 
 def stability_map(
@@ -146,25 +164,29 @@ def stability_map(
         )
     if np.any(np.diff(rates) <= 0):
         raise ArgumentError("spin_rates must be ascending")
-    bases: dict[float, ModalBasis] = {}
+    systems = [
+        instance_of(system_at(float(rate)), f"system_at({rate:g})", GyroscopicSystem)
+        for rate in rates
+    ]
+    problem = damped_spin_problem(systems, rates)
+    if problem is not None:
+        grid = problem.eigenvalues(rates)
+        rows = [_upper(row) for row in grid]
+        _same_count(rows)
+        onset = stability_onset(lambda rate: problem.eigenvalues([rate])[0], rates, poles=grid)
+    else:
+        bases = {
+            float(rate): modal_analysis(system) for rate, system in zip(rates, systems, strict=True)
+        }
 
-    def basis_at(rate: float) -> ModalBasis:
-        if rate not in bases:
-            bases[rate] = modal_analysis(system_at(rate))
-        return bases[rate]
+        def poles_at(rate: float) -> ComplexArray:
+            basis = bases.get(float(rate))
+            poles = (modal_analysis(system_at(rate)) if basis is None else basis).eigenvalues
+            return poles[poles != 0]
 
-    def poles_at(rate: float) -> ComplexArray:
-        poles = basis_at(rate).eigenvalues
-        return poles[poles != 0]
-
-    rows = [_oscillatory(basis_at(float(rate))) for rate in rates]
-    sizes = {row.size for row in rows}
-    if len(sizes) != 1:
-        raise ArgumentError(
-            f"the number of oscillatory modes changes over the spin rates ({sorted(sizes)}): "
-            "a mode turns overdamped in the range; narrow it"
-        )
-    onset = stability_onset(poles_at, rates)
+        rows = [_oscillatory(bases[float(rate)]) for rate in rates]
+        _same_count(rows)
+        onset = stability_onset(poles_at, rates)
     branches = _tracked(rows, rates)
     return StabilityMap(
         spin_rates=read_only(rates.copy()),
