@@ -328,6 +328,9 @@ def _refine(
             break
     else:
         raise NumericalError("no convergence")
+    # the last residual solves are in the basis already: one more Ritz problem on it
+    # (no solve) leaves residuals several times below the accepted ones
+    _, vectors, kv, q = basis.ritz(2 * wanted)
     return vectors, kv, q
 
 
