@@ -196,12 +196,7 @@ def pair_blocks(
     ndarray, shape (n, 2, 2)
         ``[[0, w_r], [-w_r, 0]] + K_r``, or ``A_r + K_r``.
     """
-    if blocks is not None:
-        return plant_blocks(frequencies, blocks) + diagonal_blocks(gain)
-    result = diagonal_blocks(gain)
-    result[:, 0, 1] += np.asarray(frequencies, dtype=float)
-    result[:, 1, 0] -= np.asarray(frequencies, dtype=float)
-    return result
+    return plant_blocks(frequencies, blocks) + diagonal_blocks(gain)
 
 
 def switching_values(w: ArrayLike, gains: FloatArray, blocks: FloatArray | None) -> FloatArray:

@@ -235,8 +235,29 @@ def sampled_observer_loop(
     w, estimate, forces : ndarray, shape (2n, steps + 1)
         At the samples; the force at the last sample is the law's there.
     """
-    phi0, gamma0 = observer_step
     cos, sin, one_minus_cos, sin_over = held_pair_step(frequencies, dt)
+
+    def advance(state: FloatArray, force: FloatArray, out: FloatArray) -> None:
+        xi, eta, f_xi, f_eta = state[0::2], state[1::2], force[0::2], force[1::2]
+        out[0::2] = cos * xi + sin * eta + sin_over * f_xi + one_minus_cos * f_eta
+        out[1::2] = -sin * xi + cos * eta - one_minus_cos * f_xi + sin_over * f_eta
+
+    return _sampled_loop(advance, force_law, c, a, observer_step, w0, estimate0, steps)
+
+
+def _sampled_loop(
+    advance: Callable[[FloatArray, FloatArray, FloatArray], None],
+    force_law: Callable[[FloatArray], FloatArray],
+    c: FloatArray,
+    a: FloatArray,
+    observer_step: tuple[FloatArray, FloatArray],
+    w0: FloatArray,
+    estimate0: FloatArray,
+    steps: int,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The sampled loop of `sampled_observer_loop` with the plant's exact
+    step under held forces given as ``advance(w_k, force_k, out=w_{k+1})``."""
+    phi0, gamma0 = observer_step
     size = w0.size
     w, estimate, forces = (np.empty((size, steps + 1)) for _ in range(3))
     w[:, 0], estimate[:, 0] = w0, estimate0
@@ -248,9 +269,7 @@ def sampled_observer_loop(
         if k == steps:
             break
         rate = ca @ state + c @ force
-        xi, eta, f_xi, f_eta = state[0::2], state[1::2], force[0::2], force[1::2]
-        w[0::2, k + 1] = cos * xi + sin * eta + sin_over * f_xi + one_minus_cos * f_eta
-        w[1::2, k + 1] = -sin * xi + cos * eta - one_minus_cos * f_xi + sin_over * f_eta
+        advance(state, force, w[:, k + 1])
         estimate[:, k + 1] = phi0 @ guess + gamma0 @ np.concatenate([rate, force])
     return w, estimate, forces
 
@@ -313,27 +332,16 @@ def sampled_block_loop(
     -------
     w, estimate, forces : ndarray, shape (2n, steps + 1)
     """
-    phi0, gamma0 = observer_step
     transition, held = held_block_step(blocks, dt)
     n = blocks.shape[0]
-    size = w0.size
+
+    def advance(state: FloatArray, force: FloatArray, out: FloatArray) -> None:
+        advanced = np.einsum("rij,rj->ri", transition, state.reshape(n, 2))
+        advanced += np.einsum("rij,rj->ri", held, force.reshape(n, 2))
+        out[:] = advanced.ravel()
+
     a = scipy.linalg.block_diag(*blocks)
-    ca = c @ a
-    w, estimate, forces = (np.empty((size, steps + 1)) for _ in range(3))
-    w[:, 0], estimate[:, 0] = w0, estimate0
-    for k in range(steps + 1):
-        state, guess = w[:, k], estimate[:, k]
-        force = force_law(guess)
-        forces[:, k] = force
-        if k == steps:
-            break
-        rate = ca @ state + c @ force
-        pairs, pair_forces = state.reshape(n, 2), force.reshape(n, 2)
-        advanced = np.einsum("rij,rj->ri", transition, pairs)
-        advanced += np.einsum("rij,rj->ri", held, pair_forces)
-        w[:, k + 1] = advanced.ravel()
-        estimate[:, k + 1] = phi0 @ guess + gamma0 @ np.concatenate([rate, force])
-    return w, estimate, forces
+    return _sampled_loop(advance, force_law, c, a, observer_step, w0, estimate0, steps)
 
 
 def relay_segments(

@@ -425,17 +425,7 @@ def _exact(loop: ClosedLoop, w0: FloatArray, times: FloatArray, band: FloatArray
             frequencies[r], gains[r], deadbands[r], segments, band[r]
         )
         events += _segment_events(r, frequencies[r], gains[r], segments, times[0])
-        slides += [
-            (
-                r + 1,
-                1 if s.regime == exact.SLIDE_UPPER else -1,
-                times[0] + s.start,
-                times[0] + s.stop,
-                s.stop - s.start,
-            )
-            for s in segments
-            if s.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER)
-        ]
+        slides += _slide_rows(r, segments, times[0])
     table = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
     table = table.reset_index(drop=True)
     fuel, energy, peak = (np.array(values) for values in zip(*integrals, strict=False))
@@ -492,17 +482,7 @@ def _block_relay(
         fuel[r], energy[r], peak[r] = block_relay.block_segment_metrics(*args, segments)
         settle[r] = times[0] + block_relay.block_relay_settling(*args, segments, float(band[r]))
         events += _block_events(r, args, segments, times[0])
-        slides += [
-            (
-                r + 1,
-                1 if s.regime == exact.SLIDE_UPPER else -1,
-                times[0] + s.start,
-                times[0] + s.stop,
-                s.stop - s.start,
-            )
-            for s in segments
-            if s.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER)
-        ]
+        slides += _slide_rows(r, segments, times[0])
     table = pd.DataFrame(events, columns=_EVENT_COLUMNS).sort_values("time", kind="stable")
     gramian = _block_gramian(solutions, scales, duration)
     return (
@@ -529,11 +509,8 @@ def _block_events(
     before = block_relay.evaluate_block_segments(*args, segments, boundaries - nudge)[2]
     after = block_relay.evaluate_block_segments(*args, segments, boundaries + nudge)[2]
     rows = []
-    for segment, old, new in zip(segments[1:], before, after, strict=True):
-        if segment.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER):
-            kind = "slide_start"
-        else:
-            kind = "on" if new != 0 else "off"
+    for previous, segment, old, new in zip(segments, segments[1:], before, after, strict=False):
+        kind = _event_kind(previous, segment)
         rows.append((start + segment.start, r + 1, kind, segment.xi, segment.eta, old, new))
     return rows
 
@@ -644,14 +621,37 @@ def _segment_events(
         time = start + after.start
         level_before = _level(before, frequency, gain, at_start=False)
         level_after = _level(after, frequency, gain, at_start=True)
-        if after.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER):
-            kind = "slide_start"
-        elif before.regime in (exact.SLIDE_UPPER, exact.SLIDE_LOWER):
-            kind = "slide_end"
-        else:
-            kind = "on" if after.regime != exact.INSIDE else "off"
+        kind = _event_kind(before, after)
         events.append((time, r + 1, kind, after.xi, after.eta, level_before, level_after))
     return events
+
+
+_SLIDES = (exact.SLIDE_UPPER, exact.SLIDE_LOWER)
+
+
+def _event_kind(before: exact.Segment, after: exact.Segment) -> str:
+    """The event at the boundary of two segments: a slide starts or ends,
+    or the relay turns on (any regime with a force) or off."""
+    if after.regime in _SLIDES:
+        return "slide_start"
+    if before.regime in _SLIDES:
+        return "slide_end"
+    return "on" if after.regime != exact.INSIDE else "off"
+
+
+def _slide_rows(r: int, segments: Sequence[exact.Segment], start: float) -> list[tuple[Any, ...]]:
+    """Rows of `SimulationResult.sliding` for mode ``r + 1``'s Filippov slides."""
+    return [
+        (
+            r + 1,
+            1 if s.regime == exact.SLIDE_UPPER else -1,
+            start + s.start,
+            start + s.stop,
+            s.stop - s.start,
+        )
+        for s in segments
+        if s.regime in _SLIDES
+    ]
 
 
 def _force_law(loop: ClosedLoop) -> Callable[[FloatArray], FloatArray]:
