@@ -270,3 +270,14 @@ def test_design_undamped_is_refused_on_an_undamped_plant(tmp_path):
     path.write_text(text)
     with pytest.raises(DesignFileError, match="design_undamped.*has neither"):
         compare(load_design(path))
+
+
+def test_design_undamped_must_be_a_boolean(tmp_path):
+    from workbench import load_design
+    from workbench.errors import DesignFileError
+
+    text = (DESIGNS / "free_flyer.toml").read_text()
+    path = tmp_path / "free_flyer.toml"
+    path.write_text(text.replace("[comparison]\n", '[comparison]\ndesign_undamped = "yes"\n', 1))
+    with pytest.raises(DesignFileError, match=r"comparison\.design_undamped.*true or false.*'yes'"):
+        load_design(path)
