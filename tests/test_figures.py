@@ -84,10 +84,10 @@ def test_legends_sit_clear_of_the_data(runs):
             assert under <= 0.02 * total and markers == 0, (title, under, total, markers)
 
 
-def test_legends_of_one_figure_are_placed_with_one_draw(monkeypatch):
-    """`place_legends` measures every axes of a figure in one draw and puts
-    each legend where `place_legend` would: clear of the data inside, or
-    outside for a long legend or when every corner is busy."""
+def test_legends_of_one_figure_are_placed_in_its_own_draw(monkeypatch):
+    """`place_legends` draws nothing; the figure's one draw puts each legend
+    where `place_legend` would: clear of the data inside, or outside for a
+    long legend or when every corner is busy."""
     from matplotlib.figure import Figure
 
     from workbench.analysis.figures import corner_counts, place_legends
@@ -106,9 +106,10 @@ def test_legends_of_one_figure_are_placed_with_one_draw(monkeypatch):
         Figure, "draw_without_rendering", lambda self: draws.append(1) or original(self)
     )
     legends = place_legends([rising, long, busy, empty])
-    assert len(draws) == 1
+    assert not draws  # no measuring draw
     assert legends[3] is None and empty.get_legend() is None
-    original(figure)  # the final layout
+    original(figure)  # the figure's one draw places them
+    assert [axes.get_legend() for axes in (rising, long, busy)] == legends[:3]
     outside = [legend.get_window_extent().x0 >= legend.axes.bbox.x1 for legend in legends[:3]]
     assert outside == [False, True, True]
     counts, total = corner_counts(rising, legends[0])  # the inside legend covers no data

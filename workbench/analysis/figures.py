@@ -17,6 +17,7 @@ from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
@@ -32,6 +33,7 @@ __all__ = [
     "draw_deadband",
     "observer_figure",
     "phase_plane_figure",
+    "lay_out",
     "place_legend",
     "place_legends",
     "response_figure",
@@ -214,7 +216,9 @@ def _count(points: FloatArray, box: tuple[float, float, float, float]) -> int:
     return int(((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)).sum())
 
 
-def corner_counts(axes: Axes, legend: Legend) -> tuple[dict[Corner, tuple[int, int]], int]:
+def corner_counts(
+    axes: Axes, legend: Legend, renderer: Any = None
+) -> tuple[dict[Corner, tuple[int, int]], int]:
     """What a box the size of `legend` (with its padding from the axes'
     edge) would cover in each of the four corners: ``({corner: (markers,
     line points)}, line points in all)`` of `plotted_points`. A legend
@@ -227,6 +231,8 @@ def corner_counts(axes: Axes, legend: Legend) -> tuple[dict[Corner, tuple[int, i
         Drawn axes.
     legend : matplotlib.legend.Legend
         Its legend, whose size is measured.
+    renderer : matplotlib renderer, optional
+        The one drawing the figure (default: the figure's canvas's).
 
     Returns
     -------
@@ -235,7 +241,7 @@ def corner_counts(axes: Axes, legend: Legend) -> tuple[dict[Corner, tuple[int, i
     total : int
         The line points in all.
     """
-    box, frame = legend.get_window_extent(), axes.bbox
+    box, frame = legend.get_window_extent(renderer), axes.bbox
     pad = legend.borderaxespad * legend.prop.get_size_in_points() * axes.figure.dpi / 72.0
     width = (box.width + 2 * pad) / frame.width
     height = (box.height + 2 * pad) / frame.height
@@ -285,9 +291,9 @@ def place_legend(
     or if `outside` is true, outside the axes on their right
     (``loc="upper left", bbox_to_anchor=(1.02, 1)``; the figure's
     constrained layout leaves room for it). Call it after
-    everything is plotted in the figure: it draws the figure (without
-    rendering) to measure. No legend (None) if nothing has a label.
-    For several axes of one figure, `place_legends` draws it once for all.
+    everything is plotted in the figure: the corner is chosen when the
+    figure is first drawn (`place_legends`), with no drawing of its own.
+    No legend (None) if nothing has a label.
 
     Parameters
     ----------
@@ -324,13 +330,15 @@ def place_legends(
     outside: bool | None = None,
     **kwargs: Any,
 ) -> list[Legend | None]:
-    """`place_legend` for each of `axes_list` (axes of one figure), with one
-    draw of the figure for all of them; returns the legends (None where
-    nothing has a label).
+    """`place_legend` for each of `axes_list` (axes of one figure); returns
+    the legends (None where nothing has a label).
 
-    Each legend is measured in the layout with every legend in its
-    upper right corner; those that then go outside move the constrained
-    layout a little, as a later `place_legend` call would.
+    No drawing here: each legend starts in its axes' upper right corner, and
+    the figure's first draw (a ``savefig``, a notebook's display), once its
+    layout is done, moves each to the corner it hides least, or outside on
+    the right, where the layout is then run again to leave room for it.
+    The figure is drawn once, as any figure is; the legends are the
+    objects returned, moved in place.
 
     Parameters
     ----------
@@ -353,48 +361,86 @@ def place_legends(
     ArgumentTypeError
         If an item is not a matplotlib ``Axes``.
     ArgumentError
-        If the axes belong to different figures (one draw measures one
-        figure).
+        If the axes belong to different figures (their legends are placed
+        in one figure's draw).
     """
     axes_list = _axes_of_one_figure(axes_list)
-    entries = [axes.get_legend_handles_labels() for axes in axes_list]
     legends: list[Legend | None] = [None] * len(axes_list)
-    inside: list[int] = []
-    for index, (axes, (handles, labels)) in enumerate(zip(axes_list, entries, strict=True)):
+    pending: list[Legend] = []
+    for index, axes in enumerate(axes_list):
+        handles, labels = axes.get_legend_handles_labels()
         if not handles:
             continue
+        legend = axes.legend(handles, labels, loc="upper right", fontsize=fontsize, **kwargs)
+        legends[index] = legend
         if outside or (outside is None and len(handles) > MAX_INSIDE_ENTRIES):
-            continue
-        legends[index] = axes.legend(
-            handles, labels, loc="upper right", fontsize=fontsize, **kwargs
-        )
-        inside.append(index)
-    if inside:
-        figure = axes_list[inside[0]].figure
-        assert isinstance(figure, Figure), "axes of a subfigure"  # one draw of the whole figure
-        figure.draw_without_rendering()
-    placed = set()
-    for index in inside:
-        axes, legend = axes_list[index], legends[index]
-        assert legend is not None  # made above for every index of inside
-        counts, total = corner_counts(axes, legend)
-        corner = min(CORNERS, key=lambda name: (*counts[name], CORNERS.index(name)))
-        markers, points = counts[corner]
-        if markers == 0 and points <= FREE_SHARE * max(total, 1):
-            legend.set_loc(corner)
-            placed.add(index)
-    for index, (axes, (handles, labels)) in enumerate(zip(axes_list, entries, strict=True)):
-        if handles and index not in placed:
-            legends[index] = axes.legend(
-                handles,
-                labels,
-                loc="upper left",
-                bbox_to_anchor=(1.02, 1.0),
-                borderaxespad=0.0,
-                fontsize=fontsize,
-                **kwargs,
-            )
+            _put_outside(legend)
+        else:
+            pending.append(legend)
+    if pending:
+        figure = axes_list[0].figure
+        assert isinstance(figure, Figure), "axes of a subfigure"  # placed in the figure's draw
+        figure.add_artist(_LegendCorners(pending))
     return legends
+
+
+def _put_outside(legend: Legend) -> None:
+    """Move `legend` outside its axes, on the right, top-aligned."""
+    legend.set_loc("upper left")
+    legend.set_bbox_to_anchor((1.02, 1.0), transform=legend.axes.transAxes)
+    legend.borderaxespad = 0.0
+
+
+def lay_out(figure: Figure, renderer: Any) -> None:
+    """Run `figure`'s layout engine once and place its pending legends
+    (`place_legends`), running the layout again only if one went outside.
+
+    For a caller that then draws the figure with its layout frozen (one
+    layout and one draw, where ``savefig`` would lay out and draw twice).
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        A figure with everything plotted.
+    renderer : matplotlib renderer
+        The renderer it is measured with (at the output's dpi).
+    """
+    engine = figure.get_layout_engine()
+    if engine is not None:
+        engine.execute(figure)
+    for artist in figure.artists:
+        if isinstance(artist, _LegendCorners):
+            artist.draw(renderer)
+
+
+class _LegendCorners(Artist):
+    """Draws nothing; drawn first in its figure's draw, after the layout, it
+    moves each pending legend to its corner or outside (once)."""
+
+    def __init__(self, legends: list[Legend]) -> None:
+        super().__init__()
+        self.legends = legends
+        self.set_zorder(-1e9)  # before the axes, whose legends it moves
+
+    def draw(self, renderer: Any) -> None:
+        if not self.legends:
+            return
+        moved = False
+        for legend in self.legends:
+            counts, total = corner_counts(legend.axes, legend, renderer)
+            corner = min(CORNERS, key=lambda name: (*counts[name], CORNERS.index(name)))
+            markers, points = counts[corner]
+            if markers == 0 and points <= FREE_SHARE * max(total, 1):
+                legend.set_loc(corner)
+            else:
+                _put_outside(legend)
+                moved = True
+        self.legends = []
+        figure = self.figure
+        if moved and isinstance(figure, Figure):  # room for the legends now outside
+            engine = figure.get_layout_engine()
+            if engine is not None:
+                engine.execute(figure)
 
 
 def _system_of(

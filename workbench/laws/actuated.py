@@ -36,7 +36,7 @@ import scipy.linalg
 
 from ..display import clip, fmt, html_table, listed, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
-from ..numerics.metrics import RunMetrics, linear_run
+from ..numerics.metrics import RunMetrics, linear_run, transition_states
 from ..plant import Actuators, GyroscopicSystem, ModalBasis
 from ..plant.gyroscopic import SIGNAL_NAMES, signal_clashes
 from ..runs import Response
@@ -387,6 +387,11 @@ class ActuatedDesign(ABC):
         ArgumentTypeError
             For a nonlinear design.
         """
+        return self._closed_loop_matrices_on(system)[0]
+
+    def _closed_loop_matrices_on(self, system: GyroscopicSystem) -> tuple[FloatArray, FloatArray]:
+        """``(A, C)`` of `closed_loop_on` (linear designs): the state matrix
+        and the outputs ``[x; F]``, ``C = [[I, 0], [D_c S, C_c]]``."""
         if not self.is_linear:
             raise ArgumentTypeError(f"{self.name} is not linear: it has no closed-loop matrix")
         check_plant(system, self.actuators)
@@ -395,14 +400,17 @@ class ActuatedDesign(ABC):
         controller = self.controller
         if list(controller.output_labels) != list(self.actuators.names):
             raise ArgumentError("the controller's outputs are not the actuators, in order")
-        select = np.eye(2 * system.n)[
-            [system.state_names.index(name) for name in controller.input_labels]
-        ]
+        size = 2 * system.n
+        select = np.eye(size)[[system.state_names.index(name) for name in controller.input_labels]]
         a_c, b_c = np.asarray(controller.A), np.asarray(controller.B)
         c_c, d_c = np.asarray(controller.C), np.asarray(controller.D)
         if controller.nstates == 0:
-            return a + b @ d_c @ select
-        return np.block([[a + b @ d_c @ select, b @ c_c], [b_c @ select, a_c]])
+            return a + b @ d_c @ select, np.vstack([np.eye(size), d_c @ select])
+        matrix = np.block([[a + b @ d_c @ select, b @ c_c], [b_c @ select, a_c]])
+        outputs = np.block(
+            [[np.eye(size), np.zeros((size, controller.nstates))], [d_c @ select, c_c]]
+        )
+        return matrix, outputs
 
     @cached_property
     def closed_loop(self) -> control.InterconnectedSystem:
@@ -453,27 +461,23 @@ class ActuatedDesign(ABC):
         -------
         Trajectory
         """
-        loop = self.closed_loop if plant is None else self.closed_loop_on(plant)
+        a_loop, c = self._closed_loop_matrices_on(self.system if plant is None else plant)
         n = self.system.n
         x0 = np.asarray(x0, dtype=float)
-        state0 = np.zeros(loop.nstates)
+        state0 = np.zeros(a_loop.shape[0])
         state0[: x0.size] = x0  # the plant's states come first in every loop
-        transition = scipy.linalg.expm(np.asarray(loop.A) * (timepts[1] - timepts[0]))
-        states = np.empty((loop.nstates, timepts.size))
-        states[:, 0] = state0
+        transition = scipy.linalg.expm(a_loop * (timepts[1] - timepts[0]))
         with np.errstate(over="raise", invalid="raise"):
             try:
-                for k in range(1, timepts.size):
-                    states[:, k] = transition @ states[:, k - 1]
+                states = transition_states(transition, state0, timepts.size - 1)
             except FloatingPointError:
                 raise NumericalError(
                     "the response overflows within the horizon (an unstable design)"
                 ) from None
-        c = np.asarray(loop.C)
         outputs = c @ states
         to_modal = self.to_modal_matrix()
         run = linear_run(
-            np.asarray(loop.A),
+            a_loop,
             state0,
             to_modal @ c[: 2 * n],
             c[2 * n :],

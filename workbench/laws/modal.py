@@ -35,6 +35,7 @@ from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..types import ArrayLike, BoolArray, ComplexArray, FloatArray
 
 __all__ = [
+    "LevelForm",
     "DesignKey",
     "ModalDamping",
     "ModalLaw",
@@ -405,6 +406,25 @@ class OnOff:
     deadbands: FloatArray
 
 
+@dataclass(frozen=True, eq=False)
+class LevelForm:
+    """A law whose forces hold while its discrete levels do: ``W(w) = forces(levels(w))``.
+
+    What a sampled loop needs to advance between level changes in blocks
+    (numerics/held_recursion.py): the force is constant while the levels are.
+
+    Attributes
+    ----------
+    levels : callable
+        ``w`` of shape (2n, K) to the levels, shape (n, K) (`relay_levels`).
+    forces : callable
+        Levels of shape (n,) or (n, K) to ``[Y; Z]``, shape (2n,) or (2n, K).
+    """
+
+    levels: Callable[[FloatArray], FloatArray]
+    forces: Callable[[FloatArray], FloatArray]
+
+
 class ModalLaw(ABC):
     """What every modal law declares (see the module docstring).
 
@@ -648,21 +668,50 @@ class ModalLaw(ABC):
         if self.is_linear:
             gain = self.linear_gain(frequencies, blocks=blocks)
             return lambda w: gain @ w
-        n = frequencies.size
-        structure = self.on_off(n)
-        if structure is None:
+        form = self.level_form(frequencies, blocks=blocks)
+        if form is None:
             return lambda w: self.forces(frequencies, w, blocks=blocks)
+        return lambda w: form.forces(form.levels(w))
+
+    def level_form(
+        self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None
+    ) -> LevelForm | None:
+        """The law as discrete levels and the forces they hold, or None.
+
+        An on-off law (`on_off`): levels ``u_r`` of Eq. (19) on
+        `switching_values`, forces ``Z_r = u_r / omega_r`` (`relay_scales`).
+        None for a linear law or one whose forces are not piecewise constant.
+
+        Parameters
+        ----------
+        frequencies : array_like, shape (n,)
+            Natural frequencies [rad/s].
+        blocks : array_like, shape (n, 2, 2), optional
+            The plant's general modal blocks (`ModalBasis.blocks`; None:
+            Eq. 11's of `frequencies`).
+
+        Returns
+        -------
+        LevelForm or None
+        """
+        frequencies = np.array(frequencies, dtype=float)
+        n = frequencies.size
+        structure = None if self.is_linear else self.on_off(n)
+        if structure is None:
+            return None
         gains, deadbands = structure.gains, structure.deadbands
         plant = None if blocks is None else plant_blocks(frequencies, blocks)
         scales = frequencies if plant is None else relay_scales(frequencies, gains, plant)
 
-        def relay(w: FloatArray) -> FloatArray:
-            result = np.zeros_like(w)
-            levels = relay_levels(switching_values(w, gains, plant), gains, deadbands)
-            result[1::2] = levels / scales.reshape((n,) + (1,) * (w.ndim - 1))
+        def levels(w: FloatArray) -> FloatArray:
+            return relay_levels(switching_values(w, gains, plant), gains, deadbands)
+
+        def forces(level: FloatArray) -> FloatArray:
+            result = np.zeros((2 * n,) + level.shape[1:])
+            result[1::2] = level / scales.reshape((n,) + (1,) * (level.ndim - 1))
             return result
 
-        return relay
+        return LevelForm(levels=levels, forces=forces)
 
     def to_system(
         self,

@@ -39,6 +39,7 @@ from ..display import (
     short_names,
 )
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
+from ..numerics.held_recursion import HeldRecursion, held_recursion
 from ..numerics.metrics import RunMetrics, held_run
 from ..plant import Actuators, GyroscopicSystem, ModalBasis
 from ..types import ArrayLike, BoolArray, ComplexArray, FloatArray
@@ -305,6 +306,12 @@ class ModalRealization(ActuatedDesign):
         on the design plant or on another `plant` (the law still reading the
         design's modal coordinates).
 
+        The plant and the observer advance together,
+        ``s_{k+1} = Phi s_k + Gamma F_k`` with ``s = [x; w_hat]``; a law with
+        discrete levels (`ModalLaw.level_form`: the relay) is advanced a
+        block of samples at a time between level changes
+        (`numerics.held_recursion`), any other law sample by sample.
+
         Parameters
         ----------
         x0 : array_like, shape (2n,)
@@ -325,33 +332,65 @@ class ModalRealization(ActuatedDesign):
         seen : ndarray, shape (2n, steps + 1)
             The modal state the law acted on (``w`` or the estimate).
         """
-        modes, system, n = self.modes, self.modes.system, self.modes.n
-        true = system if plant is None else plant
+        phi, gamma, read = self._sampled_matrices(dt, plant)
+        size = 2 * self.modes.n
+        s0 = np.zeros(phi.shape[0])
+        s0[:size] = x0
+        form = self.law.level_form(self.modes.frequencies, blocks=self.modes.blocks)
+        if form is None:
+            states, forces = self._sample_by_sample(phi, gamma, read, s0, steps)
+        else:
+            allocation = self.allocation
+            states, forces = held_recursion(
+                HeldRecursion.of(phi, gamma),
+                read,
+                form.levels,
+                lambda level: allocation @ form.forces(level),
+                s0,
+                steps,
+            )
+        return states[:size], forces, read @ states
+
+    def _sampled_matrices(
+        self, dt: float, plant: GyroscopicSystem | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(Phi, Gamma, R)`` of the sampled loop on `plant`: ``s = [x; w_hat]``
+        (``x`` alone without an observer) advances as ``Phi s + Gamma F``
+        over a sample, and the law reads ``R s``."""
+        modes, n = self.modes, self.modes.n
+        true = modes.system if plant is None else plant
         a, _ = true.state_matrices("Q")
         transition, held = _zoh(a, self.actuators.input_matrix(true), dt)
-        to_modal = modes.to_modal_matrix
-        x = np.empty((2 * n, steps + 1))
-        seen = np.empty((2 * n, steps + 1))
-        forces = np.empty((self.actuators.p, steps + 1))
-        x[:, 0] = x0
+        if self.observer is None:
+            return transition, held, modes.to_modal_matrix
+        observer = self.observer
+        coordinates = modes.system.coordinates
+        rows = [coordinates.index(name) for name in observer.sensors]
+        inputs = np.hstack([observer.B0, observer.N0 @ self.influence])
+        estimate_step, estimate_held = _zoh(observer.A0, inputs, dt)
+        sensed = len(rows)
+        size = 2 * n
+        phi = np.zeros((2 * size, 2 * size))
+        phi[:size, :size] = transition
+        phi[size:, rows] = estimate_held[:, :sensed]  # the rates measured at the sample
+        phi[size:, size:] = estimate_step
+        gamma = np.vstack([held, estimate_held[:, sensed:]])
+        read = np.hstack([np.zeros((size, size)), np.eye(size)])
+        return phi, gamma, read
+
+    def _sample_by_sample(
+        self, phi: FloatArray, gamma: FloatArray, read: FloatArray, s0: FloatArray, steps: int
+    ) -> tuple[FloatArray, FloatArray]:
+        """The sampled loop one sample at a time, for a law without levels."""
         force_of = self._force_function()
-        if self.observer is not None:
-            observer = self.observer
-            coordinates = system.coordinates
-            rows = [coordinates.index(name) for name in observer.sensors]
-            inputs = np.hstack([observer.B0, observer.N0 @ self.influence])
-            estimate_step, estimate_held = _zoh(observer.A0, inputs, dt)
-            estimate = np.zeros(2 * n)
+        states = np.empty((s0.size, steps + 1))
+        forces = np.empty((self.actuators.p, steps + 1))
+        states[:, 0] = s0
         for k in range(steps + 1):
-            seen[:, k] = estimate if self.observer is not None else to_modal @ x[:, k]
-            forces[:, k] = force_of(seen[:, k])
-            if k == steps:
-                break
-            x[:, k + 1] = transition @ x[:, k] + held @ forces[:, k]
-            if self.observer is not None:
-                measured = np.concatenate([x[rows, k], forces[:, k]])
-                estimate = estimate_step @ estimate + estimate_held @ measured
-        return x, forces, seen
+            forces[:, k] = force_of(read @ states[:, k])
+            if k < steps:
+                states[:, k + 1] = phi @ states[:, k] + gamma @ forces[:, k]
+        return states, forces
 
     def _force_function(self) -> Callable[[FloatArray], FloatArray]:
         """``w -> F = B_w^+ W(w)`` on plain arrays (Eqs. 16, 19), the law's
@@ -521,11 +560,9 @@ class ModalRealization(ActuatedDesign):
         if total == 0:
             return 0.0, 0.0
         lost = ((intended - realized) ** 2).sum()
-        owner = np.repeat(np.arange(self.modes.n), 2)
-        off = np.zeros_like(realized)
-        for r in range(self.modes.n):  # what the forces meant for mode r put on the others
-            column = np.where(owner[:, None] == r, intended, 0.0)
-            off += np.where(owner[:, None] == r, 0.0, self.projector @ column)
+        # what the forces meant for one mode put on the others: Pi off its diagonal blocks
+        crossing = np.where(_block_diagonal_mask(self.modes.n), 0.0, self.projector)
+        off = crossing @ intended
         return float(np.sqrt(lost / total)), float(np.sqrt((off**2).sum() / total))
 
     @cached_property

@@ -60,7 +60,7 @@ import scipy.linalg
 import scipy.optimize
 
 from ..errors import NumericalError, ResourceLimitError
-from ..types import ArrayLike, FloatArray
+from ..types import ArrayLike, ComplexArray, FloatArray
 from .stability import unstable_poles
 
 __all__ = [
@@ -75,6 +75,7 @@ __all__ = [
     "linear_run",
     "step_covariance",
     "step_gramian",
+    "transition_states",
 ]
 
 #: Radians of the fastest mode per internal step.
@@ -416,6 +417,49 @@ def _advance(
     return exponential[:size, :size] @ s + exponential[:size, size:] @ u
 
 
+#: Largest condition number of the eigenvectors for `_Flow`'s modal route.
+_FLOW_CONDITION = 1e4
+
+
+class _Flow:
+    r"""``s(tau)`` of ``s' = A s + B u`` (``u`` held) for many ``tau``, one
+    decomposition for all of them.
+
+    With ``A = V diag(lambda) V^{-1}`` and ``c = V^{-1} s``, ``d = V^{-1} B u``:
+    ``s(tau) = V (e^{lambda tau} c + tau phi_1(lambda tau) d)``,
+    ``phi_1(z) = (e^z - 1) / z``. Where the eigenvectors are ill-conditioned
+    (condition above `_FLOW_CONDITION`: a defective or nearly defective
+    ``A``, such as a rigid-body Jordan block) every ``tau`` takes the
+    exponential instead (`_advance`).
+    """
+
+    def __init__(self, a: FloatArray, b: FloatArray | None) -> None:
+        self.a, self.b = a, b
+        self.modal: tuple[ComplexArray, ComplexArray, ComplexArray] | None = None
+        if a.size == 0:
+            return
+        eigenvalues, vectors = np.linalg.eig(a)
+        if not np.all(np.isfinite(eigenvalues)) or np.linalg.cond(vectors) > _FLOW_CONDITION:
+            return
+        self.modal = (eigenvalues, vectors, np.linalg.inv(vectors))
+
+    def at(self, s: FloatArray, u: FloatArray | None, tau: float) -> FloatArray:
+        """The state at `tau` from `s`, `u` held."""
+        if self.modal is None:
+            return _advance(self.a, self.b, s, u, tau)
+        eigenvalues, vectors, inverse = self.modal
+        z = eigenvalues * tau
+        coefficients = np.exp(z) * (inverse @ s)
+        if self.b is not None and u is not None and np.any(u):
+            small = np.abs(z) < 1e-2  # phi_1 by its series where (e^z - 1) / z cancels
+            series = np.ones_like(z)
+            for k in range(7, 1, -1):  # 1 + z/2 (1 + z/3 (1 + ... z/7)): error below 1e-16
+                series = 1.0 + z / k * series
+            phi = np.where(small, series, (np.exp(z) - 1.0) / np.where(small, 1.0, z))
+            coefficients = coefficients + tau * phi * (inverse @ (self.b @ u))
+        return (vectors @ coefficients).real
+
+
 def _squared_amplitudes(
     c_w: FloatArray, states: FloatArray, derivatives: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
@@ -469,6 +513,7 @@ class _AmplitudeTracker:
     ) -> FloatArray:
         """Per-mode settling times (0: never outside, NaN: outside at the end)."""
         result = np.zeros(self.last.size)
+        flow = _Flow(a, b) if np.any(self.last >= 0) else None
         for mode, last in enumerate(self.last):
             if last < 0:
                 continue
@@ -485,7 +530,7 @@ class _AmplitudeTracker:
                 rows: FloatArray = rows,
                 mode: int = mode,
             ) -> float:
-                value = rows @ _advance(a, b, state, held, tau)
+                value = rows @ cast(_Flow, flow).at(state, held, tau)
                 return float(value @ value) - self.limit[mode]
 
             low = fraction * h
@@ -581,6 +626,27 @@ def _propagate(
     filled = fine.transpose(1, 2, 0).reshape(size, coarse_count * block)
     states[:, 1:] = filled[:, :count]
     return states
+
+
+def transition_states(transition: FloatArray, state: FloatArray, count: int) -> FloatArray:
+    """``s_k = T^k s_0`` for ``k = 0 ... count``, as columns (`_propagate`:
+    the stacked powers of ``T`` fill the states between every 64th).
+
+    Parameters
+    ----------
+    transition : ndarray, shape (ns, ns)
+        ``T``.
+    state : ndarray, shape (ns,)
+        ``s_0``.
+    count : int
+        Number of steps.
+
+    Returns
+    -------
+    ndarray, shape (ns, count + 1)
+    """
+    powers = _transition_powers(transition) if count > 2 * _POWER_BLOCK else None
+    return _propagate(transition, np.asarray(state, dtype=float), count, powers)
 
 
 def _overflow(what: str, duration: float) -> NumericalError:
@@ -836,13 +902,14 @@ def _held_step(a: FloatArray, b: FloatArray, h: float) -> tuple[FloatArray, Floa
 
 
 def _held_amplitudes(
-    a: FloatArray, b: FloatArray, c_w: FloatArray, points: FloatArray, spread: FloatArray
+    c_wa: FloatArray, c_wb: FloatArray, c_w: FloatArray, points: FloatArray, spread: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Squared amplitudes at the grid `points` and their slopes at the left
     and right end of each interval, under the forces `spread` held on it
-    (the slopes differ where a held force jumps)."""
-    left, right = a @ points[:, :-1] + b @ spread, a @ points[:, 1:] + b @ spread
-    w, wl, wr = c_w @ points, c_w @ left, c_w @ right
+    (the slopes differ where a held force jumps); ``c_wa = C_w A`` and
+    ``c_wb = C_w B``, so that ``w' = C_w A s + C_w B F``."""
+    w, drift, pushed = c_w @ points, c_wa @ points, c_wb @ spread
+    wl, wr = drift[:, :-1] + pushed, drift[:, 1:] + pushed
     amplitude = w[0::2] ** 2 + w[1::2] ** 2
     slope_left = 2.0 * (w[0::2, :-1] * wl[0::2] + w[1::2, :-1] * wl[1::2])
     slope_right = 2.0 * (w[0::2, 1:] * wr[0::2] + w[1::2, 1:] * wr[1::2])
@@ -861,11 +928,13 @@ def _held_points(
     ``first, ..., first + K - 1`` (`inputs` held on each, K columns) and at
     the sample after the last."""
     size, last = phi.shape[0], first + inputs.shape[1]
-    grid = np.empty((size, last - first, substeps + 1))
+    if substeps == 1:  # the grid is the samples
+        return states[:, first : last + 1]
+    grid = np.empty((size, last - first, substeps))
     grid[:, :, 0] = states[:, first:last]
-    for j in range(substeps):  # the exact solution inside each interval
+    for j in range(substeps - 1):  # the exact solution inside each interval
         grid[:, :, j + 1] = phi @ grid[:, :, j] + gamma @ inputs
-    return np.concatenate([grid[:, :, :-1].reshape(size, -1), states[:, last : last + 1]], axis=1)
+    return np.concatenate([grid.reshape(size, -1), states[:, last : last + 1]], axis=1)
 
 
 def held_run(
@@ -922,12 +991,13 @@ def held_run(
     phi, gamma = _held_step(a, b, h)
     tracker = _AmplitudeTracker(band**2, modes)
     per_chunk = max(1, _CHUNK // substeps)
+    c_wa, c_wb = c_w @ a, c_w @ b
     for first in range(0, intervals, per_chunk):
         last = min(first + per_chunk, intervals)
         inputs = held[:, first:last]
         points = _held_points(phi, gamma, states, inputs, first, substeps)
         spread = np.repeat(inputs, substeps, axis=1)
-        amplitude, slope_left, slope_right = _held_amplitudes(a, b, c_w, points, spread)
+        amplitude, slope_left, slope_right = _held_amplitudes(c_wa, c_wb, c_w, points, spread)
         times = (first * substeps + np.arange(points.shape[1], dtype=float)) * h
         tracker.update(
             first * substeps, times, points, spread, amplitude, slope_left, slope_right, h

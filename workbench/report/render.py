@@ -23,9 +23,11 @@ from pathlib import Path
 
 import pandas as pd
 from markdown_it import MarkdownIt
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure as MatplotlibFigure
 
 from .. import __version__
+from ..analysis.figures import lay_out
 from ..progress import ProgressLike
 from .blocks import Block, Figure, Heading, Report, Table, Text, md_escape
 from .tables import column_groups, format_table
@@ -51,7 +53,18 @@ def figure_png(figure: MatplotlibFigure) -> bytes:
         The PNG file, at `DPI`.
     """
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
+    engine, dpi = figure.get_layout_engine(), figure.dpi
+    canvas = FigureCanvasAgg(figure)
+    figure.set_dpi(DPI)
+    try:
+        # one layout and one draw (savefig would lay out in a draw of its own first)
+        lay_out(figure, canvas.get_renderer())
+        figure.set_layout_engine("none")  # the layout done stays
+        canvas.print_png(buffer, metadata={"Software": None})
+    finally:
+        if engine is not None:
+            figure.set_layout_engine(engine)
+        figure.set_dpi(dpi)
     return buffer.getvalue()
 
 

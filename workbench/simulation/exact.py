@@ -19,6 +19,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
@@ -26,13 +27,19 @@ import scipy.optimize
 
 from ..errors import ResourceLimitError
 from ..numerics import metrics
+from ..numerics.held_recursion import HeldRecursion, held_recursion
 from ..types import ArrayLike, FloatArray
+
+if TYPE_CHECKING:
+    from ..laws.modal import LevelForm
 
 __all__ = [
     "Segment",
     "held_block_step",
     "held_pair_step",
+    "pair_step_matrices",
     "sampled_block_loop",
+    "sampled_level_loop",
     "sampled_observer_loop",
     "damped_response",
     "pair_response",
@@ -272,6 +279,86 @@ def _sampled_loop(
         advance(state, force, w[:, k + 1])
         estimate[:, k + 1] = phi0 @ guess + gamma0 @ np.concatenate([rate, force])
     return w, estimate, forces
+
+
+def pair_step_matrices(frequencies: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:
+    """`held_pair_step` as block-diagonal matrices ``(e^{A dt}, int_0^dt e^{A t} dt)``.
+
+    Parameters
+    ----------
+    frequencies : ndarray, shape (n,)
+        ``w_r`` [rad/s].
+    dt : float
+        The step [s].
+
+    Returns
+    -------
+    transition, held : ndarray, shape (2n, 2n)
+    """
+    cos, sin, one_minus_cos, sin_over = held_pair_step(frequencies, dt)
+    transition = np.stack([np.stack([cos, sin], -1), np.stack([-sin, cos], -1)], -2)
+    held = np.stack(
+        [np.stack([sin_over, one_minus_cos], -1), np.stack([-one_minus_cos, sin_over], -1)], -2
+    )
+    return scipy.linalg.block_diag(*transition), scipy.linalg.block_diag(*held)
+
+
+def sampled_level_loop(
+    plant_step: tuple[FloatArray, FloatArray],
+    form: LevelForm,
+    c: FloatArray,
+    a: FloatArray,
+    observer_step: tuple[FloatArray, FloatArray],
+    w0: FloatArray,
+    estimate0: FloatArray,
+    steps: int,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The sampled loop of `sampled_observer_loop` for a law with levels
+    (`ModalLaw.level_form`), a block of samples at a time between level
+    changes (`numerics.held_recursion`).
+
+    Plant and observer advance together: with ``s = [w; w_hat]``,
+    ``Phi = [[T, 0], [G_z C A, Phi0]]`` and
+    ``Gamma = [[H], [G_z C + G_f]]``, ``Gamma0 = [G_z, G_f]``.
+
+    Parameters
+    ----------
+    plant_step : tuple of ndarray
+        ``(T, H)``: the plant's exact step under held forces, shape (2n, 2n)
+        each (`pair_step_matrices`, or the blocks' `held_block_step`).
+    form : LevelForm
+        The law's levels and forces.
+    c : ndarray, shape (m, 2n)
+        The sensors' ``C`` (Eq. 23).
+    a : ndarray, shape (2n, 2n)
+        The modal ``A``.
+    observer_step : tuple of ndarray
+        ``(Phi0, Gamma0)``, the observer's zero-order-hold matrices.
+    w0, estimate0 : ndarray, shape (2n,)
+        Initial modal state and estimate.
+    steps : int
+        Number of samples after the initial one.
+
+    Returns
+    -------
+    w, estimate, forces : ndarray, shape (2n, steps + 1)
+    """
+    transition, held = plant_step
+    phi0, gamma0 = observer_step
+    size, sensed = w0.size, c.shape[0]
+    g_z, g_f = gamma0[:, :sensed], gamma0[:, sensed:]
+    phi = np.block([[transition, np.zeros((size, size))], [g_z @ (c @ a), phi0]])
+    gamma = np.vstack([held, g_z @ c + g_f])
+    read = np.hstack([np.zeros((size, size)), np.eye(size)])
+    states, forces = held_recursion(
+        HeldRecursion.of(phi, gamma),
+        read,
+        form.levels,
+        form.forces,
+        np.concatenate([w0, estimate0]),
+        steps,
+    )
+    return states[:size], states[size:], forces
 
 
 def held_block_step(blocks: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:

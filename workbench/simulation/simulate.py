@@ -670,6 +670,20 @@ def _sampled_exact(
     dt = cast(float, loop.dt)
     sampled = observer.to_statespace(dt=dt)
     n2 = 2 * loop.modes.n
+    observer_step = (np.asarray(sampled.A), np.asarray(sampled.B))
+    law, modes = loop.law, loop.modes
+    form = None if law is None else law.level_form(modes.frequencies, blocks=modes.blocks)
+    if form is not None:  # a block of samples at a time between level changes
+        if modes.blocks is None:
+            plant_step = exact.pair_step_matrices(modes.frequencies, dt)
+            a = np.asarray(modes.A)
+        else:
+            transition, held = exact.held_block_step(modes.blocks, dt)
+            plant_step = (scipy.linalg.block_diag(*transition), scipy.linalg.block_diag(*held))
+            a = scipy.linalg.block_diag(*modes.blocks)
+        return exact.sampled_level_loop(
+            plant_step, form, observer.C, a, observer_step, w0, np.zeros(n2), steps
+        )
     if loop.modes.blocks is not None:  # general blocks: their exact step, by expm
         return exact.sampled_block_loop(
             loop.modes.blocks,
