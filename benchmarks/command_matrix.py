@@ -1,20 +1,29 @@
-"""Wall time of every command on every design of the test matrix.
+"""Wall time of every command on every design, beside an earlier commit's.
 
 Runs ``python -m workbench <command> <design> ...`` as a user would (start-up
 included) for the designs of tests/test_matrix.py and prints a Markdown table,
-design x command, in seconds; a cell is "n/a" where the design lacks what the
-command needs (the command then ends in one line, exit 2). Also the start-up
-time of ``workbench --help``, best of five.
+design x command, in seconds, each cell ``new (old)``: this checkout, and the
+commit ``--baseline`` (default 578ca9d, before issue 30) exported beside it
+(benchmarks/baseline.py; both compiled, as an install would). A cell is
+"n/a" where the design lacks what the command needs (the command then ends
+in one line, exit 2).
 
-    python benchmarks/command_matrix.py
+First the targets of issue 30, best of ``--repeat`` runs of each route:
+``workbench --help``, ``modes`` on the oscillator, ``compare`` and
+``report`` on the paper's design.
+
+    python benchmarks/command_matrix.py [--baseline REF] [--repeat 3] [--targets-only]
 """
 
+import argparse
 import subprocess
 import sys
 import tempfile
 import time
 import tomllib
 from pathlib import Path
+
+from baseline import BASELINE, environment, export
 
 ROOT = Path(__file__).resolve().parents[1]
 DESIGNS = [
@@ -28,7 +37,7 @@ DESIGNS = [
 ]
 
 
-def _seconds(argv, cwd):
+def _seconds(argv, cwd, env=None):
     start = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-m", "workbench", *argv],
@@ -36,13 +45,14 @@ def _seconds(argv, cwd):
         text=True,
         cwd=cwd,
         check=False,
+        env=env,
     )
     elapsed = time.perf_counter() - start
     if done.returncode == 2:
         return "n/a"
     if done.returncode != 0:
         return f"exit {done.returncode}"
-    return f"{elapsed:.1f}"
+    return elapsed
 
 
 def _commands(design, data, out):
@@ -62,35 +72,77 @@ def _commands(design, data, out):
     yield "report", ["report", design, "--out", out / "report"]
 
 
+#: Issue 30's targets: (label, argv, target seconds).
+TARGETS = [
+    ("workbench --help", ["--help"], 0.1),
+    ("modes oscillator", ["modes", str(ROOT / "designs" / "oscillator.toml")], 1.0),
+    ("compare dual_spin_1979", ["compare", str(ROOT / "designs" / "dual_spin_1979.toml")], 2.0),
+    (
+        "report dual_spin_1979",
+        ["report", str(ROOT / "designs" / "dual_spin_1979.toml"), "--out", "{out}", "--force"],
+        6.0,
+    ),
+]
+
+
+def _best(argv, folder, env, repeat):
+    times = []
+    for _ in range(repeat):
+        seconds = _seconds(argv, folder, env)
+        if not isinstance(seconds, float):
+            return seconds
+        times.append(seconds)
+    return min(times)
+
+
+def targets(old_env, folder, repeat):
+    """The targets' table: best of `repeat` for each route, new and old alternating."""
+    print("| command | new [s] | old [s] | target [s] | met |\n|---|---|---|---|---|")
+    for label, argv, target in TARGETS:
+        argv = [a.format(out=Path(folder, "targets")) for a in argv]
+        new = _best(argv, folder, None, repeat)
+        old = _best(argv, folder, old_env, repeat)
+        met = "yes" if isinstance(new, float) and new <= target else "no"
+        print(f"| {label} | {new:.2f} | {old:.2f} | {target:.1f} | {met} |", flush=True)
+
+
 def main():
-    help_times = []
-    for _ in range(5):
-        start = time.perf_counter()
-        subprocess.run(
-            [sys.executable, "-m", "workbench", "--help"], capture_output=True, check=True
-        )
-        help_times.append(time.perf_counter() - start)
-    print(f"workbench --help: {min(help_times):.3f} s (best of 5)\n")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", default=BASELINE)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--targets-only", action="store_true")
+    args = parser.parse_args()
     rows, columns = {}, []
     with tempfile.TemporaryDirectory() as folder:
+        old_env = environment(export(args.baseline, folder))
+        print(f"new: this checkout; old: {args.baseline}\n")
+        targets(old_env, folder, args.repeat)
+        if args.targets_only:
+            return
         for name in DESIGNS:
             path = ROOT / "designs" / f"{name}.toml"
             data = tomllib.loads(path.read_text(encoding="utf-8"))
-            out = Path(folder) / name
             row = {}
-            for label, argv in _commands(str(path), data, out):
-                key = (
-                    "simulate (each law) --out"
-                    if label.startswith("simulate") and "--observer" not in label
-                    else label
-                )
-                seconds = _seconds([str(a) for a in argv], folder)
-                row[key] = seconds if key not in row else f"{row[key]} / {seconds}"
-                if key not in columns:
-                    columns.append(key)
-            rows[name] = row
-            print(f"{name}: {row}", file=sys.stderr, flush=True)
-    print("| design | " + " | ".join(columns) + " |")
+            for route, env in (("new", None), ("old", old_env)):
+                out = Path(folder) / route / name
+                for label, argv in _commands(str(path), data, out):
+                    key = (
+                        "simulate (each law) --out"
+                        if label.startswith("simulate") and "--observer" not in label
+                        else label
+                    )
+                    seconds = _seconds([str(a) for a in argv], folder, env)
+                    cell = seconds if isinstance(seconds, str) else f"{seconds:.1f}"
+                    entry = row.setdefault(key, {"new": [], "old": []})
+                    entry[route].append(cell)
+                    if key not in columns:
+                        columns.append(key)
+            rows[name] = {
+                key: " / ".join(cells["new"]) + " (" + " / ".join(cells["old"]) + ")"
+                for key, cells in row.items()
+            }
+            print(f"{name}: {rows[name]}", file=sys.stderr, flush=True)
+    print("\n| design | " + " | ".join(columns) + " |")
     print("|---" * (len(columns) + 1) + "|")
     for name, row in rows.items():
         print(f"| {name} | " + " | ".join(row.get(column, "n/a") for column in columns) + " |")

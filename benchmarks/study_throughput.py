@@ -1,74 +1,46 @@
-"""Cases per second of the Monte Carlo study, four ways, side by side in one run.
+"""Cases per second of the Monte Carlo study: today's code beside an earlier commit's, one run.
 
 The study is designs/studies/dual_spin_monte_carlo.toml (the paper's seven
 designs, designed once on the nominal spacecraft, each run on a spacecraft
 whose inertias and spin rate are drawn within 10 %), its first ``--cases``
-cases:
+cases, computed three ways by each route:
 
-- ``plain loop``: what a user would write without the study machinery, over
-  the public API: `compare` once on the nominal design, then per case the
-  perturbed spacecraft (``DualSpinSpacecraft.replace``), every design's
-  closed-loop poles on it and its run (``respond(..., plant=...)``);
-- ``study, in process``: `Study.run(workers=0)` (store writes included);
-- ``study, 1 worker`` and ``study, 2 workers``: `Study.run(client)` on a
-  local `dask.distributed` cluster of single-threaded worker processes
-  started beforehand (its start-up, printed apart, not in the rate).
+- ``in process``: `Study.run(workers=0)` (store writes included);
+- ``1 worker`` and ``2 workers``: `Study.run(client)` on a local
+  `dask.distributed` cluster of single-threaded worker processes started
+  beforehand (its start-up printed apart, not in the rate).
 
-Each study run writes a fresh store. Two overheads are printed: the worker
-time not spent computing cases (workers x seconds minus the cases' own
-seconds, recorded in the store) per case, which holds what a run pays once
-(each worker's first import, the wait for the last case); and the per-case
-overhead itself, the gaps between one worker's consecutive cases in the
-trace (``WORKBENCH_STUDY_TRACE``). The two
-routes' metrics for the same cases are compared (largest relative
-difference of the settling times).
+The routes are this checkout (``new``) and the commit ``--baseline``
+(``old``, default 578ca9d: the per-sample loops), exported with
+``git archive`` into a temporary folder; each runs in its own Python process
+with ``PYTHONPATH`` on its tree (the Dask workers inherit it), the same
+environment otherwise. Printed: the side-by-side table, each route's
+per-case overhead (the gaps between a worker's consecutive cases, from
+``WORKBENCH_STUDY_TRACE``), and the largest relative difference of any
+metric of any case between the two routes' stores.
 
-Run:  python benchmarks/study_throughput.py [--cases 32]
+``--full`` also runs the whole shipped study (1,000 cases) with today's
+code as a user would, ``workbench study ... --workers 2 --report DIR``,
+end to end: start-up, the cluster, the store written, the report built.
+
+Run:  python benchmarks/study_throughput.py [--cases 32] [--baseline REF] [--full]
 """
 
 import argparse
+import json
 import logging
+import math
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
+from baseline import BASELINE, environment, export
 
-import workbench as wb
-
-STUDY = Path(__file__).resolve().parents[1] / "designs" / "studies" / "dual_spin_monte_carlo.toml"
-
-
-def plain_loop(study, cases):
-    """The Monte Carlo by hand: every design on every perturbed spacecraft."""
-    from workbench.analysis.comparison import settings
-
-    design = wb.load_design(study.spec.design_path)
-    comparison = wb.compare(design)
-    spec = settings(design, design.modes())
-    x0 = np.asarray(design.simulation.initial_state, dtype=float)
-    timepts = design.simulation.timepts()
-    nominal = design.plant
-    settling = {}
-    for key, case in cases:
-        inertia = np.array(nominal.inertia) * [case[f"plant.inertia[{i}]"] for i in range(3)]
-        true = nominal.replace(
-            inertia=tuple(inertia),
-            rotor_transverse_inertia=nominal.rotor_transverse_inertia
-            * case["plant.rotor_transverse_inertia"],
-            rotor_axial_inertia=nominal.rotor_axial_inertia * case["plant.rotor_axial_inertia"],
-            spin_rate=nominal.spin_rate * case["plant.spin_rate"],
-        ).system()
-        for name, item in comparison.designs.items():
-            stable = True
-            if item.is_linear:
-                poles = np.linalg.eigvals(item.closed_loop_matrix_on(true))
-                stable = poles.real.max() < 0
-            if stable:
-                run = item.respond(x0, timepts, spec.sample_time, spec.band, plant=true)
-                settling[(key, name)] = run.settling_time
-    return settling
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = ROOT / "designs" / "studies" / "dual_spin_monte_carlo.toml"
 
 
 def gaps(trace):
@@ -83,94 +55,179 @@ def gaps(trace):
         ends = [t for t, event in items if event == "end"]
         starts = [t for t, event in items if event == "start"]
         found.extend(start - end for end, start in zip(ends, starts[1:], strict=False))
-    return np.array(found)
+    return sorted(found)
+
+
+def measure(cases, folder):
+    """One route's three runs (in this process's code); a JSON record."""
+    from distributed import Client, LocalCluster
+
+    import workbench as wb
+
+    def fresh(name):
+        return wb.Study.from_file(STUDY, store=Path(folder, f"{name}.sqlite")).head(cases)
+
+    record = {"rows": [], "gaps": {}, "startup": {}}
+    item = fresh("serial")
+    started = time.perf_counter()
+    item.run(workers=0)
+    record["rows"].append(["in process", 0, time.perf_counter() - started])
+    for workers in (1, 2):
+        trace = Path(folder, f"trace{workers}")
+        os.environ["WORKBENCH_STUDY_TRACE"] = str(trace)  # the workers inherit it
+        started = time.perf_counter()
+        with (
+            LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=logging.ERROR,
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            record["startup"][workers] = time.perf_counter() - started
+            item = fresh(f"workers{workers}")
+            started = time.perf_counter()
+            item.run(client)
+            record["rows"].append(
+                [f"{workers} worker{'s' * (workers > 1)}", workers, time.perf_counter() - started]
+            )
+        del os.environ["WORKBENCH_STUDY_TRACE"]
+        record["gaps"][workers] = gaps(trace)
+    return record
+
+
+def run_route(tree, cases, folder):
+    """`measure` in a fresh interpreter importing workbench from `tree`."""
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(Path(__file__).resolve()),
+            "--measure",
+            str(folder),
+            "--cases",
+            str(cases),
+        ],
+        env=environment(tree),
+        capture_output=True,
+        text=True,
+        check=False,
+        cwd=folder,
+    )
+    if done.returncode != 0:
+        raise SystemExit(f"the route in {tree} failed:\n{done.stderr[-3000:]}")
+    return json.loads(done.stdout.splitlines()[-1])
+
+
+def largest_difference(old_store, new_store, cases):
+    """The largest relative difference of any metric of any case, and where."""
+    import numpy as np
+
+    import workbench as wb
+
+    old = wb.Study.from_file(STUDY, store=old_store).head(cases).results()
+    new = wb.Study.from_file(STUDY, store=new_store).head(cases).results()
+    worst, where, compared = 0.0, None, 0
+    for column in (c for c in old.columns if c.startswith("metric.")):
+        for key in old.index:
+            before, after = old.at[key, column], new.at[key, column]
+            missing = [
+                v is None or (isinstance(v, float) and math.isnan(v)) for v in (before, after)
+            ]
+            if any(missing):
+                if missing[0] != missing[1]:
+                    return math.inf, (column, key), compared
+                continue
+            compared += 1
+            difference = abs(after - before) / max(abs(before), 1e-300)
+            if difference > worst:
+                worst, where = float(difference), (column, key[:8])
+    del np
+    return worst, where, compared
+
+
+def full_study():
+    """The shipped study, 1,000 cases, as `workbench study` runs it on 2 workers."""
+    with tempfile.TemporaryDirectory() as folder:
+        started = time.perf_counter()
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "workbench",
+                "study",
+                str(STUDY),
+                "--workers",
+                "2",
+                "--store",
+                str(Path(folder, "study.sqlite")),
+                "--report",
+                str(Path(folder, "report")),
+            ],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        seconds = time.perf_counter() - started
+        if done.returncode != 0:
+            raise SystemExit(f"workbench study failed:\n{done.stderr[-3000:]}")
+        return seconds, done.stdout.strip().splitlines()[-1:]
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=32)
+    parser.add_argument("--baseline", default=BASELINE, help="the old route's commit")
+    parser.add_argument("--full", action="store_true", help="also the 1,000-case study")
+    parser.add_argument("--measure", help=argparse.SUPPRESS)  # a route's own process
     args = parser.parse_args()
-    from distributed import Client, LocalCluster
-
-    study = wb.Study.from_file(STUDY)
-    cases = study.cases()[: args.cases]
-    rows = []
-    started = time.perf_counter()
-    reference = plain_loop(study, cases)
-    plain = time.perf_counter() - started
-    rows.append(("plain loop (1 process)", 1, plain, plain))
+    if args.measure:
+        print(json.dumps(measure(args.cases, args.measure)))
+        return
     with tempfile.TemporaryDirectory() as folder:
-
-        def fresh(name):
-            item = wb.Study.from_file(STUDY, store=Path(folder, f"{name}.sqlite"))
-            return item.head(args.cases)
-
-        item = fresh("serial")
-        started = time.perf_counter()
-        item.run(workers=0)
-        results = item.results()
-        rows.append(("study, in process", 1, time.perf_counter() - started, results.seconds.sum()))
-        startups, between = {}, {}
-        for workers in (1, 2):
-            trace = Path(folder, f"trace{workers}")
-            os.environ["WORKBENCH_STUDY_TRACE"] = str(trace)  # the workers inherit it
-            started = time.perf_counter()
-            with (
-                LocalCluster(
-                    n_workers=workers,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=":0",
-                    silence_logs=logging.ERROR,
-                ) as cluster,
-                Client(cluster) as client,
-            ):
-                startups[workers] = time.perf_counter() - started
-                item = fresh(f"workers{workers}")
-                started = time.perf_counter()
-                item.run(client)
-                seconds = time.perf_counter() - started
-                compute = item.results().seconds.sum()
-            del os.environ["WORKBENCH_STUDY_TRACE"]
-            between[workers] = gaps(trace)
-            rows.append(
-                (f"study, {workers} worker{'s' * (workers > 1)}", workers, seconds, compute)
+        old_folder, new_folder = Path(folder, "old"), Path(folder, "new")
+        old_folder.mkdir()
+        new_folder.mkdir()
+        tree = export(args.baseline, folder)
+        old = run_route(tree, args.cases, old_folder)
+        new = run_route(ROOT, args.cases, new_folder)
+        worst, where, compared = largest_difference(
+            old_folder / "serial.sqlite", new_folder / "serial.sqlite", args.cases
+        )
+    count = args.cases
+    print(
+        f"Monte Carlo study, first {count} cases (7 designs each), this machine "
+        f"(old: {args.baseline}, new: this checkout):"
+    )
+    print(
+        f"{'run':<12} {'old s':>8} {'new s':>8} {'old cases/s':>12} {'new cases/s':>12} "
+        f"{'old ms/case':>12} {'new ms/case':>12} {'speed-up':>9}"
+    )
+    for (label, _, before), (_, _, after) in zip(old["rows"], new["rows"], strict=True):
+        print(
+            f"{label:<12} {before:>8.2f} {after:>8.2f} {count / before:>12.2f} "
+            f"{count / after:>12.2f} {1000 * before / count:>12.1f} "
+            f"{1000 * after / count:>12.1f} {before / after:>8.1f}x"
+        )
+    for name, record in (("old", old), ("new", new)):
+        for workers, found in record["gaps"].items():
+            middle = found[len(found) // 2] if found else math.nan
+            print(
+                f"{name}, {workers} worker{'s' * (int(workers) > 1)}: median gap between a "
+                f"worker's cases (the per-case overhead; aim < 2 ms) {1000 * middle:.2f} ms "
+                f"over {len(found)} gaps; cluster start-up {record['startup'][workers]:.1f} s"
             )
-    worst = 0.0
-    for (key, name), value in reference.items():
-        stored = results.at[key, f"metric.{name}.settling_time"]
-        if np.isfinite(value) and stored is not None and np.isfinite(stored):
-            worst = max(worst, abs(stored - value) / abs(value))
-    count = len(cases)
-    print(f"Monte Carlo study, first {count} cases (7 designs each), this machine:")
     print(
-        f"{'route':<26} {'workers':>7} {'seconds':>9} {'cases/s':>9} {'case compute':>13} "
-        f"{'overhead/case':>14}"
+        f"largest relative difference of any metric, new vs old, over {compared} values: "
+        f"{worst:.1e}" + (f" ({where[0]}, case {where[1]})" if where else "")
     )
-    for label, workers, seconds, compute in rows:
-        overhead = (workers * seconds - compute) / count  # worker time not spent in cases
+    if args.full:
+        seconds, last = full_study()
         print(
-            f"{label:<26} {workers:>7} {seconds:>9.2f} {count / seconds:>9.3f} "
-            f"{compute:>11.2f} s {1000 * overhead:>11.1f} ms"
+            f"the whole study (1,000 cases), `workbench study --workers 2 --report`, end to "
+            f"end: {seconds:.1f} s (target 60 s); it printed: {' '.join(last)}"
         )
-    for workers, found in between.items():
-        print(
-            f"{workers} worker{'s' * (workers > 1)}: gap between a worker's consecutive cases "
-            f"(the per-case overhead; aim < 5 ms): median {1000 * np.median(found):.2f} ms, "
-            f"95 % {1000 * np.quantile(found, 0.95):.2f} ms, over {found.size} gaps"
-        )
-    print(
-        "(overhead/case above also holds what is paid once per run: each worker's first import "
-        "and the last case's wait)"
-    )
-    one = next(row[2] for row in rows if row[1] == 1 and "worker" in row[0])
-    two = next(row[2] for row in rows if row[1] == 2)
-    print(f"2 workers against 1: {one / two:.2f}x (aim: >= 1.7x on 2 cores)")
-    print(
-        f"cluster start-up (not in the rates): 1 worker {startups[1]:.1f} s, "
-        f"2 workers {startups[2]:.1f} s"
-    )
-    print(f"largest relative difference of the settling times, study vs plain loop: {worst:.1e}")
 
 
 if __name__ == "__main__":

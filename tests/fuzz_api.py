@@ -350,15 +350,25 @@ def flag_calls():
 HEAVY_FLAGS = {("build_report", "timings"), ("write_report", "force"), ("write_report", "timings")}
 
 
+class _AnyAttribute(type):
+    def __getattr__(cls, name):
+        return object
+
+
+class _TypeCheckingOnly(metaclass=_AnyAttribute):
+    """A name only imported for type checking: a type, and a module whose
+    every attribute (``control.StateSpace``) is `object`."""
+
+
 def type_hints(function):
     """`typing.get_type_hints` of `function`, names only imported for type
-    checking (``Client``, ``Figure``) taken as `object`."""
+    checking (``Client``, ``Figure``, ``control``) taken as `_TypeCheckingOnly`."""
     missing = {}
     for _ in range(10):
         try:
             return typing.get_type_hints(function, localns=missing)
         except NameError as error:
-            missing[error.name] = object
+            missing[error.name] = _TypeCheckingOnly
     raise AssertionError(f"cannot resolve the annotations of {function.__qualname__}")
 
 

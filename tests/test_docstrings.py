@@ -18,7 +18,7 @@ MODULES = [
     "workbench.laws.modal",
     "workbench.laws.observer",
     "workbench.loops",
-    "workbench.simulation.simulate",
+    "workbench.simulation.simulator",
     "workbench.studies.store",
     "workbench.plant.synthetic",
     "workbench.analysis.campbell",

@@ -19,7 +19,7 @@ import workbench as wb
 from workbench.cli import main
 from workbench.laws.modal import pair_blocks
 from workbench.laws.registry import LAWS
-from workbench.simulation.simulate import PYTHON_CONTROL_RESOLUTION
+from workbench.simulation.simulator import PYTHON_CONTROL_RESOLUTION
 
 ROTOR = ROOT / "designs" / "rotor_optimal.toml"
 STUDY = ROOT / "designs" / "studies" / "rotor_optimal_weights.toml"

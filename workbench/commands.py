@@ -15,30 +15,22 @@ import os
 import time
 from argparse import Namespace
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
-from matplotlib.figure import Figure
 
 from . import __version__
-from .analysis import observer_figure, phase_plane_figure, response_figure
-from .analysis.comparison import compare
-from .analysis.placement import (
-    CRITERIA,
-    placement_curve,
-    placement_estimate,
-    placement_problem,
-    search_placement,
-)
-from .analysis.stability_map import stability_map
 from .designs import Design, load_design
 from .errors import ArgumentError, DesignFileError, OutputError
 from .io.output import write_files
 from .plant import ModalBasis, modal_analysis
 from .progress import Progress
-from .report import write_report
-from .runs import METRICS, metric_record
-from .simulation import SimulationResult, simulate
+
+if TYPE_CHECKING:  # each command imports the analyses, pandas and matplotlib it uses
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from .simulation import SimulationResult
 
 __all__ = [
     "calibrate",
@@ -64,6 +56,8 @@ def modes(args: Namespace) -> None:
     args : argparse.Namespace
         ``design`` (the file) and ``json`` (print one JSON record).
     """
+    import pandas as pd
+
     design = load_design(args.design)
     basis = modal_analysis(design.system())
     residuals = basis.residuals()
@@ -139,6 +133,10 @@ def campbell(args: Namespace) -> None:
         ``design``, ``range`` (LOW HIGH or None: 0 to twice the design's spin
         rate), ``points`` and ``json``.
     """
+    import pandas as pd
+
+    from .analysis.stability_map import stability_map
+
     design = load_design(args.design)
     if design.spin_rate is None:
         raise ArgumentError(
@@ -242,6 +240,7 @@ def _figure_choices(
     plant states) and phase-plane modes if given, else the velocity of the
     dominant coordinate of each of the two slowest modes of this run, and
     the slowest mode's phase plane (relays)."""
+
     spec, system = design.report, modes.system
     settling = result.metrics["time_in_band [s]"].to_numpy(dtype=float)
     order = sorted(range(modes.n), key=lambda r: (-np.nan_to_num(settling[r], nan=np.inf), r))
@@ -257,6 +256,7 @@ def _finite(value: object) -> object:
 
 
 def _simulation_record(result: SimulationResult) -> dict[str, object]:
+
     metrics = result.metrics.reset_index()
     modes = []
     for row in metrics.to_dict(orient="records"):
@@ -305,6 +305,9 @@ def simulate_law(args: Namespace) -> None:
         (the route), ``observer`` (through the ``[observer]``), ``out`` (a
         folder or None), ``force``, ``json`` and ``quiet``.
     """
+    from .analysis import observer_figure, phase_plane_figure, response_figure
+    from .simulation import simulate
+
     design = load_design(args.design)
     if design.simulation is None:
         raise DesignFileError(f"{design.path}: the design has no [simulation] table")
@@ -376,6 +379,7 @@ def observe(args: Namespace) -> None:
     args : argparse.Namespace
         ``design`` (the file) and ``json`` (print one JSON record).
     """
+
     design = load_design(args.design)
     observer = design.design_observer()
     spec = design.observer
@@ -433,6 +437,9 @@ def compare_designs(args: Namespace) -> None:
         ``design`` (the file), ``json`` (one record per design), ``wide``
         (every column) and ``quiet``.
     """
+    from .analysis.comparison import compare
+    from .runs import METRICS, metric_record
+
     design = load_design(args.design)
     with _progress(args, "workbench compare") as progress:
         comparison = compare(design, progress=progress)
@@ -473,6 +480,14 @@ def place(args: Namespace) -> None:
         ``[placement]`` defaults), ``curve`` (the best score for every count
         up to ``count``), ``json`` and ``quiet``.
     """
+    from .analysis.placement import (
+        CRITERIA,
+        placement_curve,
+        placement_estimate,
+        placement_problem,
+        search_placement,
+    )
+
     design = load_design(args.design)
     spec = design.placement
     if spec is None:
@@ -562,6 +577,8 @@ def report(args: Namespace) -> None:
         ``design`` (the file), ``out`` (the report folder), ``force``,
         ``timings`` and ``quiet``.
     """
+    from .report import write_report
+
     started = time.perf_counter()
     design = load_design(args.design)
     with _progress(args, "workbench report") as progress:

@@ -6,6 +6,8 @@ by key against the schema of docs/designs.md (workbench/schema/);
 nothing in it is executed. Every error names the file and the key path.
 """
 
+from __future__ import annotations
+
 import dataclasses
 import functools
 import os
@@ -13,16 +15,13 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .checks import check_flag, instance_of
 from .display import clip, fmt, html_table, listed, one_line, quoted, short_names
 from .errors import ArgumentTypeError, DesignFileError, WorkbenchError
 from .io.reader import MAX_FILE_BYTES, Reader, read_toml
-from .laws import ObserverDesign, design_observer
-from .laws.modal import ModalLaw
 from .limits import MAX_MEMORY, check_memory
-from .loops import ClosedLoop, closed_loop
 from .plant import (
     Actuators,
     CalibrationResult,
@@ -59,8 +58,13 @@ from .schema import (
 )
 from .schema.placement import MAX_PLACEMENT_SETS
 from .schema.plants import read_files
-from .simulation.simulate import SimulationCase, SimulationSource
+from .simulation.source import SimulationCase, SimulationSource
 from .types import ArrayLike
+
+if TYPE_CHECKING:  # the laws and loops (python-control) are imported where used
+    from .laws import ObserverDesign
+    from .laws.modal import ModalLaw
+    from .loops import ClosedLoop
 
 __all__ = [
     "CalibrationSpec",
@@ -315,6 +319,8 @@ class Design(SimulationSource):
         -------
         ClosedLoop
         """
+        from .loops import closed_loop
+
         observer = check_flag(observer, "observer")
         modes = self._modes(modes)
         law = None if name is None else self.law(name, modes)
@@ -391,6 +397,8 @@ class Design(SimulationSource):
         DesignFileError
             If the design has no ``[observer]``, or its poles cannot be placed.
         """
+        from .laws.observer import design_observer
+
         spec = self._observer_spec()
         modes = self._modes(modes)
         with self.keyed("observer.poles"):

@@ -15,17 +15,21 @@ Every loop offers the outputs ``w`` (``xi<r>, eta<r>``), ``x``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from .checks import as_vector, described
 from .display import clip, fmt, html_table, one_line, short_names
 from .errors import ArgumentError, ArgumentTypeError
-from .laws import ObserverDesign
 from .laws.modal import ModalLaw, modal_force_names, static_gain
 from .plant import ModalBasis
 from .types import ArrayLike, FloatArray
+
+if TYPE_CHECKING:  # python-control and the observer are imported where a loop is built
+    import control
+
+    from .laws.observer import ObserverDesign
 
 __all__ = ["ClosedLoop", "closed_loop"]
 
@@ -139,6 +143,8 @@ def _modal_plant(modes: ModalBasis, dt: float | None = None) -> control.StateSpa
     With `dt`, python-control's zero-order-hold sampling of it (exact under
     forces held over each step).
     """
+    import control
+
     n = modes.n
     names = {
         "states": list(modes.state_names),
@@ -163,6 +169,8 @@ def _coupled_plant(modes: ModalBasis) -> list[control.StateSpace]:
     driven by ``U = M P [Y; Z]``; general: ``x' = A x + u`` with
     ``u = V f`` (``W^T V = I``: the modal forces ``f`` exactly).
     """
+    import control
+
     system = modes.system
     forces = modal_force_names(modes.n)
     if modes.is_conservative:
@@ -215,6 +223,8 @@ def _check_loop(
     dt: float | None,
 ) -> None:
     """Refuse the arguments of `closed_loop` that do not make a loop."""
+    from .laws.observer import ObserverDesign
+
     if not isinstance(modes, ModalBasis):
         raise ArgumentTypeError(f"modes must be a ModalBasis; got {type(modes).__name__}")
     if law is not None and not isinstance(law, ModalLaw):
@@ -286,6 +296,8 @@ def closed_loop(
     >>> bool(max(loop.system.poles().real) < -0.19)
     True
     """
+    import control
+
     _check_loop(modes, law, plant, observer, dt)
     n, system = modes.n, modes.system
     forces = modal_force_names(n)

@@ -53,6 +53,7 @@ from ..laws.poles import check_stable
 from ..laws.registry import LAWS
 from ..limits import check_memory
 from ..numerics.metrics import MAX_STEPS, RESOLUTION
+from ..numerics.threads import blas_threads_for
 from ..plant import Actuators, GyroscopicSystem, ModalBasis, modal_analysis
 from ..progress import QUIET, Progress, check_progress
 from ..runs import METRICS, DesignFacts, metric
@@ -1041,6 +1042,11 @@ def compare_plan(plan: ComparisonPlan, progress: Progress = _QUIET) -> Compariso
     -------
     Comparison
     """
+    with blas_threads_for(4 * plan.modes.n):  # small dense problems: one BLAS thread
+        return _compare_plan(plan, progress)
+
+
+def _compare_plan(plan: ComparisonPlan, progress: Progress) -> Comparison:
     design, modes, spec = plan.design, plan.modes, plan.spec
     progress("comparison: designs")
     designs, times = build_designs(plan)

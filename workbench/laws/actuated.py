@@ -37,6 +37,7 @@ import scipy.linalg
 from ..display import clip, fmt, html_table, listed, one_line
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError, NumericalError
 from ..numerics.metrics import RunMetrics, linear_run, transition_states
+from ..numerics.threads import blas_threads_for
 from ..plant import Actuators, GyroscopicSystem, ModalBasis
 from ..plant.gyroscopic import SIGNAL_NAMES, signal_clashes
 from ..runs import Response
@@ -461,6 +462,17 @@ class ActuatedDesign(ABC):
         -------
         Trajectory
         """
+        with blas_threads_for(4 * self.system.n):  # a few dozen states: one BLAS thread
+            return self._linear_response(x0, timepts, band, plant)
+
+    def _linear_response(
+        self,
+        x0: ArrayLike,
+        timepts: FloatArray,
+        band: ArrayLike,
+        plant: GyroscopicSystem | None,
+    ) -> Trajectory:
+        """`respond` of a linear design."""
         a_loop, c = self._closed_loop_matrices_on(self.system if plant is None else plant)
         n = self.system.n
         x0 = np.asarray(x0, dtype=float)

@@ -24,15 +24,17 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import ClassVar, cast
+from typing import TYPE_CHECKING, ClassVar, cast
 
-import control
 import numpy as np
 
 from ..checks import as_real_array, read_only
 from ..display import fmt
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..types import ArrayLike, BoolArray, ComplexArray, FloatArray
+
+if TYPE_CHECKING:  # python-control is imported where a system is built
+    import control
 
 __all__ = [
     "LevelForm",
@@ -109,6 +111,8 @@ def static_gain(
     -------
     control.StateSpace
     """
+    import control
+
     return control.ss(
         [], [], [], gain, inputs=list(inputs), outputs=list(outputs), name=name, dt=None
     )
@@ -755,6 +759,8 @@ class ModalLaw(ABC):
 
         def output(t: float, x: FloatArray, u: FloatArray, params: dict) -> FloatArray:
             return force(np.asarray(u, dtype=float))
+
+        import control
 
         return control.nlsys(
             None,

@@ -10,12 +10,11 @@ the caller allows unstable designs explicitly.
 from __future__ import annotations
 
 import numbers
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 import scipy.linalg
 import scipy.linalg.lapack
-import scipy.optimize
 
 from ..checks import described
 from ..errors import (
@@ -28,6 +27,9 @@ from ..errors import (
 )
 from ..numerics.stability import MARGINAL_RTOL, unstable_poles
 from ..types import ArrayLike, ComplexArray, FloatArray, IntArray
+
+if TYPE_CHECKING:  # pandas is imported where a table is made
+    import pandas as pd
 
 __all__ = [
     "MARGINAL_RTOL",
@@ -204,6 +206,8 @@ def matched(requested: ArrayLike, achieved: ArrayLike) -> ComplexArray:
     requested = np.asarray(requested, dtype=complex)
     achieved = np.asarray(achieved, dtype=complex)
     cost = np.abs(requested[:, None] - achieved[None, :])
+    import scipy.optimize  # here: reading a design file need not import it
+
     _, columns = scipy.optimize.linear_sum_assignment(cost)
     return achieved[columns]
 
@@ -242,6 +246,8 @@ def pole_table(requested: ArrayLike | None, achieved: ArrayLike) -> pd.DataFrame
         One row per pole, indexed from 1.
     """
     achieved = np.asarray(achieved, dtype=complex)
+    import pandas as pd
+
     frame = pd.DataFrame(
         {"achieved re": achieved.real, "achieved im": achieved.imag},
         index=pd.RangeIndex(1, achieved.size + 1, name="pole"),

@@ -41,6 +41,7 @@ from ..display import (
 from ..errors import ArgumentError, ArgumentTypeError, DimensionError
 from ..numerics.held_recursion import HeldRecursion, held_recursion
 from ..numerics.metrics import RunMetrics, held_run
+from ..numerics.threads import blas_threads_for
 from ..plant import Actuators, GyroscopicSystem, ModalBasis
 from ..types import ArrayLike, BoolArray, ComplexArray, FloatArray
 from .actuated import ActuatedDesign, Trajectory, actuated_loop, check_plant
@@ -454,6 +455,19 @@ class ModalRealization(ActuatedDesign):
         every = _samples_per_step(timepts, sample_time)
         if plant is not None:
             check_plant(plant, self.actuators)
+        with blas_threads_for(4 * self.system.n):  # a few dozen states: one BLAS thread
+            return self._sampled_run(x0, timepts, sample_time, every, band, plant)
+
+    def _sampled_run(
+        self,
+        x0: ArrayLike,
+        timepts: FloatArray,
+        sample_time: float,
+        every: int,
+        band: ArrayLike,
+        plant: GyroscopicSystem | None,
+    ) -> Trajectory:
+        """`respond` of a nonlinear law, sampled every `sample_time`."""
         system = self.system if plant is None else plant
         fine_x, fine_forces, fine_seen = self.sampled_response(
             x0, sample_time, (timepts.size - 1) * every, plant

@@ -10,12 +10,13 @@ influence ``B_w = P^T [B_q; 0]``. Since the forces enter through the
 by actuators are realizable by construction.
 """
 
+from __future__ import annotations
+
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Self
 
-import control
 import numpy as np
 
 from ..checks import as_real_array, check_flag, check_names, described, read_only
@@ -25,6 +26,9 @@ from ..types import ArrayLike, FloatArray
 from .coordinates import Coordinates
 from .gyroscopic import GyroscopicSystem
 from .modal import ModalBasis
+
+if TYPE_CHECKING:  # python-control is imported where a system is built
+    import control
 
 __all__ = ["Actuators"]
 
@@ -309,6 +313,8 @@ class Actuators:
             b = np.hstack([b, self.input_matrix(system)])
             inputs += [f"d_{name}" for name in self.names]
         states = list(system.state_names)
+        import control
+
         return control.ss(
             a,
             b,

@@ -53,7 +53,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import scipy.interpolate
 import scipy.sparse
 
 from ..checks import as_real_array, described, read_only
@@ -436,6 +435,8 @@ def _pair(coordinates: object) -> tuple[int | str, int | str]:
 
 def _ross_interpolant(rates: FloatArray, values: FloatArray) -> Any:
     """ROSS's interpolant of one coefficient's column (``_process_coefficient``)."""
+    import scipy.interpolate  # here: a design without a bearing table need not import it
+
     if rates.size >= 4:
         # ROSS silences FITPACK's warnings about the smoothing condition too
         with warnings.catch_warnings():

@@ -1,14 +1,14 @@
 """Fit scalar model parameters to reported natural frequencies."""
 
+from __future__ import annotations
+
 import itertools
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
-import pandas as pd
-import scipy.optimize
 
 from ..checks import as_vector, check_names, described, integer_in_range, read_only, real_number
 from ..display import listed, quoted
@@ -16,6 +16,9 @@ from ..errors import ArgumentError, ArgumentTypeError, CalibrationError
 from ..types import ArrayLike, FloatArray
 from .gyroscopic import GyroscopicSystem
 from .modal import modal_analysis
+
+if TYPE_CHECKING:  # pandas is imported where a table is made
+    import pandas as pd
 
 __all__ = ["CalibrationResult", "calibrate"]
 
@@ -27,7 +30,7 @@ IDENTIFIABILITY_LIMIT = 1e8
 class _Model(Protocol):
     """What `calibrate` fits: a frozen parameter set (`DualSpinSpacecraft`)."""
 
-    def replace(self, **changes: float) -> "_Model":
+    def replace(self, **changes: float) -> _Model:
         """A copy with some parameters changed."""
         ...
 
@@ -78,6 +81,8 @@ class CalibrationResult:
         pandas.DataFrame
             One row per target (index ``mode``, from 1).
         """
+        import pandas as pd
+
         return pd.DataFrame(
             {
                 "target [rad/s]": self.targets,
@@ -290,6 +295,8 @@ def _fit(
         raise ArgumentError("the model's current parameter values lie outside the bounds")
     best_start = min(starts, key=lambda s: float(np.sum(residuals(s) ** 2)))
     scale = np.where(best_start != 0, np.abs(best_start), 1.0)
+    import scipy.optimize  # here: reading a design file need not import it
+
     solution = scipy.optimize.least_squares(
         residuals,
         best_start,

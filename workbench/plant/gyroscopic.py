@@ -9,7 +9,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar, cast
 
-import control
 import numpy as np
 import scipy.linalg
 import scipy.sparse
@@ -28,6 +27,9 @@ from ..numerics.sparse import SparseCholesky, as_sparse_square, is_sparse, spars
 from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
 from .coordinates import Coordinates
 from .second_order import circulatory_matrix, damping_matrix, rigid_body_count, stiffness_factor
+
+if TYPE_CHECKING:  # python-control is imported where a system is built
+    import control
 
 __all__ = ["DENSE_LIMIT", "GyroscopicSystem", "PlantModel", "no_spin_rate"]
 
@@ -784,6 +786,8 @@ class GyroscopicSystem(PlantModel):
         a, b = self.state_matrices(inputs)
         input_names = self.force_names if inputs == "Q" else self.generalized_input_names
         states = list(self.state_names)
+        import control
+
         return control.ss(
             a,
             b,

@@ -33,12 +33,13 @@ everything: ``w_r = sigma_r``, ``y_r = [0; L_k^{-T} w_r]``,
 ``z_r = [L_m^{-T} u_r; 0]``.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
-import pandas as pd
 import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
@@ -64,6 +65,10 @@ from ..numerics.eigen.sparse_modes import pair_residuals
 from ..numerics.eigen.strided_blas import lower_solve, lower_times
 from ..types import ArrayLike, ComplexArray, FloatArray, Matrix
 from .gyroscopic import GyroscopicSystem
+
+if TYPE_CHECKING:  # python-control is imported where a system is built
+    import control
+    import pandas as pd
 
 __all__ = ["ModalBasis", "ModalResiduals", "modal_analysis", "PHASE_CONVENTIONS", "BLOCK_KINDS"]
 
@@ -510,6 +515,8 @@ class ModalBasis:
             c, output_names = np.eye(2 * n), self.state_names
         else:
             raise ArgumentError(f"outputs must be 'x' or 'w'; got {described(outputs)}")
+        import control
+
         return control.ss(
             self.A,
             b,
@@ -521,7 +528,7 @@ class ModalBasis:
             name=name,
         )
 
-    def rotated(self, angles: ArrayLike) -> "ModalBasis":
+    def rotated(self, angles: ArrayLike) -> ModalBasis:
         """The basis with each pair turned in its plane by ``angles`` [rad].
 
         ``y' = cos a y + sin a z``, ``z' = -sin a y + cos a z`` (the complex
@@ -601,6 +608,8 @@ class ModalBasis:
             columns["kind"] = list(self.kinds or ())
         columns["dominant coordinate"] = [self.system.coordinates[j] for j in dominant]
         columns["energy share"] = shares[dominant, np.arange(self.n)]
+        import pandas as pd
+
         return pd.DataFrame(columns, index=pd.RangeIndex(1, self.n + 1, name="mode"))
 
     def _summary(self) -> str:

@@ -24,12 +24,13 @@ compares its lowest frequencies with the full model's exact lowest pairs
 (`modal_analysis(full, count=r)`, the sparse route), the second route.
 """
 
+from __future__ import annotations
+
 from collections.abc import Collection
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
@@ -43,6 +44,8 @@ from ..types import ArrayLike, FloatArray, Matrix, SparseMatrix
 from .gyroscopic import DENSE_LIMIT, GyroscopicSystem
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from .modal import ModalBasis
 
 __all__ = [
@@ -148,7 +151,7 @@ class ReducedModel:
         return np.concatenate([velocity, displacement])
 
     def accuracy(
-        self, count: int | None = None, full_modes: "ModalBasis | None" = None
+        self, count: int | None = None, full_modes: ModalBasis | None = None
     ) -> pd.DataFrame:
         """The reduced plant's lowest frequencies against the full model's.
 
@@ -185,6 +188,8 @@ class ReducedModel:
         if full_modes is None or full_modes.n < count:
             full_modes = modal_analysis(self.full, count=count)
         exact = full_modes.frequencies[:count]
+        import pandas as pd
+
         return pd.DataFrame(
             {
                 "full model [rad/s]": exact,

@@ -17,8 +17,12 @@ import html
 import io
 import json
 import math
+import multiprocessing
+import os
 import re
+import sys
 from collections.abc import Iterator, Mapping
+from multiprocessing.connection import Connection
 from pathlib import Path
 
 import pandas as pd
@@ -280,6 +284,72 @@ def plain(value: object) -> object:
     return value
 
 
+#: Fewest figures worth a helper process.
+_HELPER_FIGURES = 4
+
+FigureData = tuple[MatplotlibFigure, pd.DataFrame]
+
+
+def _figure_files(figure: MatplotlibFigure, data: pd.DataFrame) -> tuple[bytes, str]:
+    """A figure's PNG and its data's CSV text."""
+    return figure_png(figure), data.to_csv(index=False)
+
+
+def _draw_for(connection: Connection, figures: Mapping[str, FigureData], names: list[str]) -> None:
+    """The helper's work: each figure's files sent back as drawn (nothing on disk)."""
+    for name in names:
+        connection.send((name, *_figure_files(*figures[name])))
+    connection.close()
+
+
+class _FigureHelper:
+    """A forked process drawing some of the figures beside this one (drawing
+    is most of a report's writing, and each figure is drawn alone); it sends
+    the files back through a pipe and this process writes them."""
+
+    def __init__(self, figures: Mapping[str, FigureData], names: list[str]) -> None:
+        for stream in (sys.stdout, sys.stderr):  # or the child would flush a copy of them
+            stream.flush()
+        context = multiprocessing.get_context("fork")  # the child has the figures already
+        self.names = names
+        self.receiver, sender = context.Pipe(duplex=False)
+        self.process = context.Process(target=_draw_for, args=(sender, figures, names))
+        self.process.daemon = True
+        self.process.start()
+        sender.close()
+
+    def results(self) -> Iterator[tuple[str, bytes, str]]:
+        """The helper's figures as they come; stops early if it dies."""
+        for _ in self.names:
+            try:
+                yield self.receiver.recv()
+            except (EOFError, OSError):
+                break
+        self.receiver.close()
+        self.process.join()
+
+
+def _figure_helper(figures: Mapping[str, FigureData], names: list[str]) -> _FigureHelper | None:
+    """A `_FigureHelper` for `names`, or None where there is one core, few
+    figures, no ``fork``, or no process to be had."""
+    if (
+        len(figures) < _HELPER_FIGURES
+        or (os.cpu_count() or 1) < 2
+        or "fork" not in multiprocessing.get_all_start_methods()
+        or multiprocessing.current_process().daemon  # a daemon may not have children
+    ):
+        return None
+    try:
+        return _FigureHelper(figures, names)
+    except OSError:
+        return None
+
+
+def _write_figure(folder: Path, name: str, png: bytes, csv: str) -> None:
+    (folder / "figures" / f"{name}.png").write_bytes(png)
+    (folder / "data" / f"figure_{name}.csv").write_text(csv, encoding="utf-8")
+
+
 def write_folder(report: Report, folder: Path, progress: ProgressLike) -> None:
     """Every file of the report into the (empty) `folder`.
 
@@ -294,14 +364,30 @@ def write_folder(report: Report, folder: Path, progress: ProgressLike) -> None:
     """
     (folder / "figures").mkdir()
     (folder / "data").mkdir()
-    pngs: dict[str, bytes] = {}
     figures = report.figures
     progress("writing", total=len(figures), unit="figure")
-    for name, (figure, data) in figures.items():
-        pngs[name] = figure_png(figure)
-        (folder / "figures" / f"{name}.png").write_bytes(pngs[name])
-        data.to_csv(folder / "data" / f"figure_{name}.csv", index=False)
+    names = list(figures)
+    # the busiest figures first, dealt in turn: half the drawing each
+    dealt = sorted(names, key=lambda name: -len(figures[name][0].axes))
+    helper = _figure_helper(figures, dealt[1::2])
+    pngs: dict[str, bytes] = {}
+    for name in dealt[0::2] if helper is not None else dealt:
+        png, csv = _figure_files(*figures[name])
+        _write_figure(folder, name, png, csv)
+        pngs[name] = png
         progress.advance()
+    if helper is not None:
+        for name, png, csv in helper.results():
+            _write_figure(folder, name, png, csv)
+            pngs[name] = png
+            progress.advance()
+        for name in dealt[1::2]:  # what a failed helper did not draw, drawn here
+            if name not in pngs:
+                png, csv = _figure_files(*figures[name])
+                _write_figure(folder, name, png, csv)
+                pngs[name] = png
+                progress.advance()
+    pngs = {name: pngs[name] for name in names}  # the report's order
     for name, frame in report.tables.items():
         frame.to_csv(folder / "data" / f"{name}.csv")
     (folder / "report.md").write_text(render_markdown(report), encoding="utf-8")

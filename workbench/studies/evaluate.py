@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import NumericalError
+from ..numerics.threads import blas_threads_for
 from ..runs import DesignFacts, finite_or_none, metric
 from .spec import apply_case, marked
 
@@ -258,7 +259,9 @@ def evaluate_batch(
         metrics: dict[str, object] | None
         error: str | None
         try:
-            metrics, error = evaluate_case(plan, parameters), None
+            # a case's loops are small: one BLAS thread, the cores left to the other workers
+            with blas_threads_for(4 * _base(plan).modes.n):
+                metrics, error = evaluate_case(plan, parameters), None
         except Exception as raised:  # a failing case is recorded; the study goes on
             metrics, error = None, f"{type(raised).__name__}: {raised}"
         seconds = time.perf_counter() - started
