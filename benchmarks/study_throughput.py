@@ -8,7 +8,9 @@ cases, computed three ways by each route:
 - ``in process``: `Study.run(workers=0)` (store writes included);
 - ``1 worker`` and ``2 workers``: `Study.run(client)` on a local
   `dask.distributed` cluster of single-threaded worker processes started
-  beforehand (its start-up printed apart, not in the rate).
+  beforehand as the route's own `Study.run` would start it
+  (`workbench.studies.study.local_cluster` where the route has one, Dask's
+  defaults before), its start-up printed apart, not in the rate.
 
 The routes are this checkout (``new``) and the commit ``--baseline``
 (``old``, default 578ca9d: the per-sample loops), exported with
@@ -64,6 +66,19 @@ def measure(cases, folder):
 
     import workbench as wb
 
+    try:  # the cluster the route's own Study.run would start
+        from workbench.studies.study import local_cluster as make_cluster
+    except ImportError:  # before it had one of its own: Dask's defaults
+
+        def make_cluster(workers):
+            return LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=logging.ERROR,
+            )
+
     def fresh(name):
         return wb.Study.from_file(STUDY, store=Path(folder, f"{name}.sqlite")).head(cases)
 
@@ -76,16 +91,7 @@ def measure(cases, folder):
         trace = Path(folder, f"trace{workers}")
         os.environ["WORKBENCH_STUDY_TRACE"] = str(trace)  # the workers inherit it
         started = time.perf_counter()
-        with (
-            LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",
-                silence_logs=logging.ERROR,
-            ) as cluster,
-            Client(cluster) as client,
-        ):
+        with make_cluster(workers) as cluster, Client(cluster) as client:
             record["startup"][workers] = time.perf_counter() - started
             item = fresh(f"workers{workers}")
             started = time.perf_counter()

@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import PAPER_DESIGN, default_signals
+from conftest import PAPER_DESIGN, ROOT, default_signals
 from test_spacecraft import PAPER_FREQUENCIES
 
 from workbench.cli import main
@@ -149,5 +149,21 @@ def test_help_does_not_import_the_numerical_stack():
     )
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert result.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_a_modal_analysis_imports_neither_python_control_nor_matplotlib():
+    """``workbench modes`` reads the design and analyses the plant: no
+    python-control (nor, through it, scipy.signal and matplotlib.pyplot)."""
+    absent = ("control", "scipy.signal", "matplotlib")
+    code = (
+        "import sys, contextlib, io, workbench.cli as cli\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    cli.main(['modes', 'designs/oscillator.toml'])\n"
+        f"print(sorted(name for name in {absent!r} if name in sys.modules))"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
     )
     assert result.stdout.strip().splitlines()[-1] == "[]"

@@ -259,3 +259,44 @@ def test_stability_tolerance_is_per_pole():
     """A very fast pole does not make slow stable poles count as undamped."""
     poles = np.array([-1e29 + 9j, -1e29 - 9j, -2 + 14j, -2 - 14j, 3j, -3j])
     assert set(unstable_poles(poles)) == {3j, -3j}
+
+
+@pytest.mark.parametrize("held", [False, True])
+def test_settling_on_the_eigendecomposition_equals_the_exponential_route(rng, held, monkeypatch):
+    """The band exit root-found on ``A = V diag(lambda) V^-1`` (no expm per
+    evaluation) is the one found with an exponential per evaluation, and a
+    defective ``A`` (a rigid-body Jordan block) takes the exponential."""
+    import workbench.numerics.metrics as metrics
+
+    a = scipy.linalg.block_diag([[-0.3, 2.0], [-2.0, -0.3]], [[-0.15, 7.0], [-7.0, -0.15]])
+    s0 = np.array([1.0, 0.0, 0.2, -0.1])
+    if held:
+        b, dt, steps = np.eye(4)[:, [1, 3]], 0.05, 400
+        step_a, step_b = exact_zoh(a, b, dt)
+        states, forces = np.empty((4, steps + 1)), np.zeros((2, steps + 1))
+        states[:, 0] = s0
+        for k in range(steps):
+            forces[:, k] = -0.3 * states[[1, 3], k]
+            states[:, k + 1] = step_a @ states[:, k] + step_b @ forces[:, k]
+
+        def run():
+            return held_run(a, b, states, forces, np.eye(4), dt, 0.05)
+    else:
+
+        def run():
+            return linear_run(a, s0, np.eye(4), np.zeros((1, 4)), 40.0, 0.02)
+
+    fast = run()
+    monkeypatch.setattr(metrics, "_FLOW_CONDITION", 0.0)  # every evaluation by expm
+    slow = run()
+    assert np.all(fast.settling > 0)
+    assert fast.settling == pytest.approx(slow.settling, rel=1e-12)
+    jordan = np.array([[0.0, 1.0], [0.0, 0.0]])
+    assert metrics._Flow(jordan, None).modal is None  # defective: the exponential route
+
+
+def exact_zoh(a, b, dt):
+    block = np.zeros((a.shape[0] + b.shape[1],) * 2)
+    block[: a.shape[0], : a.shape[0]], block[: a.shape[0], a.shape[0] :] = a, b
+    step = scipy.linalg.expm(block * dt)
+    return step[: a.shape[0], : a.shape[0]], step[: a.shape[0], a.shape[0] :]

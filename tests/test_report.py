@@ -434,3 +434,52 @@ def test_long_name_lists_read_without_nested_parentheses():
 
     assert _names([f"q{i}" for i in range(1, 29)]) == "q1, q2, q3, q4, q5, q6, q7, q8 and 20 more"
     assert _names(["a", "b"]) == "a, b"
+
+
+def _files(folder):
+    return {
+        path.relative_to(folder).as_posix(): path.read_bytes()
+        for path in sorted(folder.rglob("*"))
+        if path.is_file()
+    }
+
+
+def test_the_figure_helper_writes_what_this_process_alone_would(built, tmp_path, monkeypatch):
+    """The figures drawn half in a forked helper are the bytes drawn here,
+    and a helper that dies after one figure leaves the rest to this process."""
+    import workbench.report.render as render
+    from workbench.progress import QUIET
+
+    import pickle
+
+    frozen = pickle.dumps(built[1])  # each write draws figures never drawn before
+
+    def fresh():
+        return pickle.loads(frozen)
+
+    report = fresh()
+    monkeypatch.setattr(render.os, "cpu_count", lambda: 2)
+    folders = {name: tmp_path / name for name in ("helper", "alone", "dying")}
+    for folder in folders.values():
+        folder.mkdir()
+    forked = []
+    original = render._figure_helper
+    monkeypatch.setattr(
+        render, "_figure_helper", lambda *a: forked.append(original(*a)) or forked[-1]
+    )
+    render.write_folder(report, folders["helper"], QUIET)
+    assert forked[-1] is not None  # a helper drew half of them
+    monkeypatch.setattr(render, "_figure_helper", lambda *a: None)
+    render.write_folder(fresh(), folders["alone"], QUIET)
+
+    def dying(connection, figures, names):
+        connection.send((names[0], *render._figure_files(*figures[names[0]])))
+        os._exit(1)  # the helper dies mid-way, without a word
+
+    monkeypatch.setattr(render, "_figure_helper", original)
+    monkeypatch.setattr(render, "_draw_for", dying)
+    render.write_folder(fresh(), folders["dying"], QUIET)
+    alone = _files(folders["alone"])
+    assert len([name for name in alone if name.endswith(".png")]) == len(report.figures) >= 4
+    assert _files(folders["helper"]) == alone
+    assert _files(folders["dying"]) == alone

@@ -467,15 +467,32 @@ def _squared_amplitudes(
     return w[0::2] ** 2 + w[1::2] ** 2, 2.0 * (w[0::2] * dw[0::2] + w[1::2] * dw[1::2])
 
 
+#: Margin on the bound of a Hermite cubic's largest value (`_AmplitudeTracker`):
+#: far above the rounding of the bound and of the cubic's exact extremes.
+_BOUND_MARGIN = 1e-9
+
+
 class _AmplitudeTracker:
-    """The last interval, per mode, where the squared amplitude leaves its band."""
+    """The last interval, per mode, where the squared amplitude leaves its band.
+
+    Each interval's largest value is bounded first, ``H(t) <= c0 + |c1| +
+    |c2| + |c3|`` on ``[0, 1]``; the exact extremes (`hermite_extremes`)
+    are computed only where the bound does not settle the question (could
+    the interval leave the band, or hold the peak?), so that a run's long
+    stretches well inside its band cost four products per point.
+    """
 
     def __init__(self, band_squared: FloatArray, modes: int) -> None:
         self.limit = band_squared * (1.0 + BAND_RTOL) ** 2
         self.last = np.full(modes, -1)
         #: By mode: (t_k, s_k, u_k, fraction) of that interval.
         self.start: dict[int, tuple[float, FloatArray, FloatArray | None, float]] = {}
-        self.peak = 0.0
+        self.highest = 0.0  # the largest squared amplitude so far
+
+    @property
+    def peak(self) -> float:
+        """The largest amplitude so far."""
+        return float(np.sqrt(max(self.highest, 0.0)))
 
     def update(
         self,
@@ -491,17 +508,46 @@ class _AmplitudeTracker:
         """One chunk: squared amplitudes at its points, their slopes at the
         left and right ends of each interval (they differ where a held force
         jumps), the states and the held inputs of each interval."""
-        high, places, _, _ = hermite_extremes(
-            amplitude[:, :-1], amplitude[:, 1:], slope_left, slope_right, h
-        )
-        at = cast(FloatArray, places)  # asked for (places=True)
-        self.peak = max(self.peak, float(np.sqrt(max(high.max(), 0.0))))
-        outside = high > self.limit[:, None]
+        y0, y1 = amplitude[:, :-1], amplitude[:, 1:]
+        c = _coefficients(y0, y1, slope_left, slope_right, h)
+        bound = (c[0] + np.abs(c[1]) + np.abs(c[2]) + np.abs(c[3])) * (1.0 + _BOUND_MARGIN)
+        ends = np.maximum(y0, y1)  # the cubic's largest value is at least these
+        floor = max(self.highest, float(ends.max()))
+        limit = self.limit[:, None]
+        surely_out = ends > limit
+        exact = (bound > floor) | ((bound > limit) & ~surely_out)
+        outside = surely_out
+        if exact.any():
+            rows, columns = np.nonzero(exact)
+            high, _, _, _ = hermite_extremes(
+                y0[rows, columns],
+                y1[rows, columns],
+                slope_left[rows, columns],
+                slope_right[rows, columns],
+                h,
+                places=False,
+            )
+            floor = max(floor, float(high.max()))
+            outside = surely_out.copy()
+            outside[rows, columns] |= high > self.limit[rows]
+        self.highest = floor
         for mode in np.flatnonzero(outside.any(axis=1)):
             k = int(np.flatnonzero(outside[mode])[-1])
+            _, at, _, _ = hermite_extremes(
+                y0[mode, k : k + 1],
+                y1[mode, k : k + 1],
+                slope_left[mode, k : k + 1],
+                slope_right[mode, k : k + 1],
+                h,
+            )
             self.last[mode] = offset + k
             held = None if inputs is None else inputs[:, k]
-            self.start[int(mode)] = (times[k], states[:, k].copy(), held, float(at[mode, k]))
+            self.start[int(mode)] = (
+                times[k],
+                states[:, k].copy(),
+                held,
+                float(cast(FloatArray, at)[0]),
+            )
 
     def settling(
         self,

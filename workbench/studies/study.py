@@ -34,10 +34,10 @@ from .spec import StudySpec, read_study
 from .store import ResultStore, case_key
 
 if TYPE_CHECKING:
-    from distributed import Client
+    from distributed import Client, LocalCluster
     from distributed.core import PooledRPCCall, rpc
 
-__all__ = ["Study", "StudyRun"]
+__all__ = ["Study", "StudyRun", "local_cluster"]
 
 #: Largest batch the run makes by itself (cases per task).
 MAX_BATCH = 256
@@ -65,6 +65,41 @@ _Case: TypeAlias = tuple[str, dict[str, Any]]
 #: A computed case (`evaluate_batch`): key, parameters, metrics (None if it
 #: failed), error text (None if it did not), seconds.
 _Row: TypeAlias = tuple[str, Mapping[str, object], dict[str, object] | None, str | None, float]
+
+
+def local_cluster(workers: int) -> "LocalCluster":
+    """The local Dask cluster a study runs on: `workers` single-threaded
+    worker processes, quiet, the dashboard on a free port.
+
+    Dask gives its workers ``MALLOC_TRIM_THRESHOLD_``, which also fixes
+    glibc's mmap threshold at 128 kB: every larger temporary of a case is
+    then mapped and unmapped again, page faults and all, and a case of the
+    shipped Monte Carlo takes 2.5 times as long as in one process
+    (docs/performance.md). These workers keep glibc's own allocation.
+
+    Parameters
+    ----------
+    workers : int
+        Number of worker processes.
+
+    Returns
+    -------
+    distributed.LocalCluster
+        Started; close it when done.
+    """
+    import logging
+
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        )
 
 
 @dataclass(frozen=True)
@@ -419,9 +454,7 @@ class Study:
         failed: int,
         connect_timeout: float | None,
     ) -> int:
-        import logging
-
-        from distributed import Client, LocalCluster
+        from distributed import Client
 
         cluster = own = None
         try:
@@ -435,14 +468,7 @@ class Study:
                         f"cannot reach the Dask scheduler at {scheduler}: {error}"
                     ) from None
             elif client is None:
-                count = workers or _cores()
-                cluster = LocalCluster(
-                    n_workers=count,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=":0",
-                    silence_logs=logging.ERROR,
-                )
+                cluster = local_cluster(workers or _cores())
                 client = own = Client(cluster)
             if not client.scheduler_info().get("workers"):
                 try:
