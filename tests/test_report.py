@@ -447,10 +447,10 @@ def _files(folder):
 def test_the_figure_helper_writes_what_this_process_alone_would(built, tmp_path, monkeypatch):
     """The figures drawn half in a forked helper are the bytes drawn here,
     and a helper that dies after one figure leaves the rest to this process."""
+    import pickle
+
     import workbench.report.render as render
     from workbench.progress import QUIET
-
-    import pickle
 
     frozen = pickle.dumps(built[1])  # each write draws figures never drawn before
 
@@ -459,6 +459,8 @@ def test_the_figure_helper_writes_what_this_process_alone_would(built, tmp_path,
 
     report = fresh()
     monkeypatch.setattr(render.os, "cpu_count", lambda: 2)
+    # pytest-xdist's own threads would keep the helper away (a fork beside threads)
+    monkeypatch.setattr(render.threading, "enumerate", lambda: [render.threading.main_thread()])
     folders = {name: tmp_path / name for name in ("helper", "alone", "dying")}
     for folder in folders.values():
         folder.mkdir()
@@ -483,3 +485,21 @@ def test_the_figure_helper_writes_what_this_process_alone_would(built, tmp_path,
     assert len([name for name in alone if name.endswith(".png")]) == len(report.figures) >= 4
     assert _files(folders["helper"]) == alone
     assert _files(folders["dying"]) == alone
+
+
+def test_no_figure_helper_beside_other_threads(built, monkeypatch):
+    """A fork beside other threads (a Dask client's, a notebook's) could
+    deadlock in the child: the figures are then all drawn in this process."""
+    import threading
+
+    import workbench.report.render as render
+
+    monkeypatch.setattr(render.os, "cpu_count", lambda: 2)
+    release = threading.Event()
+    other = threading.Thread(target=release.wait, daemon=True)
+    other.start()
+    try:
+        assert render._figure_helper(built[1].figures, list(built[1].figures)) is None
+    finally:
+        release.set()
+        other.join()

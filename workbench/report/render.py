@@ -21,6 +21,8 @@ import multiprocessing
 import os
 import re
 import sys
+import threading
+import warnings
 from collections.abc import Iterator, Mapping
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -287,6 +289,10 @@ def plain(value: object) -> object:
 #: Fewest figures worth a helper process.
 _HELPER_FIGURES = 4
 
+#: Seconds the helper may go without sending a figure before it is stopped
+#: and its figures drawn here.
+_HELPER_PATIENCE = 300.0
+
 FigureData = tuple[MatplotlibFigure, pd.DataFrame]
 
 
@@ -315,13 +321,21 @@ class _FigureHelper:
         self.receiver, sender = context.Pipe(duplex=False)
         self.process = context.Process(target=_draw_for, args=(sender, figures, names))
         self.process.daemon = True
-        self.process.start()
+        with warnings.catch_warnings():
+            # Python 3.12 warns of fork beside other threads; the only one allowed here is
+            # tqdm's monitor (`_figure_helper`), and the child only draws, sends and exits
+            warnings.filterwarnings("ignore", category=DeprecationWarning, message=".*fork")
+            self.process.start()
         sender.close()
 
     def results(self) -> Iterator[tuple[str, bytes, str]]:
-        """The helper's figures as they come; stops early if it dies."""
+        """The helper's figures as they come; stops early if it dies or falls
+        silent for `_HELPER_PATIENCE` seconds (it is then stopped)."""
         for _ in self.names:
             try:
+                if not self.receiver.poll(_HELPER_PATIENCE):
+                    self.process.terminate()
+                    break
                 yield self.receiver.recv()
             except (EOFError, OSError):
                 break
@@ -332,11 +346,17 @@ class _FigureHelper:
 def _figure_helper(figures: Mapping[str, FigureData], names: list[str]) -> _FigureHelper | None:
     """A `_FigureHelper` for `names`, or None where there is one core, few
     figures, no ``fork``, or no process to be had."""
+    others = [
+        thread
+        for thread in threading.enumerate()
+        if thread is not threading.main_thread() and type(thread).__name__ != "TMonitor"
+    ]
     if (
         len(figures) < _HELPER_FIGURES
         or (os.cpu_count() or 1) < 2
         or "fork" not in multiprocessing.get_all_start_methods()
         or multiprocessing.current_process().daemon  # a daemon may not have children
+        or others  # a fork beside other threads (Dask's, a notebook's) could deadlock
     ):
         return None
     try:

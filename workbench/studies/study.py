@@ -74,7 +74,7 @@ def local_cluster(workers: int) -> "LocalCluster":
     Dask gives its workers ``MALLOC_TRIM_THRESHOLD_``, which also fixes
     glibc's mmap threshold at 128 kB: every larger temporary of a case is
     then mapped and unmapped again, page faults and all, and a case of the
-    shipped Monte Carlo takes 2.5 times as long as in one process
+    shipped Monte Carlo takes several times as long as in one process
     (docs/performance.md). These workers keep glibc's own allocation.
 
     Parameters
