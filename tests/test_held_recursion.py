@@ -200,3 +200,18 @@ def test_the_monte_carlo_study_is_unchanged_against_the_per_sample_store(tmp_pat
                 assert after is None or np.isnan(after), (column, key)
             else:
                 assert after == pytest.approx(before, rel=1e-9, abs=1e-300), (column, key)
+
+
+def test_the_per_sample_loop_of_a_law_without_levels_agrees():
+    """The loop a nonlinear law without levels takes (`_sample_by_sample`,
+    here driven by the relay's own forces) gives the block route's run."""
+    design, relays, dt = relay_designs("dual_spin_1979")
+    item = relays["modal_relay_observer"]
+    x0 = np.asarray(design.simulation.initial_state, dtype=float)
+    x, forces, _ = item.sampled_response(x0, dt, 3000)
+    phi, gamma, read = item._sampled_matrices(dt, None)
+    s0 = np.zeros(phi.shape[0])
+    s0[: x0.size] = x0
+    states, one_by_one = item._sample_by_sample(phi, gamma, read, s0, 3000)
+    assert np.array_equal(forces, one_by_one)
+    assert relative(x, states[: x0.size]) < RTOL
