@@ -18,6 +18,7 @@ from typing import cast
 
 from .. import __version__
 from ..analysis.comparison import Comparison, check_size, compare
+from ..analysis.controllers import controller_matrices, controllers_table, matlab_variables
 from ..checks import check_flag, described, optional_flag
 from ..designs import Design, load_design
 from ..errors import ArgumentTypeError
@@ -125,9 +126,47 @@ def build_report(
     if comparison is not None:
         metrics = comparison.metrics.drop(columns=[METRICS["design_time"].label])
         report.summary["designs"] = {name: metric_record(row) for name, row in metrics.iterrows()}
+        _export_controllers(report, comparison)
     report.timings["report [s]"] = time.perf_counter() - started
     progress.close()
     return report
+
+
+#: Most matrix entries of one controller written into ``summary.json`` (beyond:
+#: its shape, and the matrices in ``controllers.mat`` and ``data/controllers.csv``).
+SUMMARY_ENTRIES = 10_000
+
+
+def _export_controllers(report: Report, comparison: Comparison) -> None:
+    """The linear designs' controllers into ``data/controllers.csv``,
+    ``controllers.mat`` (with the plant they close the loop around) and
+    ``summary.json``."""
+    controllers = controller_matrices(comparison.designs)
+    if not controllers:
+        return
+    first = next(iter(comparison.designs.values()))
+    system, actuators = first.system, first.actuators
+    a, _ = system.state_matrices("Q")
+    plant = (a, actuators.input_matrix(system), system.state_names, actuators.names)
+    report.data["controllers"] = controllers_table(controllers)
+    report.matlab.update(matlab_variables(controllers, plant))
+    summary: dict[str, object] = {}
+    for name, item in controllers.items():
+        entry: dict[str, object] = {
+            "inputs": list(item.inputs),
+            "outputs": list(item.outputs),
+            "states": list(item.states),
+        }
+        matrices = {"A": item.A, "B": item.B, "C": item.C, "D": item.D}
+        if sum(matrix.size for matrix in matrices.values()) <= SUMMARY_ENTRIES:
+            entry.update({key: matrix.tolist() for key, matrix in matrices.items()})
+        else:
+            entry["shapes"] = {key: list(matrix.shape) for key, matrix in matrices.items()}
+        summary[name] = entry
+    report.summary["controllers"] = {
+        "files": ["controllers.mat", "data/controllers.csv"],
+        "designs": summary,
+    }
 
 
 def write_report(

@@ -151,6 +151,8 @@ class Report:
         The headline numbers, written as ``summary.json``.
     timings : dict
         Run-dependent numbers (seconds), kept apart from the rest.
+    matlab : dict
+        Variables of ``controllers.mat`` (`scipy.io.savemat`; empty: no file).
     """
 
     title: str
@@ -158,6 +160,7 @@ class Report:
     data: dict[str, pd.DataFrame] = field(default_factory=dict)
     summary: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, object] = field(default_factory=dict)
+    matlab: dict[str, Any] = field(default_factory=dict)
 
     @property
     def tables(self) -> dict[str, pd.DataFrame]:

@@ -38,7 +38,7 @@ from ..progress import ProgressLike
 from .blocks import Block, Figure, Heading, Report, Table, Text, md_escape
 from .tables import column_groups, format_table
 
-__all__ = ["figure_png", "render_html", "render_markdown", "write_folder"]
+__all__ = ["figure_png", "matlab_file", "render_html", "render_markdown", "write_folder"]
 
 _MARKDOWN = MarkdownIt("commonmark", {"html": False})
 
@@ -72,6 +72,30 @@ def figure_png(figure: MatplotlibFigure) -> bytes:
             figure.set_layout_engine(engine)
         figure.set_dpi(dpi)
     return buffer.getvalue()
+
+
+def matlab_file(variables: Mapping[str, object]) -> bytes:
+    """A MATLAB 5 file of `variables` (`scipy.io.savemat`) with a fixed header
+    text: scipy writes the time into it, and the same report must be the
+    same bytes (loaders read only the header's version and byte order).
+
+    Parameters
+    ----------
+    variables : mapping
+        Variable name to value, as `scipy.io.savemat` takes them.
+
+    Returns
+    -------
+    bytes
+    """
+    import scipy.io
+
+    buffer = io.BytesIO()
+    scipy.io.savemat(buffer, dict(variables), long_field_names=True)
+    data = bytearray(buffer.getvalue())
+    text = f"MATLAB 5.0 MAT-file, written by workbench {__version__}".encode("ascii")
+    data[:116] = text.ljust(116, b" ")  # the descriptive text; then offsets, version, order
+    return bytes(data)
 
 
 def _slug(text: str, taken: set[str]) -> str:
@@ -410,6 +434,8 @@ def write_folder(report: Report, folder: Path, progress: ProgressLike) -> None:
     pngs = {name: pngs[name] for name in names}  # the report's order
     for name, frame in report.tables.items():
         frame.to_csv(folder / "data" / f"{name}.csv")
+    if report.matlab:
+        (folder / "controllers.mat").write_bytes(matlab_file(report.matlab))
     (folder / "report.md").write_text(render_markdown(report), encoding="utf-8")
     (folder / "report.html").write_text(render_html(report, pngs), encoding="utf-8")
     summary = {"workbench_report": __version__, **report.summary, "timings": report.timings}
