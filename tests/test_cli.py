@@ -167,3 +167,12 @@ def test_a_modal_analysis_imports_neither_python_control_nor_matplotlib():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
     )
     assert result.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_every_option_of_simulate_says_what_it_does(capsys):
+    """``workbench simulate --help`` explains each option, ``--method`` included."""
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = capsys.readouterr().out
+    method = text[text.rindex("--method {") :].split("\n  --")[0]  # the option, not the usage
+    assert "exact" in method and "python-control:" in method and "input_output_response" in method

@@ -89,7 +89,7 @@ def hostile(tmp_path):
         ROTOR_DESIGN.read_text(encoding="utf-8")
         .replace('name = "rotor"', 'name = "a<b>"')
         .replace(
-            'description = "2-DOF gyroscopic rotor (tests)"',
+            'description = "2-DOF gyroscopic rotor"',
             'description = "<script>alert(1)</script> & co"',
         )
         .replace("[laws.damp]", '[laws."d<amp>"]')
@@ -391,6 +391,9 @@ def test_study_objects(tmp_path):
     assert "+3" in text and "plant.spin_rate" in markup  # six parameters: three named, all listed
     spec = repr(study.spec)
     assert len(spec) <= 300 and spec.startswith("StudySpec('dual_spin_monte_carlo': 1,000 cases")
+    first, first_markup = check_display(study.head(4))  # the cases it will run, not the file's
+    assert first.startswith("Study('dual_spin_monte_carlo': the first 4 of 1,000 cases;")
+    assert "the first 4 of 1,000 cases" in first_markup
     placement = ROOT / "designs" / "studies" / "panel_placement.toml"
     run = wb.Study.from_file(placement, store=tmp_path / "s.sqlite").head(1).run(workers=0)
     assert len(repr(run)) <= 300 and "computed=1" in repr(run)

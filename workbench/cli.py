@@ -172,7 +172,13 @@ def _add_compare(commands: _Commands) -> None:
 def _add_simulate(commands: _Commands) -> None:
     command = _design_command(commands, "simulate", "simulate a law of the design", "simulate_law")
     command.add_argument("--law", required=True, help="a law of the design's [laws]")
-    command.add_argument("--method", choices=METHODS, default="exact")
+    command.add_argument(
+        "--method",
+        choices=METHODS,
+        default="exact",
+        help="exact: the closed-form modal solution, the relay event by event (default); "
+        "python-control: control.input_output_response on the interconnected loop",
+    )
     command.add_argument(
         "--observer",
         action="store_true",

@@ -157,6 +157,7 @@ class Study:
         self.spec = spec
         self.store_path = _default_store(spec) if store is None else Path(store)
         self._cases: list[_Case] | None = None
+        self._head = False  # the first cases only (`head`)
 
     @classmethod
     def from_file(
@@ -212,6 +213,7 @@ class Study:
             raise ArgumentError(f"count must be a positive integer; got {count!r}")
         trial = Study(self.spec, self.store_path)
         trial._cases = self.cases()[:count]
+        trial._head = True
         return trial
 
     def plan(self) -> Plan:
@@ -509,6 +511,12 @@ class Study:
         rest = [c for c in table.columns if c not in parameters and c not in metrics]
         return table.loc[order, [*parameters, *metrics, *rest]]
 
+    def _count_text(self) -> str:
+        """``"30 cases"``, or ``"the first 4 of 30 cases"`` after `head`."""
+        if self._head:
+            return f"the first {len(self.cases()):,} of {self.spec.count:,} cases"
+        return f"{self.spec.count:,} cases"
+
     def __repr__(self) -> str:
         spec = self.spec
         parameters = ", ".join(clip(p.key, 24) for p in spec.parameters[:3])
@@ -516,7 +524,7 @@ class Study:
         return one_line(
             "Study",
             [
-                f"{clip(spec.name, 40)!r}: {spec.count:,} cases",
+                f"{clip(spec.name, 40)!r}: {self._count_text()}",
                 f"varies {parameters}{more}",
                 "computes " + ", ".join(spec.compute),
                 f"store {clip(str(self.store_path), 40)}",
@@ -527,7 +535,7 @@ class Study:
         spec = self.spec
         rows = [
             ("base design", clip(str(spec.design_path), 80)),
-            ("cases", f"{spec.count:,}"),
+            ("cases", self._count_text()),
             *((clip(p.key, 40), clip(p.describe(), 80)) for p in spec.parameters[:12]),
             ("computes", ", ".join(spec.compute)),
             ("store", clip(str(self.store_path), 80)),
