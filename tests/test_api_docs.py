@@ -66,6 +66,8 @@ def _public_callables(module_name):
                 if isinstance(member, (staticmethod, classmethod)):
                     member = member.__func__
                 if inspect.isfunction(member):
+                    if member.__module__ != module_name:  # made by a base class (matplotlib's set)
+                        continue
                     yield f"{name}.{attribute}", getattr(value, attribute), "method"
                 elif isinstance(member, property | __import__("functools").cached_property):
                     yield f"{name}.{attribute}", member, "property"

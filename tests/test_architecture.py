@@ -21,6 +21,7 @@ LAYERS = [
             "errors",
             "checks",
             "display",
+            "drawing",
             "limits",
             "progress",
             "_version",

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import PAPER_DESIGN
+from conftest import PAPER_DESIGN, ROOT
 
 from workbench import load_design, simulate
 from workbench.analysis import phase_plane_figure, response_figure, signal_label
@@ -143,3 +143,24 @@ def test_place_legends_refuses_what_it_cannot_measure():
         place_legends([first, second])
     assert first.get_legend() is None and second.get_legend() is None
     assert place_legends(first)[0] is first.get_legend()  # a single Axes is one figure
+
+
+def test_a_figure_shows_itself_whatever_the_backend(rng):
+    """Every figure function returns a `ShownFigure`: IPython asks it for
+    ``_repr_png_`` (no ``%matplotlib inline``), and it gives the PNG the
+    report writes for it."""
+    from matplotlib.figure import Figure
+
+    import workbench as wb
+    from workbench.analysis import response_figure
+    from workbench.drawing import ShownFigure, figure_png
+
+    design = wb.load_design(ROOT / "designs" / "oscillator.toml")
+    law = next(iter(design.laws))
+    result = wb.simulate(design, law=law)
+    for figure in (result.plot(), response_figure([result], result.signal_names[0])):
+        assert isinstance(figure, ShownFigure) and isinstance(figure, Figure)
+        png = figure._repr_png_()
+        assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 1000
+    again = response_figure([result], result.signal_names[0])
+    assert again._repr_png_() == figure_png(response_figure([result], result.signal_names[0]))

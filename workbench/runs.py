@@ -168,10 +168,10 @@ class Response:
         -------
         matplotlib.figure.Figure
         """
-        from matplotlib.figure import Figure
+        from .drawing import ShownFigure
 
         names = list(self.signal_names[: self.w.shape[0]]) if signals is None else list(signals)
-        figure = Figure(figsize=(7.0, 4.0), layout="constrained")
+        figure = ShownFigure(figsize=(7.0, 4.0), layout="constrained")
         axes = figure.subplots()
         for name in names:
             axes.plot(self.time, self.signal(name), linewidth=1.0, label=name)

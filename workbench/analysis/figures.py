@@ -22,6 +22,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 
+from ..drawing import ShownFigure
 from ..errors import ArgumentError, ArgumentTypeError
 from ..types import FloatArray
 
@@ -33,7 +34,6 @@ __all__ = [
     "draw_deadband",
     "observer_figure",
     "phase_plane_figure",
-    "lay_out",
     "place_legend",
     "place_legends",
     "response_figure",
@@ -391,31 +391,12 @@ def _put_outside(legend: Legend) -> None:
     legend.borderaxespad = 0.0
 
 
-def lay_out(figure: Figure, renderer: Any) -> None:
-    """Run `figure`'s layout engine once and place its pending legends
-    (`place_legends`), running the layout again only if one went outside.
-
-    For a caller that then draws the figure with its layout frozen (one
-    layout and one draw, where ``savefig`` would lay out and draw twice).
-
-    Parameters
-    ----------
-    figure : matplotlib.figure.Figure
-        A figure with everything plotted.
-    renderer : matplotlib renderer
-        The renderer it is measured with (at the output's dpi).
-    """
-    engine = figure.get_layout_engine()
-    if engine is not None:
-        engine.execute(figure)
-    for artist in figure.artists:
-        if isinstance(artist, _LegendCorners):
-            artist.draw(renderer)
-
-
 class _LegendCorners(Artist):
     """Draws nothing; drawn first in its figure's draw, after the layout, it
     moves each pending legend to its corner or outside (once)."""
+
+    #: `workbench.drawing.lay_out` calls it after the layout.
+    finishes_layout = True
 
     def __init__(self, legends: list[Legend]) -> None:
         super().__init__()
@@ -475,7 +456,7 @@ def response_figure(
     -------
     matplotlib.figure.Figure
     """
-    figure = Figure(figsize=(7.0, 3.6), layout="constrained")
+    figure = ShownFigure(figsize=(7.0, 3.6), layout="constrained")
     axes = figure.subplots()
     for result in results:
         axes.plot(
@@ -521,7 +502,7 @@ def observer_figure(result: SimulationResult, signal: str, *, title: str | None 
         raise ArgumentError(
             "the result has no observer estimate (simulate a loop with an observer)"
         )
-    figure = Figure(figsize=(7.0, 3.6), layout="constrained")
+    figure = ShownFigure(figsize=(7.0, 3.6), layout="constrained")
     axes = figure.subplots()
     axes.plot(result.time, result.signal(signal), "-", linewidth=1.2, label="plant")
     axes.plot(result.time, result.signal(f"{signal}_hat"), "--", linewidth=1.2, label="observer")
@@ -564,7 +545,7 @@ def phase_plane_figure(result: SimulationResult, mode: int, *, title: str | None
     if not 1 <= mode <= n:
         raise ArgumentError(f"mode must be between 1 and {n}; got {mode}")
     xi, eta = result.w[2 * mode - 2], result.w[2 * mode - 1]
-    figure = Figure(figsize=(5.6, 5.0), layout="constrained")
+    figure = ShownFigure(figsize=(5.6, 5.0), layout="constrained")
     axes = figure.subplots()
     axes.plot(xi, eta, "-", linewidth=1.0, label=f"trajectory ({result.law})")
     axes.plot(xi[:1], eta[:1], "ks", label="start")

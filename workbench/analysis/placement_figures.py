@@ -18,6 +18,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Colormap, Normalize
 from matplotlib.figure import Figure
 
+from ..drawing import ShownFigure
 from ..plant.locations import ForceAt, TorqueOn
 from ..types import FloatArray
 from .figures import place_legend, place_legends
@@ -72,7 +73,7 @@ def panel_map_figure(
             directions.append(location.direction)
     panels = max(len(directions) + (1 if others else 0), 1)
     heights = [1.0] * len(directions) + ([0.35 + 0.12 * len(others)] if others else [])
-    figure = Figure(figsize=(7.6, 0.9 + sum(1.75 * h for h in heights)), layout="constrained")
+    figure = ShownFigure(figsize=(7.6, 0.9 + sum(1.75 * h for h in heights)), layout="constrained")
     axes_list = np.atleast_1d(
         figure.subplots(panels, 1, squeeze=False, height_ratios=heights or None)[:, 0]
     )
@@ -213,7 +214,7 @@ def placement_curve_figure(
     matplotlib.figure.Figure
     """
     curves = dict(curves)
-    figure = Figure(figsize=(3.6 * len(curves) + 0.6, 3.6), layout="constrained")
+    figure = ShownFigure(figsize=(3.6 * len(curves) + 0.6, 3.6), layout="constrained")
     axes_list = np.atleast_1d(figure.subplots(1, len(curves), squeeze=False)[0])
     for axes, (criterion, curve) in zip(axes_list, curves.items(), strict=True):
         counts = curve.index.to_numpy()

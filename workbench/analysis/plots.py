@@ -24,6 +24,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..drawing import ShownFigure
 from ..laws import ActuatedDesign
 from ..plant import Actuators
 from ..types import ComplexArray
@@ -130,7 +131,7 @@ def comparison_response_figure(comparison: Comparison, signal: str) -> Figure:
     designs = comparison.designs
     panels = families(designs, list(comparison.responses))
     colors = _colors(designs)
-    figure = Figure(figsize=(5.0 * len(panels), 3.8), layout="constrained")
+    figure = ShownFigure(figsize=(5.0 * len(panels), 3.8), layout="constrained")
     grid = figure.subplots(1, len(panels), sharex=True, sharey=True, squeeze=False)[0]
     any_design = next(iter(designs.values()))
     state_names = list(any_design.system.state_names)
@@ -185,7 +186,7 @@ def comparison_phase_plane_figure(
     designs = comparison.designs
     panels = families(designs, list(comparison.responses))
     colors = _colors(designs)
-    figure = Figure(figsize=(5.6 * len(panels) + 1.6, 5.4), layout="constrained")
+    figure = ShownFigure(figsize=(5.6 * len(panels) + 1.6, 5.4), layout="constrained")
     grid = figure.subplots(1, len(panels), sharex=True, sharey=True, squeeze=False)[0]
     first = next(iter(comparison.responses.values()))
     reach = max(
@@ -299,7 +300,7 @@ def bode_figure(
     closed = [name for name in chosen if name != "open loop"]
     panels = _bode_panels(result, closed, designs) or [("open loop", [])]
     colors = _colors(designs if designs is not None else closed)
-    figure = Figure(figsize=(4.6 * len(panels) + 2.4, 5.8), layout="constrained")
+    figure = ShownFigure(figsize=(4.6 * len(panels) + 2.4, 5.8), layout="constrained")
     grid = figure.subplots(2, len(panels), sharex=True, sharey="row", squeeze=False)
     for column, (title, names) in enumerate(panels):
         lines = [("open loop", "-", "k")] if "open loop" in chosen else []
@@ -393,7 +394,7 @@ def locus_figure(results: LocusResult | Iterable[LocusResult], title: str | None
     matplotlib.figure.Figure
     """
     results = list(results) if isinstance(results, Iterable) else [results]  # one LocusResult
-    figure = Figure(figsize=(7.6, 5.4), layout="constrained")
+    figure = ShownFigure(figsize=(7.6, 5.4), layout="constrained")
     axes = figure.subplots()
     for number, result in enumerate(results):
         color = f"C{number}"
@@ -439,7 +440,7 @@ def campbell_figure(result: LocusResult, nominal: float | None = None) -> Figure
     -------
     matplotlib.figure.Figure
     """
-    figure = Figure(figsize=(7.0, 4.6), layout="constrained")
+    figure = ShownFigure(figsize=(7.0, 4.6), layout="constrained")
     axes = figure.subplots()
     imaginary = result.branches.imag
     upper = [column for column in range(imaginary.shape[1]) if imaginary[:, column].mean() > 0]
@@ -498,7 +499,7 @@ def stability_figure(
     -------
     matplotlib.figure.Figure
     """
-    figure = Figure(figsize=(7.6, 7.2), layout="constrained")
+    figure = ShownFigure(figsize=(7.6, 7.2), layout="constrained")
     ratio_axes, growth_axes = figure.subplots(2, 1, sharex=True)
     zeta = open_loop.damping_ratios
     for mode in range(zeta.shape[1]):

@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
+from ..drawing import ShownFigure
 from ..types import ArrayLike, FloatArray, IntArray
 from .figures import place_legend
 
@@ -121,7 +122,7 @@ def parameter_figure(
     matplotlib.figure.Figure
     """
     rows, columns = _grid(len(parameters))
-    figure = Figure(figsize=(3.3 * columns + 1.6, 2.7 * rows + 0.4), layout="constrained")
+    figure = ShownFigure(figsize=(3.3 * columns + 1.6, 2.7 * rows + 0.4), layout="constrained")
     axes_grid = np.atleast_1d(figure.subplots(rows, columns, squeeze=False)).ravel()
     for axes, (key, is_random, log) in zip(axes_grid, parameters, strict=False):
         x_all = pd.to_numeric(results[key], errors="coerce").to_numpy(dtype=float)
@@ -253,7 +254,7 @@ def pareto_figure(
     """
     x_series, y_series = groups[x_quantity], groups[y_quantity]
     names = [name for name in x_series if name in y_series]
-    figure = Figure(figsize=(7.2, 4.4), layout="constrained")
+    figure = ShownFigure(figsize=(7.2, 4.4), layout="constrained")
     axes = figure.subplots()
     for number, label in enumerate(names):
         x, y = _values(results, x_series[label]), _values(results, y_series[label])
@@ -302,7 +303,7 @@ def histogram_figure(
     matplotlib.figure.Figure
     """
     rows, columns = _grid(len(series))
-    figure = Figure(figsize=(3.3 * columns, 2.5 * rows + 0.4), layout="constrained")
+    figure = ShownFigure(figsize=(3.3 * columns, 2.5 * rows + 0.4), layout="constrained")
     axes_grid = np.atleast_1d(figure.subplots(rows, columns, squeeze=False)).ravel()
     for number, (axes, (label, name)) in enumerate(zip(axes_grid, series.items(), strict=False)):
         y = _values(results, name)

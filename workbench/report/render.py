@@ -29,11 +29,10 @@ from pathlib import Path
 
 import pandas as pd
 from markdown_it import MarkdownIt
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure as MatplotlibFigure
 
 from .. import __version__
-from ..analysis.figures import lay_out
+from ..drawing import figure_png
 from ..progress import ProgressLike
 from .blocks import Block, Figure, Heading, Report, Table, Text, md_escape
 from .tables import column_groups, format_table
@@ -41,37 +40,6 @@ from .tables import column_groups, format_table
 __all__ = ["figure_png", "matlab_file", "render_html", "render_markdown", "write_folder"]
 
 _MARKDOWN = MarkdownIt("commonmark", {"html": False})
-
-#: Resolution of the PNG figures [dots per inch].
-DPI = 150
-
-
-def figure_png(figure: MatplotlibFigure) -> bytes:
-    """A figure as PNG bytes (no timestamp: the same figure, the same bytes).
-
-    Parameters
-    ----------
-    figure : matplotlib.figure.Figure
-
-    Returns
-    -------
-    bytes
-        The PNG file, at `DPI`.
-    """
-    buffer = io.BytesIO()
-    engine, dpi = figure.get_layout_engine(), figure.dpi
-    canvas = FigureCanvasAgg(figure)
-    figure.set_dpi(DPI)
-    try:
-        # one layout and one draw (savefig would lay out in a draw of its own first)
-        lay_out(figure, canvas.get_renderer())
-        figure.set_layout_engine("none")  # the layout done stays
-        canvas.print_png(buffer, metadata={"Software": None})
-    finally:
-        if engine is not None:
-            figure.set_layout_engine(engine)
-        figure.set_dpi(dpi)
-    return buffer.getvalue()
 
 
 def matlab_file(variables: Mapping[str, object]) -> bytes:
