@@ -22,6 +22,7 @@ LAYERS = [
             "checks",
             "display",
             "drawing",
+            "lazy",
             "limits",
             "progress",
             "_version",

@@ -10,10 +10,8 @@ The public names below are imported on first use (PEP 562), so that
 until a name is needed; ``from workbench import compare`` works as usual.
 """
 
-from importlib import import_module as _import_module
-from typing import Any as _Any
-
 from ._version import __version__
+from .lazy import lazy_exports
 
 #: Public name -> the module that defines it.
 _EXPORTS = {
@@ -97,14 +95,4 @@ _EXPORTS = {
 
 __all__ = ["__version__", *sorted(_EXPORTS)]
 
-
-def __getattr__(name: str) -> _Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'workbench' has no attribute {name!r}")
-    value = getattr(_import_module(_EXPORTS[name], __name__), name)
-    globals()[name] = value  # later look-ups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *__all__])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

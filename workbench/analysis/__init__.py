@@ -1,8 +1,8 @@
 """Analyses of simulated loops: figures of time responses and phase planes."""
 
-from importlib import import_module as _import_module
 from typing import TYPE_CHECKING
-from typing import Any as _Any
+
+from ..lazy import lazy_exports
 
 if TYPE_CHECKING:  # the names as the type checker sees them
     from .figures import observer_figure, phase_plane_figure, response_figure, signal_label
@@ -18,14 +18,4 @@ _EXPORTS = {
 
 __all__ = ["observer_figure", "phase_plane_figure", "response_figure", "signal_label"]
 
-
-def __getattr__(name: str) -> _Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'workbench.analysis' has no attribute {name!r}")
-    value = getattr(_import_module(_EXPORTS[name], __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *__all__])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

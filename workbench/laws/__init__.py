@@ -1,8 +1,8 @@
 """Control laws: modal laws of Sec. III, the observer of Sec. IV, coupled comparators."""
 
-from importlib import import_module as _import_module
 from typing import TYPE_CHECKING
-from typing import Any as _Any
+
+from ..lazy import lazy_exports
 
 if TYPE_CHECKING:  # the names as the type checker sees them
     from ..errors import UncontrollableError, UnobservableError
@@ -76,14 +76,4 @@ __all__ = [
     "unobservable_modes",
 ]
 
-
-def __getattr__(name: str) -> _Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'workbench.laws' has no attribute {name!r}")
-    value = getattr(_import_module(_EXPORTS[name], __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *__all__])
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
