@@ -164,3 +164,14 @@ def test_a_figure_shows_itself_whatever_the_backend(rng):
         assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 1000
     again = response_figure([result], result.signal_names[0])
     assert again._repr_png_() == figure_png(response_figure([result], result.signal_names[0]))
+
+
+def test_figure_png_refuses_what_is_not_a_figure_or_a_resolution():
+    from workbench.drawing import ShownFigure, figure_png
+    from workbench.errors import ArgumentError, ArgumentTypeError
+
+    with pytest.raises(ArgumentTypeError, match="figure must be a matplotlib Figure"):
+        figure_png("not a figure")
+    for dpi in (0, -5, float("nan"), float("inf")):
+        with pytest.raises(ArgumentError, match="dpi must be positive and finite"):
+            figure_png(ShownFigure(), dpi=dpi)

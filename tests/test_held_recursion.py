@@ -215,3 +215,32 @@ def test_the_per_sample_loop_of_a_law_without_levels_agrees():
     states, one_by_one = item._sample_by_sample(phi, gamma, read, s0, 3000)
     assert np.array_equal(forces, one_by_one)
     assert relative(x, states[: x0.size]) < RTOL
+
+
+def test_bad_input_to_the_recursion_is_refused_by_name():
+    from workbench.errors import ArgumentError, DimensionError, NonFiniteError
+
+    with pytest.raises(DimensionError, match="phi has shape"):
+        HeldRecursion.of(np.ones((2, 3)), np.ones((2, 1)))
+    with pytest.raises(DimensionError, match="gamma has 3 rows; phi has 2"):
+        HeldRecursion.of(np.eye(2), np.ones((3, 1)))
+    with pytest.raises(NonFiniteError, match="phi contains non-finite"):
+        HeldRecursion.of(np.array([[np.nan, 0.0], [0.0, 1.0]]), np.ones((2, 1)))
+    with pytest.raises(ArgumentError, match="block must be in"):
+        HeldRecursion.of(np.eye(2), np.ones((2, 1)), block=0)
+    steps = HeldRecursion.of(np.eye(2), np.ones((2, 1)), block=4)
+
+    def run(read=None, s0=None, count=3):
+        read = np.eye(2) if read is None else read
+        s0 = np.zeros(2) if s0 is None else s0
+        return held_recursion(steps, read, _relay_of(0.1, 1.0), lambda u: u[:1], s0, count)
+
+    with pytest.raises(DimensionError, match="read has 3 columns; the state has 2"):
+        run(read=np.eye(3))
+    with pytest.raises(DimensionError, match="s0"):
+        run(s0=np.zeros(3))
+    with pytest.raises(NonFiniteError, match="s0"):
+        run(s0=np.array([np.inf, 0.0]))
+    with pytest.raises(ArgumentError, match="count must be in"):
+        run(count=-1)
+    assert run()[0].shape == (2, 4)

@@ -729,3 +729,12 @@ def test_the_designs_a_study_may_name_are_those_the_comparison_builds(name):
 
     design = wb.load_design(DESIGNS / f"{name}.toml")
     assert available_designs(design) == list(comparison_designs(design)[0])
+
+
+@pytest.mark.parametrize("workers", [0, -1, 10**6, 1.5, True])
+def test_a_local_cluster_of_no_or_too_many_workers_is_refused_before_it_starts(workers):
+    from workbench.errors import ArgumentError
+    from workbench.studies.study import local_cluster
+
+    with pytest.raises(ArgumentError, match="workers must"):
+        local_cluster(workers)

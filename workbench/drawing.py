@@ -16,6 +16,8 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .checks import instance_of, positive_number
+
 __all__ = ["DPI", "ShownFigure", "figure_png", "lay_out"]
 
 #: Resolution of the PNG figures [dots per inch].
@@ -57,7 +59,16 @@ def figure_png(figure: Figure, dpi: float = DPI) -> bytes:
     -------
     bytes
         The PNG file.
+
+    Raises
+    ------
+    ArgumentTypeError
+        If `figure` is not a matplotlib figure.
+    ArgumentError
+        If `dpi` is not a positive, finite number.
     """
+    instance_of(figure, "figure", Figure, "a matplotlib Figure")
+    dpi = positive_number(dpi, "dpi")
     buffer = io.BytesIO()
     engine, own_dpi = figure.get_layout_engine(), figure.dpi
     canvas = FigureCanvasAgg(figure)

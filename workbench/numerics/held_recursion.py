@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import NumericalError
+from ..checks import as_real_array, as_square_matrix, as_vector, instance_of, integer_in_range
+from ..errors import DimensionError, NumericalError
 from ..types import FloatArray
 
 __all__ = ["HeldRecursion", "held_recursion"]
@@ -74,8 +75,22 @@ class HeldRecursion:
         Returns
         -------
         HeldRecursion
+
+        Raises
+        ------
+        DimensionError
+            If `phi` is not square or `gamma` has another number of rows.
+        NonFiniteError
+            For a non-finite entry.
+        ArgumentError
+            If `block` is not a positive integer.
         """
+        phi = as_square_matrix(phi, "phi")
+        gamma = as_real_array(gamma, "gamma", ndim=2)
         size = phi.shape[0]
+        if gamma.shape[0] != size:
+            raise DimensionError(f"gamma has {gamma.shape[0]} rows; phi has {size}")
+        block = integer_in_range(block, "block", 1, 1 << 16)
         powers = np.empty((block, size, size))
         sums = np.empty((block, size, gamma.shape[1]))
         powers[0], sums[0] = phi, gamma
@@ -124,9 +139,20 @@ def held_recursion(
 
     Raises
     ------
+    DimensionError
+        If `read` or `s0` do not fit the state size of `steps`.
+    NonFiniteError
+        For a non-finite entry of `read` or `s0`.
     NumericalError
         If the states overflow (an unstable loop).
     """
+    instance_of(steps, "steps", HeldRecursion)
+    size = steps.powers.shape[1]
+    read = as_real_array(read, "read", ndim=2)
+    if read.shape[1] != size:
+        raise DimensionError(f"read has {read.shape[1]} columns; the state has {size} entries")
+    s0 = as_vector(s0, "s0", size)
+    count = integer_in_range(count, "count", 0, 1 << 40)
     powers, sums = steps.powers, steps.sums
     longest, size, inputs = powers.shape[0], powers.shape[1], sums.shape[2]
     # [Phi^j, S_j] side by side: a block is one product with [s_k; F_k]

@@ -2,10 +2,9 @@
 
 A closed loop of a few dozen states is advanced, integrated and measured
 by many products of small matrices. On them OpenBLAS's threads cost more in
-waking and joining than they give (a linear run of the paper's design takes
-2 to 3 times longer with two threads than with one on a two-core machine,
-docs/performance.md), and in a study's worker processes they contend with
-the other workers for the same cores. `blas_threads_for` runs a block with
+waking and joining than they give (measured in docs/performance.md), and in
+a study's worker processes they contend with the other workers for the same
+cores. `blas_threads_for` runs a block with
 one BLAS thread when the problem is small, through threadpoolctl, and
 leaves large problems (dense eigenproblems of thousands of states) their
 threads.
@@ -18,6 +17,8 @@ from contextlib import contextmanager
 from functools import cache
 
 from threadpoolctl import ThreadpoolController
+
+from ..checks import integer_in_range
 
 __all__ = ["SMALL_PROBLEM", "blas_threads_for"]
 
@@ -46,7 +47,7 @@ def blas_threads_for(size: int) -> Iterator[None]:
     ------
     None
     """
-    if size > SMALL_PROBLEM:
+    if integer_in_range(size, "size", 0, 1 << 62) > SMALL_PROBLEM:
         yield
         return
     with _controller().limit(limits=1, user_api="blas"):

@@ -86,8 +86,18 @@ def local_cluster(workers: int) -> "LocalCluster":
     -------
     distributed.LocalCluster
         Started; close it when done.
+
+    Raises
+    ------
+    ArgumentError
+        If `workers` is not a positive integer, at most `WORKERS_PER_CORE`
+        per core.
     """
     import logging
+
+    _check_workers(workers)
+    if workers == 0:
+        raise ArgumentError("workers must be at least 1 for a cluster; got 0")
 
     import dask
     from distributed import LocalCluster
