@@ -95,3 +95,46 @@ def report_designs(report):
     import workbench as wb
 
     return wb.compare(wb.load_design(PAPER_DESIGN)).designs
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "rotor",  # its own coordinate names and actuators, 2 DOF
+        "magnetic_bearing_rotor",  # damped, cross-coupled, open loop unstable
+        "free_flyer",  # a rigid-body mode
+    ],
+)
+def test_controllers_of_other_structures_rebuild_their_closed_loops(name, tmp_path):
+    """The export on designs that are not the paper's: written by the report's
+    own writer (`matlab_file`), loaded with scipy.io, every linear design's
+    closed loop rebuilt by names."""
+    import io
+
+    from conftest import ROOT
+
+    import workbench as wb
+    from workbench.analysis.controllers import controller_matrices, matlab_variables
+    from workbench.report.render import matlab_file
+
+    design = wb.load_design(ROOT / "designs" / f"{name}.toml")
+    designs = wb.compare(design).designs
+    controllers = controller_matrices(designs)
+    assert controllers, name
+    first = next(iter(designs.values()))
+    system, actuators = first.system, first.actuators
+    a, _ = system.state_matrices("Q")
+    variables = matlab_variables(
+        controllers, (a, actuators.input_matrix(system), system.state_names, actuators.names)
+    )
+    loaded = scipy.io.loadmat(
+        io.BytesIO(matlab_file(variables)), squeeze_me=True, struct_as_record=False
+    )
+    plant = {key: getattr(loaded["plant"], key) for key in loaded["plant"]._fieldnames}
+    assert _names(plant["StateName"]) == list(system.state_names)
+    for key in controllers:
+        struct = loaded[matlab_name(key, set())]
+        controller = {field: getattr(struct, field) for field in struct._fieldnames}
+        rebuilt = np.linalg.eigvals(_closed_loop(plant, controller))
+        expected = np.linalg.eigvals(designs[key].closed_loop_matrix_on(system))
+        assert _distance(rebuilt, expected) <= 1e-10 * np.abs(expected).max(), (name, key)

@@ -108,6 +108,9 @@ def test_an_unstable_loop_is_refused_as_overflowing():
         ("spinning_chain", "modal_relay"),
         ("spinning_chain", "modal_relay_observer"),
         ("dual_spin_panels", "modal_relay"),  # it has no observer
+        ("free_flyer", "modal_relay"),  # a rigid-body mode: the relay on its parabola
+        ("magnetic_bearing_rotor", "modal_relay"),  # damped, open loop unstable
+        ("magnetic_bearing_rotor", "modal_relay_observer"),
     ],
 )
 def test_the_realized_relay_equals_the_per_sample_loop(name, key):
