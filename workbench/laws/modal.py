@@ -591,13 +591,8 @@ class ModalLaw(ABC):
         -------
         ndarray, shape (n,) or (n, N), or None
         """
-        n = np.size(frequencies)
-        structure = self.on_off(n)
-        if structure is None:
-            return None
-        plant = None if blocks is None else plant_blocks(frequencies, blocks)
-        values = switching_values(w, structure.gains, plant)
-        return relay_levels(values, structure.gains, structure.deadbands)
+        form = self.level_form(frequencies, blocks=blocks)
+        return None if form is None else form.levels(np.asarray(w, dtype=float))
 
     def poles(self, frequencies: ArrayLike, *, blocks: ArrayLike | None = None) -> ComplexArray:
         """Closed-loop poles on the decoupled modal plant, mode by mode.
